@@ -1,0 +1,306 @@
+#include "app/commands.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "config/experiment.h"
+#include "config/result.h"
+#include "config/samples_csv.h"
+#include "model/loop.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+#include "solver/identifiability.h"
+
+#ifndef AUTOCAL_SAMPLES_DIR
+#define AUTOCAL_SAMPLES_DIR "samples"
+#endif
+
+namespace autocal::app {
+
+namespace fs = std::filesystem;
+
+std::string DefaultConfig() { return std::string(AUTOCAL_SAMPLES_DIR) + "/paper_planar.yaml"; }
+
+namespace {
+
+constexpr int kOk = 0, kFailed = 1, kBadInput = 2;
+
+int Report(const config::InputError& e) {
+  std::cerr << "autocal: " << e.Format() << "\n";
+  return kBadInput;
+}
+
+bool Load(const std::string& path, config::Experiment* e) {
+  config::InputError error;
+  if (config::LoadExperiment(path, e, &error)) return true;
+  Report(error);
+  return false;
+}
+
+bool ApplyResidual(const std::string& residual, config::Experiment* e) {
+  if (residual == "image") e->calibration.residual = model::ResidualKind::kImage;
+  if (residual == "task") e->calibration.residual = model::ResidualKind::kTask;
+  return true;
+}
+
+// The samples of an experiment: a CSV (the override, else data.samples) or the
+// visible configurations of data.simulate.
+bool GetSamples(const config::Experiment& e, const std::string& override_path,
+                std::vector<model::Sample>* samples, std::string* origin) {
+  const std::string path = !override_path.empty() ? override_path : e.samples_path;
+  if (!path.empty()) {
+    config::InputError error;
+    if (!config::ReadSamplesCsv(path, e.rig.layout, samples, &error)) {
+      Report(error);
+      return false;
+    }
+    *origin = path;
+    return true;
+  }
+  const auto simulated = sim::SimulateSamples(e.simulate->truth, e.simulate->configurations,
+                                              e.simulate->noise);
+  *samples = sim::VisibleSamples(simulated);
+  std::ostringstream o;
+  o << "simulated: " << samples->size() << " of " << simulated.size()
+    << " configurations with the tip in front of both cameras, noise σ = " << e.simulate->noise.sigma
+    << ", seed " << e.simulate->noise.seed;
+  *origin = o.str();
+  if (samples->empty()) {
+    std::cerr << "autocal: " << e.path
+              << ": no simulated configuration has the tip in front of both cameras; check the "
+                 "true rig's head angles and the grid.\n";
+    return false;
+  }
+  return true;
+}
+
+std::string Num(double v, int precision = 10) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream o;
+  o << std::setprecision(precision) << v;
+  return o.str();
+}
+
+void PrintTable(const model::Rig& start, const solver::CalibrationResult& r,
+                const model::Rig* truth) {
+  std::cout << std::left << std::setw(20) << "parameter";
+  if (truth) std::cout << std::right << std::setw(20) << "true";
+  std::cout << std::right << std::setw(20) << "start" << std::setw(20) << "estimate"
+            << std::setw(12) << "std";
+  if (truth) std::cout << std::setw(12) << "|est-true|";
+  std::cout << "\n";
+  std::string fixed;
+  for (int i = 0; i < r.rig.params.size(); ++i) {
+    const model::Parameter& p = r.rig.params[i];
+    if (!p.free) {
+      if (p.value != 0.0 || (truth && truth->params[i].value != 0.0))
+        fixed += (fixed.empty() ? "" : ", ") + p.name + " = " + Num(p.value, 6);
+      continue;
+    }
+    std::cout << std::left << std::setw(20) << p.name << std::right;
+    if (truth) std::cout << std::setw(20) << Num(truth->params[i].value, 12);
+    std::cout << std::setw(20) << Num(start.params[i].value, 12) << std::setw(20)
+              << Num(p.value, 12) << std::setw(12) << Num(r.std_dev[i], 3);
+    if (truth) std::cout << std::setw(12) << Num(std::abs(p.value - truth->params[i].value), 3);
+    std::cout << "\n";
+  }
+  if (!fixed.empty()) std::cout << "fixed (non-zero): " << fixed << "\n";
+}
+
+void PrintSummary(const solver::CalibrationResult& r, const std::string& unit) {
+  const std::string runit = r.residual == model::ResidualKind::kImage ? "image units" : unit;
+  std::cout << "status: " << solver::StatusName(r.status) << " — " << r.message << "\n"
+            << "residual: " << model::ResidualKindName(r.residual) << ", " << r.num_residuals
+            << " residuals, RMS " << Num(r.rms, 4) << " " << runit << ", cost "
+            << Num(r.initial_cost, 4) << " → " << Num(r.final_cost, 4) << " in " << r.iterations
+            << " iterations\n";
+}
+
+// Keeps an earlier result as <name>.prev.yaml rather than overwriting it silently.
+bool WriteResultKeepingPrevious(const std::string& path, const solver::CalibrationResult& r,
+                                const config::ResultInfo& info) {
+  if (fs::exists(path)) {
+    fs::path prev = path;
+    prev.replace_extension(".prev.yaml");
+    std::error_code ec;
+    fs::rename(path, prev, ec);
+    if (!ec) std::cout << "kept the earlier result as " << prev.string() << "\n";
+  }
+  std::string error;
+  if (!config::WriteResult(path, r, info, &error)) {
+    std::cerr << "autocal: " << path << ": " << error << "\n";
+    return false;
+  }
+  return true;
+}
+
+int CheckIdentifiable(const config::Experiment& e, const std::vector<model::Sample>& samples,
+                      bool print_details) {
+  // Before any data: the Jacobian at the nominal rig, with measurements the
+  // nominal rig itself predicts for the configurations' readings.
+  std::vector<Eigen::VectorXd> configs;
+  for (const auto& s : samples) configs.push_back(s.readings);
+  const auto nominal = sim::VisibleSamples(sim::SimulateSamples(e.rig, configs, {}));
+  if (nominal.size() < samples.size())
+    std::cout << "note: at the nominal rig the tip is behind a camera in "
+              << samples.size() - nominal.size() << " configuration(s); they are left out of the check\n";
+  const auto report = solver::AnalyzeIdentifiability(e.rig, nominal, e.calibration.residual,
+                                                     e.identifiability);
+  if (print_details) std::cout << solver::FormatReport(report);
+  else std::cout << "identifiability: " << report.message << "\n";
+  return report.Identifiable() ? kOk : kFailed;
+}
+
+}  // namespace
+
+int Run(const RunArgs& args) {
+  const std::string path = args.config.empty() ? DefaultConfig() : args.config;
+  if (args.config.empty()) std::cout << "autocal run: the built-in default experiment " << path << "\n";
+  config::Experiment e;
+  if (!Load(path, &e)) return kBadInput;
+  ApplyResidual(args.residual, &e);
+  std::vector<model::Sample> samples;
+  std::string origin;
+  if (!GetSamples(e, "", &samples, &origin)) return kBadInput;
+  std::cout << "experiment " << e.name << ": " << e.rig.params.NumFree() << " free parameters, "
+            << samples.size() << " samples (" << origin << ")\n";
+
+  const fs::path out_dir = args.out_dir.empty() ? fs::path("autocal-out") / e.name : fs::path(args.out_dir);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::cerr << "autocal: " << out_dir.string() << ": cannot create the output folder (" << ec.message() << ").\n";
+    return kBadInput;
+  }
+  if (e.simulate) {
+    std::string error;
+    if (!config::WriteSamplesCsv((out_dir / "samples.csv").string(), e.rig.layout, samples, &error)) {
+      std::cerr << "autocal: " << error << "\n";
+      return kBadInput;
+    }
+  }
+
+  if (CheckIdentifiable(e, samples, false) != kOk) {
+    std::cout << "not calibrating: fix the free set first (autocal check " << path << " shows the details)\n";
+    return kFailed;
+  }
+  const solver::CalibrationResult r = solver::Calibrate(e.rig, samples, e.calibration);
+  const model::Rig* truth = e.simulate ? &e.simulate->truth : nullptr;
+  PrintTable(e.rig, r, truth);
+  PrintSummary(r, e.unit);
+  if (truth && r.IsSolutionUsable()) {
+    double worst = 0;
+    std::string worst_name;
+    for (int i : r.free) {
+      const double err = std::abs(r.rig.params[i].value - truth->params[i].value);
+      if (err > worst) worst = err, worst_name = r.rig.params[i].name;
+    }
+    std::cout << "largest error against the truth: " << Num(worst, 3) << " (" << worst_name << ")\n";
+  }
+  const std::string result_path = (out_dir / "result.yaml").string();
+  if (!WriteResultKeepingPrevious(result_path, r, {e.name, e.unit, truth})) return kBadInput;
+  std::cout << "result: " << result_path << "\n";
+  return r.IsSolutionUsable() ? kOk : kFailed;
+}
+
+int Calibrate(const CalibrateArgs& args) {
+  config::Experiment e;
+  if (!Load(args.config, &e)) return kBadInput;
+  ApplyResidual(args.residual, &e);
+  std::vector<model::Sample> samples;
+  std::string origin;
+  if (!GetSamples(e, args.samples, &samples, &origin)) return kBadInput;
+  const solver::CalibrationResult r = solver::Calibrate(e.rig, samples, e.calibration);
+  if (r.status == solver::Status::kInvalidInput) {
+    std::cerr << "autocal: " << args.config << ": " << r.message << "\n";
+    return kBadInput;
+  }
+  PrintTable(e.rig, r, nullptr);
+  PrintSummary(r, e.unit);
+  if (!WriteResultKeepingPrevious(args.out, r, {e.name, e.unit, nullptr})) return kBadInput;
+  std::cout << "result: " << args.out << "\n";
+  return r.IsSolutionUsable() ? kOk : kFailed;
+}
+
+int Simulate(const SimulateArgs& args) {
+  config::Experiment e;
+  if (!Load(args.config, &e)) return kBadInput;
+  if (!e.simulate) {
+    std::cerr << "autocal: " << args.config
+              << ": simulate needs a data.simulate section (true values, configurations, noise).\n";
+    return kBadInput;
+  }
+  if (!args.samples_only) {
+    std::cerr << "autocal: rendering simulated video is not part of this build yet; use "
+                 "--samples-only to write the samples CSV.\n";
+    return kBadInput;
+  }
+  std::vector<model::Sample> samples;
+  std::string origin;
+  if (!GetSamples(e, "", &samples, &origin)) return kBadInput;
+  std::string error;
+  if (!config::WriteSamplesCsv(args.out, e.rig.layout, samples, &error)) {
+    std::cerr << "autocal: " << error << "\n";
+    return kBadInput;
+  }
+  std::cout << "wrote " << samples.size() << " samples to " << args.out << " (" << origin << ")\n";
+  return kOk;
+}
+
+int Predict(const PredictArgs& args) {
+  model::Rig rig;
+  config::InputError error;
+  if (!config::LoadResultRig(args.result, &rig, &error)) return Report(error);
+  // Only the readings are needed; image columns, if present, are ignored.
+  std::vector<model::Sample> rows;
+  if (!config::ReadSamplesCsv(args.samples, rig.layout, &rows, &error, /*readings_only=*/true))
+    return Report(error);
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd values = rig.params.Values();
+  std::ostringstream out;
+  out << std::setprecision(17);
+  const std::vector<std::string> names = config::ReadingNames(rig.layout);
+  for (const auto& n : names) out << n << ",";
+  out << "u_left,v_left,u_right,v_right,tip_x,tip_y,tip_z,in_front_left,in_front_right\n";
+  for (const model::Sample& s : rows) {
+    const model::Prediction p = loop.Predict(values.data(), s.readings);
+    for (int k = 0; k < s.readings.size(); ++k) out << s.readings[k] << ",";
+    out << p.uv_left[0] << "," << p.uv_left[1] << "," << p.uv_right[0] << "," << p.uv_right[1]
+        << "," << p.tip_in_base.x() << "," << p.tip_in_base.y() << "," << p.tip_in_base.z() << ","
+        << p.in_front_left << "," << p.in_front_right << "\n";
+  }
+  std::string werr;
+  if (!config::WriteFileAtomically(args.out, out.str(), &werr)) {
+    std::cerr << "autocal: " << werr << "\n";
+    return kBadInput;
+  }
+  std::cout << "wrote " << rows.size() << " predictions to " << args.out << "\n";
+  return kOk;
+}
+
+int Check(const CheckArgs& args) {
+  config::Experiment e;
+  if (!Load(args.config, &e)) return kBadInput;
+  ApplyResidual(args.residual, &e);
+  std::vector<model::Sample> samples;
+  if (!args.samples.empty() || !e.samples_path.empty()) {
+    std::string origin;
+    if (!GetSamples(e, args.samples, &samples, &origin)) return kBadInput;
+  } else {
+    for (const auto& q : e.simulate->configurations) {
+      model::Sample s;
+      s.readings = q;
+      samples.push_back(s);
+    }
+  }
+  std::cout << "check " << e.name << " (" << model::ResidualKindName(e.calibration.residual)
+            << " residual, " << samples.size() << " configurations, at the nominal rig)\n";
+  return CheckIdentifiable(e, samples, true);
+}
+
+}  // namespace autocal::app

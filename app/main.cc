@@ -1,0 +1,80 @@
+// autocal: calibrate a robot arm and its stereo head together, without a target
+// (Bennett, Geiger & Hollerbach 1991). This file only parses the command line;
+// app/commands.cc does the work.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "app/commands.h"
+#include "model/check.h"
+
+int main(int argc, char** argv) {
+  using namespace autocal::app;
+  CLI::App app{"autocal: target-free calibration of a robot arm and its stereo head.\n"
+               "Exit status: 0 success, 1 the job ran but failed its quality test, "
+               "2 bad usage or bad input."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "autocal 0.1.0");
+
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand(
+      "run", "The whole job for a config: data (simulated or a samples CSV) → identifiability "
+             "check → calibrate → result. Without CONFIG, the built-in default experiment.");
+  run_cmd->add_option("config", run.config, "experiment YAML (default: " + DefaultConfig() + ")");
+  run_cmd->add_option("--out", run.out_dir, "output folder (default autocal-out/<name>)");
+  run_cmd->add_option("--residual", run.residual, "override solver.residual")
+      ->check(CLI::IsMember({"image", "task"}));
+
+  CalibrateArgs cal;
+  auto* cal_cmd = app.add_subcommand("calibrate", "Estimate the free parameters from samples.");
+  cal_cmd->add_option("config", cal.config, "experiment YAML")->required();
+  cal_cmd->add_option("--samples", cal.samples, "samples CSV (default: the config's data)");
+  cal_cmd->add_option("--out", cal.out, "result YAML to write")->required();
+  cal_cmd->add_option("--residual", cal.residual, "override solver.residual")
+      ->check(CLI::IsMember({"image", "task"}));
+
+  SimulateArgs sim;
+  auto* sim_cmd = app.add_subcommand("simulate", "Simulate data from the config's true rig.");
+  sim_cmd->add_option("config", sim.config, "experiment YAML with data.simulate")->required();
+  sim_cmd->add_option("--out", sim.out, "output (with --samples-only: the samples CSV)")->required();
+  sim_cmd->add_flag("--samples-only", sim.samples_only, "write only samples.csv (no video)");
+
+  PredictArgs pred;
+  auto* pred_cmd = app.add_subcommand(
+      "predict", "Image coordinates and tip position predicted by a result for each row's angles.");
+  pred_cmd->add_option("result", pred.result, "result YAML")->required();
+  pred_cmd->add_option("--samples", pred.samples, "CSV with the reading columns")->required();
+  pred_cmd->add_option("--out", pred.out, "CSV to write")->required();
+
+  CheckArgs check;
+  auto* check_cmd = app.add_subcommand(
+      "check", "Identifiability of the free parameters at the nominal rig, before any data.");
+  check_cmd->add_option("config", check.config, "experiment YAML")->required();
+  check_cmd->add_option("--samples", check.samples, "take the configurations from this CSV");
+  check_cmd->add_option("--residual", check.residual, "override solver.residual")
+      ->check(CLI::IsMember({"image", "task"}));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  try {
+    if (*run_cmd) return Run(run);
+    if (*cal_cmd) return Calibrate(cal);
+    if (*sim_cmd) return Simulate(sim);
+    if (*pred_cmd) return Predict(pred);
+    if (*check_cmd) return Check(check);
+  } catch (const autocal::InternalError& e) {
+    std::cerr << e.what() << "\n";
+    return 3;
+  }
+  return 2;
+}

@@ -1,0 +1,372 @@
+#include "config/experiment.h"
+
+#include <cmath>
+#include <filesystem>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace autocal::config {
+
+std::vector<std::string> ReadingNames(const model::RigLayout& layout) {
+  std::vector<std::string> names;
+  for (int j = 1; j <= layout.NumJoints(); ++j) names.push_back("joint_" + std::to_string(j));
+  names.push_back("cam_right");
+  names.push_back("cam_left");
+  return names;
+}
+
+namespace {
+
+struct ParseFailure {
+  YAML::Mark mark;
+  std::string message;
+};
+
+[[noreturn]] void Fail(const YAML::Node& node, const std::string& message) {
+  throw ParseFailure{node.Mark(), message};
+}
+
+std::string Join(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "" : ", ") + w;
+  return s;
+}
+
+// Every key of `map` must be one of `allowed`.
+void CheckKeys(const YAML::Node& map, const std::string& where,
+               const std::vector<std::string>& allowed) {
+  if (!map.IsMap()) Fail(map, where + " must be a mapping of keys to values.");
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == key;
+    if (!ok)
+      Fail(kv.first, "unknown key '" + key + "' in " + where + DidYouMean(key, allowed) +
+                         "; allowed keys are " + Join(allowed) + ".");
+  }
+}
+
+// A number, or a string such as "pi/2", "-pi/4", "2*pi/3" for angles.
+double Number(const YAML::Node& node, const std::string& what) {
+  if (!node.IsScalar()) Fail(node, what + " must be a number.");
+  const std::string text = node.Scalar();
+  static const std::regex pi_expr(R"(^\s*([+-]?)\s*(?:([0-9]*\.?[0-9]+)\s*\*\s*)?pi\s*(?:/\s*([0-9]*\.?[0-9]+))?\s*$)");
+  std::smatch m;
+  if (std::regex_match(text, m, pi_expr)) {
+    double v = M_PI;
+    if (m[2].matched) v *= std::stod(m[2].str());
+    if (m[3].matched) v /= std::stod(m[3].str());
+    return m[1].str() == "-" ? -v : v;
+  }
+  double v = 0;
+  try {
+    size_t used = 0;
+    v = std::stod(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    Fail(node, what + " must be a number (or an angle like pi/2), not '" + text + "'.");
+  }
+  if (!std::isfinite(v)) Fail(node, what + " must be finite, not '" + text + "'.");
+  return v;
+}
+
+int Integer(const YAML::Node& node, const std::string& what, int lo, int hi) {
+  const double v = Number(node, what);
+  if (v != std::floor(v) || v < lo || v > hi)
+    Fail(node, what + " must be a whole number from " + std::to_string(lo) + " to " +
+                   std::to_string(hi) + ".");
+  return static_cast<int>(v);
+}
+
+std::string String(const YAML::Node& node, const std::string& what) {
+  if (!node.IsScalar()) Fail(node, what + " must be a plain string.");
+  return node.Scalar();
+}
+
+std::vector<double> NumberList(const YAML::Node& node, const std::string& what) {
+  if (!node.IsSequence()) Fail(node, what + " must be a list of numbers, e.g. [0, 0.1, 0.2].");
+  std::vector<double> out;
+  for (const auto& item : node) out.push_back(Number(item, what));
+  if (out.empty()) Fail(node, what + " must not be empty.");
+  return out;
+}
+
+struct LinkSpec {
+  model::Convention convention = model::Convention::kDH;
+  YAML::Node node;
+};
+
+LinkSpec ParseConventionOf(const YAML::Node& link, const std::string& where) {
+  if (!link.IsMap())
+    Fail(link, where + " must be a mapping such as {convention: dh, a: 0.4, free: [a]}.");
+  LinkSpec spec;
+  spec.node = link;
+  if (link["convention"]) {
+    const std::string c = String(link["convention"], where + ".convention");
+    auto conv = model::ParseConvention(c);
+    if (!conv)
+      Fail(link["convention"], "unknown convention '" + c + "' for " + where +
+                                   DidYouMean(c, {"dh", "hayati"}) + "; use dh or hayati.");
+    spec.convention = *conv;
+  }
+  return spec;
+}
+
+// Fills values and free flags of one link (or camera) from its mapping.
+void ParseParameters(const YAML::Node& node, const std::string& prefix,
+                     const std::vector<std::string>& names, std::vector<std::string> extra_keys,
+                     model::Rig* rig) {
+  std::vector<std::string> allowed = names;
+  allowed.push_back("free");
+  allowed.insert(allowed.end(), extra_keys.begin(), extra_keys.end());
+  CheckKeys(node, prefix, allowed);
+  for (const std::string& p : names) {
+    if (!node[p]) continue;
+    const int i = rig->params.Find(prefix + "." + p);
+    rig->params[i].value = Number(node[p], prefix + "." + p);
+  }
+  if (node["free"]) {
+    const YAML::Node free = node["free"];
+    if (!free.IsSequence())
+      Fail(free, prefix + ".free must be a list of parameter names, e.g. [theta_off, a].");
+    for (const auto& item : free) {
+      const std::string p = String(item, prefix + ".free");
+      bool known = false;
+      for (const auto& n : names) known = known || n == p;
+      if (!known)
+        Fail(item, "'" + p + "' is not a parameter of " + prefix + DidYouMean(p, names) +
+                       "; it has " + Join(names) + ".");
+      rig->params[rig->params.Find(prefix + "." + p)].free = true;
+    }
+  }
+}
+
+model::Rig ParseRig(const YAML::Node& rig_node) {
+  CheckKeys(rig_node, "rig", {"arm", "head", "cameras"});
+  for (const char* key : {"arm", "head", "cameras"})
+    if (!rig_node[key]) Fail(rig_node, std::string("rig needs '") + key + "'.");
+  const YAML::Node arm = rig_node["arm"], head = rig_node["head"], cams = rig_node["cameras"];
+  if (!arm.IsSequence() || arm.size() < 2)
+    Fail(arm, "rig.arm must be a list of at least two links: A0 (the base link, no joint) and one per joint.");
+  if (!head.IsSequence() || head.size() != 4)
+    Fail(head, "rig.head must be a list of exactly four links, head.0 … head.3 (paper eqs. 5–6).");
+  CheckKeys(cams, "rig.cameras", {"left", "right"});
+  for (const char* cam : {"left", "right"})
+    if (!cams[cam]) Fail(cams, std::string("rig.cameras needs '") + cam + "'.");
+
+  model::RigLayout layout;
+  std::vector<LinkSpec> arm_specs, head_specs;
+  for (size_t j = 0; j < arm.size(); ++j) {
+    arm_specs.push_back(ParseConventionOf(arm[j], "arm." + std::to_string(j)));
+    layout.arm.push_back(arm_specs.back().convention);
+  }
+  for (size_t j = 0; j < 4; ++j) {
+    head_specs.push_back(ParseConventionOf(head[j], "head." + std::to_string(j)));
+    layout.head[j] = head_specs.back().convention;
+  }
+  for (const char* cam : {"left", "right"}) {
+    const YAML::Node c = cams[cam];
+    if (!c.IsMap()) Fail(c, std::string("rig.cameras.") + cam + " must be a mapping such as {dimensions: 2, f: 600, free: [f]}.");
+    int dims = 2;
+    if (c["dimensions"]) dims = Integer(c["dimensions"], std::string(cam) + ".dimensions", 1, 2);
+    (std::string(cam) == "left" ? layout.left_dimensions : layout.right_dimensions) = dims;
+  }
+
+  model::Rig rig(layout);
+  for (size_t j = 0; j < arm.size(); ++j)
+    ParseParameters(arm[j], "arm." + std::to_string(j),
+                    model::LinkParameterNames(layout.arm[j]), {"convention"}, &rig);
+  for (size_t j = 0; j < 4; ++j)
+    ParseParameters(head[j], "head." + std::to_string(j),
+                    model::LinkParameterNames(layout.head[j]), {"convention"}, &rig);
+  for (const char* cam : {"left", "right"})
+    ParseParameters(cams[cam], cam, model::CameraParameterNames(), {"dimensions"}, &rig);
+
+  // Redundant parameters (DESIGN.md §3) may not be freed.
+  for (const std::string& name : model::ForbiddenFree(rig)) {
+    const std::string prefix = name.substr(0, name.rfind('.'));
+    YAML::Node where = prefix.rfind("head.", 0) == 0 ? head[std::stoi(prefix.substr(5))]
+                                                      : cams[prefix];
+    Fail(where["free"], name + " is redundant (" +
+                            (prefix == "head.3" ? std::string("ã3 and α̃3 are fixed 0 by the head's convention")
+                                                : std::string("a one-dimensional camera measures no v")) +
+                            "); remove it from the free list.");
+  }
+  const int f_left = rig.params.CameraIndex("left", model::kF);
+  const int f_right = rig.params.CameraIndex("right", model::kF);
+  for (int i : {f_left, f_right})
+    if (!(rig.params[i].value > 0)) {
+      const std::string cam = i == f_left ? "left" : "right";
+      Fail(cams[cam], cam + ".f must be a positive focal length (pixels, or the image unit of a one-dimensional camera).");
+    }
+  for (const char* cam : {"left", "right"})
+    if (!(rig.params[rig.params.CameraIndex(cam, model::kAspect)].value > 0))
+      Fail(cams[cam], std::string(cam) + ".aspect must be positive (f_y / f_x, usually 1).");
+  return rig;
+}
+
+SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
+  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "noise"});
+  SimulateSpec spec;
+  spec.truth = rig;
+  if (node["truth"]) {
+    const YAML::Node truth = node["truth"];
+    if (!truth.IsMap()) Fail(truth, "data.simulate.truth must map parameter names to true values, e.g. {arm.1.a: 1.0}.");
+    std::vector<std::string> names;
+    for (const auto& p : rig.params.all()) names.push_back(p.name);
+    for (const auto& kv : truth) {
+      const std::string name = kv.first.as<std::string>();
+      const int i = rig.params.Find(name);
+      if (i < 0)
+        Fail(kv.first, "'" + name + "' is not a parameter of this rig" + DidYouMean(name, names) +
+                           "; names are like arm.1.theta_off, head.0.s, left.f.");
+      spec.truth.params[i].value = Number(kv.second, "truth of " + name);
+    }
+  }
+  const std::vector<std::string> readings = ReadingNames(rig.layout);
+  const bool grid = static_cast<bool>(node["grid"]), list = static_cast<bool>(node["configurations"]);
+  if (grid == list)
+    Fail(node, "data.simulate needs exactly one of 'grid' (values per reading) or 'configurations' (a list of rows).");
+  if (grid) {
+    const YAML::Node g = node["grid"];
+    CheckKeys(g, "data.simulate.grid", readings);
+    std::vector<std::vector<double>> axes;
+    for (const std::string& r : readings) {
+      if (!g[r]) Fail(g, "data.simulate.grid needs a list of values for '" + r + "' (use [0] to hold it still).");
+      axes.push_back(NumberList(g[r], "grid." + r));
+    }
+    spec.configurations = sim::GridConfigurations(axes);
+  } else {
+    const YAML::Node c = node["configurations"];
+    CheckKeys(c, "data.simulate.configurations", {"columns", "rows"});
+    if (!c["columns"] || !c["rows"])
+      Fail(c, "data.simulate.configurations needs 'columns' (reading names) and 'rows'.");
+    std::vector<int> order;
+    std::set<std::string> seen;
+    if (!c["columns"].IsSequence()) Fail(c["columns"], "columns must be a list of reading names.");
+    for (const auto& col : c["columns"]) {
+      const std::string name = String(col, "a column name");
+      int k = -1;
+      for (size_t i = 0; i < readings.size(); ++i)
+        if (readings[i] == name) k = static_cast<int>(i);
+      if (k < 0) Fail(col, "'" + name + "' is not a reading of this rig" + DidYouMean(name, readings) + "; readings are " + Join(readings) + ".");
+      if (!seen.insert(name).second) Fail(col, "column '" + name + "' appears twice.");
+      order.push_back(k);
+    }
+    if (order.size() != readings.size())
+      Fail(c["columns"], "columns must name every reading once: " + Join(readings) + ".");
+    if (!c["rows"].IsSequence()) Fail(c["rows"], "rows must be a list of rows, each a list of numbers.");
+    for (const auto& row : c["rows"]) {
+      const std::vector<double> v = NumberList(row, "a configuration row");
+      if (v.size() != order.size())
+        Fail(row, "this row has " + std::to_string(v.size()) + " values but there are " +
+                      std::to_string(order.size()) + " columns.");
+      Eigen::VectorXd q(order.size());
+      for (size_t i = 0; i < order.size(); ++i) q[order[i]] = v[i];
+      spec.configurations.push_back(q);
+    }
+    if (spec.configurations.empty()) Fail(c["rows"], "rows must hold at least one configuration.");
+  }
+  if (node["noise"]) {
+    const YAML::Node n = node["noise"];
+    CheckKeys(n, "data.simulate.noise", {"sigma", "seed"});
+    if (n["sigma"]) {
+      spec.noise.sigma = Number(n["sigma"], "noise.sigma");
+      if (spec.noise.sigma < 0) Fail(n["sigma"], "noise.sigma must be ≥ 0 (image units).");
+    }
+    if (n["seed"]) spec.noise.seed = static_cast<std::uint64_t>(Integer(n["seed"], "noise.seed", 0, 2147483647));
+  }
+  return spec;
+}
+
+void ParseSolver(const YAML::Node& node, Experiment* e) {
+  CheckKeys(node, "solver",
+            {"residual", "max_iterations", "function_tolerance", "gradient_tolerance",
+             "parameter_tolerance", "initial_damping", "collapse_ratio", "num_threads"});
+  solver::CalibrationOptions& c = e->calibration;
+  if (node["residual"]) {
+    const std::string r = String(node["residual"], "solver.residual");
+    if (r == "image") c.residual = model::ResidualKind::kImage;
+    else if (r == "task") c.residual = model::ResidualKind::kTask;
+    else Fail(node["residual"], "solver.residual must be image or task" + DidYouMean(r, {"image", "task"}) + ".");
+  }
+  if (node["max_iterations"]) c.solver.max_iterations = Integer(node["max_iterations"], "solver.max_iterations", 1, 1000000);
+  if (node["function_tolerance"]) c.solver.function_tolerance = Number(node["function_tolerance"], "solver.function_tolerance");
+  if (node["gradient_tolerance"]) c.solver.gradient_tolerance = Number(node["gradient_tolerance"], "solver.gradient_tolerance");
+  if (node["parameter_tolerance"]) c.solver.parameter_tolerance = Number(node["parameter_tolerance"], "solver.parameter_tolerance");
+  if (node["initial_damping"]) c.solver.initial_damping = Number(node["initial_damping"], "solver.initial_damping");
+  if (node["collapse_ratio"]) c.collapse_ratio = Number(node["collapse_ratio"], "solver.collapse_ratio");
+  if (node["num_threads"]) c.solver.num_threads = Integer(node["num_threads"], "solver.num_threads", 1, 256);
+  std::string error;
+  if (!c.IsValid(&error)) Fail(node, "solver settings: " + error + ".");
+}
+
+void ParseCheck(const YAML::Node& node, Experiment* e) {
+  CheckKeys(node, "check", {"null_threshold", "weak_threshold"});
+  if (node["null_threshold"]) e->identifiability.null_threshold = Number(node["null_threshold"], "check.null_threshold");
+  if (node["weak_threshold"]) e->identifiability.weak_threshold = Number(node["weak_threshold"], "check.weak_threshold");
+  if (!(e->identifiability.null_threshold > 0 && e->identifiability.null_threshold < e->identifiability.weak_threshold && e->identifiability.weak_threshold < 1))
+    Fail(node, "check thresholds must satisfy 0 < null_threshold < weak_threshold < 1.");
+}
+
+}  // namespace
+
+bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
+  *e = Experiment();
+  e->path = path;
+  e->name = std::filesystem::path(path).stem().string();
+  YAML::Node root;
+  try {
+    if (!std::filesystem::exists(path)) {
+      *error = {path, 0, 0, "no such config file; check the path."};
+      return false;
+    }
+    root = YAML::LoadFile(path);
+  } catch (const YAML::ParserException& ex) {
+    *error = {path, ex.mark.line + 1, ex.mark.column + 1,
+              "YAML syntax error: " + ex.msg + "; fix the indentation or quoting there."};
+    return false;
+  } catch (const YAML::Exception& ex) {
+    *error = {path, 0, 0, std::string("cannot read the config: ") + ex.what()};
+    return false;
+  }
+  try {
+    if (!root || root.IsNull()) {
+      *error = {path, 0, 0, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md)."};
+      return false;
+    }
+    CheckKeys(root, "the config", {"autocal", "name", "unit", "rig", "data", "solver", "check"});
+    if (root["autocal"] && Integer(root["autocal"], "autocal (the format version)", 1, 1) != 1)
+      Fail(root["autocal"], "this autocal reads config format 1.");
+    if (root["name"]) e->name = String(root["name"], "name");
+    if (root["unit"]) e->unit = String(root["unit"], "unit");
+    if (!root["rig"]) Fail(root, "the config needs a 'rig' section (arm, head, cameras).");
+    e->rig = ParseRig(root["rig"]);
+    if (!root["data"]) Fail(root, "the config needs a 'data' section: 'samples: FILE.csv' or 'simulate: …'.");
+    const YAML::Node data = root["data"];
+    CheckKeys(data, "data", {"samples", "simulate"});
+    if (static_cast<bool>(data["samples"]) == static_cast<bool>(data["simulate"]))
+      Fail(data, "data needs exactly one of 'samples' (a CSV file) or 'simulate'.");
+    if (data["samples"]) {
+      std::filesystem::path p = String(data["samples"], "data.samples");
+      if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+      e->samples_path = p.lexically_normal().string();
+    } else {
+      e->simulate = ParseSimulate(data["simulate"], e->rig);
+    }
+    if (root["solver"]) ParseSolver(root["solver"], e);
+    if (root["check"]) ParseCheck(root["check"], e);
+  } catch (const ParseFailure& f) {
+    *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
+    return false;
+  } catch (const YAML::Exception& ex) {
+    *error = {path, ex.mark.line + 1, ex.mark.column + 1, ex.msg + "."};
+    return false;
+  }
+  return true;
+}
+
+}  // namespace autocal::config

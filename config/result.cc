@@ -1,0 +1,137 @@
+#include "config/result.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <yaml-cpp/yaml.h>
+
+namespace autocal::config {
+
+namespace {
+
+void EmitNumber(YAML::Emitter& out, double v) {
+  if (std::isfinite(v)) out << v;
+  else out << YAML::Null;
+}
+
+}  // namespace
+
+std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& info) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "autocal_result" << YAML::Value << 1;
+  out << YAML::Key << "name" << YAML::Value << info.name;
+  out << YAML::Key << "status" << YAML::Value << solver::StatusName(r.status);
+  out << YAML::Key << "usable" << YAML::Value << r.IsSolutionUsable();
+  out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << r.message;
+  out << YAML::Key << "residual" << YAML::Value << model::ResidualKindName(r.residual);
+  out << YAML::Key << "unit" << YAML::Value << info.unit;
+  out << YAML::Key << "residual_unit" << YAML::Value
+      << (r.residual == model::ResidualKind::kImage ? "image" : info.unit);
+  out << YAML::Key << "iterations" << YAML::Value << r.iterations;
+  out << YAML::Key << "initial_cost" << YAML::Value; EmitNumber(out, r.initial_cost);
+  out << YAML::Key << "final_cost" << YAML::Value; EmitNumber(out, r.final_cost);
+  out << YAML::Key << "num_residuals" << YAML::Value << r.num_residuals;
+  out << YAML::Key << "rms" << YAML::Value; EmitNumber(out, r.rms);
+  out << YAML::Key << "sigma" << YAML::Value; EmitNumber(out, r.sigma);
+  out << YAML::Key << "conventions" << YAML::Value << YAML::BeginMap;
+  for (size_t j = 0; j < r.rig.layout.arm.size(); ++j)
+    out << YAML::Key << "arm." + std::to_string(j) << YAML::Value
+        << model::ConventionName(r.rig.layout.arm[j]);
+  for (int j = 0; j < 4; ++j)
+    out << YAML::Key << "head." + std::to_string(j) << YAML::Value
+        << model::ConventionName(r.rig.layout.head[j]);
+  out << YAML::EndMap;
+  out << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "left" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "dimensions" << YAML::Value << r.rig.layout.left_dimensions << YAML::EndMap;
+  out << YAML::Key << "right" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+      << "dimensions" << YAML::Value << r.rig.layout.right_dimensions << YAML::EndMap;
+  out << YAML::EndMap;
+  out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  for (int i = 0; i < r.rig.params.size(); ++i) {
+    const model::Parameter& p = r.rig.params[i];
+    out << YAML::Key << p.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "value" << YAML::Value << p.value;
+    out << YAML::Key << "std" << YAML::Value;
+    EmitNumber(out, p.free && i < r.std_dev.size() ? r.std_dev[i] : NAN);
+    out << YAML::Key << "free" << YAML::Value << p.free;
+    if (info.truth) out << YAML::Key << "truth" << YAML::Value << info.truth->params[i].value;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "cost_history" << YAML::Value << YAML::Flow << r.cost_history;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+bool WriteResult(const std::string& path, const solver::CalibrationResult& result,
+                 const ResultInfo& info, std::string* error) {
+  return WriteFileAtomically(path, ResultYaml(result, info), error);
+}
+
+bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error) {
+  auto fail = [&](const YAML::Node& node, const std::string& msg) {
+    const YAML::Mark m = node.Mark();
+    *error = {path, m.line + 1, m.column + 1, msg};
+    return false;
+  };
+  if (!std::filesystem::exists(path)) {
+    *error = {path, 0, 0, "no such result file; give the result.yaml that calibrate wrote."};
+    return false;
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::ParserException& ex) {
+    *error = {path, ex.mark.line + 1, ex.mark.column + 1, "YAML syntax error: " + ex.msg + "."};
+    return false;
+  }
+  try {
+    if (!root.IsMap() || !root["autocal_result"])
+      return fail(root, "not an autocal result: the key autocal_result is missing.");
+    if (root["autocal_result"].as<int>() != 1)
+      return fail(root["autocal_result"], "this autocal reads result format 1.");
+    const YAML::Node conv = root["conventions"], cams = root["cameras"], params = root["parameters"];
+    if (!conv || !conv.IsMap()) return fail(root, "the result has no 'conventions' mapping.");
+    if (!params || !params.IsMap()) return fail(root, "the result has no 'parameters' mapping.");
+    model::RigLayout layout;
+    layout.arm.clear();
+    for (int j = 0;; ++j) {
+      const YAML::Node c = conv["arm." + std::to_string(j)];
+      if (!c) break;
+      auto cv = model::ParseConvention(c.as<std::string>());
+      if (!cv) return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
+      layout.arm.push_back(*cv);
+    }
+    if (layout.arm.size() < 2) return fail(conv, "the result's conventions need arm.0 and at least arm.1.");
+    for (int j = 0; j < 4; ++j) {
+      const YAML::Node c = conv["head." + std::to_string(j)];
+      if (!c) return fail(conv, "the result's conventions lack head." + std::to_string(j) + ".");
+      auto cv = model::ParseConvention(c.as<std::string>());
+      if (!cv) return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
+      layout.head[j] = *cv;
+    }
+    if (cams && cams.IsMap()) {
+      if (cams["left"] && cams["left"]["dimensions"]) layout.left_dimensions = cams["left"]["dimensions"].as<int>();
+      if (cams["right"] && cams["right"]["dimensions"]) layout.right_dimensions = cams["right"]["dimensions"].as<int>();
+    }
+    *rig = model::Rig(layout);
+    for (int i = 0; i < rig->params.size(); ++i) {
+      model::Parameter& p = rig->params[i];
+      const YAML::Node entry = params[p.name];
+      if (!entry) return fail(params, "the result lacks parameter " + p.name + ".");
+      const YAML::Node v = entry.IsMap() ? entry["value"] : entry;
+      if (!v) return fail(entry, p.name + " has no value.");
+      p.value = v.as<double>();
+      if (entry.IsMap() && entry["free"]) p.free = entry["free"].as<bool>();
+    }
+  } catch (const YAML::Exception& ex) {
+    *error = {path, ex.mark.line + 1, ex.mark.column + 1, "malformed result: " + ex.msg + "."};
+    return false;
+  }
+  return true;
+}
+
+}  // namespace autocal::config

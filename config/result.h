@@ -1,0 +1,29 @@
+// The result YAML of DESIGN.md §5: format key `autocal_result: 1`, status and
+// message, residual kind, RMS figures, `conventions:` (each link → dh/hayati),
+// `cameras:` (dimensions), and `parameters:` with value, std (null when fixed)
+// and free for every parameter of the rig, so names and values alone
+// determine the rig. Written atomically.
+#pragma once
+
+#include <string>
+
+#include "config/error.h"
+#include "model/rig.h"
+#include "solver/calibration.h"
+
+namespace autocal::config {
+
+struct ResultInfo {
+  std::string name;       // experiment name
+  std::string unit = "m";
+  const model::Rig* truth = nullptr;  // simulated experiments: written beside each value
+};
+
+std::string ResultYaml(const solver::CalibrationResult& result, const ResultInfo& info);
+bool WriteResult(const std::string& path, const solver::CalibrationResult& result,
+                 const ResultInfo& info, std::string* error);
+
+// A rig written as a result (a `truth.yaml` too): conventions, cameras, values.
+bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error);
+
+}  // namespace autocal::config

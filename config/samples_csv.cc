@@ -1,0 +1,161 @@
+#include "config/samples_csv.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+namespace autocal::config {
+
+std::vector<std::string> SampleColumns(const model::RigLayout& layout) {
+  std::vector<std::string> cols;
+  for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
+  cols.insert(cols.end(), {"cam_right", "cam_left", "u_left"});
+  if (layout.left_dimensions == 2) cols.push_back("v_left");
+  cols.push_back("u_right");
+  if (layout.right_dimensions == 2) cols.push_back("v_right");
+  return cols;
+}
+
+namespace {
+
+std::vector<std::string> SplitRow(const std::string& line, std::vector<int>* starts) {
+  std::vector<std::string> fields;
+  size_t begin = 0;
+  while (true) {
+    const size_t comma = line.find(',', begin);
+    std::string f = line.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    // Trim spaces (and a CR from Windows line ends).
+    size_t a = 0, b = f.size();
+    while (a < b && (f[a] == ' ' || f[a] == '\t')) ++a;
+    while (b > a && (f[b - 1] == ' ' || f[b - 1] == '\t' || f[b - 1] == '\r')) --b;
+    if (starts) starts->push_back(static_cast<int>(begin + a) + 1);
+    fields.push_back(f.substr(a, b - a));
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return fields;
+}
+
+}  // namespace
+
+bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
+                    std::vector<model::Sample>* samples, InputError* error,
+                    bool readings_only) {
+  auto fail = [&](int line, int col, const std::string& msg) {
+    *error = {path, line, col, msg};
+    return false;
+  };
+  std::ifstream in(path);
+  if (!in) return fail(0, 0, "cannot open the samples file; check the path (relative paths are taken from the config's folder).");
+  std::string line;
+  int lineno = 0;
+  std::vector<std::string> header;
+  std::vector<int> header_cols;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
+      continue;
+    header = SplitRow(line, &header_cols);
+    break;
+  }
+  if (header.empty())
+    return fail(0, 0, "the samples file is empty; it needs a header row (" +
+                          SampleColumns(layout).front() + ", …) and one row per configuration.");
+  std::map<std::string, int> index;
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i].empty()) return fail(lineno, header_cols[i], "empty column name in the header.");
+    if (!index.emplace(header[i], static_cast<int>(i)).second)
+      return fail(lineno, header_cols[i], "column '" + header[i] + "' appears twice in the header.");
+  }
+  std::vector<std::string> needed = SampleColumns(layout);
+  if (readings_only) needed.resize(layout.NumReadings());
+  std::vector<int> where;
+  for (const std::string& name : needed) {
+    auto it = index.find(name);
+    if (it == index.end())
+      return fail(lineno, 1,
+                  "missing column '" + name + "'" + DidYouMean(name, header) +
+                      "; a rig with " + std::to_string(layout.NumJoints()) +
+                      " joints needs the columns " + [&] {
+                        std::string s;
+                        for (const auto& n : needed) s += (s.empty() ? "" : ",") + n;
+                        return s;
+                      }() + ".");
+    where.push_back(it->second);
+  }
+  samples->clear();
+  while (std::getline(in, line)) {
+    ++lineno;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::vector<int> cols;
+    const std::vector<std::string> fields = SplitRow(line, &cols);
+    if (fields.size() != header.size()) {
+      std::ostringstream msg;
+      msg << "this row has " << fields.size() << " fields but the header has " << header.size()
+          << "; every row needs one value per column.";
+      return fail(lineno, 1, msg.str());
+    }
+    std::vector<double> v(needed.size());
+    for (size_t k = 0; k < needed.size(); ++k) {
+      const std::string& f = fields[where[k]];
+      const int col = cols[where[k]];
+      size_t used = 0;
+      double x = 0;
+      try {
+        x = std::stod(f, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (f.empty() || used != f.size())
+        return fail(lineno, col, "'" + f + "' in column " + needed[k] + " is not a number.");
+      if (!std::isfinite(x))
+        return fail(lineno, col, "column " + needed[k] + " holds " + f +
+                                     "; remove the row or give a finite value.");
+      v[k] = x;
+    }
+    model::Sample s;
+    const int n = layout.NumJoints();
+    s.readings.resize(layout.NumReadings());
+    for (int k = 0; k < n + 2; ++k) s.readings[k] = v[k];
+    int k = n + 2;
+    if (readings_only) {
+      samples->push_back(s);
+      continue;
+    }
+    s.u_left = v[k++];
+    if (layout.left_dimensions == 2) s.v_left = v[k++];
+    s.u_right = v[k++];
+    if (layout.right_dimensions == 2) s.v_right = v[k++];
+    samples->push_back(s);
+  }
+  if (samples->empty())
+    return fail(lineno, 0, "the samples file has a header but no rows; add one row per configuration.");
+  return true;
+}
+
+bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
+                     const std::vector<model::Sample>& samples, std::string* error,
+                     const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
+  std::ostringstream out;
+  out << std::setprecision(17);
+  const std::vector<std::string> cols = SampleColumns(layout);
+  for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+  for (const auto& e : extra) out << "," << e.first;
+  out << "\n";
+  for (size_t r = 0; r < samples.size(); ++r) {
+    const model::Sample& s = samples[r];
+    for (int k = 0; k < s.readings.size(); ++k) out << (k ? "," : "") << s.readings[k];
+    out << "," << s.u_left;
+    if (layout.left_dimensions == 2) out << "," << s.v_left;
+    out << "," << s.u_right;
+    if (layout.right_dimensions == 2) out << "," << s.v_right;
+    for (const auto& e : extra) out << "," << e.second[r];
+    out << "\n";
+  }
+  return WriteFileAtomically(path, out.str(), error);
+}
+
+}  // namespace autocal::config

@@ -1,0 +1,38 @@
+// The pinhole camera of paper eqs. (3)–(4), with OpenCV's distortion.
+//
+// The camera frame is the paper's: it looks along −z and x runs with u. Image
+// coordinates are OpenCV pixels (u right, v down), so (DESIGN.md §3)
+//   u + u_off = −f·x/z,    v + v_off = +f·aspect·y/z,
+// i.e. f = f_x, aspect = f_y/f_x, u_off = −c_x, v_off = −c_y. Distortion
+// k1 k2 p1 p2 k3 acts in OpenCV's normalised coordinates (x/−z, y/z) exactly as in
+// cv::projectPoints. A point is in front of the camera when z < 0.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "model/rig.h"
+
+namespace autocal::model {
+
+using CameraJacobianPoint = Eigen::Matrix<double, 2, 3>;
+using CameraJacobianIntrinsics = Eigen::Matrix<double, 2, kNumCameraParams>;
+
+// Projects p (camera frame) with intrinsics `k` (kNumCameraParams values, in
+// CameraParam order). Returns false, leaving the outputs untouched, when p is
+// not in front of the camera. Jacobians are optional and come from the same
+// arithmetic as the value.
+bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
+             CameraJacobianPoint* d_point = nullptr,
+             CameraJacobianIntrinsics* d_intrinsics = nullptr);
+
+// The undistorted line of sight of eq. (9) in the camera frame,
+//   m = (u + u_off, −(v + v_off)/aspect, −f),
+// so that the paper's u_L = −R_L·m. For a one-dimensional camera pass v = 0
+// (v_off is fixed at 0 there, so the ray lies in the camera's x–z plane).
+// d_intrinsics receives ∂m/∂k.
+Eigen::Vector3d LineOfSight(const double* k, double u, double v,
+                            Eigen::Matrix<double, 3, kNumCameraParams>* d_intrinsics = nullptr);
+
+bool HasDistortion(const double* k);
+
+}  // namespace autocal::model

@@ -1,0 +1,220 @@
+#include "model/loop.h"
+
+#include <cmath>
+
+#include "model/camera.h"
+#include "model/check.h"
+
+namespace autocal::model {
+
+const char* ResidualKindName(ResidualKind k) { return k == ResidualKind::kImage ? "image" : "task"; }
+
+const char* EvalStatusMessage(EvalStatus s) {
+  switch (s) {
+    case EvalStatus::kOk:
+      return "ok";
+    case EvalStatus::kBehindLeft:
+      return "the tip is behind the left camera";
+    case EvalStatus::kBehindRight:
+      return "the tip is behind the right camera";
+    case EvalStatus::kParallelRays:
+      return "the two lines of sight are parallel, so the tip cannot be triangulated";
+  }
+  return "?";
+}
+
+LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) {
+  const int n = layout.NumJoints();
+  for (int j = 0; j <= n; ++j)
+    arm_.AppendLink(table_, "arm", j, layout.arm[j], j == 0 ? -1 : j - 1, false);
+  const int cam_right = n, cam_left = n + 1;
+  left_.AppendLink(table_, "head", 2, layout.head[2], cam_left, false);
+  left_.AppendLink(table_, "head", 3, layout.head[3], -1, false);
+  right_.AppendLink(table_, "head", 1, layout.head[1], cam_right, true);
+  right_.AppendLink(table_, "head", 0, layout.head[0], -1, true);
+  left_k_ = table_.CameraIndex("left", kF);
+  right_k_ = table_.CameraIndex("right", kF);
+}
+
+int LoopModel::ResidualSize(ResidualKind kind) const {
+  return kind == ResidualKind::kTask ? 3 : layout_.left_dimensions + layout_.right_dimensions;
+}
+
+Eigen::Isometry3d LoopModel::BaseFromTip(const double* params, const double* readings) const {
+  return arm_.Evaluate(params, readings);
+}
+Eigen::Isometry3d LoopModel::BaseFromLeft(const double* params, const double* readings) const {
+  return left_.Evaluate(params, readings);
+}
+Eigen::Isometry3d LoopModel::BaseFromRight(const double* params, const double* readings) const {
+  return right_.Evaluate(params, readings);
+}
+
+Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readings) const {
+  AUTOCAL_CHECK(readings.size() == layout_.NumReadings(), "readings of size " << readings.size());
+  Prediction out;
+  out.tip_in_base = BaseFromTip(params, readings.data()).translation();
+  out.tip_in_left = BaseFromLeft(params, readings.data()).inverse() * out.tip_in_base;
+  out.tip_in_right = BaseFromRight(params, readings.data()).inverse() * out.tip_in_base;
+  out.in_front_left = Project(params + left_k_, out.tip_in_left, &out.uv_left);
+  out.in_front_right = Project(params + right_k_, out.tip_in_right, &out.uv_right);
+  return out;
+}
+
+EvalStatus LoopModel::Evaluate(ResidualKind kind, const double* params, const Sample& sample,
+                               double* residual, double* jacobian, const int* column_of,
+                               int num_columns) const {
+  AUTOCAL_CHECK(sample.readings.size() == layout_.NumReadings(),
+                "sample with " << sample.readings.size() << " readings");
+  AUTOCAL_CHECK(!jacobian || column_of, "a Jacobian needs its column map");
+  if (jacobian) std::fill(jacobian, jacobian + ResidualSize(kind) * num_columns, 0.0);
+  return kind == ResidualKind::kImage
+             ? EvaluateImage(params, sample, residual, jacobian, column_of, num_columns)
+             : EvaluateTask(params, sample, residual, jacobian, column_of, num_columns);
+}
+
+namespace {
+
+// Scratch space reused across calls on the same thread (no allocation per sample).
+struct Scratch {
+  std::vector<FactorPose> arm, left, right;
+};
+Scratch& ThreadScratch() {
+  thread_local Scratch scratch;
+  return scratch;
+}
+
+}  // namespace
+
+EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, double* r, double* J,
+                                    const int* column_of, int nc) const {
+  Scratch& w = ThreadScratch();
+  const double* q = s.readings.data();
+  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr);
+  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr);
+  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr);
+  const Eigen::Vector3d tip = base_from_tip.translation();
+  const Eigen::Matrix3d left_from_base = base_from_left.linear().transpose();
+  const Eigen::Matrix3d right_from_base = base_from_right.linear().transpose();
+  const Eigen::Vector3d tip_left = left_from_base * (tip - base_from_left.translation());
+  const Eigen::Vector3d tip_right = right_from_base * (tip - base_from_right.translation());
+
+  Eigen::Vector2d uv_l, uv_r;
+  CameraJacobianPoint dl_point, dr_point;
+  CameraJacobianIntrinsics dl_k, dr_k;
+  if (!Project(params + left_k_, tip_left, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr))
+    return EvalStatus::kBehindLeft;
+  if (!Project(params + right_k_, tip_right, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr))
+    return EvalStatus::kBehindRight;
+
+  const int dl = layout_.left_dimensions, dr = layout_.right_dimensions;
+  const int row_r = dl;  // first row of the right camera
+  r[0] = uv_l[0] - s.u_left;
+  if (dl == 2) r[1] = uv_l[1] - s.v_left;
+  r[row_r] = uv_r[0] - s.u_right;
+  if (dr == 2) r[row_r + 1] = uv_r[1] - s.v_right;
+  if (!J) return EvalStatus::kOk;
+
+  auto put = [&](int param, const Eigen::Vector2d& d_left, const Eigen::Vector2d& d_right) {
+    const int c = column_of[param];
+    if (c < 0) return;
+    J[0 * nc + c] += d_left[0];
+    if (dl == 2) J[1 * nc + c] += d_left[1];
+    J[row_r * nc + c] += d_right[0];
+    if (dr == 2) J[(row_r + 1) * nc + c] += d_right[1];
+  };
+  // Arm parameters move the tip (eqs. 20–22) and so both projections.
+  const Eigen::Matrix<double, 2, 3> gl = dl_point * left_from_base;
+  const Eigen::Matrix<double, 2, 3> gr = dr_point * right_from_base;
+  for (const FactorPose& f : w.arm) {
+    if (column_of[f.param] < 0) continue;
+    const Eigen::Vector3d v = PointVelocity(f, tip);
+    put(f.param, gl * v, gr * v);
+  }
+  // Head parameters move one camera frame; the tip moves the opposite way in it.
+  for (const FactorPose& f : w.left) {
+    if (column_of[f.param] < 0) continue;
+    put(f.param, -(gl * PointVelocity(f, tip)), Eigen::Vector2d::Zero());
+  }
+  for (const FactorPose& f : w.right) {
+    if (column_of[f.param] < 0) continue;
+    put(f.param, Eigen::Vector2d::Zero(), -(gr * PointVelocity(f, tip)));
+  }
+  for (int k = 0; k < kNumCameraParams; ++k) {
+    put(left_k_ + k, dl_k.col(k), Eigen::Vector2d::Zero());
+    put(right_k_ + k, Eigen::Vector2d::Zero(), dr_k.col(k));
+  }
+  return EvalStatus::kOk;
+}
+
+EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double* r, double* J,
+                                   const int* column_of, int nc) const {
+  Scratch& w = ThreadScratch();
+  const double* q = s.readings.data();
+  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr);
+  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr);
+  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr);
+  const Eigen::Vector3d x_arm = base_from_tip.translation();  // x̂, eq. (2)
+  const Eigen::Vector3d l = base_from_left.translation();     // eq. (8)
+  const Eigen::Vector3d rr = base_from_right.translation();
+  const Eigen::Matrix3d& R_L = base_from_left.linear();
+  const Eigen::Matrix3d& R_R = base_from_right.linear();
+
+  Eigen::Matrix<double, 3, kNumCameraParams> dm_l, dm_r;
+  const double v_l = layout_.left_dimensions == 2 ? s.v_left : 0.0;
+  const double v_r = layout_.right_dimensions == 2 ? s.v_right : 0.0;
+  const Eigen::Vector3d m_l = LineOfSight(params + left_k_, s.u_left, v_l, J ? &dm_l : nullptr);
+  const Eigen::Vector3d m_r = LineOfSight(params + right_k_, s.u_right, v_r, J ? &dm_r : nullptr);
+  const Eigen::Vector3d u_L = -R_L * m_l;  // eq. (9)
+  const Eigen::Vector3d u_R = -R_R * m_r;  // eq. (10)
+  const Eigen::Vector3d p = rr - l;        // left focal point → right focal point, eq. (7)
+
+  // Eq. (12): c = (u_R×u_L)·(u_R×p) / |u_R×u_L|².
+  const Eigen::Vector3d n = u_R.cross(u_L);
+  const Eigen::Vector3d urp = u_R.cross(p);
+  const double D = n.squaredNorm();
+  if (!(D > 1e-300)) return EvalStatus::kParallelRays;
+  const double c = n.dot(urp) / D;
+  const Eigen::Vector3d x_cam = l + c * u_L;  // x̃, eq. (11)
+  const Eigen::Vector3d delta = x_cam - x_arm;  // Δx, eq. (13)
+  for (int i = 0; i < 3; ++i) r[i] = delta[i];
+  if (!J) return EvalStatus::kOk;
+
+  // Variation of x̃ for given variations of l, r, u_L, u_R (the product rule on
+  // eqs. 11–12; the paper's eqs. 25–27 are the special cases it lists).
+  auto d_camera = [&](const Eigen::Vector3d& dl, const Eigen::Vector3d& dr,
+                      const Eigen::Vector3d& du_l, const Eigen::Vector3d& du_r) {
+    const Eigen::Vector3d dp = dr - dl;
+    const Eigen::Vector3d dn = du_r.cross(u_L) + u_R.cross(du_l);
+    const double dN = dn.dot(urp) + n.dot(du_r.cross(p) + u_R.cross(dp));
+    const double dD = 2.0 * n.dot(dn);
+    const double dc = (dN - c * dD) / D;
+    return Eigen::Vector3d(dl + dc * u_L + c * du_l);
+  };
+  auto put = [&](int param, const Eigen::Vector3d& d) {
+    const int col = column_of[param];
+    if (col < 0) return;
+    for (int i = 0; i < 3; ++i) J[i * nc + col] += d[i];
+  };
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  for (const FactorPose& f : w.arm) {
+    if (column_of[f.param] >= 0) put(f.param, -PointVelocity(f, x_arm));
+  }
+  for (const FactorPose& f : w.left) {
+    if (column_of[f.param] < 0) continue;
+    put(f.param, d_camera(PointVelocity(f, l), zero, AngularVelocity(f).cross(u_L), zero));
+  }
+  for (const FactorPose& f : w.right) {
+    if (column_of[f.param] < 0) continue;
+    put(f.param, d_camera(zero, PointVelocity(f, rr), zero, AngularVelocity(f).cross(u_R)));
+  }
+  for (int k = 0; k < kNumCameraParams; ++k) {
+    if (column_of[left_k_ + k] >= 0)
+      put(left_k_ + k, d_camera(zero, zero, -R_L * dm_l.col(k), zero));
+    if (column_of[right_k_ + k] >= 0)
+      put(right_k_ + k, d_camera(zero, zero, zero, -R_R * dm_r.col(k)));
+  }
+  return EvalStatus::kOk;
+}
+
+}  // namespace autocal::model

@@ -1,0 +1,104 @@
+#include "model/rig.h"
+
+#include "model/check.h"
+
+namespace autocal::model {
+
+const char* ConventionName(Convention c) { return c == Convention::kDH ? "dh" : "hayati"; }
+
+std::optional<Convention> ParseConvention(const std::string& name) {
+  if (name == "dh") return Convention::kDH;
+  if (name == "hayati") return Convention::kHayati;
+  return std::nullopt;
+}
+
+const std::vector<std::string>& LinkParameterNames(Convention c) {
+  static const std::vector<std::string> dh{"theta_off", "s", "a", "alpha"};
+  static const std::vector<std::string> hayati{"theta_off", "a", "alpha", "beta"};
+  return c == Convention::kDH ? dh : hayati;
+}
+
+const std::vector<std::string>& CameraParameterNames() {
+  static const std::vector<std::string> names{"f",  "aspect", "u_off", "v_off", "k1",
+                                              "k2", "p1",     "p2",    "k3"};
+  return names;
+}
+
+ParameterTable::ParameterTable(const RigLayout& layout) {
+  AUTOCAL_CHECK(!layout.arm.empty(), "an arm has at least the base link A0");
+  auto add_link = [this](const std::string& chain, int j, Convention c) {
+    for (const std::string& p : LinkParameterNames(c)) {
+      Parameter param;
+      param.name = chain + "." + std::to_string(j) + "." + p;
+      param.is_length = (p == "s" || p == "a");
+      params_.push_back(param);
+    }
+  };
+  for (int j = 0; j < static_cast<int>(layout.arm.size()); ++j) add_link("arm", j, layout.arm[j]);
+  for (int j = 0; j < 4; ++j) add_link("head", j, layout.head[j]);
+  for (const char* cam : {"left", "right"}) {
+    for (const std::string& p : CameraParameterNames()) {
+      Parameter param;
+      param.name = std::string(cam) + "." + p;
+      if (p == "aspect") param.value = 1.0;
+      params_.push_back(param);
+    }
+  }
+  for (int i = 0; i < size(); ++i) index_[params_[i].name] = i;
+}
+
+int ParameterTable::Find(const std::string& name) const {
+  auto it = index_.find(name);
+  return it == index_.end() ? -1 : it->second;
+}
+
+int ParameterTable::LinkIndex(const std::string& chain, int link, const std::string& param) const {
+  return Find(chain + "." + std::to_string(link) + "." + param);
+}
+
+int ParameterTable::CameraIndex(const std::string& camera, CameraParam p) const {
+  const int i = Find(camera + "." + CameraParameterNames()[p]);
+  AUTOCAL_CHECK(i >= 0, "no camera named " << camera);
+  return i;
+}
+
+Eigen::VectorXd ParameterTable::Values() const {
+  Eigen::VectorXd v(size());
+  for (int i = 0; i < size(); ++i) v[i] = params_[i].value;
+  return v;
+}
+
+void ParameterTable::SetValues(const Eigen::VectorXd& values) {
+  AUTOCAL_CHECK(values.size() == size(), "value vector of size " << values.size());
+  for (int i = 0; i < size(); ++i) params_[i].value = values[i];
+}
+
+std::vector<int> ParameterTable::FreeIndices() const {
+  std::vector<int> free;
+  for (int i = 0; i < size(); ++i)
+    if (params_[i].free) free.push_back(i);
+  return free;
+}
+
+int ParameterTable::NumFree() const { return static_cast<int>(FreeIndices().size()); }
+
+std::vector<std::string> ForbiddenFree(const Rig& rig) {
+  std::vector<std::string> names;
+  auto check = [&](const std::string& name) {
+    const int i = rig.params.Find(name);
+    if (i >= 0 && rig.params[i].free) names.push_back(name);
+  };
+  check("head.3.a");
+  check("head.3.alpha");
+  if (rig.layout.left_dimensions == 1) {
+    check("left.aspect");
+    check("left.v_off");
+  }
+  if (rig.layout.right_dimensions == 1) {
+    check("right.aspect");
+    check("right.v_off");
+  }
+  return names;
+}
+
+}  // namespace autocal::model

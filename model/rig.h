@@ -1,0 +1,99 @@
+// The rig: which links the arm and the head have, which convention each uses,
+// the cameras' dimensions, and the named parameter table with free/fixed flags.
+//
+// Conventions (DESIGN.md §3, paper §2):
+//   D-H link    A = Rot(z,θ) Trans(z,s) Trans(x,a) Rot(x,α)        (eq. before (1))
+//   Hayati link A = Rot(z,θ) Trans(x,a) Rot(x,α) Rot(y,β)
+// with θ = reading + theta_off for jointed links and θ = theta_off otherwise.
+// Arm: arm.0 is the constant base link A0, arm.1..arm.N follow joints 1..N; the
+// tracked point P is the origin of the last frame (eq. 2). Head: right camera
+// →Ã0→ frame 0 →Ã1(θ_R)→ frame 1 = arm base →Ã2(θ_L)→ frame 2 →Ã3→ left camera
+// (eqs. 5–6); head.3.a and head.3.alpha are redundant and always fixed at 0.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace autocal::model {
+
+enum class Convention { kDH, kHayati };
+
+const char* ConventionName(Convention c);  // "dh" or "hayati"
+std::optional<Convention> ParseConvention(const std::string& name);
+
+// The parameter names a link of a convention has, in table order.
+const std::vector<std::string>& LinkParameterNames(Convention c);
+// The intrinsic parameter names of a camera, in table order (DESIGN.md §3).
+const std::vector<std::string>& CameraParameterNames();
+
+// Index of each intrinsic inside a camera's block of the table.
+enum CameraParam { kF = 0, kAspect, kUOff, kVOff, kK1, kK2, kP1, kP2, kK3, kNumCameraParams };
+
+struct Parameter {
+  std::string name;   // e.g. "arm.1.theta_off"
+  double value = 0.0; // radians or the config's length unit; pixels for intrinsics
+  bool free = false;
+  bool is_length = false;  // s, a, or a head/arm length: scales with the rig
+};
+
+// The topology of a rig: everything except the parameter values.
+struct RigLayout {
+  std::vector<Convention> arm;                  // arm.0 (A0) .. arm.N
+  std::array<Convention, 4> head{Convention::kDH, Convention::kDH, Convention::kDH,
+                                 Convention::kDH};
+  int left_dimensions = 2;   // 1: only u is measured; 2: u and v
+  int right_dimensions = 2;
+
+  int NumJoints() const { return static_cast<int>(arm.size()) - 1; }
+  // Readings per sample: joint_1..joint_N, cam_right, cam_left.
+  int NumReadings() const { return NumJoints() + 2; }
+};
+
+// The named parameter table of a layout. Order: arm.0..arm.N, head.0..head.3
+// (each with its convention's names), then left.*, right.*.
+class ParameterTable {
+ public:
+  ParameterTable() = default;
+  explicit ParameterTable(const RigLayout& layout);
+
+  int size() const { return static_cast<int>(params_.size()); }
+  const Parameter& operator[](int i) const { return params_[i]; }
+  Parameter& operator[](int i) { return params_[i]; }
+  const std::vector<Parameter>& all() const { return params_; }
+
+  // Index of a name, or -1.
+  int Find(const std::string& name) const;
+  // Index of a link parameter ("arm", 2, "a"), or -1 when the link lacks it.
+  int LinkIndex(const std::string& chain, int link, const std::string& param) const;
+  int CameraIndex(const std::string& camera, CameraParam p) const;
+
+  Eigen::VectorXd Values() const;
+  void SetValues(const Eigen::VectorXd& values);
+  std::vector<int> FreeIndices() const;
+  int NumFree() const;
+
+ private:
+  std::vector<Parameter> params_;
+  std::unordered_map<std::string, int> index_;
+};
+
+// A rig: layout plus its parameter table.
+struct Rig {
+  RigLayout layout;
+  ParameterTable params;
+
+  Rig() = default;
+  explicit Rig(RigLayout l) : layout(std::move(l)), params(layout) {}
+};
+
+// Parameters that the conventions make redundant and that must stay fixed
+// (head.3.a, head.3.alpha; aspect and v_off of one-dimensional cameras).
+// Returns the names among the free ones, empty when the free set is allowed.
+std::vector<std::string> ForbiddenFree(const Rig& rig);
+
+}  // namespace autocal::model

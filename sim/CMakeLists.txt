@@ -1,0 +1,3 @@
+add_library(autocal_sim samples.cc)
+add_library(autocal::sim ALIAS autocal_sim)
+target_link_libraries(autocal_sim PUBLIC autocal::model Eigen3::Eigen)

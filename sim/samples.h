@@ -1,0 +1,40 @@
+// Simulated samples: configurations from a grid or a list, the true rig's
+// noise-free image coordinates of the tip, and Gaussian pixel noise from a seed.
+// (Rendered video comes on top of this in a later layer of sim/.)
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/loop.h"
+#include "model/rig.h"
+
+namespace autocal::sim {
+
+// Cartesian product of per-reading value lists; axis k is reading k
+// (joint_1..joint_N, cam_right, cam_left). The last reading varies fastest.
+std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<double>>& axes);
+
+struct NoiseOptions {
+  double sigma = 0.0;      // standard deviation of each image coordinate (image units)
+  std::uint64_t seed = 1;  // same seed, same samples
+};
+
+struct SimulatedSample {
+  model::Sample sample;
+  bool visible = true;  // tip in front of both cameras
+};
+
+// Noise-free projections of the true rig at each configuration, plus noise.
+// Configurations whose tip is behind a camera are flagged not visible.
+std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,
+                                             const std::vector<Eigen::VectorXd>& configurations,
+                                             const NoiseOptions& noise);
+
+// The samples of the visible configurations only.
+std::vector<model::Sample> VisibleSamples(const std::vector<SimulatedSample>& simulated);
+
+}  // namespace autocal::sim

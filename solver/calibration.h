@@ -1,0 +1,82 @@
+// Calibration of a rig from samples: the closed-loop least-squares problem over
+// the free parameters, solved by Levenberg–Marquardt (eqs. 18–19), with the
+// covariance (CᵀC)⁻¹σ̂² and the guard against the task-space collapse
+// (DESIGN.md §4: eq. 13 is zero for f → ∞ and all lengths → 0, whatever the data).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/loop.h"
+#include "model/rig.h"
+#include "solver/lm.h"
+#include "solver/problem.h"
+
+namespace autocal::solver {
+
+// The loop residual of every sample as a least-squares problem in the free
+// parameters of a rig.
+class CalibrationProblem final : public LeastSquaresProblem {
+ public:
+  CalibrationProblem(const model::LoopModel& model, const model::ParameterTable& table,
+                     const std::vector<model::Sample>& samples, model::ResidualKind kind);
+
+  int NumParameters() const override { return static_cast<int>(free_.size()); }
+  int NumBlocks() const override { return static_cast<int>(samples_.size()); }
+  int BlockSize() const override { return model_.ResidualSize(kind_); }
+  bool EvaluateBlock(int block, const Eigen::VectorXd& x, double* residual,
+                     double* jacobian) const override;
+
+  Eigen::VectorXd FreeValues() const;                        // x from the table
+  Eigen::VectorXd FullValues(const Eigen::VectorXd& x) const;  // table values with x
+  const std::vector<int>& free() const { return free_; }
+  // The first sample the model cannot evaluate at x, with the reason; −1 if none.
+  int FirstInvalidSample(const Eigen::VectorXd& x, std::string* reason) const;
+
+ private:
+  const model::LoopModel& model_;
+  Eigen::VectorXd full_;
+  std::vector<int> free_;
+  std::vector<int> column_of_;
+  const std::vector<model::Sample>& samples_;
+  model::ResidualKind kind_;
+};
+
+struct CalibrationOptions {
+  model::ResidualKind residual = model::ResidualKind::kImage;  // image space: no collapse
+  Options solver;
+  // Task-space collapse guard: stop when the free lengths shrink below this
+  // fraction of their start (as a norm) or a free focal length grows beyond its
+  // start divided by it.
+  double collapse_ratio = 0.2;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct CalibrationResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  model::Rig rig;                  // the estimate (start values where not free)
+  std::vector<int> free;           // indices into rig.params
+  Eigen::VectorXd std_dev;         // per table entry; NaN where fixed or undetermined
+  Eigen::MatrixXd covariance;      // free × free, (CᵀC)⁻¹σ̂²
+  double initial_cost = 0, final_cost = 0;
+  int iterations = 0;
+  std::vector<double> cost_history;
+  int num_residuals = 0;
+  double rms = 0;                  // sqrt(Σr²/N), residual units (px or length)
+  double sigma = 0;                // σ̂ = sqrt(Σr²/(N − n))
+  model::ResidualKind residual = model::ResidualKind::kImage;
+  bool IsSolutionUsable() const { return status == Status::kConverged; }
+};
+
+CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
+                            const CalibrationOptions& options);
+
+// Covariance (JᵀJ)⁻¹σ̂² of the free parameters, computed in column-scaled
+// variables; false (and NaN) when JᵀJ is numerically singular.
+bool Covariance(const Eigen::MatrixXd& jtj, double sigma2, Eigen::MatrixXd* covariance);
+
+}  // namespace autocal::solver

@@ -1,0 +1,163 @@
+#include "solver/identifiability.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/SVD>
+
+#include "solver/calibration.h"
+
+namespace autocal::solver {
+
+namespace {
+
+std::string JoinNames(const std::vector<std::pair<std::string, double>>& members) {
+  std::ostringstream out;
+  for (size_t i = 0; i < members.size(); ++i) {
+    if (i) out << ", ";
+    out << members[i].first << " (" << std::showpos << std::fixed << std::setprecision(2)
+        << members[i].second << std::noshowpos << ")";
+  }
+  return out.str();
+}
+
+}  // namespace
+
+IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
+                                             const std::vector<model::Sample>& samples,
+                                             model::ResidualKind kind,
+                                             const IdentifiabilityOptions& options) {
+  IdentifiabilityReport report;
+  const model::LoopModel model(rig.layout);
+  CalibrationProblem problem(model, rig.params, samples, kind);
+  report.num_free = problem.NumParameters();
+  report.num_residuals = problem.NumBlocks() * problem.BlockSize();
+  if (report.num_free == 0) {
+    report.evaluated = true;
+    report.message = "No parameter is free; there is nothing to identify.";
+    return report;
+  }
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  const Eigen::VectorXd x = problem.FreeValues();
+  if (!StackResiduals(problem, x, &r, &J)) {
+    std::string reason;
+    const int bad = problem.FirstInvalidSample(x, &reason);
+    std::ostringstream msg;
+    msg << "The model cannot be evaluated at sample " << bad + 1 << " (" << reason
+        << "), so identifiability could not be analysed; correct the nominal rig.";
+    report.message = msg.str();
+    return report;
+  }
+  report.evaluated = true;
+  const int n = report.num_free;
+  const std::vector<int>& free = problem.free();
+
+  // Column scaling; a column that is zero (to rounding) is its own report.
+  Eigen::VectorXd norms = J.colwise().norm().transpose();
+  const double max_norm = norms.maxCoeff();
+  for (int c = 0; c < n; ++c) {
+    if (!(norms[c] > max_norm * 1e-13)) {
+      report.zero_columns.push_back(rig.params[free[c]].name);
+      norms[c] = 1.0;  // leave it in; its singular value will be ~0
+    }
+  }
+  const Eigen::MatrixXd scaled = J * norms.cwiseInverse().asDiagonal();
+
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  Eigen::BDCSVD<Eigen::MatrixXd> raw_svd(J);
+  const Eigen::VectorXd raw = raw_svd.singularValues();
+  report.singular_values.assign(sv.data(), sv.data() + sv.size());
+  const double smax = sv.size() ? sv[0] : 0.0;
+  report.condition_number = sv.size() && sv[sv.size() - 1] > 0
+                                ? smax / sv[sv.size() - 1]
+                                : std::numeric_limits<double>::infinity();
+  report.raw_condition_number = raw.size() && raw[raw.size() - 1] > 0
+                                    ? raw[0] / raw[raw.size() - 1]
+                                    : std::numeric_limits<double>::infinity();
+  // The scale direction of eq. (29): every free length in proportion to its value.
+  Eigen::VectorXd scale_dir = Eigen::VectorXd::Zero(n);
+  for (int c = 0; c < n; ++c)
+    if (rig.params[free[c]].is_length) scale_dir[c] = x[c] * norms[c];
+  if (scale_dir.norm() > 0) scale_dir.normalize();
+
+  report.rank = 0;
+  for (int i = 0; i < sv.size(); ++i) {
+    const double rel = smax > 0 ? sv[i] / smax : 0.0;
+    if (rel > options.null_threshold) ++report.rank;
+  }
+  for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i) {
+    const double rel = smax > 0 ? sv[i] / smax : 0.0;
+    if (rel > options.weak_threshold) break;
+    Direction d;
+    d.relative_singular_value = rel;
+    d.null = rel <= options.null_threshold;
+    Eigen::VectorXd v = svd.matrixV().col(i);
+    Eigen::Index big;
+    v.cwiseAbs().maxCoeff(&big);
+    if (v[big] < 0) v = -v;
+    d.is_scale = scale_dir.norm() > 0 && std::abs(v.dot(scale_dir)) > 0.99;
+    std::vector<int> order(n);
+    for (int c = 0; c < n; ++c) order[c] = c;
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return std::abs(v[a]) > std::abs(v[b]); });
+    for (int c : order)
+      if (std::abs(v[c]) >= options.member_threshold)
+        d.members.emplace_back(rig.params[free[c]].name, v[c]);
+    report.directions.push_back(d);
+  }
+
+  std::ostringstream msg;
+  if (report.Identifiable() && report.directions.empty()) {
+    msg << "All " << n << " free parameters are identifiable from these configurations (rank "
+        << report.rank << " of " << n << ", condition number " << std::setprecision(3)
+        << report.condition_number << ").";
+  } else if (report.Identifiable()) {
+    msg << "All " << n << " free parameters are identifiable, but " << report.directions.size()
+        << " direction(s) are weak (condition number " << std::setprecision(3)
+        << report.condition_number << "); their parameters will have large std.";
+  } else {
+    msg << "Not identifiable: rank " << report.rank << " of " << n << " free parameters.";
+    for (const std::string& z : report.zero_columns)
+      msg << " " << z << " changes no residual with these configurations; fix it or add "
+          << "configurations that move it.";
+    for (const Direction& d : report.directions) {
+      if (!d.null) continue;
+      if (d.is_scale) {
+        msg << " The overall scale is free (all lengths together: " << JoinNames(d.members)
+            << "); fix one length to set the unit (paper eq. 29).";
+      } else {
+        msg << " These move together without changing any residual: " << JoinNames(d.members)
+            << "; fix one of them, or change a link's convention (D-H to Hayati for parallel axes).";
+      }
+    }
+  }
+  report.message = msg.str();
+  return report;
+}
+
+std::string FormatReport(const IdentifiabilityReport& report) {
+  std::ostringstream out;
+  out << report.message << "\n";
+  if (!report.evaluated || report.num_free == 0) return out.str();
+  out << "  free parameters " << report.num_free << ", residuals " << report.num_residuals
+      << ", rank " << report.rank << ", condition number (scaled columns) "
+      << std::setprecision(3) << report.condition_number << ", unscaled "
+      << report.raw_condition_number << "\n";
+  out << "  relative singular values:";
+  const double smax = report.singular_values.empty() ? 1.0 : report.singular_values[0];
+  for (double s : report.singular_values) out << " " << std::setprecision(2) << s / smax;
+  out << "\n";
+  for (const Direction& d : report.directions) {
+    out << "  " << (d.null ? "null" : "weak") << " direction (σ/σmax = " << std::setprecision(2)
+        << d.relative_singular_value << ")" << (d.is_scale ? " [overall scale]" : "") << ": "
+        << JoinNames(d.members) << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace autocal::solver

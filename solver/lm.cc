@@ -1,0 +1,288 @@
+#include "solver/lm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include <Eigen/Cholesky>
+
+namespace autocal::solver {
+
+const char* StatusName(Status s) {
+  switch (s) {
+    case Status::kConverged:
+      return "converged";
+    case Status::kMaxIterations:
+      return "max_iterations";
+    case Status::kDegenerate:
+      return "degenerate";
+    case Status::kNumericalFailure:
+      return "numerical_failure";
+    case Status::kInvalidInput:
+      return "invalid_input";
+  }
+  return "?";
+}
+
+bool Options::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be at least 1");
+  if (!(function_tolerance >= 0)) return fail("function_tolerance must be ≥ 0");
+  if (!(gradient_tolerance >= 0)) return fail("gradient_tolerance must be ≥ 0");
+  if (!(parameter_tolerance >= 0)) return fail("parameter_tolerance must be ≥ 0");
+  if (!(initial_damping > 0)) return fail("initial_damping must be > 0");
+  if (!(max_damping > initial_damping)) return fail("max_damping must exceed initial_damping");
+  if (!(min_relative_decrease > 0 && min_relative_decrease < 1))
+    return fail("min_relative_decrease must lie in (0, 1)");
+  if (!(min_diagonal > 0)) return fail("min_diagonal must be > 0");
+  if (num_threads < 1) return fail("num_threads must be at least 1");
+  if (min_blocks_per_thread < 1) return fail("min_blocks_per_thread must be at least 1");
+  return true;
+}
+
+bool StackResiduals(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
+                    Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
+  const int m = problem.NumBlocks(), k = problem.BlockSize(), n = problem.NumParameters();
+  residuals->resize(m * k);
+  if (jacobian) jacobian->resize(m * k, n);
+  RowMajorMatrix block(k, n);
+  for (int i = 0; i < m; ++i) {
+    if (!problem.EvaluateBlock(i, x, residuals->data() + i * k, jacobian ? block.data() : nullptr))
+      return false;
+    if (jacobian) jacobian->middleRows(i * k, k) = block;
+  }
+  return residuals->allFinite() && (!jacobian || jacobian->allFinite());
+}
+
+namespace {
+
+// Accumulates the normal equations of blocks [begin, end) in chunks, so that
+// JᵀJ grows by matrix products rather than one rank-k update per block.
+struct Partial {
+  double cost = 0.0;
+  Eigen::MatrixXd jtj;
+  Eigen::VectorXd jtr;
+  bool ok = true;
+};
+
+void Accumulate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, int begin, int end,
+                bool with_jacobian, Partial* out) {
+  constexpr int kChunk = 64;
+  const int k = problem.BlockSize(), n = problem.NumParameters();
+  if (with_jacobian) {
+    out->jtj.setZero(n, n);
+    out->jtr.setZero(n);
+  }
+  RowMajorMatrix jc(kChunk * k, n);
+  Eigen::VectorXd rc(kChunk * k);
+  for (int start = begin; start < end; start += kChunk) {
+    const int count = std::min(kChunk, end - start);
+    for (int i = 0; i < count; ++i) {
+      double* J = with_jacobian ? jc.data() + i * k * n : nullptr;
+      if (!problem.EvaluateBlock(start + i, x, rc.data() + i * k, J)) {
+        out->ok = false;
+        return;
+      }
+    }
+    const auto r = rc.head(count * k);
+    if (!r.allFinite()) {
+      out->ok = false;
+      return;
+    }
+    out->cost += 0.5 * r.squaredNorm();
+    if (with_jacobian) {
+      const auto J = jc.topRows(count * k);
+      out->jtj.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+      out->jtr.noalias() += J.transpose() * r;
+    }
+  }
+}
+
+bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
+              bool with_jacobian, double* cost, Eigen::MatrixXd* jtj, Eigen::VectorXd* jtr) {
+  const int m = problem.NumBlocks();
+  const int threads =
+      std::max(1, std::min(options.num_threads, m / std::max(1, options.min_blocks_per_thread)));
+  std::vector<Partial> parts(threads);
+  if (threads == 1) {
+    Accumulate(problem, x, 0, m, with_jacobian, &parts[0]);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) {
+      const int begin = static_cast<int>(static_cast<long>(m) * t / threads);
+      const int end = static_cast<int>(static_cast<long>(m) * (t + 1) / threads);
+      pool.emplace_back(Accumulate, std::cref(problem), std::cref(x), begin, end, with_jacobian,
+                        &parts[t]);
+    }
+    for (auto& th : pool) th.join();
+  }
+  *cost = 0.0;
+  for (const Partial& p : parts) {
+    if (!p.ok) return false;
+    *cost += p.cost;
+  }
+  if (with_jacobian) {
+    *jtj = parts[0].jtj;
+    *jtr = parts[0].jtr;
+    for (int t = 1; t < threads; ++t) {
+      *jtj += parts[t].jtj;
+      *jtr += parts[t].jtr;
+    }
+    *jtj = jtj->selfadjointView<Eigen::Lower>();
+    if (!jtj->allFinite() || !jtr->allFinite()) return false;
+  }
+  return std::isfinite(*cost);
+}
+
+std::string Sentence(const std::string& what, int iterations, double cost) {
+  std::ostringstream out;
+  out << what << " after " << iterations << " iterations (final cost " << cost << ").";
+  return out.str();
+}
+
+}  // namespace
+
+bool Linearize(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
+               const Options& options, double* cost, Eigen::MatrixXd* jtj, Eigen::VectorXd* jtr) {
+  return Evaluate(problem, x, options, true, cost, jtj, jtr);
+}
+
+bool EvaluateCost(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
+                  const Options& options, double* cost) {
+  return Evaluate(problem, x, options, false, cost, nullptr, nullptr);
+}
+
+Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
+              const Options& options, const IterationCallback& callback) {
+  Summary s;
+  s.x = x0;
+  std::string error;
+  if (!options.IsValid(&error)) {
+    s.message = "Invalid solver options: " + error + ".";
+    return s;
+  }
+  const int n = problem.NumParameters();
+  if (x0.size() != n) {
+    s.message = "The start vector has the wrong size.";
+    return s;
+  }
+  if (n == 0) {
+    s.message = "There are no free parameters to estimate.";
+    return s;
+  }
+  if (problem.NumBlocks() * problem.BlockSize() < n) {
+    std::ostringstream out;
+    out << "There are fewer residuals (" << problem.NumBlocks() * problem.BlockSize()
+        << ") than free parameters (" << n << "); add configurations or fix parameters.";
+    s.message = out.str();
+    return s;
+  }
+
+  Eigen::VectorXd x = x0, g;
+  Eigen::MatrixXd H;
+  double cost = 0.0;
+  if (!Linearize(problem, x, options, &cost, &H, &g)) {
+    s.status = Status::kNumericalFailure;
+    s.message = "The model cannot be evaluated at the start values (a tip behind a camera, "
+                "parallel lines of sight, or a non-finite value); check the nominal rig.";
+    return s;
+  }
+  s.initial_cost = cost;
+  s.cost_history.push_back(cost);
+
+  double lambda = options.initial_damping, nu = 2.0;
+  s.status = Status::kMaxIterations;
+  for (int iter = 1; iter <= options.max_iterations; ++iter) {
+    s.iterations = iter;
+    if (cost == 0.0) {
+      s.status = Status::kConverged;
+      s.message = Sentence("Converged: the residual is exactly zero", iter - 1, cost);
+      break;
+    }
+    const Eigen::VectorXd diag =
+        H.diagonal().cwiseMax(options.min_diagonal * std::max(1.0, H.diagonal().maxCoeff()));
+    // Gradient test in the scaled variables, where every column of J has unit
+    // norm: max_i |J_iᵀr|/‖J_i‖ ≤ tol·‖r‖, i.e. r is orthogonal to each column
+    // to within an angle of tol. Independent of the units of r and x.
+    const Eigen::VectorXd scaled_gradient = g.array() / diag.array().sqrt();
+    if (scaled_gradient.cwiseAbs().maxCoeff() <= options.gradient_tolerance * std::sqrt(2.0 * cost)) {
+      s.status = Status::kConverged;
+      s.message = Sentence("Converged: the gradient vanished", iter - 1, cost);
+      break;
+    }
+    Eigen::MatrixXd A = H;
+    A.diagonal() += lambda * diag;
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    Eigen::VectorXd step;
+    bool solved = ldlt.info() == Eigen::Success && ldlt.isPositive();
+    if (solved) {
+      step = -ldlt.solve(g);
+      solved = step.allFinite();
+    }
+    if (solved && step.norm() <= options.parameter_tolerance *
+                                     (x.norm() + options.parameter_tolerance)) {
+      s.status = Status::kConverged;
+      s.message = Sentence("Converged: the parameter step fell below the tolerance", iter - 1, cost);
+      break;
+    }
+    double new_cost = 0.0;
+    double rho = -1.0;
+    Eigen::VectorXd x_new;
+    if (solved) {
+      x_new = x + step;
+      // Reduction predicted by the linear model: −(gᵀδ + ½δᵀHδ).
+      const double predicted = -(g.dot(step) + 0.5 * step.dot(H * step));
+      if (EvaluateCost(problem, x_new, options, &new_cost) && predicted > 0)
+        rho = (cost - new_cost) / predicted;
+    }
+    if (rho >= options.min_relative_decrease) {
+      const double decrease = cost - new_cost;
+      x = x_new;
+      if (!Linearize(problem, x, options, &cost, &H, &g)) {
+        s.status = Status::kNumericalFailure;
+        s.message = "The model could not be linearised at an accepted step.";
+        break;
+      }
+      ++s.accepted_steps;
+      s.cost_history.push_back(cost);
+      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+      nu = 2.0;
+      if (callback) {
+        IterationInfo info{iter, cost, lambda, &x};
+        if (!callback(info)) {
+          s.status = Status::kDegenerate;
+          s.message = "Stopped by a degeneracy guard.";
+          break;
+        }
+      }
+      if (decrease <= options.function_tolerance * (cost + decrease)) {
+        s.status = Status::kConverged;
+        s.message = Sentence("Converged: the relative cost decrease fell below the tolerance",
+                             iter, cost);
+        break;
+      }
+    } else {
+      lambda *= nu;
+      nu *= 2.0;
+      if (lambda > options.max_damping) {
+        s.status = Status::kConverged;
+        s.message = Sentence("Converged: no step reduces the cost further at this precision",
+                             iter, cost);
+        break;
+      }
+    }
+  }
+  if (s.status == Status::kMaxIterations)
+    s.message = Sentence("Stopped at the iteration limit without meeting a tolerance",
+                         s.iterations, cost);
+  s.x = x;
+  s.final_cost = cost;
+  s.normal_matrix = H;
+  return s;
+}
+
+}  // namespace autocal::solver

@@ -1,0 +1,31 @@
+// A nonlinear least-squares problem as the solver sees it: m blocks of equal
+// size (one block per configuration), each with a residual and its Jacobian
+// with respect to the n free parameters. The cost is ½·Σ‖r_i‖² (paper eq. 18's
+// criterion with λ = 0).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace autocal::solver {
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+class LeastSquaresProblem {
+ public:
+  virtual ~LeastSquaresProblem() = default;
+  virtual int NumParameters() const = 0;
+  virtual int NumBlocks() const = 0;
+  virtual int BlockSize() const = 0;
+  // Residual (BlockSize values) and, when `jacobian` is not null, its Jacobian
+  // (BlockSize × NumParameters, row-major) at x. Returns false when x is outside
+  // the model's domain for this block (e.g. the tip behind a camera).
+  virtual bool EvaluateBlock(int block, const Eigen::VectorXd& x, double* residual,
+                             double* jacobian) const = 0;
+};
+
+// All blocks stacked: r (m·k) and J (m·k × n). For analysis, not the solver's hot
+// path. Returns false if any block is outside the domain.
+bool StackResiduals(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
+                    Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian);
+
+}  // namespace autocal::solver
