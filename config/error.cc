@@ -42,7 +42,13 @@ std::string DidYouMean(const std::string& word, const std::vector<std::string>& 
     if (d < best_d) best_d = d, best = c;
   }
   const int limit = std::max(2, static_cast<int>(word.size()) / 3);
-  if (best.empty() || best_d > limit) return "";
+  if (best.empty()) return "";
+  if (best_d > limit) {
+    // A truncated name (arm.0.theta for arm.0.theta_off) is still worth a hint.
+    for (const std::string& c : candidates)
+      if (word.size() >= 3 && c.compare(0, word.size(), word) == 0) return " (did you mean '" + c + "'?)";
+    return "";
+  }
   return " (did you mean '" + best + "'?)";
 }
 

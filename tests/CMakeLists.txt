@@ -1,1 +1,25 @@
+include(GoogleTest)
 
+# One executable per layer; tests are named <layer>/<what> (STYLE.md).
+function(autocal_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc)
+target_link_libraries(model_tests PRIVATE autocal::model autocal::sim)
+
+autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc)
+target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim)
+
+autocal_test(config_tests config/config_test.cc)
+target_link_libraries(config_tests PRIVATE autocal::config)
+target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+autocal_test(app_tests app/cli_test.cc)
+target_link_libraries(app_tests PRIVATE autocal::config)
+target_compile_definitions(app_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
+                                             AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(app_tests autocal)

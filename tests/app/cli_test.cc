@@ -1,0 +1,264 @@
+// The autocal command end to end: exit codes, messages that name the file and
+// the place, and the Section 5 run. Runs the built binary.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kBinary = AUTOCAL_BINARY;
+const std::string kSource = AUTOCAL_SOURCE_DIR;
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+Outcome RunAutocal(const std::string& args) {
+  const std::string cmd = "'" + kBinary + "' " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() / ("autocal_cli_" + std::to_string(::getpid()) + "_" +
+                                         std::to_string(counter_++));
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const fs::path p = path_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+  static inline int counter_ = 0;
+};
+
+// A small valid config; the malformed cases below each break one thing in it.
+const char* kValid = R"(name: small
+rig:
+  arm:
+    - {convention: dh, theta_off: -0.9, a: 1.1, free: [theta_off, a]}
+    - {convention: dh, theta_off: 0.1, a: 1.1, free: [theta_off, a]}
+    - {convention: dh, theta_off: 0.1, a: 1.1, free: [theta_off, a]}
+  head:
+    - {convention: dh, s: 0.1, alpha: pi/2}
+    - {convention: dh, theta_off: 0.1, a: 0.4, free: [theta_off, a]}
+    - {convention: dh, theta_off: 0.1, alpha: -pi/2, free: [theta_off]}
+    - {convention: dh, s: 0.11, free: [s]}
+  cameras:
+    left: {dimensions: 1, f: 0.06, free: [f]}
+    right: {dimensions: 1, f: 0.06, free: [f]}
+data:
+  simulate:
+    truth: {arm.0.a: 1, arm.1.a: 1, arm.2.a: 1, arm.0.theta_off: -0.8}
+    grid:
+      joint_1: [0, 0.1, 0.2]
+      joint_2: [0, 0.1, 0.2]
+      cam_right: [0, 0.1, 0.2]
+      cam_left: [0, 0.1, 0.2]
+solver:
+  residual: image
+)";
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error("test bug: no '" + from + "'");
+  return text.replace(at, from.size(), to);
+}
+
+struct BadConfig {
+  const char* name;
+  std::string text;
+  const char* place;  // ":line:column:" expected after the file name (or ":" for the whole file)
+  const char* says;   // a phrase of the message
+};
+
+std::vector<BadConfig> BadConfigs() {
+  const std::string v = kValid;
+  return {
+      {"syntax", Replace(v, "    - {convention: dh, s: 0.11, free: [s]}", "    - {convention: dh, s: 0.11, free: [s]"),
+       ":12:", "YAML syntax error"},
+      {"unknown_top_key", Replace(v, "solver:", "solvr:"), ":23:1:", "did you mean 'solver'"},
+      {"unknown_link_key", Replace(v, "theta_off: -0.9, a: 1.1", "thetaoff: -0.9, a: 1.1"), ":4:24:",
+       "did you mean 'theta_off'"},
+      {"not_a_number", Replace(v, "a: 0.4,", "a: big,"), ":9:43:", "must be a number"},
+      {"three_head_links", Replace(v, "    - {convention: dh, s: 0.11, free: [s]}\n", ""), ":8:5:",
+       "exactly four links"},
+      {"bad_convention", Replace(v, "{convention: dh, s: 0.1,", "{convention: dhh, s: 0.1,"), ":8:20:",
+       "did you mean 'dh'"},
+      {"free_unknown_parameter", Replace(v, "free: [theta_off]}", "free: [gamma]}"), ":10:61:",
+       "'gamma' is not a parameter of head.2"},
+      {"redundant_free", Replace(v, "free: [s]}", "free: [s, a]}"), ":11:39:", "head.3.a is redundant"},
+      {"missing_camera", Replace(v, "    right: {dimensions: 1, f: 0.06, free: [f]}\n", ""), ":13:5:",
+       "rig.cameras needs 'right'"},
+      {"bad_dimensions", Replace(v, "left: {dimensions: 1,", "left: {dimensions: 3,"), ":13:24:",
+       "from 1 to 2"},
+      {"negative_focal", Replace(v, "left: {dimensions: 1, f: 0.06", "left: {dimensions: 1, f: -0.06"), ":13:11:",
+       "positive focal length"},
+      {"samples_and_simulate", Replace(v, "data:\n", "data:\n  samples: x.csv\n"), ":16:3:",
+       "exactly one of 'samples'"},
+      {"grid_missing_reading", Replace(v, "      cam_left: [0, 0.1, 0.2]\n", ""), ":19:7:",
+       "needs a list of values for 'cam_left'"},
+      {"unknown_truth_name", Replace(v, "arm.0.theta_off: -0.8", "arm.0.theta: -0.8"), ":17:49:",
+       "did you mean 'arm.0.theta_off'"},
+      {"bad_residual", Replace(v, "residual: image", "residual: taks"), ":24:13:", "did you mean 'task'"},
+      {"empty_file", "", ":", "the config is empty"},
+  };
+}
+
+TEST(AppCli, MalformedConfigsNameTheFileAndThePlace) {
+  TempDir dir;
+  const auto cases = BadConfigs();
+  ASSERT_GE(cases.size(), 10u);
+  for (const BadConfig& c : cases) {
+    const std::string path = dir.Write(std::string(c.name) + ".yaml", c.text);
+    const Outcome o = RunAutocal("run '" + path + "' --out '" + (dir / c.name) + "'");
+    EXPECT_EQ(o.exit_code, 2) << c.name << ": " << o.output;
+    EXPECT_NE(o.output.find(path + c.place), std::string::npos)
+        << c.name << ": expected " << path << c.place << " in: " << o.output;
+    EXPECT_NE(o.output.find(c.says), std::string::npos) << c.name << ": " << o.output;
+    EXPECT_FALSE(fs::exists(dir / (std::string(c.name) + "/result.yaml"))) << c.name;
+  }
+}
+
+TEST(AppCli, MissingConfigFileIsBadInput) {
+  const Outcome o = RunAutocal("run /nonexistent/config.yaml");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("/nonexistent/config.yaml: no such config file"), std::string::npos) << o.output;
+}
+
+TEST(AppCli, MalformedSamplesCsvNamesTheLine) {
+  TempDir dir;
+  const std::string config = dir.Write("c.yaml", Replace(kValid, "  simulate:\n", "  samples: s.csv\n  unused_simulate:\n"));
+  // The config now has an unknown key; use a clean one instead.
+  std::string text = kValid;
+  text = text.substr(0, text.find("data:")) + "data:\n  samples: s.csv\n";
+  const std::string clean = dir.Write("clean.yaml", text);
+  struct Case { const char* csv; const char* place; const char* says; };
+  const std::vector<Case> cases = {
+      {"joint_1,joint_2,cam_right,cam_left,u_left\n0,0,0,0,0.1\n", ":1:1:", "missing column 'u_right'"},
+      {"joint_1,joint_2,cam_right,cam_left,u_left,u_right\n0,0,0,0,0.1,0.2\n0,0,x,0,0.1,0.2\n", ":3:5:",
+       "'x' in column cam_right is not a number"},
+      {"joint_1,joint_2,cam_right,cam_left,u_left,u_right\n0,0,0,0,nan,0.2\n", ":2:9:", "holds nan"},
+      {"joint_1,joint_2,cam_right,cam_left,u_left,u_right\n0,0,0,0,0.1\n", ":2:1:", "has 5 fields"},
+      {"", ":", "the samples file is empty"},
+  };
+  for (const Case& c : cases) {
+    const std::string csv = dir.Write("s.csv", c.csv);
+    const Outcome o = RunAutocal("calibrate '" + clean + "' --out '" + (dir / "r.yaml") + "'");
+    EXPECT_EQ(o.exit_code, 2) << c.csv << o.output;
+    EXPECT_NE(o.output.find(csv + c.place), std::string::npos) << csv << c.place << " in " << o.output;
+    EXPECT_NE(o.output.find(c.says), std::string::npos) << o.output;
+  }
+  (void)config;
+}
+
+TEST(AppCli, PaperPlanarRunRecoversTheTruth) {
+  TempDir dir;
+  const Outcome o = RunAutocal("run '" + kSource + "/samples/paper_planar.yaml' --out '" + (dir / "out") + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("status: converged"), std::string::npos) << o.output;
+  // The table has true, start, estimate and std side by side.
+  EXPECT_NE(o.output.find("true"), std::string::npos);
+  EXPECT_NE(o.output.find("start"), std::string::npos);
+  EXPECT_NE(o.output.find("estimate"), std::string::npos);
+  EXPECT_NE(o.output.find("std"), std::string::npos);
+  const size_t at = o.output.find("largest error against the truth: ");
+  ASSERT_NE(at, std::string::npos);
+  const double worst = std::stod(o.output.substr(at + 33));
+  EXPECT_LT(worst, 1e-8);
+  std::ifstream result(dir / "out/result.yaml");
+  std::stringstream text;
+  text << result.rdbuf();
+  EXPECT_NE(text.str().find("autocal_result: 1"), std::string::npos);
+  EXPECT_NE(text.str().find("status: converged"), std::string::npos);
+  // A second run keeps the first result.
+  ASSERT_EQ(RunAutocal("run '" + kSource + "/samples/paper_planar.yaml' --out '" + (dir / "out") + "'").exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir / "out/result.prev.yaml"));
+}
+
+TEST(AppCli, TaskSpaceRunFromPhi0FailsWithTheCollapse) {
+  TempDir dir;
+  const Outcome o = RunAutocal("run '" + kSource + "/samples/paper_planar.yaml' --residual task --out '" +
+                               (dir / "out") + "'");
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find("status: degenerate"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("collapsed"), std::string::npos) << o.output;
+}
+
+TEST(AppCli, SimulateCalibratePredictRoundTrip) {
+  TempDir dir;
+  const std::string config = kSource + "/samples/paper_planar.yaml";
+  ASSERT_EQ(RunAutocal("simulate '" + config + "' --samples-only --out '" + (dir / "s.csv") + "'").exit_code, 0);
+  const Outcome cal = RunAutocal("calibrate '" + config + "' --samples '" + (dir / "s.csv") + "' --out '" +
+                                 (dir / "r.yaml") + "'");
+  ASSERT_EQ(cal.exit_code, 0) << cal.output;
+  const Outcome pred = RunAutocal("predict '" + (dir / "r.yaml") + "' --samples '" + (dir / "s.csv") +
+                                  "' --out '" + (dir / "p.csv") + "'");
+  ASSERT_EQ(pred.exit_code, 0) << pred.output;
+  // Predictions of the calibrated model reproduce the (noise-free) samples.
+  std::ifstream s(dir / "s.csv"), p(dir / "p.csv");
+  std::string sl, pl;
+  std::getline(s, sl);
+  std::getline(p, pl);
+  EXPECT_EQ(pl.substr(0, 46), "joint_1,joint_2,cam_right,cam_left,u_left,v_le");
+  int rows = 0;
+  while (std::getline(s, sl) && std::getline(p, pl)) {
+    std::vector<double> a, b;
+    std::stringstream sa(sl), sb(pl);
+    for (std::string f; std::getline(sa, f, ',');) a.push_back(std::stod(f));
+    for (std::string f; std::getline(sb, f, ',');) b.push_back(std::stod(f));
+    EXPECT_NEAR(b[4], a[4], 1e-12);  // u_left
+    EXPECT_NEAR(b[6], a[5], 1e-12);  // u_right
+    ++rows;
+  }
+  EXPECT_EQ(rows, 81);
+}
+
+TEST(AppCli, CheckReportsUnidentifiableFreeSet) {
+  TempDir dir;
+  const std::string bad = dir.Write("b.yaml", Replace(kValid, "{convention: dh, theta_off: 0.1, a: 0.4, free: [theta_off, a]}",
+                                                      "{convention: dh, theta_off: 0.1, a: 0.4, free: [theta_off, s, a]}"));
+  const Outcome o = RunAutocal("check '" + bad + "' --residual task");
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find("head.1.s changes no residual"), std::string::npos) << o.output;
+  const Outcome good = RunAutocal("check '" + kSource + "/samples/paper_planar.yaml'");
+  EXPECT_EQ(good.exit_code, 0) << good.output;
+  // run refuses to calibrate an unidentifiable free set.
+  const Outcome run = RunAutocal("run '" + bad + "' --residual task --out '" + (dir / "o") + "'");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+}
+
+TEST(AppCli, UsageErrorsExitTwoAndHelpExitsZero) {
+  EXPECT_EQ(RunAutocal("").exit_code, 2);
+  EXPECT_EQ(RunAutocal("frobnicate").exit_code, 2);
+  EXPECT_EQ(RunAutocal("calibrate").exit_code, 2);
+  const Outcome help = RunAutocal("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* cmd : {"run", "calibrate", "simulate", "predict", "check"})
+    EXPECT_NE(help.output.find(cmd), std::string::npos) << cmd;
+  EXPECT_EQ(RunAutocal("run --help").exit_code, 0);
+  const Outcome video = RunAutocal("simulate '" + kSource + "/samples/paper_planar.yaml' --out /tmp/x");
+  EXPECT_EQ(video.exit_code, 2);
+  EXPECT_NE(video.output.find("--samples-only"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,102 @@
+// Every analytic Jacobian of the loop residuals (paper eqs. 20–27 and the image
+// projection) against central differences, over random rigs of both
+// conventions, 1–6 joints, 1-D and 2-D cameras, with and without distortion.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "model/loop.h"
+#include "tests/common/random_rig.h"
+
+namespace autocal::model {
+namespace {
+
+constexpr int kRigsPerCase = 150;
+
+// Returns the largest violation ratio |J_a − J_n| / tolerance over all entries.
+double WorstRatio(const LoopModel& loop, ResidualKind kind, const Eigen::VectorXd& values,
+                  const Sample& sample, std::string* where) {
+  const int rows = loop.ResidualSize(kind), n = static_cast<int>(values.size());
+  std::vector<int> column_of(n);
+  for (int i = 0; i < n; ++i) column_of[i] = i;
+  Eigen::VectorXd r(rows);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(rows, n);
+  EXPECT_EQ(loop.Evaluate(kind, values.data(), sample, r.data(), J.data(), column_of.data(), n),
+            EvalStatus::kOk);
+  Eigen::MatrixXd numeric(rows, n);
+  for (int i = 0; i < n; ++i) {
+    // Step 1e-5 relative: truncation error ~h²·|f'''| ≈ 1e-10 relative, rounding
+    // ~ε·|f|/h ≈ 1e-11·|f|, both far below the tolerance below.
+    const double h = 1e-5 * std::max(1.0, std::abs(values[i]));
+    Eigen::VectorXd plus = values, minus = values;
+    plus[i] += h;
+    minus[i] -= h;
+    Eigen::VectorXd rp(rows), rm(rows);
+    EXPECT_EQ(loop.Evaluate(kind, plus.data(), sample, rp.data()), EvalStatus::kOk);
+    EXPECT_EQ(loop.Evaluate(kind, minus.data(), sample, rm.data()), EvalStatus::kOk);
+    numeric.col(i) = (rp - rm) / (2 * h);
+  }
+  double worst = 0;
+  for (int row = 0; row < rows; ++row) {
+    // Tolerance 1e-6 of the row's largest entry: four orders above the
+    // difference error, while a wrong term (sign, missing factor, wrong frame)
+    // is wrong by the size of the entry itself.
+    const double tol = 1e-6 * std::max(1.0, J.row(row).cwiseAbs().maxCoeff());
+    for (int c = 0; c < n; ++c) {
+      const double ratio = std::abs(J(row, c) - numeric(row, c)) / tol;
+      if (ratio > worst) {
+        worst = ratio;
+        *where = loop.table()[c].name + " row " + std::to_string(row) +
+                 " analytic " + std::to_string(J(row, c)) + " numeric " +
+                 std::to_string(numeric(row, c));
+      }
+    }
+  }
+  return worst;
+}
+
+void CheckMany(ResidualKind kind, bool distortion, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  int dh = 0, hayati = 0;
+  for (int k = 0; k < kRigsPerCase; ++k) {
+    const testing::RandomCase c = testing::DrawRandomCase(rng, distortion);
+    for (Convention conv : c.rig.layout.arm) (conv == Convention::kDH ? dh : hayati)++;
+    const LoopModel loop(c.rig.layout);
+    std::string where;
+    const double worst = WorstRatio(loop, kind, c.rig.params.Values(), c.sample, &where);
+    ASSERT_LE(worst, 1.0) << "rig " << k << " (" << c.rig.layout.NumJoints() << " joints): " << where;
+  }
+  EXPECT_GT(dh, 50);  // both conventions were exercised
+  EXPECT_GT(hayati, 50);
+}
+
+TEST(ModelJacobian, ImageSpaceMatchesCentralDifferences) { CheckMany(ResidualKind::kImage, false, 11); }
+TEST(ModelJacobian, ImageSpaceWithDistortionMatchesCentralDifferences) {
+  CheckMany(ResidualKind::kImage, true, 12);
+}
+TEST(ModelJacobian, TaskSpaceMatchesCentralDifferences) { CheckMany(ResidualKind::kTask, false, 13); }
+
+// Columns of fixed parameters are not written, and the others land where the
+// column map says, whatever the order.
+TEST(ModelJacobian, ColumnMapSelectsAndOrdersColumns) {
+  std::mt19937_64 rng(5);
+  const testing::RandomCase c = testing::DrawRandomCase(rng, true);
+  const LoopModel loop(c.rig.layout);
+  const Eigen::VectorXd v = c.rig.params.Values();
+  const int n = static_cast<int>(v.size()), rows = loop.ResidualSize(ResidualKind::kImage);
+  std::vector<int> all(n), some(n, -1);
+  for (int i = 0; i < n; ++i) all[i] = i;
+  some[3] = 1;
+  some[n - 1] = 0;  // reversed order, two columns
+  Eigen::VectorXd r(rows);
+  std::vector<double> full(rows * n), part(rows * 2);
+  loop.Evaluate(ResidualKind::kImage, v.data(), c.sample, r.data(), full.data(), all.data(), n);
+  loop.Evaluate(ResidualKind::kImage, v.data(), c.sample, r.data(), part.data(), some.data(), 2);
+  for (int row = 0; row < rows; ++row) {
+    EXPECT_EQ(part[row * 2 + 1], full[row * n + 3]);
+    EXPECT_EQ(part[row * 2 + 0], full[row * n + n - 1]);
+  }
+}
+
+}  // namespace
+}  // namespace autocal::model
