@@ -1,6 +1,7 @@
 #include "model/chain.h"
 
 #include <cmath>
+#include <limits>
 
 #include "model/check.h"
 
@@ -37,46 +38,41 @@ void Chain::AppendLink(const ParameterTable& table, const std::string& chain, in
 
 namespace {
 
-Eigen::Vector3d UnitAxis(Motion m) {
+// Column of the frame's rotation that is the factor's axis: x 0, y 1, z 2.
+int AxisColumn(Motion m) {
   switch (m) {
-    case Motion::kRotZ:
-    case Motion::kTransZ:
-      return Eigen::Vector3d::UnitZ();
     case Motion::kTransX:
     case Motion::kRotX:
-      return Eigen::Vector3d::UnitX();
+      return 0;
     case Motion::kRotY:
-      return Eigen::Vector3d::UnitY();
+      return 1;
+    default:  // kRotZ, kTransZ
+      return 2;
   }
-  return Eigen::Vector3d::Zero();
 }
 
 bool IsRotation(Motion m) {
   return m == Motion::kRotZ || m == Motion::kRotX || m == Motion::kRotY;
 }
 
-// Rotation matrix about a coordinate axis, written out (cheaper than AngleAxis).
-Eigen::Matrix3d AxisRotation(Motion m, double q) {
-  const double c = std::cos(q), s = std::sin(q);
-  Eigen::Matrix3d r;
-  switch (m) {
-    case Motion::kRotZ:
-      r << c, -s, 0, s, c, 0, 0, 0, 1;
-      break;
-    case Motion::kRotX:
-      r << 1, 0, 0, 0, c, -s, 0, s, c;
-      break;
-    default:  // kRotY
-      r << c, 0, s, 0, 1, 0, -s, 0, c;
-      break;
-  }
-  return r;
+// rot ← rot·Rot(axis, q) given c = cos q, s = sin q: only the two columns
+// orthogonal to the axis change.
+void RotateAbout(int axis, double c, double s, Eigen::Matrix3d* rot) {
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;  // right-handed (i, j, axis)
+  const Eigen::Vector3d ci = rot->col(i), cj = rot->col(j);
+  rot->col(i) = c * ci + s * cj;
+  rot->col(j) = c * cj - s * ci;
 }
 
 }  // namespace
 
 Eigen::Isometry3d Chain::Evaluate(const double* params, const double* readings,
-                                  std::vector<FactorPose>* factors) const {
+                                  std::vector<FactorPose>* factors, TrigCache* cache) const {
+  if (cache && cache->q.size() != elements_.size()) {
+    cache->q.assign(elements_.size(), std::numeric_limits<double>::quiet_NaN());
+    cache->c.resize(elements_.size());
+    cache->s.resize(elements_.size());
+  }
   Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
   Eigen::Vector3d pos = Eigen::Vector3d::Zero();
   if (factors) factors->resize(elements_.size());
@@ -85,19 +81,28 @@ Eigen::Isometry3d Chain::Evaluate(const double* params, const double* readings,
     double q = params[e.param];
     if (e.reading >= 0) q += readings[e.reading];
     q *= e.sign;
-    const Eigen::Vector3d local = UnitAxis(e.motion);
+    const int axis = AxisColumn(e.motion);
+    const bool rotation = IsRotation(e.motion);
     if (factors) {
       FactorPose& f = (*factors)[k];
-      f.axis = rot * local;
+      f.axis = rot.col(axis);  // the factor's axis in the root frame
       f.origin = pos;
-      f.rotation = IsRotation(e.motion);
+      f.rotation = rotation;
       f.sign = e.sign;
       f.param = e.param;
     }
-    if (IsRotation(e.motion)) {
-      rot = rot * AxisRotation(e.motion, q);
+    if (q == 0.0) continue;  // common: α = 0, s = 0 … (saves the sin/cos)
+    if (!rotation) {
+      pos += q * rot.col(axis);
+    } else if (cache) {
+      if (cache->q[k] != q) {
+        cache->q[k] = q;
+        cache->c[k] = std::cos(q);
+        cache->s[k] = std::sin(q);
+      }
+      RotateAbout(axis, cache->c[k], cache->s[k], &rot);
     } else {
-      pos += q * (rot * local);
+      RotateAbout(axis, std::cos(q), std::sin(q), &rot);
     }
   }
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();

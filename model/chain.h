@@ -40,6 +40,13 @@ struct FactorPose {
   int param;
 };
 
+// Memo of cos/sin per factor: within one pass over the samples the factors
+// without a reading have the same angle in every sample, so their sin/cos are
+// computed once. Keep one per chain and thread.
+struct TrigCache {
+  std::vector<double> q, c, s;
+};
+
 class Chain {
  public:
   // Appends the factors of one link (parameters looked up in `table`).
@@ -49,7 +56,8 @@ class Chain {
   // root_from_end for the given full parameter vector and readings. When
   // `factors` is not null it receives every factor's pose in the root frame.
   Eigen::Isometry3d Evaluate(const double* params, const double* readings,
-                             std::vector<FactorPose>* factors = nullptr) const;
+                             std::vector<FactorPose>* factors = nullptr,
+                             TrigCache* cache = nullptr) const;
 
   const std::vector<Elementary>& elements() const { return elements_; }
 

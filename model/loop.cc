@@ -78,6 +78,7 @@ namespace {
 // Scratch space reused across calls on the same thread (no allocation per sample).
 struct Scratch {
   std::vector<FactorPose> arm, left, right;
+  TrigCache arm_trig, left_trig, right_trig;
 };
 Scratch& ThreadScratch() {
   thread_local Scratch scratch;
@@ -90,9 +91,9 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
                                     const int* column_of, int nc) const {
   Scratch& w = ThreadScratch();
   const double* q = s.readings.data();
-  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr);
-  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr);
-  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr);
+  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr, &w.arm_trig);
+  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr, &w.left_trig);
+  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr, &w.right_trig);
   const Eigen::Vector3d tip = base_from_tip.translation();
   const Eigen::Matrix3d left_from_base = base_from_left.linear().transpose();
   const Eigen::Matrix3d right_from_base = base_from_right.linear().transpose();
@@ -151,9 +152,9 @@ EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double
                                    const int* column_of, int nc) const {
   Scratch& w = ThreadScratch();
   const double* q = s.readings.data();
-  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr);
-  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr);
-  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr);
+  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr, &w.arm_trig);
+  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr, &w.left_trig);
+  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr, &w.right_trig);
   const Eigen::Vector3d x_arm = base_from_tip.translation();  // x̂, eq. (2)
   const Eigen::Vector3d l = base_from_left.translation();     // eq. (8)
   const Eigen::Vector3d rr = base_from_right.translation();

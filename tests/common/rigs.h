@@ -128,3 +128,86 @@ inline std::vector<Eigen::VectorXd> Spatial3DConfigurations() {
 }
 
 }  // namespace autocal::testing
+
+namespace autocal::testing {
+
+// A six-joint arm with the published PUMA 560 nominal D-H table and a stereo
+// head with parallel pan axes, as a user would configure it: Hayati links where
+// consecutive axes are parallel (arm.0: head pan axis ∥ joint 1; arm.2: joints
+// 2 ∥ 3; head.1: the two pan axes), a pointer tip 0.1 m off the last axis, and
+// two 640×480 cameras (f = 600 px) 0.25 m apart, 1.3 m from the robot base.
+// head.0.s is fixed and sets the unit (metres).
+inline model::Rig StereoArm6Rig() {
+  using model::Convention;
+  model::RigLayout layout;
+  layout.arm = {Convention::kHayati, Convention::kDH, Convention::kHayati, Convention::kDH,
+                Convention::kDH,     Convention::kDH, Convention::kDH};
+  layout.head = {Convention::kDH, Convention::kHayati, Convention::kDH, Convention::kDH};
+  model::Rig rig(layout);
+  // A0: from the head base (left pan axis, z up, y towards the robot) to the
+  // robot's joint-1 frame, 1.3 m ahead; the robot base is 0.97 m below the head,
+  // so joint 1's s (PUMA d1 = 0.672) becomes 0.672 − 0.97.
+  Set(rig, "arm.0.theta_off", M_PI / 2, true);
+  Set(rig, "arm.0.a", 1.3, true);
+  Set(rig, "arm.0.alpha", 0.0, true);
+  Set(rig, "arm.0.beta", 0.0, true);
+  const double d[6] = {0.672 - 0.97, 0, 0.15005, 0.4318, 0, 0};
+  const double a[6] = {0, 0.4318, 0.0203, 0, 0, 0.1};  // a6: the pointer tip, 0.1 m off axis 6
+  const double alpha[6] = {M_PI / 2, 0, -M_PI / 2, M_PI / 2, -M_PI / 2, 0};
+  for (int j = 1; j <= 6; ++j) {
+    const std::string p = "arm." + std::to_string(j) + ".";
+    Set(rig, p + "theta_off", 0.0, true);
+    Set(rig, p + "a", a[j - 1], true);
+    if (layout.arm[j] == Convention::kDH) Set(rig, p + "s", d[j - 1], true);
+    else Set(rig, p + "beta", 0.0, true);
+    Set(rig, p + "alpha", alpha[j - 1], j < 6);  // α6 moves nothing: P is frame 6's origin
+  }
+  // Head: right camera frame → frame 0 (right pan axis, z up) → base.
+  Set(rig, "head.0.s", 0.03, false);  // focal point 3 cm ahead of the pan axis; sets the unit
+  Set(rig, "head.0.alpha", -M_PI / 2, true);
+  Set(rig, "head.0.theta_off", 0.0, true);
+  Set(rig, "head.0.a", 0.0, true);
+  Set(rig, "head.1.theta_off", 0.0, true);
+  Set(rig, "head.1.a", -0.25, true);  // baseline: the right camera 0.25 m to the right
+  Set(rig, "head.1.alpha", 0.0, true);
+  Set(rig, "head.1.beta", 0.0, true);
+  Set(rig, "head.2.theta_off", 0.0, true);
+  Set(rig, "head.2.s", 0.0, true);
+  Set(rig, "head.2.a", 0.0, true);
+  Set(rig, "head.2.alpha", M_PI / 2, true);
+  Set(rig, "head.3.theta_off", 0.0, true);
+  Set(rig, "head.3.s", -0.03, true);
+  for (const char* cam : {"left", "right"}) {
+    const std::string c = cam;
+    Set(rig, c + ".f", 600, true);
+    Set(rig, c + ".aspect", 1.0, true);
+    Set(rig, c + ".u_off", -320, true);
+    Set(rig, c + ".v_off", -240, true);
+  }
+  return rig;
+}
+
+// Random configurations of StereoArm6Rig with the tip inside both 640×480
+// images (20 px margin) and the head verging by up to ±0.1 rad.
+inline std::vector<Eigen::VectorXd> StereoArm6Configurations(const model::Rig& rig, int count,
+                                                             std::uint64_t seed) {
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<Eigen::VectorXd> out;
+  while (static_cast<int>(out.size()) < count) {
+    Eigen::VectorXd q(8);
+    q << M_PI + 0.6 * U(rng), -M_PI / 2 + 0.8 * U(rng), M_PI / 2 + 0.8 * U(rng), 1.5 * U(rng),
+        1.2 * U(rng), M_PI * U(rng), 0.1 * U(rng) + 0.1, 0.1 * U(rng) - 0.1;
+    const model::Prediction p = loop.Predict(v.data(), q);
+    auto inside = [](const Eigen::Vector2d& uv) {
+      return uv[0] > 20 && uv[0] < 620 && uv[1] > 20 && uv[1] < 460;
+    };
+    if (p.in_front_left && p.in_front_right && inside(p.uv_left) && inside(p.uv_right))
+      out.push_back(q);
+  }
+  return out;
+}
+
+}  // namespace autocal::testing

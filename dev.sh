@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# autocal's set-up: installs the Debian packages that are missing (only those),
+# configures and builds out of tree in build/, then either runs the main job or
+# the tests. Idempotent: with everything in place it only re-runs the build.
+#
+#   ./dev.sh run [ARGS…]   build, then `autocal run ARGS…` (no ARGS: the built-in default)
+#   ./dev.sh test          build, then the test suite (CTest)
+#   ./dev.sh build         build only
+set -euo pipefail
+cd "$(dirname "$0")"
+
+packages=(g++ make cmake libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "dev.sh: installing ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+build=${AUTOCAL_BUILD_DIR:-build}
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
+fi
+cmake --build "$build" -j2
+
+case "${1:-}" in
+  run)
+    shift
+    exec "$build/app/autocal" run "$@"
+    ;;
+  test)
+    cd "$build"
+    exec ctest --output-on-failure -j2
+    ;;
+  build)
+    ;;
+  *)
+    echo "usage: ./dev.sh run [CONFIG] | ./dev.sh test | ./dev.sh build" >&2
+    exit 2
+    ;;
+esac
