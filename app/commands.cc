@@ -202,6 +202,12 @@ int Run(const RunArgs& args) {
     }
     std::cout << "largest error against the truth: " << Num(worst, 3) << " (" << worst_name << ")\n";
   }
+  if (r.IsSolutionUsable()) {
+    // The same report after the solve, at the estimate and with the real data.
+    const auto after = solver::AnalyzeIdentifiability(r.rig, samples, e.calibration.residual,
+                                                      e.identifiability);
+    std::cout << "identifiability at the estimate: " << after.message << "\n";
+  }
   const std::string result_path = (out_dir / "result.yaml").string();
   if (!WriteResultKeepingPrevious(result_path, r, {e.name, e.unit, truth})) return kBadInput;
   std::cout << "result: " << result_path << "\n";

@@ -19,6 +19,17 @@ inline void Set(model::Rig& rig, const std::string& name, double value, bool fre
   rig.params[i].free = free;
 }
 
+// Both cameras 640×480 with f = 600 px, centred principal point; f, aspect and
+// the principal point free.
+inline void SetFreeVgaCameras(model::Rig& rig) {
+  for (const std::string c : {"left", "right"}) {
+    Set(rig, c + ".f", 600, true);
+    Set(rig, c + ".aspect", 1.0, true);
+    Set(rig, c + ".u_off", -320, true);
+    Set(rig, c + ".v_off", -240, true);
+  }
+}
+
 // Parameter order of DESIGN.md §4.
 inline const std::vector<std::string>& PaperOrder() {
   static const std::vector<std::string> names{
@@ -108,13 +119,7 @@ inline model::Rig Spatial3DRig(bool hayati_head1) {
   Set(rig, "head.2.alpha", -M_PI / 2, true);
   Set(rig, "head.3.theta_off", 0.01, true);
   Set(rig, "head.3.s", 0.1, true);
-  for (const char* cam : {"left", "right"}) {
-    const std::string c = cam;
-    Set(rig, c + ".f", 600, true);
-    Set(rig, c + ".aspect", 1.0, true);
-    Set(rig, c + ".u_off", -320, true);
-    Set(rig, c + ".v_off", -240, true);
-  }
+  SetFreeVgaCameras(rig);
   return rig;
 }
 
@@ -177,13 +182,7 @@ inline model::Rig StereoArm6Rig() {
   Set(rig, "head.2.alpha", M_PI / 2, true);
   Set(rig, "head.3.theta_off", 0.0, true);
   Set(rig, "head.3.s", -0.03, true);
-  for (const char* cam : {"left", "right"}) {
-    const std::string c = cam;
-    Set(rig, c + ".f", 600, true);
-    Set(rig, c + ".aspect", 1.0, true);
-    Set(rig, c + ".u_off", -320, true);
-    Set(rig, c + ".v_off", -240, true);
-  }
+  SetFreeVgaCameras(rig);
   return rig;
 }
 
