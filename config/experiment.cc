@@ -170,9 +170,10 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
   for (const char* cam : {"left", "right"}) {
     const YAML::Node c = cams[cam];
     if (!c.IsMap()) Fail(c, std::string("rig.cameras.") + cam + " must be a mapping such as {dimensions: 2, f: 600, free: [f]}.");
-    int dims = 2;
-    if (c["dimensions"]) dims = Integer(c["dimensions"], std::string(cam) + ".dimensions", 1, 2);
-    (std::string(cam) == "left" ? layout.left_dimensions : layout.right_dimensions) = dims;
+    model::CameraLayout& cl = std::string(cam) == "left" ? layout.left : layout.right;
+    if (c["dimensions"]) cl.dimensions = Integer(c["dimensions"], std::string(cam) + ".dimensions", 1, 2);
+    if (c["width"]) cl.width = Integer(c["width"], std::string(cam) + ".width (pixels)", 1, 100000);
+    if (c["height"]) cl.height = Integer(c["height"], std::string(cam) + ".height (pixels)", 1, 100000);
   }
 
   model::Rig rig(layout);
@@ -183,7 +184,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     ParseParameters(head[j], "head." + std::to_string(j),
                     model::LinkParameterNames(layout.head[j]), {"convention"}, &rig);
   for (const char* cam : {"left", "right"})
-    ParseParameters(cams[cam], cam, model::CameraParameterNames(), {"dimensions"}, &rig);
+    ParseParameters(cams[cam], cam, model::CameraParameterNames(), {"dimensions", "width", "height"}, &rig);
 
   // Redundant parameters (DESIGN.md §3) may not be freed.
   for (const std::string& name : model::ForbiddenFree(rig)) {
@@ -209,7 +210,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
 }
 
 SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
-  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "noise"});
+  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "noise"});
   SimulateSpec spec;
   spec.truth = rig;
   if (node["truth"]) {
@@ -228,8 +229,31 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
   }
   const std::vector<std::string> readings = ReadingNames(rig.layout);
   const bool grid = static_cast<bool>(node["grid"]), list = static_cast<bool>(node["configurations"]);
-  if (grid == list)
-    Fail(node, "data.simulate needs exactly one of 'grid' (values per reading) or 'configurations' (a list of rows).");
+  const bool random = static_cast<bool>(node["random"]);
+  if (grid + list + random != 1)
+    Fail(node, "data.simulate needs exactly one of 'grid' (values per reading), 'configurations' "
+               "(a list of rows) or 'random' (count and ranges).");
+  if (random) {
+    const YAML::Node r = node["random"];
+    CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin"});
+    if (!r["count"] || !r["ranges"]) Fail(r, "data.simulate.random needs 'count' and 'ranges'.");
+    const int count = Integer(r["count"], "random.count", 1, 10000000);
+    const std::uint64_t seed = r["seed"] ? Integer(r["seed"], "random.seed", 0, 2147483647) : 1;
+    const double margin = r["margin"] ? Number(r["margin"], "random.margin") : 0.0;
+    const YAML::Node ranges = r["ranges"];
+    CheckKeys(ranges, "data.simulate.random.ranges", readings);
+    std::vector<std::pair<double, double>> lim;
+    for (const std::string& name : readings) {
+      if (!ranges[name]) Fail(ranges, "random.ranges needs [low, high] for '" + name + "' (use [x, x] to hold it).");
+      const std::vector<double> v = NumberList(ranges[name], "random.ranges." + name);
+      if (v.size() != 2 || v[0] > v[1]) Fail(ranges[name], "random.ranges." + name + " must be [low, high] with low ≤ high.");
+      lim.emplace_back(v[0], v[1]);
+    }
+    spec.configurations = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin);
+    if (static_cast<int>(spec.configurations.size()) < count)
+      Fail(r, "only " + std::to_string(spec.configurations.size()) + " of " + std::to_string(count) +
+                  " random configurations keep the tip in view of both cameras; widen or move the ranges, or lower the count.");
+  }
   if (grid) {
     const YAML::Node g = node["grid"];
     CheckKeys(g, "data.simulate.grid", readings);
@@ -239,7 +263,7 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
       axes.push_back(NumberList(g[r], "grid." + r));
     }
     spec.configurations = sim::GridConfigurations(axes);
-  } else {
+  } else if (list) {
     const YAML::Node c = node["configurations"];
     CheckKeys(c, "data.simulate.configurations", {"columns", "rows"});
     if (!c["columns"] || !c["rows"])

@@ -44,10 +44,14 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
         << model::ConventionName(r.rig.layout.head[j]);
   out << YAML::EndMap;
   out << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "left" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-      << "dimensions" << YAML::Value << r.rig.layout.left_dimensions << YAML::EndMap;
-  out << YAML::Key << "right" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-      << "dimensions" << YAML::Value << r.rig.layout.right_dimensions << YAML::EndMap;
+  for (const char* cam : {"left", "right"}) {
+    const model::CameraLayout& cl = std::string(cam) == "left" ? r.rig.layout.left : r.rig.layout.right;
+    out << YAML::Key << cam << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
+    if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
+    if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
   for (int i = 0; i < r.rig.params.size(); ++i) {
@@ -114,8 +118,14 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error) 
       layout.head[j] = *cv;
     }
     if (cams && cams.IsMap()) {
-      if (cams["left"] && cams["left"]["dimensions"]) layout.left_dimensions = cams["left"]["dimensions"].as<int>();
-      if (cams["right"] && cams["right"]["dimensions"]) layout.right_dimensions = cams["right"]["dimensions"].as<int>();
+      for (const char* cam : {"left", "right"}) {
+        const YAML::Node c = cams[cam];
+        if (!c) continue;
+        model::CameraLayout& cl = std::string(cam) == "left" ? layout.left : layout.right;
+        if (c["dimensions"]) cl.dimensions = c["dimensions"].as<int>();
+        if (c["width"]) cl.width = c["width"].as<int>();
+        if (c["height"]) cl.height = c["height"].as<int>();
+      }
     }
     *rig = model::Rig(layout);
     for (int i = 0; i < rig->params.size(); ++i) {

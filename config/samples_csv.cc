@@ -12,9 +12,9 @@ std::vector<std::string> SampleColumns(const model::RigLayout& layout) {
   std::vector<std::string> cols;
   for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
   cols.insert(cols.end(), {"cam_right", "cam_left", "u_left"});
-  if (layout.left_dimensions == 2) cols.push_back("v_left");
+  if (layout.left.dimensions == 2) cols.push_back("v_left");
   cols.push_back("u_right");
-  if (layout.right_dimensions == 2) cols.push_back("v_right");
+  if (layout.right.dimensions == 2) cols.push_back("v_right");
   return cols;
 }
 
@@ -126,9 +126,9 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
       continue;
     }
     s.u_left = v[k++];
-    if (layout.left_dimensions == 2) s.v_left = v[k++];
+    if (layout.left.dimensions == 2) s.v_left = v[k++];
     s.u_right = v[k++];
-    if (layout.right_dimensions == 2) s.v_right = v[k++];
+    if (layout.right.dimensions == 2) s.v_right = v[k++];
     samples->push_back(s);
   }
   if (samples->empty())
@@ -149,9 +149,9 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
     const model::Sample& s = samples[r];
     for (int k = 0; k < s.readings.size(); ++k) out << (k ? "," : "") << s.readings[k];
     out << "," << s.u_left;
-    if (layout.left_dimensions == 2) out << "," << s.v_left;
+    if (layout.left.dimensions == 2) out << "," << s.v_left;
     out << "," << s.u_right;
-    if (layout.right_dimensions == 2) out << "," << s.v_right;
+    if (layout.right.dimensions == 2) out << "," << s.v_right;
     for (const auto& e : extra) out << "," << e.second[r];
     out << "\n";
   }

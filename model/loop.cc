@@ -37,7 +37,7 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
 }
 
 int LoopModel::ResidualSize(ResidualKind kind) const {
-  return kind == ResidualKind::kTask ? 3 : layout_.left_dimensions + layout_.right_dimensions;
+  return kind == ResidualKind::kTask ? 3 : layout_.left.dimensions + layout_.right.dimensions;
 }
 
 Eigen::Isometry3d LoopModel::BaseFromTip(const double* params, const double* readings) const {
@@ -108,7 +108,7 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   if (!Project(params + right_k_, tip_right, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr))
     return EvalStatus::kBehindRight;
 
-  const int dl = layout_.left_dimensions, dr = layout_.right_dimensions;
+  const int dl = layout_.left.dimensions, dr = layout_.right.dimensions;
   const int row_r = dl;  // first row of the right camera
   r[0] = uv_l[0] - s.u_left;
   if (dl == 2) r[1] = uv_l[1] - s.v_left;
@@ -162,8 +162,8 @@ EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double
   const Eigen::Matrix3d& R_R = base_from_right.linear();
 
   Eigen::Matrix<double, 3, kNumCameraParams> dm_l, dm_r;
-  const double v_l = layout_.left_dimensions == 2 ? s.v_left : 0.0;
-  const double v_r = layout_.right_dimensions == 2 ? s.v_right : 0.0;
+  const double v_l = layout_.left.dimensions == 2 ? s.v_left : 0.0;
+  const double v_r = layout_.right.dimensions == 2 ? s.v_right : 0.0;
   const Eigen::Vector3d m_l = LineOfSight(params + left_k_, s.u_left, v_l, J ? &dm_l : nullptr);
   const Eigen::Vector3d m_r = LineOfSight(params + right_k_, s.u_right, v_r, J ? &dm_r : nullptr);
   const Eigen::Vector3d u_L = -R_L * m_l;  // eq. (9)

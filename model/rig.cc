@@ -90,11 +90,11 @@ std::vector<std::string> ForbiddenFree(const Rig& rig) {
   };
   check("head.3.a");
   check("head.3.alpha");
-  if (rig.layout.left_dimensions == 1) {
+  if (rig.layout.left.dimensions == 1) {
     check("left.aspect");
     check("left.v_off");
   }
-  if (rig.layout.right_dimensions == 1) {
+  if (rig.layout.right.dimensions == 1) {
     check("right.aspect");
     check("right.v_off");
   }

@@ -41,13 +41,25 @@ struct Parameter {
   bool is_length = false;  // s, a, or a head/arm length: scales with the rig
 };
 
+// What a camera measures: 1 (u only) or 2 (u, v) coordinates, and its image
+// size in pixels (0 when unknown; needed for exports and in-view tests).
+struct CameraLayout {
+  int dimensions = 2;
+  int width = 0, height = 0;
+
+  bool InImage(double u, double v, double margin = 0.0) const {
+    if (width <= 0) return true;
+    if (u < margin || u > width - margin) return false;
+    return dimensions == 1 || height <= 0 || (v >= margin && v <= height - margin);
+  }
+};
+
 // The topology of a rig: everything except the parameter values.
 struct RigLayout {
   std::vector<Convention> arm;                  // arm.0 (A0) .. arm.N
   std::array<Convention, 4> head{Convention::kDH, Convention::kDH, Convention::kDH,
                                  Convention::kDH};
-  int left_dimensions = 2;   // 1: only u is measured; 2: u and v
-  int right_dimensions = 2;
+  CameraLayout left, right;
 
   int NumJoints() const { return static_cast<int>(arm.size()) - 1; }
   // Readings per sample: joint_1..joint_N, cam_right, cam_left.

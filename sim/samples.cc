@@ -23,6 +23,30 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
   return out;
 }
 
+std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
+    const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
+    std::uint64_t seed, double margin) {
+  AUTOCAL_CHECK(static_cast<int>(ranges.size()) == truth.layout.NumReadings(),
+                ranges.size() << " ranges for " << truth.layout.NumReadings() << " readings");
+  const model::LoopModel model(truth.layout);
+  const Eigen::VectorXd values = truth.params.Values();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Eigen::VectorXd> out;
+  const long max_draws = 1000L * count;
+  for (long draw = 0; draw < max_draws && static_cast<int>(out.size()) < count; ++draw) {
+    Eigen::VectorXd q(ranges.size());
+    for (size_t k = 0; k < ranges.size(); ++k)
+      q[k] = ranges[k].first + (ranges[k].second - ranges[k].first) * unit(rng);
+    const model::Prediction p = model.Predict(values.data(), q);
+    if (p.in_front_left && p.in_front_right &&
+        truth.layout.left.InImage(p.uv_left[0], p.uv_left[1], margin) &&
+        truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin))
+      out.push_back(q);
+  }
+  return out;
+}
+
 std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,
                                              const std::vector<Eigen::VectorXd>& configurations,
                                              const NoiseOptions& noise) {
@@ -37,15 +61,17 @@ std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,
     const model::Prediction p = model.Predict(values.data(), q);
     SimulatedSample s;
     s.sample.readings = q;
-    s.visible = p.in_front_left && p.in_front_right;
+    s.visible = p.in_front_left && p.in_front_right &&
+                truth.layout.left.InImage(p.uv_left[0], p.uv_left[1]) &&
+                truth.layout.right.InImage(p.uv_right[0], p.uv_right[1]);
     // Draw noise for every coordinate, visible or not, so that a configuration's
     // noise does not depend on the visibility of the ones before it.
     double noise4[4];
     for (double& e : noise4) e = noise.sigma * gauss(rng);
     s.sample.u_left = p.uv_left[0] + noise4[0];
-    s.sample.v_left = truth.layout.left_dimensions == 2 ? p.uv_left[1] + noise4[1] : 0.0;
+    s.sample.v_left = truth.layout.left.dimensions == 2 ? p.uv_left[1] + noise4[1] : 0.0;
     s.sample.u_right = p.uv_right[0] + noise4[2];
-    s.sample.v_right = truth.layout.right_dimensions == 2 ? p.uv_right[1] + noise4[3] : 0.0;
+    s.sample.v_right = truth.layout.right.dimensions == 2 ? p.uv_right[1] + noise4[3] : 0.0;
     out.push_back(s);
   }
   return out;

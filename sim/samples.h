@@ -18,6 +18,14 @@ namespace autocal::sim {
 // (joint_1..joint_N, cam_right, cam_left). The last reading varies fastest.
 std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<double>>& axes);
 
+// Uniform random configurations within per-reading [low, high] ranges, kept only
+// where the true rig sees the tip in front of both cameras and at least
+// `margin` pixels inside both images (when their size is known). Tries at most
+// 1000·count draws; returns fewer when the ranges rarely keep the tip in view.
+std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
+    const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
+    std::uint64_t seed, double margin);
+
 struct NoiseOptions {
   double sigma = 0.0;      // standard deviation of each image coordinate (image units)
   std::uint64_t seed = 1;  // same seed, same samples
@@ -25,11 +33,12 @@ struct NoiseOptions {
 
 struct SimulatedSample {
   model::Sample sample;
-  bool visible = true;  // tip in front of both cameras
+  bool visible = true;  // tip in front of both cameras and inside both images (when sized)
 };
 
 // Noise-free projections of the true rig at each configuration, plus noise.
-// Configurations whose tip is behind a camera are flagged not visible.
+// Configurations whose tip is behind a camera, or outside an image of known
+// size, are flagged not visible.
 std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,
                                              const std::vector<Eigen::VectorXd>& configurations,
                                              const NoiseOptions& noise);

@@ -26,8 +26,8 @@ inline RandomCase DrawRandomCase(std::mt19937_64& rng, bool distortion) {
     for (int j = 0; j <= n; ++j)
       layout.arm.push_back(coin(rng) ? model::Convention::kDH : model::Convention::kHayati);
     for (auto& h : layout.head) h = coin(rng) ? model::Convention::kDH : model::Convention::kHayati;
-    layout.left_dimensions = dims(rng);
-    layout.right_dimensions = dims(rng);
+    layout.left.dimensions = dims(rng);
+    layout.right.dimensions = dims(rng);
     model::Rig rig(layout);
     for (int i = 0; i < rig.params.size(); ++i) {
       model::Parameter& p = rig.params[i];

@@ -43,7 +43,7 @@ inline const std::vector<std::string>& PaperOrder() {
 inline model::Rig PaperRig(const std::vector<double>& values) {
   model::RigLayout layout;
   layout.arm = {model::Convention::kDH, model::Convention::kDH, model::Convention::kDH};
-  layout.left_dimensions = layout.right_dimensions = 1;
+  layout.left.dimensions = layout.right.dimensions = 1;
   model::Rig rig(layout);
   Set(rig, "head.0.alpha", M_PI / 2, false);
   Set(rig, "head.2.alpha", -M_PI / 2, false);

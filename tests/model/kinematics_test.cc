@@ -63,7 +63,7 @@ TEST(ModelKinematics, PaperPlanarTipIsInTheBasePlaneAndInFrontOfBothCameras) {
   // 2–3 m away, 40–70° off axis, with about 7° between the lines of sight.
   RigLayout layout;
   layout.arm = {Convention::kDH, Convention::kDH, Convention::kDH};
-  layout.left_dimensions = layout.right_dimensions = 1;
+  layout.left.dimensions = layout.right.dimensions = 1;
   Rig rig(layout);
   auto set = [&](const std::string& name, double v) { rig.params[rig.params.Find(name)].value = v; };
   set("arm.0.a", 1); set("arm.1.a", 1); set("arm.2.a", 1); set("arm.0.theta_off", -0.8);

@@ -90,7 +90,7 @@ INSTANTIATE_TEST_SUITE_P(BothResiduals, Section4,
 // planar Section 5 rig): Γ(z̃0) = 0, so the task-space column of head.1.s vanishes.
 model::Rig PlanarWithHead1S(int camera_dimensions) {
   model::Rig rig = testing::PaperRig(testing::PaperTruth());
-  rig.layout.left_dimensions = rig.layout.right_dimensions = camera_dimensions;
+  rig.layout.left.dimensions = rig.layout.right.dimensions = camera_dimensions;
   model::Rig out(rig.layout);
   for (int i = 0; i < rig.params.size(); ++i) out.params[i] = rig.params[i];
   out.params[out.params.Find("head.1.s")].free = true;
