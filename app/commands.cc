@@ -118,7 +118,34 @@ void PrintSummary(const solver::CalibrationResult& r, const std::string& unit) {
             << "residual: " << model::ResidualKindName(r.residual) << ", " << r.num_residuals
             << " residuals, RMS " << Num(r.rms, 4) << " " << runit << ", cost "
             << Num(r.initial_cost, 4) << " → " << Num(r.final_cost, 4) << " in " << r.iterations
-            << " iterations\n";
+            << " iterations";
+  if (r.loss != solver::LossKind::kNone)
+    std::cout << ", " << solver::LossKindName(r.loss) << " loss at " << r.loss_scale << " " << runit;
+  std::cout << "\n";
+  if (!r.rejected.empty()) {
+    std::cout << "rejected " << r.rejected.size() << " outlier sample(s) in " << r.rejection_rounds
+              << " round(s):";
+    for (size_t i = 0; i < r.rejected.size() && i < 10; ++i)
+      std::cout << " #" << r.rejected[i].sample + 1 << " (" << Num(r.rejected[i].residual_norm, 3) << ")";
+    if (r.rejected.size() > 10) std::cout << " … (all in the result file)";
+    std::cout << "\n";
+  }
+  if (!r.correlations.empty()) {
+    std::cout << "strongly correlated (|ρ| > 0.9): ";
+    for (size_t i = 0; i < r.correlations.size() && i < 8; ++i)
+      std::cout << (i ? ", " : "") << r.correlations[i].a << "~" << r.correlations[i].b << " "
+                << Num(r.correlations[i].rho, 3);
+    if (r.correlations.size() > 8) std::cout << ", … " << r.correlations.size() << " pairs in all";
+    std::cout << "\n";
+  }
+  if (r.tip_uncertainty.valid) {
+    const double scale = unit == "m" ? 1000.0 : 1.0;
+    const std::string u = unit == "m" ? "mm" : unit;
+    std::cout << "predicted tip uncertainty (1σ, base frame) over the sampled workspace: median "
+              << Num(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % "
+              << Num(r.tip_uncertainty.p95 * scale, 3) << " " << u << ", max "
+              << Num(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
+  }
 }
 
 // Keeps an earlier result as <name>.prev.yaml rather than overwriting it silently.

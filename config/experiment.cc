@@ -309,7 +309,8 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
 void ParseSolver(const YAML::Node& node, Experiment* e) {
   CheckKeys(node, "solver",
             {"residual", "max_iterations", "function_tolerance", "gradient_tolerance",
-             "parameter_tolerance", "initial_damping", "collapse_ratio", "num_threads"});
+             "parameter_tolerance", "initial_damping", "collapse_ratio", "num_threads", "loss",
+             "loss_scale", "reject_outliers", "outlier_threshold", "correlation_threshold"});
   solver::CalibrationOptions& c = e->calibration;
   if (node["residual"]) {
     const std::string r = String(node["residual"], "solver.residual");
@@ -324,6 +325,22 @@ void ParseSolver(const YAML::Node& node, Experiment* e) {
   if (node["initial_damping"]) c.solver.initial_damping = Number(node["initial_damping"], "solver.initial_damping");
   if (node["collapse_ratio"]) c.collapse_ratio = Number(node["collapse_ratio"], "solver.collapse_ratio");
   if (node["num_threads"]) c.solver.num_threads = Integer(node["num_threads"], "solver.num_threads", 1, 256);
+  if (node["loss"]) {
+    const std::string l = String(node["loss"], "solver.loss");
+    if (l == "none") c.solver.loss.kind = solver::LossKind::kNone;
+    else if (l == "huber") c.solver.loss.kind = solver::LossKind::kHuber;
+    else if (l == "cauchy") c.solver.loss.kind = solver::LossKind::kCauchy;
+    else Fail(node["loss"], "solver.loss must be none, huber or cauchy" + DidYouMean(l, {"none", "huber", "cauchy"}) + ".");
+  }
+  if (node["loss_scale"]) c.solver.loss.scale = Number(node["loss_scale"], "solver.loss_scale");
+  if (node["reject_outliers"]) {
+    const std::string b = String(node["reject_outliers"], "solver.reject_outliers");
+    if (b == "true") c.reject_outliers = true;
+    else if (b == "false") c.reject_outliers = false;
+    else Fail(node["reject_outliers"], "solver.reject_outliers must be true or false.");
+  }
+  if (node["outlier_threshold"]) c.outlier_threshold = Number(node["outlier_threshold"], "solver.outlier_threshold");
+  if (node["correlation_threshold"]) c.correlation_threshold = Number(node["correlation_threshold"], "solver.correlation_threshold");
   std::string error;
   if (!c.IsValid(&error)) Fail(node, "solver settings: " + error + ".");
 }

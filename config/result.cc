@@ -65,6 +65,29 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
+  out << YAML::Key << "loss" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "kind"
+      << YAML::Value << solver::LossKindName(r.loss) << YAML::Key << "scale" << YAML::Value
+      << r.loss_scale << YAML::EndMap;
+  out << YAML::Key << "rejected" << YAML::Value << YAML::BeginSeq;
+  for (const auto& rej : r.rejected) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "sample" << YAML::Value << rej.sample + 1
+        << YAML::Key << "residual_norm" << YAML::Value << rej.residual_norm << YAML::Key
+        << "residual" << YAML::Value << YAML::Flow
+        << std::vector<double>(rej.residual.data(), rej.residual.data() + rej.residual.size())
+        << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "correlations" << YAML::Value << YAML::BeginSeq;
+  for (const auto& c : r.correlations)
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "a" << YAML::Value << c.a << YAML::Key
+        << "b" << YAML::Value << c.b << YAML::Key << "rho" << YAML::Value << c.rho << YAML::EndMap;
+  out << YAML::EndSeq;
+  if (r.tip_uncertainty.valid) {
+    out << YAML::Key << "tip_uncertainty" << YAML::Value << YAML::Flow << YAML::BeginMap
+        << YAML::Key << "median" << YAML::Value << r.tip_uncertainty.median << YAML::Key << "p95"
+        << YAML::Value << r.tip_uncertainty.p95 << YAML::Key << "max" << YAML::Value
+        << r.tip_uncertainty.max << YAML::EndMap;
+  }
   out << YAML::Key << "cost_history" << YAML::Value << YAML::Flow << r.cost_history;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

@@ -23,6 +23,20 @@ const char* EvalStatusMessage(EvalStatus s) {
   return "?";
 }
 
+namespace {
+
+// Scratch space reused across calls on the same thread (no allocation per sample).
+struct Scratch {
+  std::vector<FactorPose> arm, left, right;
+  TrigCache arm_trig, left_trig, right_trig;
+};
+Scratch& ThreadScratch() {
+  thread_local Scratch scratch;
+  return scratch;
+}
+
+}  // namespace
+
 LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) {
   const int n = layout.NumJoints();
   for (int j = 0; j <= n; ++j)
@@ -50,6 +64,22 @@ Eigen::Isometry3d LoopModel::BaseFromRight(const double* params, const double* r
   return right_.Evaluate(params, readings);
 }
 
+Eigen::Vector3d LoopModel::Tip(const double* params, const double* readings, double* J,
+                               const int* column_of, int nc) const {
+  Scratch& w = ThreadScratch();
+  const Eigen::Vector3d tip =
+      arm_.Evaluate(params, readings, J ? &w.arm : nullptr, &w.arm_trig).translation();
+  if (!J) return tip;
+  std::fill(J, J + 3 * nc, 0.0);
+  for (const FactorPose& f : w.arm) {
+    const int c = column_of[f.param];
+    if (c < 0) continue;
+    const Eigen::Vector3d v = PointVelocity(f, tip);
+    for (int i = 0; i < 3; ++i) J[i * nc + c] += v[i];
+  }
+  return tip;
+}
+
 Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readings) const {
   AUTOCAL_CHECK(readings.size() == layout_.NumReadings(), "readings of size " << readings.size());
   Prediction out;
@@ -73,19 +103,6 @@ EvalStatus LoopModel::Evaluate(ResidualKind kind, const double* params, const Sa
              : EvaluateTask(params, sample, residual, jacobian, column_of, num_columns);
 }
 
-namespace {
-
-// Scratch space reused across calls on the same thread (no allocation per sample).
-struct Scratch {
-  std::vector<FactorPose> arm, left, right;
-  TrigCache arm_trig, left_trig, right_trig;
-};
-Scratch& ThreadScratch() {
-  thread_local Scratch scratch;
-  return scratch;
-}
-
-}  // namespace
 
 EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, double* r, double* J,
                                     const int* column_of, int nc) const {

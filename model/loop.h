@@ -59,6 +59,11 @@ class LoopModel {
 
   Prediction Predict(const double* params, const Eigen::VectorXd& readings) const;
 
+  // P in base coordinates (eq. 2) and, when `jacobian` is not null, its
+  // 3 × num_columns row-major derivative (eqs. 20–22) for the mapped columns.
+  Eigen::Vector3d Tip(const double* params, const double* readings, double* jacobian = nullptr,
+                      const int* column_of = nullptr, int num_columns = 0) const;
+
   Eigen::Isometry3d BaseFromTip(const double* params, const double* readings) const;
   Eigen::Isometry3d BaseFromLeft(const double* params, const double* readings) const;
   Eigen::Isometry3d BaseFromRight(const double* params, const double* readings) const;

@@ -1,5 +1,6 @@
 #include "solver/calibration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -42,6 +43,11 @@ bool CalibrationProblem::EvaluateBlock(int block, const Eigen::VectorXd& x, doub
                          column_of_.data(), NumParameters()) == model::EvalStatus::kOk;
 }
 
+std::vector<int> CalibrationProblem::ResidualGroups() const {
+  if (kind_ == model::ResidualKind::kTask) return {3};
+  return {model_.layout().left.dimensions, model_.layout().right.dimensions};
+}
+
 int CalibrationProblem::FirstInvalidSample(const Eigen::VectorXd& x, std::string* reason) const {
   const Eigen::VectorXd full = FullValues(x);
   Eigen::VectorXd r(BlockSize());
@@ -57,10 +63,15 @@ int CalibrationProblem::FirstInvalidSample(const Eigen::VectorXd& x, std::string
 }
 
 bool CalibrationOptions::IsValid(std::string* error) const {
-  if (!(collapse_ratio > 0 && collapse_ratio < 1)) {
-    if (error) *error = "collapse_ratio must lie in (0, 1)";
+  auto fail = [&](const char* what) {
+    if (error) *error = what;
     return false;
-  }
+  };
+  if (!(collapse_ratio > 0 && collapse_ratio < 1)) return fail("collapse_ratio must lie in (0, 1)");
+  if (!(outlier_threshold > 0)) return fail("outlier_threshold must be > 0");
+  if (max_rejection_rounds < 1) return fail("max_rejection_rounds must be at least 1");
+  if (!(correlation_threshold > 0 && correlation_threshold < 1))
+    return fail("correlation_threshold must lie in (0, 1)");
   return solver.IsValid(error);
 }
 
@@ -111,44 +122,21 @@ struct CollapseProbe {
 
 }  // namespace
 
-CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
-                            const CalibrationOptions& options) {
-  CalibrationResult out;
-  out.rig = start;
-  out.residual = options.residual;
-  out.free = start.params.FreeIndices();
-  out.std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
-  std::string error;
-  if (!options.IsValid(&error)) {
-    out.message = "Invalid solver settings: " + error + ".";
-    return out;
-  }
-  const std::vector<std::string> forbidden = model::ForbiddenFree(start);
-  if (!forbidden.empty()) {
-    out.message = forbidden.front() +
-                  " is redundant in this rig and must be fixed (DESIGN.md §3); remove it from the free set.";
-    return out;
-  }
-  if (options.residual == model::ResidualKind::kTask) {
-    const double* v = nullptr;
-    Eigen::VectorXd values = start.params.Values();
-    v = values.data();
-    const int lk = start.params.CameraIndex("left", model::kF);
-    const int rk = start.params.CameraIndex("right", model::kF);
-    bool distortion_free = false;
-    for (int k = model::kK1; k <= model::kK3; ++k)
-      distortion_free = distortion_free || start.params[lk + k].free || start.params[rk + k].free;
-    if (model::HasDistortion(v + lk) || model::HasDistortion(v + rk) || distortion_free) {
-      out.message = "The task-space residual uses undistorted lines of sight (eq. 9) and cannot "
-                    "model lens distortion; use residual: image, or undistort the samples and "
-                    "set k1 k2 p1 p2 k3 to 0.";
-      return out;
-    }
-  }
+namespace {
 
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+// One solve of `samples` from `start`, filling the solve-related fields.
+void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& samples,
+               const CalibrationOptions& options, CalibrationResult* out) {
   const model::LoopModel model(start.layout);
   CalibrationProblem problem(model, start.params, samples, options.residual);
-  out.num_residuals = problem.NumBlocks() * problem.BlockSize();
+  out->num_residuals = problem.NumBlocks() * problem.BlockSize();
   const Eigen::VectorXd x0 = problem.FreeValues();
 
   std::string reason;
@@ -157,13 +145,13 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
     std::ostringstream msg;
     msg << "The start values cannot be evaluated at sample " << bad + 1 << ": " << reason
         << "; correct the nominal rig (camera orientation or offsets).";
-    out.status = Status::kNumericalFailure;
-    out.message = msg.str();
-    return out;
+    out->status = Status::kNumericalFailure;
+    out->message = msg.str();
+    return;
   }
 
   // Guard against the trivial zero of the task-space error (DESIGN.md §4).
-  CollapseProbe probe(start.params, out.free);
+  CollapseProbe probe(start.params, out->free);
   probe.length0 = probe.Lengths(x0);
   probe.focal0 = probe.Focal(x0);
   std::string collapse;
@@ -184,24 +172,153 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
     };
   }
 
-  Summary summary = Solve(problem, x0, options.solver, guard);
-  out.status = summary.status;
-  out.message = summary.status == Status::kDegenerate && !collapse.empty() ? collapse
-                                                                           : summary.message;
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.iterations = summary.iterations;
-  out.cost_history = summary.cost_history;
-  out.rig.params.SetValues(problem.FullValues(summary.x));
-  if (summary.status == Status::kInvalidInput) return out;
+  const Summary summary = Solve(problem, x0, options.solver, guard);
+  out->status = summary.status;
+  out->message = summary.status == Status::kDegenerate && !collapse.empty() ? collapse
+                                                                            : summary.message;
+  if (out->cost_history.empty()) out->initial_cost = summary.initial_cost;  // first round
+  out->final_cost = summary.final_cost;
+  out->iterations += summary.iterations;
+  out->cost_history.insert(out->cost_history.end(), summary.cost_history.begin(),
+                           summary.cost_history.end());
+  out->rig.params.SetValues(problem.FullValues(summary.x));
+  if (summary.status == Status::kInvalidInput) return;
 
-  const int N = out.num_residuals, n = problem.NumParameters();
-  out.rms = std::sqrt(2.0 * summary.final_cost / N);
-  out.sigma = N > n ? std::sqrt(2.0 * summary.final_cost / (N - n))
-                    : std::numeric_limits<double>::quiet_NaN();
+  const int N = out->num_residuals, n = problem.NumParameters();
+  out->rms = std::sqrt(2.0 * summary.final_cost / N);
+  out->sigma = N > n ? std::sqrt(2.0 * summary.final_cost / (N - n))
+                     : std::numeric_limits<double>::quiet_NaN();
+  out->std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
+  out->covariance.resize(0, 0);
   if (summary.normal_matrix.rows() == n) {
-    Covariance(summary.normal_matrix, out.sigma * out.sigma, &out.covariance);
-    for (int c = 0; c < n; ++c) out.std_dev[out.free[c]] = std::sqrt(out.covariance(c, c));
+    Covariance(summary.normal_matrix, out->sigma * out->sigma, &out->covariance);
+    for (int c = 0; c < n; ++c) out->std_dev[out->free[c]] = std::sqrt(out->covariance(c, c));
+  }
+}
+
+// Residual norms of every sample at the rig's values (infinite where invalid).
+std::vector<double> ResidualNorms(const model::Rig& rig, const std::vector<model::Sample>& samples,
+                                  model::ResidualKind kind, std::vector<Eigen::VectorXd>* rows) {
+  const model::LoopModel model(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  std::vector<double> norms(samples.size());
+  if (rows) rows->resize(samples.size());
+  Eigen::VectorXd r(model.ResidualSize(kind));
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const bool ok = model.Evaluate(kind, v.data(), samples[i], r.data()) == model::EvalStatus::kOk;
+    norms[i] = ok ? r.norm() : std::numeric_limits<double>::infinity();
+    if (rows) (*rows)[i] = r;
+  }
+  return norms;
+}
+
+void Diagnose(const std::vector<model::Sample>& samples, const CalibrationOptions& options,
+              CalibrationResult* out) {
+  const int n = static_cast<int>(out->free.size());
+  if (out->covariance.rows() != n || !out->covariance.allFinite()) return;
+  const Eigen::VectorXd sd = out->covariance.diagonal().cwiseSqrt();
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      const double rho = out->covariance(a, b) / (sd[a] * sd[b]);
+      if (std::abs(rho) > options.correlation_threshold)
+        out->correlations.push_back(
+            {out->rig.params[out->free[a]].name, out->rig.params[out->free[b]].name, rho});
+    }
+  std::sort(out->correlations.begin(), out->correlations.end(),
+            [](const Correlation& x, const Correlation& y) { return std::abs(x.rho) > std::abs(y.rho); });
+
+  const model::LoopModel model(out->rig.layout);
+  const Eigen::VectorXd v = out->rig.params.Values();
+  std::vector<int> column_of(v.size(), -1);
+  for (int c = 0; c < n; ++c) column_of[out->free[c]] = c;
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> J(3, n);
+  std::vector<double> radius;
+  for (const model::Sample& s : samples) {
+    model.Tip(v.data(), s.readings.data(), J.data(), column_of.data(), n);
+    radius.push_back(std::sqrt((J * out->covariance * J.transpose()).trace()));
+  }
+  std::sort(radius.begin(), radius.end());
+  if (radius.empty()) return;
+  out->tip_uncertainty = {radius[radius.size() / 2],
+                          radius[std::min(radius.size() - 1, radius.size() * 95 / 100)],
+                          radius.back(), true};
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
+                            const CalibrationOptions& options) {
+  CalibrationResult out;
+  out.rig = start;
+  out.residual = options.residual;
+  out.loss = options.solver.loss.kind;
+  out.loss_scale = options.solver.loss.scale;
+  out.free = start.params.FreeIndices();
+  out.std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
+  std::string error;
+  if (!options.IsValid(&error)) {
+    out.message = "Invalid solver settings: " + error + ".";
+    return out;
+  }
+  const std::vector<std::string> forbidden = model::ForbiddenFree(start);
+  if (!forbidden.empty()) {
+    out.message = forbidden.front() +
+                  " is redundant in this rig and must be fixed (DESIGN.md §3); remove it from the free set.";
+    return out;
+  }
+  if (options.residual == model::ResidualKind::kTask) {
+    const Eigen::VectorXd values = start.params.Values();
+    const int lk = start.params.CameraIndex("left", model::kF);
+    const int rk = start.params.CameraIndex("right", model::kF);
+    bool distortion_free = false;
+    for (int k = model::kK1; k <= model::kK3; ++k)
+      distortion_free = distortion_free || start.params[lk + k].free || start.params[rk + k].free;
+    if (model::HasDistortion(values.data() + lk) || model::HasDistortion(values.data() + rk) ||
+        distortion_free) {
+      out.message = "The task-space residual uses undistorted lines of sight (eq. 9) and cannot "
+                    "model lens distortion; use residual: image, or undistort the samples and "
+                    "set k1 k2 p1 p2 k3 to 0.";
+      return out;
+    }
+  }
+
+  SolveOnce(start, samples, options, &out);
+  std::vector<int> kept(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) kept[i] = static_cast<int>(i);
+  if (options.reject_outliers && out.IsSolutionUsable()) {
+    std::vector<bool> rejected(samples.size(), false);
+    for (int round = 1; round <= options.max_rejection_rounds; ++round) {
+      const std::vector<double> norms = ResidualNorms(out.rig, samples, options.residual, nullptr);
+      std::vector<double> kept_norms;
+      for (int i : kept) kept_norms.push_back(norms[i]);
+      const double med = MedianOf(kept_norms);
+      for (double& e : kept_norms) e = std::abs(e - med);
+      const double limit = med + options.outlier_threshold * 1.4826 * MedianOf(kept_norms);
+      std::vector<bool> now(samples.size());
+      for (size_t i = 0; i < samples.size(); ++i) now[i] = norms[i] > limit;
+      if (now == rejected) break;
+      rejected = now;
+      kept.clear();
+      std::vector<model::Sample> subset;
+      for (size_t i = 0; i < samples.size(); ++i)
+        if (!rejected[i]) {
+          kept.push_back(static_cast<int>(i));
+          subset.push_back(samples[i]);
+        }
+      out.rejection_rounds = round;
+      model::Rig warm = out.rig;  // continue from the current estimate
+      SolveOnce(warm, subset, options, &out);
+      if (!out.IsSolutionUsable()) break;
+    }
+    std::vector<Eigen::VectorXd> rows;
+    const std::vector<double> norms = ResidualNorms(out.rig, samples, options.residual, &rows);
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (rejected[i]) out.rejected.push_back({static_cast<int>(i), norms[i], rows[i]});
+  }
+  if (out.IsSolutionUsable()) {
+    std::vector<model::Sample> used;
+    for (int i : kept) used.push_back(samples[i]);
+    Diagnose(used, options, &out);
   }
   return out;
 }

@@ -28,6 +28,7 @@ class CalibrationProblem final : public LeastSquaresProblem {
   int BlockSize() const override { return model_.ResidualSize(kind_); }
   bool EvaluateBlock(int block, const Eigen::VectorXd& x, double* residual,
                      double* jacobian) const override;
+  std::vector<int> ResidualGroups() const override;  // one group per camera (image space)
 
   Eigen::VectorXd FreeValues() const;                        // x from the table
   Eigen::VectorXd FullValues(const Eigen::VectorXd& x) const;  // table values with x
@@ -51,8 +52,33 @@ struct CalibrationOptions {
   // fraction of their start (as a norm) or a free focal length grows beyond its
   // start divided by it.
   double collapse_ratio = 0.2;
+  // Iterative outlier rejection: after a solve, samples whose residual norm
+  // exceeds median + threshold·1.4826·MAD (over the kept samples) are dropped
+  // and the solve repeated, warm, until the rejected set no longer changes.
+  bool reject_outliers = false;
+  double outlier_threshold = 4.0;   // in robust standard deviations (MAD)
+  int max_rejection_rounds = 5;
+  double correlation_threshold = 0.9;  // |ρ| above this is reported
 
   bool IsValid(std::string* error) const;
+};
+
+struct RejectedSample {
+  int sample = 0;                // index into the input samples (0-based)
+  double residual_norm = 0;      // ‖r‖ of the sample at the final estimate
+  Eigen::VectorXd residual;      // its rows, u_left [v_left] u_right [v_right] (or x y z)
+};
+
+struct Correlation {
+  std::string a, b;
+  double rho = 0;
+};
+
+// Predicted 1σ uncertainty of P in base coordinates over the sampled
+// configurations: sqrt(trace(J_P Σ J_Pᵀ)) per configuration (length units).
+struct TipUncertainty {
+  double median = 0, p95 = 0, max = 0;
+  bool valid = false;
 };
 
 struct CalibrationResult {
@@ -69,6 +95,12 @@ struct CalibrationResult {
   double rms = 0;                  // sqrt(Σr²/N), residual units (px or length)
   double sigma = 0;                // σ̂ = sqrt(Σr²/(N − n))
   model::ResidualKind residual = model::ResidualKind::kImage;
+  LossKind loss = LossKind::kNone;
+  double loss_scale = 0;
+  std::vector<RejectedSample> rejected;  // empty unless reject_outliers found some
+  int rejection_rounds = 0;
+  std::vector<Correlation> correlations;  // |ρ| > threshold, strongest first
+  TipUncertainty tip_uncertainty;
   bool IsSolutionUsable() const { return status == Status::kConverged; }
 };
 

@@ -25,6 +25,42 @@ const char* StatusName(Status s) {
   return "?";
 }
 
+const char* LossKindName(LossKind k) {
+  switch (k) {
+    case LossKind::kNone:
+      return "none";
+    case LossKind::kHuber:
+      return "huber";
+    case LossKind::kCauchy:
+      return "cauchy";
+  }
+  return "?";
+}
+
+void Loss::Evaluate(double s, double* rho, double* drho) const {
+  const double b2 = scale * scale;
+  switch (kind) {
+    case LossKind::kNone:
+      *rho = s;
+      *drho = 1.0;
+      return;
+    case LossKind::kHuber:
+      if (s <= b2) {
+        *rho = s;
+        *drho = 1.0;
+      } else {
+        const double r = std::sqrt(s);
+        *rho = 2.0 * scale * r - b2;
+        *drho = scale / r;
+      }
+      return;
+    case LossKind::kCauchy:
+      *rho = b2 * std::log1p(s / b2);
+      *drho = 1.0 / (1.0 + s / b2);
+      return;
+  }
+}
+
 bool Options::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
     if (error) *error = what;
@@ -41,6 +77,7 @@ bool Options::IsValid(std::string* error) const {
   if (!(min_diagonal > 0)) return fail("min_diagonal must be > 0");
   if (num_threads < 1) return fail("num_threads must be at least 1");
   if (min_blocks_per_thread < 1) return fail("min_blocks_per_thread must be at least 1");
+  if (loss.kind != LossKind::kNone && !(loss.scale > 0)) return fail("the loss scale must be > 0");
   return true;
 }
 
@@ -70,9 +107,11 @@ struct Partial {
 };
 
 void Accumulate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, int begin, int end,
-                bool with_jacobian, Partial* out) {
+                bool with_jacobian, const Loss& loss, Partial* out) {
   constexpr int kChunk = 64;
   const int k = problem.BlockSize(), n = problem.NumParameters();
+  const std::vector<int> groups = problem.ResidualGroups();
+  const bool robust = loss.kind != LossKind::kNone;
   if (with_jacobian) {
     out->jtj.setZero(n, n);
     out->jtr.setZero(n);
@@ -88,12 +127,27 @@ void Accumulate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, in
         return;
       }
     }
-    const auto r = rc.head(count * k);
+    auto r = rc.head(count * k);
     if (!r.allFinite()) {
       out->ok = false;
       return;
     }
-    out->cost += 0.5 * r.squaredNorm();
+    if (!robust) {
+      out->cost += 0.5 * r.squaredNorm();
+    } else {
+      // IRLS: cost ½Σρ(s); rows of each group scaled by √ρ'(s).
+      for (int i = 0, row = 0; i < count; ++i) {
+        for (int g : groups) {
+          double rho, drho;
+          loss.Evaluate(r.segment(row, g).squaredNorm(), &rho, &drho);
+          out->cost += 0.5 * rho;
+          const double w = std::sqrt(drho);
+          r.segment(row, g) *= w;
+          if (with_jacobian) jc.middleRows(row, g) *= w;
+          row += g;
+        }
+      }
+    }
     if (with_jacobian) {
       const auto J = jc.topRows(count * k);
       out->jtj.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
@@ -109,14 +163,14 @@ bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, cons
       std::max(1, std::min(options.num_threads, m / std::max(1, options.min_blocks_per_thread)));
   std::vector<Partial> parts(threads);
   if (threads == 1) {
-    Accumulate(problem, x, 0, m, with_jacobian, &parts[0]);
+    Accumulate(problem, x, 0, m, with_jacobian, options.loss, &parts[0]);
   } else {
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t) {
       const int begin = static_cast<int>(static_cast<long>(m) * t / threads);
       const int end = static_cast<int>(static_cast<long>(m) * (t + 1) / threads);
       pool.emplace_back(Accumulate, std::cref(problem), std::cref(x), begin, end, with_jacobian,
-                        &parts[t]);
+                        std::cref(options.loss), &parts[t]);
     }
     for (auto& th : pool) th.join();
   }

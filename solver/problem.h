@@ -4,6 +4,8 @@
 // criterion with λ = 0).
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace autocal::solver {
@@ -21,6 +23,9 @@ class LeastSquaresProblem {
   // the model's domain for this block (e.g. the tip behind a camera).
   virtual bool EvaluateBlock(int block, const Eigen::VectorXd& x, double* residual,
                              double* jacobian) const = 0;
+  // The rows of a block fall into groups to which a robust loss applies
+  // separately (e.g. one group per camera); sizes add up to BlockSize().
+  virtual std::vector<int> ResidualGroups() const { return {BlockSize()}; }
 };
 
 // All blocks stacked: r (m·k) and J (m·k × n). For analysis, not the solver's hot
