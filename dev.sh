@@ -9,7 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-packages=(g++ make cmake libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev)
+packages=(g++ make cmake libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libopencv-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

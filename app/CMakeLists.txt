@@ -1,4 +1,9 @@
-add_executable(autocal main.cc commands.cc)
-target_link_libraries(autocal PRIVATE autocal::config autocal::solver autocal::sim autocal::model
-                      CLI11::CLI11)
-target_compile_definitions(autocal PRIVATE AUTOCAL_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+# The command's code as a library (tests call it too), plus the executable.
+add_library(autocal_app commands.cc export.cc)
+add_library(autocal::app ALIAS autocal_app)
+target_link_libraries(autocal_app PUBLIC autocal::config autocal::solver autocal::sim autocal::model
+                      PRIVATE yaml-cpp opencv_core opencv_calib3d)
+target_compile_definitions(autocal_app PRIVATE AUTOCAL_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+
+add_executable(autocal main.cc)
+target_link_libraries(autocal PRIVATE autocal::app CLI11::CLI11)

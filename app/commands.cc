@@ -8,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "app/export.h"
 #include "config/experiment.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
@@ -238,6 +239,15 @@ int Run(const RunArgs& args) {
   const std::string result_path = (out_dir / "result.yaml").string();
   if (!WriteResultKeepingPrevious(result_path, r, {e.name, e.unit, truth})) return kBadInput;
   std::cout << "result: " << result_path << "\n";
+  if (r.IsSolutionUsable()) {
+    std::vector<std::string> written;
+    std::string werr;
+    if (!WriteExports(r.rig, (out_dir / "export").string(), e.name, nullptr, &written, &werr)) {
+      std::cerr << "autocal: " << werr << "\n";
+      return kBadInput;
+    }
+    std::cout << "exports: " << (out_dir / "export").string() << " (OpenCV and ROS camera files, link tables, URDF)\n";
+  }
   return r.IsSolutionUsable() ? kOk : kFailed;
 }
 
@@ -313,6 +323,24 @@ int Predict(const PredictArgs& args) {
     return kBadInput;
   }
   std::cout << "wrote " << rows.size() << " predictions to " << args.out << "\n";
+  return kOk;
+}
+
+int Export(const ExportArgs& args) {
+  model::Rig rig;
+  config::InputError error;
+  std::string name;
+  if (!config::LoadResultRig(args.result, &rig, &error, &name)) return Report(error);
+  Eigen::Vector2d angles;
+  if (!args.head_angles.empty()) angles << args.head_angles[0], args.head_angles[1];
+  std::vector<std::string> written;
+  std::string werr;
+  if (!WriteExports(rig, args.out, name,
+                    args.head_angles.empty() ? nullptr : &angles, &written, &werr)) {
+    std::cerr << "autocal: " << werr << "\n";
+    return kBadInput;
+  }
+  for (const auto& w : written) std::cout << "wrote " << w << "\n";
   return kOk;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace autocal::app {
 
@@ -34,6 +35,12 @@ struct CheckArgs {
   std::string config, samples, residual;
 };
 int Check(const CheckArgs& args);
+
+struct ExportArgs {
+  std::string result, out;
+  std::vector<double> head_angles;  // cam_right, cam_left; empty: no camera poses
+};
+int Export(const ExportArgs& args);
 
 // The config `autocal run` uses without an argument.
 std::string DefaultConfig();

@@ -54,6 +54,16 @@ int main(int argc, char** argv) {
   check_cmd->add_option("--residual", check.residual, "override solver.residual")
       ->check(CLI::IsMember({"image", "task"}));
 
+  ExportArgs exp;
+  auto* exp_cmd = app.add_subcommand(
+      "export", "Write a result as OpenCV and ROS camera files, link tables, a URDF fragment and "
+                "(with --head-angles) the camera poses.");
+  exp_cmd->add_option("result", exp.result, "result YAML")->required();
+  exp_cmd->add_option("--out", exp.out, "folder to write into")->required();
+  exp_cmd->add_option("--head-angles", exp.head_angles, "cam_right,cam_left readings (rad)")
+      ->delimiter(',')
+      ->expected(2);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -72,6 +82,7 @@ int main(int argc, char** argv) {
     if (*sim_cmd) return Simulate(sim);
     if (*pred_cmd) return Predict(pred);
     if (*check_cmd) return Check(check);
+    if (*exp_cmd) return Export(exp);
   } catch (const autocal::InternalError& e) {
     std::cerr << e.what() << "\n";
     return 3;

@@ -98,7 +98,7 @@ bool WriteResult(const std::string& path, const solver::CalibrationResult& resul
   return WriteFileAtomically(path, ResultYaml(result, info), error);
 }
 
-bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error) {
+bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, std::string* name) {
   auto fail = [&](const YAML::Node& node, const std::string& msg) {
     const YAML::Mark m = node.Mark();
     *error = {path, m.line + 1, m.column + 1, msg};
@@ -120,6 +120,7 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error) 
       return fail(root, "not an autocal result: the key autocal_result is missing.");
     if (root["autocal_result"].as<int>() != 1)
       return fail(root["autocal_result"], "this autocal reads result format 1.");
+    if (name) *name = root["name"] ? root["name"].as<std::string>() : "autocal";
     const YAML::Node conv = root["conventions"], cams = root["cameras"], params = root["parameters"];
     if (!conv || !conv.IsMap()) return fail(root, "the result has no 'conventions' mapping.");
     if (!params || !params.IsMap()) return fail(root, "the result has no 'parameters' mapping.");

@@ -24,6 +24,8 @@ bool WriteResult(const std::string& path, const solver::CalibrationResult& resul
                  const ResultInfo& info, std::string* error);
 
 // A rig written as a result (a `truth.yaml` too): conventions, cameras, values.
-bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error);
+// `name`, when not null, receives the result's experiment name.
+bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error,
+                   std::string* name = nullptr);
 
 }  // namespace autocal::config

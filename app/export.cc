@@ -1,0 +1,251 @@
+#include "app/export.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "config/error.h"
+#include "model/chain.h"
+#include "model/loop.h"
+
+namespace autocal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double Value(const model::Rig& rig, const std::string& name) {
+  const int i = rig.params.Find(name);
+  return i < 0 ? 0.0 : rig.params[i].value;
+}
+
+// The constant part of a link: everything after its Rot(z, reading), i.e.
+// Rot(z, θ_off) Trans(z,s) Trans(x,a) Rot(x,α) (D-H) or … Rot(y,β) (Hayati).
+Eigen::Isometry3d LinkConstant(const model::Rig& rig, const std::string& chain, int j,
+                               model::Convention c) {
+  const std::string p = chain + "." + std::to_string(j) + ".";
+  Eigen::Isometry3d t;
+  t.matrix() = model::LinkMatrix(c, Value(rig, p + "theta_off"), Value(rig, p + "s"),
+                                 Value(rig, p + "a"), Value(rig, p + "alpha"), Value(rig, p + "beta"));
+  return t;
+}
+
+UrdfJoint Joint(const std::string& name, const std::string& parent, const std::string& child,
+                const std::string& type, const Eigen::Isometry3d& origin, Eigen::Vector3d axis,
+                int reading) {
+  return {name, parent, child, type, origin.translation(), RollPitchYaw(origin.linear()), axis, reading};
+}
+
+std::string Num(double v) {
+  std::ostringstream o;
+  o << std::setprecision(12) << v;
+  return o.str();
+}
+
+bool WriteText(const fs::path& path, const std::string& text, std::vector<std::string>* written,
+               std::string* error) {
+  if (!config::WriteFileAtomically(path.string(), text, error)) return false;
+  if (written) written->push_back(path.string());
+  return true;
+}
+
+void EmitMatrix(YAML::Emitter& out, const char* key, const Eigen::MatrixXd& m) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "rows" << YAML::Value << static_cast<int>(m.rows());
+  out << YAML::Key << "cols" << YAML::Value << static_cast<int>(m.cols());
+  std::vector<double> data;
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c) data.push_back(m(r, c));
+  out << YAML::Key << "data" << YAML::Value << YAML::Flow << data;
+  out << YAML::EndMap;
+}
+
+std::string RosCameraInfo(const model::Rig& rig, const std::string& camera,
+                          const std::string& name) {
+  const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
+  const Eigen::Matrix3d K = CameraMatrix(rig, camera);
+  Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
+  P.leftCols<3>() = K;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "image_width" << YAML::Value << cl.width;
+  out << YAML::Key << "image_height" << YAML::Value << cl.height;
+  out << YAML::Key << "camera_name" << YAML::Value << name + "_" + camera;
+  EmitMatrix(out, "camera_matrix", K);
+  out << YAML::Key << "distortion_model" << YAML::Value << "plumb_bob";
+  EmitMatrix(out, "distortion_coefficients", DistortionCoefficients(rig, camera).transpose());
+  EmitMatrix(out, "rectification_matrix", Eigen::Matrix3d::Identity());
+  EmitMatrix(out, "projection_matrix", P);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string LinkTable(const model::Rig& rig, const std::string& chain) {
+  std::ostringstream out;
+  out << "link,convention,theta_off,s,a,alpha,beta,free\n";
+  const int count = chain == "arm" ? static_cast<int>(rig.layout.arm.size()) : 4;
+  for (int j = 0; j < count; ++j) {
+    const model::Convention c = chain == "arm" ? rig.layout.arm[j] : rig.layout.head[j];
+    const std::string p = chain + "." + std::to_string(j) + ".";
+    std::string free;
+    for (const std::string& n : model::LinkParameterNames(c)) {
+      const int i = rig.params.Find(p + n);
+      if (rig.params[i].free) free += (free.empty() ? "" : " ") + n;
+    }
+    out << chain << "." << j << "," << model::ConventionName(c) << "," << Num(Value(rig, p + "theta_off"))
+        << "," << (c == model::Convention::kDH ? Num(Value(rig, p + "s")) : "") << ","
+        << Num(Value(rig, p + "a")) << "," << Num(Value(rig, p + "alpha")) << ","
+        << (c == model::Convention::kHayati ? Num(Value(rig, p + "beta")) : "") << "," << free << "\n";
+  }
+  return out.str();
+}
+
+std::string Urdf(const model::Rig& rig, const std::string& name) {
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n"
+      << "<!-- autocal: the calibrated arm and stereo head of '" << name << "' as a URDF fragment.\n"
+      << "     Frames: head_base is autocal's base (the left camera's rotation axis);\n"
+      << "     *_camera frames look along -z (the paper's), *_optical frames are OpenCV/ROS\n"
+      << "     (z forward, y down). Joint offsets are applied in the origins, so joint\n"
+      << "     positions are the raw readings. Lengths in the config's unit. -->\n"
+      << "<robot name=\"" << name << "\">\n";
+  std::vector<std::string> links{"head_base"};
+  const std::vector<UrdfJoint> joints = UrdfJoints(rig);
+  for (const UrdfJoint& j : joints) links.push_back(j.child);
+  for (const std::string& l : links) out << "  <link name=\"" << l << "\"/>\n";
+  for (const UrdfJoint& j : joints) {
+    out << "  <joint name=\"" << j.name << "\" type=\"" << j.type << "\">\n"
+        << "    <parent link=\"" << j.parent << "\"/>\n    <child link=\"" << j.child << "\"/>\n"
+        << "    <origin xyz=\"" << Num(j.xyz.x()) << " " << Num(j.xyz.y()) << " " << Num(j.xyz.z())
+        << "\" rpy=\"" << Num(j.rpy.x()) << " " << Num(j.rpy.y()) << " " << Num(j.rpy.z()) << "\"/>\n";
+    if (j.type == "revolute")
+      out << "    <axis xyz=\"" << Num(j.axis.x()) << " " << Num(j.axis.y()) << " " << Num(j.axis.z())
+          << "\"/>\n    <limit lower=\"-3.14159265\" upper=\"3.14159265\" effort=\"0\" velocity=\"0\"/>\n";
+    out << "  </joint>\n";
+  }
+  out << "</robot>\n";
+  return out.str();
+}
+
+}  // namespace
+
+Eigen::Matrix3d CameraMatrix(const model::Rig& rig, const std::string& camera) {
+  const double f = Value(rig, camera + ".f"), aspect = Value(rig, camera + ".aspect");
+  Eigen::Matrix3d K;
+  K << f, 0, -Value(rig, camera + ".u_off"), 0, f * aspect, -Value(rig, camera + ".v_off"), 0, 0, 1;
+  return K;
+}
+
+Eigen::Matrix<double, 5, 1> DistortionCoefficients(const model::Rig& rig, const std::string& camera) {
+  Eigen::Matrix<double, 5, 1> d;
+  d << Value(rig, camera + ".k1"), Value(rig, camera + ".k2"), Value(rig, camera + ".p1"),
+      Value(rig, camera + ".p2"), Value(rig, camera + ".k3");
+  return d;
+}
+
+Eigen::Isometry3d CvFromAutocal() {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  return t;
+}
+
+Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& r) {
+  const double pitch = std::atan2(-r(2, 0), std::hypot(r(0, 0), r(1, 0)));
+  if (std::hypot(r(0, 0), r(1, 0)) < 1e-12) {  // gimbal lock: put it all in roll
+    return {std::atan2(-r(1, 2), r(1, 1)), pitch, 0.0};
+  }
+  return {std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0))};
+}
+
+std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
+  // T = A0·Rz(q1)·B1·Rz(q2)·B2 … with B_j the constant part of link j: each
+  // joint's origin is the previous link's constant part, its axis z.
+  std::vector<UrdfJoint> joints;
+  const int n = rig.layout.NumJoints();
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  std::string parent = "head_base";
+  for (int j = 1; j <= n; ++j) {
+    const std::string child = "arm_link_" + std::to_string(j);
+    joints.push_back(Joint("joint_" + std::to_string(j), parent, child, "revolute",
+                           LinkConstant(rig, "arm", j - 1, rig.layout.arm[j - 1]), z, j - 1));
+    parent = child;
+  }
+  joints.push_back(Joint("arm_tip_joint", parent, "arm_tip", "fixed",
+                         LinkConstant(rig, "arm", n, rig.layout.arm[n]), z, -1));
+  // Left camera: base →Rz(θ_L)·B̃2·Ã3→ camera.
+  joints.push_back(Joint("cam_left", "head_base", "left_pan", "revolute", Eigen::Isometry3d::Identity(),
+                         z, n + 1));
+  joints.push_back(Joint("left_camera_joint", "left_pan", "left_camera", "fixed",
+                         LinkConstant(rig, "head", 2, rig.layout.head[2]) *
+                             LinkConstant(rig, "head", 3, rig.layout.head[3]),
+                         z, -1));
+  // Right camera: base_from_right = (Ã0·Ã1)⁻¹ = B̃1⁻¹·Rz(−θ_R)·Ã0⁻¹.
+  joints.push_back(Joint("cam_right", "head_base", "right_pan", "revolute",
+                         LinkConstant(rig, "head", 1, rig.layout.head[1]).inverse(), -z, n));
+  joints.push_back(Joint("right_camera_joint", "right_pan", "right_camera", "fixed",
+                         LinkConstant(rig, "head", 0, rig.layout.head[0]).inverse(), z, -1));
+  for (const char* cam : {"left", "right"})
+    joints.push_back(Joint(std::string(cam) + "_optical_joint", std::string(cam) + "_camera",
+                           std::string(cam) + "_optical", "fixed", CvFromAutocal().inverse(), z, -1));
+  return joints;
+}
+
+bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std::string& name,
+                  const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
+                  std::string* error) {
+  const fs::path dir(dir_name);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    *error = dir_name + ": cannot create the export folder (" + ec.message() + ")";
+    return false;
+  }
+  for (const std::string camera : {"left", "right"}) {
+    const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
+    cv::Mat K, dist;
+    cv::eigen2cv(CameraMatrix(rig, camera), K);
+    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(DistortionCoefficients(rig, camera).transpose()), dist);
+    cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fsw << "image_width" << cl.width << "image_height" << cl.height << "camera_matrix" << K
+        << "distortion_coefficients" << dist;
+    if (cl.dimensions == 1) fsw << "note" << "one-dimensional camera: only u (row 1 of K) is meaningful";
+    if (!WriteText(dir / (camera + "_camera.yaml"), fsw.releaseAndGetString(), written, error)) return false;
+    if (!WriteText(dir / (camera + "_camera_info.yaml"), RosCameraInfo(rig, camera, name), written, error))
+      return false;
+  }
+  if (!WriteText(dir / "arm_links.csv", LinkTable(rig, "arm"), written, error)) return false;
+  if (!WriteText(dir / "head_links.csv", LinkTable(rig, "head"), written, error)) return false;
+  if (!WriteText(dir / (name + ".urdf"), Urdf(rig, name), written, error)) return false;
+
+  if (head_angles) {
+    const model::LoopModel loop(rig.layout);
+    const Eigen::VectorXd v = rig.params.Values();
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
+    q[rig.layout.NumJoints()] = (*head_angles)[0];
+    q[rig.layout.NumJoints() + 1] = (*head_angles)[1];
+    cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fsw << "cam_right" << (*head_angles)[0] << "cam_left" << (*head_angles)[1];
+    for (const std::string camera : {"left", "right"}) {
+      const Eigen::Isometry3d base_from_camera =
+          camera == "left" ? loop.BaseFromLeft(v.data(), q.data()) : loop.BaseFromRight(v.data(), q.data());
+      const Eigen::Isometry3d cv_from_base = CvFromAutocal() * base_from_camera.inverse();
+      cv::Mat R, rvec, tvec, T;
+      cv::eigen2cv(Eigen::Matrix3d(cv_from_base.linear()), R);
+      cv::Rodrigues(R, rvec);
+      cv::eigen2cv(Eigen::Vector3d(cv_from_base.translation()), tvec);
+      cv::eigen2cv(Eigen::Matrix4d(base_from_camera.matrix()), T);
+      fsw << camera + "_rvec" << rvec << camera + "_tvec" << tvec << camera + "_base_from_camera" << T;
+    }
+    if (!WriteText(dir / "camera_poses.yaml", fsw.releaseAndGetString(), written, error)) return false;
+  }
+  return true;
+}
+
+}  // namespace autocal::app

@@ -1,0 +1,47 @@
+// Exports of a calibrated rig in the formats other tools read:
+//  * per camera, an OpenCV cv::FileStorage YAML (camera_matrix,
+//    distortion_coefficients, image_width, image_height) and a ROS camera_info
+//    YAML (plumb_bob);
+//  * the arm and head link tables (D-H or Hayati per link) as CSV;
+//  * a URDF fragment of both chains, joint origins as xyz/rpy with the joint
+//    offsets applied;
+//  * the camera poses at given head readings: base_from_camera (autocal's
+//    camera frame) and OpenCV's rvec/tvec (camera_cv from base), so that
+//    cv::projectPoints(tip_in_base, rvec, tvec, K, dist) reproduces `predict`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "model/rig.h"
+
+namespace autocal::app {
+
+// K = [f 0 c_x; 0 f·aspect c_y; 0 0 1] with c = −(u_off, v_off); dist = k1 k2 p1 p2 k3.
+Eigen::Matrix3d CameraMatrix(const model::Rig& rig, const std::string& camera);
+Eigen::Matrix<double, 5, 1> DistortionCoefficients(const model::Rig& rig, const std::string& camera);
+
+// OpenCV's camera frame from autocal's: x_cv = x, y_cv = −y, z_cv = −z (DESIGN.md §3).
+Eigen::Isometry3d CvFromAutocal();
+
+// One joint of the URDF fragment: T_parent_child = Trans(xyz)·RPY(rpy)·Rot(axis, q).
+struct UrdfJoint {
+  std::string name, parent, child;
+  std::string type;  // "revolute" or "fixed"
+  Eigen::Vector3d xyz, rpy, axis;
+  int reading = -1;  // index of the sample reading that drives it (revolute)
+};
+std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig);
+// URDF roll-pitch-yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)) of a rotation.
+Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& r);
+
+// Writes every export into `dir` (created if needed). `head_angles` (cam_right,
+// cam_left), when given, adds camera_poses.yaml. Returns false with `error`.
+bool WriteExports(const model::Rig& rig, const std::string& dir, const std::string& name,
+                  const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
+                  std::string* error);
+
+}  // namespace autocal::app

@@ -1,0 +1,172 @@
+// Exports read back by the tools they are for: OpenCV's cv::projectPoints with
+// the exported K, dist and pose reproduces `autocal predict`; the URDF joints
+// compose to the same forward kinematics as the model.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <sys/wait.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "app/export.h"
+#include "config/experiment.h"
+#include "config/result.h"
+#include "config/samples_csv.h"
+#include "model/loop.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+
+namespace autocal::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+int Shell(const std::string& cmd) {
+  const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::vector<double>> ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) row.push_back(std::stod(f));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+class ExportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("autocal_export_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    config::Experiment e;
+    config::InputError error;
+    ASSERT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/stereo_arm6.yaml", &e, &error));
+    const auto samples = sim::VisibleSamples(
+        sim::SimulateSamples(e.simulate->truth, e.simulate->configurations, e.simulate->noise));
+    result_ = solver::Calibrate(e.rig, samples, e.calibration);
+    ASSERT_TRUE(result_.IsSolutionUsable());
+    std::string werr;
+    ASSERT_TRUE(config::WriteResult((dir_ / "result.yaml").string(), result_, {"arm6", "m", nullptr}, &werr));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path dir_;
+  solver::CalibrationResult result_;
+};
+
+TEST_F(ExportTest, OpenCvProjectPointsReproducesPredict) {
+  const double cam_right = -0.12, cam_left = -0.07;
+  // Configurations at those head readings, written as a samples CSV.
+  const model::Rig& rig = result_.rig;
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<model::Sample> rows;
+  while (rows.size() < 50) {
+    model::Sample s;
+    s.readings.resize(8);
+    s.readings << M_PI + 0.6 * U(rng), -M_PI / 2 + 0.8 * U(rng), M_PI / 2 + 0.8 * U(rng), 1.5 * U(rng),
+        1.2 * U(rng), M_PI * U(rng), cam_right, cam_left;
+    const model::Prediction p = loop.Predict(v.data(), s.readings);
+    if (p.in_front_left && p.in_front_right && rig.layout.left.InImage(p.uv_left[0], p.uv_left[1]) &&
+        rig.layout.right.InImage(p.uv_right[0], p.uv_right[1]))
+      rows.push_back(s);
+  }
+  std::string werr;
+  ASSERT_TRUE(config::WriteSamplesCsv((dir_ / "angles.csv").string(), rig.layout, rows, &werr));
+  const std::string bin = AUTOCAL_BINARY;
+  ASSERT_EQ(Shell("'" + bin + "' predict '" + (dir_ / "result.yaml").string() + "' --samples '" +
+                  (dir_ / "angles.csv").string() + "' --out '" + (dir_ / "predicted.csv").string() + "'"), 0);
+  ASSERT_EQ(Shell("'" + bin + "' export '" + (dir_ / "result.yaml").string() + "' --head-angles " +
+                  std::to_string(cam_right) + "," + std::to_string(cam_left) + " --out '" +
+                  (dir_ / "export").string() + "'"), 0);
+  const auto predicted = ReadCsv((dir_ / "predicted.csv").string());
+  ASSERT_EQ(predicted.size(), rows.size());
+
+  cv::FileStorage poses((dir_ / "export/camera_poses.yaml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(poses.isOpened());
+  for (const std::string camera : {"left", "right"}) {
+    cv::FileStorage cam((dir_ / ("export/" + camera + "_camera.yaml")).string(), cv::FileStorage::READ);
+    ASSERT_TRUE(cam.isOpened());
+    cv::Mat K, dist, rvec, tvec;
+    cam["camera_matrix"] >> K;
+    cam["distortion_coefficients"] >> dist;
+    poses[camera + "_rvec"] >> rvec;
+    poses[camera + "_tvec"] >> tvec;
+    EXPECT_EQ(static_cast<int>(cam["image_width"]), 640);
+    std::vector<cv::Point3d> tips;
+    for (const auto& row : predicted) tips.emplace_back(row[12], row[13], row[14]);  // tip_x y z
+    std::vector<cv::Point2d> uv;
+    cv::projectPoints(tips, rvec, tvec, K, dist, uv);
+    const int col = camera == "left" ? 8 : 10;  // u_<camera> in predict's output
+    double worst = 0;
+    for (size_t i = 0; i < uv.size(); ++i) {
+      worst = std::max(worst, std::abs(uv[i].x - predicted[i][col]));
+      worst = std::max(worst, std::abs(uv[i].y - predicted[i][col + 1]));
+    }
+    // 17-digit files and the same formula: agreement to rounding, far below 1e-6 px.
+    EXPECT_LT(worst, 1e-6) << camera;
+  }
+}
+
+TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
+  const model::Rig& rig = result_.rig;
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  const std::vector<UrdfJoint> joints = UrdfJoints(rig);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> U(-M_PI, M_PI);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q(8);
+    for (int k = 0; k < 8; ++k) q[k] = U(rng);
+    std::map<std::string, Eigen::Isometry3d> base_from;
+    base_from["head_base"] = Eigen::Isometry3d::Identity();
+    for (const UrdfJoint& j : joints) {
+      Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+      origin.translation() = j.xyz;
+      origin.linear() = (Eigen::AngleAxisd(j.rpy.z(), Eigen::Vector3d::UnitZ()) *
+                         Eigen::AngleAxisd(j.rpy.y(), Eigen::Vector3d::UnitY()) *
+                         Eigen::AngleAxisd(j.rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+      Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+      if (j.type == "revolute") motion.linear() = Eigen::AngleAxisd(q[j.reading], j.axis).toRotationMatrix();
+      ASSERT_TRUE(base_from.count(j.parent)) << j.name;
+      base_from[j.child] = base_from[j.parent] * origin * motion;
+    }
+    EXPECT_LT((base_from["arm_tip"].matrix() - loop.BaseFromTip(v.data(), q.data()).matrix()).norm(), 1e-9);
+    EXPECT_LT((base_from["left_camera"].matrix() - loop.BaseFromLeft(v.data(), q.data()).matrix()).norm(), 1e-9);
+    EXPECT_LT((base_from["right_camera"].matrix() - loop.BaseFromRight(v.data(), q.data()).matrix()).norm(), 1e-9);
+  }
+}
+
+TEST(ExportRpy, RoundTripsIncludingGimbalLock) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> U(-M_PI, M_PI);
+  for (int k = 0; k < 200; ++k) {
+    const double pitch = k % 10 == 0 ? M_PI / 2 : U(rng) / 2;
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(U(rng), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(U(rng), Eigen::Vector3d::UnitX())).toRotationMatrix();
+    const Eigen::Vector3d rpy = RollPitchYaw(r);
+    const Eigen::Matrix3d back = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
+    EXPECT_LT((back - r).norm(), 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace autocal::app
