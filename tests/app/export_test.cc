@@ -120,6 +120,8 @@ TEST_F(ExportTest, OpenCvProjectPointsReproducesPredict) {
     }
     // 17-digit files and the same formula: agreement to rounding, far below 1e-6 px.
     EXPECT_LT(worst, 1e-6) << camera;
+    std::printf("%s camera: max |projectPoints - predict| = %.3g px over %zu points\n", camera.c_str(),
+                worst, uv.size());
   }
 }
 
