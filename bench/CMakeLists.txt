@@ -2,3 +2,7 @@
 add_executable(autocal_bench_solve solve_bench.cc)
 target_include_directories(autocal_bench_solve PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(autocal_bench_solve PRIVATE autocal::solver autocal::sim)
+
+add_executable(autocal_bench_accuracy accuracy_bench.cc)
+target_link_libraries(autocal_bench_accuracy PRIVATE autocal::config autocal::solver autocal::sim)
+target_compile_definitions(autocal_bench_accuracy PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
