@@ -6,3 +6,13 @@ target_link_libraries(autocal_bench_solve PRIVATE autocal::solver autocal::sim)
 add_executable(autocal_bench_accuracy accuracy_bench.cc)
 target_link_libraries(autocal_bench_accuracy PRIVATE autocal::config autocal::solver autocal::sim)
 target_compile_definitions(autocal_bench_accuracy PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The Ceres comparison is bench-only: the project builds and tests without Ceres.
+find_package(Ceres QUIET)
+if(Ceres_FOUND)
+  add_executable(autocal_bench_ceres ceres_bench.cc)
+  target_link_libraries(autocal_bench_ceres PRIVATE autocal::config autocal::solver autocal::sim Ceres::ceres)
+  target_compile_definitions(autocal_bench_ceres PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "Ceres not found: bench/ceres_bench.cc is not built (apt-get install libceres-dev)")
+endif()

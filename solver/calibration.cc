@@ -227,15 +227,28 @@ void Diagnose(const std::vector<model::Sample>& samples, const CalibrationOption
   std::sort(out->correlations.begin(), out->correlations.end(),
             [](const Correlation& x, const Correlation& y) { return std::abs(x.rho) > std::abs(y.rho); });
 
+  // Only arm parameters move P in base coordinates: restrict Σ to them.
   const model::LoopModel model(out->rig.layout);
   const Eigen::VectorXd v = out->rig.params.Values();
-  std::vector<int> column_of(v.size(), -1);
-  for (int c = 0; c < n; ++c) column_of[out->free[c]] = c;
-  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> J(3, n);
+  std::vector<int> column_of(v.size(), -1), arm_cols;
+  for (int c = 0; c < n; ++c)
+    if (out->rig.params[out->free[c]].name.rfind("arm.", 0) == 0) {
+      column_of[out->free[c]] = static_cast<int>(arm_cols.size());
+      arm_cols.push_back(c);
+    }
+  const int na = static_cast<int>(arm_cols.size());
+  if (na == 0) return;
+  Eigen::MatrixXd cov(na, na);
+  for (int a = 0; a < na; ++a)
+    for (int b = 0; b < na; ++b) cov(a, b) = out->covariance(arm_cols[a], arm_cols[b]);
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> J(3, na);
+  // The workspace statistic needs no more than a few thousand configurations:
+  // evenly spaced ones stand for the rest when m is large.
+  const size_t stride = std::max<size_t>(1, samples.size() / 4096);
   std::vector<double> radius;
-  for (const model::Sample& s : samples) {
-    model.Tip(v.data(), s.readings.data(), J.data(), column_of.data(), n);
-    radius.push_back(std::sqrt((J * out->covariance * J.transpose()).trace()));
+  for (size_t i = 0; i < samples.size(); i += stride) {
+    model.Tip(v.data(), samples[i].readings.data(), J.data(), column_of.data(), na);
+    radius.push_back(std::sqrt((J * cov * J.transpose()).trace()));
   }
   std::sort(radius.begin(), radius.end());
   if (radius.empty()) return;

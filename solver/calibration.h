@@ -75,7 +75,8 @@ struct Correlation {
 };
 
 // Predicted 1σ uncertainty of P in base coordinates over the sampled
-// configurations: sqrt(trace(J_P Σ J_Pᵀ)) per configuration (length units).
+// configurations: sqrt(trace(J_P Σ J_Pᵀ)) per configuration (length units);
+// beyond 4096 samples, over 4096 evenly spaced ones.
 struct TipUncertainty {
   double median = 0, p95 = 0, max = 0;
   bool valid = false;

@@ -249,6 +249,7 @@ Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
   s.cost_history.push_back(cost);
 
   double lambda = options.initial_damping, nu = 2.0;
+  bool last_accepted = true, trial_linearized = false;
   s.status = Status::kMaxIterations;
   for (int iter = 1; iter <= options.max_iterations; ++iter) {
     s.iterations = iter;
@@ -285,18 +286,30 @@ Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
     }
     double new_cost = 0.0;
     double rho = -1.0;
-    Eigen::VectorXd x_new;
+    Eigen::VectorXd x_new, g_new;
+    Eigen::MatrixXd H_new;
     if (solved) {
       x_new = x + step;
       // Reduction predicted by the linear model: −(gᵀδ + ½δᵀHδ).
       const double predicted = -(g.dot(step) + 0.5 * step.dot(H * step));
-      if (EvaluateCost(problem, x_new, options, &new_cost) && predicted > 0)
-        rho = (cost - new_cost) / predicted;
+      // After an accepted step the next is usually accepted too: linearise the
+      // trial point at once (one pass instead of a cost pass and a Jacobian
+      // pass). After a rejection, look at the cost alone first.
+      trial_linearized = last_accepted;
+      const bool evaluated = trial_linearized
+                                 ? Linearize(problem, x_new, options, &new_cost, &H_new, &g_new)
+                                 : EvaluateCost(problem, x_new, options, &new_cost);
+      if (evaluated && predicted > 0) rho = (cost - new_cost) / predicted;
     }
-    if (rho >= options.min_relative_decrease) {
+    last_accepted = rho >= options.min_relative_decrease;
+    if (last_accepted) {
       const double decrease = cost - new_cost;
       x = x_new;
-      if (!Linearize(problem, x, options, &cost, &H, &g)) {
+      if (trial_linearized) {
+        cost = new_cost;
+        H.swap(H_new);
+        g.swap(g_new);
+      } else if (!Linearize(problem, x, options, &cost, &H, &g)) {
         s.status = Status::kNumericalFailure;
         s.message = "The model could not be linearised at an accepted step.";
         break;
