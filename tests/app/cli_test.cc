@@ -147,8 +147,6 @@ TEST(AppCli, MissingConfigFileIsBadInput) {
 
 TEST(AppCli, MalformedSamplesCsvNamesTheLine) {
   TempDir dir;
-  const std::string config = dir.Write("c.yaml", Replace(kValid, "  simulate:\n", "  samples: s.csv\n  unused_simulate:\n"));
-  // The config now has an unknown key; use a clean one instead.
   std::string text = kValid;
   text = text.substr(0, text.find("data:")) + "data:\n  samples: s.csv\n";
   const std::string clean = dir.Write("clean.yaml", text);
@@ -168,7 +166,6 @@ TEST(AppCli, MalformedSamplesCsvNamesTheLine) {
     EXPECT_NE(o.output.find(csv + c.place), std::string::npos) << csv << c.place << " in " << o.output;
     EXPECT_NE(o.output.find(c.says), std::string::npos) << o.output;
   }
-  (void)config;
 }
 
 TEST(AppCli, PaperPlanarRunRecoversTheTruth) {
