@@ -1,6 +1,8 @@
 #include "app/commands.h"
 
+#include <chrono>
 #include <cmath>
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -53,6 +55,12 @@ bool ApplyResidual(const std::string& residual, config::Experiment* e) {
 // visible configurations of data.simulate.
 bool GetSamples(const config::Experiment& e, const std::string& override_path,
                 std::vector<model::Sample>* samples, std::string* origin) {
+  if (e.recording && override_path.empty()) {
+    std::cerr << "autocal: " << e.path << ": this config describes a recorded video (data.recording); "
+              << "turning video into samples needs the tracker (autocal track), which this build does not "
+              << "have yet; give a samples CSV with --samples.\n";
+    return false;
+  }
   const std::string path = !override_path.empty() ? override_path : e.samples_path;
   if (!path.empty()) {
     config::InputError error;
@@ -184,6 +192,69 @@ int CheckIdentifiable(const config::Experiment& e, const std::vector<model::Samp
   return report.Identifiable() ? kOk : kFailed;
 }
 
+// Progress on a terminal: frames, rate and time left, on one line.
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::string what) : what_(std::move(what)), start_(Clock::now()), tty_(isatty(2)) {}
+  void operator()(int done, int total) {
+    if (!tty_ || (done % 10 != 0 && done != total)) return;
+    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double rate = done / std::max(s, 1e-9);
+    std::fprintf(stderr, "\r%s %d/%d (%.0f/s, %.0f s left)   ", what_.c_str(), done, total, rate,
+                 (total - done) / std::max(rate, 1e-9));
+    if (done == total) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  std::string what_;
+  Clock::time_point start_;
+  bool tty_;
+};
+
+int SimulateRecording(const config::Experiment& e, const SimulateArgs& args) {
+  const fs::path dir(args.out);
+  if (fs::exists(dir / "recording.yaml") && !args.force) {
+    std::cerr << "autocal: " << dir.string()
+              << ": already holds a recording; choose another folder or pass --force to overwrite it.\n";
+    return kBadInput;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "autocal: " << dir.string() << ": cannot create the folder (" << ec.message() << ").\n";
+    return kBadInput;
+  }
+  sim::RecordingSummary summary;
+  std::string error;
+  ProgressLine progress("rendering frame pairs");
+  if (!sim::WriteRecording(e.simulate->truth, e.simulate->configurations, e.simulate->recording,
+                           dir.string(), &summary, &error, std::ref(progress))) {
+    std::cerr << "autocal: " << e.path << ": " << error << ".\n";
+    return kBadInput;
+  }
+  // truth.yaml: the true rig in the result format.
+  solver::CalibrationResult truth;
+  truth.status = solver::Status::kConverged;
+  truth.message = "The true rig of a simulated recording.";
+  truth.rig = e.simulate->truth;
+  truth.std_dev.setConstant(truth.rig.params.size(), NAN);
+  if (!config::WriteResult((dir / "truth.yaml").string(), truth, {e.name, e.unit, nullptr}, &error) ||
+      !config::WriteFileAtomically((dir / "recording.yaml").string(),
+                                   config::RecordingConfigYaml(e, {"left.avi", "right.avi", "left_frames.csv",
+                                                                   "right_frames.csv", "joints.csv"}),
+                                   &error)) {
+    std::cerr << "autocal: " << error << "\n";
+    return kBadInput;
+  }
+  int both = 0;
+  for (const auto& s : summary.settled) both += s.visible_left && s.visible_right;
+  std::cout << "wrote a recording to " << dir.string() << ": " << summary.frames << " frame pairs ("
+            << Num(summary.duration, 3) << " s), " << summary.log_rows << " joint-log rows, "
+            << summary.settled.size() << " configurations, " << both << " with the tip visible in both images\n";
+  return kOk;
+}
+
 }  // namespace
 
 int Run(const RunArgs& args) {
@@ -278,11 +349,7 @@ int Simulate(const SimulateArgs& args) {
               << ": simulate needs a data.simulate section (true values, configurations, noise).\n";
     return kBadInput;
   }
-  if (!args.samples_only) {
-    std::cerr << "autocal: rendering simulated video is not part of this build yet; use "
-                 "--samples-only to write the samples CSV.\n";
-    return kBadInput;
-  }
+  if (!args.samples_only) return SimulateRecording(e, args);
   std::vector<model::Sample> samples;
   std::string origin;
   if (!GetSamples(e, "", &samples, &origin)) return kBadInput;

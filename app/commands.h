@@ -23,6 +23,7 @@ int Calibrate(const CalibrateArgs& args);
 struct SimulateArgs {
   std::string config, out;
   bool samples_only = false;
+  bool force = false;  // overwrite an earlier recording in `out`
 };
 int Simulate(const SimulateArgs& args);
 

@@ -36,8 +36,9 @@ int main(int argc, char** argv) {
   SimulateArgs sim;
   auto* sim_cmd = app.add_subcommand("simulate", "Simulate data from the config's true rig.");
   sim_cmd->add_option("config", sim.config, "experiment YAML with data.simulate")->required();
-  sim_cmd->add_option("--out", sim.out, "output (with --samples-only: the samples CSV)")->required();
+  sim_cmd->add_option("--out", sim.out, "the recording folder (with --samples-only: the samples CSV)")->required();
   sim_cmd->add_flag("--samples-only", sim.samples_only, "write only samples.csv (no video)");
+  sim_cmd->add_flag("--force", sim.force, "overwrite an earlier recording in the folder");
 
   PredictArgs pred;
   auto* pred_cmd = app.add_subcommand(

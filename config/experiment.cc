@@ -210,7 +210,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
 }
 
 SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
-  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "noise"});
+  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "noise", "recording"});
   SimulateSpec spec;
   spec.truth = rig;
   if (node["truth"]) {
@@ -294,6 +294,50 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
     }
     if (spec.configurations.empty()) Fail(c["rows"], "rows must hold at least one configuration.");
   }
+  if (node["recording"]) {
+    const YAML::Node r = node["recording"];
+    CheckKeys(r, "data.simulate.recording",
+              {"fps", "dwell", "arm_speed", "head_speed", "min_move", "log_rate", "encoder_bits",
+               "encoder_noise", "clock_offset", "clock_jitter", "codec", "sensor_noise", "motion_blur",
+               "flicker", "distractor", "tip_radius", "link_radius", "pointer_radius",
+               "background_depth", "seed"});
+    sim::RecordingOptions& o = spec.recording;
+    auto num = [&](const char* key, double* v) {
+      if (r[key]) *v = Number(r[key], std::string("recording.") + key);
+    };
+    auto flag = [&](const char* key, bool* v) {
+      if (!r[key]) return;
+      const std::string b = String(r[key], std::string("recording.") + key);
+      if (b != "true" && b != "false") Fail(r[key], std::string("recording.") + key + " must be true or false.");
+      *v = b == "true";
+    };
+    num("fps", &o.fps);
+    num("dwell", &o.dwell);
+    num("arm_speed", &o.arm_speed);
+    num("head_speed", &o.head_speed);
+    num("min_move", &o.min_move);
+    num("log_rate", &o.log_rate);
+    if (r["encoder_bits"]) o.encoder_bits = Integer(r["encoder_bits"], "recording.encoder_bits", 8, 32);
+    num("encoder_noise", &o.encoder_noise);
+    num("clock_offset", &o.clock_offset);
+    num("clock_jitter", &o.clock_jitter);
+    if (r["codec"]) {
+      o.codec = String(r["codec"], "recording.codec");
+      if (o.codec != "MJPG" && o.codec != "FFV1")
+        Fail(r["codec"], "recording.codec must be MJPG (lossy) or FFV1 (lossless)" + DidYouMean(o.codec, {"MJPG", "FFV1"}) + ".");
+    }
+    num("sensor_noise", &o.sensor_noise);
+    flag("motion_blur", &o.motion_blur);
+    num("flicker", &o.flicker);
+    flag("distractor", &o.distractor);
+    num("tip_radius", &o.tip_radius);
+    num("link_radius", &o.link_radius);
+    num("pointer_radius", &o.pointer_radius);
+    num("background_depth", &o.background_depth);
+    if (r["seed"]) o.seed = Integer(r["seed"], "recording.seed", 0, 2147483647);
+    std::string error;
+    if (!o.IsValid(&error)) Fail(r, "data.simulate.recording: " + error + ".");
+  }
   if (node["noise"]) {
     const YAML::Node n = node["noise"];
     CheckKeys(n, "data.simulate.noise", {"sigma", "seed"});
@@ -355,6 +399,63 @@ void ParseCheck(const YAML::Node& node, Experiment* e) {
 
 }  // namespace
 
+std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files) {
+  const model::Rig& rig = e.rig;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "autocal" << YAML::Value << 1;
+  out << YAML::Key << "name" << YAML::Value << e.name;
+  out << YAML::Key << "unit" << YAML::Value << e.unit;
+  auto link = [&](const std::string& chain, int j, model::Convention c) {
+    const std::string p = chain + "." + std::to_string(j) + ".";
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionName(c);
+    std::vector<std::string> free;
+    for (const std::string& n : model::LinkParameterNames(c)) {
+      const model::Parameter& param = rig.params[rig.params.Find(p + n)];
+      if (param.value != 0.0) out << YAML::Key << n << YAML::Value << param.value;
+      if (param.free) free.push_back(n);
+    }
+    out << YAML::Key << "free" << YAML::Value << YAML::Flow << free << YAML::EndMap;
+  };
+  out << YAML::Key << "rig" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "arm" << YAML::Value << YAML::BeginSeq;
+  for (size_t j = 0; j < rig.layout.arm.size(); ++j) link("arm", static_cast<int>(j), rig.layout.arm[j]);
+  out << YAML::EndSeq << YAML::Key << "head" << YAML::Value << YAML::BeginSeq;
+  for (int j = 0; j < 4; ++j) link("head", j, rig.layout.head[j]);
+  out << YAML::EndSeq << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
+  for (const std::string cam : {"left", "right"}) {
+    const model::CameraLayout& cl = cam == "left" ? rig.layout.left : rig.layout.right;
+    out << YAML::Key << cam << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
+    if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
+    if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
+    std::vector<std::string> free;
+    for (const std::string& n : model::CameraParameterNames()) {
+      const model::Parameter& param = rig.params[rig.params.Find(cam + "." + n)];
+      if (param.value != (n == "aspect" ? 1.0 : 0.0)) out << YAML::Key << n << YAML::Value << param.value;
+      if (param.free) free.push_back(n);
+    }
+    out << YAML::Key << "free" << YAML::Value << YAML::Flow << free << YAML::EndMap;
+  }
+  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "data" << YAML::Value << YAML::BeginMap << YAML::Key << "recording" << YAML::Value
+      << YAML::BeginMap << YAML::Key << "left_video" << YAML::Value << files.left_video << YAML::Key
+      << "right_video" << YAML::Value << files.right_video << YAML::Key << "left_timestamps" << YAML::Value
+      << files.left_timestamps << YAML::Key << "right_timestamps" << YAML::Value << files.right_timestamps
+      << YAML::Key << "joint_log" << YAML::Value << files.joint_log << YAML::EndMap << YAML::EndMap;
+  const solver::CalibrationOptions& c = e.calibration;
+  out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "residual" << YAML::Value << model::ResidualKindName(c.residual);
+  out << YAML::Key << "loss" << YAML::Value << solver::LossKindName(c.solver.loss.kind);
+  out << YAML::Key << "loss_scale" << YAML::Value << c.solver.loss.scale;
+  out << YAML::Key << "reject_outliers" << YAML::Value << (c.reject_outliers ? "true" : "false");
+  out << YAML::EndMap << YAML::EndMap;
+  return "# A recording's config: the nominal rig, the files and the solver settings, as for a\n"
+         "# real recording (written by autocal simulate; docs/RECORDING.md).\n" +
+         std::string(out.c_str()) + "\n";
+}
+
 bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
   *e = Experiment();
   e->path = path;
@@ -388,10 +489,26 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
     e->rig = ParseRig(root["rig"]);
     if (!root["data"]) Fail(root, "the config needs a 'data' section: 'samples: FILE.csv' or 'simulate: …'.");
     const YAML::Node data = root["data"];
-    CheckKeys(data, "data", {"samples", "simulate"});
-    if (static_cast<bool>(data["samples"]) == static_cast<bool>(data["simulate"]))
-      Fail(data, "data needs exactly one of 'samples' (a CSV file) or 'simulate'.");
-    if (data["samples"]) {
+    CheckKeys(data, "data", {"samples", "simulate", "recording"});
+    if (static_cast<bool>(data["samples"]) + static_cast<bool>(data["simulate"]) +
+            static_cast<bool>(data["recording"]) != 1)
+      Fail(data, "data needs exactly one of 'samples' (a CSV file), 'recording' (videos and a joint log) or 'simulate'.");
+    auto resolve = [&](const YAML::Node& n, const std::string& what) {
+      std::filesystem::path p = String(n, what);
+      if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+      return p.lexically_normal().string();
+    };
+    if (data["recording"]) {
+      const YAML::Node r = data["recording"];
+      const std::vector<std::string> keys{"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log"};
+      CheckKeys(r, "data.recording", keys);
+      for (const std::string& k : keys)
+        if (!r[k]) Fail(r, "data.recording needs '" + k + "'.");
+      e->recording = RecordingFiles{resolve(r["left_video"], "left_video"), resolve(r["right_video"], "right_video"),
+                                    resolve(r["left_timestamps"], "left_timestamps"),
+                                    resolve(r["right_timestamps"], "right_timestamps"),
+                                    resolve(r["joint_log"], "joint_log")};
+    } else if (data["samples"]) {
       std::filesystem::path p = String(data["samples"], "data.samples");
       if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
       e->samples_path = p.lexically_normal().string();

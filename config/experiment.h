@@ -15,6 +15,7 @@
 
 #include "config/error.h"
 #include "model/rig.h"
+#include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
@@ -24,7 +25,13 @@ namespace autocal::config {
 struct SimulateSpec {
   model::Rig truth;                              // nominal rig with the true values set
   std::vector<Eigen::VectorXd> configurations;   // readings per configuration
-  sim::NoiseOptions noise;
+  sim::NoiseOptions noise;                       // for samples-only simulation
+  sim::RecordingOptions recording;               // for rendered recordings (data.simulate.recording)
+};
+
+// The files of a recording (data.recording), resolved against the config's folder.
+struct RecordingFiles {
+  std::string left_video, right_video, left_timestamps, right_timestamps, joint_log;
 };
 
 struct Experiment {
@@ -34,12 +41,18 @@ struct Experiment {
   model::Rig rig;          // the nominal rig: the solver's start
   std::string samples_path;              // data.samples, resolved against the config's folder
   std::optional<SimulateSpec> simulate;  // data.simulate
+  std::optional<RecordingFiles> recording;  // data.recording
   solver::CalibrationOptions calibration;
   solver::IdentifiabilityOptions identifiability;
 };
 
 // Loads and validates a config; on failure returns false with `error` set.
 bool LoadExperiment(const std::string& path, Experiment* experiment, InputError* error);
+
+// The config of a recording as a user would write it for a real one: the
+// nominal rig, data.recording with the given file names (relative to the
+// config), and the solver settings.
+std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files);
 
 // Reading names of a layout in sample order: joint_1..joint_N, cam_right, cam_left.
 std::vector<std::string> ReadingNames(const model::RigLayout& layout);

@@ -1,0 +1,320 @@
+#include "sim/recording.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <random>
+#include <sstream>
+#include <atomic>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "model/chain.h"
+#include "model/loop.h"
+
+namespace autocal::sim {
+
+namespace fs = std::filesystem;
+
+bool RecordingOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(fps > 0 && fps <= 1000)) return fail("fps must lie in (0, 1000]");
+  if (!(dwell > 0)) return fail("dwell must be > 0 s");
+  if (!(arm_speed > 0) || !(head_speed > 0)) return fail("arm_speed and head_speed must be > 0");
+  if (!(min_move > 0)) return fail("min_move must be > 0 s");
+  if (!(log_rate > 0)) return fail("log_rate must be > 0 Hz");
+  if (encoder_bits < 8 || encoder_bits > 32) return fail("encoder_bits must lie in 8…32");
+  if (!(encoder_noise >= 0) || !(clock_jitter >= 0) || !(sensor_noise >= 0) || !(flicker >= 0))
+    return fail("noise, jitter and flicker must be ≥ 0");
+  if (!(clock_jitter < 0.25 / fps)) return fail("clock_jitter must be below a quarter frame");
+  if (codec != "MJPG" && codec != "FFV1") return fail("codec must be MJPG or FFV1");
+  if (!(tip_radius > 0 && link_radius > 0 && pointer_radius > 0)) return fail("radii must be > 0");
+  if (!(background_depth > 0)) return fail("background_depth must be > 0");
+  return true;
+}
+
+namespace {
+
+double Value(const model::Rig& rig, const std::string& name) {
+  const int i = rig.params.Find(name);
+  return i < 0 ? 0.0 : rig.params[i].value;
+}
+
+// Minimum-jerk profile on [0, 1].
+double Smooth(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10 + s * (-15 + 6 * s));
+}
+
+// The readings along the trajectory: dwell at configuration 0, then for each
+// next one a smooth move and a dwell.
+class Trajectory {
+ public:
+  Trajectory(const std::vector<Eigen::VectorXd>& q, const RecordingOptions& o, int num_joints) : q_(q) {
+    double t = 0;
+    for (size_t k = 0; k < q.size(); ++k) {
+      double move = 0;
+      if (k > 0) {
+        move = o.min_move;
+        for (int i = 0; i < q[k].size(); ++i) {
+          const double speed = i < num_joints ? o.arm_speed : o.head_speed;
+          move = std::max(move, std::abs(q[k][i] - q[k - 1][i]) / speed * 1.875);  // peak of the profile
+        }
+      }
+      move_begin_.push_back(t);
+      t += move;
+      dwell_begin_.push_back(t);
+      t += o.dwell;
+    }
+    end_ = t;
+  }
+  double end() const { return end_; }
+  double dwell_begin(int k) const { return dwell_begin_[k]; }
+  double dwell_end(int k) const { return k + 1 < static_cast<int>(q_.size()) ? move_begin_[k + 1] : end_; }
+
+  Eigen::VectorXd At(double t, bool* moving) const {
+    t = std::clamp(t, 0.0, end_);
+    const int k = static_cast<int>(std::upper_bound(move_begin_.begin(), move_begin_.end(), t) - move_begin_.begin()) - 1;
+    if (t >= dwell_begin_[k] || k == 0) {
+      if (moving) *moving = false;
+      return q_[k];
+    }
+    if (moving) *moving = true;
+    const double s = Smooth((t - move_begin_[k]) / (dwell_begin_[k] - move_begin_[k]));
+    return q_[k - 1] + s * (q_[k] - q_[k - 1]);
+  }
+
+ private:
+  const std::vector<Eigen::VectorXd>& q_;
+  std::vector<double> move_begin_, dwell_begin_;
+  double end_ = 0;
+};
+
+bool InImage(const model::CameraLayout& cam, const Eigen::Vector2d& uv) {
+  return uv[0] >= 0 && uv[0] <= cam.width - 1 && uv[1] >= 0 && uv[1] <= cam.height - 1;
+}
+
+}  // namespace
+
+Scene ArmScene(const model::Rig& rig, const Eigen::VectorXd& readings, const RecordingOptions& o) {
+  Scene scene;
+  const int n = rig.layout.NumJoints();
+  // A0 is not a physical link (it places the robot relative to the head); the
+  // robot is drawn from joint 1's frame on, standing on a pedestal.
+  std::vector<Eigen::Vector3d> origins;
+  const std::string p0 = "arm.0.";
+  Eigen::Matrix4d T = model::LinkMatrix(rig.layout.arm[0], Value(rig, p0 + "theta_off"), Value(rig, p0 + "s"),
+                                        Value(rig, p0 + "a"), Value(rig, p0 + "alpha"), Value(rig, p0 + "beta"));
+  const Eigen::Vector3d base = T.block<3, 1>(0, 3);
+  scene.capsules.push_back({base - 0.8 * T.block<3, 1>(0, 2), base, 1.6 * o.link_radius, 0.45f});
+  for (int j = 1; j <= n; ++j) {
+    const std::string p = "arm." + std::to_string(j) + ".";
+    const double reading = readings[j - 1];
+    // Each link's own offset along z (s) and along x (a) as separate segments,
+    // so the drawn arm follows the kinematic structure.
+    const model::Convention c = rig.layout.arm[j];
+    const double theta = Value(rig, p + "theta_off") + reading;
+    const Eigen::Matrix4d elbow =
+        T * model::LinkMatrix(model::Convention::kDH, theta, c == model::Convention::kDH ? Value(rig, p + "s") : 0.0,
+                              0.0, 0.0, 0.0);
+    origins.push_back(T.block<3, 1>(0, 3));
+    origins.push_back(elbow.block<3, 1>(0, 3));
+    T = T * model::LinkMatrix(c, theta, Value(rig, p + "s"), Value(rig, p + "a"), Value(rig, p + "alpha"),
+                              Value(rig, p + "beta"));
+  }
+  origins.push_back(T.block<3, 1>(0, 3));
+  scene.tip = origins.back();
+  // Drop repeated points; the last segment carries the pointer.
+  std::vector<Eigen::Vector3d> pts;
+  for (const auto& p : origins)
+    if (pts.empty() || (p - pts.back()).norm() > 1e-3) pts.push_back(p);
+  for (size_t i = 1; i < pts.size(); ++i) {
+    const bool pointer = i + 1 == pts.size();
+    scene.capsules.push_back({pts[i - 1], pts[i], pointer ? o.pointer_radius : o.link_radius * (1.0 - 0.08 * i),
+                              pointer ? 0.35f : (i % 2 ? 0.75f : 0.55f)});
+  }
+  // The pointer ends at the tip's centre; its last part is inside the sphere.
+  scene.tip_radius = o.tip_radius;
+  return scene;
+}
+
+bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
+                    const RecordingOptions& o, const std::string& dir_name, RecordingSummary* summary,
+                    std::string* error, const Progress& progress) {
+  if (!o.IsValid(error)) return false;
+  const model::CameraLayout& cl = truth.layout.left;
+  const model::CameraLayout& cr = truth.layout.right;
+  if (cl.dimensions != 2 || cr.dimensions != 2 || cl.width <= 0 || cl.height <= 0 || cr.width <= 0 ||
+      cr.height <= 0) {
+    *error = "rendering video needs two-dimensional cameras with width and height";
+    return false;
+  }
+  if (configurations.empty()) {
+    *error = "there are no configurations to visit";
+    return false;
+  }
+  const fs::path dir(dir_name);
+  const int n = truth.layout.NumJoints();
+  const model::LoopModel loop(truth.layout);
+  const Eigen::VectorXd values = truth.params.Values();
+  const RayMap rays_left(values.data() + truth.params.CameraIndex("left", model::kF), cl.width, cl.height);
+  const RayMap rays_right(values.data() + truth.params.CameraIndex("right", model::kF), cr.width, cr.height);
+  BackgroundOptions bg;
+  bg.depth = o.background_depth;
+  bg.seed = o.seed;
+  const Renderer renderer(bg);
+  const Trajectory path(configurations, o, n);
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+
+  // Settled configurations and their truth.
+  summary->settled.clear();
+  for (size_t k = 0; k < configurations.size(); ++k) {
+    SettledConfiguration s;
+    s.index = static_cast<int>(k);
+    s.t_begin = path.dwell_begin(static_cast<int>(k));
+    s.t_end = path.dwell_end(static_cast<int>(k));
+    s.readings = configurations[k];
+    const model::Prediction p = loop.Predict(values.data(), s.readings);
+    s.uv_left = p.uv_left;
+    s.uv_right = p.uv_right;
+    const Scene scene = ArmScene(truth, s.readings, o);
+    s.visible_left = p.in_front_left && InImage(cl, p.uv_left) &&
+                     !Renderer::TipOccluded(scene, loop.BaseFromLeft(values.data(), s.readings.data()));
+    s.visible_right = p.in_front_right && InImage(cr, p.uv_right) &&
+                      !Renderer::TipOccluded(scene, loop.BaseFromRight(values.data(), s.readings.data()));
+    summary->settled.push_back(s);
+  }
+
+  // Joint log: on its own clock, quantised and noisy.
+  {
+    std::ostringstream log;
+    log << std::setprecision(12) << "t";
+    for (int j = 1; j <= n; ++j) log << ",joint_" << j;
+    log << ",cam_right,cam_left\n";
+    const double step = 2 * M_PI / std::pow(2.0, o.encoder_bits);
+    int rows = 0;
+    for (double tau = 0; tau - o.clock_offset <= path.end(); tau += 1.0 / o.log_rate, ++rows) {
+      const Eigen::VectorXd q = path.At(tau - o.clock_offset, nullptr);
+      log << tau;
+      for (int i = 0; i < q.size(); ++i)
+        log << "," << std::round((q[i] + o.encoder_noise * gauss(rng)) / step) * step;
+      log << "\n";
+    }
+    summary->log_rows = rows;
+    std::ofstream((dir / "joints.csv").string()) << log.str();
+  }
+
+  // Frame times: nominal, plus jitter (kept increasing).
+  const int frames = static_cast<int>(std::floor(path.end() * o.fps)) + 1;
+  std::vector<double> t_left(frames), t_right(frames);
+  for (int f = 0; f < frames; ++f) {
+    t_left[f] = f / o.fps + o.clock_jitter * gauss(rng);
+    t_right[f] = f / o.fps + o.clock_jitter * gauss(rng);
+  }
+  for (auto* ts : {&t_left, &t_right}) {
+    std::ofstream out((dir / (ts == &t_left ? "left_frames.csv" : "right_frames.csv")).string());
+    out << std::setprecision(12) << "frame,t\n";
+    for (int f = 0; f < frames; ++f) out << f << "," << (*ts)[f] << "\n";
+  }
+
+  const int fourcc = o.codec == "FFV1" ? cv::VideoWriter::fourcc('F', 'F', 'V', '1')
+                                        : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+  cv::VideoWriter left((dir / "left.avi").string(), fourcc, o.fps, cv::Size(cl.width, cl.height), false);
+  cv::VideoWriter right((dir / "right.avi").string(), fourcc, o.fps, cv::Size(cr.width, cr.height), false);
+  if (!left.isOpened() || !right.isOpened()) {
+    *error = "cannot open a " + o.codec + " video writer in " + dir_name + " (OpenCV built without FFmpeg?)";
+    return false;
+  }
+  std::vector<std::uint64_t> noise_seeds(frames);
+  for (int f = 0; f < frames; ++f) noise_seeds[f] = rng();
+
+  // One camera's frame at time t: motion blur averages sub-frames while moving.
+  // One camera's frame at time t. The camera pose is taken at t for the whole
+  // exposure; while the arm moves, motion blur averages sub-frames of the arm.
+  auto render = [&](bool is_left, double t, std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) {
+    bool moving = false;
+    const Eigen::VectorXd q_t = path.At(t, &moving);
+    const Eigen::Isometry3d pose = is_left ? loop.BaseFromLeft(values.data(), q_t.data())
+                                           : loop.BaseFromRight(values.data(), q_t.data());
+    const double exposure = 0.5 / o.fps;
+    const int subframes = o.motion_blur && moving ? 3 : 1;
+    cv::Mat acc;
+    for (int s = 0; s < subframes; ++s) {
+      const double ts = subframes == 1 ? t : t + exposure * (s / (subframes - 1.0) - 0.5);
+      const Eigen::VectorXd q = path.At(ts, nullptr);
+      Scene scene = ArmScene(truth, q, o);
+      scene.gain = static_cast<float>(1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts));
+      if (o.distractor) {
+        scene.distractor = true;
+        scene.distractor_centre = Eigen::Vector3d(0.3 * std::sin(0.7 * ts), 1.0 + 0.2 * std::cos(0.5 * ts),
+                                                  -0.25 + 0.15 * std::sin(1.1 * ts));
+      }
+      cv::Mat img;
+      renderer.Render(scene, is_left ? rays_left : rays_right, pose, &img, 8, cache);
+      if (subframes == 1) {
+        acc = img;
+      } else {
+        if (acc.empty()) acc = cv::Mat::zeros(img.size(), CV_32F);
+        cv::accumulate(img, acc);
+      }
+    }
+    if (subframes > 1) acc.convertTo(acc, CV_8U, 1.0 / subframes);
+    if (o.sensor_noise > 0) {
+      cv::Mat noise(acc.size(), CV_16S);
+      cv::RNG cvrng(seed);
+      cvrng.fill(noise, cv::RNG::NORMAL, 0, o.sensor_noise);
+      cv::Mat wide;
+      acc.convertTo(wide, CV_16S);
+      wide += noise;
+      wide.convertTo(acc, CV_8U);
+    }
+    *out = acc;
+  };
+
+  // Each camera renders and encodes its own stream on its own thread.
+  std::atomic<int> done{0};
+  auto stream = [&](bool is_left) {
+    BackgroundCache cache;
+    cv::VideoWriter& writer = is_left ? left : right;
+    const std::vector<double>& times = is_left ? t_left : t_right;
+    for (int f = 0; f < frames; ++f) {
+      cv::Mat image;
+      render(is_left, times[f], is_left ? noise_seeds[f] : noise_seeds[f] ^ 0x9e3779b97f4a7c15ULL, &cache, &image);
+      writer << image;
+      const int d = ++done;
+      if (progress && is_left) progress(d / 2, frames);
+    }
+  };
+  std::thread right_thread(stream, false);
+  stream(true);
+  right_thread.join();
+  if (progress) progress(frames, frames);
+  left.release();
+  right.release();
+  summary->frames = frames;
+  summary->duration = path.end();
+
+  // truth_samples.csv: the samples format plus visibility and timing columns.
+  std::ostringstream ts;
+  ts << std::setprecision(17) << "t";
+  for (int j = 1; j <= n; ++j) ts << ",joint_" << j;
+  ts << ",cam_right,cam_left,u_left,v_left,u_right,v_right,visible_left,visible_right,configuration,t_begin,t_end\n";
+  for (const SettledConfiguration& s : summary->settled) {
+    ts << 0.5 * (s.t_begin + s.t_end);
+    for (int i = 0; i < s.readings.size(); ++i) ts << "," << s.readings[i];
+    ts << "," << s.uv_left[0] << "," << s.uv_left[1] << "," << s.uv_right[0] << "," << s.uv_right[1] << ","
+       << s.visible_left << "," << s.visible_right << "," << s.index << "," << s.t_begin << "," << s.t_end << "\n";
+  }
+  std::ofstream((dir / "truth_samples.csv").string()) << ts.str();
+  return true;
+}
+
+}  // namespace autocal::sim

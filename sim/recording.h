@@ -1,0 +1,76 @@
+// A simulated recording that looks like a real one (docs/RECORDING.md): the
+// arm visits a list of configurations with smooth joint-space moves and a dwell
+// at each, the head moves stop-and-go with it, both cameras film the scene
+// (sim/render.h) at their own jittered frame times, and the joint log runs at
+// its own rate on a clock offset from the video's, with encoder quantisation and
+// noise. Deterministic: the same options and seed give the same files.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/rig.h"
+#include "sim/render.h"
+
+namespace autocal::sim {
+
+struct RecordingOptions {
+  double fps = 30.0;              // frames per second, both cameras
+  double dwell = 0.5;             // s held still at each configuration
+  double arm_speed = 3.0;         // rad/s, fastest joint's peak speed during a move
+  double head_speed = 1.0;        // rad/s, camera axes' peak speed
+  double min_move = 0.4;          // s, shortest move
+  double log_rate = 200.0;        // Hz, joint log
+  int encoder_bits = 18;          // quantisation of every reading: 2π / 2^bits
+  double encoder_noise = 2e-5;    // rad, Gaussian, per logged reading
+  double clock_offset = 0.013;    // s, joint-log clock minus video clock
+  double clock_jitter = 0.0005;   // s, Gaussian jitter of each frame time
+  std::string codec = "MJPG";     // MJPG (lossy) or FFV1 (lossless)
+  double sensor_noise = 0.0;      // grey levels (0–255), Gaussian per pixel
+  bool motion_blur = true;        // average sub-frames while moving
+  double flicker = 0.0;           // relative amplitude of a 100 Hz-aliased lighting flicker
+  bool distractor = false;        // a ball moving through the view
+  double tip_radius = 0.008;      // m
+  double link_radius = 0.035;     // m
+  double pointer_radius = 0.004;  // m, the pointer carrying the tip
+  double background_depth = 3.0;  // m, the textured plane behind the arm
+  std::uint64_t seed = 1;
+
+  bool IsValid(std::string* error) const;
+};
+
+// One configuration as it happened: when the arm was settled there, its true
+// readings, the noise-free image coordinates of P and whether each camera saw it.
+struct SettledConfiguration {
+  int index = 0;
+  double t_begin = 0, t_end = 0;  // video clock, s
+  Eigen::VectorXd readings;
+  Eigen::Vector2d uv_left{0, 0}, uv_right{0, 0};
+  bool visible_left = false, visible_right = false;  // in front, inside the image, not occluded
+};
+
+struct RecordingSummary {
+  int frames = 0;
+  int log_rows = 0;
+  std::vector<SettledConfiguration> settled;
+  double duration = 0;  // s of video
+};
+
+using Progress = std::function<void(int done, int total)>;
+
+// Writes left.avi, right.avi, left_frames.csv, right_frames.csv, joints.csv and
+// truth_samples.csv into `dir` (which must exist). The caller writes truth.yaml
+// and recording.yaml. Returns false with `error` set.
+bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
+                    const RecordingOptions& options, const std::string& dir,
+                    RecordingSummary* summary, std::string* error, const Progress& progress = nullptr);
+
+// The arm drawn as capsules (links between consecutive frame origins, the last
+// one a thin pointer) and the tip, for the given readings.
+Scene ArmScene(const model::Rig& rig, const Eigen::VectorXd& readings, const RecordingOptions& options);
+
+}  // namespace autocal::sim

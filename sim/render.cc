@@ -1,0 +1,288 @@
+#include "sim/render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "model/camera.h"
+
+namespace autocal::sim {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// The autocal camera-frame point at depth 1 for OpenCV normalised coordinates.
+Eigen::Vector3d FromNormalised(double xn, double yn) { return {xn, -yn, -1.0}; }
+
+// Newton's method on model::Project: the exact inverse of the model's own
+// distortion (not OpenCV's fixed-iteration undistortPoints).
+Eigen::Vector3d LineOfSight(const double* k, double u, double v) {
+  const double fx = k[model::kF], fy = k[model::kF] * k[model::kAspect];
+  double xn = (u + k[model::kUOff]) / fx, yn = (v + k[model::kVOff]) / fy;
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Vector2d uv;
+    model::CameraJacobianPoint J;
+    if (!model::Project(k, FromNormalised(xn, yn), &uv, &J)) break;
+    const Eigen::Vector2d err(uv[0] - u, uv[1] - v);
+    if (err.norm() < 1e-10) break;
+    Eigen::Matrix2d Jn;  // ∂uv/∂(xn, yn)
+    Jn.col(0) = J.col(0);
+    Jn.col(1) = -J.col(1);
+    const Eigen::Vector2d step = Jn.partialPivLu().solve(err);
+    xn -= step[0];
+    yn -= step[1];
+  }
+  return FromNormalised(xn, yn).normalized();
+}
+
+// Ray–capsule intersection (segment a–b, radius r): distance along the unit ray
+// and the outward normal, or +∞.
+float HitCapsule(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& a,
+                 const Eigen::Vector3f& b, float r, Eigen::Vector3f* normal) {
+  const Eigen::Vector3f ba = b - a, oa = o - a;
+  const float baba = ba.dot(ba), bard = ba.dot(d), baoa = ba.dot(oa), rdoa = d.dot(oa),
+              oaoa = oa.dot(oa);
+  float best = kInf;
+  if (baba > 0) {
+    const float A = baba - bard * bard, B = baba * rdoa - baoa * bard,
+                C = baba * oaoa - baoa * baoa - r * r * baba;
+    const float h = B * B - A * C;
+    if (A > 1e-12f && h >= 0) {
+      const float t = (-B - std::sqrt(h)) / A;
+      const float y = baoa + t * bard;
+      if (t > 0 && y > 0 && y < baba) {
+        best = t;
+        const Eigen::Vector3f p = oa + t * d;
+        *normal = (p - ba * (y / baba)) / r;
+        return best;
+      }
+    }
+  }
+  // End caps: spheres at a and b.
+  for (const Eigen::Vector3f* c : {&a, &b}) {
+    const Eigen::Vector3f oc = o - *c;
+    const float bq = oc.dot(d), cq = oc.dot(oc) - r * r, h = bq * bq - cq;
+    if (h < 0) continue;
+    const float t = -bq - std::sqrt(h);
+    if (t > 0 && t < best) {
+      best = t;
+      *normal = (oc + t * d) / r;
+    }
+  }
+  return best;
+}
+
+float HitSphere(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& c, float r) {
+  const Eigen::Vector3f oc = o - c;
+  const float b = oc.dot(d), q = oc.dot(oc) - r * r, h = b * b - q;
+  if (h < 0) return kInf;
+  const float t = -b - std::sqrt(h);
+  return t > 0 ? t : kInf;
+}
+
+// Image-space bounding box of a ball of radius r around p (camera frame), with
+// a margin; false when it is behind the camera.
+bool BallBox(const double* k, const Eigen::Vector3d& p, double r, int w, int h, cv::Rect* box) {
+  Eigen::Vector2d uv;
+  if (!(p.z() < -r) || !model::Project(k, p, &uv)) return false;
+  // The radius in pixels, enlarged for distortion and rounding.
+  const double rp = 1.5 * k[model::kF] * std::max(1.0, k[model::kAspect]) * r / (-p.z() - r) + 3.0;
+  const int x0 = std::max(0, static_cast<int>(std::floor(uv[0] - rp)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(uv[1] - rp)));
+  const int x1 = std::min(w - 1, static_cast<int>(std::ceil(uv[0] + rp)));
+  const int y1 = std::min(h - 1, static_cast<int>(std::ceil(uv[1] + rp)));
+  if (x1 < x0 || y1 < y0) return false;
+  *box = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  return true;
+}
+
+}  // namespace
+
+RayMap::RayMap(const double* k, int width, int height)
+    : width_(width), height_(height), intrinsics_(k, k + model::kNumCameraParams) {
+  rays_.resize(static_cast<size_t>(width) * height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) rays_[y * width + x] = LineOfSight(k, x, y).cast<float>();
+}
+
+Eigen::Vector3f RayMap::At(float u, float v) const {
+  const float uc = std::clamp(u, 0.0f, static_cast<float>(width_ - 1) - 1e-3f);
+  const float vc = std::clamp(v, 0.0f, static_cast<float>(height_ - 1) - 1e-3f);
+  const int x = static_cast<int>(uc), y = static_cast<int>(vc);
+  const float fx = uc - x, fy = vc - y;
+  const Eigen::Vector3f r = (1 - fy) * ((1 - fx) * Pixel(x, y) + fx * Pixel(x + 1, y)) +
+                            fy * ((1 - fx) * Pixel(x, y + 1) + fx * Pixel(x + 1, y + 1));
+  return r.normalized();
+}
+
+Renderer::Renderer(const BackgroundOptions& options) : options_(options) {
+  // Value noise in four octaves: smooth blotches with some fine grain, values
+  // 0.15–0.6 so that the bright tip stays the brightest thing in view.
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<float> U(0.0f, 1.0f);
+  const int size = 1024;
+  texture_ = cv::Mat::zeros(size, size, CV_32F);
+  float amplitude = 0.5f;
+  for (int cells : {8, 32, 128, 512}) {
+    cv::Mat coarse(cells, cells, CV_32F);
+    for (int i = 0; i < cells * cells; ++i) coarse.at<float>(i) = U(rng);
+    cv::Mat fine;
+    cv::resize(coarse, fine, cv::Size(size, size), 0, 0, cv::INTER_CUBIC);
+    texture_ += amplitude * fine;
+    amplitude *= 0.5f;
+  }
+  cv::normalize(texture_, texture_, 0.15, 0.6, cv::NORM_MINMAX);
+  // Mirror it into a tile of twice the size: seamless under wrapping.
+  cv::Mat mirrored(2 * size, 2 * size, CV_32F);
+  for (int y = 0; y < 2 * size; ++y)
+    for (int x = 0; x < 2 * size; ++x)
+      mirrored.at<float>(y, x) =
+          texture_.at<float>(y < size ? y : 2 * size - 1 - y, x < size ? x : 2 * size - 1 - x);
+  texture_ = mirrored;
+}
+
+float Renderer::Background(const Eigen::Vector3d& origin, const Eigen::Vector3f& d) const {
+  if (d.y() < 1e-4f) return 0.2f;  // rays that never reach the plane: a dim floor
+  const float t = static_cast<float>((options_.depth - origin.y())) / d.y();
+  const float s = static_cast<float>(1.0 / options_.texture_scale);
+  // The texture is stored mirrored (period 2048, continuous everywhere), so a
+  // bit mask wraps it; the offset keeps coordinates positive and puts the view
+  // straight ahead inside one tile.
+  const int size = texture_.cols, mask = size - 1;
+  const float offset = 64.0f * size + 0.25f * size;
+  const float u = (static_cast<float>(origin.x()) + t * d.x()) * s + offset;
+  const float v = -(static_cast<float>(origin.z()) + t * d.z()) * s + offset;
+  if (!(u > 0 && v > 0 && u < 1e8f && v < 1e8f)) return 0.2f;
+  const int xi = static_cast<int>(u), yi = static_cast<int>(v);
+  const float fx = u - xi, fy = v - yi;
+  const int x0 = xi & mask, x1 = (xi + 1) & mask, y0 = yi & mask, y1 = (yi + 1) & mask;
+  const float* r0 = texture_.ptr<float>(y0);
+  const float* r1 = texture_.ptr<float>(y1);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
+}
+
+void Renderer::RenderBackground(const RayMap& rays, const Eigen::Isometry3d& base_from_camera,
+                                cv::Mat* radiance) const {
+  const int w = rays.width(), h = rays.height();
+  radiance->create(h, w, CV_32F);
+  const Eigen::Matrix3f R = base_from_camera.linear().cast<float>();
+  const Eigen::Vector3d c = base_from_camera.translation();
+  for (int y = 0; y < h; ++y) {
+    float* row = radiance->ptr<float>(y);
+    for (int x = 0; x < w; ++x) row[x] = Background(c, R * rays.Pixel(x, y));
+  }
+}
+
+void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isometry3d& base_from_camera,
+                      cv::Mat* image, int tip_samples, BackgroundCache* cache) const {
+  const int w = rays.width(), h = rays.height();
+  const double* k = rays.intrinsics();
+  cv::Mat radiance;
+  std::vector<float> depth(static_cast<size_t>(w) * h, kInf);
+  const Eigen::Isometry3d camera_from_base = base_from_camera.inverse();
+  if (!scene.draw_background) {
+    radiance = cv::Mat(h, w, CV_32F, cv::Scalar(0.0f));
+  } else if (cache) {
+    // The background depends on the camera pose only: reuse it while the head is still.
+    if (cache->image.empty() || !cache->pose.isApprox(base_from_camera, 1e-12)) {
+      RenderBackground(rays, base_from_camera, &cache->image);
+      cache->pose = base_from_camera;
+    }
+    cache->image.copyTo(radiance);
+  } else {
+    RenderBackground(rays, base_from_camera, &radiance);
+  }
+  // The scene is intersected in the camera frame, where the rays are.
+  const Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  const Eigen::Vector3f light = Eigen::Vector3f(0.4f, 0.6f, 0.7f).normalized();
+  std::vector<int> span_lo(h), span_hi(h);
+  auto draw = [&](const Eigen::Vector3d& a_base, const Eigen::Vector3d& b_base, double radius,
+                  float albedo) {
+    const Eigen::Vector3d pa = camera_from_base * a_base, pb = camera_from_base * b_base;
+    // The pixels to test: per row, the span covered by balls along the segment
+    // (a distorted segment is a curve), so a slanted capsule costs its area,
+    // not its bounding box.
+    std::fill(span_lo.begin(), span_lo.end(), w);
+    std::fill(span_hi.begin(), span_hi.end(), -1);
+    const double length = (pb - pa).norm();
+    const int steps = std::max(2, static_cast<int>(std::ceil(length / radius)));
+    bool any = false;
+    int y_lo = h, y_hi = -1;
+    for (int i = 0; i <= steps; ++i) {
+      cv::Rect b;
+      if (!BallBox(k, pa + (pb - pa) * (static_cast<double>(i) / steps), radius, w, h, &b)) continue;
+      any = true;
+      for (int y = b.y; y < b.y + b.height; ++y) {
+        span_lo[y] = std::min(span_lo[y], b.x);
+        span_hi[y] = std::max(span_hi[y], b.x + b.width - 1);
+      }
+      y_lo = std::min(y_lo, b.y);
+      y_hi = std::max(y_hi, b.y + b.height - 1);
+    }
+    if (!any) return;
+    const Eigen::Vector3f a = pa.cast<float>(), b = pb.cast<float>();
+    for (int y = y_lo; y <= y_hi; ++y) {
+      float* row = radiance.ptr<float>(y);
+      for (int x = span_lo[y]; x <= span_hi[y]; ++x) {
+        Eigen::Vector3f n;
+        const float t = HitCapsule(origin, rays.Pixel(x, y), a, b, static_cast<float>(radius), &n);
+        float& z = depth[static_cast<size_t>(y) * w + x];
+        if (t < z) {
+          z = t;
+          row[x] = albedo * (0.25f + 0.75f * std::max(0.0f, n.dot(light)));
+        }
+      }
+    }
+  };
+  for (const Capsule& cap : scene.capsules) draw(cap.a, cap.b, cap.radius, cap.albedo);
+  if (scene.distractor)
+    draw(scene.distractor_centre, scene.distractor_centre, scene.distractor_radius, 0.9f);
+
+  // The tip: an evenly bright (emissive) sphere, its coverage of each pixel
+  // measured on an n×n grid of sub-pixel rays, hidden where a nearer surface is.
+  cv::Rect box;
+  const Eigen::Vector3d tip = camera_from_base * scene.tip;
+  if (scene.draw_tip && BallBox(k, tip, scene.tip_radius, w, h, &box)) {
+    const Eigen::Vector3f centre = tip.cast<float>();
+    const float r = static_cast<float>(scene.tip_radius);
+    const int n = std::max(1, tip_samples);
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      float* row = radiance.ptr<float>(y);
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        const float z = depth[static_cast<size_t>(y) * w + x];
+        int covered = 0;
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const Eigen::Vector3f d = rays.At(x - 0.5f + (i + 0.5f) / n, y - 0.5f + (j + 0.5f) / n);
+            covered += HitSphere(origin, d, centre, r) < z;
+          }
+        const float coverage = static_cast<float>(covered) / (n * n);
+        row[x] = coverage * 1.0f + (1.0f - coverage) * row[x];
+      }
+    }
+  }
+  radiance.convertTo(*image, CV_8U, 255.0 * scene.gain);
+}
+
+bool Renderer::TipOccluded(const Scene& scene, const Eigen::Isometry3d& base_from_camera) {
+  const Eigen::Vector3f o = base_from_camera.translation().cast<float>();
+  const Eigen::Vector3f to_tip = scene.tip.cast<float>() - o;
+  const float distance = to_tip.norm();
+  const Eigen::Vector3f d = to_tip / distance;
+  const float front = distance - static_cast<float>(scene.tip_radius);
+  Eigen::Vector3f n;
+  for (const Capsule& cap : scene.capsules)
+    if (HitCapsule(o, d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < front)
+      return true;
+  if (scene.distractor) {
+    const Eigen::Vector3f c = scene.distractor_centre.cast<float>();
+    if (HitSphere(o, d, c, static_cast<float>(scene.distractor_radius)) < front) return true;
+  }
+  return false;
+}
+
+}  // namespace autocal::sim

@@ -1,0 +1,78 @@
+// The renderer draws through the model's own camera: the rendered tip's
+// intensity centroid is the model's projection of its centre, everywhere in
+// the image including the corners, with distortion.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "model/camera.h"
+#include "sim/render.h"
+
+namespace autocal::sim {
+namespace {
+
+// 640×480, f 600, strong barrel distortion as in samples/stereo_arm6.yaml.
+const double kIntrinsics[model::kNumCameraParams] = {598, 1.001, -325, -243, -0.25, 0.1, 0.0005, -0.0003, 0};
+
+TEST(SimRayMap, RaysProjectBackToTheirPixels) {
+  const RayMap rays(kIntrinsics, 640, 480);
+  double worst = 0;
+  for (int y = 0; y < 480; y += 7)
+    for (int x = 0; x < 640; x += 7) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(model::Project(kIntrinsics, rays.Pixel(x, y).cast<double>(), &uv));
+      worst = std::max(worst, (uv - Eigen::Vector2d(x, y)).norm());
+    }
+  EXPECT_LT(worst, 1e-3);  // float rays: ~1e-7 relative, i.e. ~1e-4 px
+}
+
+TEST(SimRender, TipCentroidMatchesTheProjectionEverywhere) {
+  const RayMap rays(kIntrinsics, 640, 480);
+  const Renderer renderer({});
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double worst = 0;
+  int count = 0;
+  // Positions over the whole image, corners included, 0.8–2 m away.
+  for (int k = 0; k < 120; ++k) {
+    const double u = k < 4 ? (k % 2 ? 620.0 : 20.0) : 15 + 610 * U(rng);
+    const double v = k < 4 ? (k / 2 ? 460.0 : 20.0) : 15 + 450 * U(rng);
+    const double distance = 0.8 + 1.2 * U(rng);
+    const Eigen::Vector3d tip = rays.At(static_cast<float>(u), static_cast<float>(v)).cast<double>() * distance;
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(model::Project(kIntrinsics, tip, &uv));
+    if (uv[0] < 12 || uv[0] > 627 || uv[1] < 12 || uv[1] > 467) continue;
+    Scene scene;
+    scene.tip = tip;  // camera frame = base frame here
+    scene.draw_background = false;
+    cv::Mat image;
+    renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image);
+    double sum = 0, sx = 0, sy = 0;
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) {
+        const double i = image.at<uchar>(y, x);
+        sum += i, sx += i * x, sy += i * y;
+      }
+    ASSERT_GT(sum, 0);
+    worst = std::max(worst, (Eigen::Vector2d(sx / sum, sy / sum) - uv).norm());
+    ++count;
+  }
+  EXPECT_GT(count, 100);
+  EXPECT_LE(worst, 0.05) << "over " << count << " positions";
+  std::printf("tip centroid vs projection: max %.4f px over %d positions\n", worst, count);
+}
+
+TEST(SimRender, NearerCapsuleHidesTheTip) {
+  Scene scene;
+  scene.tip = Eigen::Vector3d(0, 0, -1.5);
+  scene.capsules.push_back({Eigen::Vector3d(-0.2, 0, -1.0), Eigen::Vector3d(0.2, 0, -1.0), 0.02, 0.5f});
+  EXPECT_TRUE(Renderer::TipOccluded(scene, Eigen::Isometry3d::Identity()));
+  scene.capsules[0].a.y() = scene.capsules[0].b.y() = 0.2;  // moved aside
+  EXPECT_FALSE(Renderer::TipOccluded(scene, Eigen::Isometry3d::Identity()));
+  scene.capsules[0].a.z() = scene.capsules[0].b.z() = -2.0;  // behind the tip
+  scene.capsules[0].a.y() = scene.capsules[0].b.y() = 0.0;
+  EXPECT_FALSE(Renderer::TipOccluded(scene, Eigen::Isometry3d::Identity()));
+}
+
+}  // namespace
+}  // namespace autocal::sim
