@@ -213,6 +213,13 @@ class ProgressLine {
 };
 
 int SimulateRecording(const config::Experiment& e, const SimulateArgs& args) {
+  const model::RigLayout& layout = e.simulate->truth.layout;
+  for (const model::CameraLayout* c : {&layout.left, &layout.right})
+    if (c->dimensions != 2 || c->width <= 0 || c->height <= 0) {
+      std::cerr << "autocal: " << e.path << ": rendering video needs two-dimensional cameras with width "
+                << "and height (rig.cameras); for this rig use --samples-only.\n";
+      return kBadInput;
+    }
   const fs::path dir(args.out);
   if (fs::exists(dir / "recording.yaml") && !args.force) {
     std::cerr << "autocal: " << dir.string()
