@@ -16,3 +16,7 @@ if(Ceres_FOUND)
 else()
   message(STATUS "Ceres not found: bench/ceres_bench.cc is not built (apt-get install libceres-dev)")
 endif()
+
+add_executable(autocal_bench_render render_bench.cc)
+target_link_libraries(autocal_bench_render PRIVATE autocal::config autocal::sim opencv_core opencv_videoio)
+target_compile_definitions(autocal_bench_render PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
