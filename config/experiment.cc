@@ -86,6 +86,12 @@ std::string String(const YAML::Node& node, const std::string& what) {
   return node.Scalar();
 }
 
+bool Boolean(const YAML::Node& node, const std::string& what) {
+  const std::string b = String(node, what);
+  if (b != "true" && b != "false") Fail(node, what + " must be true or false, not '" + b + "'.");
+  return b == "true";
+}
+
 std::vector<double> NumberList(const YAML::Node& node, const std::string& what) {
   if (!node.IsSequence()) Fail(node, what + " must be a list of numbers, e.g. [0, 0.1, 0.2].");
   std::vector<double> out;
@@ -306,10 +312,7 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
       if (r[key]) *v = Number(r[key], std::string("recording.") + key);
     };
     auto flag = [&](const char* key, bool* v) {
-      if (!r[key]) return;
-      const std::string b = String(r[key], std::string("recording.") + key);
-      if (b != "true" && b != "false") Fail(r[key], std::string("recording.") + key + " must be true or false.");
-      *v = b == "true";
+      if (r[key]) *v = Boolean(r[key], std::string("recording.") + key);
     };
     num("fps", &o.fps);
     num("dwell", &o.dwell);
@@ -377,12 +380,7 @@ void ParseSolver(const YAML::Node& node, Experiment* e) {
     else Fail(node["loss"], "solver.loss must be none, huber or cauchy" + DidYouMean(l, {"none", "huber", "cauchy"}) + ".");
   }
   if (node["loss_scale"]) c.solver.loss.scale = Number(node["loss_scale"], "solver.loss_scale");
-  if (node["reject_outliers"]) {
-    const std::string b = String(node["reject_outliers"], "solver.reject_outliers");
-    if (b == "true") c.reject_outliers = true;
-    else if (b == "false") c.reject_outliers = false;
-    else Fail(node["reject_outliers"], "solver.reject_outliers must be true or false.");
-  }
+  if (node["reject_outliers"]) c.reject_outliers = Boolean(node["reject_outliers"], "solver.reject_outliers");
   if (node["outlier_threshold"]) c.outlier_threshold = Number(node["outlier_threshold"], "solver.outlier_threshold");
   if (node["correlation_threshold"]) c.correlation_threshold = Number(node["correlation_threshold"], "solver.correlation_threshold");
   std::string error;
