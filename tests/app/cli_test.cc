@@ -120,6 +120,10 @@ std::vector<BadConfig> BadConfigs() {
       {"unknown_truth_name", Replace(v, "arm.0.theta_off: -0.8", "arm.0.theta: -0.8"), ":17:49:",
        "did you mean 'arm.0.theta_off'"},
       {"bad_residual", Replace(v, "residual: image", "residual: taks"), ":24:13:", "did you mean 'task'"},
+      {"bad_loss", Replace(v, "residual: image", "residual: image\n  loss: hubber"), ":25:9:",
+       "did you mean 'huber'"},
+      {"bad_boolean", Replace(v, "residual: image", "residual: image\n  reject_outliers: yes please"), ":25:20:",
+       "must be true or false"},
       {"empty_file", "", ":", "the config is empty"},
   };
 }
