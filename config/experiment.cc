@@ -241,11 +241,12 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
                "(a list of rows) or 'random' (count and ranges).");
   if (random) {
     const YAML::Node r = node["random"];
-    CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin"});
+    CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin", "head_hold"});
     if (!r["count"] || !r["ranges"]) Fail(r, "data.simulate.random needs 'count' and 'ranges'.");
     const int count = Integer(r["count"], "random.count", 1, 10000000);
     const std::uint64_t seed = r["seed"] ? Integer(r["seed"], "random.seed", 0, 2147483647) : 1;
     const double margin = r["margin"] ? Number(r["margin"], "random.margin") : 0.0;
+    const int head_hold = r["head_hold"] ? Integer(r["head_hold"], "random.head_hold", 1, 1000000) : 1;
     const YAML::Node ranges = r["ranges"];
     CheckKeys(ranges, "data.simulate.random.ranges", readings);
     std::vector<std::pair<double, double>> lim;
@@ -255,7 +256,7 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
       if (v.size() != 2 || v[0] > v[1]) Fail(ranges[name], "random.ranges." + name + " must be [low, high] with low ≤ high.");
       lim.emplace_back(v[0], v[1]);
     }
-    spec.configurations = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin);
+    spec.configurations = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin, head_hold);
     if (static_cast<int>(spec.configurations.size()) < count)
       Fail(r, "only " + std::to_string(spec.configurations.size()) + " of " + std::to_string(count) +
                   " random configurations keep the tip in view of both cameras; widen or move the ranges, or lower the count.");

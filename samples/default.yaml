@@ -100,6 +100,7 @@ data:
       right.k2: 0.110422
     random:                        # uniform within these ranges, kept where both cameras see the tip
       count: 30
+      head_hold: 6                 # the head stays still for 6 configurations at a time
       seed: 3
       margin: 20                   # pixels inside the image border
       ranges:

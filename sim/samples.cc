@@ -25,24 +25,52 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
 
 std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
     const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
-    std::uint64_t seed, double margin) {
+    std::uint64_t seed, double margin, int head_hold) {
   AUTOCAL_CHECK(static_cast<int>(ranges.size()) == truth.layout.NumReadings(),
                 ranges.size() << " ranges for " << truth.layout.NumReadings() << " readings");
+  AUTOCAL_CHECK(head_hold >= 1, "head_hold " << head_hold);
   const model::LoopModel model(truth.layout);
   const Eigen::VectorXd values = truth.params.Values();
+  const int n = truth.layout.NumJoints();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto draw = [&](int k) { return ranges[k].first + (ranges[k].second - ranges[k].first) * unit(rng); };
+  auto visible = [&](const Eigen::VectorXd& q) {
+    const model::Prediction p = model.Predict(values.data(), q);
+    return p.in_front_left && p.in_front_right &&
+           truth.layout.left.InImage(p.uv_left[0], p.uv_left[1], margin) &&
+           truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin);
+  };
   std::vector<Eigen::VectorXd> out;
   const long max_draws = 1000L * count;
-  for (long draw = 0; draw < max_draws && static_cast<int>(out.size()) < count; ++draw) {
-    Eigen::VectorXd q(ranges.size());
-    for (size_t k = 0; k < ranges.size(); ++k)
-      q[k] = ranges[k].first + (ranges[k].second - ranges[k].first) * unit(rng);
-    const model::Prediction p = model.Predict(values.data(), q);
-    if (p.in_front_left && p.in_front_right &&
-        truth.layout.left.InImage(p.uv_left[0], p.uv_left[1], margin) &&
-        truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin))
-      out.push_back(q);
+  long draws = 0;
+  if (head_hold == 1) {  // every reading drawn afresh for each configuration
+    for (; draws < max_draws && static_cast<int>(out.size()) < count; ++draws) {
+      Eigen::VectorXd q(ranges.size());
+      for (size_t k = 0; k < ranges.size(); ++k) q[k] = draw(static_cast<int>(k));
+      if (visible(q)) out.push_back(q);
+    }
+    return out;
+  }
+  while (draws < max_draws && static_cast<int>(out.size()) < count) {
+    const double cam_right = draw(n), cam_left = draw(n + 1);
+    // Fill a run of head_hold configurations at these head angles; a head pose
+    // that sees too little of the workspace is given up after 200 draws.
+    for (int in_run = 0, misses = 0;
+         in_run < head_hold && misses < 200 && draws < max_draws && static_cast<int>(out.size()) < count;
+         ++draws) {
+      Eigen::VectorXd q(ranges.size());
+      for (int k = 0; k < n; ++k) q[k] = draw(k);
+      q[n] = cam_right;
+      q[n + 1] = cam_left;
+      if (visible(q)) {
+        out.push_back(q);
+        ++in_run;
+        misses = 0;
+      } else {
+        ++misses;
+      }
+    }
   }
   return out;
 }

@@ -1,6 +1,6 @@
 // Simulated samples: configurations from a grid or a list, the true rig's
 // noise-free image coordinates of the tip, and Gaussian pixel noise from a seed.
-// (Rendered video comes on top of this in a later layer of sim/.)
+// Rendered recordings are in sim/recording.h.
 #pragma once
 
 #include <cstdint>
@@ -22,9 +22,13 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
 // where the true rig sees the tip in front of both cameras and at least
 // `margin` pixels inside both images (when their size is known). Tries at most
 // 1000·count draws; returns fewer when the ranges rarely keep the tip in view.
+// With `head_hold` > 1 the camera-axis readings (the last two) are drawn once
+// for each run of that many consecutive configurations: the head stays still
+// while the arm visits them, as a recording whose background is learned per
+// still head needs.
 std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
     const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
-    std::uint64_t seed, double margin);
+    std::uint64_t seed, double margin, int head_hold = 1);
 
 struct NoiseOptions {
   double sigma = 0.0;      // standard deviation of each image coordinate (image units)

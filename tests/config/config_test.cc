@@ -107,3 +107,26 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
 
 }  // namespace
 }  // namespace autocal::config
+
+namespace autocal::config {
+namespace {
+
+TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
+  Experiment e;
+  InputError error;
+  ASSERT_TRUE(LoadExperiment(kSource + "/samples/default.yaml", &e, &error)) << error.Format();
+  const auto& q = e.simulate->configurations;
+  ASSERT_EQ(q.size(), 30u);
+  const int n = e.rig.layout.NumJoints();
+  int changes = 0;
+  for (size_t i = 1; i < q.size(); ++i) {
+    const bool head_moved = q[i][n] != q[i - 1][n] || q[i][n + 1] != q[i - 1][n + 1];
+    changes += head_moved;
+    if (i % 6 != 0) EXPECT_FALSE(head_moved) << "configuration " << i;
+    EXPECT_NE(q[i][0], q[i - 1][0]);  // the arm moves every time
+  }
+  EXPECT_EQ(changes, 4);  // five head poses
+}
+
+}  // namespace
+}  // namespace autocal::config
