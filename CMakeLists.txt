@@ -23,6 +23,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_subdirectory(model)
 add_subdirectory(solver)
 add_subdirectory(sim)
+add_subdirectory(tracker)
 add_subdirectory(config)
 add_subdirectory(app)
 

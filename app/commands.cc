@@ -57,8 +57,8 @@ bool GetSamples(const config::Experiment& e, const std::string& override_path,
                 std::vector<model::Sample>* samples, std::string* origin) {
   if (e.recording && override_path.empty()) {
     std::cerr << "autocal: " << e.path << ": this config describes a recorded video (data.recording); "
-              << "turning video into samples needs the tracker (autocal track), which this build does not "
-              << "have yet; give a samples CSV with --samples.\n";
+              << "turn it into samples with `autocal track " << e.path << " --out samples.csv` and pass "
+              << "--samples samples.csv.\n";
     return false;
   }
   const std::string path = !override_path.empty() ? override_path : e.samples_path;
@@ -398,6 +398,40 @@ int Predict(const PredictArgs& args) {
   }
   std::cout << "wrote " << rows.size() << " predictions to " << args.out << "\n";
   return kOk;
+}
+
+int Track(const TrackArgs& args) {
+  config::Experiment e;
+  if (!Load(args.config, &e)) return kBadInput;
+  if (!e.recording) {
+    std::cerr << "autocal: " << args.config << ": track needs a data.recording section (videos, timestamps, joint log).\n";
+    return kBadInput;
+  }
+  std::vector<tracker::TrackedSample> tracked;
+  tracker::Stats stats;
+  std::string error;
+  if (!tracker::Track(*e.recording, e.rig.layout, tracker::Options(), &tracked, &stats, &error)) {
+    std::cerr << "autocal: " << error << "\n";
+    return kBadInput;
+  }
+  std::vector<model::Sample> samples;
+  std::vector<double> t, nl, nr, sl, sr;
+  for (const auto& s : tracked) {
+    samples.push_back(s.sample);
+    t.push_back(s.t), nl.push_back(s.detections_left), nr.push_back(s.detections_right);
+    sl.push_back(s.spread_left), sr.push_back(s.spread_right);
+  }
+  if (!config::WriteSamplesCsv(args.out, e.rig.layout, samples, &error,
+                               {{"t", t}, {"detections_left", nl}, {"detections_right", nr},
+                                {"spread_left", sl}, {"spread_right", sr}})) {
+    std::cerr << "autocal: " << error << "\n";
+    return kBadInput;
+  }
+  std::cout << "tracked " << stats.frames_left << " + " << stats.frames_right << " frames: " << stats.settled
+            << " settled configurations in the joint log, " << samples.size() << " samples written to " << args.out
+            << " (" << stats.dropped_configurations << " configurations without enough detections; frames rejected: "
+            << stats.rejected_no_tip << " without a tip, " << stats.rejected_ambiguous << " ambiguous)\n";
+  return samples.empty() ? kFailed : kOk;
 }
 
 int Export(const ExportArgs& args) {

@@ -32,6 +32,11 @@ struct PredictArgs {
 };
 int Predict(const PredictArgs& args);
 
+struct TrackArgs {
+  std::string config, out;
+};
+int Track(const TrackArgs& args);
+
 struct CheckArgs {
   std::string config, samples, residual;
 };

@@ -55,6 +55,12 @@ int main(int argc, char** argv) {
   check_cmd->add_option("--residual", check.residual, "override solver.residual")
       ->check(CLI::IsMember({"image", "task"}));
 
+  TrackArgs track;
+  auto* track_cmd = app.add_subcommand(
+      "track", "Recorded stereo video + joint log (data.recording) → samples CSV (first version; docs/TRACKER.md).");
+  track_cmd->add_option("config", track.config, "config with data.recording (e.g. a recording.yaml)")->required();
+  track_cmd->add_option("--out", track.out, "samples CSV to write")->required();
+
   ExportArgs exp;
   auto* exp_cmd = app.add_subcommand(
       "export", "Write a result as OpenCV and ROS camera files, link tables, a URDF fragment and "
@@ -84,6 +90,7 @@ int main(int argc, char** argv) {
     if (*pred_cmd) return Predict(pred);
     if (*check_cmd) return Check(check);
     if (*exp_cmd) return Export(exp);
+    if (*track_cmd) return Track(track);
   } catch (const autocal::InternalError& e) {
     std::cerr << e.what() << "\n";
     return 3;

@@ -17,6 +17,7 @@
 #include "model/rig.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
+#include "tracker/tracker.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
 
@@ -30,9 +31,7 @@ struct SimulateSpec {
 };
 
 // The files of a recording (data.recording), resolved against the config's folder.
-struct RecordingFiles {
-  std::string left_video, right_video, left_timestamps, right_timestamps, joint_log;
-};
+using RecordingFiles = tracker::RecordingFiles;
 
 struct Experiment {
   std::string path;        // the config file

@@ -138,7 +138,7 @@ Scene ArmScene(const model::Rig& rig, const Eigen::VectorXd& readings, const Rec
   for (size_t i = 1; i < pts.size(); ++i) {
     const bool pointer = i + 1 == pts.size();
     scene.capsules.push_back({pts[i - 1], pts[i], pointer ? o.pointer_radius : o.link_radius * (1.0 - 0.08 * i),
-                              pointer ? 0.35f : (i % 2 ? 0.75f : 0.55f)});
+                              pointer ? 0.35f : (i % 2 ? 0.75f : 0.55f), pointer});
   }
   // The pointer ends at the tip's centre; its last part is inside the sphere.
   scene.tip_radius = o.tip_radius;

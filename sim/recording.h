@@ -36,7 +36,7 @@ struct RecordingOptions {
   bool distractor = false;        // a ball moving through the view
   double tip_radius = 0.008;      // m
   double link_radius = 0.035;     // m
-  double pointer_radius = 0.004;  // m, the pointer carrying the tip
+  double pointer_radius = 0.002;  // m, the pointer carrying the tip
   double background_depth = 3.0;  // m, the textured plane behind the arm
   std::uint64_t seed = 1;
 

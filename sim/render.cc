@@ -269,18 +269,31 @@ void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isome
 }
 
 bool Renderer::TipOccluded(const Scene& scene, const Eigen::Isometry3d& base_from_camera) {
-  const Eigen::Vector3f o = base_from_camera.translation().cast<float>();
-  const Eigen::Vector3f to_tip = scene.tip.cast<float>() - o;
-  const float distance = to_tip.norm();
-  const Eigen::Vector3f d = to_tip / distance;
-  const float front = distance - static_cast<float>(scene.tip_radius);
+  // Hidden when any nearer surface covers the centre or one of eight points
+  // near the rim of the tip's disc: a partly hidden tip has a biased centroid,
+  // so it counts as hidden.
+  const Eigen::Vector3d o = base_from_camera.translation();
+  const Eigen::Vector3d to_tip = scene.tip - o;
+  const Eigen::Vector3d axis = to_tip.normalized();
+  const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
   Eigen::Vector3f n;
-  for (const Capsule& cap : scene.capsules)
-    if (HitCapsule(o, d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < front)
+  for (int k = -1; k < 8; ++k) {
+    const Eigen::Vector3d target =
+        k < 0 ? scene.tip
+              : scene.tip + 0.9 * scene.tip_radius * (std::cos(k * M_PI / 4) * e1 + std::sin(k * M_PI / 4) * e2);
+    const Eigen::Vector3d ray = target - o;
+    const float distance = static_cast<float>(ray.norm());
+    const Eigen::Vector3f d = (ray / ray.norm()).cast<float>();
+    // The sphere's own front surface along this ray is where the tip is seen.
+    const float front = HitSphere(o.cast<float>(), d, scene.tip.cast<float>(), static_cast<float>(scene.tip_radius));
+    const float limit = std::isfinite(front) ? front : distance;
+    for (const Capsule& cap : scene.capsules)
+      if (!cap.pointer &&
+          HitCapsule(o.cast<float>(), d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < limit)
+        return true;
+    if (scene.distractor &&
+        HitSphere(o.cast<float>(), d, scene.distractor_centre.cast<float>(), static_cast<float>(scene.distractor_radius)) < limit)
       return true;
-  if (scene.distractor) {
-    const Eigen::Vector3f c = scene.distractor_centre.cast<float>();
-    if (HitSphere(o, d, c, static_cast<float>(scene.distractor_radius)) < front) return true;
   }
   return false;
 }

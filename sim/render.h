@@ -43,6 +43,7 @@ struct Capsule {
   Eigen::Vector3d a, b;  // segment end points, base frame
   double radius;
   float albedo;          // 0..1
+  bool pointer = false;  // the pointer carrying the tip: it may cross the tip's disc
 };
 
 struct Scene {
@@ -80,8 +81,10 @@ class Renderer {
   void Render(const Scene& scene, const RayMap& rays, const Eigen::Isometry3d& base_from_camera,
               cv::Mat* image, int tip_samples = 8, BackgroundCache* cache = nullptr) const;
 
-  // Whether the tip centre is hidden by a capsule (or the distractor) nearer
-  // to the camera along its line of sight.
+  // Whether the tip is hidden, wholly or in part (its centre or a point near
+  // its rim), by an arm link or the distractor nearer to the camera. The
+  // pointer that carries the tip does not count: it touches the tip from some
+  // side in every view, and coping with it is the tracker's job.
   static bool TipOccluded(const Scene& scene, const Eigen::Isometry3d& base_from_camera);
 
  private:

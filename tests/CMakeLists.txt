@@ -17,6 +17,10 @@ target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim)
 autocal_test(sim_tests sim/render_test.cc)
 target_link_libraries(sim_tests PRIVATE autocal::sim)
 
+autocal_test(tracker_tests tracker/track_test.cc)
+target_link_libraries(tracker_tests PRIVATE autocal::tracker autocal::config autocal::sim)
+target_compile_definitions(tracker_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 autocal_test(config_tests config/config_test.cc)
 target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
