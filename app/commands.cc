@@ -45,10 +45,10 @@ bool Load(const std::string& path, config::Experiment* e) {
   return false;
 }
 
-bool ApplyResidual(const std::string& residual, config::Experiment* e) {
+// --residual overrides solver.residual; empty leaves the config's choice.
+void ApplyResidual(const std::string& residual, config::Experiment* e) {
   if (residual == "image") e->calibration.residual = model::ResidualKind::kImage;
   if (residual == "task") e->calibration.residual = model::ResidualKind::kTask;
-  return true;
 }
 
 // The samples of an experiment: a CSV (the override, else data.samples) or the
