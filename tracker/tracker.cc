@@ -34,7 +34,8 @@ struct Table {
   std::vector<int> lines;
 };
 
-// A numeric CSV with the named columns, in that order; errors name file:line.
+// A numeric CSV with the named columns, in that order, the first of which is
+// a strictly increasing time; errors name file:line.
 bool ReadTable(const std::string& path, const std::vector<std::string>& columns, Table* out,
                std::string* error) {
   std::ifstream in(path);
@@ -211,7 +212,7 @@ void TrackCamera(const std::string& video, const Table& stamps, const std::vecto
   // Pass 1: a median background per still segment from evenly spaced frames.
   std::vector<std::vector<int>> members(still.size());
   for (int f = 0; f < frames; ++f) {
-    const int s = segment_of(stamps.rows[f][1]);
+    const int s = segment_of(stamps.rows[f][0]);
     if (s >= 0) members[s].push_back(f);
   }
   std::map<int, int> wanted;  // frame → segment
@@ -248,7 +249,7 @@ void TrackCamera(const std::string& video, const Table& stamps, const std::vecto
   for (int f = 0; f < frames; ++f) {
     if (!NextGrey(cap, &grey)) break;
     ++out->frames;
-    const double t = stamps.rows[f][1];
+    const double t = stamps.rows[f][0];
     int window = -1;
     for (size_t w = 0; w < settled.size(); ++w)
       if (t >= settled[w].begin + o.settle_margin && t <= settled[w].end - o.settle_margin) window = static_cast<int>(w);
@@ -283,9 +284,18 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   log_cols.push_back("cam_left");
   Table log, left_ts, right_ts;
   if (!ReadTable(files.joint_log, log_cols, &log, error) ||
-      !ReadTable(files.left_timestamps, {"frame", "t"}, &left_ts, error) ||
-      !ReadTable(files.right_timestamps, {"frame", "t"}, &right_ts, error))
+      !ReadTable(files.left_timestamps, {"t", "frame"}, &left_ts, error) ||
+      !ReadTable(files.right_timestamps, {"t", "frame"}, &right_ts, error))
     return false;
+  for (const auto* ts : {&left_ts, &right_ts}) {
+    const std::string& path = ts == &left_ts ? files.left_timestamps : files.right_timestamps;
+    for (size_t f = 0; f < ts->rows.size(); ++f)
+      if (ts->rows[f][1] != static_cast<double>(f)) {
+        *error = path + ":" + std::to_string(ts->lines[f]) + ": frame " + std::to_string(static_cast<long>(ts->rows[f][1])) +
+                 " where " + std::to_string(f) + " was expected; one row per frame, counting from 0.";
+        return false;
+      }
+  }
   // Columns of the log table: 0 t, 1..n joints, n+1 cam_right, n+2 cam_left.
   std::vector<int> all;
   for (int c = 1; c <= n + 2; ++c) all.push_back(c);

@@ -76,3 +76,106 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
 
 }  // namespace
 }  // namespace autocal::tracker
+
+#include <opencv2/videoio.hpp>
+
+namespace autocal::tracker {
+namespace {
+
+// Bad input: each gives one sentence naming the file and the place.
+class TrackerBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("autocal_track_bad_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    for (const char* cam : {"left", "right"}) {
+      cv::VideoWriter w((dir_ / (std::string(cam) + ".avi")).string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                        10, cv::Size(64, 48), false);
+      for (int f = 0; f < 5; ++f) w << cv::Mat(48, 64, CV_8U, cv::Scalar(80));
+      Write(std::string(cam) + "_frames.csv", "frame,t\n0,0\n1,0.1\n2,0.2\n3,0.3\n4,0.4\n");
+    }
+    Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.2,0,0,0\n0.4,0,0,0\n");
+    layout_.arm = {model::Convention::kDH, model::Convention::kDH};
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void Write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+  RecordingFiles Files() const {
+    return {(dir_ / "left.avi").string(), (dir_ / "right.avi").string(), (dir_ / "left_frames.csv").string(),
+            (dir_ / "right_frames.csv").string(), (dir_ / "joints.csv").string()};
+  }
+  std::string Error() {
+    std::vector<TrackedSample> samples;
+    Stats stats;
+    std::string error;
+    EXPECT_FALSE(Track(Files(), layout_, Options(), &samples, &stats, &error));
+    return error;
+  }
+  fs::path dir_;
+  model::RigLayout layout_;
+};
+
+TEST_F(TrackerBadInput, CleanFilesTrackWithoutError) {
+  std::vector<TrackedSample> samples;
+  Stats stats;
+  std::string error;
+  EXPECT_TRUE(Track(Files(), layout_, Options(), &samples, &stats, &error)) << error;
+  EXPECT_TRUE(samples.empty());  // a grey video has no tip
+}
+
+TEST_F(TrackerBadInput, MissingColumnNamesTheFileAndLine) {
+  Write("joints.csv", "t,joint_1,cam_rite,cam_left\n0,0,0,0\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "joints.csv").string() + ":1: missing column 'cam_right'"), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, NonIncreasingTimestampsNameTheLine) {
+  Write("left_frames.csv", "frame,t\n0,0\n1,0.1\n2,0.1\n3,0.3\n4,0.4\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "left_frames.csv").string() + ":4: time 0.1 does not increase"), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, NanInTheLogNamesTheLine) {
+  Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.2,nan,0,0\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "joints.csv").string() + ":3: 'nan' in column joint_1 is not a finite number"),
+            std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, RaggedRowNamesTheLine) {
+  Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.2,0,0\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "joints.csv").string() + ":3: 3 fields, but the header has 4"), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, VideoShorterThanItsTimestampsIsTruncated) {
+  Write("right_frames.csv", "frame,t\n0,0\n1,0.1\n2,0.2\n3,0.3\n4,0.4\n5,0.5\n6,0.6\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "right.avi").string() + ": the video ends at frame 5"), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, MissingVideoCannotBeOpened) {
+  fs::remove(dir_ / "left.avi");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "left.avi").string() + ": cannot open the video"), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, EmptyLogHasNoRows) {
+  Write("joints.csv", "t,joint_1,cam_right,cam_left\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "joints.csv").string() + ": no data rows"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace autocal::tracker
+
+namespace autocal::tracker {
+namespace {
+
+TEST_F(TrackerBadInput, DuplicateFrameNumbersNameTheLine) {
+  Write("left_frames.csv", "frame,t\n0,0\n1,0.1\n1,0.2\n3,0.3\n4,0.4\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "left_frames.csv").string() + ":4: frame 1"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace autocal::tracker
