@@ -430,7 +430,8 @@ int Track(const TrackArgs& args) {
   std::cout << "tracked " << stats.frames_left << " + " << stats.frames_right << " frames: " << stats.settled
             << " settled configurations in the joint log, " << samples.size() << " samples written to " << args.out
             << " (" << stats.dropped_configurations << " configurations without enough detections; frames rejected: "
-            << stats.rejected_no_tip << " without a tip, " << stats.rejected_ambiguous << " ambiguous)\n";
+            << stats.rejected_no_tip << " without a tip, " << stats.rejected_ambiguous << " ambiguous; "
+            << stats.frames_outside_log << " frames outside the joint log's time span)\n";
   return samples.empty() ? kFailed : kOk;
 }
 

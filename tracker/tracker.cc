@@ -296,6 +296,23 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
         return false;
       }
   }
+  // The two videos must overlap in time, and the log must cover some of it;
+  // frames outside the log's span are counted, not tracked.
+  const double l0 = left_ts.rows.front()[0], l1 = left_ts.rows.back()[0];
+  const double r0 = right_ts.rows.front()[0], r1 = right_ts.rows.back()[0];
+  if (std::max(l0, r0) >= std::min(l1, r1)) {
+    *error = files.left_timestamps + " and " + files.right_timestamps + ": the two videos do not overlap in time (" +
+             std::to_string(l0) + "–" + std::to_string(l1) + " s and " + std::to_string(r0) + "–" +
+             std::to_string(r1) + " s); were they recorded together?";
+    return false;
+  }
+  const double g0 = log.rows.front()[0], g1 = log.rows.back()[0];
+  if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
+    *error = files.joint_log + ": the joint log (" + std::to_string(g0) + "–" + std::to_string(g1) +
+             " s) does not cover the videos (" + std::to_string(std::max(l0, r0)) + "–" +
+             std::to_string(std::min(l1, r1)) + " s); check that both use the same clock.";
+    return false;
+  }
   // Columns of the log table: 0 t, 1..n joints, n+1 cam_right, n+2 cam_left.
   std::vector<int> all;
   for (int c = 1; c <= n + 2; ++c) all.push_back(c);
@@ -317,6 +334,8 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
     }
   stats->frames_left = left.frames;
   stats->frames_right = right.frames;
+  for (const Table* ts : {&left_ts, &right_ts})
+    for (const auto& row : ts->rows) stats->frames_outside_log += row[0] < g0 || row[0] > g1;
   stats->rejected_no_tip = left.no_tip + right.no_tip;
   stats->rejected_ambiguous = left.ambiguous + right.ambiguous;
   samples->clear();

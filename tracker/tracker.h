@@ -53,6 +53,7 @@ struct Stats {
   int settled = 0;                       // settled configurations found in the log
   int rejected_no_tip = 0, rejected_ambiguous = 0;  // frame-level rejections
   int dropped_configurations = 0;        // settled but too few detections in a camera
+  int frames_outside_log = 0;            // frames (both videos) outside the joint log's time span
 };
 
 using Progress = std::function<void(const std::string& stage, int done, int total)>;

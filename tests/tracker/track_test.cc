@@ -179,3 +179,32 @@ TEST_F(TrackerBadInput, DuplicateFrameNumbersNameTheLine) {
 
 }  // namespace
 }  // namespace autocal::tracker
+
+namespace autocal::tracker {
+namespace {
+
+TEST_F(TrackerBadInput, VideosThatDoNotOverlapInTime) {
+  Write("right_frames.csv", "frame,t\n0,10\n1,10.1\n2,10.2\n3,10.3\n4,10.4\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find("the two videos do not overlap in time"), std::string::npos) << e;
+  EXPECT_NE(e.find((dir_ / "right_frames.csv").string()), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, LogThatDoesNotCoverTheVideos) {
+  Write("joints.csv", "t,joint_1,cam_right,cam_left\n100,0,0,0\n100.2,0,0,0\n");
+  const std::string e = Error();
+  EXPECT_NE(e.find((dir_ / "joints.csv").string() + ": the joint log"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not cover the videos"), std::string::npos) << e;
+}
+
+TEST_F(TrackerBadInput, FramesBeyondThePartialLogAreCounted) {
+  Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.1,0,0,0\n0.25,0,0,0\n");
+  std::vector<TrackedSample> samples;
+  Stats stats;
+  std::string error;
+  ASSERT_TRUE(Track(Files(), layout_, Options(), &samples, &stats, &error)) << error;
+  EXPECT_EQ(stats.frames_outside_log, 4);  // frames at 0.3 and 0.4 s in both videos
+}
+
+}  // namespace
+}  // namespace autocal::tracker
