@@ -144,15 +144,7 @@ int main(int argc, char** argv) {
   const model::Rig& truth = e.simulate->truth;
   const double sigma = e.simulate->noise.sigma;
   const auto& configs = e.simulate->configurations;
-  const auto heldout = sim::RandomVisibleConfigurations(truth, [&] {
-    std::vector<std::pair<double, double>> r;
-    for (int k = 0; k < truth.layout.NumReadings(); ++k) {
-      double lo = 1e9, hi = -1e9;
-      for (const auto& q : configs) lo = std::min(lo, q[k]), hi = std::max(hi, q[k]);
-      r.emplace_back(lo, hi);
-    }
-    return r;
-  }(), 200, 777, 20.0);
+  const auto heldout = sim::RandomVisibleConfigurations(truth, sim::ReadingRanges(configs), 200, 777, 20.0);
   const std::vector<int> free = e.rig.params.FreeIndices();
   const Eigen::VectorXd truth_x = FreeOf(truth, free);
 

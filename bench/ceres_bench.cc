@@ -174,12 +174,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   solver::CalibrationOptions options = e.calibration;
-  std::vector<std::pair<double, double>> ranges;
-  for (int k = 0; k < e.rig.layout.NumReadings(); ++k) {
-    double lo = 1e9, hi = -1e9;
-    for (const auto& q : e.simulate->configurations) lo = std::min(lo, q[k]), hi = std::max(hi, q[k]);
-    ranges.emplace_back(lo, hi);
-  }
+  const std::vector<std::pair<double, double>> ranges = sim::ReadingRanges(e.simulate->configurations);
   std::printf("stereo_arm6, %d free parameters, image-space residual, start = nominal rig, %d threads, "
               "function_tolerance %g, parameter_tolerance %g, max %d iterations\n",
               kFree, options.solver.num_threads, options.solver.function_tolerance,

@@ -1,5 +1,6 @@
 #include "sim/samples.h"
 
+#include <algorithm>
 #include <random>
 
 #include "model/check.h"
@@ -73,6 +74,17 @@ std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
     }
   }
   return out;
+}
+
+std::vector<std::pair<double, double>> ReadingRanges(const std::vector<Eigen::VectorXd>& configurations) {
+  std::vector<std::pair<double, double>> ranges;
+  if (configurations.empty()) return ranges;
+  for (int k = 0; k < configurations[0].size(); ++k) {
+    double lo = configurations[0][k], hi = lo;
+    for (const auto& q : configurations) lo = std::min(lo, q[k]), hi = std::max(hi, q[k]);
+    ranges.emplace_back(lo, hi);
+  }
+  return ranges;
 }
 
 std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,

@@ -30,6 +30,9 @@ std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
     const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
     std::uint64_t seed, double margin, int head_hold = 1);
 
+// Per reading, the [min, max] spanned by a set of configurations.
+std::vector<std::pair<double, double>> ReadingRanges(const std::vector<Eigen::VectorXd>& configurations);
+
 struct NoiseOptions {
   double sigma = 0.0;      // standard deviation of each image coordinate (image units)
   std::uint64_t seed = 1;  // same seed, same samples

@@ -122,7 +122,9 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
   for (size_t i = 1; i < q.size(); ++i) {
     const bool head_moved = q[i][n] != q[i - 1][n] || q[i][n + 1] != q[i - 1][n + 1];
     changes += head_moved;
-    if (i % 6 != 0) EXPECT_FALSE(head_moved) << "configuration " << i;
+    if (i % 6 != 0) {
+      EXPECT_FALSE(head_moved) << "configuration " << i;
+    }
     EXPECT_NE(q[i][0], q[i - 1][0]);  // the arm moves every time
   }
   EXPECT_EQ(changes, 4);  // five head poses
