@@ -2,7 +2,7 @@
 add_library(autocal_app commands.cc export.cc)
 add_library(autocal::app ALIAS autocal_app)
 target_link_libraries(autocal_app PUBLIC autocal::config autocal::solver autocal::sim autocal::model
-                      PRIVATE yaml-cpp opencv_core opencv_calib3d)
+                      PRIVATE yaml-cpp opencv_core opencv_imgcodecs opencv_calib3d)
 target_compile_definitions(autocal_app PRIVATE AUTOCAL_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 
 add_executable(autocal main.cc)

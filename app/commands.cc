@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <unistd.h>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,9 @@
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
+#include "tracker/tracker.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 #ifndef AUTOCAL_SAMPLES_DIR
 #define AUTOCAL_SAMPLES_DIR "samples"
@@ -192,25 +196,40 @@ int CheckIdentifiable(const config::Experiment& e, const std::vector<model::Samp
   return report.Identifiable() ? kOk : kFailed;
 }
 
-// Progress on a terminal: frames, rate and time left, on one line.
+// Progress on a terminal: count, rate and time left, on one line, at most
+// five times a second; nothing when stderr is not a terminal.
 class ProgressLine {
  public:
   explicit ProgressLine(std::string what) : what_(std::move(what)), start_(Clock::now()), tty_(isatty(2)) {}
-  void operator()(int done, int total) {
-    if (!tty_ || (done % 10 != 0 && done != total)) return;
-    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+  void operator()(long done, long total) {
+    if (!tty_) return;
+    const Clock::time_point now = Clock::now();
+    const bool last = total >= 0 && done >= total;
+    if (!last && now - shown_ < std::chrono::milliseconds(200)) return;
+    if (last && finished_) return;
+    shown_ = now;
+    const double s = std::chrono::duration<double>(now - start_).count();
     const double rate = done / std::max(s, 1e-9);
-    std::fprintf(stderr, "\r%s %d/%d (%.0f/s, %.0f s left)   ", what_.c_str(), done, total, rate,
-                 (total - done) / std::max(rate, 1e-9));
-    if (done == total) std::fprintf(stderr, "\n");
+    if (total >= 0)
+      std::fprintf(stderr, "\r%s %ld/%ld (%.0f/s, %.0f s left)   ", what_.c_str(), done, total, rate,
+                   (total - done) / std::max(rate, 1e-9));
+    else
+      std::fprintf(stderr, "\r%s %ld (%.0f/s)   ", what_.c_str(), done, rate);
+    if (last) std::fprintf(stderr, "\n"), finished_ = true;
+  }
+  void Finish() {
+    if (tty_ && shown_ != Clock::time_point() && !finished_) std::fprintf(stderr, "\n"), finished_ = true;
   }
 
  private:
   using Clock = std::chrono::steady_clock;
   std::string what_;
-  Clock::time_point start_;
-  bool tty_;
+  Clock::time_point start_, shown_;
+  bool tty_, finished_ = false;
 };
+
+volatile std::sig_atomic_t interrupted = 0;
+extern "C" void OnInterrupt(int) { interrupted = 1; }
 
 int SimulateRecording(const config::Experiment& e, const SimulateArgs& args) {
   const model::RigLayout& layout = e.simulate->truth.layout;
@@ -400,6 +419,50 @@ int Predict(const PredictArgs& args) {
   return kOk;
 }
 
+// The tracker's account of every frame and configuration, for the terminal.
+std::string FormatTrackSummary(const tracker::Stats& st) {
+  std::ostringstream out;
+  for (const auto* c : {&st.left, &st.right}) {
+    out << (c == &st.left ? "left: " : "right: ") << c->frames << " frames read, " << c->examined
+        << " examined in settled windows: " << c->verdicts[0] << " with the tip";
+    for (int v = 1; v < static_cast<int>(tracker::Verdict::kNumVerdicts); ++v)
+      if (c->verdicts[v]) out << ", " << c->verdicts[v] << " " << tracker::VerdictName(static_cast<tracker::Verdict>(v));
+    out << "; " << c->segments << " still segments";
+    if (c->segments_without_background) out << " (" << c->segments_without_background << " without a background)";
+    out << "\n";
+  }
+  out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";
+  if (st.log_gaps) out << ", " << st.log_gaps << " at a gap in the joint log";
+  if (st.frames_outside_log) out << "; " << st.frames_outside_log << " frames outside the joint log's time span";
+  out << "\n";
+  for (const std::string& d : st.dropped) out << "  dropped " << d << "\n";
+  out << st.settled << " settled configurations in the joint log, " << st.dropped.size() << " dropped; ";
+  return out.str();
+}
+
+// The learned backgrounds as PNG files: <camera>_segment<k>.png.
+bool WriteBackgrounds(const std::vector<tracker::SegmentBackground>& backgrounds, const std::string& dir,
+                      std::vector<std::string>* written, std::string* error) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    *error = dir + ": cannot create the folder (" + ec.message() + ").";
+    return false;
+  }
+  for (const auto& b : backgrounds) {
+    if (b.image.empty()) continue;
+    const fs::path path = fs::path(dir) / (b.camera + "_segment" + std::to_string(b.segment) + ".png");
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", b.image, png)) {
+      *error = path.string() + ": cannot encode the background.";
+      return false;
+    }
+    if (!config::WriteFileAtomically(path.string(), std::string(png.begin(), png.end()), error)) return false;
+    written->push_back(path.string());
+  }
+  return true;
+}
+
 int Track(const TrackArgs& args) {
   config::Experiment e;
   if (!Load(args.config, &e)) return kBadInput;
@@ -407,31 +470,60 @@ int Track(const TrackArgs& args) {
     std::cerr << "autocal: " << args.config << ": track needs a data.recording section (videos, timestamps, joint log).\n";
     return kBadInput;
   }
-  std::vector<tracker::TrackedSample> tracked;
-  tracker::Stats stats;
+  // Ctrl-C stops the tracking cleanly: the samples of the configurations
+  // finished so far are written, marked as partial.
+  interrupted = 0;
+  auto previous = std::signal(SIGINT, OnInterrupt);
+  ProgressLine line("tracking frames");
+  tracker::TrackHooks hooks;
+  hooks.overlay_dir = args.overlay;
+  hooks.progress = [&](const tracker::TrackProgress& p) {
+    line(p.frames_done, p.frames_total);
+    return !interrupted;
+  };
+  tracker::TrackResult result;
   std::string error;
-  if (!tracker::Track(*e.recording, e.rig.layout, tracker::Options(), &tracked, &stats, &error)) {
+  const bool ok = tracker::Track(*e.recording, e.rig.layout, e.tracker, &result, &error, hooks);
+  line.Finish();
+  std::signal(SIGINT, previous);
+  if (!ok) {
     std::cerr << "autocal: " << error << "\n";
     return kBadInput;
   }
+  const tracker::Stats& st = result.stats;
   std::vector<model::Sample> samples;
-  std::vector<double> t, nl, nr, sl, sr;
-  for (const auto& s : tracked) {
+  std::vector<std::vector<double>> extra(8);
+  for (const auto& s : result.samples) {
     samples.push_back(s.sample);
-    t.push_back(s.t), nl.push_back(s.detections_left), nr.push_back(s.detections_right);
-    sl.push_back(s.spread_left), sr.push_back(s.spread_right);
+    const double values[8] = {s.t, static_cast<double>(s.configuration), static_cast<double>(s.detections),
+                              s.spread_left, s.spread_right, s.quality_left, s.quality_right, 0};
+    for (int k = 0; k < 7; ++k) extra[k].push_back(values[k]);
   }
-  if (!config::WriteSamplesCsv(args.out, e.rig.layout, samples, &error,
-                               {{"t", t}, {"detections_left", nl}, {"detections_right", nr},
-                                {"spread_left", sl}, {"spread_right", sr}})) {
+  const std::vector<std::string> names{"t", "configuration", "detections", "spread_left", "spread_right",
+                                       "quality_left", "quality_right"};
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (size_t k = 0; k < names.size(); ++k) columns.emplace_back(names[k], extra[k]);
+  const std::string comment =
+      st.stopped ? "PARTIAL: tracking was stopped (Ctrl-C); only the configurations finished by then are here." : "";
+  if (!config::WriteSamplesCsv(args.out, e.rig.layout, samples, &error, columns, comment)) {
     std::cerr << "autocal: " << error << "\n";
     return kBadInput;
   }
-  std::cout << "tracked " << stats.frames_left << " + " << stats.frames_right << " frames: " << stats.settled
-            << " settled configurations in the joint log, " << samples.size() << " samples written to " << args.out
-            << " (" << stats.dropped_configurations << " configurations without enough detections; frames rejected: "
-            << stats.rejected_no_tip << " without a tip, " << stats.rejected_ambiguous << " ambiguous; "
-            << stats.frames_outside_log << " frames outside the joint log's time span)\n";
+  if (!args.backgrounds.empty()) {
+    std::vector<std::string> written;
+    if (!WriteBackgrounds(result.backgrounds, args.backgrounds, &written, &error)) {
+      std::cerr << "autocal: " << error << "\n";
+      return kBadInput;
+    }
+    std::cout << "wrote " << written.size() << " backgrounds to " << args.backgrounds << "\n";
+  }
+  std::cout << FormatTrackSummary(st) << samples.size() << " samples written to " << args.out << "\n";
+  if (!args.overlay.empty()) std::cout << "overlay videos in " << args.overlay << "\n";
+  if (st.stopped) {
+    std::cerr << "autocal: stopped by Ctrl-C; " << args.out << " holds the " << samples.size()
+              << " samples finished so far (marked PARTIAL).\n";
+    return kFailed;
+  }
   return samples.empty() ? kFailed : kOk;
 }
 

@@ -33,7 +33,7 @@ struct PredictArgs {
 int Predict(const PredictArgs& args);
 
 struct TrackArgs {
-  std::string config, out;
+  std::string config, out, overlay, backgrounds;
 };
 int Track(const TrackArgs& args);
 

@@ -57,9 +57,13 @@ int main(int argc, char** argv) {
 
   TrackArgs track;
   auto* track_cmd = app.add_subcommand(
-      "track", "Recorded stereo video + joint log (data.recording) → samples CSV (first version; docs/TRACKER.md).");
+      "track", "Recorded stereo video + joint log (data.recording) → samples CSV (docs/TRACKER.md).");
   track_cmd->add_option("config", track.config, "config with data.recording (e.g. a recording.yaml)")->required();
   track_cmd->add_option("--out", track.out, "samples CSV to write")->required();
+  track_cmd->add_option("--overlay", track.overlay,
+                        "folder for left_overlay.avi and right_overlay.avi: mask, candidates, tip and verdict of "
+                        "every examined frame");
+  track_cmd->add_option("--backgrounds", track.backgrounds, "folder for the learned backgrounds (PNG)");
 
   ExportArgs exp;
   auto* exp_cmd = app.add_subcommand(

@@ -396,6 +396,68 @@ void ParseCheck(const YAML::Node& node, Experiment* e) {
     Fail(node, "check thresholds must satisfy 0 < null_threshold < weak_threshold < 1.");
 }
 
+void ParseTracker(const YAML::Node& node, Experiment* e) {
+  CheckKeys(node, "tracker",
+            {"settle_tolerance", "settle_time", "settle_margin", "max_log_gap", "pair_tolerance", "background",
+             "background_frames", "learning_time", "max_buffered_frames", "cue", "bright_threshold",
+             "contrast_threshold", "min_area", "max_area", "min_fill", "max_elongation", "hue", "min_saturation",
+             "min_value", "silhouette_direction", "silhouette_radius", "min_quality", "still_radius",
+             "min_detections", "min_found_fraction", "max_spread"});
+  tracker::Options& o = e->tracker;
+  auto num = [&](const char* key, double* v) {
+    if (node[key]) *v = Number(node[key], std::string("tracker.") + key);
+  };
+  auto integer = [&](const char* key, int* v, int lo, int hi) {
+    if (node[key]) *v = Integer(node[key], std::string("tracker.") + key, lo, hi);
+  };
+  num("settle_tolerance", &o.settle_tolerance);
+  num("settle_time", &o.settle_time);
+  num("settle_margin", &o.settle_margin);
+  num("max_log_gap", &o.max_log_gap);
+  num("pair_tolerance", &o.pair_tolerance);
+  if (node["background"]) {
+    const std::string b = String(node["background"], "tracker.background");
+    if (!tracker::ParseBackgroundMethod(b, &o.background))
+      Fail(node["background"], "tracker.background must be median, mog2, knn or cnt" +
+                                   DidYouMean(b, {"median", "mog2", "knn", "cnt"}) + ".");
+  }
+  integer("background_frames", &o.background_frames, 3, 1000);
+  num("learning_time", &o.learning_time);
+  integer("max_buffered_frames", &o.max_buffered_frames, 1, 100000);
+  if (node["cue"]) {
+    const std::string c = String(node["cue"], "tracker.cue");
+    if (!tracker::ParseCue(c, &o.cue))
+      Fail(node["cue"], "tracker.cue must be bright, colour or silhouette" +
+                            DidYouMean(c, {"bright", "colour", "silhouette"}) + ".");
+  }
+  integer("bright_threshold", &o.bright_threshold, 0, 255);
+  integer("contrast_threshold", &o.contrast_threshold, 1, 255);
+  integer("min_area", &o.min_area, 1, 1 << 24);
+  integer("max_area", &o.max_area, 1, 1 << 24);
+  num("min_fill", &o.min_fill);
+  num("max_elongation", &o.max_elongation);
+  if (node["hue"]) {
+    const std::vector<double> h = NumberList(node["hue"], "tracker.hue");
+    if (h.size() != 2) Fail(node["hue"], "tracker.hue is [min, max] on OpenCV's 0–180 scale.");
+    o.hue_min = h[0], o.hue_max = h[1];
+  }
+  integer("min_saturation", &o.min_saturation, 0, 255);
+  integer("min_value", &o.min_value, 0, 255);
+  if (node["silhouette_direction"]) {
+    const std::vector<double> d = NumberList(node["silhouette_direction"], "tracker.silhouette_direction");
+    if (d.size() != 2) Fail(node["silhouette_direction"], "tracker.silhouette_direction is [dx, dy] in the image.");
+    o.silhouette_dx = d[0], o.silhouette_dy = d[1];
+  }
+  num("silhouette_radius", &o.silhouette_radius);
+  num("min_quality", &o.min_quality);
+  num("still_radius", &o.still_radius);
+  integer("min_detections", &o.min_detections, 1, 100000);
+  num("min_found_fraction", &o.min_found_fraction);
+  num("max_spread", &o.max_spread);
+  std::string error;
+  if (!o.IsValid(&error)) Fail(node, "tracker settings: " + error + ".");
+}
+
 }  // namespace
 
 std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files) {
@@ -440,9 +502,10 @@ std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files
   out << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "data" << YAML::Value << YAML::BeginMap << YAML::Key << "recording" << YAML::Value
       << YAML::BeginMap << YAML::Key << "left_video" << YAML::Value << files.left_video << YAML::Key
-      << "right_video" << YAML::Value << files.right_video << YAML::Key << "left_timestamps" << YAML::Value
-      << files.left_timestamps << YAML::Key << "right_timestamps" << YAML::Value << files.right_timestamps
-      << YAML::Key << "joint_log" << YAML::Value << files.joint_log << YAML::EndMap << YAML::EndMap;
+      << "right_video" << YAML::Value << files.right_video;
+  if (!files.left_timestamps.empty()) out << YAML::Key << "left_timestamps" << YAML::Value << files.left_timestamps;
+  if (!files.right_timestamps.empty()) out << YAML::Key << "right_timestamps" << YAML::Value << files.right_timestamps;
+  out << YAML::Key << "joint_log" << YAML::Value << files.joint_log << YAML::EndMap << YAML::EndMap;
   const solver::CalibrationOptions& c = e.calibration;
   out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "residual" << YAML::Value << model::ResidualKindName(c.residual);
@@ -479,7 +542,7 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
       *error = {path, 0, 0, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md)."};
       return false;
     }
-    CheckKeys(root, "the config", {"autocal", "name", "unit", "rig", "data", "solver", "check"});
+    CheckKeys(root, "the config", {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker"});
     if (root["autocal"] && Integer(root["autocal"], "autocal (the format version)", 1, 1) != 1)
       Fail(root["autocal"], "this autocal reads config format 1.");
     if (root["name"]) e->name = String(root["name"], "name");
@@ -499,14 +562,20 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
     };
     if (data["recording"]) {
       const YAML::Node r = data["recording"];
-      const std::vector<std::string> keys{"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log"};
-      CheckKeys(r, "data.recording", keys);
-      for (const std::string& k : keys)
+      CheckKeys(r, "data.recording",
+                {"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log", "log_offset"});
+      for (const std::string k : {"left_video", "right_video", "joint_log"})
         if (!r[k]) Fail(r, "data.recording needs '" + k + "'.");
-      e->recording = RecordingFiles{resolve(r["left_video"], "left_video"), resolve(r["right_video"], "right_video"),
-                                    resolve(r["left_timestamps"], "left_timestamps"),
-                                    resolve(r["right_timestamps"], "right_timestamps"),
-                                    resolve(r["joint_log"], "joint_log")};
+      // A stream is a video file, an image folder, camera:N or a URL; only
+      // paths are resolved against the config's folder.
+      auto stream = [&](const char* key) {
+        const std::string v = String(r[key], std::string("data.recording.") + key);
+        return tracker::KindOf(v) == tracker::SourceKind::kLive ? v : resolve(r[key], key);
+      };
+      auto optional = [&](const char* key) { return r[key] ? resolve(r[key], key) : std::string(); };
+      e->recording = RecordingFiles{stream("left_video"), stream("right_video"), optional("left_timestamps"),
+                                    optional("right_timestamps"), resolve(r["joint_log"], "joint_log")};
+      if (r["log_offset"]) e->tracker.log_offset = Number(r["log_offset"], "data.recording.log_offset");
     } else if (data["samples"]) {
       std::filesystem::path p = String(data["samples"], "data.samples");
       if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
@@ -516,6 +585,7 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
     }
     if (root["solver"]) ParseSolver(root["solver"], e);
     if (root["check"]) ParseCheck(root["check"], e);
+    if (root["tracker"]) ParseTracker(root["tracker"], e);
   } catch (const ParseFailure& f) {
     *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
     return false;

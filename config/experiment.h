@@ -17,6 +17,7 @@
 #include "model/rig.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
+#include "tracker/source.h"
 #include "tracker/tracker.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
@@ -43,6 +44,7 @@ struct Experiment {
   std::optional<RecordingFiles> recording;  // data.recording
   solver::CalibrationOptions calibration;
   solver::IdentifiabilityOptions identifiability;
+  tracker::Options tracker;  // `tracker:` (and data.recording.log_offset)
 };
 
 // Loads and validates a config; on failure returns false with `error` set.

@@ -138,9 +138,12 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
 
 bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
                      const std::vector<model::Sample>& samples, std::string* error,
-                     const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
+                     const std::vector<std::pair<std::string, std::vector<double>>>& extra,
+                     const std::string& comment) {
   std::ostringstream out;
   out << std::setprecision(17);
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
   const std::vector<std::string> cols = SampleColumns(layout);
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
   for (const auto& e : extra) out << "," << e.first;

@@ -24,9 +24,10 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
                     bool readings_only = false);
 
 // Writes the samples atomically. `extra` columns (name, one value per sample)
-// follow the standard ones.
+// follow the standard ones; `comment` lines go above the header as '#' lines.
 bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
                      const std::vector<model::Sample>& samples, std::string* error,
-                     const std::vector<std::pair<std::string, std::vector<double>>>& extra = {});
+                     const std::vector<std::pair<std::string, std::vector<double>>>& extra = {},
+                     const std::string& comment = "");
 
 }  // namespace autocal::config

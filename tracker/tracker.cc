@@ -1,124 +1,43 @@
 #include "tracker/tracker.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
-#include <fstream>
+#include <deque>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tracker/source.h"
+#include "tracker/table.h"
+
 namespace autocal::tracker {
-
-bool Options::IsValid(std::string* error) const {
-  auto fail = [&](const char* what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(settle_tolerance > 0) || !(settle_time > 0) || !(settle_margin >= 0) || !(max_log_gap > 0))
-    return fail("settle and gap settings must be positive");
-  if (background_frames < 3) return fail("background_frames must be at least 3");
-  if (min_area < 1 || max_area < min_area) return fail("need 1 ≤ min_area ≤ max_area");
-  if (!(min_fill > 0 && min_fill <= 1)) return fail("min_fill must lie in (0, 1]");
-  if (min_detections < 1) return fail("min_detections must be at least 1");
-  return true;
-}
-
 namespace {
-
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::vector<int> lines;
-};
-
-// A numeric CSV with the named columns, in that order, the first of which is
-// a strictly increasing time; errors name file:line.
-bool ReadTable(const std::string& path, const std::vector<std::string>& columns, Table* out,
-               std::string* error) {
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ": cannot open the file; check the path in data.recording.";
-    return false;
-  }
-  std::string line;
-  int lineno = 0;
-  std::vector<int> where;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
-    if (where.empty()) {
-      out->header = fields;
-      for (const std::string& c : columns) {
-        auto it = std::find(fields.begin(), fields.end(), c);
-        if (it == fields.end()) {
-          *error = path + ":" + std::to_string(lineno) + ": missing column '" + c + "'.";
-          return false;
-        }
-        where.push_back(static_cast<int>(it - fields.begin()));
-      }
-      continue;
-    }
-    if (fields.size() != out->header.size()) {
-      *error = path + ":" + std::to_string(lineno) + ": " + std::to_string(fields.size()) +
-               " fields, but the header has " + std::to_string(out->header.size()) + ".";
-      return false;
-    }
-    std::vector<double> row;
-    for (size_t k = 0; k < where.size(); ++k) {
-      const std::string& f = fields[where[k]];
-      size_t used = 0;
-      double v = NAN;
-      try {
-        v = std::stod(f, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != f.size() || !std::isfinite(v)) {
-        *error = path + ":" + std::to_string(lineno) + ": '" + f + "' in column " + columns[k] +
-                 " is not a finite number.";
-        return false;
-      }
-      row.push_back(v);
-    }
-    if (!out->rows.empty() && !(row[0] > out->rows.back()[0])) {
-      *error = path + ":" + std::to_string(lineno) + ": time " + fields[where[0]] +
-               " does not increase; timestamps must be strictly increasing.";
-      return false;
-    }
-    out->rows.push_back(row);
-    out->lines.push_back(lineno);
-  }
-  if (out->rows.empty()) {
-    *error = path + ": no data rows.";
-    return false;
-  }
-  return true;
-}
 
 struct Interval {
   double begin, end;
 };
 
 // Runs of log rows in which the given readings stay still: every reading
-// within `tol` of its value 25 ms earlier and no gap in the log.
-std::vector<Interval> StillIntervals(const Table& log, const std::vector<int>& cols, double tol,
-                                     double min_time, double max_gap) {
+// within `tol` of its value 25 ms earlier, and no gap in the log.
+std::vector<Interval> StillIntervals(const Table& log, const std::vector<int>& cols, double tol, double min_time,
+                                     double max_gap) {
   std::vector<Interval> out;
   const auto& r = log.rows;
   int start = -1;
+  size_t j = 0;
   for (size_t i = 0; i < r.size(); ++i) {
-    size_t j = i;
-    while (j > 0 && r[i][0] - r[j][0] < 0.025) --j;
-    bool still = i > 0 && r[i][0] - r[i - 1][0] <= max_gap && j < i;
-    for (int c : cols) still = still && std::abs(r[i][c] - r[j][c]) <= tol;
-    if (still && start < 0) start = static_cast<int>(j);
+    while (j + 1 < i && r[i][0] - r[j + 1][0] >= 0.025) ++j;
+    const size_t back = r[i][0] - r[j][0] >= 0.025 ? j : 0;
+    bool still = i > 0 && r[i][0] - r[i - 1][0] <= max_gap && back < i && r[i][0] - r[back][0] >= 0.025;
+    for (int c : cols) still = still && std::abs(r[i][c] - r[back][c]) <= tol;
+    if (still && start < 0) start = static_cast<int>(back);
     if ((!still || i + 1 == r.size()) && start >= 0) {
       const double b = r[start][0], e = r[still ? i : i - 1][0];
       if (e - b >= min_time) out.push_back({b, e});
@@ -128,139 +47,24 @@ std::vector<Interval> StillIntervals(const Table& log, const std::vector<int>& c
   return out;
 }
 
-struct Detection {
-  double u, v;
-};
-
-// The brightest compact blob of (frame − background), refined to an
-// intensity-weighted centroid. Returns 0 found, 1 none, 2 ambiguous.
-int Detect(const cv::Mat& frame, const cv::Mat& background, const Options& o, Detection* out) {
-  cv::Mat diff;
-  cv::subtract(frame, background, diff, cv::noArray(), CV_16S);
-  cv::Mat mask = (frame >= o.bright_threshold) & (diff >= o.contrast_threshold);
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = -1, second = -1;
-  double best_score = 0, second_score = 0;
-  for (int i = 1; i < n; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
-    if (area < o.min_area || area > o.max_area) continue;
-    if (static_cast<double>(area) / (w * h) < o.min_fill) continue;
-    if (std::max(w, h) > o.max_elongation * std::min(w, h) + 1) continue;  // a disc, not a sliver
-    const double score = area;
-    if (score > best_score) {
-      second = best, second_score = best_score;
-      best = i, best_score = score;
-    } else if (score > second_score) {
-      second = i, second_score = score;
-    }
+// The log's readings at time t (log clock), linear between the bracketing
+// rows; false where the rows are further apart than max_gap or t is outside.
+bool Interpolate(const Table& log, double t, double max_gap, std::vector<double>* readings) {
+  const auto& r = log.rows;
+  auto it = std::lower_bound(r.begin(), r.end(), t, [](const std::vector<double>& row, double x) { return row[0] < x; });
+  if (it == r.end()) return false;
+  if ((*it)[0] == t) {
+    readings->assign(it->begin() + 1, it->end());
+    return true;
   }
-  if (best < 0) return 1;
-  if (second >= 0 && second_score > 0.5 * best_score) return 2;
-  const int x0 = std::max(0, stats.at<int>(best, cv::CC_STAT_LEFT) - 2);
-  const int y0 = std::max(0, stats.at<int>(best, cv::CC_STAT_TOP) - 2);
-  const int x1 = std::min(frame.cols - 1, stats.at<int>(best, cv::CC_STAT_LEFT) + stats.at<int>(best, cv::CC_STAT_WIDTH) + 1);
-  const int y1 = std::min(frame.rows - 1, stats.at<int>(best, cv::CC_STAT_TOP) + stats.at<int>(best, cv::CC_STAT_HEIGHT) + 1);
-  double sum = 0, sx = 0, sy = 0;
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double w = std::max(0, diff.at<short>(y, x) - 8);
-      sum += w, sx += w * x, sy += w * y;
-    }
-  if (!(sum > 0)) return 1;
-  out->u = sx / sum;
-  out->v = sy / sum;
-  return 0;
-}
-
-cv::Mat MedianOf(const std::vector<cv::Mat>& frames) {
-  cv::Mat out(frames[0].size(), CV_8U);
-  std::vector<uchar> values(frames.size());
-  for (int y = 0; y < out.rows; ++y)
-    for (int x = 0; x < out.cols; ++x) {
-      for (size_t k = 0; k < frames.size(); ++k) values[k] = frames[k].at<uchar>(y, x);
-      std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-      out.at<uchar>(y, x) = values[values.size() / 2];
-    }
-  return out;
-}
-
-bool NextGrey(cv::VideoCapture& cap, cv::Mat* grey) {
-  cv::Mat frame;
-  if (!cap.read(frame)) return false;
-  if (frame.channels() == 1) *grey = frame;
-  else cv::extractChannel(frame, *grey, 0);
+  if (it == r.begin()) return false;
+  const auto& a = *(it - 1);
+  const auto& b = *it;
+  if (b[0] - a[0] > max_gap) return false;
+  const double w = (t - a[0]) / (b[0] - a[0]);
+  readings->resize(a.size() - 1);
+  for (size_t c = 1; c < a.size(); ++c) (*readings)[c - 1] = a[c] + w * (b[c] - a[c]);
   return true;
-}
-
-struct CameraResult {
-  std::map<int, std::vector<Detection>> by_window;  // settled window → detections
-  int frames = 0, no_tip = 0, ambiguous = 0;
-  std::string error;
-};
-
-// Both passes over one camera's video.
-void TrackCamera(const std::string& video, const Table& stamps, const std::vector<Interval>& still,
-                 const std::vector<Interval>& settled, const Options& o, CameraResult* out) {
-  const int frames = static_cast<int>(stamps.rows.size());
-  auto segment_of = [&](double t) {
-    for (size_t s = 0; s < still.size(); ++s)
-      if (t >= still[s].begin && t <= still[s].end) return static_cast<int>(s);
-    return -1;
-  };
-  // Pass 1: a median background per still segment from evenly spaced frames.
-  std::vector<std::vector<int>> members(still.size());
-  for (int f = 0; f < frames; ++f) {
-    const int s = segment_of(stamps.rows[f][0]);
-    if (s >= 0) members[s].push_back(f);
-  }
-  std::map<int, int> wanted;  // frame → segment
-  for (size_t s = 0; s < still.size(); ++s) {
-    const int m = static_cast<int>(members[s].size());
-    if (m < 3) continue;
-    const int k = std::min(m, o.background_frames);
-    for (int i = 0; i < k; ++i) wanted[members[s][static_cast<size_t>(i) * (m - 1) / std::max(1, k - 1)]] = static_cast<int>(s);
-  }
-  std::vector<std::vector<cv::Mat>> samples(still.size());
-  {
-    cv::VideoCapture cap(video);
-    if (!cap.isOpened()) {
-      out->error = video + ": cannot open the video (missing, unreadable, or a codec OpenCV lacks).";
-      return;
-    }
-    cv::Mat grey;
-    for (int f = 0; f < frames; ++f) {
-      if (!NextGrey(cap, &grey)) {
-        out->error = video + ": the video ends at frame " + std::to_string(f) + " but its timestamps list " +
-                     std::to_string(frames) + " frames (truncated?).";
-        return;
-      }
-      auto it = wanted.find(f);
-      if (it != wanted.end()) samples[it->second].push_back(grey.clone());
-    }
-  }
-  std::vector<cv::Mat> background(still.size());
-  for (size_t s = 0; s < still.size(); ++s)
-    if (samples[s].size() >= 3) background[s] = MedianOf(samples[s]);
-  // Pass 2: detections in the settled windows.
-  cv::VideoCapture cap(video);
-  cv::Mat grey;
-  for (int f = 0; f < frames; ++f) {
-    if (!NextGrey(cap, &grey)) break;
-    ++out->frames;
-    const double t = stamps.rows[f][0];
-    int window = -1;
-    for (size_t w = 0; w < settled.size(); ++w)
-      if (t >= settled[w].begin + o.settle_margin && t <= settled[w].end - o.settle_margin) window = static_cast<int>(w);
-    const int s = segment_of(t);
-    if (window < 0 || s < 0 || background[s].empty()) continue;
-    Detection d;
-    const int r = Detect(grey, background[s], o, &d);
-    if (r == 0) out->by_window[window].push_back(d);
-    else if (r == 1) ++out->no_tip;
-    else ++out->ambiguous;
-  }
 }
 
 double Median(std::vector<double> v) {
@@ -268,10 +72,275 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// One examined frame.
+struct Record {
+  int frame = 0;
+  double t = 0;     // video clock
+  int window = -1;  // settled configuration
+  Detection detection;
+};
+
+// The overlay of an examined frame: the foreground mask in red, the
+// candidates (yellow, or grey with the reason they are not a tip).
+cv::Mat OverlayBase(const cv::Mat& grey, const DetectionTrace& trace) {
+  cv::Mat out;
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  if (!trace.mask.empty()) out.setTo(cv::Scalar(0, 0, 255), trace.mask);
+  for (const Candidate& c : trace.candidates) {
+    const cv::Scalar colour = c.rejected ? cv::Scalar(160, 160, 160) : cv::Scalar(0, 255, 255);
+    cv::rectangle(out, c.box, colour, 1);
+    if (c.rejected)
+      cv::putText(out, c.rejected, c.box.br() + cv::Point(2, 0), cv::FONT_HERSHEY_PLAIN, 0.8, colour);
+  }
+  return out;
+}
+
+// Then the tip taken (green) and a line naming frame, time, configuration and verdict.
+void OverlayFinish(const std::string& camera, const Record& r, cv::Mat* out) {
+  const Detection& d = r.detection;
+  if (d.verdict == Verdict::kFound) {
+    const cv::Scalar green(0, 255, 0);
+    const cv::Point p(static_cast<int>(std::lround(d.tip.u * 16)), static_cast<int>(std::lround(d.tip.v * 16)));
+    cv::circle(*out, p, 8 * 16, green, 1, cv::LINE_AA, 4);
+  }
+  std::ostringstream text;
+  text.precision(3);
+  text << std::fixed << camera << "  frame " << r.frame << "  t " << r.t << " s  configuration " << r.window << ": "
+       << VerdictName(d.verdict);
+  if (d.verdict == Verdict::kFound) text << "  q " << d.tip.quality;
+  cv::rectangle(*out, cv::Rect(0, 0, out->cols, 18), cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(*out, text.str(), cv::Point(4, 13), cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
+}
+
+// One camera's single pass over its stream.
+class CameraWorker {
+ public:
+  CameraWorker(std::string camera, FrameSource* source, std::vector<Interval> segments,
+               const std::vector<Interval>& windows, const Table& log, const Options& o,
+               const std::string& overlay_dir, const std::atomic<bool>* stop, std::atomic<long>* frames_done)
+      : camera_(std::move(camera)), source_(source), segments_(std::move(segments)), windows_(windows), log_(log),
+        o_(o), overlay_dir_(overlay_dir), stop_(stop), frames_done_(frames_done) {}
+
+  void Run() {
+    Frame frame;
+    while (!*stop_ && source_->Grab(&frame)) {
+      ++stats.frames;
+      ++*frames_done_;
+      const double tl = frame.t + o_.log_offset;
+      frames_outside_log += tl < log_.rows.front()[0] || tl > log_.rows.back()[0];
+      while (segment_ < segments_.size() && tl > segments_[segment_].end) CloseSegment();
+      if (segment_ == segments_.size() || tl < segments_[segment_].begin) continue;
+      if (!open_) OpenSegment();
+      while (window_ < windows_.size() && tl > windows_[window_].end) ++window_;
+      const bool in_window = window_ < windows_.size() && tl >= windows_[window_].begin;
+      const bool learn = !learned_ && next_target_ < targets_.size() && tl >= targets_[next_target_];
+      if (!learn && !in_window) continue;
+      if (!source_->Retrieve(&frame)) break;
+      cv::Mat grey;
+      if (frame.image.channels() == 1) grey = frame.image;
+      else cv::cvtColor(frame.image, grey, cv::COLOR_BGR2GRAY);
+      if (learn) {
+        background_->Learn(grey);
+        while (next_target_ < targets_.size() && targets_[next_target_] <= tl) ++next_target_;
+        if (next_target_ == targets_.size()) EndLearning();
+      }
+      if (!in_window) continue;
+      // Grab releases the frame, so these buffers are not reused by the source.
+      Pending p{Record{frame.index, frame.t, static_cast<int>(window_), {}},
+                o_.cue == Cue::kColour ? frame.image : grey, grey};
+      if (learned_) {
+        Examine(p);
+      } else if (static_cast<int>(pending_.size()) < o_.max_buffered_frames) {
+        pending_.push_back(std::move(p));
+      } else {
+        p.record.detection.verdict = Verdict::kBufferFull;
+        Keep(p.record, cv::Mat());
+      }
+    }
+    if (!source_->Error().empty()) error = source_->Error();
+    if (open_) CloseSegment();
+    ResolveWindow();
+  }
+
+  std::vector<Record> records;
+  std::vector<SegmentBackground> backgrounds;
+  CameraStats stats;
+  int frames_outside_log = 0;
+  std::string error;
+
+ private:
+  struct Pending {
+    Record record;
+    cv::Mat image, grey;
+  };
+  struct Examined {
+    Record record;
+    cv::Mat overlay;  // mask and candidates drawn; tip and verdict follow at ResolveWindow
+  };
+
+  void OpenSegment() {
+    const Interval& s = segments_[segment_];
+    const double learn_end = o_.learning_time > 0 ? std::min(s.end, s.begin + o_.learning_time) : s.end;
+    targets_.clear();
+    for (int i = 0; i < o_.background_frames; ++i)
+      targets_.push_back(s.begin + (learn_end - s.begin) * i / (o_.background_frames - 1));
+    next_target_ = 0;
+    background_ = MakeBackground(o_.background, o_.background_frames);
+    learned_ = false;
+    background_ok_ = false;
+    open_ = true;
+    ++stats.segments;
+  }
+
+  void EndLearning() {
+    learned_ = true;
+    background_ok_ = background_->Finish();
+    if (!background_ok_) ++stats.segments_without_background;
+    const Interval& s = segments_[segment_];
+    backgrounds.push_back({camera_, static_cast<int>(segment_), s.begin, s.end, background_->Learned(),
+                           background_ok_ ? background_->Image().clone() : cv::Mat()});
+    for (Pending& p : pending_) Examine(p);
+    pending_.clear();
+  }
+
+  void CloseSegment() {
+    if (open_ && !learned_) EndLearning();
+    open_ = false;
+    ++segment_;
+  }
+
+  void Examine(Pending& p) {
+    DetectionTrace trace;
+    const bool overlay = !overlay_dir_.empty();
+    if (!background_ok_) {
+      p.record.detection.verdict = Verdict::kNoBackground;
+    } else {
+      cv::Mat method_mask;
+      background_->Foreground(p.grey, &method_mask);
+      p.record.detection =
+          Detect(p.image, p.grey, background_->Image(), method_mask, o_, overlay ? &trace : nullptr);
+    }
+    Keep(p.record, overlay ? OverlayBase(p.grey, trace) : cv::Mat());
+  }
+
+  // Frames arrive in order, so a window is complete when the next one starts.
+  void Keep(const Record& r, cv::Mat overlay) {
+    if (!window_records_.empty() && window_records_.front().record.window != r.window) ResolveWindow();
+    window_records_.push_back({r, std::move(overlay)});
+  }
+
+  // Which tip-shaped blob is the tip: the one that stays still, found in the
+  // most frames of the window (within still_radius). A second blob as still
+  // and as frequent makes the window ambiguous; frames whose blobs are all
+  // elsewhere saw something moving, not the tip.
+  void ResolveWindow() {
+    if (window_records_.empty()) return;
+    struct Ref {
+      size_t frame;
+      const Tip* tip;
+    };
+    std::vector<Ref> tips;
+    for (size_t k = 0; k < window_records_.size(); ++k)
+      for (const Tip& t : window_records_[k].record.detection.tips) tips.push_back({k, &t});
+    auto support = [&](const Tip& c) {
+      std::vector<char> seen(window_records_.size(), 0);
+      for (const Ref& r : tips)
+        if (std::hypot(r.tip->u - c.u, r.tip->v - c.v) <= o_.still_radius) seen[r.frame] = 1;
+      return std::count(seen.begin(), seen.end(), 1);
+    };
+    const Tip* best = nullptr;
+    long best_support = 0;
+    std::vector<long> supports;
+    for (const Ref& r : tips) {
+      supports.push_back(support(*r.tip));
+      if (supports.back() > best_support || (supports.back() == best_support && r.tip->score > best->score))
+        best = r.tip, best_support = supports.back();
+    }
+    bool ambiguous = false;
+    for (size_t i = 0; i < tips.size() && best; ++i)
+      ambiguous = ambiguous || (std::hypot(tips[i].tip->u - best->u, tips[i].tip->v - best->v) > 3 * o_.still_radius &&
+                                supports[i] >= std::max<long>(o_.min_detections, (best_support + 1) / 2));
+    const Tip still = best ? *best : Tip();  // `best` points into the records cleared below
+    for (Examined& e : window_records_) {
+      Detection& d = e.record.detection;
+      if (d.verdict == Verdict::kFound) {
+        const Tip* nearest = nullptr;
+        auto distance = [&](const Tip& t) { return std::hypot(t.u - still.u, t.v - still.v); };
+        for (const Tip& t : d.tips)
+          if (distance(t) <= o_.still_radius && (!nearest || distance(t) < distance(*nearest))) nearest = &t;
+        if (ambiguous) d.verdict = Verdict::kAmbiguous;
+        else if (!nearest) d.verdict = Verdict::kMoving;
+        else d.tip = *nearest;
+      }
+      ++stats.examined;
+      ++stats.verdicts[static_cast<int>(d.verdict)];
+      if (!e.overlay.empty()) WriteOverlay(e);
+      d.tips.clear();
+      d.tips.shrink_to_fit();
+      records.push_back(e.record);
+    }
+    window_records_.clear();
+  }
+
+  void WriteOverlay(Examined& e) {
+    if (overlay_dir_.empty()) return;
+    if (!writer_.isOpened()) {
+      const std::string path = (std::filesystem::path(overlay_dir_) / (camera_ + "_overlay.avi")).string();
+      const double fps = source_->Fps() > 0 ? source_->Fps() : 10;
+      if (!writer_.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, e.overlay.size(), true)) {
+        if (error.empty()) error = path + ": cannot write the overlay video.";
+        overlay_dir_.clear();
+        return;
+      }
+    }
+    OverlayFinish(camera_, e.record, &e.overlay);
+    writer_ << e.overlay;
+  }
+
+  std::string camera_;
+  FrameSource* source_;
+  std::vector<Interval> segments_;
+  const std::vector<Interval>& windows_;
+  const Table& log_;
+  const Options& o_;
+  std::string overlay_dir_;
+  const std::atomic<bool>* stop_;
+  std::atomic<long>* frames_done_;
+
+  size_t segment_ = 0, window_ = 0;
+  bool open_ = false, learned_ = false, background_ok_ = false;
+  std::vector<double> targets_;
+  size_t next_target_ = 0;
+  std::unique_ptr<Background> background_;
+  std::deque<Pending> pending_;
+  std::vector<Examined> window_records_;
+  cv::VideoWriter writer_;
+};
+
+std::string Seconds(double t) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::fixed << t;
+  return s.str();
+}
+
+// Why a settled window gave no sample, from its records.
+std::string VerdictSummary(const std::string& camera, const std::vector<const Record*>& records) {
+  std::array<int, static_cast<int>(Verdict::kNumVerdicts)> count{};
+  for (const Record* r : records) ++count[static_cast<int>(r->detection.verdict)];
+  std::string out = camera + " " + std::to_string(count[0]) + " of " + std::to_string(records.size()) + " frames with a tip";
+  std::string why;
+  for (int v = 1; v < static_cast<int>(Verdict::kNumVerdicts); ++v)
+    if (count[v]) why += (why.empty() ? "" : ", ") + std::string(VerdictName(static_cast<Verdict>(v))) + " " + std::to_string(count[v]);
+  return why.empty() ? out : out + " (" + why + ")";
+}
+
 }  // namespace
 
-bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& o,
-           std::vector<TrackedSample>* samples, Stats* stats, std::string* error, const Progress& progress) {
+bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& o, TrackResult* result,
+           std::string* error, const TrackHooks& hooks) {
+  *result = TrackResult();
   if (!o.IsValid(error)) return false;
   if (layout.left.dimensions != 2 || layout.right.dimensions != 2) {
     *error = "the tracker needs two-dimensional cameras";
@@ -282,94 +351,172 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   for (int j = 1; j <= n; ++j) log_cols.push_back("joint_" + std::to_string(j));
   log_cols.push_back("cam_right");
   log_cols.push_back("cam_left");
-  Table log, left_ts, right_ts;
-  if (!ReadTable(files.joint_log, log_cols, &log, error) ||
-      !ReadTable(files.left_timestamps, {"t", "frame"}, &left_ts, error) ||
-      !ReadTable(files.right_timestamps, {"t", "frame"}, &right_ts, error))
-    return false;
-  for (const auto* ts : {&left_ts, &right_ts}) {
-    const std::string& path = ts == &left_ts ? files.left_timestamps : files.right_timestamps;
-    for (size_t f = 0; f < ts->rows.size(); ++f)
-      if (ts->rows[f][1] != static_cast<double>(f)) {
-        *error = path + ":" + std::to_string(ts->lines[f]) + ": frame " + std::to_string(static_cast<long>(ts->rows[f][1])) +
-                 " where " + std::to_string(f) + " was expected; one row per frame, counting from 0.";
-        return false;
-      }
+  Table log;
+  if (!ReadTable(files.joint_log, log_cols, &log, error)) return false;
+  std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error);
+  if (!left_source) return false;
+  std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error);
+  if (!right_source) return false;
+
+  // Where the frame times are known in advance: the two streams must overlap,
+  // and the log must cover some of that time.
+  double l0, l1, r0, r1;
+  if (left_source->TimeSpan(&l0, &l1) && right_source->TimeSpan(&r0, &r1)) {
+    if (std::max(l0, r0) >= std::min(l1, r1)) {
+      *error = files.left_timestamps + " and " + files.right_timestamps + ": the two videos do not overlap in time (" +
+               Seconds(l0) + "–" + Seconds(l1) + " s and " + Seconds(r0) + "–" + Seconds(r1) +
+               " s); were they recorded together?";
+      return false;
+    }
+    const double g0 = log.rows.front()[0] - o.log_offset, g1 = log.rows.back()[0] - o.log_offset;
+    if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
+      *error = files.joint_log + ": the joint log (" + Seconds(log.rows.front()[0]) + "–" + Seconds(log.rows.back()[0]) +
+               " s) does not cover the videos (" + Seconds(std::max(l0, r0)) + "–" + Seconds(std::min(l1, r1)) +
+               " s); check that both use the same clock (data.recording.log_offset).";
+      return false;
+    }
   }
-  // The two videos must overlap in time, and the log must cover some of it;
-  // frames outside the log's span are counted, not tracked.
-  const double l0 = left_ts.rows.front()[0], l1 = left_ts.rows.back()[0];
-  const double r0 = right_ts.rows.front()[0], r1 = right_ts.rows.back()[0];
-  if (std::max(l0, r0) >= std::min(l1, r1)) {
-    *error = files.left_timestamps + " and " + files.right_timestamps + ": the two videos do not overlap in time (" +
-             std::to_string(l0) + "–" + std::to_string(l1) + " s and " + std::to_string(r0) + "–" +
-             std::to_string(r1) + " s); were they recorded together?";
-    return false;
+  if (!hooks.overlay_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(hooks.overlay_dir, ec);
+    if (ec) {
+      *error = hooks.overlay_dir + ": cannot create the overlay folder (" + ec.message() + ").";
+      return false;
+    }
   }
-  const double g0 = log.rows.front()[0], g1 = log.rows.back()[0];
-  if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
-    *error = files.joint_log + ": the joint log (" + std::to_string(g0) + "–" + std::to_string(g1) +
-             " s) does not cover the videos (" + std::to_string(std::max(l0, r0)) + "–" +
-             std::to_string(std::min(l1, r1)) + " s); check that both use the same clock.";
-    return false;
-  }
-  // Columns of the log table: 0 t, 1..n joints, n+1 cam_right, n+2 cam_left.
+
+  // Log columns: 0 t, 1..n joints, n+1 cam_right, n+2 cam_left.
   std::vector<int> all;
   for (int c = 1; c <= n + 2; ++c) all.push_back(c);
-  const std::vector<Interval> settled = StillIntervals(log, all, o.settle_tolerance, o.settle_time, o.max_log_gap);
-  const std::vector<Interval> still_right = StillIntervals(log, {n + 1}, o.settle_tolerance, 0.2, o.max_log_gap);
-  const std::vector<Interval> still_left = StillIntervals(log, {n + 2}, o.settle_tolerance, 0.2, o.max_log_gap);
-  *stats = Stats();
-  stats->settled = static_cast<int>(settled.size());
-  if (progress) progress("tracking", 0, 2);
-  CameraResult left, right;
-  std::thread other([&] { TrackCamera(files.right_video, right_ts, still_right, settled, o, &right); });
-  TrackCamera(files.left_video, left_ts, still_left, settled, o, &left);
-  other.join();
-  if (progress) progress("tracking", 2, 2);
-  for (const CameraResult* c : {&left, &right})
+  std::vector<Interval> windows;
+  for (const Interval& w : StillIntervals(log, all, o.settle_tolerance, o.settle_time, o.max_log_gap))
+    if (w.end - w.begin > 2 * o.settle_margin) windows.push_back({w.begin + o.settle_margin, w.end - o.settle_margin});
+  const double min_segment = std::min(0.2, o.settle_time);
+  std::vector<Interval> still_right = StillIntervals(log, {n + 1}, o.settle_tolerance, min_segment, o.max_log_gap);
+  std::vector<Interval> still_left = StillIntervals(log, {n + 2}, o.settle_tolerance, min_segment, o.max_log_gap);
+  Stats& stats = result->stats;
+  stats.settled = static_cast<int>(windows.size());
+
+  std::atomic<bool> stop{false};
+  std::atomic<long> done{0};
+  CameraWorker left("left", left_source.get(), still_left, windows, log, o, hooks.overlay_dir, &stop, &done);
+  CameraWorker right("right", right_source.get(), still_right, windows, log, o, hooks.overlay_dir, &stop, &done);
+  std::atomic<int> running{2};
+  std::thread tl([&] { left.Run(); --running; });
+  std::thread tr([&] { right.Run(); --running; });
+  const long total = left_source->Count() >= 0 && right_source->Count() >= 0
+                         ? static_cast<long>(left_source->Count()) + right_source->Count() : -1;
+  while (running > 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (hooks.progress && !stop && !hooks.progress({done.load(), total})) {
+      stop = true;
+      stats.stopped = true;
+    }
+  }
+  tl.join();
+  tr.join();
+  if (hooks.progress) hooks.progress({done.load(), total});
+  for (const CameraWorker* c : {&left, &right})
     if (!c->error.empty()) {
       *error = c->error;
       return false;
     }
-  stats->frames_left = left.frames;
-  stats->frames_right = right.frames;
-  for (const Table* ts : {&left_ts, &right_ts})
-    for (const auto& row : ts->rows) stats->frames_outside_log += row[0] < g0 || row[0] > g1;
-  stats->rejected_no_tip = left.no_tip + right.no_tip;
-  stats->rejected_ambiguous = left.ambiguous + right.ambiguous;
-  samples->clear();
-  for (size_t w = 0; w < settled.size(); ++w) {
-    const auto& dl = left.by_window[static_cast<int>(w)];
-    const auto& dr = right.by_window[static_cast<int>(w)];
-    if (static_cast<int>(dl.size()) < o.min_detections || static_cast<int>(dr.size()) < o.min_detections) {
-      ++stats->dropped_configurations;
+  stats.left = left.stats;
+  stats.right = right.stats;
+  stats.frames_outside_log = left.frames_outside_log + right.frames_outside_log;
+  result->backgrounds = left.backgrounds;
+  result->backgrounds.insert(result->backgrounds.end(), right.backgrounds.begin(), right.backgrounds.end());
+
+  // Pairing: each examined left frame with the nearest examined right frame
+  // of the same window within pair_tolerance (records are in time order).
+  std::map<int, std::vector<const Record*>> left_of, right_of;
+  for (const Record& r : left.records) left_of[r.window].push_back(&r);
+  for (const Record& r : right.records) right_of[r.window].push_back(&r);
+  struct Pair {
+    const Record *l, *r;
+    std::vector<double> readings;
+  };
+  std::map<int, std::vector<Pair>> pairs_of;
+  for (auto& [w, lefts] : left_of) {
+    const std::vector<const Record*>& rights = right_of[w];
+    size_t k = 0;
+    for (const Record* l : lefts) {
+      while (k + 1 < rights.size() && std::abs(rights[k + 1]->t - l->t) <= std::abs(rights[k]->t - l->t)) ++k;
+      if (k >= rights.size() || std::abs(rights[k]->t - l->t) > o.pair_tolerance) {
+        ++stats.unpaired;
+        continue;
+      }
+      ++stats.pairs;
+      const Record* r = rights[k];
+      if (l->detection.verdict != Verdict::kFound || r->detection.verdict != Verdict::kFound) continue;
+      Pair p{l, r, {}};
+      if (!Interpolate(log, 0.5 * (l->t + r->t) + o.log_offset, o.max_log_gap, &p.readings)) {
+        ++stats.log_gaps;
+        continue;
+      }
+      pairs_of[w].push_back(std::move(p));
+    }
+  }
+
+  // One sample per settled window: the medians of its pairs.
+  for (int w = 0; w < static_cast<int>(windows.size()); ++w) {
+    const std::vector<Pair>& pairs = pairs_of[w];
+    const std::string where = "configuration " + std::to_string(w) + " (log " + Seconds(windows[w].begin) + "–" +
+                              Seconds(windows[w].end) + " s)";
+    if (left_of[w].empty() && right_of[w].empty()) {
+      if (!stats.stopped) stats.dropped.push_back(where + ": no frame of either video falls in it");
+      continue;
+    }
+    auto found = [](const std::vector<const Record*>& records) {
+      return std::count_if(records.begin(), records.end(),
+                           [](const Record* r) { return r->detection.verdict == Verdict::kFound; });
+    };
+    const double found_left = static_cast<double>(found(left_of[w])) / std::max<size_t>(1, left_of[w].size());
+    const double found_right = static_cast<double>(found(right_of[w])) / std::max<size_t>(1, right_of[w].size());
+    if (std::min(found_left, found_right) < o.min_found_fraction) {
+      stats.dropped.push_back(where + ": the tip is found in too few of its frames (min_found_fraction " +
+                              Seconds(o.min_found_fraction) + "), so it is likely partly hidden; " +
+                              VerdictSummary("left", left_of[w]) + ", " + VerdictSummary("right", right_of[w]));
+      continue;
+    }
+    if (static_cast<int>(pairs.size()) < o.min_detections) {
+      stats.dropped.push_back(where + ": " + std::to_string(pairs.size()) + " frame pairs with the tip in both images, " +
+                              std::to_string(o.min_detections) + " needed; " + VerdictSummary("left", left_of[w]) +
+                              ", " + VerdictSummary("right", right_of[w]));
       continue;
     }
     TrackedSample s;
-    // Readings: the median of the log rows inside the window.
+    s.configuration = w;
+    s.detections = static_cast<int>(pairs.size());
     s.sample.readings.resize(n + 2);
     for (int c = 0; c < n + 2; ++c) {
       std::vector<double> v;
-      for (const auto& row : log.rows)
-        if (row[0] >= settled[w].begin && row[0] <= settled[w].end) v.push_back(row[c + 1]);
+      for (const Pair& p : pairs) v.push_back(p.readings[c]);
       s.sample.readings[c] = Median(v);
     }
-    auto median_uv = [](const std::vector<Detection>& d, double* u, double* v, double* spread) {
-      std::vector<double> us, vs;
-      for (const auto& x : d) us.push_back(x.u), vs.push_back(x.v);
-      *u = Median(us);
-      *v = Median(vs);
-      std::vector<double> dev;
-      for (const auto& x : d) dev.push_back(std::hypot(x.u - *u, x.v - *v));
-      *spread = Median(dev);
-    };
-    median_uv(dl, &s.sample.u_left, &s.sample.v_left, &s.spread_left);
-    median_uv(dr, &s.sample.u_right, &s.sample.v_right, &s.spread_right);
-    s.detections_left = static_cast<int>(dl.size());
-    s.detections_right = static_cast<int>(dr.size());
-    s.t = 0.5 * (settled[w].begin + settled[w].end);
-    samples->push_back(s);
+    std::vector<double> t, ul, vl, ur, vr, ql, qr;
+    for (const Pair& p : pairs) {
+      t.push_back(0.5 * (p.l->t + p.r->t));
+      ul.push_back(p.l->detection.tip.u), vl.push_back(p.l->detection.tip.v), ql.push_back(p.l->detection.tip.quality);
+      ur.push_back(p.r->detection.tip.u), vr.push_back(p.r->detection.tip.v), qr.push_back(p.r->detection.tip.quality);
+    }
+    s.t = Median(t);
+    s.sample.u_left = Median(ul), s.sample.v_left = Median(vl);
+    s.sample.u_right = Median(ur), s.sample.v_right = Median(vr);
+    s.quality_left = Median(ql), s.quality_right = Median(qr);
+    std::vector<double> dl, dr;
+    for (const Pair& p : pairs) {
+      dl.push_back(std::hypot(p.l->detection.tip.u - s.sample.u_left, p.l->detection.tip.v - s.sample.v_left));
+      dr.push_back(std::hypot(p.r->detection.tip.u - s.sample.u_right, p.r->detection.tip.v - s.sample.v_right));
+    }
+    s.spread_left = Median(dl), s.spread_right = Median(dr);
+    if (std::max(s.spread_left, s.spread_right) > o.max_spread) {
+      stats.dropped.push_back(where + ": its detections disagree (spread " + Seconds(s.spread_left) + " px left, " +
+                              Seconds(s.spread_right) + " px right; max_spread " + Seconds(o.max_spread) +
+                              "): the tip moved, or something else was taken for it");
+      continue;
+    }
+    result->samples.push_back(s);
   }
   return true;
 }

@@ -1,66 +1,96 @@
 // The tracker: recorded stereo video plus the joint log → samples (DESIGN.md §5).
 //
-// A first, working pipeline (issue "Tracker" is not complete yet; see
-// docs/TRACKER.md): frames stream from a video and its timestamp CSV; the joint
-// log gives the settled configurations (every reading still within a tolerance
-// for a minimum time) and, per camera, the segments in which that camera's axis
-// is still; a temporal-median background is learned per still segment (first
-// pass over the video); the tip is the brightest compact blob of the foreground
-// (second pass), refined by an intensity-weighted centroid; a sample is the
-// median of the settled detections of both cameras.
+// Per camera, frames stream from a source (tracker/source.h) once: the joint
+// log's camera-axis readings cut the stream into segments in which that camera
+// is still; each segment's background is learned in an explicit learning phase
+// (tracker/background.h) while the frames to examine wait in a bounded buffer;
+// frames inside settled windows (every reading still, from the log) are
+// examined for the tip (tracker/detect.h). Both cameras run in parallel. Then
+// left and right detections are paired by timestamp, the log is interpolated at
+// each pair's time, and each settled configuration gives one sample: the median
+// of its paired detections, with their spread and quality. docs/TRACKER.md.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "model/loop.h"
 #include "model/rig.h"
+#include "tracker/detect.h"
+#include "tracker/options.h"
 
 namespace autocal::tracker {
 
-struct Options {
-  double settle_tolerance = 2e-4;  // rad: every reading within this of its window median
-  double settle_time = 0.25;       // s: minimum settled duration
-  double settle_margin = 0.05;     // s dropped at both ends of a settled window
-  double max_log_gap = 0.05;       // s: a longer gap in the joint log invalidates that time
-  int background_frames = 25;      // frames sampled per still segment for the median
-  int bright_threshold = 200;      // grey level a tip pixel reaches
-  int contrast_threshold = 40;     // above the background
-  int min_area = 3, max_area = 400;  // pixels of a tip blob
-  double min_fill = 0.6;           // blob area / bounding-box area (a disc: π/4)
-  double max_elongation = 1.4;     // bounding-box aspect ratio of a tip blob
-  int min_detections = 3;          // per camera and settled configuration
-
-  bool IsValid(std::string* error) const;
-};
-
+// The streams of a recording. A video source may be a video file, an image
+// folder, "camera:N" or a URL (tracker/source.h); a timestamp file may be
+// empty for a video file (the container's timestamps are used then).
 struct RecordingFiles {
   std::string left_video, right_video, left_timestamps, right_timestamps, joint_log;
 };
 
 struct TrackedSample {
   model::Sample sample;
-  double t = 0;              // mid-window, video clock
-  int detections_left = 0, detections_right = 0;
-  double spread_left = 0, spread_right = 0;  // px, median absolute deviation of the detections
+  int configuration = 0;  // the settled window's index in the log, from 0
+  double t = 0;           // s, video clock: the median time of the paired frames
+  int detections = 0;     // paired frames with the tip found in both images
+  double spread_left = 0, spread_right = 0;    // px, median distance of the detections from the sample
+  double quality_left = 0, quality_right = 0;  // median detection quality, 0–1
+};
+
+struct CameraStats {
+  int frames = 0;    // frames read
+  int examined = 0;  // frames inside settled windows, looked at for the tip
+  std::array<int, static_cast<int>(Verdict::kNumVerdicts)> verdicts{};  // of the examined frames
+  int segments = 0, segments_without_background = 0;
 };
 
 struct Stats {
-  int frames_left = 0, frames_right = 0;
-  int settled = 0;                       // settled configurations found in the log
-  int rejected_no_tip = 0, rejected_ambiguous = 0;  // frame-level rejections
-  int dropped_configurations = 0;        // settled but too few detections in a camera
-  int frames_outside_log = 0;            // frames (both videos) outside the joint log's time span
+  CameraStats left, right;
+  int settled = 0;            // settled configurations in the joint log
+  int pairs = 0;              // examined left frames with a right frame within pair_tolerance
+  int unpaired = 0;           // examined left frames without one
+  int log_gaps = 0;           // pairs at a time the log does not cover (gap > max_log_gap)
+  int frames_outside_log = 0;  // frames (both streams) outside the joint log's span
+  std::vector<std::string> dropped;  // one sentence per settled configuration without a sample
+  bool stopped = false;        // the progress callback asked to stop; samples are those finished
 };
 
-using Progress = std::function<void(const std::string& stage, int done, int total)>;
+// A learned background, for the report.
+struct SegmentBackground {
+  std::string camera;  // "left" or "right"
+  int segment = 0;
+  double t_begin = 0, t_end = 0;  // s, log clock
+  int learned = 0;                // frames learned
+  cv::Mat image;                  // empty when it could not be learned
+};
+
+struct TrackResult {
+  std::vector<TrackedSample> samples;
+  Stats stats;
+  std::vector<SegmentBackground> backgrounds;
+};
+
+struct TrackProgress {
+  long frames_done = 0;
+  long frames_total = -1;  // -1 when a stream's length is unknown
+};
+
+struct TrackHooks {
+  // Called from the calling thread a few times a second; returning false stops
+  // the tracking cleanly (the samples of windows finished so far are kept).
+  std::function<bool(const TrackProgress&)> progress;
+  // When not empty: a folder for left_overlay.avi and right_overlay.avi, one
+  // frame per examined frame showing mask, candidates, tip and verdict.
+  std::string overlay_dir;
+};
 
 // Returns false with `error` (file and place) on bad input.
 bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& options,
-           std::vector<TrackedSample>* samples, Stats* stats, std::string* error,
-           const Progress& progress = nullptr);
+           TrackResult* result, std::string* error, const TrackHooks& hooks = {});
 
 }  // namespace autocal::tracker

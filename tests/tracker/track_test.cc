@@ -39,10 +39,10 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
   RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
                        (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
                        (dir / "joints.csv").string()};
-  std::vector<TrackedSample> samples;
-  Stats stats;
-  ASSERT_TRUE(Track(files, e.rig.layout, Options(), &samples, &stats, &err)) << err;
-  EXPECT_EQ(stats.settled, 12);
+  TrackResult result;
+  ASSERT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
+  const std::vector<TrackedSample>& samples = result.samples;
+  EXPECT_EQ(result.stats.settled, 12);
 
   int visible = 0;
   for (const auto& s : summary.settled) visible += s.visible_left && s.visible_right;
@@ -104,10 +104,9 @@ class TrackerBadInput : public ::testing::Test {
             (dir_ / "right_frames.csv").string(), (dir_ / "joints.csv").string()};
   }
   std::string Error() {
-    std::vector<TrackedSample> samples;
-    Stats stats;
+    TrackResult result;
     std::string error;
-    EXPECT_FALSE(Track(Files(), layout_, Options(), &samples, &stats, &error));
+    EXPECT_FALSE(Track(Files(), layout_, Options(), &result, &error));
     return error;
   }
   fs::path dir_;
@@ -115,11 +114,10 @@ class TrackerBadInput : public ::testing::Test {
 };
 
 TEST_F(TrackerBadInput, CleanFilesTrackWithoutError) {
-  std::vector<TrackedSample> samples;
-  Stats stats;
+  TrackResult result;
   std::string error;
-  EXPECT_TRUE(Track(Files(), layout_, Options(), &samples, &stats, &error)) << error;
-  EXPECT_TRUE(samples.empty());  // a grey video has no tip
+  EXPECT_TRUE(Track(Files(), layout_, Options(), &result, &error)) << error;
+  EXPECT_TRUE(result.samples.empty());  // a grey video has no tip
 }
 
 TEST_F(TrackerBadInput, MissingColumnNamesTheFileAndLine) {
@@ -199,11 +197,10 @@ TEST_F(TrackerBadInput, LogThatDoesNotCoverTheVideos) {
 
 TEST_F(TrackerBadInput, FramesBeyondThePartialLogAreCounted) {
   Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.1,0,0,0\n0.25,0,0,0\n");
-  std::vector<TrackedSample> samples;
-  Stats stats;
+  TrackResult result;
   std::string error;
-  ASSERT_TRUE(Track(Files(), layout_, Options(), &samples, &stats, &error)) << error;
-  EXPECT_EQ(stats.frames_outside_log, 4);  // frames at 0.3 and 0.4 s in both videos
+  ASSERT_TRUE(Track(Files(), layout_, Options(), &result, &error)) << error;
+  EXPECT_EQ(result.stats.frames_outside_log, 4);  // frames at 0.3 and 0.4 s in both videos
 }
 
 }  // namespace

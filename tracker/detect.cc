@@ -1,0 +1,178 @@
+#include "tracker/detect.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace autocal::tracker {
+
+const char* VerdictName(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kFound: return "found";
+    case Verdict::kNoForeground: return "no foreground";
+    case Verdict::kNoCandidate: return "no tip-shaped blob";
+    case Verdict::kAtBorder: return "at the image border";
+    case Verdict::kLowQuality: return "low quality";
+    case Verdict::kMoving: return "not at the still tip";
+    case Verdict::kAmbiguous: return "two still tips";
+    case Verdict::kNoBackground: return "no background";
+    case Verdict::kBufferFull: return "buffer full";
+    case Verdict::kNumVerdicts: break;
+  }
+  return "?";
+}
+
+namespace {
+
+// The weighted centroid of (contrast − 8) over `region` (a mask the size of
+// `box`, a dilated blob): the sub-pixel tip; false when nothing is above the floor.
+bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v) {
+  double sum = 0, sx = 0, sy = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const short* c = contrast.ptr<short>(y + box.y) + box.x;
+    const uchar* r = region.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!r[x]) continue;
+      const double w = std::max(0, c[x] - 8);
+      sum += w, sx += w * (x + box.x), sy += w * (y + box.y);
+    }
+  }
+  if (!(sum > 0)) return false;
+  *u = sx / sum;
+  *v = sy / sum;
+  return true;
+}
+
+bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
+  return box.x <= 0 || box.y <= 0 || box.x + box.width >= size.width || box.y + box.height >= size.height;
+}
+
+double Clamp01(double x) { return std::min(1.0, std::max(0.0, x)); }
+
+}  // namespace
+
+Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background, const cv::Mat& method_mask,
+                 const Options& o, DetectionTrace* trace) {
+  Detection out;
+  // Contrast: signed for a bright tip, absolute for the other cues.
+  cv::Mat contrast;
+  cv::subtract(grey, background, contrast, cv::noArray(), CV_16S);
+  if (o.cue != Cue::kBright) contrast = cv::abs(contrast);
+  cv::Mat mask = contrast >= o.contrast_threshold;
+  switch (o.cue) {
+    case Cue::kBright: mask &= grey >= o.bright_threshold; break;
+    case Cue::kColour: {
+      cv::Mat hsv, in_range;
+      if (image.channels() == 3) {
+        cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+        auto range = [&](double lo, double hi, cv::Mat* m) {
+          cv::inRange(hsv, cv::Scalar(lo, o.min_saturation, o.min_value), cv::Scalar(hi, 255, 255), *m);
+        };
+        if (o.hue_min <= o.hue_max) {
+          range(o.hue_min, o.hue_max, &in_range);
+        } else {  // wraps through red
+          cv::Mat a, b;
+          range(o.hue_min, 180, &a);
+          range(0, o.hue_max, &b);
+          in_range = a | b;
+        }
+      } else {
+        in_range = cv::Mat::zeros(grey.size(), CV_8U);  // a grey video has no colour
+      }
+      mask &= in_range;
+      break;
+    }
+    case Cue::kSilhouette: cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U)); break;
+  }
+  if (!method_mask.empty()) mask &= method_mask;
+  if (trace) trace->mask = mask;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  if (n <= 1) {
+    out.verdict = Verdict::kNoForeground;
+    return out;
+  }
+  auto box_of = [&](int i) {
+    return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                    stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+  };
+  const cv::Rect frame_rect(0, 0, grey.cols, grey.rows);
+  int at_border = 0, low_quality = 0;
+  // The silhouette cue has one candidate: the largest foreground component.
+  int largest = 1;
+  for (int i = 2; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = i;
+  for (int i = 1; i < n; ++i) {
+    Candidate c{box_of(i), stats.at<int>(i, cv::CC_STAT_AREA), nullptr};
+    double shape = 1;
+    cv::Rect box = c.box;
+    cv::Mat region;
+    if (o.cue == Cue::kSilhouette) {
+      if (i != largest) c.rejected = "not the largest";
+      else if (c.area < o.min_area) c.rejected = "small";
+    } else {
+      const double fill = static_cast<double>(c.area) / c.box.area();
+      const int lo = std::min(c.box.width, c.box.height), hi = std::max(c.box.width, c.box.height);
+      if (c.area < o.min_area) c.rejected = "small";
+      else if (c.area > o.max_area) c.rejected = "large";
+      else if (fill < o.min_fill) c.rejected = "not filled";
+      else if (hi > o.max_elongation * lo + 1) c.rejected = "elongated";
+      else if (TouchesBorder(c.box, grey.size())) c.rejected = "at border", ++at_border;
+      shape = Clamp01(fill / (M_PI / 4)) * Clamp01((lo + 1.0) / hi);
+    }
+    if (!c.rejected) {
+      region = labels(box) == i;
+      if (o.cue == Cue::kSilhouette) {
+        // The silhouette's extremal pixel along the tip direction, then the
+        // pixels of the silhouette within silhouette_radius of it.
+        const double norm = std::hypot(o.silhouette_dx, o.silhouette_dy);
+        const double dx = o.silhouette_dx / norm, dy = o.silhouette_dy / norm;
+        double reach = -1e300;
+        cv::Point extreme;
+        for (int y = 0; y < box.height; ++y)
+          for (int x = 0; x < box.width; ++x)
+            if (region.at<uchar>(y, x) && dx * (x + box.x) + dy * (y + box.y) > reach)
+              reach = dx * (x + box.x) + dy * (y + box.y), extreme = {x + box.x, y + box.y};
+        if (TouchesBorder(cv::Rect(extreme, cv::Size(1, 1)), grey.size())) {
+          c.rejected = "at border", ++at_border;
+        } else {
+          const int r = static_cast<int>(std::ceil(o.silhouette_radius));
+          const cv::Rect disc_box = cv::Rect(extreme.x - r, extreme.y - r, 2 * r + 1, 2 * r + 1) & frame_rect;
+          cv::Mat disc = cv::Mat::zeros(disc_box.size(), CV_8U);
+          cv::circle(disc, extreme - disc_box.tl(), r, 255, cv::FILLED);
+          region = (labels(disc_box) == i) & disc;
+          box = disc_box;
+        }
+      } else {
+        // Include the anti-aliased rim, which lies below the thresholds.
+        const cv::Rect grown = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & frame_rect;
+        cv::Mat grown_region = cv::Mat::zeros(grown.size(), CV_8U);
+        region.copyTo(grown_region(box - grown.tl()));
+        cv::dilate(grown_region, region, cv::Mat::ones(5, 5, CV_8U));
+        box = grown;
+      }
+    }
+    Tip tip;
+    if (!c.rejected && !Centroid(contrast, region, box, &tip.u, &tip.v)) c.rejected = "no contrast";
+    if (!c.rejected) {
+      double peak = 0;
+      cv::minMaxLoc(contrast(box), nullptr, &peak, nullptr, nullptr, region);
+      tip.score = cv::mean(contrast(box), region)[0] * cv::countNonZero(region);
+      tip.quality = Clamp01((peak - o.contrast_threshold) / o.contrast_threshold) * shape;
+      if (tip.quality < o.min_quality) c.rejected = "low quality", ++low_quality;
+    }
+    if (trace) trace->candidates.push_back(c);
+    if (!c.rejected) out.tips.push_back(tip);
+  }
+  std::sort(out.tips.begin(), out.tips.end(), [](const Tip& a, const Tip& b) { return a.score > b.score; });
+  if (!out.tips.empty()) {
+    out.verdict = Verdict::kFound;
+    out.tip = out.tips.front();
+  } else {
+    out.verdict = at_border ? Verdict::kAtBorder : low_quality ? Verdict::kLowQuality : Verdict::kNoCandidate;
+  }
+  return out;
+}
+
+}  // namespace autocal::tracker

@@ -1,0 +1,63 @@
+// Tip detection in one frame against a learned background: foreground mask →
+// connected components → tip-shaped blobs by the configured cue → size, shape,
+// border and contrast checks → sub-pixel refinement (intensity-weighted
+// centroid) and a quality score. A frame may hold several tip-shaped blobs (a
+// moving ball, say); which one is the tip is decided over the whole settled
+// configuration, where the tip alone stays still (tracker.cc). A frame without
+// any is rejected with a reason.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "tracker/background.h"
+#include "tracker/options.h"
+
+namespace autocal::tracker {
+
+enum class Verdict {
+  kFound,
+  kNoForeground,  // nothing differs from the background
+  kNoCandidate,   // foreground, but nothing of a tip's size and shape (hidden, or cut)
+  kAtBorder,      // the only tip-shaped blobs touch the image border: possibly cut off
+  kLowQuality,    // the only tip-shaped blobs are below min_quality
+  kMoving,        // tip-shaped blobs, none at the configuration's still tip (a moving object)
+  kAmbiguous,     // two tip-shaped blobs stay still through the configuration
+  kNoBackground,  // the segment's background could not be learned
+  kBufferFull,    // dropped while the background was learned (max_buffered_frames)
+  kNumVerdicts
+};
+const char* VerdictName(Verdict verdict);
+
+struct Candidate {
+  cv::Rect box;
+  int area = 0;
+  const char* rejected = nullptr;  // why it is not a tip, or nullptr
+};
+
+// A tip-shaped blob, refined to sub-pixel.
+struct Tip {
+  double u = 0, v = 0;  // px, OpenCV pixel-centre convention
+  double quality = 0;   // 0–1: contrast × roundness
+  double score = 0;     // integrated contrast, for ranking
+};
+
+struct Detection {
+  Verdict verdict = Verdict::kNoForeground;
+  std::vector<Tip> tips;  // every tip-shaped blob of the frame, best first (kFound)
+  Tip tip;                // the one taken, once the configuration is resolved
+};
+
+// For the overlay: the mask and the candidates considered.
+struct DetectionTrace {
+  cv::Mat mask;
+  std::vector<Candidate> candidates;
+};
+
+// `image` is the frame as decoded (BGR for the colour cue), `grey` its grey
+// version; `method_mask` the background method's own foreground (may be empty).
+Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background, const cv::Mat& method_mask,
+                 const Options& options, DetectionTrace* trace = nullptr);
+
+}  // namespace autocal::tracker

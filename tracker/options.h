@@ -1,0 +1,57 @@
+// Everything the tracker can be told (the `tracker:` section of a config;
+// docs/TRACKER.md lists the keys).
+#pragma once
+
+#include <string>
+
+#include "tracker/background.h"
+
+namespace autocal::tracker {
+
+// How the tip is told apart from the rest of the foreground.
+enum class Cue {
+  kBright,      // the brightest compact blob (a lit or retro-reflective ball)
+  kColour,      // a compact blob inside an HSV colour range (a painted ball)
+  kSilhouette,  // the extremal point of the arm's silhouette along a direction
+};
+const char* CueName(Cue cue);
+bool ParseCue(const std::string& name, Cue* cue);
+
+struct Options {
+  // Settling and pairing (the joint log's clock).
+  double settle_tolerance = 2e-4;  // rad: readings within this of their value 25 ms earlier
+  double settle_time = 0.25;       // s: shortest settled run
+  double settle_margin = 0.05;     // s dropped at both ends of a settled run
+  double max_log_gap = 0.05;       // s: a longer gap between log rows invalidates the time between
+  double pair_tolerance = 0.02;    // s: largest time difference of a left and a right frame paired
+  double log_offset = 0;           // s: joint-log clock minus video clock
+
+  // Background, learned per still-camera segment.
+  BackgroundMethod background = BackgroundMethod::kMedian;
+  int background_frames = 25;    // frames, evenly spaced over the learning phase
+  double learning_time = 0;      // s from the segment's start; 0 = the whole segment
+  int max_buffered_frames = 300;  // frames held while a segment's background is being learned
+
+  // Detection.
+  Cue cue = Cue::kBright;
+  int bright_threshold = 200;     // grey level a tip pixel reaches (bright cue)
+  int contrast_threshold = 40;    // grey levels above (bright) or away from (others) the background
+  int min_area = 3, max_area = 400;  // pixels of a tip blob
+  double min_fill = 0.6;          // blob area over bounding-box area (a disc: π/4)
+  double max_elongation = 1.4;    // bounding-box aspect ratio
+  double hue_min = 0, hue_max = 180;  // colour cue, OpenCV's hue scale 0–180 (min > max wraps through 0)
+  int min_saturation = 80, min_value = 80;  // colour cue, 0–255
+  double silhouette_dx = 0, silhouette_dy = -1;  // silhouette cue: image direction of the tip
+  double silhouette_radius = 3;   // px around the extremal point averaged for the tip
+  double min_quality = 0.25;      // detections of lower quality are rejected
+  double still_radius = 1.0;      // px: the tip stays within this through a settled configuration
+
+  // Samples.
+  int min_detections = 3;         // paired detections per settled configuration
+  double min_found_fraction = 0.5;  // of a configuration's frames, per camera, with the tip found
+  double max_spread = 1.0;        // px: larger median deviation of a configuration's detections drops it
+
+  bool IsValid(std::string* error) const;
+};
+
+}  // namespace autocal::tracker

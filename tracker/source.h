@@ -1,0 +1,56 @@
+// Frame sources: one streaming interface over a video file, an image-sequence
+// folder and a live cv::VideoCapture device or URL. A source holds one frame at
+// a time, never the whole stream.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace autocal::tracker {
+
+struct Frame {
+  int index = -1;  // 0, 1, … in stream order
+  double t = 0;    // s, on the stream's clock (the timestamp CSV's, the container's, or the host's)
+  cv::Mat image;   // as decoded (BGR or grey); empty until Retrieve
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // Advances to the next frame and sets its index and time, decoding no more
+  // than it must. Returns false at the end of the stream or on an error
+  // (then Error() is not empty).
+  virtual bool Grab(Frame* frame) = 0;
+  // The pixels of the frame last grabbed.
+  virtual bool Retrieve(Frame* frame) = 0;
+  // Frames in the stream when known in advance, else -1 (live sources).
+  virtual int Count() const { return -1; }
+  // Nominal frame rate when known, else 0.
+  virtual double Fps() const { return 0; }
+  // The first and last frame times when known in advance (from a timestamp file).
+  virtual bool TimeSpan(double* /*first*/, double* /*last*/) const { return false; }
+  const std::string& Error() const { return error_; }
+  const std::string& Name() const { return name_; }
+
+ protected:
+  std::string error_, name_;
+};
+
+// What a source string names: a folder of images (an image sequence, files in
+// name order), "camera:N" (device N) or a URL with "://" (live), otherwise a
+// video file. `timestamps` is a CSV with columns t,frame (one row per frame,
+// counting from 0); it is required for image sequences and optional for video
+// files, whose container's timestamps are used without it. Live sources take
+// the host's clock (seconds since the epoch, as a joint logger on the same host
+// would write) and ignore `timestamps`.
+enum class SourceKind { kVideoFile, kImageSequence, kLive };
+SourceKind KindOf(const std::string& source);
+
+// Opens a source; nullptr with `error` (one sentence naming the file and place)
+// on failure.
+std::unique_ptr<FrameSource> OpenSource(const std::string& source, const std::string& timestamps,
+                                        std::string* error);
+
+}  // namespace autocal::tracker
