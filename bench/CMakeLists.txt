@@ -20,3 +20,8 @@ endif()
 add_executable(autocal_bench_render render_bench.cc)
 target_link_libraries(autocal_bench_render PRIVATE autocal::config autocal::sim opencv_core opencv_videoio)
 target_compile_definitions(autocal_bench_render PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(autocal_bench_track track_bench.cc)
+target_link_libraries(autocal_bench_track PRIVATE autocal::config autocal::sim autocal::tracker opencv_core
+                      opencv_videoio Threads::Threads)
+target_compile_definitions(autocal_bench_track PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -17,8 +17,9 @@ target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim)
 autocal_test(sim_tests sim/render_test.cc)
 target_link_libraries(sim_tests PRIVATE autocal::sim)
 
-autocal_test(tracker_tests tracker/track_test.cc)
-target_link_libraries(tracker_tests PRIVATE autocal::tracker autocal::config autocal::sim opencv_core opencv_videoio)
+autocal_test(tracker_tests tracker/track_test.cc tracker/synthetic_test.cc)
+target_link_libraries(tracker_tests PRIVATE autocal::tracker autocal::config autocal::sim opencv_core opencv_imgproc
+                      opencv_imgcodecs opencv_videoio)
 target_compile_definitions(tracker_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 autocal_test(config_tests config/config_test.cc)

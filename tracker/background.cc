@@ -19,19 +19,17 @@ class MedianBackground : public Background {
   }
   bool Finish() override {
     if (frames_.size() < 3) return false;
-    image_.create(frames_[0].size(), CV_8U);
-    std::vector<uchar> values(frames_.size());
-    const size_t mid = values.size() / 2;
-    for (int y = 0; y < image_.rows; ++y) {
-      std::vector<const uchar*> rows(frames_.size());
-      for (size_t k = 0; k < frames_.size(); ++k) rows[k] = frames_[k].ptr<uchar>(y);
-      uchar* out = image_.ptr<uchar>(y);
-      for (int x = 0; x < image_.cols; ++x) {
-        for (size_t k = 0; k < rows.size(); ++k) values[k] = rows[k][x];
-        std::nth_element(values.begin(), values.begin() + mid, values.end());
-        out[x] = values[mid];
+    // Odd-even transposition sort of whole images (n rounds of pairwise
+    // min/max, which OpenCV vectorises); the middle image is then the median.
+    const size_t n = frames_.size();
+    cv::Mat lo;
+    for (size_t round = 0; round < n; ++round)
+      for (size_t i = round % 2; i + 1 < n; i += 2) {
+        cv::min(frames_[i], frames_[i + 1], lo);
+        cv::max(frames_[i], frames_[i + 1], frames_[i + 1]);
+        std::swap(frames_[i], lo);
       }
-    }
+    image_ = frames_[n / 2];
     frames_.clear();
     return true;
   }
@@ -43,34 +41,26 @@ class MedianBackground : public Background {
 };
 
 // An OpenCV subtractor, learned with a rate of 1/k on the k-th frame (an
-// average over the learning phase) and applied with rate 0 afterwards.
+// average over the learning phase; CNT counts stable frames instead), then
+// read out as its background image.
 class SubtractorBackground : public Background {
  public:
-  SubtractorBackground(cv::Ptr<cv::BackgroundSubtractor> s, bool rate_applies)
-      : subtractor_(std::move(s)), rate_applies_(rate_applies) {}
+  SubtractorBackground(cv::Ptr<cv::BackgroundSubtractor> s, bool rate) : subtractor_(std::move(s)), rate_(rate) {}
   void Learn(const cv::Mat& grey) override {
     cv::Mat mask;
-    subtractor_->apply(grey, mask, 1.0 / (learned_ + 1));
+    subtractor_->apply(grey, mask, rate_ ? 1.0 / (learned_ + 1) : -1.0);
     ++learned_;
   }
   bool Finish() override {
     if (learned_ < 3) return false;
     subtractor_->getBackgroundImage(image_);
-    if (image_.channels() != 1) cv::extractChannel(image_, image_, 0);
     return !image_.empty();
   }
   const cv::Mat& Image() const override { return image_; }
-  void Foreground(const cv::Mat& grey, cv::Mat* mask) override {
-    // CNT ignores the learning rate and would absorb a still tip; it
-    // contributes its learned image only.
-    if (!rate_applies_) return mask->release();
-    subtractor_->apply(grey, *mask, 0.0);
-    cv::threshold(*mask, *mask, 200, 255, cv::THRESH_BINARY);  // shadows (127) are not foreground
-  }
 
  private:
   cv::Ptr<cv::BackgroundSubtractor> subtractor_;
-  bool rate_applies_;
+  bool rate_;  // learn at 1/k, or at the method's own rate (from its history)
   cv::Mat image_;
 };
 
@@ -103,10 +93,10 @@ std::unique_ptr<Background> MakeBackground(BackgroundMethod method, int frames) 
     case BackgroundMethod::kMog2:
       return std::make_unique<SubtractorBackground>(cv::createBackgroundSubtractorMOG2(history, 16, false), true);
     case BackgroundMethod::kKnn:
-      return std::make_unique<SubtractorBackground>(cv::createBackgroundSubtractorKNN(history, 400, false), true);
+      return std::make_unique<SubtractorBackground>(cv::createBackgroundSubtractorKNN(history, 400, false), false);
     case BackgroundMethod::kCnt:
       return std::make_unique<SubtractorBackground>(
-          cv::bgsegm::createBackgroundSubtractorCNT(std::max(2, history / 3), true, history, false), false);
+          cv::bgsegm::createBackgroundSubtractorCNT(std::max(2, history / 3), true, history, false), true);
   }
   return nullptr;
 }

@@ -1,7 +1,11 @@
 // Background models for a still camera. Each is learned in an explicit
 // learning phase (Learn on a set of frames, then Finish) and then held fixed
 // while tips are detected against it, so a tip that stays still for the whole
-// settled window is never absorbed into the background.
+// settled window is never absorbed into the background. Every method yields a
+// background image; detection compares frames with that image. (MOG2's and
+// KNN's own per-pixel masks are not used: a mixture model learns the tip as a
+// background mode wherever it sat in more than about a tenth of the learning
+// frames, as it does at each configuration of a still-head segment.)
 #pragma once
 
 #include <memory>
@@ -24,9 +28,6 @@ class Background {
   virtual bool Finish() = 0;
   // The background image (grey), after Finish.
   virtual const cv::Mat& Image() const = 0;
-  // The method's own foreground mask for a frame (255 foreground), without
-  // learning from it; empty when the method has none beyond the image (median).
-  virtual void Foreground(const cv::Mat& /*grey*/, cv::Mat* mask) { mask->release(); }
   int Learned() const { return learned_; }
 
  protected:

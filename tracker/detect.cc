@@ -52,16 +52,44 @@ double Clamp01(double x) { return std::min(1.0, std::max(0.0, x)); }
 
 }  // namespace
 
-Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background, const cv::Mat& method_mask,
-                 const Options& o, DetectionTrace* trace) {
+Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::Mat& full_background,
+                 const Options& o, DetectionTrace* trace, DetectScratch* scratch) {
   Detection out;
+  DetectScratch local;
+  DetectScratch& w = scratch ? *scratch : local;
+  // The bright cue looks only around the pixels bright enough to be a tip
+  // (margin for the rim): most of a frame is then never touched twice.
+  cv::Rect roi(0, 0, full_grey.cols, full_grey.rows);
+  if (o.cue == Cue::kBright) {
+    cv::compare(full_grey, o.bright_threshold, w.bright, cv::CMP_GE);
+    if (cv::countNonZero(w.bright) == 0) {
+      if (trace) trace->mask = cv::Mat::zeros(full_grey.size(), CV_8U);
+      out.verdict = Verdict::kNoForeground;
+      return out;
+    }
+    const cv::Rect b = cv::boundingRect(w.bright);
+    roi &= cv::Rect(b.x - 4, b.y - 4, b.width + 8, b.height + 8);
+  }
+  const cv::Mat image = full_image(roi), grey = full_grey(roi), background = full_background(roi);
+  const cv::Point offset = roi.tl();
+  const cv::Size full_size = full_grey.size();
   // Contrast: signed for a bright tip, absolute for the other cues.
-  cv::Mat contrast;
-  cv::subtract(grey, background, contrast, cv::noArray(), CV_16S);
-  if (o.cue != Cue::kBright) contrast = cv::abs(contrast);
-  cv::Mat mask = contrast >= o.contrast_threshold;
+  cv::Mat& contrast = w.contrast;
+  cv::Mat& mask = w.mask;
+  if (background.channels() == 3 && image.channels() == 3) {
+    // A colour background (colour cue): the largest difference of a channel.
+    cv::absdiff(image, background, w.colour);
+    cv::split(w.colour, w.channels);
+    cv::max(w.channels[0], w.channels[1], w.channels[0]);
+    cv::max(w.channels[0], w.channels[2], w.channels[0]);
+    w.channels[0].convertTo(contrast, CV_16S);
+  } else {
+    cv::subtract(grey, background, contrast, cv::noArray(), CV_16S);
+    if (o.cue != Cue::kBright) contrast = cv::abs(contrast);
+  }
+  cv::compare(contrast, o.contrast_threshold, mask, cv::CMP_GE);
   switch (o.cue) {
-    case Cue::kBright: mask &= grey >= o.bright_threshold; break;
+    case Cue::kBright: cv::bitwise_and(mask, w.bright(roi), mask); break;
     case Cue::kColour: {
       cv::Mat hsv, in_range;
       if (image.channels() == 3) {
@@ -85,10 +113,13 @@ Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& backg
     }
     case Cue::kSilhouette: cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U)); break;
   }
-  if (!method_mask.empty()) mask &= method_mask;
-  if (trace) trace->mask = mask;
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  if (trace) {
+    trace->mask = cv::Mat::zeros(full_size, CV_8U);
+    mask.copyTo(trace->mask(roi));
+  }
+  cv::Mat& labels = w.labels;
+  cv::Mat& stats = w.stats;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, w.centroids, 8, CV_32S);
   if (n <= 1) {
     out.verdict = Verdict::kNoForeground;
     return out;
@@ -118,7 +149,7 @@ Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& backg
       else if (c.area > o.max_area) c.rejected = "large";
       else if (fill < o.min_fill) c.rejected = "not filled";
       else if (hi > o.max_elongation * lo + 1) c.rejected = "elongated";
-      else if (TouchesBorder(c.box, grey.size())) c.rejected = "at border", ++at_border;
+      else if (TouchesBorder(c.box + offset, full_size)) c.rejected = "at border", ++at_border;
       shape = Clamp01(fill / (M_PI / 4)) * Clamp01((lo + 1.0) / hi);
     }
     if (!c.rejected) {
@@ -128,13 +159,19 @@ Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& backg
         // pixels of the silhouette within silhouette_radius of it.
         const double norm = std::hypot(o.silhouette_dx, o.silhouette_dy);
         const double dx = o.silhouette_dx / norm, dy = o.silhouette_dy / norm;
+        // Ties (a flat end square to the direction) are averaged.
         double reach = -1e300;
-        cv::Point extreme;
         for (int y = 0; y < box.height; ++y)
           for (int x = 0; x < box.width; ++x)
-            if (region.at<uchar>(y, x) && dx * (x + box.x) + dy * (y + box.y) > reach)
-              reach = dx * (x + box.x) + dy * (y + box.y), extreme = {x + box.x, y + box.y};
-        if (TouchesBorder(cv::Rect(extreme, cv::Size(1, 1)), grey.size())) {
+            if (region.at<uchar>(y, x)) reach = std::max(reach, dx * (x + box.x) + dy * (y + box.y));
+        double ex = 0, ey = 0;
+        int count = 0;
+        for (int y = 0; y < box.height; ++y)
+          for (int x = 0; x < box.width; ++x)
+            if (region.at<uchar>(y, x) && dx * (x + box.x) + dy * (y + box.y) >= reach - 0.5)
+              ex += x + box.x, ey += y + box.y, ++count;
+        const cv::Point extreme(static_cast<int>(std::lround(ex / count)), static_cast<int>(std::lround(ey / count)));
+        if (TouchesBorder(cv::Rect(extreme + offset, cv::Size(1, 1)), full_size)) {
           c.rejected = "at border", ++at_border;
         } else {
           const int r = static_cast<int>(std::ceil(o.silhouette_radius));
@@ -162,6 +199,8 @@ Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& backg
       tip.quality = Clamp01((peak - o.contrast_threshold) / o.contrast_threshold) * shape;
       if (tip.quality < o.min_quality) c.rejected = "low quality", ++low_quality;
     }
+    c.box += offset;
+    tip.u += offset.x, tip.v += offset.y;
     if (trace) trace->candidates.push_back(c);
     if (!c.rejected) out.tips.push_back(tip);
   }

@@ -55,9 +55,16 @@ struct DetectionTrace {
   std::vector<Candidate> candidates;
 };
 
+// Working images kept between calls, so that a stream's frames reuse them.
+struct DetectScratch {
+  cv::Mat contrast, mask, bright, labels, stats, centroids, colour;
+  std::vector<cv::Mat> channels;
+};
+
 // `image` is the frame as decoded (BGR for the colour cue), `grey` its grey
-// version; `method_mask` the background method's own foreground (may be empty).
-Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background, const cv::Mat& method_mask,
-                 const Options& options, DetectionTrace* trace = nullptr);
+// version, `background` the learned background: grey, or BGR for the colour
+// cue on a colour video.
+Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background, const Options& options,
+                 DetectionTrace* trace = nullptr, DetectScratch* scratch = nullptr);
 
 }  // namespace autocal::tracker

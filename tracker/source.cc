@@ -37,7 +37,7 @@ class VideoFileSource : public FrameSource {
       *error = path + ": cannot open the video: no such file.";
       return false;
     }
-    if (!cap_.open(path) || !cap_.isOpened()) {
+    if (!cap_.open(path, cv::CAP_FFMPEG) || !cap_.isOpened()) {
       *error = path + ": cannot open the video (unreadable, or a codec OpenCV lacks).";
       return false;
     }
@@ -47,7 +47,6 @@ class VideoFileSource : public FrameSource {
     return true;
   }
   bool Grab(Frame* frame) override {
-    frame->image.release();
     const int next = frame_ + 1;
     if (use_stamps_ && next == static_cast<int>(stamps_.rows.size())) {
       // Every listed frame was read; a frame more means the lists disagree.
@@ -131,7 +130,6 @@ class ImageSequenceSource : public FrameSource {
     return true;
   }
   bool Grab(Frame* frame) override {
-    frame->image.release();
     if (frame_ + 1 >= static_cast<int>(files_.size())) return false;
     ++frame_;
     frame->index = frame_;
@@ -184,7 +182,6 @@ class LiveSource : public FrameSource {
     return true;
   }
   bool Grab(Frame* frame) override {
-    frame->image.release();
     if (!cap_.grab()) {
       error_ = name_ + ": the live source stopped delivering frames.";
       return false;

@@ -13,7 +13,7 @@ namespace autocal::tracker {
 struct Frame {
   int index = -1;  // 0, 1, … in stream order
   double t = 0;    // s, on the stream's clock (the timestamp CSV's, the container's, or the host's)
-  cv::Mat image;   // as decoded (BGR or grey); empty until Retrieve
+  cv::Mat image;   // as decoded (BGR or grey), by Retrieve
 };
 
 class FrameSource {
@@ -23,7 +23,8 @@ class FrameSource {
   // than it must. Returns false at the end of the stream or on an error
   // (then Error() is not empty).
   virtual bool Grab(Frame* frame) = 0;
-  // The pixels of the frame last grabbed.
+  // The pixels of the frame last grabbed, into frame->image (whose buffer is
+  // reused when it has the right size).
   virtual bool Retrieve(Frame* frame) = 0;
   // Frames in the stream when known in advance, else -1 (live sources).
   virtual int Count() const { return -1; }

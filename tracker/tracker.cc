@@ -31,11 +31,12 @@ std::vector<Interval> StillIntervals(const Table& log, const std::vector<int>& c
   std::vector<Interval> out;
   const auto& r = log.rows;
   int start = -1;
-  size_t j = 0;
+  size_t j = 0, after_gap = 0;  // the first row after the latest gap
   for (size_t i = 0; i < r.size(); ++i) {
+    if (i > 0 && r[i][0] - r[i - 1][0] > max_gap) after_gap = i;
     while (j + 1 < i && r[i][0] - r[j + 1][0] >= 0.025) ++j;
-    const size_t back = r[i][0] - r[j][0] >= 0.025 ? j : 0;
-    bool still = i > 0 && r[i][0] - r[i - 1][0] <= max_gap && back < i && r[i][0] - r[back][0] >= 0.025;
+    const size_t back = j;  // the latest row at least 25 ms earlier, if any
+    bool still = back < i && back >= after_gap && r[i][0] - r[back][0] >= 0.025;
     for (int c : cols) still = still && std::abs(r[i][c] - r[back][c]) <= tol;
     if (still && start < 0) start = static_cast<int>(back);
     if ((!still || i + 1 == r.size()) && start >= 0) {
@@ -137,22 +138,29 @@ class CameraWorker {
       const bool learn = !learned_ && next_target_ < targets_.size() && tl >= targets_[next_target_];
       if (!learn && !in_window) continue;
       if (!source_->Retrieve(&frame)) break;
-      cv::Mat grey;
-      if (frame.image.channels() == 1) grey = frame.image;
-      else cv::cvtColor(frame.image, grey, cv::COLOR_BGR2GRAY);
+      // `image` and `grey` reuse their buffers frame after frame, unless a
+      // frame is kept waiting for its background: then it takes them along
+      // and the grey buffer returns to `pool_` once the frame is examined.
+      cv::Mat& image = frame.image;
+      if (grey_.empty() && !pool_.empty()) grey_ = std::move(pool_.back()), pool_.pop_back();
+      if (image.channels() == 1) image.copyTo(grey_);
+      else cv::cvtColor(image, grey_, cv::COLOR_BGR2GRAY);
+      const cv::Mat& grey = grey_;
       if (learn) {
-        background_->Learn(grey);
+        background_->Learn(o_.cue == Cue::kColour ? image : grey);  // the colour cue compares colours
         while (next_target_ < targets_.size() && targets_[next_target_] <= tl) ++next_target_;
         if (next_target_ == targets_.size()) EndLearning();
       }
       if (!in_window) continue;
-      // Grab releases the frame, so these buffers are not reused by the source.
       Pending p{Record{frame.index, frame.t, static_cast<int>(window_), {}},
-                o_.cue == Cue::kColour ? frame.image : grey, grey};
+                o_.cue == Cue::kColour ? image : grey, grey};
       if (learned_) {
         Examine(p);
       } else if (static_cast<int>(pending_.size()) < o_.max_buffered_frames) {
         pending_.push_back(std::move(p));
+        // The next frame must not overwrite the ones waiting.
+        if (o_.cue == Cue::kColour) image = cv::Mat();
+        grey_ = cv::Mat();
       } else {
         p.record.detection.verdict = Verdict::kBufferFull;
         Keep(p.record, cv::Mat());
@@ -200,7 +208,10 @@ class CameraWorker {
     const Interval& s = segments_[segment_];
     backgrounds.push_back({camera_, static_cast<int>(segment_), s.begin, s.end, background_->Learned(),
                            background_ok_ ? background_->Image().clone() : cv::Mat()});
-    for (Pending& p : pending_) Examine(p);
+    for (Pending& p : pending_) {
+      Examine(p);
+      pool_.push_back(std::move(p.grey));  // reused by the next segment's waiting frames
+    }
     pending_.clear();
   }
 
@@ -216,10 +227,7 @@ class CameraWorker {
     if (!background_ok_) {
       p.record.detection.verdict = Verdict::kNoBackground;
     } else {
-      cv::Mat method_mask;
-      background_->Foreground(p.grey, &method_mask);
-      p.record.detection =
-          Detect(p.image, p.grey, background_->Image(), method_mask, o_, overlay ? &trace : nullptr);
+      p.record.detection = Detect(p.image, p.grey, background_->Image(), o_, overlay ? &trace : nullptr, &scratch_);
     }
     Keep(p.record, overlay ? OverlayBase(p.grey, trace) : cv::Mat());
   }
@@ -315,6 +323,9 @@ class CameraWorker {
   std::unique_ptr<Background> background_;
   std::deque<Pending> pending_;
   std::vector<Examined> window_records_;
+  cv::Mat grey_;
+  std::vector<cv::Mat> pool_;  // grey buffers of frames examined, for frames to come
+  DetectScratch scratch_;
   cv::VideoWriter writer_;
 };
 

@@ -124,6 +124,12 @@ std::vector<BadConfig> BadConfigs() {
        "did you mean 'huber'"},
       {"bad_boolean", Replace(v, "residual: image", "residual: image\n  reject_outliers: yes please"), ":25:20:",
        "must be true or false"},
+      {"unknown_tracker_key", Replace(v, "residual: image", "residual: image\ntracker:\n  backgrund: mog2"), ":26:3:",
+       "did you mean 'background'"},
+      {"bad_background", Replace(v, "residual: image", "residual: image\ntracker:\n  background: mgo2"), ":26:15:",
+       "did you mean 'mog2'"},
+      {"bad_tracker_setting", Replace(v, "residual: image", "residual: image\ntracker:\n  min_fill: 2"), ":26:3:",
+       "min_fill must lie in (0, 1]"},
       {"empty_file", "", ":", "the config is empty"},
   };
 }

@@ -4,7 +4,9 @@
 // coordinates are within the accuracy the tracker issue asks for.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -18,60 +20,92 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
-  // samples/default.yaml, shortened to 12 configurations (two head poses).
+struct Grade {
+  int visible = 0, found = 0, from_hidden = 0;
+  int moving = 0;  // examined frames whose tip-shaped blobs were all away from the still tip
+  double median = 0, p99 = 0, worst = 0;
+};
+
+// samples/default.yaml, shortened to 12 configurations (two head poses) and
+// changed by `edit`, rendered, tracked and graded against its truth.
+Grade TrackDefaultRecording(const std::string& name, const std::function<void(std::string*)>& edit) {
   std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml");
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
   yaml.replace(yaml.find("      count: 30"), 15, "      count: 12");
-  const fs::path dir = fs::temp_directory_path() / ("autocal_track_" + std::to_string(::getpid()));
+  edit(&yaml);
+  const fs::path dir = fs::temp_directory_path() / ("autocal_track_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "config.yaml") << yaml;
+  Grade g;
   config::Experiment e;
   config::InputError error;
-  ASSERT_TRUE(config::LoadExperiment((dir / "config.yaml").string(), &e, &error)) << error.Format();
+  EXPECT_TRUE(config::LoadExperiment((dir / "config.yaml").string(), &e, &error)) << error.Format();
+  if (!e.simulate) return g;
   sim::RecordingSummary summary;
   std::string err;
-  ASSERT_TRUE(sim::WriteRecording(e.simulate->truth, e.simulate->configurations, e.simulate->recording,
+  EXPECT_TRUE(sim::WriteRecording(e.simulate->truth, e.simulate->configurations, e.simulate->recording,
                                   dir.string(), &summary, &err)) << err;
-
   RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
                        (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
                        (dir / "joints.csv").string()};
   TrackResult result;
-  ASSERT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
-  const std::vector<TrackedSample>& samples = result.samples;
+  EXPECT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
   EXPECT_EQ(result.stats.settled, 12);
-
-  int visible = 0;
-  for (const auto& s : summary.settled) visible += s.visible_left && s.visible_right;
-  ASSERT_GE(visible, 6);
+  for (const CameraStats* c : {&result.stats.left, &result.stats.right})
+    g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)];
   std::vector<double> errors;
-  int found = 0;
   for (const sim::SettledConfiguration& truth : summary.settled) {
     const TrackedSample* match = nullptr;
-    for (const auto& s : samples)
+    for (const auto& s : result.samples)
       if (s.t >= truth.t_begin - 0.05 && s.t <= truth.t_end + 0.05) match = &s;
-    const bool both = truth.visible_left && truth.visible_right;
-    if (!both) {
+    if (!(truth.visible_left && truth.visible_right)) {
+      g.from_hidden += match != nullptr;
       EXPECT_EQ(match, nullptr) << "a sample from configuration " << truth.index << ", whose tip is hidden";
       continue;
     }
+    ++g.visible;
     if (!match) continue;
-    ++found;
+    ++g.found;
     errors.push_back(std::hypot(match->sample.u_left - truth.uv_left[0], match->sample.v_left - truth.uv_left[1]));
     errors.push_back(std::hypot(match->sample.u_right - truth.uv_right[0], match->sample.v_right - truth.uv_right[1]));
   }
-  EXPECT_EQ(found, visible);  // ≥ 99 % of the visible ones: all of these
-  ASSERT_FALSE(errors.empty());
-  std::sort(errors.begin(), errors.end());
-  const double median = errors[errors.size() / 2], worst = errors.back();
-  std::printf("tracker: %d of %d visible configurations, tip error median %.3f px, max %.3f px\n", found, visible,
-              median, worst);
-  EXPECT_LE(median, 0.1);
-  EXPECT_LE(worst, 0.5);
+  if (!errors.empty()) {
+    std::sort(errors.begin(), errors.end());
+    g.median = errors[errors.size() / 2];
+    g.p99 = errors[static_cast<size_t>(std::ceil(0.99 * errors.size())) - 1];
+    g.worst = errors.back();
+  }
+  std::printf("tracker (%s): %d of %d visible configurations, %d from hidden ones; tip error median %.3f px, "
+              "99th percentile %.3f px, max %.3f px; %d frames with only a moving blob\n",
+              name.c_str(), g.found, g.visible, g.from_hidden, g.median, g.p99, g.worst, g.moving);
   fs::remove_all(dir);
+  return g;
+}
+
+TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
+  const Grade g = TrackDefaultRecording("default", [](std::string*) {});
+  ASSERT_GE(g.visible, 6);
+  EXPECT_GE(g.found, std::ceil(0.99 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.median, 0.1);
+  EXPECT_LE(g.p99, 0.5);
+}
+
+// The harder recording: a ball moving through the view, three times the
+// sensor noise, MJPG.
+TEST(TrackerHardRecording, DistractorAndNoise) {
+  const Grade g = TrackDefaultRecording("hard", [](std::string* yaml) {
+    const std::string noise = "      sensor_noise: 1.0";
+    yaml->replace(yaml->find(noise), noise.size(), "      sensor_noise: 3.0\n      distractor: true");
+  });
+  ASSERT_GE(g.visible, 6);
+  EXPECT_GT(g.moving, 0);  // the ball did look like a tip in some frames
+  EXPECT_GE(g.found, std::ceil(0.95 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.median, 0.1);
+  EXPECT_LE(g.p99, 0.5);
 }
 
 }  // namespace

@@ -1,0 +1,86 @@
+// Tracker speed against decoding (issue "Tracker" §7): both streams of a
+// 640×480 MJPG recording, one thread per stream in both cases; the baseline
+// merely decodes every frame (VideoCapture::read), the tracker does its whole
+// job. Alternated `rounds` times in this one process; the medians are printed
+// with their ratio (tracker rate over decoding rate; the issue asks ≥ 0.8).
+//
+// Usage: autocal_bench_track [ROUNDS=3] [CONFIG=samples/default.yaml]
+// (the recording is simulated from CONFIG into a temporary folder first).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "config/experiment.h"
+#include "sim/recording.h"
+#include "tracker/tracker.h"
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace autocal;
+  const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
+  const std::string path = argc > 2 ? argv[2] : std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml";
+  config::Experiment e;
+  config::InputError error;
+  if (!config::LoadExperiment(path, &e, &error) || !e.simulate) {
+    std::fprintf(stderr, "%s\n", error.Format().c_str());
+    return 2;
+  }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "autocal_bench_track";
+  std::filesystem::create_directories(dir);
+  sim::RecordingOptions ro = e.simulate->recording;
+  ro.codec = "MJPG";
+  sim::RecordingSummary summary;
+  std::string err;
+  if (!sim::WriteRecording(e.simulate->truth, e.simulate->configurations, ro, dir.string(), &summary, &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return 1;
+  }
+  const tracker::RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
+                                      (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
+                                      (dir / "joints.csv").string()};
+  std::vector<double> decode, track;
+  size_t samples = 0;
+  for (int r = 0; r < rounds; ++r) {
+    const auto t0 = Clock::now();
+    auto read_all = [](const std::string& video) {
+      cv::VideoCapture cap(video);
+      cv::Mat frame;
+      while (cap.read(frame)) {
+      }
+    };
+    std::thread other(read_all, files.right_video);
+    read_all(files.left_video);
+    other.join();
+    decode.push_back(Since(t0));
+    const auto t1 = Clock::now();
+    tracker::TrackResult result;
+    if (!tracker::Track(files, e.rig.layout, e.tracker, &result, &err)) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+    track.push_back(Since(t1));
+    samples = result.samples.size();
+  }
+  const double d = Median(decode), t = Median(track);
+  std::printf("recording: %d frame pairs, 640x480 MJPG, %zu configurations (%zu samples tracked)\n",
+              summary.frames, summary.settled.size(), samples);
+  std::printf("decode only: %.2f s (%.0f pairs/s); tracker: %.2f s (%.0f pairs/s); tracker/decode rate ratio %.2f "
+              "(median of %d rounds)\n",
+              d, summary.frames / d, t, summary.frames / t, d / t, rounds);
+  std::filesystem::remove_all(dir);
+  return 0;
+}

@@ -1,0 +1,298 @@
+// The tracker on small synthetic recordings whose truth is drawn exactly: a
+// textured still background, a "tip" (a bright or coloured disc, or the top of
+// a bar) present only while the arm is settled, written as a video or an image
+// folder, with or without timestamp files. Each test changes one thing: the
+// frame source, the background method, the cue, the pairing, a stop request.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tracker/source.h"
+#include "tracker/tracker.h"
+
+namespace autocal::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kW = 96, kH = 72;
+constexpr double kFps = 10;
+constexpr int kFrames = 30;                  // 3 s
+constexpr double kStillBegin = 1.0, kStillEnd = 2.0;  // the arm is settled
+const cv::Point2d kTip(40.3, 30.6);
+
+enum class Shape { kBrightDisc, kRedDisc, kBar };
+
+class Synthetic : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("autocal_synth_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    layout_.arm = {model::Convention::kDH, model::Convention::kDH};
+    layout_.left.dimensions = layout_.right.dimensions = 2;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The frame at time t: a fixed texture; while the arm moves, a grey block
+  // sweeps across; while it is settled, the tip.
+  cv::Mat Render(double t, Shape shape) const {
+    cv::Mat bg(kH, kW, CV_8UC3);
+    std::mt19937 rng(7);
+    cv::randu(bg, cv::Scalar::all(60), cv::Scalar::all(140));
+    cv::GaussianBlur(bg, bg, cv::Size(5, 5), 1.5);
+    cv::Mat frame = bg.clone();
+    if (t >= kStillBegin && t <= kStillEnd) {
+      constexpr int kShift = 4, kScale = 1 << kShift;
+      const cv::Point c(static_cast<int>(std::lround(kTip.x * kScale)), static_cast<int>(std::lround(kTip.y * kScale)));
+      if (shape == Shape::kBrightDisc) cv::circle(frame, c, 3 * kScale, cv::Scalar::all(255), cv::FILLED, cv::LINE_AA, kShift);
+      if (shape == Shape::kRedDisc) cv::circle(frame, c, 3 * kScale, cv::Scalar(30, 30, 230), cv::FILLED, cv::LINE_AA, kShift);
+      if (shape == Shape::kBar) cv::rectangle(frame, cv::Rect(38, 30, 5, kH - 30), cv::Scalar::all(20), cv::FILLED);
+    } else {
+      const int x = static_cast<int>(10 + 25 * t) % kW;
+      cv::rectangle(frame, cv::Rect(x, 5, 12, 60), cv::Scalar::all(30), cv::FILLED);
+    }
+    return frame;
+  }
+
+  void Write(const std::string& name, const std::string& text) const { std::ofstream(dir_ / name) << text; }
+
+  // Both cameras, as videos (MJPG would blur the truth; FFV1 is lossless) or
+  // image folders; timestamp files unless `container_times`.
+  RecordingFiles Make(Shape shape, bool images = false, bool container_times = false, double right_shift = 0) {
+    for (const std::string cam : {"left", "right"}) {
+      const double shift = cam == "right" ? right_shift : 0;
+      std::ostringstream stamps;
+      stamps << "t,frame\n";
+      cv::VideoWriter writer;
+      if (images) fs::create_directories(dir_ / cam);
+      else
+        writer.open((dir_ / (cam + ".avi")).string(), cv::VideoWriter::fourcc('F', 'F', 'V', '1'), kFps,
+                    cv::Size(kW, kH), true);
+      for (int f = 0; f < kFrames; ++f) {
+        const double t = f / kFps + shift;
+        stamps << t << "," << f << "\n";
+        const cv::Mat frame = Render(t, shape);
+        if (images) {
+          char name[32];
+          std::snprintf(name, sizeof name, "frame%04d.png", f);
+          cv::imwrite((dir_ / cam / name).string(), frame);
+        } else {
+          writer << frame;
+        }
+      }
+      Write(cam + "_frames.csv", stamps.str());
+    }
+    std::ostringstream log;
+    log << "t,joint_1,cam_right,cam_left\n";
+    for (int k = 0; k <= 300; ++k) {
+      const double t = k * 0.01;
+      const double q = t < kStillBegin ? t : t > kStillEnd ? t - (kStillEnd - kStillBegin) : kStillBegin;
+      log << t << "," << q << ",0.1,-0.1\n";
+    }
+    Write("joints.csv", log.str());
+    const std::string ext = images ? "" : ".avi";
+    return {(dir_ / ("left" + ext)).string(), (dir_ / ("right" + ext)).string(),
+            container_times ? "" : (dir_ / "left_frames.csv").string(),
+            container_times ? "" : (dir_ / "right_frames.csv").string(), (dir_ / "joints.csv").string()};
+  }
+
+  TrackResult TrackOk(const RecordingFiles& files, const Options& o, const TrackHooks& hooks = {}) {
+    TrackResult result;
+    std::string error;
+    EXPECT_TRUE(Track(files, layout_, o, &result, &error, hooks)) << error;
+    return result;
+  }
+
+  static void ExpectTipAt(const TrackResult& r, const cv::Point2d& where, double tolerance) {
+    std::string why;
+    for (const std::string& d : r.stats.dropped) why += d + "\n";
+    ASSERT_EQ(r.samples.size(), 1u) << why;
+    const model::Sample& s = r.samples[0].sample;
+    EXPECT_NEAR(s.u_left, where.x, tolerance);
+    EXPECT_NEAR(s.v_left, where.y, tolerance);
+    EXPECT_NEAR(s.u_right, where.x, tolerance);
+    EXPECT_NEAR(s.v_right, where.y, tolerance);
+    EXPECT_NEAR(s.readings[0], kStillBegin, 1e-9);  // the interpolated log at the frames' times
+  }
+
+  fs::path dir_;
+  model::RigLayout layout_;
+};
+
+TEST_F(Synthetic, VideoWithTimestampFiles) {
+  const TrackResult r = TrackOk(Make(Shape::kBrightDisc), Options());
+  ExpectTipAt(r, kTip, 0.05);
+  EXPECT_EQ(r.stats.settled, 1);
+  EXPECT_GE(r.samples[0].detections, 5);
+  EXPECT_GT(r.samples[0].quality_left, 0.5);
+  EXPECT_EQ(r.backgrounds.size(), 2u);  // one still segment per camera
+  EXPECT_FALSE(r.backgrounds[0].image.empty());
+}
+
+TEST_F(Synthetic, ContainerTimestamps) {
+  const TrackResult r = TrackOk(Make(Shape::kBrightDisc, false, true), Options());
+  ExpectTipAt(r, kTip, 0.05);
+}
+
+TEST_F(Synthetic, ImageSequenceFolders) {
+  const TrackResult r = TrackOk(Make(Shape::kBrightDisc, true), Options());
+  ExpectTipAt(r, kTip, 0.05);
+}
+
+TEST_F(Synthetic, ImageSequenceNeedsTimestampsOfEveryImage) {
+  RecordingFiles files = Make(Shape::kBrightDisc, true);
+  Write("left_frames.csv", "t,frame\n0,0\n0.1,1\n");
+  TrackResult r;
+  std::string error;
+  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_NE(error.find("2 timestamp rows, but " + (dir_ / "left").string() + " holds 30 images"), std::string::npos)
+      << error;
+  files.left_timestamps.clear();
+  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_NE(error.find("an image sequence needs a timestamp CSV"), std::string::npos) << error;
+}
+
+TEST_F(Synthetic, EveryBackgroundMethodFindsTheTip) {
+  const RecordingFiles files = Make(Shape::kBrightDisc);
+  for (BackgroundMethod m : {BackgroundMethod::kMedian, BackgroundMethod::kMog2, BackgroundMethod::kKnn,
+                             BackgroundMethod::kCnt}) {
+    SCOPED_TRACE(BackgroundMethodName(m));
+    Options o;
+    o.background = m;
+    // CNT's background is the least exact near the tip (measured 0.15 px off).
+    ExpectTipAt(TrackOk(files, o), kTip, m == BackgroundMethod::kCnt ? 0.25 : 0.1);
+  }
+}
+
+TEST_F(Synthetic, ColourCue) {
+  Options o;
+  o.cue = Cue::kColour;
+  o.hue_min = 170, o.hue_max = 10;  // red wraps through 0
+  ExpectTipAt(TrackOk(Make(Shape::kRedDisc), o), kTip, 0.1);
+  // The bright cue does not take a red disc for the tip.
+  EXPECT_TRUE(TrackOk(Make(Shape::kRedDisc), Options()).samples.empty());
+}
+
+TEST_F(Synthetic, SilhouetteCueTakesTheTopOfTheBar) {
+  Options o;
+  o.cue = Cue::kSilhouette;
+  o.silhouette_dx = 0, o.silhouette_dy = -1;
+  o.silhouette_radius = 1.5;
+  // The bar spans x 38–42 and starts at y 30: its top is near (40, 30.5).
+  ExpectTipAt(TrackOk(Make(Shape::kBar), o), cv::Point2d(40, 30.5), 0.6);
+}
+
+TEST_F(Synthetic, FramesFurtherApartThanThePairToleranceAreNotPaired) {
+  const RecordingFiles files = Make(Shape::kBrightDisc, false, false, 0.04);
+  Options o;
+  o.pair_tolerance = 0.02;
+  TrackResult r = TrackOk(files, o);
+  EXPECT_GT(r.stats.unpaired, 0);
+  EXPECT_EQ(r.stats.pairs, 0);
+  EXPECT_TRUE(r.samples.empty());
+  ASSERT_EQ(r.stats.dropped.size(), 1u);
+  o.pair_tolerance = 0.05;
+  r = TrackOk(files, o);
+  EXPECT_EQ(r.stats.unpaired, 0);
+  EXPECT_EQ(r.samples.size(), 1u);
+}
+
+TEST_F(Synthetic, AGapInTheLogIsNotInterpolatedAcross) {
+  const RecordingFiles files = Make(Shape::kBrightDisc);
+  std::ifstream in(files.joint_log);
+  std::ostringstream kept;
+  std::string line;
+  std::getline(in, line);
+  kept << line << "\n";
+  while (std::getline(in, line)) {
+    const double t = std::stod(line);
+    if (t < 1.40 || t > 1.52) kept << line << "\n";  // 0.13 s without a row, inside the settled time
+  }
+  Write("joints.csv", kept.str());
+  const TrackResult r = TrackOk(files, Options());
+  // The gap splits the settled run; its frames are not paired with made-up angles.
+  for (const TrackedSample& s : r.samples) EXPECT_TRUE(s.t < 1.40 || s.t > 1.52) << s.t;
+}
+
+TEST_F(Synthetic, OverlayVideosShowEveryExaminedFrame) {
+  TrackHooks hooks;
+  hooks.overlay_dir = (dir_ / "overlay").string();
+  const TrackResult r = TrackOk(Make(Shape::kBrightDisc), Options(), hooks);
+  for (const std::string cam : {"left", "right"}) {
+    cv::VideoCapture cap((dir_ / "overlay" / (cam + "_overlay.avi")).string());
+    ASSERT_TRUE(cap.isOpened()) << cam;
+    int frames = 0;
+    cv::Mat f;
+    while (cap.read(f)) ++frames;
+    EXPECT_EQ(frames, cam == "left" ? r.stats.left.examined : r.stats.right.examined);
+  }
+}
+
+TEST_F(Synthetic, AStopRequestEndsCleanly) {
+  TrackHooks hooks;
+  hooks.progress = [](const TrackProgress&) { return false; };
+  const TrackResult r = TrackOk(Make(Shape::kBrightDisc), Options(), hooks);
+  EXPECT_TRUE(r.stats.stopped);
+}
+
+TEST_F(Synthetic, UnreadableVideo) {
+  RecordingFiles files = Make(Shape::kBrightDisc);
+  std::ofstream(files.left_video, std::ios::trunc) << "this is not a video";
+  TrackResult r;
+  std::string error;
+  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_NE(error.find(files.left_video + ": cannot open the video"), std::string::npos) << error;
+}
+
+TEST_F(Synthetic, VideoLongerThanItsTimestamps) {
+  RecordingFiles files = Make(Shape::kBrightDisc);
+  std::ostringstream stamps;
+  stamps << "t,frame\n";
+  for (int f = 0; f < kFrames - 2; ++f) stamps << f / kFps << "," << f << "\n";
+  Write("right_frames.csv", stamps.str());
+  TrackResult r;
+  std::string error;
+  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_NE(error.find(files.right_video + ": the video has more frames than the 28"), std::string::npos) << error;
+}
+
+TEST_F(Synthetic, InfiniteReadingNamesTheLine) {
+  RecordingFiles files = Make(Shape::kBrightDisc);
+  Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.01,inf,0,0\n");
+  TrackResult r;
+  std::string error;
+  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_NE(error.find(files.joint_log + ":3: 'inf' in column joint_1 is not a finite number"), std::string::npos)
+      << error;
+}
+
+TEST_F(Synthetic, MisnamedColumnListsTheHeader) {
+  RecordingFiles files = Make(Shape::kBrightDisc);
+  Write("left_frames.csv", "time,frame\n0,0\n");
+  TrackResult r;
+  std::string error;
+  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_NE(error.find(files.left_timestamps + ":1: missing column 't' (the header has time, frame)"),
+            std::string::npos) << error;
+}
+
+TEST(FrameSource, KindsFromTheSourceString) {
+  EXPECT_EQ(KindOf("camera:0"), SourceKind::kLive);
+  EXPECT_EQ(KindOf("rtsp://192.168.1.10/stream"), SourceKind::kLive);
+  EXPECT_EQ(KindOf(fs::temp_directory_path().string()), SourceKind::kImageSequence);
+  EXPECT_EQ(KindOf("left.avi"), SourceKind::kVideoFile);
+  std::string error;
+  EXPECT_EQ(OpenSource("camera:x", "", &error), nullptr);
+  EXPECT_NE(error.find("camera:N"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace autocal::tracker
