@@ -283,18 +283,120 @@ int SimulateRecording(const config::Experiment& e, const SimulateArgs& args) {
 
 }  // namespace
 
+namespace {
+
+// The tracker's account of every frame and configuration, for the terminal.
+std::string FormatTrackSummary(const tracker::Stats& st) {
+  std::ostringstream out;
+  for (const auto* c : {&st.left, &st.right}) {
+    out << (c == &st.left ? "left: " : "right: ") << c->frames << " frames read, " << c->examined
+        << " examined in settled windows: " << c->verdicts[0] << " with the tip";
+    for (int v = 1; v < static_cast<int>(tracker::Verdict::kNumVerdicts); ++v)
+      if (c->verdicts[v]) out << ", " << c->verdicts[v] << " " << tracker::VerdictName(static_cast<tracker::Verdict>(v));
+    out << "; " << c->segments << " still segments";
+    if (c->segments_without_background) out << " (" << c->segments_without_background << " without a background)";
+    out << "\n";
+  }
+  out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";
+  if (st.log_gaps) out << ", " << st.log_gaps << " at a gap in the joint log";
+  if (st.frames_outside_log) out << "; " << st.frames_outside_log << " frames outside the joint log's time span";
+  out << "\n";
+  for (const std::string& d : st.dropped) out << "  dropped " << d << "\n";
+  out << st.settled << " settled configurations in the joint log, " << st.dropped.size() << " dropped; ";
+  return out.str();
+}
+
+// The learned backgrounds as PNG files: <camera>_segment<k>.png.
+bool WriteBackgrounds(const std::vector<tracker::SegmentBackground>& backgrounds, const std::string& dir,
+                      std::vector<std::string>* written, std::string* error) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    *error = dir + ": cannot create the folder (" + ec.message() + ").";
+    return false;
+  }
+  for (const auto& b : backgrounds) {
+    if (b.image.empty()) continue;
+    const fs::path path = fs::path(dir) / (b.camera + "_segment" + std::to_string(b.segment) + ".png");
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", b.image, png)) {
+      *error = path.string() + ": cannot encode the background.";
+      return false;
+    }
+    if (!config::WriteFileAtomically(path.string(), std::string(png.begin(), png.end()), error)) return false;
+    written->push_back(path.string());
+  }
+  return true;
+}
+
+// Tracks e's recording into args.out (and args.overlay, args.backgrounds when
+// set); the samples also go to `samples`. Returns the exit status.
+int TrackRecording(const config::Experiment& e, const TrackArgs& args, std::vector<model::Sample>* samples) {
+  // Ctrl-C stops the tracking cleanly: the samples of the configurations
+  // finished so far are written, marked as partial.
+  interrupted = 0;
+  auto previous = std::signal(SIGINT, OnInterrupt);
+  ProgressLine line("tracking frames");
+  tracker::TrackHooks hooks;
+  hooks.overlay_dir = args.overlay;
+  hooks.progress = [&](const tracker::TrackProgress& p) {
+    line(p.frames_done, p.frames_total);
+    return !interrupted;
+  };
+  tracker::TrackResult result;
+  std::string error;
+  const bool ok = tracker::Track(*e.recording, e.rig.layout, e.tracker, &result, &error, hooks);
+  line.Finish();
+  std::signal(SIGINT, previous);
+  if (!ok) {
+    std::cerr << "autocal: " << error << "\n";
+    return kBadInput;
+  }
+  const tracker::Stats& st = result.stats;
+  samples->clear();
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (const char* name : {"t", "configuration", "detections", "spread_left", "spread_right", "quality_left",
+                           "quality_right"})
+    columns.emplace_back(name, std::vector<double>());
+  for (const auto& s : result.samples) {
+    samples->push_back(s.sample);
+    const double values[] = {s.t, static_cast<double>(s.configuration), static_cast<double>(s.detections),
+                             s.spread_left, s.spread_right, s.quality_left, s.quality_right};
+    for (size_t k = 0; k < columns.size(); ++k) columns[k].second.push_back(values[k]);
+  }
+  const std::string comment =
+      st.stopped ? "PARTIAL: tracking was stopped (Ctrl-C); only the configurations finished by then are here." : "";
+  if (!config::WriteSamplesCsv(args.out, e.rig.layout, *samples, &error, columns, comment)) {
+    std::cerr << "autocal: " << error << "\n";
+    return kBadInput;
+  }
+  if (!args.backgrounds.empty()) {
+    std::vector<std::string> written;
+    if (!WriteBackgrounds(result.backgrounds, args.backgrounds, &written, &error)) {
+      std::cerr << "autocal: " << error << "\n";
+      return kBadInput;
+    }
+    std::cout << "wrote " << written.size() << " backgrounds to " << args.backgrounds << "\n";
+  }
+  std::cout << FormatTrackSummary(st) << samples->size() << " samples written to " << args.out << "\n";
+  if (!args.overlay.empty()) std::cout << "overlay videos in " << args.overlay << "\n";
+  if (st.stopped) {
+    std::cerr << "autocal: stopped by Ctrl-C; " << args.out << " holds the " << samples->size()
+              << " samples finished so far (marked PARTIAL).\n";
+    return kFailed;
+  }
+  if (samples->empty()) std::cerr << "autocal: no configuration gave a sample; the summary above says why.\n";
+  return samples->empty() ? kFailed : kOk;
+}
+
+}  // namespace
+
 int Run(const RunArgs& args) {
   const std::string path = args.config.empty() ? DefaultConfig() : args.config;
   if (args.config.empty()) std::cout << "autocal run: the built-in default experiment " << path << "\n";
   config::Experiment e;
   if (!Load(path, &e)) return kBadInput;
   ApplyResidual(args.residual, &e);
-  std::vector<model::Sample> samples;
-  std::string origin;
-  if (!GetSamples(e, "", &samples, &origin)) return kBadInput;
-  std::cout << "experiment " << e.name << ": " << e.rig.params.NumFree() << " free parameters, "
-            << samples.size() << " samples (" << origin << ")\n";
-
   const fs::path out_dir = args.out_dir.empty() ? fs::path("autocal-out") / e.name : fs::path(args.out_dir);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -302,6 +404,18 @@ int Run(const RunArgs& args) {
     std::cerr << "autocal: " << out_dir.string() << ": cannot create the output folder (" << ec.message() << ").\n";
     return kBadInput;
   }
+  std::vector<model::Sample> samples;
+  std::string origin;
+  if (e.recording) {
+    // A recording: track it into the output folder first.
+    origin = (out_dir / "samples.csv").string();
+    const int status = TrackRecording(e, {path, origin, "", (out_dir / "backgrounds").string()}, &samples);
+    if (status != kOk) return status;
+  } else if (!GetSamples(e, "", &samples, &origin)) {
+    return kBadInput;
+  }
+  std::cout << "experiment " << e.name << ": " << e.rig.params.NumFree() << " free parameters, "
+            << samples.size() << " samples (" << origin << ")\n";
   if (e.simulate) {
     std::string error;
     if (!config::WriteSamplesCsv((out_dir / "samples.csv").string(), e.rig.layout, samples, &error)) {
@@ -419,50 +533,6 @@ int Predict(const PredictArgs& args) {
   return kOk;
 }
 
-// The tracker's account of every frame and configuration, for the terminal.
-std::string FormatTrackSummary(const tracker::Stats& st) {
-  std::ostringstream out;
-  for (const auto* c : {&st.left, &st.right}) {
-    out << (c == &st.left ? "left: " : "right: ") << c->frames << " frames read, " << c->examined
-        << " examined in settled windows: " << c->verdicts[0] << " with the tip";
-    for (int v = 1; v < static_cast<int>(tracker::Verdict::kNumVerdicts); ++v)
-      if (c->verdicts[v]) out << ", " << c->verdicts[v] << " " << tracker::VerdictName(static_cast<tracker::Verdict>(v));
-    out << "; " << c->segments << " still segments";
-    if (c->segments_without_background) out << " (" << c->segments_without_background << " without a background)";
-    out << "\n";
-  }
-  out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";
-  if (st.log_gaps) out << ", " << st.log_gaps << " at a gap in the joint log";
-  if (st.frames_outside_log) out << "; " << st.frames_outside_log << " frames outside the joint log's time span";
-  out << "\n";
-  for (const std::string& d : st.dropped) out << "  dropped " << d << "\n";
-  out << st.settled << " settled configurations in the joint log, " << st.dropped.size() << " dropped; ";
-  return out.str();
-}
-
-// The learned backgrounds as PNG files: <camera>_segment<k>.png.
-bool WriteBackgrounds(const std::vector<tracker::SegmentBackground>& backgrounds, const std::string& dir,
-                      std::vector<std::string>* written, std::string* error) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) {
-    *error = dir + ": cannot create the folder (" + ec.message() + ").";
-    return false;
-  }
-  for (const auto& b : backgrounds) {
-    if (b.image.empty()) continue;
-    const fs::path path = fs::path(dir) / (b.camera + "_segment" + std::to_string(b.segment) + ".png");
-    std::vector<uchar> png;
-    if (!cv::imencode(".png", b.image, png)) {
-      *error = path.string() + ": cannot encode the background.";
-      return false;
-    }
-    if (!config::WriteFileAtomically(path.string(), std::string(png.begin(), png.end()), error)) return false;
-    written->push_back(path.string());
-  }
-  return true;
-}
-
 int Track(const TrackArgs& args) {
   config::Experiment e;
   if (!Load(args.config, &e)) return kBadInput;
@@ -470,61 +540,8 @@ int Track(const TrackArgs& args) {
     std::cerr << "autocal: " << args.config << ": track needs a data.recording section (videos, timestamps, joint log).\n";
     return kBadInput;
   }
-  // Ctrl-C stops the tracking cleanly: the samples of the configurations
-  // finished so far are written, marked as partial.
-  interrupted = 0;
-  auto previous = std::signal(SIGINT, OnInterrupt);
-  ProgressLine line("tracking frames");
-  tracker::TrackHooks hooks;
-  hooks.overlay_dir = args.overlay;
-  hooks.progress = [&](const tracker::TrackProgress& p) {
-    line(p.frames_done, p.frames_total);
-    return !interrupted;
-  };
-  tracker::TrackResult result;
-  std::string error;
-  const bool ok = tracker::Track(*e.recording, e.rig.layout, e.tracker, &result, &error, hooks);
-  line.Finish();
-  std::signal(SIGINT, previous);
-  if (!ok) {
-    std::cerr << "autocal: " << error << "\n";
-    return kBadInput;
-  }
-  const tracker::Stats& st = result.stats;
   std::vector<model::Sample> samples;
-  std::vector<std::vector<double>> extra(8);
-  for (const auto& s : result.samples) {
-    samples.push_back(s.sample);
-    const double values[8] = {s.t, static_cast<double>(s.configuration), static_cast<double>(s.detections),
-                              s.spread_left, s.spread_right, s.quality_left, s.quality_right, 0};
-    for (int k = 0; k < 7; ++k) extra[k].push_back(values[k]);
-  }
-  const std::vector<std::string> names{"t", "configuration", "detections", "spread_left", "spread_right",
-                                       "quality_left", "quality_right"};
-  std::vector<std::pair<std::string, std::vector<double>>> columns;
-  for (size_t k = 0; k < names.size(); ++k) columns.emplace_back(names[k], extra[k]);
-  const std::string comment =
-      st.stopped ? "PARTIAL: tracking was stopped (Ctrl-C); only the configurations finished by then are here." : "";
-  if (!config::WriteSamplesCsv(args.out, e.rig.layout, samples, &error, columns, comment)) {
-    std::cerr << "autocal: " << error << "\n";
-    return kBadInput;
-  }
-  if (!args.backgrounds.empty()) {
-    std::vector<std::string> written;
-    if (!WriteBackgrounds(result.backgrounds, args.backgrounds, &written, &error)) {
-      std::cerr << "autocal: " << error << "\n";
-      return kBadInput;
-    }
-    std::cout << "wrote " << written.size() << " backgrounds to " << args.backgrounds << "\n";
-  }
-  std::cout << FormatTrackSummary(st) << samples.size() << " samples written to " << args.out << "\n";
-  if (!args.overlay.empty()) std::cout << "overlay videos in " << args.overlay << "\n";
-  if (st.stopped) {
-    std::cerr << "autocal: stopped by Ctrl-C; " << args.out << " holds the " << samples.size()
-              << " samples finished so far (marked PARTIAL).\n";
-    return kFailed;
-  }
-  return samples.empty() ? kFailed : kOk;
+  return TrackRecording(e, args, &samples);
 }
 
 int Export(const ExportArgs& args) {

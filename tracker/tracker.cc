@@ -485,9 +485,20 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
     const double found_left = static_cast<double>(found(left_of[w])) / std::max<size_t>(1, left_of[w].size());
     const double found_right = static_cast<double>(found(right_of[w])) / std::max<size_t>(1, right_of[w].size());
     if (std::min(found_left, found_right) < o.min_found_fraction) {
-      stats.dropped.push_back(where + ": the tip is found in too few of its frames (min_found_fraction " +
-                              Seconds(o.min_found_fraction) + "), so it is likely partly hidden; " +
-                              VerdictSummary("left", left_of[w]) + ", " + VerdictSummary("right", right_of[w]));
+      auto blank = [](const std::vector<const Record*>& records) {
+        return !records.empty() && std::all_of(records.begin(), records.end(), [](const Record* r) {
+          return r->detection.verdict == Verdict::kNoForeground;
+        });
+      };
+      const std::string why =
+          blank(left_of[w]) || blank(right_of[w])
+              ? "nothing in it differs from the background (if the arm stood still for the whole time the "
+                "camera did, the background holds the arm and its tip: keep the head still while the arm "
+                "visits several configurations)"
+              : "the tip is found in too few of its frames (min_found_fraction " + Seconds(o.min_found_fraction) +
+                    "), so it is likely partly hidden";
+      stats.dropped.push_back(where + ": " + why + "; " + VerdictSummary("left", left_of[w]) + ", " +
+                              VerdictSummary("right", right_of[w]));
       continue;
     }
     if (static_cast<int>(pairs.size()) < o.min_detections) {

@@ -189,4 +189,22 @@ TEST_F(RecordingTest, RecordingConfigLoadsAsARealRecording) {
   EXPECT_EQ(e.rig.params.NumFree(), 52);
 }
 
+// autocal run on a recording tracks it into the output folder first. This
+// recording's head moves at every configuration, so no still-head segment
+// sees the arm move and no background can show the tip: run stops after
+// tracking with status 1 and says why.
+TEST_F(RecordingTest, RunTracksARecordingIntoItsOutputFolder) {
+  const fs::path out = dir_ / "run";
+  EXPECT_EQ(Shell("{ '" + bin_ + "' run '" + (dir_ / "a" / "recording.yaml").string() + "' --out '" + out.string() +
+                  "' > '" + (dir_ / "run.log").string() + "' 2>&1; }"), 1);
+  std::ifstream log(dir_ / "run.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("samples written to " + (out / "samples.csv").string()), std::string::npos) << text;
+  EXPECT_NE(text.find("no configuration gave a sample"), std::string::npos) << text;
+  EXPECT_NE(text.find("keep the head still while the arm visits several configurations"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(out / "samples.csv"));
+  EXPECT_TRUE(fs::exists(out / "backgrounds" / "left_segment0.png"));
+  EXPECT_FALSE(fs::exists(out / "result.yaml"));
+}
+
 }  // namespace
