@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/experiment.h"
 #include "config/experiment.h"
 #include "model/loop.h"
 #include "sim/samples.h"
@@ -134,13 +135,8 @@ double Mean(const std::vector<double>& v) {
 
 int main(int argc, char** argv) {
   const int draws = argc > 1 ? std::atoi(argv[1]) : 500;
-  const std::string path = argc > 2 ? argv[2] : std::string(AUTOCAL_SOURCE_DIR) + "/samples/stereo_arm6.yaml";
   config::Experiment e;
-  config::InputError error;
-  if (!config::LoadExperiment(path, &e, &error) || !e.simulate) {
-    std::fprintf(stderr, "%s\n", error.Format().c_str());
-    return 2;
-  }
+  if (!bench::LoadSimulatedExperiment(argc, argv, 2, "stereo_arm6.yaml", &e)) return 2;
   const model::Rig& truth = e.simulate->truth;
   const double sigma = e.simulate->noise.sigma;
   const auto& configs = e.simulate->configurations;

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "bench/experiment.h"
 #include "config/experiment.h"
 #include "sim/recording.h"
 
@@ -25,13 +26,8 @@ double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 int main(int argc, char** argv) {
   using namespace autocal;
   const int count = argc > 1 ? std::atoi(argv[1]) : 12;
-  const std::string path = argc > 2 ? argv[2] : std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml";
   config::Experiment e;
-  config::InputError error;
-  if (!config::LoadExperiment(path, &e, &error) || !e.simulate) {
-    std::fprintf(stderr, "%s\n", error.Format().c_str());
-    return 2;
-  }
+  if (!bench::LoadSimulatedExperiment(argc, argv, 2, "default.yaml", &e)) return 2;
   std::vector<Eigen::VectorXd> configs(e.simulate->configurations.begin(),
                                        e.simulate->configurations.begin() +
                                            std::min<size_t>(count, e.simulate->configurations.size()));

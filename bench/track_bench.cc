@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "bench/experiment.h"
 #include "config/experiment.h"
 #include "sim/recording.h"
 #include "tracker/tracker.h"
@@ -32,13 +33,8 @@ double Median(std::vector<double> v) {
 int main(int argc, char** argv) {
   using namespace autocal;
   const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
-  const std::string path = argc > 2 ? argv[2] : std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml";
   config::Experiment e;
-  config::InputError error;
-  if (!config::LoadExperiment(path, &e, &error) || !e.simulate) {
-    std::fprintf(stderr, "%s\n", error.Format().c_str());
-    return 2;
-  }
+  if (!bench::LoadSimulatedExperiment(argc, argv, 2, "default.yaml", &e)) return 2;
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "autocal_bench_track";
   std::filesystem::create_directories(dir);
   sim::RecordingOptions ro = e.simulate->recording;

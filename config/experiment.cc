@@ -100,6 +100,22 @@ std::vector<double> NumberList(const YAML::Node& node, const std::string& what) 
   return out;
 }
 
+// The optional keys of one mapping, each read into its option when present;
+// messages name the key as `prefix.key`.
+struct OptionalKeys {
+  const YAML::Node& map;
+  std::string prefix;
+  void Num(const char* key, double* v) const {
+    if (map[key]) *v = Number(map[key], prefix + "." + key);
+  }
+  void Int(const char* key, int* v, int lo, int hi) const {
+    if (map[key]) *v = Integer(map[key], prefix + "." + key, lo, hi);
+  }
+  void Flag(const char* key, bool* v) const {
+    if (map[key]) *v = Boolean(map[key], prefix + "." + key);
+  }
+};
+
 struct LinkSpec {
   model::Convention convention = model::Convention::kDH;
   YAML::Node node;
@@ -309,35 +325,30 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
                "flicker", "distractor", "tip_radius", "link_radius", "pointer_radius",
                "background_depth", "seed"});
     sim::RecordingOptions& o = spec.recording;
-    auto num = [&](const char* key, double* v) {
-      if (r[key]) *v = Number(r[key], std::string("recording.") + key);
-    };
-    auto flag = [&](const char* key, bool* v) {
-      if (r[key]) *v = Boolean(r[key], std::string("recording.") + key);
-    };
-    num("fps", &o.fps);
-    num("dwell", &o.dwell);
-    num("arm_speed", &o.arm_speed);
-    num("head_speed", &o.head_speed);
-    num("min_move", &o.min_move);
-    num("log_rate", &o.log_rate);
-    if (r["encoder_bits"]) o.encoder_bits = Integer(r["encoder_bits"], "recording.encoder_bits", 8, 32);
-    num("encoder_noise", &o.encoder_noise);
-    num("clock_offset", &o.clock_offset);
-    num("clock_jitter", &o.clock_jitter);
+    const OptionalKeys k{r, "recording"};
+    k.Num("fps", &o.fps);
+    k.Num("dwell", &o.dwell);
+    k.Num("arm_speed", &o.arm_speed);
+    k.Num("head_speed", &o.head_speed);
+    k.Num("min_move", &o.min_move);
+    k.Num("log_rate", &o.log_rate);
+    k.Int("encoder_bits", &o.encoder_bits, 8, 32);
+    k.Num("encoder_noise", &o.encoder_noise);
+    k.Num("clock_offset", &o.clock_offset);
+    k.Num("clock_jitter", &o.clock_jitter);
     if (r["codec"]) {
       o.codec = String(r["codec"], "recording.codec");
       if (o.codec != "MJPG" && o.codec != "FFV1")
         Fail(r["codec"], "recording.codec must be MJPG (lossy) or FFV1 (lossless)" + DidYouMean(o.codec, {"MJPG", "FFV1"}) + ".");
     }
-    num("sensor_noise", &o.sensor_noise);
-    flag("motion_blur", &o.motion_blur);
-    num("flicker", &o.flicker);
-    flag("distractor", &o.distractor);
-    num("tip_radius", &o.tip_radius);
-    num("link_radius", &o.link_radius);
-    num("pointer_radius", &o.pointer_radius);
-    num("background_depth", &o.background_depth);
+    k.Num("sensor_noise", &o.sensor_noise);
+    k.Flag("motion_blur", &o.motion_blur);
+    k.Num("flicker", &o.flicker);
+    k.Flag("distractor", &o.distractor);
+    k.Num("tip_radius", &o.tip_radius);
+    k.Num("link_radius", &o.link_radius);
+    k.Num("pointer_radius", &o.pointer_radius);
+    k.Num("background_depth", &o.background_depth);
     if (r["seed"]) o.seed = Integer(r["seed"], "recording.seed", 0, 2147483647);
     std::string error;
     if (!o.IsValid(&error)) Fail(r, "data.simulate.recording: " + error + ".");
@@ -360,19 +371,20 @@ void ParseSolver(const YAML::Node& node, Experiment* e) {
              "parameter_tolerance", "initial_damping", "collapse_ratio", "num_threads", "loss",
              "loss_scale", "reject_outliers", "outlier_threshold", "correlation_threshold"});
   solver::CalibrationOptions& c = e->calibration;
+  const OptionalKeys k{node, "solver"};
   if (node["residual"]) {
     const std::string r = String(node["residual"], "solver.residual");
     if (r == "image") c.residual = model::ResidualKind::kImage;
     else if (r == "task") c.residual = model::ResidualKind::kTask;
     else Fail(node["residual"], "solver.residual must be image or task" + DidYouMean(r, {"image", "task"}) + ".");
   }
-  if (node["max_iterations"]) c.solver.max_iterations = Integer(node["max_iterations"], "solver.max_iterations", 1, 1000000);
-  if (node["function_tolerance"]) c.solver.function_tolerance = Number(node["function_tolerance"], "solver.function_tolerance");
-  if (node["gradient_tolerance"]) c.solver.gradient_tolerance = Number(node["gradient_tolerance"], "solver.gradient_tolerance");
-  if (node["parameter_tolerance"]) c.solver.parameter_tolerance = Number(node["parameter_tolerance"], "solver.parameter_tolerance");
-  if (node["initial_damping"]) c.solver.initial_damping = Number(node["initial_damping"], "solver.initial_damping");
-  if (node["collapse_ratio"]) c.collapse_ratio = Number(node["collapse_ratio"], "solver.collapse_ratio");
-  if (node["num_threads"]) c.solver.num_threads = Integer(node["num_threads"], "solver.num_threads", 1, 256);
+  k.Int("max_iterations", &c.solver.max_iterations, 1, 1000000);
+  k.Num("function_tolerance", &c.solver.function_tolerance);
+  k.Num("gradient_tolerance", &c.solver.gradient_tolerance);
+  k.Num("parameter_tolerance", &c.solver.parameter_tolerance);
+  k.Num("initial_damping", &c.solver.initial_damping);
+  k.Num("collapse_ratio", &c.collapse_ratio);
+  k.Int("num_threads", &c.solver.num_threads, 1, 256);
   if (node["loss"]) {
     const std::string l = String(node["loss"], "solver.loss");
     if (l == "none") c.solver.loss.kind = solver::LossKind::kNone;
@@ -380,10 +392,10 @@ void ParseSolver(const YAML::Node& node, Experiment* e) {
     else if (l == "cauchy") c.solver.loss.kind = solver::LossKind::kCauchy;
     else Fail(node["loss"], "solver.loss must be none, huber or cauchy" + DidYouMean(l, {"none", "huber", "cauchy"}) + ".");
   }
-  if (node["loss_scale"]) c.solver.loss.scale = Number(node["loss_scale"], "solver.loss_scale");
-  if (node["reject_outliers"]) c.reject_outliers = Boolean(node["reject_outliers"], "solver.reject_outliers");
-  if (node["outlier_threshold"]) c.outlier_threshold = Number(node["outlier_threshold"], "solver.outlier_threshold");
-  if (node["correlation_threshold"]) c.correlation_threshold = Number(node["correlation_threshold"], "solver.correlation_threshold");
+  k.Num("loss_scale", &c.solver.loss.scale);
+  k.Flag("reject_outliers", &c.reject_outliers);
+  k.Num("outlier_threshold", &c.outlier_threshold);
+  k.Num("correlation_threshold", &c.correlation_threshold);
   std::string error;
   if (!c.IsValid(&error)) Fail(node, "solver settings: " + error + ".");
 }
@@ -404,56 +416,51 @@ void ParseTracker(const YAML::Node& node, Experiment* e) {
              "min_value", "silhouette_direction", "silhouette_radius", "min_quality", "still_radius",
              "min_detections", "min_found_fraction", "max_spread"});
   tracker::Options& o = e->tracker;
-  auto num = [&](const char* key, double* v) {
-    if (node[key]) *v = Number(node[key], std::string("tracker.") + key);
-  };
-  auto integer = [&](const char* key, int* v, int lo, int hi) {
-    if (node[key]) *v = Integer(node[key], std::string("tracker.") + key, lo, hi);
-  };
-  num("settle_tolerance", &o.settle_tolerance);
-  num("settle_time", &o.settle_time);
-  num("settle_margin", &o.settle_margin);
-  num("max_log_gap", &o.max_log_gap);
-  num("pair_tolerance", &o.pair_tolerance);
+  const OptionalKeys k{node, "tracker"};
+  k.Num("settle_tolerance", &o.settle_tolerance);
+  k.Num("settle_time", &o.settle_time);
+  k.Num("settle_margin", &o.settle_margin);
+  k.Num("max_log_gap", &o.max_log_gap);
+  k.Num("pair_tolerance", &o.pair_tolerance);
   if (node["background"]) {
     const std::string b = String(node["background"], "tracker.background");
     if (!tracker::ParseBackgroundMethod(b, &o.background))
       Fail(node["background"], "tracker.background must be median, mog2, knn or cnt" +
                                    DidYouMean(b, {"median", "mog2", "knn", "cnt"}) + ".");
   }
-  integer("background_frames", &o.background_frames, 3, 1000);
-  num("learning_time", &o.learning_time);
-  integer("max_buffered_frames", &o.max_buffered_frames, 1, 100000);
+  k.Int("background_frames", &o.background_frames, 3, 1000);
+  k.Num("learning_time", &o.learning_time);
+  k.Int("max_buffered_frames", &o.max_buffered_frames, 1, 100000);
   if (node["cue"]) {
     const std::string c = String(node["cue"], "tracker.cue");
     if (!tracker::ParseCue(c, &o.cue))
       Fail(node["cue"], "tracker.cue must be bright, colour or silhouette" +
                             DidYouMean(c, {"bright", "colour", "silhouette"}) + ".");
   }
-  integer("bright_threshold", &o.bright_threshold, 0, 255);
-  integer("contrast_threshold", &o.contrast_threshold, 1, 255);
-  integer("min_area", &o.min_area, 1, 1 << 24);
-  integer("max_area", &o.max_area, 1, 1 << 24);
-  num("min_fill", &o.min_fill);
-  num("max_elongation", &o.max_elongation);
+  k.Int("bright_threshold", &o.bright_threshold, 0, 255);
+  k.Int("contrast_threshold", &o.contrast_threshold, 1, 255);
+  k.Int("min_area", &o.min_area, 1, 1 << 24);
+  k.Int("max_area", &o.max_area, 1, 1 << 24);
+  k.Num("min_fill", &o.min_fill);
+  k.Num("max_elongation", &o.max_elongation);
   if (node["hue"]) {
     const std::vector<double> h = NumberList(node["hue"], "tracker.hue");
     if (h.size() != 2) Fail(node["hue"], "tracker.hue is [min, max] on OpenCV's 0–180 scale.");
     o.hue_min = h[0], o.hue_max = h[1];
   }
-  integer("min_saturation", &o.min_saturation, 0, 255);
-  integer("min_value", &o.min_value, 0, 255);
+  k.Int("min_saturation", &o.min_saturation, 0, 255);
+  k.Int("min_value", &o.min_value, 0, 255);
   if (node["silhouette_direction"]) {
     const std::vector<double> d = NumberList(node["silhouette_direction"], "tracker.silhouette_direction");
     if (d.size() != 2) Fail(node["silhouette_direction"], "tracker.silhouette_direction is [dx, dy] in the image.");
     o.silhouette_dx = d[0], o.silhouette_dy = d[1];
   }
-  num("silhouette_radius", &o.silhouette_radius);
-  num("min_quality", &o.min_quality);
-  num("still_radius", &o.still_radius);
-  integer("min_detections", &o.min_detections, 1, 100000);
-  num("min_found_fraction", &o.min_found_fraction);
-  num("max_spread", &o.max_spread);
+  k.Num("silhouette_radius", &o.silhouette_radius);
+  k.Num("min_quality", &o.min_quality);
+  k.Num("still_radius", &o.still_radius);
+  k.Int("min_detections", &o.min_detections, 1, 100000);
+  k.Num("min_found_fraction", &o.min_found_fraction);
+  k.Num("max_spread", &o.max_spread);
   std::string error;
   if (!o.IsValid(&error)) Fail(node, "tracker settings: " + error + ".");
 }
