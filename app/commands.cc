@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "app/export.h"
+#include "app/report.h"
+#include "app/stages.h"
 #include "config/experiment.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
@@ -31,7 +33,7 @@ namespace autocal::app {
 
 namespace fs = std::filesystem;
 
-std::string DefaultConfig() { return std::string(AUTOCAL_SAMPLES_DIR) + "/paper_planar.yaml"; }
+std::string DefaultConfig() { return std::string(AUTOCAL_SAMPLES_DIR) + "/default.yaml"; }
 
 namespace {
 
@@ -331,7 +333,8 @@ bool WriteBackgrounds(const std::vector<tracker::SegmentBackground>& backgrounds
 
 // Tracks e's recording into args.out (and args.overlay, args.backgrounds when
 // set); the samples also go to `samples`. Returns the exit status.
-int TrackRecording(const config::Experiment& e, const TrackArgs& args, std::vector<model::Sample>* samples) {
+int TrackRecording(const config::Experiment& e, const TrackArgs& args, std::vector<model::Sample>* samples,
+                   std::string* summary = nullptr, std::vector<Thumbnail>* thumbnails = nullptr) {
   // Ctrl-C stops the tracking cleanly: the samples of the configurations
   // finished so far are written, marked as partial.
   interrupted = 0;
@@ -378,7 +381,12 @@ int TrackRecording(const config::Experiment& e, const TrackArgs& args, std::vect
     }
     std::cout << "wrote " << written.size() << " backgrounds to " << args.backgrounds << "\n";
   }
-  std::cout << FormatTrackSummary(st) << samples->size() << " samples written to " << args.out << "\n";
+  const std::string text = FormatTrackSummary(st) + std::to_string(samples->size()) + " samples written to " + args.out + "\n";
+  std::cout << text;
+  if (summary) *summary = text;
+  if (thumbnails)
+    for (const auto& s : result.samples)
+      if (!s.thumb_left.empty()) thumbnails->push_back({s.configuration, s.thumb_left, s.thumb_right});
   if (!args.overlay.empty()) std::cout << "overlay videos in " << args.overlay << "\n";
   if (st.stopped) {
     std::cerr << "autocal: stopped by Ctrl-C; " << args.out << " holds the " << samples->size()
@@ -387,6 +395,40 @@ int TrackRecording(const config::Experiment& e, const TrackArgs& args, std::vect
   }
   if (samples->empty()) std::cerr << "autocal: no configuration gave a sample; the summary above says why.\n";
   return samples->empty() ? kFailed : kOk;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Thumbnails kept with the tracking stage, so that a rerun that reuses it
+// still shows them in the report.
+void SaveThumbnails(const std::vector<Thumbnail>& thumbs, const fs::path& dir) {
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  for (const Thumbnail& t : thumbs) {
+    cv::imwrite((dir / (std::to_string(t.configuration) + "_left.png")).string(), t.left);
+    cv::imwrite((dir / (std::to_string(t.configuration) + "_right.png")).string(), t.right);
+  }
+}
+
+std::vector<Thumbnail> LoadThumbnails(const fs::path& dir) {
+  std::vector<Thumbnail> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const size_t at = name.find("_left.png");
+    if (at == std::string::npos || at + 9 != name.size()) continue;
+    const fs::path right = dir / (name.substr(0, at) + "_right.png");
+    out.push_back({std::atoi(name.c_str()), cv::imread(entry.path().string(), cv::IMREAD_GRAYSCALE),
+                   cv::imread(right.string(), cv::IMREAD_GRAYSCALE)});
+  }
+  std::sort(out.begin(), out.end(), [](const Thumbnail& a, const Thumbnail& b) { return a.configuration < b.configuration; });
+  return out;
 }
 
 }  // namespace
@@ -404,33 +446,75 @@ int Run(const RunArgs& args) {
     std::cerr << "autocal: " << out_dir.string() << ": cannot create the output folder (" << ec.message() << ").\n";
     return kBadInput;
   }
-  std::vector<model::Sample> samples;
-  std::string origin;
-  if (e.recording) {
-    // A recording: track it into the output folder first.
-    origin = (out_dir / "samples.csv").string();
-    const int status = TrackRecording(e, {path, origin, "", (out_dir / "backgrounds").string()}, &samples);
-    if (status != kOk) return status;
-  } else if (!GetSamples(e, "", &samples, &origin)) {
-    return kBadInput;
+  const Stages stages(out_dir.string(), args.fresh);
+  const std::string config_text = ReadText(path);
+  const model::Rig* truth = e.simulate ? &e.simulate->truth : nullptr;
+  std::string werr;
+
+  // Stage 1, simulated video: render the recording, then take the path of a
+  // real one (its recording.yaml, with this config's settings).
+  config::Experiment work = e;
+  if (e.simulate && e.simulate->render) {
+    const fs::path rec = out_dir / "recording";
+    const std::string key = StageKey({config_text}, {});
+    if (stages.Done("simulate", key) && fs::exists(rec / "recording.yaml")) {
+      std::cout << "simulate: reusing the recording in " << rec.string() << " (config unchanged; --fresh redoes it)\n";
+    } else {
+      stages.Forget("simulate");
+      const int status = SimulateRecording(e, {path, rec.string(), false, true});
+      if (status != kOk) return status;
+      if (!stages.Finish("simulate", key, &werr)) std::cerr << "autocal: " << werr << " (the stage will be redone)\n";
+    }
+    if (!Load((rec / "recording.yaml").string(), &work)) return kBadInput;
+    work.name = e.name;
+    work.calibration = e.calibration;
+    work.identifiability = e.identifiability;
+    work.tracker = e.tracker;
+    work.validation = e.validation;
   }
-  std::cout << "experiment " << e.name << ": " << e.rig.params.NumFree() << " free parameters, "
-            << samples.size() << " samples (" << origin << ")\n";
-  if (e.simulate) {
-    std::string error;
-    if (!config::WriteSamplesCsv((out_dir / "samples.csv").string(), e.rig.layout, samples, &error)) {
-      std::cerr << "autocal: " << error << "\n";
+
+  // Stage 2: the samples, tracked from a recording or read or simulated.
+  std::vector<model::Sample> samples;
+  std::string origin, tracking;
+  std::vector<Thumbnail> thumbnails;
+  if (work.recording) {
+    origin = (out_dir / "samples.csv").string();
+    const config::RecordingFiles& f = *work.recording;
+    const std::string key = StageKey({config_text, ReadText(work.path)},
+                                     {f.left_video, f.right_video, f.left_timestamps, f.right_timestamps, f.joint_log});
+    const fs::path keep = out_dir / ".stages" / "track.files";  // the summary and thumbnails
+    config::InputError error;
+    if (stages.Done("track", key) && config::ReadSamplesCsv(origin, work.rig.layout, &samples, &error)) {
+      std::cout << "track: reusing " << origin << " (recording and settings unchanged; --fresh redoes it)\n";
+      tracking = ReadText((keep / "summary.txt").string());
+      thumbnails = LoadThumbnails(keep);
+    } else {
+      stages.Forget("track");
+      const int status = TrackRecording(work, {path, origin, "", (out_dir / "backgrounds").string()}, &samples,
+                                        &tracking, &thumbnails);
+      if (status != kOk) return status;
+      SaveThumbnails(thumbnails, keep);
+      if (!config::WriteFileAtomically((keep / "summary.txt").string(), tracking, &werr) ||
+          !stages.Finish("track", key, &werr))
+        std::cerr << "autocal: " << werr << " (the stage will be redone)\n";
+    }
+  } else {
+    if (!GetSamples(work, "", &samples, &origin)) return kBadInput;
+    if (work.simulate && !config::WriteSamplesCsv((out_dir / "samples.csv").string(), work.rig.layout, samples, &werr)) {
+      std::cerr << "autocal: " << werr << "\n";
       return kBadInput;
     }
   }
+  std::cout << "experiment " << e.name << ": " << work.rig.params.NumFree() << " free parameters, " << samples.size()
+            << " samples (" << origin << ")\n";
 
-  if (CheckIdentifiable(e, samples, false) != kOk) {
+  // Stage 3: identifiability, calibration, validation.
+  if (CheckIdentifiable(work, samples, false) != kOk) {
     std::cout << "not calibrating: fix the free set first (autocal check " << path << " shows the details)\n";
     return kFailed;
   }
-  const solver::CalibrationResult r = solver::Calibrate(e.rig, samples, e.calibration);
-  const model::Rig* truth = e.simulate ? &e.simulate->truth : nullptr;
-  PrintTable(e.rig, r, truth);
+  const solver::CalibrationResult r = solver::Calibrate(work.rig, samples, work.calibration);
+  PrintTable(work.rig, r, truth);
   PrintSummary(r, e.unit);
   if (truth && r.IsSolutionUsable()) {
     double worst = 0;
@@ -441,25 +525,60 @@ int Run(const RunArgs& args) {
     }
     std::cout << "largest error against the truth: " << Num(worst, 3) << " (" << worst_name << ")\n";
   }
+  ReportInput report;
+  report.name = e.name, report.unit = e.unit, report.config_path = path;
+  report.samples = samples;
+  report.result = r;
+  report.truth = truth;
+  report.null_threshold = work.identifiability.null_threshold;
+  report.weak_threshold = work.identifiability.weak_threshold;
+  report.tracking = tracking;
+  report.thumbnails = thumbnails;
   if (r.IsSolutionUsable()) {
-    // The same report after the solve, at the estimate and with the real data.
-    const auto after = solver::AnalyzeIdentifiability(r.rig, samples, e.calibration.residual,
-                                                      e.identifiability);
-    std::cout << "identifiability at the estimate: " << after.message << "\n";
+    report.identifiability = solver::AnalyzeIdentifiability(r.rig, samples, work.calibration.residual,
+                                                            work.identifiability);
+    if (work.validation.folds >= 2) std::cout << "validating (" << work.validation.folds << " folds)…\n";
+    report.validation = solver::CrossValidate(r, samples, work.calibration, work.validation);
+  } else {
+    report.validation.message = "not validated: the calibration did not converge.";
   }
   const std::string result_path = (out_dir / "result.yaml").string();
   if (!WriteResultKeepingPrevious(result_path, r, {e.name, e.unit, truth})) return kBadInput;
-  std::cout << "result: " << result_path << "\n";
+  report.files.push_back("result.yaml");
   if (r.IsSolutionUsable()) {
     std::vector<std::string> written;
-    std::string werr;
     if (!WriteExports(r.rig, (out_dir / "export").string(), e.name, nullptr, &written, &werr)) {
       std::cerr << "autocal: " << werr << "\n";
       return kBadInput;
     }
-    std::cout << "exports: " << (out_dir / "export").string() << " (OpenCV and ROS camera files, link tables, URDF)\n";
+    report.files.push_back("export/ (OpenCV and ROS camera files, link tables, URDF)");
   }
-  return r.IsSolutionUsable() ? kOk : kFailed;
+  if (fs::exists(out_dir / "samples.csv")) report.files.push_back("samples.csv");
+  if (fs::exists(out_dir / "recording")) report.files.push_back("recording/ (the simulated recording)");
+  if (fs::exists(out_dir / "backgrounds")) report.files.push_back("backgrounds/ (learned backgrounds)");
+  std::vector<std::string> written;
+  if (!WriteReport(report, out_dir.string(), &written, &werr)) {
+    std::cerr << "autocal: " << werr << "\n";
+    return kBadInput;
+  }
+
+  // The short summary.
+  std::cout << "\n== " << e.name << " ==\n" << ShortSummary(report);
+  if (truth && r.IsSolutionUsable()) {
+    double worst = 0;
+    std::string worst_name;
+    for (int i : r.free) {
+      const double z = std::abs(r.rig.params[i].value - truth->params[i].value) / r.std_dev[i];
+      if (z > worst) worst = z, worst_name = r.rig.params[i].name;
+    }
+    std::cout << "against the truth: every free parameter within " << Num(worst, 3) << " std (worst " << worst_name
+              << ")\n";
+  }
+  std::cout << "files: " << (out_dir / "report.html").string() << ", " << (out_dir / "summary.md").string() << ", "
+            << result_path << ", " << (out_dir / "export").string() << "\n";
+  if (!r.IsSolutionUsable()) return kFailed;
+  if (report.validation.ran && !report.validation.generalises) return kFailed;
+  return kOk;
 }
 
 int Calibrate(const CalibrateArgs& args) {

@@ -12,6 +12,7 @@ struct RunArgs {
   std::string config;
   std::string out_dir;   // default autocal-out/<name>
   std::string residual;  // "", "image" or "task": overrides solver.residual
+  bool fresh = false;    // redo every stage, even when its inputs are unchanged
 };
 int Run(const RunArgs& args);
 

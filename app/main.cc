@@ -18,10 +18,12 @@ int main(int argc, char** argv) {
 
   RunArgs run;
   auto* run_cmd = app.add_subcommand(
-      "run", "The whole job for a config: data (simulated or a samples CSV) → identifiability "
-             "check → calibrate → result. Without CONFIG, the built-in default experiment.");
+      "run", "The whole job for a config: data (a recording is tracked, a simulated one rendered first; or a "
+             "samples CSV) → identifiability check → calibrate → validate → report and exports. Without CONFIG, "
+             "the built-in default experiment.");
   run_cmd->add_option("config", run.config, "experiment YAML (default: " + DefaultConfig() + ")");
   run_cmd->add_option("--out", run.out_dir, "output folder (default autocal-out/<name>)");
+  run_cmd->add_flag("--fresh", run.fresh, "redo every stage (simulate, track) even when its inputs are unchanged");
   run_cmd->add_option("--residual", run.residual, "override solver.residual")
       ->check(CLI::IsMember({"image", "task"}));
 

@@ -319,6 +319,7 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
   }
   if (node["recording"]) {
     const YAML::Node r = node["recording"];
+    spec.render = true;
     CheckKeys(r, "data.simulate.recording",
               {"fps", "dwell", "arm_speed", "head_speed", "min_move", "log_rate", "encoder_bits",
                "encoder_noise", "clock_offset", "clock_jitter", "codec", "sensor_noise", "motion_blur",
@@ -398,6 +399,19 @@ void ParseSolver(const YAML::Node& node, Experiment* e) {
   k.Num("correlation_threshold", &c.correlation_threshold);
   std::string error;
   if (!c.IsValid(&error)) Fail(node, "solver settings: " + error + ".");
+}
+
+void ParseValidation(const YAML::Node& node, Experiment* e) {
+  CheckKeys(node, "validation", {"folds", "seed", "generalise_ratio"});
+  const OptionalKeys k{node, "validation"};
+  solver::ValidationOptions& v = e->validation;
+  k.Int("folds", &v.folds, 0, 1000);
+  if (v.folds == 1) Fail(node["folds"], "validation.folds must be 0 (off) or at least 2.");
+  int seed = static_cast<int>(v.seed);
+  k.Int("seed", &seed, 0, 2147483647);
+  v.seed = static_cast<unsigned>(seed);
+  k.Num("generalise_ratio", &v.generalise_ratio);
+  if (!(v.generalise_ratio > 0)) Fail(node["generalise_ratio"], "validation.generalise_ratio must be positive.");
 }
 
 void ParseCheck(const YAML::Node& node, Experiment* e) {
@@ -549,7 +563,7 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
       *error = {path, 0, 0, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md)."};
       return false;
     }
-    CheckKeys(root, "the config", {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker"});
+    CheckKeys(root, "the config", {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker", "validation"});
     if (root["autocal"] && Integer(root["autocal"], "autocal (the format version)", 1, 1) != 1)
       Fail(root["autocal"], "this autocal reads config format 1.");
     if (root["name"]) e->name = String(root["name"], "name");
@@ -593,6 +607,7 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
     if (root["solver"]) ParseSolver(root["solver"], e);
     if (root["check"]) ParseCheck(root["check"], e);
     if (root["tracker"]) ParseTracker(root["tracker"], e);
+    if (root["validation"]) ParseValidation(root["validation"], e);
   } catch (const ParseFailure& f) {
     *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
     return false;

@@ -20,6 +20,7 @@
 #include "tracker/source.h"
 #include "tracker/tracker.h"
 #include "solver/calibration.h"
+#include "solver/validation.h"
 #include "solver/identifiability.h"
 
 namespace autocal::config {
@@ -29,6 +30,7 @@ struct SimulateSpec {
   std::vector<Eigen::VectorXd> configurations;   // readings per configuration
   sim::NoiseOptions noise;                       // for samples-only simulation
   sim::RecordingOptions recording;               // for rendered recordings (data.simulate.recording)
+  bool render = false;                           // data.simulate.recording is given: `run` renders video
 };
 
 // The files of a recording (data.recording), resolved against the config's folder.
@@ -45,6 +47,7 @@ struct Experiment {
   solver::CalibrationOptions calibration;
   solver::IdentifiabilityOptions identifiability;
   tracker::Options tracker;  // `tracker:` (and data.recording.log_offset)
+  solver::ValidationOptions validation;  // `validation:`
 };
 
 // Loads and validates a config; on failure returns false with `error` set.

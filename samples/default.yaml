@@ -99,7 +99,7 @@ data:
       right.k1: -0.250567
       right.k2: 0.110422
     random:                        # uniform within these ranges, kept where both cameras see the tip
-      count: 30
+      count: 60
       head_hold: 6                 # the head stays still for 6 configurations at a time
       seed: 3
       margin: 20                   # pixels inside the image border
@@ -125,3 +125,6 @@ data:
 
 solver:
   residual: image
+
+validation:
+  folds: 5                         # k-fold held-out configurations (docs/CONFIG.md)

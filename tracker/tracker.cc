@@ -79,7 +79,11 @@ struct Record {
   double t = 0;     // video clock
   int window = -1;  // settled configuration
   Detection detection;
+  cv::Mat crop;             // grey, around the frame's best blob, for the report
+  cv::Point crop_centre;
 };
+
+constexpr int kCrop = 32;
 
 // The overlay of an examined frame: the foreground mask in red, the
 // candidates (yellow, or grey with the reason they are not a tip).
@@ -152,7 +156,7 @@ class CameraWorker {
         if (next_target_ == targets_.size()) EndLearning();
       }
       if (!in_window) continue;
-      Pending p{Record{frame.index, frame.t, static_cast<int>(window_), {}},
+      Pending p{Record{frame.index, frame.t, static_cast<int>(window_), {}, {}, {}},
                 o_.cue == Cue::kColour ? image : grey, grey};
       if (learned_) {
         Examine(p);
@@ -228,6 +232,13 @@ class CameraWorker {
       p.record.detection.verdict = Verdict::kNoBackground;
     } else {
       p.record.detection = Detect(p.image, p.grey, background_->Image(), o_, overlay ? &trace : nullptr, &scratch_);
+      if (p.record.detection.verdict == Verdict::kFound) {
+        const Tip& t = p.record.detection.tips.front();
+        p.record.crop_centre = {static_cast<int>(std::lround(t.u)), static_cast<int>(std::lround(t.v))};
+        const cv::Rect box = cv::Rect(p.record.crop_centre - cv::Point(kCrop / 2, kCrop / 2), cv::Size(kCrop, kCrop)) &
+                             cv::Rect(0, 0, p.grey.cols, p.grey.rows);
+        p.record.crop = p.grey(box).clone();
+      }
     }
     Keep(p.record, overlay ? OverlayBase(p.grey, trace) : cv::Mat());
   }
@@ -280,6 +291,9 @@ class CameraWorker {
         if (ambiguous) d.verdict = Verdict::kAmbiguous;
         else if (!nearest) d.verdict = Verdict::kMoving;
         else d.tip = *nearest;
+        // Keep the crop only if it shows the tip taken.
+        if (d.verdict != Verdict::kFound || std::hypot(d.tip.u - e.record.crop_centre.x, d.tip.v - e.record.crop_centre.y) > 2)
+          e.record.crop.release();
       }
       ++stats.examined;
       ++stats.verdicts[static_cast<int>(d.verdict)];
@@ -492,9 +506,9 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
       };
       const std::string why =
           blank(left_of[w]) || blank(right_of[w])
-              ? "nothing in it differs from the background (if the arm stood still for the whole time the "
-                "camera did, the background holds the arm and its tip: keep the head still while the arm "
-                "visits several configurations)"
+              ? "no frame shows anything tip-like against the background: the tip is hidden, or, if the arm "
+                "stood still for as long as the camera did, the background holds the tip (keep the head still "
+                "while the arm visits several configurations)"
               : "the tip is found in too few of its frames (min_found_fraction " + Seconds(o.min_found_fraction) +
                     "), so it is likely partly hidden";
       stats.dropped.push_back(where + ": " + why + "; " + VerdictSummary("left", left_of[w]) + ", " +
@@ -532,6 +546,11 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
       dr.push_back(std::hypot(p.r->detection.tip.u - s.sample.u_right, p.r->detection.tip.v - s.sample.v_right));
     }
     s.spread_left = Median(dl), s.spread_right = Median(dr);
+    for (const Pair& p : pairs)
+      if (!p.l->crop.empty() && !p.r->crop.empty()) {
+        s.thumb_left = p.l->crop, s.thumb_right = p.r->crop;
+        break;
+      }
     if (std::max(s.spread_left, s.spread_right) > o.max_spread) {
       stats.dropped.push_back(where + ": its detections disagree (spread " + Seconds(s.spread_left) + " px left, " +
                               Seconds(s.spread_right) + " px right; max_spread " + Seconds(o.max_spread) +

@@ -40,6 +40,7 @@ struct TrackedSample {
   int detections = 0;     // paired frames with the tip found in both images
   double spread_left = 0, spread_right = 0;    // px, median distance of the detections from the sample
   double quality_left = 0, quality_right = 0;  // median detection quality, 0–1
+  cv::Mat thumb_left, thumb_right;             // grey crops (32×32) around the tip, for the report
 };
 
 struct CameraStats {

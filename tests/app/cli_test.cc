@@ -130,6 +130,10 @@ std::vector<BadConfig> BadConfigs() {
        "did you mean 'mog2'"},
       {"bad_tracker_setting", Replace(v, "residual: image", "residual: image\ntracker:\n  min_fill: 2"), ":26:3:",
        "min_fill must lie in (0, 1]"},
+      {"validation_one_fold", Replace(v, "residual: image", "residual: image\nvalidation:\n  folds: 1"), ":26:10:",
+       "validation.folds must be 0 (off) or at least 2"},
+      {"unknown_validation_key", Replace(v, "residual: image", "residual: image\nvalidation:\n  fold: 5"), ":26:3:",
+       "did you mean 'folds'"},
       {"empty_file", "", ":", "the config is empty"},
   };
 }
@@ -200,6 +204,46 @@ TEST(AppCli, PaperPlanarRunRecoversTheTruth) {
   // A second run keeps the first result.
   ASSERT_EQ(RunAutocal("run '" + kSource + "/samples/paper_planar.yaml' --out '" + (dir / "out") + "'").exit_code, 0);
   EXPECT_TRUE(fs::exists(dir / "out/result.prev.yaml"));
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// run validates on held-out configurations and writes the report: plots,
+// a self-contained report.html and summary.md.
+TEST(AppCli, RunValidatesAndWritesTheReport) {
+  TempDir dir;
+  const Outcome o = RunAutocal("run '" + kSource + "/samples/stereo_arm6.yaml' --out '" + (dir / "out") + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("5-fold validation: held-out prediction error"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("the calibration generalises"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("held-out tip error"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("weakest parameters"), std::string::npos) << o.output;
+  for (const char* plot : {"residuals", "histogram", "cost", "parameters", "singular_values"})
+    EXPECT_TRUE(fs::exists(dir / ("out/plots/" + std::string(plot) + ".png"))) << plot;
+  const std::string html = Slurp(dir / "out/report.html");
+  EXPECT_EQ(html.find("src=\"plots/"), std::string::npos);  // nothing linked: it opens offline
+  size_t images = 0;
+  for (size_t at = html.find("data:image/png;base64,"); at != std::string::npos;
+       at = html.find("data:image/png;base64,", at + 1))
+    ++images;
+  EXPECT_EQ(images, 5u);
+  const std::string md = Slurp(dir / "out/summary.md");
+  EXPECT_NE(md.find("**Validation:**"), std::string::npos) << md;
+  EXPECT_NE(md.find("| arm.1.a |"), std::string::npos) << md;
+}
+
+// Too few configurations for the folds: run says so instead of validating.
+TEST(AppCli, RunSaysWhenThereAreTooFewSamplesToValidate) {
+  TempDir dir;
+  const std::string config = Slurp(kSource + "/samples/stereo_arm6.yaml") + "\nvalidation: {folds: 1000}\n";
+  const Outcome o = RunAutocal("run '" + dir.Write("c.yaml", config) + "' --out '" + (dir / "out") + "'");
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("not validated: 200 samples cannot fill 1000 folds"), std::string::npos) << o.output;
 }
 
 TEST(AppCli, TaskSpaceRunFromPhi0FailsWithTheCollapse) {

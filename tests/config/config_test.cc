@@ -116,7 +116,7 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
   InputError error;
   ASSERT_TRUE(LoadExperiment(kSource + "/samples/default.yaml", &e, &error)) << error.Format();
   const auto& q = e.simulate->configurations;
-  ASSERT_EQ(q.size(), 30u);
+  ASSERT_EQ(q.size(), 60u);
   const int n = e.rig.layout.NumJoints();
   int changes = 0;
   for (size_t i = 1; i < q.size(); ++i) {
@@ -127,7 +127,7 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
     }
     EXPECT_NE(q[i][0], q[i - 1][0]);  // the arm moves every time
   }
-  EXPECT_EQ(changes, 4);  // five head poses
+  EXPECT_EQ(changes, 9);  // ten head poses
 }
 
 }  // namespace

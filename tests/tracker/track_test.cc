@@ -33,7 +33,7 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  yaml.replace(yaml.find("      count: 30"), 15, "      count: 12");
+  yaml.replace(yaml.find("      count: 60"), 15, "      count: 12");
   edit(&yaml);
   const fs::path dir = fs::temp_directory_path() / ("autocal_track_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);

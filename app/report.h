@@ -1,0 +1,44 @@
+// The run's report: PNG plots, a self-contained report.html (plots embedded,
+// opens offline) and summary.md, written into the output folder.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "model/loop.h"
+#include "model/rig.h"
+#include "solver/calibration.h"
+#include "solver/identifiability.h"
+#include "solver/validation.h"
+
+namespace autocal::app {
+
+struct Thumbnail {
+  int configuration = 0;
+  cv::Mat left, right;  // grey crops around the tip
+};
+
+struct ReportInput {
+  std::string name, unit, config_path;
+  std::vector<model::Sample> samples;
+  solver::CalibrationResult result;
+  const model::Rig* truth = nullptr;         // simulated rigs
+  solver::IdentifiabilityReport identifiability;  // at the estimate
+  double null_threshold = 1e-9, weak_threshold = 1e-6;  // its thresholds (check:)
+  solver::ValidationResult validation;
+  std::string tracking;                      // the tracker's summary, when the samples were tracked
+  std::vector<Thumbnail> thumbnails;
+  std::vector<std::string> files;            // other outputs, relative to the folder
+};
+
+// The summary's key lines (status, RMS, held-out error, weakest parameters),
+// also printed by `run`.
+std::string ShortSummary(const ReportInput& in);
+
+// Writes plots/*.png, report.html and summary.md into `dir`, each atomically.
+bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std::string>* written,
+                 std::string* error);
+
+}  // namespace autocal::app

@@ -1,0 +1,63 @@
+#include "app/stages.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/error.h"
+
+namespace autocal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// FNV-1a, 64 bits: stable across runs and builds.
+void Mix(const std::string& s, std::uint64_t* h) {
+  for (unsigned char c : s) *h = (*h ^ c) * 1099511628211ull;
+  *h = (*h ^ 0xff) * 1099511628211ull;  // separator
+}
+
+}  // namespace
+
+std::string StageKey(const std::vector<std::string>& texts, const std::vector<std::string>& files) {
+  std::uint64_t h = 14695981039346656037ull;
+  Mix(AUTOCAL_VERSION, &h);
+  for (const std::string& t : texts) Mix(t, &h);
+  for (const std::string& f : files) {
+    std::error_code ec;
+    std::ostringstream stat;
+    stat << f << ":";
+    const auto size = fs::file_size(f, ec);
+    if (ec) {
+      stat << "missing";
+    } else {
+      stat << size << ":" << fs::last_write_time(f, ec).time_since_epoch().count();
+    }
+    Mix(stat.str(), &h);
+  }
+  std::ostringstream out;
+  out << std::hex << h;
+  return out.str();
+}
+
+bool Stages::Done(const std::string& stage, const std::string& key) const {
+  if (fresh_) return false;
+  std::ifstream in(fs::path(dir_) / stage);
+  std::string stored;
+  return in && std::getline(in, stored) && stored == key;
+}
+
+bool Stages::Finish(const std::string& stage, const std::string& key, std::string* error) const {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  return config::WriteFileAtomically((fs::path(dir_) / stage).string(), key + "\n", error);
+}
+
+void Stages::Forget(const std::string& stage) const {
+  std::error_code ec;
+  fs::remove(fs::path(dir_) / stage, ec);
+}
+
+}  // namespace autocal::app

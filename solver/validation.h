@@ -1,0 +1,53 @@
+// Held-out validation (k-fold): each fold's configurations are predicted by a
+// calibration that never saw them. The prediction error in pixels says whether
+// the model generalises; the tip error in length units is the distance between
+// the arm model's tip and the tip triangulated from the held-out images by the
+// calibrated cameras.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/loop.h"
+#include "model/rig.h"
+#include "solver/calibration.h"
+
+namespace autocal::solver {
+
+struct ValidationOptions {
+  int folds = 5;            // 0 turns validation off
+  unsigned seed = 1;        // which configurations go to which fold
+  double generalise_ratio = 2.0;  // held-out RMS over the fit's σ̂ above this: does not generalise
+};
+
+struct HeldOut {
+  int sample = 0;             // index into the input samples
+  int fold = 0;
+  Eigen::Vector4d residual{0, 0, 0, 0};  // predicted minus measured: u_left v_left u_right v_right (px)
+  double tip_error = NAN;     // length units; NaN for one-dimensional cameras or failed triangulation
+};
+
+struct ValidationResult {
+  bool ran = false;
+  int folds = 0;
+  int failed_folds = 0;        // folds whose calibration did not converge (their samples are not scored)
+  std::vector<HeldOut> held_out;
+  double rms_px = NAN;         // sqrt(mean of squared coordinates), held out
+  double median_tip = NAN, p95_tip = NAN;  // length units
+  double fit_sigma = NAN;      // σ̂ of the full calibration, for comparison
+  bool generalises = false;    // rms_px ≤ generalise_ratio·fit_sigma and no fold failed
+  std::string message;
+};
+
+// `full` is the calibration on all samples: each fold starts from it (the
+// fold's own minimum is then found in a few steps).
+ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
+                               const CalibrationOptions& options, const ValidationOptions& validation);
+
+// The point closest, in reprojection error, to both measured image points
+// (Gauss–Newton from `start`, base coordinates); false when it does not converge.
+bool Triangulate(const model::LoopModel& model, const double* params, const model::Sample& sample,
+                 const Eigen::Vector3d& start, Eigen::Vector3d* point);
+
+}  // namespace autocal::solver
