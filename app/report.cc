@@ -81,7 +81,7 @@ class Plot {
     // x: five ticks, at whole numbers when the axis counts things.
     for (int i = 0; i <= 4; ++i) {
       double xv = x0_ + i / 4.0 * (x1_ - x0_);
-      if (integer_x) xv = std::max(std::ceil(x0_), std::round(xv)) + 0.0;  // + 0.0: no "-0"
+      if (integer_x) xv = std::min(std::floor(x1_), std::max(std::ceil(x0_), std::round(xv))) + 0.0;  // + 0.0: no "-0"
       const int px = At(xv, 0).x;
       cv::line(img, {px, area_.y + area_.height}, {px, area_.y + area_.height + 4}, kInk, 1);
       Text(img, Fmt(xv), {px, area_.y + area_.height + 16}, 0.35, kInk, false, true);
@@ -246,15 +246,20 @@ cv::Mat SingularPlot(const ReportInput& in) {
   plot.X(0.5, std::max<double>(1, sv.size()) + 0.5, "index (largest first)");
   plot.Y(floor, 2, "sigma_i / sigma_1", true);
   plot.Axes(true);
-  for (const auto& [level, colour, name] : {std::tuple{in.null_threshold, kWarn, "null below"},
-                                            std::tuple{in.weak_threshold, kRight, "weak below"}}) {
-    const int y = plot.At(0, level).y;
-    for (int x = plot.area().x; x < plot.area().br().x; x += 8) cv::line(plot.img, {x, y}, {x + 4, y}, colour, 1);
-    Text(plot.img, name, {plot.area().x + 4, y - 3}, 0.35, colour);
-  }
   for (size_t i = 0; i < sv.size(); ++i) {
     const double v = std::max(sv[i] / top, 1e-16);
     cv::line(plot.img, plot.At(i + 1.0, floor), plot.At(i + 1.0, v), v < in.null_threshold ? kWarn : kLeft, 3);
+  }
+  for (const auto& [level, colour, name] : {std::tuple{in.null_threshold, kWarn, "null (unidentifiable) below"},
+                                            std::tuple{in.weak_threshold, kRight, "weak below"}}) {
+    const int y = plot.At(0, level).y;
+    for (int x = plot.area().x; x < plot.area().br().x; x += 8) cv::line(plot.img, {x, y}, {x + 4, y}, colour, 2);
+    int base = 0;
+    const cv::Size sz = cv::getTextSize(name, kFont, 0.4, 1, &base);
+    const cv::Point at(plot.area().br().x - sz.width - 6, y - 4);
+    cv::rectangle(plot.img, cv::Rect(at.x - 2, at.y - sz.height - 2, sz.width + 4, sz.height + 5),
+                  cv::Scalar(255, 255, 255), cv::FILLED);
+    Text(plot.img, name, at, 0.4, colour);
   }
   return plot.img;
 }
