@@ -24,6 +24,7 @@
 #include "tracker/tracker.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
 
 #ifndef AUTOCAL_SAMPLES_DIR
 #define AUTOCAL_SAMPLES_DIR "samples"
@@ -404,6 +405,23 @@ std::string ReadText(const std::string& path) {
   return text.str();
 }
 
+// The named top-level sections of a YAML file, re-emitted: a stage key that
+// ignores the sections (and comments) the stage does not read.
+std::string SectionsText(const std::string& path, const std::vector<std::string>& sections) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    YAML::Emitter out;
+    out << YAML::BeginMap;
+    for (const std::string& s : sections)
+      if (root[s]) out << YAML::Key << s << YAML::Value << root[s];
+    out << YAML::EndMap;
+    return out.c_str();
+  } catch (const YAML::Exception&) {
+    return ReadText(path);  // loaded before, so this does not happen; the whole text is a safe key
+  }
+}
+
+
 // Thumbnails kept with the tracking stage, so that a rerun that reuses it
 // still shows them in the report.
 void SaveThumbnails(const std::vector<Thumbnail>& thumbs, const fs::path& dir) {
@@ -456,7 +474,7 @@ int Run(const RunArgs& args) {
   config::Experiment work = e;
   if (e.simulate && e.simulate->render) {
     const fs::path rec = out_dir / "recording";
-    const std::string key = StageKey({config_text}, {});
+    const std::string key = StageKey({SectionsText(path, {"unit", "rig", "data"})}, {});
     if (stages.Done("simulate", key) && fs::exists(rec / "recording.yaml")) {
       std::cout << "simulate: reusing the recording in " << rec.string() << " (config unchanged; --fresh redoes it)\n";
     } else {

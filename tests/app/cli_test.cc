@@ -246,6 +246,32 @@ TEST(AppCli, RunSaysWhenThereAreTooFewSamplesToValidate) {
   EXPECT_NE(o.output.find("not validated: 200 samples cannot fill 1000 folds"), std::string::npos) << o.output;
 }
 
+// A rerun reuses the rendered recording and the tracked samples while their
+// inputs are unchanged; --fresh and a changed config redo them. (12
+// configurations are too few for 52 parameters: each run stops after tracking
+// with status 1, which is enough here.)
+TEST(AppCli, RunReusesFinishedStages) {
+  TempDir dir;
+  std::string config = Slurp(kSource + "/samples/default.yaml");
+  config.replace(config.find("      count: 60"), 15, "      count: 12");
+  const std::string path = dir.Write("short.yaml", config);
+  const std::string run = "run '" + path + "' --out '" + (dir / "out") + "'";
+  const Outcome first = RunAutocal(run);
+  EXPECT_EQ(first.exit_code, 1) << first.output;
+  EXPECT_NE(first.output.find("wrote a recording"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("samples written to"), std::string::npos) << first.output;
+  const Outcome again = RunAutocal(run);
+  EXPECT_EQ(again.exit_code, 1) << again.output;
+  EXPECT_NE(again.output.find("simulate: reusing the recording"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("track: reusing"), std::string::npos) << again.output;
+  const Outcome fresh = RunAutocal(run + " --fresh");
+  EXPECT_EQ(fresh.output.find("reusing"), std::string::npos) << fresh.output;
+  dir.Write("short.yaml", config + "\ntracker: {min_detections: 4}\n");  // the tracker's settings changed
+  const Outcome changed = RunAutocal(run);
+  EXPECT_NE(changed.output.find("simulate: reusing the recording"), std::string::npos) << changed.output;
+  EXPECT_EQ(changed.output.find("track: reusing"), std::string::npos) << changed.output;
+}
+
 TEST(AppCli, TaskSpaceRunFromPhi0FailsWithTheCollapse) {
   TempDir dir;
   const Outcome o = RunAutocal("run '" + kSource + "/samples/paper_planar.yaml' --residual task --out '" +
