@@ -465,7 +465,6 @@ int Run(const RunArgs& args) {
     return kBadInput;
   }
   const Stages stages(out_dir.string(), args.fresh);
-  const std::string config_text = ReadText(path);
   const model::Rig* truth = e.simulate ? &e.simulate->truth : nullptr;
   std::string werr;
 
@@ -498,7 +497,7 @@ int Run(const RunArgs& args) {
   if (work.recording) {
     origin = (out_dir / "samples.csv").string();
     const config::RecordingFiles& f = *work.recording;
-    const std::string key = StageKey({config_text, ReadText(work.path)},
+    const std::string key = StageKey({SectionsText(path, {"rig", "data", "tracker"}), ReadText(work.path)},
                                      {f.left_video, f.right_video, f.left_timestamps, f.right_timestamps, f.joint_log});
     const fs::path keep = out_dir / ".stages" / "track.files";  // the summary and thumbnails
     config::InputError error;
