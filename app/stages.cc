@@ -25,15 +25,19 @@ std::string StageKey(const std::vector<std::string>& texts, const std::vector<st
   std::uint64_t h = 14695981039346656037ull;
   Mix(AUTOCAL_VERSION, &h);
   for (const std::string& t : texts) Mix(t, &h);
-  for (const std::string& f : files) {
+  // The running binary too: a rebuilt autocal redoes its stages.
+  std::vector<std::string> all = files;
+  all.push_back("/proc/self/exe");
+  for (const std::string& f : all) {
     std::error_code ec;
     std::ostringstream stat;
     stat << f << ":";
-    const auto size = fs::file_size(f, ec);
+    const fs::path real = fs::canonical(f, ec);
+    const auto size = ec ? 0 : fs::file_size(real, ec);
     if (ec) {
       stat << "missing";
     } else {
-      stat << size << ":" << fs::last_write_time(f, ec).time_since_epoch().count();
+      stat << size << ":" << fs::last_write_time(real, ec).time_since_epoch().count();
     }
     Mix(stat.str(), &h);
   }

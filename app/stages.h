@@ -1,5 +1,5 @@
 // Reuse of finished stages of `autocal run`: a stage's key is a hash of its
-// inputs (config text, input files' sizes and times, the autocal version); a
+// inputs (config text, input files' sizes and times, the autocal binary's); a
 // stage whose stamp in <out>/.stages/ holds the same key is not redone.
 #pragma once
 

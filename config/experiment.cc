@@ -427,7 +427,8 @@ void ParseTracker(const YAML::Node& node, Experiment* e) {
             {"settle_tolerance", "settle_time", "settle_margin", "max_log_gap", "pair_tolerance", "background",
              "background_frames", "learning_time", "max_buffered_frames", "cue", "bright_threshold",
              "contrast_threshold", "min_area", "max_area", "min_fill", "max_elongation", "hue", "min_saturation",
-             "min_value", "silhouette_direction", "silhouette_radius", "min_quality", "still_radius",
+             "min_value", "silhouette_direction", "silhouette_radius", "refine", "max_outline_gap", "circle_switch", "min_quality",
+             "still_radius",
              "min_detections", "min_found_fraction", "max_spread"});
   tracker::Options& o = e->tracker;
   const OptionalKeys k{node, "tracker"};
@@ -470,6 +471,13 @@ void ParseTracker(const YAML::Node& node, Experiment* e) {
     o.silhouette_dx = d[0], o.silhouette_dy = d[1];
   }
   k.Num("silhouette_radius", &o.silhouette_radius);
+  if (node["refine"]) {
+    const std::string r = String(node["refine"], "tracker.refine");
+    if (!tracker::ParseRefine(r, &o.refine))
+      Fail(node["refine"], "tracker.refine must be circle or centroid" + DidYouMean(r, {"circle", "centroid"}) + ".");
+  }
+  k.Num("max_outline_gap", &o.max_outline_gap);
+  k.Num("circle_switch", &o.circle_switch);
   k.Num("min_quality", &o.min_quality);
   k.Num("still_radius", &o.still_radius);
   k.Int("min_detections", &o.min_detections, 1, 100000);

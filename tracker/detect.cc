@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 namespace autocal::tracker {
@@ -14,6 +15,7 @@ const char* VerdictName(Verdict verdict) {
     case Verdict::kNoCandidate: return "no tip-shaped blob";
     case Verdict::kAtBorder: return "at the image border";
     case Verdict::kLowQuality: return "low quality";
+    case Verdict::kCovered: return "rim partly covered";
     case Verdict::kMoving: return "not at the still tip";
     case Verdict::kAmbiguous: return "two still tips";
     case Verdict::kNoBackground: return "no background";
@@ -42,6 +44,67 @@ bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& bo
   *u = sx / sum;
   *v = sy / sum;
   return true;
+}
+
+// The centre of the tip's outline: sub-pixel crossings of `level` between
+// 4-neighbours in `box`, a least-squares circle through them (Kåsa), refitted
+// without the crossings off the circle (where something crosses the disc or
+// touches the tip). Unlike the intensity centroid, a brighter surface next to
+// the tip does not pull it. `gap` is the widest arc (rad) of the circle without
+// a crossing on it: a thin pointer across the disc interrupts the outline for
+// about 60° in the default recording, an arm link over the rim for 140° and
+// more. Returns false when too few crossings remain.
+bool CircleCentre(const cv::Mat& grey, const cv::Rect& box, double level, double* u, double* v, double* gap) {
+  std::vector<cv::Point2d> edge;
+  auto at = [&](int x, int y) { return static_cast<double>(grey.at<uchar>(y, x)); };
+  for (int y = box.y; y < box.y + box.height; ++y)
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      const double a = at(x, y);
+      if (x + 1 < box.x + box.width) {
+        const double b = at(x + 1, y);
+        if ((a >= level) != (b >= level)) edge.emplace_back(x + (a - level) / (a - b), y);
+      }
+      if (y + 1 < box.y + box.height) {
+        const double b = at(x, y + 1);
+        if ((a >= level) != (b >= level)) edge.emplace_back(x, y + (a - level) / (a - b));
+      }
+    }
+  std::vector<char> keep(edge.size(), 1);
+  double cx = 0, cy = 0, r = 0;
+  for (int round = 0; round < 4; ++round) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < edge.size(); ++i) {
+      if (!keep[i]) continue;
+      const Eigen::Vector3d row(edge[i].x, edge[i].y, 1);
+      A += row * row.transpose();
+      b -= row * (edge[i].x * edge[i].x + edge[i].y * edge[i].y);
+      ++n;
+    }
+    if (n < 8) return false;
+    const Eigen::Vector3d d = A.ldlt().solve(b);
+    cx = -d[0] / 2, cy = -d[1] / 2;
+    const double r2 = cx * cx + cy * cy - d[2];
+    if (!(r2 > 0)) return false;
+    r = std::sqrt(r2);
+    bool changed = false;
+    for (size_t i = 0; i < edge.size(); ++i) {
+      const bool in = std::abs(std::hypot(edge[i].x - cx, edge[i].y - cy) - r) <= 0.35;
+      changed = changed || in != static_cast<bool>(keep[i]);
+      keep[i] = in;
+    }
+    if (!changed) break;
+  }
+  *u = cx, *v = cy;
+  // The outline's largest gap: the widest arc without a crossing on the circle.
+  std::vector<double> angles;
+  for (size_t i = 0; i < edge.size(); ++i)
+    if (keep[i]) angles.push_back(std::atan2(edge[i].y - cy, edge[i].x - cx));
+  std::sort(angles.begin(), angles.end());
+  *gap = angles.empty() ? 2 * M_PI : angles.front() + 2 * M_PI - angles.back();
+  for (size_t i = 1; i < angles.size(); ++i) *gap = std::max(*gap, angles[i] - angles[i - 1]);
+  return angles.size() >= 8;
 }
 
 bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
@@ -129,7 +192,7 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
   };
   const cv::Rect frame_rect(0, 0, grey.cols, grey.rows);
-  int at_border = 0, low_quality = 0;
+  int at_border = 0, low_quality = 0, partly_covered = 0;
   // The silhouette cue has one candidate: the largest foreground component.
   int largest = 1;
   for (int i = 2; i < n; ++i)
@@ -192,6 +255,18 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
     }
     Tip tip;
     if (!c.rejected && !Centroid(contrast, region, box, &tip.u, &tip.v)) c.rejected = "no contrast";
+    if (!c.rejected && o.cue == Cue::kBright && o.refine == Refine::kCircle) {
+      // The outline at a level between the tip's peak and the bright threshold.
+      double peak_grey = 0;
+      cv::minMaxLoc(grey(box), nullptr, &peak_grey, nullptr, nullptr, region);
+      const double level = peak_grey - 0.35 * (peak_grey - o.bright_threshold);
+      double gap = 0, cu = 0, cv = 0;
+      if (!CircleCentre(grey, box, level, &cu, &cv, &gap)) c.rejected = "no outline";
+      else if (gap > o.max_outline_gap * M_PI / 180) c.rejected = "rim covered", ++partly_covered;
+      // The centroid is the more precise of the two on a clean disc; where
+      // they disagree, something next to the tip pulls the centroid.
+      else if (std::hypot(cu - tip.u, cv - tip.v) > o.circle_switch) tip.u = cu, tip.v = cv;
+    }
     if (!c.rejected) {
       double peak = 0;
       cv::minMaxLoc(contrast(box), nullptr, &peak, nullptr, nullptr, region);
@@ -209,7 +284,10 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
     out.verdict = Verdict::kFound;
     out.tip = out.tips.front();
   } else {
-    out.verdict = at_border ? Verdict::kAtBorder : low_quality ? Verdict::kLowQuality : Verdict::kNoCandidate;
+    out.verdict = at_border        ? Verdict::kAtBorder
+                  : partly_covered ? Verdict::kCovered
+                  : low_quality    ? Verdict::kLowQuality
+                                   : Verdict::kNoCandidate;
   }
   return out;
 }

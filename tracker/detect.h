@@ -22,6 +22,7 @@ enum class Verdict {
   kNoCandidate,   // foreground, but nothing of a tip's size and shape (hidden, or cut)
   kAtBorder,      // the only tip-shaped blobs touch the image border: possibly cut off
   kLowQuality,    // the only tip-shaped blobs are below min_quality
+  kCovered,       // the only tip-shaped blobs have part of their rim covered (circle refinement)
   kMoving,        // tip-shaped blobs, none at the configuration's still tip (a moving object)
   kAmbiguous,     // two tip-shaped blobs stay still through the configuration
   kNoBackground,  // the segment's background could not be learned

@@ -22,6 +22,17 @@ bool ParseCue(const std::string& name, Cue* cue) {
   return false;
 }
 
+const char* RefineName(Refine refine) { return refine == Refine::kCircle ? "circle" : "centroid"; }
+
+bool ParseRefine(const std::string& name, Refine* refine) {
+  for (Refine r : {Refine::kCentroid, Refine::kCircle})
+    if (name == RefineName(r)) {
+      *refine = r;
+      return true;
+    }
+  return false;
+}
+
 bool Options::IsValid(std::string* error) const {
   auto fail = [&](const char* what) {
     if (error) *error = what;
@@ -46,6 +57,8 @@ bool Options::IsValid(std::string* error) const {
   if (!(silhouette_radius >= 0.5)) return fail("silhouette_radius must be at least 0.5 px");
   if (!(min_quality >= 0 && min_quality <= 1)) return fail("min_quality must lie in 0–1");
   if (!(still_radius > 0)) return fail("still_radius must be positive");
+  if (!(circle_switch >= 0)) return fail("circle_switch must be ≥ 0");
+  if (!(max_outline_gap > 0 && max_outline_gap <= 360)) return fail("max_outline_gap must lie in (0, 360] degrees");
   if (min_detections < 1) return fail("min_detections must be at least 1");
   if (!(min_found_fraction >= 0 && min_found_fraction <= 1)) return fail("min_found_fraction must lie in 0–1");
   if (!(max_spread > 0)) return fail("max_spread must be positive");

@@ -8,6 +8,15 @@
 
 namespace autocal::tracker {
 
+// How a bright tip's blob is refined to sub-pixel.
+enum class Refine {
+  kCentroid,  // intensity-weighted centroid of the contrast (rim included)
+  kCircle,    // also a circle fitted to the sub-pixel outline: it rejects a tip whose rim is covered, and
+              // replaces the centroid where a bright surface next to the tip pulls the centroid away
+};
+const char* RefineName(Refine refine);
+bool ParseRefine(const std::string& name, Refine* refine);
+
 // How the tip is told apart from the rest of the foreground.
 enum class Cue {
   kBright,      // the brightest compact blob (a lit or retro-reflective ball)
@@ -43,6 +52,9 @@ struct Options {
   int min_saturation = 80, min_value = 80;  // colour cue, 0–255
   double silhouette_dx = 0, silhouette_dy = -1;  // silhouette cue: image direction of the tip
   double silhouette_radius = 3;   // px around the extremal point averaged for the tip
+  Refine refine = Refine::kCircle;  // bright cue; the other cues use the centroid
+  double circle_switch = 0.15;    // px: circle refinement keeps the centroid unless the circle's centre is further
+  double max_outline_gap = 100;   // degrees: circle refinement rejects a tip whose outline misses a wider arc
   double min_quality = 0.25;      // detections of lower quality are rejected
   double still_radius = 1.0;      // px: the tip stays within this through a settled configuration
 

@@ -28,7 +28,7 @@ constexpr int kFrames = 30;                  // 3 s
 constexpr double kStillBegin = 1.0, kStillEnd = 2.0;  // the arm is settled
 const cv::Point2d kTip(40.3, 30.6);
 
-enum class Shape { kBrightDisc, kRedDisc, kBar };
+enum class Shape { kBrightDisc, kRedDisc, kBar, kDiscBesideBrightBar, kDiscRimCovered };
 
 class Synthetic : public ::testing::Test {
  protected:
@@ -50,10 +50,25 @@ class Synthetic : public ::testing::Test {
     cv::GaussianBlur(bg, bg, cv::Size(5, 5), 1.5);
     cv::Mat frame = bg.clone();
     if (t >= kStillBegin && t <= kStillEnd) {
-      constexpr int kShift = 4, kScale = 1 << kShift;
-      const cv::Point c(static_cast<int>(std::lround(kTip.x * kScale)), static_cast<int>(std::lround(kTip.y * kScale)));
-      if (shape == Shape::kBrightDisc) cv::circle(frame, c, 3 * kScale, cv::Scalar::all(255), cv::FILLED, cv::LINE_AA, kShift);
-      if (shape == Shape::kRedDisc) cv::circle(frame, c, 3 * kScale, cv::Scalar(30, 30, 230), cv::FILLED, cv::LINE_AA, kShift);
+      if (shape == Shape::kDiscBesideBrightBar)  // a lit link just behind the tip, touching it
+        cv::rectangle(frame, cv::Rect(static_cast<int>(kTip.x + 2.5), 10, 12, 50), cv::Scalar::all(190), cv::FILLED);
+      if (shape != Shape::kBar) {
+        // An exact disc of radius 3 px: each pixel's coverage measured on a
+        // 16×16 grid (OpenCV's LINE_AA circles are not exact enough here).
+        const cv::Scalar colour = shape == Shape::kRedDisc ? cv::Scalar(30, 30, 230) : cv::Scalar::all(255);
+        for (int y = 0; y < kH; ++y)
+          for (int x = 0; x < kW; ++x) {
+            int in = 0;
+            for (int j = 0; j < 16; ++j)
+              for (int i = 0; i < 16; ++i)
+                in += std::hypot(x - 0.5 + (i + 0.5) / 16 - kTip.x, y - 0.5 + (j + 0.5) / 16 - kTip.y) <= 3.0;
+            if (!in) continue;
+            cv::Vec3b& p = frame.at<cv::Vec3b>(y, x);
+            for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(p[c] + (colour[c] - p[c]) * in / 256.0);
+          }
+      }
+      if (shape == Shape::kDiscRimCovered)  // a dark link in front, over the disc's right side
+        cv::rectangle(frame, cv::Rect(static_cast<int>(kTip.x + 1.7), 10, 12, 50), cv::Scalar::all(40), cv::FILLED);
       if (shape == Shape::kBar) cv::rectangle(frame, cv::Rect(38, 30, 5, kH - 30), cv::Scalar::all(20), cv::FILLED);
     } else {
       const int x = static_cast<int>(10 + 25 * t) % kW;
@@ -170,6 +185,35 @@ TEST_F(Synthetic, EveryBackgroundMethodFindsTheTip) {
     // CNT's background is the least exact near the tip (measured 0.15 px off).
     ExpectTipAt(TrackOk(files, o), kTip, m == BackgroundMethod::kCnt ? 0.25 : 0.1);
   }
+}
+
+// A bright surface touching the tip pulls the intensity centroid towards it;
+// the circle fitted to the tip's outline much less.
+TEST_F(Synthetic, CircleRefinementResistsABrightNeighbour) {
+  const RecordingFiles files = Make(Shape::kDiscBesideBrightBar);
+  Options centroid;
+  centroid.refine = Refine::kCentroid;
+  const TrackResult pulled = TrackOk(files, centroid);
+  ASSERT_EQ(pulled.samples.size(), 1u);
+  const double bias = pulled.samples[0].sample.u_left - kTip.x;
+  std::printf("tip beside a bright bar: centroid off by %.3f px", bias);
+  EXPECT_GT(bias, 0.5);  // the case the circle is for
+  const TrackResult circle = TrackOk(files, Options());
+  ASSERT_EQ(circle.samples.size(), 1u);
+  std::printf(", circle by %.3f px\n", circle.samples[0].sample.u_left - kTip.x);
+  // The outline on the bright side sits a little further out (measured 0.16 px).
+  ExpectTipAt(circle, kTip, 0.2);
+}
+
+// Part of the rim covered: the tip is rejected, not estimated from the rest.
+TEST_F(Synthetic, ATipWithItsRimCoveredGivesNoSample) {
+  Options o;
+  o.max_elongation = 2;  // let the cut disc pass the shape test: the outline's gap must reject it
+  const TrackResult r = TrackOk(Make(Shape::kDiscRimCovered), o);
+  EXPECT_TRUE(r.samples.empty());
+  EXPECT_GT(r.stats.left.verdicts[static_cast<int>(Verdict::kCovered)], 0);
+  ASSERT_EQ(r.stats.dropped.size(), 1u);
+  EXPECT_NE(r.stats.dropped[0].find("rim partly covered"), std::string::npos) << r.stats.dropped[0];
 }
 
 TEST_F(Synthetic, ColourCue) {
