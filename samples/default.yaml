@@ -1,8 +1,9 @@
 # The built-in default experiment: a short simulated recording of the rig of
 # samples/stereo_arm6.yaml (a PUMA 560 in front of a verging stereo head with two
-# distorted 640×480 cameras), small enough to simulate, track and calibrate in
-# well under a minute. `autocal simulate samples/default.yaml --out DIR` renders
-# it; DIR/recording.yaml is then the config of that recording, as for a real one.
+# distorted 640×480 cameras), small enough to simulate, track, calibrate and
+# validate in well under a minute: `autocal run` with no argument runs it (about
+# 30 s). `autocal simulate samples/default.yaml --out DIR` only renders it;
+# DIR/recording.yaml is then the config of that recording, as for a real one.
 #
 # Arm: the published PUMA 560 nominal D-H table (d = 0.672, 0, 0.15005, 0.4318,
 # 0, 0 m; a = 0, 0.4318, 0.0203, 0, 0, 0 m; α = π/2, 0, −π/2, π/2, −π/2, 0), with
