@@ -15,24 +15,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tests/common/cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string output;
-};
-
-Outcome RunAutocal(const std::string& args) {
-  FILE* pipe = popen(("'" + std::string(AUTOCAL_BINARY) + "' " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using autocal::testing::Outcome;
+using autocal::testing::RunAutocal;
 
 constexpr int kFrames = 6;
 
@@ -47,12 +37,17 @@ class BadRecording : public ::testing::Test {
     Write("left_frames.csv", Stamps(kFrames));
     Write("right_frames.csv", Stamps(kFrames));
     Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.2,0,0,0\n0.4,0,0,0\n0.6,0,0,0\n");
-    Write("config.yaml", R"(name: tiny
-rig:
-  arm:
-    - {convention: dh, a: 1.0, free: [a]}
-    - {convention: dh, a: 0.5, free: [theta_off]}
-  head:
+    Write("config.yaml", Config(1));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A rig of `joints` joints with 64×48 cameras, and data.recording naming
+  // the files of the fixture.
+  static std::string Config(int joints) {
+    std::string arm = "    - {convention: dh, a: 1.0, free: [a]}\n";
+    for (int j = 1; j <= joints; ++j)
+      arm += "    - {convention: dh, a: 0.5" + std::string(j == joints ? ", free: [theta_off]" : "") + "}\n";
+    return "name: tiny\nrig:\n  arm:\n" + arm + R"(  head:
     - {convention: dh}
     - {convention: dh, a: 0.2}
     - {convention: dh}
@@ -63,10 +58,8 @@ rig:
 data:
   recording: {left_video: left.avi, right_video: right.avi, left_timestamps: left_frames.csv,
               right_timestamps: right_frames.csv, joint_log: joints.csv}
-)");
+)";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
   static std::string Stamps(int frames, double dt = 0.1) {
     std::string s = "t,frame\n";
     for (int f = 0; f < frames; ++f) s += std::to_string(f * dt) + "," + std::to_string(f) + "\n";
@@ -176,25 +169,7 @@ TEST_F(BadRecording, LogThatDoesNotCoverTheVideos) {
 
 TEST_F(BadRecording, LogWithTheWrongNumberOfJoints) {
   Write("joints.csv", "t,joint_1,joint_2,cam_right,cam_left\n0,0,0,0,0\n");  // fine: extra columns are ignored
-  Write("config.yaml", std::string(R"(name: tiny
-rig:
-  arm:
-    - {convention: dh, a: 1.0, free: [a]}
-    - {convention: dh, a: 0.5}
-    - {convention: dh, a: 0.5}
-    - {convention: dh, a: 0.5, free: [theta_off]}
-  head:
-    - {convention: dh}
-    - {convention: dh, a: 0.2}
-    - {convention: dh}
-    - {convention: dh}
-  cameras:
-    left: {dimensions: 2, width: 64, height: 48, f: 50}
-    right: {dimensions: 2, width: 64, height: 48, f: 50}
-data:
-  recording: {left_video: left.avi, right_video: right.avi, left_timestamps: left_frames.csv,
-              right_timestamps: right_frames.csv, joint_log: joints.csv}
-)"));
+  Write("config.yaml", Config(3));
   ExpectRejected({Path("joints.csv") + ":1: missing column 'joint_3'"});
 }
 

@@ -9,27 +9,16 @@
 #include <sstream>
 #include <sys/wait.h>
 
+#include "tests/common/cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 const std::string kBinary = AUTOCAL_BINARY;
 const std::string kSource = AUTOCAL_SOURCE_DIR;
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
-
-Outcome RunAutocal(const std::string& args) {
-  const std::string cmd = "'" + kBinary + "' " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using autocal::testing::Outcome;
+using autocal::testing::RunAutocal;
 
 class TempDir {
  public:
