@@ -110,6 +110,13 @@ class Plot {
   std::string xlabel_, ylabel_;
 };
 
+// Pixels for sized (video) cameras; the paper's one-dimensional cameras
+// measure in image-plane units.
+std::string ImageUnit(const ReportInput& in) {
+  const model::RigLayout& l = in.result.rig.layout;
+  return l.left.width > 0 && l.right.width > 0 ? "px" : "image units";
+}
+
 struct Residuals {
   std::vector<Eigen::Vector4d> per_sample;  // u_left v_left u_right v_right, predicted − measured
   std::vector<double> coordinates;          // every coordinate (v only for 2-D cameras)
@@ -132,12 +139,12 @@ Residuals ComputeResiduals(const ReportInput& in) {
 }
 
 cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
-  Plot plot(760, 320, "Residual per configuration (|predicted - measured|, px)");
+  Plot plot(760, 320, "Residual per configuration (|predicted - measured|, " + ImageUnit(in) + ")");
   double top = 0;
   for (const auto& r : res.per_sample) top = std::max({top, r.head<2>().norm(), r.tail<2>().norm()});
   for (const auto& h : in.validation.held_out) top = std::max({top, h.residual.head<2>().norm(), h.residual.tail<2>().norm()});
   plot.X(-0.5, std::max<double>(res.per_sample.size(), 1) - 0.5, "configuration (sample row)");
-  plot.Y(0, top * 1.1 + 1e-12, "px");
+  plot.Y(0, top * 1.1 + 1e-12, ImageUnit(in));
   plot.Axes(true);
   if (std::isfinite(in.result.sigma)) {
     const int y = plot.At(0, in.result.sigma * std::sqrt(2.0)).y;
@@ -172,7 +179,7 @@ cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res) {
   }
   const double n = static_cast<double>(res.coordinates.size());
   const double peak = std::max<double>(*std::max_element(count.begin(), count.end()), n * kWidth / std::sqrt(2 * M_PI));
-  plot.X(kLo, kHi, "residual / sigma (sigma = " + Fmt(sigma) + " px)");
+  plot.X(kLo, kHi, "residual / sigma (sigma = " + Fmt(sigma) + " " + ImageUnit(in) + ")");
   plot.Y(0, peak * 1.15 + 1, "count");
   plot.Axes();
   for (int b = 0; b < kBins; ++b) {
@@ -331,7 +338,8 @@ std::vector<std::pair<std::string, double>> Weakest(const solver::CalibrationRes
 std::string ShortSummary(const ReportInput& in) {
   const auto& r = in.result;
   std::ostringstream s;
-  s << "status: " << solver::StatusName(r.status) << "; RMS " << Fmt(r.rms, 4) << " px over " << in.samples.size()
+  s << "status: " << solver::StatusName(r.status) << "; RMS " << Fmt(r.rms, 4) << " " << ImageUnit(in) << " over "
+    << in.samples.size()
     << " samples (sigma-hat " << Fmt(r.sigma, 4) << ")\n";
   s << "validation: " << in.validation.message << "\n";
   if (std::isfinite(in.validation.median_tip))
@@ -377,7 +385,9 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   md << "# autocal: " << in.name << "\n\n";
   md << "Config: `" << in.config_path << "`\n\n";
   md << "- **Status:** " << solver::StatusName(r.status) << " — " << r.message << "\n";
-  md << "- **Fit:** RMS " << Fmt(r.rms, 4) << " px, σ̂ " << Fmt(r.sigma, 4) << " px, " << r.num_residuals
+  const std::string unit = ImageUnit(in);
+  md << "- **Fit:** RMS " << Fmt(r.rms, 4) << " " << unit << ", σ̂ " << Fmt(r.sigma, 4) << " " << unit << ", "
+     << r.num_residuals
      << " residuals, " << r.free.size() << " free parameters, " << r.iterations << " iterations\n";
   md << "- **Validation:** " << in.validation.message << "\n";
   if (std::isfinite(in.validation.median_tip))
@@ -426,7 +436,8 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   html << "<h1>autocal: " << Html(in.name) << "</h1>\n<p>Config: <code>" << Html(in.config_path) << "</code></p>\n";
   html << "<p class=\"" << (r.IsSolutionUsable() ? "ok" : "bad") << "\"><b>" << solver::StatusName(r.status)
        << "</b>: " << Html(r.message) << "</p>\n";
-  html << "<ul><li>RMS " << Fmt(r.rms, 4) << " px, σ̂ " << Fmt(r.sigma, 4) << " px over " << in.samples.size()
+  html << "<ul><li>RMS " << Fmt(r.rms, 4) << " " << unit << ", σ̂ " << Fmt(r.sigma, 4) << " " << unit << " over "
+       << in.samples.size()
        << " samples, " << r.free.size() << " free parameters</li>\n<li class=\""
        << (in.validation.generalises ? "ok" : "bad") << "\">" << Html(in.validation.message) << "</li>\n<li>"
        << Html(in.identifiability.message) << "</li></ul>\n";

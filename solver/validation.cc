@@ -115,8 +115,9 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
   out.generalises = out.failed_folds == 0 && std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * full.sigma;
   std::ostringstream m;
   m.precision(3);
-  m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << " px RMS against the fit's σ̂ "
-    << full.sigma;
+  const bool sized = full.rig.layout.left.width > 0 && full.rig.layout.right.width > 0;
+  m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << (sized ? " px" : " image units")
+    << " RMS against the fit's σ̂ " << full.sigma;
   if (out.failed_folds) m << "; " << out.failed_folds << " folds did not converge";
   m << (out.generalises ? ": the calibration generalises." : ": the calibration does NOT generalise (held-out error over "
                                                                + std::to_string(v.generalise_ratio).substr(0, 3) + "× σ̂).");
