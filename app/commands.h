@@ -1,10 +1,14 @@
-// The subcommands of `autocal` (DESIGN.md §5). Each returns the process exit
-// status: 0 success, 1 the job ran but failed its own quality test, 2 bad usage
-// or bad input. Only app/ prints.
+// The subcommands of `autocal` (DESIGN.md §5), each a short composition of the
+// stages in app/pipeline.h. Each returns an Outcome; main() turns it into the
+// exit status (0 success, 1 the job ran but failed its own quality test, 2 bad
+// usage or bad input) through Console::Finish. Only the console prints.
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "app/console.h"
+#include "app/outcome.h"
 
 namespace autocal::app {
 
@@ -14,40 +18,40 @@ struct RunArgs {
   std::string residual;  // "", "image" or "task": overrides solver.residual
   bool fresh = false;    // redo every stage, even when its inputs are unchanged
 };
-int Run(const RunArgs& args);
+Outcome Run(const RunArgs& args, const Console& console);
 
 struct CalibrateArgs {
   std::string config, samples, out, residual;
 };
-int Calibrate(const CalibrateArgs& args);
+Outcome Calibrate(const CalibrateArgs& args, const Console& console);
 
 struct SimulateArgs {
   std::string config, out;
   bool samples_only = false;
   bool force = false;  // overwrite an earlier recording in `out`
 };
-int Simulate(const SimulateArgs& args);
+Outcome Simulate(const SimulateArgs& args, const Console& console);
 
 struct PredictArgs {
   std::string result, samples, out;
 };
-int Predict(const PredictArgs& args);
+Outcome Predict(const PredictArgs& args, const Console& console);
 
 struct TrackArgs {
   std::string config, out, overlay, backgrounds;
 };
-int Track(const TrackArgs& args);
+Outcome Track(const TrackArgs& args, const Console& console);
 
 struct CheckArgs {
   std::string config, samples, residual;
 };
-int Check(const CheckArgs& args);
+Outcome Check(const CheckArgs& args, const Console& console);
 
 struct ExportArgs {
   std::string result, out;
   std::vector<double> head_angles;  // cam_right, cam_left; empty: no camera poses
 };
-int Export(const ExportArgs& args);
+Outcome Export(const ExportArgs& args, const Console& console);
 
 // The config `autocal run` uses without an argument.
 std::string DefaultConfig();

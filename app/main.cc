@@ -1,7 +1,9 @@
 // autocal: calibrate a robot arm and its stereo head together, without a target
 // (Bennett, Geiger & Hollerbach 1991). This file only parses the command line;
 // app/commands.cc does the work.
+#include <exception>
 #include <iostream>
+#include <new>
 
 #include <CLI/CLI.hpp>
 
@@ -89,17 +91,26 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;
   }
+  // The one place an outcome becomes the exit status. Anything thrown is a
+  // bug or the machine running out: it fails the job (1) with a sentence,
+  // never a signal.
+  const Console console;
   try {
-    if (*run_cmd) return Run(run);
-    if (*cal_cmd) return Calibrate(cal);
-    if (*sim_cmd) return Simulate(sim);
-    if (*pred_cmd) return Predict(pred);
-    if (*check_cmd) return Check(check);
-    if (*exp_cmd) return Export(exp);
-    if (*track_cmd) return Track(track);
+    Outcome outcome = Outcome::BadInput("no command given; see autocal --help.");
+    if (*run_cmd) outcome = Run(run, console);
+    else if (*cal_cmd) outcome = Calibrate(cal, console);
+    else if (*sim_cmd) outcome = Simulate(sim, console);
+    else if (*pred_cmd) outcome = Predict(pred, console);
+    else if (*check_cmd) outcome = Check(check, console);
+    else if (*exp_cmd) outcome = Export(exp, console);
+    else if (*track_cmd) outcome = Track(track, console);
+    return console.Finish(outcome);
   } catch (const autocal::InternalError& e) {
-    std::cerr << e.what() << "\n";
-    return 3;
+    return console.Finish(Outcome::Failed(e.what()));
+  } catch (const std::bad_alloc&) {
+    return console.Finish(Outcome::Failed("out of memory; the input is too large for this machine."));
+  } catch (const std::exception& e) {
+    return console.Finish(Outcome::Failed(std::string("internal error (a bug in autocal, please report it): ") +
+                                          e.what()));
   }
-  return 2;
 }

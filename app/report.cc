@@ -110,11 +110,18 @@ class Plot {
   std::string xlabel_, ylabel_;
 };
 
-// Pixels for sized (video) cameras; the paper's one-dimensional cameras
-// measure in image-plane units.
-std::string ImageUnit(const ReportInput& in) {
-  const model::RigLayout& l = in.result.rig.layout;
-  return l.left.width > 0 && l.right.width > 0 ? "px" : "image units";
+std::string ImageUnit(const ReportInput& in) { return model::ImageUnit(in.result.rig.layout); }
+
+// The fit in image units (what the plots and validation use) and, after a
+// task-space fit, the residual that was solved in the config's unit.
+std::string FitFigures(const ReportInput& in, const std::string& sigma_name) {
+  const auto& r = in.result;
+  std::ostringstream s;
+  s << "RMS " << Fmt(r.image_rms, 4) << " " << ImageUnit(in) << ", " << sigma_name << " " << Fmt(r.image_sigma, 4)
+    << " " << ImageUnit(in);
+  if (r.residual == model::ResidualKind::kTask)
+    s << " (solved in task space: RMS " << Fmt(r.rms, 4) << " " << in.unit << ")";
+  return s.str();
 }
 
 struct Residuals {
@@ -146,8 +153,8 @@ cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
   plot.X(-0.5, std::max<double>(res.per_sample.size(), 1) - 0.5, "configuration (sample row)");
   plot.Y(0, top * 1.1 + 1e-12, ImageUnit(in));
   plot.Axes(true);
-  if (std::isfinite(in.result.sigma)) {
-    const int y = plot.At(0, in.result.sigma * std::sqrt(2.0)).y;
+  if (std::isfinite(in.result.image_sigma)) {
+    const int y = plot.At(0, in.result.image_sigma * std::sqrt(2.0)).y;
     for (int x = plot.area().x; x < plot.area().br().x; x += 8) cv::line(plot.img, {x, y}, {x + 4, y}, kAccent, 1);
   }
   for (size_t i = 0; i < res.per_sample.size(); ++i) {
@@ -167,7 +174,7 @@ cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
 
 cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res) {
   Plot plot(560, 320, "Residuals against the noise model N(0, sigma^2)");
-  const double sigma = in.result.sigma > 0 ? in.result.sigma : 1;
+  const double sigma = in.result.image_sigma > 0 ? in.result.image_sigma : 1;
   constexpr int kBins = 32;
   constexpr double kLo = -4, kHi = 4, kWidth = (kHi - kLo) / kBins;
   std::vector<int> count(kBins, 0);
@@ -338,9 +345,8 @@ std::vector<std::pair<std::string, double>> Weakest(const solver::CalibrationRes
 std::string ShortSummary(const ReportInput& in) {
   const auto& r = in.result;
   std::ostringstream s;
-  s << "status: " << solver::StatusName(r.status) << "; RMS " << Fmt(r.rms, 4) << " " << ImageUnit(in) << " over "
-    << in.samples.size()
-    << " samples (sigma-hat " << Fmt(r.sigma, 4) << ")\n";
+  s << "status: " << solver::StatusName(r.status) << "; " << FitFigures(in, "sigma-hat") << ", over "
+    << in.samples.size() << " samples\n";
   s << "validation: " << in.validation.message << "\n";
   if (std::isfinite(in.validation.median_tip))
     s << "held-out tip error (arm model vs triangulated): median " << Fmt(in.validation.median_tip) << " " << in.unit
@@ -386,9 +392,8 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   md << "Config: `" << in.config_path << "`\n\n";
   md << "- **Status:** " << solver::StatusName(r.status) << " — " << r.message << "\n";
   const std::string unit = ImageUnit(in);
-  md << "- **Fit:** RMS " << Fmt(r.rms, 4) << " " << unit << ", σ̂ " << Fmt(r.sigma, 4) << " " << unit << ", "
-     << r.num_residuals
-     << " residuals, " << r.free.size() << " free parameters, " << r.iterations << " iterations\n";
+  md << "- **Fit:** " << FitFigures(in, "σ̂") << ", " << r.num_image_residuals << " image residuals, "
+     << r.free.size() << " free parameters, " << r.iterations << " iterations\n";
   md << "- **Validation:** " << in.validation.message << "\n";
   if (std::isfinite(in.validation.median_tip))
     md << "- **Held-out tip error** (arm model against the tip triangulated from the held-out images): median " << Fmt(in.validation.median_tip) << " " << in.unit << ", 95 % "
@@ -436,8 +441,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   html << "<h1>autocal: " << Html(in.name) << "</h1>\n<p>Config: <code>" << Html(in.config_path) << "</code></p>\n";
   html << "<p class=\"" << (r.IsSolutionUsable() ? "ok" : "bad") << "\"><b>" << solver::StatusName(r.status)
        << "</b>: " << Html(r.message) << "</p>\n";
-  html << "<ul><li>RMS " << Fmt(r.rms, 4) << " " << unit << ", σ̂ " << Fmt(r.sigma, 4) << " " << unit << " over "
-       << in.samples.size()
+  html << "<ul><li>" << Html(FitFigures(in, "σ̂")) << " over " << in.samples.size()
        << " samples, " << r.free.size() << " free parameters</li>\n<li class=\""
        << (in.validation.generalises ? "ok" : "bad") << "\">" << Html(in.validation.message) << "</li>\n<li>"
        << Html(in.identifiability.message) << "</li></ul>\n";

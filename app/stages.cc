@@ -46,20 +46,20 @@ std::string StageKey(const std::vector<std::string>& texts, const std::vector<st
   return out.str();
 }
 
-bool Stages::Done(const std::string& stage, const std::string& key) const {
+bool StageCache::Done(const std::string& stage, const std::string& key) const {
   if (fresh_) return false;
   std::ifstream in(fs::path(dir_) / stage);
   std::string stored;
   return in && std::getline(in, stored) && stored == key;
 }
 
-bool Stages::Finish(const std::string& stage, const std::string& key, std::string* error) const {
+bool StageCache::Finish(const std::string& stage, const std::string& key, std::string* error) const {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   return config::WriteFileAtomically((fs::path(dir_) / stage).string(), key + "\n", error);
 }
 
-void Stages::Forget(const std::string& stage) const {
+void StageCache::Forget(const std::string& stage) const {
   std::error_code ec;
   fs::remove(fs::path(dir_) / stage, ec);
 }

@@ -8,9 +8,9 @@
 
 namespace autocal::app {
 
-class Stages {
+class StageCache {
  public:
-  Stages(std::string out_dir, bool fresh) : dir_(std::move(out_dir) + "/.stages"), fresh_(fresh) {}
+  StageCache(std::string out_dir, bool fresh) : dir_(std::move(out_dir) + "/.stages"), fresh_(fresh) {}
   // True when `stage` finished before with this key (and --fresh was not given).
   bool Done(const std::string& stage, const std::string& key) const;
   // Records that `stage` finished with this key; false with `error` on failure.

@@ -137,9 +137,9 @@ int main(int argc, char** argv) {
   const int draws = argc > 1 ? std::atoi(argv[1]) : 500;
   config::Experiment e;
   if (!bench::LoadSimulatedExperiment(argc, argv, 2, "stereo_arm6.yaml", &e)) return 2;
-  const model::Rig& truth = e.simulate->truth;
-  const double sigma = e.simulate->noise.sigma;
-  const auto& configs = e.simulate->configurations;
+  const model::Rig& truth = e.simulation()->truth;
+  const double sigma = e.simulation()->noise.sigma;
+  const auto& configs = e.simulation()->configurations;
   const auto heldout = sim::RandomVisibleConfigurations(truth, sim::ReadingRanges(configs), 200, 777, 20.0);
   const std::vector<int> free = e.rig.params.FreeIndices();
   const Eigen::VectorXd truth_x = FreeOf(truth, free);

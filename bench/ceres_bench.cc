@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   solver::CalibrationOptions options = e.calibration;
-  const std::vector<std::pair<double, double>> ranges = sim::ReadingRanges(e.simulate->configurations);
+  const std::vector<std::pair<double, double>> ranges = sim::ReadingRanges(e.simulation()->configurations);
   std::printf("stereo_arm6, %d free parameters, image-space residual, start = nominal rig, %d threads, "
               "function_tolerance %g, parameter_tolerance %g, max %d iterations\n",
               kFree, options.solver.num_threads, options.solver.function_tolerance,
@@ -184,8 +184,8 @@ int main(int argc, char** argv) {
   std::vector<int> sizes{1000, 10000};
   if (!quick) sizes.push_back(100000);
   for (int m : sizes) {
-    const auto configs = sim::RandomVisibleConfigurations(e.simulate->truth, ranges, m, 5, 20.0);
-    const auto samples = sim::VisibleSamples(sim::SimulateSamples(e.simulate->truth, configs, {0.3, 9}));
+    const auto configs = sim::RandomVisibleConfigurations(e.simulation()->truth, ranges, m, 5, 20.0);
+    const auto samples = sim::VisibleSamples(sim::SimulateSamples(e.simulation()->truth, configs, {0.3, 9}));
     const Outcome ours = SolveAutocal(e.rig, samples, options);
     const Outcome qr = SolveCeres(e.rig, samples, options.solver, ceres::DENSE_QR);
     const Outcome chol = SolveCeres(e.rig, samples, options.solver, ceres::DENSE_NORMAL_CHOLESKY);

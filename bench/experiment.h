@@ -18,7 +18,7 @@ inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char
     std::fprintf(stderr, "%s\n", error.Format().c_str());
     return false;
   }
-  if (!e->simulate) {
+  if (!e->simulation()) {
     std::fprintf(stderr, "%s: the bench needs a config with data.simulate.\n", path.c_str());
     return false;
   }

@@ -28,20 +28,20 @@ int main(int argc, char** argv) {
   const int count = argc > 1 ? std::atoi(argv[1]) : 12;
   config::Experiment e;
   if (!bench::LoadSimulatedExperiment(argc, argv, 2, "default.yaml", &e)) return 2;
-  std::vector<Eigen::VectorXd> configs(e.simulate->configurations.begin(),
-                                       e.simulate->configurations.begin() +
-                                           std::min<size_t>(count, e.simulate->configurations.size()));
+  std::vector<Eigen::VectorXd> configs(e.simulation()->configurations.begin(),
+                                       e.simulation()->configurations.begin() +
+                                           std::min<size_t>(count, e.simulation()->configurations.size()));
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "autocal_bench_render";
   std::filesystem::create_directories(dir);
   for (const std::string codec : {"MJPG", "FFV1"}) {
     for (bool blur : {true, false}) {
-      sim::RecordingOptions o = e.simulate->recording;
+      sim::RecordingOptions o = e.simulation()->recording;
       o.codec = codec;
       o.motion_blur = blur;
       sim::RecordingSummary summary;
       std::string err;
       const auto t0 = Clock::now();
-      if (!sim::WriteRecording(e.simulate->truth, configs, o, dir.string(), &summary, &err)) {
+      if (!sim::WriteRecording(e.simulation()->truth, configs, o, dir.string(), &summary, &err)) {
         std::fprintf(stderr, "%s\n", err.c_str());
         return 1;
       }

@@ -37,11 +37,11 @@ int main(int argc, char** argv) {
   if (!bench::LoadSimulatedExperiment(argc, argv, 2, "default.yaml", &e)) return 2;
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "autocal_bench_track";
   std::filesystem::create_directories(dir);
-  sim::RecordingOptions ro = e.simulate->recording;
+  sim::RecordingOptions ro = e.simulation()->recording;
   ro.codec = "MJPG";
   sim::RecordingSummary summary;
   std::string err;
-  if (!sim::WriteRecording(e.simulate->truth, e.simulate->configurations, ro, dir.string(), &summary, &err)) {
+  if (!sim::WriteRecording(e.simulation()->truth, e.simulation()->configurations, ro, dir.string(), &summary, &err)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }

@@ -1,14 +1,17 @@
 // YAML experiments: the rig (per link its convention, the nominal value of each
-// parameter and which are free), the data (a samples CSV, or simulated samples
-// from true values, a configuration grid or list, and noise with a seed), and
-// the solver settings. The schema is documented in docs/CONFIG.md.
+// parameter and which are free), the data (a samples CSV, a recording, or a
+// simulation from true values), and the settings of the solver, the
+// identifiability check, the tracker and validation. The schema is documented
+// in docs/CONFIG.md.
 //
 // Every problem in a file is reported as file:line:column and a sentence with
-// the fix; an unknown key is an error with a did-you-mean hint.
+// the fix; an unknown key is an error with a did-you-mean hint. What is loaded
+// can be written back (ExperimentYaml) and loads again to the same experiment.
 #pragma once
 
-#include <optional>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
@@ -17,14 +20,27 @@
 #include "model/rig.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
+#include "solver/calibration.h"
+#include "solver/identifiability.h"
+#include "solver/validation.h"
 #include "tracker/source.h"
 #include "tracker/tracker.h"
-#include "solver/calibration.h"
-#include "solver/validation.h"
-#include "solver/identifiability.h"
 
 namespace autocal::config {
 
+// data.samples: a samples CSV (DESIGN.md §5).
+struct SamplesData {
+  std::string path;  // resolved against the config's folder
+};
+
+// data.recording: videos (or image folders, or live streams) and a joint log.
+// Its log_offset goes to Experiment::tracker.log_offset.
+using RecordingFiles = tracker::RecordingFiles;
+struct RecordingData {
+  RecordingFiles files;  // paths resolved against the config's folder
+};
+
+// data.simulate: a rig with known truth.
 struct SimulateSpec {
   model::Rig truth;                              // nominal rig with the true values set
   std::vector<Eigen::VectorXd> configurations;   // readings per configuration
@@ -33,32 +49,53 @@ struct SimulateSpec {
   bool render = false;                           // data.simulate.recording is given: `run` renders video
 };
 
-// The files of a recording (data.recording), resolved against the config's folder.
-using RecordingFiles = tracker::RecordingFiles;
+// The data section is exactly one of these; commands handle each (std::visit).
+using Data = std::variant<SamplesData, RecordingData, SimulateSpec>;
 
 struct Experiment {
   std::string path;        // the config file
   std::string name;        // `name:`, default the file's stem
   std::string unit = "m";  // length unit, for reports
   model::Rig rig;          // the nominal rig: the solver's start
-  std::string samples_path;              // data.samples, resolved against the config's folder
-  std::optional<SimulateSpec> simulate;  // data.simulate
-  std::optional<RecordingFiles> recording;  // data.recording
-  solver::CalibrationOptions calibration;
-  solver::IdentifiabilityOptions identifiability;
-  tracker::Options tracker;  // `tracker:` (and data.recording.log_offset)
-  solver::ValidationOptions validation;  // `validation:`
+  Data data;
+  solver::CalibrationOptions calibration;        // solver:
+  solver::IdentifiabilityOptions identifiability;  // check:
+  tracker::Options tracker;                      // tracker: (and data.recording.log_offset)
+  solver::ValidationOptions validation;          // validation:
+
+  const SimulateSpec* simulation() const { return std::get_if<SimulateSpec>(&data); }
+  const RecordingFiles* recording() const {
+    const auto* r = std::get_if<RecordingData>(&data);
+    return r ? &r->files : nullptr;
+  }
+  const std::string* samples_file() const {
+    const auto* s = std::get_if<SamplesData>(&data);
+    return s ? &s->path : nullptr;
+  }
 };
 
 // Loads and validates a config; on failure returns false with `error` set.
 bool LoadExperiment(const std::string& path, Experiment* experiment, InputError* error);
 
-// The config of a recording as a user would write it for a real one: the
-// nominal rig, data.recording with the given file names (relative to the
-// config), and the solver settings.
+// The whole experiment as a config: every section and every key, numbers in
+// their shortest exact form, file paths relative to `folder` (where the text
+// will be saved) when they lie inside it. A simulation's configurations are
+// written as the explicit list they expanded to. LoadExperiment of the text
+// gives the same experiment back. `comment` lines go on top as '#' lines.
+std::string ExperimentYaml(const Experiment& e, const std::string& folder, const std::string& comment = "");
+
+// The config of a recording as a user would write it for a real one: `e` with
+// data.recording holding the given files (relative to the recording's folder).
 std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files);
+
+// Every key of the option sections, by section ("solver", "tracker", …), for
+// the documentation check.
+std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys();
 
 // Reading names of a layout in sample order: joint_1..joint_N, cam_right, cam_left.
 std::vector<std::string> ReadingNames(const model::RigLayout& layout);
+
+// The most configurations a config may expand to (a grid is a product).
+constexpr long kMaxConfigurations = 1000000;
 
 }  // namespace autocal::config

@@ -5,12 +5,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "config/keys.h"
+
 namespace autocal::config {
 
 namespace {
 
 void EmitNumber(YAML::Emitter& out, double v) {
-  if (std::isfinite(v)) out << v;
+  if (std::isfinite(v)) out << ShortestNumber(v);
   else out << YAML::Null;
 }
 
@@ -28,13 +30,18 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   out << YAML::Key << "residual" << YAML::Value << model::ResidualKindName(r.residual);
   out << YAML::Key << "unit" << YAML::Value << info.unit;
   out << YAML::Key << "residual_unit" << YAML::Value
-      << (r.residual == model::ResidualKind::kImage ? "image" : info.unit);
+      << (r.residual == model::ResidualKind::kImage ? model::ImageUnit(r.rig.layout) : info.unit);
+  out << YAML::Key << "image_unit" << YAML::Value << model::ImageUnit(r.rig.layout);
   out << YAML::Key << "iterations" << YAML::Value << r.iterations;
   out << YAML::Key << "initial_cost" << YAML::Value; EmitNumber(out, r.initial_cost);
   out << YAML::Key << "final_cost" << YAML::Value; EmitNumber(out, r.final_cost);
   out << YAML::Key << "num_residuals" << YAML::Value << r.num_residuals;
   out << YAML::Key << "rms" << YAML::Value; EmitNumber(out, r.rms);
   out << YAML::Key << "sigma" << YAML::Value; EmitNumber(out, r.sigma);
+  // The image-space figures whatever residual was solved (what validation uses).
+  out << YAML::Key << "num_image_residuals" << YAML::Value << r.num_image_residuals;
+  out << YAML::Key << "image_rms" << YAML::Value; EmitNumber(out, r.image_rms);
+  out << YAML::Key << "image_sigma" << YAML::Value; EmitNumber(out, r.image_sigma);
   out << YAML::Key << "conventions" << YAML::Value << YAML::BeginMap;
   for (size_t j = 0; j < r.rig.layout.arm.size(); ++j)
     out << YAML::Key << "arm." + std::to_string(j) << YAML::Value
@@ -57,11 +64,15 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   for (int i = 0; i < r.rig.params.size(); ++i) {
     const model::Parameter& p = r.rig.params[i];
     out << YAML::Key << p.name << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "value" << YAML::Value << p.value;
+    out << YAML::Key << "value" << YAML::Value;
+    EmitNumber(out, p.value);
     out << YAML::Key << "std" << YAML::Value;
     EmitNumber(out, p.free && i < r.std_dev.size() ? r.std_dev[i] : NAN);
     out << YAML::Key << "free" << YAML::Value << p.free;
-    if (info.truth) out << YAML::Key << "truth" << YAML::Value << info.truth->params[i].value;
+    if (info.truth) {
+      out << YAML::Key << "truth" << YAML::Value;
+      EmitNumber(out, info.truth->params[i].value);
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
@@ -114,21 +125,25 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
   } catch (const YAML::ParserException& ex) {
     *error = {path, ex.mark.line + 1, ex.mark.column + 1, "YAML syntax error: " + ex.msg + "."};
     return false;
+  } catch (const YAML::Exception& ex) {
+    *error = {path, 0, 0, std::string("cannot read the result: ") + ex.what()};
+    return false;
   }
   try {
     if (!root.IsMap() || !root["autocal_result"])
       return fail(root, "not an autocal result: the key autocal_result is missing.");
-    if (root["autocal_result"].as<int>() != 1)
+    if (!root["autocal_result"].IsScalar() || root["autocal_result"].Scalar() != "1")
       return fail(root["autocal_result"], "this autocal reads result format 1.");
-    if (name) *name = root["name"] ? root["name"].as<std::string>() : "autocal";
+    if (name) *name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar() : "autocal";
     const YAML::Node conv = root["conventions"], cams = root["cameras"], params = root["parameters"];
     if (!conv || !conv.IsMap()) return fail(root, "the result has no 'conventions' mapping.");
     if (!params || !params.IsMap()) return fail(root, "the result has no 'parameters' mapping.");
     model::RigLayout layout;
     layout.arm.clear();
-    for (int j = 0;; ++j) {
+    for (int j = 0; j <= 65; ++j) {
       const YAML::Node c = conv["arm." + std::to_string(j)];
       if (!c) break;
+      if (j == 65) return fail(c, "the result has more than 64 joints; autocal takes at most 64.");
       auto cv = model::ParseConvention(c.as<std::string>());
       if (!cv) return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
       layout.arm.push_back(*cv);
@@ -146,9 +161,13 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
         const YAML::Node c = cams[cam];
         if (!c) continue;
         model::CameraLayout& cl = std::string(cam) == "left" ? layout.left : layout.right;
+        if (!c.IsMap()) return fail(c, std::string("cameras.") + cam + " must be a mapping {dimensions, width, height}.");
         if (c["dimensions"]) cl.dimensions = c["dimensions"].as<int>();
         if (c["width"]) cl.width = c["width"].as<int>();
         if (c["height"]) cl.height = c["height"].as<int>();
+        if (cl.dimensions < 1 || cl.dimensions > 2 || cl.width < 0 || cl.width > 100000 || cl.height < 0 ||
+            cl.height > 100000)
+          return fail(c, std::string("cameras.") + cam + " has impossible dimensions (1 or 2) or size (0 to 100000 px).");
       }
     }
     *rig = model::Rig(layout);
@@ -159,7 +178,14 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
       const YAML::Node v = entry.IsMap() ? entry["value"] : entry;
       if (!v) return fail(entry, p.name + " has no value.");
       p.value = v.as<double>();
+      if (!std::isfinite(p.value)) return fail(v, p.name + " must be a finite number.");
       if (entry.IsMap() && entry["free"]) p.free = entry["free"].as<bool>();
+    }
+    for (const char* cam : {"left", "right"}) {
+      const double f = rig->params[rig->params.CameraIndex(cam, model::kF)].value;
+      const double aspect = rig->params[rig->params.CameraIndex(cam, model::kAspect)].value;
+      if (!(f > 0) || !(aspect > 0))
+        return fail(params, std::string(cam) + ".f and " + cam + ".aspect must be positive.");
     }
   } catch (const YAML::Exception& ex) {
     *error = {path, ex.mark.line + 1, ex.mark.column + 1, "malformed result: " + ex.msg + "."};

@@ -1,5 +1,6 @@
 #include "config/samples_csv.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -18,7 +19,43 @@ std::vector<std::string> SampleColumns(const model::RigLayout& layout) {
   return cols;
 }
 
+const std::vector<std::string>& ExtraSampleColumns() {
+  static const std::vector<std::string> extra{
+      "t",        "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right",
+      "t_begin",  "t_end",         "visible_left", "visible_right",  // truth_samples.csv of a simulated recording
+      "pose",     "recording",     "group"};
+  return extra;
+}
+
+bool IsExtraSampleColumn(const std::string& name) {
+  const auto& extra = ExtraSampleColumns();
+  return name.compare(0, 2, "x_") == 0 || std::find(extra.begin(), extra.end(), name) != extra.end();
+}
+
 namespace {
+
+// Why a header column is not one this rig reads, or "" when it is.
+std::string ForeignColumn(const std::string& name, const model::RigLayout& layout,
+                          const std::vector<std::string>& all) {
+  if (std::find(all.begin(), all.end(), name) != all.end() || IsExtraSampleColumn(name)) return "";
+  const int n = layout.NumJoints();
+  if (name.compare(0, 6, "joint_") == 0)
+    return "column '" + name + "' is not a reading of this rig, which has " + std::to_string(n) + " joints (joint_1" +
+           (n > 1 ? " … joint_" + std::to_string(n) : std::string()) +
+           "); remove the column, or give the rig the joints it names (rig.arm).";
+  for (const char* cam : {"left", "right"})
+    if (name == std::string("v_") + cam)
+      return "column '" + name + "' is not read for this rig: its " + cam +
+             " camera is one-dimensional (dimensions: 1) and measures u only; remove the column or make the camera "
+             "two-dimensional.";
+  std::vector<std::string> known = all;
+  known.insert(known.end(), ExtraSampleColumns().begin(), ExtraSampleColumns().end());
+  return "unknown column '" + name + "'" + DidYouMean(name, known) + "; a samples file holds " + [&] {
+    std::string s;
+    for (const auto& c : all) s += (s.empty() ? "" : ",") + c;
+    return s;
+  }() + ", optionally the extra columns of docs/FORMATS.md, and the user's own columns named x_….";
+}
 
 std::vector<std::string> SplitRow(const std::string& line, std::vector<int>* starts) {
   std::vector<std::string> fields;
@@ -69,7 +106,12 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
     if (!index.emplace(header[i], static_cast<int>(i)).second)
       return fail(lineno, header_cols[i], "column '" + header[i] + "' appears twice in the header.");
   }
-  std::vector<std::string> needed = SampleColumns(layout);
+  const std::vector<std::string> all = SampleColumns(layout);
+  for (size_t i = 0; i < header.size(); ++i) {
+    const std::string why = ForeignColumn(header[i], layout, all);
+    if (!why.empty()) return fail(lineno, header_cols[i], why);
+  }
+  std::vector<std::string> needed = all;
   if (readings_only) needed.resize(layout.NumReadings());
   std::vector<int> where;
   for (const std::string& name : needed) {

@@ -1,8 +1,10 @@
 // The samples CSV of DESIGN.md §5: one header row, comma separated, '#' starts a
 // comment line, columns by name in any order: t (optional), joint_1 … joint_N,
 // cam_right, cam_left, u_left, v_left, u_right, v_right (v_* absent for
-// one-dimensional cameras). Unknown extra columns are kept in the file and
-// ignored here.
+// one-dimensional cameras). Besides these only the documented extra columns
+// (ExtraSampleColumns) may appear: any other is an error naming it, so that a
+// misnamed or foreign column (a joint_7 against a six-joint rig) is never
+// silently ignored. docs/FORMATS.md lists them.
 #pragma once
 
 #include <string>
@@ -16,6 +18,15 @@ namespace autocal::config {
 
 // Column names a layout needs, in the order autocal writes them.
 std::vector<std::string> SampleColumns(const model::RigLayout& layout);
+
+// The extra columns a samples file may hold, read past: what the tracker
+// writes (t, configuration, detections, spread_left, spread_right,
+// quality_left, quality_right), what simulate adds to truth_samples.csv
+// (t_begin, t_end, visible_left, visible_right), identifiers a user keeps
+// (pose, recording, group), and any column whose name starts with "x_" (the
+// user's own).
+const std::vector<std::string>& ExtraSampleColumns();
+bool IsExtraSampleColumn(const std::string& name);
 
 // With `readings_only`, the image columns are not required (and not read):
 // for `predict`, which needs only the angles.

@@ -82,6 +82,10 @@ std::vector<int> ParameterTable::FreeIndices() const {
 
 int ParameterTable::NumFree() const { return static_cast<int>(FreeIndices().size()); }
 
+const char* ImageUnit(const RigLayout& layout) {
+  return layout.left.width > 0 && layout.right.width > 0 ? "px" : "image units";
+}
+
 std::vector<std::string> ForbiddenFree(const Rig& rig) {
   std::vector<std::string> names;
   auto check = [&](const std::string& name) {

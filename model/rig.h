@@ -103,6 +103,11 @@ struct Rig {
   explicit Rig(RigLayout l) : layout(std::move(l)), params(layout) {}
 };
 
+// The unit of image coordinates: "px" when both cameras have a pixel size
+// (width), else "image units" (the paper's one-dimensional cameras measure in
+// the image plane's own unit). The one place that names it.
+const char* ImageUnit(const RigLayout& layout);
+
 // Parameters that the conventions make redundant and that must stay fixed
 // (head.3.a, head.3.alpha; aspect and v_off of one-dimensional cameras).
 // Returns the names among the free ones, empty when the free set is allowed.

@@ -1,11 +1,18 @@
 #include "sim/samples.h"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "model/check.h"
 
 namespace autocal::sim {
+
+bool NoiseOptions::IsValid(std::string* error) const {
+  if (sigma >= 0 && std::isfinite(sigma)) return true;
+  if (error) *error = "sigma must be ≥ 0 (image units)";
+  return false;
+}
 
 std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<double>>& axes) {
   std::vector<Eigen::VectorXd> out;
@@ -43,7 +50,9 @@ std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
            truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin);
   };
   std::vector<Eigen::VectorXd> out;
-  const long max_draws = 1000L * count;
+  // Enough draws for ranges that keep 1 % of the configurations in view, and
+  // never so many that a mistaken count makes it run for minutes.
+  const long max_draws = std::min(std::max(100000L, 100L * count), 20000000L);
   long draws = 0;
   if (head_hold == 1) {  // every reading drawn afresh for each configuration
     for (; draws < max_draws && static_cast<int>(out.size()) < count; ++draws) {

@@ -21,7 +21,7 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
 // Uniform random configurations within per-reading [low, high] ranges, kept only
 // where the true rig sees the tip in front of both cameras and at least
 // `margin` pixels inside both images (when their size is known). Tries at most
-// 1000·count draws; returns fewer when the ranges rarely keep the tip in view.
+// max(10⁵, 100·count) draws (and never more than 2·10⁷); returns fewer when the ranges rarely keep the tip in view.
 // With `head_hold` > 1 the camera-axis readings (the last two) are drawn once
 // for each run of that many consecutive configurations: the head stays still
 // while the arm visits them, as a recording whose background is learned per
@@ -36,6 +36,9 @@ std::vector<std::pair<double, double>> ReadingRanges(const std::vector<Eigen::Ve
 struct NoiseOptions {
   double sigma = 0.0;      // standard deviation of each image coordinate (image units)
   std::uint64_t seed = 1;  // same seed, same samples
+
+  // Returns true when valid; otherwise writes one sentence naming the option.
+  bool IsValid(std::string* error) const;
 };
 
 struct SimulatedSample {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 
 #include "model/camera.h"
 #include "model/check.h"
+#include "solver/identifiability.h"
 
 namespace autocal::solver {
 
@@ -190,6 +192,7 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
                      : std::numeric_limits<double>::quiet_NaN();
   out->std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
   out->covariance.resize(0, 0);
+  out->normal_matrix = summary.normal_matrix;
   if (summary.normal_matrix.rows() == n) {
     Covariance(summary.normal_matrix, out->sigma * out->sigma, &out->covariance);
     for (int c = 0; c < n; ++c) out->std_dev[out->free[c]] = std::sqrt(out->covariance(c, c));
@@ -266,6 +269,7 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
   out.residual = options.residual;
   out.loss = options.solver.loss.kind;
   out.loss_scale = options.solver.loss.scale;
+  out.correlation_threshold = options.correlation_threshold;
   out.free = start.params.FreeIndices();
   out.std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
   std::string error;
@@ -295,6 +299,20 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
     }
   }
 
+  {
+    // With no more residuals than parameters the fit has no redundancy: no
+    // σ̂, no covariance, nothing to tell a good fit from a bad one.
+    const int per_sample = model::LoopModel(start.layout).ResidualSize(options.residual);
+    const long residuals = static_cast<long>(samples.size()) * per_sample;
+    if (residuals <= static_cast<long>(out.free.size())) {
+      std::ostringstream msg;
+      msg << "There are " << residuals << " residuals (" << samples.size() << " samples) for " << out.free.size()
+          << " free parameters; a calibration needs more residuals than free parameters: add configurations or "
+             "fix parameters.";
+      out.message = msg.str();
+      return out;
+    }
+  }
   SolveOnce(start, samples, options, &out);
   std::vector<int> kept(samples.size());
   for (size_t i = 0; i < samples.size(); ++i) kept[i] = static_cast<int>(i);
@@ -328,12 +346,97 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
     for (size_t i = 0; i < samples.size(); ++i)
       if (rejected[i]) out.rejected.push_back({static_cast<int>(i), norms[i], rows[i]});
   }
-  if (out.IsSolutionUsable()) {
-    std::vector<model::Sample> used;
-    for (int i : kept) used.push_back(samples[i]);
-    Diagnose(used, options, &out);
+  std::vector<model::Sample> used;
+  for (int i : kept) used.push_back(samples[i]);
+  if (out.status != Status::kInvalidInput)
+    ImageFigures(out.rig, used, static_cast<int>(out.free.size()), &out.num_image_residuals, &out.image_rms,
+                 &out.image_sigma);
+  // Converged is not enough: without a covariance the estimate is one point
+  // of a family that fits equally well (paper §4).
+  const int n = static_cast<int>(out.free.size());
+  if (out.IsSolutionUsable() && (out.covariance.rows() != n || !out.covariance.allFinite())) {
+    out.status = Status::kUnidentifiable;
+    std::ostringstream msg;
+    msg << "The solve converged, but the free parameters are not all determined by these samples (the normal "
+           "matrix is rank-deficient at the estimate).";
+    if (out.normal_matrix.rows() == n) {
+      Eigen::VectorXd x(n);
+      for (int c = 0; c < n; ++c) x[c] = out.rig.params[out.free[c]].value;
+      // The covariance fails below n·1e-15 of the largest scaled eigenvalue:
+      // name the directions that lie there.
+      // name the directions that lie there (at least the weakest one).
+      const double threshold = std::sqrt(n * 1e-15) * 2;
+      std::vector<Direction> null = NullDirectionsOfNormalMatrix(out.normal_matrix, out.rig.params, out.free, x, 1.0);
+      size_t keep = 1;
+      while (keep < null.size() && null[keep].relative_singular_value <= threshold) ++keep;
+      null.resize(std::min(keep, null.size()));
+      msg << ExplainNull(null);
+    }
+    out.message = msg.str();
   }
+  if (out.IsSolutionUsable()) Diagnose(used, options, &out);
   return out;
+}
+
+std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
+  auto num = [](double v, int precision) {
+    if (!std::isfinite(v)) return std::string("-");
+    std::ostringstream o;
+    o << std::setprecision(precision) << v;
+    return o.str();
+  };
+  const std::string image_unit = model::ImageUnit(r.rig.layout);
+  const std::string runit = r.residual == model::ResidualKind::kImage ? image_unit : unit;
+  std::ostringstream out;
+  out << "status: " << StatusName(r.status) << " — " << r.message << "\n"
+      << "residual: " << model::ResidualKindName(r.residual) << ", " << r.num_residuals << " residuals, RMS "
+      << num(r.rms, 4) << " " << runit << ", cost " << num(r.initial_cost, 4) << " → " << num(r.final_cost, 4)
+      << " in " << r.iterations << " iterations";
+  if (r.loss != LossKind::kNone) out << ", " << LossKindName(r.loss) << " loss at " << r.loss_scale << " " << runit;
+  out << "\n";
+  if (r.residual != model::ResidualKind::kImage && std::isfinite(r.image_rms))
+    out << "in image space at the estimate: RMS " << num(r.image_rms, 4) << " " << image_unit << ", σ̂ "
+        << num(r.image_sigma, 4) << " " << image_unit << "\n";
+  if (!r.rejected.empty()) {
+    out << "rejected " << r.rejected.size() << " outlier sample(s) in " << r.rejection_rounds << " round(s):";
+    for (size_t i = 0; i < r.rejected.size() && i < 10; ++i)
+      out << " #" << r.rejected[i].sample + 1 << " (" << num(r.rejected[i].residual_norm, 3) << ")";
+    if (r.rejected.size() > 10) out << " … (all in the result file)";
+    out << "\n";
+  }
+  if (!r.correlations.empty()) {
+    out << "strongly correlated (|ρ| > " << num(r.correlation_threshold, 3) << "): ";
+    for (size_t i = 0; i < r.correlations.size() && i < 8; ++i)
+      out << (i ? ", " : "") << r.correlations[i].a << "~" << r.correlations[i].b << " "
+          << num(r.correlations[i].rho, 3);
+    if (r.correlations.size() > 8) out << ", … " << r.correlations.size() << " pairs in all";
+    out << "\n";
+  }
+  if (r.tip_uncertainty.valid) {
+    const double scale = unit == "m" ? 1000.0 : 1.0;
+    const std::string u = unit == "m" ? "mm" : unit;
+    out << "predicted tip uncertainty (1σ, base frame) over the sampled workspace: median "
+        << num(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << num(r.tip_uncertainty.p95 * scale, 3)
+        << " " << u << ", max " << num(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
+  }
+  return out.str();
+}
+
+void ImageFigures(const model::Rig& rig, const std::vector<model::Sample>& samples, int free, int* count,
+                  double* rms, double* sigma) {
+  const model::LoopModel model(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  Eigen::VectorXd r(model.ResidualSize(model::ResidualKind::kImage));
+  double sum = 0;
+  bool ok = true;
+  for (const model::Sample& s : samples) {
+    ok = ok && model.Evaluate(model::ResidualKind::kImage, v.data(), s, r.data()) == model::EvalStatus::kOk;
+    sum += r.squaredNorm();
+  }
+  *count = static_cast<int>(samples.size()) * static_cast<int>(r.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  *rms = ok && *count > 0 ? std::sqrt(sum / *count) : nan;
+  *sigma = ok && *count > free ? std::sqrt(sum / (*count - free)) : nan;
 }
 
 }  // namespace autocal::solver

@@ -4,6 +4,7 @@
 // (DESIGN.md §4: eq. 13 is zero for f → ∞ and all lengths → 0, whatever the data).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -93,20 +94,40 @@ struct CalibrationResult {
   int iterations = 0;
   std::vector<double> cost_history;
   int num_residuals = 0;
-  double rms = 0;                  // sqrt(Σr²/N), residual units (px or length)
-  double sigma = 0;                // σ̂ = sqrt(Σr²/(N − n))
+  double rms = 0;                  // sqrt(Σr²/N) of the residual solved (image units, or length for task space)
+  double sigma = 0;                // σ̂ = sqrt(Σr²/(N − n)) of the residual solved
+  // The image-space figures at the estimate, whatever residual was solved:
+  // the ones validation and the report compare (model::ImageUnit). Equal to
+  // rms and sigma after an image-space fit.
+  int num_image_residuals = 0;
+  double image_rms = NAN, image_sigma = NAN;
+  Eigen::MatrixXd normal_matrix;   // free × free JᵀJ at the estimate (the information, before σ̂²)
   model::ResidualKind residual = model::ResidualKind::kImage;
   LossKind loss = LossKind::kNone;
   double loss_scale = 0;
   std::vector<RejectedSample> rejected;  // empty unless reject_outliers found some
   int rejection_rounds = 0;
-  std::vector<Correlation> correlations;  // |ρ| > threshold, strongest first
+  std::vector<Correlation> correlations;  // |ρ| > correlation_threshold, strongest first
+  double correlation_threshold = 0.9;
   TipUncertainty tip_uncertainty;
   bool IsSolutionUsable() const { return status == Status::kConverged; }
 };
 
+// A result is usable only when the solve converged and the covariance exists:
+// a rank-deficient normal matrix at the estimate gives Status::kUnidentifiable,
+// with the null directions named and the fix said.
 CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
                             const CalibrationOptions& options);
+
+// A few lines for a person: status, residual and RMS (in `length_unit` for the
+// task-space residual, model::ImageUnit for image space), costs, rejected
+// samples, strong correlations and the predicted tip uncertainty.
+std::string BriefReport(const CalibrationResult& result, const std::string& length_unit);
+
+// RMS and σ̂ of the image-space residual of `samples` at `rig` (NaN when a
+// sample cannot be projected); `free` is the number of parameters estimated.
+void ImageFigures(const model::Rig& rig, const std::vector<model::Sample>& samples, int free, int* count,
+                  double* rms, double* sigma);
 
 // Covariance (JᵀJ)⁻¹σ̂² of the free parameters, computed in column-scaled
 // variables; false (and NaN) when JᵀJ is numerically singular.

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "solver/calibration.h"
@@ -24,7 +25,85 @@ std::string JoinNames(const std::vector<std::pair<std::string, double>>& members
   return out.str();
 }
 
+// A direction (unit vector in column-scaled variables) with its members named.
+Direction Describe(Eigen::VectorXd v, double rel, bool null, const std::vector<std::string>& names,
+                   const Eigen::VectorXd& scale_dir, double member_threshold) {
+  Direction d;
+  d.relative_singular_value = rel;
+  d.null = null;
+  Eigen::Index big;
+  v.cwiseAbs().maxCoeff(&big);
+  if (v[big] < 0) v = -v;
+  d.is_scale = scale_dir.norm() > 0 && std::abs(v.dot(scale_dir)) > 0.99;
+  std::vector<int> order(v.size());
+  for (int c = 0; c < v.size(); ++c) order[c] = c;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(v[a]) > std::abs(v[b]); });
+  for (int c : order)
+    if (std::abs(v[c]) >= member_threshold) d.members.emplace_back(names[c], v[c]);
+  return d;
+}
+
+// The scale direction of eq. (29) in column-scaled variables: every free
+// length in proportion to its value.
+Eigen::VectorXd ScaleDirection(const model::ParameterTable& table, const std::vector<int>& free,
+                               const Eigen::VectorXd& x, const Eigen::VectorXd& norms) {
+  Eigen::VectorXd dir = Eigen::VectorXd::Zero(free.size());
+  for (size_t c = 0; c < free.size(); ++c)
+    if (table[free[c]].is_length) dir[c] = x[c] * norms[c];
+  if (dir.norm() > 0) dir.normalize();
+  return dir;
+}
+
 }  // namespace
+
+std::string ExplainNull(const std::vector<Direction>& directions) {
+  std::ostringstream msg;
+  for (const Direction& d : directions) {
+    if (!d.null) continue;
+    if (d.is_scale) {
+      msg << " The overall scale is free (all lengths together: " << JoinNames(d.members)
+          << "); fix one length to set the unit (paper eq. 29).";
+    } else {
+      msg << " These move together without changing any residual: " << JoinNames(d.members)
+          << "; fix one of them, or change a link's convention (D-H to Hayati for parallel axes).";
+    }
+  }
+  return msg.str();
+}
+
+std::vector<Direction> NullDirectionsOfNormalMatrix(const Eigen::MatrixXd& jtj, const model::ParameterTable& table,
+                                                    const std::vector<int>& free, const Eigen::VectorXd& x,
+                                                    double threshold, const IdentifiabilityOptions& options) {
+  const Eigen::VectorXd norms = jtj.diagonal().cwiseMax(0).cwiseSqrt();
+  const Eigen::VectorXd inv = norms.unaryExpr([](double v) { return v > 0 ? 1.0 / v : 1.0; });
+  const Eigen::MatrixXd scaled = inv.asDiagonal() * jtj * inv.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  std::vector<Direction> out;
+  if (eig.info() != Eigen::Success) return out;
+  std::vector<std::string> names;
+  for (int c : free) names.push_back(table[c].name);
+  const Eigen::VectorXd scale_dir = ScaleDirection(table, free, x, norms);
+  const Eigen::VectorXd ev = eig.eigenvalues();  // ascending
+  const double top = std::max(ev.maxCoeff(), 1e-300);
+  for (int i = 0; i < ev.size(); ++i) {
+    const double rel = std::sqrt(std::max(ev[i], 0.0) / top);
+    if (rel > threshold) break;
+    out.push_back(Describe(eig.eigenvectors().col(i), rel, true, names, scale_dir, options.member_threshold));
+  }
+  return out;
+}
+
+bool IdentifiabilityOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(null_threshold > 0 && null_threshold < weak_threshold))
+    return fail("null_threshold must be positive and below weak_threshold");
+  if (!(weak_threshold < 1)) return fail("weak_threshold must be below 1 (both are relative singular values)");
+  if (!(member_threshold > 0 && member_threshold < 1)) return fail("member_threshold must lie in (0, 1)");
+  return true;
+}
 
 IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
                                              const std::vector<model::Sample>& samples,
@@ -40,15 +119,23 @@ IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
     report.message = "No parameter is free; there is nothing to identify.";
     return report;
   }
+  if (samples.empty()) {
+    report.message = "There are no configurations to analyse, so identifiability could not be analysed.";
+    return report;
+  }
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
   const Eigen::VectorXd x = problem.FreeValues();
-  if (!StackResiduals(problem, x, &r, &J)) {
+  if (!StackResiduals(problem, x, &r, &J) || !J.allFinite()) {
     std::string reason;
     const int bad = problem.FirstInvalidSample(x, &reason);
     std::ostringstream msg;
-    msg << "The model cannot be evaluated at sample " << bad + 1 << " (" << reason
-        << "), so identifiability could not be analysed; correct the nominal rig.";
+    if (bad >= 0)
+      msg << "The model cannot be evaluated at sample " << bad + 1 << " (" << reason
+          << "), so identifiability could not be analysed; correct the nominal rig.";
+    else
+      msg << "The Jacobian at the nominal rig is not finite, so identifiability could not be analysed; "
+             "correct the nominal rig.";
     report.message = msg.str();
     return report;
   }
@@ -79,36 +166,20 @@ IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
   report.raw_condition_number = raw.size() && raw[raw.size() - 1] > 0
                                     ? raw[0] / raw[raw.size() - 1]
                                     : std::numeric_limits<double>::infinity();
-  // The scale direction of eq. (29): every free length in proportion to its value.
-  Eigen::VectorXd scale_dir = Eigen::VectorXd::Zero(n);
-  for (int c = 0; c < n; ++c)
-    if (rig.params[free[c]].is_length) scale_dir[c] = x[c] * norms[c];
-  if (scale_dir.norm() > 0) scale_dir.normalize();
+  const Eigen::VectorXd scale_dir = ScaleDirection(rig.params, free, x, norms);
 
   report.rank = 0;
   for (int i = 0; i < sv.size(); ++i) {
     const double rel = smax > 0 ? sv[i] / smax : 0.0;
     if (rel > options.null_threshold) ++report.rank;
   }
+  std::vector<std::string> names;
+  for (int c : free) names.push_back(rig.params[c].name);
   for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i) {
     const double rel = smax > 0 ? sv[i] / smax : 0.0;
     if (rel > options.weak_threshold) break;
-    Direction d;
-    d.relative_singular_value = rel;
-    d.null = rel <= options.null_threshold;
-    Eigen::VectorXd v = svd.matrixV().col(i);
-    Eigen::Index big;
-    v.cwiseAbs().maxCoeff(&big);
-    if (v[big] < 0) v = -v;
-    d.is_scale = scale_dir.norm() > 0 && std::abs(v.dot(scale_dir)) > 0.99;
-    std::vector<int> order(n);
-    for (int c = 0; c < n; ++c) order[c] = c;
-    std::sort(order.begin(), order.end(),
-              [&](int a, int b) { return std::abs(v[a]) > std::abs(v[b]); });
-    for (int c : order)
-      if (std::abs(v[c]) >= options.member_threshold)
-        d.members.emplace_back(rig.params[free[c]].name, v[c]);
-    report.directions.push_back(d);
+    report.directions.push_back(Describe(svd.matrixV().col(i), rel, rel <= options.null_threshold, names, scale_dir,
+                                         options.member_threshold));
   }
 
   std::ostringstream msg;
@@ -125,16 +196,7 @@ IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
     for (const std::string& z : report.zero_columns)
       msg << " " << z << " changes no residual with these configurations; fix it or add "
           << "configurations that move it.";
-    for (const Direction& d : report.directions) {
-      if (!d.null) continue;
-      if (d.is_scale) {
-        msg << " The overall scale is free (all lengths together: " << JoinNames(d.members)
-            << "); fix one length to set the unit (paper eq. 29).";
-      } else {
-        msg << " These move together without changing any residual: " << JoinNames(d.members)
-            << "; fix one of them, or change a link's convention (D-H to Hayati for parallel axes).";
-      }
-    }
+    msg << ExplainNull(report.directions);
   }
   report.message = msg.str();
   return report;

@@ -23,6 +23,9 @@ struct IdentifiabilityOptions {
   double null_threshold = 1e-9;   // relative singular value of a null direction
   double weak_threshold = 1e-6;   // relative singular value of a weak direction
   double member_threshold = 0.1;  // |component| of a unit direction to name a parameter
+
+  // Returns true when valid; otherwise writes one sentence naming the option.
+  bool IsValid(std::string* error) const;
 };
 
 struct Direction {
@@ -56,5 +59,16 @@ IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
 
 // The report in a few lines, for `autocal check` and the run summary.
 std::string FormatReport(const IdentifiabilityReport& report);
+
+// Sentences, one per null direction, naming its members and the fix.
+std::string ExplainNull(const std::vector<Direction>& directions);
+
+// The null directions of an information matrix JᵀJ over the free parameters
+// at x: eigenvectors of its column-scaled form whose relative singular value
+// sqrt(λ/λmax) is at most `threshold`, described as in the report. For a
+// calibration whose covariance cannot be formed.
+std::vector<Direction> NullDirectionsOfNormalMatrix(const Eigen::MatrixXd& jtj, const model::ParameterTable& table,
+                                                    const std::vector<int>& free, const Eigen::VectorXd& x,
+                                                    double threshold, const IdentifiabilityOptions& options = {});
 
 }  // namespace autocal::solver

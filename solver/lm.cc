@@ -21,6 +21,8 @@ const char* StatusName(Status s) {
       return "numerical_failure";
     case Status::kInvalidInput:
       return "invalid_input";
+    case Status::kUnidentifiable:
+      return "unidentifiable";
   }
   return "?";
 }
@@ -77,7 +79,7 @@ bool Options::IsValid(std::string* error) const {
   if (!(min_diagonal > 0)) return fail("min_diagonal must be > 0");
   if (num_threads < 1) return fail("num_threads must be at least 1");
   if (min_blocks_per_thread < 1) return fail("min_blocks_per_thread must be at least 1");
-  if (loss.kind != LossKind::kNone && !(loss.scale > 0)) return fail("the loss scale must be > 0");
+  if (loss.kind != LossKind::kNone && !(loss.scale > 0)) return fail("loss_scale must be > 0");
   return true;
 }
 

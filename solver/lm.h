@@ -21,6 +21,7 @@ enum class Status {
   kDegenerate,      // stopped by a degeneracy guard (e.g. the task-space collapse)
   kNumericalFailure,// NaN, or no valid start
   kInvalidInput,    // options or problem rejected before solving
+  kUnidentifiable,  // the solve ended, but the normal matrix is rank-deficient there (no covariance)
 };
 const char* StatusName(Status s);  // "converged", "max_iterations", ...
 

@@ -41,10 +41,20 @@ bool Triangulate(const model::LoopModel& model, const double* params, const mode
   return x.allFinite();
 }
 
+bool ValidationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (folds == 1 || folds < 0) return fail("folds must be 0 (off) or at least 2");
+  if (!(generalise_ratio > 0)) return fail("generalise_ratio must be positive");
+  return true;
+}
+
 ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
                                const CalibrationOptions& options, const ValidationOptions& v) {
   ValidationResult out;
-  out.fit_sigma = full.sigma;
+  out.fit_sigma = full.image_sigma;  // image space, like the held-out error, whatever residual was solved
   const int n = static_cast<int>(samples.size());
   const int free = static_cast<int>(full.free.size());
   const int per_sample = full.rig.layout.left.dimensions + full.rig.layout.right.dimensions;
@@ -112,12 +122,12 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     out.median_tip = tips[tips.size() / 2];
     out.p95_tip = tips[static_cast<size_t>(std::ceil(0.95 * tips.size())) - 1];
   }
-  out.generalises = out.failed_folds == 0 && std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * full.sigma;
+  out.generalises = out.failed_folds == 0 && std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * out.fit_sigma;
   std::ostringstream m;
   m.precision(3);
-  const bool sized = full.rig.layout.left.width > 0 && full.rig.layout.right.width > 0;
-  m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << (sized ? " px" : " image units")
-    << " RMS against the fit's σ̂ " << full.sigma;
+  const std::string unit = model::ImageUnit(full.rig.layout);
+  m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << " " << unit
+    << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
   if (out.failed_folds) m << "; " << out.failed_folds << " folds did not converge";
   m << (out.generalises ? ": the calibration generalises." : ": the calibration does NOT generalise (held-out error over "
                                                                + std::to_string(v.generalise_ratio).substr(0, 3) + "× σ̂).");

@@ -5,6 +5,7 @@
 // calibrated cameras.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,6 +20,9 @@ struct ValidationOptions {
   int folds = 5;            // 0 turns validation off
   unsigned seed = 1;        // which configurations go to which fold
   double generalise_ratio = 2.0;  // held-out RMS over the fit's σ̂ above this: does not generalise
+
+  // Returns true when valid; otherwise writes one sentence naming the option.
+  bool IsValid(std::string* error) const;
 };
 
 struct HeldOut {
@@ -33,9 +37,9 @@ struct ValidationResult {
   int folds = 0;
   int failed_folds = 0;        // folds whose calibration did not converge (their samples are not scored)
   std::vector<HeldOut> held_out;
-  double rms_px = NAN;         // sqrt(mean of squared coordinates), held out
+  double rms_px = NAN;         // sqrt(mean of squared coordinates), held out (model::ImageUnit)
   double median_tip = NAN, p95_tip = NAN;  // length units
-  double fit_sigma = NAN;      // σ̂ of the full calibration, for comparison
+  double fit_sigma = NAN;      // image-space σ̂ of the full calibration, for comparison
   bool generalises = false;    // rms_px ≤ generalise_ratio·fit_sigma and no fold failed
   std::string message;
 };

@@ -27,7 +27,7 @@ target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/recording_test.cc
-             app/stages_test.cc app/bad_recording_test.cc)
+             app/stages_test.cc app/bad_recording_test.cc app/findings_test.cc)
 target_link_libraries(app_tests PRIVATE autocal::app opencv_core opencv_calib3d opencv_videoio)
 target_compile_definitions(app_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
                                              AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

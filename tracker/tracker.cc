@@ -361,7 +361,67 @@ std::string VerdictSummary(const std::string& camera, const std::vector<const Re
   return why.empty() ? out : out + " (" + why + ")";
 }
 
+// The joint log's columns: t, joint_1..joint_N, cam_right, cam_left.
+std::vector<std::string> LogColumns(const model::RigLayout& layout) {
+  std::vector<std::string> cols{"t"};
+  for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
+  cols.push_back("cam_right");
+  cols.push_back("cam_left");
+  return cols;
+}
+
+// Settled windows: every reading still, with settle_margin dropped at both ends.
+std::vector<Interval> SettledWindows(const Table& log, const model::RigLayout& layout, const Options& o) {
+  std::vector<int> all;
+  for (int c = 1; c <= layout.NumReadings(); ++c) all.push_back(c);
+  std::vector<Interval> windows;
+  for (const Interval& w : StillIntervals(log, all, o.settle_tolerance, o.settle_time, o.max_log_gap))
+    if (w.end - w.begin > 2 * o.settle_margin) windows.push_back({w.begin + o.settle_margin, w.end - o.settle_margin});
+  return windows;
+}
+
 }  // namespace
+
+std::string FormatStats(const Stats& st) {
+  std::ostringstream out;
+  for (const auto* c : {&st.left, &st.right}) {
+    out << (c == &st.left ? "left: " : "right: ") << c->frames << " frames read, " << c->examined
+        << " examined in settled windows: " << c->verdicts[0] << " with the tip";
+    for (int v = 1; v < static_cast<int>(Verdict::kNumVerdicts); ++v)
+      if (c->verdicts[v]) out << ", " << c->verdicts[v] << " " << VerdictName(static_cast<Verdict>(v));
+    out << "; " << c->segments << " still segments";
+    if (c->segments_without_background) out << " (" << c->segments_without_background << " without a background)";
+    out << "\n";
+  }
+  out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";
+  if (st.log_gaps) out << ", " << st.log_gaps << " at a gap in the joint log";
+  if (st.frames_outside_log) out << "; " << st.frames_outside_log << " frames outside the joint log's time span";
+  out << "\n";
+  for (const std::string& d : st.dropped) out << "  dropped " << d << "\n";
+  out << st.settled << " settled configurations in the joint log, " << st.dropped.size() << " dropped";
+  if (st.stopped) out << "; stopped before the end";
+  out << "\n";
+  return out.str();
+}
+
+bool SettledConfigurations(const std::string& joint_log, const model::RigLayout& layout, const Options& o,
+                           std::vector<Eigen::VectorXd>* configurations, std::string* error) {
+  configurations->clear();
+  if (!o.IsValid(error)) return false;
+  Table log;
+  if (!ReadTable(joint_log, LogColumns(layout), &log, error)) return false;
+  for (const Interval& w : SettledWindows(log, layout, o)) {
+    std::vector<std::vector<double>> columns(layout.NumReadings());
+    for (const auto& row : log.rows)
+      if (row[0] >= w.begin && row[0] <= w.end)
+        for (size_t c = 0; c < columns.size(); ++c) columns[c].push_back(row[c + 1]);
+    if (columns.front().empty()) continue;
+    Eigen::VectorXd q(layout.NumReadings());
+    for (size_t c = 0; c < columns.size(); ++c) q[c] = Median(columns[c]);
+    configurations->push_back(q);
+  }
+  return true;
+}
 
 bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& o, TrackResult* result,
            std::string* error, const TrackHooks& hooks) {
@@ -372,12 +432,8 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
     return false;
   }
   const int n = layout.NumJoints();
-  std::vector<std::string> log_cols{"t"};
-  for (int j = 1; j <= n; ++j) log_cols.push_back("joint_" + std::to_string(j));
-  log_cols.push_back("cam_right");
-  log_cols.push_back("cam_left");
   Table log;
-  if (!ReadTable(files.joint_log, log_cols, &log, error)) return false;
+  if (!ReadTable(files.joint_log, LogColumns(layout), &log, error)) return false;
   std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error);
   if (!left_source) return false;
   std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error);
@@ -411,11 +467,7 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   }
 
   // Log columns: 0 t, 1..n joints, n+1 cam_right, n+2 cam_left.
-  std::vector<int> all;
-  for (int c = 1; c <= n + 2; ++c) all.push_back(c);
-  std::vector<Interval> windows;
-  for (const Interval& w : StillIntervals(log, all, o.settle_tolerance, o.settle_time, o.max_log_gap))
-    if (w.end - w.begin > 2 * o.settle_margin) windows.push_back({w.begin + o.settle_margin, w.end - o.settle_margin});
+  const std::vector<Interval> windows = SettledWindows(log, layout, o);
   const double min_segment = std::min(0.2, o.settle_time);
   std::vector<Interval> still_right = StillIntervals(log, {n + 1}, o.settle_tolerance, min_segment, o.max_log_gap);
   std::vector<Interval> still_left = StillIntervals(log, {n + 2}, o.settle_tolerance, min_segment, o.max_log_gap);
@@ -424,13 +476,16 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
 
   std::atomic<bool> stop{false};
   std::atomic<long> done{0};
+  const long total = left_source->Count() >= 0 && right_source->Count() >= 0
+                         ? static_cast<long>(left_source->Count()) + right_source->Count() : -1;
+  // The first report comes before any frame: a stop asked for at once is
+  // honoured however quickly the recording would track.
+  if (hooks.progress && !hooks.progress({0, total})) stop = true, stats.stopped = true;
   CameraWorker left("left", left_source.get(), still_left, windows, log, o, hooks.overlay_dir, &stop, &done);
   CameraWorker right("right", right_source.get(), still_right, windows, log, o, hooks.overlay_dir, &stop, &done);
   std::atomic<int> running{2};
   std::thread tl([&] { left.Run(); --running; });
   std::thread tr([&] { right.Run(); --running; });
-  const long total = left_source->Count() >= 0 && right_source->Count() >= 0
-                         ? static_cast<long>(left_source->Count()) + right_source->Count() : -1;
   while (running > 0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (hooks.progress && !stop && !hooks.progress({done.load(), total})) {

@@ -82,15 +82,29 @@ struct TrackProgress {
 };
 
 struct TrackHooks {
-  // Called from the calling thread a few times a second; returning false stops
-  // the tracking cleanly (the samples of windows finished so far are kept).
+  // Called from the calling thread before the first frame and then a few times
+  // a second; returning false stops the tracking cleanly (the samples of
+  // windows finished so far are kept).
   std::function<bool(const TrackProgress&)> progress;
   // When not empty: a folder for left_overlay.avi and right_overlay.avi, one
   // frame per examined frame showing mask, candidates, tip and verdict.
   std::string overlay_dir;
 };
 
-// Returns false with `error` (file and place) on bad input.
+// The tracker's account of every frame and configuration, a few lines for a
+// person (what `track` prints).
+std::string FormatStats(const Stats& stats);
+
+// The settled configurations of a joint log as the tracker finds them (every
+// reading still for settle_time, settle_margin dropped at both ends): the
+// median readings of each window, in log order. What `check` analyses for a
+// recording before anything is tracked. Returns false with `error` on bad input.
+bool SettledConfigurations(const std::string& joint_log, const model::RigLayout& layout, const Options& options,
+                           std::vector<Eigen::VectorXd>* configurations, std::string* error);
+
+// Returns false with `error` (file and place) on bad input. hooks.progress is
+// called once before any frame is read, so a stop asked for at once stops
+// before the first frame.
 bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& options,
            TrackResult* result, std::string* error, const TrackHooks& hooks = {});
 

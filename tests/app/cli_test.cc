@@ -117,7 +117,7 @@ std::vector<BadConfig> BadConfigs() {
        "did you mean 'background'"},
       {"bad_background", Replace(v, "residual: image", "residual: image\ntracker:\n  background: mgo2"), ":26:15:",
        "did you mean 'mog2'"},
-      {"bad_tracker_setting", Replace(v, "residual: image", "residual: image\ntracker:\n  min_fill: 2"), ":26:3:",
+      {"bad_tracker_setting", Replace(v, "residual: image", "residual: image\ntracker:\n  min_fill: 2"), ":26:13:",
        "min_fill must lie in (0, 1]"},
       {"validation_one_fold", Replace(v, "residual: image", "residual: image\nvalidation:\n  folds: 1"), ":26:10:",
        "validation.folds must be 0 (off) or at least 2"},

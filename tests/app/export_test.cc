@@ -55,7 +55,7 @@ class ExportTest : public ::testing::Test {
     config::InputError error;
     ASSERT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/stereo_arm6.yaml", &e, &error));
     const auto samples = sim::VisibleSamples(
-        sim::SimulateSamples(e.simulate->truth, e.simulate->configurations, e.simulate->noise));
+        sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations, e.simulation()->noise));
     result_ = solver::Calibrate(e.rig, samples, e.calibration);
     ASSERT_TRUE(result_.IsSolutionUsable());
     std::string werr;

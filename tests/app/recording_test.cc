@@ -183,10 +183,25 @@ TEST_F(RecordingTest, RecordingConfigLoadsAsARealRecording) {
   autocal::config::Experiment e;
   autocal::config::InputError error;
   ASSERT_TRUE(autocal::config::LoadExperiment((dir_ / "a" / "recording.yaml").string(), &e, &error)) << error.Format();
-  ASSERT_TRUE(e.recording.has_value());
-  EXPECT_EQ(e.recording->left_video, (dir_ / "a" / "left.avi").lexically_normal().string());
-  EXPECT_FALSE(e.simulate.has_value());
+  ASSERT_NE(e.recording(), nullptr);
+  EXPECT_EQ(e.recording()->left_video, (dir_ / "a" / "left.avi").lexically_normal().string());
+  EXPECT_EQ(e.simulation(), nullptr);
   EXPECT_EQ(e.rig.params.NumFree(), 52);
+}
+
+// Finding 1 of issue 10: check on a recording config dereferenced a
+// simulation it does not have (bus error). It checks the configurations the
+// joint log settles at, before any tracking.
+TEST_F(RecordingTest, CheckOnARecordingUsesTheSettledConfigurationsOfItsJointLog) {
+  const fs::path log = dir_ / "check.log";
+  const int code = Shell("{ '" + bin_ + "' check '" + (dir_ / "a" / "recording.yaml").string() + "' > '" +
+                         log.string() + "' 2>&1; }");
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(code, 1) << text;  // 5 configurations cannot identify 52 parameters
+  EXPECT_NE(text.find("5 configurations"), std::string::npos) << text;
+  EXPECT_NE(text.find("joint log"), std::string::npos) << text;
+  EXPECT_NE(text.find("Not identifiable"), std::string::npos) << text;
 }
 
 // autocal run on a recording tracks it into the output folder first. This

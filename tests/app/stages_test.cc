@@ -22,12 +22,12 @@ TEST(Stages, ReusedOnlyWhileTheInputsAreUnchanged) {
   EXPECT_EQ(key, StageKey({"config text"}, {input}));
   EXPECT_NE(key, StageKey({"other config"}, {input}));
 
-  const Stages stages(dir.string(), false);
+  const StageCache stages(dir.string(), false);
   EXPECT_FALSE(stages.Done("track", key));
   std::string error;
   ASSERT_TRUE(stages.Finish("track", key, &error)) << error;
   EXPECT_TRUE(stages.Done("track", key));
-  EXPECT_FALSE(Stages(dir.string(), true).Done("track", key));  // --fresh
+  EXPECT_FALSE(StageCache(dir.string(), true).Done("track", key));  // --fresh
 
   std::ofstream(input, std::ios::app) << "1\n";  // the recording changed: another size
   EXPECT_NE(StageKey({"config text"}, {input}), key);

@@ -23,7 +23,7 @@ config::Experiment Load() {
 }
 
 std::vector<model::Sample> Samples(const config::Experiment& e) {
-  return sim::VisibleSamples(sim::SimulateSamples(e.simulate->truth, e.simulate->configurations, e.simulate->noise));
+  return sim::VisibleSamples(sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations, e.simulation()->noise));
 }
 
 TEST(StereoArm6, ConvergesFromNominalToTheTruthWithinItsUncertainty) {
@@ -36,7 +36,7 @@ TEST(StereoArm6, ConvergesFromNominalToTheTruthWithinItsUncertainty) {
   EXPECT_NEAR(r.rms, 0.3, 0.03);
   int within2 = 0;
   for (int i : r.free) {
-    const double z = std::abs(r.rig.params[i].value - e.simulate->truth.params[i].value) / r.std_dev[i];
+    const double z = std::abs(r.rig.params[i].value - e.simulation()->truth.params[i].value) / r.std_dev[i];
     EXPECT_LT(z, 4.0) << r.rig.params[i].name;
     within2 += z < 2.0;
   }
@@ -48,14 +48,14 @@ TEST(StereoArm6, ConvergesFromNominalToTheTruthWithinItsUncertainty) {
 
 TEST(StereoArm6, CheckPassesAndCatchesATipOnTheLastAxis) {
   config::Experiment e = Load();
-  auto nominal = sim::VisibleSamples(sim::SimulateSamples(e.rig, e.simulate->configurations, {}));
+  auto nominal = sim::VisibleSamples(sim::SimulateSamples(e.rig, e.simulation()->configurations, {}));
   const auto ok = solver::AnalyzeIdentifiability(e.rig, nominal, model::ResidualKind::kImage);
   EXPECT_TRUE(ok.Identifiable()) << ok.message;
   // Sabotage: the pointer tip on joint 6's axis (a6 = 0): joint 6 moves nothing.
   model::Rig bad = e.rig;
   bad.params[bad.params.Find("arm.6.a")].value = 0.0;
   bad.params[bad.params.Find("arm.6.a")].free = false;
-  nominal = sim::VisibleSamples(sim::SimulateSamples(bad, e.simulate->configurations, {}));
+  nominal = sim::VisibleSamples(sim::SimulateSamples(bad, e.simulation()->configurations, {}));
   const auto report = solver::AnalyzeIdentifiability(bad, nominal, model::ResidualKind::kImage);
   EXPECT_FALSE(report.Identifiable());
   // With s6 ≈ 0 the tip then sits on the wrist centre, which joints 4 and 5 do

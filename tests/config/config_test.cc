@@ -5,6 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
+
+#include <unistd.h>
 
 #include "config/experiment.h"
 #include "config/result.h"
@@ -30,9 +34,9 @@ TEST(ConfigExperiment, PaperPlanarMatchesThePinnedGeometry) {
   for (int i = 0; i < start.params.size(); ++i) {
     EXPECT_DOUBLE_EQ(e.rig.params[i].value, start.params[i].value) << start.params[i].name;
     EXPECT_EQ(e.rig.params[i].free, start.params[i].free) << start.params[i].name;
-    EXPECT_DOUBLE_EQ(e.simulate->truth.params[i].value, truth.params[i].value) << truth.params[i].name;
+    EXPECT_DOUBLE_EQ(e.simulation()->truth.params[i].value, truth.params[i].value) << truth.params[i].name;
   }
-  EXPECT_EQ(e.simulate->configurations.size(), 81u);
+  EXPECT_EQ(e.simulation()->configurations.size(), 81u);
   EXPECT_EQ(e.calibration.residual, model::ResidualKind::kImage);
   EXPECT_EQ(e.name, "paper_planar");
 }
@@ -56,7 +60,7 @@ data: {samples: none.csv}
   EXPECT_DOUBLE_EQ(e.rig.params[e.rig.params.Find("arm.1.alpha")].value, 2 * M_PI / 3);
   EXPECT_DOUBLE_EQ(e.rig.params[e.rig.params.Find("arm.1.theta_off")].value, -M_PI);
   // The samples path is taken from the config's folder.
-  EXPECT_EQ(e.samples_path, (std::filesystem::path(path).parent_path() / "none.csv").string());
+  EXPECT_EQ(*e.samples_file(), (std::filesystem::path(path).parent_path() / "none.csv").string());
   std::remove(path.c_str());
 }
 
@@ -75,14 +79,39 @@ TEST(ConfigSamplesCsv, RoundTripsAndAcceptsAnyColumnOrder) {
     EXPECT_EQ(back[i].u_left, samples[i].u_left);  // 17 digits: exact
     EXPECT_EQ(back[i].u_right, samples[i].u_right);
   }
-  // Reordered columns, a comment, an extra column and a t column.
-  std::ofstream(path) << "# recorded by hand\nu_right,quality,cam_left,t,joint_2,joint_1,cam_right,u_left\n"
-                      << "0.5,0.9,0.2,12.5,0.1,0.3,0.4,0.25\n";
+  // Reordered columns, a comment, documented extra columns (the tracker's
+  // quality, a t column) and a user's own x_ column.
+  std::ofstream(path) << "# recorded by hand\nu_right,quality_left,cam_left,t,joint_2,x_note,joint_1,cam_right,u_left\n"
+                      << "0.5,0.9,0.2,12.5,0.1,7,0.3,0.4,0.25\n";
   ASSERT_TRUE(ReadSamplesCsv(path, rig.layout, &back, &error)) << error.Format();
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].readings, Eigen::Vector4d(0.3, 0.1, 0.4, 0.2));
   EXPECT_EQ(back[0].u_left, 0.25);
   EXPECT_EQ(back[0].u_right, 0.5);
+  std::remove(path.c_str());
+}
+
+// Issue 10, finding 4: a column the rig does not have was silently ignored.
+TEST(ConfigSamplesCsv, AColumnTheRigDoesNotHaveIsAnErrorNamingIt) {
+  const model::Rig rig = testing::PaperRig(testing::PaperTruth());  // two joints, one-dimensional cameras
+  const std::string path = TempPath("foreign.csv");
+  struct Case {
+    const char* header;
+    const char* place;
+    const char* says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"joint_1,joint_2,joint_3,cam_right,cam_left,u_left,u_right", ":1:17:", "'joint_3' is not a reading"},
+           {"joint_1,joint_2,cam_right,cam_left,u_left,v_left,u_right", ":1:43:", "one-dimensional"},
+           {"joint_1,joint_2,cam_right,cam_left,u_left,u_right,quality", ":1:51:", "did you mean 'quality_left'"},
+       }) {
+    std::ofstream(path) << c.header << "\n0,0,0,0,0.1,0.2,0.3\n";
+    std::vector<model::Sample> back;
+    InputError error;
+    EXPECT_FALSE(ReadSamplesCsv(path, rig.layout, &back, &error)) << c.header;
+    EXPECT_NE(error.Format().find(path + c.place), std::string::npos) << error.Format();
+    EXPECT_NE(error.message.find(c.says), std::string::npos) << error.message;
+  }
   std::remove(path.c_str());
 }
 
@@ -115,7 +144,7 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
   Experiment e;
   InputError error;
   ASSERT_TRUE(LoadExperiment(kSource + "/samples/default.yaml", &e, &error)) << error.Format();
-  const auto& q = e.simulate->configurations;
+  const auto& q = e.simulation()->configurations;
   ASSERT_EQ(q.size(), 60u);
   const int n = e.rig.layout.NumJoints();
   int changes = 0;
@@ -128,6 +157,113 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
     EXPECT_NE(q[i][0], q[i - 1][0]);  // the arm moves every time
   }
   EXPECT_EQ(changes, 9);  // ten head poses
+}
+
+}  // namespace
+}  // namespace autocal::config
+
+namespace autocal::config {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Issue 10, finding 6: writing a config and reading it back gives every field
+// back, for every sample config, with numbers in their shortest exact form.
+TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
+  int configs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kSource + "/samples")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++configs;
+    Experiment e;
+    InputError error;
+    ASSERT_TRUE(LoadExperiment(entry.path().string(), &e, &error)) << error.Format();
+    const std::string folder = entry.path().parent_path().string();
+    const std::string text = ExperimentYaml(e, folder);
+    // Written beside the original, so relative paths resolve the same.
+    const std::string copy = folder + "/.roundtrip_" + std::to_string(::getpid()) + "_" + entry.path().filename().string();
+    std::ofstream(copy) << text;
+    Experiment back;
+    const bool loaded = LoadExperiment(copy, &back, &error);
+    std::remove(copy.c_str());
+    ASSERT_TRUE(loaded) << entry.path() << ": " << error.Format() << "\n" << text;
+    EXPECT_EQ(ExperimentYaml(back, folder), text) << entry.path();
+    EXPECT_EQ(back.name, e.name);
+    ASSERT_EQ(back.rig.params.size(), e.rig.params.size());
+    EXPECT_EQ(back.rig.layout.arm, e.rig.layout.arm);
+    EXPECT_EQ(back.rig.layout.head, e.rig.layout.head);
+    for (int i = 0; i < e.rig.params.size(); ++i) {
+      EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value) << e.rig.params[i].name;  // exact
+      EXPECT_EQ(back.rig.params[i].free, e.rig.params[i].free) << e.rig.params[i].name;
+    }
+    EXPECT_EQ(back.data.index(), e.data.index());
+    if (e.simulation()) {
+      ASSERT_EQ(back.simulation()->configurations.size(), e.simulation()->configurations.size());
+      for (size_t k = 0; k < e.simulation()->configurations.size(); ++k)
+        EXPECT_EQ(back.simulation()->configurations[k], e.simulation()->configurations[k]);
+      for (int i = 0; i < e.rig.params.size(); ++i)
+        EXPECT_EQ(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value);
+    }
+  }
+  EXPECT_GE(configs, 3);
+  // Shortest exact numbers: 0.298, not 0.29799999999999999.
+  Experiment e;
+  InputError error;
+  ASSERT_TRUE(LoadExperiment(kSource + "/samples/stereo_arm6.yaml", &e, &error));
+  const std::string text = ExperimentYaml(e, "");
+  EXPECT_NE(text.find("s: -0.298,"), std::string::npos) << text;
+  EXPECT_EQ(text.find("99999"), std::string::npos) << text;
+}
+
+// Every key a table reads is written, and a changed value comes back.
+TEST(ConfigRoundTrip, EveryOptionKeyIsWrittenAndReadBack) {
+  Experiment e;
+  InputError error;
+  ASSERT_TRUE(LoadExperiment(kSource + "/samples/default.yaml", &e, &error)) << error.Format();
+  const std::string text = ExperimentYaml(e, "");
+  std::set<std::string> written;  // the keys that begin a line
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const size_t a = line.find_first_not_of(' '), b = line.find(':');
+    if (a != std::string::npos && b != std::string::npos && b > a) written.insert(line.substr(a, b - a));
+  }
+  for (const auto& [section, keys] : OptionKeys())
+    for (const std::string& key : keys) EXPECT_TRUE(written.count(key)) << section << "." << key << " is not written";
+  // Non-default values survive.
+  e.tracker.max_spread = 0.625;
+  e.tracker.hue_min = 170, e.tracker.hue_max = 10;
+  e.tracker.background = tracker::BackgroundMethod::kKnn;
+  e.calibration.solver.loss.kind = solver::LossKind::kCauchy;
+  e.calibration.max_rejection_rounds = 7;
+  e.identifiability.member_threshold = 0.2;
+  e.validation.seed = 12;
+  const std::string path = TempPath("all_keys.yaml");
+  std::ofstream(path) << ExperimentYaml(e, "");
+  Experiment back;
+  ASSERT_TRUE(LoadExperiment(path, &back, &error)) << error.Format();
+  std::remove(path.c_str());
+  EXPECT_EQ(back.tracker.max_spread, 0.625);
+  EXPECT_EQ(back.tracker.hue_min, 170);
+  EXPECT_EQ(back.tracker.hue_max, 10);
+  EXPECT_EQ(back.tracker.background, tracker::BackgroundMethod::kKnn);
+  EXPECT_EQ(back.calibration.solver.loss.kind, solver::LossKind::kCauchy);
+  EXPECT_EQ(back.calibration.max_rejection_rounds, 7);
+  EXPECT_EQ(back.identifiability.member_threshold, 0.2);
+  EXPECT_EQ(back.validation.seed, 12u);
+}
+
+// docs describe every key of every table (docs/CONFIG.md, and the tracker's
+// and the renderer's own pages).
+TEST(ConfigRoundTrip, EveryOptionKeyIsDocumented) {
+  const std::string docs = Slurp(kSource + "/docs/CONFIG.md") + Slurp(kSource + "/docs/TRACKER.md") +
+                           Slurp(kSource + "/docs/RECORDING.md");
+  for (const auto& [section, keys] : OptionKeys())
+    for (const std::string& key : keys)
+      EXPECT_NE(docs.find("`" + key + "`"), std::string::npos) << section << "." << key << " is not in docs/";
 }
 
 }  // namespace

@@ -280,11 +280,23 @@ TEST_F(Synthetic, OverlayVideosShowEveryExaminedFrame) {
   }
 }
 
+// A stop asked for at the first progress report ends the tracking before any
+// frame is read, however quickly the recording would track. (Issue 10,
+// finding 7: the first report came after 100 ms, so a recording that tracked
+// faster was never stopped and the test depended on the machine's speed.)
 TEST_F(Synthetic, AStopRequestEndsCleanly) {
   TrackHooks hooks;
-  hooks.progress = [](const TrackProgress&) { return false; };
+  int reports = 0;
+  hooks.progress = [&](const TrackProgress& p) {
+    EXPECT_EQ(reports > 0 || p.frames_done == 0, true);
+    ++reports;
+    return false;
+  };
   const TrackResult r = TrackOk(Make(Shape::kBrightDisc), Options(), hooks);
   EXPECT_TRUE(r.stats.stopped);
+  EXPECT_EQ(r.stats.left.frames + r.stats.right.frames, 0);
+  EXPECT_TRUE(r.samples.empty());
+  EXPECT_TRUE(r.stats.dropped.empty());  // a stop is not a configuration without a tip
 }
 
 TEST_F(Synthetic, UnreadableVideo) {

@@ -42,10 +42,10 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   config::Experiment e;
   config::InputError error;
   EXPECT_TRUE(config::LoadExperiment((dir / "config.yaml").string(), &e, &error)) << error.Format();
-  if (!e.simulate) return g;
+  if (!e.simulation()) return g;
   sim::RecordingSummary summary;
   std::string err;
-  EXPECT_TRUE(sim::WriteRecording(e.simulate->truth, e.simulate->configurations, e.simulate->recording,
+  EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, e.simulation()->configurations, e.simulation()->recording,
                                   dir.string(), &summary, &err)) << err;
   RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
                        (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),

@@ -1,0 +1,508 @@
+#include "app/pipeline.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "app/export.h"
+#include "app/stages.h"
+#include "config/result.h"
+#include "config/samples_csv.h"
+#include "model/loop.h"
+#include "sim/samples.h"
+#include "tracker/tracker.h"
+
+namespace autocal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+std::string Num(double v, int precision = 4) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream o;
+  o << std::setprecision(precision) << v;
+  return o.str();
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The named top-level sections of a YAML file, re-emitted: a stage key that
+// ignores the sections (and comments) the stage does not read.
+std::string SectionsText(const std::string& path, const std::vector<std::string>& sections) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    YAML::Emitter out;
+    out << YAML::BeginMap;
+    for (const std::string& s : sections)
+      if (root[s]) out << YAML::Key << s << YAML::Value << root[s];
+    out << YAML::EndMap;
+    return out.c_str();
+  } catch (const YAML::Exception&) {
+    return ReadText(path);  // loaded before, so this does not happen; the whole text is a safe key
+  }
+}
+
+Outcome ReadSamples(const std::string& path, const model::RigLayout& layout, std::vector<model::Sample>* samples,
+                    bool readings_only = false) {
+  config::InputError error;
+  if (!config::ReadSamplesCsv(path, layout, samples, &error, readings_only)) return Outcome::BadInput(error.Format());
+  return Outcome::Ok();
+}
+
+// The learned backgrounds as PNG files: <camera>_segment<k>.png.
+bool WriteBackgrounds(const std::vector<tracker::SegmentBackground>& backgrounds, const std::string& dir,
+                      int* written, std::string* error) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    *error = dir + ": cannot create the folder (" + ec.message() + ").";
+    return false;
+  }
+  for (const auto& b : backgrounds) {
+    if (b.image.empty()) continue;
+    const fs::path path = fs::path(dir) / (b.camera + "_segment" + std::to_string(b.segment) + ".png");
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", b.image, png)) {
+      *error = path.string() + ": cannot encode the background.";
+      return false;
+    }
+    if (!config::WriteFileAtomically(path.string(), std::string(png.begin(), png.end()), error)) return false;
+    ++*written;
+  }
+  return true;
+}
+
+// Thumbnails kept with the tracking stage, so that a rerun that reuses it
+// still shows them in the report.
+void SaveThumbnails(const std::vector<Thumbnail>& thumbs, const fs::path& dir) {
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  for (const Thumbnail& t : thumbs) {
+    cv::imwrite((dir / (std::to_string(t.configuration) + "_left.png")).string(), t.left);
+    cv::imwrite((dir / (std::to_string(t.configuration) + "_right.png")).string(), t.right);
+  }
+}
+
+std::vector<Thumbnail> LoadThumbnails(const fs::path& dir) {
+  std::vector<Thumbnail> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const size_t at = name.find("_left.png");
+    if (at == std::string::npos || at + 9 != name.size()) continue;
+    const fs::path right = dir / (name.substr(0, at) + "_right.png");
+    out.push_back({std::atoi(name.c_str()), cv::imread(entry.path().string(), cv::IMREAD_GRAYSCALE),
+                   cv::imread(right.string(), cv::IMREAD_GRAYSCALE)});
+  }
+  std::sort(out.begin(), out.end(),
+            [](const Thumbnail& a, const Thumbnail& b) { return a.configuration < b.configuration; });
+  return out;
+}
+
+// A run's tracking of a recording into <out>/samples.csv, reused while the
+// recording and the settings are unchanged.
+Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, const Hooks& hooks) {
+  const fs::path out_dir(job.out_dir);
+  const StageCache cache(job.out_dir, job.fresh);
+  const std::string samples_path = (out_dir / "samples.csv").string();
+  const config::RecordingFiles& f = *work.recording();
+  const std::string key =
+      StageKey({SectionsText(job.experiment.path, {"rig", "data", "tracker"}), ReadText(work.path)},
+               {f.left_video, f.right_video, f.left_timestamps, f.right_timestamps, f.joint_log});
+  const fs::path keep = out_dir / ".stages" / "track.files";  // the summary and thumbnails
+  Staged<SampleSet> out;
+  out.value.work = work;
+  out.value.origin = samples_path;
+  std::string error;
+  if (cache.Done("track", key) &&
+      ReadSamples(samples_path, work.rig.layout, &out.value.samples).ok()) {
+    hooks.Note("track: reusing " + samples_path + " (recording and settings unchanged; --fresh redoes it)");
+    out.value.tracking = ReadText((keep / "summary.txt").string());
+    out.value.thumbnails = LoadThumbnails(keep);
+    return out;
+  }
+  cache.Forget("track");
+  out = TrackRecording(work, {samples_path, "", (out_dir / "backgrounds").string()}, hooks);
+  if (!out.outcome.ok()) return out;
+  SaveThumbnails(out.value.thumbnails, keep);
+  if (!config::WriteFileAtomically((keep / "summary.txt").string(), out.value.tracking, &error) ||
+      !cache.Finish("track", key, &error))
+    hooks.Note("note: " + error + " (the stage will be redone)");
+  return out;
+}
+
+// A run's rendering of data.simulate's recording into <out>/recording, reused
+// while the rig and the data are unchanged; then its recording.yaml, loaded as
+// for a real recording.
+Staged<config::Experiment> RenderReusing(const Job& job, const Hooks& hooks) {
+  const config::Experiment& e = job.experiment;
+  const fs::path rec = fs::path(job.out_dir) / "recording";
+  const StageCache cache(job.out_dir, job.fresh);
+  const std::string key = StageKey({SectionsText(e.path, {"unit", "rig", "data"})}, {});
+  Staged<config::Experiment> out;
+  std::string error;
+  if (cache.Done("simulate", key) && fs::exists(rec / "recording.yaml")) {
+    hooks.Note("simulate: reusing the recording in " + rec.string() + " (config unchanged; --fresh redoes it)");
+    // Its settings follow this config's (tracker, solver, …) although the
+    // videos are reused.
+    const std::string text = config::RecordingConfigYaml(e, {"left.avi", "right.avi", "left_frames.csv",
+                                                             "right_frames.csv", "joints.csv"});
+    if (ReadText((rec / "recording.yaml").string()) != text &&
+        !config::WriteFileAtomically((rec / "recording.yaml").string(), text, &error))
+      return {{}, Outcome::BadInput(error)};
+  } else {
+    cache.Forget("simulate");
+    const Outcome rendered = RenderRecording(e, rec.string(), true, hooks);
+    if (!rendered.ok()) return {{}, rendered};
+    if (!cache.Finish("simulate", key, &error)) hooks.Note("note: " + error + " (the stage will be redone)");
+  }
+  config::InputError load_error;
+  if (!config::LoadExperiment((rec / "recording.yaml").string(), &out.value, &load_error))
+    return {{}, Outcome::BadInput(load_error.Format())};
+  out.value.name = e.name;
+  return out;
+}
+
+}  // namespace
+
+std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples) {
+  std::vector<Eigen::VectorXd> out;
+  out.reserve(samples.size());
+  for (const model::Sample& s : samples) out.push_back(s.readings);
+  return out;
+}
+
+Outcome LoadJob(const JobArgs& args, Job* job) {
+  *job = Job();
+  config::InputError error;
+  if (!config::LoadExperiment(args.config, &job->experiment, &error)) return Outcome::BadInput(error.Format());
+  if (args.residual == "image") job->experiment.calibration.residual = model::ResidualKind::kImage;
+  if (args.residual == "task") job->experiment.calibration.residual = model::ResidualKind::kTask;
+  job->fresh = args.fresh;
+  job->out_dir = args.out_dir;
+  if (job->out_dir.empty() && args.default_out_dir) job->out_dir = (fs::path("autocal-out") / job->experiment.name).string();
+  if (!job->out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(job->out_dir, ec);
+    if (ec) return Outcome::BadInput(job->out_dir + ": cannot create the output folder (" + ec.message() + ").");
+  }
+  return Outcome::Ok();
+}
+
+Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file, const Hooks& hooks) {
+  const config::Experiment& e = job.experiment;
+  Staged<SampleSet> out;
+  out.value.work = e;
+  auto read = [&](const std::string& path) {
+    out.value.origin = path;
+    out.outcome = ReadSamples(path, e.rig.layout, &out.value.samples);
+    return out;
+  };
+  if (!samples_file.empty()) return read(samples_file);
+  return std::visit(
+      Overloaded{
+          [&](const config::SamplesData& d) { return read(d.path); },
+          [&](const config::RecordingData&) {
+            if (job.out_dir.empty())
+              return Staged<SampleSet>{
+                  out.value, Outcome::BadInput(e.path + ": this config describes a recorded video (data.recording); "
+                                               "turn it into samples with `autocal track " + e.path +
+                                               " --out samples.csv` and pass --samples samples.csv.")};
+            return TrackReusing(job, e, hooks);
+          },
+          [&](const config::SimulateSpec& sim) {
+            if (sim.render && !job.out_dir.empty()) {
+              Staged<config::Experiment> work = RenderReusing(job, hooks);
+              if (!work.outcome.ok()) return Staged<SampleSet>{out.value, work.outcome};
+              return TrackReusing(job, work.value, hooks);
+            }
+            const auto simulated = sim::SimulateSamples(sim.truth, sim.configurations, sim.noise);
+            out.value.samples = sim::VisibleSamples(simulated);
+            std::ostringstream o;
+            o << "simulated: " << out.value.samples.size() << " of " << simulated.size()
+              << " configurations with the tip in front of both cameras, noise σ = " << sim.noise.sigma << ", seed "
+              << sim.noise.seed;
+            out.value.origin = o.str();
+            if (out.value.samples.empty())
+              out.outcome = Outcome::BadInput(e.path +
+                                              ": no simulated configuration has the tip in front of both cameras "
+                                              "and inside both images; check the true rig's head and the "
+                                              "configurations.");
+            std::string error;
+            if (out.outcome.ok() && !job.out_dir.empty() &&
+                !config::WriteSamplesCsv((fs::path(job.out_dir) / "samples.csv").string(), e.rig.layout,
+                                         out.value.samples, &error))
+              out.outcome = Outcome::BadInput(error);
+            return out;
+          },
+      },
+      e.data);
+}
+
+Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string& samples_file) {
+  const config::Experiment& e = job.experiment;
+  Staged<ConfigurationSet> out;
+  auto from_file = [&](const std::string& path) {
+    std::vector<model::Sample> rows;
+    out.outcome = ReadSamples(path, e.rig.layout, &rows, /*readings_only=*/true);
+    out.value.configurations = Readings(rows);
+    out.value.origin = "from " + path;
+    return out;
+  };
+  if (!samples_file.empty()) return from_file(samples_file);
+  return std::visit(
+      Overloaded{
+          [&](const config::SamplesData& d) { return from_file(d.path); },
+          [&](const config::SimulateSpec& sim) {
+            out.value.configurations = sim.configurations;
+            out.value.origin = "of data.simulate";
+            return out;
+          },
+          [&](const config::RecordingData& d) {
+            std::string error;
+            out.value.origin = "where the joint log " + d.files.joint_log + " settles, before any tracking";
+            if (!tracker::SettledConfigurations(d.files.joint_log, e.rig.layout, e.tracker, &out.value.configurations,
+                                                &error))
+              out.outcome = Outcome::BadInput(error);
+            else if (out.value.configurations.empty())
+              out.outcome = Outcome::BadInput(d.files.joint_log +
+                                              ": the joint log never settles (every reading still for "
+                                              "tracker.settle_time), so it holds no configuration to check; check "
+                                              "tracker.settle_tolerance and settle_time.");
+            return out;
+          },
+      },
+      e.data);
+}
+
+Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
+                                          const std::vector<Eigen::VectorXd>& configurations, const Hooks& hooks) {
+  // Before any data: the Jacobian at the nominal rig, with the measurements
+  // the nominal rig itself predicts. A configuration only has to be
+  // evaluable (the tip in front of both cameras); one the nominal rig puts
+  // outside an image still tells how the parameters move the tip.
+  const model::LoopModel model(e.rig.layout);
+  const Eigen::VectorXd values = e.rig.params.Values();
+  std::vector<model::Sample> nominal;
+  int behind = 0, outside = 0, first_behind = -1;
+  std::string first_camera;
+  for (size_t i = 0; i < configurations.size(); ++i) {
+    const model::Prediction p = model.Predict(values.data(), configurations[i]);
+    if (!p.in_front_left || !p.in_front_right || !p.uv_left.allFinite() || !p.uv_right.allFinite()) {
+      if (behind++ == 0) first_behind = static_cast<int>(i), first_camera = p.in_front_left ? "right" : "left";
+      continue;
+    }
+    model::Sample s;
+    s.readings = configurations[i];
+    s.u_left = p.uv_left[0], s.v_left = p.uv_left[1], s.u_right = p.uv_right[0], s.v_right = p.uv_right[1];
+    nominal.push_back(s);
+    outside += !e.rig.layout.left.InImage(s.u_left, s.v_left) || !e.rig.layout.right.InImage(s.u_right, s.v_right);
+  }
+  Staged<NominalCheck> out;
+  out.value.configurations = static_cast<int>(configurations.size());
+  out.value.behind = behind;
+  out.value.outside = outside;
+  if (nominal.empty()) {
+    std::ostringstream m;
+    m << e.path << ": at the nominal rig the tip is behind a camera in all " << configurations.size()
+      << " configurations (the first, configuration " << first_behind + 1 << ", behind the " << first_camera
+      << " camera), so nothing can be evaluated there; correct the nominal head (rig.head: the cameras look along "
+         "their −z axis) or the camera-axis readings.";
+    out.outcome = Outcome::BadInput(m.str());
+    return out;
+  }
+  if (behind)
+    hooks.Note("note: at the nominal rig the tip is behind a camera in " + std::to_string(behind) +
+               " configuration(s); they are left out of the check");
+  if (outside)
+    hooks.Note("note: at the nominal rig the tip falls outside an image in " + std::to_string(outside) + " of " +
+               std::to_string(nominal.size()) +
+               " configurations: the nominal rig is far from the real one, or those configurations would not be "
+               "seen; they are kept in the check");
+  out.value.report = solver::AnalyzeIdentifiability(e.rig, nominal, e.calibration.residual, e.identifiability);
+  if (!out.value.report.evaluated) out.outcome = Outcome::BadInput(e.path + ": " + out.value.report.message);
+  else if (!out.value.report.Identifiable())
+    out.outcome = Outcome::Failed("the free parameters of " + e.path +
+                                  " are not identifiable from these configurations; fix the free set first "
+                                  "(autocal check " + e.path + " shows the details).");
+  return out;
+}
+
+Staged<solver::CalibrationResult> CalibrateSamples(const config::Experiment& e,
+                                                   const std::vector<model::Sample>& samples) {
+  Staged<solver::CalibrationResult> out;
+  out.value = solver::Calibrate(e.rig, samples, e.calibration);
+  if (out.value.status == solver::Status::kInvalidInput)
+    out.outcome = Outcome::BadInput(e.path + ": " + out.value.message);
+  else if (!out.value.IsSolutionUsable())
+    out.outcome = Outcome::Failed("the calibration is not usable (" + std::string(solver::StatusName(out.value.status)) +
+                                  "): " + out.value.message);
+  return out;
+}
+
+Staged<solver::ValidationResult> ValidateCalibration(const config::Experiment& e,
+                                                     const solver::CalibrationResult& calibration,
+                                                     const std::vector<model::Sample>& samples, const Hooks& hooks) {
+  Staged<solver::ValidationResult> out;
+  if (!calibration.IsSolutionUsable()) {
+    out.value.message = "not validated: the calibration is not usable.";
+    return out;
+  }
+  if (e.validation.folds >= 2) hooks.Note("validating (" + std::to_string(e.validation.folds) + " folds)…");
+  out.value = solver::CrossValidate(calibration, samples, e.calibration, e.validation);
+  if (out.value.ran && !out.value.generalises)
+    out.outcome = Outcome::Failed("the calibration does not generalise to held-out configurations: " + out.value.message);
+  return out;
+}
+
+Outcome WriteResultKeepingPrevious(const std::string& path, const solver::CalibrationResult& result,
+                                   const config::Experiment& e, const model::Rig* truth, const Hooks& hooks) {
+  if (fs::exists(path)) {
+    fs::path prev = path;
+    prev.replace_extension(".prev.yaml");
+    std::error_code ec;
+    fs::rename(path, prev, ec);
+    if (!ec) hooks.Note("kept the earlier result as " + prev.string());
+  }
+  std::string error;
+  if (!config::WriteResult(path, result, {e.name, e.unit, truth}, &error)) return Outcome::BadInput(path + ": " + error);
+  return Outcome::Ok();
+}
+
+Outcome Publish(const Job& job, ReportInput* report, const Hooks& hooks) {
+  const fs::path out_dir(job.out_dir);
+  const solver::CalibrationResult& r = report->result;
+  const config::Experiment& e = job.experiment;
+  const Outcome written =
+      WriteResultKeepingPrevious((out_dir / "result.yaml").string(), r, e, report->truth, hooks);
+  if (!written.ok()) return written;
+  report->files.push_back("result.yaml");
+  std::string error;
+  if (r.IsSolutionUsable()) {
+    std::vector<std::string> exported;
+    if (!WriteExports(r.rig, (out_dir / "export").string(), e.name, nullptr, &exported, &error))
+      return Outcome::BadInput(error);
+    report->files.push_back("export/ (OpenCV and ROS camera files, link tables, URDF)");
+  }
+  if (fs::exists(out_dir / "samples.csv")) report->files.push_back("samples.csv");
+  if (fs::exists(out_dir / "recording")) report->files.push_back("recording/ (the simulated recording)");
+  if (fs::exists(out_dir / "backgrounds")) report->files.push_back("backgrounds/ (learned backgrounds)");
+  std::vector<std::string> plots;
+  if (!WriteReport(*report, out_dir.string(), &plots, &error)) return Outcome::BadInput(error);
+  return Outcome::Ok();
+}
+
+Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name, bool force, const Hooks& hooks) {
+  const config::SimulateSpec* sim = e.simulation();
+  if (!sim) return Outcome::BadInput(e.path + ": rendering needs a data.simulate section (true values, configurations).");
+  const model::RigLayout& layout = sim->truth.layout;
+  for (const model::CameraLayout* c : {&layout.left, &layout.right})
+    if (c->dimensions != 2 || c->width <= 0 || c->height <= 0)
+      return Outcome::BadInput(e.path + ": rendering video needs two-dimensional cameras with width and height "
+                                        "(rig.cameras); for this rig use --samples-only.");
+  const fs::path dir(dir_name);
+  if (fs::exists(dir / "recording.yaml") && !force)
+    return Outcome::BadInput(dir.string() + ": already holds a recording; choose another folder or pass --force to "
+                                            "overwrite it.");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Outcome::BadInput(dir.string() + ": cannot create the folder (" + ec.message() + ").");
+  sim::RecordingSummary summary;
+  std::string error;
+  const Progress progress = hooks.ProgressOf("rendering frame pairs");
+  if (!sim::WriteRecording(sim->truth, sim->configurations, sim->recording, dir.string(), &summary, &error,
+                           [&](int done, int total) { progress(done, total); }))
+    return Outcome::BadInput(e.path + ": " + error + ".");
+  // truth.yaml: the true rig in the result format.
+  solver::CalibrationResult truth;
+  truth.status = solver::Status::kConverged;
+  truth.message = "The true rig of a simulated recording.";
+  truth.rig = sim->truth;
+  truth.std_dev.setConstant(truth.rig.params.size(), NAN);
+  if (!config::WriteResult((dir / "truth.yaml").string(), truth, {e.name, e.unit, nullptr}, &error) ||
+      !config::WriteFileAtomically(
+          (dir / "recording.yaml").string(),
+          config::RecordingConfigYaml(e, {"left.avi", "right.avi", "left_frames.csv", "right_frames.csv", "joints.csv"}),
+          &error))
+    return Outcome::BadInput(error);
+  int both = 0;
+  for (const auto& s : summary.settled) both += s.visible_left && s.visible_right;
+  std::ostringstream note;
+  note << "wrote a recording to " << dir.string() << ": " << summary.frames << " frame pairs ("
+       << Num(summary.duration, 3) << " s), " << summary.log_rows << " joint-log rows, " << summary.settled.size()
+       << " configurations, " << both << " with the tip visible in both images";
+  hooks.Note(note.str());
+  return Outcome::Ok();
+}
+
+Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs& outputs, const Hooks& hooks) {
+  Staged<SampleSet> out;
+  out.value.work = e;
+  out.value.origin = outputs.samples_path;
+  const config::RecordingFiles* files = e.recording();
+  if (!files)
+    return {out.value, Outcome::BadInput(e.path + ": track needs a data.recording section (videos, timestamps, joint "
+                                                  "log).")};
+  const Progress progress = hooks.ProgressOf("tracking frames");
+  tracker::TrackHooks track_hooks;
+  track_hooks.overlay_dir = outputs.overlay_dir;
+  track_hooks.progress = [&](const tracker::TrackProgress& p) { return progress(p.frames_done, p.frames_total); };
+  tracker::TrackResult result;
+  std::string error;
+  if (!tracker::Track(*files, e.rig.layout, e.tracker, &result, &error, track_hooks))
+    return {out.value, Outcome::BadInput(error)};
+  const tracker::Stats& st = result.stats;
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (const char* name :
+       {"t", "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right"})
+    columns.emplace_back(name, std::vector<double>());
+  for (const auto& s : result.samples) {
+    out.value.samples.push_back(s.sample);
+    const double values[] = {s.t, static_cast<double>(s.configuration), static_cast<double>(s.detections),
+                             s.spread_left, s.spread_right, s.quality_left, s.quality_right};
+    for (size_t k = 0; k < columns.size(); ++k) columns[k].second.push_back(values[k]);
+    if (!s.thumb_left.empty()) out.value.thumbnails.push_back({s.configuration, s.thumb_left, s.thumb_right});
+  }
+  const std::string comment =
+      st.stopped ? "PARTIAL: tracking was stopped (Ctrl-C); only the configurations finished by then are here." : "";
+  if (!config::WriteSamplesCsv(outputs.samples_path, e.rig.layout, out.value.samples, &error, columns, comment))
+    return {out.value, Outcome::BadInput(error)};
+  if (!outputs.backgrounds_dir.empty()) {
+    int written = 0;
+    if (!WriteBackgrounds(result.backgrounds, outputs.backgrounds_dir, &written, &error))
+      return {out.value, Outcome::BadInput(error)};
+    hooks.Note("wrote " + std::to_string(written) + " backgrounds to " + outputs.backgrounds_dir);
+  }
+  out.value.tracking = tracker::FormatStats(st) + std::to_string(out.value.samples.size()) + " samples written to " +
+                       outputs.samples_path + "\n";
+  hooks.Note(out.value.tracking.substr(0, out.value.tracking.size() - 1));
+  if (!outputs.overlay_dir.empty()) hooks.Note("overlay videos in " + outputs.overlay_dir);
+  if (st.stopped)
+    out.outcome = Outcome::Failed("stopped by Ctrl-C; " + outputs.samples_path + " holds the " +
+                                  std::to_string(out.value.samples.size()) +
+                                  " samples finished so far (marked PARTIAL).");
+  else if (out.value.samples.empty())
+    out.outcome = Outcome::Failed("no configuration gave a sample; the summary above says why.");
+  return out;
+}
+
+}  // namespace autocal::app

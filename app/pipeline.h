@@ -1,0 +1,116 @@
+// The stages of autocal's job (DESIGN.md §2, app/): load the job, acquire its
+// samples (read, simulate, render and track), check identifiability at the
+// nominal rig, calibrate, validate, publish (result, exports, report). Each
+// stage returns its value with an Outcome and reports only through Hooks; the
+// commands in app/commands.cc are compositions of these, and so is the live
+// loop, which acquires its samples from a robot instead of a file.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "app/outcome.h"
+#include "app/report.h"
+#include "config/experiment.h"
+#include "solver/calibration.h"
+#include "solver/identifiability.h"
+#include "solver/validation.h"
+
+namespace autocal::app {
+
+struct JobArgs {
+  std::string config;    // the config file
+  std::string residual;  // "", "image" or "task": overrides solver.residual
+  std::string out_dir;   // the job's output folder; "" for commands that write single files
+  bool default_out_dir = false;  // with out_dir empty: autocal-out/<name>
+  bool fresh = false;    // redo every reusable stage (render, track)
+};
+
+// A loaded job: the experiment with the command line's overrides applied.
+struct Job {
+  config::Experiment experiment;
+  std::string out_dir;  // created by LoadJob when not empty
+  bool fresh = false;
+};
+
+// The prologue of every command that reads a config.
+Outcome LoadJob(const JobArgs& args, Job* job);
+
+// Samples with everything known about where they came from.
+struct SampleSet {
+  std::vector<model::Sample> samples;
+  std::string origin;                  // for a person: a file, or how they were simulated
+  config::Experiment work;             // the experiment they belong to (a rendered recording's own config)
+  std::string tracking;                // the tracker's summary when tracked
+  std::vector<Thumbnail> thumbnails;   // one detection crop per tracked configuration
+};
+
+// The job's samples: `samples_file` when given, else the config's data —
+// a samples CSV, a simulation, or a recording (tracked into the job's output
+// folder; without one, the user is told to track it first). A simulation with
+// data.simulate.recording is rendered into <out>/recording and then tracked
+// like a real recording. Rendering and tracking are reused while their inputs
+// are unchanged (unless job.fresh).
+Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file, const Hooks& hooks);
+
+// The configurations identifiability is judged on before any data: the
+// readings of `samples_file` or data.samples, the simulation's
+// configurations, or the settled configurations of a recording's joint log.
+struct ConfigurationSet {
+  std::vector<Eigen::VectorXd> configurations;
+  std::string origin;  // for a person: where they come from
+};
+Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string& samples_file);
+
+// Identifiability at the nominal rig over the configurations, with the image
+// coordinates the nominal rig predicts. Fails (exit 1) when the free set is not
+// identifiable; bad input (exit 2) when the nominal rig puts the tip behind a
+// camera everywhere, so that nothing can be evaluated.
+struct NominalCheck {
+  solver::IdentifiabilityReport report;
+  int configurations = 0;
+  int behind = 0;   // the tip behind a camera at the nominal rig: left out
+  int outside = 0;  // the tip in front but outside an image: kept
+  // The nominal rig puts most tips outside the images: it is far from the
+  // real rig, and its linearisation says little about the real one.
+  bool FarFromTheData() const { return 2 * outside > configurations - behind; }
+};
+Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
+                                          const std::vector<Eigen::VectorXd>& configurations, const Hooks& hooks);
+
+// Calibration from the nominal rig. Bad input when the solver refuses the
+// problem, failed when the result is not usable.
+Staged<solver::CalibrationResult> CalibrateSamples(const config::Experiment& e,
+                                                   const std::vector<model::Sample>& samples);
+
+// k-fold validation of a usable calibration; failed when it does not generalise.
+Staged<solver::ValidationResult> ValidateCalibration(const config::Experiment& e,
+                                                     const solver::CalibrationResult& calibration,
+                                                     const std::vector<model::Sample>& samples, const Hooks& hooks);
+
+// Writes `result` to `path` atomically; an earlier file is kept as <name>.prev.yaml.
+Outcome WriteResultKeepingPrevious(const std::string& path, const solver::CalibrationResult& result,
+                                   const config::Experiment& e, const model::Rig* truth, const Hooks& hooks);
+
+// Publishes a finished job into job.out_dir: result.yaml (the earlier one kept),
+// the exports when the result is usable, and the report.
+Outcome Publish(const Job& job, ReportInput* report, const Hooks& hooks);
+
+// Renders data.simulate's recording into `dir` (videos, logs, truth.yaml,
+// recording.yaml). Refuses to overwrite a recording unless `force`.
+Outcome RenderRecording(const config::Experiment& e, const std::string& dir, bool force, const Hooks& hooks);
+
+// Tracks e's recording into `samples_path` (and the overlay and backgrounds
+// folders when not empty). Ctrl-C stops it cleanly: the samples finished so
+// far are written, marked PARTIAL, and the outcome is a failure.
+struct TrackOutputs {
+  std::string samples_path, overlay_dir, backgrounds_dir;
+};
+Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs& outputs, const Hooks& hooks);
+
+// The readings of each sample.
+std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples);
+
+}  // namespace autocal::app

@@ -1,0 +1,22 @@
+// The key tables of the config's option sections (config/keys.h). Internal to
+// config/; docs/CONFIG.md describes every key, and a test checks it names each.
+#pragma once
+
+#include "config/keys.h"
+#include "sim/recording.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+#include "solver/identifiability.h"
+#include "solver/validation.h"
+#include "tracker/options.h"
+
+namespace autocal::config {
+
+const KeyTable<solver::CalibrationOptions>& SolverKeys();        // solver:
+const KeyTable<solver::IdentifiabilityOptions>& IdentifiabilityKeys();  // check:
+const KeyTable<tracker::Options>& TrackerKeys();                 // tracker:
+const KeyTable<solver::ValidationOptions>& ValidationKeys();     // validation:
+const KeyTable<sim::RecordingOptions>& RecordingKeys();          // data.simulate.recording:
+const KeyTable<sim::NoiseOptions>& NoiseKeys();                  // data.simulate.noise:
+
+}  // namespace autocal::config
