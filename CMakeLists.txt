@@ -10,6 +10,8 @@ endif()
 
 option(AUTOCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AUTOCAL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(AUTOCAL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AUTOCAL_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -18,6 +20,20 @@ find_package(Threads REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video bgsegm calib3d)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(AUTOCAL_SANITIZE)
+  # Every error stops the program (no recovery), so a test that trips a
+  # sanitizer fails. docs/RELIABILITY.md.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+if(AUTOCAL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AUTOCAL_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage instrumentation in every library, so the fuzzers are guided by
+  # the readers' code and not only by their own small files.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # One library per layer (DESIGN.md §2); each links only the layers below it.
 add_subdirectory(model)
@@ -31,6 +47,10 @@ if(AUTOCAL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(AUTOCAL_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 if(AUTOCAL_BUILD_BENCH)
   add_subdirectory(bench)

@@ -4,12 +4,16 @@
 # the tests. Idempotent: with everything in place it only re-runs the build.
 #
 #   ./dev.sh run [ARGS…]   build, then `autocal run ARGS…` (no ARGS: the built-in default)
-#   ./dev.sh test          build, then the test suite (CTest)
+#   ./dev.sh test          build, then the test suite (CTest); then the same suite built with
+#                          AddressSanitizer + UndefinedBehaviorSanitizer (clang, build-asan/), with
+#                          a 30-second smoke run of each libFuzzer target (docs/RELIABILITY.md)
 #   ./dev.sh build         build only
 set -euo pipefail
 cd "$(dirname "$0")"
 
 packages=(g++ make cmake libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libopencv-dev)
+# The sanitizer and fuzzing build of `test` needs clang and its runtimes.
+[ "${1:-}" = test ] && packages+=(clang libclang-rt-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -34,8 +38,19 @@ case "${1:-}" in
     exec "$build/app/autocal" run "$@"
     ;;
   test)
-    cd "$build"
-    exec ctest --output-on-failure -j2
+    (cd "$build" && ctest --output-on-failure -j2)
+    # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
+    # there, because they only render larger recordings again (minutes under
+    # the sanitizers) and run in the plain build above: the two tests below.
+    asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
+    if [ ! -f "$asan/CMakeCache.txt" ]; then
+      CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOCAL_SANITIZE=ON \
+        -DAUTOCAL_FUZZ=ON -DAUTOCAL_BUILD_BENCH=OFF
+    fi
+    cmake --build "$asan" -j2
+    cd "$asan"
+    exec ctest --output-on-failure -j2 \
+      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles)$'
     ;;
   build)
     ;;

@@ -79,7 +79,10 @@ Outcome Run(const RunArgs& args, const Console& console) {
   const std::string path = args.config.empty() ? DefaultConfig() : args.config;
   if (args.config.empty()) console.Line("autocal run: the built-in default experiment " + path);
   Job job;
-  JobArgs job_args{path, args.residual, args.out_dir, true, args.fresh};
+  JobArgs job_args(path, args.residual);
+  job_args.out_dir = args.out_dir;
+  job_args.default_out_dir = true;
+  job_args.fresh = args.fresh;
   if (Outcome o = LoadJob(job_args, &job); !o.ok()) return o;
   const Hooks hooks = console.StageHooks();
   const config::Experiment& e = job.experiment;
@@ -143,7 +146,7 @@ Outcome Run(const RunArgs& args, const Console& console) {
 
 Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob({args.config, args.residual}, &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job); !o.ok()) return o;
   const Hooks hooks = console.StageHooks();
   const Staged<SampleSet> data = AcquireSamples(job, args.samples, hooks);
   if (!data.outcome.ok()) return data.outcome;
@@ -158,7 +161,7 @@ Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
 
 Outcome Simulate(const SimulateArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob({args.config}, &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   if (!e.simulation())
     return Outcome::BadInput(args.config +
@@ -203,7 +206,7 @@ Outcome Predict(const PredictArgs& args, const Console& console) {
 
 Outcome Track(const TrackArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob({args.config}, &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job); !o.ok()) return o;
   return TrackRecording(job.experiment, {args.out, args.overlay, args.backgrounds}, console.StageHooks()).outcome;
 }
 
@@ -224,7 +227,7 @@ Outcome Export(const ExportArgs& args, const Console& console) {
 
 Outcome Check(const CheckArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob({args.config, args.residual}, &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   const Staged<ConfigurationSet> planned = PlannedConfigurations(job, args.samples);
   if (!planned.outcome.ok()) return planned.outcome;

@@ -21,6 +21,8 @@
 namespace autocal::app {
 
 struct JobArgs {
+  JobArgs(std::string config_file, std::string residual_override = "")
+      : config(std::move(config_file)), residual(std::move(residual_override)) {}
   std::string config;    // the config file
   std::string residual;  // "", "image" or "task": overrides solver.residual
   std::string out_dir;   // the job's output folder; "" for commands that write single files

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <regex>
 
 namespace autocal::config {
@@ -54,7 +55,9 @@ double Number(const YAML::Node& node, const std::string& what) {
     const auto [ptr, ec] = std::from_chars(begin, end, v);
     if (text.empty() || ec == std::errc::invalid_argument || ptr != end)
       Fail(node, what + " must be a number (or an angle like pi/2), not '" + text + "'.");
-    if (ec == std::errc::result_out_of_range) Fail(node, what + " is out of range: '" + text + "'.");
+    // Out of range is an overflow (refused) or an underflow to a subnormal or
+    // zero, which ShortestNumber can write: take strtod's value then.
+    if (ec == std::errc::result_out_of_range) v = std::strtod(std::string(begin, end).c_str(), nullptr);
   }
   if (!std::isfinite(v)) Fail(node, what + " must be finite, not '" + text + "'.");
   return v;

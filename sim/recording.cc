@@ -42,11 +42,6 @@ bool RecordingOptions::IsValid(std::string* error) const {
 
 namespace {
 
-double Value(const model::Rig& rig, const std::string& name) {
-  const int i = rig.params.Find(name);
-  return i < 0 ? 0.0 : rig.params[i].value;
-}
-
 // Minimum-jerk profile on [0, 1].
 double Smooth(double s) {
   s = std::clamp(s, 0.0, 1.0);
@@ -104,44 +99,11 @@ bool InImage(const model::CameraLayout& cam, const Eigen::Vector2d& uv) {
 }  // namespace
 
 Scene ArmScene(const model::Rig& rig, const Eigen::VectorXd& readings, const RecordingOptions& o) {
+  model::ArmBody body = model::ArmBodyAt(rig, readings, {o.link_radius, o.pointer_radius, o.tip_radius});
   Scene scene;
-  const int n = rig.layout.NumJoints();
-  // A0 is not a physical link (it places the robot relative to the head); the
-  // robot is drawn from joint 1's frame on, standing on a pedestal.
-  std::vector<Eigen::Vector3d> origins;
-  const std::string p0 = "arm.0.";
-  Eigen::Matrix4d T = model::LinkMatrix(rig.layout.arm[0], Value(rig, p0 + "theta_off"), Value(rig, p0 + "s"),
-                                        Value(rig, p0 + "a"), Value(rig, p0 + "alpha"), Value(rig, p0 + "beta"));
-  const Eigen::Vector3d base = T.block<3, 1>(0, 3);
-  scene.capsules.push_back({base - 0.8 * T.block<3, 1>(0, 2), base, 1.6 * o.link_radius, 0.45f});
-  for (int j = 1; j <= n; ++j) {
-    const std::string p = "arm." + std::to_string(j) + ".";
-    const double reading = readings[j - 1];
-    // Each link's own offset along z (s) and along x (a) as separate segments,
-    // so the drawn arm follows the kinematic structure.
-    const model::Convention c = rig.layout.arm[j];
-    const double theta = Value(rig, p + "theta_off") + reading;
-    const Eigen::Matrix4d elbow =
-        T * model::LinkMatrix(model::Convention::kDH, theta, c == model::Convention::kDH ? Value(rig, p + "s") : 0.0,
-                              0.0, 0.0, 0.0);
-    origins.push_back(T.block<3, 1>(0, 3));
-    origins.push_back(elbow.block<3, 1>(0, 3));
-    T = T * model::LinkMatrix(c, theta, Value(rig, p + "s"), Value(rig, p + "a"), Value(rig, p + "alpha"),
-                              Value(rig, p + "beta"));
-  }
-  origins.push_back(T.block<3, 1>(0, 3));
-  scene.tip = origins.back();
-  // Drop repeated points; the last segment carries the pointer.
-  std::vector<Eigen::Vector3d> pts;
-  for (const auto& p : origins)
-    if (pts.empty() || (p - pts.back()).norm() > 1e-3) pts.push_back(p);
-  for (size_t i = 1; i < pts.size(); ++i) {
-    const bool pointer = i + 1 == pts.size();
-    scene.capsules.push_back({pts[i - 1], pts[i], pointer ? o.pointer_radius : o.link_radius * (1.0 - 0.08 * i),
-                              pointer ? 0.35f : (i % 2 ? 0.75f : 0.55f), pointer});
-  }
-  // The pointer ends at the tip's centre; its last part is inside the sphere.
-  scene.tip_radius = o.tip_radius;
+  scene.capsules = std::move(body.capsules);
+  scene.tip = body.tip;
+  scene.tip_radius = body.tip_radius;
   return scene;
 }
 

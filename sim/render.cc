@@ -39,50 +39,8 @@ Eigen::Vector3d LineOfSight(const double* k, double u, double v) {
   return FromNormalised(xn, yn).normalized();
 }
 
-// Ray–capsule intersection (segment a–b, radius r): distance along the unit ray
-// and the outward normal, or +∞.
-float HitCapsule(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& a,
-                 const Eigen::Vector3f& b, float r, Eigen::Vector3f* normal) {
-  const Eigen::Vector3f ba = b - a, oa = o - a;
-  const float baba = ba.dot(ba), bard = ba.dot(d), baoa = ba.dot(oa), rdoa = d.dot(oa),
-              oaoa = oa.dot(oa);
-  float best = kInf;
-  if (baba > 0) {
-    const float A = baba - bard * bard, B = baba * rdoa - baoa * bard,
-                C = baba * oaoa - baoa * baoa - r * r * baba;
-    const float h = B * B - A * C;
-    if (A > 1e-12f && h >= 0) {
-      const float t = (-B - std::sqrt(h)) / A;
-      const float y = baoa + t * bard;
-      if (t > 0 && y > 0 && y < baba) {
-        best = t;
-        const Eigen::Vector3f p = oa + t * d;
-        *normal = (p - ba * (y / baba)) / r;
-        return best;
-      }
-    }
-  }
-  // End caps: spheres at a and b.
-  for (const Eigen::Vector3f* c : {&a, &b}) {
-    const Eigen::Vector3f oc = o - *c;
-    const float bq = oc.dot(d), cq = oc.dot(oc) - r * r, h = bq * bq - cq;
-    if (h < 0) continue;
-    const float t = -bq - std::sqrt(h);
-    if (t > 0 && t < best) {
-      best = t;
-      *normal = (oc + t * d) / r;
-    }
-  }
-  return best;
-}
-
-float HitSphere(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& c, float r) {
-  const Eigen::Vector3f oc = o - c;
-  const float b = oc.dot(d), q = oc.dot(oc) - r * r, h = b * b - q;
-  if (h < 0) return kInf;
-  const float t = -b - std::sqrt(h);
-  return t > 0 ? t : kInf;
-}
+using model::HitCapsule;
+using model::HitSphere;
 
 // Image-space bounding box of a ball of radius r around p (camera frame), with
 // a margin; false when it is behind the camera.
@@ -269,33 +227,13 @@ void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isome
 }
 
 bool Renderer::TipOccluded(const Scene& scene, const Eigen::Isometry3d& base_from_camera) {
-  // Hidden when any nearer surface covers the centre or one of eight points
-  // near the rim of the tip's disc: a partly hidden tip has a biased centroid,
-  // so it counts as hidden.
-  const Eigen::Vector3d o = base_from_camera.translation();
-  const Eigen::Vector3d to_tip = scene.tip - o;
-  const Eigen::Vector3d axis = to_tip.normalized();
-  const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
-  Eigen::Vector3f n;
-  for (int k = -1; k < 8; ++k) {
-    const Eigen::Vector3d target =
-        k < 0 ? scene.tip
-              : scene.tip + 0.9 * scene.tip_radius * (std::cos(k * M_PI / 4) * e1 + std::sin(k * M_PI / 4) * e2);
-    const Eigen::Vector3d ray = target - o;
-    const float distance = static_cast<float>(ray.norm());
-    const Eigen::Vector3f d = (ray / ray.norm()).cast<float>();
-    // The sphere's own front surface along this ray is where the tip is seen.
-    const float front = HitSphere(o.cast<float>(), d, scene.tip.cast<float>(), static_cast<float>(scene.tip_radius));
-    const float limit = std::isfinite(front) ? front : distance;
-    for (const Capsule& cap : scene.capsules)
-      if (!cap.pointer &&
-          HitCapsule(o.cast<float>(), d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < limit)
-        return true;
-    if (scene.distractor &&
-        HitSphere(o.cast<float>(), d, scene.distractor_centre.cast<float>(), static_cast<float>(scene.distractor_radius)) < limit)
-      return true;
-  }
-  return false;
+  model::ArmBody body;
+  body.capsules = scene.capsules;
+  body.tip = scene.tip;
+  body.tip_radius = scene.tip_radius;
+  std::vector<model::Ball> balls;
+  if (scene.distractor) balls.push_back({scene.distractor_centre, scene.distractor_radius});
+  return model::TipHidden(body, base_from_camera.translation(), balls);
 }
 
 }  // namespace autocal::sim

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "model/body.h"
 #include "model/rig.h"
 
 namespace autocal::sim {
@@ -39,12 +40,7 @@ class RayMap {
   std::vector<double> intrinsics_;
 };
 
-struct Capsule {
-  Eigen::Vector3d a, b;  // segment end points, base frame
-  double radius;
-  float albedo;          // 0..1
-  bool pointer = false;  // the pointer carrying the tip: it may cross the tip's disc
-};
+using Capsule = model::Capsule;  // model/body.h
 
 struct Scene {
   std::vector<Capsule> capsules;     // arm links and the pointer
@@ -81,10 +77,8 @@ class Renderer {
   void Render(const Scene& scene, const RayMap& rays, const Eigen::Isometry3d& base_from_camera,
               cv::Mat* image, int tip_samples = 8, BackgroundCache* cache = nullptr) const;
 
-  // Whether the tip is hidden, wholly or in part (its centre or a point near
-  // its rim), by an arm link or the distractor nearer to the camera. The
-  // pointer that carries the tip does not count: it touches the tip from some
-  // side in every view, and coping with it is the tracker's job.
+  // Whether the tip is hidden, wholly or in part, by an arm link or the
+  // distractor nearer to the camera (model::TipHidden).
   static bool TipOccluded(const Scene& scene, const Eigen::Isometry3d& base_from_camera);
 
  private:

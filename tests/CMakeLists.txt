@@ -26,9 +26,23 @@ autocal_test(config_tests config/config_test.cc)
 target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/recording_test.cc
-             app/stages_test.cc app/bad_recording_test.cc app/findings_test.cc)
+autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/stages_test.cc
+             app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc)
 target_link_libraries(app_tests PRIVATE autocal::app opencv_core opencv_calib3d opencv_videoio)
 target_compile_definitions(app_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
                                              AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(app_tests autocal)
+
+# The simulated-recording tests share one rendered recording: a CTest fixture
+# renders it once (RecordingFixture.Render), the RecordingTest cases require it.
+add_executable(app_recording_tests app/recording_test.cc)
+target_include_directories(app_recording_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(app_recording_tests PRIVATE GTest::gtest_main autocal::config opencv_core opencv_videoio)
+target_compile_definitions(app_recording_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
+                           AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           AUTOCAL_RECORDING_FIXTURE="${CMAKE_CURRENT_BINARY_DIR}/recording_fixture")
+add_dependencies(app_recording_tests autocal)
+gtest_discover_tests(app_recording_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "RecordingFixture.*"
+                     TEST_LIST recording_fixture_tests PROPERTIES FIXTURES_SETUP app_recording)
+gtest_discover_tests(app_recording_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "RecordingTest.*"
+                     TEST_LIST recording_tests PROPERTIES FIXTURES_REQUIRED app_recording)

@@ -15,24 +15,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A t,frame CSV whose frame column counts 0, 1, 2, … .
-bool ReadTimestamps(const std::string& path, Table* table, std::string* error) {
-  if (!ReadTable(path, {"t", "frame"}, table, error)) return false;
-  for (size_t f = 0; f < table->rows.size(); ++f)
-    if (table->rows[f][1] != static_cast<double>(f)) {
-      *error = path + ":" + std::to_string(table->lines[f]) + ": frame " +
-               std::to_string(static_cast<long>(table->rows[f][1])) + " where " + std::to_string(f) +
-               " was expected; one row per frame, counting from 0.";
-      return false;
-    }
-  return true;
-}
-
 class VideoFileSource : public FrameSource {
  public:
   bool Open(const std::string& path, const std::string& timestamps, std::string* error) {
     name_ = path;
-    if (!timestamps.empty() && !ReadTimestamps(timestamps, &stamps_, error)) return false;
+    if (!timestamps.empty() && !ReadFrameTimestamps(timestamps, &stamps_, error)) return false;
     if (!fs::is_regular_file(path)) {
       *error = path + ": cannot open the video: no such file.";
       return false;
@@ -121,7 +108,7 @@ class ImageSequenceSource : public FrameSource {
       *error = folder + ": an image sequence needs a timestamp CSV (columns t,frame) in data.recording.";
       return false;
     }
-    if (!ReadTimestamps(timestamps, &stamps_, error)) return false;
+    if (!ReadFrameTimestamps(timestamps, &stamps_, error)) return false;
     if (stamps_.rows.size() != files_.size()) {
       *error = timestamps + ": " + std::to_string(stamps_.rows.size()) + " timestamp rows, but " + folder + " holds " +
                std::to_string(files_.size()) + " images; one row per image, in name order.";

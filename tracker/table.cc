@@ -75,4 +75,17 @@ bool ReadTable(const std::string& path, const std::vector<std::string>& columns,
   return true;
 }
 
+bool ReadFrameTimestamps(const std::string& path, Table* table, std::string* error) {
+  if (!ReadTable(path, {"t", "frame"}, table, error)) return false;
+  for (size_t f = 0; f < table->rows.size(); ++f)
+    if (table->rows[f][1] != static_cast<double>(f)) {
+      std::ostringstream value;
+      value << table->rows[f][1];
+      *error = path + ":" + std::to_string(table->lines[f]) + ": frame " + value.str() + " where " +
+               std::to_string(f) + " was expected; one row per frame, counting from 0.";
+      return false;
+    }
+  return true;
+}
+
 }  // namespace autocal::tracker

@@ -18,4 +18,8 @@ struct Table {
 // a finite number. On failure returns false with one sentence naming file:line.
 bool ReadTable(const std::string& path, const std::vector<std::string>& columns, Table* out, std::string* error);
 
+// A frame-timestamp CSV: columns t,frame, one row per frame, frames counting
+// 0, 1, 2, … .
+bool ReadFrameTimestamps(const std::string& path, Table* table, std::string* error);
+
 }  // namespace autocal::tracker

@@ -81,21 +81,40 @@ std::string TestConfig() {
   return s;
 }
 
+// The recording is rendered once for the whole suite: by the CTest fixture
+// RecordingFixture.Render (tests/CMakeLists.txt), or, when the tests run on
+// their own, by the first test that needs it. Outputs of the tests go to a
+// scratch folder of their own process.
+const fs::path kFixture = AUTOCAL_RECORDING_FIXTURE;
+const std::string kBinary = AUTOCAL_BINARY;
+
+int Render() {
+  fs::remove_all(kFixture);
+  fs::create_directories(kFixture);
+  std::ofstream(kFixture / "config.yaml") << TestConfig();
+  return Shell("'" + kBinary + "' simulate '" + (kFixture / "config.yaml").string() + "' --out '" +
+               (kFixture / "a").string() + "'");
+}
+
+TEST(RecordingFixture, Render) { ASSERT_EQ(Render(), 0); }
+
 class RecordingTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("autocal_recording_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-    std::ofstream(dir_ / "config.yaml") << TestConfig();
-    bin_ = AUTOCAL_BINARY;
-    ASSERT_EQ(Shell("'" + bin_ + "' simulate '" + (dir_ / "config.yaml").string() + "' --out '" +
-                    (dir_ / "a").string() + "'"), 0);
+    if (!fs::exists(kFixture / "a" / "recording.yaml")) {
+      ASSERT_EQ(Render(), 0);
+    }
+    dir_ = kFixture;
+    scratch_ = fs::temp_directory_path() / ("autocal_recording_" + std::to_string(::getpid()));
+    fs::create_directories(scratch_);
+    bin_ = kBinary;
   }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
-  static fs::path dir_;
+  static void TearDownTestSuite() { fs::remove_all(scratch_); }
+  static fs::path dir_, scratch_;
   static std::string bin_;
 };
 fs::path RecordingTest::dir_;
+fs::path RecordingTest::scratch_;
 std::string RecordingTest::bin_;
 
 TEST_F(RecordingTest, FolderHoldsEveryFileOfARecording) {
@@ -122,8 +141,8 @@ TEST_F(RecordingTest, FrameCountsEqualTimestampRowsAndTimesIncrease) {
 TEST_F(RecordingTest, TruthSamplesEqualPredictOnTheirOwnAngles) {
   const fs::path a = dir_ / "a";
   ASSERT_EQ(Shell("'" + bin_ + "' predict '" + (a / "truth.yaml").string() + "' --samples '" +
-                  (a / "truth_samples.csv").string() + "' --out '" + (dir_ / "p.csv").string() + "'"), 0);
-  const Csv truth = ReadCsv(a / "truth_samples.csv"), pred = ReadCsv(dir_ / "p.csv");
+                  (a / "truth_samples.csv").string() + "' --out '" + (scratch_ / "p.csv").string() + "'"), 0);
+  const Csv truth = ReadCsv(a / "truth_samples.csv"), pred = ReadCsv(scratch_ / "p.csv");
   ASSERT_EQ(truth.rows.size(), 5u);
   ASSERT_EQ(pred.rows.size(), 5u);
   for (size_t i = 0; i < 5; ++i)
@@ -164,7 +183,7 @@ TEST_F(RecordingTest, HiddenAndOutOfViewTipsAreFlagged) {
 
 TEST_F(RecordingTest, SameConfigAndSeedGiveIdenticalFiles) {
   ASSERT_EQ(Shell("'" + bin_ + "' simulate '" + (dir_ / "config.yaml").string() + "' --out '" +
-                  (dir_ / "b").string() + "'"), 0);
+                  (scratch_ / "b").string() + "'"), 0);
   auto bytes = [](const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     std::stringstream s;
@@ -173,10 +192,10 @@ TEST_F(RecordingTest, SameConfigAndSeedGiveIdenticalFiles) {
   };
   for (const char* f : {"joints.csv", "left_frames.csv", "right_frames.csv", "truth_samples.csv", "truth.yaml",
                         "left.avi", "right.avi"})
-    EXPECT_TRUE(bytes(dir_ / "a" / f) == bytes(dir_ / "b" / f)) << f;
+    EXPECT_TRUE(bytes(dir_ / "a" / f) == bytes(scratch_ / "b" / f)) << f;
   // And an earlier recording is not overwritten without --force.
   EXPECT_EQ(Shell("'" + bin_ + "' simulate '" + (dir_ / "config.yaml").string() + "' --out '" +
-                  (dir_ / "b").string() + "'"), 2);
+                  (scratch_ / "b").string() + "'"), 2);
 }
 
 TEST_F(RecordingTest, RecordingConfigLoadsAsARealRecording) {
@@ -193,7 +212,7 @@ TEST_F(RecordingTest, RecordingConfigLoadsAsARealRecording) {
 // simulation it does not have (bus error). It checks the configurations the
 // joint log settles at, before any tracking.
 TEST_F(RecordingTest, CheckOnARecordingUsesTheSettledConfigurationsOfItsJointLog) {
-  const fs::path log = dir_ / "check.log";
+  const fs::path log = scratch_ / "check.log";
   const int code = Shell("{ '" + bin_ + "' check '" + (dir_ / "a" / "recording.yaml").string() + "' > '" +
                          log.string() + "' 2>&1; }");
   std::ifstream in(log);
@@ -209,10 +228,10 @@ TEST_F(RecordingTest, CheckOnARecordingUsesTheSettledConfigurationsOfItsJointLog
 // sees the arm move and no background can show the tip: run stops after
 // tracking with status 1 and says why.
 TEST_F(RecordingTest, RunTracksARecordingIntoItsOutputFolder) {
-  const fs::path out = dir_ / "run";
+  const fs::path out = scratch_ / "run";
   EXPECT_EQ(Shell("{ '" + bin_ + "' run '" + (dir_ / "a" / "recording.yaml").string() + "' --out '" + out.string() +
-                  "' > '" + (dir_ / "run.log").string() + "' 2>&1; }"), 1);
-  std::ifstream log(dir_ / "run.log");
+                  "' > '" + (scratch_ / "run.log").string() + "' 2>&1; }"), 1);
+  std::ifstream log(scratch_ / "run.log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("samples written to " + (out / "samples.csv").string()), std::string::npos) << text;
   EXPECT_NE(text.find("no configuration gave a sample"), std::string::npos) << text;

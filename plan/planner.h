@@ -1,0 +1,140 @@
+// Experiment planning: which configurations the robot should visit, chosen
+// from the nominal rig before any data (planning happens before calibration).
+//
+// Candidates are drawn uniformly within the rig's reading limits, at a few
+// head poses (the head holds still while the arm visits several, as the
+// tracker's background model needs), and kept when the nominal rig sees the
+// tip in front of both cameras, inside both images by a margin and not hidden
+// by a link (model/body.h), and outside every exclusion. Each candidate's
+// image-space Jacobian over the free parameters (the rows of the paper's C,
+// eq. 17), with its columns scaled to unit RMS over the candidates, is its
+// information J_iᵀJ_i. A design's information is the sum over its
+// configurations, M = Σ J_iᵀJ_i, and a criterion scores it:
+//
+//   d     D-optimality: log det M (the volume of the confidence ellipsoid);
+//   a_intrinsics  A-optimality of the cameras' intrinsics: trace of their
+//         block of M⁻¹ (column-scaled units);
+//   a_tip A-optimality of the predicted tip position: the mean over workspace
+//         configurations of trace(J_P M⁻¹ J_Pᵀ), J_P the tip's derivative in
+//         base coordinates;
+//   nai   Nahvi & Hollerbach's noise amplification index σ_min²/σ_max of the
+//         stacked Jacobian (for comparison; evaluated on a candidate subset).
+//
+// The search is greedy (each step adds the candidate that improves the
+// criterion most, by rank-k updates of M⁻¹ kept for every candidate) followed
+// by exchange passes (each selected configuration in turn removed and the best
+// candidate added back: Fedorov's exchange in its sequential form), with image
+// coverage as a constraint: no image cell (a coverage grid per camera) takes
+// more than its share of the configurations while others are reachable.
+// Finally the configurations are ordered for a real robot: grouped by head
+// pose (each group at least min_run long), and within and between groups by
+// nearest neighbour and 2-opt on joint travel.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/body.h"
+#include "model/rig.h"
+
+namespace autocal::plan {
+
+enum class Criterion { kD, kAIntrinsics, kATip, kNoiseAmplification };
+const char* CriterionName(Criterion c);  // "d", "a_intrinsics", "a_tip", "nai"
+bool ParseCriterion(const std::string& name, Criterion* c);
+
+// A region the robot must not visit.
+struct Exclusion {
+  // Readings inside all of these [lo, hi] (one per reading; NaN bounds: no
+  // limit on that reading) exclude a configuration. Empty: not used.
+  std::vector<std::pair<double, double>> readings;
+  // A base-frame box that no link, the pointer nor the tip may enter.
+  bool has_box = false;
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
+};
+
+struct Options {
+  int count = 60;                   // configurations to choose
+  Criterion criterion = Criterion::kD;
+  int candidates = 20000;           // visible candidate configurations to choose from
+  std::uint64_t seed = 1;           // same seed, same plan
+  double margin = 20;               // px the tip stays inside both images
+  int head_poses = 12;              // distinct head poses among the candidates (rigs with camera axes)
+  int min_run = 4;                  // configurations per still head, at least (rigs with camera axes)
+  int coverage_x = 8, coverage_y = 6;  // image coverage grid per camera
+  double coverage_share = 1.5;      // a cell takes at most this times its even share of the configurations
+  int exchange_passes = 2;          // 0: greedy only
+  int num_threads = 2;
+  model::BodyOptions body;          // link and tip radii for the occlusion test
+  std::vector<Exclusion> exclusions;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct Summary {
+  bool ok = false;
+  std::string message;            // one sentence
+  int drawn = 0;                  // configurations drawn within the limits
+  int visible = 0;                // of which candidates (seen, not hidden, not excluded)
+  double criterion_value = 0;     // the chosen design's score (d: log det of the scaled M)
+  double log_det = 0;             // log det of the scaled M, whatever the criterion
+  int cells_left = 0, cells_right = 0;  // coverage cells holding a tip, per camera
+  double travel = 0;              // rad: Σ over moves and joints of |Δreading|, in the planned order
+  double random_travel = 0;       // rad: the same configurations in random order (mean of 20 shuffles)
+  double seconds = 0;             // wall time of the planning
+};
+
+struct Plan {
+  std::vector<Eigen::VectorXd> configurations;  // readings, in visiting order
+  std::vector<int> head_pose;                   // the head pose group of each, from 0
+  Summary summary;
+};
+
+// The candidate set and the search; holds each candidate's scaled Jacobian.
+class Planner {
+ public:
+  // Draws and evaluates the candidates at the nominal rig. Check ok() after.
+  Planner(const model::Rig& nominal, const Options& options);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  bool ok() const;
+  const std::string& message() const;
+  int NumCandidates() const;
+  const Eigen::VectorXd& Candidate(int i) const;
+
+  // The incremental form, for the live loop: configurations already visited
+  // (their information enters M), then the index of the best candidate to
+  // visit next, or −1 when none improves the criterion.
+  void AddVisited(const Eigen::VectorXd& readings);
+  void AddCandidate(int index);
+  int NextBest() const;
+
+  // The whole design: greedy to options.count, exchange passes, head-pose runs
+  // and ordering. Equals repeated NextBest/AddCandidate up to the exchange.
+  Plan Batch();
+
+  // The scaled information of a set of configurations at the nominal rig,
+  // and the criterion's value for it (for benches: plan on the nominal,
+  // evaluate on another rig).
+  static double Score(const model::Rig& rig, const std::vector<Eigen::VectorXd>& configurations,
+                      const Options& options, double* log_det = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: a planner and its batch design.
+Plan PlanConfigurations(const model::Rig& nominal, const Options& options);
+
+// Σ over consecutive configurations and readings of |Δreading| (rad).
+double JointTravel(const std::vector<Eigen::VectorXd>& configurations);
+
+}  // namespace autocal::plan

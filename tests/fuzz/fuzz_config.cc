@@ -1,0 +1,24 @@
+// libFuzzer target: the config loader (config/experiment.h). Every input
+// either loads or is refused with a message naming the file; what loads is
+// written back and must load again to the same text (the round trip of
+// issue 10, finding 6).
+#include "config/experiment.h"
+#include "tests/fuzz/fuzz_input.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace autocal;
+  const std::string path = fuzz::AsFile(data, size, "config.yaml");
+  config::Experiment e;
+  config::InputError error;
+  if (!config::LoadExperiment(path, &e, &error)) {
+    AUTOCAL_FUZZ_ASSERT(error.file == path && !error.message.empty(), error.Format());
+    return 0;
+  }
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  const std::string text = config::ExperimentYaml(e, folder);
+  const std::string again = fuzz::AsFile(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "again.yaml");
+  config::Experiment back;
+  AUTOCAL_FUZZ_ASSERT(config::LoadExperiment(again, &back, &error), error.Format() + "\n" + text);
+  AUTOCAL_FUZZ_ASSERT(config::ExperimentYaml(back, folder) == text, text);
+  return 0;
+}
