@@ -40,6 +40,7 @@ add_subdirectory(model)
 add_subdirectory(solver)
 add_subdirectory(sim)
 add_subdirectory(tracker)
+add_subdirectory(plan)
 add_subdirectory(config)
 add_subdirectory(app)
 

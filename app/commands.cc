@@ -11,6 +11,7 @@
 #include "config/result.h"
 #include "config/samples_csv.h"
 #include "model/loop.h"
+#include "plan/planner.h"
 
 #ifndef AUTOCAL_SAMPLES_DIR
 #define AUTOCAL_SAMPLES_DIR "samples"
@@ -83,7 +84,7 @@ Outcome Run(const RunArgs& args, const Console& console) {
   job_args.out_dir = args.out_dir;
   job_args.default_out_dir = true;
   job_args.fresh = args.fresh;
-  if (Outcome o = LoadJob(job_args, &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
   const Hooks hooks = console.StageHooks();
   const config::Experiment& e = job.experiment;
   const model::Rig* truth = TruthOf(e);
@@ -146,7 +147,7 @@ Outcome Run(const RunArgs& args, const Console& console) {
 
 Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job, console.StageHooks()); !o.ok()) return o;
   const Hooks hooks = console.StageHooks();
   const Staged<SampleSet> data = AcquireSamples(job, args.samples, hooks);
   if (!data.outcome.ok()) return data.outcome;
@@ -161,7 +162,7 @@ Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
 
 Outcome Simulate(const SimulateArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config), &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job, console.StageHooks()); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   if (!e.simulation())
     return Outcome::BadInput(args.config +
@@ -206,7 +207,7 @@ Outcome Predict(const PredictArgs& args, const Console& console) {
 
 Outcome Track(const TrackArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config), &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job, console.StageHooks()); !o.ok()) return o;
   return TrackRecording(job.experiment, {args.out, args.overlay, args.backgrounds}, console.StageHooks()).outcome;
 }
 
@@ -225,9 +226,30 @@ Outcome Export(const ExportArgs& args, const Console& console) {
   return Outcome::Ok();
 }
 
+Outcome Plan(const PlanArgs& args, const Console& console) {
+  Job job;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job); !o.ok()) return o;
+  const config::Experiment& e = job.experiment;
+  plan::Options options = e.plan;
+  if (args.count > 0) options.count = args.count;
+  if (args.candidates > 0) options.candidates = args.candidates;
+  if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  if (!args.criterion.empty() && !plan::ParseCriterion(args.criterion, &options.criterion))
+    return Outcome::BadInput("--criterion must be d, a_intrinsics, a_tip or nai, not '" + args.criterion + "'.");
+  if (options.candidates < options.count) options.candidates = std::max(options.candidates, 20 * options.count);
+  std::string error;
+  if (!options.IsValid(&error)) return Outcome::BadInput(args.config + ": plan settings: " + error + ".");
+  const Staged<plan::Plan> planned = PlanConfigurations(e, options, console.StageHooks());
+  if (!planned.outcome.ok()) return planned.outcome;
+  if (Outcome o = WritePlanCsv(args.out, e.rig, planned.value); !o.ok()) return o;
+  console.Line(FormatPlanSummary(planned.value.summary, options));
+  console.Line("wrote " + args.out + " (readings in visiting order; data.simulate.configurations: FILE reads it)");
+  return Outcome::Ok();
+}
+
 Outcome Check(const CheckArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job); !o.ok()) return o;
+  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job, console.StageHooks()); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   const Staged<ConfigurationSet> planned = PlannedConfigurations(job, args.samples);
   if (!planned.outcome.ok()) return planned.outcome;

@@ -47,6 +47,15 @@ struct CheckArgs {
 };
 Outcome Check(const CheckArgs& args, const Console& console);
 
+struct PlanArgs {
+  std::string config, out;
+  int count = 0;           // 0: the config's plan.count
+  int candidates = 0;      // 0: the config's
+  long long seed = -1;     // −1: the config's
+  std::string criterion;   // "": the config's
+};
+Outcome Plan(const PlanArgs& args, const Console& console);
+
 struct ExportArgs {
   std::string result, out;
   std::vector<double> head_angles;  // cam_right, cam_left; empty: no camera poses

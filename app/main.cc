@@ -69,6 +69,19 @@ int main(int argc, char** argv) {
                         "every examined frame");
   track_cmd->add_option("--backgrounds", track.backgrounds, "folder for the learned backgrounds (PNG)");
 
+  PlanArgs plan;
+  auto* plan_cmd = app.add_subcommand(
+      "plan", "Choose the configurations to visit, from the nominal rig, for identifiability and image coverage "
+              "(docs/PLAN.md).");
+  plan_cmd->add_option("config", plan.config, "experiment YAML (its rig, limits and plan section)")->required();
+  plan_cmd->add_option("--out", plan.out, "configurations CSV to write")->required();
+  plan_cmd->add_option("--count", plan.count, "configurations to choose (default: plan.count)")->check(CLI::Range(1, 100000));
+  plan_cmd->add_option("--criterion", plan.criterion, "d, a_intrinsics, a_tip or nai (default: plan.criterion)")
+      ->check(CLI::IsMember({"d", "a_intrinsics", "a_tip", "nai"}));
+  plan_cmd->add_option("--candidates", plan.candidates, "candidate configurations (default: plan.candidates)")
+      ->check(CLI::Range(1, 2000000));
+  plan_cmd->add_option("--seed", plan.seed, "random seed (default: plan.seed)")->check(CLI::Range(0LL, 2147483647LL));
+
   ExportArgs exp;
   auto* exp_cmd = app.add_subcommand(
       "export", "Write a result as OpenCV and ROS camera files, link tables, a URDF fragment and "
@@ -104,6 +117,7 @@ int main(int argc, char** argv) {
     else if (*check_cmd) outcome = Check(check, console);
     else if (*exp_cmd) outcome = Export(exp, console);
     else if (*track_cmd) outcome = Track(track, console);
+    else if (*plan_cmd) outcome = Plan(plan, console);
     return console.Finish(outcome);
   } catch (const autocal::InternalError& e) {
     return console.Finish(Outcome::Failed(e.what()));

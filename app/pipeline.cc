@@ -14,6 +14,7 @@
 #include "config/result.h"
 #include "config/samples_csv.h"
 #include "model/loop.h"
+#include "plan/planner.h"
 #include "sim/samples.h"
 #include "tracker/tracker.h"
 
@@ -157,7 +158,7 @@ Staged<config::Experiment> RenderReusing(const Job& job, const Hooks& hooks) {
   const config::Experiment& e = job.experiment;
   const fs::path rec = fs::path(job.out_dir) / "recording";
   const StageCache cache(job.out_dir, job.fresh);
-  const std::string key = StageKey({SectionsText(e.path, {"unit", "rig", "data"})}, {});
+  const std::string key = StageKey({SectionsText(e.path, {"unit", "rig", "data", "plan"})}, {});
   Staged<config::Experiment> out;
   std::string error;
   if (cache.Done("simulate", key) && fs::exists(rec / "recording.yaml")) {
@@ -191,7 +192,48 @@ std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples)
   return out;
 }
 
-Outcome LoadJob(const JobArgs& args, Job* job) {
+Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks) {
+  hooks.Note("planning " + std::to_string(options.count) + " configurations (" + plan::CriterionName(options.criterion) +
+             "-optimal, from " + std::to_string(options.candidates) + " candidates)…");
+  Staged<plan::Plan> out;
+  out.value = plan::PlanConfigurations(e.rig, options);
+  if (!out.value.summary.ok) out.outcome = Outcome::Failed(e.path + ": " + out.value.summary.message);
+  return out;
+}
+
+std::string FormatPlanSummary(const plan::Summary& s, const plan::Options& o) {
+  std::ostringstream out;
+  out << s.message << " (" << s.visible << " seen unhidden of " << s.drawn << " drawn within the limits); "
+      << plan::CriterionName(o.criterion) << " " << Num(s.criterion_value, 5) << ", log det " << Num(s.log_det, 5)
+      << "; tips in " << s.cells_left << " and " << s.cells_right << " of " << o.coverage_x * o.coverage_y
+      << " image cells (left, right); joint travel " << Num(s.travel, 4) << " rad against " << Num(s.random_travel, 4)
+      << " in random order; " << Num(s.seconds, 3) << " s";
+  return out.str();
+}
+
+Outcome WritePlanCsv(const std::string& path, const model::Rig& nominal, const plan::Plan& plan) {
+  const model::LoopModel model(nominal.layout);
+  const Eigen::VectorXd values = nominal.params.Values();
+  std::vector<model::Sample> rows;
+  std::vector<std::pair<std::string, std::vector<double>>> extra{{"configuration", {}}, {"group", {}}};
+  for (size_t i = 0; i < plan.configurations.size(); ++i) {
+    const model::Prediction p = model.Predict(values.data(), plan.configurations[i]);
+    model::Sample s;
+    s.readings = plan.configurations[i];
+    s.u_left = p.uv_left[0], s.v_left = p.uv_left[1], s.u_right = p.uv_right[0], s.v_right = p.uv_right[1];
+    rows.push_back(s);
+    extra[0].second.push_back(static_cast<double>(i));
+    extra[1].second.push_back(i < plan.head_pose.size() ? plan.head_pose[i] : 0);
+  }
+  std::string error;
+  if (!config::WriteSamplesCsv(path, nominal.layout, rows, &error, extra,
+                               "Planned configurations (autocal plan): readings in visiting order, their head-pose\n"
+                               "group, and where the nominal rig expects the tip in each image."))
+    return Outcome::BadInput(error);
+  return Outcome::Ok();
+}
+
+Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks) {
   *job = Job();
   config::InputError error;
   if (!config::LoadExperiment(args.config, &job->experiment, &error)) return Outcome::BadInput(error.Format());
@@ -204,6 +246,29 @@ Outcome LoadJob(const JobArgs& args, Job* job) {
     std::error_code ec;
     fs::create_directories(job->out_dir, ec);
     if (ec) return Outcome::BadInput(job->out_dir + ": cannot create the output folder (" + ec.message() + ").");
+  }
+  config::Experiment& e = job->experiment;
+  auto* sim = std::get_if<config::SimulateSpec>(&e.data);
+  if (!sim || !sim->planned || !sim->configurations.empty()) return Outcome::Ok();
+  // Planned configurations: planned now, kept in <out>/plan.csv with a run.
+  const std::string key = StageKey({SectionsText(e.path, {"unit", "rig", "data", "plan"})}, {});
+  const std::string plan_path = job->out_dir.empty() ? "" : (fs::path(job->out_dir) / "plan.csv").string();
+  if (!plan_path.empty() && StageCache(job->out_dir, job->fresh).Done("plan", key)) {
+    std::vector<model::Sample> rows;
+    if (ReadSamples(plan_path, e.rig.layout, &rows, /*readings_only=*/true).ok()) {
+      sim->configurations = Readings(rows);
+      hooks.Note("plan: reusing " + plan_path + " (rig and plan unchanged; --fresh redoes it)");
+      return Outcome::Ok();
+    }
+  }
+  const Staged<plan::Plan> planned = PlanConfigurations(e, e.plan, hooks);
+  if (!planned.outcome.ok()) return planned.outcome;
+  hooks.Note("plan: " + FormatPlanSummary(planned.value.summary, e.plan));
+  sim->configurations = planned.value.configurations;
+  if (!plan_path.empty()) {
+    if (Outcome o = WritePlanCsv(plan_path, e.rig, planned.value); !o.ok()) return o;
+    std::string werr;
+    if (!StageCache(job->out_dir, job->fresh).Finish("plan", key, &werr)) hooks.Note("note: " + werr);
   }
   return Outcome::Ok();
 }

@@ -37,8 +37,22 @@ struct Job {
   bool fresh = false;
 };
 
-// The prologue of every command that reads a config.
-Outcome LoadJob(const JobArgs& args, Job* job);
+// The prologue of every command that reads a config. A simulation whose
+// configurations are planned (data.simulate.plan) is planned here, and with an
+// output folder the plan is kept there (plan.csv) and reused while the rig,
+// the data and the plan section are unchanged.
+Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks = {});
+
+// The planner on e's nominal rig with `options`; failed when it cannot find
+// enough configurations. docs/PLAN.md.
+Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks);
+
+// A plan as a configurations CSV (the samples format): the readings, the
+// head-pose group, and the image coordinates the nominal rig expects there.
+// `data.simulate.configurations: FILE` reads it back.
+Outcome WritePlanCsv(const std::string& path, const model::Rig& nominal, const plan::Plan& plan);
+// One line for a person: how many, from how many candidates, coverage, travel, time.
+std::string FormatPlanSummary(const plan::Summary& summary, const plan::Options& options);
 
 // Samples with everything known about where they came from.
 struct SampleSet {

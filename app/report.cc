@@ -278,6 +278,45 @@ cv::Mat SingularPlot(const ReportInput& in) {
   return plot.img;
 }
 
+// Where the tips fall in each image: the samples' measured coordinates over an
+// 8 × 6 grid of cells (the planner's coverage grid, docs/PLAN.md), cells
+// holding a tip shaded. Only for two-dimensional cameras with a size.
+cv::Mat CoveragePlot(const ReportInput& in) {
+  const model::RigLayout& l = in.result.rig.layout;
+  constexpr int kW = 320, kGx = 8, kGy = 6;
+  const int kH = l.left.width > 0 ? kW * l.left.height / l.left.width : 240;
+  cv::Mat img(kH + 70, 2 * kW + 60, CV_8UC3, cv::Scalar(255, 255, 255));
+  int covered[2] = {0, 0};
+  for (int c = 0; c < 2; ++c) {
+    const model::CameraLayout& cl = c == 0 ? l.left : l.right;
+    const cv::Rect box(20 + c * (kW + 20), 48, kW, kH);
+    std::vector<int> count(kGx * kGy, 0);
+    std::vector<cv::Point2d> tips;
+    for (const model::Sample& s : in.samples) {
+      const double u = c == 0 ? s.u_left : s.u_right, v = c == 0 ? s.v_left : s.v_right;
+      if (!(u >= 0 && u < cl.width && v >= 0 && v < cl.height)) continue;
+      ++count[std::min(kGy - 1, static_cast<int>(v / cl.height * kGy)) * kGx +
+              std::min(kGx - 1, static_cast<int>(u / cl.width * kGx))];
+      tips.emplace_back(box.x + u / cl.width * kW, box.y + v / cl.height * kH);
+    }
+    for (int cy = 0; cy < kGy; ++cy)
+      for (int cx = 0; cx < kGx; ++cx) {
+        const cv::Rect cell(box.x + cx * kW / kGx, box.y + cy * kH / kGy, kW / kGx, kH / kGy);
+        if (count[cy * kGx + cx]) cv::rectangle(img, cell, cv::Scalar(232, 245, 232), cv::FILLED), ++covered[c];
+        cv::rectangle(img, cell, kGrid, 1);
+      }
+    for (const cv::Point2d& p : tips)
+      cv::circle(img, cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))), 2,
+                 c == 0 ? kLeft : kRight, cv::FILLED, cv::LINE_AA);
+    cv::rectangle(img, box, kInk, 1);
+    Text(img, std::string(c == 0 ? "left" : "right") + " image: tips in " + std::to_string(covered[c]) + " of " +
+                  std::to_string(kGx * kGy) + " cells",
+         {box.x, box.y + kH + 18}, 0.4, c == 0 ? kLeft : kRight);
+  }
+  Text(img, "Where the tips fall in each image (" + std::to_string(in.samples.size()) + " samples)", {8, 18}, 0.5);
+  return img;
+}
+
 cv::Mat ThumbnailSheet(const std::vector<Thumbnail>& thumbs) {
   constexpr int kCell = 64, kCols = 8;
   const int rows = (static_cast<int>(thumbs.size()) + kCols - 1) / kCols;
@@ -375,6 +414,10 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   std::vector<std::pair<std::string, cv::Mat>> plots{
       {"residuals", ResidualPlot(in, res)}, {"histogram", HistogramPlot(in, res)}, {"cost", CostPlot(in)},
       {"parameters", ParameterPlot(in)},   {"singular_values", SingularPlot(in)}};
+  const model::RigLayout& layout = in.result.rig.layout;
+  if (layout.left.dimensions == 2 && layout.right.dimensions == 2 && layout.left.width > 0 && layout.right.width > 0 &&
+      layout.left.height > 0 && layout.right.height > 0)
+    plots.emplace_back("coverage", CoveragePlot(in));
   if (!in.thumbnails.empty()) plots.emplace_back("detections", ThumbnailSheet(in.thumbnails));
   std::map<std::string, std::string> embedded;
   for (const auto& [name, img] : plots) {
@@ -455,6 +498,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   img("cost", "Cost per iteration");
   img("parameters", "Parameter estimates");
   img("singular_values", "Identifiability: singular values");
+  img("coverage", "Image coverage");
   img("detections", "Detections");
   html << "<h2>Parameters</h2>\n<table><tr><th>parameter</th><th>estimate</th><th>std</th>"
        << (in.truth ? "<th>truth</th>" : "") << "</tr>\n";

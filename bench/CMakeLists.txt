@@ -25,3 +25,8 @@ add_executable(autocal_bench_track track_bench.cc)
 target_link_libraries(autocal_bench_track PRIVATE autocal::config autocal::sim autocal::tracker opencv_core
                       opencv_videoio Threads::Threads)
 target_compile_definitions(autocal_bench_track PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(autocal_bench_plan plan_bench.cc)
+target_link_libraries(autocal_bench_plan PRIVATE autocal::config autocal::plan autocal::solver autocal::sim opencv_core
+                      opencv_calib3d)
+target_compile_definitions(autocal_bench_plan PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -44,19 +44,6 @@ Eigen::VectorXd FreeOf(const model::Rig& rig, const std::vector<int>& free) {
   return x;
 }
 
-// Cramér–Rao std of the free parameters: sqrt(diag(σ²(JᵀJ)⁻¹)) at the truth.
-Eigen::VectorXd CramerRao(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configs,
-                          double sigma) {
-  const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {}));
-  const model::LoopModel loop(truth.layout);
-  solver::CalibrationProblem problem(loop, truth.params, samples, model::ResidualKind::kImage);
-  Eigen::VectorXd r;
-  Eigen::MatrixXd J;
-  solver::StackResiduals(problem, problem.FreeValues(), &r, &J);
-  Eigen::MatrixXd cov;
-  solver::Covariance(J.transpose() * J, sigma * sigma, &cov);
-  return cov.diagonal().cwiseSqrt();
-}
 
 Draws Run(const model::Rig& nominal, const model::Rig& truth,
           const std::vector<Eigen::VectorXd>& configs, const std::vector<Eigen::VectorXd>& heldout,
@@ -146,7 +133,7 @@ int main(int argc, char** argv) {
 
   std::printf("autocal accuracy: %s, %zu configurations, σ = %g px, %d draws, %zu held-out configurations\n",
               e.name.c_str(), configs.size(), sigma, draws, heldout.size());
-  const Eigen::VectorXd crb = CramerRao(truth, configs, sigma);
+  const Eigen::VectorXd crb = bench::CramerRaoStd(truth, configs, sigma);
   const Draws image = Run(e.rig, truth, configs, heldout, sigma, draws, model::ResidualKind::kImage);
   const Stats s = Summarise(image, truth_x, crb);
   std::printf("\nimage-space estimator (with distortion): %zu converged, %d failed\n", image.estimates.size(),
@@ -173,7 +160,7 @@ int main(int argc, char** argv) {
       }
   const std::vector<int> free0 = nominal0.params.FreeIndices();
   const Eigen::VectorXd truth0_x = FreeOf(truth0, free0);
-  const Eigen::VectorXd crb0 = CramerRao(truth0, configs, sigma);
+  const Eigen::VectorXd crb0 = bench::CramerRaoStd(truth0, configs, sigma);
   std::printf("\nthe same rig without distortion, same draws: image-space vs the paper's task-space (eq. 13)\n");
   std::printf("%-10s %10s %8s %14s %14s %14s %12s %14s %14s\n", "estimator", "converged", "failed",
               "rms/crb mean", "rms/crb max", "emp/pred mean", "held-out px", "tip mm (base)", "tip mm (cam)");

@@ -6,6 +6,10 @@
 #include <string>
 
 #include "config/experiment.h"
+#include "model/loop.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+#include "solver/problem.h"
 
 namespace autocal::bench {
 
@@ -23,6 +27,27 @@ inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char
     return false;
   }
   return true;
+}
+
+// The Cramér–Rao covariance of the free parameters, σ²(JᵀJ)⁻¹ with J the
+// image-space Jacobian at the truth over the configurations the truth sees.
+inline Eigen::MatrixXd CramerRaoCovariance(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configs,
+                                           double sigma) {
+  const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {}));
+  const model::LoopModel loop(truth.layout);
+  solver::CalibrationProblem problem(loop, truth.params, samples, model::ResidualKind::kImage);
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  solver::StackResiduals(problem, problem.FreeValues(), &r, &J);
+  Eigen::MatrixXd cov;
+  solver::Covariance(J.transpose() * J, sigma * sigma, &cov);
+  return cov;
+}
+
+// Its std: sqrt(diag).
+inline Eigen::VectorXd CramerRaoStd(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configs,
+                                    double sigma) {
+  return CramerRaoCovariance(truth, configs, sigma).diagonal().cwiseSqrt();
 }
 
 }  // namespace autocal::bench

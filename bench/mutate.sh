@@ -11,5 +11,12 @@ cd "$(dirname "$0")/.."
 cases="${1:-1200}"
 build="${2:-build}"
 start=$(date +%s)
-AUTOCAL_MUTATION_CASES="$cases" "$build/tests/app_tests" --gtest_filter='Mutation.*' 2>&1 | grep -E "cases:|FAILED|OK \]|Failure" || true
+# A copy of the binary, so that a rebuild meanwhile does not change what is tested.
+copy="$(mktemp -d)"
+trap 'rm -rf "$copy"' EXIT
+cp "$build/app/autocal" "$copy/autocal"
+AUTOCAL_UNDER_TEST="$copy/autocal" AUTOCAL_MUTATION_CASES="$cases" "$build/tests/app_tests" --gtest_filter='Mutation.*' \
+  > "$copy/log.txt" 2>&1 || true
+grep -E "cases:|FAILED|OK \]" "$copy/log.txt" || true
+grep -A12 "Failure" "$copy/log.txt" | head -80 || true
 echo "$cases cases in $(( $(date +%s) - start )) s ($build)"

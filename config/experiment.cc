@@ -1,10 +1,12 @@
 #include "config/experiment.h"
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <set>
 #include <sstream>
 
+#include "config/samples_csv.h"
 #include "config/sections.h"
 
 namespace autocal::config {
@@ -25,7 +27,12 @@ std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
           {"tracker", TrackerKeys().Names()},
           {"validation", ValidationKeys().Names()},
           {"data.simulate.recording", RecordingKeys().Names()},
-          {"data.simulate.noise", NoiseKeys().Names()}};
+          {"data.simulate.noise", NoiseKeys().Names()},
+          {"plan", [] {
+             auto names = PlanKeys().Names();
+             names.push_back("exclude");
+             return names;
+           }()}};
 }
 
 namespace {
@@ -99,13 +106,28 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     if (c["height"]) cl.height = static_cast<int>(Integer(c["height"], cam + ".height (pixels)", 1, 100000));
   }
 
+  // Reading limits: on each jointed link (arm.1…arm.N, head.1 = cam_right,
+  // head.2 = cam_left).
+  const int nj = static_cast<int>(arm.size()) - 1;
+  layout.limits.assign(nj + 2, {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  auto limits = [&](const YAML::Node& link, const std::string& where, int reading) {
+    if (!link["limits"]) return;
+    if (reading < 0) Fail(link["limits"], where + " has no joint reading, so it has no limits.");
+    const std::vector<double> v = NumberList(link["limits"], where + ".limits");
+    if (v.size() != 2 || !(v[0] <= v[1]) || v[1] - v[0] > 100)
+      Fail(link["limits"], where + ".limits must be [low, high] with low ≤ high (rad), at most 100 rad apart.");
+    layout.limits[reading] = {v[0], v[1]};
+  };
+  for (size_t j = 0; j < arm.size(); ++j) limits(arm[j], "arm." + std::to_string(j), static_cast<int>(j) - 1);
+  for (int j = 0; j < 4; ++j) limits(head[j], "head." + std::to_string(j), j == 1 ? nj : j == 2 ? nj + 1 : -1);
+
   model::Rig rig(layout);
   for (size_t j = 0; j < arm.size(); ++j)
-    ParseParameters(arm[j], "arm." + std::to_string(j), model::LinkParameterNames(layout.arm[j]), {"convention"},
-                    &rig);
+    ParseParameters(arm[j], "arm." + std::to_string(j), model::LinkParameterNames(layout.arm[j]),
+                    {"convention", "limits"}, &rig);
   for (size_t j = 0; j < 4; ++j)
-    ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]), {"convention"},
-                    &rig);
+    ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]),
+                    {"convention", "limits"}, &rig);
   for (const char* cam : {"left", "right"})
     ParseParameters(cams[cam], cam, model::CameraParameterNames(), {"dimensions", "width", "height"}, &rig);
 
@@ -125,14 +147,64 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
   return rig;
 }
 
+// A path in the config, resolved against the config's folder.
+std::string Resolve(const YAML::Node& node, const std::string& what, const std::string& config_path) {
+  fs::path p = String(node, what);
+  if (p.empty()) Fail(node, what + " must name a file.");
+  if (p.is_relative()) p = fs::path(config_path).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
 void CheckCount(const YAML::Node& node, double count) {
   if (count > kMaxConfigurations)
     Fail(node, "this gives " + ShortestNumber(count) + " configurations; autocal takes at most " +
                    std::to_string(kMaxConfigurations) + " (use fewer values per reading).");
 }
 
-SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
-  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "noise", "recording"});
+plan::Exclusion ParseExclusion(const YAML::Node& x, const std::vector<std::string>& readings) {
+  CheckKeys(x, "plan.exclude", {"readings", "box"});
+  plan::Exclusion out;
+  if (static_cast<bool>(x["readings"]) == static_cast<bool>(x["box"]))
+    Fail(x, "an exclusion is either {readings: {joint_2: [low, high], …}} or {box: {min: [x, y, z], max: [x, y, z]}}.");
+  if (x["readings"]) {
+    CheckKeys(x["readings"], "plan.exclude.readings", readings);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    out.readings.assign(readings.size(), {nan, nan});
+    for (size_t k = 0; k < readings.size(); ++k) {
+      const YAML::Node r = x["readings"][readings[k]];
+      if (!r) continue;
+      const std::vector<double> v = NumberList(r, "plan.exclude.readings." + readings[k]);
+      if (v.size() != 2 || !(v[0] <= v[1])) Fail(r, "an excluded range is [low, high] with low ≤ high.");
+      out.readings[k] = {v[0], v[1]};
+    }
+  } else {
+    const YAML::Node b = x["box"];
+    CheckKeys(b, "plan.exclude.box", {"min", "max"});
+    for (const char* key : {"min", "max"}) {
+      if (!b[key]) Fail(b, std::string("plan.exclude.box needs '") + key + "': [x, y, z] in base coordinates.");
+      const std::vector<double> v = NumberList(b[key], std::string("plan.exclude.box.") + key);
+      if (v.size() != 3) Fail(b[key], "a box corner is [x, y, z].");
+      (std::string(key) == "min" ? out.box_min : out.box_max) = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+    if (!(out.box_min.array() <= out.box_max.array()).all()) Fail(b, "plan.exclude.box needs min ≤ max on every axis.");
+    out.has_box = true;
+  }
+  return out;
+}
+
+// The plan's keys (a top-level `plan:` or data.simulate.plan), over what was read before.
+void ParsePlan(const YAML::Node& node, const std::string& where, const model::Rig& rig, plan::Options* o) {
+  PlanKeys().ReadValid(node, where, o, {"exclude"});
+  if (!node["exclude"]) return;
+  if (!node["exclude"].IsSequence())
+    Fail(node["exclude"], where + ".exclude must be a list of {readings: …} or {box: …} regions.");
+  o->exclusions.clear();
+  for (const auto& x : node["exclude"]) o->exclusions.push_back(ParseExclusion(x, ReadingNames(rig.layout)));
+}
+
+SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const std::string& config_path,
+                           plan::Options* plan) {
+  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "plan", "noise", "recording"});
   SimulateSpec spec;
   spec.truth = rig;
   if (node["truth"]) {
@@ -156,10 +228,14 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
   }
   const std::vector<std::string> readings = ReadingNames(rig.layout);
   const bool grid = static_cast<bool>(node["grid"]), list = static_cast<bool>(node["configurations"]);
-  const bool random = static_cast<bool>(node["random"]);
-  if (grid + list + random != 1)
+  const bool random = static_cast<bool>(node["random"]), planned = static_cast<bool>(node["plan"]);
+  if (grid + list + random + planned != 1)
     Fail(node, "data.simulate needs exactly one of 'grid' (values per reading), 'configurations' "
-               "(a list of rows) or 'random' (count and ranges).");
+               "(a list of rows, or a CSV file), 'random' (count and ranges) or 'plan' (planned configurations).");
+  if (planned) {
+    ParsePlan(node["plan"], "data.simulate.plan", rig, plan);
+    spec.planned = true;
+  }
   if (random) {
     const YAML::Node r = node["random"];
     CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin", "head_hold"});
@@ -176,6 +252,11 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
       const std::vector<double> v = NumberList(ranges[name], "random.ranges." + name);
       if (v.size() != 2 || v[0] > v[1])
         Fail(ranges[name], "random.ranges." + name + " must be [low, high] with low ≤ high.");
+      const auto limit = rig.layout.Limit(static_cast<int>(lim.size()));
+      if (v[0] < limit.first || v[1] > limit.second)
+        Fail(ranges[name], "random.ranges." + name + " [" + ShortestNumber(v[0]) + ", " + ShortestNumber(v[1]) +
+                               "] leaves the rig's limits [" + ShortestNumber(limit.first) + ", " +
+                               ShortestNumber(limit.second) + "]; keep it inside them (the rig's `limits`).");
       lim.emplace_back(v[0], v[1]);
     }
     spec.configurations = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin, head_hold);
@@ -196,6 +277,15 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
     }
     CheckCount(g, count);
     spec.configurations = sim::GridConfigurations(axes);
+  } else if (list && node["configurations"].IsScalar()) {
+    // A CSV with the reading columns, e.g. what `autocal plan` writes.
+    const std::string path = Resolve(node["configurations"], "data.simulate.configurations", config_path);
+    std::vector<model::Sample> rows;
+    InputError error;
+    if (!ReadSamplesCsv(path, rig.layout, &rows, &error, /*readings_only=*/true))
+      Fail(node["configurations"], "data.simulate.configurations: " + error.Format());
+    CheckCount(node["configurations"], static_cast<double>(rows.size()));
+    for (const model::Sample& r : rows) spec.configurations.push_back(r.readings);
   } else if (list) {
     const YAML::Node c = node["configurations"];
     CheckKeys(c, "data.simulate.configurations", {"columns", "rows"});
@@ -236,14 +326,6 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig) {
   return spec;
 }
 
-// A path in the config, resolved against the config's folder.
-std::string Resolve(const YAML::Node& node, const std::string& what, const std::string& config_path) {
-  fs::path p = String(node, what);
-  if (p.empty()) Fail(node, what + " must name a file.");
-  if (p.is_relative()) p = fs::path(config_path).parent_path() / p;
-  return p.lexically_normal().string();
-}
-
 RecordingData ParseRecording(const YAML::Node& r, const std::string& config_path, Experiment* e) {
   CheckKeys(r, "data.recording",
             {"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log", "log_offset"});
@@ -265,7 +347,7 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (!root || root.IsNull())
     Fail(root, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md).");
   CheckKeys(root, "the config",
-            {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker", "validation"});
+            {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker", "validation", "plan"});
   if (root["autocal"]) Integer(root["autocal"], "autocal (the config format version; this autocal reads 1)", 1, 1);
   if (root["name"]) e->name = String(root["name"], "name");
   if (e->name.empty() || e->name.find_first_of("/\\") != std::string::npos || e->name == "." || e->name == "..")
@@ -286,9 +368,10 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (root["check"]) IdentifiabilityKeys().ReadValid(root["check"], "check", &e->identifiability);
   if (root["tracker"]) TrackerKeys().ReadValid(root["tracker"], "tracker", &e->tracker);
   if (root["validation"]) ValidationKeys().ReadValid(root["validation"], "validation", &e->validation);
+  if (root["plan"]) ParsePlan(root["plan"], "plan", e->rig, &e->plan);
   if (data["recording"]) e->data = ParseRecording(data["recording"], e->path, e);
   else if (data["samples"]) e->data = SamplesData{Resolve(data["samples"], "data.samples", e->path)};
-  else e->data = ParseSimulate(data["simulate"], e->rig);
+  else e->data = ParseSimulate(data["simulate"], e->rig, e->path, &e->plan);
 }
 
 // ---------------------------------------------------------------- writing
@@ -314,16 +397,22 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
   };
   auto zero = [](const std::string&) { return 0.0; };
   auto camera_neutral = [](const std::string& n) { return n == "aspect" ? 1.0 : 0.0; };
-  auto link = [&](const std::string& chain, int j, model::Convention c) {
+  const int nj = rig.layout.NumJoints();
+  auto link = [&](const std::string& chain, int j, model::Convention c, int reading) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionName(c);
     values(chain + "." + std::to_string(j), model::LinkParameterNames(c), zero);
+    const auto lim = rig.layout.Limit(reading);
+    if (reading >= 0 && std::isfinite(lim.first) && std::isfinite(lim.second))
+      out << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginSeq << ShortestNumber(lim.first)
+          << ShortestNumber(lim.second) << YAML::EndSeq;
     out << YAML::EndMap;
   };
   out << YAML::BeginMap;
   out << YAML::Key << "arm" << YAML::Value << YAML::BeginSeq;
-  for (size_t j = 0; j < rig.layout.arm.size(); ++j) link("arm", static_cast<int>(j), rig.layout.arm[j]);
+  for (size_t j = 0; j < rig.layout.arm.size(); ++j)
+    link("arm", static_cast<int>(j), rig.layout.arm[j], static_cast<int>(j) - 1);
   out << YAML::EndSeq << YAML::Key << "head" << YAML::Value << YAML::BeginSeq;
-  for (int j = 0; j < 4; ++j) link("head", j, rig.layout.head[j]);
+  for (int j = 0; j < 4; ++j) link("head", j, rig.layout.head[j], j == 1 ? nj : j == 2 ? nj + 1 : -1);
   out << YAML::EndSeq << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
   for (const std::string cam : {"left", "right"}) {
     const model::CameraLayout& cl = cam == "left" ? rig.layout.left : rig.layout.right;
@@ -364,15 +453,20 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
             if (d.truth.params[i].value != e.rig.params[i].value)
               out << YAML::Key << d.truth.params[i].name << YAML::Value << ShortestNumber(d.truth.params[i].value);
           out << YAML::EndMap;
-          out << YAML::Key << "configurations" << YAML::Value << YAML::BeginMap;
-          out << YAML::Key << "columns" << YAML::Value << YAML::Flow << ReadingNames(e.rig.layout);
-          out << YAML::Key << "rows" << YAML::Value << YAML::BeginSeq;
-          for (const Eigen::VectorXd& q : d.configurations) {
-            out << YAML::Flow << YAML::BeginSeq;
-            for (int k = 0; k < q.size(); ++k) out << ShortestNumber(q[k]);
-            out << YAML::EndSeq;
+          if (d.planned && d.configurations.empty()) {
+            // Not planned yet: the plan section's options say how.
+            out << YAML::Key << "plan" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::EndMap;
+          } else {
+            out << YAML::Key << "configurations" << YAML::Value << YAML::BeginMap;
+            out << YAML::Key << "columns" << YAML::Value << YAML::Flow << ReadingNames(e.rig.layout);
+            out << YAML::Key << "rows" << YAML::Value << YAML::BeginSeq;
+            for (const Eigen::VectorXd& q : d.configurations) {
+              out << YAML::Flow << YAML::BeginSeq;
+              for (int k = 0; k < q.size(); ++k) out << ShortestNumber(q[k]);
+              out << YAML::EndSeq;
+            }
+            out << YAML::EndSeq << YAML::EndMap;
           }
-          out << YAML::EndSeq << YAML::EndMap;
           out << YAML::Key << "noise" << YAML::Value;
           NoiseKeys().Write(out, d.noise);
           if (d.render) {
@@ -406,6 +500,33 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
   TrackerKeys().Write(out, e.tracker);
   out << YAML::Key << "validation" << YAML::Value;
   ValidationKeys().Write(out, e.validation);
+  out << YAML::Key << "plan" << YAML::Value << YAML::BeginMap;
+  PlanKeys().WriteKeys(out, e.plan);
+  out << YAML::Key << "exclude" << YAML::Value << YAML::BeginSeq;
+  const std::vector<std::string> readings = ReadingNames(e.rig.layout);
+  for (const plan::Exclusion& x : e.plan.exclusions) {
+    out << YAML::Flow << YAML::BeginMap;
+    if (x.has_box) {
+      auto corner = [&](const Eigen::Vector3d& c) {
+        out << YAML::Flow << YAML::BeginSeq << ShortestNumber(c.x()) << ShortestNumber(c.y()) << ShortestNumber(c.z())
+            << YAML::EndSeq;
+      };
+      out << YAML::Key << "box" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "min" << YAML::Value;
+      corner(x.box_min);
+      out << YAML::Key << "max" << YAML::Value;
+      corner(x.box_max);
+      out << YAML::EndMap;
+    } else {
+      out << YAML::Key << "readings" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      for (size_t k = 0; k < x.readings.size() && k < readings.size(); ++k)
+        if (!std::isnan(x.readings[k].first))
+          out << YAML::Key << readings[k] << YAML::Value << YAML::Flow << YAML::BeginSeq
+              << ShortestNumber(x.readings[k].first) << ShortestNumber(x.readings[k].second) << YAML::EndSeq;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
   out << YAML::EndMap;
   std::ostringstream text;
   std::istringstream lines(comment);

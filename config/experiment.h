@@ -18,6 +18,7 @@
 
 #include "config/error.h"
 #include "model/rig.h"
+#include "plan/planner.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -47,6 +48,9 @@ struct SimulateSpec {
   sim::NoiseOptions noise;                       // for samples-only simulation
   sim::RecordingOptions recording;               // for rendered recordings (data.simulate.recording)
   bool render = false;                           // data.simulate.recording is given: `run` renders video
+  // data.simulate.plan: the configurations are planned (Experiment::plan)
+  // before anything is simulated; empty until then (app's LoadJob plans).
+  bool planned = false;
 };
 
 // The data section is exactly one of these; commands handle each (std::visit).
@@ -62,6 +66,7 @@ struct Experiment {
   solver::IdentifiabilityOptions identifiability;  // check:
   tracker::Options tracker;                      // tracker: (and data.recording.log_offset)
   solver::ValidationOptions validation;          // validation:
+  plan::Options plan;                            // plan: (and data.simulate.plan:)
 
   const SimulateSpec* simulation() const { return std::get_if<SimulateSpec>(&data); }
   const RecordingFiles* recording() const {
@@ -88,8 +93,8 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
 // data.recording holding the given files (relative to the recording's folder).
 std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files);
 
-// Every key of the option sections, by section ("solver", "tracker", …), for
-// the documentation check.
+// Every key of the option sections, by section ("solver", "tracker", "plan",
+// …), for the documentation check.
 std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys();
 
 // Reading names of a layout in sample order: joint_1..joint_N, cam_right, cam_left.

@@ -9,6 +9,7 @@
 // into an InputError (file:line:column and one sentence).
 #pragma once
 
+#include <cctype>
 #include <functional>
 #include <string>
 #include <type_traits>
@@ -127,16 +128,20 @@ class KeyTable {
     return names;
   }
 
-  // Reads the keys present in `map` (`where` names the section, e.g. "tracker").
-  void Read(const YAML::Node& map, const std::string& where, T* out) const {
-    CheckKeys(map, where, Names());
+  // Reads the keys present in `map` (`where` names the section, e.g.
+  // "tracker"); `extra` keys are allowed too and left to the caller.
+  void Read(const YAML::Node& map, const std::string& where, T* out, const std::vector<std::string>& extra = {}) const {
+    std::vector<std::string> allowed = Names();
+    allowed.insert(allowed.end(), extra.begin(), extra.end());
+    CheckKeys(map, where, allowed);
     for (const Key& k : keys_)
       if (map[k.name]) k.read(map[k.name], where + "." + k.name, out);
   }
   // Read, then the struct's own IsValid; a failure is placed at the key its
   // sentence starts with, or at the section.
-  void ReadValid(const YAML::Node& map, const std::string& where, T* out) const {
-    Read(map, where, out);
+  void ReadValid(const YAML::Node& map, const std::string& where, T* out,
+                 const std::vector<std::string>& extra = {}) const {
+    Read(map, where, out, extra);
     std::string error;
     if (out->IsValid(&error)) return;
     for (const Key& k : keys_)
@@ -146,14 +151,18 @@ class KeyTable {
         Fail(map[k.name], where + "." + error + ".");
     Fail(map, where + " settings: " + error + ".");
   }
-  // Every key with its value, as a block mapping.
+  // Every key with its value, as a block mapping (WriteKeys: without the
+  // BeginMap/EndMap, for a caller that adds keys of its own).
   void Write(YAML::Emitter& out, const T& value) const {
     out << YAML::BeginMap;
+    WriteKeys(out, value);
+    out << YAML::EndMap;
+  }
+  void WriteKeys(YAML::Emitter& out, const T& value) const {
     for (const Key& k : keys_) {
       out << YAML::Key << k.name << YAML::Value;
       k.write(out, value);
     }
-    out << YAML::EndMap;
   }
 
  private:

@@ -269,4 +269,41 @@ const KeyTable<sim::NoiseOptions>& NoiseKeys() {
   return table;
 }
 
+const KeyTable<plan::Options>& PlanKeys() {
+  using O = plan::Options;
+  using plan::Criterion;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Int("count", [](O& o) -> auto& { return o.count; }, 1, 100000, "configurations to choose")
+          .Choice("criterion", [](O& o) -> auto& { return o.criterion; },
+                  std::vector<std::pair<std::string, Criterion>>{{"d", Criterion::kD},
+                                                                {"a_intrinsics", Criterion::kAIntrinsics},
+                                                                {"a_tip", Criterion::kATip},
+                                                                {"nai", Criterion::kNoiseAmplification}},
+                  "what the design optimises (docs/PLAN.md)")
+          .Int("candidates", [](O& o) -> auto& { return o.candidates; }, 1, 2000000,
+               "visible candidate configurations to choose from")
+          .Int("seed", [](O& o) -> auto& { return o.seed; }, 0, 2147483647, "same seed, same plan")
+          .Num("margin", [](O& o) -> auto& { return o.margin; }, "px the tip stays inside both images")
+          .Num("min_tip_px", [](O& o) -> auto& { return o.min_tip_px; }, "px: the tip's apparent radius, at least")
+          .Num("max_tip_px", [](O& o) -> auto& { return o.max_tip_px; }, "px: the tip's apparent radius, at most")
+          .Int("head_poses", [](O& o) -> auto& { return o.head_poses; }, 1, 10000,
+               "distinct head poses among the candidates")
+          .Int("min_run", [](O& o) -> auto& { return o.min_run; }, 1, 100000,
+               "configurations per still head, at least")
+          .Int("max_run", [](O& o) -> auto& { return o.max_run; }, 1, 100000,
+               "configurations per still head, at most")
+          .Int("coverage_x", [](O& o) -> auto& { return o.coverage_x; }, 1, 100, "image coverage grid, columns")
+          .Int("coverage_y", [](O& o) -> auto& { return o.coverage_y; }, 1, 100, "image coverage grid, rows")
+          .Num("coverage_share", [](O& o) -> auto& { return o.coverage_share; },
+               "a cell takes at most this times its even share")
+          .Int("exchange_passes", [](O& o) -> auto& { return o.exchange_passes; }, 0, 100,
+               "exchange passes after the greedy design")
+          .Int("num_threads", [](O& o) -> auto& { return o.num_threads; }, 1, 256, "threads")
+          .Num("link_radius", [](O& o) -> auto& { return o.body.link_radius; }, "m, for the occlusion test")
+          .Num("pointer_radius", [](O& o) -> auto& { return o.body.pointer_radius; }, "m")
+          .Num("tip_radius", [](O& o) -> auto& { return o.body.tip_radius; }, "m");
+  return table;
+}
+
 }  // namespace autocal::config

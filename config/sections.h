@@ -3,6 +3,7 @@
 #pragma once
 
 #include "config/keys.h"
+#include "plan/planner.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -18,5 +19,6 @@ const KeyTable<tracker::Options>& TrackerKeys();                 // tracker:
 const KeyTable<solver::ValidationOptions>& ValidationKeys();     // validation:
 const KeyTable<sim::RecordingOptions>& RecordingKeys();          // data.simulate.recording:
 const KeyTable<sim::NoiseOptions>& NoiseKeys();                  // data.simulate.noise:
+const KeyTable<plan::Options>& PlanKeys();                       // plan: (and data.simulate.plan:), but `exclude`
 
 }  // namespace autocal::config

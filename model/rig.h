@@ -12,9 +12,11 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -60,10 +62,20 @@ struct RigLayout {
   std::array<Convention, 4> head{Convention::kDH, Convention::kDH, Convention::kDH,
                                  Convention::kDH};
   CameraLayout left, right;
+  // Range of each reading (joint_1..joint_N, cam_right, cam_left), rad: the
+  // rig's `limits`. A reading without one is unlimited (±∞); a planner draws
+  // such a joint over [−π, π].
+  std::vector<std::pair<double, double>> limits;
 
   int NumJoints() const { return static_cast<int>(arm.size()) - 1; }
   // Readings per sample: joint_1..joint_N, cam_right, cam_left.
   int NumReadings() const { return NumJoints() + 2; }
+  std::pair<double, double> Limit(int reading) const {
+    if (reading >= 0 && reading < static_cast<int>(limits.size())) return limits[reading];
+    return {-kUnlimited, kUnlimited};
+  }
+  static constexpr double kUnlimited = std::numeric_limits<double>::infinity();
+  static constexpr double kPi = 3.14159265358979323846;
 };
 
 // The named parameter table of a layout. Order: arm.0..arm.N, head.0..head.3

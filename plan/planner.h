@@ -4,8 +4,9 @@
 // Candidates are drawn uniformly within the rig's reading limits, at a few
 // head poses (the head holds still while the arm visits several, as the
 // tracker's background model needs), and kept when the nominal rig sees the
-// tip in front of both cameras, inside both images by a margin and not hidden
-// by a link (model/body.h), and outside every exclusion. Each candidate's
+// tip in front of both cameras, inside both images by a margin, of a size the
+// tracker takes for a tip, not hidden by a link (model/body.h), and outside
+// every exclusion. Each candidate's
 // image-space Jacobian over the free parameters (the rows of the paper's C,
 // eq. 17), with its columns scaled to unit RMS over the candidates, is its
 // information J_iᵀJ_i. A design's information is the sum over its
@@ -64,8 +65,16 @@ struct Options {
   int candidates = 20000;           // visible candidate configurations to choose from
   std::uint64_t seed = 1;           // same seed, same plan
   double margin = 20;               // px the tip stays inside both images
+  // px: the tip's apparent radius in both images (f·tip_radius/depth) within
+  // these, so the tracker takes it for a tip (tracker.min_area and max_area
+  // are areas: 3 px² and 400 px² by default, radii 1 px and 11 px).
+  double min_tip_px = 1.5, max_tip_px = 9.0;
   int head_poses = 12;              // distinct head poses among the candidates (rigs with camera axes)
   int min_run = 4;                  // configurations per still head, at least (rigs with camera axes)
+  // … and at most: the tracker holds a still head's frames until its
+  // background is learned (tracker.max_buffered_frames, 300 by default, about
+  // 20 configurations at 30 fps and a 0.5 s dwell).
+  int max_run = 16;
   int coverage_x = 8, coverage_y = 6;  // image coverage grid per camera
   double coverage_share = 1.5;      // a cell takes at most this times its even share of the configurations
   int exchange_passes = 2;          // 0: greedy only
@@ -120,11 +129,19 @@ class Planner {
   // and ordering. Equals repeated NextBest/AddCandidate up to the exchange.
   Plan Batch();
 
-  // The scaled information of a set of configurations at the nominal rig,
-  // and the criterion's value for it (for benches: plan on the nominal,
-  // evaluate on another rig).
-  static double Score(const model::Rig& rig, const std::vector<Eigen::VectorXd>& configurations,
-                      const Options& options, double* log_det = nullptr);
+  // `count` candidates drawn at random (same candidates, limits and
+  // visibility: the baseline a plan is measured against), in draw order, with
+  // the same summary figures. Leaves the planner's state as it found it.
+  Plan RandomDesign(int count, std::uint64_t seed);
+
+  // Forgets every configuration added.
+  void Reset();
+
+  // A criterion's value for any set of configurations at the nominal rig, in
+  // this planner's column scaling (configurations the nominal rig cannot
+  // evaluate add nothing). For d and nai larger is better; for the A
+  // criteria smaller.
+  double Evaluate(const std::vector<Eigen::VectorXd>& configurations, Criterion criterion) const;
 
  private:
   struct Impl;

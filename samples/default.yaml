@@ -2,7 +2,8 @@
 # samples/stereo_arm6.yaml (a PUMA 560 in front of a verging stereo head with two
 # distorted 640×480 cameras), small enough to simulate, track, calibrate and
 # validate in well under a minute: `autocal run` with no argument runs it (about
-# 30 s). `autocal simulate samples/default.yaml --out DIR` only renders it;
+# 30 s). Its 60 configurations are planned (plan: below) within the PUMA's
+# published joint limits, for identifiability and image coverage. `autocal simulate samples/default.yaml --out DIR` only renders it;
 # DIR/recording.yaml is then the config of that recording, as for a real one.
 #
 # Arm: the published PUMA 560 nominal D-H table (d = 0.672, 0, 0.15005, 0.4318,
@@ -13,6 +14,9 @@
 # its base 0.97 m below it, so joint 1's s is 0.672 − 0.97.
 # Head: two 640×480 cameras (f ≈ 600 px, k1 ≈ −0.25, k2 ≈ 0.1), pan axes
 # vertical and 0.25 m apart (head.1.a), focal points 3 cm ahead of the axes.
+# Joint limits (`limits`, rad) are the PUMA 560's published ones (Corke's
+# Robotics Toolbox): ±160°, −45…225°, −225…45°, −110…170°, −100…100°, ±266°;
+# the camera pan axes turn −0.4…0.2 rad.
 # One length must be fixed to set the unit (paper eq. 29): a2 = 0.4318 m, the
 # machined upper-arm length, is taken as exact. Negative cam_left and cam_right readings
 # turn both cameras inwards (verging).
@@ -27,16 +31,16 @@ unit: m
 rig:
   arm:
     - {convention: hayati, theta_off: pi/2, a: 1.3, free: [theta_off, a, alpha, beta]}
-    - {convention: dh, s: -0.298, alpha: pi/2, free: [theta_off, s, a, alpha]}
-    - {convention: hayati, a: 0.4318, free: [theta_off, alpha, beta]}   # a2 fixed: sets the unit
-    - {convention: dh, s: 0.15005, a: 0.0203, alpha: -pi/2, free: [theta_off, s, a, alpha]}
-    - {convention: dh, s: 0.4318, alpha: pi/2, free: [theta_off, s, a, alpha]}
-    - {convention: dh, alpha: -pi/2, free: [theta_off, s, a, alpha]}
-    - {convention: dh, a: 0.1, free: [theta_off, s, a]}     # the pointer tip
+    - {convention: dh, s: -0.298, alpha: pi/2, limits: [-2.7925, 2.7925], free: [theta_off, s, a, alpha]}
+    - {convention: hayati, a: 0.4318, limits: [-0.7854, 3.927], free: [theta_off, alpha, beta]}   # a2 fixed: sets the unit
+    - {convention: dh, s: 0.15005, a: 0.0203, alpha: -pi/2, limits: [-3.927, 0.7854], free: [theta_off, s, a, alpha]}
+    - {convention: dh, s: 0.4318, alpha: pi/2, limits: [-1.9199, 2.9671], free: [theta_off, s, a, alpha]}
+    - {convention: dh, alpha: -pi/2, limits: [-1.7453, 1.7453], free: [theta_off, s, a, alpha]}
+    - {convention: dh, a: 0.1, limits: [-4.6426, 4.6426], free: [theta_off, s, a]}     # the pointer tip
   head:
     - {convention: dh, s: 0.03, alpha: -pi/2, free: [theta_off, s, a, alpha]}
-    - {convention: hayati, a: -0.25, free: [theta_off, a, alpha, beta]}
-    - {convention: dh, alpha: pi/2, free: [theta_off, s, a, alpha]}
+    - {convention: hayati, a: -0.25, limits: [-0.4, 0.2], free: [theta_off, a, alpha, beta]}
+    - {convention: dh, alpha: pi/2, limits: [-0.4, 0.2], free: [theta_off, s, a, alpha]}
     - {convention: dh, s: -0.03, free: [theta_off, s]}
   cameras:
     left:  {dimensions: 2, width: 640, height: 480, f: 600, u_off: -320, v_off: -240,
@@ -99,20 +103,7 @@ data:
       right.v_off: -239.372028
       right.k1: -0.250567
       right.k2: 0.110422
-    random:                        # uniform within these ranges, kept where both cameras see the tip
-      count: 60
-      head_hold: 6                 # the head stays still for 6 configurations at a time
-      seed: 3
-      margin: 20                   # pixels inside the image border
-      ranges:
-        joint_1: [2.54, 3.74]      # about π ± 0.6: reaching back towards the head
-        joint_2: [-2.37, -0.77]
-        joint_3: [0.77, 2.37]
-        joint_4: [-1.5, 1.5]
-        joint_5: [-1.2, 1.2]
-        joint_6: [-3.14, 3.14]
-        cam_right: [-0.2, 0.0]
-        cam_left: [-0.2, 0.0]
+    plan: {}                       # planned configurations: the `plan` section below (docs/PLAN.md)
     noise: {sigma: 0.3, seed: 1}   # pixels, per coordinate (samples-only simulation)
     recording:                     # the rendered recording (docs/RECORDING.md)
       fps: 30
@@ -129,3 +120,10 @@ solver:
 
 validation:
   folds: 5                         # k-fold held-out configurations (docs/CONFIG.md)
+
+plan:                              # `autocal plan` and data.simulate.plan (docs/PLAN.md)
+  count: 60
+  criterion: d                     # D-optimal: the smallest confidence volume of all 52 parameters
+  head_poses: 10                   # the head holds still at 10 poses …
+  min_run: 6                       # … for at least 6 configurations each
+  seed: 3

@@ -22,6 +22,10 @@ target_link_libraries(tracker_tests PRIVATE autocal::tracker autocal::config aut
                       opencv_imgcodecs opencv_videoio)
 target_compile_definitions(tracker_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+autocal_test(plan_tests plan/planner_test.cc)
+target_link_libraries(plan_tests PRIVATE autocal::plan autocal::config)
+target_compile_definitions(plan_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 autocal_test(config_tests config/config_test.cc)
 target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -212,7 +212,7 @@ TEST(AppCli, RunValidatesAndWritesTheReport) {
   EXPECT_NE(o.output.find("the calibration generalises"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("held-out tip error"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("weakest parameters"), std::string::npos) << o.output;
-  for (const char* plot : {"residuals", "histogram", "cost", "parameters", "singular_values"})
+  for (const char* plot : {"residuals", "histogram", "cost", "parameters", "singular_values", "coverage"})
     EXPECT_TRUE(fs::exists(dir / ("out/plots/" + std::string(plot) + ".png"))) << plot;
   const std::string html = Slurp(dir / "out/report.html");
   EXPECT_EQ(html.find("src=\"plots/"), std::string::npos);  // nothing linked: it opens offline
@@ -220,7 +220,7 @@ TEST(AppCli, RunValidatesAndWritesTheReport) {
   for (size_t at = html.find("data:image/png;base64,"); at != std::string::npos;
        at = html.find("data:image/png;base64,", at + 1))
     ++images;
-  EXPECT_EQ(images, 5u);
+  EXPECT_EQ(images, 6u);  // five plots and the image coverage (2-D cameras)
   const std::string md = Slurp(dir / "out/summary.md");
   EXPECT_NE(md.find("**Validation:**"), std::string::npos) << md;
   EXPECT_NE(md.find("| arm.1.a |"), std::string::npos) << md;
@@ -242,7 +242,7 @@ TEST(AppCli, RunSaysWhenThereAreTooFewSamplesToValidate) {
 TEST(AppCli, RunReusesFinishedStages) {
   TempDir dir;
   std::string config = Slurp(kSource + "/samples/default.yaml");
-  config.replace(config.find("      count: 60"), 15, "      count: 12");
+  config.replace(config.find("\n  count: 60\n"), 13, "\n  count: 12\n");
   const std::string path = dir.Write("short.yaml", config);
   const std::string run = "run '" + path + "' --out '" + (dir / "out") + "'";
   const Outcome first = RunAutocal(run);
@@ -313,13 +313,42 @@ TEST(AppCli, CheckReportsUnidentifiableFreeSet) {
   EXPECT_EQ(run.exit_code, 1) << run.output;
 }
 
+// autocal plan writes a configurations CSV that a simulation reads back
+// (data.simulate.configurations: FILE); a rig that sees nothing is exit 1.
+TEST(AppCli, PlanWritesConfigurationsThatASimulationReads) {
+  TempDir dir;
+  const Outcome plan = RunAutocal("plan '" + kSource + "/samples/stereo_arm6.yaml' --count 40 --candidates 4000 --out '" +
+                                  (dir / "c.csv") + "'");
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  EXPECT_NE(plan.output.find("planned 40 configurations from 4000 candidates"), std::string::npos) << plan.output;
+  EXPECT_NE(plan.output.find("joint travel"), std::string::npos) << plan.output;
+  std::ifstream csv(dir / "c.csv");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) rows += !line.empty() && line[0] != '#';
+  EXPECT_EQ(rows, 41);  // the header and 40 configurations
+  std::string config = Slurp(kSource + "/samples/stereo_arm6.yaml");
+  const size_t a = config.find("    random:"), b = config.find("    noise:");
+  config.replace(a, b - a, "    configurations: c.csv\n");
+  const std::string path = dir.Write("planned.yaml", config);
+  const Outcome cal = RunAutocal("calibrate '" + path + "' --out '" + (dir / "r.yaml") + "'");
+  EXPECT_EQ(cal.exit_code, 0) << cal.output;
+  EXPECT_NE(cal.output.find("RMS 0."), std::string::npos) << cal.output;
+  // Nothing is 400 px inside a 640 × 480 image: a sentence and exit 1.
+  const std::string blind = dir.Write("blind.yaml", config + "\nplan: {margin: 400, count: 10, candidates: 100}\n");
+  const Outcome none = RunAutocal("plan '" + blind + "' --out '" + (dir / "none.csv") + "'");
+  EXPECT_EQ(none.exit_code, 1) << none.output;
+  EXPECT_NE(none.output.find("keep the tip in view of both cameras"), std::string::npos) << none.output;
+  EXPECT_FALSE(fs::exists(dir / "none.csv"));
+  EXPECT_EQ(RunAutocal("plan '" + blind + "' --criterion e --out '" + (dir / "x.csv") + "'").exit_code, 2);
+}
+
 TEST(AppCli, UsageErrorsExitTwoAndHelpExitsZero) {
   EXPECT_EQ(RunAutocal("").exit_code, 2);
   EXPECT_EQ(RunAutocal("frobnicate").exit_code, 2);
   EXPECT_EQ(RunAutocal("calibrate").exit_code, 2);
   const Outcome help = RunAutocal("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* cmd : {"run", "calibrate", "simulate", "predict", "check"})
+  for (const char* cmd : {"run", "calibrate", "simulate", "predict", "check", "plan", "track", "export"})
     EXPECT_NE(help.output.find(cmd), std::string::npos) << cmd;
   EXPECT_EQ(RunAutocal("run --help").exit_code, 0);
   const Outcome video = RunAutocal("simulate '" + kSource + "/samples/paper_planar.yaml' --out /tmp/x");

@@ -4,7 +4,8 @@
 // truncated. `check` and `calibrate` on each must exit 0, 1 or 2 — never a
 // signal, never a hang — and a result written as usable must be one.
 //
-// AUTOCAL_MUTATION_CASES sets the number of cases (default 40, the CI run);
+// AUTOCAL_MUTATION_CASES sets the number of cases (default 40, the CI run),
+// AUTOCAL_UNDER_TEST the binary;
 // bench/mutate.sh runs thousands. Each case prints nothing unless it fails;
 // a failure names the case's seed, and the mutated files are kept.
 #include <gtest/gtest.h>
@@ -88,6 +89,13 @@ struct Source {
   std::string name, config, csv;  // csv: "" when the config simulates
 };
 
+// The binary under test: AUTOCAL_UNDER_TEST (bench/mutate.sh runs a copy, so a
+// rebuild meanwhile does not change it), else the one built with the tests.
+std::string Binary() {
+  const char* env = std::getenv("AUTOCAL_UNDER_TEST");
+  return env ? env : AUTOCAL_BINARY;
+}
+
 int Cases() {
   const char* env = std::getenv("AUTOCAL_MUTATION_CASES");
   return env ? std::max(1, std::atoi(env)) : 40;
@@ -130,7 +138,7 @@ TEST(Mutation, EveryMutatedInputEndsWithAnExitStatusNotASignal) {
                               ", files in " + work.string() + ")";
     bool ok = true;
     for (const std::string cmd : {"check", "calibrate"}) {
-      const std::string args = "timeout 120 '" + std::string(AUTOCAL_BINARY) + "' " + cmd + " '" +
+      const std::string args = "timeout 120 '" + Binary() + "' " + cmd + " '" +
                                (work / "c.yaml").string() + "'" +
                                (cmd == "calibrate" ? " --out '" + (work / "r.yaml").string() + "'" : "");
       // Under timeout(1): 124 is a hang, 128 + n the signal n.

@@ -66,7 +66,7 @@ std::string TestConfig() {
   std::stringstream text;
   text << in.rdbuf();
   std::string s = text.str();
-  const size_t a = s.find("    random:"), b = s.find("    noise:");
+  const size_t a = s.find("    plan: {}"), b = s.find("    noise:");
   s.replace(a, b - a, R"(    configurations:
       columns: [joint_1, joint_2, joint_3, joint_4, joint_5, joint_6, cam_right, cam_left]
       rows:

@@ -141,9 +141,19 @@ namespace autocal::config {
 namespace {
 
 TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
+  // stereo_arm6 with 60 random configurations, the head still for runs of 6.
+  std::ifstream in(kSource + "/samples/stereo_arm6.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  yaml.replace(yaml.find("      count: 200"), 16, "      count: 60\n      head_hold: 6");
+  const std::string path = kSource + "/samples/.head_hold_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << yaml;
   Experiment e;
   InputError error;
-  ASSERT_TRUE(LoadExperiment(kSource + "/samples/default.yaml", &e, &error)) << error.Format();
+  const bool loaded = LoadExperiment(path, &e, &error);
+  std::remove(path.c_str());
+  ASSERT_TRUE(loaded) << error.Format();
   const auto& q = e.simulation()->configurations;
   ASSERT_EQ(q.size(), 60u);
   const int n = e.rig.layout.NumJoints();
@@ -256,11 +266,11 @@ TEST(ConfigRoundTrip, EveryOptionKeyIsWrittenAndReadBack) {
   EXPECT_EQ(back.validation.seed, 12u);
 }
 
-// docs describe every key of every table (docs/CONFIG.md, and the tracker's
-// and the renderer's own pages).
+// docs describe every key of every table (docs/CONFIG.md, and the tracker's,
+// the renderer's and the planner's own pages).
 TEST(ConfigRoundTrip, EveryOptionKeyIsDocumented) {
   const std::string docs = Slurp(kSource + "/docs/CONFIG.md") + Slurp(kSource + "/docs/TRACKER.md") +
-                           Slurp(kSource + "/docs/RECORDING.md");
+                           Slurp(kSource + "/docs/RECORDING.md") + Slurp(kSource + "/docs/PLAN.md");
   for (const auto& [section, keys] : OptionKeys())
     for (const std::string& key : keys)
       EXPECT_NE(docs.find("`" + key + "`"), std::string::npos) << section << "." << key << " is not in docs/";

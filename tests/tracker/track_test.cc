@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "config/experiment.h"
+#include "plan/planner.h"
 #include "sim/recording.h"
 #include "tracker/tracker.h"
 
@@ -26,14 +27,14 @@ struct Grade {
   double median = 0, p99 = 0, worst = 0;
 };
 
-// samples/default.yaml, shortened to 12 configurations (two head poses) and
-// changed by `edit`, rendered, tracked and graded against its truth.
+// samples/default.yaml, shortened to 12 planned configurations (two head
+// poses) and changed by `edit`, rendered, tracked and graded against its truth.
 Grade TrackDefaultRecording(const std::string& name, const std::function<void(std::string*)>& edit) {
   std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml");
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  yaml.replace(yaml.find("      count: 60"), 15, "      count: 12");
+  yaml.replace(yaml.find("\n  count: 60\n"), 13, "\n  count: 12\n");
   edit(&yaml);
   const fs::path dir = fs::temp_directory_path() / ("autocal_track_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -43,9 +44,11 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   config::InputError error;
   EXPECT_TRUE(config::LoadExperiment((dir / "config.yaml").string(), &e, &error)) << error.Format();
   if (!e.simulation()) return g;
+  const plan::Plan plan = plan::PlanConfigurations(e.rig, e.plan);
+  EXPECT_TRUE(plan.summary.ok) << plan.summary.message;
   sim::RecordingSummary summary;
   std::string err;
-  EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, e.simulation()->configurations, e.simulation()->recording,
+  EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, plan.configurations, e.simulation()->recording,
                                   dir.string(), &summary, &err)) << err;
   RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
                        (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),

@@ -1,0 +1,261 @@
+// Planned against random configurations (issue "Plan the experiment"), and
+// target-free calibration against a checkerboard.
+//
+// For the default rig and stereo_arm6 (a PUMA 560 within its published
+// limits in front of a verging head) and N = 30, 60, 100, 200 configurations,
+// chosen by the planner on the NOMINAL rig or at random from the same
+// candidates (same limits, same visibility test), everything is evaluated on
+// the TRUE rig at σ = 0.05 px per image coordinate:
+//   seen      configurations the true rig sees (in front, in both images);
+//   std       the Cramér–Rao std of every free parameter (σ²(JᵀJ)⁻¹ at the truth);
+//   board     the worst ratio of the left camera's intrinsic std (f, aspect,
+//             u_off, v_off, k1, k2) to a 9×6 checkerboard's in 20 views, same
+//             camera and σ; the board's std is the empirical std of OpenCV's
+//             calibrateCamera over Monte-Carlo noise draws at fixed views;
+//   tip σ     the predicted 1σ tip uncertainty in base coordinates, median over
+//             a common workspace of 500 visible configurations;
+//   held-out  on 200 common held-out configurations, after one calibration
+//             from the nominal rig: the arm model's tip against the tip
+//             triangulated from noisy images by the calibrated cameras (what
+//             validation measures; its floor is the triangulation's own noise),
+//             and against the true tip (the accuracy itself);
+//   mc        for planned sets: over DRAWS noise draws, each calibrated from the
+//             nominal rig, the empirical std over the predicted one (min–max over
+//             the free parameters) and the largest |mean error| in std.
+// Then the planning time for N = 200 from 10⁵ candidates.
+//
+// Usage: autocal_bench_plan [DRAWS=100] [CANDIDATES=100000]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+
+#include "bench/experiment.h"
+#include "model/loop.h"
+#include "plan/planner.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+#include "solver/validation.h"
+
+namespace {
+
+using namespace autocal;
+
+constexpr double kSigma = 0.05;  // px per image coordinate, as the tracker measures (docs/TRACKER.md)
+const char* kIntrinsics[] = {"f", "aspect", "u_off", "v_off", "k1", "k2"};
+
+// The empirical std of OpenCV's calibrateCamera for a camera with the given
+// intrinsics: a 9×6 board of 30 mm squares in 20 fixed views at 0.45–0.8 m,
+// tilted up to 35°, wholly inside the image; `draws` noise draws of σ.
+std::vector<double> BoardStd(const model::Rig& rig, const std::string& cam, int draws) {
+  const double* k = nullptr;
+  const Eigen::VectorXd v = rig.params.Values();
+  k = v.data() + rig.params.CameraIndex(cam, model::kF);
+  const model::CameraLayout& cl = cam == "left" ? rig.layout.left : rig.layout.right;
+  const cv::Size size(cl.width, cl.height);
+  const cv::Matx33d K(k[model::kF], 0, -k[model::kUOff], 0, k[model::kF] * k[model::kAspect], -k[model::kVOff], 0, 0,
+                      1);
+  const cv::Mat dist = (cv::Mat_<double>(1, 5) << k[model::kK1], k[model::kK2], k[model::kP1], k[model::kP2],
+                        k[model::kK3]);
+  std::vector<cv::Point3f> board;
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 9; ++x) board.emplace_back(0.03f * (x - 4), 0.03f * (y - 2.5f), 0.0f);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1), d(0.45, 0.8);
+  std::vector<std::vector<cv::Point2f>> views;
+  std::vector<std::vector<cv::Point3f>> objects;
+  while (views.size() < 20) {
+    const cv::Vec3d rvec(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng));
+    const double z = d(rng);
+    // The board's centre somewhere in the middle 70 % of the image.
+    const double px = 0.35 * size.width * u(rng), py = 0.35 * size.height * u(rng);
+    const cv::Vec3d tvec(px * z / K(0, 0), py * z / K(1, 1), z);
+    std::vector<cv::Point2f> image;
+    cv::projectPoints(board, rvec, tvec, K, dist, image);
+    bool inside = true;
+    for (const auto& p : image) inside = inside && p.x > 10 && p.y > 10 && p.x < size.width - 10 && p.y < size.height - 10;
+    if (!inside) continue;
+    views.push_back(image);
+    objects.push_back(board);
+  }
+  std::normal_distribution<double> noise(0, kSigma);
+  std::vector<std::vector<double>> estimates(6);
+  for (int t = 0; t < draws; ++t) {
+    std::vector<std::vector<cv::Point2f>> noisy = views;
+    for (auto& view : noisy)
+      for (auto& p : view) p += cv::Point2f(static_cast<float>(noise(rng)), static_cast<float>(noise(rng)));
+    cv::Mat Kest, dest;
+    std::vector<cv::Mat> rv, tv;
+    cv::calibrateCamera(objects, noisy, size, Kest, dest, rv, tv, cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3);
+    const double fx = Kest.at<double>(0, 0), fy = Kest.at<double>(1, 1);
+    const double values[] = {fx, fy / fx, -Kest.at<double>(0, 2), -Kest.at<double>(1, 2), dest.at<double>(0),
+                             dest.at<double>(1)};
+    for (int i = 0; i < 6; ++i) estimates[i].push_back(values[i]);
+  }
+  std::vector<double> out;
+  for (const auto& e : estimates) {
+    double mean = 0, var = 0;
+    for (double x : e) mean += x;
+    mean /= e.size();
+    for (double x : e) var += (x - mean) * (x - mean);
+    out.push_back(std::sqrt(var / (e.size() - 1)));
+  }
+  return out;
+}
+
+struct Row {
+  std::string design;
+  int n = 0, seen = 0;
+  double board_ratio = 0;
+  std::string board_worst;
+  double tip_sigma_mm = 0, heldout_mm = 0, true_mm = 0;
+  double mc_lo = 0, mc_hi = 0, mc_bias = 0;
+  bool mc = false;
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+Row Evaluate(const std::string& name, const config::Experiment& e, const std::vector<Eigen::VectorXd>& configs,
+             const std::vector<double>& board, const std::vector<Eigen::VectorXd>& workspace,
+             const std::vector<Eigen::VectorXd>& heldout, int draws) {
+  const model::Rig& truth = e.simulation()->truth;
+  Row row;
+  row.design = name;
+  row.n = static_cast<int>(configs.size());
+  const auto seen = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {}));
+  row.seen = static_cast<int>(seen.size());
+  const Eigen::MatrixXd cov = bench::CramerRaoCovariance(truth, configs, kSigma);
+  const std::vector<int> free = truth.params.FreeIndices();
+  // The worst intrinsic ratio to the board.
+  for (int i = 0; i < 6; ++i) {
+    const int index = truth.params.Find(std::string("left.") + kIntrinsics[i]);
+    const auto it = std::find(free.begin(), free.end(), index);
+    if (it == free.end()) continue;
+    const double ratio = std::sqrt(cov(it - free.begin(), it - free.begin())) / board[i];
+    if (ratio > row.board_ratio) row.board_ratio = ratio, row.board_worst = kIntrinsics[i];
+  }
+  // Tip uncertainty over the common workspace (arm block of the covariance).
+  const model::LoopModel model(truth.layout);
+  const Eigen::VectorXd v = truth.params.Values();
+  std::vector<int> column_of(v.size(), -1);
+  for (size_t c = 0; c < free.size(); ++c) column_of[free[c]] = static_cast<int>(c);
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jp(3, free.size());
+  std::vector<double> radii;
+  for (const Eigen::VectorXd& q : workspace) {
+    model.Tip(v.data(), q.data(), jp.data(), column_of.data(), static_cast<int>(free.size()));
+    radii.push_back(std::sqrt((jp * cov * jp.transpose()).trace()));
+  }
+  row.tip_sigma_mm = 1000 * Median(radii);
+  // One calibration from noisy samples, judged on the held-out set.
+  solver::CalibrationOptions options = e.calibration;
+  const auto noisy = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {kSigma, 7}));
+  const solver::CalibrationResult r = solver::Calibrate(e.rig, noisy, options);
+  if (r.IsSolutionUsable()) {
+    const Eigen::VectorXd est = r.rig.params.Values();
+    const model::LoopModel fitted(r.rig.layout);
+    std::vector<double> errors, true_errors;
+    for (const model::Sample& s : sim::VisibleSamples(sim::SimulateSamples(truth, heldout, {kSigma, 8}))) {
+      const Eigen::Vector3d arm_tip = fitted.Tip(est.data(), s.readings.data());
+      Eigen::Vector3d x;
+      if (solver::Triangulate(fitted, est.data(), s, arm_tip, &x)) errors.push_back((x - arm_tip).norm());
+      true_errors.push_back((model.Tip(v.data(), s.readings.data()) - arm_tip).norm());
+    }
+    row.heldout_mm = 1000 * Median(errors);
+    row.true_mm = 1000 * Median(true_errors);
+  } else {
+    row.heldout_mm = row.true_mm = NAN;
+  }
+  // Monte Carlo: does the predicted std hold for this (possibly more
+  // nonlinear) set?
+  if (draws > 0) {
+    std::vector<Eigen::VectorXd> estimates;
+    for (int t = 0; t < draws; ++t) {
+      const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {kSigma, 1000u + t}));
+      const solver::CalibrationResult d = solver::Calibrate(e.rig, samples, options);
+      if (!d.IsSolutionUsable()) continue;
+      Eigen::VectorXd x(free.size());
+      for (size_t c = 0; c < free.size(); ++c) x[c] = d.rig.params[free[c]].value;
+      estimates.push_back(x);
+    }
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(free.size()), var = Eigen::VectorXd::Zero(free.size());
+    for (const auto& x : estimates) mean += x;
+    mean /= estimates.size();
+    for (const auto& x : estimates) var += (x - mean).cwiseAbs2();
+    var /= std::max<size_t>(1, estimates.size() - 1);
+    row.mc_lo = 1e9, row.mc_hi = 0, row.mc_bias = 0;
+    for (size_t c = 0; c < free.size(); ++c) {
+      const double predicted = std::sqrt(cov(c, c));
+      const double ratio = std::sqrt(var[c]) / predicted;
+      row.mc_lo = std::min(row.mc_lo, ratio), row.mc_hi = std::max(row.mc_hi, ratio);
+      row.mc_bias = std::max(row.mc_bias, std::abs(mean[c] - truth.params[free[c]].value) / predicted);
+    }
+    row.mc = true;
+  }
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int draws = argc > 1 ? std::atoi(argv[1]) : 100;
+  const int candidates = argc > 2 ? std::atoi(argv[2]) : 100000;
+  std::printf("σ = %.2f px; Monte-Carlo draws %d; %d candidates\n\n", kSigma, draws, candidates);
+  for (const char* config : {"default.yaml", "stereo_arm6.yaml"}) {
+    config::Experiment e;
+    if (!bench::LoadSimulatedExperiment(0, nullptr, 1, config, &e)) return 2;
+    const std::vector<double> board = BoardStd(e.simulation()->truth, "left", 200);
+    std::printf("## %s\n\nchecker board (9×6, 20 views, calibrateCamera, 200 draws), std of", config);
+    for (int i = 0; i < 6; ++i) std::printf(" %s %.3g", kIntrinsics[i], board[i]);
+    std::printf("\n\n| design | N | seen by the truth | worst intrinsic std / board | tip σ (mm, median) | held-out tip "
+                "error, triangulated (mm, median) | against the true tip (mm, median) | MC emp/pred std | MC max "
+                "\\|bias\\|/std |\n|---|---|---|---|---|---|---|---|---|\n");
+    plan::Options options = e.plan;
+    options.candidates = candidates;
+    options.count = 500;
+    plan::Planner pool(e.rig, options);
+    if (!pool.ok()) {
+      std::fprintf(stderr, "%s: %s\n", config, pool.message().c_str());
+      return 1;
+    }
+    const std::vector<Eigen::VectorXd> workspace = pool.RandomDesign(500, 101).configurations;
+    const std::vector<Eigen::VectorXd> heldout = pool.RandomDesign(200, 102).configurations;
+    for (int n : {30, 60, 100, 200}) {
+      options.count = n;
+      plan::Planner planner(e.rig, options);
+      const plan::Plan random = planner.RandomDesign(n, 5);
+      const plan::Plan planned = planner.Batch();
+      for (const auto& [label, plan] : {std::pair<const char*, const plan::Plan*>{"random", &random},
+                                        {"planned", &planned}}) {
+        const Row r = Evaluate(label, e, plan->configurations, board, workspace, heldout,
+                               std::string(label) == "planned" ? draws : 0);
+        std::printf("| %s | %d | %d | %.2f (%s) | %.3g | %.3g | %.3g |", r.design.c_str(), r.n, r.seen, r.board_ratio,
+                    r.board_worst.c_str(), r.tip_sigma_mm, r.heldout_mm, r.true_mm);
+        if (r.mc) std::printf(" %.2f–%.2f | %.2f |\n", r.mc_lo, r.mc_hi, r.mc_bias);
+        else std::printf(" | |\n");
+        std::fflush(stdout);
+      }
+    }
+    std::printf("\n");
+  }
+  // Planning time for the issue's budget.
+  config::Experiment e;
+  if (!bench::LoadSimulatedExperiment(0, nullptr, 1, "default.yaml", &e)) return 2;
+  plan::Options options = e.plan;
+  options.count = 200;
+  options.candidates = 100000;
+  const auto t0 = std::chrono::steady_clock::now();
+  const plan::Plan plan = plan::PlanConfigurations(e.rig, options);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("planning N = 200 from 10^5 candidates (default rig, %d threads): %.2f s (%s)\n", options.num_threads,
+              seconds, plan.summary.message.c_str());
+  return 0;
+}
