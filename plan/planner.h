@@ -68,7 +68,7 @@ struct Options {
   // px: the tip's apparent radius in both images (f·tip_radius/depth) within
   // these, so the tracker takes it for a tip (tracker.min_area and max_area
   // are areas: 3 px² and 400 px² by default, radii 1 px and 11 px).
-  double min_tip_px = 1.5, max_tip_px = 9.0;
+  double min_tip_px = 2.5, max_tip_px = 9.0;
   int head_poses = 12;              // distinct head poses among the candidates (rigs with camera axes)
   int min_run = 4;                  // configurations per still head, at least (rigs with camera axes)
   // … and at most: the tracker holds a still head's frames until its

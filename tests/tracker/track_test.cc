@@ -83,6 +83,7 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   std::printf("tracker (%s): %d of %d visible configurations, %d from hidden ones; tip error median %.3f px, "
               "99th percentile %.3f px, max %.3f px; %d frames with only a moving blob\n",
               name.c_str(), g.found, g.visible, g.from_hidden, g.median, g.p99, g.worst, g.moving);
+  for (const std::string& d : result.stats.dropped) std::printf("  dropped %s\n", d.c_str());
   fs::remove_all(dir);
   return g;
 }
