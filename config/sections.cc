@@ -251,6 +251,7 @@ const KeyTable<sim::RecordingOptions>& RecordingKeys() {
           .Flag("motion_blur", [](O& o) -> auto& { return o.motion_blur; }, "average sub-frames while moving")
           .Num("flicker", [](O& o) -> auto& { return o.flicker; }, "relative amplitude of a lighting flicker")
           .Flag("distractor", [](O& o) -> auto& { return o.distractor; }, "a ball moving through the view")
+          .Num("distractor_radius", [](O& o) -> auto& { return o.distractor_radius; }, "m")
           .Num("tip_radius", [](O& o) -> auto& { return o.tip_radius; }, "m")
           .Num("link_radius", [](O& o) -> auto& { return o.link_radius; }, "m")
           .Num("pointer_radius", [](O& o) -> auto& { return o.pointer_radius; }, "m, the pointer carrying the tip")

@@ -35,7 +35,8 @@ bool RecordingOptions::IsValid(std::string* error) const {
     return fail("noise, jitter and flicker must be ≥ 0");
   if (!(clock_jitter < 0.25 / fps)) return fail("clock_jitter must be below a quarter frame");
   if (codec != "MJPG" && codec != "FFV1") return fail("codec must be MJPG or FFV1");
-  if (!(tip_radius > 0 && link_radius > 0 && pointer_radius > 0)) return fail("radii must be > 0");
+  if (!(tip_radius > 0 && link_radius > 0 && pointer_radius > 0 && distractor_radius > 0))
+    return fail("radii must be > 0");
   if (!(background_depth > 0)) return fail("background_depth must be > 0");
   return true;
 }
@@ -216,6 +217,7 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
       scene.gain = static_cast<float>(1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts));
       if (o.distractor) {
         scene.distractor = true;
+        scene.distractor_radius = o.distractor_radius;
         scene.distractor_centre = Eigen::Vector3d(0.3 * std::sin(0.7 * ts), 1.0 + 0.2 * std::cos(0.5 * ts),
                                                   -0.25 + 0.15 * std::sin(1.1 * ts));
       }

@@ -33,7 +33,8 @@ struct RecordingOptions {
   double sensor_noise = 0.0;      // grey levels (0–255), Gaussian per pixel
   bool motion_blur = true;        // average sub-frames while moving
   double flicker = 0.0;           // relative amplitude of a 100 Hz-aliased lighting flicker
-  bool distractor = false;        // a ball moving through the view
+  bool distractor = false;        // a bright ball moving through the view
+  double distractor_radius = 0.03;  // m; at the tip's radius it looks like a tip wherever it is seen
   double tip_radius = 0.008;      // m
   double link_radius = 0.035;     // m
   double pointer_radius = 0.002;  // m, the pointer carrying the tip

@@ -283,6 +283,7 @@ class CameraWorker {
     const Tip still = best ? *best : Tip();  // `best` points into the records cleared below
     for (Examined& e : window_records_) {
       Detection& d = e.record.detection;
+      stats.crowded += d.tips.size() > 1;
       if (d.verdict == Verdict::kFound) {
         const Tip* nearest = nullptr;
         auto distance = [&](const Tip& t) { return std::hypot(t.u - still.u, t.v - still.v); };
@@ -389,6 +390,7 @@ std::string FormatStats(const Stats& st) {
         << " examined in settled windows: " << c->verdicts[0] << " with the tip";
     for (int v = 1; v < static_cast<int>(Verdict::kNumVerdicts); ++v)
       if (c->verdicts[v]) out << ", " << c->verdicts[v] << " " << VerdictName(static_cast<Verdict>(v));
+    if (c->crowded) out << "; " << c->crowded << " with more than one tip-shaped blob";
     out << "; " << c->segments << " still segments";
     if (c->segments_without_background) out << " (" << c->segments_without_background << " without a background)";
     out << "\n";

@@ -47,6 +47,7 @@ struct CameraStats {
   int frames = 0;    // frames read
   int examined = 0;  // frames inside settled windows, looked at for the tip
   std::array<int, static_cast<int>(Verdict::kNumVerdicts)> verdicts{};  // of the examined frames
+  int crowded = 0;   // examined frames with more than one tip-shaped blob (a distractor, a reflection)
   int segments = 0, segments_without_background = 0;
 };
 

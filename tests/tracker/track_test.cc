@@ -24,6 +24,7 @@ namespace fs = std::filesystem;
 struct Grade {
   int visible = 0, found = 0, from_hidden = 0;
   int moving = 0;  // examined frames whose tip-shaped blobs were all away from the still tip
+  int crowded = 0;  // examined frames with more than one tip-shaped blob
   double median = 0, p99 = 0, worst = 0;
 };
 
@@ -57,7 +58,7 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   EXPECT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
   EXPECT_EQ(result.stats.settled, 12);
   for (const CameraStats* c : {&result.stats.left, &result.stats.right})
-    g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)];
+    g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
   std::vector<double> errors;
   for (const sim::SettledConfiguration& truth : summary.settled) {
     const TrackedSample* match = nullptr;
@@ -97,15 +98,18 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
   EXPECT_LE(g.p99, 0.5);
 }
 
-// The harder recording: a ball moving through the view, three times the
-// sensor noise, MJPG.
+// The harder recording: a bright ball of the tip's size moving through the
+// view (it looks like a tip wherever it is seen: only its motion tells it
+// apart), three times the sensor noise, MJPG.
 TEST(TrackerHardRecording, DistractorAndNoise) {
   const Grade g = TrackDefaultRecording("hard", [](std::string* yaml) {
     const std::string noise = "      sensor_noise: 1.0";
-    yaml->replace(yaml->find(noise), noise.size(), "      sensor_noise: 3.0\n      distractor: true");
+    yaml->replace(yaml->find(noise), noise.size(),
+                  "      sensor_noise: 3.0\n      distractor: true\n      distractor_radius: 0.008");
   });
   ASSERT_GE(g.visible, 6);
-  EXPECT_GT(g.moving, 0);  // the ball did look like a tip in some frames
+  EXPECT_GT(g.crowded, 10);  // the ball did look like a tip in settled frames
+  std::printf("  %d settled frames held the ball as a second tip-shaped blob\n", g.crowded);
   EXPECT_GE(g.found, std::ceil(0.95 * g.visible));
   EXPECT_EQ(g.from_hidden, 0);
   EXPECT_LE(g.median, 0.1);
