@@ -14,17 +14,18 @@
 //             calibrateCamera over Monte-Carlo noise draws at fixed views;
 //   tip σ     the predicted 1σ tip uncertainty in base coordinates, median over
 //             a common workspace of 500 visible configurations;
-//   held-out  on 200 common held-out configurations, after one calibration
-//             from the nominal rig: the arm model's tip against the tip
-//             triangulated from noisy images by the calibrated cameras (what
-//             validation measures; its floor is the triangulation's own noise),
-//             and against the true tip (the accuracy itself);
-//   mc        for planned sets: over DRAWS noise draws, each calibrated from the
-//             nominal rig, the empirical std over the predicted one (min–max over
-//             the free parameters) and the largest |mean error| in std.
+//   held-out  over DRAWS noise draws, each calibrated from the nominal rig, on
+//             200 common held-out configurations: the mean of the median
+//             distance of the arm model's tip to the tip triangulated from
+//             noisy images by the calibrated cameras (what validation measures;
+//             its floor is the triangulation's own noise), and to the true tip
+//             (the accuracy itself);
+//   mc        over the same draws, the empirical std over the predicted one
+//             (min–max over the free parameters) and the largest |mean error|
+//             in std.
 // Then the planning time for N = 200 from 10⁵ candidates.
 //
-// Usage: autocal_bench_plan [DRAWS=100] [CANDIDATES=100000]
+// Usage: autocal_bench_plan [DRAWS=50] [CANDIDATES=100000]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -155,42 +156,40 @@ Row Evaluate(const std::string& name, const config::Experiment& e, const std::ve
     radii.push_back(std::sqrt((jp * cov * jp.transpose()).trace()));
   }
   row.tip_sigma_mm = 1000 * Median(radii);
-  // One calibration from noisy samples, judged on the held-out set.
-  solver::CalibrationOptions options = e.calibration;
-  const auto noisy = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {kSigma, 7}));
-  const solver::CalibrationResult r = solver::Calibrate(e.rig, noisy, options);
-  if (r.IsSolutionUsable()) {
-    const Eigen::VectorXd est = r.rig.params.Values();
-    const model::LoopModel fitted(r.rig.layout);
+  // Monte Carlo: DRAWS noise draws, each calibrated from the nominal rig and
+  // judged on the held-out set; and does the predicted std hold for this
+  // (possibly more nonlinear) set?
+  const solver::CalibrationOptions& options = e.calibration;
+  const auto held = sim::VisibleSamples(sim::SimulateSamples(truth, heldout, {kSigma, 8}));
+  std::vector<Eigen::VectorXd> estimates;
+  double sum_heldout = 0, sum_true = 0;
+  for (int t = 0; t < draws; ++t) {
+    const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {kSigma, 1000u + t}));
+    const solver::CalibrationResult d = solver::Calibrate(e.rig, samples, options);
+    if (!d.IsSolutionUsable()) continue;
+    Eigen::VectorXd x(free.size());
+    for (size_t c = 0; c < free.size(); ++c) x[c] = d.rig.params[free[c]].value;
+    estimates.push_back(x);
+    const Eigen::VectorXd est = d.rig.params.Values();
+    const model::LoopModel fitted(d.rig.layout);
     std::vector<double> errors, true_errors;
-    for (const model::Sample& s : sim::VisibleSamples(sim::SimulateSamples(truth, heldout, {kSigma, 8}))) {
+    for (const model::Sample& s : held) {
       const Eigen::Vector3d arm_tip = fitted.Tip(est.data(), s.readings.data());
-      Eigen::Vector3d x;
-      if (solver::Triangulate(fitted, est.data(), s, arm_tip, &x)) errors.push_back((x - arm_tip).norm());
+      Eigen::Vector3d x3;
+      if (solver::Triangulate(fitted, est.data(), s, arm_tip, &x3)) errors.push_back((x3 - arm_tip).norm());
       true_errors.push_back((model.Tip(v.data(), s.readings.data()) - arm_tip).norm());
     }
-    row.heldout_mm = 1000 * Median(errors);
-    row.true_mm = 1000 * Median(true_errors);
-  } else {
-    row.heldout_mm = row.true_mm = NAN;
+    sum_heldout += Median(errors), sum_true += Median(true_errors);
   }
-  // Monte Carlo: does the predicted std hold for this (possibly more
-  // nonlinear) set?
-  if (draws > 0) {
-    std::vector<Eigen::VectorXd> estimates;
-    for (int t = 0; t < draws; ++t) {
-      const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {kSigma, 1000u + t}));
-      const solver::CalibrationResult d = solver::Calibrate(e.rig, samples, options);
-      if (!d.IsSolutionUsable()) continue;
-      Eigen::VectorXd x(free.size());
-      for (size_t c = 0; c < free.size(); ++c) x[c] = d.rig.params[free[c]].value;
-      estimates.push_back(x);
-    }
+  const int n_ok = static_cast<int>(estimates.size());
+  row.heldout_mm = n_ok ? 1000 * sum_heldout / n_ok : NAN;
+  row.true_mm = n_ok ? 1000 * sum_true / n_ok : NAN;
+  if (n_ok > 1) {
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(free.size()), var = Eigen::VectorXd::Zero(free.size());
     for (const auto& x : estimates) mean += x;
-    mean /= estimates.size();
+    mean /= n_ok;
     for (const auto& x : estimates) var += (x - mean).cwiseAbs2();
-    var /= std::max<size_t>(1, estimates.size() - 1);
+    var /= n_ok - 1;
     row.mc_lo = 1e9, row.mc_hi = 0, row.mc_bias = 0;
     for (size_t c = 0; c < free.size(); ++c) {
       const double predicted = std::sqrt(cov(c, c));
@@ -206,7 +205,7 @@ Row Evaluate(const std::string& name, const config::Experiment& e, const std::ve
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int draws = argc > 1 ? std::atoi(argv[1]) : 100;
+  const int draws = argc > 1 ? std::atoi(argv[1]) : 50;
   const int candidates = argc > 2 ? std::atoi(argv[2]) : 100000;
   std::printf("σ = %.2f px; Monte-Carlo draws %d; %d candidates\n\n", kSigma, draws, candidates);
   for (const char* config : {"default.yaml", "stereo_arm6.yaml"}) {
@@ -216,7 +215,7 @@ int main(int argc, char** argv) {
     std::printf("## %s\n\nchecker board (9×6, 20 views, calibrateCamera, 200 draws), std of", config);
     for (int i = 0; i < 6; ++i) std::printf(" %s %.3g", kIntrinsics[i], board[i]);
     std::printf("\n\n| design | N | seen by the truth | worst intrinsic std / board | tip σ (mm, median) | held-out tip "
-                "error, triangulated (mm, median) | against the true tip (mm, median) | MC emp/pred std | MC max "
+                "error, triangulated (mm) | against the true tip (mm) | MC emp/pred std | MC max "
                 "\\|bias\\|/std |\n|---|---|---|---|---|---|---|---|---|\n");
     plan::Options options = e.plan;
     options.candidates = candidates;
@@ -235,8 +234,7 @@ int main(int argc, char** argv) {
       const plan::Plan planned = planner.Batch();
       for (const auto& [label, plan] : {std::pair<const char*, const plan::Plan*>{"random", &random},
                                         {"planned", &planned}}) {
-        const Row r = Evaluate(label, e, plan->configurations, board, workspace, heldout,
-                               std::string(label) == "planned" ? draws : 0);
+        const Row r = Evaluate(label, e, plan->configurations, board, workspace, heldout, draws);
         std::printf("| %s | %d | %d | %.2f (%s) | %.3g | %.3g | %.3g |", r.design.c_str(), r.n, r.seen, r.board_ratio,
                     r.board_worst.c_str(), r.tip_sigma_mm, r.heldout_mm, r.true_mm);
         if (r.mc) std::printf(" %.2f–%.2f | %.2f |\n", r.mc_lo, r.mc_hi, r.mc_bias);

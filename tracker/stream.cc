@@ -1,0 +1,863 @@
+#include "tracker/stream.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tracker/background.h"
+#include "tracker/detect.h"
+
+namespace autocal::tracker {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kLookBack = 0.025;  // s: a reading is still when within tolerance of its value this long before
+constexpr int kCrop = 32;
+
+struct Interval {
+  double begin, end;
+};
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::string Seconds(double t) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::fixed << t;
+  return s.str();
+}
+
+// Runs of log rows in which the given readings stay still: every reading
+// within `tol` of its value 25 ms earlier, and no gap in the log; kept when
+// at least `min_time` long. Fed one row at a time; a run is closed by the
+// first row that is not still (or by End).
+class StillRuns {
+ public:
+  StillRuns(std::vector<int> cols, double tol, double min_time, double max_gap)
+      : cols_(std::move(cols)), tol_(tol), min_time_(min_time), max_gap_(max_gap) {}
+
+  void Add(const std::vector<std::vector<double>>& r) {
+    const size_t i = r.size() - 1;
+    if (i > 0 && r[i][0] - r[i - 1][0] > max_gap_) after_gap_ = i;
+    while (j_ + 1 < i && r[i][0] - r[j_ + 1][0] >= kLookBack) ++j_;
+    const size_t back = j_;  // the latest row at least 25 ms earlier, if any
+    bool still = back < i && back >= after_gap_ && r[i][0] - r[back][0] >= kLookBack;
+    for (int c : cols_) still = still && std::abs(r[i][c] - r[back][c]) <= tol_;
+    if (still && start_ < 0) start_ = static_cast<long>(back);
+    if (still) last_ = r[i][0];
+    if (!still && start_ >= 0) Close(r[start_][0], r[i - 1][0]);
+  }
+  void End(const std::vector<std::vector<double>>& r) {
+    if (start_ >= 0) Close(r[start_][0], last_);
+  }
+  const std::vector<Interval>& closed() const { return closed_; }
+  bool open() const { return start_ >= 0; }
+  double open_begin(const std::vector<std::vector<double>>& r) const { return r[start_][0]; }
+
+ private:
+  void Close(double b, double e) {
+    if (e - b >= min_time_) closed_.push_back({b, e});
+    start_ = -1;
+  }
+  std::vector<int> cols_;
+  double tol_, min_time_, max_gap_;
+  std::vector<Interval> closed_;
+  long start_ = -1;
+  size_t j_ = 0, after_gap_ = 0;
+  double last_ = 0;
+};
+
+// Where a log time falls: in interval k (of the trimmed, qualified runs),
+// outside all of them, or not yet decided by the log.
+enum class Where { kIn, kOut, kUnknown };
+struct Place {
+  Where where = Where::kUnknown;
+  int index = -1;          // the interval, when kIn
+  Interval interval{0, 0};  // its extent (end +∞ while it is still open)
+};
+
+}  // namespace
+
+// One camera's frames: segments and their backgrounds, examined frames,
+// records resolved per window.
+struct CameraState;
+
+struct StreamTracker::Impl {
+  model::RigLayout layout;
+  Options o;
+  std::string overlay_dir;
+
+  // The log, shared by both cameras.
+  mutable std::mutex log_mutex;
+  std::vector<std::vector<double>> rows;  // t, readings…
+  StillRuns all_runs, right_runs, left_runs;
+  bool log_ended = false;
+  double min_segment;
+
+  // Resolved records per window and camera, and the samples made of them.
+  struct Record {
+    int frame = 0;
+    double t = 0;     // video clock
+    int window = -1;  // settled configuration
+    Detection detection;
+    cv::Mat crop;     // grey, around the frame's best blob, for the report
+    cv::Point crop_centre;
+  };
+  mutable std::mutex out_mutex;
+  std::map<int, std::vector<Record>> records[2];
+  int resolved_through[2] = {0, 0};  // windows < this are final for the camera
+  int made = 0;                      // windows < this have been turned into samples (or dropped)
+  std::vector<TrackedSample> ready;
+  Stats stats;
+  std::vector<SegmentBackground> backgrounds;
+  std::string error;
+
+  std::unique_ptr<CameraState> cams[2];
+
+  Impl(const model::RigLayout& l, const Options& options, const std::string& overlay);
+  ~Impl();
+
+  // The settled windows: the qualified runs of every reading, trimmed by
+  // settle_margin at both ends.
+  Place Window(double tl) const {
+    const double m = o.settle_margin;
+    std::vector<Interval> windows;
+    for (const Interval& r : all_runs.closed())
+      if (r.end - r.begin > 2 * m) windows.push_back({r.begin + m, r.end - m});
+    return Locate(tl, windows, all_runs, m, o.settle_time);
+  }
+  // A camera's still segments (no margin).
+  Place Segment(Camera cam, double tl) const {
+    const StillRuns& runs = cam == Camera::kLeft ? left_runs : right_runs;
+    return Locate(tl, runs.closed(), runs, 0.0, min_segment);
+  }
+  Place Locate(double tl, const std::vector<Interval>& closed, const StillRuns& runs, double m,
+               double min_time) const {
+    Place p;
+    const auto it = std::lower_bound(closed.begin(), closed.end(), tl,
+                                     [](const Interval& w, double t) { return w.end < t; });
+    if (it != closed.end() && tl >= it->begin) {
+      p.where = Where::kIn, p.index = static_cast<int>(it - closed.begin()), p.interval = *it;
+      return p;
+    }
+    const double horizon = log_ended ? kInf : (rows.empty() ? -kInf : rows.back()[0]);
+    if (runs.open()) {
+      const double b = runs.open_begin(rows);
+      if (tl < b + m) {
+        // Before the open run's trimmed start: out, unless an earlier closed
+        // interval could still… (closed ones are final, and tl is not in one).
+        p.where = Where::kOut;
+        return p;
+      }
+      if (tl <= horizon - m && horizon - b >= min_time) {
+        p.where = Where::kIn, p.index = static_cast<int>(closed.size()), p.interval = {b + m, kInf};
+        return p;
+      }
+      return p;  // unknown: the run may yet be too short, or end before tl + m
+    }
+    // No run open: a run starting later begins no earlier than a look-back
+    // and a gap before the last row.
+    if (log_ended || tl + kLookBack + o.max_log_gap - m < horizon) p.where = Where::kOut;
+    return p;
+  }
+
+  void Resolve(int cam, int window, std::vector<Record> recs);
+  void AdvanceResolved(int cam, int through);
+  void MakeSamples();
+  std::optional<TrackedSample> MakeSample(int w, const Interval& window, const std::vector<Record>& lefts,
+                                          const std::vector<Record>& rights);
+  // The log's readings at time t (log clock), linear between the bracketing
+  // rows; false where the rows are further apart than max_log_gap or t is
+  // outside (log_mutex held).
+  bool Interpolate(double t, std::vector<double>* readings) const {
+    const auto& r = rows;
+    auto it = std::lower_bound(r.begin(), r.end(), t, [](const std::vector<double>& row, double x) { return row[0] < x; });
+    if (it == r.end()) return false;
+    if ((*it)[0] == t) {
+      readings->assign(it->begin() + 1, it->end());
+      return true;
+    }
+    if (it == r.begin()) return false;
+    const auto& a = *(it - 1);
+    const auto& b = *it;
+    if (b[0] - a[0] > o.max_log_gap) return false;
+    const double w = (t - a[0]) / (b[0] - a[0]);
+    readings->resize(a.size() - 1);
+    for (size_t c = 1; c < a.size(); ++c) (*readings)[c - 1] = a[c] + w * (b[c] - a[c]);
+    return true;
+  }
+};
+
+// ------------------------------------------------------------------------
+// One camera.
+
+namespace {
+
+// The overlay of an examined frame: the foreground mask in red, the
+// candidates (yellow, or grey with the reason they are not a tip).
+cv::Mat OverlayBase(const cv::Mat& grey, const DetectionTrace& trace) {
+  cv::Mat out;
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  if (!trace.mask.empty()) out.setTo(cv::Scalar(0, 0, 255), trace.mask);
+  for (const Candidate& c : trace.candidates) {
+    const cv::Scalar colour = c.rejected ? cv::Scalar(160, 160, 160) : cv::Scalar(0, 255, 255);
+    cv::rectangle(out, c.box, colour, 1);
+    if (c.rejected) cv::putText(out, c.rejected, c.box.br() + cv::Point(2, 0), cv::FONT_HERSHEY_PLAIN, 0.8, colour);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct CameraState {
+  using Record = StreamTracker::Impl::Record;
+  StreamTracker::Impl& tracker;
+  const int cam;
+  const std::string name;
+  const Options& o;
+
+  std::deque<Frame> incoming;  // frames the log has not decided yet
+  CameraStats stats;
+  int frames_outside_log = 0;
+  double fps = 0;
+
+  // The open segment.
+  bool open = false, learned = false, background_ok = false;
+  int segment = -1;
+  Interval segment_interval{0, 0};
+  std::vector<double> targets;  // learning times, when known in advance
+  size_t next_target = 0;
+  // With the segment's end unknown (a live stream) and learning over the
+  // whole segment: an evenly thinned reservoir of its frames.
+  std::vector<std::pair<double, cv::Mat>> reservoir;
+  double reservoir_stride = 0, reservoir_next = 0;
+  std::unique_ptr<Background> background;
+
+  struct Pending {
+    Record record;
+    cv::Mat image, grey;
+  };
+  std::deque<Pending> pending;
+  struct Examined {
+    Record record;
+    cv::Mat overlay;
+  };
+  std::vector<Examined> window_records;  // of the window being examined
+  int window_of_records = -1;
+  double last_tl = -kInf;
+  cv::Mat grey_buffer;
+  std::vector<cv::Mat> pool;
+  DetectScratch scratch;
+  cv::VideoWriter writer;
+  std::string overlay_dir;
+
+  CameraState(StreamTracker::Impl& t, int c) : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o),
+                                               overlay_dir(t.overlay_dir) {}
+
+  Camera Which() const { return cam == 0 ? Camera::kLeft : Camera::kRight; }
+
+  // Processes every waiting frame the log decides now.
+  void Drain() {
+    while (!incoming.empty() && Decided(incoming.front())) incoming.pop_front();
+  }
+
+  // Processes the frame if the log decides it now (true), else leaves it.
+  bool Decided(Frame& f) {
+    {
+      const double tl = f.t + o.log_offset;
+      Place seg, win;
+      bool before_log = false, after_log = false;
+      {
+        std::lock_guard<std::mutex> lock(tracker.log_mutex);
+        seg = tracker.Segment(Which(), tl);
+        win = tracker.Window(tl);
+        before_log = tracker.rows.empty() ? false : tl < tracker.rows.front()[0];
+        after_log = tracker.log_ended && !tracker.rows.empty() && tl > tracker.rows.back()[0];
+      }
+      if (seg.where == Where::kUnknown || win.where == Where::kUnknown) return false;
+      frames_outside_log += before_log || after_log;
+      Process(f, tl, seg, win);
+      return true;
+    }
+  }
+
+  void Process(Frame& frame, double tl, const Place& seg, const Place& win) {
+    last_tl = tl;
+    // Segments end before frames of the next begin.
+    if (open && (seg.where != Where::kIn || seg.index != segment)) CloseSegment();
+    // A window is final for this camera once a frame after it arrives.
+    if (window_of_records >= 0 && (win.where != Where::kIn || win.index != window_of_records) && pending.empty())
+      ResolveWindow();
+    if (win.where == Where::kIn || win.where == Where::kOut) AdvanceResolved(win);
+    if (seg.where != Where::kIn) return;
+    if (!open) OpenSegment(seg);
+    const bool in_window = win.where == Where::kIn;
+    const bool learn = WantsToLearn(tl);
+    if (!learn && !in_window) return;
+    if (frame.image.empty()) return;  // the driver skipped decoding it (it did not know better)
+    cv::Mat& image = frame.image;
+    if (grey_buffer.empty() && !pool.empty()) grey_buffer = std::move(pool.back()), pool.pop_back();
+    if (image.channels() == 1) image.copyTo(grey_buffer);
+    else cv::cvtColor(image, grey_buffer, cv::COLOR_BGR2GRAY);
+    const cv::Mat& learn_image = o.cue == Cue::kColour ? image : grey_buffer;  // the colour cue compares colours
+    if (learn) Learn(tl, learn_image);
+    if (!in_window) return;
+    Pending p{Record{frame.index, frame.t, win.index, {}, {}, {}}, o.cue == Cue::kColour ? image : grey_buffer,
+              grey_buffer};
+    if (learned) {
+      Examine(p);
+    } else if (static_cast<int>(pending.size()) < o.max_buffered_frames) {
+      pending.push_back(std::move(p));
+      if (o.cue == Cue::kColour) image = cv::Mat();
+      grey_buffer = cv::Mat();  // the waiting frame keeps it
+    } else {
+      p.record.detection.verdict = Verdict::kBufferFull;
+      Keep(p.record, cv::Mat());
+    }
+  }
+
+  bool WantsToLearn(double tl) const {
+    if (learned) return false;
+    if (!targets.empty()) return next_target < targets.size() && tl >= targets[next_target];
+    return tl >= reservoir_next;
+  }
+
+  void OpenSegment(const Place& seg) {
+    segment = seg.index;
+    segment_interval = seg.interval;
+    open = true, learned = false, background_ok = false;
+    targets.clear(), next_target = 0;
+    reservoir.clear();
+    const Interval& s = seg.interval;
+    const bool whole = !(o.learning_time > 0);
+    if (!whole || std::isfinite(s.end)) {
+      const double learn_end = whole ? s.end : std::min(s.end, s.begin + o.learning_time);
+      for (int i = 0; i < o.background_frames; ++i)
+        targets.push_back(s.begin + (learn_end - s.begin) * i / (o.background_frames - 1));
+    } else {
+      // The segment's end is not known yet: every frame at first, thinned to
+      // every other whenever twice the frames needed are held.
+      reservoir_stride = 0, reservoir_next = -kInf;
+    }
+    background = MakeBackground(o.background, o.background_frames);
+    ++stats.segments;
+  }
+
+  void Learn(double tl, const cv::Mat& image) {
+    if (!targets.empty()) {
+      background->Learn(image);
+      while (next_target < targets.size() && targets[next_target] <= tl) ++next_target;
+      if (next_target == targets.size()) EndLearning();
+      return;
+    }
+    reservoir.emplace_back(tl, image.clone());
+    reservoir_next = tl + reservoir_stride;
+    if (static_cast<int>(reservoir.size()) >= 2 * o.background_frames) {
+      std::vector<std::pair<double, cv::Mat>> kept;
+      for (size_t i = 0; i < reservoir.size(); i += 2) kept.push_back(std::move(reservoir[i]));
+      reservoir = std::move(kept);
+      reservoir_stride = std::max(2 * reservoir_stride, reservoir.size() > 1 ? reservoir[1].first - reservoir[0].first : 0.0);
+      reservoir_next = reservoir.back().first + reservoir_stride;
+    }
+  }
+
+  void EndLearning() {
+    if (!reservoir.empty()) {
+      // Evenly spread over what the reservoir holds.
+      const int n = std::min<int>(o.background_frames, static_cast<int>(reservoir.size()));
+      for (int i = 0; i < n; ++i) {
+        const size_t k = n == 1 ? 0 : static_cast<size_t>(std::lround(i * (reservoir.size() - 1.0) / (n - 1)));
+        background->Learn(reservoir[k].second);
+      }
+      reservoir.clear();
+    }
+    learned = true;
+    background_ok = background->Finish();
+    if (!background_ok) ++stats.segments_without_background;
+    {
+      std::lock_guard<std::mutex> lock(tracker.out_mutex);
+      tracker.backgrounds.push_back({name, segment, segment_interval.begin,
+                                     std::isfinite(segment_interval.end) ? segment_interval.end : last_tl,
+                                     background->Learned(), background_ok ? background->Image().clone() : cv::Mat()});
+    }
+    for (Pending& p : pending) {
+      Examine(p);
+      pool.push_back(std::move(p.grey));  // reused by the next segment's waiting frames
+    }
+    pending.clear();
+  }
+
+  void CloseSegment() {
+    if (open && !learned) EndLearning();
+    open = false;
+  }
+
+  void Examine(Pending& p) {
+    DetectionTrace trace;
+    const bool overlay = !overlay_dir.empty();
+    if (!background_ok) {
+      p.record.detection.verdict = Verdict::kNoBackground;
+    } else {
+      p.record.detection = Detect(p.image, p.grey, background->Image(), o, overlay ? &trace : nullptr, &scratch);
+      if (p.record.detection.verdict == Verdict::kFound) {
+        const Tip& t = p.record.detection.tips.front();
+        p.record.crop_centre = {static_cast<int>(std::lround(t.u)), static_cast<int>(std::lround(t.v))};
+        const cv::Rect box = cv::Rect(p.record.crop_centre - cv::Point(kCrop / 2, kCrop / 2), cv::Size(kCrop, kCrop)) &
+                             cv::Rect(0, 0, p.grey.cols, p.grey.rows);
+        p.record.crop = p.grey(box).clone();
+      }
+    }
+    Keep(p.record, overlay ? OverlayBase(p.grey, trace) : cv::Mat());
+  }
+
+  // Frames arrive in order, so a window is complete when the next one starts.
+  void Keep(const Record& r, cv::Mat overlay) {
+    if (!window_records.empty() && window_of_records != r.window) ResolveWindow();
+    window_of_records = r.window;
+    window_records.push_back({r, std::move(overlay)});
+  }
+
+  // Which tip-shaped blob is the tip: the one that stays still, found in the
+  // most frames of the window (within still_radius). A second blob as still
+  // and as frequent makes the window ambiguous; frames whose blobs are all
+  // elsewhere saw something moving, not the tip.
+  void ResolveWindow() {
+    if (window_records.empty()) {
+      window_of_records = -1;
+      return;
+    }
+    struct Ref {
+      size_t frame;
+      const Tip* tip;
+    };
+    std::vector<Ref> tips;
+    for (size_t k = 0; k < window_records.size(); ++k)
+      for (const Tip& t : window_records[k].record.detection.tips) tips.push_back({k, &t});
+    auto support = [&](const Tip& c) {
+      std::vector<char> seen(window_records.size(), 0);
+      for (const Ref& r : tips)
+        if (std::hypot(r.tip->u - c.u, r.tip->v - c.v) <= o.still_radius) seen[r.frame] = 1;
+      return std::count(seen.begin(), seen.end(), 1);
+    };
+    const Tip* best = nullptr;
+    long best_support = 0;
+    std::vector<long> supports;
+    for (const Ref& r : tips) {
+      supports.push_back(support(*r.tip));
+      if (supports.back() > best_support || (supports.back() == best_support && r.tip->score > best->score))
+        best = r.tip, best_support = supports.back();
+    }
+    bool ambiguous = false;
+    for (size_t i = 0; i < tips.size() && best; ++i)
+      ambiguous = ambiguous || (std::hypot(tips[i].tip->u - best->u, tips[i].tip->v - best->v) > 3 * o.still_radius &&
+                                supports[i] >= std::max<long>(o.min_detections, (best_support + 1) / 2));
+    const Tip still = best ? *best : Tip();  // `best` points into the records cleared below
+    std::vector<Record> resolved;
+    for (Examined& e : window_records) {
+      Detection& d = e.record.detection;
+      stats.crowded += d.tips.size() > 1;
+      if (d.verdict == Verdict::kFound) {
+        const Tip* nearest = nullptr;
+        auto distance = [&](const Tip& t) { return std::hypot(t.u - still.u, t.v - still.v); };
+        for (const Tip& t : d.tips)
+          if (distance(t) <= o.still_radius && (!nearest || distance(t) < distance(*nearest))) nearest = &t;
+        if (ambiguous) d.verdict = Verdict::kAmbiguous;
+        else if (!nearest) d.verdict = Verdict::kMoving;
+        else d.tip = *nearest;
+        // Keep the crop only if it shows the tip taken.
+        if (d.verdict != Verdict::kFound ||
+            std::hypot(d.tip.u - e.record.crop_centre.x, d.tip.v - e.record.crop_centre.y) > 2)
+          e.record.crop.release();
+      }
+      ++stats.examined;
+      ++stats.verdicts[static_cast<int>(d.verdict)];
+      if (!e.overlay.empty()) WriteOverlay(e);
+      d.tips.clear();
+      d.tips.shrink_to_fit();
+      resolved.push_back(e.record);
+    }
+    const int w = window_of_records;
+    window_records.clear();
+    window_of_records = -1;
+    tracker.Resolve(cam, w, std::move(resolved));
+  }
+
+  // Windows wholly before the latest decided frame are final for this
+  // camera, unless frames of them still wait for a background.
+  void AdvanceResolved(const Place& win) {
+    int through;
+    {
+      std::lock_guard<std::mutex> lock(tracker.log_mutex);
+      through = win.where == Where::kIn ? win.index : CountBefore(last_tl);
+    }
+    if (!pending.empty()) through = std::min(through, pending.front().record.window);
+    if (window_of_records >= 0) through = std::min(through, window_of_records);
+    tracker.AdvanceResolved(cam, through);
+  }
+  // Closed windows that end before tl (log_mutex held).
+  int CountBefore(double tl) const {
+    int n = 0;
+    for (const Interval& r : tracker.all_runs.closed())
+      if (r.end - r.begin > 2 * o.settle_margin && r.end - o.settle_margin < tl) ++n;
+    return n;
+  }
+
+  void Finish() {
+    Drain();
+    // What the log never decided is outside it.
+    for (Frame& f : incoming) {
+      ++frames_outside_log;
+      (void)f;
+    }
+    incoming.clear();
+    if (open) CloseSegment();
+    ResolveWindow();
+  }
+
+  void WriteOverlay(Examined& e) {
+    if (overlay_dir.empty()) return;
+    if (!writer.isOpened()) {
+      const std::string path = (std::filesystem::path(overlay_dir) / (name + "_overlay.avi")).string();
+      if (!writer.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps > 0 ? fps : 10, e.overlay.size(), true)) {
+        std::lock_guard<std::mutex> lock(tracker.out_mutex);
+        if (tracker.error.empty()) tracker.error = path + ": cannot write the overlay video.";
+        overlay_dir.clear();
+        return;
+      }
+    }
+    const Detection& d = e.record.detection;
+    if (d.verdict == Verdict::kFound) {
+      const cv::Point p(static_cast<int>(std::lround(d.tip.u * 16)), static_cast<int>(std::lround(d.tip.v * 16)));
+      cv::circle(e.overlay, p, 8 * 16, cv::Scalar(0, 255, 0), 1, cv::LINE_AA, 4);
+    }
+    std::ostringstream text;
+    text.precision(3);
+    text << std::fixed << name << "  frame " << e.record.frame << "  t " << e.record.t << " s  configuration "
+         << e.record.window << ": " << VerdictName(d.verdict);
+    if (d.verdict == Verdict::kFound) text << "  q " << d.tip.quality;
+    cv::rectangle(e.overlay, cv::Rect(0, 0, e.overlay.cols, 18), cv::Scalar(0, 0, 0), cv::FILLED);
+    cv::putText(e.overlay, text.str(), cv::Point(4, 13), cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+    writer << e.overlay;
+  }
+};
+
+// ------------------------------------------------------------------------
+
+StreamTracker::Impl::Impl(const model::RigLayout& l, const Options& options, const std::string& overlay)
+    : layout(l), o(options), overlay_dir(overlay),
+      all_runs([&] {
+        std::vector<int> cols;
+        for (int c = 1; c <= l.NumReadings(); ++c) cols.push_back(c);
+        return cols;
+      }(), options.settle_tolerance, options.settle_time, options.max_log_gap),
+      right_runs({l.NumJoints() + 1}, options.settle_tolerance, std::min(0.2, options.settle_time), options.max_log_gap),
+      left_runs({l.NumJoints() + 2}, options.settle_tolerance, std::min(0.2, options.settle_time), options.max_log_gap),
+      min_segment(std::min(0.2, options.settle_time)) {
+  cams[0] = std::make_unique<CameraState>(*this, 0);
+  cams[1] = std::make_unique<CameraState>(*this, 1);
+}
+
+StreamTracker::Impl::~Impl() = default;
+
+void StreamTracker::Impl::Resolve(int cam, int window, std::vector<Record> recs) {
+  std::lock_guard<std::mutex> lock(out_mutex);
+  auto& mine = records[cam][window];
+  mine.insert(mine.end(), std::make_move_iterator(recs.begin()), std::make_move_iterator(recs.end()));
+}
+
+void StreamTracker::Impl::AdvanceResolved(int cam, int through) {
+  {
+    std::lock_guard<std::mutex> lock(out_mutex);
+    resolved_through[cam] = std::max(resolved_through[cam], through);
+  }
+  MakeSamples();
+}
+
+// Turns every window both cameras have resolved into a sample (or a reason).
+void StreamTracker::Impl::MakeSamples() {
+  std::vector<Interval> windows;
+  {
+    std::lock_guard<std::mutex> lock(log_mutex);
+    const double m = o.settle_margin;
+    for (const Interval& r : all_runs.closed())
+      if (r.end - r.begin > 2 * m) windows.push_back({r.begin + m, r.end - m});
+  }
+  std::lock_guard<std::mutex> lock(out_mutex);
+  const int through = std::min({resolved_through[0], resolved_through[1], static_cast<int>(windows.size())});
+  for (; made < through; ++made) {
+    const int w = made;
+    std::optional<TrackedSample> s = MakeSample(w, windows[w], records[0][w], records[1][w]);
+    if (s) ready.push_back(std::move(*s));
+    records[0].erase(w), records[1].erase(w);
+  }
+}
+
+// One sample per settled window: the medians of its paired detections
+// (out_mutex held).
+std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interval& window,
+                                                             const std::vector<Record>& lefts,
+                                                             const std::vector<Record>& rights) {
+  const int n = layout.NumJoints();
+  ++stats.settled;
+  const std::string where = "configuration " + std::to_string(w) + " (log " + Seconds(window.begin) + "–" +
+                            Seconds(window.end) + " s)";
+  if (lefts.empty() && rights.empty()) {
+    if (!stats.stopped) stats.dropped.push_back(where + ": no frame of either video falls in it");
+    return std::nullopt;
+  }
+  // Pairing: each examined left frame with the nearest examined right frame
+  // within pair_tolerance (records are in time order).
+  struct Pair {
+    const Record *l, *r;
+    std::vector<double> readings;
+  };
+  std::vector<Pair> pairs;
+  size_t k = 0;
+  for (const Record& l : lefts) {
+    while (k + 1 < rights.size() && std::abs(rights[k + 1].t - l.t) <= std::abs(rights[k].t - l.t)) ++k;
+    if (k >= rights.size() || std::abs(rights[k].t - l.t) > o.pair_tolerance) {
+      ++stats.unpaired;
+      continue;
+    }
+    ++stats.pairs;
+    const Record& r = rights[k];
+    if (l.detection.verdict != Verdict::kFound || r.detection.verdict != Verdict::kFound) continue;
+    Pair p{&l, &r, {}};
+    bool covered;
+    {
+      std::lock_guard<std::mutex> lock(log_mutex);
+      covered = Interpolate(0.5 * (l.t + r.t) + o.log_offset, &p.readings);
+    }
+    if (!covered) {
+      ++stats.log_gaps;
+      continue;
+    }
+    pairs.push_back(std::move(p));
+  }
+  auto count_found = [](const std::vector<Record>& records) {
+    return std::count_if(records.begin(), records.end(),
+                         [](const Record& r) { return r.detection.verdict == Verdict::kFound; });
+  };
+  auto summary = [](const std::string& camera, const std::vector<Record>& records) {
+    std::array<int, static_cast<int>(Verdict::kNumVerdicts)> count{};
+    for (const Record& r : records) ++count[static_cast<int>(r.detection.verdict)];
+    std::string out = camera + " " + std::to_string(count[0]) + " of " + std::to_string(records.size()) +
+                      " frames with a tip";
+    std::string why;
+    for (int v = 1; v < static_cast<int>(Verdict::kNumVerdicts); ++v)
+      if (count[v])
+        why += (why.empty() ? "" : ", ") + std::string(VerdictName(static_cast<Verdict>(v))) + " " +
+               std::to_string(count[v]);
+    return why.empty() ? out : out + " (" + why + ")";
+  };
+  const double found_left = static_cast<double>(count_found(lefts)) / std::max<size_t>(1, lefts.size());
+  const double found_right = static_cast<double>(count_found(rights)) / std::max<size_t>(1, rights.size());
+  if (std::min(found_left, found_right) < o.min_found_fraction) {
+    auto blank = [](const std::vector<Record>& records) {
+      return !records.empty() && std::all_of(records.begin(), records.end(), [](const Record& r) {
+        return r.detection.verdict == Verdict::kNoForeground;
+      });
+    };
+    const std::string why =
+        blank(lefts) || blank(rights)
+            ? "no frame shows anything tip-like against the background: the tip is hidden, or, if the arm "
+              "stood still for as long as the camera did, the background holds the tip (keep the head still "
+              "while the arm visits several configurations)"
+            : "the tip is found in too few of its frames (min_found_fraction " + Seconds(o.min_found_fraction) +
+                  "), so it is likely partly hidden";
+    stats.dropped.push_back(where + ": " + why + "; " + summary("left", lefts) + ", " + summary("right", rights));
+    return std::nullopt;
+  }
+  if (static_cast<int>(pairs.size()) < o.min_detections) {
+    stats.dropped.push_back(where + ": " + std::to_string(pairs.size()) + " frame pairs with the tip in both images, " +
+                            std::to_string(o.min_detections) + " needed; " + summary("left", lefts) + ", " +
+                            summary("right", rights));
+    return std::nullopt;
+  }
+  TrackedSample s;
+  s.configuration = w;
+  s.detections = static_cast<int>(pairs.size());
+  s.sample.readings.resize(n + 2);
+  for (int c = 0; c < n + 2; ++c) {
+    std::vector<double> v;
+    for (const Pair& p : pairs) v.push_back(p.readings[c]);
+    s.sample.readings[c] = Median(v);
+  }
+  std::vector<double> t, ul, vl, ur, vr, ql, qr;
+  for (const Pair& p : pairs) {
+    t.push_back(0.5 * (p.l->t + p.r->t));
+    ul.push_back(p.l->detection.tip.u), vl.push_back(p.l->detection.tip.v), ql.push_back(p.l->detection.tip.quality);
+    ur.push_back(p.r->detection.tip.u), vr.push_back(p.r->detection.tip.v), qr.push_back(p.r->detection.tip.quality);
+  }
+  s.t = Median(t);
+  s.sample.u_left = Median(ul), s.sample.v_left = Median(vl);
+  s.sample.u_right = Median(ur), s.sample.v_right = Median(vr);
+  s.quality_left = Median(ql), s.quality_right = Median(qr);
+  std::vector<double> dl, dr;
+  for (const Pair& p : pairs) {
+    dl.push_back(std::hypot(p.l->detection.tip.u - s.sample.u_left, p.l->detection.tip.v - s.sample.v_left));
+    dr.push_back(std::hypot(p.r->detection.tip.u - s.sample.u_right, p.r->detection.tip.v - s.sample.v_right));
+  }
+  s.spread_left = Median(dl), s.spread_right = Median(dr);
+  for (const Pair& p : pairs)
+    if (!p.l->crop.empty() && !p.r->crop.empty()) {
+      s.thumb_left = p.l->crop, s.thumb_right = p.r->crop;
+      break;
+    }
+  if (std::max(s.spread_left, s.spread_right) > o.max_spread) {
+    stats.dropped.push_back(where + ": its detections disagree (spread " + Seconds(s.spread_left) + " px left, " +
+                            Seconds(s.spread_right) + " px right; max_spread " + Seconds(o.max_spread) +
+                            "): the tip moved, or something else was taken for it");
+    return std::nullopt;
+  }
+  return s;
+}
+
+// ------------------------------------------------------------------------
+
+std::vector<std::pair<double, double>> SettledWindows(const std::vector<std::vector<double>>& rows,
+                                                      const model::RigLayout& layout, const Options& o) {
+  std::vector<int> cols;
+  for (int c = 1; c <= layout.NumReadings(); ++c) cols.push_back(c);
+  StillRuns runs(cols, o.settle_tolerance, o.settle_time, o.max_log_gap);
+  std::vector<std::vector<double>> seen;
+  for (const auto& row : rows) {
+    seen.push_back(row);
+    runs.Add(seen);
+  }
+  if (!seen.empty()) runs.End(seen);
+  std::vector<std::pair<double, double>> out;
+  for (const Interval& r : runs.closed())
+    if (r.end - r.begin > 2 * o.settle_margin) out.emplace_back(r.begin + o.settle_margin, r.end - o.settle_margin);
+  return out;
+}
+
+StreamTracker::StreamTracker(const model::RigLayout& layout, const Options& options, const std::string& overlay_dir)
+    : impl_(std::make_unique<Impl>(layout, options, overlay_dir)) {}
+StreamTracker::~StreamTracker() = default;
+
+bool StreamTracker::PushReadings(double t, const std::vector<double>& readings, std::string* error) {
+  Impl& m = *impl_;
+  if (static_cast<int>(readings.size()) != m.layout.NumReadings()) {
+    *error = "a joint reading needs " + std::to_string(m.layout.NumReadings()) + " values, not " +
+             std::to_string(readings.size());
+    return false;
+  }
+  std::lock_guard<std::mutex> lock(m.log_mutex);
+  if (!std::isfinite(t) || (!m.rows.empty() && !(t > m.rows.back()[0]))) {
+    *error = "joint readings must come in increasing time (" + Seconds(t) + " s after " +
+             Seconds(m.rows.empty() ? 0 : m.rows.back()[0]) + " s)";
+    return false;
+  }
+  for (double v : readings)
+    if (!std::isfinite(v)) {
+      *error = "a joint reading at " + Seconds(t) + " s is not a finite number";
+      return false;
+    }
+  std::vector<double> row{t};
+  row.insert(row.end(), readings.begin(), readings.end());
+  m.rows.push_back(std::move(row));
+  m.all_runs.Add(m.rows), m.right_runs.Add(m.rows), m.left_runs.Add(m.rows);
+  return true;
+}
+
+void StreamTracker::EndOfReadings() {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> lock(m.log_mutex);
+  if (m.log_ended) return;
+  m.log_ended = true;
+  if (m.rows.empty()) return;
+  m.all_runs.End(m.rows), m.right_runs.End(m.rows), m.left_runs.End(m.rows);
+}
+
+bool StreamTracker::Wants(Camera camera, double t) const {
+  const Impl& m = *impl_;
+  const CameraState& c = *m.cams[static_cast<int>(camera)];
+  const double tl = t + m.o.log_offset;
+  std::lock_guard<std::mutex> lock(m.log_mutex);
+  const Place seg = m.Segment(camera, tl), win = m.Window(tl);
+  if (seg.where == Where::kUnknown || win.where == Where::kUnknown) return true;
+  if (seg.where != Where::kIn) return false;
+  if (win.where == Where::kIn) return true;
+  // Learning: the camera's open segment's next target, or a new segment.
+  if (!c.open || c.segment != seg.index) return true;
+  return c.WantsToLearn(tl);
+}
+
+void StreamTracker::PushFrame(Camera camera, Frame& frame) {
+  CameraState& c = *impl_->cams[static_cast<int>(camera)];
+  ++c.stats.frames;
+  c.Drain();
+  if (c.incoming.empty() && c.Decided(frame)) return;  // processed in place: the caller keeps its buffers
+  c.incoming.push_back(std::move(frame));
+  frame = Frame();
+}
+
+void StreamTracker::SetFps(Camera camera, double fps) { impl_->cams[static_cast<int>(camera)]->fps = fps; }
+
+void StreamTracker::Finish() {
+  Impl& m = *impl_;
+  EndOfReadings();
+  for (auto& c : m.cams) c->Finish();
+  for (int cam = 0; cam < 2; ++cam) m.AdvanceResolved(cam, std::numeric_limits<int>::max());
+  std::lock_guard<std::mutex> lock(m.out_mutex);
+  m.stats.left = m.cams[0]->stats;
+  m.stats.right = m.cams[1]->stats;
+  m.stats.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
+}
+
+void StreamTracker::Stop() {
+  std::lock_guard<std::mutex> lock(impl_->out_mutex);
+  impl_->stats.stopped = true;
+}
+
+std::vector<TrackedSample> StreamTracker::TakeSamples() {
+  std::lock_guard<std::mutex> lock(impl_->out_mutex);
+  std::vector<TrackedSample> out = std::move(impl_->ready);
+  impl_->ready.clear();
+  return out;
+}
+
+Stats StreamTracker::GetStats() const {
+  const Impl& m = *impl_;
+  std::lock_guard<std::mutex> lock(m.out_mutex);
+  Stats s = m.stats;
+  s.left = m.cams[0]->stats;
+  s.right = m.cams[1]->stats;
+  s.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
+  return s;
+}
+
+std::vector<SegmentBackground> StreamTracker::Backgrounds() const {
+  std::lock_guard<std::mutex> lock(impl_->out_mutex);
+  std::vector<SegmentBackground> out;
+  for (const char* cam : {"left", "right"})
+    for (const SegmentBackground& b : impl_->backgrounds)
+      if (b.camera == cam) out.push_back(b);
+  return out;
+}
+
+std::string StreamTracker::Error() const {
+  std::lock_guard<std::mutex> lock(impl_->out_mutex);
+  return impl_->error;
+}
+
+double StreamTracker::LogEnd() const {
+  std::lock_guard<std::mutex> lock(impl_->log_mutex);
+  return impl_->rows.empty() ? -kInf : impl_->rows.back()[0];
+}
+
+}  // namespace autocal::tracker
