@@ -41,6 +41,7 @@ add_subdirectory(solver)
 add_subdirectory(sim)
 add_subdirectory(tracker)
 add_subdirectory(plan)
+add_subdirectory(robot)
 add_subdirectory(config)
 add_subdirectory(app)
 

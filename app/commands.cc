@@ -76,25 +76,14 @@ std::pair<double, std::string> WorstAgainstTruth(const solver::CalibrationResult
 
 }  // namespace
 
-Outcome Run(const RunArgs& args, const Console& console) {
-  const std::string path = args.config.empty() ? DefaultConfig() : args.config;
-  if (args.config.empty()) console.Line("autocal run: the built-in default experiment " + path);
-  Job job;
-  JobArgs job_args(path, args.residual);
-  job_args.out_dir = args.out_dir;
-  job_args.default_out_dir = true;
-  job_args.fresh = args.fresh;
-  if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
+Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console& console) {
   const Hooks hooks = console.StageHooks();
   const config::Experiment& e = job.experiment;
   const model::Rig* truth = TruthOf(e);
-
-  Staged<SampleSet> data = AcquireSamples(job, "", hooks);
-  if (!data.outcome.ok()) return data.outcome;
-  const config::Experiment& work = data.value.work;
-  const std::vector<model::Sample>& samples = data.value.samples;
+  const config::Experiment& work = data.work;
+  const std::vector<model::Sample>& samples = data.samples;
   console.Line("experiment " + e.name + ": " + std::to_string(work.rig.params.NumFree()) + " free parameters, " +
-               std::to_string(samples.size()) + " samples (" + data.value.origin + ")");
+               std::to_string(samples.size()) + " samples (" + data.origin + ")");
 
   const Staged<NominalCheck> check = CheckIdentifiability(work, Readings(samples), hooks);
   if (check.value.report.evaluated) console.Line("identifiability: " + check.value.report.message);
@@ -117,14 +106,14 @@ Outcome Run(const RunArgs& args, const Console& console) {
   }
 
   ReportInput report;
-  report.name = e.name, report.unit = e.unit, report.config_path = path;
+  report.name = e.name, report.unit = e.unit, report.config_path = e.path;
   report.samples = samples;
   report.result = r;
   report.truth = truth;
   report.null_threshold = work.identifiability.null_threshold;
   report.weak_threshold = work.identifiability.weak_threshold;
-  report.tracking = data.value.tracking;
-  report.thumbnails = data.value.thumbnails;
+  report.tracking = data.tracking;
+  report.thumbnails = data.thumbnails;
   if (r.IsSolutionUsable())
     report.identifiability = solver::AnalyzeIdentifiability(r.rig, samples, work.calibration.residual,
                                                             work.identifiability);
@@ -143,6 +132,20 @@ Outcome Run(const RunArgs& args, const Console& console) {
   console.Print(text);
   if (!cal.outcome.ok()) return cal.outcome;
   return validation.outcome;
+}
+
+Outcome Run(const RunArgs& args, const Console& console) {
+  const std::string path = args.config.empty() ? DefaultConfig() : args.config;
+  if (args.config.empty()) console.Line("autocal run: the built-in default experiment " + path);
+  Job job;
+  JobArgs job_args(path, args.residual);
+  job_args.out_dir = args.out_dir;
+  job_args.default_out_dir = true;
+  job_args.fresh = args.fresh;
+  if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
+  const Staged<SampleSet> data = AcquireSamples(job, "", console.StageHooks());
+  if (!data.outcome.ok()) return data.outcome;
+  return CalibrateAndReport(job, data.value, console);
 }
 
 Outcome Calibrate(const CalibrateArgs& args, const Console& console) {

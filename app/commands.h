@@ -9,6 +9,7 @@
 
 #include "app/console.h"
 #include "app/outcome.h"
+#include "app/pipeline.h"
 
 namespace autocal::app {
 
@@ -61,6 +62,10 @@ struct ExportArgs {
   std::vector<double> head_angles;  // cam_right, cam_left; empty: no camera poses
 };
 Outcome Export(const ExportArgs& args, const Console& console);
+
+// The end of `run` and `live`: check identifiability, calibrate, validate,
+// publish (result, exports, report) and print the summary.
+Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console& console);
 
 // The config `autocal run` uses without an argument.
 std::string DefaultConfig();

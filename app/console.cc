@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <mutex>
 
 #include <unistd.h>
 
@@ -67,6 +68,9 @@ class ProgressLine {
 }  // namespace
 
 void Console::Print(const std::string& text) const {
+  // Stages of the live loop speak from several threads: one line at a time.
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
   std::cout << text;
   std::cout.flush();
 }
@@ -75,9 +79,13 @@ void Console::Line(const std::string& line) const { Print(line + "\n"); }
 
 void Console::Problem(const std::string& sentence) const { std::cerr << "autocal: " << sentence << "\n"; }
 
+StopScope::StopScope() { Listen(); }
+StopScope::~StopScope() { StopListening(); }
+
 Hooks Console::StageHooks() const {
   Hooks hooks;
   hooks.note = [this](const std::string& line) { Line(line); };
+  hooks.stop_requested = [] { return interrupted != 0; };
   hooks.progress = [](const std::string& what) {
     auto line = std::make_shared<ProgressLine>(what);
     return Progress([line](long done, long total) {

@@ -32,4 +32,14 @@ class Console {
   static bool Interrupted();
 };
 
+// While one lives, Ctrl-C sets Console::Interrupted (and Hooks::stop_requested)
+// instead of ending the process: for loops that stop themselves cleanly.
+class StopScope {
+ public:
+  StopScope();
+  ~StopScope();
+  StopScope(const StopScope&) = delete;
+  StopScope& operator=(const StopScope&) = delete;
+};
+
 }  // namespace autocal::app

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
+#include "app/live.h"
 #include "model/check.h"
 
 int main(int argc, char** argv) {
@@ -82,6 +83,31 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 2000000));
   plan_cmd->add_option("--seed", plan.seed, "random seed (default: plan.seed)")->check(CLI::Range(0LL, 2147483647LL));
 
+  LiveArgs live;
+  auto* live_cmd = app.add_subcommand(
+      "live", "The live loop: plan, move the robot, track, re-solve after every sample, stop at the target, then "
+              "validate, report and export (docs/LIVE.md). With --watch, test every sample against a result "
+              "and recalibrate on drift.");
+  live_cmd->add_option("config", live.config, "experiment YAML (rig, plan, live sections)")->required();
+  live_cmd->add_option("--robot", live.robot, "tcp://HOST:PORT of the robot (default: live.robot)");
+  live_cmd->add_option("--left", live.left, "left camera: camera:N, a URL or a GStreamer pipeline (default: live.left)");
+  live_cmd->add_option("--right", live.right, "right camera (default: live.right)");
+  live_cmd->add_option("--out", live.out_dir, "output folder (default autocal-out/<name>); samples.csv there resumes");
+  live_cmd->add_option("--watch", live.watch, "a result to watch for drift instead of calibrating anew");
+  live_cmd->add_option("--max-configurations", live.max_configurations, "override live.stop.max_configurations")
+      ->check(CLI::Range(1, 1000000));
+  live_cmd->add_option("--max-time", live.max_time, "override live.stop.max_time (s)")->check(CLI::Range(1.0, 1e7));
+
+  SimRobotArgs simrobot;
+  auto* simrobot_cmd = app.add_subcommand(
+      "sim-robot", "Serve the config's true rig in real time over loopback: the robot protocol on 127.0.0.1:PORT, "
+                   "the cameras as MJPEG on PORT+1 (/left.mjpg, /right.mjpg), faults from sim_robot:.");
+  simrobot_cmd->add_option("config", simrobot.config, "experiment YAML with data.simulate")->required();
+  simrobot_cmd->add_option("--port", simrobot.port, "the robot protocol's port; the cameras use PORT+1 (0: any free)")
+      ->check(CLI::Range(0, 65534));
+  simrobot_cmd->add_option("--duration", simrobot.duration, "seconds to serve (default: until Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e7));
+
   ExportArgs exp;
   auto* exp_cmd = app.add_subcommand(
       "export", "Write a result as OpenCV and ROS camera files, link tables, a URDF fragment and "
@@ -118,6 +144,8 @@ int main(int argc, char** argv) {
     else if (*exp_cmd) outcome = Export(exp, console);
     else if (*track_cmd) outcome = Track(track, console);
     else if (*plan_cmd) outcome = Plan(plan, console);
+    else if (*live_cmd) outcome = Live(live, console);
+    else if (*simrobot_cmd) outcome = SimRobotCommand(simrobot, console);
     return console.Finish(outcome);
   } catch (const autocal::InternalError& e) {
     return console.Finish(Outcome::Failed(e.what()));

@@ -46,6 +46,7 @@ using Progress = std::function<bool(long done, long total)>;
 struct Hooks {
   std::function<void(const std::string& line)> note;          // a line for the user
   std::function<Progress(const std::string& what)> progress;  // a reporter for one long step
+  std::function<bool()> stop_requested;                       // Ctrl-C, while a StopScope listens
 
   void Note(const std::string& line) const {
     if (note) note(line);
@@ -53,6 +54,7 @@ struct Hooks {
   Progress ProgressOf(const std::string& what) const {
     return progress ? progress(what) : Progress([](long, long) { return true; });
   }
+  bool StopRequested() const { return stop_requested && stop_requested(); }
 };
 
 }  // namespace autocal::app

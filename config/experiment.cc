@@ -32,6 +32,19 @@ std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
              auto names = PlanKeys().Names();
              names.push_back("exclude");
              return names;
+           }()},
+          {"live", [] {
+             auto names = LiveKeys().Names();
+             names.push_back("stop");
+             names.push_back("watch");
+             return names;
+           }()},
+          {"live.stop", LiveStopKeys().Names()},
+          {"live.watch", WatchKeys().Names()},
+          {"sim_robot", [] {
+             auto names = SimRobotKeys().Names();
+             names.push_back("faults");
+             return names;
            }()}};
 }
 
@@ -343,11 +356,64 @@ RecordingData ParseRecording(const YAML::Node& r, const std::string& config_path
                          optional("right_timestamps"), Resolve(r["joint_log"], "joint_log", config_path)}};
 }
 
+void ParseLive(const YAML::Node& node, Experiment* e) {
+  LiveKeys().Read(node, "live", &e->live, {"stop", "watch"});
+  if (node["stop"]) LiveStopKeys().Read(node["stop"], "live.stop", &e->live.stop);
+  if (node["watch"]) WatchKeys().Read(node["watch"], "live.watch", &e->live.watch);
+  std::string error;
+  if (!e->live.IsValid(&error)) Fail(node, "live settings: " + error + ".");
+}
+
+void ParseSimRobot(const YAML::Node& node, Experiment* e) {
+  SimRobotKeys().Read(node, "sim_robot", &e->sim_robot, {"faults"});
+  if (node["faults"]) {
+    const YAML::Node faults = node["faults"];
+    if (!faults.IsSequence())
+      Fail(faults, "sim_robot.faults must be a list such as [{kind: camera_outage, camera: left, at: 20, duration: 2}].");
+    std::vector<std::string> names;
+    for (const auto& p : e->rig.params.all()) names.push_back(p.name);
+    for (const auto& f : faults) {
+      CheckKeys(f, "a fault", {"kind", "at", "duration", "camera", "fraction", "move", "parameter", "delta"});
+      if (!f["kind"]) Fail(f, "a fault needs a kind: drop_frames, camera_outage, joint_gap, refuse_move, never_reach or bump.");
+      robot::Fault fault;
+      const std::string kind = String(f["kind"], "fault.kind");
+      const std::vector<std::string> kinds{"drop_frames", "camera_outage", "joint_gap", "refuse_move", "never_reach",
+                                           "bump"};
+      if (!robot::ParseFaultKind(kind, &fault.kind))
+        Fail(f["kind"], "unknown fault kind '" + kind + "'" + DidYouMean(kind, kinds) + "; kinds are " + Join(kinds) + ".");
+      if (f["at"]) fault.at = Number(f["at"], "fault.at");
+      if (f["duration"]) fault.duration = Number(f["duration"], "fault.duration");
+      if (f["fraction"]) fault.fraction = Number(f["fraction"], "fault.fraction");
+      if (f["move"]) fault.move = static_cast<long>(Integer(f["move"], "fault.move", 1, 1000000));
+      if (f["delta"]) fault.delta = Number(f["delta"], "fault.delta");
+      if (f["camera"]) {
+        const std::string cam = String(f["camera"], "fault.camera");
+        if (cam == "left") fault.camera = 0;
+        else if (cam == "right") fault.camera = 1;
+        else if (cam == "both") fault.camera = 2;
+        else Fail(f["camera"], "fault.camera must be left, right or both.");
+      }
+      if (f["parameter"]) {
+        fault.parameter = String(f["parameter"], "fault.parameter");
+        if (e->rig.params.Find(fault.parameter) < 0)
+          Fail(f["parameter"], "'" + fault.parameter + "' is not a parameter of this rig" +
+                                   DidYouMean(fault.parameter, names) + ".");
+      }
+      if (fault.kind == robot::Fault::Kind::kBump && fault.parameter.empty())
+        Fail(f, "a bump names the parameter it changes (parameter: head.2.theta_off) and by how much (delta).");
+      e->sim_robot.faults.push_back(fault);
+    }
+  }
+  std::string error;
+  if (!e->sim_robot.IsValid(&error)) Fail(node, "sim_robot settings: " + error + ".");
+}
+
 void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (!root || root.IsNull())
     Fail(root, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md).");
   CheckKeys(root, "the config",
-            {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker", "validation", "plan"});
+            {"autocal", "name", "unit", "rig", "data", "solver", "check", "tracker", "validation", "plan", "live",
+             "sim_robot"});
   if (root["autocal"]) Integer(root["autocal"], "autocal (the config format version; this autocal reads 1)", 1, 1);
   if (root["name"]) e->name = String(root["name"], "name");
   if (e->name.empty() || e->name.find_first_of("/\\") != std::string::npos || e->name == "." || e->name == "..")
@@ -369,6 +435,8 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (root["tracker"]) TrackerKeys().ReadValid(root["tracker"], "tracker", &e->tracker);
   if (root["validation"]) ValidationKeys().ReadValid(root["validation"], "validation", &e->validation);
   if (root["plan"]) ParsePlan(root["plan"], "plan", e->rig, &e->plan);
+  if (root["live"]) ParseLive(root["live"], e);
+  if (root["sim_robot"]) ParseSimRobot(root["sim_robot"], e);
   if (data["recording"]) e->data = ParseRecording(data["recording"], e->path, e);
   else if (data["samples"]) e->data = SamplesData{Resolve(data["samples"], "data.samples", e->path)};
   else e->data = ParseSimulate(data["simulate"], e->rig, e->path, &e->plan);
@@ -524,6 +592,32 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
               << ShortestNumber(x.readings[k].first) << ShortestNumber(x.readings[k].second) << YAML::EndSeq;
       out << YAML::EndMap;
     }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "live" << YAML::Value << YAML::BeginMap;
+  LiveKeys().WriteKeys(out, e.live);
+  out << YAML::Key << "stop" << YAML::Value;
+  LiveStopKeys().Write(out, e.live.stop);
+  out << YAML::Key << "watch" << YAML::Value;
+  WatchKeys().Write(out, e.live.watch);
+  out << YAML::EndMap;
+  out << YAML::Key << "sim_robot" << YAML::Value << YAML::BeginMap;
+  SimRobotKeys().WriteKeys(out, e.sim_robot);
+  out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
+  for (const robot::Fault& f : e.sim_robot.faults) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << robot::FaultKindName(f.kind);
+    using K = robot::Fault::Kind;
+    if (f.kind != K::kRefuseMove && f.kind != K::kNeverReach) out << YAML::Key << "at" << YAML::Value << ShortestNumber(f.at);
+    if (f.kind == K::kDropFrames || f.kind == K::kCameraOutage || f.kind == K::kJointGap)
+      out << YAML::Key << "duration" << YAML::Value << ShortestNumber(f.duration);
+    if (f.kind == K::kDropFrames || f.kind == K::kCameraOutage)
+      out << YAML::Key << "camera" << YAML::Value << (f.camera == 0 ? "left" : f.camera == 1 ? "right" : "both");
+    if (f.kind == K::kDropFrames) out << YAML::Key << "fraction" << YAML::Value << ShortestNumber(f.fraction);
+    if (f.kind == K::kRefuseMove || f.kind == K::kNeverReach) out << YAML::Key << "move" << YAML::Value << f.move;
+    if (f.kind == K::kBump)
+      out << YAML::Key << "parameter" << YAML::Value << f.parameter << YAML::Key << "delta" << YAML::Value
+          << ShortestNumber(f.delta);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

@@ -19,6 +19,8 @@
 #include "config/error.h"
 #include "model/rig.h"
 #include "plan/planner.h"
+#include "robot/live_options.h"
+#include "robot/sim_robot.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -67,6 +69,8 @@ struct Experiment {
   tracker::Options tracker;                      // tracker: (and data.recording.log_offset)
   solver::ValidationOptions validation;          // validation:
   plan::Options plan;                            // plan: (and data.simulate.plan:)
+  robot::LiveOptions live;                       // live:
+  robot::SimRobotOptions sim_robot;              // sim_robot: (what `autocal sim-robot` simulates)
 
   const SimulateSpec* simulation() const { return std::get_if<SimulateSpec>(&data); }
   const RecordingFiles* recording() const {

@@ -79,6 +79,12 @@ class KeyTable {
     return Add(name, doc, [get](const YAML::Node& n, const std::string& what, T* t) { get(*t) = Boolean(n, what); },
                [get](YAML::Emitter& out, const T& t) { out << (get(const_cast<T&>(t)) ? "true" : "false"); });
   }
+  // A string member (a URL, a device).
+  template <class Get>
+  KeyTable& Text(const char* name, Get get, const char* doc) {
+    return Add(name, doc, [get](const YAML::Node& n, const std::string& what, T* t) { get(*t) = String(n, what); },
+               [get](YAML::Emitter& out, const T& t) { out << get(const_cast<T&>(t)); });
+  }
   // One of named values (an enum, or a string from a fixed set).
   template <class Get, class V>
   KeyTable& Choice(const char* name, Get get, std::vector<std::pair<std::string, V>> choices, const char* doc) {

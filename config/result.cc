@@ -99,6 +99,20 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
         << YAML::Value << r.tip_uncertainty.p95 << YAML::Key << "max" << YAML::Value
         << r.tip_uncertainty.max << YAML::EndMap;
   }
+  // The free parameters' covariance (σ̂²(JᵀJ)⁻¹), in the order of free_parameters.
+  const int n = static_cast<int>(r.free.size());
+  if (r.covariance.rows() == n && n > 0 && r.covariance.allFinite()) {
+    std::vector<std::string> names;
+    for (int i : r.free) names.push_back(r.rig.params[i].name);
+    out << YAML::Key << "free_parameters" << YAML::Value << YAML::Flow << names;
+    out << YAML::Key << "covariance" << YAML::Value << YAML::BeginSeq;
+    for (int a = 0; a < n; ++a) {
+      out << YAML::Flow << YAML::BeginSeq;
+      for (int b = 0; b < n; ++b) out << ShortestNumber(r.covariance(a, b));
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "cost_history" << YAML::Value << YAML::Flow << r.cost_history;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
@@ -109,7 +123,8 @@ bool WriteResult(const std::string& path, const solver::CalibrationResult& resul
   return WriteFileAtomically(path, ResultYaml(result, info), error);
 }
 
-bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, std::string* name) {
+bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, std::string* name,
+                   ResultExtras* extras) {
   auto fail = [&](const YAML::Node& node, const std::string& msg) {
     const YAML::Mark m = node.Mark();
     *error = {path, m.line + 1, m.column + 1, msg};
@@ -180,6 +195,29 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
       p.value = v.as<double>();
       if (!std::isfinite(p.value)) return fail(v, p.name + " must be a finite number.");
       if (entry.IsMap() && entry["free"]) p.free = entry["free"].as<bool>();
+    }
+    if (extras) {
+      *extras = ResultExtras();
+      extras->usable = root["usable"] && root["usable"].IsScalar() && root["usable"].Scalar() == "true";
+      if (root["image_sigma"] && root["image_sigma"].IsScalar() && root["image_sigma"].Scalar() != "~" &&
+          root["image_sigma"].Scalar() != "null")
+        extras->image_sigma = root["image_sigma"].as<double>();
+      const std::vector<int> free = rig->params.FreeIndices();
+      const YAML::Node names = root["free_parameters"], cov = root["covariance"];
+      if (names && cov && names.IsSequence() && cov.IsSequence() && names.size() == free.size() &&
+          cov.size() == free.size()) {
+        const int n = static_cast<int>(free.size());
+        for (int a = 0; a < n; ++a)
+          if (names[a].as<std::string>() != rig->params[free[a]].name)
+            return fail(names[a], "free_parameters must list the free parameters in the rig's order.");
+        extras->covariance.resize(n, n);
+        for (int a = 0; a < n; ++a) {
+          if (!cov[a].IsSequence() || static_cast<int>(cov[a].size()) != n)
+            return fail(cov[a], "each covariance row holds one value per free parameter.");
+          for (int b = 0; b < n; ++b) extras->covariance(a, b) = cov[a][b].as<double>();
+        }
+        if (!extras->covariance.allFinite()) return fail(cov, "the covariance must hold finite numbers.");
+      }
     }
     for (const char* cam : {"left", "right"}) {
       const double f = rig->params[rig->params.CameraIndex(cam, model::kF)].value;

@@ -5,7 +5,10 @@
 // determine the rig. Written atomically.
 #pragma once
 
+#include <cmath>
 #include <string>
+
+#include <Eigen/Core>
 
 #include "config/error.h"
 #include "model/rig.h"
@@ -23,9 +26,17 @@ std::string ResultYaml(const solver::CalibrationResult& result, const ResultInfo
 bool WriteResult(const std::string& path, const solver::CalibrationResult& result,
                  const ResultInfo& info, std::string* error);
 
+// What a result holds besides the rig, for the live loop's --watch.
+struct ResultExtras {
+  bool usable = false;
+  double image_sigma = NAN;      // px (the image unit)
+  Eigen::MatrixXd covariance;    // free × free in the rig's free order; empty when the result has none
+};
+
 // A rig written as a result (a `truth.yaml` too): conventions, cameras, values.
-// `name`, when not null, receives the result's experiment name.
+// `name`, when not null, receives the result's experiment name; `extras` the
+// status, σ̂ and covariance.
 bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error,
-                   std::string* name = nullptr);
+                   std::string* name = nullptr, ResultExtras* extras = nullptr);
 
 }  // namespace autocal::config

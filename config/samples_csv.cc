@@ -1,6 +1,9 @@
 #include "config/samples_csv.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <unistd.h>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -175,6 +178,62 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   }
   if (samples->empty())
     return fail(lineno, 0, "the samples file has a header but no rows; add one row per configuration.");
+  return true;
+}
+
+SamplesCsvAppender::~SamplesCsvAppender() {
+  if (file_) std::fclose(file_);
+}
+
+bool SamplesCsvAppender::Open(const std::string& path, const model::RigLayout& layout,
+                              const std::vector<std::string>& extra, std::string* error) {
+  path_ = path, layout_ = layout, extra_ = extra.size();
+  std::string header;
+  for (const std::string& c : SampleColumns(layout)) header += (header.empty() ? "" : ",") + c;
+  for (const std::string& c : extra) header += "," + c;
+  std::ifstream existing(path);
+  std::string line;
+  bool fresh = true;
+  while (existing && std::getline(existing, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line != header) {
+      *error = path + ": an existing samples file with other columns (" + line.substr(0, 80) +
+               "…); move it away or give another --out";
+      return false;
+    }
+    fresh = false;
+    break;
+  }
+  file_ = std::fopen(path.c_str(), "a");
+  if (!file_) {
+    *error = "cannot append to " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  if (fresh && std::fprintf(file_, "%s\n", header.c_str()) < 0) {
+    *error = "cannot write " + path;
+    return false;
+  }
+  std::fflush(file_);
+  return true;
+}
+
+bool SamplesCsvAppender::Append(const model::Sample& s, const std::vector<double>& extra, std::string* error) {
+  std::ostringstream row;
+  row << std::setprecision(17);
+  for (int k = 0; k < s.readings.size(); ++k) row << (k ? "," : "") << s.readings[k];
+  row << "," << s.u_left;
+  if (layout_.left.dimensions == 2) row << "," << s.v_left;
+  row << "," << s.u_right;
+  if (layout_.right.dimensions == 2) row << "," << s.v_right;
+  for (size_t k = 0; k < extra_; ++k) row << "," << (k < extra.size() ? extra[k] : 0.0);
+  row << "\n";
+  const std::string text = row.str();
+  if (!file_ || std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0) {
+    *error = "cannot append to " + path_;
+    return false;
+  }
+  ::fsync(::fileno(file_));
   return true;
 }
 

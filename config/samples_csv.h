@@ -7,6 +7,7 @@
 // silently ignored. docs/FORMATS.md lists them.
 #pragma once
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -40,5 +41,25 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
                      const std::vector<model::Sample>& samples, std::string* error,
                      const std::vector<std::pair<std::string, std::vector<double>>>& extra = {},
                      const std::string& comment = "");
+
+// Appends samples to a samples CSV as they come, each row written and
+// flushed at once (the live loop: nothing recorded is lost on a crash or a
+// Ctrl-C). A new file gets the header; an existing one must have the same
+// columns, and its rows stay (a restart resumes from them).
+class SamplesCsvAppender {
+ public:
+  bool Open(const std::string& path, const model::RigLayout& layout, const std::vector<std::string>& extra,
+            std::string* error);
+  bool Append(const model::Sample& sample, const std::vector<double>& extra, std::string* error);
+
+ private:
+  std::string path_;
+  model::RigLayout layout_;
+  size_t extra_ = 0;
+  std::FILE* file_ = nullptr;
+
+ public:
+  ~SamplesCsvAppender();
+};
 
 }  // namespace autocal::config

@@ -307,4 +307,59 @@ const KeyTable<plan::Options>& PlanKeys() {
   return table;
 }
 
+const KeyTable<robot::LiveOptions>& LiveKeys() {
+  using O = robot::LiveOptions;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Text("robot", [](O& o) -> auto& { return o.robot; }, "tcp://HOST:PORT of the robot protocol")
+          .Text("left", [](O& o) -> auto& { return o.left; }, "the left camera: camera:N, a URL, a GStreamer pipeline")
+          .Text("right", [](O& o) -> auto& { return o.right; }, "the right camera")
+          .Num("dwell", [](O& o) -> auto& { return o.dwell; }, "s (robot clock) still at each configuration")
+          .Num("move_timeout", [](O& o) -> auto& { return o.move_timeout; },
+               "s (robot clock) before a move counts as not reached")
+          .Num("connect_timeout", [](O& o) -> auto& { return o.connect_timeout; }, "s to reach robot and cameras")
+          .Int("head_run", [](O& o) -> auto& { return o.head_run; }, 0, 100000,
+               "configurations per head pose (0: plan.min_run)")
+          .Flag("window", [](O& o) -> auto& { return o.window; }, "show the overlay in a window");
+  return table;
+}
+
+const KeyTable<robot::LiveStop>& LiveStopKeys() {
+  using O = robot::LiveStop;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Num("tip_std", [](O& o) -> auto& { return o.tip_std; },
+               "stop at this predicted tip uncertainty (1σ, median, length units)")
+          .Int("max_configurations", [](O& o) -> auto& { return o.max_configurations; }, 1, 1000000,
+               "stop after this many configurations")
+          .Num("max_time", [](O& o) -> auto& { return o.max_time; }, "s: stop after this long");
+  return table;
+}
+
+const KeyTable<robot::WatchOptions>& WatchKeys() {
+  using O = robot::WatchOptions;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Num("alarm_probability", [](O& o) -> auto& { return o.alarm_probability; },
+               "a residual less likely than this under the model's noise is a drift alarm")
+          .Int("explain_samples", [](O& o) -> auto& { return o.explain_samples; }, 1, 1000,
+               "samples after an alarm that name the parameter group that moved")
+          .Int("recalibrate_after", [](O& o) -> auto& { return o.recalibrate_after; }, 0, 100000,
+               "samples after an alarm before recalibrating (0: plan.count)");
+  return table;
+}
+
+const KeyTable<robot::SimRobotOptions>& SimRobotKeys() {
+  using O = robot::SimRobotOptions;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Num("state_rate", [](O& o) -> auto& { return o.state_rate; }, "Hz: states sent")
+          .Num("joint_speed", [](O& o) -> auto& { return o.joint_speed; }, "rad/s: a joint's peak speed")
+          .Num("joint_accel", [](O& o) -> auto& { return o.joint_accel; }, "rad/s²: a joint's peak acceleration")
+          .Num("head_speed", [](O& o) -> auto& { return o.head_speed; }, "rad/s: the camera axes' peak speed")
+          .Num("head_accel", [](O& o) -> auto& { return o.head_accel; }, "rad/s²")
+          .Int("jpeg_quality", [](O& o) -> auto& { return o.jpeg_quality; }, 1, 100, "of the MJPEG frames");
+  return table;
+}
+
 }  // namespace autocal::config

@@ -4,6 +4,8 @@
 
 #include "config/keys.h"
 #include "plan/planner.h"
+#include "robot/live_options.h"
+#include "robot/sim_robot.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -20,5 +22,9 @@ const KeyTable<solver::ValidationOptions>& ValidationKeys();     // validation:
 const KeyTable<sim::RecordingOptions>& RecordingKeys();          // data.simulate.recording:
 const KeyTable<sim::NoiseOptions>& NoiseKeys();                  // data.simulate.noise:
 const KeyTable<plan::Options>& PlanKeys();                       // plan: (and data.simulate.plan:), but `exclude`
+const KeyTable<robot::LiveOptions>& LiveKeys();                  // live:, but `stop` and `watch`
+const KeyTable<robot::LiveStop>& LiveStopKeys();                 // live.stop:
+const KeyTable<robot::WatchOptions>& WatchKeys();                // live.watch:
+const KeyTable<robot::SimRobotOptions>& SimRobotKeys();          // sim_robot:, but `faults`
 
 }  // namespace autocal::config

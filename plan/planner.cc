@@ -550,6 +550,24 @@ int Planner::NextBest() const {
   return impl_->Best(nullptr);
 }
 
+int Planner::NextBest(int head_pose) const {
+  AUTOCAL_CHECK(impl_->ok, "planner not ready: " << impl_->message);
+  std::vector<char> banned(impl_->num_heads, 1);
+  if (head_pose < 0 || head_pose >= impl_->num_heads) return -1;
+  banned[head_pose] = 0;
+  return impl_->Best(&banned);
+}
+
+int Planner::HeadPoseOf(int index) const {
+  AUTOCAL_CHECK(index >= 0 && index < NumCandidates(), "candidate " << index);
+  return impl_->head[index];
+}
+
+void Planner::Exclude(int index) {
+  AUTOCAL_CHECK(index >= 0 && index < NumCandidates(), "candidate " << index);
+  impl_->active[index] = 0;
+}
+
 Plan Planner::Batch() {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();

@@ -124,6 +124,12 @@ class Planner {
   void AddVisited(const Eigen::VectorXd& readings);
   void AddCandidate(int index);
   int NextBest() const;
+  // The best candidate at one head pose (a run of configurations while the
+  // head holds still), −1 when none is left there.
+  int NextBest(int head_pose) const;
+  int HeadPoseOf(int index) const;
+  // A candidate that turned out unreachable: never chosen, adds nothing.
+  void Exclude(int index);
 
   // The whole design: greedy to options.count, exchange passes, head-pose runs
   // and ordering. Equals repeated NextBest/AddCandidate up to the exchange.

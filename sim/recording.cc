@@ -108,6 +108,61 @@ Scene ArmScene(const model::Rig& rig, const Eigen::VectorXd& readings, const Rec
   return scene;
 }
 
+CameraFrames::CameraFrames(const model::Rig& truth, const RecordingOptions& o)
+    : truth_(truth), o_(o), loop_(truth.layout), renderer_([&] {
+        BackgroundOptions bg;
+        bg.depth = o.background_depth;
+        bg.seed = o.seed;
+        return bg;
+      }()) {
+  values_ = truth.params.Values();
+  const model::CameraLayout& cl = truth.layout.left;
+  const model::CameraLayout& cr = truth.layout.right;
+  rays_left_ = RayMap(values_.data() + truth.params.CameraIndex("left", model::kF), cl.width, cl.height);
+  rays_right_ = RayMap(values_.data() + truth.params.CameraIndex("right", model::kF), cr.width, cr.height);
+}
+
+void CameraFrames::Render(bool is_left, const std::function<Eigen::VectorXd(double)>& readings_at, double t,
+                          bool moving, std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) const {
+  const RecordingOptions& o = o_;
+  const Eigen::VectorXd q_t = readings_at(t);
+  const Eigen::Isometry3d pose = is_left ? loop_.BaseFromLeft(values_.data(), q_t.data())
+                                         : loop_.BaseFromRight(values_.data(), q_t.data());
+  const double exposure = 0.5 / o.fps;
+  const int subframes = o.motion_blur && moving ? 3 : 1;
+  cv::Mat acc;
+  for (int s = 0; s < subframes; ++s) {
+    const double ts = subframes == 1 ? t : t + exposure * (s / (subframes - 1.0) - 0.5);
+    Scene scene = ArmScene(truth_, subframes == 1 ? q_t : readings_at(ts), o);
+    scene.gain = static_cast<float>(1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts));
+    if (o.distractor) {
+      scene.distractor = true;
+      scene.distractor_radius = o.distractor_radius;
+      scene.distractor_centre = Eigen::Vector3d(0.3 * std::sin(0.7 * ts), 1.0 + 0.2 * std::cos(0.5 * ts),
+                                                -0.25 + 0.15 * std::sin(1.1 * ts));
+    }
+    cv::Mat img;
+    renderer_.Render(scene, is_left ? rays_left_ : rays_right_, pose, &img, 8, cache);
+    if (subframes == 1) {
+      acc = img;
+    } else {
+      if (acc.empty()) acc = cv::Mat::zeros(img.size(), CV_32F);
+      cv::accumulate(img, acc);
+    }
+  }
+  if (subframes > 1) acc.convertTo(acc, CV_8U, 1.0 / subframes);
+  if (o.sensor_noise > 0) {
+    cv::Mat noise(acc.size(), CV_16S);
+    cv::RNG cvrng(seed);
+    cvrng.fill(noise, cv::RNG::NORMAL, 0, o.sensor_noise);
+    cv::Mat wide;
+    acc.convertTo(wide, CV_16S);
+    wide += noise;
+    wide.convertTo(acc, CV_8U);
+  }
+  *out = acc;
+}
+
 bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
                     const RecordingOptions& o, const std::string& dir_name, RecordingSummary* summary,
                     std::string* error, const Progress& progress) {
@@ -127,12 +182,6 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   const int n = truth.layout.NumJoints();
   const model::LoopModel loop(truth.layout);
   const Eigen::VectorXd values = truth.params.Values();
-  const RayMap rays_left(values.data() + truth.params.CameraIndex("left", model::kF), cl.width, cl.height);
-  const RayMap rays_right(values.data() + truth.params.CameraIndex("right", model::kF), cr.width, cr.height);
-  BackgroundOptions bg;
-  bg.depth = o.background_depth;
-  bg.seed = o.seed;
-  const Renderer renderer(bg);
   const Trajectory path(configurations, o, n);
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -199,48 +248,11 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   std::vector<std::uint64_t> noise_seeds(frames);
   for (int f = 0; f < frames; ++f) noise_seeds[f] = rng();
 
-  // One camera's frame at time t: motion blur averages sub-frames while moving.
-  // One camera's frame at time t. The camera pose is taken at t for the whole
-  // exposure; while the arm moves, motion blur averages sub-frames of the arm.
+  const CameraFrames frames_of(truth, o);
   auto render = [&](bool is_left, double t, std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) {
     bool moving = false;
-    const Eigen::VectorXd q_t = path.At(t, &moving);
-    const Eigen::Isometry3d pose = is_left ? loop.BaseFromLeft(values.data(), q_t.data())
-                                           : loop.BaseFromRight(values.data(), q_t.data());
-    const double exposure = 0.5 / o.fps;
-    const int subframes = o.motion_blur && moving ? 3 : 1;
-    cv::Mat acc;
-    for (int s = 0; s < subframes; ++s) {
-      const double ts = subframes == 1 ? t : t + exposure * (s / (subframes - 1.0) - 0.5);
-      const Eigen::VectorXd q = path.At(ts, nullptr);
-      Scene scene = ArmScene(truth, q, o);
-      scene.gain = static_cast<float>(1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts));
-      if (o.distractor) {
-        scene.distractor = true;
-        scene.distractor_radius = o.distractor_radius;
-        scene.distractor_centre = Eigen::Vector3d(0.3 * std::sin(0.7 * ts), 1.0 + 0.2 * std::cos(0.5 * ts),
-                                                  -0.25 + 0.15 * std::sin(1.1 * ts));
-      }
-      cv::Mat img;
-      renderer.Render(scene, is_left ? rays_left : rays_right, pose, &img, 8, cache);
-      if (subframes == 1) {
-        acc = img;
-      } else {
-        if (acc.empty()) acc = cv::Mat::zeros(img.size(), CV_32F);
-        cv::accumulate(img, acc);
-      }
-    }
-    if (subframes > 1) acc.convertTo(acc, CV_8U, 1.0 / subframes);
-    if (o.sensor_noise > 0) {
-      cv::Mat noise(acc.size(), CV_16S);
-      cv::RNG cvrng(seed);
-      cvrng.fill(noise, cv::RNG::NORMAL, 0, o.sensor_noise);
-      cv::Mat wide;
-      acc.convertTo(wide, CV_16S);
-      wide += noise;
-      wide.convertTo(acc, CV_8U);
-    }
-    *out = acc;
+    path.At(t, &moving);
+    frames_of.Render(is_left, [&](double ts) { return path.At(ts, nullptr); }, t, moving, seed, cache, out);
   };
 
   // Each camera renders and encodes its own stream on its own thread.

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "model/loop.h"
 #include "model/rig.h"
 #include "sim/render.h"
 
@@ -69,6 +70,25 @@ using Progress = std::function<void(int done, int total)>;
 bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
                     const RecordingOptions& options, const std::string& dir,
                     RecordingSummary* summary, std::string* error, const Progress& progress = nullptr);
+
+// One camera's frames of the true rig as the arm moves: `readings_at(t)` gives
+// the readings at any time; while `moving`, motion blur averages sub-frames
+// of the arm over half a frame period (the camera's pose is that at t).
+// Sensor noise is seeded per frame. What `simulate` and `sim-robot` draw.
+class CameraFrames {
+ public:
+  CameraFrames(const model::Rig& truth, const RecordingOptions& options);
+  void Render(bool left, const std::function<Eigen::VectorXd(double)>& readings_at, double t, bool moving,
+              std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) const;
+
+ private:
+  model::Rig truth_;
+  RecordingOptions o_;
+  model::LoopModel loop_;
+  Eigen::VectorXd values_;
+  RayMap rays_left_, rays_right_;
+  Renderer renderer_;
+};
 
 // The arm drawn as capsules (links between consecutive frame origins, the last
 // one a thin pointer) and the tip, for the given readings.

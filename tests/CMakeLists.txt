@@ -26,13 +26,17 @@ autocal_test(plan_tests plan/planner_test.cc)
 target_link_libraries(plan_tests PRIVATE autocal::plan autocal::config)
 target_compile_definitions(plan_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+autocal_test(robot_tests robot/robot_test.cc)
+target_link_libraries(robot_tests PRIVATE autocal::robot autocal::config autocal::tracker)
+target_compile_definitions(robot_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 autocal_test(config_tests config/config_test.cc)
 target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/stages_test.cc
-             app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc)
-target_link_libraries(app_tests PRIVATE autocal::app opencv_core opencv_calib3d opencv_videoio)
+             app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc app/live_test.cc)
+target_link_libraries(app_tests PRIVATE autocal::app autocal::robot opencv_core opencv_calib3d opencv_videoio)
 target_compile_definitions(app_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
                                              AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(app_tests autocal)

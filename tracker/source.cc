@@ -141,6 +141,9 @@ class ImageSequenceSource : public FrameSource {
   int frame_ = -1;
 };
 
+// A GStreamer pipeline: elements joined by " ! " (… ! appsink).
+bool IsPipeline(const std::string& source) { return source.find(" ! ") != std::string::npos; }
+
 class LiveSource : public FrameSource {
  public:
   bool Open(const std::string& source, std::string* error) {
@@ -159,8 +162,10 @@ class LiveSource : public FrameSource {
         return false;
       }
       ok = cap_.open(device);
+    } else if (IsPipeline(source)) {
+      ok = cap_.open(source, cv::CAP_GSTREAMER);
     } else {
-      ok = cap_.open(source);
+      ok = cap_.open(source, cv::CAP_FFMPEG);  // RTSP, HTTP (MJPEG) …
     }
     if (!ok || !cap_.isOpened()) {
       *error = source + ": cannot open the live source (no such device, or the URL does not answer).";
@@ -193,7 +198,8 @@ class LiveSource : public FrameSource {
 }  // namespace
 
 SourceKind KindOf(const std::string& source) {
-  if (source.rfind("camera:", 0) == 0 || source.find("://") != std::string::npos) return SourceKind::kLive;
+  if (source.rfind("camera:", 0) == 0 || source.find("://") != std::string::npos || IsPipeline(source))
+    return SourceKind::kLive;
   std::error_code ec;
   if (fs::is_directory(source, ec)) return SourceKind::kImageSequence;
   return SourceKind::kVideoFile;

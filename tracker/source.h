@@ -40,8 +40,9 @@ class FrameSource {
 };
 
 // What a source string names: a folder of images (an image sequence, files in
-// name order), "camera:N" (device N) or a URL with "://" (live), otherwise a
-// video file. `timestamps` is a CSV with columns t,frame (one row per frame,
+// name order), "camera:N" (device N), a URL with "://" (RTSP, HTTP MJPEG …,
+// through FFmpeg) or a GStreamer pipeline ("… ! appsink") — the last three
+// live — otherwise a video file. `timestamps` is a CSV with columns t,frame (one row per frame,
 // counting from 0); it is required for image sequences and optional for video
 // files, whose container's timestamps are used without it. Live sources take
 // the host's clock (seconds since the epoch, as a joint logger on the same host

@@ -1,0 +1,445 @@
+#include "app/live.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "app/commands.h"
+#include "app/pipeline.h"
+#include "config/result.h"
+#include "config/samples_csv.h"
+#include "plan/planner.h"
+#include "robot/client.h"
+#include "robot/sim_robot.h"
+#include "solver/calibration.h"
+#include "solver/drift.h"
+#include "tracker/source.h"
+#include "tracker/stream.h"
+
+namespace autocal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Num(double v, int precision = 3) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream o;
+  o << std::setprecision(precision) << v;
+  return o.str();
+}
+
+// One camera's frames into the tracker, on a thread of its own. A camera that
+// stops delivering is logged once and reopened until it comes back.
+class CaptureThread {
+ public:
+  CaptureThread(std::string name, std::string url, tracker::Camera camera, tracker::StreamTracker* stream,
+                const Hooks& hooks)
+      : name_(std::move(name)), url_(std::move(url)), camera_(camera), stream_(stream), hooks_(hooks),
+        thread_([this] { Loop(); }) {}
+  ~CaptureThread() { Stop(); }
+  void Stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  long frames() const { return frames_; }
+  bool delivering() const { return delivering_; }
+
+ private:
+  void Loop() {
+    std::unique_ptr<tracker::FrameSource> source;
+    tracker::Frame frame;
+    bool lost = false;
+    while (!stop_) {
+      if (!source) {
+        std::string error;
+        source = tracker::OpenSource(url_, "", &error);
+        if (!source) {
+          if (!lost) hooks_.Note("live: the " + name_ + " camera cannot be opened (" + error + "); retrying");
+          lost = true;
+          std::this_thread::sleep_for(std::chrono::milliseconds(300));
+          continue;
+        }
+        if (lost) hooks_.Note("live: the " + name_ + " camera is back");
+        lost = false;
+      }
+      if (!source->Grab(&frame) || !source->Retrieve(&frame)) {
+        hooks_.Note("live: the " + name_ + " camera stopped delivering frames; reconnecting");
+        source.reset();
+        lost = true;
+        delivering_ = false;
+        continue;
+      }
+      delivering_ = true;
+      ++frames_;
+      stream_->PushFrame(camera_, frame);
+    }
+  }
+
+  std::string name_, url_;
+  tracker::Camera camera_;
+  tracker::StreamTracker* stream_;
+  const Hooks& hooks_;
+  std::atomic<bool> stop_{false}, delivering_{false};
+  std::atomic<long> frames_{0};
+  std::thread thread_;
+};
+
+struct LiveState {
+  std::vector<model::Sample> samples;
+  solver::CalibrationResult estimate;  // the latest warm re-solve
+  bool usable = false;
+};
+
+}  // namespace
+
+Outcome Live(const LiveArgs& args, const Console& console) {
+  const Hooks hooks = console.StageHooks();
+  Job job;
+  JobArgs job_args(args.config);
+  job_args.out_dir = args.out_dir;
+  job_args.default_out_dir = true;
+  if (Outcome o = LoadJob(job_args, &job, hooks); !o.ok()) return o;
+  config::Experiment& e = job.experiment;
+  robot::LiveOptions live = e.live;
+  if (!args.robot.empty()) live.robot = args.robot;
+  if (!args.left.empty()) live.left = args.left;
+  if (!args.right.empty()) live.right = args.right;
+  if (args.max_configurations > 0) live.stop.max_configurations = args.max_configurations;
+  if (args.max_time > 0) live.stop.max_time = args.max_time;
+  std::string error;
+  if (!live.IsValid(&error)) return Outcome::BadInput(e.path + ": live settings: " + error + ".");
+  const model::RigLayout& layout = e.rig.layout;
+  if (layout.left.dimensions != 2 || layout.right.dimensions != 2)
+    return Outcome::BadInput(e.path + ": the live loop tracks a tip in two two-dimensional cameras (rig.cameras).");
+
+  // --watch: the model to test new samples against.
+  const bool watching = !args.watch.empty();
+  model::Rig watched;
+  config::ResultExtras extras;
+  if (watching) {
+    config::InputError load_error;
+    if (!config::LoadResultRig(args.watch, &watched, &load_error, nullptr, &extras))
+      return Outcome::BadInput(load_error.Format());
+    if (!extras.usable || extras.covariance.rows() == 0 || !std::isfinite(extras.image_sigma))
+      return Outcome::BadInput(args.watch + ": --watch needs a usable result with its covariance and image_sigma "
+                                            "(what calibrate, run and live write).");
+    if (watched.params.size() != e.rig.params.size())
+      return Outcome::BadInput(args.watch + ": this result is of another rig than " + e.path + ".");
+  }
+
+  const StopScope catch_interrupt;
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+
+  // The robot: its states feed the tracker's log (the robot's clock).
+  std::atomic<tracker::StreamTracker*> stream_ptr{nullptr};
+  robot::RobotClient client;
+  std::mutex log_mutex;
+  client.OnState([&](const robot::State& s) {
+    tracker::StreamTracker* st = stream_ptr.load();
+    if (!st) return;
+    std::vector<double> readings = s.joints;
+    readings.insert(readings.end(), s.cameras.begin(), s.cameras.end());
+    std::string why;
+    if (!st->PushReadings(s.t, readings, &why)) {
+      std::lock_guard<std::mutex> lock(log_mutex);
+      hooks.Note("live: a robot state was not taken (" + why + ")");
+    }
+  });
+  std::atomic<int> malformed_reported{0};
+  client.OnMalformed([&](const std::string& what) {
+    if (malformed_reported++ < 5) hooks.Note("live: the robot sent a line autocal does not take: " + what);
+  });
+  if (!client.Connect(live.robot, layout.NumJoints(), 2, live.connect_timeout, &error))
+    return Outcome::BadInput(error + ".");
+  double offset = 0, rtt = 0;
+  if (!client.EstimateClockOffset(10, &offset, &rtt, &error)) return Outcome::Failed(live.robot + ": " + error + ".");
+  hooks.Note("live: connected to " + client.hello().robot + " at " + live.robot + "; its clock runs " +
+             Num(offset * 1000, 4) + " ms ahead of this host's (±" + Num(rtt * 500, 2) + " ms)");
+
+  // The tracker, on the robot's clock: frames stamped by the host at grab.
+  tracker::Options track_options = e.tracker;
+  track_options.log_offset = offset;
+  tracker::StreamTracker stream(layout, track_options);
+  stream_ptr = &stream;
+  CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, hooks);
+  CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, hooks);
+
+  // The samples so far: a restart resumes from them.
+  const fs::path out_dir(job.out_dir);
+  const std::string samples_path = (out_dir / "samples.csv").string();
+  LiveState state;
+  if (fs::exists(samples_path)) {
+    config::InputError read_error;
+    if (config::ReadSamplesCsv(samples_path, layout, &state.samples, &read_error))
+      hooks.Note("live: resuming from the " + std::to_string(state.samples.size()) + " samples in " + samples_path);
+    else
+      state.samples.clear();
+  }
+  config::SamplesCsvAppender appender;
+  const std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
+                                       "quality_left", "quality_right", "recording"};
+  if (!appender.Open(samples_path, layout, extra, &error)) return Outcome::BadInput(error + ".");
+
+  // The planner: candidates at the nominal rig (or the watched model).
+  const model::Rig& planning_rig = watching ? watched : e.rig;
+  plan::Planner planner(planning_rig, e.plan);
+  if (!planner.ok()) return Outcome::Failed(e.path + ": " + planner.message());
+  for (const model::Sample& s : state.samples) planner.AddVisited(s.readings);
+  const int head_run = live.head_run > 0 ? live.head_run : e.plan.min_run;
+
+  // Watching: the drift monitor and what came after an alarm.
+  std::unique_ptr<solver::DriftMonitor> monitor;
+  if (watching)
+    monitor = std::make_unique<solver::DriftMonitor>(watched, extras.covariance, extras.image_sigma,
+                                                     live.watch.alarm_probability);
+  model::Rig watched_now = watched;
+  std::vector<model::Sample> since_alarm;
+  int epoch = 0, alarms = 0, undisturbed = 0;
+  const int recalibrate_after = live.watch.recalibrate_after > 0 ? live.watch.recalibrate_after : e.plan.count;
+
+  solver::CalibrationOptions calibration = e.calibration;
+  calibration.reject_outliers = false;
+  model::Rig start = e.rig;
+  int configurations = 0, refused = 0, new_samples = 0;
+  const int n = e.rig.params.NumFree();
+  const int rows = layout.left.dimensions + layout.right.dimensions;
+
+  // σ̂ scales every std; with few residuals beyond the free parameters it is
+  // itself uncertain (its relative std is sqrt(2/(N − n))), so the target
+  // only counts once there are at least twice as many residuals as free
+  // parameters (and 50 more).
+  auto redundant = [&] {
+    const long residuals = static_cast<long>(state.samples.size()) * rows;
+    return residuals >= 2 * n && residuals - n >= 50;
+  };
+  auto take_samples = [&]() {
+    for (tracker::TrackedSample& t : stream.TakeSamples()) {
+      if (!appender.Append(t.sample,
+                           {t.t, static_cast<double>(t.configuration), static_cast<double>(t.detections),
+                            t.spread_left, t.spread_right, t.quality_left, t.quality_right,
+                            static_cast<double>(epoch)},
+                           &error))
+        hooks.Note("live: " + error);
+      state.samples.push_back(t.sample);
+      ++new_samples;
+      std::ostringstream line;
+      line << "live: sample " << state.samples.size() << " (" << configurations << " configurations visited)";
+      if (watching) {
+        const solver::DriftTest test = monitor->Check(t.sample);
+        if (!since_alarm.empty() || test.alarm) {
+          if (since_alarm.empty()) {
+            ++alarms;
+            hooks.Note("live: DRIFT at " + Num(elapsed(), 4) + " s: sample " + std::to_string(state.samples.size()) +
+                       " has χ² " + Num(test.chi2, 4) + " against the model's " + Num(test.threshold, 3) +
+                       " (p < " + Num(live.watch.alarm_probability, 2) + ")");
+            ++epoch;
+          }
+          since_alarm.push_back(t.sample);
+          if (static_cast<int>(since_alarm.size()) == live.watch.explain_samples) {
+            const solver::DriftExplanation x = monitor->Explain(since_alarm);
+            std::ostringstream m;
+            m << "live: the drift is best explained by " << x.group << " (";
+            for (size_t k = 0; k < x.parameters.size(); ++k)
+              m << (k ? ", " : "") << x.parameters[k] << " " << std::showpos << Num(x.shift[k], 3) << std::noshowpos;
+            m << "; χ² " << Num(x.chi2_before, 4) << " → " << Num(x.chi2_after, 4) << ", " << Num(x.size, 3)
+              << " std)";
+            hooks.Note(m.str());
+          }
+          if (static_cast<int>(since_alarm.size()) >= recalibrate_after) {
+            model::Rig from = watched_now;
+            const solver::CalibrationResult r = solver::Calibrate(from, since_alarm, calibration);
+            if (r.IsSolutionUsable()) {
+              const std::string path = (out_dir / "result.yaml").string();
+              if (WriteResultKeepingPrevious(path, r, e, nullptr, hooks).ok())
+                hooks.Note("live: recalibrated on the " + std::to_string(since_alarm.size()) +
+                           " samples after the drift; new result in " + path);
+              watched_now = r.rig;
+              monitor = std::make_unique<solver::DriftMonitor>(r.rig, r.covariance, r.image_sigma,
+                                                               live.watch.alarm_probability);
+              since_alarm.clear();
+              planner.Reset();
+            } else {
+              hooks.Note("live: recalibration after the drift is not usable yet (" + r.message + "); continuing");
+            }
+          }
+        } else {
+          ++undisturbed;
+        }
+        line << ": χ² " << Num(test.chi2, 3) << (test.alarm ? " ALARM" : "");
+        hooks.Note(line.str());
+        continue;
+      }
+      // Calibrating: a warm re-solve from the latest estimate.
+      if (static_cast<long>(state.samples.size()) * rows > n) {
+        const solver::CalibrationResult r = solver::Calibrate(start, state.samples, calibration);
+        state.estimate = r;
+        state.usable = r.IsSolutionUsable();
+        if (state.usable) start = r.rig;
+      }
+      if (state.usable) {
+        double worst = 0;
+        std::string worst_name;
+        for (int i : state.estimate.free)
+          if (state.estimate.std_dev[i] > worst) worst = state.estimate.std_dev[i], worst_name = state.estimate.rig.params[i].name;
+        const double tip = state.estimate.tip_uncertainty.median;
+        const double per_config = elapsed() / std::max(1, configurations);
+        const double needed = tip > live.stop.tip_std && live.stop.tip_std > 0
+                                  ? state.samples.size() * (tip / live.stop.tip_std) * (tip / live.stop.tip_std)
+                                  : state.samples.size();
+        const double left_configs =
+            std::min<double>(live.stop.max_configurations - configurations, std::max(0.0, needed - state.samples.size()));
+        const double scale = e.unit == "m" ? 1000 : 1;
+        const std::string u = e.unit == "m" ? "mm" : e.unit;
+        line << ": RMS " << Num(state.estimate.image_rms) << " px, worst std " << Num(worst) << " (" << worst_name
+             << "), tip σ " << Num(tip * scale) << " " << u << " (target " << Num(live.stop.tip_std * scale) << " "
+             << u << ")";
+        if (!redundant())
+          line << ", σ̂ not yet reliable (" << state.samples.size() * rows << " residuals for " << n << " parameters)";
+        else
+          line << ", about " << Num(left_configs * per_config, 2) << " s to go";
+      } else {
+        line << ": " << (static_cast<long>(state.samples.size()) * rows > n ? "not yet identifiable"
+                                                                            : "too few samples to solve yet");
+      }
+      hooks.Note(line.str());
+    }
+  };
+  auto target_met = [&] {
+    if (watching) return false;
+    return state.usable && redundant() && state.estimate.tip_uncertainty.valid &&
+           state.estimate.tip_uncertainty.median <= live.stop.tip_std;
+  };
+  auto keep_going = [&] { return !hooks.StopRequested(); };
+
+  // The loop: the next configuration (a run of them per head pose), the move,
+  // the dwell; samples come out of the tracker as settled windows close.
+  int head = -1, run_left = 0;
+  std::string stop_reason;
+  while (true) {
+    take_samples();
+    if (hooks.StopRequested()) {
+      stop_reason = "stopped by Ctrl-C";
+      break;
+    }
+    if (target_met()) {
+      stop_reason = "the predicted tip uncertainty reached its target";
+      break;
+    }
+    if (configurations >= live.stop.max_configurations) {
+      stop_reason = "max_configurations reached";
+      break;
+    }
+    if (elapsed() >= live.stop.max_time) {
+      stop_reason = "max_time reached";
+      break;
+    }
+    if (!client.connected()) {
+      stop_reason = "the robot disconnected";
+      break;
+    }
+    int c = run_left > 0 && head >= 0 ? planner.NextBest(head) : -1;
+    if (c < 0) {
+      c = planner.NextBest();
+      if (c < 0) {
+        stop_reason = "the planner has no configuration left";
+        break;
+      }
+      head = planner.HeadPoseOf(c);
+      run_left = head_run;
+    }
+    const Eigen::VectorXd& q = planner.Candidate(c);
+    const int nj = layout.NumJoints();
+    const long id = client.SendMove(std::vector<double>(q.data(), q.data() + nj),
+                                    std::vector<double>(q.data() + nj, q.data() + nj + 2));
+    if (id < 0) {
+      stop_reason = "the robot disconnected";
+      break;
+    }
+    std::string reason;
+    const auto end = client.WaitForMove(id, live.move_timeout, live.move_timeout * 3 + 10, &reason, keep_going);
+    if (end == robot::RobotClient::MoveEnd::kStopped) continue;  // Ctrl-C: the loop's top stops
+    if (end == robot::RobotClient::MoveEnd::kDisconnected) {
+      stop_reason = "the robot disconnected";
+      break;
+    }
+    if (end != robot::RobotClient::MoveEnd::kReached) {
+      ++refused;
+      hooks.Note(std::string("live: move ") + std::to_string(id) +
+                 (end == robot::RobotClient::MoveEnd::kRefused ? " refused (" + reason + ")"
+                                                               : " not reached within " + Num(live.move_timeout) +
+                                                                     " s") +
+                 "; that configuration is skipped");
+      planner.Exclude(c);
+      run_left = 0;  // the next run starts afresh
+      continue;
+    }
+    planner.AddCandidate(c);
+    ++configurations;
+    --run_left;
+    const double reached = client.LastState().t;
+    client.WaitForRobotTime(reached + live.dwell, live.dwell * 3 + 10, keep_going);
+  }
+
+  // The end: the last windows close with the streams.
+  left.Stop();
+  right.Stop();
+  client.Close();
+  stream.Finish();
+  take_samples();
+  hooks.Note("live: " + stop_reason + " after " + std::to_string(configurations) + " configurations (" +
+             std::to_string(refused) + " skipped), " + std::to_string(new_samples) + " new samples, " +
+             std::to_string(state.samples.size()) + " in " + samples_path + "; " + Num(elapsed(), 4) + " s");
+  const tracker::Stats stats = stream.GetStats();
+  const std::string tracking = tracker::FormatStats(stats);
+  if (stop_reason == "stopped by Ctrl-C")
+    return Outcome::Failed("stopped by Ctrl-C; the " + std::to_string(state.samples.size()) + " samples are in " +
+                           samples_path + ", and `autocal live` again resumes from them.");
+  if (watching) {
+    hooks.Note("live: watched " + std::to_string(new_samples) + " samples: " + std::to_string(alarms) +
+               " drift alarm(s), " + std::to_string(undisturbed) + " samples within the model's noise");
+    return Outcome::Ok();
+  }
+  if (state.samples.empty()) return Outcome::Failed("no configuration gave a sample; the tracker says:\n" + tracking);
+  // Then what `run` does with samples.
+  SampleSet data;
+  data.samples = state.samples;
+  data.origin = samples_path;
+  data.work = e;
+  data.tracking = tracking;
+  return CalibrateAndReport(job, data, console);
+}
+
+Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
+  const Hooks hooks = console.StageHooks();
+  Job job;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job, hooks); !o.ok()) return o;
+  const config::Experiment& e = job.experiment;
+  const config::SimulateSpec* sim = e.simulation();
+  if (!sim)
+    return Outcome::BadInput(args.config + ": sim-robot simulates the rig of a data.simulate section (its truth and "
+                                           "recording settings).");
+  robot::SimRobot robot(sim->truth, sim->recording, e.sim_robot);
+  std::string error;
+  if (!robot.Start(args.port, &error)) return Outcome::BadInput(error + ".");
+  console.Line("sim-robot: the true rig of " + args.config + " on tcp://127.0.0.1:" + std::to_string(robot.port()) +
+               ", its cameras on http://127.0.0.1:" + std::to_string(robot.camera_port()) +
+               "/left.mjpg and /right.mjpg; Ctrl-C stops it");
+  const StopScope catch_interrupt;
+  size_t shown = 0;
+  while (!hooks.StopRequested() && (args.duration <= 0 || robot.Elapsed() < args.duration)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::vector<std::string> events = robot.Events();
+    for (; shown < events.size(); ++shown) console.Line("sim-robot: " + events[shown]);
+  }
+  robot.Stop();
+  return Outcome::Ok();
+}
+
+}  // namespace autocal::app

@@ -1,0 +1,11 @@
+# The robot protocol's client, and the simulated robot and cameras served over
+# loopback (DESIGN.md §2: robot/ depends on model and sim).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(autocal_robot socket.cc protocol.cc client.cc sim_robot.cc)
+add_library(autocal::robot ALIAS autocal_robot)
+target_link_libraries(autocal_robot PUBLIC autocal::model autocal::sim
+                      PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB opencv_core opencv_imgcodecs
+                              Threads::Threads)

@@ -1,0 +1,426 @@
+#include "robot/sim_robot.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <httplib.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robot/client.h"
+#include "robot/protocol.h"
+#include "robot/socket.h"
+
+namespace autocal::robot {
+
+const char* FaultKindName(Fault::Kind kind) {
+  switch (kind) {
+    case Fault::Kind::kDropFrames: return "drop_frames";
+    case Fault::Kind::kCameraOutage: return "camera_outage";
+    case Fault::Kind::kJointGap: return "joint_gap";
+    case Fault::Kind::kRefuseMove: return "refuse_move";
+    case Fault::Kind::kNeverReach: return "never_reach";
+    case Fault::Kind::kBump: return "bump";
+  }
+  return "?";
+}
+
+bool ParseFaultKind(const std::string& name, Fault::Kind* kind) {
+  for (Fault::Kind k : {Fault::Kind::kDropFrames, Fault::Kind::kCameraOutage, Fault::Kind::kJointGap,
+                        Fault::Kind::kRefuseMove, Fault::Kind::kNeverReach, Fault::Kind::kBump})
+    if (name == FaultKindName(k)) {
+      *kind = k;
+      return true;
+    }
+  return false;
+}
+
+bool SimRobotOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(state_rate >= 1 && state_rate <= 5000)) return fail("state_rate must lie in 1 … 5000 Hz");
+  if (!(joint_speed > 0 && joint_accel > 0 && head_speed > 0 && head_accel > 0))
+    return fail("joint_speed, joint_accel, head_speed and head_accel must be positive");
+  if (jpeg_quality < 1 || jpeg_quality > 100) return fail("jpeg_quality must lie in 1 … 100");
+  for (const Fault& f : faults) {
+    if (!(f.at >= 0) || !(f.duration >= 0)) return fail("a fault's at and duration must be ≥ 0 s");
+    if (!(f.fraction > 0 && f.fraction <= 1)) return fail("a fault's fraction must lie in (0, 1]");
+    if ((f.kind == Fault::Kind::kRefuseMove || f.kind == Fault::Kind::kNeverReach) && f.move < 1)
+      return fail("refuse_move and never_reach name a move from 1 on");
+  }
+  return true;
+}
+
+namespace {
+
+// Minimum-jerk profile on [0, 1]: peak speed 1.875·d/T, peak acceleration 5.774·d/T².
+double Smooth(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10 + s * (-15 + 6 * s));
+}
+
+}  // namespace
+
+struct SimRobot::Impl {
+  model::Rig truth;
+  sim::RecordingOptions ro;
+  SimRobotOptions o;
+  int nj;
+  std::chrono::steady_clock::time_point start;
+  double host_start = 0;
+
+  // Motion.
+  mutable std::mutex motion_mutex;
+  Eigen::VectorXd from, to;
+  double move_start = 0, move_duration = 0;
+  long move_id = 0, moves = 0;
+  bool reach_owed = false, never_reach = false;
+
+  // The true rig (a bump changes it) and the frames.
+  mutable std::mutex rig_mutex;
+  bool rig_changed = false;
+  std::vector<char> bumped;
+  std::mutex frame_mutex;
+  std::condition_variable frame_cv;
+  std::string jpeg[2];
+  long sequence[2] = {0, 0};
+
+  Listener listener;
+  httplib::Server http;
+  int camera_port = 0;
+  std::atomic<bool> stopping{false};
+  std::thread accept_thread, render_thread, http_thread;
+
+  mutable std::mutex events_mutex;
+  std::vector<std::string> events;
+
+  Impl(const model::Rig& t, const sim::RecordingOptions& r, const SimRobotOptions& options)
+      : truth(t), ro(r), o(options), nj(t.layout.NumJoints()), bumped(options.faults.size(), 0) {
+    from = to = Eigen::VectorXd::Zero(t.layout.NumReadings());
+    for (int k = 0; k < from.size(); ++k) {
+      const auto lim = t.layout.Limit(k);
+      if (std::isfinite(lim.first) && std::isfinite(lim.second)) from[k] = to[k] = 0.5 * (lim.first + lim.second);
+    }
+  }
+
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  double RobotTime(double elapsed) const { return host_start + elapsed + ro.clock_offset; }
+
+  void Event(const std::string& what) {
+    std::lock_guard<std::mutex> lock(events_mutex);
+    events.push_back(std::to_string(Elapsed()).substr(0, 7) + " s: " + what);
+  }
+
+  // The readings at `elapsed` (motion_mutex held), and whether it moves.
+  Eigen::VectorXd At(double elapsed, bool* moving) const {
+    if (move_duration <= 0 || elapsed >= move_start + move_duration) {
+      if (moving) *moving = false;
+      return to;
+    }
+    if (moving) *moving = elapsed >= move_start;
+    return from + Smooth((elapsed - move_start) / move_duration) * (to - from);
+  }
+
+  bool Active(Fault::Kind kind, double elapsed, int camera = 2) const {
+    for (const Fault& f : o.faults)
+      if (f.kind == kind && elapsed >= f.at && elapsed < f.at + f.duration &&
+          (f.camera == 2 || camera == 2 || f.camera == camera))
+        return true;
+    return false;
+  }
+  const Fault* MoveFault(Fault::Kind kind, long move) const {
+    for (const Fault& f : o.faults)
+      if (f.kind == kind && f.move == move) return &f;
+    return nullptr;
+  }
+
+  void ApplyBumps(double elapsed) {
+    std::lock_guard<std::mutex> lock(rig_mutex);
+    for (size_t i = 0; i < o.faults.size(); ++i) {
+      const Fault& f = o.faults[i];
+      if (f.kind != Fault::Kind::kBump || bumped[i] || elapsed < f.at) continue;
+      const int p = truth.params.Find(f.parameter);
+      if (p < 0) continue;
+      truth.params[p].value += f.delta;
+      bumped[i] = 1;
+      rig_changed = true;
+      Event("bump: " + f.parameter + " changed by " + std::to_string(f.delta));
+    }
+  }
+
+  // One client's session: hello, then states at the state rate, moves and
+  // pings answered, a move's end reported.
+  void Session(Connection& c) {
+    Hello hello;
+    hello.robot = "autocal sim-robot";
+    hello.joints = nj;
+    hello.camera_axes = 2;
+    if (!c.SendLine(Encode(hello))) return;
+    std::mt19937_64 rng(ro.seed + 17);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    const double step = 2 * M_PI / std::pow(2.0, ro.encoder_bits);
+    double next_state = Elapsed();
+    bool in_gap = false;
+    while (!stopping) {
+      const double now = Elapsed();
+      std::string line;
+      const auto read = c.ReadLine(&line, std::max(0.0, next_state - now));
+      if (read == Connection::Read::kClosed) break;
+      if (read == Connection::Read::kTooLong) c.SendLine(Encode(ErrorMessage{"a line longer than 64 KiB"}));
+      if (read == Connection::Read::kLine) Handle(c, line);
+      const double t = Elapsed();
+      ApplyBumps(t);
+      if (t >= next_state) {
+        next_state = std::max(next_state + 1.0 / o.state_rate, t);
+        const bool gap = Active(Fault::Kind::kJointGap, t);
+        if (gap != in_gap) Event(gap ? "joint stream gap begins" : "joint stream gap ends"), in_gap = gap;
+        State s;
+        bool moving;
+        Eigen::VectorXd q;
+        long owed = -1;
+        {
+          std::lock_guard<std::mutex> lock(motion_mutex);
+          q = At(t, &moving);
+          if (!moving && reach_owed && t >= move_start + move_duration) {
+            reach_owed = false;
+            if (!never_reach) owed = move_id;
+          }
+        }
+        if (!gap) {
+          s.t = RobotTime(t);
+          for (int k = 0; k < q.size(); ++k) {
+            const double v = std::round((q[k] + ro.encoder_noise * gauss(rng)) / step) * step;
+            (k < nj ? s.joints : s.cameras).push_back(v);
+          }
+          s.moving = moving;
+          if (!c.SendLine(Encode(s))) break;
+        }
+        if (owed >= 0) {
+          c.SendLine(Encode(Reached{owed}));
+          Event("move " + std::to_string(owed) + " reached");
+        }
+      }
+    }
+  }
+
+  void Handle(Connection& c, const std::string& line) {
+    Message m;
+    std::string why;
+    if (!Decode(line, &m, &why)) {
+      c.SendLine(Encode(ErrorMessage{"malformed line: " + why}));
+      return;
+    }
+    if (const auto* p = std::get_if<Ping>(&m)) {
+      c.SendLine(Encode(Pong{p->id, RobotTime(Elapsed())}));
+      return;
+    }
+    const auto* move = std::get_if<Move>(&m);
+    if (!move) {
+      c.SendLine(Encode(ErrorMessage{"a robot takes move and ping messages"}));
+      return;
+    }
+    std::lock_guard<std::mutex> lock(motion_mutex);
+    ++moves;
+    const std::string id = std::to_string(move->id);
+    if (static_cast<int>(move->joints.size()) != nj || move->cameras.size() != 2) {
+      c.SendLine(Encode(Refused{move->id, "a move needs " + std::to_string(nj) + " joint and 2 camera targets"}));
+      return;
+    }
+    Eigen::VectorXd target(nj + 2);
+    for (int k = 0; k < nj; ++k) target[k] = move->joints[k];
+    target[nj] = move->cameras[0], target[nj + 1] = move->cameras[1];
+    for (int k = 0; k < target.size(); ++k) {
+      const auto lim = truth.layout.Limit(k);
+      if (target[k] < lim.first || target[k] > lim.second) {
+        c.SendLine(Encode(Refused{move->id, "outside the joint limits"}));
+        Event("move " + id + " refused: outside the limits");
+        return;
+      }
+    }
+    if (MoveFault(Fault::Kind::kRefuseMove, moves)) {
+      c.SendLine(Encode(Refused{move->id, "refused (simulated fault refuse_move)"}));
+      Event("move " + id + " refused (fault)");
+      return;
+    }
+    const double now = Elapsed();
+    from = At(now, nullptr);
+    to = target;
+    double duration = 0.05;
+    for (int k = 0; k < to.size(); ++k) {
+      const double d = std::abs(to[k] - from[k]);
+      const double v = k < nj ? o.joint_speed : o.head_speed, a = k < nj ? o.joint_accel : o.head_accel;
+      duration = std::max({duration, 1.875 * d / v, std::sqrt(5.774 * d / a)});
+    }
+    move_start = now, move_duration = duration, move_id = move->id, reach_owed = true;
+    never_reach = MoveFault(Fault::Kind::kNeverReach, moves) != nullptr;
+    Event("move " + id + " begins (" + std::to_string(duration).substr(0, 5) + " s)" +
+          (never_reach ? ", never to be reported reached (fault)" : ""));
+  }
+
+  void AcceptLoop() {
+    while (!stopping) {
+      const int fd = listener.Accept(0.2);
+      if (fd < 0) continue;
+      Event("a client connected");
+      Connection c(fd);
+      Session(c);
+      Event("the client disconnected");
+    }
+  }
+
+  // Renders both cameras at the recording's frame rate, in real time.
+  void RenderLoop() {
+    std::unique_ptr<sim::CameraFrames> frames;
+    sim::BackgroundCache cache[2];
+    std::mt19937_64 drop(ro.seed + 29);
+    std::uniform_real_distribution<double> unit(0, 1);
+    bool outage[2] = {false, false};
+    for (long k = 0; !stopping; ++k) {
+      const double t = k / ro.fps;
+      const double wait = t - Elapsed();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+      if (wait < -1.0) k = static_cast<long>(Elapsed() * ro.fps);  // fell behind: skip ahead
+      {
+        std::lock_guard<std::mutex> lock(rig_mutex);
+        if (!frames || rig_changed) frames = std::make_unique<sim::CameraFrames>(truth, ro), rig_changed = false;
+      }
+      bool moving;
+      {
+        std::lock_guard<std::mutex> lock(motion_mutex);
+        At(t, &moving);
+      }
+      auto readings_at = [&](double ts) {
+        std::lock_guard<std::mutex> lock(motion_mutex);
+        return At(ts, nullptr);
+      };
+      for (int cam = 0; cam < 2; ++cam) {
+        const bool out = Active(Fault::Kind::kCameraOutage, t, cam);
+        if (out != outage[cam])
+          Event(std::string(cam == 0 ? "left" : "right") + " camera " + (out ? "disconnects" : "comes back")),
+              outage[cam] = out;
+        if (out) {
+          frame_cv.notify_all();
+          continue;
+        }
+        if (Active(Fault::Kind::kDropFrames, t, cam)) {
+          double fraction = 1;
+          for (const Fault& f : o.faults)
+            if (f.kind == Fault::Kind::kDropFrames && t >= f.at && t < f.at + f.duration) fraction = f.fraction;
+          if (unit(drop) < fraction) continue;
+        }
+        cv::Mat image;
+        frames->Render(cam == 0, readings_at, t, moving, ro.seed ^ (static_cast<std::uint64_t>(k) * 2 + cam),
+                       &cache[cam], &image);
+        std::vector<uchar> buffer;
+        cv::imencode(".jpg", image, buffer, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality});
+        {
+          std::lock_guard<std::mutex> lock(frame_mutex);
+          jpeg[cam].assign(buffer.begin(), buffer.end());
+          ++sequence[cam];
+        }
+        frame_cv.notify_all();
+      }
+    }
+  }
+
+  void ServeCamera(int cam, httplib::Response& res) {
+    if (Active(Fault::Kind::kCameraOutage, Elapsed(), cam)) {
+      res.status = 503;
+      res.set_content("camera unavailable", "text/plain");
+      return;
+    }
+    auto last = std::make_shared<long>(0);
+    res.set_content_provider("multipart/x-mixed-replace; boundary=frame", [this, cam, last](size_t,
+                                                                                           httplib::DataSink& sink) {
+      std::string part;
+      {
+        std::unique_lock<std::mutex> lock(frame_mutex);
+        frame_cv.wait_for(lock, std::chrono::milliseconds(500),
+                          [&] { return stopping || sequence[cam] != *last || Active(Fault::Kind::kCameraOutage, Elapsed(), cam); });
+        if (stopping || Active(Fault::Kind::kCameraOutage, Elapsed(), cam)) return false;  // the camera goes away
+        if (sequence[cam] == *last) return true;
+        *last = sequence[cam];
+        part = "--frame\r\nContent-Type: image/jpeg\r\nContent-Length: " + std::to_string(jpeg[cam].size()) +
+               "\r\n\r\n" + jpeg[cam] + "\r\n";
+      }
+      return sink.write(part.data(), part.size());
+    });
+  }
+};
+
+SimRobot::SimRobot(const model::Rig& truth, const sim::RecordingOptions& rendering, const SimRobotOptions& options)
+    : impl_(std::make_unique<Impl>(truth, rendering, options)) {}
+
+SimRobot::~SimRobot() { Stop(); }
+
+bool SimRobot::Start(int port, std::string* error) {
+  Impl& m = *impl_;
+  if (!m.o.IsValid(error) || !m.ro.IsValid(error)) return false;
+  const model::CameraLayout& cl = m.truth.layout.left;
+  const model::CameraLayout& cr = m.truth.layout.right;
+  if (cl.dimensions != 2 || cr.dimensions != 2 || cl.width <= 0 || cl.height <= 0 || cr.width <= 0 ||
+      cr.height <= 0) {
+    *error = "the simulated cameras need two dimensions, a width and a height (rig.cameras)";
+    return false;
+  }
+  if (!m.listener.Listen(port, error)) return false;
+  m.http.Get("/left.mjpg", [&m](const httplib::Request&, httplib::Response& res) { m.ServeCamera(0, res); });
+  m.http.Get("/right.mjpg", [&m](const httplib::Request&, httplib::Response& res) { m.ServeCamera(1, res); });
+  const int wanted = port == 0 ? 0 : port + 1;
+  if (wanted == 0) {
+    m.camera_port = m.http.bind_to_any_port("127.0.0.1");
+  } else {
+    m.camera_port = m.http.bind_to_port("127.0.0.1", wanted) ? wanted : -1;
+  }
+  if (m.camera_port <= 0) {
+    m.listener.Close();
+    *error = "cannot serve the cameras on 127.0.0.1:" + std::to_string(wanted) + " (the port is in use); choose "
+             "another --port";
+    return false;
+  }
+  m.start = std::chrono::steady_clock::now();
+  m.host_start = HostNow();
+  m.stopping = false;
+  m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
+  m.accept_thread = std::thread([&m] { m.AcceptLoop(); });
+  m.render_thread = std::thread([&m] { m.RenderLoop(); });
+  m.Event("serving the robot on 127.0.0.1:" + std::to_string(m.listener.port()) + " and the cameras on 127.0.0.1:" +
+          std::to_string(m.camera_port));
+  return true;
+}
+
+int SimRobot::port() const { return impl_->listener.port(); }
+int SimRobot::camera_port() const { return impl_->camera_port; }
+
+void SimRobot::Stop() {
+  Impl& m = *impl_;
+  if (m.stopping.exchange(true)) return;
+  m.frame_cv.notify_all();
+  m.http.stop();
+  if (m.http_thread.joinable()) m.http_thread.join();
+  if (m.accept_thread.joinable()) m.accept_thread.join();
+  if (m.render_thread.joinable()) m.render_thread.join();
+  m.listener.Close();
+}
+
+double SimRobot::Elapsed() const { return impl_->Elapsed(); }
+
+std::vector<std::string> SimRobot::Events() const {
+  std::lock_guard<std::mutex> lock(impl_->events_mutex);
+  return impl_->events;
+}
+
+model::Rig SimRobot::Truth() const {
+  std::lock_guard<std::mutex> lock(impl_->rig_mutex);
+  return impl_->truth;
+}
+
+}  // namespace autocal::robot

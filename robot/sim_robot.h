@@ -1,0 +1,78 @@
+// A simulated robot and its two cameras, served over loopback the way a real
+// rig is reached (`autocal sim-robot`): the robot protocol on TCP (robot/
+// protocol.h) and the cameras as MJPEG over HTTP, like IP cameras
+// (/left.mjpg, /right.mjpg). It runs in real time on the config's TRUE rig:
+// moves follow smooth velocity- and acceleration-limited trajectories, states
+// carry encoder quantisation and noise on a clock offset from the host's, the
+// cameras are rendered at the recording's frame rate (sim/recording.h). Faults
+// from the config: frames dropped, a camera that disconnects and comes back, a
+// gap in the joint stream, a move refused or never reached, and a bump (a
+// parameter of the true rig changes at a chosen time). Binds 127.0.0.1 only.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/rig.h"
+#include "sim/recording.h"
+
+namespace autocal::robot {
+
+struct Fault {
+  enum class Kind { kDropFrames, kCameraOutage, kJointGap, kRefuseMove, kNeverReach, kBump };
+  Kind kind = Kind::kDropFrames;
+  double at = 0;        // s after the start (drop_frames, camera_outage, joint_gap, bump)
+  double duration = 0;  // s (drop_frames, camera_outage, joint_gap)
+  int camera = 2;       // 0 left, 1 right, 2 both (drop_frames, camera_outage)
+  double fraction = 1;  // of the frames dropped (drop_frames)
+  long move = 0;        // the n-th move from 1 (refuse_move, never_reach)
+  std::string parameter;  // bump: a parameter name of the rig
+  double delta = 0;       // bump: added to its true value
+};
+const char* FaultKindName(Fault::Kind kind);
+bool ParseFaultKind(const std::string& name, Fault::Kind* kind);
+
+struct SimRobotOptions {
+  double state_rate = 200;   // Hz, states sent
+  double joint_speed = 1.5;  // rad/s, a joint's peak speed
+  double joint_accel = 6.0;  // rad/s², a joint's peak acceleration
+  double head_speed = 1.0, head_accel = 4.0;  // the camera axes'
+  int jpeg_quality = 95;
+  std::vector<Fault> faults;
+
+  bool IsValid(std::string* error) const;
+};
+
+class SimRobot {
+ public:
+  // `truth` is the rig simulated; `rendering` the recording options (fps,
+  // sensor noise, encoder, clock offset = robot clock minus host clock).
+  SimRobot(const model::Rig& truth, const sim::RecordingOptions& rendering, const SimRobotOptions& options);
+  ~SimRobot();
+  SimRobot(const SimRobot&) = delete;
+  SimRobot& operator=(const SimRobot&) = delete;
+
+  // Serves the protocol on 127.0.0.1:port and the cameras on port + 1
+  // (port 0: free ports the OS picks, which port() and camera_port() tell);
+  // false with `error` (a port in use is named).
+  bool Start(int port, std::string* error);
+  int port() const;
+  int camera_port() const;
+  void Stop();
+
+  // Seconds since the start; the robot's clock is host time + clock_offset.
+  double Elapsed() const;
+  // What happened, one line per event (a client, a move, a fault).
+  std::vector<std::string> Events() const;
+  // The true rig now (a bump changes it).
+  model::Rig Truth() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace autocal::robot

@@ -1,0 +1,64 @@
+// Drift: is a new sample explained by the calibrated model and its noise, and
+// if not, which part of the rig moved (the live loop's --watch)?
+//
+// A sample's image residual r at the model has, under the model, covariance
+// S = σ²I + J Σ Jᵀ (pixel noise plus the estimate's own uncertainty, J the
+// residual's Jacobian over the free parameters, Σ their covariance), so
+// χ² = rᵀS⁻¹r follows a χ² distribution with as many degrees of freedom as r
+// has rows. A sample beyond the (1 − alarm_probability) quantile raises an
+// alarm. The samples after an alarm name the parameter group (a link of the
+// arm or the head, or a camera's intrinsics) whose change explains them best:
+// each group's least-squares shift, scored by the Bayesian information
+// criterion so that a larger group must earn its parameters.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/loop.h"
+#include "model/rig.h"
+
+namespace autocal::solver {
+
+// P(χ²_k > x) for even k (2 or 4: one or two coordinates per camera), and its
+// inverse.
+double ChiSquareTail(double x, int dof);
+double ChiSquareQuantile(double tail, int dof);
+
+struct DriftTest {
+  double chi2 = 0;
+  double threshold = 0;
+  bool alarm = false;
+  bool evaluated = false;  // false: the model cannot project this sample
+};
+
+struct DriftExplanation {
+  std::string group;                    // "arm.3", "head.2", "left", "right"
+  std::vector<std::string> parameters;  // its free parameters
+  Eigen::VectorXd shift;                // their least-squares change
+  double chi2_before = 0, chi2_after = 0;
+  double size = 0;                      // the shift's largest |component|, in its parameter's std
+};
+
+class DriftMonitor {
+ public:
+  // `covariance` is free × free in the rig's free order (the calibration's);
+  // `sigma` the image-space σ̂ (px).
+  DriftMonitor(const model::Rig& model, const Eigen::MatrixXd& covariance, double sigma, double alarm_probability);
+
+  DriftTest Check(const model::Sample& sample) const;
+  // The group that best explains `samples` (taken after an alarm).
+  DriftExplanation Explain(const std::vector<model::Sample>& samples) const;
+
+ private:
+  model::Rig model_;
+  model::LoopModel loop_;
+  Eigen::MatrixXd covariance_;
+  double sigma_;
+  double alarm_probability_;
+  std::vector<int> free_, column_of_;
+};
+
+}  // namespace autocal::solver

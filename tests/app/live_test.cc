@@ -1,0 +1,173 @@
+// The live loop end to end over loopback (issue "The live loop"): a
+// simulated robot in this process (robot/sim_robot.h, ports the OS picks),
+// `autocal live` against it as a user runs it. A fast, small rig — eight
+// configurations at two head poses, seven free parameters — so that the loop
+// runs on every CI; every wait is bounded, and nothing passes or fails on
+// the machine's speed alone (the loop's own clock is the robot's).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "robot/client.h"
+#include "robot/sim_robot.h"
+#include "config/experiment.h"
+#include "tests/common/cli.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using autocal::testing::Outcome;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// samples/default.yaml made small and quick: seven free parameters (joint 1's
+// offset, both pan offsets, both principal points), eight planned
+// configurations at two head poses, a fast arm.
+std::string SmallConfig(const std::string& faults) {
+  std::string c = std::regex_replace(Slurp(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml"),
+                                     std::regex(R"(free: \[[^\]]*\])"), "free: []");
+  auto set_free = [&](const std::string& line_start, const std::string& free) {
+    const size_t at = c.find(line_start);
+    if (at == std::string::npos) throw std::runtime_error("test bug: no " + line_start);
+    const size_t f = c.find("free: []", at);
+    c.replace(f, 8, "free: [" + free + "]");
+  };
+  set_free("    - {convention: dh, s: -0.298", "theta_off");
+  set_free("    - {convention: hayati, a: -0.25", "theta_off");
+  set_free("    - {convention: dh, alpha: pi/2, limits: [-0.4, 0.2]", "theta_off");
+  set_free("    left:  {dimensions: 2", "u_off, v_off");
+  set_free("    right: {dimensions: 2", "u_off, v_off");
+  c = c.substr(0, c.find("\nlive:"));  // the default's live and plan sections make way for these
+  c += R"(
+live:
+  dwell: 0.4
+  head_run: 4
+  connect_timeout: 20
+  stop: {tip_std: 0, max_configurations: 8, max_time: 300}
+plan: {count: 8, head_poses: 2, min_run: 4, candidates: 2000, seed: 3}
+sim_robot:
+  joint_speed: 4
+  joint_accel: 30
+  head_speed: 3
+  head_accel: 20
+)" + faults;
+  c = std::regex_replace(c, std::regex("validation:\n  folds: 5"), "validation:\n  folds: 0");
+  return c;
+}
+
+class Live : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("autocal_live_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (robot_) robot_->Stop();
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  // Starts the simulated robot of `config` and returns the arguments that
+  // point `autocal live` at it.
+  std::string Start(const std::string& config) {
+    const std::string path = (dir_ / "live.yaml").string();
+    std::ofstream(path) << config;
+    autocal::config::Experiment e;
+    autocal::config::InputError error;
+    EXPECT_TRUE(autocal::config::LoadExperiment(path, &e, &error)) << error.Format();
+    robot_ = std::make_unique<autocal::robot::SimRobot>(e.simulation()->truth, e.simulation()->recording, e.sim_robot);
+    host_start_ = autocal::robot::HostNow();
+    std::string why;
+    EXPECT_TRUE(robot_->Start(0, &why)) << why;
+    const std::string cams = "http://127.0.0.1:" + std::to_string(robot_->camera_port());
+    return "'" + path + "' --robot tcp://127.0.0.1:" + std::to_string(robot_->port()) + " --left " + cams +
+           "/left.mjpg --right " + cams + "/right.mjpg --out '" + (dir_ / "out").string() + "'";
+  }
+  Outcome RunLive(const std::string& args) {
+    return autocal::testing::RunCommand("timeout 300 '" + std::string(AUTOCAL_BINARY) + "' live " + args);
+  }
+  int SampleRows() const {
+    std::ifstream in(dir_ / "out" / "samples.csv");
+    int rows = -1;  // the header
+    for (std::string line; std::getline(in, line);) rows += !line.empty() && line[0] != '#';
+    return rows;
+  }
+  fs::path dir_;
+  std::unique_ptr<autocal::robot::SimRobot> robot_;
+  double host_start_ = 0;
+};
+
+TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
+  const Outcome o = RunLive(Start(SmallConfig("")));
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("its clock runs 13"), std::string::npos) << o.output;  // the 13 ms offset, estimated
+  EXPECT_NE(o.output.find("max_configurations reached after 8 configurations"), std::string::npos) << o.output;
+  EXPECT_GE(SampleRows(), 6) << o.output;
+  // The status line after each sample, then what run prints.
+  EXPECT_NE(o.output.find("live: sample 6"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("status: converged"), std::string::npos) << o.output;
+  const std::smatch m = [&] {
+    std::smatch s;
+    std::regex_search(o.output, s, std::regex("every free parameter within ([0-9.]+) std"));
+    return s;
+  }();
+  ASSERT_FALSE(m.empty()) << o.output;
+  EXPECT_LT(std::stod(m[1].str()), 3.0) << o.output;
+  EXPECT_NE(Slurp(dir_ / "out" / "result.yaml").find("usable: true"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "report.html"));
+}
+
+// A 2 s camera outage, a 1 s gap in the joint stream, a refused move: the
+// loop finishes, every sample it reported is in samples.csv, none comes from
+// the outage, and a second run resumes from them.
+TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
+  const std::string args = Start(SmallConfig(R"(  faults:
+    - {kind: camera_outage, camera: right, at: 5, duration: 2}
+    - {kind: joint_gap, at: 10, duration: 1}
+    - {kind: refuse_move, move: 3}
+)"));
+  const Outcome o = RunLive(args + " --max-configurations 6");
+  ASSERT_TRUE(o.exit_code == 0 || o.exit_code == 1) << o.output;  // six samples may not calibrate all seven
+  EXPECT_NE(o.output.find("refused (refused (simulated fault refuse_move))"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("the right camera"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("after 6 configurations (1 skipped)"), std::string::npos) << o.output;
+  int reported = 0;
+  for (size_t at = o.output.find("live: sample "); at != std::string::npos; at = o.output.find("live: sample ", at + 1))
+    ++reported;
+  EXPECT_EQ(SampleRows(), reported) << o.output;
+  // No sample from the outage (the samples' t is the host's clock).
+  std::ifstream csv(dir_ / "out" / "samples.csv");
+  std::string header;
+  std::getline(csv, header);
+  int t_column = 0;
+  {
+    std::stringstream h(header);
+    int k = 0;
+    for (std::string name; std::getline(h, name, ','); ++k)
+      if (name == "t") t_column = k;
+  }
+  for (std::string line; std::getline(csv, line);) {
+    std::stringstream row(line);
+    std::string field;
+    for (int k = 0; k <= t_column; ++k) std::getline(row, field, ',');
+    const double t = std::stod(field) - host_start_;
+    EXPECT_FALSE(t > 5.0 && t < 7.0) << "a sample at " << t << " s, in the right camera's outage";
+  }
+  // Again, to eight configurations: it starts from the samples it has.
+  const int before = SampleRows();
+  const Outcome again = RunLive(args + " --max-configurations 3");
+  ASSERT_TRUE(again.exit_code == 0 || again.exit_code == 1) << again.output;
+  EXPECT_NE(again.output.find("resuming from the " + std::to_string(before) + " samples"), std::string::npos)
+      << again.output;
+  EXPECT_GE(SampleRows(), before);
+}
+
+}  // namespace

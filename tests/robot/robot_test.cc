@@ -1,0 +1,224 @@
+// The robot protocol (robot/protocol.h), its client (robot/client.h) against
+// a fake robot that misbehaves, and the simulated robot (robot/sim_robot.h):
+// moves, limits, faults, the clock offset and the MJPEG cameras. Everything
+// listens on 127.0.0.1 at ports the OS picks; every wait is bounded.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "config/experiment.h"
+#include "robot/client.h"
+#include "robot/protocol.h"
+#include "robot/sim_robot.h"
+#include "robot/socket.h"
+#include "tracker/source.h"
+
+namespace autocal::robot {
+namespace {
+
+TEST(RobotProtocol, EveryMessageRoundTrips) {
+  const std::vector<Message> messages = {
+      Hello{1, "arm", 6, 2},
+      State{12.5, {0.1, -0.2, 0.3}, {0.01, -0.02}, true},
+      Move{7, {1, 2, 3}, {0.5, 0.25}},
+      Reached{7},
+      Refused{8, "outside the joint limits"},
+      Ping{3},
+      Pong{3, 99.125},
+      ErrorMessage{"busy"},
+  };
+  for (const Message& m : messages) {
+    Message back;
+    std::string error;
+    ASSERT_TRUE(Decode(Encode(m), &back, &error)) << Encode(m) << ": " << error;
+    EXPECT_EQ(back.index(), m.index());
+    EXPECT_EQ(Encode(back), Encode(m));
+  }
+}
+
+TEST(RobotProtocol, MalformedLinesAreRefusedWithASentence) {
+  struct Case {
+    const char* line;
+    const char* says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"{\"type\": \"state\", \"t\": 1", "not valid JSON"},
+           {"[1, 2, 3]", "not a JSON object"},
+           {"{\"t\": 1}", "lacks \"type\""},
+           {"{\"type\": \"teleport\"}", "not one of hello, state"},
+           {"{\"type\": \"state\", \"joints\": [0]}", "lacks \"t\""},
+           {"{\"type\": \"state\", \"t\": \"soon\", \"joints\": [0]}", "\"t\" must be a number"},
+           {"{\"type\": \"state\", \"t\": 1, \"joints\": [0, \"x\"]}", "finite numbers only"},
+           {"{\"type\": \"state\", \"t\": 1, \"joints\": [0], \"moving\": 1}", "true or false"},
+           {"{\"type\": \"move\", \"id\": 1.5, \"joints\": [0]}", "whole number"},
+           {"{\"type\": \"hello\", \"protocol\": 1, \"joints\": 0}", "from 1 to 64"},
+           {"{\"type\": \"pong\", \"id\": 1, \"t\": 1e999}", "not valid JSON"},
+       }) {
+    Message m;
+    std::string error;
+    EXPECT_FALSE(Decode(c.line, &m, &error)) << c.line;
+    EXPECT_NE(error.find(c.says), std::string::npos) << c.line << ": " << error;
+  }
+}
+
+// A robot that sends a malformed line among its states, answers one move,
+// then hangs up.
+TEST(RobotClient, SurvivesMalformedLinesAndTellsADisconnect) {
+  Listener listener;
+  std::string error;
+  ASSERT_TRUE(listener.Listen(0, &error)) << error;
+  std::thread robot([&] {
+    Connection c(listener.Accept(10));
+    c.SendLine(Encode(Hello{1, "fake", 2, 2}));
+    c.SendLine("this is not json");
+    for (int k = 0; k < 5; ++k) c.SendLine(Encode(State{k * 0.01, {0, 0}, {0, 0}, false}));
+    std::string line;
+    ASSERT_EQ(c.ReadLine(&line, 10), Connection::Read::kLine);
+    Message m;
+    ASSERT_TRUE(Decode(line, &m, &error));
+    c.SendLine(Encode(Reached{std::get<Move>(m).id}));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  });  // then the connection closes
+  RobotClient client;
+  std::atomic<int> states{0};
+  client.OnState([&](const State&) { ++states; });
+  ASSERT_TRUE(client.Connect("tcp://127.0.0.1:" + std::to_string(listener.port()), 2, 2, 10, &error)) << error;
+  const long id = client.SendMove({0.1, 0.2}, {0, 0});
+  ASSERT_GT(id, 0);
+  std::string reason;
+  EXPECT_EQ(client.WaitForMove(id, 5, 10, &reason), RobotClient::MoveEnd::kReached);
+  robot.join();
+  const long next = client.SendMove({0, 0}, {0, 0});
+  EXPECT_EQ(client.WaitForMove(next, 5, 10, &reason), RobotClient::MoveEnd::kDisconnected);
+  EXPECT_FALSE(client.connected());
+  EXPECT_EQ(states.load(), 5);
+  EXPECT_EQ(client.malformed(), 1);
+}
+
+TEST(RobotClient, RefusesARobotWithOtherJointsOrNoHello) {
+  for (const std::string& first : {Encode(Hello{1, "small", 3, 2}), Encode(State{0, {0}, {0, 0}, false})}) {
+    Listener listener;
+    std::string error;
+    ASSERT_TRUE(listener.Listen(0, &error));
+    std::thread robot([&] {
+      Connection c(listener.Accept(10));
+      c.SendLine(first);
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    });
+    RobotClient client;
+    EXPECT_FALSE(client.Connect("tcp://127.0.0.1:" + std::to_string(listener.port()), 6, 2, 5, &error));
+    EXPECT_TRUE(error.find("3 joints") != std::string::npos || error.find("must be a hello") != std::string::npos)
+        << error;
+    robot.join();
+  }
+  RobotClient client;
+  std::string error;
+  EXPECT_FALSE(client.Connect("127.0.0.1:7000", 6, 2, 1, &error));
+  EXPECT_NE(error.find("tcp://HOST:PORT"), std::string::npos) << error;
+}
+
+TEST(RobotSocket, APortInUseIsNamed) {
+  Listener a, b;
+  std::string error;
+  ASSERT_TRUE(a.Listen(0, &error));
+  EXPECT_FALSE(b.Listen(a.port(), &error));
+  EXPECT_NE(error.find("in use"), std::string::npos) << error;
+}
+
+// The default experiment's true rig as a simulated robot.
+struct Rig {
+  config::Experiment e;
+  Rig() {
+    config::InputError error;
+    EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml", &e, &error))
+        << error.Format();
+  }
+  std::vector<double> Joints(double j1) const {
+    std::vector<double> q(e.rig.layout.NumJoints(), 0.0);
+    q[0] = j1, q[1] = 0.5, q[2] = -0.5;
+    return q;
+  }
+};
+
+TEST(SimRobot, MovesAnswersPingsAndServesCameras) {
+  Rig rig;
+  SimRobotOptions o;
+  o.joint_speed = 4, o.joint_accel = 20;
+  o.faults.push_back({Fault::Kind::kRefuseMove, 0, 0, 2, 1, 2, "", 0});
+  o.faults.push_back({Fault::Kind::kNeverReach, 0, 0, 2, 1, 3, "", 0});
+  SimRobot robot(rig.e.simulation()->truth, rig.e.simulation()->recording, o);
+  std::string error;
+  ASSERT_TRUE(robot.Start(0, &error)) << error;
+  // A second robot on the same ports is refused with the reason.
+  SimRobot twin(rig.e.simulation()->truth, rig.e.simulation()->recording, o);
+  EXPECT_FALSE(twin.Start(robot.port(), &error));
+  EXPECT_NE(error.find("in use"), std::string::npos) << error;
+
+  RobotClient client;
+  ASSERT_TRUE(client.Connect("tcp://127.0.0.1:" + std::to_string(robot.port()), 6, 2, 10, &error)) << error;
+  double offset = 0, rtt = 0;
+  ASSERT_TRUE(client.EstimateClockOffset(10, &offset, &rtt, &error)) << error;
+  // The recording's clock offset, 13 ms, to within the round trip.
+  EXPECT_NEAR(offset, rig.e.simulation()->recording.clock_offset, 0.002 + rtt);
+  std::string reason;
+  long id = client.SendMove(rig.Joints(0.2), {-0.1, -0.1});
+  EXPECT_EQ(client.WaitForMove(id, 10, 20, &reason), RobotClient::MoveEnd::kReached);
+  id = client.SendMove(rig.Joints(0.3), {-0.1, -0.1});  // the second move: refused by the fault
+  EXPECT_EQ(client.WaitForMove(id, 10, 20, &reason), RobotClient::MoveEnd::kRefused);
+  EXPECT_NE(reason.find("refuse_move"), std::string::npos) << reason;
+  id = client.SendMove(rig.Joints(0.4), {-0.1, -0.1});  // the third: never reported reached
+  EXPECT_EQ(client.WaitForMove(id, 1.5, 20, &reason), RobotClient::MoveEnd::kTimedOut);
+  id = client.SendMove(rig.Joints(9.0), {-0.1, -0.1});  // outside joint 1's ±160°
+  EXPECT_EQ(client.WaitForMove(id, 10, 20, &reason), RobotClient::MoveEnd::kRefused);
+  EXPECT_NE(reason.find("limits"), std::string::npos) << reason;
+  // The cameras, as an IP camera's MJPEG stream through OpenCV.
+  std::unique_ptr<tracker::FrameSource> left =
+      tracker::OpenSource("http://127.0.0.1:" + std::to_string(robot.camera_port()) + "/left.mjpg", "", &error);
+  ASSERT_TRUE(left) << error;
+  tracker::Frame frame;
+  ASSERT_TRUE(left->Grab(&frame) && left->Retrieve(&frame)) << left->Error();
+  EXPECT_EQ(frame.image.cols, 640);
+  EXPECT_EQ(frame.image.rows, 480);
+  client.Close();
+  robot.Stop();
+}
+
+TEST(SimRobot, AJointGapAndACameraOutageHappenWhenTheConfigSays) {
+  Rig rig;
+  SimRobotOptions o;
+  o.faults.push_back({Fault::Kind::kJointGap, 1.0, 0.6, 2, 1, 0, "", 0});
+  o.faults.push_back({Fault::Kind::kCameraOutage, 0.5, 1.5, 1, 1, 0, "", 0});
+  SimRobot robot(rig.e.simulation()->truth, rig.e.simulation()->recording, o);
+  std::string error;
+  ASSERT_TRUE(robot.Start(0, &error)) << error;
+  RobotClient client;
+  std::mutex mutex;
+  std::vector<double> times;
+  client.OnState([&](const State& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    times.push_back(s.t);
+  });
+  ASSERT_TRUE(client.Connect("tcp://127.0.0.1:" + std::to_string(robot.port()), 6, 2, 10, &error)) << error;
+  while (robot.Elapsed() < 0.8) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // The right camera is away now: its stream does not open.
+  EXPECT_FALSE(tracker::OpenSource("http://127.0.0.1:" + std::to_string(robot.camera_port()) + "/right.mjpg", "",
+                                   &error));
+  while (robot.Elapsed() < 2.3) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(tracker::OpenSource("http://127.0.0.1:" + std::to_string(robot.camera_port()) + "/right.mjpg", "",
+                                  &error))
+      << error;
+  client.Close();
+  robot.Stop();
+  double widest = 0;
+  for (size_t i = 1; i < times.size(); ++i) widest = std::max(widest, times[i] - times[i - 1]);
+  EXPECT_GT(widest, 0.5);   // the 0.6 s gap
+  EXPECT_LT(widest, 0.75);
+  bool gap_logged = false;
+  for (const std::string& event : robot.Events()) gap_logged = gap_logged || event.find("gap begins") != std::string::npos;
+  EXPECT_TRUE(gap_logged);
+}
+
+}  // namespace
+}  // namespace autocal::robot
