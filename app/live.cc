@@ -1,6 +1,8 @@
 #include "app/live.h"
 
+#include <array>
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -8,6 +10,9 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+
+#include <opencv2/highgui.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "app/commands.h"
 #include "app/pipeline.h"
@@ -18,6 +23,7 @@
 #include "robot/sim_robot.h"
 #include "solver/calibration.h"
 #include "solver/drift.h"
+#include "solver/incremental.h"
 #include "tracker/source.h"
 #include "tracker/stream.h"
 
@@ -49,6 +55,12 @@ class CaptureThread {
   }
   long frames() const { return frames_; }
   bool delivering() const { return delivering_; }
+  // A copy of the latest frame (for the window).
+  cv::Mat Latest() const {
+    std::lock_guard<std::mutex> lock(latest_mutex_);
+    return latest_.clone();
+  }
+  void KeepLatest(bool keep) { keep_latest_ = keep; }
 
  private:
   void Loop() {
@@ -77,6 +89,10 @@ class CaptureThread {
       }
       delivering_ = true;
       ++frames_;
+      if (keep_latest_) {
+        std::lock_guard<std::mutex> lock(latest_mutex_);
+        frame.image.copyTo(latest_);
+      }
       stream_->PushFrame(camera_, frame);
     }
   }
@@ -85,15 +101,67 @@ class CaptureThread {
   tracker::Camera camera_;
   tracker::StreamTracker* stream_;
   const Hooks& hooks_;
-  std::atomic<bool> stop_{false}, delivering_{false};
+  std::atomic<bool> stop_{false}, delivering_{false}, keep_latest_{false};
   std::atomic<long> frames_{0};
+  mutable std::mutex latest_mutex_;
+  cv::Mat latest_;
+  std::thread thread_;
+};
+
+// live.window: both cameras side by side, the last sample's tips ringed, in
+// a window of its own thread (HighGUI wants one). Needs a display.
+class LiveWindow {
+ public:
+  LiveWindow(const CaptureThread& left, const CaptureThread& right) : left_(left), right_(right) {
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~LiveWindow() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  void Tips(const model::Sample& s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    tips_ = {s.u_left, s.v_left, s.u_right, s.v_right};
+  }
+
+ private:
+  void Loop() {
+    const std::string title = "autocal live";
+    cv::namedWindow(title, cv::WINDOW_AUTOSIZE);
+    while (!stop_) {
+      cv::Mat l = left_.Latest(), r = right_.Latest();
+      if (!l.empty() && !r.empty() && l.rows == r.rows && l.type() == r.type()) {
+        std::array<double, 4> tips;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          tips = tips_;
+        }
+        cv::circle(l, cv::Point(static_cast<int>(tips[0]), static_cast<int>(tips[1])), 10, cv::Scalar(0, 255, 0), 1);
+        cv::circle(r, cv::Point(static_cast<int>(tips[2]), static_cast<int>(tips[3])), 10, cv::Scalar(0, 255, 0), 1);
+        cv::Mat both;
+        cv::hconcat(l, r, both);
+        cv::imshow(title, both);
+      }
+      cv::waitKey(100);
+    }
+    cv::destroyWindow(title);
+  }
+  const CaptureThread& left_;
+  const CaptureThread& right_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::array<double, 4> tips_{-100, -100, -100, -100};
   std::thread thread_;
 };
 
 struct LiveState {
   std::vector<model::Sample> samples;
-  solver::CalibrationResult estimate;  // the latest warm re-solve
-  bool usable = false;
+  bool usable = false;            // the latest re-solve is
+  model::Rig estimate;
+  Eigen::MatrixXd covariance;     // free × free
+  double sigma = 0;               // image-space σ̂
+  solver::TipUncertainty tip;
+  std::unique_ptr<solver::IncrementalCalibration> incremental;
 };
 
 }  // namespace
@@ -170,6 +238,15 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   stream_ptr = &stream;
   CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, hooks);
   CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, hooks);
+  std::unique_ptr<LiveWindow> window;
+  if (live.window) {
+    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
+      hooks.Note("live: live.window is on, but there is no display (DISPLAY is not set); running headless");
+    } else {
+      left.KeepLatest(true), right.KeepLatest(true);
+      window = std::make_unique<LiveWindow>(left, right);
+    }
+  }
 
   // The samples so far: a restart resumes from them.
   const fs::path out_dir(job.out_dir);
@@ -229,6 +306,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
         hooks.Note("live: " + error);
       state.samples.push_back(t.sample);
       ++new_samples;
+      if (window) window->Tips(t.sample);
       std::ostringstream line;
       line << "live: sample " << state.samples.size() << " (" << configurations << " configurations visited)";
       if (watching) {
@@ -276,19 +354,35 @@ Outcome Live(const LiveArgs& args, const Console& console) {
         hooks.Note(line.str());
         continue;
       }
-      // Calibrating: a warm re-solve from the latest estimate.
-      if (static_cast<long>(state.samples.size()) * rows > n) {
+      // Calibrating: a warm re-solve. Incremental — the new sample's block
+      // added to the normal equations, O(n²) however many came before —
+      // while the estimate stays within a std of where they were linearised;
+      // a full warm calibration from the latest estimate otherwise.
+      const std::vector<int> free = e.rig.params.FreeIndices();
+      if (state.incremental && state.incremental->Moved() <= 1 && state.incremental->Add(t.sample)) {
+        state.estimate = state.incremental->Estimate();
+        state.covariance = state.incremental->Covariance();
+        state.sigma = state.incremental->Sigma();
+        state.usable = state.covariance.allFinite();
+        state.tip = solver::TipUncertaintyOf(state.estimate, free, state.covariance, state.samples, 256);
+      } else if (static_cast<long>(state.samples.size()) * rows > n) {
         const solver::CalibrationResult r = solver::Calibrate(start, state.samples, calibration);
-        state.estimate = r;
         state.usable = r.IsSolutionUsable();
-        if (state.usable) start = r.rig;
+        state.incremental.reset();
+        if (state.usable) {
+          start = r.rig;
+          state.estimate = r.rig, state.covariance = r.covariance, state.sigma = r.image_sigma;
+          state.tip = r.tip_uncertainty;
+          state.incremental = std::make_unique<solver::IncrementalCalibration>(r);
+        }
       }
       if (state.usable) {
         double worst = 0;
         std::string worst_name;
-        for (int i : state.estimate.free)
-          if (state.estimate.std_dev[i] > worst) worst = state.estimate.std_dev[i], worst_name = state.estimate.rig.params[i].name;
-        const double tip = state.estimate.tip_uncertainty.median;
+        for (size_t c = 0; c < free.size(); ++c)
+          if (std::sqrt(state.covariance(c, c)) > worst)
+            worst = std::sqrt(state.covariance(c, c)), worst_name = state.estimate.params[free[c]].name;
+        const double tip = state.tip.median;
         const double per_config = elapsed() / std::max(1, configurations);
         const double needed = tip > live.stop.tip_std && live.stop.tip_std > 0
                                   ? state.samples.size() * (tip / live.stop.tip_std) * (tip / live.stop.tip_std)
@@ -297,7 +391,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
             std::min<double>(live.stop.max_configurations - configurations, std::max(0.0, needed - state.samples.size()));
         const double scale = e.unit == "m" ? 1000 : 1;
         const std::string u = e.unit == "m" ? "mm" : e.unit;
-        line << ": RMS " << Num(state.estimate.image_rms) << " px, worst std " << Num(worst) << " (" << worst_name
+        line << ": σ̂ " << Num(state.sigma) << " px, worst std " << Num(worst) << " (" << worst_name
              << "), tip σ " << Num(tip * scale) << " " << u << " (target " << Num(live.stop.tip_std * scale) << " "
              << u << ")";
         if (!redundant())
@@ -313,8 +407,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   };
   auto target_met = [&] {
     if (watching) return false;
-    return state.usable && redundant() && state.estimate.tip_uncertainty.valid &&
-           state.estimate.tip_uncertainty.median <= live.stop.tip_std;
+    return state.usable && redundant() && state.tip.valid && state.tip.median <= live.stop.tip_std;
   };
   auto keep_going = [&] { return !hooks.StopRequested(); };
 
@@ -388,6 +481,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   }
 
   // The end: the last windows close with the streams.
+  window.reset();
   left.Stop();
   right.Stop();
   client.Close();

@@ -4,7 +4,7 @@ add_executable(autocal_bench_solve solve_bench.cc)
 target_link_libraries(autocal_bench_solve PRIVATE autocal::solver autocal::sim)
 
 add_executable(autocal_bench_accuracy accuracy_bench.cc)
-target_link_libraries(autocal_bench_accuracy PRIVATE autocal::config autocal::solver autocal::sim)
+target_link_libraries(autocal_bench_accuracy PRIVATE autocal::config autocal::plan autocal::solver autocal::sim)
 target_compile_definitions(autocal_bench_accuracy PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The Ceres comparison is bench-only: the project builds and tests without Ceres.
@@ -30,3 +30,12 @@ add_executable(autocal_bench_plan plan_bench.cc)
 target_link_libraries(autocal_bench_plan PRIVATE autocal::config autocal::plan autocal::solver autocal::sim opencv_core
                       opencv_calib3d)
 target_compile_definitions(autocal_bench_plan PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(autocal_bench_live live_bench.cc)
+target_link_libraries(autocal_bench_live PRIVATE autocal::config autocal::plan autocal::solver autocal::sim
+                      autocal::tracker opencv_core opencv_imgproc opencv_videoio)
+target_compile_definitions(autocal_bench_live PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(autocal_bench_drift drift_bench.cc)
+target_link_libraries(autocal_bench_drift PRIVATE autocal::config autocal::plan autocal::solver autocal::sim)
+target_compile_definitions(autocal_bench_drift PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,6 +7,7 @@
 
 #include "config/experiment.h"
 #include "model/loop.h"
+#include "plan/planner.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/problem.h"
@@ -25,6 +26,16 @@ inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char
   if (!e->simulation()) {
     std::fprintf(stderr, "%s: the bench needs a config with data.simulate.\n", path.c_str());
     return false;
+  }
+  // Planned configurations (data.simulate.plan) are planned here, as `run` does.
+  auto* sim = std::get_if<config::SimulateSpec>(&e->data);
+  if (sim->planned && sim->configurations.empty()) {
+    const plan::Plan plan = plan::PlanConfigurations(e->rig, e->plan);
+    if (!plan.summary.ok) {
+      std::fprintf(stderr, "%s: %s\n", path.c_str(), plan.summary.message.c_str());
+      return false;
+    }
+    sim->configurations = plan.configurations;
   }
   return true;
 }

@@ -122,4 +122,24 @@ bool TipHidden(const ArmBody& body, const Eigen::Vector3d& eye, const std::vecto
   return false;
 }
 
+bool PointerCoversTip(const ArmBody& body, const Eigen::Vector3d& eye, double fraction) {
+  const Eigen::Vector3d axis = (body.tip - eye).normalized();
+  const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+  const Eigen::Vector3f o = eye.cast<float>();
+  Eigen::Vector3f n;
+  for (int k = -1; k < 8; ++k) {
+    const Eigen::Vector3d target =
+        k < 0 ? body.tip
+              : body.tip + fraction * body.tip_radius * (std::cos(k * M_PI / 4) * e1 + std::sin(k * M_PI / 4) * e2);
+    const Eigen::Vector3f d = (target - eye).normalized().cast<float>();
+    const float front = HitSphere(o, d, body.tip.cast<float>(), static_cast<float>(body.tip_radius));
+    if (!std::isfinite(front)) continue;
+    for (const Capsule& cap : body.capsules)
+      if (cap.pointer &&
+          HitCapsule(o, d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < front)
+        return true;
+  }
+  return false;
+}
+
 }  // namespace autocal::model

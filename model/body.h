@@ -56,4 +56,11 @@ struct Ball {
 // from some side in every view, and coping with it is the tracker's job.
 bool TipHidden(const ArmBody& body, const Eigen::Vector3d& eye, const std::vector<Ball>& balls = {});
 
+// Whether the pointer lies between the camera and the middle of the tip's
+// disc (any point within `fraction` of its radius from the centre): then it
+// crosses the tip in the image and biases where its centre is found, which the
+// tip's own outline cannot show. A pointer seen from the side, or behind the
+// tip, only touches the rim.
+bool PointerCoversTip(const ArmBody& body, const Eigen::Vector3d& eye, double fraction = 0.5);
+
 }  // namespace autocal::model

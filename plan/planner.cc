@@ -194,6 +194,9 @@ struct Planner::Impl {
     const Eigen::Vector3d eye_left = model.BaseFromLeft(values.data(), q.data()).translation();
     const Eigen::Vector3d eye_right = model.BaseFromRight(values.data(), q.data()).translation();
     if (model::TipHidden(body, eye_left) || model::TipHidden(body, eye_right)) return false;
+    // A pointer in front of the tip biases its centre (measured: the estimate
+    // of the tip's offset on the last link then drifts by 3–4 std).
+    if (model::PointerCoversTip(body, eye_left) || model::PointerCoversTip(body, eye_right)) return false;
     auto cell_of = [&](const model::CameraLayout& cl, const Eigen::Vector2d& uv) {
       if (cl.width <= 0 || cl.height <= 0 || cl.dimensions != 2) return -1;
       const int cx = std::clamp(static_cast<int>(uv[0] / cl.width * o.coverage_x), 0, o.coverage_x - 1);

@@ -5,8 +5,8 @@
 // head poses (the head holds still while the arm visits several, as the
 // tracker's background model needs), and kept when the nominal rig sees the
 // tip in front of both cameras, inside both images by a margin, of a size the
-// tracker takes for a tip, not hidden by a link (model/body.h), and outside
-// every exclusion. Each candidate's
+// tracker takes for a tip, not hidden by a link nor crossed by the pointer
+// that carries it (model/body.h), and outside every exclusion. Each candidate's
 // image-space Jacobian over the free parameters (the rows of the paper's C,
 // eq. 17), with its columns scaled to unit RMS over the candidates, is its
 // information J_iᵀJ_i. A design's information is the sum over its

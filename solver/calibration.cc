@@ -230,37 +230,44 @@ void Diagnose(const std::vector<model::Sample>& samples, const CalibrationOption
   std::sort(out->correlations.begin(), out->correlations.end(),
             [](const Correlation& x, const Correlation& y) { return std::abs(x.rho) > std::abs(y.rho); });
 
+  out->tip_uncertainty = TipUncertaintyOf(out->rig, out->free, out->covariance, samples, 4096);
+}
+
+}  // namespace
+
+TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& free, const Eigen::MatrixXd& covariance,
+                                const std::vector<model::Sample>& samples, int max_samples) {
+  TipUncertainty out;
+  const int n = static_cast<int>(free.size());
+  if (covariance.rows() != n || !covariance.allFinite()) return out;
   // Only arm parameters move P in base coordinates: restrict Σ to them.
-  const model::LoopModel model(out->rig.layout);
-  const Eigen::VectorXd v = out->rig.params.Values();
+  const model::LoopModel model(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
   std::vector<int> column_of(v.size(), -1), arm_cols;
   for (int c = 0; c < n; ++c)
-    if (out->rig.params[out->free[c]].name.rfind("arm.", 0) == 0) {
-      column_of[out->free[c]] = static_cast<int>(arm_cols.size());
+    if (rig.params[free[c]].name.rfind("arm.", 0) == 0) {
+      column_of[free[c]] = static_cast<int>(arm_cols.size());
       arm_cols.push_back(c);
     }
   const int na = static_cast<int>(arm_cols.size());
-  if (na == 0) return;
+  if (na == 0) return out;
   Eigen::MatrixXd cov(na, na);
   for (int a = 0; a < na; ++a)
-    for (int b = 0; b < na; ++b) cov(a, b) = out->covariance(arm_cols[a], arm_cols[b]);
+    for (int b = 0; b < na; ++b) cov(a, b) = covariance(arm_cols[a], arm_cols[b]);
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> J(3, na);
   // The workspace statistic needs no more than a few thousand configurations:
   // evenly spaced ones stand for the rest when m is large.
-  const size_t stride = std::max<size_t>(1, samples.size() / 4096);
+  const size_t stride = std::max<size_t>(1, samples.size() / std::max(1, max_samples));
   std::vector<double> radius;
   for (size_t i = 0; i < samples.size(); i += stride) {
     model.Tip(v.data(), samples[i].readings.data(), J.data(), column_of.data(), na);
     radius.push_back(std::sqrt((J * cov * J.transpose()).trace()));
   }
   std::sort(radius.begin(), radius.end());
-  if (radius.empty()) return;
-  out->tip_uncertainty = {radius[radius.size() / 2],
-                          radius[std::min(radius.size() - 1, radius.size() * 95 / 100)],
-                          radius.back(), true};
+  if (radius.empty()) return out;
+  out = {radius[radius.size() / 2], radius[std::min(radius.size() - 1, radius.size() * 95 / 100)], radius.back(), true};
+  return out;
 }
-
-}  // namespace
 
 CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
                             const CalibrationOptions& options) {

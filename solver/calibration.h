@@ -119,6 +119,11 @@ struct CalibrationResult {
 CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
                             const CalibrationOptions& options);
 
+// The predicted tip uncertainty of a covariance (free × free) over the
+// samples' configurations (at most max_samples, evenly spaced).
+TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& free, const Eigen::MatrixXd& covariance,
+                                const std::vector<model::Sample>& samples, int max_samples);
+
 // A few lines for a person: status, residual and RMS (in `length_unit` for the
 // task-space residual, model::ImageUnit for image space), costs, rejected
 // samples, strong correlations and the predicted tip uncertainty.

@@ -11,8 +11,9 @@ endfunction()
 autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc)
 target_link_libraries(model_tests PRIVATE autocal::model autocal::sim)
 
-autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc)
-target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim)
+autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc)
+target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim autocal::plan autocal::config)
+target_compile_definitions(solver_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 autocal_test(sim_tests sim/render_test.cc)
 target_link_libraries(sim_tests PRIVATE autocal::sim)

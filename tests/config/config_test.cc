@@ -270,7 +270,8 @@ TEST(ConfigRoundTrip, EveryOptionKeyIsWrittenAndReadBack) {
 // the renderer's and the planner's own pages).
 TEST(ConfigRoundTrip, EveryOptionKeyIsDocumented) {
   const std::string docs = Slurp(kSource + "/docs/CONFIG.md") + Slurp(kSource + "/docs/TRACKER.md") +
-                           Slurp(kSource + "/docs/RECORDING.md") + Slurp(kSource + "/docs/PLAN.md");
+                           Slurp(kSource + "/docs/RECORDING.md") + Slurp(kSource + "/docs/PLAN.md") +
+                           Slurp(kSource + "/docs/LIVE.md");
   for (const auto& [section, keys] : OptionKeys())
     for (const std::string& key : keys)
       EXPECT_NE(docs.find("`" + key + "`"), std::string::npos) << section << "." << key << " is not in docs/";
