@@ -46,15 +46,55 @@ bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& bo
   return true;
 }
 
+// The directions (rad, from the centre) in which something other than the
+// background lies just beyond the rim: pixels 1.2–2.7 px beyond the fitted
+// outline that differ from the background by `threshold` or more. Their
+// blend with the rim is not the background's. Empty when they surround
+// three quarters of the tip or more (in front of a surface all round, the
+// tip blends with it nearly evenly, and so does a tip a compressed stream
+// rings around).
+std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& background, double cx, double cy, double r,
+                                      double threshold) {
+  std::vector<double> at;
+  int ring = 0;
+  const int lo_x = std::max(0, static_cast<int>(std::floor(cx - r - 3))),
+            hi_x = std::min(grey.cols - 1, static_cast<int>(std::ceil(cx + r + 3))),
+            lo_y = std::max(0, static_cast<int>(std::floor(cy - r - 3))),
+            hi_y = std::min(grey.rows - 1, static_cast<int>(std::ceil(cy + r + 3)));
+  for (int y = lo_y; y <= hi_y; ++y)
+    for (int x = lo_x; x <= hi_x; ++x) {
+      const double d = std::hypot(x - cx, y - cy);
+      if (d < r + 1.2 || d > r + 2.7) continue;
+      ++ring;
+      if (std::abs(static_cast<double>(grey.at<uchar>(y, x)) - background.at<uchar>(y, x)) >= threshold)
+        at.push_back(std::atan2(y - cy, x - cx));
+    }
+  if (4 * static_cast<int>(at.size()) > 3 * ring) at.clear();
+  return at;
+}
+
+// How far along the rim (rad) the blend with a touching pixel reaches.
+double TouchReach(double r) { return 1.0 / std::max(r, 1.0); }
+
+struct Outline {
+  double u = 0, v = 0, r = 0;
+  double gap = 0;                     // rad: the widest arc without a crossing
+  std::vector<double> touched;        // rad: the directions in which something touches the rim (TouchedDirections)
+};
+
 // The centre of the tip's outline: sub-pixel crossings of `level` between
 // 4-neighbours in `box`, a least-squares circle through them (Kåsa), refitted
 // without the crossings off the circle (where something crosses the disc or
 // touches the tip). Unlike the intensity centroid, a brighter surface next to
-// the tip does not pull it. `gap` is the widest arc (rad) of the circle without
-// a crossing on it: a thin pointer across the disc interrupts the outline for
+// the tip does not pull it. `gap` is the widest arc of the circle without a
+// crossing on it: a thin pointer across the disc interrupts the outline for
 // about 60° in the default recording, an arm link over the rim for 140° and
-// more. Returns false when too few crossings remain.
-bool CircleCentre(const cv::Mat& grey, const cv::Rect& box, double level, double* u, double* v, double* gap) {
+// more. Crossings where something touches the rim (TouchedDirections, with
+// `touch_threshold`) are left out of the fit, as their neighbours along it:
+// blending with it instead of the background moves them. Returns false when
+// too few crossings remain.
+bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double level,
+                  double touch_threshold, Outline* outline) {
   std::vector<cv::Point2d> edge;
   auto at = [&](int x, int y) { return static_cast<double>(grey.at<uchar>(y, x)); };
   for (int y = box.y; y < box.y + box.height; ++y)
@@ -69,9 +109,9 @@ bool CircleCentre(const cv::Mat& grey, const cv::Rect& box, double level, double
         if ((a >= level) != (b >= level)) edge.emplace_back(x, y + (a - level) / (a - b));
       }
     }
-  std::vector<char> keep(edge.size(), 1);
+  std::vector<char> keep(edge.size(), 1), clean(edge.size(), 1);
   double cx = 0, cy = 0, r = 0;
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < 5; ++round) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     int n = 0;
@@ -88,23 +128,125 @@ bool CircleCentre(const cv::Mat& grey, const cv::Rect& box, double level, double
     const double r2 = cx * cx + cy * cy - d[2];
     if (!(r2 > 0)) return false;
     r = std::sqrt(r2);
+    if (round == 0) {
+      // What touches the rim, judged once from the first fit; a crossing
+      // within `reach` of it is left out.
+      outline->touched = TouchedDirections(grey, background, cx, cy, r, touch_threshold);
+      const double reach = TouchReach(r);
+      for (size_t i = 0; i < edge.size(); ++i) {
+        const double a = std::atan2(edge[i].y - cy, edge[i].x - cx);
+        for (double b : outline->touched)
+          if (std::abs(std::remainder(a - b, 2 * M_PI)) <= reach) {
+            clean[i] = 0;
+            break;
+          }
+      }
+      // Touched (with the reach) most of the way round, the tip blends with
+      // what surrounds it nearly evenly: the whole outline is fitted.
+      if (4 * std::count(clean.begin(), clean.end(), 1) < static_cast<long>(edge.size())) {
+        std::fill(clean.begin(), clean.end(), 1);
+        outline->touched.clear();
+      }
+    }
     bool changed = false;
     for (size_t i = 0; i < edge.size(); ++i) {
-      const bool in = std::abs(std::hypot(edge[i].x - cx, edge[i].y - cy) - r) <= 0.35;
+      const bool in = clean[i] && std::abs(std::hypot(edge[i].x - cx, edge[i].y - cy) - r) <= 0.35;
       changed = changed || in != static_cast<bool>(keep[i]);
       keep[i] = in;
     }
     if (!changed) break;
   }
-  *u = cx, *v = cy;
-  // The outline's largest gap: the widest arc without a crossing on the circle.
+  outline->u = cx, outline->v = cy, outline->r = r;
+  // The outline's largest gap: the widest arc without a crossing on the
+  // circle. A touched crossing is still the tip's outline (whatever touches
+  // it lies behind), though pulled from the circle by up to a pixel.
   std::vector<double> angles;
   for (size_t i = 0; i < edge.size(); ++i)
-    if (keep[i]) angles.push_back(std::atan2(edge[i].y - cy, edge[i].x - cx));
+    if (keep[i] || (!clean[i] && std::abs(std::hypot(edge[i].x - cx, edge[i].y - cy) - r) <= 1.0))
+      angles.push_back(std::atan2(edge[i].y - cy, edge[i].x - cx));
   std::sort(angles.begin(), angles.end());
-  *gap = angles.empty() ? 2 * M_PI : angles.front() + 2 * M_PI - angles.back();
-  for (size_t i = 1; i < angles.size(); ++i) *gap = std::max(*gap, angles[i] - angles[i - 1]);
+  double& gap = outline->gap;
+  gap = angles.empty() ? 2 * M_PI : angles.front() + 2 * M_PI - angles.back();
+  for (size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
   return angles.size() >= 8;
+}
+
+// The share of a unit pixel covered by a half-plane whose edge passes at
+// signed distance s from the pixel's centre (positive: the centre is inside),
+// with the edge's normal at angle θ: the distribution of a uniform square
+// projected on the normal is trapezoidal, with sides a = |cos θ| ≥ b = |sin θ|.
+// Returns the share and its derivative in s.
+double PixelCoverage(double s, double cos_t, double sin_t, double* slope) {
+  double a = std::abs(cos_t), b = std::abs(sin_t);
+  if (a < b) std::swap(a, b);
+  const double t = std::abs(s), inner = (a - b) / 2, outer = (a + b) / 2;
+  double share, density;
+  if (t <= inner) {
+    share = 0.5 + t / a, density = 1 / a;
+  } else if (t < outer) {
+    const double rest = outer - t;
+    share = 1 - rest * rest / (2 * a * b), density = rest / (a * b);
+  } else {
+    share = 1, density = 0;
+  }
+  *slope = density;
+  return s >= 0 ? share : 1 - share;
+}
+
+// The tip as a disc fitted to each pixel's share of it, (grey − background) /
+// (peak − background), by Gauss–Newton in centre and radius, leaving out the
+// rim where something touches it (the outline's touched directions): there
+// the share is not the tip's, and unlike an intensity centroid the fit needs
+// no symmetric set of pixels. Locally the rim is taken as straight across a
+// pixel. False when the fit fails.
+bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
+             double peak, const Outline& outline, double* u, double* v) {
+  const double reach = TouchReach(outline.r);
+  struct Pixel {
+    double x, y, share;
+  };
+  std::vector<Pixel> pixels;
+  for (int y = 0; y < box.height; ++y) {
+    const uchar* g = grey.ptr<uchar>(y + box.y) + box.x;
+    const uchar* b = background.ptr<uchar>(y + box.y) + box.x;
+    const uchar* m = region.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!m[x] || !(peak - b[x] > 10)) continue;
+      const double px = x + box.x, py = y + box.y;
+      const double dx = px - outline.u, dy = py - outline.v;
+      if (std::hypot(dx, dy) > outline.r - 1.0) {
+        const double angle = std::atan2(dy, dx);
+        bool touched = false;
+        for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
+        if (touched) continue;
+      }
+      pixels.push_back({px, py, std::min(1.2, std::max(-0.2, (g[x] - static_cast<double>(b[x])) / (peak - b[x])))});
+    }
+  }
+  if (pixels.size() < 8) return false;
+  // The outline was found at a level near the peak, inside the rim.
+  Eigen::Vector3d p(outline.u, outline.v, outline.r + 0.4);
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (const Pixel& q : pixels) {
+      const double dx = q.x - p[0], dy = q.y - p[1], d = std::hypot(dx, dy);
+      if (!(d > 1e-9)) continue;
+      double slope = 0;
+      const double share = PixelCoverage(p[2] - d, dx / d, dy / d, &slope);
+      const Eigen::Vector3d J(slope * dx / d, slope * dy / d, slope);  // ∂share/∂(cx, cy, r)
+      A += J * J.transpose();
+      g += J * (q.share - share);
+    }
+    if (!(A.determinant() > 1e-12)) return false;
+    const Eigen::Vector3d step = A.ldlt().solve(g);
+    if (!step.allFinite()) return false;
+    p += step;
+    if (step.head<2>().norm() < 1e-4) break;
+  }
+  if (!(p[2] > 0) || std::hypot(p[0] - outline.u, p[1] - outline.v) > outline.r) return false;
+  *u = p[0], *v = p[1];
+  return true;
 }
 
 bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
@@ -260,12 +402,24 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
       double peak_grey = 0;
       cv::minMaxLoc(grey(box), nullptr, &peak_grey, nullptr, nullptr, region);
       const double level = peak_grey - 0.35 * (peak_grey - o.bright_threshold);
-      double gap = 0, cu = 0, cv = 0;
-      if (!CircleCentre(grey, box, level, &cu, &cv, &gap)) c.rejected = "no outline";
-      else if (gap > o.max_outline_gap * M_PI / 180) c.rejected = "rim covered", ++partly_covered;
-      // The centroid is the more precise of the two on a clean disc; where
-      // they disagree, something next to the tip pulls the centroid.
-      else if (std::hypot(cu - tip.u, cv - tip.v) > o.circle_switch) tip.u = cu, tip.v = cv;
+      Outline outline;
+      if (!CircleCentre(grey, background, box, level, o.contrast_threshold / 4.0, &outline)) {
+        c.rejected = "no outline";
+      } else if (outline.gap > o.max_outline_gap * M_PI / 180) {
+        c.rejected = "rim covered", ++partly_covered;
+      } else {
+        // Where something touches the rim (the pointer behind the tip, a link,
+        // a bright neighbour) the disc is fitted to the rest of the tip. On a
+        // clean disc the centroid is the more precise; where it disagrees
+        // with the circle's centre, something next to the tip pulls it, and
+        // the circle's centre is taken.
+        if (!outline.touched.empty()) {
+          if (!DiscFit(grey, background, region, box, peak_grey, outline, &tip.u, &tip.v))
+            tip.u = outline.u, tip.v = outline.v;
+        } else if (std::hypot(outline.u - tip.u, outline.v - tip.v) > o.circle_switch) {
+          tip.u = outline.u, tip.v = outline.v;
+        }
+      }
     }
     if (!c.rejected) {
       double peak = 0;

@@ -28,7 +28,7 @@ constexpr int kFrames = 30;                  // 3 s
 constexpr double kStillBegin = 1.0, kStillEnd = 2.0;  // the arm is settled
 const cv::Point2d kTip(40.3, 30.6);
 
-enum class Shape { kBrightDisc, kRedDisc, kBar, kDiscBesideBrightBar, kDiscRimCovered };
+enum class Shape { kBrightDisc, kRedDisc, kBar, kDiscBesideBrightBar, kDiscRimCovered, kDiscOnAPointer };
 
 class Synthetic : public ::testing::Test {
  protected:
@@ -45,13 +45,15 @@ class Synthetic : public ::testing::Test {
   // sweeps across; while it is settled, the tip.
   cv::Mat Render(double t, Shape shape) const {
     cv::Mat bg(kH, kW, CV_8UC3);
-    std::mt19937 rng(7);
-    cv::randu(bg, cv::Scalar::all(60), cv::Scalar::all(140));
+    cv::RNG rng(7);  // the same texture in every frame (cv::randu would draw a new one)
+    rng.fill(bg, cv::RNG::UNIFORM, cv::Scalar::all(60), cv::Scalar::all(140));
     cv::GaussianBlur(bg, bg, cv::Size(5, 5), 1.5);
     cv::Mat frame = bg.clone();
     if (t >= kStillBegin && t <= kStillEnd) {
       if (shape == Shape::kDiscBesideBrightBar)  // a lit link just behind the tip, touching it
         cv::rectangle(frame, cv::Rect(static_cast<int>(kTip.x + 2.5), 10, 12, 50), cv::Scalar::all(190), cv::FILLED);
+      if (shape == Shape::kDiscOnAPointer)  // a dark pointer, 2 px thick, from behind the tip's centre to the right
+        cv::line(frame, cv::Point(40, 31), cv::Point(kW - 1, 31), cv::Scalar::all(25), 2, cv::LINE_8);
       if (shape != Shape::kBar) {
         // An exact disc of radius 3 px: each pixel's coverage measured on a
         // 16×16 grid (OpenCV's LINE_AA circles are not exact enough here).
@@ -188,7 +190,7 @@ TEST_F(Synthetic, EveryBackgroundMethodFindsTheTip) {
 }
 
 // A bright surface touching the tip pulls the intensity centroid towards it;
-// the circle fitted to the tip's outline much less.
+// the disc fitted to the rest of the tip not.
 TEST_F(Synthetic, CircleRefinementResistsABrightNeighbour) {
   const RecordingFiles files = Make(Shape::kDiscBesideBrightBar);
   Options centroid;
@@ -200,9 +202,29 @@ TEST_F(Synthetic, CircleRefinementResistsABrightNeighbour) {
   EXPECT_GT(bias, 0.5);  // the case the circle is for
   const TrackResult circle = TrackOk(files, Options());
   ASSERT_EQ(circle.samples.size(), 1u);
-  std::printf(", circle by %.3f px\n", circle.samples[0].sample.u_left - kTip.x);
-  // The outline on the bright side sits a little further out (measured 0.16 px).
-  ExpectTipAt(circle, kTip, 0.2);
+  std::printf(", disc fit by %.3f px\n", circle.samples[0].sample.u_left - kTip.x);
+  // Measured 0.003 px (the circle through the outline alone: 0.16 px).
+  ExpectTipAt(circle, kTip, 0.05);
+}
+
+// The pointer that carries the tip, behind it: its dark stem touches the rim
+// on one side, and the rim's pixels there blend with it instead of the
+// background, so the intensity centroid moves away from it. The tip's disc
+// is fitted to the pixels' shares of it elsewhere.
+TEST_F(Synthetic, APointerBehindTheTipDoesNotPushItsCentre) {
+  const RecordingFiles files = Make(Shape::kDiscOnAPointer);
+  Options centroid;
+  centroid.refine = Refine::kCentroid;
+  const TrackResult pushed = TrackOk(files, centroid);
+  ASSERT_EQ(pushed.samples.size(), 1u);
+  const double bias = pushed.samples[0].sample.u_left - kTip.x;
+  const TrackResult circle = TrackOk(files, Options());
+  ASSERT_EQ(circle.samples.size(), 1u);
+  const double left = circle.samples[0].sample.u_left - kTip.x;
+  std::printf("tip on a dark pointer: centroid off by %.3f px, disc fit by %.3f px\n", bias, left);
+  EXPECT_LT(bias, -0.015);  // away from the pointer (measured −0.024 px): what the disc fit removes
+  EXPECT_LT(std::abs(left), std::abs(bias) / 3);  // measured −0.005 px
+  ExpectTipAt(circle, kTip, 0.02);
 }
 
 // Part of the rim covered: the tip is rejected, not estimated from the rest.
