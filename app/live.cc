@@ -188,17 +188,25 @@ Outcome Live(const LiveArgs& args, const Console& console) {
 
   // --watch: the model to test new samples against.
   const bool watching = !args.watch.empty();
-  model::Rig watched;
+  // The config's rig (its joint limits, cameras' sizes) with the result's
+  // values and free set: a result holds no limits.
+  model::Rig watched = e.rig;
   config::ResultExtras extras;
   if (watching) {
     config::InputError load_error;
-    if (!config::LoadResultRig(args.watch, &watched, &load_error, nullptr, &extras))
+    model::Rig result;
+    if (!config::LoadResultRig(args.watch, &result, &load_error, nullptr, &extras))
       return Outcome::BadInput(load_error.Format());
     if (!extras.usable || extras.covariance.rows() == 0 || !std::isfinite(extras.image_sigma))
       return Outcome::BadInput(args.watch + ": --watch needs a usable result with its covariance and image_sigma "
                                             "(what calibrate, run and live write).");
-    if (watched.params.size() != e.rig.params.size())
-      return Outcome::BadInput(args.watch + ": this result is of another rig than " + e.path + ".");
+    bool same = result.params.size() == e.rig.params.size();
+    for (int i = 0; same && i < result.params.size(); ++i) same = result.params[i].name == e.rig.params[i].name;
+    if (!same) return Outcome::BadInput(args.watch + ": this result is of another rig than " + e.path + ".");
+    for (int i = 0; i < result.params.size(); ++i) {
+      watched.params[i].value = result.params[i].value;
+      watched.params[i].free = result.params[i].free;
+    }
   }
 
   const StopScope catch_interrupt;
@@ -284,7 +292,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   solver::CalibrationOptions calibration = e.calibration;
   calibration.reject_outliers = false;
   model::Rig start = e.rig;
-  int configurations = 0, refused = 0, new_samples = 0;
+  int configurations = 0, refused = 0, refused_in_a_row = 0, new_samples = 0;
+  constexpr int kMaxRefusedInARow = 20;
   const int n = e.rig.params.NumFree();
   const int rows = layout.left.dimensions + layout.right.dimensions;
 
@@ -471,8 +480,14 @@ Outcome Live(const LiveArgs& args, const Console& console) {
                  "; that configuration is skipped");
       planner.Exclude(c);
       run_left = 0;  // the next run starts afresh
+      if (++refused_in_a_row == kMaxRefusedInARow) {
+        stop_reason = "the robot refused or did not reach " + std::to_string(kMaxRefusedInARow) +
+                      " moves in a row (are the rig's joint limits the robot's?)";
+        break;
+      }
       continue;
     }
+    refused_in_a_row = 0;
     planner.AddCandidate(c);
     ++configurations;
     --run_left;

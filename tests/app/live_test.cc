@@ -11,6 +11,8 @@
 #include <regex>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "robot/client.h"
 #include "robot/sim_robot.h"
 #include "config/experiment.h"
@@ -63,6 +65,30 @@ sim_robot:
   return c;
 }
 
+// The config with a truth that differs from the nominal rig only in the free
+// parameters: the model then fits to the tracker's noise (a few hundredths of
+// a pixel), not to the errors of the parameters it holds fixed.
+std::string ExactlyModelled(std::string config) {
+  const std::string probe = (fs::temp_directory_path() / ("autocal_probe_" + std::to_string(::getpid()) + ".yaml")).string();
+  std::ofstream(probe) << config;
+  autocal::config::Experiment e;
+  autocal::config::InputError error;
+  if (!autocal::config::LoadExperiment(probe, &e, &error)) throw std::runtime_error(error.Format());
+  fs::remove(probe);
+  std::string out;
+  std::stringstream in(config);
+  const std::regex truth_line(R"(^      ((arm|head|left|right)\.[a-z0-9_]+(\.[a-z_]+)?): .*$)");
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, truth_line)) {
+      const int p = e.rig.params.Find(m[1].str());
+      if (p >= 0 && !e.rig.params[p].free) continue;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
 class Live : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -77,7 +103,7 @@ class Live : public ::testing::Test {
   }
   // Starts the simulated robot of `config` and returns the arguments that
   // point `autocal live` at it.
-  std::string Start(const std::string& config) {
+  std::string Start(const std::string& config, const std::string& out = "out") {
     const std::string path = (dir_ / "live.yaml").string();
     std::ofstream(path) << config;
     autocal::config::Experiment e;
@@ -89,7 +115,7 @@ class Live : public ::testing::Test {
     EXPECT_TRUE(robot_->Start(0, &why)) << why;
     const std::string cams = "http://127.0.0.1:" + std::to_string(robot_->camera_port());
     return "'" + path + "' --robot tcp://127.0.0.1:" + std::to_string(robot_->port()) + " --left " + cams +
-           "/left.mjpg --right " + cams + "/right.mjpg --out '" + (dir_ / "out").string() + "'";
+           "/left.mjpg --right " + cams + "/right.mjpg --out '" + (dir_ / out).string() + "'";
   }
   Outcome RunLive(const std::string& args) {
     return autocal::testing::RunCommand("timeout 300 '" + std::string(AUTOCAL_BINARY) + "' live " + args);
@@ -168,6 +194,32 @@ TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
   EXPECT_NE(again.output.find("resuming from the " + std::to_string(before) + " samples"), std::string::npos)
       << again.output;
   EXPECT_GE(SampleRows(), before);
+}
+
+// --watch against a calibration of the same rig, on a robot whose left
+// camera's pan offset moves by 0.3° five seconds into its run: the drift is
+// raised, put down to that camera's pan link (head.2), and the samples after it
+// recalibrate the rig to the moved offset.
+TEST_F(Live, WatchingNamesABumpedCameraAndRecalibrates) {
+  const Outcome first = RunLive(Start(ExactlyModelled(SmallConfig(""))));
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const fs::path watched = dir_ / "watched.yaml";
+  fs::copy_file(dir_ / "out" / "result.yaml", watched);
+  constexpr double kBump = 0.3 * M_PI / 180;
+  std::string config = SmallConfig("  faults:\n    - {kind: bump, parameter: head.2.theta_off, delta: " +
+                                   std::to_string(kBump) + ", at: 5}\n");
+  config.replace(config.find("  stop: {"), 0, "  watch: {explain_samples: 2, recalibrate_after: 6}\n");
+  const Outcome o = RunLive(Start(ExactlyModelled(config), "watch") + " --watch '" + watched.string() + "' --max-configurations 16");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("live: DRIFT at"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("the drift is best explained by head.2"), std::string::npos) << o.output;
+  ASSERT_NE(o.output.find("live: recalibrated on the 6 samples after the drift"), std::string::npos) << o.output;
+  // The new result has the moved offset back within 3 std.
+  const YAML::Node before = YAML::LoadFile(watched.string())["parameters"]["head.2.theta_off"];
+  const YAML::Node after = YAML::LoadFile((dir_ / "watch" / "result.yaml").string())["parameters"]["head.2.theta_off"];
+  const double moved = after["value"].as<double>() - before["value"].as<double>();
+  const double std_dev = std::hypot(after["std"].as<double>(), before["std"].as<double>());
+  EXPECT_LT(std::abs(moved - kBump), 3 * std_dev) << "moved " << moved << " for a bump of " << kBump;
 }
 
 }  // namespace
