@@ -286,7 +286,11 @@ Outcome Live(const LiveArgs& args, const Console& console) {
                                                      live.watch.alarm_probability);
   model::Rig watched_now = watched;
   std::vector<model::Sample> since_alarm;
-  int epoch = 0, alarms = 0, undisturbed = 0;
+  solver::DriftDetector detector;
+  model::Sample suspect;
+  double suspect_chi2 = 0;
+  bool explained = false;
+  int epoch = 0, alarms = 0, outliers = 0, undisturbed = 0;
   const int recalibrate_after = live.watch.recalibrate_after > 0 ? live.watch.recalibrate_after : e.plan.count;
 
   solver::CalibrationOptions calibration = e.calibration;
@@ -320,16 +324,33 @@ Outcome Live(const LiveArgs& args, const Console& console) {
       line << "live: sample " << state.samples.size() << " (" << configurations << " configurations visited)";
       if (watching) {
         const solver::DriftTest test = monitor->Check(t.sample);
-        if (!since_alarm.empty() || test.alarm) {
-          if (since_alarm.empty()) {
-            ++alarms;
-            hooks.Note("live: DRIFT at " + Num(elapsed(), 4) + " s: sample " + std::to_string(state.samples.size()) +
-                       " has χ² " + Num(test.chi2, 4) + " against the model's " + Num(test.threshold, 3) +
-                       " (p < " + Num(live.watch.alarm_probability, 2) + ")");
-            ++epoch;
+        const int index = static_cast<int>(state.samples.size());
+        if (since_alarm.empty()) {
+          switch (detector.Observe(test)) {
+            case solver::DriftDetector::Verdict::kWithin: ++undisturbed; break;
+            case solver::DriftDetector::Verdict::kSuspect: suspect = t.sample; break;
+            case solver::DriftDetector::Verdict::kOutlier:
+              ++undisturbed, ++outliers;
+              hooks.Note("live: sample " + std::to_string(index - 1) +
+                         " was an outlier: the sample after it is within the model's noise again");
+              break;
+            case solver::DriftDetector::Verdict::kDrift:
+              ++alarms;
+              hooks.Note("live: DRIFT at " + Num(elapsed(), 4) + " s: samples " + std::to_string(index - 1) + " and " +
+                         std::to_string(index) + " are beyond the model's noise (χ² " + Num(suspect_chi2, 4) +
+                         " and " + Num(test.chi2, 4) + " against " + Num(test.threshold, 3) + ", p < " +
+                         Num(live.watch.alarm_probability, 2) + " each)");
+              ++epoch;
+              since_alarm = {suspect, t.sample};
+              break;
           }
+          suspect_chi2 = test.chi2;
+        } else {
           since_alarm.push_back(t.sample);
-          if (static_cast<int>(since_alarm.size()) == live.watch.explain_samples) {
+        }
+        if (!since_alarm.empty()) {
+          if (!explained && static_cast<int>(since_alarm.size()) >= live.watch.explain_samples) {
+            explained = true;
             const solver::DriftExplanation x = monitor->Explain(since_alarm);
             std::ostringstream m;
             m << "live: the drift is best explained by " << x.group << " (";
@@ -351,13 +372,13 @@ Outcome Live(const LiveArgs& args, const Console& console) {
               monitor = std::make_unique<solver::DriftMonitor>(r.rig, r.covariance, r.image_sigma,
                                                                live.watch.alarm_probability);
               since_alarm.clear();
+              explained = false;
+              detector.Reset();
               planner.Reset();
             } else {
               hooks.Note("live: recalibration after the drift is not usable yet (" + r.message + "); continuing");
             }
           }
-        } else {
-          ++undisturbed;
         }
         line << ": χ² " << Num(test.chi2, 3) << (test.alarm ? " ALARM" : "");
         hooks.Note(line.str());
@@ -512,7 +533,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
                            samples_path + ", and `autocal live` again resumes from them.");
   if (watching) {
     hooks.Note("live: watched " + std::to_string(new_samples) + " samples: " + std::to_string(alarms) +
-               " drift alarm(s), " + std::to_string(undisturbed) + " samples within the model's noise");
+               " drift(s), " + std::to_string(outliers) + " lone outlier(s), " + std::to_string(undisturbed) +
+               " samples within the model's noise");
     return Outcome::Ok();
   }
   if (state.samples.empty()) return Outcome::Failed("no configuration gave a sample; the tracker says:\n" + tracking);

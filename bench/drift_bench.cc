@@ -2,10 +2,12 @@
 // level, over many trials: the default rig calibrated from 60 planned
 // configurations at σ = 0.05 px, then a stream of new configurations drawn
 // from the planner's candidates.
-//   false alarms  alarms in 200 undisturbed configurations per trial;
-//   delay         configurations until the first alarm after a bump of 0.3°
-//                 in the left camera's pan offset or of 1 mm in a link length;
-//   named         how often the 3 samples after the alarm name the right group;
+//   false alarms  drifts (two alarms in a row, solver::DriftDetector) in 200
+//                 undisturbed configurations per trial, and lone alarms;
+//   delay         configurations until the drift is known (its second alarm)
+//                 after a bump of 0.3° in the left camera's pan offset or of
+//                 1 mm in a link length;
+//   named         how often the 3 samples from the drift on name the right group;
 //   recalibrated  after 60 samples following the bump, calibrated from the old
 //                 estimate: the largest |estimate − new truth| over the
 //                 parameters, in their std (≤ 3 expected).
@@ -41,7 +43,7 @@ int main(int argc, char** argv) {
   };
   const Bump bumps[] = {{"head.2.theta_off", 0.3 * M_PI / 180, "head.2", "left pan offset +0.3°"},
                         {"arm.4.s", 0.001, "arm.4", "link length arm.4.s +1 mm"}};
-  int false_alarms = 0, undisturbed = 0;
+  int false_alarms = 0, lone_alarms = 0, undisturbed = 0;
   std::vector<std::vector<int>> delays(2);
   int named[2] = {0, 0}, usable[2] = {0, 0}, within3[2] = {0, 0};
   double worst_z[2] = {0, 0};
@@ -51,20 +53,26 @@ int main(int argc, char** argv) {
     const solver::CalibrationResult c = solver::Calibrate(e.rig, samples, e.calibration);
     if (!c.IsSolutionUsable()) continue;
     const solver::DriftMonitor monitor(c.rig, c.covariance, c.image_sigma, e.live.watch.alarm_probability);
+    solver::DriftDetector quiet;
     for (const model::Sample& s : sim::VisibleSamples(
              sim::SimulateSamples(truth, planner.RandomDesign(200, 1000u + t).configurations, {kSigma, 2000u + t}))) {
       ++undisturbed;
-      false_alarms += monitor.Check(s).alarm;
+      const solver::DriftDetector::Verdict v = quiet.Observe(monitor.Check(s));
+      false_alarms += v == solver::DriftDetector::Verdict::kDrift;
+      lone_alarms += v == solver::DriftDetector::Verdict::kSuspect;
     }
     for (int b = 0; b < 2; ++b) {
       model::Rig bumped = truth;
       bumped.params[bumped.params.Find(bumps[b].parameter)].value += bumps[b].delta;
       const auto after = sim::VisibleSamples(
           sim::SimulateSamples(bumped, planner.RandomDesign(80, 3000u + t).configurations, {kSigma, 4000u + t}));
+      // The drift begins at the first of two alarms in a row; it is known at
+      // the second.
       int first = -1;
+      solver::DriftDetector detector;
       for (int i = 0; i < static_cast<int>(after.size()) && first < 0; ++i)
-        if (monitor.Check(after[i]).alarm) first = i;
-      delays[b].push_back(first < 0 ? 999 : first + 1);
+        if (detector.Observe(monitor.Check(after[i])) == solver::DriftDetector::Verdict::kDrift) first = i - 1;
+      delays[b].push_back(first < 0 ? 999 : first + 2);
       if (first < 0 || first + 3 > static_cast<int>(after.size())) continue;
       const std::string group = monitor.Explain({after.begin() + first, after.begin() + first + 3}).group;
       if (group == bumps[b].group) ++named[b];
@@ -82,7 +90,8 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("%d trials; alarm probability %.0e per sample\n", trials, e.live.watch.alarm_probability);
-  std::printf("false alarms: %d in %d undisturbed configurations\n", false_alarms, undisturbed);
+  std::printf("false alarms: %d drifts in %d undisturbed configurations (%d lone alarms, taken for outliers)\n",
+              false_alarms, undisturbed, lone_alarms);
   for (int b = 0; b < 2; ++b) {
     std::vector<int> d = delays[b];
     std::sort(d.begin(), d.end());

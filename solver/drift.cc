@@ -113,4 +113,11 @@ DriftExplanation DriftMonitor::Explain(const std::vector<model::Sample>& samples
   return best;
 }
 
+DriftDetector::Verdict DriftDetector::Observe(const DriftTest& test) {
+  const bool was_suspect = suspect_;
+  suspect_ = test.alarm && !was_suspect;
+  if (test.alarm) return was_suspect ? Verdict::kDrift : Verdict::kSuspect;
+  return was_suspect ? Verdict::kOutlier : Verdict::kWithin;
+}
+
 }  // namespace autocal::solver

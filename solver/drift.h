@@ -6,7 +6,9 @@
 // residual's Jacobian over the free parameters, Σ their covariance), so
 // χ² = rᵀS⁻¹r follows a χ² distribution with as many degrees of freedom as r
 // has rows. A sample beyond the (1 − alarm_probability) quantile raises an
-// alarm. The samples after an alarm name the parameter group (a link of the
+// alarm; a drift is an alarm the next sample confirms (DriftDetector), since
+// one sample beyond the noise may be a glitch of the tracker. The samples from
+// a drift on name the parameter group (a link of the
 // arm or the head, or a camera's intrinsics) whose change explains them best:
 // each group's least-squares shift, scored by the Bayesian information
 // criterion so that a larger group must earn its parameters.
@@ -59,6 +61,24 @@ class DriftMonitor {
   double sigma_;
   double alarm_probability_;
   std::vector<int> free_, column_of_;
+};
+
+// A drift is a change that stays: an alarm is a drift when the next sample
+// alarms too, and an outlier when it does not. Fed every sample's test in
+// order.
+class DriftDetector {
+ public:
+  enum class Verdict {
+    kWithin,   // within the model's noise
+    kSuspect,  // an alarm: the next sample decides
+    kOutlier,  // within the noise, and the suspect before it was an outlier
+    kDrift,    // an alarm after an alarm: the drift began at the suspect
+  };
+  Verdict Observe(const DriftTest& test);
+  void Reset() { suspect_ = false; }
+
+ private:
+  bool suspect_ = false;
 };
 
 }  // namespace autocal::solver

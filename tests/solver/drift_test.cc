@@ -70,10 +70,11 @@ void ExpectBumpFound(const std::string& parameter, double delta, const std::stri
   model::Rig bumped = s.truth;
   bumped.params[bumped.params.Find(parameter)].value += delta;
   const std::vector<model::Sample> after = Stream(s, bumped, 80, 21);
-  int first = -1;
-  for (int i = 0; i < 5 && first < 0; ++i)
-    if (monitor.Check(after[i]).alarm) first = i;
-  EXPECT_GE(first, 0) << parameter << " +" << delta << " not found within 5 configurations";
+  int known = -1;  // the drift is known at its second alarm in a row
+  DriftDetector detector;
+  for (int i = 0; i < 5 && known < 0; ++i)
+    if (detector.Observe(monitor.Check(after[i])) == DriftDetector::Verdict::kDrift) known = i;
+  EXPECT_GE(known, 0) << parameter << " +" << delta << " not found within 5 configurations";
   const DriftExplanation x = monitor.Explain({after.begin(), after.begin() + 3});
   EXPECT_EQ(x.group, group) << parameter;
   // Recalibrated on the 60 samples after the bump, from the old estimate.
@@ -87,6 +88,28 @@ void ExpectBumpFound(const std::string& parameter, double delta, const std::stri
 TEST(Drift, APanOffsetOfAThirdOfADegreeIsFoundAndNamed) { ExpectBumpFound("head.2.theta_off", 0.3 * M_PI / 180, "head.2"); }
 
 TEST(Drift, AMillimetreInALinkLengthIsFoundAndNamed) { ExpectBumpFound("arm.4.s", 0.001, "arm.4"); }
+
+// One sample beyond the noise is an outlier (a glitch of the tracker); two in
+// a row are a drift, which begins at the first.
+TEST(DriftDetector, ALoneAlarmIsAnOutlierAndTwoInARowADrift) {
+  using V = DriftDetector::Verdict;
+  auto test = [](bool alarm) {
+    DriftTest t;
+    t.alarm = alarm;
+    t.evaluated = true;
+    return t;
+  };
+  DriftDetector d;
+  EXPECT_EQ(d.Observe(test(false)), V::kWithin);
+  EXPECT_EQ(d.Observe(test(true)), V::kSuspect);
+  EXPECT_EQ(d.Observe(test(false)), V::kOutlier);
+  EXPECT_EQ(d.Observe(test(false)), V::kWithin);
+  EXPECT_EQ(d.Observe(test(true)), V::kSuspect);
+  EXPECT_EQ(d.Observe(test(true)), V::kDrift);
+  EXPECT_EQ(d.Observe(test(true)), V::kSuspect);  // a new pair is needed for the next drift
+  d.Reset();
+  EXPECT_EQ(d.Observe(test(false)), V::kWithin);
+}
 
 }  // namespace
 }  // namespace autocal::solver
