@@ -358,6 +358,9 @@ Outcome Live(const LiveArgs& args, const Console& console) {
               m << (k ? ", " : "") << x.parameters[k] << " " << std::showpos << Num(x.shift[k], 3) << std::noshowpos;
             m << "; χ² " << Num(x.chi2_before, 4) << " → " << Num(x.chi2_after, 4) << ", " << Num(x.size, 3)
               << " std)";
+            if (!x.runner_up.empty())
+              m << (x.runner_up_margin < 10 ? "; nearly as well by " : "; next best ") << x.runner_up << " (by "
+                << Num(x.runner_up_margin, 3) << " in the information criterion)";
             hooks.Note(m.str());
           }
           if (static_cast<int>(since_alarm.size()) >= recalibrate_after) {

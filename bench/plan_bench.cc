@@ -7,7 +7,8 @@
 // candidates (same limits, same visibility test), everything is evaluated on
 // the TRUE rig at σ = 0.05 px per image coordinate:
 //   seen      configurations the true rig sees (in front, in both images);
-//   std       the Cramér–Rao std of every free parameter (σ²(JᵀJ)⁻¹ at the truth);
+//   std       the Cramér–Rao std of every free parameter (σ²(JᵀJ)⁻¹ at the truth),
+//             printed after each table as planned over random per parameter;
 //   board     the worst ratio of the left camera's intrinsic std (f, aspect,
 //             u_off, v_off, k1, k2) to a 9×6 checkerboard's in 20 views, same
 //             camera and σ; the board's std is the empirical std of OpenCV's
@@ -117,6 +118,7 @@ struct Row {
   double tip_sigma_mm = 0, heldout_mm = 0, true_mm = 0;
   double mc_lo = 0, mc_hi = 0, mc_bias = 0;
   bool mc = false;
+  std::vector<double> std_dev;  // the Cramér–Rao std of every free parameter
 };
 
 double Median(std::vector<double> v) {
@@ -136,6 +138,7 @@ Row Evaluate(const std::string& name, const config::Experiment& e, const std::ve
   row.seen = static_cast<int>(seen.size());
   const Eigen::MatrixXd cov = bench::CramerRaoCovariance(truth, configs, kSigma);
   const std::vector<int> free = truth.params.FreeIndices();
+  for (int c = 0; c < static_cast<int>(free.size()); ++c) row.std_dev.push_back(std::sqrt(cov(c, c)));
   // The worst intrinsic ratio to the board.
   for (int i = 0; i < 6; ++i) {
     const int index = truth.params.Find(std::string("left.") + kIntrinsics[i]);
@@ -227,14 +230,32 @@ int main(int argc, char** argv) {
     }
     const std::vector<Eigen::VectorXd> workspace = pool.RandomDesign(500, 101).configurations;
     const std::vector<Eigen::VectorXd> heldout = pool.RandomDesign(200, 102).configurations;
+    std::vector<std::string> per_parameter;
     for (int n : {30, 60, 100, 200}) {
       options.count = n;
       plan::Planner planner(e.rig, options);
       const plan::Plan random = planner.RandomDesign(n, 5);
       const plan::Plan planned = planner.Batch();
+      std::vector<double> random_std;
       for (const auto& [label, plan] : {std::pair<const char*, const plan::Plan*>{"random", &random},
                                         {"planned", &planned}}) {
         const Row r = Evaluate(label, e, plan->configurations, board, workspace, heldout, draws);
+        if (random_std.empty()) {
+          random_std = r.std_dev;
+        } else {
+          // Every free parameter's std, planned over random.
+          std::vector<double> ratio;
+          for (size_t c = 0; c < r.std_dev.size(); ++c) ratio.push_back(r.std_dev[c] / random_std[c]);
+          const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
+          char line[200];
+          std::snprintf(line, sizeof line,
+                        "- N = %d: every free parameter's std, planned over random: median %.2f, %.2f–%.2f, "
+                        "smaller for %d of %zu",
+                        n, Median(ratio), *lo, *hi,
+                        static_cast<int>(std::count_if(ratio.begin(), ratio.end(), [](double x) { return x < 1; })),
+                        ratio.size());
+          per_parameter.push_back(line);
+        }
         std::printf("| %s | %d | %d | %.2f (%s) | %.3g | %.3g | %.3g |", r.design.c_str(), r.n, r.seen, r.board_ratio,
                     r.board_worst.c_str(), r.tip_sigma_mm, r.heldout_mm, r.true_mm);
         if (r.mc) std::printf(" %.2f–%.2f | %.2f |\n", r.mc_lo, r.mc_hi, r.mc_bias);
@@ -242,6 +263,8 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
     }
+    std::printf("\n");
+    for (const std::string& line : per_parameter) std::printf("%s\n", line.c_str());
     std::printf("\n");
   }
   // Planning time for the budget.

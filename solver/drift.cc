@@ -80,7 +80,8 @@ DriftExplanation DriftMonitor::Explain(const std::vector<model::Sample>& samples
   for (size_t i = 0; i < rs.size(); ++i) R.segment(i * k, k) = rs[i], A.middleRows(i * k, k) = Js[i];
   DriftExplanation best;
   best.chi2_before = R.squaredNorm();
-  double best_score = std::numeric_limits<double>::infinity();
+  double best_score = std::numeric_limits<double>::infinity(), second_score = best_score;
+  std::string second;
   // Groups: each link of the arm and of the head, each camera's intrinsics.
   std::map<std::string, std::vector<int>> groups;
   for (int c = 0; c < n; ++c) {
@@ -98,7 +99,12 @@ DriftExplanation DriftMonitor::Explain(const std::vector<model::Sample>& samples
     const Eigen::VectorXd delta = Ag.colPivHouseholderQr().solve(R);
     const double after = (R - Ag * delta).squaredNorm();
     const double score = after + std::log(static_cast<double>(rows)) * cols.size();
-    if (score < best_score) {
+    if (score >= best_score) {
+      if (score < second_score) second_score = score, second = group;
+      continue;
+    }
+    {
+      second_score = best_score, second = best.group;
       best_score = score;
       best.group = group;
       best.parameters.clear();
@@ -110,6 +116,8 @@ DriftExplanation DriftMonitor::Explain(const std::vector<model::Sample>& samples
         best.size = std::max(best.size, std::abs(delta[j]) / std::sqrt(covariance_(cols[j], cols[j])));
     }
   }
+  best.runner_up = second;
+  best.runner_up_margin = second.empty() ? 0 : second_score - best_score;
   return best;
 }
 

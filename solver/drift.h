@@ -42,6 +42,11 @@ struct DriftExplanation {
   Eigen::VectorXd shift;                // their least-squares change
   double chi2_before = 0, chi2_after = 0;
   double size = 0;                      // the shift's largest |component|, in its parameter's std
+  // The next best group and how much worse it explains the samples (its
+  // score minus the best's: the difference of the Bayesian information
+  // criterion; below about 10 the samples hardly tell the two apart).
+  std::string runner_up;
+  double runner_up_margin = 0;
 };
 
 class DriftMonitor {
