@@ -27,6 +27,10 @@ inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char
     std::fprintf(stderr, "%s: the bench needs a config with data.simulate.\n", path.c_str());
     return false;
   }
+  // The benches draw samples with Gaussian noise, for which least squares is
+  // the efficient estimator: a config's robust loss (tuned to tracked tips'
+  // heavy tails) is set aside.
+  e->calibration.solver.loss = {};
   // Planned configurations (data.simulate.plan) are planned here, as `run` does.
   auto* sim = std::get_if<config::SimulateSpec>(&e->data);
   if (sim->planned && sim->configurations.empty()) {

@@ -117,6 +117,11 @@ data:
 
 solver:
   residual: image
+  # The tracked tips' errors have heavy tails (a median of 0.015 px, a few
+  # tips next to a dark link 0.1–0.2 px off): a Huber loss at about 1.5 times
+  # the typical σ̂ keeps those from pulling the estimate (docs/TRACKER.md).
+  loss: huber
+  loss_scale: 0.03
 
 validation:
   folds: 5                         # k-fold held-out configurations (docs/CONFIG.md)

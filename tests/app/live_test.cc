@@ -62,6 +62,9 @@ sim_robot:
   head_accel: 20
 )" + faults;
   c = std::regex_replace(c, std::regex("validation:\n  folds: 5"), "validation:\n  folds: 0");
+  // Its residuals are the fixed parameters' errors (about a pixel), not the
+  // tracker's noise that the default's Huber scale is set for: least squares.
+  c = std::regex_replace(c, std::regex("  loss: huber\n  loss_scale: [0-9.]+\n"), "");
   return c;
 }
 

@@ -35,6 +35,7 @@ DriftSetup Calibrated() {
   config::InputError error;
   EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml", &s.e, &error));
   s.truth = s.e.simulation()->truth;
+  s.e.calibration.solver.loss = {};  // Gaussian samples: least squares, not the default's loss for tracked tips
   plan::Options o = s.e.plan;
   o.candidates = 4000;
   s.planner = std::make_unique<plan::Planner>(s.e.rig, o);
