@@ -2,7 +2,7 @@
 # samples/stereo_arm6.yaml (a PUMA 560 in front of a verging stereo head with two
 # distorted 640×480 cameras), small enough to simulate, track, calibrate and
 # validate in well under a minute: `autocal run` with no argument runs it (about
-# 30 s). Its 60 configurations are planned (plan: below) within the PUMA's
+# 40 s). Its 60 configurations are planned (plan: below) within the PUMA's
 # published joint limits, for identifiability and image coverage. `autocal simulate samples/default.yaml --out DIR` only renders it;
 # DIR/recording.yaml is then the config of that recording, as for a real one.
 #
