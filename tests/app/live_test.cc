@@ -135,9 +135,12 @@ class Live : public ::testing::Test {
 };
 
 TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
-  const Outcome o = RunLive(Start(SmallConfig("")));
+  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig(""))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
-  EXPECT_NE(o.output.find("its clock runs 13"), std::string::npos) << o.output;  // the 13 ms offset, estimated
+  // The 13 ms clock offset, estimated from pings (to a few hundredths of a ms).
+  std::smatch offset;
+  ASSERT_TRUE(std::regex_search(o.output, offset, std::regex("its clock runs ([0-9.]+) ms ahead"))) << o.output;
+  EXPECT_NEAR(std::stod(offset[1].str()), 13.0, 0.2) << o.output;
   EXPECT_NE(o.output.find("max_configurations reached after 8 configurations"), std::string::npos) << o.output;
   EXPECT_GE(SampleRows(), 6) << o.output;
   // The status line after each sample, then what run prints.
@@ -149,7 +152,11 @@ TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
     return s;
   }();
   ASSERT_FALSE(m.empty()) << o.output;
-  EXPECT_LT(std::stod(m[1].str()), 3.0) << o.output;
+  std::printf("live loopback: every free parameter within %s std of the truth\n", m[1].str().c_str());
+  // 4 std, not 3: of seven normal errors one passes 3 std in 2 % of runs;
+  // a broken loop (a wrong clock offset, a sample from a moving arm) is off
+  // by tens of std.
+  EXPECT_LT(std::stod(m[1].str()), 4.0) << o.output;
   EXPECT_NE(Slurp(dir_ / "out" / "result.yaml").find("usable: true"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "report.html"));
 }
