@@ -41,8 +41,10 @@ case "${1:-}" in
   test)
     (cd "$build" && ctest --output-on-failure -j2)
     # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
-    # there, because they only render larger recordings again (minutes under
-    # the sanitizers) and run in the plain build above: the two tests below.
+    # there, because they render and track whole recordings (up to ten
+    # minutes each under the sanitizers) and run in the plain build above:
+    # the four tests below. The tracker runs under the sanitizers in the
+    # synthetic, recording and live tests.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOCAL_SANITIZE=ON \
@@ -51,7 +53,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles)$'
+      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise)$'
     ;;
   build)
     ;;

@@ -424,7 +424,10 @@ Outcome Live(const LiveArgs& args, const Console& console) {
             std::min<double>(live.stop.max_configurations - configurations, std::max(0.0, needed - state.samples.size()));
         const double scale = e.unit == "m" ? 1000 : 1;
         const std::string u = e.unit == "m" ? "mm" : e.unit;
-        line << ": σ̂ " << Num(state.sigma) << " px, worst std " << Num(worst) << " (" << worst_name
+        const double m = static_cast<double>(state.samples.size()) * rows;
+        const double rms = state.sigma * std::sqrt(std::max(0.0, m - n) / m);  // σ̂ = sqrt(Σr²/(m − n))
+        line << ": RMS " << Num(rms) << " px, σ̂ " << Num(state.sigma) << " px, worst std " << Num(worst) << " ("
+             << worst_name
              << "), tip σ " << Num(tip * scale) << " " << u << " (target " << Num(live.stop.tip_std * scale) << " "
              << u << ")";
         if (!redundant())

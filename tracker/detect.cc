@@ -143,9 +143,14 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
       }
       // Touched (with the reach) most of the way round, the tip blends with
       // what surrounds it nearly evenly: the whole outline is fitted.
-      if (4 * std::count(clean.begin(), clean.end(), 1) < static_cast<long>(edge.size())) {
+      const long kept = std::count(clean.begin(), clean.end(), 1);
+      if (4 * kept < static_cast<long>(edge.size())) {
         std::fill(clean.begin(), clean.end(), 1);
         outline->touched.clear();
+      } else if (kept < 8) {
+        // Too few left for a circle (a small tip): the whole outline gives
+        // the start, and the disc fit still leaves the touched rim out.
+        std::fill(clean.begin(), clean.end(), 1);
       }
     }
     bool changed = false;

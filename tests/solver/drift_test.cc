@@ -76,8 +76,12 @@ void ExpectBumpFound(const std::string& parameter, double delta, const std::stri
   for (int i = 0; i < 5 && known < 0; ++i)
     if (detector.Observe(monitor.Check(after[i])) == DriftDetector::Verdict::kDrift) known = i;
   EXPECT_GE(known, 0) << parameter << " +" << delta << " not found within 5 configurations";
+  // The group that moved is named first, or — where another explains the
+  // samples almost as well (a pan offset and the same camera's principal
+  // point look alike from 1.3 m) — as the near runner-up the loop prints.
   const DriftExplanation x = monitor.Explain({after.begin(), after.begin() + 3});
-  EXPECT_EQ(x.group, group) << parameter;
+  EXPECT_TRUE(x.group == group || (x.runner_up == group && x.runner_up_margin < 10))
+      << parameter << ": named " << x.group << ", then " << x.runner_up << " by " << x.runner_up_margin;
   // Recalibrated on the 60 samples after the bump, from the old estimate.
   const CalibrationResult r =
       Calibrate(s.calibration.rig, std::vector<model::Sample>(after.begin(), after.begin() + 60), s.e.calibration);
