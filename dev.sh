@@ -44,7 +44,10 @@ case "${1:-}" in
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
     # the four tests below. The tracker runs under the sanitizers in the
-    # synthetic, recording and live tests.
+    # synthetic and recording tests. Also left out: the tests that need the
+    # simulated robot to render its cameras in real time (the live loop's,
+    # and sim-robot's camera outage), which the sanitizers slow below the
+    # frame rate; the protocol, client and socket tests do run there.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOCAL_SANITIZE=ON \
@@ -53,7 +56,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise)$'
+      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*)$'
     ;;
   build)
     ;;
