@@ -94,52 +94,57 @@ float HitSphere(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen:
   return t > 0 ? t : kInf;
 }
 
-bool TipHidden(const ArmBody& body, const Eigen::Vector3d& eye, const std::vector<Ball>& balls) {
-  // Hidden when any nearer surface covers the centre or one of eight points
-  // near the rim of the tip's disc: a partly hidden tip has a biased centroid,
-  // so it counts as hidden.
+// Whether `covered(o, d, front, distance)` holds for one of the rays from the
+// eye to the tip's centre and to eight points at `fraction` of its radius
+// around it, on the disc the eye sees; `front` is where the ray meets the
+// tip's sphere (∞ when it misses), `distance` how far the aimed point is.
+template <typename Covered>
+bool AnyRayToTheDisc(const ArmBody& body, const Eigen::Vector3d& eye, double fraction, const Covered& covered) {
   const Eigen::Vector3d axis = (body.tip - eye).normalized();
   const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
   const Eigen::Vector3f o = eye.cast<float>();
-  Eigen::Vector3f n;
   for (int k = -1; k < 8; ++k) {
     const Eigen::Vector3d target =
         k < 0 ? body.tip
-              : body.tip + 0.9 * body.tip_radius * (std::cos(k * M_PI / 4) * e1 + std::sin(k * M_PI / 4) * e2);
+              : body.tip + fraction * body.tip_radius * (std::cos(k * M_PI / 4) * e1 + std::sin(k * M_PI / 4) * e2);
     const Eigen::Vector3d ray = target - eye;
-    const float distance = static_cast<float>(ray.norm());
     const Eigen::Vector3f d = (ray / ray.norm()).cast<float>();
-    // The sphere's own front surface along this ray is where the tip is seen.
     const float front = HitSphere(o, d, body.tip.cast<float>(), static_cast<float>(body.tip_radius));
+    if (covered(o, d, front, static_cast<float>(ray.norm()))) return true;
+  }
+  return false;
+}
+
+bool TipHidden(const ArmBody& body, const Eigen::Vector3d& eye, const std::vector<Ball>& balls) {
+  // Hidden when any nearer surface covers the centre or one of eight points
+  // near the rim of the tip's disc: a partly hidden tip has a biased centroid,
+  // so it counts as hidden. The sphere's own front surface along a ray is
+  // where the tip is seen.
+  return AnyRayToTheDisc(body, eye, 0.9, [&](const Eigen::Vector3f& o, const Eigen::Vector3f& d, float front,
+                                             float distance) {
     const float limit = std::isfinite(front) ? front : distance;
+    Eigen::Vector3f n;
     for (const Capsule& cap : body.capsules)
       if (!cap.pointer &&
           HitCapsule(o, d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < limit)
         return true;
     for (const Ball& b : balls)
       if (HitSphere(o, d, b.centre.cast<float>(), static_cast<float>(b.radius)) < limit) return true;
-  }
-  return false;
+    return false;
+  });
 }
 
 bool PointerCoversTip(const ArmBody& body, const Eigen::Vector3d& eye, double fraction) {
-  const Eigen::Vector3d axis = (body.tip - eye).normalized();
-  const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
-  const Eigen::Vector3f o = eye.cast<float>();
-  Eigen::Vector3f n;
-  for (int k = -1; k < 8; ++k) {
-    const Eigen::Vector3d target =
-        k < 0 ? body.tip
-              : body.tip + fraction * body.tip_radius * (std::cos(k * M_PI / 4) * e1 + std::sin(k * M_PI / 4) * e2);
-    const Eigen::Vector3f d = (target - eye).normalized().cast<float>();
-    const float front = HitSphere(o, d, body.tip.cast<float>(), static_cast<float>(body.tip_radius));
-    if (!std::isfinite(front)) continue;
+  return AnyRayToTheDisc(body, eye, fraction, [&](const Eigen::Vector3f& o, const Eigen::Vector3f& d, float front,
+                                                  float) {
+    if (!std::isfinite(front)) return false;
+    Eigen::Vector3f n;
     for (const Capsule& cap : body.capsules)
       if (cap.pointer &&
           HitCapsule(o, d, cap.a.cast<float>(), cap.b.cast<float>(), static_cast<float>(cap.radius), &n) < front)
         return true;
-  }
-  return false;
+    return false;
+  });
 }
 
 }  // namespace autocal::model
