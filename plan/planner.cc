@@ -516,6 +516,17 @@ struct Planner::Impl {
     }
     return 0;
   }
+  // The design's criterion, log det and image coverage, into a summary.
+  void Describe(Summary* s) const {
+    s->criterion_value = Score();
+    s->log_det = LogDet();
+    for (int k = 0; k < 2; ++k) {
+      int covered = 0;
+      for (int v : cell_count[k]) covered += v > 0;
+      (k == 0 ? s->cells_left : s->cells_right) = covered;
+    }
+  }
+
   double LogDet() const {
     const Eigen::LLT<Eigen::MatrixXd> llt(M);
     return 2 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
@@ -689,13 +700,7 @@ Plan Planner::Batch() {
   }
   Summary& s = plan.summary;
   s.ok = static_cast<int>(route.size()) == target;
-  s.criterion_value = m.Score();
-  s.log_det = m.LogDet();
-  for (int k = 0; k < 2; ++k) {
-    int covered = 0;
-    for (int v : m.cell_count[k]) covered += v > 0;
-    (k == 0 ? s.cells_left : s.cells_right) = covered;
-  }
+  m.Describe(&s);
   s.travel = JointTravel(plan.configurations);
   std::vector<Eigen::VectorXd> shuffled = plan.configurations;
   std::mt19937_64 rng(m.o.seed + 7);
@@ -767,13 +772,7 @@ Plan Planner::RandomDesign(int count, std::uint64_t seed) {
   Summary& s = plan.summary;
   s.ok = static_cast<int>(order.size()) == count;
   s.drawn = m.drawn, s.visible = NumCandidates();
-  s.criterion_value = m.Score();
-  s.log_det = m.LogDet();
-  for (int k = 0; k < 2; ++k) {
-    int covered = 0;
-    for (int v : m.cell_count[k]) covered += v > 0;
-    (k == 0 ? s.cells_left : s.cells_right) = covered;
-  }
+  m.Describe(&s);
   s.travel = s.random_travel = JointTravel(plan.configurations);
   // Back to the state before.
   m.Reset();
