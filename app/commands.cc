@@ -2,16 +2,19 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include "app/export.h"
+#include "app/initialize.h"
 #include "app/pipeline.h"
 #include "app/report.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
 #include "model/loop.h"
 #include "plan/planner.h"
+#include "robot/urdf.h"
 
 #ifndef AUTOCAL_SAMPLES_DIR
 #define AUTOCAL_SAMPLES_DIR "samples"
@@ -76,18 +79,53 @@ std::pair<double, std::string> WorstAgainstTruth(const solver::CalibrationResult
 
 }  // namespace
 
+namespace {
+
+// The start the solver gets (app/initialize.h), said to the user: the fit of
+// the nominal rig and of the start found from the data, what moved, and a
+// warning when the nominal rig is far from the data.
+config::Experiment WithStart(const config::Experiment& e, const std::vector<model::Sample>& samples,
+                             const Console& console, bool* nominal_far = nullptr) {
+  const Start start = FindStart(e.rig, samples, e.calibration.initialize, e.unit);
+  if (nominal_far) *nominal_far = start.NominalFarFromData();
+  auto fit = [&](double rms, int unprojected) {
+    std::string s = "RMS " + Num(rms, 4) + " " + model::ImageUnit(e.rig.layout);
+    if (unprojected > 0) s += ", " + std::to_string(unprojected) + " samples behind a camera";
+    return s;
+  };
+  std::string text = "start: nominal rig " + fit(start.rms_nominal, start.unprojected_nominal);
+  if (start.initialized) text += " → " + fit(start.rms_start, start.unprojected_start) + " after initialisation";
+  text += "\n";
+  std::istringstream lines(start.note);
+  for (std::string line; std::getline(lines, line);) text += "  " + line + "\n";
+  if (start.NominalFarFromData())
+    text += std::string("warning: the nominal rig is far from the data; check the rig's camera poses, lengths and "
+                        "units") +
+            (e.calibration.initialize == solver::CalibrationOptions::Initialize::kNone
+                 ? " (solver.initialize: auto finds a start from the data)"
+                 : start.initialized ? "; the start found from the data is used" : "") +
+            ".\n";
+  console.Print(text);
+  config::Experiment out = e;
+  out.rig = start.rig;
+  return out;
+}
+
+}  // namespace
+
 Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console& console) {
   const Hooks hooks = console.StageHooks();
   const config::Experiment& e = job.experiment;
   const model::Rig* truth = TruthOf(e);
-  const config::Experiment& work = data.work;
   const std::vector<model::Sample>& samples = data.samples;
-  console.Line("experiment " + e.name + ": " + std::to_string(work.rig.params.NumFree()) + " free parameters, " +
+  console.Line("experiment " + e.name + ": " + std::to_string(data.work.rig.params.NumFree()) + " free parameters, " +
                std::to_string(samples.size()) + " samples (" + data.origin + ")");
+  bool nominal_far = false;
+  const config::Experiment work = WithStart(data.work, samples, console, &nominal_far);
 
   const Staged<NominalCheck> check = CheckIdentifiability(work, Readings(samples), hooks);
   if (check.value.report.evaluated) console.Line("identifiability: " + check.value.report.message);
-  if (check.outcome.exit == Exit::kFailed && check.value.FarFromTheData()) {
+  if (check.outcome.exit == Exit::kFailed && (check.value.FarFromTheData() || nominal_far)) {
     // Measured samples decide: the calibration's own rank test at the
     // estimate refuses a free set the data cannot determine.
     console.Line("note: the nominal rig is too far from the data for its linearisation to judge identifiability; "
@@ -117,7 +155,8 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   if (r.IsSolutionUsable())
     report.identifiability = solver::AnalyzeIdentifiability(r.rig, samples, work.calibration.residual,
                                                             work.identifiability);
-  const Staged<solver::ValidationResult> validation = ValidateCalibration(work, r, samples, hooks);
+  const Staged<solver::ValidationResult> validation = ValidateCalibration(work, r, samples, hooks, data.file);
+  if (validation.outcome.exit == Exit::kBadInput) return validation.outcome;
   report.validation = validation.value;
   if (Outcome o = Publish(job, &report, hooks); !o.ok()) return o;
 
@@ -143,7 +182,7 @@ Outcome Run(const RunArgs& args, const Console& console) {
   job_args.default_out_dir = true;
   job_args.fresh = args.fresh;
   if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
-  const Staged<SampleSet> data = AcquireSamples(job, "", console.StageHooks());
+  const Staged<SampleSet> data = AcquireSamples(job, args.samples, console.StageHooks());
   if (!data.outcome.ok()) return data.outcome;
   return CalibrateAndReport(job, data.value, console);
 }
@@ -154,7 +193,7 @@ Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
   const Hooks hooks = console.StageHooks();
   const Staged<SampleSet> data = AcquireSamples(job, args.samples, hooks);
   if (!data.outcome.ok()) return data.outcome;
-  const config::Experiment& e = job.experiment;
+  const config::Experiment e = WithStart(job.experiment, data.value.samples, console);
   const Staged<solver::CalibrationResult> cal = CalibrateSamples(e, data.value.samples);
   if (cal.value.status == solver::Status::kInvalidInput) return cal.outcome;
   console.Print(FormatTable(e.rig, cal.value, nullptr) + solver::BriefReport(cal.value, e.unit));
@@ -170,6 +209,15 @@ Outcome Simulate(const SimulateArgs& args, const Console& console) {
   if (!e.simulation())
     return Outcome::BadInput(args.config +
                              ": simulate needs a data.simulate section (true values, configurations, noise).");
+  if (!args.configurations.empty()) {
+    std::vector<model::Sample> rows;
+    config::InputError error;
+    if (!config::ReadSamplesCsv(args.configurations, e.rig.layout, &rows, &error, /*readings_only=*/true))
+      return Outcome::BadInput(error.Format());
+    auto& spec = std::get<config::SimulateSpec>(job.experiment.data);
+    spec.configurations = Readings(rows);
+    spec.planned = false;
+  }
   const Hooks hooks = console.StageHooks();
   if (!args.samples_only) return RenderRecording(e, args.out, args.force, hooks);
   const Staged<SampleSet> data = AcquireSamples(job, "", hooks);
@@ -181,10 +229,32 @@ Outcome Simulate(const SimulateArgs& args, const Console& console) {
   return Outcome::Ok();
 }
 
+// The rig `predict` uses: a result's, or a config's nominal (or true) rig.
+Outcome PredictionRig(const PredictArgs& args, model::Rig* rig) {
+  config::InputError error;
+  bool is_result = false;
+  {
+    std::ifstream in(args.result);
+    for (std::string line; in && std::getline(in, line);)
+      if (line.rfind("autocal_result:", 0) == 0) is_result = true;
+  }
+  if (is_result) {
+    if (args.truth) return Outcome::BadInput("--truth is for a config with data.simulate, not a result.");
+    if (!config::LoadResultRig(args.result, rig, &error)) return Outcome::BadInput(error.Format());
+    return Outcome::Ok();
+  }
+  config::Experiment e;
+  if (!config::LoadExperiment(args.result, &e, &error)) return Outcome::BadInput(error.Format());
+  if (args.truth && !e.simulation())
+    return Outcome::BadInput(args.result + " has no data.simulate, so no truth to predict with; drop --truth.");
+  *rig = args.truth ? e.simulation()->truth : e.rig;
+  return Outcome::Ok();
+}
+
 Outcome Predict(const PredictArgs& args, const Console& console) {
   model::Rig rig;
   config::InputError error;
-  if (!config::LoadResultRig(args.result, &rig, &error)) return Outcome::BadInput(error.Format());
+  if (Outcome o = PredictionRig(args, &rig); !o.ok()) return o;
   // Only the readings are needed; image columns, if present, are ignored.
   std::vector<model::Sample> rows;
   if (!config::ReadSamplesCsv(args.samples, rig.layout, &rows, &error, /*readings_only=*/true))
@@ -196,7 +266,7 @@ Outcome Predict(const PredictArgs& args, const Console& console) {
   for (const auto& n : config::ReadingNames(rig.layout)) out << n << ",";
   out << "u_left,v_left,u_right,v_right,tip_x,tip_y,tip_z,in_front_left,in_front_right\n";
   for (const model::Sample& s : rows) {
-    const model::Prediction p = loop.Predict(values.data(), s.readings);
+    const model::Prediction p = loop.Predict(values.data(), s.readings, s.point);
     for (int k = 0; k < s.readings.size(); ++k) out << s.readings[k] << ",";
     out << p.uv_left[0] << "," << p.uv_left[1] << "," << p.uv_right[0] << "," << p.uv_right[1] << ","
         << p.tip_in_base.x() << "," << p.tip_in_base.y() << "," << p.tip_in_base.z() << "," << p.in_front_left << ","
@@ -226,6 +296,53 @@ Outcome Export(const ExportArgs& args, const Console& console) {
   if (!WriteExports(rig, args.out, name, args.head_angles.empty() ? nullptr : &angles, &written, &werr))
     return Outcome::BadInput(werr);
   for (const auto& w : written) console.Line("wrote " + w);
+  return Outcome::Ok();
+}
+
+Outcome ImportUrdf(const ImportUrdfArgs& args, const Console& console) {
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  if (!args.tip_offset.empty()) offset << args.tip_offset[0], args.tip_offset[1], args.tip_offset[2];
+  robot::UrdfChain chain;
+  std::string error;
+  if (!robot::ReadUrdfChain(args.urdf, args.base, args.tip, offset, &chain, &error)) return Outcome::BadInput(error);
+  const robot::ImportedArm arm = robot::ImportArm(chain);
+  model::RigLayout layout;
+  for (const model::LinkValues& v : arm.links) layout.arm.push_back(v.convention);
+  layout.limits = arm.limits;
+  layout.limits.resize(layout.NumReadings(), {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  model::Rig rig(layout);
+  for (size_t j = 0; j < arm.links.size(); ++j) {
+    const model::LinkValues& v = arm.links[j];
+    const std::pair<const char*, double> values[] = {
+        {"theta_off", v.theta_off}, {"s", v.s}, {"a", v.a}, {"alpha", v.alpha}, {"beta", v.beta}};
+    for (const auto& [name, value] : values) {
+      const int i = rig.params.LinkIndex("arm", static_cast<int>(j), name);
+      if (i < 0) continue;
+      // Rounded to 1e-12 (m or rad): the description's round-off is not
+      // geometry, and 0.39225 reads better than 0.39225000000000004.
+      rig.params[i].value = std::round(value * 1e12) / 1e12;
+    }
+    for (const std::string& name : arm.free[j]) rig.params[rig.params.LinkIndex("arm", static_cast<int>(j), name)].free = true;
+  }
+  std::ostringstream head;
+  head << "rig.arm of " << chain.robot << " from " << args.urdf << ", " << chain.base << " → " << chain.tip
+       << " (tracked point at " << offset.x() << ", " << offset.y() << ", " << offset.z() << " in " << chain.tip
+       << "), written by `autocal import urdf`.\n"
+       << "The base frame is " << chain.base << ": arm.0 and arm.1's theta_off and s are fixed because they place it; "
+       << "with cameras on a head\n(camera axes), free arm.0's parameters and arm.1's theta_off and s (docs/CONFIG.md). "
+       << "Add rig.head or camera poses and rig.cameras.";
+  std::string text = config::ArmSectionYaml(rig, arm.comments, head.str());
+  if (!config::WriteFileAtomically(args.out, text, &error)) return Outcome::BadInput(error);
+  int hayati = 0;
+  for (const auto& v : arm.links) hayati += v.convention == model::Convention::kHayati;
+  console.Line("wrote " + args.out + ": " + std::to_string(chain.NumMoving()) + " joints of " + chain.robot + " as " +
+               std::to_string(arm.links.size()) + " links (" + std::to_string(hayati) +
+               " Hayati, for parallel axes); " +
+               std::to_string(chain.path.size() - chain.NumMoving()) + " fixed joint" +
+               (chain.path.size() - chain.NumMoving() == 1 ? "" : "s") + " folded in");
+  if (arm.links.back().a < 1e-9)
+    console.Line("warning: the tracked point lies on the last joint's axis, so that joint does not move it and its "
+                 "link is not identifiable; give --tip-offset a component off the axis.");
   return Outcome::Ok();
 }
 

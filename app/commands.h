@@ -17,6 +17,7 @@ struct RunArgs {
   std::string config;
   std::string out_dir;   // default autocal-out/<name>
   std::string residual;  // "", "image" or "task": overrides solver.residual
+  std::string samples;   // a samples CSV instead of the config's data
   bool fresh = false;    // redo every stage, even when its inputs are unchanged
 };
 Outcome Run(const RunArgs& args, const Console& console);
@@ -28,13 +29,15 @@ Outcome Calibrate(const CalibrateArgs& args, const Console& console);
 
 struct SimulateArgs {
   std::string config, out;
+  std::string configurations;  // a CSV with the reading columns instead of the config's configurations
   bool samples_only = false;
   bool force = false;  // overwrite an earlier recording in `out`
 };
 Outcome Simulate(const SimulateArgs& args, const Console& console);
 
 struct PredictArgs {
-  std::string result, samples, out;
+  std::string result, samples, out;  // result: a result YAML, or a config (its nominal rig)
+  bool truth = false;                // with a config: its data.simulate truth instead
 };
 Outcome Predict(const PredictArgs& args, const Console& console);
 
@@ -62,6 +65,13 @@ struct ExportArgs {
   std::vector<double> head_angles;  // cam_right, cam_left; empty: no camera poses
 };
 Outcome Export(const ExportArgs& args, const Console& console);
+
+struct ImportUrdfArgs {
+  std::string urdf, base, tip, out;
+  std::vector<double> tip_offset;  // x, y, z in the tip link's frame; empty: its origin
+};
+// `autocal import urdf`: the rig.arm section of a config from a URDF.
+Outcome ImportUrdf(const ImportUrdfArgs& args, const Console& console);
 
 // The end of `run` and `live`: check identifiability, calibrate, validate,
 // publish (result, exports, report) and print the summary.

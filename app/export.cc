@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config/error.h"
+#include "model/camera_pose.h"
 #include "model/chain.h"
 #include "model/loop.h"
 
@@ -150,11 +151,6 @@ Eigen::Matrix<double, 5, 1> DistortionCoefficients(const model::Rig& rig, const 
   return d;
 }
 
-Eigen::Isometry3d CvFromAutocal() {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  return t;
-}
 
 Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& r) {
   const double pitch = std::atan2(-r(2, 0), std::hypot(r(0, 0), r(1, 0)));
@@ -180,20 +176,23 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   joints.push_back(Joint("arm_tip_joint", parent, "arm_tip", "fixed",
                          LinkConstant(rig, "arm", n, rig.layout.arm[n]), z, -1));
   // Left camera: base →Rz(θ_L)·B̃2·Ã3→ camera.
-  joints.push_back(Joint("cam_left", "head_base", "left_pan", "revolute", Eigen::Isometry3d::Identity(),
-                         z, n + 1));
+  // Fixed cameras have no axes: their "pan" joints are fixed at reading 0.
+  const std::string pan = rig.layout.fixed_cameras ? "fixed" : "revolute";
+  joints.push_back(Joint("cam_left", "head_base", "left_pan", pan, Eigen::Isometry3d::Identity(), z,
+                         rig.layout.fixed_cameras ? -1 : n + 1));
   joints.push_back(Joint("left_camera_joint", "left_pan", "left_camera", "fixed",
                          LinkConstant(rig, "head", 2, rig.layout.head[2]) *
                              LinkConstant(rig, "head", 3, rig.layout.head[3]),
                          z, -1));
   // Right camera: base_from_right = (Ã0·Ã1)⁻¹ = B̃1⁻¹·Rz(−θ_R)·Ã0⁻¹.
-  joints.push_back(Joint("cam_right", "head_base", "right_pan", "revolute",
-                         LinkConstant(rig, "head", 1, rig.layout.head[1]).inverse(), -z, n));
+  joints.push_back(Joint("cam_right", "head_base", "right_pan", pan,
+                         LinkConstant(rig, "head", 1, rig.layout.head[1]).inverse(), -z,
+                         rig.layout.fixed_cameras ? -1 : n));
   joints.push_back(Joint("right_camera_joint", "right_pan", "right_camera", "fixed",
                          LinkConstant(rig, "head", 0, rig.layout.head[0]).inverse(), z, -1));
   for (const char* cam : {"left", "right"})
     joints.push_back(Joint(std::string(cam) + "_optical_joint", std::string(cam) + "_camera",
-                           std::string(cam) + "_optical", "fixed", CvFromAutocal().inverse(), z, -1));
+                           std::string(cam) + "_optical", "fixed", model::CvFromAutocal().inverse(), z, -1));
   return joints;
 }
 
@@ -224,6 +223,9 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
   if (!WriteText(dir / "head_links.csv", LinkTable(rig, "head"), written, error)) return false;
   if (!WriteText(dir / (name + ".urdf"), Urdf(rig, name), written, error)) return false;
 
+  // Fixed cameras have one pose each: always written, at readings 0.
+  const Eigen::Vector2d no_axes(0, 0);
+  if (rig.layout.fixed_cameras) head_angles = &no_axes;
   if (head_angles) {
     const model::LoopModel loop(rig.layout);
     const Eigen::VectorXd v = rig.params.Values();
@@ -235,7 +237,7 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
     for (const std::string camera : {"left", "right"}) {
       const Eigen::Isometry3d base_from_camera =
           camera == "left" ? loop.BaseFromLeft(v.data(), q.data()) : loop.BaseFromRight(v.data(), q.data());
-      const Eigen::Isometry3d cv_from_base = CvFromAutocal() * base_from_camera.inverse();
+      const Eigen::Isometry3d cv_from_base = model::CvFromAutocal() * base_from_camera.inverse();
       cv::Mat R, rvec, tvec, T;
       cv::eigen2cv(Eigen::Matrix3d(cv_from_base.linear()), R);
       cv::Rodrigues(R, rvec);

@@ -24,9 +24,6 @@ namespace autocal::app {
 Eigen::Matrix3d CameraMatrix(const model::Rig& rig, const std::string& camera);
 Eigen::Matrix<double, 5, 1> DistortionCoefficients(const model::Rig& rig, const std::string& camera);
 
-// OpenCV's camera frame from autocal's: x_cv = x, y_cv = −y, z_cv = −z (DESIGN.md §3).
-Eigen::Isometry3d CvFromAutocal();
-
 // One joint of the URDF fragment: T_parent_child = Trans(xyz)·RPY(rpy)·Rot(axis, q).
 struct UrdfJoint {
   std::string name, parent, child;
@@ -39,7 +36,9 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig);
 Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& r);
 
 // Writes every export into `dir` (created if needed). `head_angles` (cam_right,
-// cam_left), when given, adds camera_poses.yaml. Returns false with `error`.
+// cam_left), when given, adds camera_poses.yaml; a rig with fixed cameras
+// always has it (at readings 0), its rvec/tvec the form rig.cameras.*.pose
+// takes. Returns false with `error`.
 bool WriteExports(const model::Rig& rig, const std::string& dir, const std::string& name,
                   const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
                   std::string* error);

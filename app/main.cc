@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
              "the built-in default experiment.");
   run_cmd->add_option("config", run.config, "experiment YAML (default: " + DefaultConfig() + ")");
   run_cmd->add_option("--out", run.out_dir, "output folder (default autocal-out/<name>)");
+  run_cmd->add_option("--samples", run.samples, "a samples CSV to calibrate instead of the config's data");
   run_cmd->add_flag("--fresh", run.fresh, "redo every stage (simulate, track) even when its inputs are unchanged");
   run_cmd->add_option("--residual", run.residual, "override solver.residual")
       ->check(CLI::IsMember({"image", "task"}));
@@ -43,12 +44,15 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("config", sim.config, "experiment YAML with data.simulate")->required();
   sim_cmd->add_option("--out", sim.out, "the recording folder (with --samples-only: the samples CSV)")->required();
   sim_cmd->add_flag("--samples-only", sim.samples_only, "write only samples.csv (no video)");
+  sim_cmd->add_option("--configurations", sim.configurations,
+                      "a CSV with the reading columns (e.g. what `plan` writes) instead of the config's");
   sim_cmd->add_flag("--force", sim.force, "overwrite an earlier recording in the folder");
 
   PredictArgs pred;
   auto* pred_cmd = app.add_subcommand(
       "predict", "Image coordinates and tip position predicted by a result for each row's angles.");
-  pred_cmd->add_option("result", pred.result, "result YAML")->required();
+  pred_cmd->add_option("result", pred.result, "result YAML, or a config (its nominal rig)")->required();
+  pred_cmd->add_flag("--truth", pred.truth, "with a config: predict with its data.simulate truth");
   pred_cmd->add_option("--samples", pred.samples, "CSV with the reading columns")->required();
   pred_cmd->add_option("--out", pred.out, "CSV to write")->required();
 
@@ -118,6 +122,20 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->expected(2);
 
+  ImportUrdfArgs urdf;
+  auto* import_cmd = app.add_subcommand("import", "Bring in what a lab already has: `import urdf` writes rig.arm.");
+  import_cmd->require_subcommand(1);
+  auto* urdf_cmd = import_cmd->add_subcommand(
+      "urdf", "The arm of a URDF as a config's rig.arm: the minimal D-H/Hayati chain from --base to --tip, nominal "
+              "values, joint limits and an identifiable free set, each link commented with its URDF joint.");
+  urdf_cmd->add_option("urdf", urdf.urdf, "the robot's URDF (expand a xacro first)")->required();
+  urdf_cmd->add_option("--base", urdf.base, "the link the arm stands on (the base frame)")->required();
+  urdf_cmd->add_option("--tip", urdf.tip, "the link that carries the tracked point")->required();
+  urdf_cmd->add_option("--tip-offset", urdf.tip_offset, "x,y,z of the tracked point in the tip link's frame")
+      ->delimiter(',')
+      ->expected(3);
+  urdf_cmd->add_option("--out", urdf.out, "YAML to write (the rig.arm section)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -146,6 +164,7 @@ int main(int argc, char** argv) {
     else if (*plan_cmd) outcome = Plan(plan, console);
     else if (*live_cmd) outcome = Live(live, console);
     else if (*simrobot_cmd) outcome = SimRobotCommand(simrobot, console);
+    else if (*urdf_cmd) outcome = ImportUrdf(urdf, console);
     return console.Finish(outcome);
   } catch (const autocal::InternalError& e) {
     return console.Finish(Outcome::Failed(e.what()));

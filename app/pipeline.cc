@@ -133,6 +133,7 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
   Staged<SampleSet> out;
   out.value.work = work;
   out.value.origin = samples_path;
+  out.value.file = samples_path;
   std::string error;
   if (cache.Done("track", key) &&
       ReadSamples(samples_path, work.rig.layout, &out.value.samples).ok()) {
@@ -144,6 +145,7 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
   cache.Forget("track");
   out = TrackRecording(work, {samples_path, "", (out_dir / "backgrounds").string()}, hooks);
   if (!out.outcome.ok()) return out;
+  out.value.file = samples_path;
   SaveThumbnails(out.value.thumbnails, keep);
   if (!config::WriteFileAtomically((keep / "summary.txt").string(), out.value.tracking, &error) ||
       !cache.Finish("track", key, &error))
@@ -273,19 +275,33 @@ Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks) {
   return Outcome::Ok();
 }
 
+namespace {
+
+std::string NoDataSentence(const config::Experiment& e) {
+  return e.path + " has no data section; give the samples with --samples FILE.csv, or add 'data: {samples: "
+                  "FILE.csv}' to the config.";
+}
+
+}  // namespace
+
 Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file, const Hooks& hooks) {
   const config::Experiment& e = job.experiment;
   Staged<SampleSet> out;
   out.value.work = e;
   auto read = [&](const std::string& path) {
     out.value.origin = path;
+    out.value.file = path;
     out.outcome = ReadSamples(path, e.rig.layout, &out.value.samples);
     return out;
   };
   if (!samples_file.empty()) return read(samples_file);
   return std::visit(
       Overloaded{
-          [&](const config::SamplesData& d) { return read(d.path); },
+          [&](const config::SamplesData& d) {
+            if (d.path.empty())
+              return Staged<SampleSet>{out.value, Outcome::BadInput(NoDataSentence(e))};
+            return read(d.path);
+          },
           [&](const config::RecordingData&) {
             if (job.out_dir.empty())
               return Staged<SampleSet>{
@@ -336,7 +352,10 @@ Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string
   if (!samples_file.empty()) return from_file(samples_file);
   return std::visit(
       Overloaded{
-          [&](const config::SamplesData& d) { return from_file(d.path); },
+          [&](const config::SamplesData& d) {
+            if (d.path.empty()) return Staged<ConfigurationSet>{out.value, Outcome::BadInput(NoDataSentence(e))};
+            return from_file(d.path);
+          },
           [&](const config::SimulateSpec& sim) {
             out.value.configurations = sim.configurations;
             out.value.origin = "of data.simulate";
@@ -426,21 +445,44 @@ Staged<solver::CalibrationResult> CalibrateSamples(const config::Experiment& e,
 
 Staged<solver::ValidationResult> ValidateCalibration(const config::Experiment& e,
                                                      const solver::CalibrationResult& calibration,
-                                                     const std::vector<model::Sample>& samples, const Hooks& hooks) {
+                                                     const std::vector<model::Sample>& samples, const Hooks& hooks,
+                                                     const std::string& samples_file) {
   Staged<solver::ValidationResult> out;
   if (!calibration.IsSolutionUsable()) {
     out.value.message = "not validated: the calibration is not usable.";
     return out;
   }
-  if (e.validation.folds >= 2) hooks.Note("validating (" + std::to_string(e.validation.folds) + " folds)…");
-  out.value = solver::CrossValidate(calibration, samples, e.calibration, e.validation);
+  std::vector<std::string> groups;
+  if (!e.validation.group_by.empty()) {
+    if (samples_file.empty()) {
+      out.outcome = Outcome::BadInput(e.path + ": validation.group_by: " + e.validation.group_by +
+                                      " reads that column of the samples file, and these samples were simulated "
+                                      "without one; pass --samples FILE.csv with the column, or remove the key.");
+      return out;
+    }
+    config::InputError error;
+    if (!config::ReadSampleColumn(samples_file, e.validation.group_by, &groups, &error)) {
+      out.outcome = Outcome::BadInput(error.Format());
+      return out;
+    }
+    if (groups.size() != samples.size()) {
+      out.outcome = Outcome::BadInput(samples_file + ": " + std::to_string(groups.size()) + " rows for " +
+                                      std::to_string(samples.size()) + " samples; the file changed while it was read.");
+      return out;
+    }
+    hooks.Note("validating (leaving out one " + e.validation.group_by + " at a time)…");
+  } else if (e.validation.folds >= 2) {
+    hooks.Note("validating (" + std::to_string(e.validation.folds) + " folds)…");
+  }
+  out.value = solver::CrossValidate(calibration, samples, e.calibration, e.validation, groups.empty() ? nullptr : &groups);
   if (out.value.ran && !out.value.generalises)
     out.outcome = Outcome::Failed("the calibration does not generalise to held-out configurations: " + out.value.message);
   return out;
 }
 
 Outcome WriteResultKeepingPrevious(const std::string& path, const solver::CalibrationResult& result,
-                                   const config::Experiment& e, const model::Rig* truth, const Hooks& hooks) {
+                                   const config::Experiment& e, const model::Rig* truth, const Hooks& hooks,
+                                   const solver::ValidationResult* validation) {
   if (fs::exists(path)) {
     fs::path prev = path;
     prev.replace_extension(".prev.yaml");
@@ -449,7 +491,8 @@ Outcome WriteResultKeepingPrevious(const std::string& path, const solver::Calibr
     if (!ec) hooks.Note("kept the earlier result as " + prev.string());
   }
   std::string error;
-  if (!config::WriteResult(path, result, {e.name, e.unit, truth}, &error)) return Outcome::BadInput(path + ": " + error);
+  if (!config::WriteResult(path, result, {e.name, e.unit, truth, validation}, &error))
+    return Outcome::BadInput(path + ": " + error);
   return Outcome::Ok();
 }
 
@@ -458,7 +501,7 @@ Outcome Publish(const Job& job, ReportInput* report, const Hooks& hooks) {
   const solver::CalibrationResult& r = report->result;
   const config::Experiment& e = job.experiment;
   const Outcome written =
-      WriteResultKeepingPrevious((out_dir / "result.yaml").string(), r, e, report->truth, hooks);
+      WriteResultKeepingPrevious((out_dir / "result.yaml").string(), r, e, report->truth, hooks, &report->validation);
   if (!written.ok()) return written;
   report->files.push_back("result.yaml");
   std::string error;

@@ -58,6 +58,7 @@ std::string FormatPlanSummary(const plan::Summary& summary, const plan::Options&
 struct SampleSet {
   std::vector<model::Sample> samples;
   std::string origin;                  // for a person: a file, or how they were simulated
+  std::string file;                    // the samples CSV they were read from or tracked into; "" when simulated
   config::Experiment work;             // the experiment they belong to (a rendered recording's own config)
   std::string tracking;                // the tracker's summary when tracked
   std::vector<Thumbnail> thumbnails;   // one detection crop per tracked configuration
@@ -102,13 +103,17 @@ Staged<solver::CalibrationResult> CalibrateSamples(const config::Experiment& e,
                                                    const std::vector<model::Sample>& samples);
 
 // k-fold validation of a usable calibration; failed when it does not generalise.
+// validation.group_by reads its labels from `samples_file` (bad input when
+// there is none, or it lacks the column).
 Staged<solver::ValidationResult> ValidateCalibration(const config::Experiment& e,
                                                      const solver::CalibrationResult& calibration,
-                                                     const std::vector<model::Sample>& samples, const Hooks& hooks);
+                                                     const std::vector<model::Sample>& samples, const Hooks& hooks,
+                                                     const std::string& samples_file = "");
 
 // Writes `result` to `path` atomically; an earlier file is kept as <name>.prev.yaml.
 Outcome WriteResultKeepingPrevious(const std::string& path, const solver::CalibrationResult& result,
-                                   const config::Experiment& e, const model::Rig* truth, const Hooks& hooks);
+                                   const config::Experiment& e, const model::Rig* truth, const Hooks& hooks,
+                                   const solver::ValidationResult* validation = nullptr);
 
 // Publishes a finished job into job.out_dir: result.yaml (the earlier one kept),
 // the exports when the result is usable, and the report.

@@ -135,7 +135,7 @@ Residuals ComputeResiduals(const ReportInput& in) {
   const Eigen::VectorXd p = in.result.rig.params.Values();
   const bool planar = in.result.rig.layout.left.dimensions == 1;
   for (const model::Sample& s : in.samples) {
-    const model::Prediction pr = model.Predict(p.data(), s.readings);
+    const model::Prediction pr = model.Predict(p.data(), s.readings, s.point);
     Eigen::Vector4d r(pr.uv_left[0] - s.u_left, planar ? 0 : pr.uv_left[1] - s.v_left, pr.uv_right[0] - s.u_right,
                       planar ? 0 : pr.uv_right[1] - s.v_right);
     out.per_sample.push_back(r);
@@ -381,12 +381,37 @@ std::vector<std::pair<std::string, double>> Weakest(const solver::CalibrationRes
 
 }  // namespace
 
+// Leave-one-group-out validation, one row per group: what it holds, the
+// held-out error of the fit that never saw it, its tip error, the verdict.
+std::string GroupTable(const ReportInput& in, bool markdown) {
+  const solver::ValidationResult& v = in.validation;
+  if (v.groups.empty()) return "";
+  std::ostringstream t;
+  const std::string unit = ImageUnit(in);
+  if (markdown)
+    t << "\n| " << v.group_by << " | samples | held-out RMS (" << unit << ") | held-out tip error, median (" << in.unit
+      << ") | |\n|---|---|---|---|---|\n";
+  else
+    t << "  " << std::left << std::setw(14) << v.group_by << std::right << std::setw(8) << "samples" << std::setw(14)
+      << ("RMS " + unit) << std::setw(16) << ("tip " + in.unit) << "\n";
+  for (const solver::GroupScore& g : v.groups) {
+    const std::string verdict = g.failed ? "fit failed" : g.generalises ? "ok" : "does not generalise";
+    if (markdown)
+      t << "| " << g.label << " | " << g.samples << " | " << Fmt(g.rms_px) << " | " << Fmt(g.median_tip) << " | "
+        << verdict << " |\n";
+    else
+      t << "  " << std::left << std::setw(14) << g.label << std::right << std::setw(8) << g.samples << std::setw(14)
+        << Fmt(g.rms_px) << std::setw(16) << Fmt(g.median_tip) << "  " << verdict << "\n";
+  }
+  return t.str();
+}
+
 std::string ShortSummary(const ReportInput& in) {
   const auto& r = in.result;
   std::ostringstream s;
   s << "status: " << solver::StatusName(r.status) << "; " << FitFigures(in, "sigma-hat") << ", over "
     << in.samples.size() << " samples\n";
-  s << "validation: " << in.validation.message << "\n";
+  s << "validation: " << in.validation.message << "\n" << GroupTable(in, false);
   if (std::isfinite(in.validation.median_tip))
     s << "held-out tip error (arm model vs triangulated): median " << Fmt(in.validation.median_tip) << " " << in.unit
       << ", 95 % " << Fmt(in.validation.p95_tip) << " " << in.unit << "\n";
@@ -437,7 +462,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   const std::string unit = ImageUnit(in);
   md << "- **Fit:** " << FitFigures(in, "σ̂") << ", " << r.num_image_residuals << " image residuals, "
      << r.free.size() << " free parameters, " << r.iterations << " iterations\n";
-  md << "- **Validation:** " << in.validation.message << "\n";
+  md << "- **Validation:** " << in.validation.message << "\n" << GroupTable(in, true);
   if (std::isfinite(in.validation.median_tip))
     md << "- **Held-out tip error** (arm model against the tip triangulated from the held-out images): median " << Fmt(in.validation.median_tip) << " " << in.unit << ", 95 % "
        << Fmt(in.validation.p95_tip) << " " << in.unit << "\n";

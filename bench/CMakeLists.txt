@@ -39,3 +39,7 @@ target_compile_definitions(autocal_bench_live PRIVATE AUTOCAL_SOURCE_DIR="${PROJ
 add_executable(autocal_bench_drift drift_bench.cc)
 target_link_libraries(autocal_bench_drift PRIVATE autocal::config autocal::plan autocal::solver autocal::sim)
 target_compile_definitions(autocal_bench_drift PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(autocal_bench_points points_bench.cc)
+target_link_libraries(autocal_bench_points PRIVATE autocal::config autocal::solver autocal::sim)
+target_compile_definitions(autocal_bench_points PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

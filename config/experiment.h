@@ -93,6 +93,11 @@ bool LoadExperiment(const std::string& path, Experiment* experiment, InputError*
 // gives the same experiment back. `comment` lines go on top as '#' lines.
 std::string ExperimentYaml(const Experiment& e, const std::string& folder, const std::string& comment = "");
 
+// A config's rig.arm section alone (what `autocal import urdf` writes): one
+// flow mapping per link with `link_comments[j]` after it, `comment` on top.
+std::string ArmSectionYaml(const model::Rig& rig, const std::vector<std::string>& link_comments,
+                           const std::string& comment);
+
 // The config of a recording as a user would write it for a real one: `e` with
 // data.recording holding the given files (relative to the recording's folder).
 std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files);

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config/keys.h"
+#include "model/camera_pose.h"
 
 namespace autocal::config {
 
@@ -50,6 +51,11 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
     out << YAML::Key << "head." + std::to_string(j) << YAML::Value
         << model::ConventionName(r.rig.layout.head[j]);
   out << YAML::EndMap;
+  // Cameras without axes (fixed by pose): the head's links hold their poses,
+  // and the result names each as OpenCV extrinsics too.
+  if (r.rig.layout.fixed_cameras) out << YAML::Key << "fixed_cameras" << YAML::Value << true;
+  // Markers besides the tip (rig.points), whose parameters are point.1.* …
+  if (!r.rig.layout.points.empty()) out << YAML::Key << "points" << YAML::Value << YAML::Flow << r.rig.layout.points;
   out << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
   for (const char* cam : {"left", "right"}) {
     const model::CameraLayout& cl = std::string(cam) == "left" ? r.rig.layout.left : r.rig.layout.right;
@@ -57,6 +63,13 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
     out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
     if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
     if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
+    if (r.rig.layout.fixed_cameras) {
+      Eigen::Vector3d rvec, tvec;
+      model::ExtrinsicsOfBaseFromCamera(
+          model::CameraPose(r.rig, cam, Eigen::VectorXd::Zero(r.rig.layout.NumReadings())), &rvec, &tvec);
+      out << YAML::Key << "rvec" << YAML::Value << YAML::Flow << std::vector<double>{rvec.x(), rvec.y(), rvec.z()};
+      out << YAML::Key << "tvec" << YAML::Value << YAML::Flow << std::vector<double>{tvec.x(), tvec.y(), tvec.z()};
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
@@ -112,6 +125,34 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
       out << YAML::EndSeq;
     }
     out << YAML::EndSeq;
+  }
+  if (info.validation && info.validation->ran) {
+    const solver::ValidationResult& v = *info.validation;
+    out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "kind" << YAML::Value << (v.group_by.empty() ? "k_fold" : "leave_one_group_out");
+    if (!v.group_by.empty()) out << YAML::Key << "group_by" << YAML::Value << v.group_by;
+    out << YAML::Key << "folds" << YAML::Value << v.folds;
+    out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
+    out << YAML::Key << "held_out_rms" << YAML::Value; EmitNumber(out, v.rms_px);
+    out << YAML::Key << "fit_sigma" << YAML::Value; EmitNumber(out, v.fit_sigma);
+    out << YAML::Key << "held_out_tip_median" << YAML::Value; EmitNumber(out, v.median_tip);
+    out << YAML::Key << "held_out_tip_p95" << YAML::Value; EmitNumber(out, v.p95_tip);
+    out << YAML::Key << "generalises" << YAML::Value << v.generalises;
+    out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << v.message;
+    if (!v.groups.empty()) {
+      out << YAML::Key << "groups" << YAML::Value << YAML::BeginSeq;
+      for (const solver::GroupScore& g : v.groups) {
+        out << YAML::Flow << YAML::BeginMap << YAML::Key << "group" << YAML::Value << YAML::DoubleQuoted << g.label
+            << YAML::Key << "samples" << YAML::Value << g.samples << YAML::Key << "held_out_rms" << YAML::Value;
+        EmitNumber(out, g.rms_px);
+        out << YAML::Key << "held_out_tip_median" << YAML::Value;
+        EmitNumber(out, g.median_tip);
+        out << YAML::Key << "fit_converged" << YAML::Value << !g.failed << YAML::Key << "generalises" << YAML::Value
+            << g.generalises << YAML::EndMap;
+      }
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
   }
   out << YAML::Key << "cost_history" << YAML::Value << YAML::Flow << r.cost_history;
   out << YAML::EndMap;
@@ -184,6 +225,19 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
             cl.height > 100000)
           return fail(c, std::string("cameras.") + cam + " has impossible dimensions (1 or 2) or size (0 to 100000 px).");
       }
+    }
+    layout.fixed_cameras = root["fixed_cameras"] && root["fixed_cameras"].as<bool>();
+    if (root["points"]) {
+      if (!root["points"].IsSequence() || root["points"].size() > 1000)
+        return fail(root["points"], "points must be a list of marker names.");
+      for (const auto& p : root["points"]) layout.points.push_back(p.as<std::string>());
+    }
+    if (layout.fixed_cameras) {
+      for (int j = 0; j < 4; ++j)
+        if (layout.head[j] != model::Convention::kDH)
+          return fail(conv, "a result with fixed cameras has D-H head links; head." + std::to_string(j) + " is not.");
+      layout.limits.assign(layout.NumReadings(), {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+      layout.limits[layout.NumJoints()] = layout.limits[layout.NumJoints() + 1] = {0.0, 0.0};
     }
     *rig = model::Rig(layout);
     for (int i = 0; i < rig->params.size(); ++i) {

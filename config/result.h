@@ -13,6 +13,7 @@
 #include "config/error.h"
 #include "model/rig.h"
 #include "solver/calibration.h"
+#include "solver/validation.h"
 
 namespace autocal::config {
 
@@ -20,6 +21,7 @@ struct ResultInfo {
   std::string name;       // experiment name
   std::string unit = "m";
   const model::Rig* truth = nullptr;  // simulated experiments: written beside each value
+  const solver::ValidationResult* validation = nullptr;  // written as `validation:` when it ran
 };
 
 std::string ResultYaml(const solver::CalibrationResult& result, const ResultInfo& info);

@@ -12,6 +12,12 @@
 
 namespace autocal::config {
 
+std::vector<std::string> PointNames(const model::RigLayout& layout) {
+  std::vector<std::string> names{"tip"};
+  names.insert(names.end(), layout.points.begin(), layout.points.end());
+  return names;
+}
+
 std::vector<std::string> SampleColumns(const model::RigLayout& layout) {
   std::vector<std::string> cols;
   for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
@@ -26,7 +32,7 @@ const std::vector<std::string>& ExtraSampleColumns() {
   static const std::vector<std::string> extra{
       "t",        "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right",
       "t_begin",  "t_end",         "visible_left", "visible_right",  // truth_samples.csv of a simulated recording
-      "pose",     "recording",     "group"};
+      "pose",     "recording",     "group",  "point"};
   return extra;
 }
 
@@ -119,6 +125,11 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   std::vector<int> where;
   for (const std::string& name : needed) {
     auto it = index.find(name);
+    // Cameras fixed by pose have no axes: their readings are 0 when absent.
+    if (it == index.end() && layout.fixed_cameras && (name == "cam_right" || name == "cam_left")) {
+      where.push_back(-1);
+      continue;
+    }
     if (it == index.end())
       return fail(lineno, 1,
                   "missing column '" + name + "'" + DidYouMean(name, header) +
@@ -130,6 +141,10 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
                       }() + ".");
     where.push_back(it->second);
   }
+  // Which marker each row saw (rig.points): a name, or its index; 0 (the
+  // tip) when the column is absent.
+  const auto point_column = index.find("point");
+  std::vector<std::string> point_names = PointNames(layout);
   samples->clear();
   while (std::getline(in, line)) {
     ++lineno;
@@ -145,6 +160,7 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
     }
     std::vector<double> v(needed.size());
     for (size_t k = 0; k < needed.size(); ++k) {
+      if (where[k] < 0) continue;  // an absent camera reading: 0
       const std::string& f = fields[where[k]];
       const int col = cols[where[k]];
       size_t used = 0;
@@ -161,8 +177,37 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
                                      "; remove the row or give a finite value.");
       v[k] = x;
     }
-    model::Sample s;
     const int n = layout.NumJoints();
+    if (layout.fixed_cameras && (v[n] != 0 || v[n + 1] != 0))
+      return fail(lineno, cols[where[v[n] != 0 ? n : n + 1]],
+                  "the rig's cameras are fixed (they have poses, no axes), so cam_right and cam_left must be 0; "
+                  "remove the columns, or give the rig a head (rig.head) if the cameras turn.");
+    model::Sample s;
+    if (point_column != index.end() && static_cast<size_t>(point_column->second) < fields.size()) {
+      const std::string& name = fields[point_column->second];
+      const auto it = std::find(point_names.begin(), point_names.end(), name);
+      int k = -1;
+      if (it != point_names.end()) {
+        k = static_cast<int>(it - point_names.begin());
+      } else {
+        size_t used = 0;
+        try {
+          k = std::stoi(name, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (name.empty() || used != name.size() || k < 0 || k >= layout.NumPoints()) k = -1;
+      }
+      if (k < 0)
+        return fail(lineno, cols[point_column->second],
+                    "'" + name + "' in column point is not a point of this rig" + DidYouMean(name, point_names) +
+                        "; it has " + [&] {
+                          std::string all;
+                          for (const auto& n : point_names) all += (all.empty() ? "" : ", ") + n;
+                          return all;
+                        }() + " (rig.points), or their indices from 0.");
+      s.point = k;
+    }
     s.readings.resize(layout.NumReadings());
     for (int k = 0; k < n + 2; ++k) s.readings[k] = v[k];
     int k = n + 2;
@@ -181,6 +226,42 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   return true;
 }
 
+bool ReadSampleColumn(const std::string& path, const std::string& column, std::vector<std::string>* values,
+                      InputError* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = {path, 0, 0, "cannot open the samples file."};
+    return false;
+  }
+  std::string line;
+  int lineno = 0, where = -1;
+  std::vector<std::string> header;
+  values->clear();
+  while (std::getline(in, line)) {
+    ++lineno;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::vector<std::string> fields = SplitRow(line, nullptr);
+    if (header.empty()) {
+      header = fields;
+      const auto it = std::find(header.begin(), header.end(), column);
+      if (it == header.end()) {
+        *error = {path, lineno, 1, "no column '" + column + "'" + DidYouMean(column, header) +
+                                       " to group the validation by (validation.group_by); add it, or remove the key."};
+        return false;
+      }
+      where = static_cast<int>(it - header.begin());
+      continue;
+    }
+    if (where >= static_cast<int>(fields.size())) {
+      *error = {path, lineno, 1, "this row has no value in column '" + column + "'."};
+      return false;
+    }
+    values->push_back(fields[where]);
+  }
+  return true;
+}
+
 SamplesCsvAppender::~SamplesCsvAppender() {
   if (file_) std::fclose(file_);
 }
@@ -190,6 +271,7 @@ bool SamplesCsvAppender::Open(const std::string& path, const model::RigLayout& l
   path_ = path, layout_ = layout, extra_ = extra.size();
   std::string header;
   for (const std::string& c : SampleColumns(layout)) header += (header.empty() ? "" : ",") + c;
+  if (layout.NumPoints() > 1) header += ",point";
   for (const std::string& c : extra) header += "," + c;
   std::ifstream existing(path);
   std::string line;
@@ -226,6 +308,7 @@ bool SamplesCsvAppender::Append(const model::Sample& s, const std::vector<double
   if (layout_.left.dimensions == 2) row << "," << s.v_left;
   row << "," << s.u_right;
   if (layout_.right.dimensions == 2) row << "," << s.v_right;
+  if (layout_.NumPoints() > 1) row << "," << PointNames(layout_)[s.point];
   for (size_t k = 0; k < extra_; ++k) row << "," << (k < extra.size() ? extra[k] : 0.0);
   row << "\n";
   const std::string text = row.str();
@@ -247,6 +330,8 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
   const std::vector<std::string> cols = SampleColumns(layout);
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
+  const std::vector<std::string> points = PointNames(layout);
+  if (layout.NumPoints() > 1) out << ",point";
   for (const auto& e : extra) out << "," << e.first;
   out << "\n";
   for (size_t r = 0; r < samples.size(); ++r) {
@@ -256,6 +341,7 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
     if (layout.left.dimensions == 2) out << "," << s.v_left;
     out << "," << s.u_right;
     if (layout.right.dimensions == 2) out << "," << s.v_right;
+    if (layout.NumPoints() > 1) out << "," << points[s.point];
     for (const auto& e : extra) out << "," << e.second[r];
     out << "\n";
   }

@@ -19,6 +19,9 @@ namespace autocal::config {
 
 // Column names a layout needs, in the order autocal writes them.
 std::vector<std::string> SampleColumns(const model::RigLayout& layout);
+// The names a `point` column takes: "tip" (point 0), then rig.points' names.
+// Files of a rig with several points get the column after the image columns.
+std::vector<std::string> PointNames(const model::RigLayout& layout);
 
 // The extra columns a samples file may hold, read past: what the tracker
 // writes (t, configuration, detections, spread_left, spread_right,
@@ -61,5 +64,11 @@ class SamplesCsvAppender {
  public:
   ~SamplesCsvAppender();
 };
+
+// One column of a samples CSV as text, one value per data row, in the order
+// ReadSamplesCsv reads the rows (validation.group_by's labels). False with
+// `error` when the file has no such column.
+bool ReadSampleColumn(const std::string& path, const std::string& column, std::vector<std::string>* values,
+                      InputError* error);
 
 }  // namespace autocal::config

@@ -133,7 +133,12 @@ const KeyTable<solver::CalibrationOptions>& SolverKeys() {
           .Int("max_rejection_rounds", [](O& o) -> auto& { return o.max_rejection_rounds; }, 1, 1000,
                "rounds of rejection at most")
           .Num("correlation_threshold", [](O& o) -> auto& { return o.correlation_threshold; },
-               "|ρ| above this is reported");
+               "|ρ| above this is reported")
+          .Choice("initialize", [](O& o) -> auto& { return o.initialize; },
+                  std::vector<std::pair<std::string, O::Initialize>>{{"auto", O::Initialize::kAuto},
+                                                                     {"auto_focal", O::Initialize::kAutoFocal},
+                                                                     {"none", O::Initialize::kNone}},
+                  "the start: camera poses (and focal lengths) found from the data, or the nominal rig as it is");
   return table;
 }
 
@@ -225,7 +230,9 @@ const KeyTable<solver::ValidationOptions>& ValidationKeys() {
           .Int("folds", [](O& o) -> auto& { return o.folds; }, 0, 1000, "k of k-fold; 0 turns validation off")
           .Int("seed", [](O& o) -> auto& { return o.seed; }, 0, 2147483647, "which configurations go to which fold")
           .Num("generalise_ratio", [](O& o) -> auto& { return o.generalise_ratio; },
-               "held-out RMS over the fit's image-space σ̂ above this: does not generalise");
+               "held-out RMS over the fit's image-space σ̂ above this: does not generalise")
+          .Text("group_by", [](O& o) -> auto& { return o.group_by; },
+                "a samples column: leave one group out instead of k-fold, scored per group");
   return table;
 }
 

@@ -28,7 +28,12 @@ namespace {
 // Scratch space reused across calls on the same thread (no allocation per sample).
 struct Scratch {
   std::vector<FactorPose> arm, left, right;
-  TrigCache arm_trig, left_trig, right_trig;
+  std::vector<TrigCache> arm_trig;  // one per point's chain
+  TrigCache left_trig, right_trig;
+  TrigCache* ArmTrig(int point) {
+    if (static_cast<int>(arm_trig.size()) <= point) arm_trig.resize(point + 1);
+    return &arm_trig[point];
+  }
 };
 Scratch& ThreadScratch() {
   thread_local Scratch scratch;
@@ -39,8 +44,14 @@ Scratch& ThreadScratch() {
 
 LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) {
   const int n = layout.NumJoints();
-  for (int j = 0; j <= n; ++j)
-    arm_.AppendLink(table_, "arm", j, layout.arm[j], j == 0 ? -1 : j - 1, false);
+  arm_.resize(layout.NumPoints());
+  for (int k = 0; k < layout.NumPoints(); ++k) {
+    for (int j = 0; j < n; ++j)
+      arm_[k].AppendLink(table_, "arm", j, layout.arm[j], j == 0 ? -1 : j - 1, false);
+    // The point's own last link turns with joint N like arm.N.
+    if (k == 0) arm_[k].AppendLink(table_, "arm", n, layout.arm[n], n - 1, false);
+    else arm_[k].AppendLink(table_, "point", k, Convention::kDH, n - 1, false);
+  }
   const int cam_right = n, cam_left = n + 1;
   left_.AppendLink(table_, "head", 2, layout.head[2], cam_left, false);
   left_.AppendLink(table_, "head", 3, layout.head[3], -1, false);
@@ -54,8 +65,14 @@ int LoopModel::ResidualSize(ResidualKind kind) const {
   return kind == ResidualKind::kTask ? 3 : layout_.left.dimensions + layout_.right.dimensions;
 }
 
-Eigen::Isometry3d LoopModel::BaseFromTip(const double* params, const double* readings) const {
-  return arm_.Evaluate(params, readings);
+const Chain& LoopModel::ArmTo(int point) const {
+  AUTOCAL_CHECK(point >= 0 && point < static_cast<int>(arm_.size()),
+                "point " << point << " of a rig with " << arm_.size() << " points");
+  return arm_[point];
+}
+
+Eigen::Isometry3d LoopModel::BaseFromTip(const double* params, const double* readings, int point) const {
+  return ArmTo(point).Evaluate(params, readings);
 }
 Eigen::Isometry3d LoopModel::BaseFromLeft(const double* params, const double* readings) const {
   return left_.Evaluate(params, readings);
@@ -65,10 +82,10 @@ Eigen::Isometry3d LoopModel::BaseFromRight(const double* params, const double* r
 }
 
 Eigen::Vector3d LoopModel::Tip(const double* params, const double* readings, double* J,
-                               const int* column_of, int nc) const {
+                               const int* column_of, int nc, int point) const {
   Scratch& w = ThreadScratch();
   const Eigen::Vector3d tip =
-      arm_.Evaluate(params, readings, J ? &w.arm : nullptr, &w.arm_trig).translation();
+      ArmTo(point).Evaluate(params, readings, J ? &w.arm : nullptr, w.ArmTrig(point)).translation();
   if (!J) return tip;
   std::fill(J, J + 3 * nc, 0.0);
   for (const FactorPose& f : w.arm) {
@@ -80,10 +97,10 @@ Eigen::Vector3d LoopModel::Tip(const double* params, const double* readings, dou
   return tip;
 }
 
-Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readings) const {
+Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readings, int point) const {
   AUTOCAL_CHECK(readings.size() == layout_.NumReadings(), "readings of size " << readings.size());
   Prediction out;
-  out.tip_in_base = BaseFromTip(params, readings.data()).translation();
+  out.tip_in_base = BaseFromTip(params, readings.data(), point).translation();
   out.tip_in_left = BaseFromLeft(params, readings.data()).inverse() * out.tip_in_base;
   out.tip_in_right = BaseFromRight(params, readings.data()).inverse() * out.tip_in_base;
   out.in_front_left = Project(params + left_k_, out.tip_in_left, &out.uv_left);
@@ -108,7 +125,7 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
                                     const int* column_of, int nc) const {
   Scratch& w = ThreadScratch();
   const double* q = s.readings.data();
-  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr, &w.arm_trig);
+  const Eigen::Isometry3d base_from_tip = ArmTo(s.point).Evaluate(params, q, J ? &w.arm : nullptr, w.ArmTrig(s.point));
   const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr, &w.left_trig);
   const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr, &w.right_trig);
   const Eigen::Vector3d tip = base_from_tip.translation();
@@ -169,7 +186,7 @@ EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double
                                    const int* column_of, int nc) const {
   Scratch& w = ThreadScratch();
   const double* q = s.readings.data();
-  const Eigen::Isometry3d base_from_tip = arm_.Evaluate(params, q, J ? &w.arm : nullptr, &w.arm_trig);
+  const Eigen::Isometry3d base_from_tip = ArmTo(s.point).Evaluate(params, q, J ? &w.arm : nullptr, w.ArmTrig(s.point));
   const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr, &w.left_trig);
   const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr, &w.right_trig);
   const Eigen::Vector3d x_arm = base_from_tip.translation();  // x̂, eq. (2)

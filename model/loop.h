@@ -30,6 +30,7 @@ const char* ResidualKindName(ResidualKind k);  // "image" or "task"
 struct Sample {
   Eigen::VectorXd readings;  // joint_1..joint_N, cam_right, cam_left (rad)
   double u_left = 0, v_left = 0, u_right = 0, v_right = 0;  // v ignored for 1-D cameras
+  int point = 0;             // which marker was seen: 0 the tip, k the layout's points[k − 1]
 };
 
 enum class EvalStatus { kOk, kBehindLeft, kBehindRight, kParallelRays };
@@ -57,18 +58,19 @@ class LoopModel {
                       double* residual, double* jacobian = nullptr,
                       const int* column_of = nullptr, int num_columns = 0) const;
 
-  Prediction Predict(const double* params, const Eigen::VectorXd& readings) const;
+  Prediction Predict(const double* params, const Eigen::VectorXd& readings, int point = 0) const;
 
   // P in base coordinates (eq. 2) and, when `jacobian` is not null, its
   // 3 × num_columns row-major derivative (eqs. 20–22) for the mapped columns.
   Eigen::Vector3d Tip(const double* params, const double* readings, double* jacobian = nullptr,
-                      const int* column_of = nullptr, int num_columns = 0) const;
+                      const int* column_of = nullptr, int num_columns = 0, int point = 0) const;
 
-  Eigen::Isometry3d BaseFromTip(const double* params, const double* readings) const;
+  Eigen::Isometry3d BaseFromTip(const double* params, const double* readings, int point = 0) const;
   Eigen::Isometry3d BaseFromLeft(const double* params, const double* readings) const;
   Eigen::Isometry3d BaseFromRight(const double* params, const double* readings) const;
 
  private:
+  const Chain& ArmTo(int point) const;
   EvalStatus EvaluateImage(const double* params, const Sample& s, double* r, double* J,
                            const int* column_of, int nc) const;
   EvalStatus EvaluateTask(const double* params, const Sample& s, double* r, double* J,
@@ -76,7 +78,7 @@ class LoopModel {
 
   RigLayout layout_;
   ParameterTable table_;  // names and indices only; values come with each call
-  Chain arm_;             // base → tip: A0 A1 … An
+  std::vector<Chain> arm_;  // per point, base → point: A0 A1 … An (point 0), A0 … An−1·point.k
   Chain left_;            // base → left camera: Ã2 Ã3
   Chain right_;           // base → right camera: Ã1⁻¹ Ã0⁻¹
   int left_k_, right_k_;  // first intrinsic index of each camera

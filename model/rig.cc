@@ -44,6 +44,7 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
       params_.push_back(param);
     }
   }
+  for (int k = 1; k < layout.NumPoints(); ++k) add_link("point", k, Convention::kDH);
   for (int i = 0; i < size(); ++i) index_[params_[i].name] = i;
 }
 
@@ -94,6 +95,11 @@ std::vector<std::string> ForbiddenFree(const Rig& rig) {
   };
   check("head.3.a");
   check("head.3.alpha");
+  if (rig.layout.fixed_cameras) {
+    check("head.1.a");
+    check("head.1.alpha");
+  }
+  for (int k = 1; k < rig.layout.NumPoints(); ++k) check("point." + std::to_string(k) + ".alpha");
   if (rig.layout.left.dimensions == 1) {
     check("left.aspect");
     check("left.v_off");

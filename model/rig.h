@@ -66,6 +66,18 @@ struct RigLayout {
   // rig's `limits`. A reading without one is unlimited (±∞); a planner draws
   // such a joint over [−π, π].
   std::vector<std::pair<double, double>> limits;
+  // Cameras without axes (eye-to-hand: on a tripod, on the robot's base),
+  // given by their poses (model/camera_pose.h): cam_right and cam_left are
+  // always 0, the head links are D-H, and head.1.a, head.1.alpha are fixed 0
+  // like head.3's, which leaves exactly six pose parameters per camera.
+  bool fixed_cameras = false;
+  // Markers besides the tip (rig.points): point 0 is the origin of the last
+  // frame (arm.N, eq. 2); point k ≥ 1 is the origin of its own last link,
+  // point.k = DH(θ_N + θ_off, s, a, 0) after arm.N−1, like arm.N but with its
+  // own offset. These are the names of points 1, 2, … (a sample's `point`).
+  std::vector<std::string> points;
+
+  int NumPoints() const { return 1 + static_cast<int>(points.size()); }
 
   int NumJoints() const { return static_cast<int>(arm.size()) - 1; }
   // Readings per sample: joint_1..joint_N, cam_right, cam_left.
@@ -79,7 +91,8 @@ struct RigLayout {
 };
 
 // The named parameter table of a layout. Order: arm.0..arm.N, head.0..head.3
-// (each with its convention's names), then left.*, right.*.
+// (each with its convention's names), then left.*, right.*, then point.1.*,
+// point.2.* … (D-H names) for the layout's extra points.
 class ParameterTable {
  public:
   ParameterTable() = default;
@@ -121,7 +134,8 @@ struct Rig {
 const char* ImageUnit(const RigLayout& layout);
 
 // Parameters that the conventions make redundant and that must stay fixed
-// (head.3.a, head.3.alpha; aspect and v_off of one-dimensional cameras).
+// (head.3.a, head.3.alpha; head.1.a, head.1.alpha of fixed cameras; point.k.alpha;
+// aspect and v_off of one-dimensional cameras).
 // Returns the names among the free ones, empty when the free set is allowed.
 std::vector<std::string> ForbiddenFree(const Rig& rig);
 

@@ -104,12 +104,14 @@ std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,
   std::mt19937_64 rng(noise.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::vector<SimulatedSample> out;
-  out.reserve(configurations.size());
-  for (const Eigen::VectorXd& q : configurations) {
+  out.reserve(configurations.size() * truth.layout.NumPoints());
+  for (const Eigen::VectorXd& q : configurations)
+  for (int point = 0; point < truth.layout.NumPoints(); ++point) {
     AUTOCAL_CHECK(q.size() == truth.layout.NumReadings(), "configuration of size " << q.size());
-    const model::Prediction p = model.Predict(values.data(), q);
+    const model::Prediction p = model.Predict(values.data(), q, point);
     SimulatedSample s;
     s.sample.readings = q;
+    s.sample.point = point;
     s.visible = p.in_front_left && p.in_front_right &&
                 truth.layout.left.InImage(p.uv_left[0], p.uv_left[1]) &&
                 truth.layout.right.InImage(p.uv_right[0], p.uv_right[1]);

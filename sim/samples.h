@@ -46,7 +46,8 @@ struct SimulatedSample {
   bool visible = true;  // tip in front of both cameras and inside both images (when sized)
 };
 
-// Noise-free projections of the true rig at each configuration, plus noise.
+// Noise-free projections of the true rig at each configuration, plus noise:
+// one sample per configuration and point (rig.points), point 0 first.
 // Configurations whose tip is behind a camera, or outside an image of known
 // size, are flagged not visible.
 std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,

@@ -260,7 +260,7 @@ TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& f
   const size_t stride = std::max<size_t>(1, samples.size() / std::max(1, max_samples));
   std::vector<double> radius;
   for (size_t i = 0; i < samples.size(); i += stride) {
-    model.Tip(v.data(), samples[i].readings.data(), J.data(), column_of.data(), na);
+    model.Tip(v.data(), samples[i].readings.data(), J.data(), column_of.data(), na, samples[i].point);
     radius.push_back(std::sqrt((J * cov * J.transpose()).trace()));
   }
   std::sort(radius.begin(), radius.end());

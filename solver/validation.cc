@@ -51,53 +51,97 @@ bool ValidationOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
 ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
-                               const CalibrationOptions& options, const ValidationOptions& v) {
+                               const CalibrationOptions& options, const ValidationOptions& v,
+                               const std::vector<std::string>* groups) {
   ValidationResult out;
   out.fit_sigma = full.image_sigma;  // image space, like the held-out error, whatever residual was solved
   const int n = static_cast<int>(samples.size());
   const int free = static_cast<int>(full.free.size());
   const int per_sample = full.rig.layout.left.dimensions + full.rig.layout.right.dimensions;
-  if (v.folds < 2) {
-    out.message = "validation is off (validation.folds < 2).";
-    return out;
-  }
-  if (v.folds > n) {
-    out.message = "not validated: " + std::to_string(n) + " samples cannot fill " + std::to_string(v.folds) + " folds.";
-    return out;
-  }
-  // Each fold's training set must still over-determine the free parameters.
-  const int train = n - (n + v.folds - 1) / v.folds;
-  if (train * per_sample <= free) {
-    std::ostringstream m;
-    m << "not validated: " << n << " samples are too few for " << v.folds << " folds (each fit would keep " << train
-      << " samples, " << train * per_sample << " residuals, for " << free << " free parameters).";
-    out.message = m.str();
-    return out;
+  // fold_of[i]: the fold sample i is held out in.
+  std::vector<int> fold_of(n);
+  int folds = v.folds;
+  if (groups) {
+    out.group_by = v.group_by.empty() ? "group" : v.group_by;
+    for (int i = 0; i < n; ++i) {
+      const std::string& label = (*groups)[i];
+      auto it = std::find_if(out.groups.begin(), out.groups.end(), [&](const GroupScore& g) { return g.label == label; });
+      if (it == out.groups.end()) it = out.groups.insert(out.groups.end(), GroupScore{label});
+      fold_of[i] = static_cast<int>(it - out.groups.begin());
+      ++it->samples;
+    }
+    folds = static_cast<int>(out.groups.size());
+    if (folds < 2) {
+      out.message = "not validated: every sample has the same " + out.group_by + " ('" +
+                    (out.groups.empty() ? std::string() : out.groups[0].label) +
+                    "'), so no group can be left out; group by another column or use k-fold.";
+      return out;
+    }
+    int largest = 0;
+    for (const GroupScore& g : out.groups) largest = std::max(largest, g.samples);
+    if ((n - largest) * per_sample <= free) {
+      std::ostringstream m;
+      m << "not validated: leaving out the largest " << out.group_by << " leaves " << n - largest << " samples, "
+        << (n - largest) * per_sample << " residuals, for " << free << " free parameters.";
+      out.message = m.str();
+      return out;
+    }
+  } else {
+    if (v.folds < 2) {
+      out.message = "validation is off (validation.folds < 2).";
+      return out;
+    }
+    if (v.folds > n) {
+      out.message = "not validated: " + std::to_string(n) + " samples cannot fill " + std::to_string(v.folds) + " folds.";
+      return out;
+    }
+    // Each fold's training set must still over-determine the free parameters.
+    const int train = n - (n + v.folds - 1) / v.folds;
+    if (train * per_sample <= free) {
+      std::ostringstream m;
+      m << "not validated: " << n << " samples are too few for " << v.folds << " folds (each fit would keep " << train
+        << " samples, " << train * per_sample << " residuals, for " << free << " free parameters).";
+      out.message = m.str();
+      return out;
+    }
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::mt19937 rng(v.seed);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int i = 0; i < n; ++i) fold_of[order[i]] = i % v.folds;
   }
   out.ran = true;
-  out.folds = v.folds;
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937 rng(v.seed);
-  std::shuffle(order.begin(), order.end(), rng);
+  out.folds = folds;
   const model::LoopModel model(full.rig.layout);
   CalibrationOptions o = options;
   o.reject_outliers = false;
   std::vector<double> squares, tips;
-  for (int f = 0; f < v.folds; ++f) {
+  std::vector<std::vector<double>> group_squares(out.groups.size()), group_tips(out.groups.size());
+  for (int f = 0; f < folds; ++f) {
     std::vector<model::Sample> fit;
     std::vector<int> held;
-    for (int i = 0; i < n; ++i) (i % v.folds == f ? held.push_back(order[i]) : fit.push_back(samples[order[i]]));
+    for (int i = 0; i < n; ++i) (fold_of[i] == f ? held.push_back(i) : fit.push_back(samples[i]));
     const CalibrationResult r = Calibrate(full.rig, fit, o);
     if (!r.IsSolutionUsable()) {
       ++out.failed_folds;
+      if (groups) out.groups[f].failed = true;
       continue;
     }
     const Eigen::VectorXd params = r.rig.params.Values();
     for (int i : held) {
       const model::Sample& s = samples[i];
-      const model::Prediction p = model.Predict(params.data(), s.readings);
+      const model::Prediction p = model.Predict(params.data(), s.readings, s.point);
       HeldOut h;
       h.sample = i;
       h.fold = f;
@@ -105,11 +149,15 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
       h.residual << p.uv_left[0] - s.u_left, planar ? 0 : p.uv_left[1] - s.v_left, p.uv_right[0] - s.u_right,
           planar ? 0 : p.uv_right[1] - s.v_right;
       for (int k = 0; k < 4; ++k)
-        if (!planar || k % 2 == 0) squares.push_back(h.residual[k] * h.residual[k]);
+        if (!planar || k % 2 == 0) {
+          squares.push_back(h.residual[k] * h.residual[k]);
+          if (groups) group_squares[f].push_back(squares.back());
+        }
       Eigen::Vector3d x;
       if (Triangulate(model, params.data(), s, p.tip_in_base, &x)) {
         h.tip_error = (x - p.tip_in_base).norm();
         tips.push_back(h.tip_error);
+        if (groups) group_tips[f].push_back(h.tip_error);
       }
       out.held_out.push_back(h);
     }
@@ -119,16 +167,32 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     out.rms_px = std::sqrt(std::accumulate(squares.begin(), squares.end(), 0.0) / squares.size());
   if (!tips.empty()) {
     std::sort(tips.begin(), tips.end());
-    out.median_tip = tips[tips.size() / 2];
+    out.median_tip = Median(tips);
     out.p95_tip = tips[static_cast<size_t>(std::ceil(0.95 * tips.size())) - 1];
   }
   out.generalises = out.failed_folds == 0 && std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * out.fit_sigma;
+  const GroupScore* worst = nullptr;
+  for (size_t g = 0; g < out.groups.size(); ++g) {
+    GroupScore& score = out.groups[g];
+    if (!group_squares[g].empty())
+      score.rms_px = std::sqrt(std::accumulate(group_squares[g].begin(), group_squares[g].end(), 0.0) /
+                               group_squares[g].size());
+    score.median_tip = Median(group_tips[g]);
+    score.generalises = !score.failed && std::isfinite(score.rms_px) && score.rms_px <= v.generalise_ratio * out.fit_sigma;
+    out.generalises = out.generalises && score.generalises;
+    if (!score.failed && (!worst || score.rms_px > worst->rms_px)) worst = &score;
+  }
   std::ostringstream m;
   m.precision(3);
   const std::string unit = model::ImageUnit(full.rig.layout);
-  m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << " " << unit
-    << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
-  if (out.failed_folds) m << "; " << out.failed_folds << " folds did not converge";
+  if (groups)
+    m << "leave-one-" << out.group_by << "-out validation (" << folds << " groups): held-out prediction error "
+      << out.rms_px << " " << unit << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
+  else
+    m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << " " << unit
+      << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
+  if (worst) m << "; worst " << out.group_by << " '" << worst->label << "' " << worst->rms_px << " " << unit;
+  if (out.failed_folds) m << "; " << out.failed_folds << (groups ? " groups' fits" : " folds") << " did not converge";
   m << (out.generalises ? ": the calibration generalises." : ": the calibration does NOT generalise (held-out error over "
                                                                + std::to_string(v.generalise_ratio).substr(0, 3) + "× σ̂).");
   out.message = m.str();

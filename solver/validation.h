@@ -20,6 +20,11 @@ struct ValidationOptions {
   int folds = 5;            // 0 turns validation off
   unsigned seed = 1;        // which configurations go to which fold
   double generalise_ratio = 2.0;  // held-out RMS over the fit's σ̂ above this: does not generalise
+  // A samples column (e.g. `recording`): leave one group out instead of
+  // k-fold, with a score per group. Shuffled folds mix every workspace into
+  // every fit; a group left out asks whether the model carries over to a
+  // workspace (or a day, a recording) it never saw.
+  std::string group_by;
 
   // Returns true when valid; otherwise writes one sentence naming the option.
   bool IsValid(std::string* error) const;
@@ -32,8 +37,20 @@ struct HeldOut {
   double tip_error = NAN;     // length units; NaN for one-dimensional cameras or failed triangulation
 };
 
+// The held-out score of one group of leave-one-group-out validation.
+struct GroupScore {
+  std::string label;
+  int samples = 0;
+  bool failed = false;         // its fit (without it) did not converge
+  double rms_px = NAN;         // held-out prediction error, image units
+  double median_tip = NAN;     // held-out tip error, length units
+  bool generalises = false;    // rms_px ≤ generalise_ratio·fit_sigma
+};
+
 struct ValidationResult {
   bool ran = false;
+  std::string group_by;        // empty: k-fold
+  std::vector<GroupScore> groups;  // leave-one-group-out: one per group, in order of first appearance
   int folds = 0;
   int failed_folds = 0;        // folds whose calibration did not converge (their samples are not scored)
   std::vector<HeldOut> held_out;
@@ -45,9 +62,12 @@ struct ValidationResult {
 };
 
 // `full` is the calibration on all samples: each fold starts from it (the
-// fold's own minimum is then found in a few steps).
+// fold's own minimum is then found in a few steps). With `groups` (one label
+// per sample, validation.group_by's column) each group is a fold and the
+// result scores every group.
 ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
-                               const CalibrationOptions& options, const ValidationOptions& validation);
+                               const CalibrationOptions& options, const ValidationOptions& validation,
+                               const std::vector<std::string>* groups = nullptr);
 
 // The point closest, in reprojection error, to both measured image points
 // (Gauss–Newton from `start`, base coordinates); false when it does not converge.

@@ -8,10 +8,11 @@ function(autocal_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc)
+autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc model/camera_pose_test.cc)
 target_link_libraries(model_tests PRIVATE autocal::model autocal::sim)
 
-autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc)
+autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc
+             solver/validation_test.cc)
 target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim autocal::plan autocal::config)
 target_compile_definitions(solver_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -27,8 +28,9 @@ autocal_test(plan_tests plan/planner_test.cc)
 target_link_libraries(plan_tests PRIVATE autocal::plan autocal::config)
 target_compile_definitions(plan_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-autocal_test(robot_tests robot/robot_test.cc)
-target_link_libraries(robot_tests PRIVATE autocal::robot autocal::config autocal::tracker)
+find_package(urdfdom REQUIRED)  # the URDF test composes the reference from urdfdom directly
+autocal_test(robot_tests robot/robot_test.cc robot/urdf_test.cc)
+target_link_libraries(robot_tests PRIVATE autocal::robot autocal::config autocal::tracker urdfdom::urdfdom_model)
 target_compile_definitions(robot_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 autocal_test(config_tests config/config_test.cc)
@@ -36,7 +38,8 @@ target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/stages_test.cc
-             app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc app/live_test.cc)
+             app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc app/live_test.cc
+             app/initialize_test.cc)
 target_link_libraries(app_tests PRIVATE autocal::app autocal::robot opencv_core opencv_calib3d opencv_videoio)
 target_compile_definitions(app_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
                                              AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,12 +7,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <tuple>
 #include <random>
 #include <sstream>
 #include <sys/wait.h>
 
 #include <opencv2/calib3d.hpp>
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "app/export.h"
 #include "config/experiment.h"
@@ -152,6 +156,90 @@ TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
     EXPECT_LT((base_from["left_camera"].matrix() - loop.BaseFromLeft(v.data(), q.data()).matrix()).norm(), 1e-9);
     EXPECT_LT((base_from["right_camera"].matrix() - loop.BaseFromRight(v.data(), q.data()).matrix()).norm(), 1e-9);
   }
+}
+
+// Fixed cameras: rvec/tvec in a config → autocal's head parameters → the
+// config written back, the result and `export`'s camera_poses.yaml all give
+// the same rvec/tvec, and cv::projectPoints with them reproduces the model.
+TEST(ExportFixedCameras, ImportExportRoundTripsTheOpenCvExtrinsics) {
+  const fs::path dir = fs::temp_directory_path() / ("autocal_fixed_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/fixed_cameras.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  // Replace the nominal look_at poses by OpenCV extrinsics.
+  const cv::Vec3d rvec_left(1.1, -1.2, 1.3), tvec_left(-0.1, 0.45, 1.6);
+  const cv::Vec3d rvec_right(1.3, -1.1, 1.2), tvec_right(0.2, 0.4, 1.7);
+  auto form = [](const cv::Vec3d& r, const cv::Vec3d& t) {
+    std::ostringstream o;
+    o << std::setprecision(17) << "pose: {rvec: [" << r[0] << ", " << r[1] << ", " << r[2] << "], tvec: [" << t[0]
+      << ", " << t[1] << ", " << t[2] << "]}";
+    return o.str();
+  };
+  for (const auto& [from, to] : {std::pair{std::string("pose: {position: [1.6, 0.3, 0.8], look_at: [0.35, 0.0, 0.3]}"),
+                                           form(rvec_left, tvec_left)},
+                                 std::pair{std::string("pose: {position: [1.6, -0.3, 0.8], look_at: [0.35, 0.0, 0.3]}"),
+                                           form(rvec_right, tvec_right)}}) {
+    const size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  const std::string config = (dir / "fixed.yaml").string();
+  std::ofstream(config) << yaml;
+  config::Experiment e;
+  config::InputError error;
+  ASSERT_TRUE(config::LoadExperiment(config, &e, &error)) << error.Format();
+  ASSERT_TRUE(e.rig.layout.fixed_cameras);
+
+  // The config written back loads to the same rig.
+  const std::string again = (dir / "again.yaml").string();
+  std::ofstream(again) << config::ExperimentYaml(e, dir.string());
+  config::Experiment e2;
+  ASSERT_TRUE(config::LoadExperiment(again, &e2, &error)) << error.Format();
+  ASSERT_TRUE(e2.rig.layout.fixed_cameras);
+  for (int i = 0; i < e.rig.params.size(); ++i) {
+    EXPECT_NEAR(e2.rig.params[i].value, e.rig.params[i].value, 1e-9) << e.rig.params[i].name;
+    EXPECT_EQ(e2.rig.params[i].free, e.rig.params[i].free) << e.rig.params[i].name;
+  }
+
+  // export → camera_poses.yaml, through the result format.
+  solver::CalibrationResult r;
+  r.rig = e.rig;
+  const std::string result = (dir / "result.yaml").string();
+  std::string werr;
+  ASSERT_TRUE(config::WriteResult(result, r, {}, &werr)) << werr;
+  model::Rig loaded;
+  ASSERT_TRUE(config::LoadResultRig(result, &loaded, &error)) << error.Format();
+  ASSERT_TRUE(loaded.layout.fixed_cameras);
+  std::vector<std::string> written;
+  ASSERT_TRUE(WriteExports(loaded, (dir / "export").string(), "fixed", nullptr, &written, &werr)) << werr;
+  cv::FileStorage poses((dir / "export" / "camera_poses.yaml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(poses.isOpened());
+  for (const auto& [cam, rvec, tvec] : {std::tuple{std::string("left"), rvec_left, tvec_left},
+                                        std::tuple{std::string("right"), rvec_right, tvec_right}}) {
+    cv::Mat r_out, t_out;
+    poses[cam + "_rvec"] >> r_out;
+    poses[cam + "_tvec"] >> t_out;
+    EXPECT_LT(cv::norm(r_out - cv::Mat(rvec)), 1e-9) << cam;
+    EXPECT_LT(cv::norm(t_out - cv::Mat(tvec)), 1e-9) << cam;
+    // OpenCV projects a base point where the model does.
+    const model::LoopModel loop(loaded.layout);
+    const Eigen::VectorXd v = loaded.params.Values();
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(loaded.layout.NumReadings());
+    q << 0.3, -1.2, 1.0, -0.5, 0.7, 0.2, 0, 0;
+    const model::Prediction p = loop.Predict(v.data(), q);
+    const Eigen::Vector3d tip = p.tip_in_base;
+    cv::Mat K, dist;
+    cv::eigen2cv(CameraMatrix(loaded, cam), K);
+    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(DistortionCoefficients(loaded, cam).transpose()), dist);
+    std::vector<cv::Point2d> uv;
+    cv::projectPoints(std::vector<cv::Point3d>{{tip.x(), tip.y(), tip.z()}}, r_out, t_out, K, dist, uv);
+    const Eigen::Vector2d want = cam == "left" ? p.uv_left : p.uv_right;
+    EXPECT_NEAR(uv[0].x, want.x(), 1e-6) << cam;
+    EXPECT_NEAR(uv[0].y, want.y(), 1e-6) << cam;
+  }
+  fs::remove_all(dir);
 }
 
 TEST(ExportRpy, RoundTripsIncludingGimbalLock) {

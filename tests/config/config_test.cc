@@ -13,6 +13,7 @@
 #include "config/experiment.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
+#include "sim/samples.h"
 #include "tests/common/rigs.h"
 
 namespace autocal::config {
@@ -201,13 +202,19 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
     const bool loaded = LoadExperiment(copy, &back, &error);
     std::remove(copy.c_str());
     ASSERT_TRUE(loaded) << entry.path() << ": " << error.Format() << "\n" << text;
-    EXPECT_EQ(ExperimentYaml(back, folder), text) << entry.path();
+    // Fixed cameras are written as OpenCV extrinsics (rvec, tvec), the form
+    // users give; the head parameters they map to come back to rounding
+    // (1e-12), not bit for bit, and so does the text.
+    const bool exact = !e.rig.layout.fixed_cameras;
+    if (exact) EXPECT_EQ(ExperimentYaml(back, folder), text) << entry.path();
     EXPECT_EQ(back.name, e.name);
     ASSERT_EQ(back.rig.params.size(), e.rig.params.size());
     EXPECT_EQ(back.rig.layout.arm, e.rig.layout.arm);
     EXPECT_EQ(back.rig.layout.head, e.rig.layout.head);
+    EXPECT_EQ(back.rig.layout.fixed_cameras, e.rig.layout.fixed_cameras);
     for (int i = 0; i < e.rig.params.size(); ++i) {
-      EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value) << e.rig.params[i].name;  // exact
+      if (exact) EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value) << e.rig.params[i].name;
+      else EXPECT_NEAR(back.rig.params[i].value, e.rig.params[i].value, 1e-12) << e.rig.params[i].name;
       EXPECT_EQ(back.rig.params[i].free, e.rig.params[i].free) << e.rig.params[i].name;
     }
     EXPECT_EQ(back.data.index(), e.data.index());
@@ -215,8 +222,10 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
       ASSERT_EQ(back.simulation()->configurations.size(), e.simulation()->configurations.size());
       for (size_t k = 0; k < e.simulation()->configurations.size(); ++k)
         EXPECT_EQ(back.simulation()->configurations[k], e.simulation()->configurations[k]);
-      for (int i = 0; i < e.rig.params.size(); ++i)
-        EXPECT_EQ(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value);
+      for (int i = 0; i < e.rig.params.size(); ++i) {
+        if (exact) EXPECT_EQ(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value);
+        else EXPECT_NEAR(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value, 1e-12);
+      }
     }
   }
   EXPECT_GE(configs, 3);
@@ -275,6 +284,82 @@ TEST(ConfigRoundTrip, EveryOptionKeyIsDocumented) {
   for (const auto& [section, keys] : OptionKeys())
     for (const std::string& key : keys)
       EXPECT_NE(docs.find("`" + key + "`"), std::string::npos) << section << "." << key << " is not in docs/";
+}
+
+}  // namespace
+}  // namespace autocal::config
+
+// rig.points: several markers on the last link. The config reads and writes
+// them, a simulation gives one sample per configuration and point, the samples
+// CSV names each row's point, and the result format keeps them.
+namespace autocal::config {
+namespace {
+
+TEST(ConfigPoints, MarkersRoundTripThroughConfigSamplesAndResult) {
+  std::string text = Slurp(kSource + "/samples/stereo_arm6.yaml");
+  const size_t data = text.find("\ndata:");
+  ASSERT_NE(data, std::string::npos);
+  text.insert(data, "\n  points:\n    - {name: led1, theta_off: 2.1, s: 0.04, a: 0.07, free: [theta_off, s, a]}\n"
+                    "    - {name: led2, theta_off: -2.1, s: -0.03, a: 0.06, free: [theta_off, s, a]}\n");
+  const std::string dir = std::filesystem::temp_directory_path() / ("autocal_points_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/points.yaml";
+  std::ofstream(path) << text;
+  Experiment e;
+  InputError error;
+  ASSERT_TRUE(LoadExperiment(path, &e, &error)) << error.Format();
+  ASSERT_EQ(e.rig.layout.points, (std::vector<std::string>{"led1", "led2"}));
+  EXPECT_EQ(e.rig.params[e.rig.params.Find("point.2.theta_off")].value, -2.1);
+  EXPECT_TRUE(e.rig.params[e.rig.params.Find("point.1.a")].free);
+
+  // Written and read back.
+  const std::string again = dir + "/again.yaml";
+  std::ofstream(again) << ExperimentYaml(e, dir);
+  Experiment back;
+  ASSERT_TRUE(LoadExperiment(again, &back, &error)) << error.Format();
+  EXPECT_EQ(back.rig.layout.points, e.rig.layout.points);
+  for (int i = 0; i < e.rig.params.size(); ++i) EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value);
+
+  // Samples: every point of every configuration, named in the CSV.
+  const auto samples = sim::VisibleSamples(sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations,
+                                                                e.simulation()->noise));
+  std::set<int> seen;
+  for (const auto& s : samples) seen.insert(s.point);
+  EXPECT_EQ(seen, (std::set<int>{0, 1, 2}));
+  const std::string csv = dir + "/samples.csv";
+  std::string werr;
+  ASSERT_TRUE(WriteSamplesCsv(csv, e.rig.layout, samples, &werr)) << werr;
+  EXPECT_NE(Slurp(csv).find(",led2\n"), std::string::npos);
+  std::vector<model::Sample> read;
+  ASSERT_TRUE(ReadSamplesCsv(csv, e.rig.layout, &read, &error)) << error.Format();
+  ASSERT_EQ(read.size(), samples.size());
+  for (size_t k = 0; k < read.size(); ++k) EXPECT_EQ(read[k].point, samples[k].point);
+
+  // A point this rig does not have is named with the ones it has.
+  std::ofstream(dir + "/bad.csv") << Slurp(csv).replace(Slurp(csv).find(",led2\n"), 6, ",led3\n");
+  EXPECT_FALSE(ReadSamplesCsv(dir + "/bad.csv", e.rig.layout, &read, &error));
+  EXPECT_NE(error.message.find("'led3' in column point is not a point of this rig"), std::string::npos)
+      << error.message;
+
+  // The result keeps the points.
+  solver::CalibrationResult r;
+  r.rig = e.rig;
+  ASSERT_TRUE(WriteResult(dir + "/result.yaml", r, {}, &werr)) << werr;
+  model::Rig loaded;
+  ASSERT_TRUE(LoadResultRig(dir + "/result.yaml", &loaded, &error)) << error.Format();
+  EXPECT_EQ(loaded.layout.points, e.rig.layout.points);
+  EXPECT_EQ(loaded.params[loaded.params.Find("point.1.s")].value, 0.04);
+
+  // Names must be new words; alpha is the point's redundant parameter.
+  for (const std::string& bad : {"{name: tip, a: 0.1}", "{name: led1, a: 0.1}, {name: led1, a: 0.2}",
+                                 "{name: led1, a: 0.1, free: [alpha]}"}) {
+    std::string t = Slurp(kSource + "/samples/stereo_arm6.yaml");
+    t.insert(t.find("\ndata:"), "\n  points: [" + bad + "]\n");
+    std::ofstream(dir + "/bad.yaml") << t;
+    Experiment x;
+    EXPECT_FALSE(LoadExperiment(dir + "/bad.yaml", &x, &error)) << bad;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

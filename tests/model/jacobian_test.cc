@@ -76,6 +76,45 @@ TEST(ModelJacobian, ImageSpaceWithDistortionMatchesCentralDifferences) {
 }
 TEST(ModelJacobian, TaskSpaceMatchesCentralDifferences) { CheckMany(ResidualKind::kTask, false, 13); }
 
+// A sample of another marker (rig.points) goes through that point's own last
+// link: its parameters get columns, arm.N's none.
+TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {
+  std::mt19937_64 rng(14);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int checked = 0;
+  for (int k = 0; k < kRigsPerCase; ++k) {
+    const testing::RandomCase c = testing::DrawRandomCase(rng, k % 2 == 0);
+    RigLayout layout = c.rig.layout;
+    layout.points = {"led1", "led2"};
+    Rig rig(layout);
+    for (const Parameter& p : c.rig.params.all()) rig.params[rig.params.Find(p.name)] = p;
+    const int n = layout.NumJoints();
+    for (int point = 1; point <= 2; ++point)
+      for (const char* name : {"theta_off", "s", "a"}) {
+        const int from = rig.params.LinkIndex("arm", n, name);
+        const double base = from >= 0 ? rig.params[from].value : 0.0;
+        rig.params[rig.params.LinkIndex("point", point, name)].value = base + 0.05 * U(rng);
+      }
+    Sample sample = c.sample;
+    sample.point = 1 + k % 2;
+    const LoopModel loop(layout);
+    const Eigen::VectorXd v = rig.params.Values();
+    std::vector<double> r(loop.ResidualSize(ResidualKind::kImage));
+    if (loop.Evaluate(ResidualKind::kImage, v.data(), sample, r.data()) != EvalStatus::kOk) continue;
+    for (ResidualKind kind : {ResidualKind::kImage, ResidualKind::kTask}) {
+      std::string where;
+      ASSERT_LE(WorstRatio(loop, kind, v, sample, &where), 1.0) << "rig " << k << ": " << where;
+    }
+    // The point is its own link's origin: arm.N moves it not at all.
+    const Eigen::Vector3d tip = loop.Tip(v.data(), sample.readings.data(), nullptr, nullptr, 0, sample.point);
+    Eigen::VectorXd moved = v;
+    moved[rig.params.LinkIndex("arm", n, "a")] += 0.3;
+    EXPECT_LT((loop.Tip(moved.data(), sample.readings.data(), nullptr, nullptr, 0, sample.point) - tip).norm(), 1e-15);
+    ++checked;
+  }
+  EXPECT_GT(checked, kRigsPerCase / 2);
+}
+
 // Columns of fixed parameters are not written, and the others land where the
 // column map says, whatever the order.
 TEST(ModelJacobian, ColumnMapSelectsAndOrdersColumns) {

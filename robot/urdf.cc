@@ -1,0 +1,198 @@
+#include "robot/urdf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+namespace autocal::robot {
+
+namespace {
+
+// urdfdom reports through console_bridge; a library of ours never prints, so
+// its messages are caught and the first error becomes part of ours.
+class Capture : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+
+Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
+  double x, y, z, w;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
+
+const char* TypeName(int type) {
+  switch (type) {
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FLOATING: return "floating";
+    default: return "unknown";
+  }
+}
+
+}  // namespace
+
+int UrdfChain::NumMoving() const {
+  return static_cast<int>(std::count_if(path.begin(), path.end(), [](const UrdfJoint& j) { return !j.is_fixed; }));
+}
+
+bool ReadUrdfChain(const std::string& path, const std::string& base, const std::string& tip,
+                   const Eigen::Vector3d& tip_offset, UrdfChain* chain, std::string* error) {
+  if (!std::filesystem::is_regular_file(path)) {
+    *error = path + ": no such file; give the robot's URDF (xacro files must be expanded first: xacro in.xacro > out.urdf).";
+    return false;
+  }
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    static std::mutex mutex;  // console_bridge's handler is global
+    std::lock_guard<std::mutex> lock(mutex);
+    Capture capture;
+    console_bridge::useOutputHandler(&capture);
+    model = urdf::parseURDFFile(path);
+    console_bridge::restorePreviousOutputHandler();
+    if (!model) {
+      *error = path + " is not a URDF autocal can read" +
+               (capture.first_error.empty() ? std::string(".") : ": " + capture.first_error) +
+               " Check it with check_urdf, or expand a xacro first.";
+      return false;
+    }
+  }
+  auto link_names = [&] {
+    std::vector<urdf::LinkSharedPtr> links;
+    model->getLinks(links);
+    std::vector<std::string> names;
+    for (const auto& l : links) names.push_back(l->name);
+    std::sort(names.begin(), names.end());
+    std::string s;
+    for (size_t i = 0; i < names.size() && i < 12; ++i) s += (i ? ", " : "") + names[i];
+    if (names.size() > 12) s += ", …";
+    return s;
+  };
+  for (const std::string& name : {base, tip})
+    if (!model->getLink(name)) {
+      *error = path + " has no link '" + name + "'; its links are " + link_names() + ".";
+      return false;
+    }
+  // Walk up from the tip to the base, then turn the path around.
+  std::vector<urdf::JointSharedPtr> up;
+  for (urdf::LinkConstSharedPtr link = model->getLink(tip); link->name != base;) {
+    if (!link->parent_joint) {
+      *error = path + ": link '" + tip + "' does not descend from '" + base + "' (the chain reaches the root '" +
+               link->name + "'); --base must be an ancestor of --tip.";
+      return false;
+    }
+    up.push_back(link->parent_joint);
+    link = model->getLink(link->parent_joint->parent_link_name);
+  }
+  chain->robot = model->getName();
+  chain->base = base;
+  chain->tip = tip;
+  chain->tip_offset = tip_offset;
+  chain->path.clear();
+  for (auto it = up.rbegin(); it != up.rend(); ++it) {
+    const urdf::Joint& j = **it;
+    UrdfJoint out;
+    out.name = j.name;
+    out.parent_from_joint = ToIsometry(j.parent_to_joint_origin_transform);
+    if (j.type == urdf::Joint::FIXED) {
+      out.is_fixed = true;
+    } else if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
+      if (j.mimic) {
+        *error = path + ": joint '" + j.name + "' mimics '" + j.mimic->joint_name +
+                 "'; autocal reads every joint of the chain on its own and cannot follow a mimic joint. "
+                 "Choose a --tip before it, or make it a fixed joint at its calibration pose.";
+        return false;
+      }
+      out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
+      if (!(out.axis.norm() > 1e-9)) {
+        *error = path + ": joint '" + j.name + "' has a zero axis.";
+        return false;
+      }
+      out.axis.normalize();
+      if (j.type == urdf::Joint::REVOLUTE && j.limits && j.limits->lower < j.limits->upper)
+        out.limits = {j.limits->lower, j.limits->upper};
+    } else {
+      *error = path + ": joint '" + j.name + "' is " + TypeName(j.type) +
+               "; autocal calibrates revolute arms only (continuous, revolute and fixed joints). Choose a --base "
+               "after it, or describe the joint as fixed at its calibration pose.";
+      return false;
+    }
+    chain->path.push_back(out);
+  }
+  if (chain->NumMoving() == 0) {
+    *error = path + ": there is no moving joint between '" + base + "' and '" + tip + "'.";
+    return false;
+  }
+  return true;
+}
+
+Eigen::Vector3d ComposeTip(const UrdfChain& chain, const Eigen::VectorXd& readings) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  int k = 0;
+  for (const UrdfJoint& j : chain.path) {
+    t = t * j.parent_from_joint;
+    if (!j.is_fixed) t = t * Eigen::AngleAxisd(readings[k++], j.axis);
+  }
+  return t * chain.tip_offset;
+}
+
+ImportedArm ImportArm(const UrdfChain& chain, double parallel_tolerance) {
+  // Each moving joint's axis at zero readings, and the tip, in the base frame.
+  std::vector<model::AxisLine> axes;
+  ImportedArm out;
+  std::vector<std::string> names;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (const UrdfJoint& j : chain.path) {
+    t = t * j.parent_from_joint;
+    if (j.is_fixed) continue;
+    axes.push_back({t.translation(), t.linear() * j.axis});
+    out.limits.push_back(j.limits);
+    names.push_back(j.name);
+  }
+  out.links = model::LinksFromAxes(axes, t * chain.tip_offset, parallel_tolerance);
+  const int n = static_cast<int>(axes.size());
+
+  // The unit: the longest a of a jointed link other than the tip's.
+  double longest = 0;
+  for (int j = 1; j < n; ++j)
+    if (std::abs(out.links[j].a) > longest) longest = std::abs(out.links[j].a), out.unit_link = j;
+
+  for (int j = 0; j <= n; ++j) {
+    const model::LinkValues& v = out.links[j];
+    const bool dh = v.convention == model::Convention::kDH;
+    std::vector<std::string> free;
+    std::string comment;
+    if (j == 0) {
+      comment = "base link: " + chain.base + " → the axis of " + names[0];
+    } else if (j < n) {
+      comment = names[j - 1] + " (to the axis of " + names[j] + (dh ? ")" : ", parallel: Hayati)");
+      free = dh ? std::vector<std::string>{"theta_off", "s", "a", "alpha"}
+                : std::vector<std::string>{"theta_off", "a", "alpha", "beta"};
+      if (j == 1) free.erase(std::remove_if(free.begin(), free.end(),
+                                            [](const std::string& p) { return p == "theta_off" || p == "s"; }),
+                             free.end());
+      if (j == out.unit_link) {
+        free.erase(std::remove(free.begin(), free.end(), "a"), free.end());
+        comment += "; a fixed: sets the unit";
+      }
+    } else {
+      comment = names[n - 1] + " (to the tracked point on " + chain.tip + ")";
+      free = v.a > 1e-9 ? std::vector<std::string>{"theta_off", "s", "a"} : std::vector<std::string>{"s"};
+    }
+    out.free.push_back(free);
+    out.comments.push_back(comment);
+  }
+  return out;
+}
+
+}  // namespace autocal::robot

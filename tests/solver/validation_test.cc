@@ -1,0 +1,57 @@
+// Leave-one-group-out validation (solver/validation.h): each group is held out
+// in turn and scored on its own. On a rig whose lenses distort but whose model
+// has no distortion, the fit bends the other parameters to the workspace it
+// saw: shuffled k-fold folds see every workspace and do not notice, a
+// workspace left out does.
+#include <gtest/gtest.h>
+
+#include "config/experiment.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+#include "solver/validation.h"
+
+namespace autocal::solver {
+namespace {
+
+TEST(GroupValidation, ALeftOutWorkspaceShowsWhatShuffledFoldsHide) {
+  config::Experiment e;
+  config::InputError error;
+  ASSERT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/fixed_cameras.yaml", &e, &error))
+      << error.Format();
+  model::Rig truth = e.simulation()->truth;
+  for (const char* cam : {"left", "right"}) truth.params[truth.params.Find(std::string(cam) + ".k1")].value = -0.2;
+  const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, e.simulation()->configurations, e.simulation()->noise));
+  // Three workspaces, by where the left camera sees the tip: its left,
+  // middle and right third of the image.
+  std::vector<std::string> groups;
+  for (const model::Sample& s : samples)
+    groups.push_back(s.u_left < 640 / 3.0 ? "left" : s.u_left > 2 * 640 / 3.0 ? "right" : "middle");
+  const CalibrationResult full = Calibrate(e.rig, samples, e.calibration);
+  ASSERT_TRUE(full.IsSolutionUsable()) << full.message;
+
+  ValidationOptions v;
+  v.folds = 5;
+  const ValidationResult k_fold = CrossValidate(full, samples, e.calibration, v);
+  v.group_by = "workspace";
+  const ValidationResult by_group = CrossValidate(full, samples, e.calibration, v, &groups);
+  ASSERT_TRUE(k_fold.ran && by_group.ran) << by_group.message;
+  EXPECT_EQ(by_group.folds, 3);
+  ASSERT_EQ(by_group.groups.size(), 3u);
+  int counted = 0;
+  for (const GroupScore& g : by_group.groups) counted += g.samples;
+  EXPECT_EQ(counted, static_cast<int>(samples.size()));
+  EXPECT_EQ(by_group.held_out.size(), samples.size());
+  EXPECT_GT(by_group.rms_px, 1.5 * k_fold.rms_px) << k_fold.message << "\n" << by_group.message;
+  EXPECT_NE(by_group.message.find("leave-one-workspace-out"), std::string::npos) << by_group.message;
+  EXPECT_TRUE(k_fold.generalises) << k_fold.message;
+  EXPECT_FALSE(by_group.generalises) << by_group.message;
+
+  // One label for every sample: nothing to leave out, said in a sentence.
+  const std::vector<std::string> same(samples.size(), "all");
+  const ValidationResult none = CrossValidate(full, samples, e.calibration, v, &same);
+  EXPECT_FALSE(none.ran);
+  EXPECT_NE(none.message.find("same workspace"), std::string::npos) << none.message;
+}
+
+}  // namespace
+}  // namespace autocal::solver
