@@ -600,8 +600,27 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
       return {out.value, Outcome::BadInput(error)};
     hooks.Note("wrote " + std::to_string(written) + " backgrounds to " + outputs.backgrounds_dir);
   }
+  // Each dropped configuration has one short line above; the whole story
+  // (every camera's frame counts by verdict) goes beside the samples.
+  std::string dropped_note;
+  if (!st.dropped.empty()) {
+    fs::path dropped_path = outputs.samples_path;
+    dropped_path.replace_extension(".dropped.csv");
+    std::ostringstream csv;
+    csv << "configuration,t_begin,t_end,reason,detail\n";
+    auto quoted = [](std::string text) {
+      for (size_t at = 0; (at = text.find('"', at)) != std::string::npos; at += 2) text.insert(at, "\"");
+      return "\"" + text + "\"";
+    };
+    csv << std::setprecision(10);
+    for (const tracker::DroppedConfiguration& d : st.dropped)
+      csv << d.configuration << "," << d.t_begin << "," << d.t_end << "," << quoted(d.brief) << "," << quoted(d.detail)
+          << "\n";
+    if (!config::WriteFileAtomically(dropped_path.string(), csv.str(), &error)) return {out.value, Outcome::BadInput(error)};
+    dropped_note = "why each configuration was dropped, in full: " + dropped_path.string() + "\n";
+  }
   out.value.tracking = tracker::FormatStats(st) + std::to_string(out.value.samples.size()) + " samples written to " +
-                       outputs.samples_path + "\n";
+                       outputs.samples_path + "\n" + dropped_note;
   hooks.Note(out.value.tracking.substr(0, out.value.tracking.size() - 1));
   if (!outputs.overlay_dir.empty()) hooks.Note("overlay videos in " + outputs.overlay_dir);
   if (st.stopped)

@@ -10,6 +10,7 @@
 
 #include "config/samples_csv.h"
 #include "config/sections.h"
+#include "model/body.h"
 #include "model/camera_pose.h"
 
 namespace autocal::config {
@@ -376,7 +377,7 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
   }
   if (random) {
     const YAML::Node r = node["random"];
-    CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin", "head_hold"});
+    CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin", "head_hold", "reject_collisions"});
     if (!r["count"] || !r["ranges"]) Fail(r, "data.simulate.random needs 'count' and 'ranges'.");
     const int count = static_cast<int>(Integer(r["count"], "random.count", 1, 100000));
     const std::uint64_t seed = r["seed"] ? Integer(r["seed"], "random.seed", 0, 2147483647) : 1;
@@ -402,7 +403,22 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
                                ShortestNumber(limit.second) + "]; keep it inside them (the rig's `limits`).");
       lim.emplace_back(v[0], v[1]);
     }
-    spec.configurations = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin, head_hold);
+    const bool collisions = r["reject_collisions"] ? Boolean(r["reject_collisions"], "random.reject_collisions") : true;
+    spec.configurations =
+        sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin, head_hold, collisions);
+    if (collisions && static_cast<int>(spec.configurations.size()) < count) {
+      // A tip inside a link in most draws is a rig whose pointer is too short.
+      const auto kept = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin, head_hold, false);
+      if (kept.size() > 2 * spec.configurations.size()) {
+        const model::ArmBody body = model::ArmBodyAt(spec.truth, kept.front(), model::BodyOptions());
+        Fail(r, "in most configurations the tip lies inside the arm's own links (within " +
+                    ShortestNumber(model::BodyOptions().link_radius) + " of link " +
+                    std::to_string(std::max(0, model::TipInsideLink(body))) +
+                    "'s axis): the pointer that carries it (arm." + std::to_string(spec.truth.layout.NumJoints()) +
+                    ") is too short to reach out of them. Lengthen it (its a or s), or set "
+                    "random.reject_collisions: false to keep such configurations.");
+      }
+    }
     if (static_cast<int>(spec.configurations.size()) < count)
       Fail(r, "only " + std::to_string(spec.configurations.size()) + " of " + std::to_string(count) +
                   " random configurations keep the tip in view of both cameras; widen or move the ranges, or lower "

@@ -1,5 +1,6 @@
 #include "model/body.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -132,6 +133,17 @@ bool TipHidden(const ArmBody& body, const Eigen::Vector3d& eye, const std::vecto
       if (HitSphere(o, d, b.centre.cast<float>(), static_cast<float>(b.radius)) < limit) return true;
     return false;
   });
+}
+
+int TipInsideLink(const ArmBody& body) {
+  for (size_t k = 0; k < body.capsules.size(); ++k) {
+    const Capsule& c = body.capsules[k];
+    if (c.pointer) continue;
+    const Eigen::Vector3d ab = c.b - c.a;
+    const double t = ab.squaredNorm() > 0 ? std::clamp((body.tip - c.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    if ((body.tip - (c.a + t * ab)).norm() < c.radius + body.tip_radius) return static_cast<int>(k);
+  }
+  return -1;
 }
 
 bool PointerCoversTip(const ArmBody& body, const Eigen::Vector3d& eye, double fraction) {

@@ -56,6 +56,11 @@ struct Ball {
 // from some side in every view, and coping with it is the tracker's job.
 bool TipHidden(const ArmBody& body, const Eigen::Vector3d& eye, const std::vector<Ball>& balls = {});
 
+// The first link (not the pointer) the tip's ball reaches into, or −1: the
+// arm runs its tip into itself there, a configuration no robot can take (and
+// one whose tip a link would cut in every view).
+int TipInsideLink(const ArmBody& body);
+
 // Whether the pointer lies between the camera and the middle of the tip's
 // disc (any point within `fraction` of its radius from the centre): then it
 // crosses the tip in the image and biases where its centre is found, which the

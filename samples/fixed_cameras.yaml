@@ -1,9 +1,9 @@
 # Fixed cameras (eye-to-hand): a UR5-like arm (samples/urdf/ur5.urdf) with two
 # 640×480 cameras on stands at its base, looking at its workspace; the tracked
-# point is a marker 5 cm off the tool flange. The README's tour walks it:
+# point is a marker on a pointer 10 cm off the flange axis. The README tour walks it:
 #
 #   autocal import urdf samples/urdf/ur5.urdf --base base_link --tip ee_link \
-#       --tip-offset 0.05,0,0.02 --out arm.yaml        # rig.arm below, verbatim
+#       --tip-offset 0.02,0.1,0 --out arm.yaml        # rig.arm below, verbatim
 #   autocal run samples/fixed_cameras.yaml
 #
 # rig.head is absent, so the cameras are fixed and given by their poses: here
@@ -28,7 +28,7 @@ rig:
     - {convention: hayati, a: 0.39225, free: [theta_off, a, alpha, beta], limits: [-3.1416, 3.1416]}  # arm.3: elbow_joint (to the axis of wrist_1_joint, parallel: Hayati)
     - {convention: dh, theta_off: 3.14159265359, s: 0.10915, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.4: wrist_1_joint (to the axis of wrist_2_joint)
     - {convention: dh, theta_off: 3.14159265359, s: 0.09465, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.5: wrist_2_joint (to the axis of wrist_3_joint)
-    - {convention: dh, theta_off: 1.570796326795, s: 0.1323, a: 0.02, free: [theta_off, s, a], limits: [-6.2832, 6.2832]}  # arm.6: wrist_3_joint (to the tracked point on ee_link)
+    - {convention: dh, s: 0.1023, a: 0.1, free: [theta_off, s, a], limits: [-6.2832, 6.2832]}  # arm.6: wrist_3_joint (to the tracked point on ee_link)
   cameras:
     left:  {dimensions: 2, width: 640, height: 480, f: 600, u_off: -320, v_off: -240, free: [f, aspect, u_off, v_off],
             pose: {position: [1.6, 0.3, 0.8], look_at: [0.35, 0.0, 0.3]}}
@@ -63,9 +63,9 @@ data:
       arm.5.s: 0.095156
       arm.5.a: 0.000499
       arm.5.alpha: 1.569105
-      arm.6.theta_off: 1.569052
-      arm.6.s: 0.131410
-      arm.6.a: 0.019532
+      arm.6.theta_off: -0.001744
+      arm.6.s: 0.101410
+      arm.6.a: 0.099532
     random:                        # uniform over the joints' ranges, kept where both cameras see the marker
       count: 150
       seed: 5

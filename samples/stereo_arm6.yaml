@@ -101,6 +101,10 @@ data:
       count: 200
       seed: 3
       margin: 20                   # pixels inside the image border
+      # Kept as drawn before autocal rejected self-collisions, so that the figures
+      # measured on this rig in docs/ still reproduce: one of these 200 runs the
+      # tip into a link, harmless for samples without video.
+      reject_collisions: false
       ranges:                      # the whole range of every joint (rig.arm limits)
         joint_1: [-2.7925, 2.7925]
         joint_2: [-0.7854, 3.927]

@@ -104,16 +104,36 @@ Renderer::Renderer(const BackgroundOptions& options) : options_(options) {
 }
 
 float Renderer::Background(const Eigen::Vector3d& origin, const Eigen::Vector3f& d) const {
-  if (d.y() < 1e-4f) return 0.2f;  // rays that never reach the plane: a dim floor
-  const float t = static_cast<float>((options_.depth - origin.y())) / d.y();
+  // The room: six textured walls at ±depth on every base axis, so a camera
+  // sees texture whichever way it looks. The wall a ray meets first is the
+  // one it reaches at the smallest t; each wall's texture is shifted by its
+  // own offset so that opposite walls differ. The +y wall is the one the
+  // head of the sample rigs faces, exactly the plane y = depth of before.
+  int axis = -1;
+  float t = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-6f) continue;
+    const double wall = d[k] > 0 ? options_.depth : -options_.depth;
+    const float tk = static_cast<float>(wall - origin[k]) / d[k];
+    if (tk > 0 && tk < t) t = tk, axis = k;
+  }
+  if (axis < 0) return 0.2f;  // inside no room (a camera beyond the walls)
+  auto at = [&](int k) { return static_cast<float>(origin[k]) + t * d[k]; };
+  // In-wall coordinates: for the ±y walls (x, −z), as the one plane was; for
+  // ±x walls (y, −z); for the floor and ceiling (x, y).
+  float a, b;
+  if (axis == 1) a = at(0), b = -at(2);
+  else if (axis == 0) a = at(1), b = -at(2);
+  else a = at(0), b = at(1);
+  const int wall = 2 * axis + (d[axis] > 0 ? 0 : 1);  // 0 +x, 1 −x, 2 +y, 3 −y, 4 +z, 5 −z
   const float s = static_cast<float>(1.0 / options_.texture_scale);
   // The texture is stored mirrored (period 2048, continuous everywhere), so a
   // bit mask wraps it; the offset keeps coordinates positive and puts the view
   // straight ahead inside one tile.
   const int size = texture_.cols, mask = size - 1;
-  const float offset = 64.0f * size + 0.25f * size;
-  const float u = (static_cast<float>(origin.x()) + t * d.x()) * s + offset;
-  const float v = -(static_cast<float>(origin.z()) + t * d.z()) * s + offset;
+  const float offset = 64.0f * size + 0.25f * size + (wall == 2 ? 0.0f : 0.37f * size * wall);
+  const float u = a * s + offset;
+  const float v = b * s + offset;
   if (!(u > 0 && v > 0 && u < 1e8f && v < 1e8f)) return 0.2f;
   const int xi = static_cast<int>(u), yi = static_cast<int>(v);
   const float fx = u - xi, fy = v - yi;

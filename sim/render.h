@@ -1,9 +1,10 @@
 // Rendering a simulated camera image through the rig's own camera model
 // (pinhole with OpenCV distortion, DESIGN.md §3): every pixel's line of sight
 // is the inverse of model::Project, so what is drawn is exactly what the model
-// predicts. The scene is a world-fixed textured background plane at finite
-// depth (turning a camera shifts it with the parallax its focal-point offset
-// implies), the arm as shaded capsules with a z-buffer (links occlude each
+// predicts. The scene is a world-fixed textured room (six walls at finite
+// depth, so a camera sees texture whichever way it looks; turning a camera
+// shifts it with the parallax its focal-point offset implies), the arm as
+// shaded capsules with a z-buffer (links occlude each
 // other and the tip), the pointer tip as a small bright sphere anti-aliased by
 // supersampling, and an optional distractor ball.
 #pragma once
@@ -55,7 +56,7 @@ struct Scene {
 };
 
 struct BackgroundOptions {
-  double depth = 3.0;          // the plane y = depth (base frame), facing the head
+  double depth = 3.0;          // the room's walls at ±depth on every base axis; the head faces y = +depth
   double texture_scale = 0.004;  // metres per texel (the mirrored tile is 8 m wide)
   std::uint64_t seed = 1;
 };

@@ -1,5 +1,7 @@
 #include "sim/samples.h"
 
+#include "model/body.h"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -33,7 +35,7 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
 
 std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
     const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
-    std::uint64_t seed, double margin, int head_hold) {
+    std::uint64_t seed, double margin, int head_hold, bool reject_collisions) {
   AUTOCAL_CHECK(static_cast<int>(ranges.size()) == truth.layout.NumReadings(),
                 ranges.size() << " ranges for " << truth.layout.NumReadings() << " readings");
   AUTOCAL_CHECK(head_hold >= 1, "head_hold " << head_hold);
@@ -43,8 +45,12 @@ std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   auto draw = [&](int k) { return ranges[k].first + (ranges[k].second - ranges[k].first) * unit(rng); };
+  // Kept: the tip in view of both cameras, and not run into the arm itself
+  // (a configuration no robot reaches; its tip a link would cut in every view).
+  const model::BodyOptions body;
   auto visible = [&](const Eigen::VectorXd& q) {
     const model::Prediction p = model.Predict(values.data(), q);
+    if (reject_collisions && model::TipInsideLink(model::ArmBodyAt(truth, q, body)) >= 0) return false;
     return p.in_front_left && p.in_front_right &&
            truth.layout.left.InImage(p.uv_left[0], p.uv_left[1], margin) &&
            truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin);

@@ -20,7 +20,9 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
 
 // Uniform random configurations within per-reading [low, high] ranges, kept only
 // where the true rig sees the tip in front of both cameras and at least
-// `margin` pixels inside both images (when their size is known). Tries at most
+// `margin` pixels inside both images (when their size is known), and, with
+// `reject_collisions`, where the tip does not run into a link
+// (model::TipInsideLink, default body sizes). Tries at most
 // max(10⁵, 100·count) draws (and never more than 2·10⁷); returns fewer when the ranges rarely keep the tip in view.
 // With `head_hold` > 1 the camera-axis readings (the last two) are drawn once
 // for each run of that many consecutive configurations: the head stays still
@@ -28,7 +30,7 @@ std::vector<Eigen::VectorXd> GridConfigurations(const std::vector<std::vector<do
 // still head needs.
 std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
     const model::Rig& truth, const std::vector<std::pair<double, double>>& ranges, int count,
-    std::uint64_t seed, double margin, int head_hold = 1);
+    std::uint64_t seed, double margin, int head_hold = 1, bool reject_collisions = false);
 
 // Per reading, the [min, max] spanned by a set of configurations.
 std::vector<std::pair<double, double>> ReadingRanges(const std::vector<Eigen::VectorXd>& configurations);

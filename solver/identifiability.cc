@@ -7,7 +7,9 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/SVD>
+#include <Eigen/LU>
 
 #include "solver/calibration.h"
 
@@ -54,18 +56,83 @@ Eigen::VectorXd ScaleDirection(const model::ParameterTable& table, const std::ve
   return dir;
 }
 
+// What a null direction moves, from its members' names.
+std::string KindOf(const Direction& d) {
+  if (d.is_scale) return "scale";
+  bool angles = true, lengths = true, offsets = true;
+  for (const auto& [name, value] : d.members) {
+    const std::string p = name.substr(name.rfind('.') + 1);
+    const bool angle = p == "theta_off" || p == "alpha" || p == "beta";
+    const bool length = p == "s" || p == "a";
+    angles = angles && angle;
+    lengths = lengths && length;
+    offsets = offsets && p == "s";
+  }
+  if (offsets && d.members.size() >= 2) return "parallel axes";
+  if (angles) return "rotation";
+  if (lengths) return "translation";
+  return "mixed";
+}
+
+// Several null directions at once: the SVD gives an arbitrary orthonormal
+// basis of their span, each vector a mixture. A basis that a person can act
+// on: the scale direction (eq. 29) by itself when it lies in the span, and
+// the rest taken where the length the scale moves most stays put (the unit a
+// user would fix), so that they carry no share of the scale; then pivots
+// chosen by column-pivoted QR and the combinations that move one pivot and
+// hold the others (B·B[P,:]⁻¹). Each such direction names its pivot as the
+// fix, and fixing all the pivots removes them all.
+std::vector<Eigen::VectorXd> SeparateNullSpace(Eigen::MatrixXd basis, const Eigen::VectorXd& scale_dir,
+                                               std::vector<int>* pivots) {
+  std::vector<Eigen::VectorXd> out;
+  pivots->clear();
+  if (scale_dir.norm() > 0 && (basis.transpose() * scale_dir).norm() > 0.99) {
+    out.push_back(scale_dir);
+    pivots->push_back(-1);
+    Eigen::Index unit;
+    scale_dir.cwiseAbs().maxCoeff(&unit);
+    // The combinations of the basis with no component at `unit`.
+    Eigen::JacobiSVD<Eigen::MatrixXd> row(basis.row(unit), Eigen::ComputeFullV);
+    basis = basis * row.matrixV().rightCols(basis.cols() - 1);
+  }
+  const Eigen::Index k = basis.cols();
+  if (k == 0) return out;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(basis.transpose());
+  std::vector<int> chosen;
+  for (Eigen::Index j = 0; j < k; ++j) chosen.push_back(qr.colsPermutation().indices()[j]);
+  Eigen::MatrixXd at_pivots(k, k);
+  for (Eigen::Index j = 0; j < k; ++j) at_pivots.row(j) = basis.row(chosen[j]);
+  const Eigen::MatrixXd simple = basis * at_pivots.inverse();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    out.push_back(simple.col(j).normalized());
+    pivots->push_back(chosen[j]);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ExplainNull(const std::vector<Direction>& directions) {
   std::ostringstream msg;
+  int nulls = 0;
+  for (const Direction& d : directions) nulls += d.null;
+  int index = 0;
   for (const Direction& d : directions) {
     if (!d.null) continue;
+    ++index;
+    msg << " ";
+    if (nulls > 1) msg << "Null direction " << index << " of " << nulls << " (" << d.kind << "): ";
     if (d.is_scale) {
-      msg << " The overall scale is free (all lengths together: " << JoinNames(d.members)
+      msg << (nulls > 1 ? "the" : "The") << " overall scale is free (all lengths together: " << JoinNames(d.members)
           << "); fix one length to set the unit (paper eq. 29).";
+    } else if (d.kind == "parallel axes") {
+      msg << (nulls > 1 ? "these" : "These") << " offsets along parallel axes move together without changing any "
+          << "residual: " << JoinNames(d.members) << "; make the link between the parallel axes Hayati (no s), or fix "
+          << (d.fix.empty() ? "one of them" : d.fix) << ".";
     } else {
-      msg << " These move together without changing any residual: " << JoinNames(d.members)
-          << "; fix one of them, or change a link's convention (D-H to Hayati for parallel axes).";
+      msg << (nulls > 1 ? "these" : "These") << " move together without changing any residual: "
+          << JoinNames(d.members) << "; fix " << (d.fix.empty() ? "one of them" : d.fix)
+          << ", or change a link's convention (D-H to Hayati for parallel axes).";
     }
   }
   return msg.str();
@@ -175,11 +242,31 @@ IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
   }
   std::vector<std::string> names;
   for (int c : free) names.push_back(rig.params[c].name);
+  // The null directions, separated into ones a person can act on, then the
+  // weak ones as the SVD gives them.
+  std::vector<int> null_columns;
+  for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i)
+    if (!(smax > 0 && sv[i] / smax > options.null_threshold)) null_columns.push_back(i);
+  if (!null_columns.empty()) {
+    Eigen::MatrixXd basis(n, null_columns.size());
+    for (size_t j = 0; j < null_columns.size(); ++j) basis.col(j) = svd.matrixV().col(null_columns[j]);
+    std::vector<int> pivots;
+    const std::vector<Eigen::VectorXd> separated =
+        null_columns.size() > 1 ? SeparateNullSpace(basis, scale_dir, &pivots) : std::vector<Eigen::VectorXd>{basis.col(0)};
+    if (null_columns.size() == 1) pivots = {-1};
+    for (size_t j = 0; j < separated.size(); ++j) {
+      const double rel = smax > 0 ? (scaled * separated[j]).norm() / smax : 0.0;
+      Direction d = Describe(separated[j], rel, true, names, scale_dir, options.member_threshold);
+      d.kind = KindOf(d);
+      d.fix = pivots[j] >= 0 ? names[pivots[j]] : (!d.is_scale && !d.members.empty() ? d.members.front().first : "");
+      report.directions.push_back(d);
+    }
+  }
   for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i) {
     const double rel = smax > 0 ? sv[i] / smax : 0.0;
     if (rel > options.weak_threshold) break;
-    report.directions.push_back(Describe(svd.matrixV().col(i), rel, rel <= options.null_threshold, names, scale_dir,
-                                         options.member_threshold));
+    if (rel <= options.null_threshold) continue;
+    report.directions.push_back(Describe(svd.matrixV().col(i), rel, false, names, scale_dir, options.member_threshold));
   }
 
   std::ostringstream msg;

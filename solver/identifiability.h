@@ -32,6 +32,12 @@ struct Direction {
   double relative_singular_value = 0;  // σ_i / σ_max
   bool null = false;                   // false: weak
   bool is_scale = false;               // all free lengths in proportion (paper eq. 29)
+  // For a null direction: what it is ("scale", "rotation": only angles move,
+  // "translation": only lengths, "parallel axes": only D-H offsets s, or
+  // "mixed") and the one parameter whose fixing removes it (with several null
+  // directions, each names a different one).
+  std::string kind;
+  std::string fix;
   // Named members with their components in the direction (unit vector in
   // scaled variables, sign normalised so the largest is positive).
   std::vector<std::pair<std::string, double>> members;

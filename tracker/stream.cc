@@ -614,8 +614,11 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
   ++stats.settled;
   const std::string where = "configuration " + std::to_string(w) + " (log " + Seconds(window.begin) + "–" +
                             Seconds(window.end) + " s)";
+  auto drop = [&](const std::string& brief, const std::string& detail) {
+    stats.dropped.push_back({w, window.begin, window.end, brief, where + ": " + detail});
+  };
   if (lefts.empty() && rights.empty()) {
-    if (!stats.stopped) stats.dropped.push_back(where + ": no frame of either video falls in it");
+    if (!stats.stopped) drop("no frames", "no frame of either video falls in it");
     return std::nullopt;
   }
   // Pairing: each examined left frame with the nearest examined right frame
@@ -671,20 +674,24 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
         return r.detection.verdict == Verdict::kNoForeground;
       });
     };
+    const bool hidden = blank(lefts) || blank(rights);
     const std::string why =
-        blank(lefts) || blank(rights)
-            ? "no frame shows anything tip-like against the background: the tip is hidden, or, if the arm "
-              "stood still for as long as the camera did, the background holds the tip (keep the head still "
-              "while the arm visits several configurations)"
-            : "the tip is found in too few of its frames (min_found_fraction " + Seconds(o.min_found_fraction) +
-                  "), so it is likely partly hidden";
-    stats.dropped.push_back(where + ": " + why + "; " + summary("left", lefts) + ", " + summary("right", rights));
+        hidden ? "no frame shows anything tip-like against the background: the tip is hidden, or, if the arm "
+                 "stood still for as long as the camera did, the background holds the tip (keep the head still "
+                 "while the arm visits several configurations)"
+               : "the tip is found in too few of its frames (min_found_fraction " + Seconds(o.min_found_fraction) +
+                     "), so it is likely partly hidden";
+    const bool left_worse = found_left <= found_right;
+    const std::vector<Record>& worse = left_worse ? lefts : rights;
+    drop(std::string(hidden ? "hidden" : "partly hidden") + ": " + (left_worse ? "left" : "right") + " tip in " +
+             std::to_string(count_found(worse)) + " of " + std::to_string(worse.size()) + " frames",
+         why + "; " + summary("left", lefts) + ", " + summary("right", rights));
     return std::nullopt;
   }
   if (static_cast<int>(pairs.size()) < o.min_detections) {
-    stats.dropped.push_back(where + ": " + std::to_string(pairs.size()) + " frame pairs with the tip in both images, " +
-                            std::to_string(o.min_detections) + " needed; " + summary("left", lefts) + ", " +
-                            summary("right", rights));
+    drop("too few frame pairs (" + std::to_string(pairs.size()) + " of " + std::to_string(o.min_detections) + ")",
+         std::to_string(pairs.size()) + " frame pairs with the tip in both images, " +
+             std::to_string(o.min_detections) + " needed; " + summary("left", lefts) + ", " + summary("right", rights));
     return std::nullopt;
   }
   TrackedSample s;
@@ -718,9 +725,9 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
       break;
     }
   if (std::max(s.spread_left, s.spread_right) > o.max_spread) {
-    stats.dropped.push_back(where + ": its detections disagree (spread " + Seconds(s.spread_left) + " px left, " +
-                            Seconds(s.spread_right) + " px right; max_spread " + Seconds(o.max_spread) +
-                            "): the tip moved, or something else was taken for it");
+    drop("detections disagree (spread " + Seconds(std::max(s.spread_left, s.spread_right)) + " px)",
+         "its detections disagree (spread " + Seconds(s.spread_left) + " px left, " + Seconds(s.spread_right) +
+             " px right; max_spread " + Seconds(o.max_spread) + "): the tip moved, or something else was taken for it");
     return std::nullopt;
   }
   return s;

@@ -54,7 +54,16 @@ std::string FormatStats(const Stats& st) {
   if (st.log_gaps) out << ", " << st.log_gaps << " at a gap in the joint log";
   if (st.frames_outside_log) out << "; " << st.frames_outside_log << " frames outside the joint log's time span";
   out << "\n";
-  for (const std::string& d : st.dropped) out << "  dropped " << d << "\n";
+  bool hidden = false;
+  for (const DroppedConfiguration& d : st.dropped) {
+    out << "  dropped configuration " << d.configuration << " (" << Seconds(d.t_begin) << "–" << Seconds(d.t_end)
+        << " s): " << d.brief << "\n";
+    hidden = hidden || d.brief.rfind("hidden", 0) == 0;
+  }
+  if (hidden)
+    out << "  (hidden: no frame shows anything tip-like against the background. The tip is hidden, or, if the arm "
+           "stood still for as long as the camera did, the background holds the tip: keep the head still while the "
+           "arm visits several configurations.)\n";
   out << st.settled << " settled configurations in the joint log, " << st.dropped.size() << " dropped";
   if (st.stopped) out << "; stopped before the end";
   out << "\n";

@@ -51,6 +51,15 @@ struct CameraStats {
   int segments = 0, segments_without_background = 0;
 };
 
+// A settled configuration without a sample: why, in a few words for the
+// console, and in full (with each camera's frame counts) for dropped.csv.
+struct DroppedConfiguration {
+  int configuration = 0;
+  double t_begin = 0, t_end = 0;  // s, log clock
+  std::string brief;              // e.g. "partly hidden: left tip in 0 of 17 frames"
+  std::string detail;             // the whole sentence
+};
+
 struct Stats {
   CameraStats left, right;
   int settled = 0;            // settled configurations in the joint log
@@ -58,7 +67,7 @@ struct Stats {
   int unpaired = 0;           // examined left frames without one
   int log_gaps = 0;           // pairs at a time the log does not cover (gap > max_log_gap)
   int frames_outside_log = 0;  // frames (both streams) outside the joint log's span
-  std::vector<std::string> dropped;  // one sentence per settled configuration without a sample
+  std::vector<DroppedConfiguration> dropped;  // one per settled configuration without a sample
   bool stopped = false;        // the progress callback asked to stop; samples are those finished
 };
 

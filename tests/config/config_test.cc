@@ -206,15 +206,20 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
     // users give; the head parameters they map to come back to rounding
     // (1e-12), not bit for bit, and so does the text.
     const bool exact = !e.rig.layout.fixed_cameras;
-    if (exact) EXPECT_EQ(ExperimentYaml(back, folder), text) << entry.path();
+    if (exact) {
+      EXPECT_EQ(ExperimentYaml(back, folder), text) << entry.path();
+    }
     EXPECT_EQ(back.name, e.name);
     ASSERT_EQ(back.rig.params.size(), e.rig.params.size());
     EXPECT_EQ(back.rig.layout.arm, e.rig.layout.arm);
     EXPECT_EQ(back.rig.layout.head, e.rig.layout.head);
     EXPECT_EQ(back.rig.layout.fixed_cameras, e.rig.layout.fixed_cameras);
     for (int i = 0; i < e.rig.params.size(); ++i) {
-      if (exact) EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value) << e.rig.params[i].name;
-      else EXPECT_NEAR(back.rig.params[i].value, e.rig.params[i].value, 1e-12) << e.rig.params[i].name;
+      if (exact) {
+        EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value) << e.rig.params[i].name;
+      } else {
+        EXPECT_NEAR(back.rig.params[i].value, e.rig.params[i].value, 1e-12) << e.rig.params[i].name;
+      }
       EXPECT_EQ(back.rig.params[i].free, e.rig.params[i].free) << e.rig.params[i].name;
     }
     EXPECT_EQ(back.data.index(), e.data.index());
@@ -223,8 +228,11 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
       for (size_t k = 0; k < e.simulation()->configurations.size(); ++k)
         EXPECT_EQ(back.simulation()->configurations[k], e.simulation()->configurations[k]);
       for (int i = 0; i < e.rig.params.size(); ++i) {
-        if (exact) EXPECT_EQ(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value);
-        else EXPECT_NEAR(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value, 1e-12);
+        if (exact) {
+          EXPECT_EQ(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value);
+        } else {
+          EXPECT_NEAR(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value, 1e-12);
+        }
       }
     }
   }
@@ -351,10 +359,10 @@ TEST(ConfigPoints, MarkersRoundTripThroughConfigSamplesAndResult) {
   EXPECT_EQ(loaded.params[loaded.params.Find("point.1.s")].value, 0.04);
 
   // Names must be new words; alpha is the point's redundant parameter.
-  for (const std::string& bad : {"{name: tip, a: 0.1}", "{name: led1, a: 0.1}, {name: led1, a: 0.2}",
+  for (const char* bad : {"{name: tip, a: 0.1}", "{name: led1, a: 0.1}, {name: led1, a: 0.2}",
                                  "{name: led1, a: 0.1, free: [alpha]}"}) {
     std::string t = Slurp(kSource + "/samples/stereo_arm6.yaml");
-    t.insert(t.find("\ndata:"), "\n  points: [" + bad + "]\n");
+    t.insert(t.find("\ndata:"), std::string("\n  points: [") + bad + "]\n");
     std::ofstream(dir + "/bad.yaml") << t;
     Experiment x;
     EXPECT_FALSE(LoadExperiment(dir + "/bad.yaml", &x, &error)) << bad;

@@ -53,6 +53,35 @@ TEST_P(Section4, ParallelHeadAxesGiveTheDependentGroupOfEq28) {
   EXPECT_NE(r.message.find("Hayati"), std::string::npos);  // says what to do
 }
 
+// Two null directions at once (parallel D-H head axes, and no length fixed):
+// each is named by itself, the scale with all lengths and the shift along the
+// parallel axes with its three offsets only, not the mixtures an SVD gives,
+// and each with its own fix.
+TEST_P(Section4, SimultaneousNullDirectionsAreNamedApart) {
+  model::Rig rig = testing::Spatial3DRig(/*hayati_head1=*/false);
+  rig.params[rig.params.Find("head.0.s")].free = true;  // no length fixed: the scale is free too
+  const IdentifiabilityReport r =
+      AnalyzeIdentifiability(rig, SamplesOf(rig, testing::Spatial3DConfigurations()), GetParam());
+  EXPECT_EQ(r.rank, r.num_free - 2) << r.message;
+  std::vector<const Direction*> nulls;
+  for (const Direction& d : r.directions)
+    if (d.null) nulls.push_back(&d);
+  ASSERT_EQ(nulls.size(), 2u) << r.message;
+  EXPECT_TRUE(nulls[0]->is_scale);
+  EXPECT_EQ(nulls[0]->kind, "scale");
+  EXPECT_EQ(nulls[1]->kind, "parallel axes") << r.message;
+  EXPECT_EQ(Members(*nulls[1]), (std::set<std::string>{"arm.0.s", "head.1.s", "head.2.s"})) << r.message;
+  EXPECT_TRUE(Members(*nulls[1]).count(nulls[1]->fix)) << nulls[1]->fix;
+  EXPECT_NE(r.message.find("Null direction 1 of 2 (scale)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("Null direction 2 of 2 (parallel axes)"), std::string::npos) << r.message;
+  // Fixing what the report names removes both.
+  model::Rig fixed = rig;
+  fixed.params[fixed.params.Find(nulls[1]->fix)].free = false;
+  fixed.params[fixed.params.Find("head.0.s")].free = false;
+  EXPECT_TRUE(AnalyzeIdentifiability(fixed, SamplesOf(fixed, testing::Spatial3DConfigurations()), GetParam())
+                  .Identifiable());
+}
+
 TEST_P(Section4, AHayatiHead1RemovesTheGroup) {
   const model::Rig rig = testing::Spatial3DRig(/*hayati_head1=*/true);
   const IdentifiabilityReport r =

@@ -5,6 +5,8 @@
 // workspace left out does.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "config/experiment.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -43,6 +45,7 @@ TEST(GroupValidation, ALeftOutWorkspaceShowsWhatShuffledFoldsHide) {
   EXPECT_EQ(by_group.held_out.size(), samples.size());
   EXPECT_GT(by_group.rms_px, 1.5 * k_fold.rms_px) << k_fold.message << "\n" << by_group.message;
   EXPECT_NE(by_group.message.find("leave-one-workspace-out"), std::string::npos) << by_group.message;
+  std::printf("%s\n%s\n", k_fold.message.c_str(), by_group.message.c_str());
   EXPECT_TRUE(k_fold.generalises) << k_fold.message;
   EXPECT_FALSE(by_group.generalises) << by_group.message;
 

@@ -130,7 +130,7 @@ class Synthetic : public ::testing::Test {
 
   static void ExpectTipAt(const TrackResult& r, const cv::Point2d& where, double tolerance) {
     std::string why;
-    for (const std::string& d : r.stats.dropped) why += d + "\n";
+    for (const auto& d : r.stats.dropped) why += d.detail + "\n";
     ASSERT_EQ(r.samples.size(), 1u) << why;
     const model::Sample& s = r.samples[0].sample;
     EXPECT_NEAR(s.u_left, where.x, tolerance);
@@ -235,7 +235,7 @@ TEST_F(Synthetic, ATipWithItsRimCoveredGivesNoSample) {
   EXPECT_TRUE(r.samples.empty());
   EXPECT_GT(r.stats.left.verdicts[static_cast<int>(Verdict::kCovered)], 0);
   ASSERT_EQ(r.stats.dropped.size(), 1u);
-  EXPECT_NE(r.stats.dropped[0].find("rim partly covered"), std::string::npos) << r.stats.dropped[0];
+  EXPECT_NE(r.stats.dropped[0].detail.find("rim partly covered"), std::string::npos) << r.stats.dropped[0].detail;
 }
 
 TEST_F(Synthetic, ColourCue) {

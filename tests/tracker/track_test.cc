@@ -28,14 +28,14 @@ struct Grade {
   double median = 0, p99 = 0, worst = 0;
 };
 
-// samples/default.yaml, shortened to 12 planned configurations (two head
-// poses) and changed by `edit`, rendered, tracked and graded against its truth.
-Grade TrackDefaultRecording(const std::string& name, const std::function<void(std::string*)>& edit) {
-  std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml");
+// A sample config changed by `edit`, rendered at its configurations (planned
+// ones when it has data.simulate.plan), tracked and graded against its truth.
+Grade TrackRecording(const std::string& config, const std::string& name,
+                     const std::function<void(std::string*)>& edit) {
+  std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/" + config);
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  yaml.replace(yaml.find("\n  count: 60\n"), 13, "\n  count: 12\n");
   edit(&yaml);
   const fs::path dir = fs::temp_directory_path() / ("autocal_track_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -45,18 +45,22 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   config::InputError error;
   EXPECT_TRUE(config::LoadExperiment((dir / "config.yaml").string(), &e, &error)) << error.Format();
   if (!e.simulation()) return g;
-  const plan::Plan plan = plan::PlanConfigurations(e.rig, e.plan);
-  EXPECT_TRUE(plan.summary.ok) << plan.summary.message;
+  std::vector<Eigen::VectorXd> configurations = e.simulation()->configurations;
+  if (e.simulation()->planned) {
+    const plan::Plan plan = plan::PlanConfigurations(e.rig, e.plan);
+    EXPECT_TRUE(plan.summary.ok) << plan.summary.message;
+    configurations = plan.configurations;
+  }
   sim::RecordingSummary summary;
   std::string err;
-  EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, plan.configurations, e.simulation()->recording,
-                                  dir.string(), &summary, &err)) << err;
+  EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, configurations, e.simulation()->recording, dir.string(),
+                                  &summary, &err)) << err;
   RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
                        (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
                        (dir / "joints.csv").string()};
   TrackResult result;
   EXPECT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
-  EXPECT_EQ(result.stats.settled, 12);
+  EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
   for (const CameraStats* c : {&result.stats.left, &result.stats.right})
     g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
   std::vector<double> errors;
@@ -66,7 +70,17 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
       if (s.t >= truth.t_begin - 0.05 && s.t <= truth.t_end + 0.05) match = &s;
     if (!(truth.visible_left && truth.visible_right)) {
       g.from_hidden += match != nullptr;
-      EXPECT_EQ(match, nullptr) << "a sample from configuration " << truth.index << ", whose tip is hidden";
+      EXPECT_EQ(match, nullptr) << "a sample from configuration " << truth.index << ", whose tip is hidden"
+                                << (truth.visible_left ? "" : " in the left image")
+                                << (truth.visible_right ? "" : " in the right image") << "; its error "
+                                << (match ? std::hypot(match->sample.u_left - truth.uv_left[0],
+                                                       match->sample.v_left - truth.uv_left[1])
+                                          : 0.0)
+                                << " px left, "
+                                << (match ? std::hypot(match->sample.u_right - truth.uv_right[0],
+                                                       match->sample.v_right - truth.uv_right[1])
+                                          : 0.0)
+                                << " px right";
       continue;
     }
     ++g.visible;
@@ -84,9 +98,18 @@ Grade TrackDefaultRecording(const std::string& name, const std::function<void(st
   std::printf("tracker (%s): %d of %d visible configurations, %d from hidden ones; tip error median %.3f px, "
               "99th percentile %.3f px, max %.3f px; %d frames with only a moving blob\n",
               name.c_str(), g.found, g.visible, g.from_hidden, g.median, g.p99, g.worst, g.moving);
-  for (const std::string& d : result.stats.dropped) std::printf("  dropped %s\n", d.c_str());
+  for (const auto& d : result.stats.dropped) std::printf("  dropped %s\n", d.detail.c_str());
   fs::remove_all(dir);
   return g;
+}
+
+// samples/default.yaml, shortened to 12 planned configurations (two head
+// poses) and changed by `edit`.
+Grade TrackDefaultRecording(const std::string& name, const std::function<void(std::string*)>& edit) {
+  return TrackRecording("default.yaml", name, [&](std::string* yaml) {
+    yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 12\n");
+    edit(yaml);
+  });
 }
 
 TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
@@ -101,6 +124,19 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
 // The harder recording: a bright ball of the tip's size moving through the
 // view (it looks like a tip wherever it is seen: only its motion tells it
 // apart), three times the sensor noise, MJPG.
+// Another rig: samples/ur5_head.yaml, a UR5-like arm at random configurations
+// over its whole joint range, in front of a head that looks along the base's
+// −y (the room is textured every way). Many tips are hidden or partly covered
+// by a link: none of those may give a sample.
+TEST(TrackerUr5Recording, NoSampleFromAHiddenOrPartlyCoveredTip) {
+  const Grade g = TrackRecording("ur5_head.yaml", "ur5", [](std::string*) {});
+  ASSERT_GE(g.visible, 10);
+  EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.median, 0.1);
+  EXPECT_LE(g.p99, 0.5);
+}
+
 TEST(TrackerHardRecording, DistractorAndNoise) {
   const Grade g = TrackDefaultRecording("hard", [](std::string* yaml) {
     const std::string noise = "      sensor_noise: 1.0";
