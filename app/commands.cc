@@ -85,9 +85,10 @@ namespace {
 // the nominal rig and of the start found from the data, what moved, and a
 // warning when the nominal rig is far from the data.
 config::Experiment WithStart(const config::Experiment& e, const std::vector<model::Sample>& samples,
-                             const Console& console, bool* nominal_far = nullptr) {
+                             const Console& console, bool* nominal_far = nullptr, bool* initialized = nullptr) {
   const Start start = FindStart(e.rig, samples, e.calibration.initialize, e.unit);
   if (nominal_far) *nominal_far = start.NominalFarFromData();
+  if (initialized) *initialized = start.initialized;
   auto fit = [&](double rms, int unprojected) {
     std::string s = "RMS " + Num(rms, 4) + " " + model::ImageUnit(e.rig.layout);
     if (unprojected > 0) s += ", " + std::to_string(unprojected) + " samples behind a camera";
@@ -370,12 +371,23 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
 Outcome Check(const CheckArgs& args, const Console& console) {
   Job job;
   if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job, console.StageHooks()); !o.ok()) return o;
-  const config::Experiment& e = job.experiment;
   const Staged<ConfigurationSet> planned = PlannedConfigurations(job, args.samples);
   if (!planned.outcome.ok()) return planned.outcome;
+  // Measured samples (a samples file with image columns) give a start found
+  // from the data, and the check is made there.
+  config::Experiment e = job.experiment;
+  std::string at = "at the nominal rig";
+  const std::string file = !args.samples.empty() ? args.samples : e.samples_file() ? *e.samples_file() : "";
+  std::vector<model::Sample> measured;
+  config::InputError unused;
+  if (!file.empty() && config::ReadSamplesCsv(file, e.rig.layout, &measured, &unused)) {
+    bool initialized = false;
+    e = WithStart(job.experiment, measured, console, nullptr, &initialized);
+    if (initialized) at = "at the start found from the samples";
+  }
   console.Line("check " + e.name + " (" + model::ResidualKindName(e.calibration.residual) + " residual, " +
                std::to_string(planned.value.configurations.size()) + " configurations " + planned.value.origin +
-               ", at the nominal rig)");
+               ", " + at + ")");
   const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, console.StageHooks());
   if (check.value.report.evaluated) console.Print(solver::FormatReport(check.value.report));
   if (check.outcome.exit == Exit::kFailed && check.value.FarFromTheData())

@@ -175,6 +175,12 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   }
   joints.push_back(Joint("arm_tip_joint", parent, "arm_tip", "fixed",
                          LinkConstant(rig, "arm", n, rig.layout.arm[n]), z, -1));
+  // The other markers (rig.points), each on its own last link after joint N.
+  for (int k = 1; k < rig.layout.NumPoints(); ++k) {
+    const std::string name = rig.layout.points[k - 1];
+    joints.push_back(Joint("point_" + name + "_joint", parent, "point_" + name, "fixed",
+                           LinkConstant(rig, "point", k, model::Convention::kDH), z, -1));
+  }
   // Left camera: base →Rz(θ_L)·B̃2·Ã3→ camera.
   // Fixed cameras have no axes: their "pan" joints are fixed at reading 0.
   const std::string pan = rig.layout.fixed_cameras ? "fixed" : "revolute";

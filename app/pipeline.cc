@@ -540,6 +540,7 @@ Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name
   if (!sim::WriteRecording(sim->truth, sim->configurations, sim->recording, dir.string(), &summary, &error,
                            [&](int done, int total) { progress(done, total); }))
     return Outcome::BadInput(e.path + ": " + error + ".");
+  for (const std::string& w : summary.warnings) hooks.Note("warning: " + w);
   // truth.yaml: the true rig in the result format.
   solver::CalibrationResult truth;
   truth.status = solver::Status::kConverged;

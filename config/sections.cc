@@ -263,7 +263,7 @@ const KeyTable<sim::RecordingOptions>& RecordingKeys() {
           .Num("link_radius", [](O& o) -> auto& { return o.link_radius; }, "m")
           .Num("pointer_radius", [](O& o) -> auto& { return o.pointer_radius; }, "m, the pointer carrying the tip")
           .Num("background_depth", [](O& o) -> auto& { return o.background_depth; },
-               "m, the textured plane behind the arm")
+               "m, the textured room's walls on every base axis")
           .Int("seed", [](O& o) -> auto& { return o.seed; }, 0, 2147483647, "same seed, same files");
   return table;
 }

@@ -186,6 +186,29 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
 
+  // A camera that sees mostly flat grey (outside the room, looking out) gives
+  // a tracker no background to learn.
+  summary->warnings.clear();
+  {
+    BackgroundOptions bg;
+    bg.depth = o.background_depth;
+    const Renderer room(bg);
+    for (int cam = 0; cam < 2; ++cam) {
+      const std::string name = cam == 0 ? "left" : "right";
+      const RayMap rays(values.data() + truth.params.CameraIndex(name, model::kF), cam == 0 ? cl.width : cr.width,
+                        cam == 0 ? cl.height : cr.height);
+      double flat = 0;
+      for (const Eigen::VectorXd& q : {configurations.front(), configurations.back()})
+        flat = std::max(flat, room.FlatShare(rays, cam == 0 ? loop.BaseFromLeft(values.data(), q.data())
+                                                            : loop.BaseFromRight(values.data(), q.data())));
+      if (flat > 0.5)
+        summary->warnings.push_back(name + " camera: " + std::to_string(static_cast<int>(std::round(100 * flat))) +
+                                    " % of its view is flat grey, no texture: it stands outside the textured room "
+                                    "(walls at background_depth on every base axis) looking out, so a tracker can "
+                                    "learn no background; raise recording.background_depth beyond the cameras.");
+    }
+  }
+
   // Settled configurations and their truth.
   summary->settled.clear();
   for (size_t k = 0; k < configurations.size(); ++k) {

@@ -39,7 +39,7 @@ struct RecordingOptions {
   double tip_radius = 0.008;      // m
   double link_radius = 0.035;     // m
   double pointer_radius = 0.002;  // m, the pointer carrying the tip
-  double background_depth = 3.0;  // m, the textured plane behind the arm
+  double background_depth = 3.0;  // m, the textured room's walls on every base axis
   std::uint64_t seed = 1;
 
   bool IsValid(std::string* error) const;
@@ -60,6 +60,9 @@ struct RecordingSummary {
   int log_rows = 0;
   std::vector<SettledConfiguration> settled;
   double duration = 0;  // s of video
+  // For a person: a camera outside the textured room (background_depth on
+  // each base axis) sees no texture, and a tracker learns nothing from it.
+  std::vector<std::string> warnings;
 };
 
 using Progress = std::function<void(int done, int total)>;

@@ -103,21 +103,44 @@ Renderer::Renderer(const BackgroundOptions& options) : options_(options) {
   texture_ = mirrored;
 }
 
+namespace {
+
+// The wall of the room a ray from `origin` meets first (0 +x … 5 −z via the
+// axis and the sign of d) and where along the ray, or axis −1 for none.
+int FirstWall(const Eigen::Vector3d& origin, const Eigen::Vector3f& d, double depth, float* t_out) {
+  int axis = -1;
+  float t = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-6f) continue;
+    const double wall = d[k] > 0 ? depth : -depth;
+    const float tk = static_cast<float>(wall - origin[k]) / d[k];
+    if (tk > 0 && tk < t) t = tk, axis = k;
+  }
+  *t_out = t;
+  return axis;
+}
+
+}  // namespace
+
+double Renderer::FlatShare(const RayMap& rays, const Eigen::Isometry3d& base_from_camera) const {
+  const Eigen::Matrix3f R = base_from_camera.linear().cast<float>();
+  int flat = 0, all = 0;
+  float t;
+  for (int y = 0; y < rays.height(); y += 8)
+    for (int x = 0; x < rays.width(); x += 8, ++all)
+      flat += FirstWall(base_from_camera.translation(), R * rays.Pixel(x, y), options_.depth, &t) < 0;
+  return all ? static_cast<double>(flat) / all : 0.0;
+}
+
 float Renderer::Background(const Eigen::Vector3d& origin, const Eigen::Vector3f& d) const {
   // The room: six textured walls at ±depth on every base axis, so a camera
   // sees texture whichever way it looks. The wall a ray meets first is the
   // one it reaches at the smallest t; each wall's texture is shifted by its
   // own offset so that opposite walls differ. The +y wall is the one the
   // head of the sample rigs faces, exactly the plane y = depth of before.
-  int axis = -1;
-  float t = std::numeric_limits<float>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(d[k]) < 1e-6f) continue;
-    const double wall = d[k] > 0 ? options_.depth : -options_.depth;
-    const float tk = static_cast<float>(wall - origin[k]) / d[k];
-    if (tk > 0 && tk < t) t = tk, axis = k;
-  }
-  if (axis < 0) return 0.2f;  // inside no room (a camera beyond the walls)
+  float t;
+  const int axis = FirstWall(origin, d, options_.depth, &t);
+  if (axis < 0) return 0.2f;  // no wall ahead (a camera beyond the walls, looking out)
   auto at = [&](int k) { return static_cast<float>(origin[k]) + t * d[k]; };
   // In-wall coordinates: for the ±y walls (x, −z), as the one plane was; for
   // ±x walls (y, −z); for the floor and ceiling (x, y).

@@ -78,6 +78,11 @@ class Renderer {
   void Render(const Scene& scene, const RayMap& rays, const Eigen::Isometry3d& base_from_camera,
               cv::Mat* image, int tip_samples = 8, BackgroundCache* cache = nullptr) const;
 
+  // The share of a camera's lines of sight (every 8th pixel) that meet no wall
+  // of the room and so see flat grey: 0 inside the room, up to 1 for a camera
+  // outside it looking away.
+  double FlatShare(const RayMap& rays, const Eigen::Isometry3d& base_from_camera) const;
+
   // Whether the tip is hidden, wholly or in part, by an arm link or the
   // distractor nearer to the camera (model::TipHidden).
   static bool TipOccluded(const Scene& scene, const Eigen::Isometry3d& base_from_camera);

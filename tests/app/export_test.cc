@@ -130,7 +130,14 @@ TEST_F(ExportTest, OpenCvProjectPointsReproducesPredict) {
 }
 
 TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
-  const model::Rig& rig = result_.rig;
+  // The calibrated rig with a second marker (rig.points), to see its joint too.
+  model::RigLayout layout = result_.rig.layout;
+  layout.points = {"led1"};
+  model::Rig rig(layout);
+  for (const model::Parameter& p : result_.rig.params.all()) rig.params[rig.params.Find(p.name)] = p;
+  rig.params[rig.params.Find("point.1.theta_off")].value = 2.1;
+  rig.params[rig.params.Find("point.1.s")].value = 0.04;
+  rig.params[rig.params.Find("point.1.a")].value = 0.07;
   const model::LoopModel loop(rig.layout);
   const Eigen::VectorXd v = rig.params.Values();
   const std::vector<UrdfJoint> joints = UrdfJoints(rig);
@@ -153,6 +160,8 @@ TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
       base_from[j.child] = base_from[j.parent] * origin * motion;
     }
     EXPECT_LT((base_from["arm_tip"].matrix() - loop.BaseFromTip(v.data(), q.data()).matrix()).norm(), 1e-9);
+    ASSERT_TRUE(base_from.count("point_led1"));
+    EXPECT_LT((base_from["point_led1"].matrix() - loop.BaseFromTip(v.data(), q.data(), 1).matrix()).norm(), 1e-9);
     EXPECT_LT((base_from["left_camera"].matrix() - loop.BaseFromLeft(v.data(), q.data()).matrix()).norm(), 1e-9);
     EXPECT_LT((base_from["right_camera"].matrix() - loop.BaseFromRight(v.data(), q.data()).matrix()).norm(), 1e-9);
   }

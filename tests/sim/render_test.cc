@@ -5,6 +5,8 @@
 
 #include <random>
 
+#include <opencv2/core.hpp>
+
 #include "model/camera.h"
 #include "sim/render.h"
 
@@ -60,6 +62,43 @@ TEST(SimRender, TipCentroidMatchesTheProjectionEverywhere) {
   EXPECT_GT(count, 100);
   EXPECT_LE(worst, 0.05) << "over " << count << " positions";
   std::printf("tip centroid vs projection: max %.4f px over %d positions\n", worst, count);
+}
+
+// The room: whichever way a camera looks from inside it, it sees texture;
+// from outside, flat grey (what the recording warns about).
+TEST(SimRender, TheRoomIsTexturedEveryWay) {
+  const RayMap rays(kIntrinsics, 160, 120);
+  const Renderer renderer({});
+  Scene scene;
+  scene.draw_tip = false;
+  auto contrast = [&](const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation) {
+    Eigen::Isometry3d base_from_camera = Eigen::Isometry3d::Identity();
+    base_from_camera.linear() = rotation;
+    base_from_camera.translation() = position;
+    cv::Mat image;
+    renderer.Render(scene, rays, base_from_camera, &image);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(image, mean, stddev);
+    return stddev[0];
+  };
+  // autocal's cameras look along their −z: turn −z onto each base axis.
+  const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                  -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
+  for (const Eigen::Vector3d& look : axes) {
+    const Eigen::Matrix3d r = Eigen::Quaterniond::FromTwoVectors(-Eigen::Vector3d::UnitZ(), look).toRotationMatrix();
+    EXPECT_GT(contrast(Eigen::Vector3d(0.3, -0.2, 0.1), r), 10.0) << look.transpose();
+    Eigen::Isometry3d inside = Eigen::Isometry3d::Identity();
+    inside.linear() = r;
+    EXPECT_EQ(renderer.FlatShare(rays, inside), 0.0);
+  }
+  // Beyond the walls on every axis, looking further out: nothing but grey.
+  const Eigen::Vector3d out = Eigen::Vector3d(1, 1, 1).normalized();
+  const Eigen::Matrix3d r = Eigen::Quaterniond::FromTwoVectors(-Eigen::Vector3d::UnitZ(), out).toRotationMatrix();
+  EXPECT_LT(contrast(10 * out, r), 1.0);
+  Eigen::Isometry3d outside = Eigen::Isometry3d::Identity();
+  outside.linear() = r;
+  outside.translation() = 10 * out;
+  EXPECT_EQ(renderer.FlatShare(rays, outside), 1.0);
 }
 
 TEST(SimRender, NearerCapsuleHidesTheTip) {
