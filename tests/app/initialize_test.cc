@@ -3,6 +3,7 @@
 // on its verging head converge to the same minimum as from the truth.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "app/initialize.h"
@@ -53,9 +54,15 @@ void ExpectSameMinimumFromFarOff(const config::Experiment& e, const model::Rig& 
   const solver::CalibrationResult r = solver::Calibrate(start.rig, samples, options);
   ASSERT_TRUE(r.IsSolutionUsable()) << r.message;
   EXPECT_NEAR(r.final_cost, reference.final_cost, 1e-6 * reference.final_cost);
-  for (int i : r.free)
-    EXPECT_LT(std::abs(r.rig.params[i].value - reference.rig.params[i].value), 1e-3 * reference.std_dev[i])
-        << r.rig.params[i].name;
+  // The same minimum: every value within 1e-3 std, an angle a whole turn
+  // away being the same angle.
+  for (int i : r.free) {
+    double d = r.rig.params[i].value - reference.rig.params[i].value;
+    const std::string& name = r.rig.params[i].name;
+    const std::string p = name.substr(name.rfind('.') + 1);
+    if (p == "theta_off" || p == "alpha" || p == "beta") d = std::remainder(d, 2 * M_PI);
+    EXPECT_LT(std::abs(d), 1e-3 * reference.std_dev[i]) << name;
+  }
 }
 
 // The OpenCV-to-paper flip got wrong (a camera turned by π about its x axis,
