@@ -342,6 +342,69 @@ TEST(AppCli, PlanWritesConfigurationsThatASimulationReads) {
   EXPECT_EQ(RunAutocal("plan '" + blind + "' --criterion e --out '" + (dir / "x.csv") + "'").exit_code, 2);
 }
 
+// A real rig's first steps (issue "A real rig from its own description"):
+// import urdf writes a rig.arm that loads; simulate takes configurations from
+// a CSV; calibrate and run take --samples with no data section; predict takes
+// a config; a tracked run's dropped configurations go to samples.dropped.csv.
+TEST(AppCli, ARealRigsFirstSteps) {
+  TempDir dir;
+  // import urdf → a rig.arm section that a config can use as it is.
+  const Outcome imported = RunAutocal("import urdf '" + kSource + "/samples/urdf/ur5.urdf' --base base_link --tip ee_link "
+                                      "--tip-offset 0.02,0.1,0 --out '" + (dir / "arm.yaml") + "'");
+  ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  EXPECT_NE(imported.output.find("6 joints"), std::string::npos) << imported.output;
+  std::ifstream arm_file(dir / "arm.yaml");
+  std::stringstream arm;
+  arm << arm_file.rdbuf();
+  EXPECT_NE(arm.str().find("shoulder_lift_joint"), std::string::npos);
+  std::ifstream sample_file(kSource + "/samples/fixed_cameras.yaml");
+  std::stringstream sample;
+  sample << sample_file.rdbuf();
+  // The sample's arm is what the import writes.
+  const std::string sample_arm = sample.str().substr(sample.str().find("  arm:"), sample.str().find("  cameras:") - sample.str().find("  arm:"));
+  EXPECT_NE(arm.str().find(sample_arm), std::string::npos) << sample_arm;
+  EXPECT_EQ(RunAutocal("import urdf '" + kSource + "/samples/urdf/ur5.urdf' --base base_link --tip nowhere --out '" +
+                       (dir / "x.yaml") + "'").exit_code, 2);
+
+  // simulate --configurations: the rows of a CSV instead of the config's.
+  const std::string config = kSource + "/samples/fixed_cameras.yaml";
+  dir.Write("configs.csv", "joint_1,joint_2,joint_3,joint_4,joint_5,joint_6\n"
+                           "0.3,-1.2,1.0,-0.5,0.7,0.2\n0.1,-1.5,1.2,-0.3,0.9,-0.4\n-0.2,-1.0,0.8,0.4,1.1,0.6\n");
+  const Outcome three = RunAutocal("simulate '" + config + "' --samples-only --configurations '" + (dir / "configs.csv") +
+                                   "' --out '" + (dir / "three.csv") + "'");
+  EXPECT_EQ(three.exit_code, 0) << three.output;
+  EXPECT_NE(three.output.find("3 samples"), std::string::npos) << three.output;
+
+  // A config without a data section calibrates from --samples.
+  const Outcome simulated =
+      RunAutocal("simulate '" + config + "' --samples-only --out '" + (dir / "fc.csv") + "'");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  std::string no_data = sample.str();
+  no_data.erase(no_data.find("\ndata:"), no_data.find("\nsolver:") - no_data.find("\ndata:"));
+  const std::string bare = dir.Write("bare.yaml", no_data);
+  const Outcome cal = RunAutocal("calibrate '" + bare + "' --samples '" + (dir / "fc.csv") + "' --out '" +
+                                 (dir / "r.yaml") + "'");
+  EXPECT_EQ(cal.exit_code, 0) << cal.output;
+  EXPECT_NE(cal.output.find("after initialisation"), std::string::npos) << cal.output;
+  const Outcome run = RunAutocal("run '" + bare + "' --samples '" + (dir / "fc.csv") + "' --out '" + (dir / "out") + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(dir / "out/export/camera_poses.yaml"));
+  const Outcome nothing = RunAutocal("calibrate '" + bare + "' --out '" + (dir / "r2.yaml") + "'");
+  EXPECT_EQ(nothing.exit_code, 2) << nothing.output;
+  EXPECT_NE(nothing.output.find("has no data section; give the samples with --samples"), std::string::npos)
+      << nothing.output;
+
+  // predict with a config: its nominal rig, or with --truth its true one.
+  for (const std::string flag : {"", " --truth"}) {
+    const Outcome pred = RunAutocal("predict '" + config + "'" + flag + " --samples '" + (dir / "configs.csv") +
+                                    "' --out '" + (dir / "p.csv") + "'");
+    EXPECT_EQ(pred.exit_code, 0) << pred.output;
+    EXPECT_NE(pred.output.find("3 predictions"), std::string::npos) << pred.output;
+  }
+  EXPECT_EQ(RunAutocal("predict '" + bare + "' --truth --samples '" + (dir / "configs.csv") + "' --out '" +
+                       (dir / "p.csv") + "'").exit_code, 2);
+}
+
 TEST(AppCli, UsageErrorsExitTwoAndHelpExitsZero) {
   EXPECT_EQ(RunAutocal("").exit_code, 2);
   EXPECT_EQ(RunAutocal("frobnicate").exit_code, 2);

@@ -239,6 +239,19 @@ TEST_F(RecordingTest, RunTracksARecordingIntoItsOutputFolder) {
   EXPECT_TRUE(fs::exists(out / "samples.csv"));
   EXPECT_TRUE(fs::exists(out / "backgrounds" / "left_segment0.png"));
   EXPECT_FALSE(fs::exists(out / "result.yaml"));
+  // Each dropped configuration: one short line in the log, the whole
+  // sentence in samples.dropped.csv.
+  EXPECT_NE(text.find("dropped configuration 0 ("), std::string::npos) << text;
+  EXPECT_NE(text.find(out.string() + "/samples.dropped.csv"), std::string::npos) << text;
+  std::ifstream dropped(out / "samples.dropped.csv");
+  std::string line;
+  std::getline(dropped, line);
+  EXPECT_EQ(line, "configuration,t_begin,t_end,reason,detail");
+  int rows = 0;
+  for (; std::getline(dropped, line); ++rows) EXPECT_NE(line.find("no frame shows anything tip-like"), std::string::npos) << line;
+  EXPECT_GE(rows, 1);
+  for (size_t at = 0; (at = text.find("  dropped configuration", at)) != std::string::npos; ++at)
+    EXPECT_LT(text.find('\n', at) - at, 100u) << text.substr(at, text.find('\n', at) - at);
 }
 
 }  // namespace
