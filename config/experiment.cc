@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <filesystem>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -331,6 +332,15 @@ void ParsePlan(const YAML::Node& node, const std::string& where, const model::Ri
   for (const auto& x : node["exclude"]) o->exclusions.push_back(ParseExclusion(x, ReadingNames(rig.layout)));
 }
 
+// The sentence for a rig whose tip sits inside its own links: which link, and
+// which pointer is too short.
+std::string TipInsideTheArm(const model::Rig& truth) {
+  return "in most configurations the tip lies inside the arm's own body (closer than the links' radius, " +
+         ShortestNumber(model::BodyOptions().link_radius) + ", to a link's axis): the pointer that carries it (arm." +
+         std::to_string(truth.layout.NumJoints()) +
+         ") is too short to reach out of the links, a bad rig for rendering and for planning.";
+}
+
 SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const std::string& config_path,
                            plan::Options* plan) {
   CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "plan", "noise", "recording"});
@@ -409,15 +419,9 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
     if (collisions && static_cast<int>(spec.configurations.size()) < count) {
       // A tip inside a link in most draws is a rig whose pointer is too short.
       const auto kept = sim::RandomVisibleConfigurations(spec.truth, lim, count, seed, margin, head_hold, false);
-      if (kept.size() > 2 * spec.configurations.size()) {
-        const model::ArmBody body = model::ArmBodyAt(spec.truth, kept.front(), model::BodyOptions());
-        Fail(r, "in most configurations the tip lies inside the arm's own links (within " +
-                    ShortestNumber(model::BodyOptions().link_radius) + " of link " +
-                    std::to_string(std::max(0, model::TipInsideLink(body))) +
-                    "'s axis): the pointer that carries it (arm." + std::to_string(spec.truth.layout.NumJoints()) +
-                    ") is too short to reach out of them. Lengthen it (its a or s), or set "
-                    "random.reject_collisions: false to keep such configurations.");
-      }
+      if (kept.size() > 2 * spec.configurations.size())
+        Fail(r, TipInsideTheArm(spec.truth) + " Lengthen it (its a or s), or set random.reject_collisions: "
+                                                    "false to keep such configurations.");
     }
     if (static_cast<int>(spec.configurations.size()) < count)
       Fail(r, "only " + std::to_string(spec.configurations.size()) + " of " + std::to_string(count) +
@@ -487,6 +491,31 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
     RecordingKeys().ReadValid(node["recording"], "data.simulate.recording", &spec.recording);
   }
   if (node["noise"]) NoiseKeys().ReadValid(node["noise"], "data.simulate.noise", &spec.noise);
+  // A bad rig: the tip inside the arm's own links in most configurations (the
+  // listed ones, or for a plan 200 drawn within the limits).
+  if (!random) {
+    std::vector<Eigen::VectorXd> probe = spec.configurations;
+    if (spec.planned) {
+      std::vector<std::pair<double, double>> lim;
+      for (int k = 0; k < rig.layout.NumReadings(); ++k) {
+        auto l = rig.layout.Limit(k);
+        if (!std::isfinite(l.first) || !std::isfinite(l.second)) l = {-model::RigLayout::kPi, model::RigLayout::kPi};
+        lim.push_back(l);
+      }
+      std::mt19937_64 rng(1);
+      for (int k = 0; k < 200; ++k) {
+        Eigen::VectorXd q(lim.size());
+        for (size_t i = 0; i < lim.size(); ++i)
+          q[i] = lim[i].first + (lim[i].second - lim[i].first) * std::uniform_real_distribution<double>(0, 1)(rng);
+        probe.push_back(q);
+      }
+    }
+    int inside = 0;
+    for (const Eigen::VectorXd& q : probe)
+      inside += model::TipInsideLink(model::ArmBodyAt(spec.truth, q, model::BodyOptions())) >= 0;
+    if (probe.size() >= 5 && 2 * inside > static_cast<int>(probe.size()))
+      Fail(node, TipInsideTheArm(spec.truth) + " Lengthen it (its a or s).");
+  }
   return spec;
 }
 

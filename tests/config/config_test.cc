@@ -372,3 +372,37 @@ TEST(ConfigPoints, MarkersRoundTripThroughConfigSamplesAndResult) {
 
 }  // namespace
 }  // namespace autocal::config
+
+// A bad rig: a tip that sits inside the arm's own links in most
+// configurations (a pointer shorter than the links' radius) is refused with a
+// sentence, whether the configurations are random, listed or planned.
+namespace autocal::config {
+namespace {
+
+TEST(ConfigBadRig, ATipInsideTheArmIsRefusedWithASentence) {
+  const std::string dir = std::filesystem::temp_directory_path() / ("autocal_badrig_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // samples/fixed_cameras.yaml with its marker 2 cm off the flange axis, inside the last link.
+  std::string text = Slurp(kSource + "/samples/fixed_cameras.yaml");
+  const std::string pointer = "{convention: dh, s: 0.1023, a: 0.1,";
+  ASSERT_NE(text.find(pointer), std::string::npos);
+  text.replace(text.find(pointer), pointer.size(), "{convention: dh, s: 0.1323, a: 0.02,");
+  text.replace(text.find("      arm.6.a: 0.099532"), 22, "      arm.6.a: 0.019532");
+  std::ofstream(dir + "/random.yaml") << text;
+  Experiment e;
+  InputError error;
+  EXPECT_FALSE(LoadExperiment(dir + "/random.yaml", &e, &error));
+  EXPECT_NE(error.message.find("inside the arm's own body"), std::string::npos) << error.Format();
+  EXPECT_NE(error.message.find("arm.6"), std::string::npos) << error.Format();
+  // The same rig at a planned design.
+  const size_t a = text.find("    random:"), b = text.find("    noise:");
+  std::string planned = text;
+  planned.replace(a, b - a, "    plan: {count: 20}\n");
+  std::ofstream(dir + "/planned.yaml") << planned;
+  EXPECT_FALSE(LoadExperiment(dir + "/planned.yaml", &e, &error));
+  EXPECT_NE(error.message.find("inside the arm's own body"), std::string::npos) << error.Format();
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace autocal::config
