@@ -159,12 +159,11 @@ Start FindStart(const model::Rig& nominal, const std::vector<model::Sample>& sam
   for (const std::string cam : {"left", "right"}) {
     const bool left = cam == "left";
     const model::CameraLayout& cl = left ? nominal.layout.left : nominal.layout.right;
-    std::vector<std::string> pose = {left ? "head.2.theta_off" : "head.0.theta_off",
-                                     left ? "head.2.s" : "head.0.s", left ? "head.2.a" : "head.0.a",
-                                     left ? "head.2.alpha" : "head.0.alpha",
-                                     left ? "head.3.theta_off" : "head.1.theta_off"};
+    // The camera's six pose parameters, in DecomposeZxzPose's order; a Hayati
+    // head.1 has no s, so the right camera then has five.
+    std::vector<std::string> pose = model::PoseParameterNames(cam);
     const bool right_dh = nominal.layout.head[1] == model::Convention::kDH;
-    if (left || right_dh) pose.push_back(left ? "head.3.s" : "head.1.s");
+    if (!left && !right_dh) pose.pop_back();
     const bool dh = nominal.layout.head[left ? 2 : 0] == model::Convention::kDH &&
                     (!left || nominal.layout.head[3] == model::Convention::kDH);
     if (cl.dimensions != 2 || !dh || !AllFree(nominal, pose)) {
