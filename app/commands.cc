@@ -307,24 +307,7 @@ Outcome ImportUrdf(const ImportUrdfArgs& args, const Console& console) {
   std::string error;
   if (!robot::ReadUrdfChain(args.urdf, args.base, args.tip, offset, &chain, &error)) return Outcome::BadInput(error);
   const robot::ImportedArm arm = robot::ImportArm(chain);
-  model::RigLayout layout;
-  for (const model::LinkValues& v : arm.links) layout.arm.push_back(v.convention);
-  layout.limits = arm.limits;
-  layout.limits.resize(layout.NumReadings(), {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
-  model::Rig rig(layout);
-  for (size_t j = 0; j < arm.links.size(); ++j) {
-    const model::LinkValues& v = arm.links[j];
-    const std::pair<const char*, double> values[] = {
-        {"theta_off", v.theta_off}, {"s", v.s}, {"a", v.a}, {"alpha", v.alpha}, {"beta", v.beta}};
-    for (const auto& [name, value] : values) {
-      const int i = rig.params.LinkIndex("arm", static_cast<int>(j), name);
-      if (i < 0) continue;
-      // Rounded to 1e-12 (m or rad): the description's round-off is not
-      // geometry, and 0.39225 reads better than 0.39225000000000004.
-      rig.params[i].value = std::round(value * 1e12) / 1e12;
-    }
-    for (const std::string& name : arm.free[j]) rig.params[rig.params.LinkIndex("arm", static_cast<int>(j), name)].free = true;
-  }
+  const model::Rig rig = arm.ToRig();
   std::ostringstream head;
   head << "rig.arm of " << chain.robot << " from " << args.urdf << ", " << chain.base << " → " << chain.tip
        << " (tracked point at " << offset.x() << ", " << offset.y() << ", " << offset.z() << " in " << chain.tip

@@ -195,4 +195,23 @@ ImportedArm ImportArm(const UrdfChain& chain, double parallel_tolerance) {
   return out;
 }
 
+model::Rig ImportedArm::ToRig() const {
+  model::RigLayout layout;
+  for (const model::LinkValues& v : links) layout.arm.push_back(v.convention);
+  layout.limits = limits;
+  layout.limits.resize(layout.NumReadings(), {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  model::Rig rig(layout);
+  for (size_t j = 0; j < links.size(); ++j) {
+    const model::LinkValues& v = links[j];
+    const std::pair<const char*, double> values[] = {
+        {"theta_off", v.theta_off}, {"s", v.s}, {"a", v.a}, {"alpha", v.alpha}, {"beta", v.beta}};
+    for (const auto& [name, value] : values) {
+      const int i = rig.params.LinkIndex("arm", static_cast<int>(j), name);
+      if (i >= 0) rig.params[i].value = std::round(value * 1e12) / 1e12;
+    }
+    for (const std::string& name : free[j]) rig.params[rig.params.LinkIndex("arm", static_cast<int>(j), name)].free = true;
+  }
+  return rig;
+}
+
 }  // namespace autocal::robot

@@ -53,6 +53,11 @@ struct ImportedArm {
   std::vector<std::pair<double, double>> limits;    // per joint (arm.1 … arm.N)
   std::vector<std::string> comments;                // per link, what it stands for
   int unit_link = -1;                               // the link whose a is fixed to set the unit
+
+  // An arm-only rig with these links: values rounded to 1e-12 (m or rad; the
+  // description's round-off is not geometry, and 0.39225 reads better than
+  // 0.39225000000000004), the free set and the joint limits.
+  model::Rig ToRig() const;
 };
 
 // The chain as autocal links. The free set: arm.0 and arm.1's theta_off and

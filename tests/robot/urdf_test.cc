@@ -60,19 +60,10 @@ TEST_P(UrdfImport, ImportedChainReproducesTheUrdfToANanometre) {
   const ImportedArm arm = ImportArm(chain);
   ASSERT_EQ(static_cast<int>(arm.links.size()), c.joints + 1);
 
-  model::RigLayout layout;
-  for (const model::LinkValues& v : arm.links) layout.arm.push_back(v.convention);
-  model::Rig rig(layout);
+  const model::Rig rig = arm.ToRig();
+  const model::RigLayout& layout = rig.layout;
   int hayati = 0;
-  for (int j = 0; j <= c.joints; ++j) {
-    const model::LinkValues& v = arm.links[j];
-    hayati += v.convention == model::Convention::kHayati;
-    auto set = [&](const char* name, double value) {
-      const int i = rig.params.LinkIndex("arm", j, name);
-      if (i >= 0) rig.params[i].value = value;
-    };
-    set("theta_off", v.theta_off), set("s", v.s), set("a", v.a), set("alpha", v.alpha), set("beta", v.beta);
-  }
+  for (const model::LinkValues& v : arm.links) hayati += v.convention == model::Convention::kHayati;
   EXPECT_EQ(hayati, c.hayati);
   EXPECT_EQ(arm.links.back().alpha, 0.0);  // the tip's link (DESIGN.md §3)
   const model::LoopModel loop(layout);
