@@ -1,5 +1,6 @@
 #include "model/loop.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "model/camera.h"
@@ -27,7 +28,8 @@ namespace {
 
 // Scratch space reused across calls on the same thread (no allocation per sample).
 struct Scratch {
-  std::vector<FactorPose> arm, left, right;
+  std::vector<FactorPose> arm, arm_right, left, right;
+  Eigen::VectorXd q_left, q_right, qdot_left, qdot_right;  // a timed sample's readings per camera
   std::vector<TrigCache> arm_trig;  // one per point's chain
   TrigCache left_trig, right_trig;
   TrigCache* ArmTrig(int point) {
@@ -59,6 +61,21 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
   right_.AppendLink(table_, "head", 0, layout.head[0], -1, true);
   left_k_ = table_.CameraIndex("left", kF);
   right_k_ = table_.CameraIndex("right", kF);
+  left_dt_ = table_.Find("left.time_offset");
+  right_dt_ = table_.Find("right.time_offset");
+}
+
+double WeightBySigma(std::vector<Sample>* samples) {
+  std::vector<double> given;
+  for (const Sample& s : *samples)
+    if (s.sigma > 0) given.push_back(s.sigma);
+  double ref = 0;
+  if (!given.empty()) {
+    std::nth_element(given.begin(), given.begin() + given.size() / 2, given.end());
+    ref = given[given.size() / 2];
+  }
+  for (Sample& s : *samples) s.weight = s.sigma > 0 ? ref / s.sigma : 1.0;
+  return ref;
 }
 
 int LoopModel::ResidualSize(ResidualKind kind) const {
@@ -124,15 +141,28 @@ EvalStatus LoopModel::Evaluate(ResidualKind kind, const double* params, const Sa
 EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, double* r, double* J,
                                     const int* column_of, int nc) const {
   Scratch& w = ThreadScratch();
-  const double* q = s.readings.data();
-  const Eigen::Isometry3d base_from_tip = ArmTo(s.point).Evaluate(params, q, J ? &w.arm : nullptr, w.ArmTrig(s.point));
-  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q, J ? &w.left : nullptr, &w.left_trig);
-  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q, J ? &w.right : nullptr, &w.right_trig);
-  const Eigen::Vector3d tip = base_from_tip.translation();
+  // A timed sample's cameras see the arm at their own times (t + offset), so
+  // each camera gets its own readings and its own tip; otherwise both share
+  // the sample's readings and one tip.
+  const bool timed = left_dt_ >= 0 && s.Timed();
+  const double* q_l = s.readings.data();
+  const double* q_r = q_l;
+  if (timed) {
+    s.log->At(s.t + params[left_dt_], &w.q_left, J ? &w.qdot_left : nullptr);
+    s.log->At(s.t + params[right_dt_], &w.q_right, J ? &w.qdot_right : nullptr);
+    AUTOCAL_CHECK(w.q_left.size() == s.readings.size(), "a joint log with " << w.q_left.size() << " readings");
+    q_l = w.q_left.data(), q_r = w.q_right.data();
+  }
+  const Chain& arm = ArmTo(s.point);
+  const Eigen::Vector3d tip_l = arm.Evaluate(params, q_l, J ? &w.arm : nullptr, w.ArmTrig(s.point)).translation();
+  const Eigen::Vector3d tip_r =
+      timed ? arm.Evaluate(params, q_r, J ? &w.arm_right : nullptr, w.ArmTrig(s.point)).translation() : tip_l;
+  const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q_l, J ? &w.left : nullptr, &w.left_trig);
+  const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q_r, J ? &w.right : nullptr, &w.right_trig);
   const Eigen::Matrix3d left_from_base = base_from_left.linear().transpose();
   const Eigen::Matrix3d right_from_base = base_from_right.linear().transpose();
-  const Eigen::Vector3d tip_left = left_from_base * (tip - base_from_left.translation());
-  const Eigen::Vector3d tip_right = right_from_base * (tip - base_from_right.translation());
+  const Eigen::Vector3d tip_left = left_from_base * (tip_l - base_from_left.translation());
+  const Eigen::Vector3d tip_right = right_from_base * (tip_r - base_from_right.translation());
 
   Eigen::Vector2d uv_l, uv_r;
   CameraJacobianPoint dl_point, dr_point;
@@ -144,40 +174,65 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
 
   const int dl = layout_.left.dimensions, dr = layout_.right.dimensions;
   const int row_r = dl;  // first row of the right camera
-  r[0] = uv_l[0] - s.u_left;
-  if (dl == 2) r[1] = uv_l[1] - s.v_left;
-  r[row_r] = uv_r[0] - s.u_right;
-  if (dr == 2) r[row_r + 1] = uv_r[1] - s.v_right;
+  const double wt = s.weight;
+  r[0] = wt * (uv_l[0] - s.u_left);
+  if (dl == 2) r[1] = wt * (uv_l[1] - s.v_left);
+  r[row_r] = wt * (uv_r[0] - s.u_right);
+  if (dr == 2) r[row_r + 1] = wt * (uv_r[1] - s.v_right);
   if (!J) return EvalStatus::kOk;
 
   auto put = [&](int param, const Eigen::Vector2d& d_left, const Eigen::Vector2d& d_right) {
-    const int c = column_of[param];
+    const int c = param < 0 ? -1 : column_of[param];
     if (c < 0) return;
-    J[0 * nc + c] += d_left[0];
-    if (dl == 2) J[1 * nc + c] += d_left[1];
-    J[row_r * nc + c] += d_right[0];
-    if (dr == 2) J[(row_r + 1) * nc + c] += d_right[1];
+    J[0 * nc + c] += wt * d_left[0];
+    if (dl == 2) J[1 * nc + c] += wt * d_left[1];
+    J[row_r * nc + c] += wt * d_right[0];
+    if (dr == 2) J[(row_r + 1) * nc + c] += wt * d_right[1];
   };
+  const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
   // Arm parameters move the tip (eqs. 20–22) and so both projections.
   const Eigen::Matrix<double, 2, 3> gl = dl_point * left_from_base;
   const Eigen::Matrix<double, 2, 3> gr = dr_point * right_from_base;
-  for (const FactorPose& f : w.arm) {
-    if (column_of[f.param] < 0) continue;
-    const Eigen::Vector3d v = PointVelocity(f, tip);
-    put(f.param, gl * v, gr * v);
+  if (!timed) {
+    for (const FactorPose& f : w.arm) {
+      if (column_of[f.param] < 0) continue;
+      const Eigen::Vector3d v = PointVelocity(f, tip_l);
+      put(f.param, gl * v, gr * v);
+    }
+  } else {
+    for (const FactorPose& f : w.arm)
+      if (column_of[f.param] >= 0) put(f.param, gl * PointVelocity(f, tip_l), zero);
+    for (const FactorPose& f : w.arm_right)
+      if (column_of[f.param] >= 0) put(f.param, zero, gr * PointVelocity(f, tip_r));
   }
   // Head parameters move one camera frame; the tip moves the opposite way in it.
   for (const FactorPose& f : w.left) {
     if (column_of[f.param] < 0) continue;
-    put(f.param, -(gl * PointVelocity(f, tip)), Eigen::Vector2d::Zero());
+    put(f.param, -(gl * PointVelocity(f, tip_l)), zero);
   }
   for (const FactorPose& f : w.right) {
     if (column_of[f.param] < 0) continue;
-    put(f.param, Eigen::Vector2d::Zero(), -(gr * PointVelocity(f, tip)));
+    put(f.param, zero, -(gr * PointVelocity(f, tip_r)));
   }
   for (int k = 0; k < kNumCameraParams; ++k) {
-    put(left_k_ + k, dl_k.col(k), Eigen::Vector2d::Zero());
-    put(right_k_ + k, Eigen::Vector2d::Zero(), dr_k.col(k));
+    put(left_k_ + k, dl_k.col(k), zero);
+    put(right_k_ + k, zero, dr_k.col(k));
+  }
+  // A time offset moves every reading along the log: the tip's velocity from
+  // the joints' velocities, less the camera frame's (issue 14).
+  if (timed) {
+    auto along = [](const std::vector<FactorPose>& factors, const Chain& chain, const Eigen::VectorXd& qdot,
+                    const Eigen::Vector3d& x) {
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      for (size_t k = 0; k < factors.size(); ++k) {
+        const int reading = chain.elements()[k].reading;
+        if (reading >= 0 && qdot[reading] != 0) v += PointVelocity(factors[k], x) * qdot[reading];
+      }
+      return v;
+    };
+    put(left_dt_, gl * (along(w.arm, arm, w.qdot_left, tip_l) - along(w.left, left_, w.qdot_left, tip_l)), zero);
+    put(right_dt_, zero,
+        gr * (along(w.arm_right, arm, w.qdot_right, tip_r) - along(w.right, right_, w.qdot_right, tip_r)));
   }
   return EvalStatus::kOk;
 }

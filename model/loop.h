@@ -13,6 +13,8 @@
 // the head moves a camera frame, an intrinsic moves a projection or a ray.
 #pragma once
 
+#include <limits>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,18 +22,41 @@
 
 #include "model/chain.h"
 #include "model/rig.h"
+#include "model/trajectory.h"
 
 namespace autocal::model {
 
 enum class ResidualKind { kImage, kTask };
 const char* ResidualKindName(ResidualKind k);  // "image" or "task"
 
-// One configuration: the raw readings and the measured image coordinates.
+// One sample: the raw readings and the measured image coordinates.
+//
+// A sample from a moving arm (issue 14) also has its frame time `t` and the
+// joint log it was taken from: on a timed layout (RigLayout::timed) each
+// camera's rows then use the log's readings at t + that camera's time offset,
+// so the offset can move them; `readings` holds them at the offset the sample
+// was made with, for everything that does not know about time.
+//
+// `weight` scales the sample's image residual rows and their Jacobian: σ_ref/σ
+// for a sample whose noise σ is estimated (`sigma`), 1 otherwise
+// (WeightBySigma), so that residuals stay in pixels of a typical sample.
 struct Sample {
   Eigen::VectorXd readings;  // joint_1..joint_N, cam_right, cam_left (rad)
   double u_left = 0, v_left = 0, u_right = 0, v_right = 0;  // v ignored for 1-D cameras
   int point = 0;             // which marker was seen: 0 the tip, k the layout's points[k − 1]
+  double t = std::numeric_limits<double>::quiet_NaN();  // frame time, the cameras' clock (s)
+  double sigma = 0;          // estimated image noise of this sample (px, 1σ per coordinate); 0 unknown
+  double weight = 1;
+  std::shared_ptr<const JointTrajectory> log;  // the joint log t refers to; null for settled samples
+
+  bool Timed() const { return log != nullptr && t == t; }
 };
+
+// Sets every sample's weight from its sigma: σ_ref/σ, where σ_ref is the median
+// of the sigmas given; samples without one (sigma 0) get weight 1, as if their
+// noise were σ_ref. Without any sigma every weight is 1. Returns σ_ref (0 when
+// none is given).
+double WeightBySigma(std::vector<Sample>* samples);
 
 enum class EvalStatus { kOk, kBehindLeft, kBehindRight, kParallelRays };
 const char* EvalStatusMessage(EvalStatus s);
@@ -82,6 +107,7 @@ class LoopModel {
   Chain left_;            // base → left camera: Ã2 Ã3
   Chain right_;           // base → right camera: Ã1⁻¹ Ã0⁻¹
   int left_k_, right_k_;  // first intrinsic index of each camera
+  int left_dt_ = -1, right_dt_ = -1;  // the time offsets' indices (timed layouts)
 };
 
 }  // namespace autocal::model

@@ -45,6 +45,8 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
     }
   }
   for (int k = 1; k < layout.NumPoints(); ++k) add_link("point", k, Convention::kDH);
+  if (layout.timed)
+    for (const char* cam : {"left", "right"}) params_.push_back({std::string(cam) + ".time_offset", 0.0, false, false});
   for (int i = 0; i < size(); ++i) index_[params_[i].name] = i;
 }
 

@@ -76,6 +76,11 @@ struct RigLayout {
   // point.k = DH(θ_N + θ_off, s, a, 0) after arm.N−1, like arm.N but with its
   // own offset. These are the names of points 1, 2, … (a sample's `point`).
   std::vector<std::string> points;
+  // Samples timed against a joint log (issue 14, solver.time_offset): each
+  // camera's clock offset to the log is a parameter, left.time_offset and
+  // right.time_offset (s), with t_log = t_frame + offset. A sample with a log
+  // then takes its readings from the log at that time (model/loop.h).
+  bool timed = false;
 
   int NumPoints() const { return 1 + static_cast<int>(points.size()); }
 
@@ -92,7 +97,8 @@ struct RigLayout {
 
 // The named parameter table of a layout. Order: arm.0..arm.N, head.0..head.3
 // (each with its convention's names), then left.*, right.*, then point.1.*,
-// point.2.* … (D-H names) for the layout's extra points.
+// point.2.* … (D-H names) for the layout's extra points, then, for a timed
+// layout, left.time_offset and right.time_offset.
 class ParameterTable {
  public:
   ParameterTable() = default;

@@ -115,6 +115,113 @@ TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {
   EXPECT_GT(checked, kRigsPerCase / 2);
 }
 
+// A sample from the moving arm (issue 14): each camera takes its readings
+// from the joint log at t + its time offset, and the offsets' columns are the
+// tip's image velocity. Random rigs, a curved log around the sample, both
+// offsets apart and a weight.
+TEST(ModelJacobian, TimedSamplesMatchCentralDifferences) {
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int checked = 0;
+  for (int k = 0; k < kRigsPerCase; ++k) {
+    const testing::RandomCase c = testing::DrawRandomCase(rng, k % 2 == 0);
+    RigLayout layout = c.rig.layout;
+    layout.timed = true;
+    Rig rig(layout);
+    for (const Parameter& p : c.rig.params.all()) rig.params[rig.params.Find(p.name)] = p;
+    rig.params[rig.params.Find("left.time_offset")].value = 0.013;
+    rig.params[rig.params.Find("right.time_offset")].value = -0.021;
+    // 100 Hz log of a smooth motion through the sample's readings at 0.5 s;
+    // t + offsets land between its rows, away from the knots.
+    const int nr = layout.NumReadings();
+    const Eigen::VectorXd vel = 0.5 * Eigen::VectorXd::NullaryExpr(nr, [&] { return U(rng); });
+    const Eigen::VectorXd acc = 2.0 * Eigen::VectorXd::NullaryExpr(nr, [&] { return U(rng); });
+    std::vector<double> times;
+    std::vector<Eigen::VectorXd> rows;
+    for (int i = 0; i <= 100; ++i) {
+      const double t = 0.01 * i, d = t - 0.5;
+      times.push_back(t);
+      rows.push_back(c.sample.readings + d * vel + (0.5 * d * d) * acc +
+                     0.05 * std::sin(7 * t) * Eigen::VectorXd::Ones(nr));
+    }
+    Sample sample = c.sample;
+    sample.log = std::make_shared<JointTrajectory>(times, rows);
+    sample.t = 0.5053;
+    sample.weight = 0.7;
+    const LoopModel loop(layout);
+    const Eigen::VectorXd v = rig.params.Values();
+    std::vector<double> r(loop.ResidualSize(ResidualKind::kImage));
+    if (loop.Evaluate(ResidualKind::kImage, v.data(), sample, r.data()) != EvalStatus::kOk) continue;
+    std::string where;
+    ASSERT_LE(WorstRatio(loop, ResidualKind::kImage, v, sample, &where), 1.0) << "rig " << k << ": " << where;
+    ++checked;
+  }
+  EXPECT_GT(checked, kRigsPerCase / 2);
+}
+
+// The weight scales residual and Jacobian; an untimed layout ignores a log.
+TEST(ModelJacobian, WeightScalesRowsAndUntimedLayoutsIgnoreTheLog) {
+  std::mt19937_64 rng(16);
+  const testing::RandomCase c = testing::DrawRandomCase(rng, false);
+  const LoopModel loop(c.rig.layout);
+  const Eigen::VectorXd v = c.rig.params.Values();
+  const int m = loop.ResidualSize(ResidualKind::kImage), n = static_cast<int>(v.size());
+  std::vector<int> column_of(n);
+  for (int i = 0; i < n; ++i) column_of[i] = i;
+  Eigen::VectorXd r1(m), r2(m);
+  Eigen::MatrixXd J1(n, m), J2(n, m);  // row-major m × n in column-major storage
+  Sample weighted = c.sample;
+  weighted.weight = 2.5;
+  weighted.t = 0.1;
+  weighted.log = std::make_shared<JointTrajectory>(std::vector<double>{0.0, 1.0},
+                                                   std::vector<Eigen::VectorXd>{c.sample.readings * 0.0,
+                                                                                c.sample.readings * 2.0});
+  ASSERT_EQ(loop.Evaluate(ResidualKind::kImage, v.data(), c.sample, r1.data(), J1.data(), column_of.data(), n),
+            EvalStatus::kOk);
+  ASSERT_EQ(loop.Evaluate(ResidualKind::kImage, v.data(), weighted, r2.data(), J2.data(), column_of.data(), n),
+            EvalStatus::kOk);
+  EXPECT_LT((r2 - 2.5 * r1).norm(), 1e-12 * r1.norm() + 1e-300);
+  EXPECT_LT((J2 - 2.5 * J1).norm(), 1e-12 * J1.norm());
+}
+
+// A log through a quadratic is reproduced exactly (Catmull-Rom tangents are
+// exact for it on even spacing, away from the ends' one-sided tangents), with
+// its velocity; a sine at 200 Hz to 1e-5 (O(h³)); outside the log its ends
+// are held.
+TEST(JointTrajectory, InterpolatesSmoothlyBetweenRows) {
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> quad, sine;
+  for (int i = 0; i <= 200; ++i) {
+    const double t = 1.0 + 0.005 * i;
+    times.push_back(t);
+    quad.push_back(Eigen::Vector2d(0.3 + 0.2 * t - 1.5 * t * t, -t));
+    sine.push_back(Eigen::Vector2d(std::sin(3 * t), std::cos(2 * t)));
+  }
+  const JointTrajectory q(times, quad), s(times, sine);
+  Eigen::VectorXd x, xd;
+  double worst_q = 0, worst_qd = 0, worst_s = 0, worst_sd = 0;
+  for (double t = 1.0103; t < 1.989; t += 0.00173) {
+    q.At(t, &x, &xd);
+    worst_q = std::max(worst_q, std::abs(x[0] - (0.3 + 0.2 * t - 1.5 * t * t)) + std::abs(x[1] + t));
+    worst_qd = std::max(worst_qd, std::abs(xd[0] - (0.2 - 3.0 * t)) + std::abs(xd[1] + 1));
+    s.At(t, &x, &xd);
+    worst_s = std::max(worst_s, std::abs(x[0] - std::sin(3 * t)) + std::abs(x[1] - std::cos(2 * t)));
+    worst_sd = std::max(worst_sd, std::abs(xd[0] - 3 * std::cos(3 * t)) + std::abs(xd[1] + 2 * std::sin(2 * t)));
+  }
+  EXPECT_LT(worst_q, 1e-12);
+  EXPECT_LT(worst_qd, 1e-10);
+  EXPECT_LT(worst_s, 1e-5);
+  EXPECT_LT(worst_sd, 1e-2);
+  q.At(times[57], &x);  // through every row
+  EXPECT_LT((x - quad[57]).norm(), 1e-15);
+  q.At(0.5, &x, &xd);
+  EXPECT_EQ(x, quad.front());
+  EXPECT_EQ(xd.norm(), 0.0);
+  q.At(9.0, &x, &xd);
+  EXPECT_EQ(x, quad.back());
+  EXPECT_EQ(xd.norm(), 0.0);
+}
+
 // Columns of fixed parameters are not written, and the others land where the
 // column map says, whatever the order.
 TEST(ModelJacobian, ColumnMapSelectsAndOrdersColumns) {
