@@ -224,9 +224,11 @@ Outcome Simulate(const SimulateArgs& args, const Console& console) {
   const Staged<SampleSet> data = AcquireSamples(job, "", hooks);
   if (!data.outcome.ok()) return data.outcome;
   std::string error;
-  if (!config::WriteSamplesCsv(args.out, e.rig.layout, data.value.samples, &error)) return Outcome::BadInput(error);
+  const model::JointTrajectory* log = data.value.samples.empty() ? nullptr : data.value.samples[0].log.get();
+  if (!WriteSimulatedSamples(args.out, e.rig.layout, data.value.samples, log, &error)) return Outcome::BadInput(error);
   console.Line("wrote " + std::to_string(data.value.samples.size()) + " samples to " + args.out + " (" +
                data.value.origin + ")");
+  if (log) console.Line("wrote their joint log to " + JointLogBeside(args.out));
   return Outcome::Ok();
 }
 

@@ -15,6 +15,7 @@
 #include "config/samples_csv.h"
 #include "model/loop.h"
 #include "plan/planner.h"
+#include "sim/motion.h"
 #include "sim/samples.h"
 #include "tracker/tracker.h"
 
@@ -284,14 +285,76 @@ std::string NoDataSentence(const config::Experiment& e) {
 
 }  // namespace
 
+std::string JointLogBeside(const std::string& samples_csv) {
+  fs::path p(samples_csv);
+  return (p.parent_path() / (p.stem().string() + ".joints.csv")).string();
+}
+
+bool WriteSimulatedSamples(const std::string& path, const model::RigLayout& layout,
+                           const std::vector<model::Sample>& samples, const model::JointTrajectory* log,
+                           std::string* error) {
+  if (!config::WriteSamplesCsv(path, layout, samples, error)) return false;
+  if (!log) return true;
+  std::ostringstream text;
+  text << std::setprecision(17);
+  const std::vector<std::string> cols = config::SampleColumns(layout);
+  text << "t";
+  for (int k = 0; k < layout.NumReadings(); ++k) text << "," << cols[k];
+  text << "\n";
+  for (int k = 0; k < log->size(); ++k) {
+    text << log->times()[k];
+    for (int i = 0; i < log->rows()[k].size(); ++i) text << "," << log->rows()[k][i];
+    text << "\n";
+  }
+  return config::WriteFileAtomically(JointLogBeside(path), text.str(), error);
+}
+
+namespace {
+
+// A timed rig's samples take their readings from the joint log their t
+// refers to (issue 14): attached to every sample with a t.
+Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log, std::vector<model::Sample>* samples) {
+  int timed = 0;
+  for (const model::Sample& s : *samples) timed += s.t == s.t;
+  if (timed == 0) return Outcome::Ok();
+  if (joint_log.empty())
+    return Outcome::BadInput(e.path + ": solver.time_offset interpolates the joint log at each sample's t, so it "
+                                      "needs the log the samples were taken from: give it as data.joint_log next "
+                                      "to data.samples (docs/CONFIG.md).");
+  auto log = std::make_shared<model::JointTrajectory>();
+  std::string error;
+  if (!tracker::ReadJointLog(joint_log, e.rig.layout, log.get(), &error)) return Outcome::BadInput(error);
+  const double start = e.rig.params[e.rig.params.Find("left.time_offset")].value;
+  int inside = 0;
+  for (model::Sample& s : *samples) {
+    if (!(s.t == s.t)) continue;
+    s.log = log;
+    inside += s.t + start >= log->begin() && s.t + start <= log->end();
+  }
+  if (inside == 0)
+    return Outcome::BadInput(joint_log + ": the joint log runs from " + std::to_string(log->begin()) + " to " +
+                             std::to_string(log->end()) + " s, and no sample's t plus the start offset (" +
+                             std::to_string(start) + " s) falls inside it; the samples' t are on another clock, or "
+                             "this is another recording's log.");
+  return Outcome::Ok();
+}
+
+}  // namespace
+
 Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file, const Hooks& hooks) {
   const config::Experiment& e = job.experiment;
   Staged<SampleSet> out;
   out.value.work = e;
+  // The joint log a file's timed samples refer to: data.joint_log, or the
+  // recording's.
+  std::string joint_log;
+  if (const auto* d = std::get_if<config::SamplesData>(&e.data)) joint_log = d->joint_log;
+  if (const auto* d = std::get_if<config::RecordingData>(&e.data)) joint_log = d->files.joint_log;
   auto read = [&](const std::string& path) {
     out.value.origin = path;
     out.value.file = path;
     out.outcome = ReadSamples(path, e.rig.layout, &out.value.samples);
+    if (out.outcome.ok() && e.rig.layout.timed) out.outcome = AttachJointLog(e, joint_log, &out.value.samples);
     return out;
   };
   if (!samples_file.empty()) return read(samples_file);
@@ -316,12 +379,30 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
               if (!work.outcome.ok()) return Staged<SampleSet>{out.value, work.outcome};
               return TrackReusing(job, work.value, hooks);
             }
-            const auto simulated = sim::SimulateSamples(sim.truth, sim.configurations, sim.noise);
-            out.value.samples = sim::VisibleSamples(simulated);
             std::ostringstream o;
-            o << "simulated: " << out.value.samples.size() << " of " << simulated.size()
-              << " configurations with the tip in front of both cameras, noise σ = " << sim.noise.sigma << ", seed "
-              << sim.noise.seed;
+            std::shared_ptr<const model::JointTrajectory> log;
+            if (sim.motion) {
+              sim::MotionSampleOptions mo = sim.motion_options;
+              mo.noise = sim.noise.sigma;
+              mo.seed = sim.noise.seed;
+              mo.assumed_offset = e.rig.params[e.rig.params.Find("left.time_offset")].value;
+              const sim::MotionSampleSet set = sim::SimulateMotionSamples(sim.truth, sim.configurations, sim.recording, mo);
+              out.value.samples = set.samples;
+              log = set.log;
+              o << "simulated from every frame: " << set.samples.size() << " samples (" << set.settled
+                << " settled configurations, " << set.moving << " frames of the moving arm) of " << set.frames
+                << " frames at " << sim.recording.fps << " fps; " << set.blurred << " dropped for blur over "
+                << mo.max_blur << " px, " << set.head_moving << " with the head moving, " << set.unseen
+                << " with the tip out of view; noise σ = " << sim.noise.sigma << " px still, growing with blur; "
+                << "joint log " << sim.recording.clock_offset * 1000 << " ms ahead of the cameras; seed "
+                << sim.noise.seed;
+            } else {
+              const auto simulated = sim::SimulateSamples(sim.truth, sim.configurations, sim.noise);
+              out.value.samples = sim::VisibleSamples(simulated);
+              o << "simulated: " << out.value.samples.size() << " of " << simulated.size()
+                << " configurations with the tip in front of both cameras, noise σ = " << sim.noise.sigma
+                << ", seed " << sim.noise.seed;
+            }
             out.value.origin = o.str();
             if (out.value.samples.empty())
               out.outcome = Outcome::BadInput(e.path +
@@ -330,8 +411,8 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
                                               "configurations.");
             std::string error;
             if (out.outcome.ok() && !job.out_dir.empty() &&
-                !config::WriteSamplesCsv((fs::path(job.out_dir) / "samples.csv").string(), e.rig.layout,
-                                         out.value.samples, &error))
+                !WriteSimulatedSamples((fs::path(job.out_dir) / "samples.csv").string(), e.rig.layout,
+                                       out.value.samples, log.get(), &error))
               out.outcome = Outcome::BadInput(error);
             return out;
           },
@@ -422,7 +503,21 @@ Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
                std::to_string(nominal.size()) +
                " configurations: the nominal rig is far from the real one, or those configurations would not be "
                "seen; they are kept in the check");
-  out.value.report = solver::AnalyzeIdentifiability(e.rig, nominal, e.calibration.residual, e.identifiability);
+  // The clocks' offsets move only samples of the moving arm, which settled
+  // configurations are not: they are judged once the samples are in (the
+  // solve names them if the samples leave them undetermined).
+  model::Rig rig = e.rig;
+  std::vector<std::string> timed;
+  for (const char* name : {"left.time_offset", "right.time_offset"})
+    if (const int i = rig.params.Find(name); i >= 0 && rig.params[i].free) {
+      rig.params[i].free = false;
+      timed.push_back(name);
+    }
+  if (!timed.empty())
+    hooks.Note("note: " + timed[0] + (timed.size() > 1 ? " and " + timed[1] : "") +
+               " are identifiable only from samples of the moving arm (its image velocity moves with the clock); "
+               "this check is of the settled configurations, so they are judged with the samples");
+  out.value.report = solver::AnalyzeIdentifiability(rig, nominal, e.calibration.residual, e.identifiability);
   if (!out.value.report.evaluated) out.outcome = Outcome::BadInput(e.path + ": " + out.value.report.message);
   else if (!out.value.report.Identifiable())
     out.outcome = Outcome::Failed("the free parameters of " + e.path +

@@ -72,6 +72,15 @@ struct SampleSet {
 // are unchanged (unless job.fresh).
 Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file, const Hooks& hooks);
 
+// Where simulated timed samples' joint log is written: samples.csv →
+// samples.joints.csv.
+std::string JointLogBeside(const std::string& samples_csv);
+// Writes simulated samples and, when `log` is not null, their joint log
+// beside them.
+bool WriteSimulatedSamples(const std::string& path, const model::RigLayout& layout,
+                           const std::vector<model::Sample>& samples, const model::JointTrajectory* log,
+                           std::string* error);
+
 // The configurations identifiability is judged on before any data: the
 // readings of `samples_file` or data.samples, the simulation's
 // configurations, or the settled configurations of a recording's joint log.

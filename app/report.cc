@@ -135,7 +135,7 @@ Residuals ComputeResiduals(const ReportInput& in) {
   const Eigen::VectorXd p = in.result.rig.params.Values();
   const bool planar = in.result.rig.layout.left.dimensions == 1;
   for (const model::Sample& s : in.samples) {
-    const model::Prediction pr = model.Predict(p.data(), s.readings, s.point);
+    const model::Prediction pr = model.PredictSample(p.data(), s);
     Eigen::Vector4d r(pr.uv_left[0] - s.u_left, planar ? 0 : pr.uv_left[1] - s.v_left, pr.uv_right[0] - s.u_right,
                       planar ? 0 : pr.uv_right[1] - s.v_right);
     out.per_sample.push_back(r);

@@ -33,8 +33,7 @@ using namespace autocal;
 model::Rig WithPoints(const model::Rig& rig, const double (*points)[3]) {
   model::RigLayout layout = rig.layout;
   layout.points = {"led1", "led2"};
-  model::Rig out(layout);
-  for (int i = 0; i < rig.params.size(); ++i) out.params[out.params.Find(rig.params[i].name)] = rig.params[i];
+  model::Rig out = model::WithLayout(rig, layout);
   for (int k = 1; k <= 2; ++k) {
     const std::string p = "point." + std::to_string(k) + ".";
     const char* names[] = {"theta_off", "s", "a"};

@@ -27,7 +27,13 @@ std::vector<std::string> ReadingNames(const model::RigLayout& layout) {
 }
 
 std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
-  return {{"solver", SolverKeys().Names()},
+  return {{"solver", [] {
+             auto names = SolverKeys().Names();
+             names.push_back("time_offset");
+             return names;
+           }()},
+          {"solver.time_offset", {"free", "start"}},
+          {"data.simulate.motion", MotionKeys().Names()},
           {"check", IdentifiabilityKeys().Names()},
           {"tracker", TrackerKeys().Names()},
           {"validation", ValidationKeys().Names()},
@@ -343,7 +349,8 @@ std::string TipInsideTheArm(const model::Rig& truth) {
 
 SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const std::string& config_path,
                            plan::Options* plan) {
-  CheckKeys(node, "data.simulate", {"truth", "grid", "configurations", "random", "plan", "noise", "recording"});
+  CheckKeys(node, "data.simulate",
+            {"truth", "grid", "configurations", "random", "plan", "noise", "recording", "motion"});
   SimulateSpec spec;
   spec.truth = rig;
   if (node["truth"]) {
@@ -491,6 +498,21 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
     RecordingKeys().ReadValid(node["recording"], "data.simulate.recording", &spec.recording);
   }
   if (node["noise"]) NoiseKeys().ReadValid(node["noise"], "data.simulate.noise", &spec.noise);
+  if (node["motion"]) {
+    // Samples from every frame, on the recording's path and clocks; nothing
+    // is rendered (the tracker's motion samples are docs/TRACKER.md's).
+    MotionKeys().ReadValid(node["motion"], "data.simulate.motion", &spec.motion_options);
+    spec.motion = true;
+    spec.render = false;
+    if (!rig.layout.timed)
+      Fail(node["motion"], "samples from the moving arm are timed against the joint log: add "
+                           "'solver: {time_offset: {free: true}}' (docs/CONFIG.md), or drop data.simulate.motion.");
+  }
+  // The true clock offsets are the recording's, unless the truth names them.
+  if (rig.layout.timed)
+    for (const char* name : {"left.time_offset", "right.time_offset"})
+      if (!node["truth"] || !node["truth"][name]) spec.truth.params[spec.truth.params.Find(name)].value =
+                                                     spec.recording.clock_offset;
   // A bad rig: the tip inside the arm's own links in most configurations (the
   // listed ones, or for a plan 200 drawn within the limits).
   if (!random) {
@@ -588,6 +610,37 @@ void ParseSimRobot(const YAML::Node& node, Experiment* e) {
   if (!e->sim_robot.IsValid(&error)) Fail(node, "sim_robot settings: " + error + ".");
 }
 
+// solver.time_offset: {free, start}: the rig becomes timed (model/rig.h),
+// each camera's offset to the joint log a parameter started at `start` (a
+// number, or {left, right}; default the recording's log_offset).
+void ParseTimeOffset(const YAML::Node& node, const YAML::Node& root, Experiment* e) {
+  if (!node.IsMap()) Fail(node, "solver.time_offset must be a mapping, e.g. {free: true, start: 0.013}.");
+  CheckKeys(node, "solver.time_offset", {"free", "start"});
+  model::RigLayout layout = e->rig.layout;
+  layout.timed = true;
+  e->rig = model::WithLayout(e->rig, layout);
+  const bool free = node["free"] ? Boolean(node["free"], "solver.time_offset.free") : true;
+  const bool recorded = root["data"] && root["data"]["recording"] && root["data"]["recording"]["log_offset"];
+  double left = recorded ? Number(root["data"]["recording"]["log_offset"], "data.recording.log_offset") : 0.0;
+  double right = left;
+  if (const YAML::Node start = node["start"]; start) {
+    if (start.IsMap()) {
+      CheckKeys(start, "solver.time_offset.start", {"left", "right"});
+      if (start["left"]) left = Number(start["left"], "solver.time_offset.start.left");
+      if (start["right"]) right = Number(start["right"], "solver.time_offset.start.right");
+    } else {
+      left = right = Number(start, "solver.time_offset.start");
+    }
+    if (!(std::abs(left) <= 10 && std::abs(right) <= 10))
+      Fail(start, "solver.time_offset.start is in seconds (joint-log clock minus camera clock), at most 10 s either way.");
+  }
+  for (const auto& [cam, v] : {std::pair<const char*, double>{"left", left}, {"right", right}}) {
+    model::Parameter& p = e->rig.params[e->rig.params.Find(std::string(cam) + ".time_offset")];
+    p.value = v;
+    p.free = free;
+  }
+}
+
 void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (!root || root.IsNull())
     Fail(root, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md).");
@@ -605,13 +658,16 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   // Without a data section the samples come from the command line
   // (`calibrate --samples`, `run --samples`): SamplesData with no path.
   const YAML::Node data = root["data"] ? root["data"] : YAML::Node(YAML::NodeType::Map);
-  CheckKeys(data, "data", {"samples", "simulate", "recording"});
+  CheckKeys(data, "data", {"samples", "simulate", "recording", "joint_log"});
+  if (data["joint_log"] && !data["samples"])
+    Fail(data["joint_log"], "data.joint_log goes with data.samples (a recording names its joint_log itself).");
   if (root["data"] && static_cast<bool>(data["samples"]) + static_cast<bool>(data["simulate"]) +
                               static_cast<bool>(data["recording"]) != 1)
     Fail(data, "data needs exactly one of 'samples' (a CSV file), 'recording' (videos and a joint log) or 'simulate'.");
   // The option sections first: data.recording's log_offset lands in the
   // tracker's options.
-  if (root["solver"]) SolverKeys().ReadValid(root["solver"], "solver", &e->calibration);
+  if (root["solver"]) SolverKeys().ReadValid(root["solver"], "solver", &e->calibration, {"time_offset"});
+  if (root["solver"] && root["solver"]["time_offset"]) ParseTimeOffset(root["solver"]["time_offset"], root, e);
   if (root["check"]) IdentifiabilityKeys().ReadValid(root["check"], "check", &e->identifiability);
   if (root["tracker"]) TrackerKeys().ReadValid(root["tracker"], "tracker", &e->tracker);
   if (root["validation"]) ValidationKeys().ReadValid(root["validation"], "validation", &e->validation);
@@ -619,9 +675,14 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (root["live"]) ParseLive(root["live"], e);
   if (root["sim_robot"]) ParseSimRobot(root["sim_robot"], e);
   if (data["recording"]) e->data = ParseRecording(data["recording"], e->path, e);
-  else if (data["samples"]) e->data = SamplesData{Resolve(data["samples"], "data.samples", e->path)};
+  else if (data["samples"])
+    e->data = SamplesData{Resolve(data["samples"], "data.samples", e->path),
+                          data["joint_log"] ? Resolve(data["joint_log"], "data.joint_log", e->path) : std::string()};
   else if (data["simulate"]) e->data = ParseSimulate(data["simulate"], e->rig, e->path, &e->plan);
   else e->data = SamplesData{};
+  if (e->rig.layout.timed && e->calibration.residual == model::ResidualKind::kTask)
+    Fail(root["solver"]["time_offset"], "the time offsets are parameters of the image residual; with residual: "
+                                        "task drop solver.time_offset.");
 }
 
 // ---------------------------------------------------------------- writing
@@ -728,6 +789,7 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
         using D = std::decay_t<decltype(d)>;
         if constexpr (std::is_same_v<D, SamplesData>) {
           out << YAML::Key << "samples" << YAML::Value << RelativeTo(d.path, folder);
+          if (!d.joint_log.empty()) out << YAML::Key << "joint_log" << YAML::Value << RelativeTo(d.joint_log, folder);
         } else if constexpr (std::is_same_v<D, RecordingData>) {
           const RecordingFiles& f = d.files;
           out << YAML::Key << "recording" << YAML::Value << YAML::BeginMap;
@@ -764,9 +826,13 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
           }
           out << YAML::Key << "noise" << YAML::Value;
           NoiseKeys().Write(out, d.noise);
-          if (d.render) {
+          if (d.render || d.motion) {
             out << YAML::Key << "recording" << YAML::Value;
             RecordingKeys().Write(out, d.recording);
+          }
+          if (d.motion) {
+            out << YAML::Key << "motion" << YAML::Value;
+            MotionKeys().Write(out, d.motion_options);
           }
           out << YAML::EndMap;
         }
@@ -804,8 +870,22 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
     out << YAML::Key << "data" << YAML::Value;
     EmitData(out, e, folder);
   }
-  out << YAML::Key << "solver" << YAML::Value;
-  SolverKeys().Write(out, e.calibration);
+  out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
+  SolverKeys().WriteKeys(out, e.calibration);
+  if (e.rig.layout.timed) {
+    const model::Parameter& l = e.rig.params[e.rig.params.Find("left.time_offset")];
+    const model::Parameter& r = e.rig.params[e.rig.params.Find("right.time_offset")];
+    out << YAML::Key << "time_offset" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "free"
+        << YAML::Value << l.free << YAML::Key << "start" << YAML::Value;
+    if (l.value == r.value) {
+      out << ShortestNumber(l.value);
+    } else {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "left" << YAML::Value << ShortestNumber(l.value)
+          << YAML::Key << "right" << YAML::Value << ShortestNumber(r.value) << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
   out << YAML::Key << "check" << YAML::Value;
   IdentifiabilityKeys().Write(out, e.identifiability);
   out << YAML::Key << "tracker" << YAML::Value;

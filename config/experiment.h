@@ -21,6 +21,7 @@
 #include "plan/planner.h"
 #include "robot/live_options.h"
 #include "robot/sim_robot.h"
+#include "sim/motion.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -33,7 +34,8 @@ namespace autocal::config {
 
 // data.samples: a samples CSV (DESIGN.md §5).
 struct SamplesData {
-  std::string path;  // resolved against the config's folder
+  std::string path;       // resolved against the config's folder
+  std::string joint_log;  // data.joint_log: the log the samples' t refer to (timed rigs); may be empty
 };
 
 // data.recording: videos (or image folders, or live streams) and a joint log.
@@ -53,6 +55,11 @@ struct SimulateSpec {
   // data.simulate.plan: the configurations are planned (Experiment::plan)
   // before anything is simulated; empty until then (app's LoadJob plans).
   bool planned = false;
+  // data.simulate.motion: samples from every frame along the path a
+  // recording would take (sim/motion.h), timed, instead of one per
+  // configuration; no video is rendered.
+  bool motion = false;
+  sim::MotionSampleOptions motion_options;
 };
 
 // The data section is exactly one of these; commands handle each (std::visit).

@@ -32,7 +32,7 @@ const std::vector<std::string>& ExtraSampleColumns() {
   static const std::vector<std::string> extra{
       "t",        "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right",
       "t_begin",  "t_end",         "visible_left", "visible_right",  // truth_samples.csv of a simulated recording
-      "pose",     "recording",     "group",  "point"};
+      "pose",     "recording",     "group",  "point", "sigma"};
   return extra;
 }
 
@@ -144,6 +144,7 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   // Which marker each row saw (rig.points): a name, or its index; 0 (the
   // tip) when the column is absent.
   const auto point_column = index.find("point");
+  const auto t_column = index.find("t"), sigma_column = index.find("sigma");
   std::vector<std::string> point_names = PointNames(layout);
   samples->clear();
   while (std::getline(in, line)) {
@@ -158,24 +159,24 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
           << "; every row needs one value per column.";
       return fail(lineno, 1, msg.str());
     }
-    std::vector<double> v(needed.size());
-    for (size_t k = 0; k < needed.size(); ++k) {
-      if (where[k] < 0) continue;  // an absent camera reading: 0
-      const std::string& f = fields[where[k]];
-      const int col = cols[where[k]];
+    // The field of column `c` as a finite number, or a message.
+    auto number = [&](int c, const std::string& name, double* x) {
+      const std::string& f = fields[c];
       size_t used = 0;
-      double x = 0;
       try {
-        x = std::stod(f, &used);
+        *x = std::stod(f, &used);
       } catch (const std::exception&) {
         used = 0;
       }
-      if (f.empty() || used != f.size())
-        return fail(lineno, col, "'" + f + "' in column " + needed[k] + " is not a number.");
-      if (!std::isfinite(x))
-        return fail(lineno, col, "column " + needed[k] + " holds " + f +
-                                     "; remove the row or give a finite value.");
-      v[k] = x;
+      if (f.empty() || used != f.size()) return "'" + f + "' in column " + name + " is not a number.";
+      if (!std::isfinite(*x)) return "column " + name + " holds " + f + "; remove the row or give a finite value.";
+      return std::string();
+    };
+    std::vector<double> v(needed.size());
+    for (size_t k = 0; k < needed.size(); ++k) {
+      if (where[k] < 0) continue;  // an absent camera reading: 0
+      const std::string why = number(where[k], needed[k], &v[k]);
+      if (!why.empty()) return fail(lineno, cols[where[k]], why);
     }
     const int n = layout.NumJoints();
     if (layout.fixed_cameras && (v[n] != 0 || v[n + 1] != 0))
@@ -210,6 +211,19 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
     }
     s.readings.resize(layout.NumReadings());
     for (int k = 0; k < n + 2; ++k) s.readings[k] = v[k];
+    // The frame time and the sample's own noise estimate (issue 14).
+    if (t_column != index.end()) {
+      const std::string why = number(t_column->second, "t", &s.t);
+      if (!why.empty()) return fail(lineno, cols[t_column->second], why);
+    }
+    if (sigma_column != index.end() && !readings_only) {
+      const std::string why = number(sigma_column->second, "sigma", &s.sigma);
+      if (!why.empty()) return fail(lineno, cols[sigma_column->second], why);
+      if (!(s.sigma > 0))
+        return fail(lineno, cols[sigma_column->second],
+                    "column sigma holds " + fields[sigma_column->second] +
+                        "; a sample's noise estimate is a positive number of pixels.");
+    }
     int k = n + 2;
     if (readings_only) {
       samples->push_back(s);
@@ -223,6 +237,7 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   }
   if (samples->empty())
     return fail(lineno, 0, "the samples file has a header but no rows; add one row per configuration.");
+  model::WeightBySigma(samples);
   return true;
 }
 
@@ -332,6 +347,16 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
   const std::vector<std::string> points = PointNames(layout);
   if (layout.NumPoints() > 1) out << ",point";
+  // The frame time and the noise estimate (issue 14) when the samples have
+  // them (t: all of them); a sample without a sigma among others gets the median (the σ_ref
+  // its weight 1 stands for).
+  bool has_t = !samples.empty();
+  for (const model::Sample& s : samples) has_t = has_t && s.t == s.t;
+  for (const auto& e : extra) has_t = has_t && e.first != "t";
+  std::vector<model::Sample> weighted = samples;
+  const double sigma_ref = model::WeightBySigma(&weighted);
+  if (has_t) out << ",t";
+  if (sigma_ref > 0) out << ",sigma";
   for (const auto& e : extra) out << "," << e.first;
   out << "\n";
   for (size_t r = 0; r < samples.size(); ++r) {
@@ -342,6 +367,8 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
     out << "," << s.u_right;
     if (layout.right.dimensions == 2) out << "," << s.v_right;
     if (layout.NumPoints() > 1) out << "," << points[s.point];
+    if (has_t) out << "," << s.t;
+    if (sigma_ref > 0) out << "," << (s.sigma > 0 ? s.sigma : sigma_ref);
     for (const auto& e : extra) out << "," << e.second[r];
     out << "\n";
   }

@@ -277,6 +277,18 @@ const KeyTable<sim::NoiseOptions>& NoiseKeys() {
   return table;
 }
 
+const KeyTable<sim::MotionSampleOptions>& MotionKeys() {
+  using O = sim::MotionSampleOptions;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Num("exposure", [](O& o) -> auto& { return o.exposure; }, "s; the tip's blur is its travel over it")
+          .Num("blur_noise", [](O& o) -> auto& { return o.blur_noise; },
+               "a moving frame's σ is hypot(noise.sigma, blur_noise · blur)")
+          .Num("max_blur", [](O& o) -> auto& { return o.max_blur; }, "px; frames with longer streaks are dropped")
+          .Num("margin", [](O& o) -> auto& { return o.margin; }, "px the tip must lie inside both images");
+  return table;
+}
+
 const KeyTable<plan::Options>& PlanKeys() {
   using O = plan::Options;
   using plan::Criterion;

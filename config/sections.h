@@ -6,6 +6,7 @@
 #include "plan/planner.h"
 #include "robot/live_options.h"
 #include "robot/sim_robot.h"
+#include "sim/motion.h"
 #include "sim/recording.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
@@ -21,6 +22,7 @@ const KeyTable<tracker::Options>& TrackerKeys();                 // tracker:
 const KeyTable<solver::ValidationOptions>& ValidationKeys();     // validation:
 const KeyTable<sim::RecordingOptions>& RecordingKeys();          // data.simulate.recording:
 const KeyTable<sim::NoiseOptions>& NoiseKeys();                  // data.simulate.noise:
+const KeyTable<sim::MotionSampleOptions>& MotionKeys();          // data.simulate.motion:
 const KeyTable<plan::Options>& PlanKeys();                       // plan: (and data.simulate.plan:), but `exclude`
 const KeyTable<robot::LiveOptions>& LiveKeys();                  // live:, but `stop` and `watch`
 const KeyTable<robot::LiveStop>& LiveStopKeys();                 // live.stop:

@@ -125,6 +125,24 @@ Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readi
   return out;
 }
 
+Eigen::VectorXd LoopModel::SampleReadings(const double* params, const Sample& s, int camera) const {
+  if (left_dt_ < 0 || !s.Timed()) return s.readings;
+  Eigen::VectorXd q;
+  s.log->At(s.t + params[camera == 0 ? left_dt_ : right_dt_], &q);
+  return q;
+}
+
+Prediction LoopModel::PredictSample(const double* params, const Sample& s) const {
+  Prediction out = Predict(params, SampleReadings(params, s, 0), s.point);
+  if (left_dt_ >= 0 && s.Timed()) {
+    const Prediction right = Predict(params, SampleReadings(params, s, 1), s.point);
+    out.tip_in_right = right.tip_in_right;
+    out.uv_right = right.uv_right;
+    out.in_front_right = right.in_front_right;
+  }
+  return out;
+}
+
 EvalStatus LoopModel::Evaluate(ResidualKind kind, const double* params, const Sample& sample,
                                double* residual, double* jacobian, const int* column_of,
                                int num_columns) const {

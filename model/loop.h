@@ -84,6 +84,12 @@ class LoopModel {
                       const int* column_of = nullptr, int num_columns = 0) const;
 
   Prediction Predict(const double* params, const Eigen::VectorXd& readings, int point = 0) const;
+  // A sample's prediction as its residual sees it: a timed sample's left
+  // image (and tip) at the log's readings at t + left offset, its right image
+  // at t + right offset; otherwise Predict at its readings.
+  Prediction PredictSample(const double* params, const Sample& sample) const;
+  // The readings a camera's rows of a sample use (0 left, 1 right).
+  Eigen::VectorXd SampleReadings(const double* params, const Sample& sample, int camera) const;
 
   // P in base coordinates (eq. 2) and, when `jacobian` is not null, its
   // 3 × num_columns row-major derivative (eqs. 20–22) for the mapped columns.

@@ -85,6 +85,15 @@ std::vector<int> ParameterTable::FreeIndices() const {
 
 int ParameterTable::NumFree() const { return static_cast<int>(FreeIndices().size()); }
 
+Rig WithLayout(const Rig& rig, RigLayout layout) {
+  Rig out(std::move(layout));
+  for (const Parameter& p : rig.params.all()) {
+    const int i = out.params.Find(p.name);
+    if (i >= 0) out.params[i] = p;
+  }
+  return out;
+}
+
 const char* ImageUnit(const RigLayout& layout) {
   return layout.left.width > 0 && layout.right.width > 0 ? "px" : "image units";
 }

@@ -134,6 +134,10 @@ struct Rig {
   explicit Rig(RigLayout l) : layout(std::move(l)), params(layout) {}
 };
 
+// The rig on another layout (more points, timed), its parameters copied by
+// name: those the new layout lacks are dropped, new ones keep their defaults.
+Rig WithLayout(const Rig& rig, RigLayout layout);
+
 // The unit of image coordinates: "px" when both cameras have a pixel size
 // (width), else "image units" (the paper's one-dimensional cameras measure in
 // the image plane's own unit). The one place that names it.

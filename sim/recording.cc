@@ -49,49 +49,69 @@ double Smooth(double s) {
   return s * s * s * (10 + s * (-15 + 6 * s));
 }
 
-// The readings along the trajectory: dwell at configuration 0, then for each
-// next one a smooth move and a dwell.
-class Trajectory {
- public:
-  Trajectory(const std::vector<Eigen::VectorXd>& q, const RecordingOptions& o, int num_joints) : q_(q) {
-    double t = 0;
-    for (size_t k = 0; k < q.size(); ++k) {
-      double move = 0;
-      if (k > 0) {
-        move = o.min_move;
-        for (int i = 0; i < q[k].size(); ++i) {
-          const double speed = i < num_joints ? o.arm_speed : o.head_speed;
-          move = std::max(move, std::abs(q[k][i] - q[k - 1][i]) / speed * 1.875);  // peak of the profile
-        }
+}  // namespace
+
+Path::Path(const std::vector<Eigen::VectorXd>& q, const RecordingOptions& o, int num_joints)
+    : q_(q), num_joints_(num_joints) {
+  double t = 0;
+  for (size_t k = 0; k < q.size(); ++k) {
+    double move = 0;
+    if (k > 0) {
+      move = o.min_move;
+      for (int i = 0; i < q[k].size(); ++i) {
+        const double speed = i < num_joints ? o.arm_speed : o.head_speed;
+        move = std::max(move, std::abs(q[k][i] - q[k - 1][i]) / speed * 1.875);  // peak of the profile
       }
-      move_begin_.push_back(t);
-      t += move;
-      dwell_begin_.push_back(t);
-      t += o.dwell;
     }
-    end_ = t;
+    move_begin_.push_back(t);
+    t += move;
+    dwell_begin_.push_back(t);
+    t += o.dwell;
   }
-  double end() const { return end_; }
-  double dwell_begin(int k) const { return dwell_begin_[k]; }
-  double dwell_end(int k) const { return k + 1 < static_cast<int>(q_.size()) ? move_begin_[k + 1] : end_; }
+  end_ = t;
+}
 
-  Eigen::VectorXd At(double t, bool* moving) const {
-    t = std::clamp(t, 0.0, end_);
-    const int k = static_cast<int>(std::upper_bound(move_begin_.begin(), move_begin_.end(), t) - move_begin_.begin()) - 1;
-    if (t >= dwell_begin_[k] || k == 0) {
-      if (moving) *moving = false;
-      return q_[k];
-    }
-    if (moving) *moving = true;
-    const double s = Smooth((t - move_begin_[k]) / (dwell_begin_[k] - move_begin_[k]));
-    return q_[k - 1] + s * (q_[k] - q_[k - 1]);
+double Path::dwell_end(int k) const { return k + 1 < static_cast<int>(q_.size()) ? move_begin_[k + 1] : end_; }
+
+Eigen::VectorXd Path::At(double t, bool* moving) const {
+  t = std::clamp(t, 0.0, end_);
+  const int k = ConfigurationAt(t);
+  if (t >= dwell_begin_[k] || k == 0) {
+    if (moving) *moving = false;
+    return q_[k];
   }
+  if (moving) *moving = true;
+  const double s = Smooth((t - move_begin_[k]) / (dwell_begin_[k] - move_begin_[k]));
+  return q_[k - 1] + s * (q_[k] - q_[k - 1]);
+}
 
- private:
-  const std::vector<Eigen::VectorXd>& q_;
-  std::vector<double> move_begin_, dwell_begin_;
-  double end_ = 0;
-};
+model::JointTrajectory LogPath(const Path& path, const RecordingOptions& o, std::mt19937_64* rng,
+                               std::normal_distribution<double>* gauss) {
+  const double step = 2 * M_PI / std::pow(2.0, o.encoder_bits);
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> rows;
+  for (double tau = 0; tau - o.clock_offset <= path.end(); tau += 1.0 / o.log_rate) {
+    Eigen::VectorXd q = path.At(tau - o.clock_offset, nullptr);
+    for (int i = 0; i < q.size(); ++i) q[i] = std::round((q[i] + o.encoder_noise * (*gauss)(*rng)) / step) * step;
+    times.push_back(tau);
+    rows.push_back(std::move(q));
+  }
+  return model::JointTrajectory(std::move(times), std::move(rows));
+}
+
+int Path::ConfigurationAt(double t) const {
+  t = std::clamp(t, 0.0, end_);
+  return static_cast<int>(std::upper_bound(move_begin_.begin(), move_begin_.end(), t) - move_begin_.begin()) - 1;
+}
+
+bool Path::HeadStillAt(double t) const {
+  const int k = ConfigurationAt(t);
+  if (t >= dwell_begin_[k] || k == 0) return true;
+  const int cams = static_cast<int>(q_[k].size()) - num_joints_;
+  return q_[k].tail(cams) == q_[k - 1].tail(cams);
+}
+
+namespace {
 
 bool InImage(const model::CameraLayout& cam, const Eigen::Vector2d& uv) {
   return uv[0] >= 0 && uv[0] <= cam.width - 1 && uv[1] >= 0 && uv[1] <= cam.height - 1;
@@ -182,7 +202,7 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   const int n = truth.layout.NumJoints();
   const model::LoopModel loop(truth.layout);
   const Eigen::VectorXd values = truth.params.Values();
-  const Trajectory path(configurations, o, n);
+  const Path path(configurations, o, n);
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
 
@@ -230,20 +250,17 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
 
   // Joint log: on its own clock, quantised and noisy.
   {
+    const model::JointTrajectory joints = LogPath(path, o, &rng, &gauss);
     std::ostringstream log;
     log << std::setprecision(12) << "t";
     for (int j = 1; j <= n; ++j) log << ",joint_" << j;
     log << ",cam_right,cam_left\n";
-    const double step = 2 * M_PI / std::pow(2.0, o.encoder_bits);
-    int rows = 0;
-    for (double tau = 0; tau - o.clock_offset <= path.end(); tau += 1.0 / o.log_rate, ++rows) {
-      const Eigen::VectorXd q = path.At(tau - o.clock_offset, nullptr);
-      log << tau;
-      for (int i = 0; i < q.size(); ++i)
-        log << "," << std::round((q[i] + o.encoder_noise * gauss(rng)) / step) * step;
+    for (int k = 0; k < joints.size(); ++k) {
+      log << joints.times()[k];
+      for (int i = 0; i < joints.rows()[k].size(); ++i) log << "," << joints.rows()[k][i];
       log << "\n";
     }
-    summary->log_rows = rows;
+    summary->log_rows = joints.size();
     std::ofstream((dir / "joints.csv").string()) << log.str();
   }
 

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 
 #include "model/loop.h"
 #include "model/rig.h"
+#include "model/trajectory.h"
 #include "sim/render.h"
 
 namespace autocal::sim {
@@ -44,6 +46,40 @@ struct RecordingOptions {
 
   bool IsValid(std::string* error) const;
 };
+
+// The readings along a recording's trajectory (video clock, s): a dwell at
+// configuration 0, then for each next one a minimum-jerk move, as long as its
+// largest joint step needs at the options' peak speeds (at least min_move),
+// and a dwell.
+class Path {
+ public:
+  Path(const std::vector<Eigen::VectorXd>& configurations, const RecordingOptions& options, int num_joints);
+  double end() const { return end_; }
+  double move_begin(int k) const { return move_begin_[k]; }
+  double dwell_begin(int k) const { return dwell_begin_[k]; }
+  double dwell_end(int k) const;
+  int size() const { return static_cast<int>(q_.size()); }
+  // The readings at t (clamped to the path); `moving` says whether the arm
+  // or head is between configurations.
+  Eigen::VectorXd At(double t, bool* moving) const;
+  // The configuration being visited or moved to at t.
+  int ConfigurationAt(double t) const;
+  // Whether the camera axes are still at t: in a dwell, or in a move that
+  // leaves them where they were.
+  bool HeadStillAt(double t) const;
+
+ private:
+  std::vector<Eigen::VectorXd> q_;
+  int num_joints_;
+  std::vector<double> move_begin_, dwell_begin_;
+  double end_ = 0;
+};
+
+// The joint log of a path as a recording writes it: on its own clock (log =
+// video + clock_offset), at log_rate, each reading with encoder noise and
+// quantised to 2π/2^encoder_bits. Draws from `rng` through `gauss`.
+model::JointTrajectory LogPath(const Path& path, const RecordingOptions& options, std::mt19937_64* rng,
+                               std::normal_distribution<double>* gauss);
 
 // One configuration as it happened: when the arm was settled there, its true
 // readings, the noise-free image coordinates of P and whether each camera saw it.

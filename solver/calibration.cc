@@ -361,11 +361,16 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
   // Converged is not enough: without a covariance the estimate is one point
   // of a family that fits equally well (paper §4).
   const int n = static_cast<int>(out.free.size());
-  if (out.IsSolutionUsable() && (out.covariance.rows() != n || !out.covariance.allFinite())) {
+  // Nor is running out of iterations on a rank-deficient problem: that is the
+  // same family, and its directions are the answer.
+  if ((out.IsSolutionUsable() || out.status == Status::kMaxIterations) &&
+      (out.covariance.rows() != n || !out.covariance.allFinite())) {
+    const bool ran_out = out.status == Status::kMaxIterations;
     out.status = Status::kUnidentifiable;
     std::ostringstream msg;
-    msg << "The solve converged, but the free parameters are not all determined by these samples (the normal "
-           "matrix is rank-deficient at the estimate).";
+    msg << (ran_out ? "The solve ran out of iterations" : "The solve converged")
+        << ", but the free parameters are not all determined by these samples (the normal matrix is rank-deficient "
+           "at the estimate).";
     if (out.normal_matrix.rows() == n) {
       Eigen::VectorXd x(n);
       for (int c = 0; c < n; ++c) x[c] = out.rig.params[out.free[c]].value;

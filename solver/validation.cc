@@ -141,16 +141,18 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     const Eigen::VectorXd params = r.rig.params.Values();
     for (int i : held) {
       const model::Sample& s = samples[i];
-      const model::Prediction p = model.Predict(params.data(), s.readings, s.point);
+      const model::Prediction p = model.PredictSample(params.data(), s);
       HeldOut h;
       h.sample = i;
       h.fold = f;
       const bool planar = per_sample == 2;  // one-dimensional cameras: no v
       h.residual << p.uv_left[0] - s.u_left, planar ? 0 : p.uv_left[1] - s.v_left, p.uv_right[0] - s.u_right,
           planar ? 0 : p.uv_right[1] - s.v_right;
+      // Weighted like the fit's residuals (σ̂ is in pixels of a typical
+      // sample: model::WeightBySigma), so the two compare.
       for (int k = 0; k < 4; ++k)
         if (!planar || k % 2 == 0) {
-          squares.push_back(h.residual[k] * h.residual[k]);
+          squares.push_back(s.weight * s.weight * h.residual[k] * h.residual[k]);
           if (groups) group_squares[f].push_back(squares.back());
         }
       Eigen::Vector3d x;

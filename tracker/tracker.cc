@@ -70,6 +70,24 @@ std::string FormatStats(const Stats& st) {
   return out.str();
 }
 
+bool ReadJointLog(const std::string& path, const model::RigLayout& layout, model::JointTrajectory* log,
+                  std::string* error) {
+  Table table;
+  if (!ReadTable(path, LogColumns(layout), &table, error)) return false;
+  if (table.rows.size() < 2) {
+    *error = path + ": the joint log needs at least two rows to interpolate between.";
+    return false;
+  }
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> rows;
+  for (const auto& row : table.rows) {
+    times.push_back(row[0]);
+    rows.push_back(Eigen::Map<const Eigen::VectorXd>(row.data() + 1, static_cast<Eigen::Index>(row.size()) - 1));
+  }
+  *log = model::JointTrajectory(std::move(times), std::move(rows));
+  return true;
+}
+
 bool SettledConfigurations(const std::string& joint_log, const model::RigLayout& layout, const Options& o,
                            std::vector<Eigen::VectorXd>* configurations, std::string* error) {
   configurations->clear();

@@ -21,6 +21,7 @@
 
 #include "model/loop.h"
 #include "model/rig.h"
+#include "model/trajectory.h"
 #include "tracker/detect.h"
 #include "tracker/options.h"
 
@@ -104,6 +105,12 @@ struct TrackHooks {
 // The tracker's account of every frame and configuration, a few lines for a
 // person (what `track` prints).
 std::string FormatStats(const Stats& stats);
+
+// A joint log (t, joint_1 … joint_N, cam_right, cam_left; the log's clock) as
+// the smooth trajectory timed samples take their readings from (issue 14).
+// Returns false with `error` on bad input.
+bool ReadJointLog(const std::string& path, const model::RigLayout& layout, model::JointTrajectory* log,
+                  std::string* error);
 
 // The settled configurations of a joint log as the tracker finds them (every
 // reading still for settle_time, settle_margin dropped at both ends): the

@@ -133,8 +133,7 @@ TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
   // The calibrated rig with a second marker (rig.points), to see its joint too.
   model::RigLayout layout = result_.rig.layout;
   layout.points = {"led1"};
-  model::Rig rig(layout);
-  for (const model::Parameter& p : result_.rig.params.all()) rig.params[rig.params.Find(p.name)] = p;
+  model::Rig rig = model::WithLayout(result_.rig, layout);
   rig.params[rig.params.Find("point.1.theta_off")].value = 2.1;
   rig.params[rig.params.Find("point.1.s")].value = 0.04;
   rig.params[rig.params.Find("point.1.a")].value = 0.07;

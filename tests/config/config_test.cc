@@ -92,6 +92,34 @@ TEST(ConfigSamplesCsv, RoundTripsAndAcceptsAnyColumnOrder) {
   std::remove(path.c_str());
 }
 
+// Issue 14: a frame time and a sample's own noise estimate. Weights are
+// σ_ref/σ with σ_ref the median sigma; without the column every weight is 1;
+// a sigma that is not a positive number is an error naming its place.
+TEST(ConfigSamplesCsv, ReadsFrameTimesAndSigmas) {
+  const model::Rig rig = testing::PaperRig(testing::PaperTruth());
+  const std::string path = TempPath("sigma.csv");
+  std::ofstream(path) << "t,joint_1,joint_2,cam_right,cam_left,u_left,u_right,sigma\n"
+                      << "1.5,0,0,0,0,0.1,0.2,0.1\n2.0,0,0,0,0,0.1,0.2,0.2\n2.5,0,0,0,0,0.1,0.2,0.4\n";
+  std::vector<model::Sample> back;
+  InputError error;
+  ASSERT_TRUE(ReadSamplesCsv(path, rig.layout, &back, &error)) << error.Format();
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back[1].t, 2.0);
+  EXPECT_EQ(back[2].sigma, 0.4);
+  EXPECT_DOUBLE_EQ(back[0].weight, 2.0);
+  EXPECT_DOUBLE_EQ(back[1].weight, 1.0);
+  EXPECT_DOUBLE_EQ(back[2].weight, 0.5);
+  std::ofstream(path) << "joint_1,joint_2,cam_right,cam_left,u_left,u_right\n0,0,0,0,0.1,0.2\n";
+  ASSERT_TRUE(ReadSamplesCsv(path, rig.layout, &back, &error)) << error.Format();
+  EXPECT_EQ(back[0].weight, 1.0);
+  EXPECT_FALSE(back[0].t == back[0].t);  // no t: NaN
+  std::ofstream(path) << "joint_1,joint_2,cam_right,cam_left,u_left,u_right,sigma\n0,0,0,0,0.1,0.2,0\n";
+  EXPECT_FALSE(ReadSamplesCsv(path, rig.layout, &back, &error));
+  EXPECT_NE(error.Format().find(path + ":2:"), std::string::npos) << error.Format();
+  EXPECT_NE(error.message.find("positive number of pixels"), std::string::npos) << error.message;
+  std::remove(path.c_str());
+}
+
 // Issue 10, finding 4: a column the rig does not have was silently ignored.
 TEST(ConfigSamplesCsv, AColumnTheRigDoesNotHaveIsAnErrorNamingIt) {
   const model::Rig rig = testing::PaperRig(testing::PaperTruth());  // two joints, one-dimensional cameras

@@ -86,8 +86,7 @@ TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {
     const testing::RandomCase c = testing::DrawRandomCase(rng, k % 2 == 0);
     RigLayout layout = c.rig.layout;
     layout.points = {"led1", "led2"};
-    Rig rig(layout);
-    for (const Parameter& p : c.rig.params.all()) rig.params[rig.params.Find(p.name)] = p;
+    Rig rig = WithLayout(c.rig, layout);
     const int n = layout.NumJoints();
     for (int point = 1; point <= 2; ++point)
       for (const char* name : {"theta_off", "s", "a"}) {
@@ -127,8 +126,7 @@ TEST(ModelJacobian, TimedSamplesMatchCentralDifferences) {
     const testing::RandomCase c = testing::DrawRandomCase(rng, k % 2 == 0);
     RigLayout layout = c.rig.layout;
     layout.timed = true;
-    Rig rig(layout);
-    for (const Parameter& p : c.rig.params.all()) rig.params[rig.params.Find(p.name)] = p;
+    Rig rig = WithLayout(c.rig, layout);
     rig.params[rig.params.Find("left.time_offset")].value = 0.013;
     rig.params[rig.params.Find("right.time_offset")].value = -0.021;
     // 100 Hz log of a smooth motion through the sample's readings at 0.5 s;

@@ -1,0 +1,234 @@
+// Every frame counts (issue 14), at the samples level: settled frames only
+// against settled + moving frames along the same recording's path, and the
+// clock offset between the joint log and the cameras as a parameter.
+//
+// The samples come from sim/motion.h: 30 fps frames along the path a
+// recording of the config's configurations takes (its fps, dwell, speeds,
+// 200 Hz joint log with encoder noise and quantisation), σ = 0.05 px per
+// coordinate for a still tip in one frame (as the board's corners), growing
+// with the blur over a 4 ms exposure; streaks over 8 px are dropped.
+//
+//   design   for the default rig (60 planned configurations) and 60 random
+//            ones within stereo_arm6's ranges, the head still for runs of 20:
+//            samples (one per settled configuration, one per moving frame), the worst ratio of a left
+//            intrinsic's Cramér–Rao std to a 9×6 checkerboard's in 20 views
+//            (same camera, same σ, OpenCV's calibrateCamera over 200 draws),
+//            and the median predicted 1σ tip uncertainty over the samples;
+//   offset   DRAWS noise draws, clock offsets spread over −50 … +50 ms, each
+//            calibrated from the truth with both time offsets free and started
+//            at 0 (readings interpolated at the frame times): the offsets'
+//            error, its empirical std against the predicted one, and over
+//            every free parameter the std of (estimate − truth)/predicted std
+//            and the largest |mean| of it;
+//   bias     a true offset of 10 ms, solved with the offsets fixed at 0 and
+//            free: squared Mahalanobis distance of the estimate to the truth
+//            and the largest error in std, median over the draws.
+//
+// Usage: autocal_bench_motion [DRAWS=400]  (400: the spread of 54 empirical stds
+// is then ±0.085 at 2.4σ, inside the 0.85–1.15 a correct covariance must meet)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bench/board.h"
+#include "bench/experiment.h"
+#include "model/loop.h"
+#include "sim/motion.h"
+#include "solver/calibration.h"
+
+namespace {
+
+using namespace autocal;
+
+constexpr double kSigma = 0.05;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The truth on a timed layout, both offsets free and at `offset`.
+model::Rig Timed(const model::Rig& rig, double offset, bool free) {
+  model::RigLayout layout = rig.layout;
+  layout.timed = true;
+  model::Rig out = model::WithLayout(rig, layout);
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    out.params[out.params.Find(name)].value = offset;
+    out.params[out.params.Find(name)].free = free;
+  }
+  return out;
+}
+
+struct Case {
+  std::string name;
+  model::Rig truth;
+  std::vector<Eigen::VectorXd> configurations;
+  sim::RecordingOptions recording;
+  solver::CalibrationOptions calibration;
+};
+
+bool LoadCase(const char* config, int max_configurations, Case* c) {
+  config::Experiment e;
+  char* argv[] = {nullptr};
+  if (!bench::LoadSimulatedExperiment(0, argv, 1, config, &e)) return false;
+  c->name = config;
+  c->truth = e.simulation()->truth;
+  c->configurations = e.simulation()->configurations;
+  if (static_cast<int>(c->configurations.size()) > max_configurations) c->configurations.resize(max_configurations);
+  c->recording = e.simulation()->recording;
+  c->calibration = e.calibration;
+  c->calibration.reject_outliers = false;
+  return true;
+}
+
+// Weighted Cramér–Rao covariance at the truth: (JᵀJ)⁻¹ σ_ref², J weighted.
+Eigen::MatrixXd CramerRao(const model::Rig& truth, const std::vector<model::Sample>& samples, double sigma_ref) {
+  const model::LoopModel loop(truth.layout);
+  solver::CalibrationProblem problem(loop, truth.params, samples, model::ResidualKind::kImage);
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  solver::StackResiduals(problem, problem.FreeValues(), &r, &J);
+  Eigen::MatrixXd cov;
+  solver::Covariance(J.transpose() * J, sigma_ref * sigma_ref, &cov);
+  return cov;
+}
+
+void Design(const Case& c) {
+  const std::vector<double> board = bench::BoardStd(c.truth, "left", 200, kSigma);
+  for (bool moving : {false, true}) {
+    sim::MotionSampleOptions o;
+    o.noise = kSigma;
+    o.moving = moving;
+    o.assumed_offset = c.recording.clock_offset;
+    const model::Rig truth = Timed(c.truth, c.recording.clock_offset, moving);
+    const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, c.configurations, c.recording, o);
+    std::vector<double> sig;
+    for (const auto& s : set.samples) sig.push_back(s.sigma);
+    const double ref = Median(sig);
+    const Eigen::MatrixXd cov = CramerRao(truth, set.samples, ref);
+    const std::vector<int> free = truth.params.FreeIndices();
+    double worst = 0;
+    std::string worst_name;
+    for (int i = 0; i < 6; ++i) {
+      const int index = truth.params.Find(std::string("left.") + bench::kBoardIntrinsics[i]);
+      const auto it = std::find(free.begin(), free.end(), index);
+      if (it == free.end()) continue;
+      const double ratio = std::sqrt(cov(it - free.begin(), it - free.begin())) / board[i];
+      if (!(ratio <= worst)) worst = ratio, worst_name = bench::kBoardIntrinsics[i];  // NaN wins: unidentifiable
+    }
+    // The predicted tip σ, from a calibration at the truth.
+    const solver::CalibrationResult r = solver::Calibrate(truth, set.samples, c.calibration);
+    std::printf("%-18s %-16s %5d frames %5d samples (%4d moving, %4d settled; %4d blurred, %4d head moving)  "
+                "worst intrinsic/board %6.2f (%s)  tip σ median %.3f mm  σ̂ %.3f  %s\n",
+                c.name.c_str(), moving ? "settled + motion" : "settled only", set.frames,
+                static_cast<int>(set.samples.size()), set.moving, set.settled, set.blurred, set.head_moving, worst,
+                worst_name.c_str(), r.tip_uncertainty.median * 1000, r.sigma / ref * kSigma,
+                r.IsSolutionUsable() ? "" : r.message.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int draws = argc > 1 ? std::atoi(argv[1]) : 400;
+  Case def, arm6;
+  if (!LoadCase("default.yaml", 60, &def) || !LoadCase("stereo_arm6.yaml", 60, &arm6)) return 2;
+  // stereo_arm6 has no recording section: the default's timing; and its
+  // random configurations turn the head every time, so 60 are drawn within
+  // the same ranges with the head held still for runs of 20 (its axes need
+  // the head to move at all to be identifiable).
+  arm6.recording = def.recording;
+  arm6.configurations =
+      sim::RandomVisibleConfigurations(arm6.truth, sim::ReadingRanges(arm6.configurations), 60, 7, 20.0, 20, true);
+
+  std::printf("== design (σ %.2f px per frame)\n", kSigma);
+  Design(def);
+  Design(arm6);
+
+  std::printf("\n== time offset, %d draws on %s, offsets −50 … +50 ms\n", draws, def.name.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double> err_l, err_r, pred_l, pred_r;
+  std::vector<std::vector<double>> z;  // per free parameter, (estimate − truth)/std
+  int failed = 0;
+  for (int d = 0; d < draws; ++d) {
+    const double offset = -0.05 + 0.1 * (draws > 1 ? d / (draws - 1.0) : 0.5);
+    sim::RecordingOptions rec = def.recording;
+    rec.clock_offset = offset;
+    sim::MotionSampleOptions o;
+    o.noise = kSigma;
+    o.seed = 1000 + d;
+    const model::Rig truth = Timed(def.truth, offset, true);
+    const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
+    const solver::CalibrationResult r = solver::Calibrate(Timed(def.truth, 0.0, true), set.samples, def.calibration);
+    if (!r.IsSolutionUsable()) {
+      ++failed;
+      continue;
+    }
+    const int il = r.rig.params.Find("left.time_offset"), ir = r.rig.params.Find("right.time_offset");
+    err_l.push_back(r.rig.params[il].value - offset), pred_l.push_back(r.std_dev[il]);
+    err_r.push_back(r.rig.params[ir].value - offset), pred_r.push_back(r.std_dev[ir]);
+    z.resize(r.free.size());
+    for (size_t c = 0; c < r.free.size(); ++c) {
+      const int i = r.free[c];
+      z[c].push_back((r.rig.params[i].value - truth.params[i].value) / r.std_dev[i]);
+    }
+    if ((d + 1) % 10 == 0) std::fprintf(stderr, "  %d/%d draws\n", d + 1, draws);
+  }
+  auto stats = [](const std::vector<double>& v, double* mean, double* sd) {
+    *mean = 0;
+    for (double x : v) *mean += x;
+    *mean /= v.size();
+    double var = 0;
+    for (double x : v) var += (x - *mean) * (x - *mean);
+    *sd = std::sqrt(var / (v.size() - 1));
+  };
+  double m, s;
+  stats(err_l, &m, &s);
+  std::printf("left.time_offset:  error mean %+.3f ms, std %.3f ms, predicted %.3f ms (median), ratio %.2f\n", m * 1e3,
+              s * 1e3, Median(pred_l) * 1e3, s / Median(pred_l));
+  stats(err_r, &m, &s);
+  std::printf("right.time_offset: error mean %+.3f ms, std %.3f ms, predicted %.3f ms (median), ratio %.2f\n", m * 1e3,
+              s * 1e3, Median(pred_r) * 1e3, s / Median(pred_r));
+  double lo = 1e9, hi = 0, worst_mean = 0;
+  for (const auto& v : z) {
+    stats(v, &m, &s);
+    lo = std::min(lo, s), hi = std::max(hi, s), worst_mean = std::max(worst_mean, std::abs(m));
+  }
+  std::printf("every free parameter (%zu): empirical/predicted std %.2f … %.2f, largest |mean error| %.2f std; "
+              "%d of %d draws unusable; %.1f s per draw\n",
+              z.size(), lo, hi, worst_mean, failed, draws,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / draws);
+
+  std::printf("\n== a 10 ms clock offset, offsets fixed at 0 against free (%d draws)\n", std::max(10, draws / 10));
+  std::vector<double> maha_fixed, maha_free, worst_fixed, worst_free;
+  for (int d = 0; d < std::max(10, draws / 10); ++d) {
+    sim::RecordingOptions rec = def.recording;
+    rec.clock_offset = 0.010;
+    sim::MotionSampleOptions o;
+    o.noise = kSigma;
+    o.seed = 5000 + d;
+    const model::Rig truth = Timed(def.truth, 0.010, true);
+    const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
+    for (bool free : {false, true}) {
+      const solver::CalibrationResult r = solver::Calibrate(Timed(def.truth, 0.0, free), set.samples, def.calibration);
+      if (!r.IsSolutionUsable()) continue;
+      Eigen::VectorXd e(r.free.size());
+      for (size_t c = 0; c < r.free.size(); ++c)
+        e[c] = r.rig.params[r.free[c]].value - truth.params[r.free[c]].value;
+      const double maha = e.dot(r.covariance.ldlt().solve(e));
+      double worst = 0;
+      for (size_t c = 0; c < r.free.size(); ++c) worst = std::max(worst, std::abs(e[c]) / r.std_dev[r.free[c]]);
+      (free ? maha_free : maha_fixed).push_back(maha);
+      (free ? worst_free : worst_fixed).push_back(worst);
+    }
+  }
+  std::printf("offsets fixed at 0: squared Mahalanobis distance to the truth %.0f (median), worst parameter %.1f std\n",
+              Median(maha_fixed), Median(worst_fixed));
+  std::printf("offsets free:       squared Mahalanobis distance to the truth %.0f (median), worst parameter %.1f std\n",
+              Median(maha_free), Median(worst_free));
+  return 0;
+}

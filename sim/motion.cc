@@ -1,0 +1,99 @@
+#include "sim/motion.h"
+
+#include <cmath>
+#include <random>
+
+namespace autocal::sim {
+
+bool MotionSampleOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(noise >= 0)) return fail("noise must be ≥ 0 px");
+  if (!(exposure >= 0 && exposure < 1)) return fail("exposure must lie in [0, 1) s");
+  if (!(blur_noise >= 0)) return fail("blur_noise must be ≥ 0");
+  if (!(max_blur > 0)) return fail("max_blur must be > 0 px");
+  if (!(margin >= 0)) return fail("margin must be ≥ 0 px");
+  return true;
+}
+
+MotionSampleSet SimulateMotionSamples(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
+                                      const RecordingOptions& recording, const MotionSampleOptions& o) {
+  MotionSampleSet out;
+  const Path path(configurations, recording, truth.layout.NumJoints());
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  out.log = std::make_shared<model::JointTrajectory>(LogPath(path, recording, &rng, &gauss));
+
+  model::RigLayout layout = truth.layout;
+  layout.timed = false;
+  const model::Rig untimed = model::WithLayout(truth, layout);
+  const model::LoopModel loop(layout);
+  const Eigen::VectorXd v = untimed.params.Values();
+  // The exposure's mean image position, over five instants, and the streak's
+  // length (first to last instant).
+  constexpr int kSub = 5;
+  auto exposed = [&](double t, Eigen::Vector2d* left, Eigen::Vector2d* right, double* blur, bool* seen) {
+    left->setZero(), right->setZero();
+    Eigen::Vector2d first_l, first_r, last_l, last_r;
+    *seen = true;
+    for (int k = 0; k < kSub; ++k) {
+      const double ts = t + o.exposure * (k / (kSub - 1.0) - 0.5);
+      const model::Prediction p = loop.Predict(v.data(), path.At(ts, nullptr));
+      *seen = *seen && p.in_front_left && p.in_front_right;
+      *left += p.uv_left / kSub, *right += p.uv_right / kSub;
+      if (k == 0) first_l = p.uv_left, first_r = p.uv_right;
+      last_l = p.uv_left, last_r = p.uv_right;
+    }
+    *blur = std::max((last_l - first_l).norm(), (last_r - first_r).norm());
+    *seen = *seen && truth.layout.left.InImage((*left)[0], (*left)[1], o.margin) &&
+            truth.layout.right.InImage((*right)[0], (*right)[1], o.margin);
+  };
+
+  const int frames = static_cast<int>(std::floor(path.end() * recording.fps)) + 1;
+  out.frames = frames;
+  int last_settled = -1;  // the last configuration that gave its settled sample
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / recording.fps + recording.clock_jitter * gauss(rng);
+    double noise[4];
+    for (double& e : noise) e = gauss(rng);  // drawn for every frame: one frame's noise never depends on another's fate
+    bool moving = false;
+    path.At(t, &moving);
+    if (!path.HeadStillAt(t)) {
+      ++out.head_moving;
+      continue;
+    }
+    if (moving && !o.moving) continue;
+    const int k = path.ConfigurationAt(t);
+    if (!moving && (k == last_settled || t < 0.5 * (path.dwell_begin(k) + path.dwell_end(k)))) continue;
+    Eigen::Vector2d uv_l, uv_r;
+    double blur = 0;
+    bool seen = false;
+    exposed(t, &uv_l, &uv_r, &blur, &seen);
+    if (!seen) {
+      ++out.unseen;
+      continue;
+    }
+    if (blur > o.max_blur) {
+      ++out.blurred;
+      continue;
+    }
+    model::Sample s;
+    s.t = t;
+    s.log = out.log;
+    out.log->At(t + o.assumed_offset, &s.readings);
+    s.sigma = moving ? std::hypot(o.noise, o.blur_noise * blur) : o.noise;
+    if (!moving) last_settled = k;
+    s.u_left = uv_l[0] + s.sigma * noise[0];
+    s.v_left = truth.layout.left.dimensions == 2 ? uv_l[1] + s.sigma * noise[1] : 0.0;
+    s.u_right = uv_r[0] + s.sigma * noise[2];
+    s.v_right = truth.layout.right.dimensions == 2 ? uv_r[1] + s.sigma * noise[3] : 0.0;
+    out.samples.push_back(std::move(s));
+    ++(moving ? out.moving : out.settled);
+  }
+  model::WeightBySigma(&out.samples);
+  return out;
+}
+
+}  // namespace autocal::sim

@@ -1,0 +1,160 @@
+// Samples from the moving arm (issue 14), at the samples level: the clock
+// offset between the joint log and the cameras is found with the rig, a wrong
+// fixed one biases it, weights follow each sample's sigma, and without motion
+// the offset is not identifiable.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "config/experiment.h"
+#include "sim/motion.h"
+#include "sim/samples.h"
+#include "solver/calibration.h"
+
+namespace autocal {
+namespace {
+
+struct Motion {
+  model::Rig truth;                              // the default rig's truth, timed
+  std::vector<Eigen::VectorXd> configurations;   // 40, the head still for runs of 20
+  sim::RecordingOptions recording;
+  solver::CalibrationOptions options;
+};
+
+const Motion& DefaultMotion() {
+  static const Motion m = [] {
+    Motion out;
+    config::Experiment e;
+    config::InputError error;
+    EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml", &e, &error))
+        << error.Format();
+    model::RigLayout layout = e.simulation()->truth.layout;
+    layout.timed = true;
+    out.truth = model::WithLayout(e.simulation()->truth, layout);
+    std::vector<std::pair<double, double>> ranges;
+    for (int i = 0; i < layout.NumReadings(); ++i) {
+      const auto lim = layout.Limit(i);
+      ranges.push_back(i < layout.NumJoints() ? std::make_pair(std::max(lim.first, -1.5), std::min(lim.second, 1.5))
+                                              : lim);
+    }
+    out.configurations = sim::RandomVisibleConfigurations(out.truth, ranges, 40, 3, 20.0, 20, true);
+    EXPECT_EQ(out.configurations.size(), 40u);
+    out.recording = e.simulation()->recording;
+    out.options = e.calibration;
+    out.options.solver.loss = {};
+    return out;
+  }();
+  return m;
+}
+
+model::Rig Start(const model::Rig& truth, double offset, bool free) {
+  model::Rig r = truth;
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    r.params[r.params.Find(name)].value = offset;
+    r.params[r.params.Find(name)].free = free;
+  }
+  return r;
+}
+
+double Mahalanobis(const solver::CalibrationResult& r, const model::Rig& truth) {
+  Eigen::VectorXd e(r.free.size());
+  for (size_t c = 0; c < r.free.size(); ++c) e[c] = r.rig.params[r.free[c]].value - truth.params[r.free[c]].value;
+  return e.dot(r.covariance.ldlt().solve(e));
+}
+
+// A joint log 40 ms ahead of the cameras: started at 0, the offsets come out
+// at 40 ms to well under 0.5 ms and the rig at the truth; held at 0 the same
+// samples give a rig many std away.
+TEST(TimeOffset, AJointLogFortyMillisecondsOffIsFound) {
+  const Motion& m = DefaultMotion();
+  sim::RecordingOptions rec = m.recording;
+  rec.clock_offset = 0.040;
+  sim::MotionSampleOptions o;
+  o.seed = 4;
+  const sim::MotionSampleSet set = sim::SimulateMotionSamples(m.truth, m.configurations, rec, o);
+  ASSERT_GT(set.moving, 300);
+  const model::Rig truth = Start(m.truth, 0.040, true);
+
+  const solver::CalibrationResult free = solver::Calibrate(Start(m.truth, 0.0, true), set.samples, m.options);
+  ASSERT_TRUE(free.IsSolutionUsable()) << free.message;
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    const int i = free.rig.params.Find(name);
+    EXPECT_NEAR(free.rig.params[i].value, 0.040, 4 * free.std_dev[i]) << name;
+    EXPECT_LT(free.std_dev[i], 0.0005) << name;
+  }
+  const double n = static_cast<double>(free.free.size());
+  EXPECT_LT(Mahalanobis(free, truth), n + 5 * std::sqrt(2 * n));  // χ²(n) within 5σ
+
+  const solver::CalibrationResult fixed = solver::Calibrate(Start(m.truth, 0.0, false), set.samples, m.options);
+  ASSERT_TRUE(fixed.IsSolutionUsable()) << fixed.message;
+  EXPECT_GT(Mahalanobis(fixed, truth), 4 * Mahalanobis(free, truth));
+}
+
+// Settled samples alone do not move with the clock: only the log's encoder
+// noise gives the offsets' columns anything, so their std is milliseconds,
+// beyond the 0.5 ms a calibration of the clocks needs, where the moving arm
+// pins them to about 10 µs.
+TEST(TimeOffset, IsOnlyIdentifiableWhenTheArmMoves) {
+  const Motion& m = DefaultMotion();
+  sim::MotionSampleOptions o;
+  o.moving = false;
+  const sim::MotionSampleSet set = sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, o);
+  ASSERT_EQ(set.moving, 0);
+  const solver::CalibrationResult r = solver::Calibrate(Start(m.truth, 0.0, true), set.samples, m.options);
+  const int i = r.rig.params.Find("left.time_offset");
+  EXPECT_TRUE(!r.IsSolutionUsable() || !(r.std_dev[i] < 0.001)) << r.message << " std " << r.std_dev[i];
+  sim::MotionSampleOptions moving;
+  const solver::CalibrationResult with_motion = solver::Calibrate(
+      Start(m.truth, 0.0, true), sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, moving).samples,
+      m.options);
+  ASSERT_TRUE(with_motion.IsSolutionUsable()) << with_motion.message;
+  EXPECT_LT(with_motion.std_dev[i], 0.05 * r.std_dev[i]);
+}
+
+// Weights are σ_ref/σ: σ̂ then estimates the noise of a typical (median)
+// sample, and the weighted estimate is the more precise one (Gauss–Markov):
+// every free parameter's std at most that of the unweighted estimate under
+// the same noise (its sandwich covariance (JᵀJ)⁻¹JᵀΣJ(JᵀJ)⁻¹).
+TEST(TimeOffset, SamplesAreWeightedByTheirSigma) {
+  const Motion& m = DefaultMotion();
+  sim::MotionSampleOptions o;
+  o.blur_noise = 0.5;  // strongly blur-dependent noise
+  o.seed = 9;
+  const sim::MotionSampleSet set = sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, o);
+  std::vector<double> sigma;
+  for (const auto& s : set.samples) sigma.push_back(s.sigma);
+  std::sort(sigma.begin(), sigma.end());
+  ASSERT_GT(sigma.back(), 5 * sigma.front());
+  const double ref = sigma[sigma.size() / 2];
+  const model::Rig truth = Start(m.truth, m.recording.clock_offset, true);
+  const solver::CalibrationResult weighted = solver::Calibrate(truth, set.samples, m.options);
+  ASSERT_TRUE(weighted.IsSolutionUsable()) << weighted.message;
+  EXPECT_NEAR(weighted.sigma, ref, 0.1 * ref);
+
+  const model::LoopModel loop(truth.layout);
+  auto jacobian = [&](const std::vector<model::Sample>& samples) {
+    solver::CalibrationProblem problem(loop, truth.params, samples, model::ResidualKind::kImage);
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    EXPECT_TRUE(solver::StackResiduals(problem, problem.FreeValues(), &r, &J));
+    return J;
+  };
+  std::vector<model::Sample> flat = set.samples;
+  for (auto& s : flat) s.weight = 1;
+  const Eigen::MatrixXd Jw = jacobian(set.samples), J = jacobian(flat);
+  const int k = loop.ResidualSize(model::ResidualKind::kImage);
+  Eigen::VectorXd var(J.rows());
+  for (int row = 0; row < J.rows(); ++row) var[row] = set.samples[row / k].sigma * set.samples[row / k].sigma;
+  const Eigen::MatrixXd cov_w = (Jw.transpose() * Jw).inverse() * ref * ref;
+  const Eigen::MatrixXd A = (J.transpose() * J).inverse();
+  const Eigen::MatrixXd cov_u = A * (J.transpose() * var.asDiagonal() * J) * A;
+  std::vector<double> ratio;
+  for (int c = 0; c < J.cols(); ++c) ratio.push_back(std::sqrt(cov_w(c, c) / cov_u(c, c)));
+  std::sort(ratio.begin(), ratio.end());
+  EXPECT_LE(ratio.back(), 1.0 + 1e-6);
+  EXPECT_LT(ratio[ratio.size() / 2], 0.9);
+}
+
+}  // namespace
+}  // namespace autocal
