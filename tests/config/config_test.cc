@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -279,13 +280,15 @@ TEST(ConfigRoundTrip, EveryOptionKeyIsWrittenAndReadBack) {
   Experiment e;
   InputError error;
   ASSERT_TRUE(LoadExperiment(kSource + "/samples/default.yaml", &e, &error)) << error.Format();
-  const std::string text = ExperimentYaml(e, "");
-  std::set<std::string> written;  // the keys that begin a line
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    const size_t a = line.find_first_not_of(' '), b = line.find(':');
-    if (a != std::string::npos && b != std::string::npos && b > a) written.insert(line.substr(a, b - a));
-  }
+  // With samples/motion.yaml for the optional sections (solver.time_offset,
+  // data.simulate.motion).
+  Experiment motion;
+  ASSERT_TRUE(LoadExperiment(kSource + "/samples/motion.yaml", &motion, &error)) << error.Format();
+  const std::string text = ExperimentYaml(e, "") + ExperimentYaml(motion, "");
+  std::set<std::string> written;  // the keys of block and flow mappings
+  const std::regex key(R"(([A-Za-z_][A-Za-z0-9_]*):(?=[ \n]))");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), key); it != std::sregex_iterator(); ++it)
+    written.insert((*it)[1].str());
   for (const auto& [section, keys] : OptionKeys())
     for (const std::string& key : keys) EXPECT_TRUE(written.count(key)) << section << "." << key << " is not written";
   // Non-default values survive.
