@@ -358,7 +358,7 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
     return out;
   };
   if (!samples_file.empty()) return read(samples_file);
-  return std::visit(
+  Staged<SampleSet> got = std::visit(
       Overloaded{
           [&](const config::SamplesData& d) {
             if (d.path.empty())
@@ -418,6 +418,12 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
           },
       },
       e.data);
+  // Tracked samples of a timed rig: the recording's joint log.
+  if (got.outcome.ok() && e.rig.layout.timed && !got.value.samples.empty() && !got.value.samples.front().log) {
+    const config::RecordingFiles* files = got.value.work.recording();
+    got.outcome = AttachJointLog(e, files ? files->joint_log : std::string(), &got.value.samples);
+  }
+  return got;
 }
 
 Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string& samples_file) {

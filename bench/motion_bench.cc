@@ -24,7 +24,9 @@
 //            free: squared Mahalanobis distance of the estimate to the truth
 //            and the largest error in std, median over the draws.
 //
-// Usage: autocal_bench_motion [DRAWS=400]  (400: the spread of 54 empirical stds
+// Usage: autocal_bench_motion [DRAWS=400] | time
+//   time: only the solve at about 10⁵ timed samples against the same untimed.
+// DRAWS=400  (400: the spread of 54 empirical stds
 // is then ±0.085 at 2.4σ, inside the 0.85–1.15 a correct covariance must meet)
 #include <algorithm>
 #include <chrono>
@@ -133,10 +135,46 @@ void Design(const Case& c) {
 
 }  // namespace
 
+// The solve at about 10⁵ timed, weighted samples (random configurations of
+// the default rig, the head still for runs of 20), against the same samples
+// untimed and unweighted (their readings at the frame times, weight 1): the
+// cost of interpolating the log and weighting, as a ratio in one process.
+int SolveTime(const Case& c) {
+  const auto configs = sim::RandomVisibleConfigurations(
+      c.truth, sim::ReadingRanges(c.configurations), 2600, 11, 20.0, 20, true);
+  sim::MotionSampleOptions o;
+  o.noise = kSigma;
+  o.assumed_offset = c.recording.clock_offset;
+  const model::Rig truth = Timed(c.truth, c.recording.clock_offset, true);
+  const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, configs, c.recording, o);
+  std::vector<model::Sample> plain = set.samples;
+  for (auto& s : plain) s.log = nullptr, s.weight = 1, s.sigma = 0;
+  model::RigLayout untimed_layout = truth.layout;
+  untimed_layout.timed = false;
+  const model::Rig untimed = model::WithLayout(truth, untimed_layout);
+  solver::CalibrationOptions options = c.calibration;
+  options.reject_outliers = false;
+  auto time = [&](const model::Rig& start, const std::vector<model::Sample>& samples, solver::CalibrationResult* r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    *r = solver::Calibrate(start, samples, options);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  solver::CalibrationResult a, b;
+  const double timed = time(Timed(c.truth, 0.0, true), set.samples, &a);
+  const double base = time(untimed, plain, &b);
+  std::printf("solve at %zu samples: timed and weighted %.2f s (%d iterations, %s), untimed %.2f s (%d iterations); "
+              "ratio %.2f; per iteration %.3f s against %.3f s\n",
+              set.samples.size(), timed, a.iterations, a.IsSolutionUsable() ? "converged" : a.message.c_str(), base,
+              b.iterations, timed / base, timed / std::max(1, a.iterations), base / std::max(1, b.iterations));
+  return 0;
+}
+
 int main(int argc, char** argv) {
-  const int draws = argc > 1 ? std::atoi(argv[1]) : 400;
+  const bool solve_time = argc > 1 && std::string(argv[1]) == "time";
+  const int draws = argc > 1 && !solve_time ? std::atoi(argv[1]) : 400;
   Case def, arm6;
   if (!LoadCase("default.yaml", 60, &def) || !LoadCase("stereo_arm6.yaml", 60, &arm6)) return 2;
+  if (solve_time) return SolveTime(def);
   // stereo_arm6 has no recording section: the default's timing; and its
   // random configurations turn the head every time, so 60 are drawn within
   // the same ranges with the head held still for runs of 20 (its axes need

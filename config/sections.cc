@@ -256,6 +256,11 @@ const KeyTable<sim::RecordingOptions>& RecordingKeys() {
                   "MJPG (lossy) or FFV1 (lossless)")
           .Num("sensor_noise", [](O& o) -> auto& { return o.sensor_noise; }, "grey levels, Gaussian per pixel")
           .Flag("motion_blur", [](O& o) -> auto& { return o.motion_blur; }, "average sub-frames while moving")
+          .Num("exposure", [](O& o) -> auto& { return o.exposure; }, "s the blur spans; 0: half a frame period")
+          .Int("blur_subframes", [](O& o) -> auto& { return o.blur_subframes; }, 2, 64,
+               "sub-frames averaged over the exposure while moving")
+          .Num("rolling_shutter", [](O& o) -> auto& { return o.rolling_shutter; },
+               "s from the first row's exposure to the last's; 0: global shutter")
           .Num("flicker", [](O& o) -> auto& { return o.flicker; }, "relative amplitude of a lighting flicker")
           .Flag("distractor", [](O& o) -> auto& { return o.distractor; }, "a ball moving through the view")
           .Num("distractor_radius", [](O& o) -> auto& { return o.distractor_radius; }, "m")

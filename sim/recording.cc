@@ -38,6 +38,9 @@ bool RecordingOptions::IsValid(std::string* error) const {
   if (!(tip_radius > 0 && link_radius > 0 && pointer_radius > 0 && distractor_radius > 0))
     return fail("radii must be > 0");
   if (!(background_depth > 0)) return fail("background_depth must be > 0");
+  if (!(exposure >= 0 && exposure <= 1.0 / fps)) return fail("exposure must lie in [0, 1/fps] s (0: half a frame)");
+  if (blur_subframes < 2 || blur_subframes > 64) return fail("blur_subframes must lie in 2…64");
+  if (!(rolling_shutter >= 0 && rolling_shutter < 1.0 / fps)) return fail("rolling_shutter must lie in [0, 1/fps) s");
   return true;
 }
 
@@ -142,18 +145,58 @@ CameraFrames::CameraFrames(const model::Rig& truth, const RecordingOptions& o)
   rays_right_ = RayMap(values_.data() + truth.params.CameraIndex("right", model::kF), cr.width, cr.height);
 }
 
+namespace {
+
+// Gaussian noise of `sigma` grey levels per pixel, seeded.
+void AddSensorNoise(double sigma, std::uint64_t seed, cv::Mat* image) {
+  cv::Mat noise(image->size(), CV_16S);
+  cv::RNG cvrng(seed);
+  cvrng.fill(noise, cv::RNG::NORMAL, 0, sigma);
+  cv::Mat wide;
+  image->convertTo(wide, CV_16S);
+  wide += noise;
+  wide.convertTo(*image, CV_8U);
+}
+
+constexpr int kRollingBands = 24;
+
+}  // namespace
+
 void CameraFrames::Render(bool is_left, const std::function<Eigen::VectorXd(double)>& readings_at, double t,
                           bool moving, std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) const {
-  const RecordingOptions& o = o_;
+  // A rolling shutter exposes row r at t + rolling_shutter · (r/(rows − 1) − ½):
+  // while the arm moves the frame is drawn in bands of rows, each at its own
+  // time; the camera's pose stays that at t (the head is still while the arm
+  // moves, and a moving head gives no samples).
+  const int bands = o_.rolling_shutter > 0 && moving ? kRollingBands : 1;
   const Eigen::VectorXd q_t = readings_at(t);
   const Eigen::Isometry3d pose = is_left ? loop_.BaseFromLeft(values_.data(), q_t.data())
                                          : loop_.BaseFromRight(values_.data(), q_t.data());
-  const double exposure = 0.5 / o.fps;
-  const int subframes = o.motion_blur && moving ? 3 : 1;
+  if (bands == 1) {
+    RenderExposure(is_left, readings_at, t, pose, moving, cache, out);
+  } else {
+    cv::Mat band;
+    for (int b = 0; b < bands; ++b) {
+      RenderExposure(is_left, readings_at, t + o_.rolling_shutter * ((b + 0.5) / bands - 0.5), pose, moving, cache,
+                     &band);
+      if (b == 0) *out = cv::Mat(band.size(), band.type());
+      const int r0 = band.rows * b / bands, r1 = band.rows * (b + 1) / bands;
+      band.rowRange(r0, r1).copyTo(out->rowRange(r0, r1));
+    }
+  }
+  if (o_.sensor_noise > 0) AddSensorNoise(o_.sensor_noise, seed, out);
+}
+
+void CameraFrames::RenderExposure(bool is_left, const std::function<Eigen::VectorXd(double)>& readings_at, double t,
+                                  const Eigen::Isometry3d& pose, bool moving, BackgroundCache* cache,
+                                  cv::Mat* out) const {
+  const RecordingOptions& o = o_;
+  const double exposure = o.exposure > 0 ? o.exposure : 0.5 / o.fps;
+  const int subframes = o.motion_blur && moving ? o.blur_subframes : 1;
   cv::Mat acc;
   for (int s = 0; s < subframes; ++s) {
     const double ts = subframes == 1 ? t : t + exposure * (s / (subframes - 1.0) - 0.5);
-    Scene scene = ArmScene(truth_, subframes == 1 ? q_t : readings_at(ts), o);
+    Scene scene = ArmScene(truth_, readings_at(ts), o);
     scene.gain = static_cast<float>(1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts));
     if (o.distractor) {
       scene.distractor = true;
@@ -171,15 +214,6 @@ void CameraFrames::Render(bool is_left, const std::function<Eigen::VectorXd(doub
     }
   }
   if (subframes > 1) acc.convertTo(acc, CV_8U, 1.0 / subframes);
-  if (o.sensor_noise > 0) {
-    cv::Mat noise(acc.size(), CV_16S);
-    cv::RNG cvrng(seed);
-    cvrng.fill(noise, cv::RNG::NORMAL, 0, o.sensor_noise);
-    cv::Mat wide;
-    acc.convertTo(wide, CV_16S);
-    wide += noise;
-    wide.convertTo(acc, CV_8U);
-  }
   *out = acc;
 }
 

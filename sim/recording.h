@@ -35,6 +35,9 @@ struct RecordingOptions {
   std::string codec = "MJPG";     // MJPG (lossy) or FFV1 (lossless)
   double sensor_noise = 0.0;      // grey levels (0–255), Gaussian per pixel
   bool motion_blur = true;        // average sub-frames while moving
+  double exposure = 0;            // s; 0: half a frame period. The blur spans it, centred on the frame time
+  int blur_subframes = 3;         // sub-frames averaged over the exposure while moving (more: a smooth streak)
+  double rolling_shutter = 0;     // s from the first row's exposure to the last's (0: global shutter)
   double flicker = 0.0;           // relative amplitude of a 100 Hz-aliased lighting flicker
   bool distractor = false;        // a bright ball moving through the view
   double distractor_radius = 0.03;  // m; at the tip's radius it looks like a tip wherever it is seen
@@ -111,8 +114,10 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
                     RecordingSummary* summary, std::string* error, const Progress& progress = nullptr);
 
 // One camera's frames of the true rig as the arm moves: `readings_at(t)` gives
-// the readings at any time; while `moving`, motion blur averages sub-frames
-// of the arm over half a frame period (the camera's pose is that at t).
+// the readings at any time; while `moving`, motion blur averages
+// blur_subframes sub-frames of the arm over the exposure (half a frame period
+// unless set), and a rolling shutter draws bands of rows at their own times
+// (the camera's pose is that at t).
 // Sensor noise is seeded per frame. What `simulate` and `sim-robot` draw.
 class CameraFrames {
  public:
@@ -121,6 +126,10 @@ class CameraFrames {
               std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) const;
 
  private:
+  // One exposure (motion blur, no noise) at t with the camera at `pose`.
+  void RenderExposure(bool left, const std::function<Eigen::VectorXd(double)>& readings_at, double t,
+                      const Eigen::Isometry3d& pose, bool moving, BackgroundCache* cache, cv::Mat* out) const;
+
   model::Rig truth_;
   RecordingOptions o_;
   model::LoopModel loop_;

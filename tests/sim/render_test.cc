@@ -3,12 +3,15 @@
 // the image including the corners, with distortion.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include <opencv2/core.hpp>
 
 #include "model/camera.h"
+#include "sim/recording.h"
 #include "sim/render.h"
+#include "tests/common/rigs.h"
 
 namespace autocal::sim {
 namespace {
@@ -111,6 +114,57 @@ TEST(SimRender, NearerCapsuleHidesTheTip) {
   scene.capsules[0].a.z() = scene.capsules[0].b.z() = -2.0;  // behind the tip
   scene.capsules[0].a.y() = scene.capsules[0].b.y() = 0.0;
   EXPECT_FALSE(Renderer::TipOccluded(scene, Eigen::Isometry3d::Identity()));
+}
+
+// A moving arm is drawn at the times its exposure and readout span: the
+// blur's sub-frames evenly over `exposure` centred on the frame time, and
+// with a rolling shutter each band of rows at its own time (first row to
+// last over `rolling_shutter`); a still arm once, at the frame time.
+TEST(SimRender, MotionIsDrawnAtTheTimesOfItsExposureAndReadout) {
+  model::Rig rig = testing::Spatial3DRig(false);
+  testing::SetFreeVgaCameras(rig);
+  for (model::CameraLayout* c : {&rig.layout.left, &rig.layout.right}) c->width = 640, c->height = 480;
+  RecordingOptions o;
+  o.exposure = 0.01;
+  o.blur_subframes = 5;
+  BackgroundCache cache;
+  cv::Mat image;
+  std::vector<double> asked;
+  const auto readings = [&](double t) {
+    asked.push_back(t);
+    return Eigen::VectorXd::Constant(rig.layout.NumReadings(), 0.1 * t);
+  };
+  const double t = 2.0;
+  auto span = [&] {
+    std::vector<double> v(asked.begin() + 1, asked.end());  // the first call is the camera's pose at t
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    return v;
+  };
+  {
+    const CameraFrames frames(rig, o);
+    asked.clear();
+    frames.Render(true, readings, t, /*moving=*/false, 1, &cache, &image);
+    EXPECT_EQ(span(), std::vector<double>{t});
+    asked.clear();
+    frames.Render(true, readings, t, /*moving=*/true, 1, &cache, &image);
+    const std::vector<double> times = span();
+    ASSERT_EQ(times.size(), 5u);
+    EXPECT_NEAR(times.front(), t - 0.005, 1e-12);
+    EXPECT_NEAR(times.back(), t + 0.005, 1e-12);
+    EXPECT_NEAR(times[2], t, 1e-12);
+  }
+  o.rolling_shutter = 0.02;
+  const CameraFrames rolling(rig, o);
+  asked.clear();
+  rolling.Render(true, readings, t, /*moving=*/true, 1, &cache, &image);
+  const std::vector<double> times = span();
+  // 24 bands × 5 sub-frames, the band centres from t − 0.01 + 0.01/24 to
+  // t + 0.01 − 0.01/24, each blurred over ±0.005.
+  EXPECT_EQ(asked.size(), 1u + 24u * 5u);
+  EXPECT_NEAR(times.front(), t - 0.01 + 0.02 / 48 - 0.005, 1e-12);
+  EXPECT_NEAR(times.back(), t + 0.01 - 0.02 / 48 + 0.005, 1e-12);
+  EXPECT_EQ(image.rows, 480);
 }
 
 }  // namespace
