@@ -227,6 +227,8 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
       }
     }
     layout.fixed_cameras = root["fixed_cameras"] && root["fixed_cameras"].as<bool>();
+    // A timed rig's clock offsets are parameters like any other (model/rig.h).
+    layout.timed = static_cast<bool>(params["left.time_offset"]);
     if (root["points"]) {
       if (!root["points"].IsSequence() || root["points"].size() > 1000)
         return fail(root["points"], "points must be a list of marker names.");

@@ -146,8 +146,17 @@ TEST(ConfigSamplesCsv, AColumnTheRigDoesNotHaveIsAnErrorNamingIt) {
 }
 
 TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
+  for (bool timed : {false, true}) {
   solver::CalibrationResult r;
   r.rig = testing::Spatial3DRig(true);
+  if (timed) {  // the clocks' offsets come back with the rig (issue 14)
+    model::RigLayout layout = r.rig.layout;
+    layout.timed = true;
+    r.rig = model::WithLayout(r.rig, layout);
+    r.rig.params[r.rig.params.Find("left.time_offset")].value = 0.0131;
+    r.rig.params[r.rig.params.Find("right.time_offset")].value = -0.0042;
+    r.rig.params[r.rig.params.Find("right.time_offset")].free = true;
+  }
   r.std_dev.setConstant(r.rig.params.size(), 0.5);
   const std::string path = TempPath("result.yaml");
   std::string werr;
@@ -157,11 +166,13 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
   ASSERT_TRUE(LoadResultRig(path, &back, &error)) << error.Format();
   ASSERT_EQ(back.params.size(), r.rig.params.size());
   EXPECT_EQ(back.layout.head[1], model::Convention::kHayati);
+  EXPECT_EQ(back.layout.timed, timed);
   for (int i = 0; i < back.params.size(); ++i) {
     EXPECT_EQ(back.params[i].value, r.rig.params[i].value) << back.params[i].name;
     EXPECT_EQ(back.params[i].free, r.rig.params[i].free);
   }
   std::remove(path.c_str());
+  }
 }
 
 }  // namespace
