@@ -45,10 +45,11 @@ inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char
 }
 
 // The Cramér–Rao covariance of the free parameters, σ²(JᵀJ)⁻¹ with J the
-// image-space Jacobian at the truth over the configurations the truth sees.
-inline Eigen::MatrixXd CramerRaoCovariance(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configs,
+// image-space Jacobian at the truth: over given samples, their weights applied
+// (σ is then that of a weight-1 sample, model::WeightBySigma), or over the
+// configurations the truth sees.
+inline Eigen::MatrixXd CramerRaoCovariance(const model::Rig& truth, const std::vector<model::Sample>& samples,
                                            double sigma) {
-  const auto samples = sim::VisibleSamples(sim::SimulateSamples(truth, configs, {}));
   const model::LoopModel loop(truth.layout);
   solver::CalibrationProblem problem(loop, truth.params, samples, model::ResidualKind::kImage);
   Eigen::VectorXd r;
@@ -57,6 +58,10 @@ inline Eigen::MatrixXd CramerRaoCovariance(const model::Rig& truth, const std::v
   Eigen::MatrixXd cov;
   solver::Covariance(J.transpose() * J, sigma * sigma, &cov);
   return cov;
+}
+inline Eigen::MatrixXd CramerRaoCovariance(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configs,
+                                           double sigma) {
+  return CramerRaoCovariance(truth, sim::VisibleSamples(sim::SimulateSamples(truth, configs, {})), sigma);
 }
 
 // Its std: sqrt(diag).

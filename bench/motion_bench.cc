@@ -87,18 +87,6 @@ bool LoadCase(const char* config, int max_configurations, Case* c) {
   return true;
 }
 
-// Weighted Cramér–Rao covariance at the truth: (JᵀJ)⁻¹ σ_ref², J weighted.
-Eigen::MatrixXd CramerRao(const model::Rig& truth, const std::vector<model::Sample>& samples, double sigma_ref) {
-  const model::LoopModel loop(truth.layout);
-  solver::CalibrationProblem problem(loop, truth.params, samples, model::ResidualKind::kImage);
-  Eigen::VectorXd r;
-  Eigen::MatrixXd J;
-  solver::StackResiduals(problem, problem.FreeValues(), &r, &J);
-  Eigen::MatrixXd cov;
-  solver::Covariance(J.transpose() * J, sigma_ref * sigma_ref, &cov);
-  return cov;
-}
-
 void Design(const Case& c) {
   const std::vector<double> board = bench::BoardStd(c.truth, "left", 200, kSigma);
   for (bool moving : {false, true}) {
@@ -111,7 +99,7 @@ void Design(const Case& c) {
     std::vector<double> sig;
     for (const auto& s : set.samples) sig.push_back(s.sigma);
     const double ref = Median(sig);
-    const Eigen::MatrixXd cov = CramerRao(truth, set.samples, ref);
+    const Eigen::MatrixXd cov = bench::CramerRaoCovariance(truth, set.samples, ref);
     const std::vector<int> free = truth.params.FreeIndices();
     double worst = 0;
     std::string worst_name;
