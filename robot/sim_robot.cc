@@ -73,7 +73,6 @@ struct SimRobot::Impl {
   SimRobotOptions o;
   int nj;
   std::chrono::steady_clock::time_point start;
-  double host_start = 0;
 
   // Motion.
   mutable std::mutex motion_mutex;
@@ -112,7 +111,10 @@ struct SimRobot::Impl {
   double Elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  double RobotTime(double elapsed) const { return host_start + elapsed + ro.clock_offset; }
+  // The host's clock at that steady instant, read now: the host clock may be
+  // slewed (NTP moves it up to 500 ppm), so start + steady elapsed drifts from
+  // it by milliseconds within seconds, which a client's ping estimate sees.
+  double RobotTime(double elapsed) const { return HostNow() - (Elapsed() - elapsed) + ro.clock_offset; }
 
   void Event(const std::string& what) {
     std::lock_guard<std::mutex> lock(events_mutex);
@@ -387,7 +389,6 @@ bool SimRobot::Start(int port, std::string* error) {
     return false;
   }
   m.start = std::chrono::steady_clock::now();
-  m.host_start = HostNow();
   m.stopping = false;
   m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
   m.accept_thread = std::thread([&m] { m.AcceptLoop(); });
