@@ -13,7 +13,7 @@ cd "$(dirname "$0")"
 
 packages=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libopencv-dev
           nlohmann-json3-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
-          liburdfdom-dev)
+          liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev)
 # The sanitizer and fuzzing build of `test` needs clang and its runtimes.
 [ "${1:-}" = test ] && packages+=(clang libclang-rt-dev)
 missing=()
@@ -44,11 +44,14 @@ case "${1:-}" in
     # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
-    # the five tests below. The tracker runs under the sanitizers in the
+    # the first five tests below. The tracker runs under the sanitizers in the
     # synthetic and recording tests. Also left out: the tests that need the
     # simulated robot to render its cameras in real time (the live loop's,
     # and sim-robot's camera outage), which the sanitizers slow below the
-    # frame rate; the protocol, client and socket tests do run there.
+    # frame rate; the protocol, client and socket tests do run there. And the
+    # five numeric tests that repeat whole planning or drift-watching runs
+    # (50–130 s each under the sanitizers, 1–2 s here): the same code runs
+    # under the sanitizers in the other Planner and DriftDetector tests.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOCAL_SANITIZE=ON \
@@ -57,7 +60,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*)$'
+      -E '^(AppCli\.RunReusesFinishedStages|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*)$'
     ;;
   build)
     ;;

@@ -6,7 +6,13 @@
 //
 // Usage: autocal_bench_track [ROUNDS=3] [CONFIG=samples/default.yaml]
 // (the recording is simulated from CONFIG into a temporary folder first).
+//
+//        autocal_bench_track decode LEFT RIGHT
+// decodes every frame of two videos grey through the tracker's own frame
+// source, one thread per stream, both at once, and prints the wall time: what
+// tracking costs in decoding when every frame is looked at (bench/track_vs_ffmpeg.sh).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +25,7 @@
 #include "bench/experiment.h"
 #include "config/experiment.h"
 #include "sim/recording.h"
+#include "tracker/source.h"
 #include "tracker/tracker.h"
 
 namespace {
@@ -30,8 +37,39 @@ double Median(std::vector<double> v) {
 }
 }  // namespace
 
+// Every frame of both videos, grey, through tracker::OpenSource.
+int DecodeEveryFrame(const std::string& left, const std::string& right) {
+  std::atomic<long> frames{0};
+  std::atomic<bool> failed{false};
+  auto read_all = [&](const std::string& video) {
+    std::string error;
+    auto source = autocal::tracker::OpenSource(video, "", &error, autocal::tracker::Pixels::kGrey);
+    if (!source) {
+      std::fprintf(stderr, "%s\n", error.c_str());
+      failed = true;
+      return;
+    }
+    autocal::tracker::Frame frame;
+    while (source->Grab(&frame) && source->Retrieve(&frame)) ++frames;
+    if (!source->Error().empty()) std::fprintf(stderr, "%s\n", source->Error().c_str()), failed = true;
+  };
+  const auto t0 = Clock::now();
+  std::thread other(read_all, right);
+  read_all(left);
+  other.join();
+  std::printf("%ld frames decoded grey in %.3f s\n", frames.load(), Since(t0));
+  return failed ? 1 : 0;
+}
+
 int main(int argc, char** argv) {
   using namespace autocal;
+  if (argc > 1 && std::string(argv[1]) == "decode") {
+    if (argc != 4) {
+      std::fprintf(stderr, "usage: autocal_bench_track decode LEFT RIGHT\n");
+      return 2;
+    }
+    return DecodeEveryFrame(argv[2], argv[3]);
+  }
   const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   config::Experiment e;
   if (!bench::LoadSimulatedExperiment(argc, argv, 2, "default.yaml", &e)) return 2;

@@ -1,5 +1,7 @@
 add_library(autocal_tracker background.cc detect.cc options.cc source.cc stream.cc table.cc tracker.cc)
 add_library(autocal::tracker ALIAS autocal_tracker)
+# Video files are decoded with FFmpeg's libraries directly (source.cc says why).
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 target_link_libraries(autocal_tracker PUBLIC autocal::model Eigen3::Eigen opencv_core
                       PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_bgsegm
-                              Threads::Threads)
+                              PkgConfig::LIBAV Threads::Threads)

@@ -6,17 +6,68 @@
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "tracker/table.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/imgutils.h>
+#include <libswscale/swscale.h>
+}
 
 namespace autocal::tracker {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A video file, demuxed and decoded with FFmpeg's libraries directly rather
+// than through cv::VideoCapture: its FFmpeg backend decodes every frame it
+// grabs and converts every frame it retrieves to BGR (OpenCV 4.6 ignores
+// CAP_PROP_CONVERT_RGB there), so a grey frame cost two conversions. Here a
+// grey frame is the decoder's luma plane when that is full-range (MJPEG's
+// yuvj formats, grey video), else one swscale pass; and for MJPEG (the
+// recordings' codec) a frame is decoded only when it is retrieved, so a frame
+// the tracker skips costs a packet read. One
+// decoding thread per stream: the tracker runs the two streams at once.
+struct AvDeleter {
+  void operator()(AVFormatContext* p) const { avformat_close_input(&p); }
+  void operator()(AVCodecContext* p) const { avcodec_free_context(&p); }
+  void operator()(AVPacket* p) const { av_packet_free(&p); }
+  void operator()(AVFrame* p) const { av_frame_free(&p); }
+  void operator()(SwsContext* p) const { sws_freeContext(p); }
+};
+template <typename T>
+using AvPtr = std::unique_ptr<T, AvDeleter>;
+
+bool IsFullRangeLuma(const AVFrame& f) {
+  switch (f.format) {
+    case AV_PIX_FMT_GRAY8:
+    case AV_PIX_FMT_YUVJ420P:
+    case AV_PIX_FMT_YUVJ422P:
+    case AV_PIX_FMT_YUVJ444P:
+    case AV_PIX_FMT_YUVJ440P:
+    case AV_PIX_FMT_YUVJ411P:
+      return true;
+    case AV_PIX_FMT_YUV420P:
+    case AV_PIX_FMT_YUV422P:
+    case AV_PIX_FMT_YUV444P:
+    case AV_PIX_FMT_YUV440P:
+    case AV_PIX_FMT_YUV411P:
+    case AV_PIX_FMT_NV12:
+    case AV_PIX_FMT_NV21:
+      return f.color_range == AVCOL_RANGE_JPEG;
+    default:
+      return false;
+  }
+}
+
 class VideoFileSource : public FrameSource {
  public:
+  explicit VideoFileSource(Pixels pixels) : pixels_(pixels) {}
+
   bool Open(const std::string& path, const std::string& timestamps, std::string* error) {
     name_ = path;
     if (!timestamps.empty() && !ReadFrameTimestamps(timestamps, &stamps_, error)) return false;
@@ -24,25 +75,70 @@ class VideoFileSource : public FrameSource {
       *error = path + ": cannot open the video: no such file.";
       return false;
     }
-    if (!cap_.open(path, cv::CAP_FFMPEG) || !cap_.isOpened()) {
-      *error = path + ": cannot open the video (unreadable, or a codec OpenCV lacks).";
+    // Our own sentences name the file and frame; FFmpeg's log would only add
+    // lines to the terminal.
+    av_log_set_level(AV_LOG_FATAL);
+    const std::string unreadable = path + ": cannot open the video (unreadable, or a codec FFmpeg lacks).";
+    AVFormatContext* format = nullptr;
+    if (avformat_open_input(&format, path.c_str(), nullptr, nullptr) < 0) {
+      *error = unreadable;
       return false;
     }
-    fps_ = cap_.get(cv::CAP_PROP_FPS);
-    count_ = timestamps.empty() ? static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_COUNT)) : static_cast<int>(stamps_.rows.size());
+    format_.reset(format);
+    const AVCodec* codec = nullptr;
+    if (avformat_find_stream_info(format, nullptr) < 0 ||
+        (stream_ = av_find_best_stream(format, AVMEDIA_TYPE_VIDEO, -1, -1, &codec, 0)) < 0 || codec == nullptr) {
+      *error = unreadable;
+      return false;
+    }
+    const AVStream* st = format->streams[stream_];
+    codec_.reset(avcodec_alloc_context3(codec));
+    if (!codec_ || avcodec_parameters_to_context(codec_.get(), st->codecpar) < 0) {
+      *error = unreadable;
+      return false;
+    }
+    codec_->thread_count = 1;
+    if (avcodec_open2(codec_.get(), codec, nullptr) < 0) {
+      *error = unreadable;
+      return false;
+    }
+    // A frame is decoded only when retrieved where no later frame depends on
+    // it: MJPEG, whose every packet is a whole JPEG image. (FFV1, though
+    // "intra-only", carries its context model from frame to frame between
+    // key frames.)
+    lazy_ = codec_->codec_id == AV_CODEC_ID_MJPEG;
+    packet_.reset(av_packet_alloc());
+    decoded_.reset(av_frame_alloc());
+    time_base_ = av_q2d(st->time_base);
+    start_ = st->start_time == AV_NOPTS_VALUE ? 0 : st->start_time;
+    const AVRational rate = st->r_frame_rate.num > 0 ? st->r_frame_rate : st->avg_frame_rate;
+    fps_ = rate.num > 0 && rate.den > 0 ? av_q2d(rate) : 0;
     use_stamps_ = !timestamps.empty();
+    if (use_stamps_) {
+      count_ = static_cast<int>(stamps_.rows.size());
+    } else if (st->nb_frames > 0) {
+      count_ = static_cast<int>(st->nb_frames);
+    } else {
+      const double duration = st->duration != AV_NOPTS_VALUE ? st->duration * time_base_
+                              : format->duration != AV_NOPTS_VALUE ? format->duration / double(AV_TIME_BASE) : 0;
+      count_ = duration > 0 && fps_ > 0 ? static_cast<int>(std::floor(duration * fps_ + 0.5)) : -1;
+    }
     return true;
   }
+
   bool Grab(Frame* frame) override {
     const int next = frame_ + 1;
     if (use_stamps_ && next == static_cast<int>(stamps_.rows.size())) {
       // Every listed frame was read; a frame more means the lists disagree.
-      if (cap_.grab())
+      int64_t ignored;
+      if (Advance(&ignored))
         error_ = name_ + ": the video has more frames than the " + std::to_string(next) +
                  " its timestamp file lists; one timestamp row per frame.";
       return false;
     }
-    if (!cap_.grab()) {
+    int64_t pts;
+    if (!Advance(&pts)) {
+      if (!error_.empty()) return false;
       if (use_stamps_)
         error_ = name_ + ": the video ends at frame " + std::to_string(next) + " but its timestamps list " +
                  std::to_string(stamps_.rows.size()) + " frames (truncated or unreadable?).";
@@ -55,7 +151,7 @@ class VideoFileSource : public FrameSource {
     if (use_stamps_) {
       t = stamps_.rows[frame_][0];
     } else {
-      t = cap_.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+      t = pts == AV_NOPTS_VALUE ? 0 : (pts - start_) * time_base_;
       if (frame_ > 0 && !(t > last_t_)) {
         error_ = name_ + ": frame " + std::to_string(frame_) + ": the container's timestamp " + std::to_string(t) +
                  " s does not increase; give the video a timestamp CSV.";
@@ -67,8 +163,24 @@ class VideoFileSource : public FrameSource {
     frame->t = t;
     return true;
   }
+
   bool Retrieve(Frame* frame) override {
-    if (cap_.retrieve(frame->image) && !frame->image.empty()) return true;
+    if (lazy_ && !have_frame_) {
+      // The packet Grab read, decoded now. A grey frame of MJPEG is a JPEG decoded grey by
+      // libjpeg-turbo (OpenCV's imdecode), which skips the chroma planes'
+      // inverse DCT: 17 % less time per frame than libavcodec's decoder,
+      // which always decodes them (docs/PERFORMANCE.md). A packet it cannot
+      // read goes to libavcodec.
+      if (pixels_ == Pixels::kGrey && codec_->codec_id == AV_CODEC_ID_MJPEG) {
+        cv::imdecode(cv::Mat(1, packet_->size, CV_8UC1, packet_->data), cv::IMREAD_GRAYSCALE, &frame->image);
+        if (!frame->image.empty() && frame->image.cols == codec_->width && frame->image.rows == codec_->height)
+          return true;
+      }
+      have_frame_ = avcodec_send_packet(codec_.get(), packet_.get()) >= 0 &&
+                    avcodec_receive_frame(codec_.get(), decoded_.get()) >= 0;
+      av_packet_unref(packet_.get());
+    }
+    if (have_frame_ && Convert(*decoded_, &frame->image)) return true;
     error_ = name_ + ": frame " + std::to_string(frame_) + " cannot be decoded (corrupt video?).";
     return false;
   }
@@ -81,7 +193,78 @@ class VideoFileSource : public FrameSource {
   }
 
  private:
-  cv::VideoCapture cap_;
+  // The next packet of the video stream into packet_.
+  bool ReadPacket() {
+    av_packet_unref(packet_.get());
+    while (av_read_frame(format_.get(), packet_.get()) >= 0) {
+      if (packet_->stream_index == stream_) return true;
+      av_packet_unref(packet_.get());
+    }
+    return false;
+  }
+  // Moves to the next frame and gives its presentation time stamp: an MJPEG
+  // stream's next packet (decoded in Retrieve), else the decoder's next frame.
+  bool Advance(int64_t* pts) {
+    have_frame_ = false;
+    if (lazy_) {
+      if (!ReadPacket()) return false;
+      *pts = packet_->pts != AV_NOPTS_VALUE ? packet_->pts : packet_->dts;
+      return true;
+    }
+    for (;;) {
+      const int got = avcodec_receive_frame(codec_.get(), decoded_.get());
+      if (got >= 0) {
+        have_frame_ = true;
+        *pts = decoded_->best_effort_timestamp;
+        return true;
+      }
+      if (got == AVERROR_EOF) return false;
+      if (got != AVERROR(EAGAIN)) {
+        error_ = name_ + ": frame " + std::to_string(frame_ + 1) + " cannot be decoded (corrupt video?).";
+        return false;
+      }
+      if (flushed_) return false;
+      if (ReadPacket()) {
+        const int sent = avcodec_send_packet(codec_.get(), packet_.get());
+        av_packet_unref(packet_.get());
+        if (sent < 0 && sent != AVERROR(EAGAIN)) {
+          error_ = name_ + ": frame " + std::to_string(frame_ + 1) + " cannot be decoded (corrupt video?).";
+          return false;
+        }
+      } else {
+        avcodec_send_packet(codec_.get(), nullptr);  // the end: the decoder gives what it holds
+        flushed_ = true;
+      }
+    }
+  }
+  // The decoded picture as the frame's image: grey, or BGR.
+  bool Convert(const AVFrame& f, cv::Mat* image) {
+    if (f.width <= 0 || f.height <= 0) return false;
+    if (pixels_ == Pixels::kGrey && IsFullRangeLuma(f)) {
+      cv::Mat(f.height, f.width, CV_8UC1, f.data[0], f.linesize[0]).copyTo(*image);
+      return true;
+    }
+    const bool grey = pixels_ == Pixels::kGrey;
+    sws_.reset(sws_getCachedContext(sws_.release(), f.width, f.height, static_cast<AVPixelFormat>(f.format), f.width,
+                                    f.height, grey ? AV_PIX_FMT_GRAY8 : AV_PIX_FMT_BGR24, SWS_BILINEAR, nullptr,
+                                    nullptr, nullptr));
+    if (!sws_) return false;
+    image->create(f.height, f.width, grey ? CV_8UC1 : CV_8UC3);
+    uint8_t* out[4] = {image->data, nullptr, nullptr, nullptr};
+    int out_step[4] = {static_cast<int>(image->step[0]), 0, 0, 0};
+    return sws_scale(sws_.get(), f.data, f.linesize, 0, f.height, out, out_step) == f.height;
+  }
+
+  Pixels pixels_;
+  AvPtr<AVFormatContext> format_;
+  AvPtr<AVCodecContext> codec_;
+  AvPtr<AVPacket> packet_;
+  AvPtr<AVFrame> decoded_;
+  AvPtr<SwsContext> sws_;
+  int stream_ = -1;
+  bool lazy_ = false, have_frame_ = false, flushed_ = false;
+  double time_base_ = 0;
+  int64_t start_ = 0;
   Table stamps_;
   bool use_stamps_ = false;
   int frame_ = -1, count_ = -1;
@@ -90,6 +273,7 @@ class VideoFileSource : public FrameSource {
 
 class ImageSequenceSource : public FrameSource {
  public:
+  explicit ImageSequenceSource(Pixels pixels) : pixels_(pixels) {}
   bool Open(const std::string& folder, const std::string& timestamps, std::string* error) {
     name_ = folder;
     static const std::vector<std::string> kImage{".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
@@ -124,7 +308,7 @@ class ImageSequenceSource : public FrameSource {
     return true;
   }
   bool Retrieve(Frame* frame) override {
-    frame->image = cv::imread(files_[frame_], cv::IMREAD_ANYCOLOR);
+    frame->image = cv::imread(files_[frame_], pixels_ == Pixels::kGrey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_ANYCOLOR);
     if (!frame->image.empty()) return true;
     error_ = files_[frame_] + ": cannot read the image (frame " + std::to_string(frame_) + ").";
     return false;
@@ -136,6 +320,7 @@ class ImageSequenceSource : public FrameSource {
   }
 
  private:
+  Pixels pixels_;
   std::vector<std::string> files_;
   Table stamps_;
   int frame_ = -1;
@@ -146,6 +331,7 @@ bool IsPipeline(const std::string& source) { return source.find(" ! ") != std::s
 
 class LiveSource : public FrameSource {
  public:
+  explicit LiveSource(Pixels pixels) : pixels_(pixels) {}
   bool Open(const std::string& source, std::string* error) {
     name_ = source;
     bool ok;
@@ -184,13 +370,21 @@ class LiveSource : public FrameSource {
     return true;
   }
   bool Retrieve(Frame* frame) override {
-    if (cap_.retrieve(frame->image) && !frame->image.empty()) return true;
+    if (cap_.retrieve(pixels_ == Pixels::kGrey ? decoded_ : frame->image)) {
+      if (pixels_ == Pixels::kGrey && !decoded_.empty()) {
+        if (decoded_.channels() == 1) decoded_.copyTo(frame->image);
+        else cv::cvtColor(decoded_, frame->image, cv::COLOR_BGR2GRAY);
+      }
+      if (!frame->image.empty()) return true;
+    }
     error_ = name_ + ": frame " + std::to_string(frame_) + " cannot be decoded.";
     return false;
   }
   double Fps() const override { return cap_.get(cv::CAP_PROP_FPS); }
 
  private:
+  Pixels pixels_;
+  cv::Mat decoded_;  // the capture's BGR frame, for a grey source
   mutable cv::VideoCapture cap_;
   int frame_ = -1;
 };
@@ -205,20 +399,21 @@ SourceKind KindOf(const std::string& source) {
   return SourceKind::kVideoFile;
 }
 
-std::unique_ptr<FrameSource> OpenSource(const std::string& source, const std::string& timestamps, std::string* error) {
+std::unique_ptr<FrameSource> OpenSource(const std::string& source, const std::string& timestamps, std::string* error,
+                                        Pixels pixels) {
   switch (KindOf(source)) {
     case SourceKind::kLive: {
-      auto s = std::make_unique<LiveSource>();
+      auto s = std::make_unique<LiveSource>(pixels);
       if (!s->Open(source, error)) return nullptr;
       return s;
     }
     case SourceKind::kImageSequence: {
-      auto s = std::make_unique<ImageSequenceSource>();
+      auto s = std::make_unique<ImageSequenceSource>(pixels);
       if (!s->Open(source, timestamps, error)) return nullptr;
       return s;
     }
     case SourceKind::kVideoFile: {
-      auto s = std::make_unique<VideoFileSource>();
+      auto s = std::make_unique<VideoFileSource>(pixels);
       if (!s->Open(source, timestamps, error)) return nullptr;
       return s;
     }

@@ -1,5 +1,6 @@
-// Frame sources: one streaming interface over a video file, an image-sequence
-// folder and a live cv::VideoCapture device or URL. A source holds one frame at
+// Frame sources: one streaming interface over a video file (decoded with
+// FFmpeg's libraries), an image-sequence folder and a live cv::VideoCapture
+// device or URL. A source holds one frame at
 // a time, never the whole stream.
 #pragma once
 
@@ -13,7 +14,7 @@ namespace autocal::tracker {
 struct Frame {
   int index = -1;  // 0, 1, … in stream order
   double t = 0;    // s, on the stream's clock (the timestamp CSV's, the container's, or the host's)
-  cv::Mat image;   // as decoded (BGR or grey), by Retrieve
+  cv::Mat image;   // by Retrieve: grey, or BGR (Pixels)
 };
 
 class FrameSource {
@@ -50,9 +51,14 @@ class FrameSource {
 enum class SourceKind { kVideoFile, kImageSequence, kLive };
 SourceKind KindOf(const std::string& source);
 
+// What Retrieve gives. kGrey: always a one-channel 8-bit image, taken as
+// cheaply as the source allows (a video's full-range luma plane as decoded,
+// an image file read grey). kColour: BGR, or grey for a grey image file.
+enum class Pixels { kColour, kGrey };
+
 // Opens a source; nullptr with `error` (one sentence naming the file and place)
 // on failure.
 std::unique_ptr<FrameSource> OpenSource(const std::string& source, const std::string& timestamps,
-                                        std::string* error);
+                                        std::string* error, Pixels pixels = Pixels::kColour);
 
 }  // namespace autocal::tracker

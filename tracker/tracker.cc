@@ -117,9 +117,12 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   }
   Table log;
   if (!ReadTable(files.joint_log, LogColumns(layout), &log, error)) return false;
-  std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error);
+  // Only the colour cue looks at colours; the others take grey frames, which
+  // a video file gives without a conversion.
+  const Pixels pixels = o.cue == Cue::kColour ? Pixels::kColour : Pixels::kGrey;
+  std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error, pixels);
   if (!left_source) return false;
-  std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error);
+  std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error, pixels);
   if (!right_source) return false;
 
   // Where the frame times are known in advance: the two streams must overlap,

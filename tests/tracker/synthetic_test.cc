@@ -372,5 +372,76 @@ TEST(FrameSource, KindsFromTheSourceString) {
   EXPECT_NE(error.find("camera:N"), std::string::npos) << error;
 }
 
+// A video file's frames as the tracker's source gives them (FFmpeg's
+// libraries, libjpeg-turbo for grey MJPEG) against OpenCV's capture of the
+// same file: the same number of frames at the container's times, the same
+// pixels up to the decoders' rounding, grey or colour; and a frame read after
+// others were skipped (Grab without Retrieve) is the frame read in sequence.
+TEST(FrameSource, AVideoFileReadsAsOpenCvsCaptureDoes) {
+  const fs::path dir = fs::temp_directory_path() / ("autocal_source_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> level(40, 200);
+  cv::Mat texture(120, 160, CV_8UC3);
+  for (int y = 0; y < texture.rows; ++y)
+    for (int x = 0; x < texture.cols; ++x) texture.at<cv::Vec3b>(y, x) = cv::Vec3b(level(rng), level(rng), level(rng));
+  cv::GaussianBlur(texture, texture, cv::Size(5, 5), 1.5);
+  constexpr int kCount = 24;
+  for (const char* codec : {"MJPG", "FFV1"}) {
+    SCOPED_TRACE(codec);
+    const std::string path = (dir / (std::string(codec) + ".avi")).string();
+    {
+      cv::VideoWriter writer(path, cv::VideoWriter::fourcc(codec[0], codec[1], codec[2], codec[3]), 25,
+                             texture.size(), true);
+      ASSERT_TRUE(writer.isOpened());
+      for (int f = 0; f < kCount; ++f) {
+        cv::Mat frame = texture.clone();
+        cv::circle(frame, cv::Point(20 + 5 * f, 60), 6, cv::Scalar(40, 90, 250), cv::FILLED);
+        writer << frame;
+      }
+    }
+    std::vector<cv::Mat> reference;
+    {
+      cv::VideoCapture cap(path, cv::CAP_FFMPEG);
+      cv::Mat frame;
+      while (cap.read(frame)) reference.push_back(frame.clone());
+    }
+    ASSERT_EQ(reference.size(), static_cast<size_t>(kCount));
+    for (const Pixels pixels : {Pixels::kGrey, Pixels::kColour}) {
+      for (const int every : {1, 3}) {
+        SCOPED_TRACE(std::string(pixels == Pixels::kGrey ? "grey" : "colour") + ", every " + std::to_string(every));
+        std::string error;
+        auto source = OpenSource(path, "", &error, pixels);
+        ASSERT_NE(source, nullptr) << error;
+        EXPECT_EQ(source->Count(), kCount);
+        EXPECT_NEAR(source->Fps(), 25, 1e-9);
+        Frame frame;
+        int n = 0;
+        while (source->Grab(&frame)) {
+          EXPECT_EQ(frame.index, n);
+          EXPECT_NEAR(frame.t, n / 25.0, 1e-9);
+          if (n % every == 0) {
+            ASSERT_TRUE(source->Retrieve(&frame)) << source->Error();
+            cv::Mat expected = reference[n];
+            if (pixels == Pixels::kGrey) cv::cvtColor(expected, expected, cv::COLOR_BGR2GRAY);
+            ASSERT_EQ(frame.image.type(), expected.type());
+            ASSERT_EQ(frame.image.size(), expected.size());
+            cv::Mat diff;
+            cv::absdiff(frame.image, expected, diff);
+            double largest = 0;
+            cv::minMaxLoc(diff.reshape(1), nullptr, &largest);
+            EXPECT_LT(cv::mean(diff)[0], 1.0) << "frame " << n;
+            EXPECT_LE(largest, 6) << "frame " << n;
+          }
+          ++n;
+        }
+        EXPECT_TRUE(source->Error().empty()) << source->Error();
+        EXPECT_EQ(n, kCount);
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace autocal::tracker
