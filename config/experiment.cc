@@ -33,9 +33,14 @@ std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
              return names;
            }()},
           {"solver.time_offset", {"free", "start"}},
+          {"tracker.motion", TrackerMotionKeys().Names()},
           {"data.simulate.motion", MotionKeys().Names()},
           {"check", IdentifiabilityKeys().Names()},
-          {"tracker", TrackerKeys().Names()},
+          {"tracker", [] {
+             auto names = TrackerKeys().Names();
+             names.push_back("motion");
+             return names;
+           }()},
           {"validation", ValidationKeys().Names()},
           {"data.simulate.recording", RecordingKeys().Names()},
           {"data.simulate.noise", NoiseKeys().Names()},
@@ -669,7 +674,11 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (root["solver"]) SolverKeys().ReadValid(root["solver"], "solver", &e->calibration, {"time_offset"});
   if (root["solver"] && root["solver"]["time_offset"]) ParseTimeOffset(root["solver"]["time_offset"], root, e);
   if (root["check"]) IdentifiabilityKeys().ReadValid(root["check"], "check", &e->identifiability);
-  if (root["tracker"]) TrackerKeys().ReadValid(root["tracker"], "tracker", &e->tracker);
+  if (root["tracker"]) {
+    if (root["tracker"]["motion"])
+      TrackerMotionKeys().Read(root["tracker"]["motion"], "tracker.motion", &e->tracker.motion);
+    TrackerKeys().ReadValid(root["tracker"], "tracker", &e->tracker, {"motion"});
+  }
   if (root["validation"]) ValidationKeys().ReadValid(root["validation"], "validation", &e->validation);
   if (root["plan"]) ParsePlan(root["plan"], "plan", e->rig, &e->plan);
   if (root["live"]) ParseLive(root["live"], e);
@@ -888,8 +897,11 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
   out << YAML::EndMap;
   out << YAML::Key << "check" << YAML::Value;
   IdentifiabilityKeys().Write(out, e.identifiability);
-  out << YAML::Key << "tracker" << YAML::Value;
-  TrackerKeys().Write(out, e.tracker);
+  out << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
+  TrackerKeys().WriteKeys(out, e.tracker);
+  out << YAML::Key << "motion" << YAML::Value;
+  TrackerMotionKeys().Write(out, e.tracker.motion);
+  out << YAML::EndMap;
   out << YAML::Key << "validation" << YAML::Value;
   ValidationKeys().Write(out, e.validation);
   out << YAML::Key << "plan" << YAML::Value << YAML::BeginMap;

@@ -282,6 +282,25 @@ const KeyTable<sim::NoiseOptions>& NoiseKeys() {
   return table;
 }
 
+const KeyTable<tracker::MotionOptions>& TrackerMotionKeys() {
+  using O = tracker::MotionOptions;
+  static const KeyTable<O> table =
+      KeyTable<O>()
+          .Flag("enabled", [](O& o) -> auto& { return o.enabled; }, "samples from the frames of the moving arm too")
+          .Num("max_speed_px", [](O& o) -> auto& { return o.max_speed_px; },
+               "px: a longer streak (beyond its width) is dropped as blurred")
+          .Num("search_radius", [](O& o) -> auto& { return o.search_radius; },
+               "px searched around the predicted position, plus the travel since the last frame")
+          .Num("max_disagreement", [](O& o) -> auto& { return o.max_disagreement; },
+               "px: the forward and backward passes further apart drop the frame")
+          .Num("sigma_still", [](O& o) -> auto& { return o.sigma_still; }, "px, one frame's noise for a still tip")
+          .Num("blur_noise", [](O& o) -> auto& { return o.blur_noise; },
+               "a frame's sigma = hypot(sigma_still, blur_noise * streak)")
+          .Int("max_buffered_frames", [](O& o) -> auto& { return o.max_buffered_frames; }, 0, 100000,
+               "moving-arm frames held per camera until their move is followed");
+  return table;
+}
+
 const KeyTable<sim::MotionSampleOptions>& MotionKeys() {
   using O = sim::MotionSampleOptions;
   static const KeyTable<O> table =

@@ -18,7 +18,8 @@ namespace autocal::config {
 
 const KeyTable<solver::CalibrationOptions>& SolverKeys();        // solver:
 const KeyTable<solver::IdentifiabilityOptions>& IdentifiabilityKeys();  // check:
-const KeyTable<tracker::Options>& TrackerKeys();                 // tracker:
+const KeyTable<tracker::Options>& TrackerKeys();                 // tracker:, but `motion`
+const KeyTable<tracker::MotionOptions>& TrackerMotionKeys();     // tracker.motion:
 const KeyTable<solver::ValidationOptions>& ValidationKeys();     // validation:
 const KeyTable<sim::RecordingOptions>& RecordingKeys();          // data.simulate.recording:
 const KeyTable<sim::NoiseOptions>& NoiseKeys();                  // data.simulate.noise:

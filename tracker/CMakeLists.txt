@@ -1,4 +1,4 @@
-add_library(autocal_tracker background.cc detect.cc options.cc source.cc stream.cc table.cc tracker.cc)
+add_library(autocal_tracker background.cc detect.cc motion.cc options.cc source.cc stream.cc table.cc tracker.cc)
 add_library(autocal::tracker ALIAS autocal_tracker)
 # Video files are decoded with FFmpeg's libraries directly (source.cc says why).
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)

@@ -62,6 +62,14 @@ bool Options::IsValid(std::string* error) const {
   if (min_detections < 1) return fail("min_detections must be at least 1");
   if (!(min_found_fraction >= 0 && min_found_fraction <= 1)) return fail("min_found_fraction must lie in 0–1");
   if (!(max_spread > 0)) return fail("max_spread must be positive");
+  if (motion.enabled && cue != Cue::kBright)
+    return fail("motion.enabled follows a bright tip's streak: it needs cue: bright");
+  if (!(motion.max_speed_px > 0)) return fail("motion.max_speed_px must be positive");
+  if (!(motion.search_radius >= 3)) return fail("motion.search_radius must be at least 3 px");
+  if (!(motion.max_disagreement > 0)) return fail("motion.max_disagreement must be positive");
+  if (!(motion.sigma_still > 0)) return fail("motion.sigma_still must be positive");
+  if (!(motion.blur_noise >= 0)) return fail("motion.blur_noise must be ≥ 0");
+  if (motion.max_buffered_frames < 0) return fail("motion.max_buffered_frames must be ≥ 0");
   return true;
 }
 

@@ -26,6 +26,21 @@ enum class Cue {
 const char* CueName(Cue cue);
 bool ParseCue(const std::string& name, Cue* cue);
 
+// Samples from the moving arm (issue 14; tracker/motion.h): the frames of a
+// still camera between two settled configurations whose tips were found, the
+// tip followed through them from both ends. Every frame found by both passes
+// alike pairs with the other camera's at its time into a timed sample with a
+// noise estimate. Bright cue only. Off by default.
+struct MotionOptions {
+  bool enabled = false;
+  double max_speed_px = 12;       // px: a streak longer than this (beyond its width) is dropped, counted as blurred
+  double search_radius = 10;      // px around the predicted position, plus the travel since the last frame
+  double max_disagreement = 0.3;  // px: the two passes' centroids further apart drop the frame
+  double sigma_still = 0.15;      // px: a moving-arm frame's noise at no blur (the streak's centroid, not a circle fit)
+  double blur_noise = 0.03;       // a frame's σ = hypot(sigma_still, blur_noise · streak px)
+  int max_buffered_frames = 1200;  // moving-arm frames held per camera until their move is followed (VGA grey: 0.3 MB)
+};
+
 struct Options {
   // Settling and pairing (the joint log's clock).
   double settle_tolerance = 2e-4;  // rad: readings within this of their value 25 ms earlier
@@ -62,6 +77,8 @@ struct Options {
   int min_detections = 3;         // paired detections per settled configuration
   double min_found_fraction = 0.5;  // of a configuration's frames, per camera, with the tip found
   double max_spread = 1.0;        // px: larger median deviation of a configuration's detections drops it
+
+  MotionOptions motion;           // tracker.motion
 
   bool IsValid(std::string* error) const;
 };

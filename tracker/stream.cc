@@ -14,6 +14,7 @@
 
 #include "tracker/background.h"
 #include "tracker/detect.h"
+#include "tracker/motion.h"
 
 namespace autocal::tracker {
 
@@ -126,8 +127,22 @@ struct StreamTracker::Impl {
 
   std::unique_ptr<CameraState> cams[2];
 
+  // tracker.motion: each camera's followed moves, by the index of the window
+  // that ends them (out_mutex), until the other camera's is in.
+  struct MotionPoint {
+    double t = 0;  // video clock
+    double u = 0, v = 0, streak = 0;
+  };
+  std::map<int, std::vector<MotionPoint>> followed[2];
+
   Impl(const model::RigLayout& l, const Options& options, const std::string& overlay);
   ~Impl();
+  // A camera's tip through the move before window w (empty when it could
+  // not be followed); pairs it with the other camera's once both are in.
+  void KeepMove(int cam, int w, std::vector<MotionPoint> points);
+  // One sample per left point with the right track on both sides of its time
+  // (out_mutex held).
+  void PairMove(const std::vector<MotionPoint>& lefts, const std::vector<MotionPoint>& rights);
 
   // The settled windows: the qualified runs of every reading, trimmed by
   // settle_margin at both ends.
@@ -256,6 +271,23 @@ struct CameraState {
   };
   std::vector<Examined> window_records;  // of the window being examined
   int window_of_records = -1;
+  // tracker.motion: frames of the moving arm by the window that ends their
+  // move, and the still tips of resolved windows (their first and last frame
+  // times, the segment), to follow the tip from.
+  struct MoveFrame {
+    int segment;
+    double t;
+    cv::Mat grey;
+  };
+  std::map<int, std::vector<MoveFrame>> moves;
+  int move_frames = 0;
+  struct Still {
+    int segment;
+    double t_first, t_last;
+    cv::Point2d tip;
+  };
+  std::map<int, Still> stills;
+  Stats::Motion motion_stats;
   double last_tl = -kInf;
   cv::Mat grey_buffer;
   std::vector<cv::Mat> pool;
@@ -304,8 +336,10 @@ struct CameraState {
     if (seg.where != Where::kIn) return;
     if (!open) OpenSegment(seg);
     const bool in_window = win.where == Where::kIn;
+    // The arm between settled configurations while this camera is still.
+    const bool in_move = o.motion.enabled && win.where == Where::kOut;
     const bool learn = WantsToLearn(tl);
-    if (!learn && !in_window) return;
+    if (!learn && !in_window && !in_move) return;
     if (frame.image.empty()) return;  // the driver skipped decoding it (it did not know better)
     cv::Mat& image = frame.image;
     if (grey_buffer.empty() && !pool.empty()) grey_buffer = std::move(pool.back()), pool.pop_back();
@@ -313,6 +347,10 @@ struct CameraState {
     else cv::cvtColor(image, grey_buffer, cv::COLOR_BGR2GRAY);
     const cv::Mat& learn_image = o.cue == Cue::kColour ? image : grey_buffer;  // the colour cue compares colours
     if (learn) Learn(tl, learn_image);
+    if (in_move) {
+      KeepMoving(frame.t, tl);
+      return;
+    }
     if (!in_window) return;
     Pending p{Record{frame.index, frame.t, win.index, {}, {}, {}}, o.cue == Cue::kColour ? image : grey_buffer,
               grey_buffer};
@@ -326,6 +364,62 @@ struct CameraState {
       p.record.detection.verdict = Verdict::kBufferFull;
       Keep(p.record, cv::Mat());
     }
+  }
+
+  // A frame of the moving arm: held (its grey image) until the window after
+  // it is resolved.
+  void KeepMoving(double t, double tl) {
+    if (move_frames >= o.motion.max_buffered_frames) {
+      ++motion_stats.buffer_full;
+      return;
+    }
+    int next;
+    {
+      std::lock_guard<std::mutex> lock(tracker.log_mutex);
+      next = CountBefore(tl);
+    }
+    ++motion_stats.frames;
+    ++move_frames;
+    moves[next].push_back({segment, t, std::move(grey_buffer)});
+    grey_buffer = cv::Mat();
+  }
+
+  // The move that window w ends, once w is resolved: followed from the still
+  // tip of window w − 1 to that of w when both were found in this segment,
+  // whose background is the one learned (tracker/motion.h).
+  void FollowMoves(int w) {
+    std::vector<StreamTracker::Impl::MotionPoint> points;
+    auto it = moves.find(w);
+    if (it != moves.end()) {
+      std::vector<MoveFrame>& frames = it->second;
+      const auto before = stills.find(w - 1), after = stills.find(w);
+      const bool anchored = background_ok && before != stills.end() && after != stills.end() &&
+                            before->second.segment == segment && after->second.segment == segment;
+      std::vector<const cv::Mat*> greys;
+      std::vector<double> times;
+      for (const MoveFrame& f : frames)
+        if (anchored && f.segment == segment) greys.push_back(&f.grey), times.push_back(f.t);
+        else ++motion_stats.unanchored;
+      if (!greys.empty()) {
+        const std::vector<MotionFix> fixes =
+            FollowMove(greys, times, background->Image(), before->second.tip, before->second.t_last,
+                       after->second.tip, after->second.t_first, o);
+        for (size_t i = 0; i < fixes.size(); ++i) switch (fixes[i].status) {
+            case MotionFix::Status::kFound:
+              ++motion_stats.found;
+              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak});
+              break;
+            case MotionFix::Status::kLost: ++motion_stats.lost; break;
+            case MotionFix::Status::kBlurred: ++motion_stats.blurred; break;
+            case MotionFix::Status::kDisagree: ++motion_stats.disagree; break;
+          }
+      }
+      for (MoveFrame& f : frames) pool.push_back(std::move(f.grey));
+      move_frames -= static_cast<int>(frames.size());
+      moves.erase(it);
+    }
+    stills.erase(stills.begin(), stills.lower_bound(w));  // only w is needed for the next move
+    tracker.KeepMove(cam, w, std::move(points));
   }
 
   bool WantsToLearn(double tl) const {
@@ -464,6 +558,11 @@ struct CameraState {
       ambiguous = ambiguous || (std::hypot(tips[i].tip->u - best->u, tips[i].tip->v - best->v) > 3 * o.still_radius &&
                                 supports[i] >= std::max<long>(o.min_detections, (best_support + 1) / 2));
     const Tip still = best ? *best : Tip();  // `best` points into the records cleared below
+    if (o.motion.enabled && best && !ambiguous && best_support >= o.min_detections) {
+      double first = kInf, last = -kInf;
+      for (const Examined& e : window_records) first = std::min(first, e.record.t), last = std::max(last, e.record.t);
+      stills[window_of_records] = {segment, first, last, cv::Point2d(still.u, still.v)};
+    }
     std::vector<Record> resolved;
     for (Examined& e : window_records) {
       Detection& d = e.record.detection;
@@ -492,6 +591,7 @@ struct CameraState {
     window_records.clear();
     window_of_records = -1;
     tracker.Resolve(cam, w, std::move(resolved));
+    if (o.motion.enabled) FollowMoves(w);
   }
 
   // Windows wholly before the latest decided frame are final for this
@@ -524,6 +624,9 @@ struct CameraState {
     incoming.clear();
     if (open) CloseSegment();
     ResolveWindow();
+    // Moves after the last window have no tip to end at.
+    for (auto& [w, frames] : moves) motion_stats.unanchored += static_cast<int>(frames.size());
+    moves.clear();
   }
 
   void WriteOverlay(Examined& e) {
@@ -576,6 +679,56 @@ void StreamTracker::Impl::Resolve(int cam, int window, std::vector<Record> recs)
   std::lock_guard<std::mutex> lock(out_mutex);
   auto& mine = records[cam][window];
   mine.insert(mine.end(), std::make_move_iterator(recs.begin()), std::make_move_iterator(recs.end()));
+}
+
+void StreamTracker::Impl::KeepMove(int cam, int w, std::vector<MotionPoint> points) {
+  std::lock_guard<std::mutex> lock(out_mutex);
+  followed[cam][w] = std::move(points);
+  const auto other = followed[1 - cam].find(w);
+  if (other == followed[1 - cam].end()) return;
+  PairMove(followed[0][w], followed[1][w]);
+  followed[0].erase(w), followed[1].erase(w);
+}
+
+void StreamTracker::Impl::PairMove(const std::vector<MotionPoint>& lefts, const std::vector<MotionPoint>& rights) {
+  // The right camera's track at each left frame's time: its own point there,
+  // else linear between the right points on both sides (no further apart
+  // than two pair tolerances, so across no lost frame).
+  size_t k = 0;
+  for (const MotionPoint& l : lefts) {
+    while (k + 1 < rights.size() && rights[k + 1].t <= l.t) ++k;
+    double u, v, streak;
+    if (!rights.empty() && std::abs(rights[k].t - l.t) <= 1e-6) {
+      u = rights[k].u, v = rights[k].v, streak = rights[k].streak;
+    } else if (k + 1 < rights.size() && rights[k].t < l.t && l.t < rights[k + 1].t &&
+               rights[k + 1].t - rights[k].t <= 2 * o.pair_tolerance) {
+      const MotionPoint &a = rights[k], &b = rights[k + 1];
+      const double f = (l.t - a.t) / (b.t - a.t);
+      u = a.u + f * (b.u - a.u), v = a.v + f * (b.v - a.v), streak = std::max(a.streak, b.streak);
+    } else {
+      ++stats.motion.unpaired;
+      continue;
+    }
+    std::vector<double> q;
+    {
+      std::lock_guard<std::mutex> lock(log_mutex);
+      if (!Interpolate(l.t + o.log_offset, &q)) {
+        ++stats.log_gaps;
+        continue;
+      }
+    }
+    TrackedSample s;
+    s.configuration = -1;
+    s.t = l.t;
+    s.detections = 1;
+    s.quality_left = s.quality_right = 1;
+    s.sample.readings = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+    s.sample.u_left = l.u, s.sample.v_left = l.v, s.sample.u_right = u, s.sample.v_right = v;
+    s.sample.t = l.t;
+    s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, streak));
+    ++stats.motion.samples;
+    ready.push_back(std::move(s));
+  }
 }
 
 void StreamTracker::Impl::AdvanceResolved(int cam, int through) {
@@ -719,6 +872,13 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
     dr.push_back(std::hypot(p.r->detection.tip.u - s.sample.u_right, p.r->detection.tip.v - s.sample.v_right));
   }
   s.spread_left = Median(dl), s.spread_right = Median(dr);
+  // Beside the moving arm's samples, a settled one carries its noise, for
+  // the weights: a median of n detections whose median distance from it is
+  // the spread (per coordinate σ ≈ spread / 1.18, and 1.25 σ/√n for the
+  // median), at least 0.02 px (the rendered recordings' settled error).
+  if (o.motion.enabled)
+    s.sample.sigma = std::max(0.02, 1.06 * std::max(s.spread_left, s.spread_right) /
+                                        std::sqrt(static_cast<double>(pairs.size())));
   for (const Pair& p : pairs)
     if (!p.l->crop.empty() && !p.r->crop.empty()) {
       s.thumb_left = p.l->crop, s.thumb_right = p.r->crop;
@@ -798,7 +958,7 @@ bool StreamTracker::Wants(Camera camera, double t) const {
   const Place seg = m.Segment(camera, tl), win = m.Window(tl);
   if (seg.where == Where::kUnknown || win.where == Where::kUnknown) return true;
   if (seg.where != Where::kIn) return false;
-  if (win.where == Where::kIn) return true;
+  if (win.where == Where::kIn || m.o.motion.enabled) return true;
   // Learning: the camera's open segment's next target, or a new segment.
   if (!c.open || c.segment != seg.index) return true;
   return c.WantsToLearn(tl);
@@ -821,6 +981,7 @@ void StreamTracker::Finish() {
   for (auto& c : m.cams) c->Finish();
   for (int cam = 0; cam < 2; ++cam) m.AdvanceResolved(cam, std::numeric_limits<int>::max());
   std::lock_guard<std::mutex> lock(m.out_mutex);
+  m.followed[0].clear(), m.followed[1].clear();  // a move one camera never reached
   m.stats.left = m.cams[0]->stats;
   m.stats.right = m.cams[1]->stats;
   m.stats.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
@@ -844,6 +1005,11 @@ Stats StreamTracker::GetStats() const {
   Stats s = m.stats;
   s.left = m.cams[0]->stats;
   s.right = m.cams[1]->stats;
+  for (const auto& c : m.cams) {
+    const Stats::Motion& f = c->motion_stats;
+    s.motion.frames += f.frames, s.motion.unanchored += f.unanchored, s.motion.buffer_full += f.buffer_full;
+    s.motion.found += f.found, s.motion.lost += f.lost, s.motion.blurred += f.blurred, s.motion.disagree += f.disagree;
+  }
   s.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
   return s;
 }

@@ -67,6 +67,18 @@ std::string FormatStats(const Stats& st) {
   out << st.settled << " settled configurations in the joint log, " << st.dropped.size() << " dropped";
   if (st.stopped) out << "; stopped before the end";
   out << "\n";
+  const Stats::Motion& m = st.motion;
+  if (m.frames || m.buffer_full) {
+    out << "moving arm: " << m.samples << " samples from " << m.frames << " frames held (both cameras): " << m.found
+        << " followed from both ends";
+    if (m.lost) out << ", " << m.lost << " lost";
+    if (m.blurred) out << ", " << m.blurred << " too blurred (max_speed_px)";
+    if (m.disagree) out << ", " << m.disagree << " where the two passes disagree";
+    if (m.unanchored) out << ", " << m.unanchored << " in moves without a tip at both ends";
+    if (m.buffer_full) out << "; " << m.buffer_full << " dropped, the buffer full (max_buffered_frames)";
+    if (m.unpaired) out << "; " << m.unpaired << " left frames without the right tip around their time";
+    out << "\n";
+  }
   return out.str();
 }
 

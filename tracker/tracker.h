@@ -36,9 +36,9 @@ struct RecordingFiles {
 
 struct TrackedSample {
   model::Sample sample;
-  int configuration = 0;  // the settled window's index in the log, from 0
-  double t = 0;           // s, video clock: the median time of the paired frames
-  int detections = 0;     // paired frames with the tip found in both images
+  int configuration = 0;  // the settled window's index in the log, from 0; −1 for a frame of the moving arm
+  double t = 0;           // s, video clock: the median time of the paired frames (a moving-arm sample: the left frame's)
+  int detections = 0;     // paired frames with the tip found in both images (1 for the moving arm)
   double spread_left = 0, spread_right = 0;    // px, median distance of the detections from the sample
   double quality_left = 0, quality_right = 0;  // median detection quality, 0–1
   cv::Mat thumb_left, thumb_right;             // grey crops (32×32) around the tip, for the report
@@ -70,6 +70,19 @@ struct Stats {
   int frames_outside_log = 0;  // frames (both streams) outside the joint log's span
   std::vector<DroppedConfiguration> dropped;  // one per settled configuration without a sample
   bool stopped = false;        // the progress callback asked to stop; samples are those finished
+  // tracker.motion: frames of the moving arm (head still), both cameras, and
+  // what became of them.
+  struct Motion {
+    int frames = 0;       // held for a move
+    int unanchored = 0;   // in a move without a tip found at both ends in the same still segment
+    int buffer_full = 0;  // dropped: max_buffered_frames were held
+    int found = 0;        // followed from both ends to the same streak
+    int lost = 0;         // a pass lost the tip before this frame
+    int blurred = 0;      // streak longer than max_speed_px
+    int disagree = 0;     // the two passes found different streaks
+    int samples = 0;      // left frames found, paired with the right camera's track at their time
+    int unpaired = 0;     // left frames found without right frames found on both sides of their time
+  } motion;
 };
 
 // A learned background, for the report.

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tracker/motion.h"
 #include "tracker/source.h"
 #include "tracker/tracker.h"
 
@@ -370,6 +371,88 @@ TEST(FrameSource, KindsFromTheSourceString) {
   std::string error;
   EXPECT_EQ(OpenSource("camera:x", "", &error), nullptr);
   EXPECT_NE(error.find("camera:N"), std::string::npos) << error;
+}
+
+// The tip followed through a move (tracker/motion.h): a bright disc drawn
+// as a true streak (64 sub-positions over the exposure) on a textured still
+// background, accelerating from one still position to another, with a thin
+// pointer attached. Every frame found by both passes is at the streak's mean
+// position; a frame whose streak is longer than max_speed_px is counted as
+// blurred, and a disc that vanishes ends both passes there.
+TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
+  constexpr int kW2 = 160, kH2 = 120, kSteps = 20;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> level(60, 150);
+  cv::Mat texture(kH2, kW2, CV_32F);
+  for (int y = 0; y < kH2; ++y)
+    for (int x = 0; x < kW2; ++x) texture.at<float>(y, x) = static_cast<float>(level(rng));
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 2.0);
+  const cv::Point2d from(30.3, 40.6), to(120.7, 80.2);
+  // Minimum-jerk progress along the line, frame k at t = k / kSteps.
+  auto at = [&](double t) {
+    const double s = t <= 0 ? 0 : t >= 1 ? 1 : t * t * t * (10 - 15 * t + 6 * t * t);
+    return from + s * (to - from);
+  };
+  const double exposure = 0.5 / kSteps;
+  auto draw = [&](double t, bool visible, cv::Point2d* mean) {
+    cv::Mat acc = cv::Mat::zeros(kH2, kW2, CV_32F);
+    *mean = cv::Point2d(0, 0);
+    constexpr int kSub = 64;
+    for (int k = 0; k < kSub; ++k) {
+      const cv::Point2d p = at(t + exposure * ((k + 0.5) / kSub - 0.5));
+      *mean += p / kSub;
+      cv::Mat frame = texture.clone();
+      // The pointer: a thin grey bar up and to the left of the tip.
+      cv::line(frame, cv::Point(static_cast<int>(std::lround((p.x - 3) * 16)), static_cast<int>(std::lround((p.y - 3) * 16))),
+               cv::Point(static_cast<int>(std::lround((p.x - 25) * 16)), static_cast<int>(std::lround((p.y - 25) * 16))),
+               cv::Scalar(170), 1, cv::LINE_AA, 4);
+      if (visible)
+        cv::circle(frame, cv::Point(static_cast<int>(std::lround(p.x * 16)), static_cast<int>(std::lround(p.y * 16))),
+                   4 * 16, cv::Scalar(250), cv::FILLED, cv::LINE_AA, 4);
+      acc += frame;
+    }
+    cv::Mat out;
+    acc.convertTo(out, CV_8U, 1.0 / kSub);
+    return out;
+  };
+  cv::Mat background;
+  texture.convertTo(background, CV_8U);
+  Options o;
+  o.motion.enabled = true;
+  for (const bool hide_middle : {false, true}) {
+    SCOPED_TRACE(hide_middle ? "the disc hidden in frame 10" : "visible throughout");
+    std::vector<cv::Mat> images;
+    std::vector<const cv::Mat*> frames;
+    std::vector<double> times;
+    std::vector<cv::Point2d> truth(kSteps - 1);
+    for (int k = 1; k < kSteps; ++k) {
+      times.push_back(static_cast<double>(k) / kSteps);
+      images.push_back(draw(times.back(), !(hide_middle && k == 10), &truth[k - 1]));
+    }
+    for (const cv::Mat& m : images) frames.push_back(&m);
+    const std::vector<MotionFix> fixes = FollowMove(frames, times, background, from, 0.0, to, 1.0, o);
+    ASSERT_EQ(fixes.size(), frames.size());
+    int found = 0, blurred = 0;
+    double worst = 0;
+    for (size_t i = 0; i < fixes.size(); ++i) {
+      if (hide_middle) EXPECT_NE(fixes[i].status, MotionFix::Status::kFound) << "frame " << i + 1;
+      if (fixes[i].status == MotionFix::Status::kBlurred) ++blurred;
+      if (fixes[i].status != MotionFix::Status::kFound) continue;
+      ++found;
+      worst = std::max(worst, std::hypot(fixes[i].u - truth[i].x, fixes[i].v - truth[i].y));
+      EXPECT_LE(fixes[i].streak, o.motion.max_speed_px);
+    }
+    if (hide_middle) {
+      EXPECT_EQ(found, 0);
+    } else {
+      // The fastest frames travel 4.6 px in their exposure (half a frame),
+      // under max_speed_px, so every frame is found; the worst measured
+      // error is 0.12 px (the first frame, next to the still end).
+      EXPECT_EQ(found, kSteps - 1);
+      EXPECT_EQ(blurred, 0);
+      EXPECT_LT(worst, 0.15);
+    }
+  }
 }
 
 // A video file's frames as the tracker's source gives them (FFmpeg's

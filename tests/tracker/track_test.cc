@@ -152,6 +152,103 @@ TEST(TrackerHardRecording, DistractorAndNoise) {
   EXPECT_LE(g.p99, 0.5);
 }
 
+// Frames of the moving arm (issue 14, tracker.motion): the default
+// recording shortened to 12 planned configurations, rendered with a smooth
+// blur (9 sub-frames over the half-frame exposure), tracked with motion
+// samples on. Each motion sample is graded against the truth at its frame
+// time: the exposure's mean projection of the true tip, as the renderer
+// draws it.
+struct MotionGrade {
+  int settled = 0, moving = 0, frames = 0, blurred = 0;
+  double median = NAN, p99 = NAN, worst = NAN;
+  double settled_median = NAN;
+};
+
+MotionGrade TrackMotion(const std::string& name, const std::function<void(std::string*)>& edit) {
+  std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  yaml.replace(yaml.find("\n  count: 60\n"), 13, "\n  count: 12\n");
+  yaml.replace(yaml.find("      motion_blur: true\n"), 24, "      motion_blur: true\n      blur_subframes: 9\n");
+  edit(&yaml);
+  const fs::path dir = fs::temp_directory_path() / ("autocal_motion_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "config.yaml") << yaml;
+  MotionGrade g;
+  config::Experiment e;
+  config::InputError error;
+  EXPECT_TRUE(config::LoadExperiment((dir / "config.yaml").string(), &e, &error)) << error.Format();
+  const plan::Plan plan = plan::PlanConfigurations(e.rig, e.plan);
+  EXPECT_TRUE(plan.summary.ok) << plan.summary.message;
+  const sim::RecordingOptions& ro = e.simulation()->recording;
+  sim::RecordingSummary summary;
+  std::string err;
+  EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, plan.configurations, ro, dir.string(), &summary, &err)) << err;
+  RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
+                       (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
+                       (dir / "joints.csv").string()};
+  Options o = e.tracker;
+  o.motion.enabled = true;
+  o.log_offset = ro.clock_offset;  // the clocks as they are: this grades the images, not the timing
+  TrackResult result;
+  EXPECT_TRUE(Track(files, e.rig.layout, o, &result, &err)) << err;
+  g.frames = result.stats.motion.frames;
+  g.blurred = result.stats.motion.blurred;
+  const sim::Path path(plan.configurations, ro, e.rig.layout.NumJoints());
+  const model::Rig& truth = e.simulation()->truth;
+  model::RigLayout untimed = truth.layout;
+  untimed.timed = false;
+  const model::LoopModel loop(untimed);
+  const Eigen::VectorXd v = model::WithLayout(truth, untimed).params.Values();
+  const double exposure = ro.exposure > 0 ? ro.exposure : 0.5 / ro.fps;
+  std::vector<double> errors, settled;
+  for (const TrackedSample& s : result.samples) {
+    if (s.configuration >= 0) {
+      ++g.settled;
+      for (const auto& c : summary.settled)
+        if (c.index == s.configuration) {
+          settled.push_back(std::hypot(s.sample.u_left - c.uv_left[0], s.sample.v_left - c.uv_left[1]));
+          settled.push_back(std::hypot(s.sample.u_right - c.uv_right[0], s.sample.v_right - c.uv_right[1]));
+        }
+      continue;
+    }
+    ++g.moving;
+    Eigen::Vector2d left = Eigen::Vector2d::Zero(), right = Eigen::Vector2d::Zero();
+    for (int k = 0; k < ro.blur_subframes; ++k) {
+      const double ts = s.t + exposure * (k / (ro.blur_subframes - 1.0) - 0.5);
+      const model::Prediction p = loop.Predict(v.data(), path.At(ts, nullptr));
+      left += p.uv_left / ro.blur_subframes, right += p.uv_right / ro.blur_subframes;
+    }
+    errors.push_back(std::hypot(s.sample.u_left - left[0], s.sample.v_left - left[1]));
+    errors.push_back(std::hypot(s.sample.u_right - right[0], s.sample.v_right - right[1]));
+  }
+  auto quantile = [](std::vector<double> x, double q) {
+    std::sort(x.begin(), x.end());
+    return x.empty() ? NAN : x[static_cast<size_t>(std::ceil(q * x.size())) - 1];
+  };
+  g.median = quantile(errors, 0.5), g.p99 = quantile(errors, 0.99), g.worst = quantile(errors, 1.0);
+  g.settled_median = quantile(settled, 0.5);
+  std::printf("tracker motion (%s): %d settled samples (median error %.3f px), %d motion samples of %d frames "
+              "held (%d blurred): error median %.3f px, 99th percentile %.3f px, max %.3f px\n%s",
+              name.c_str(), g.settled, g.settled_median, g.moving, g.frames, g.blurred, g.median, g.p99, g.worst,
+              FormatStats(result.stats).c_str());
+  fs::remove_all(dir);
+  return g;
+}
+
+// What the follower reaches today on this recording (measured 2026-12-15:
+// 170 samples from 1284 frames, error median 0.20 px, 99th percentile 1.75
+// px; docs/TRACKER.md says where the rest are lost). The bounds keep that
+// from getting worse unnoticed.
+TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
+  const MotionGrade g = TrackMotion("default", [](std::string*) {});
+  EXPECT_GE(g.settled, 11);
+  EXPECT_GE(g.moving, 150);
+  EXPECT_LE(g.median, 0.25);
+  EXPECT_LE(g.p99, 2.0);
+}
+
 }  // namespace
 }  // namespace autocal::tracker
 

@@ -1,0 +1,37 @@
+// The tip through the frames of one move (issue 14, tracker.motion): the
+// frames of a still camera between two settled configurations, whose tips the
+// settled detection has found. A moving tip is a streak, dimmer than the still
+// tip and of no fixed shape, so it is not detected on its own: it is followed
+// from each end. From the tip of the configuration before, each frame is
+// searched around the position the last two fixes predict; the streak is the
+// bright connected region around the largest smoothed contrast, and its
+// contrast-weighted centroid is the exposure's mean position. The same is done
+// backwards from the configuration after. A frame counts only where both
+// passes found the same streak, so a pass that strayed onto a link or a patch
+// of wall is caught by the other; a pass ends where it loses the tip (too dim,
+// too long a streak, merged with something larger, out of the image).
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "tracker/options.h"
+
+namespace autocal::tracker {
+
+struct MotionFix {
+  enum class Status { kFound, kLost, kBlurred, kDisagree };
+  Status status = Status::kLost;
+  double u = 0, v = 0;  // px, the streak's centroid (OpenCV pixel centres)
+  double streak = 0;    // px, the streak's length beyond its width
+};
+
+// `frames` (grey, in time order, at `times`, video clock) lie between a tip at
+// `from` (time t_from) and one at `to` (t_to); `background` is the still
+// camera's. One fix per frame.
+std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
+                                  const cv::Mat& background, const cv::Point2d& from, double t_from,
+                                  const cv::Point2d& to, double t_to, const Options& options);
+
+}  // namespace autocal::tracker
