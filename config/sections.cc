@@ -293,6 +293,8 @@ const KeyTable<tracker::MotionOptions>& TrackerMotionKeys() {
                "px searched around the predicted position, plus the travel since the last frame")
           .Num("max_disagreement", [](O& o) -> auto& { return o.max_disagreement; },
                "px: the forward and backward passes further apart drop the frame")
+          .Num("max_touched", [](O& o) -> auto& { return o.max_touched; },
+               "share of the ring around a streak unlike the background that drops the frame")
           .Num("sigma_still", [](O& o) -> auto& { return o.sigma_still; }, "px, one frame's noise for a still tip")
           .Num("blur_noise", [](O& o) -> auto& { return o.blur_noise; },
                "a frame's sigma = hypot(sigma_still, blur_noise * streak)")

@@ -14,7 +14,7 @@ struct Scratch {
 
 // One frame: the streak nearest the prediction, or why there is none.
 MotionFix FindStreak(const cv::Mat& grey, const cv::Mat& background, const cv::Point2d& predicted, double radius,
-                     const Options& o, Scratch* w) {
+                     double tip_grey, const Options& o, Scratch* w) {
   MotionFix fix;
   const cv::Rect image(0, 0, grey.cols, grey.rows);
   const int r = static_cast<int>(std::ceil(radius));
@@ -90,29 +90,55 @@ MotionFix FindStreak(const cv::Mat& grey, const cv::Mat& background, const cv::P
   cv::line(w->region, cv::Point(static_cast<int>(std::lround(a.x * 16)), static_cast<int>(std::lround(a.y * 16))),
            cv::Point(static_cast<int>(std::lround(b.x * 16)), static_cast<int>(std::lround(b.y * 16))), 255,
            std::max(1, static_cast<int>(std::lround(2 * width))), cv::LINE_8, 4);
-  moments(w->region, cv::Rect(0, 0, w->contrast.cols, w->contrast.rows), 8, m);
-  if (!(m[0] > 0)) return fix;
-  mx = m[1] / m[0], my = m[2] / m[0];
+  // Weighted by coverage, not contrast: a tip over a darker patch of the
+  // background has more contrast there, and its contrast-weighted centroid is
+  // pulled towards the patch (by up to 1.4 px on the rendered recordings).
+  double sum = 0, sx = 0, sy = 0;
+  for (int y = 0; y < w->region.rows; ++y) {
+    const short* c = w->contrast.ptr<short>(y);
+    const uchar* b = background.ptr<uchar>(y + roi.y) + roi.x;
+    const uchar* inside = w->region.ptr<uchar>(y);
+    for (int x = 0; x < w->region.cols; ++x) {
+      if (!inside[x] || c[x] <= 8) continue;
+      const double coverage = std::min(1.0, c[x] / std::max(tip_grey - b[x], 2.0 * o.contrast_threshold));
+      sum += coverage, sx += coverage * x, sy += coverage * y;
+    }
+  }
+  if (!(sum > 0)) return fix;
+  mx = sx / sum, my = sy / sum;
+  // The ring 1–3 px around the capsule: the background's, unless the streak
+  // lies in front of something that moves with the arm.
+  cv::dilate(w->region, w->mask, cv::Mat::ones(7, 7, CV_8U));
+  int ring = 0, touched = 0;
+  for (int y = 0; y < w->mask.rows; ++y) {
+    const short* c = w->contrast.ptr<short>(y);
+    const uchar* outer = w->mask.ptr<uchar>(y);
+    const uchar* inner = w->region.ptr<uchar>(y);
+    for (int x = 0; x < w->mask.cols; ++x)
+      if (outer[x] && !inner[x]) ++ring, touched += std::abs(c[x]) >= o.contrast_threshold;
+  }
   fix.streak = 2 * half;
   fix.u = mx + roi.x;
   fix.v = my + roi.y;
-  fix.status = fix.streak > o.motion.max_speed_px ? MotionFix::Status::kBlurred : MotionFix::Status::kFound;
+  fix.status = fix.streak > o.motion.max_speed_px             ? MotionFix::Status::kBlurred
+               : touched > o.motion.max_touched * std::max(ring, 1) ? MotionFix::Status::kTouched
+                                                                    : MotionFix::Status::kFound;
   return fix;
 }
 
 // One pass through the frames in the order given, from a tip at `start`.
 std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
-                            const std::vector<size_t>& order, const cv::Mat& background, const cv::Point2d& start,
-                            double t_start, const Options& o) {
+                            const std::vector<size_t>& order, const cv::Mat& background, const StillTip& start,
+                            const Options& o) {
   std::vector<MotionFix> out(frames.size());
-  cv::Point2d p = start, velocity(0, 0);
-  double t = t_start;
+  cv::Point2d p = start.at, velocity(0, 0);
+  double t = start.t;
   Scratch scratch;
   for (size_t i : order) {
     const double dt = times[i] - t;
     const cv::Point2d travel = velocity * dt;
     const MotionFix fix = FindStreak(*frames[i], background, p + travel,
-                                     o.motion.search_radius + std::hypot(travel.x, travel.y), o, &scratch);
+                                     o.motion.search_radius + std::hypot(travel.x, travel.y), start.grey, o, &scratch);
     out[i] = fix;
     if (fix.status == MotionFix::Status::kLost) break;  // the rest of the pass is lost too
     const cv::Point2d now(fix.u, fix.v);
@@ -125,13 +151,13 @@ std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std
 }  // namespace
 
 std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
-                                  const cv::Mat& background, const cv::Point2d& from, double t_from,
-                                  const cv::Point2d& to, double t_to, const Options& o) {
+                                  const cv::Mat& background, const StillTip& from, const StillTip& to,
+                                  const Options& o) {
   std::vector<size_t> order(frames.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, t_from, o);
+  const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, o);
   std::reverse(order.begin(), order.end());
-  const std::vector<MotionFix> backward = Pass(frames, times, order, background, to, t_to, o);
+  const std::vector<MotionFix> backward = Pass(frames, times, order, background, to, o);
   std::vector<MotionFix> out(frames.size());
   using S = MotionFix::Status;
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -142,6 +168,7 @@ std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, con
     m.u = 0.5 * (f.u + b.u), m.v = 0.5 * (f.v + b.v), m.streak = std::max(f.streak, b.streak);
     if (std::hypot(f.u - b.u, f.v - b.v) > o.motion.max_disagreement) m.status = S::kDisagree;
     else if (f.status == S::kBlurred || b.status == S::kBlurred) m.status = S::kBlurred;
+    else if (f.status == S::kTouched || b.status == S::kTouched) m.status = S::kTouched;
     else m.status = S::kFound;
   }
   return out;

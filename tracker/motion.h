@@ -5,11 +5,16 @@
 // from each end. From the tip of the configuration before, each frame is
 // searched around the position the last two fixes predict; the streak is the
 // bright connected region around the largest smoothed contrast, and its
-// contrast-weighted centroid is the exposure's mean position. The same is done
+// centroid weighted by coverage — how much of each pixel's exposure the tip
+// covered, (frame − background) / (tip − background) — is the exposure's mean
+// position, whatever the background behind it. The same is done
 // backwards from the configuration after. A frame counts only where both
 // passes found the same streak, so a pass that strayed onto a link or a patch
 // of wall is caught by the other; a pass ends where it loses the tip (too dim,
-// too long a streak, merged with something larger, out of the image).
+// merged with something larger, out of the image). A frame whose streak is in
+// front of something the background does not hold (a moving link: much of
+// the ring around the streak differs from the background) is followed but
+// not taken, as is one whose streak is longer than max_speed_px.
 #pragma once
 
 #include <vector>
@@ -21,17 +26,24 @@
 namespace autocal::tracker {
 
 struct MotionFix {
-  enum class Status { kFound, kLost, kBlurred, kDisagree };
+  enum class Status { kFound, kLost, kBlurred, kTouched, kDisagree };
   Status status = Status::kLost;
   double u = 0, v = 0;  // px, the streak's centroid (OpenCV pixel centres)
   double streak = 0;    // px, the streak's length beyond its width
 };
 
-// `frames` (grey, in time order, at `times`, video clock) lie between a tip at
-// `from` (time t_from) and one at `to` (t_to); `background` is the still
-// camera's. One fix per frame.
+// A still tip to follow from: where it is, when (video clock), and its grey
+// level (the tip's own brightness, which a streak mixes with the background).
+struct StillTip {
+  cv::Point2d at;
+  double t = 0;
+  double grey = 255;
+};
+
+// `frames` (grey, in time order, at `times`, video clock) lie between the
+// tips `from` and `to`; `background` is the still camera's. One fix per frame.
 std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
-                                  const cv::Mat& background, const cv::Point2d& from, double t_from,
-                                  const cv::Point2d& to, double t_to, const Options& options);
+                                  const cv::Mat& background, const StillTip& from, const StillTip& to,
+                                  const Options& options);
 
 }  // namespace autocal::tracker

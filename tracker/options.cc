@@ -67,6 +67,7 @@ bool Options::IsValid(std::string* error) const {
   if (!(motion.max_speed_px > 0)) return fail("motion.max_speed_px must be positive");
   if (!(motion.search_radius >= 3)) return fail("motion.search_radius must be at least 3 px");
   if (!(motion.max_disagreement > 0)) return fail("motion.max_disagreement must be positive");
+  if (!(motion.max_touched >= 0 && motion.max_touched <= 1)) return fail("motion.max_touched must lie in 0–1");
   if (!(motion.sigma_still > 0)) return fail("motion.sigma_still must be positive");
   if (!(motion.blur_noise >= 0)) return fail("motion.blur_noise must be ≥ 0");
   if (motion.max_buffered_frames < 0) return fail("motion.max_buffered_frames must be ≥ 0");

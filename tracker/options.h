@@ -36,6 +36,7 @@ struct MotionOptions {
   double max_speed_px = 12;       // px: a streak longer than this (beyond its width) is dropped, counted as blurred
   double search_radius = 10;      // px around the predicted position, plus the travel since the last frame
   double max_disagreement = 0.3;  // px: the two passes' centroids further apart drop the frame
+  double max_touched = 0.2;      // share of the ring around a streak unlike the background (a link behind it): more drops the frame
   double sigma_still = 0.15;      // px: a moving-arm frame's noise at no blur (the streak's centroid, not a circle fit)
   double blur_noise = 0.03;       // a frame's σ = hypot(sigma_still, blur_noise · streak px)
   int max_buffered_frames = 1200;  // moving-arm frames held per camera until their move is followed (VGA grey: 0.3 MB)

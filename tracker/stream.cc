@@ -285,6 +285,7 @@ struct CameraState {
     int segment;
     double t_first, t_last;
     cv::Point2d tip;
+    double grey;  // the tip's grey level: the median over the window of its brightest pixel
   };
   std::map<int, Still> stills;
   Stats::Motion motion_stats;
@@ -401,9 +402,9 @@ struct CameraState {
         if (anchored && f.segment == segment) greys.push_back(&f.grey), times.push_back(f.t);
         else ++motion_stats.unanchored;
       if (!greys.empty()) {
-        const std::vector<MotionFix> fixes =
-            FollowMove(greys, times, background->Image(), before->second.tip, before->second.t_last,
-                       after->second.tip, after->second.t_first, o);
+        const Still &b = before->second, &a = after->second;
+        const std::vector<MotionFix> fixes = FollowMove(greys, times, background->Image(), {b.tip, b.t_last, b.grey},
+                                                        {a.tip, a.t_first, a.grey}, o);
         for (size_t i = 0; i < fixes.size(); ++i) switch (fixes[i].status) {
             case MotionFix::Status::kFound:
               ++motion_stats.found;
@@ -411,6 +412,7 @@ struct CameraState {
               break;
             case MotionFix::Status::kLost: ++motion_stats.lost; break;
             case MotionFix::Status::kBlurred: ++motion_stats.blurred; break;
+            case MotionFix::Status::kTouched: ++motion_stats.touched; break;
             case MotionFix::Status::kDisagree: ++motion_stats.disagree; break;
           }
       }
@@ -560,8 +562,20 @@ struct CameraState {
     const Tip still = best ? *best : Tip();  // `best` points into the records cleared below
     if (o.motion.enabled && best && !ambiguous && best_support >= o.min_detections) {
       double first = kInf, last = -kInf;
-      for (const Examined& e : window_records) first = std::min(first, e.record.t), last = std::max(last, e.record.t);
-      stills[window_of_records] = {segment, first, last, cv::Point2d(still.u, still.v)};
+      std::vector<double> peaks;
+      for (const Examined& e : window_records) {
+        first = std::min(first, e.record.t), last = std::max(last, e.record.t);
+        if (e.record.crop.empty()) continue;
+        const cv::Point c = e.record.crop_centre - cv::Point(kCrop / 2, kCrop / 2);  // the crop's offset, unclipped
+        const cv::Rect near = cv::Rect(cv::Point(static_cast<int>(std::lround(still.u)) - 2,
+                                                 static_cast<int>(std::lround(still.v)) - 2) - c, cv::Size(5, 5)) &
+                              cv::Rect(0, 0, e.record.crop.cols, e.record.crop.rows);
+        double peak = 0;
+        if (near.area() > 0) cv::minMaxLoc(e.record.crop(near), nullptr, &peak);
+        if (peak > 0) peaks.push_back(peak);
+      }
+      stills[window_of_records] = {segment, first, last, cv::Point2d(still.u, still.v),
+                                   peaks.empty() ? 255.0 : Median(peaks)};
     }
     std::vector<Record> resolved;
     for (Examined& e : window_records) {
@@ -1009,6 +1023,7 @@ Stats StreamTracker::GetStats() const {
     const Stats::Motion& f = c->motion_stats;
     s.motion.frames += f.frames, s.motion.unanchored += f.unanchored, s.motion.buffer_full += f.buffer_full;
     s.motion.found += f.found, s.motion.lost += f.lost, s.motion.blurred += f.blurred, s.motion.disagree += f.disagree;
+    s.motion.touched += f.touched;
   }
   s.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
   return s;

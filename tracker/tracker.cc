@@ -73,6 +73,7 @@ std::string FormatStats(const Stats& st) {
         << " followed from both ends";
     if (m.lost) out << ", " << m.lost << " lost";
     if (m.blurred) out << ", " << m.blurred << " too blurred (max_speed_px)";
+    if (m.touched) out << ", " << m.touched << " in front of something moving (max_touched)";
     if (m.disagree) out << ", " << m.disagree << " where the two passes disagree";
     if (m.unanchored) out << ", " << m.unanchored << " in moves without a tip at both ends";
     if (m.buffer_full) out << "; " << m.buffer_full << " dropped, the buffer full (max_buffered_frames)";

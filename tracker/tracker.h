@@ -79,6 +79,7 @@ struct Stats {
     int found = 0;        // followed from both ends to the same streak
     int lost = 0;         // a pass lost the tip before this frame
     int blurred = 0;      // streak longer than max_speed_px
+    int touched = 0;      // streak in front of something moving (max_touched)
     int disagree = 0;     // the two passes found different streaks
     int samples = 0;      // left frames found, paired with the right camera's track at their time
     int unpaired = 0;     // left frames found without right frames found on both sides of their time

@@ -430,7 +430,7 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
       images.push_back(draw(times.back(), !(hide_middle && k == 10), &truth[k - 1]));
     }
     for (const cv::Mat& m : images) frames.push_back(&m);
-    const std::vector<MotionFix> fixes = FollowMove(frames, times, background, from, 0.0, to, 1.0, o);
+    const std::vector<MotionFix> fixes = FollowMove(frames, times, background, {from, 0.0, 250}, {to, 1.0, 250}, o);
     ASSERT_EQ(fixes.size(), frames.size());
     int found = 0, blurred = 0;
     double worst = 0;

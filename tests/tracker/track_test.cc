@@ -238,15 +238,15 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
 }
 
 // What the follower reaches today on this recording (measured 2026-12-15:
-// 170 samples from 1284 frames, error median 0.20 px, 99th percentile 1.75
+// 79 samples from 1284 frames, error median 0.120 px, 99th percentile 1.10
 // px; docs/TRACKER.md says where the rest are lost). The bounds keep that
 // from getting worse unnoticed.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
   EXPECT_GE(g.settled, 11);
-  EXPECT_GE(g.moving, 150);
-  EXPECT_LE(g.median, 0.25);
-  EXPECT_LE(g.p99, 2.0);
+  EXPECT_GE(g.moving, 65);
+  EXPECT_LE(g.median, 0.15);
+  EXPECT_LE(g.p99, 1.5);
 }
 
 }  // namespace
