@@ -54,17 +54,6 @@ double Median(std::vector<double> v) {
 }
 
 // The truth on a timed layout, both offsets free and at `offset`.
-model::Rig Timed(const model::Rig& rig, double offset, bool free) {
-  model::RigLayout layout = rig.layout;
-  layout.timed = true;
-  model::Rig out = model::WithLayout(rig, layout);
-  for (const char* name : {"left.time_offset", "right.time_offset"}) {
-    out.params[out.params.Find(name)].value = offset;
-    out.params[out.params.Find(name)].free = free;
-  }
-  return out;
-}
-
 struct Case {
   std::string name;
   model::Rig truth;
@@ -94,7 +83,7 @@ void Design(const Case& c) {
     o.noise = kSigma;
     o.moving = moving;
     o.assumed_offset = c.recording.clock_offset;
-    const model::Rig truth = Timed(c.truth, c.recording.clock_offset, moving);
+    const model::Rig truth = model::WithTimeOffsets(c.truth, c.recording.clock_offset, moving);
     const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, c.configurations, c.recording, o);
     std::vector<double> sig;
     for (const auto& s : set.samples) sig.push_back(s.sigma);
@@ -133,7 +122,7 @@ int SolveTime(const Case& c) {
   sim::MotionSampleOptions o;
   o.noise = kSigma;
   o.assumed_offset = c.recording.clock_offset;
-  const model::Rig truth = Timed(c.truth, c.recording.clock_offset, true);
+  const model::Rig truth = model::WithTimeOffsets(c.truth, c.recording.clock_offset, true);
   const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, configs, c.recording, o);
   std::vector<model::Sample> plain = set.samples;
   for (auto& s : plain) s.log = nullptr, s.weight = 1, s.sigma = 0;
@@ -148,7 +137,7 @@ int SolveTime(const Case& c) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   solver::CalibrationResult a, b;
-  const double timed = time(Timed(c.truth, 0.0, true), set.samples, &a);
+  const double timed = time(model::WithTimeOffsets(c.truth, 0.0, true), set.samples, &a);
   const double base = time(untimed, plain, &b);
   std::printf("solve at %zu samples: timed and weighted %.2f s (%d iterations, %s), untimed %.2f s (%d iterations); "
               "ratio %.2f; per iteration %.3f s against %.3f s\n",
@@ -187,9 +176,10 @@ int main(int argc, char** argv) {
     sim::MotionSampleOptions o;
     o.noise = kSigma;
     o.seed = 1000 + d;
-    const model::Rig truth = Timed(def.truth, offset, true);
+    const model::Rig truth = model::WithTimeOffsets(def.truth, offset, true);
     const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
-    const solver::CalibrationResult r = solver::Calibrate(Timed(def.truth, 0.0, true), set.samples, def.calibration);
+    const solver::CalibrationResult r =
+        solver::Calibrate(model::WithTimeOffsets(def.truth, 0.0, true), set.samples, def.calibration);
     if (!r.IsSolutionUsable()) {
       ++failed;
       continue;
@@ -237,10 +227,11 @@ int main(int argc, char** argv) {
     sim::MotionSampleOptions o;
     o.noise = kSigma;
     o.seed = 5000 + d;
-    const model::Rig truth = Timed(def.truth, 0.010, true);
+    const model::Rig truth = model::WithTimeOffsets(def.truth, 0.010, true);
     const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
     for (bool free : {false, true}) {
-      const solver::CalibrationResult r = solver::Calibrate(Timed(def.truth, 0.0, free), set.samples, def.calibration);
+      const solver::CalibrationResult r =
+          solver::Calibrate(model::WithTimeOffsets(def.truth, 0.0, free), set.samples, def.calibration);
       if (!r.IsSolutionUsable()) continue;
       Eigen::VectorXd e(r.free.size());
       for (size_t c = 0; c < r.free.size(); ++c)

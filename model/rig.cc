@@ -94,6 +94,18 @@ Rig WithLayout(const Rig& rig, RigLayout layout) {
   return out;
 }
 
+Rig WithTimeOffsets(const Rig& rig, double offset, bool free) {
+  RigLayout layout = rig.layout;
+  layout.timed = true;
+  Rig out = rig.layout.timed ? rig : WithLayout(rig, layout);
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    Parameter& p = out.params[out.params.Find(name)];
+    p.value = offset;
+    p.free = free;
+  }
+  return out;
+}
+
 const char* ImageUnit(const RigLayout& layout) {
   return layout.left.width > 0 && layout.right.width > 0 ? "px" : "image units";
 }

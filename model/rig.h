@@ -138,6 +138,11 @@ struct Rig {
 // name: those the new layout lacks are dropped, new ones keep their defaults.
 Rig WithLayout(const Rig& rig, RigLayout layout);
 
+// The rig made timed (if it is not) with both cameras' clock offsets,
+// left.time_offset and right.time_offset, set to `offset` (s) and freed or
+// fixed.
+Rig WithTimeOffsets(const Rig& rig, double offset, bool free);
+
 // The unit of image coordinates: "px" when both cameras have a pixel size
 // (width), else "image units" (the paper's one-dimensional cameras measure in
 // the image plane's own unit). The one place that names it.

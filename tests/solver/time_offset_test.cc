@@ -48,15 +48,6 @@ const Motion& DefaultMotion() {
   return m;
 }
 
-model::Rig Start(const model::Rig& truth, double offset, bool free) {
-  model::Rig r = truth;
-  for (const char* name : {"left.time_offset", "right.time_offset"}) {
-    r.params[r.params.Find(name)].value = offset;
-    r.params[r.params.Find(name)].free = free;
-  }
-  return r;
-}
-
 double Mahalanobis(const solver::CalibrationResult& r, const model::Rig& truth) {
   Eigen::VectorXd e(r.free.size());
   for (size_t c = 0; c < r.free.size(); ++c) e[c] = r.rig.params[r.free[c]].value - truth.params[r.free[c]].value;
@@ -74,9 +65,10 @@ TEST(TimeOffset, AJointLogFortyMillisecondsOffIsFound) {
   o.seed = 4;
   const sim::MotionSampleSet set = sim::SimulateMotionSamples(m.truth, m.configurations, rec, o);
   ASSERT_GT(set.moving, 300);
-  const model::Rig truth = Start(m.truth, 0.040, true);
+  const model::Rig truth = model::WithTimeOffsets(m.truth, 0.040, true);
 
-  const solver::CalibrationResult free = solver::Calibrate(Start(m.truth, 0.0, true), set.samples, m.options);
+  const solver::CalibrationResult free =
+      solver::Calibrate(model::WithTimeOffsets(m.truth, 0.0, true), set.samples, m.options);
   ASSERT_TRUE(free.IsSolutionUsable()) << free.message;
   for (const char* name : {"left.time_offset", "right.time_offset"}) {
     const int i = free.rig.params.Find(name);
@@ -86,7 +78,8 @@ TEST(TimeOffset, AJointLogFortyMillisecondsOffIsFound) {
   const double n = static_cast<double>(free.free.size());
   EXPECT_LT(Mahalanobis(free, truth), n + 5 * std::sqrt(2 * n));  // χ²(n) within 5σ
 
-  const solver::CalibrationResult fixed = solver::Calibrate(Start(m.truth, 0.0, false), set.samples, m.options);
+  const solver::CalibrationResult fixed =
+      solver::Calibrate(model::WithTimeOffsets(m.truth, 0.0, false), set.samples, m.options);
   ASSERT_TRUE(fixed.IsSolutionUsable()) << fixed.message;
   EXPECT_GT(Mahalanobis(fixed, truth), 4 * Mahalanobis(free, truth));
 }
@@ -101,13 +94,15 @@ TEST(TimeOffset, IsOnlyIdentifiableWhenTheArmMoves) {
   o.moving = false;
   const sim::MotionSampleSet set = sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, o);
   ASSERT_EQ(set.moving, 0);
-  const solver::CalibrationResult r = solver::Calibrate(Start(m.truth, 0.0, true), set.samples, m.options);
+  const solver::CalibrationResult r =
+      solver::Calibrate(model::WithTimeOffsets(m.truth, 0.0, true), set.samples, m.options);
   const int i = r.rig.params.Find("left.time_offset");
   EXPECT_TRUE(!r.IsSolutionUsable() || !(r.std_dev[i] < 0.001)) << r.message << " std " << r.std_dev[i];
   sim::MotionSampleOptions moving;
-  const solver::CalibrationResult with_motion = solver::Calibrate(
-      Start(m.truth, 0.0, true), sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, moving).samples,
-      m.options);
+  const std::vector<model::Sample> motion_samples =
+      sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, moving).samples;
+  const solver::CalibrationResult with_motion =
+      solver::Calibrate(model::WithTimeOffsets(m.truth, 0.0, true), motion_samples, m.options);
   ASSERT_TRUE(with_motion.IsSolutionUsable()) << with_motion.message;
   EXPECT_LT(with_motion.std_dev[i], 0.05 * r.std_dev[i]);
 }
@@ -127,7 +122,7 @@ TEST(TimeOffset, SamplesAreWeightedByTheirSigma) {
   std::sort(sigma.begin(), sigma.end());
   ASSERT_GT(sigma.back(), 5 * sigma.front());
   const double ref = sigma[sigma.size() / 2];
-  const model::Rig truth = Start(m.truth, m.recording.clock_offset, true);
+  const model::Rig truth = model::WithTimeOffsets(m.truth, m.recording.clock_offset, true);
   const solver::CalibrationResult weighted = solver::Calibrate(truth, set.samples, m.options);
   ASSERT_TRUE(weighted.IsSolutionUsable()) << weighted.message;
   EXPECT_NEAR(weighted.sigma, ref, 0.1 * ref);

@@ -403,12 +403,11 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
       *mean += p / kSub;
       cv::Mat frame = texture.clone();
       // The pointer: a thin grey bar up and to the left of the tip.
-      cv::line(frame, cv::Point(static_cast<int>(std::lround((p.x - 3) * 16)), static_cast<int>(std::lround((p.y - 3) * 16))),
-               cv::Point(static_cast<int>(std::lround((p.x - 25) * 16)), static_cast<int>(std::lround((p.y - 25) * 16))),
-               cv::Scalar(170), 1, cv::LINE_AA, 4);
-      if (visible)
-        cv::circle(frame, cv::Point(static_cast<int>(std::lround(p.x * 16)), static_cast<int>(std::lround(p.y * 16))),
-                   4 * 16, cv::Scalar(250), cv::FILLED, cv::LINE_AA, 4);
+      auto fixed = [](const cv::Point2d& q) {  // 4 fractional bits
+        return cv::Point(static_cast<int>(std::lround(q.x * 16)), static_cast<int>(std::lround(q.y * 16)));
+      };
+      cv::line(frame, fixed(p - cv::Point2d(3, 3)), fixed(p - cv::Point2d(25, 25)), cv::Scalar(170), 1, cv::LINE_AA, 4);
+      if (visible) cv::circle(frame, fixed(p), 4 * 16, cv::Scalar(250), cv::FILLED, cv::LINE_AA, 4);
       acc += frame;
     }
     cv::Mat out;
