@@ -390,6 +390,13 @@ struct CameraState {
   // whose background is the one learned (tracker/motion.h).
   void FollowMoves(int w) {
     std::vector<StreamTracker::Impl::MotionPoint> points;
+    // Moves before w whose window never resolved here (no frames of it) have
+    // no tip to end at.
+    for (auto old = moves.begin(); old != moves.end() && old->first < w; old = moves.erase(old)) {
+      motion_stats.unanchored += static_cast<int>(old->second.size());
+      move_frames -= static_cast<int>(old->second.size());
+      for (MoveFrame& f : old->second) pool.push_back(std::move(f.grey));
+    }
     auto it = moves.find(w);
     if (it != moves.end()) {
       std::vector<MoveFrame>& frames = it->second;
