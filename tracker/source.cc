@@ -166,11 +166,11 @@ class VideoFileSource : public FrameSource {
 
   bool Retrieve(Frame* frame) override {
     if (lazy_ && !have_frame_) {
-      // The packet Grab read, decoded now. A grey frame of MJPEG is a JPEG decoded grey by
-      // libjpeg-turbo (OpenCV's imdecode), which skips the chroma planes'
-      // inverse DCT: 17 % less time per frame than libavcodec's decoder,
-      // which always decodes them (docs/PERFORMANCE.md). A packet it cannot
-      // read goes to libavcodec.
+      // The packet Grab read, decoded now. A grey frame of MJPEG is a JPEG
+      // decoded grey by libjpeg-turbo (OpenCV's imdecode), which skips the
+      // chroma planes' inverse DCT that libavcodec's decoder always does
+      // (docs/PERFORMANCE.md: a track decoding every frame, 2.81–3.01 s
+      // against 3.13–3.51 s). A packet it cannot read goes to libavcodec.
       if (pixels_ == Pixels::kGrey && codec_->codec_id == AV_CODEC_ID_MJPEG) {
         cv::imdecode(cv::Mat(1, packet_->size, CV_8UC1, packet_->data), cv::IMREAD_GRAYSCALE, &frame->image);
         if (!frame->image.empty() && frame->image.cols == codec_->width && frame->image.rows == codec_->height)
