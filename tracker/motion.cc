@@ -75,9 +75,9 @@ MotionFix FindStreak(const cv::Mat& grey, const cv::Mat& background, const cv::P
   moments(core, box, 0, m);
   if (!(m[0] > 0)) return fix;
   double mx = m[1] / m[0], my = m[2] / m[0];
-  double cxx = m[3] / m[0] - mx * mx, cyy = m[4] / m[0] - my * my, cxy = m[5] / m[0] - mx * my;
-  double spread = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
-  double l1 = 0.5 * (cxx + cyy) + spread, l2 = std::max(0.0, 0.5 * (cxx + cyy) - spread);
+  const double cxx = m[3] / m[0] - mx * mx, cyy = m[4] / m[0] - my * my, cxy = m[5] / m[0] - mx * my;
+  const double spread = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+  const double l1 = 0.5 * (cxx + cyy) + spread, l2 = std::max(0.0, 0.5 * (cxx + cyy) - spread);
   const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
   const cv::Point2d axis(std::cos(angle), std::sin(angle));
   // The region weighted: a capsule around the core's axis (a disc swept
