@@ -297,7 +297,11 @@ const KeyTable<tracker::MotionOptions>& TrackerMotionKeys() {
                "share of the ring around a streak unlike the background that drops the frame")
           .Num("sigma_still", [](O& o) -> auto& { return o.sigma_still; }, "px, one frame's noise for a still tip")
           .Num("blur_noise", [](O& o) -> auto& { return o.blur_noise; },
-               "a frame's sigma = hypot(sigma_still, blur_noise * streak)")
+               "a frame's sigma = hypot(sigma_still, blur_noise * streak, fit_noise * fit residual)")
+          .Num("fit_noise", [](O& o) -> auto& { return o.fit_noise; },
+               "px per grey level of the template fit's RMS residual, in a frame's sigma")
+          .Num("max_fit_residual", [](O& o) -> auto& { return o.max_fit_residual; },
+               "grey levels: a template fit with a larger RMS residual drops the frame")
           .Int("max_buffered_frames", [](O& o) -> auto& { return o.max_buffered_frames; }, 0, 100000,
                "moving-arm frames held per camera until their move is followed");
   return table;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <optional>
+
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 namespace autocal::tracker {
@@ -148,6 +151,140 @@ std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std
   return out;
 }
 
+// The still tip as a template (tracker/motion.h): its contrast D = patch −
+// background and coverage M = D / (tip − background) within a disc around
+// the tip, the rest (the pointer further on) left out. Swept over sub-pixel
+// positions p_k, the tip adds to pixel x of a moving frame
+//   D(y) + M(y) (b(y) − bg(x)),   y = x − p_k,
+// b being the background behind the still tip: it covers bg(x) instead.
+struct TipTemplate {
+  cv::Point2d centre;                // the tip, in template pixels
+  double reach = 0;                  // px: the disc kept
+  cv::Mat e, m, ex, ey, mx, my;      // CV_32F: D + M·b, M and their gradients
+};
+
+std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& background, const Options& o) {
+  if (tip.patch.empty()) return std::nullopt;
+  const cv::Rect box(tip.origin, tip.patch.size());
+  if ((box & cv::Rect(0, 0, background.cols, background.rows)) != box) return std::nullopt;
+  TipTemplate t;
+  t.centre = tip.at - cv::Point2d(tip.origin);
+  cv::Mat patch, b, d;
+  tip.patch.convertTo(patch, CV_32F);
+  background(box).convertTo(b, CV_32F);
+  d = patch - b;
+  t.m = cv::Mat(d.size(), CV_32F);
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      t.m.at<float>(y, x) = static_cast<float>(
+          std::clamp(d.at<float>(y, x) / std::max(tip.grey - b.at<float>(y, x), 2.0 * o.contrast_threshold), 0.0, 1.0));
+  // The tip's radius: where the coverage's median over a ring falls below
+  // half (the pointer fills a sector of the ring, not half of it).
+  double radius = 0;
+  for (double r = 0.5; r < 12; r += 0.5) {
+    std::vector<float> ring;
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x) {
+        const double rr = std::hypot(x - t.centre.x, y - t.centre.y);
+        if (rr >= r - 0.5 && rr < r + 0.5) ring.push_back(t.m.at<float>(y, x));
+      }
+    if (ring.empty()) break;
+    std::nth_element(ring.begin(), ring.begin() + ring.size() / 2, ring.end());
+    if (ring[ring.size() / 2] < 0.5) break;
+    radius = r;
+  }
+  if (radius <= 0) return std::nullopt;
+  t.reach = radius + 1.5;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      // A soft edge a pixel wide at the reach, so the gradients are finite.
+      const double rr = std::hypot(x - t.centre.x, y - t.centre.y);
+      const float keep = static_cast<float>(std::clamp(t.reach + 0.5 - rr, 0.0, 1.0));
+      // Inside the disc the tip covers all of the pixel, however it is shaded.
+      if (rr <= radius - 1) t.m.at<float>(y, x) = 1;
+      d.at<float>(y, x) *= keep, t.m.at<float>(y, x) *= keep;
+    }
+  t.e = d + t.m.mul(b);
+  cv::Sobel(t.e, t.ex, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(t.e, t.ey, CV_32F, 0, 1, 3, 1.0 / 8);
+  cv::Sobel(t.m, t.mx, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(t.m, t.my, CV_32F, 0, 1, 3, 1.0 / 8);
+  return t;
+}
+
+// Bilinear, 0 outside.
+inline float Sample(const cv::Mat& f, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= f.cols || y0 + 1 >= f.rows) return 0;
+  const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
+  const float* r0 = f.ptr<float>(y0) + x0;
+  const float* r1 = f.ptr<float>(y0 + 1) + x0;
+  return (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
+}
+
+// The streak's mean position c: the template swept from c − d/2 to c + d/2
+// fitted to the frame's contrast by Gauss-Newton over (c, d), with Cauchy
+// weights so that what the template does not hold (the pointer beyond it, a
+// link) is left out. False if it does not settle or moves far from `c0`;
+// `residual` is the RMS of the last iteration's residuals (grey levels).
+bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& background, const cv::Point2d& c0,
+               const cv::Point2d& d0, const Options& o, cv::Point2d* c_out, double* residual) {
+  Eigen::Vector4d p(c0.x, c0.y, d0.x, d0.y);
+  double rss = 0;
+  int count = 0;
+  const int n = std::clamp(static_cast<int>(std::ceil(2 * std::hypot(d0.x, d0.y))) + 3, 3, 33);
+  const double scale = 2.0 * o.contrast_threshold;  // grey levels: the Cauchy weight's half point
+  for (int iteration = 0; iteration < 15; ++iteration) {
+    const double half = 0.5 * std::hypot(p[2], p[3]) + t.reach + 2;
+    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(p[0] - half)), static_cast<int>(std::floor(p[1] - half)),
+                                  static_cast<int>(std::ceil(2 * half)) + 1, static_cast<int>(std::ceil(2 * half)) + 1) &
+                         cv::Rect(0, 0, grey.cols, grey.rows);
+    if (roi.area() == 0) return false;
+    Eigen::Matrix4d h = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d g = Eigen::Vector4d::Zero();
+    rss = 0, count = 0;
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+      const uchar* fr = grey.ptr<uchar>(y);
+      const uchar* bg = background.ptr<uchar>(y);
+      for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        double model = 0;
+        Eigen::Vector4d j = Eigen::Vector4d::Zero();
+        bool covered = false;
+        for (int k = 0; k < n; ++k) {
+          const double s = (k + 0.5) / n - 0.5;
+          const double tx = x - (p[0] + s * p[2]) + t.centre.x, ty = y - (p[1] + s * p[3]) + t.centre.y;
+          const double from_centre = std::hypot(tx - t.centre.x, ty - t.centre.y);
+          if (from_centre > t.reach + 1) continue;
+          covered = covered || from_centre <= t.reach;
+          const double m = Sample(t.m, tx, ty);
+          model += Sample(t.e, tx, ty) - m * bg[x];
+          const double gx = Sample(t.ex, tx, ty) - bg[x] * Sample(t.mx, tx, ty);
+          const double gy = Sample(t.ey, tx, ty) - bg[x] * Sample(t.my, tx, ty);
+          // d model / d p: y moves against p.
+          j[0] -= gx, j[1] -= gy, j[2] -= s * gx, j[3] -= s * gy;
+        }
+        // Only where the swept template reaches: what lies beyond it (the
+        // rest of the pointer, sweeping along beside the streak) it does not
+        // describe.
+        if (!covered) continue;
+        model /= n, j /= n;
+        const double r = (static_cast<double>(fr[x]) - bg[x]) - model;
+        const double w = 1.0 / (1.0 + (r / scale) * (r / scale));
+        h += w * j * j.transpose();
+        rss += r * r, ++count;
+        g += w * j * r;
+      }
+    }
+    h.diagonal() += Eigen::Vector4d::Constant(1e-6 + 1e-3 * h.diagonal().maxCoeff());
+    const Eigen::Vector4d step = h.ldlt().solve(g);
+    if (!step.allFinite()) return false;
+    p += step;
+    if (std::hypot(p[0] - c0.x, p[1] - c0.y) > 2.0) return false;
+    if (step.head<2>().norm() < 1e-3) break;
+  }
+  *c_out = cv::Point2d(p[0], p[1]);
+  *residual = std::sqrt(rss / std::max(count, 1));
+  return true;
+}
+
 }  // namespace
 
 std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
@@ -158,6 +295,8 @@ std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, con
   const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, o);
   std::reverse(order.begin(), order.end());
   const std::vector<MotionFix> backward = Pass(frames, times, order, background, to, o);
+  const std::optional<TipTemplate> template_from = MakeTemplate(from, background, o),
+                                   template_to = MakeTemplate(to, background, o);
   std::vector<MotionFix> out(frames.size());
   using S = MotionFix::Status;
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -170,6 +309,31 @@ std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, con
     else if (f.status == S::kBlurred || b.status == S::kBlurred) m.status = S::kBlurred;
     else if (f.status == S::kTouched || b.status == S::kTouched) m.status = S::kTouched;
     else m.status = S::kFound;
+  }
+  // Each frame taken, placed by the still tip's template swept along the
+  // streak (the end nearer in time), started from the centroid.
+  for (size_t i = 0; i < out.size(); ++i) {
+    MotionFix& m = out[i];
+    if (m.status != S::kFound) continue;
+    const bool nearer_from = times[i] - from.t <= to.t - times[i];
+    const std::optional<TipTemplate>& t = (nearer_from && template_from) || !template_to ? template_from : template_to;
+    if (!t) continue;
+    // The streak's direction from the neighbouring fixes, its length from
+    // the moments (the travel between them, at most).
+    const size_t a = i > 0 && out[i - 1].status != S::kLost ? i - 1 : i;
+    const size_t b = i + 1 < out.size() && out[i + 1].status != S::kLost ? i + 1 : i;
+    cv::Point2d d(0, 0);
+    if (b > a) {
+      const cv::Point2d step = (cv::Point2d(out[b].u, out[b].v) - cv::Point2d(out[a].u, out[a].v)) / double(b - a);
+      const double n = std::hypot(step.x, step.y);
+      if (n > 0) d = step * (std::min(m.streak, n) / n);
+    }
+    cv::Point2d c;
+    if (FitStreak(*t, *frames[i], background, cv::Point2d(m.u, m.v), d, o, &c, &m.residual) &&
+        m.residual <= o.motion.max_fit_residual)
+      m.u = c.x, m.v = c.y;
+    else
+      m.status = S::kUnfitted;
   }
   return out;
 }

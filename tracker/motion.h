@@ -26,18 +26,28 @@
 namespace autocal::tracker {
 
 struct MotionFix {
-  enum class Status { kFound, kLost, kBlurred, kTouched, kDisagree };
+  enum class Status { kFound, kLost, kBlurred, kTouched, kDisagree, kUnfitted };
   Status status = Status::kLost;
   double u = 0, v = 0;  // px, the streak's centroid (OpenCV pixel centres)
   double streak = 0;    // px, the streak's length beyond its width
+  double residual = 0;  // grey levels, RMS: the template fit's residual (0: not fitted)
 };
 
-// A still tip to follow from: where it is, when (video clock), and its grey
-// level (the tip's own brightness, which a streak mixes with the background).
+// A still tip to follow from: where it is, when (video clock), its grey
+// level (the tip's own brightness, which a streak mixes with the background),
+// and, if kept, a settled frame's crop showing it (its top left at `origin`).
+// From the crop the tip becomes a template, and each frame taken is placed by
+// the template swept along the streak, fitted to the frame (Gauss-Newton over
+// the streak's centre and extent): the centroid is only where the fit starts.
+// The centroid of a shaded tip, or of one with the pointer in front of part
+// of it, is off its centre by up to 0.3 px even when still; the template
+// holds that shading and the pointer's first pixels, and moves them along.
 struct StillTip {
   cv::Point2d at;
   double t = 0;
   double grey = 255;
+  cv::Mat patch;
+  cv::Point origin;
 };
 
 // `frames` (grey, in time order, at `times`, video clock) lie between the

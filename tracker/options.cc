@@ -70,6 +70,8 @@ bool Options::IsValid(std::string* error) const {
   if (!(motion.max_touched >= 0 && motion.max_touched <= 1)) return fail("motion.max_touched must lie in 0–1");
   if (!(motion.sigma_still > 0)) return fail("motion.sigma_still must be positive");
   if (!(motion.blur_noise >= 0)) return fail("motion.blur_noise must be ≥ 0");
+  if (!(motion.fit_noise >= 0)) return fail("motion.fit_noise must be ≥ 0");
+  if (!(motion.max_fit_residual > 0)) return fail("motion.max_fit_residual must be positive");
   if (motion.max_buffered_frames < 0) return fail("motion.max_buffered_frames must be ≥ 0");
   return true;
 }

@@ -38,7 +38,9 @@ struct MotionOptions {
   double max_disagreement = 0.3;  // px: the two passes' centroids further apart drop the frame
   double max_touched = 0.2;      // share of the ring around a streak unlike the background (a link behind it): more drops the frame
   double sigma_still = 0.15;      // px: a moving-arm frame's noise at no blur (the streak's centroid, not a circle fit)
-  double blur_noise = 0.03;       // a frame's σ = hypot(sigma_still, blur_noise · streak px)
+  double blur_noise = 0.03;       // a frame's σ = hypot(sigma_still, blur_noise · streak px, fit_noise · fit residual)
+  double fit_noise = 0.01;        // px per grey level of the template fit's RMS residual, in σ
+  double max_fit_residual = 30;   // grey levels: a template fit with a larger RMS residual drops the frame
   int max_buffered_frames = 1200;  // moving-arm frames held per camera until their move is followed (VGA grey: 0.3 MB)
 };
 

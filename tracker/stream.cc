@@ -115,6 +115,7 @@ struct StreamTracker::Impl {
     Detection detection;
     cv::Mat crop;     // grey, around the frame's best blob, for the report
     cv::Point crop_centre;
+    cv::Point crop_origin;  // the crop's top left in the frame (clipped at the border)
   };
   mutable std::mutex out_mutex;
   std::map<int, std::vector<Record>> records[2];
@@ -131,7 +132,7 @@ struct StreamTracker::Impl {
   // that ends them (out_mutex), until the other camera's is in.
   struct MotionPoint {
     double t = 0;  // video clock
-    double u = 0, v = 0, streak = 0;
+    double u = 0, v = 0, streak = 0, residual = 0;
   };
   std::map<int, std::vector<MotionPoint>> followed[2];
 
@@ -286,6 +287,8 @@ struct CameraState {
     double t_first, t_last;
     cv::Point2d tip;
     double grey;  // the tip's grey level: the median over the window of its brightest pixel
+    cv::Mat patch;  // a settled frame's crop showing the tip, at `origin`
+    cv::Point origin;
   };
   std::map<int, Still> stills;
   Stats::Motion motion_stats;
@@ -353,7 +356,7 @@ struct CameraState {
       return;
     }
     if (!in_window) return;
-    Pending p{Record{frame.index, frame.t, win.index, {}, {}, {}}, o.cue == Cue::kColour ? image : grey_buffer,
+    Pending p{Record{frame.index, frame.t, win.index, {}, {}, {}, {}}, o.cue == Cue::kColour ? image : grey_buffer,
               grey_buffer};
     if (learned) {
       Examine(p);
@@ -410,17 +413,19 @@ struct CameraState {
         else ++motion_stats.unanchored;
       if (!greys.empty()) {
         const Still &b = before->second, &a = after->second;
-        const std::vector<MotionFix> fixes = FollowMove(greys, times, background->Image(), {b.tip, b.t_last, b.grey},
-                                                        {a.tip, a.t_first, a.grey}, o);
+        const std::vector<MotionFix> fixes =
+            FollowMove(greys, times, background->Image(), {b.tip, b.t_last, b.grey, b.patch, b.origin},
+                       {a.tip, a.t_first, a.grey, a.patch, a.origin}, o);
         for (size_t i = 0; i < fixes.size(); ++i) switch (fixes[i].status) {
             case MotionFix::Status::kFound:
               ++motion_stats.found;
-              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak});
+              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak, fixes[i].residual});
               break;
             case MotionFix::Status::kLost: ++motion_stats.lost; break;
             case MotionFix::Status::kBlurred: ++motion_stats.blurred; break;
             case MotionFix::Status::kTouched: ++motion_stats.touched; break;
             case MotionFix::Status::kDisagree: ++motion_stats.disagree; break;
+            case MotionFix::Status::kUnfitted: ++motion_stats.unfitted; break;
           }
       }
       for (MoveFrame& f : frames) pool.push_back(std::move(f.grey));
@@ -520,6 +525,7 @@ struct CameraState {
         const cv::Rect box = cv::Rect(p.record.crop_centre - cv::Point(kCrop / 2, kCrop / 2), cv::Size(kCrop, kCrop)) &
                              cv::Rect(0, 0, p.grey.cols, p.grey.rows);
         p.record.crop = p.grey(box).clone();
+        p.record.crop_origin = box.tl();
       }
     }
     Keep(p.record, overlay ? OverlayBase(p.grey, trace) : cv::Mat());
@@ -570,19 +576,24 @@ struct CameraState {
     if (o.motion.enabled && best && !ambiguous && best_support >= o.min_detections) {
       double first = kInf, last = -kInf;
       std::vector<double> peaks;
+      const Record* showing = nullptr;  // the crop centred nearest the still tip
       for (const Examined& e : window_records) {
         first = std::min(first, e.record.t), last = std::max(last, e.record.t);
         if (e.record.crop.empty()) continue;
-        const cv::Point c = e.record.crop_centre - cv::Point(kCrop / 2, kCrop / 2);  // the crop's offset, unclipped
+        const cv::Point c = e.record.crop_origin;
         const cv::Rect near = cv::Rect(cv::Point(static_cast<int>(std::lround(still.u)) - 2,
                                                  static_cast<int>(std::lround(still.v)) - 2) - c, cv::Size(5, 5)) &
                               cv::Rect(0, 0, e.record.crop.cols, e.record.crop.rows);
         double peak = 0;
         if (near.area() > 0) cv::minMaxLoc(e.record.crop(near), nullptr, &peak);
         if (peak > 0) peaks.push_back(peak);
+        auto off = [&](const Record& r) { return std::hypot(r.crop_centre.x - still.u, r.crop_centre.y - still.v); };
+        if (!showing || off(e.record) < off(*showing)) showing = &e.record;
       }
-      stills[window_of_records] = {segment, first, last, cv::Point2d(still.u, still.v),
-                                   peaks.empty() ? 255.0 : Median(peaks)};
+      Still& kept = stills[window_of_records];
+      kept = {segment, first, last, cv::Point2d(still.u, still.v), peaks.empty() ? 255.0 : Median(peaks), {}, {}};
+      if (showing && std::hypot(showing->crop_centre.x - still.u, showing->crop_centre.y - still.v) <= 2)
+        kept.patch = showing->crop, kept.origin = showing->crop_origin;
     }
     std::vector<Record> resolved;
     for (Examined& e : window_records) {
@@ -718,14 +729,15 @@ void StreamTracker::Impl::PairMove(const std::vector<MotionPoint>& lefts, const 
   size_t k = 0;
   for (const MotionPoint& l : lefts) {
     while (k + 1 < rights.size() && rights[k + 1].t <= l.t) ++k;
-    double u, v, streak;
+    double u, v, streak, residual;
     if (!rights.empty() && std::abs(rights[k].t - l.t) <= 1e-6) {
-      u = rights[k].u, v = rights[k].v, streak = rights[k].streak;
+      u = rights[k].u, v = rights[k].v, streak = rights[k].streak, residual = rights[k].residual;
     } else if (k + 1 < rights.size() && rights[k].t < l.t && l.t < rights[k + 1].t &&
                rights[k + 1].t - rights[k].t <= 2 * o.pair_tolerance) {
       const MotionPoint &a = rights[k], &b = rights[k + 1];
       const double f = (l.t - a.t) / (b.t - a.t);
       u = a.u + f * (b.u - a.u), v = a.v + f * (b.v - a.v), streak = std::max(a.streak, b.streak);
+      residual = std::max(a.residual, b.residual);
     } else {
       ++stats.motion.unpaired;
       continue;
@@ -746,7 +758,8 @@ void StreamTracker::Impl::PairMove(const std::vector<MotionPoint>& lefts, const 
     s.sample.readings = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
     s.sample.u_left = l.u, s.sample.v_left = l.v, s.sample.u_right = u, s.sample.v_right = v;
     s.sample.t = l.t;
-    s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, streak));
+    s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, streak),
+                                o.motion.fit_noise * std::max(l.residual, residual));
     ++stats.motion.samples;
     ready.push_back(std::move(s));
   }
@@ -1030,7 +1043,7 @@ Stats StreamTracker::GetStats() const {
     const Stats::Motion& f = c->motion_stats;
     s.motion.frames += f.frames, s.motion.unanchored += f.unanchored, s.motion.buffer_full += f.buffer_full;
     s.motion.found += f.found, s.motion.lost += f.lost, s.motion.blurred += f.blurred, s.motion.disagree += f.disagree;
-    s.motion.touched += f.touched;
+    s.motion.touched += f.touched, s.motion.unfitted += f.unfitted;
   }
   s.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
   return s;

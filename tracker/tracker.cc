@@ -75,6 +75,7 @@ std::string FormatStats(const Stats& st) {
     if (m.blurred) out << ", " << m.blurred << " too blurred (max_speed_px)";
     if (m.touched) out << ", " << m.touched << " in front of something moving (max_touched)";
     if (m.disagree) out << ", " << m.disagree << " where the two passes disagree";
+    if (m.unfitted) out << ", " << m.unfitted << " the still tip's template did not fit";
     if (m.unanchored) out << ", " << m.unanchored << " in moves without a tip at both ends";
     if (m.buffer_full) out << "; " << m.buffer_full << " dropped, the buffer full (max_buffered_frames)";
     if (m.unpaired) out << "; " << m.unpaired << " left frames without the right tip around their time";

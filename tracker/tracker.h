@@ -81,6 +81,7 @@ struct Stats {
     int blurred = 0;      // streak longer than max_speed_px
     int touched = 0;      // streak in front of something moving (max_touched)
     int disagree = 0;     // the two passes found different streaks
+    int unfitted = 0;     // the still tip's template swept along the streak did not fit it
     int samples = 0;      // left frames found, paired with the right camera's track at their time
     int unpaired = 0;     // left frames found without right frames found on both sides of their time
   } motion;

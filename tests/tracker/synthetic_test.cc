@@ -377,8 +377,9 @@ TEST(FrameSource, KindsFromTheSourceString) {
 // as a true streak (64 sub-positions over the exposure) on a textured still
 // background, accelerating from one still position to another, with a thin
 // pointer attached. Every frame found by both passes is at the streak's mean
-// position; a frame whose streak is longer than max_speed_px is counted as
-// blurred, and a disc that vanishes ends both passes there.
+// position, by the centroid alone and, with the still tips' crops given, by
+// the template fit; a frame whose streak is longer than max_speed_px is
+// counted as blurred, and a disc that vanishes ends both passes there.
 TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
   constexpr int kW2 = 160, kH2 = 120, kSteps = 20;
   std::mt19937 rng(3);
@@ -407,7 +408,18 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
         return cv::Point(static_cast<int>(std::lround(q.x * 16)), static_cast<int>(std::lround(q.y * 16)));
       };
       cv::line(frame, fixed(p - cv::Point2d(3, 3)), fixed(p - cv::Point2d(25, 25)), cv::Scalar(170), 1, cv::LINE_AA, 4);
-      if (visible) cv::circle(frame, fixed(p), 4 * 16, cv::Scalar(250), cv::FILLED, cv::LINE_AA, 4);
+      // The disc by its exact coverage (8 × 8 supersampled around it):
+      // OpenCV's anti-aliased circle changes shape with the sub-pixel phase,
+      // by enough to move a template fit 0.1 px.
+      if (visible) {
+        const cv::Rect box(static_cast<int>(p.x) - 6, static_cast<int>(p.y) - 6, 14, 14);
+        cv::Mat big = cv::Mat::zeros(box.height * 8, box.width * 8, CV_32F), cover;
+        cv::circle(big, fixed((p - cv::Point2d(box.tl()) + cv::Point2d(0.5, 0.5)) * 8 - cv::Point2d(0.5, 0.5)),
+                   4 * 8 * 16, cv::Scalar(1), cv::FILLED, cv::LINE_8, 4);
+        cv::resize(big, cover, box.size(), 0, 0, cv::INTER_AREA);
+        cv::Mat f = frame(box);
+        f = f.mul(1 - cover) + 250 * cover;
+      }
       acc += frame;
     }
     cv::Mat out;
@@ -418,40 +430,63 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
   texture.convertTo(background, CV_8U);
   Options o;
   o.motion.enabled = true;
-  for (const bool hide_middle : {false, true}) {
-    SCOPED_TRACE(hide_middle ? "the disc hidden in frame 10" : "visible throughout");
-    std::vector<cv::Mat> images;
-    std::vector<const cv::Mat*> frames;
-    std::vector<double> times;
-    std::vector<cv::Point2d> truth(kSteps - 1);
-    for (int k = 1; k < kSteps; ++k) {
-      times.push_back(static_cast<double>(k) / kSteps);
-      images.push_back(draw(times.back(), !(hide_middle && k == 10), &truth[k - 1]));
+  // The still tips, with and without a crop of their settled frame (without:
+  // the streak's centroid, unfitted).
+  auto still = [&](const cv::Point2d& p, double t, bool with_crop) {
+    StillTip tip{p, t, 250, {}, {}};
+    if (with_crop) {
+      cv::Point2d unused;
+      const cv::Rect box(cv::Point(static_cast<int>(std::lround(p.x)) - 16, static_cast<int>(std::lround(p.y)) - 16),
+                         cv::Size(32, 32));
+      tip.patch = draw(t, true, &unused)(box).clone(), tip.origin = box.tl();
     }
-    for (const cv::Mat& m : images) frames.push_back(&m);
-    const std::vector<MotionFix> fixes = FollowMove(frames, times, background, {from, 0.0, 250}, {to, 1.0, 250}, o);
-    ASSERT_EQ(fixes.size(), frames.size());
-    int found = 0, blurred = 0;
-    double worst = 0;
-    for (size_t i = 0; i < fixes.size(); ++i) {
-      if (hide_middle) EXPECT_NE(fixes[i].status, MotionFix::Status::kFound) << "frame " << i + 1;
-      if (fixes[i].status == MotionFix::Status::kBlurred) ++blurred;
-      if (fixes[i].status != MotionFix::Status::kFound) continue;
-      ++found;
-      worst = std::max(worst, std::hypot(fixes[i].u - truth[i].x, fixes[i].v - truth[i].y));
-      EXPECT_LE(fixes[i].streak, o.motion.max_speed_px);
+    return tip;
+  };
+  double worst_of[2] = {0, 0};
+  for (const bool with_crop : {false, true})
+    for (const bool hide_middle : {false, true}) {
+      SCOPED_TRACE(std::string(hide_middle ? "the disc hidden in frame 10" : "visible throughout") +
+                   (with_crop ? ", fitted" : ", centroid"));
+      std::vector<cv::Mat> images;
+      std::vector<const cv::Mat*> frames;
+      std::vector<double> times;
+      std::vector<cv::Point2d> truth(kSteps - 1);
+      for (int k = 1; k < kSteps; ++k) {
+        times.push_back(static_cast<double>(k) / kSteps);
+        images.push_back(draw(times.back(), !(hide_middle && k == 10), &truth[k - 1]));
+      }
+      for (const cv::Mat& m : images) frames.push_back(&m);
+      const std::vector<MotionFix> fixes =
+          FollowMove(frames, times, background, still(from, 0.0, with_crop), still(to, 1.0, with_crop), o);
+      ASSERT_EQ(fixes.size(), frames.size());
+      int found = 0, blurred = 0;
+      double worst = 0;
+      for (size_t i = 0; i < fixes.size(); ++i) {
+        if (hide_middle) {
+          EXPECT_NE(fixes[i].status, MotionFix::Status::kFound) << "frame " << i + 1;
+        }
+        if (fixes[i].status == MotionFix::Status::kBlurred) ++blurred;
+        if (fixes[i].status != MotionFix::Status::kFound) continue;
+        ++found;
+        worst = std::max(worst, std::hypot(fixes[i].u - truth[i].x, fixes[i].v - truth[i].y));
+        EXPECT_LE(fixes[i].streak, o.motion.max_speed_px);
+      }
+      if (hide_middle) {
+        EXPECT_EQ(found, 0);
+      } else {
+        // The fastest frames travel 4.6 px in their exposure (half a frame),
+        // under max_speed_px, so every frame is found.
+        EXPECT_EQ(found, kSteps - 1);
+        EXPECT_EQ(blurred, 0);
+        worst_of[with_crop] = worst;
+      }
     }
-    if (hide_middle) {
-      EXPECT_EQ(found, 0);
-    } else {
-      // The fastest frames travel 4.6 px in their exposure (half a frame),
-      // under max_speed_px, so every frame is found; the worst measured
-      // error is 0.12 px (the first frame, next to the still end).
-      EXPECT_EQ(found, kSteps - 1);
-      EXPECT_EQ(blurred, 0);
-      EXPECT_LT(worst, 0.15);
-    }
-  }
+  std::printf("follower on a synthetic move: worst error %.3f px by the centroid, %.3f px fitted\n", worst_of[0],
+              worst_of[1]);
+  // Measured: 0.079 px by the centroid (the pointer's first pixels pull
+  // it), 0.037 px fitted.
+  EXPECT_LT(worst_of[0], 0.1);
+  EXPECT_LT(worst_of[1], 0.05);
 }
 
 // A video file's frames as the tracker's source gives them (FFmpeg's

@@ -162,6 +162,7 @@ struct MotionGrade {
   int settled = 0, moving = 0, frames = 0, blurred = 0;
   double median = NAN, p99 = NAN, worst = NAN;
   double settled_median = NAN;
+  double z_rms = NAN;  // the motion samples' error per coordinate over their sigma, RMS
 };
 
 MotionGrade TrackMotion(const std::string& name, const std::function<void(std::string*)>& edit) {
@@ -203,6 +204,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   const Eigen::VectorXd v = model::WithLayout(truth, untimed).params.Values();
   const double exposure = ro.exposure > 0 ? ro.exposure : 0.5 / ro.fps;
   std::vector<double> errors, settled;
+  double z2 = 0;
   for (const TrackedSample& s : result.samples) {
     if (s.configuration >= 0) {
       ++g.settled;
@@ -222,7 +224,9 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
     }
     errors.push_back(std::hypot(s.sample.u_left - left[0], s.sample.v_left - left[1]));
     errors.push_back(std::hypot(s.sample.u_right - right[0], s.sample.v_right - right[1]));
+    z2 += (errors.end()[-2] * errors.end()[-2] + errors.back() * errors.back()) / (s.sample.sigma * s.sample.sigma);
   }
+  g.z_rms = std::sqrt(z2 / std::max<size_t>(1, 2 * errors.size()));
   auto quantile = [](std::vector<double> x, double q) {
     std::sort(x.begin(), x.end());
     return x.empty() ? NAN : x[static_cast<size_t>(std::ceil(q * x.size())) - 1];
@@ -230,23 +234,26 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   g.median = quantile(errors, 0.5), g.p99 = quantile(errors, 0.99), g.worst = quantile(errors, 1.0);
   g.settled_median = quantile(settled, 0.5);
   std::printf("tracker motion (%s): %d settled samples (median error %.3f px), %d motion samples of %d frames "
-              "held (%d blurred): error median %.3f px, 99th percentile %.3f px, max %.3f px\n%s",
-              name.c_str(), g.settled, g.settled_median, g.moving, g.frames, g.blurred, g.median, g.p99, g.worst,
+              "held (%d blurred): error median %.3f px, 99th percentile %.3f px, max %.3f px; error over sigma "
+              "%.2f RMS per coordinate\n%s",
+              name.c_str(), g.settled, g.settled_median, g.moving, g.frames, g.blurred, g.median, g.p99, g.worst, g.z_rms,
               FormatStats(result.stats).c_str());
   fs::remove_all(dir);
   return g;
 }
 
-// What the follower reaches today on this recording (measured 2026-12-15:
-// 79 samples from 1284 frames, error median 0.120 px, 99th percentile 1.10
-// px; docs/TRACKER.md says where the rest are lost). The bounds keep that
-// from getting worse unnoticed.
+// What the follower reaches today on this recording (measured 2026-12-16,
+// with the template fit: 65 samples from 1284 frames, error median 0.051 px,
+// 99th percentile 0.71 px, error over sigma 0.41 RMS; docs/TRACKER.md says
+// where the rest are lost). The bounds keep that from getting worse
+// unnoticed, and sigma from claiming more than the samples hold.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
   EXPECT_GE(g.settled, 11);
-  EXPECT_GE(g.moving, 65);
-  EXPECT_LE(g.median, 0.15);
-  EXPECT_LE(g.p99, 1.5);
+  EXPECT_GE(g.moving, 55);
+  EXPECT_LE(g.median, 0.08);
+  EXPECT_LE(g.p99, 1.0);
+  EXPECT_LE(g.z_rms, 1.0);
 }
 
 }  // namespace
