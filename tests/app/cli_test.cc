@@ -9,6 +9,8 @@
 #include <sstream>
 #include <sys/wait.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include "tests/common/cli.h"
 
 namespace {
@@ -259,6 +261,42 @@ TEST(AppCli, RunReusesFinishedStages) {
   const Outcome changed = RunAutocal(run);
   EXPECT_NE(changed.output.find("simulate: reusing the recording"), std::string::npos) << changed.output;
   EXPECT_EQ(changed.output.find("track: reusing"), std::string::npos) << changed.output;
+}
+
+// A rendered recording whose joint log runs 40 ms ahead of the cameras
+// (issue 14): the default experiment shortened to 12 configurations, tracked
+// with the moving arm's frames (tracker.motion) and solved with the clock
+// offsets free, finds both offsets to well within 0.5 ms. The same samples
+// solved with the offsets held at 0 fit 40 times worse. (Measured 2026-12-16:
+// 39.77 and 39.74 ms, std 0.07–0.08 ms; image RMS 0.070 px free, 2.88 px
+// held at 0.)
+TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
+  TempDir dir;
+  std::string config = Slurp(kSource + "/samples/default.yaml");
+  config = Replace(config, "\n  count: 60\n", "\n  count: 12\n");
+  config = Replace(config, "      clock_offset: 0.013 ", "      clock_offset: 0.040 ");
+  config = Replace(config, "  loss_scale: 0.03\n", "  loss_scale: 0.3\n  time_offset: {free: true}\n");
+  config = Replace(config, "  folds: 5 ", "  folds: 0 ");
+  config += "tracker:\n  motion: {enabled: true}\n";
+  const std::string out = dir / "out";
+  const Outcome free = RunAutocal("run '" + dir.Write("free.yaml", config) + "' --out '" + out + "'");
+  ASSERT_EQ(free.exit_code, 0) << free.output;
+  EXPECT_NE(free.output.find("moving arm: "), std::string::npos) << free.output;
+  const YAML::Node fit = YAML::LoadFile(out + "/result.yaml");
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    const YAML::Node p = fit["parameters"][name];
+    ASSERT_TRUE(p && p["free"].as<bool>()) << name;
+    EXPECT_NEAR(p["value"].as<double>(), 0.040, 0.0005) << name;
+    EXPECT_LT(p["std"].as<double>(), 0.0005) << name;
+  }
+  const double free_rms = fit["image_rms"].as<double>();
+  EXPECT_LT(free_rms, 0.2);
+
+  const Outcome held = RunAutocal("run '" + dir.Write("held.yaml", Replace(config, "time_offset: {free: true}",
+                                                                          "time_offset: {free: false, start: 0}")) +
+                                  "' --out '" + out + "'");
+  EXPECT_NE(held.output.find("simulate: reusing the recording"), std::string::npos) << held.output;
+  EXPECT_GT(YAML::LoadFile(out + "/result.yaml")["image_rms"].as<double>(), 10 * free_rms);
 }
 
 TEST(AppCli, TaskSpaceRunFromPhi0FailsWithTheCollapse) {
