@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <limits>
 #include <sstream>
 
 namespace autocal::config {
@@ -145,6 +146,7 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   // tip) when the column is absent.
   const auto point_column = index.find("point");
   const auto t_column = index.find("t"), sigma_column = index.find("sigma");
+  const auto configuration_column = index.find("configuration");
   std::vector<std::string> point_names = PointNames(layout);
   samples->clear();
   while (std::getline(in, line)) {
@@ -215,6 +217,13 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
     if (t_column != index.end()) {
       const std::string why = number(t_column->second, "t", &s.t);
       if (!why.empty()) return fail(lineno, cols[t_column->second], why);
+      // A settled configuration's row (configuration ≥ 0) holds the medians
+      // of its readings, better than the log at any one time: its t is only
+      // kept, as the tracker keeps it untimed.
+      double configuration = -1;
+      if (configuration_column != index.end() &&
+          number(configuration_column->second, "configuration", &configuration).empty() && configuration >= 0)
+        s.t = std::numeric_limits<double>::quiet_NaN();
     }
     if (sigma_column != index.end() && !readings_only) {
       const std::string why = number(sigma_column->second, "sigma", &s.sigma);

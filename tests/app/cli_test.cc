@@ -266,10 +266,13 @@ TEST(AppCli, RunReusesFinishedStages) {
 // A rendered recording whose joint log runs 40 ms ahead of the cameras
 // (issue 14): the default experiment shortened to 12 configurations, tracked
 // with the moving arm's frames (tracker.motion) and solved with the clock
-// offsets free, finds both offsets to well within 0.5 ms. The same samples
-// solved with the offsets held at 0 fit 40 times worse. (Measured 2026-12-16:
+// offsets free, finds both offsets to well within 0.5 ms, and finds them
+// again from its samples.csv. The same samples solved with the offsets held
+// at 0 fit 40 times worse. (Measured 2026-12-16:
 // 39.77 and 39.74 ms, std 0.07–0.08 ms; image RMS 0.070 px free, 2.88 px
-// held at 0.)
+// held at 0. While tracked samples went unweighted, and settled rows read
+// back took their readings from the log, the second run differed from the
+// first: 0.0709 px against 0.0704.)
 TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
   TempDir dir;
   std::string config = Slurp(kSource + "/samples/default.yaml");
@@ -291,6 +294,14 @@ TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
   }
   const double free_rms = fit["image_rms"].as<double>();
   EXPECT_LT(free_rms, 0.2);
+  // Again: the samples now come back from samples.csv, weighted by their
+  // sigma as the tracked ones were, so the solve is the same.
+  const Outcome again = RunAutocal("run '" + (dir / "free.yaml") + "' --out '" + out + "'");
+  EXPECT_NE(again.output.find("track: reusing"), std::string::npos) << again.output;
+  const YAML::Node refit = YAML::LoadFile(out + "/result.yaml");
+  EXPECT_NEAR(refit["image_rms"].as<double>(), free_rms, 1e-6 * free_rms);
+  EXPECT_NEAR(refit["parameters"]["left.time_offset"]["value"].as<double>(),
+              fit["parameters"]["left.time_offset"]["value"].as<double>(), 1e-7);
 
   const Outcome held = RunAutocal("run '" + dir.Write("held.yaml", Replace(config, "time_offset: {free: true}",
                                                                           "time_offset: {free: false, start: 0}")) +
