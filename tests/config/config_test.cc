@@ -114,6 +114,14 @@ TEST(ConfigSamplesCsv, ReadsFrameTimesAndSigmas) {
   ASSERT_TRUE(ReadSamplesCsv(path, rig.layout, &back, &error)) << error.Format();
   EXPECT_EQ(back[0].weight, 1.0);
   EXPECT_FALSE(back[0].t == back[0].t);  // no t: NaN
+  // A settled configuration's row (the tracker's configuration ≥ 0) holds
+  // its readings' medians: untimed, whatever its t; a moving frame's (−1)
+  // keeps its t.
+  std::ofstream(path) << "joint_1,joint_2,cam_right,cam_left,u_left,u_right,t,configuration\n"
+                      << "0,0,0,0,0.1,0.2,1.5,0\n0,0,0,0,0.1,0.2,1.7,-1\n";
+  ASSERT_TRUE(ReadSamplesCsv(path, rig.layout, &back, &error)) << error.Format();
+  EXPECT_FALSE(back[0].t == back[0].t);
+  EXPECT_EQ(back[1].t, 1.7);
   std::ofstream(path) << "joint_1,joint_2,cam_right,cam_left,u_left,u_right,sigma\n0,0,0,0,0.1,0.2,0\n";
   EXPECT_FALSE(ReadSamplesCsv(path, rig.layout, &back, &error));
   EXPECT_NE(error.Format().find(path + ":2:"), std::string::npos) << error.Format();
