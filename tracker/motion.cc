@@ -298,12 +298,21 @@ std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, con
   const std::optional<TipTemplate> template_from = MakeTemplate(from, background, o),
                                    template_to = MakeTemplate(to, background, o);
   std::vector<MotionFix> out(frames.size());
+  std::vector<bool> alone(frames.size(), false);  // reached by one pass only
   using S = MotionFix::Status;
   for (size_t i = 0; i < frames.size(); ++i) {
     const MotionFix& f = forward[i];
     const MotionFix& b = backward[i];
     MotionFix& m = out[i];
-    if (f.status == S::kLost || b.status == S::kLost) continue;
+    if (f.status == S::kLost && b.status == S::kLost) continue;
+    // Where one pass ended before this frame, the other's fix stands alone:
+    // the template fit below checks it (a stray pass onto a link does not
+    // fit the tip).
+    if (f.status == S::kLost || b.status == S::kLost) {
+      m = f.status == S::kLost ? b : f;
+      alone[i] = true;
+      continue;
+    }
     m.u = 0.5 * (f.u + b.u), m.v = 0.5 * (f.v + b.v), m.streak = std::max(f.streak, b.streak);
     if (std::hypot(f.u - b.u, f.v - b.v) > o.motion.max_disagreement) m.status = S::kDisagree;
     else if (f.status == S::kBlurred || b.status == S::kBlurred) m.status = S::kBlurred;
@@ -317,7 +326,10 @@ std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, con
     if (m.status != S::kFound) continue;
     const bool nearer_from = times[i] - from.t <= to.t - times[i];
     const std::optional<TipTemplate>& t = (nearer_from && template_from) || !template_to ? template_from : template_to;
-    if (!t) continue;
+    if (!t) {
+      if (alone[i]) m.status = S::kUnfitted;  // nothing checks a lone pass's fix
+      continue;
+    }
     // The streak's direction from the neighbouring fixes, its length from
     // the moments (the travel between them, at most).
     const size_t a = i > 0 && out[i - 1].status != S::kLost ? i - 1 : i;

@@ -8,13 +8,15 @@
 // centroid weighted by coverage — how much of each pixel's exposure the tip
 // covered, (frame − background) / (tip − background) — is the exposure's mean
 // position, whatever the background behind it. The same is done
-// backwards from the configuration after. A frame counts only where both
-// passes found the same streak, so a pass that strayed onto a link or a patch
-// of wall is caught by the other; a pass ends where it loses the tip (too dim,
-// merged with something larger, out of the image). A frame whose streak is in
-// front of something the background does not hold (a moving link: much of
-// the ring around the streak differs from the background) is followed but
-// not taken, as is one whose streak is longer than max_speed_px.
+// backwards from the configuration after. Where both passes reached a frame
+// they must have found the same streak, so a pass that strayed onto a link
+// or a patch of wall is caught by the other; where only one did (the other
+// ended before it: too dim, merged with something larger, out of the image),
+// its fix stands alone, and the template fit below must hold. A frame whose
+// streak is in front of something the background does not hold (a moving
+// link: much of the ring around the streak differs from the background) is
+// followed but not taken, as is one whose streak is longer than
+// max_speed_px.
 #pragma once
 
 #include <vector>

@@ -379,7 +379,8 @@ TEST(FrameSource, KindsFromTheSourceString) {
 // pointer attached. Every frame found by both passes is at the streak's mean
 // position, by the centroid alone and, with the still tips' crops given, by
 // the template fit; a frame whose streak is longer than max_speed_px is
-// counted as blurred, and a disc that vanishes ends both passes there.
+// counted as blurred, and a disc that vanishes ends each pass there (the
+// frames on either side are found by one pass each).
 TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
   constexpr int kW2 = 160, kH2 = 120, kSteps = 20;
   std::mt19937 rng(3);
@@ -462,8 +463,8 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
       int found = 0, blurred = 0;
       double worst = 0;
       for (size_t i = 0; i < fixes.size(); ++i) {
-        if (hide_middle) {
-          EXPECT_NE(fixes[i].status, MotionFix::Status::kFound) << "frame " << i + 1;
+        if (hide_middle && i + 1 == 10) {
+          EXPECT_EQ(fixes[i].status, MotionFix::Status::kLost) << "frame " << i + 1;
         }
         if (fixes[i].status == MotionFix::Status::kBlurred) ++blurred;
         if (fixes[i].status != MotionFix::Status::kFound) continue;
@@ -471,15 +472,14 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
         worst = std::max(worst, std::hypot(fixes[i].u - truth[i].x, fixes[i].v - truth[i].y));
         EXPECT_LE(fixes[i].streak, o.motion.max_speed_px);
       }
-      if (hide_middle) {
-        EXPECT_EQ(found, 0);
-      } else {
-        // The fastest frames travel 4.6 px in their exposure (half a frame),
-        // under max_speed_px, so every frame is found.
-        EXPECT_EQ(found, kSteps - 1);
-        EXPECT_EQ(blurred, 0);
-        worst_of[with_crop] = worst;
-      }
+      // The fastest frames travel 4.6 px in their exposure (half a frame),
+      // under max_speed_px, so every frame is found. With the disc hidden in
+      // one, the frames before it are reached by the forward pass alone and
+      // those after by the backward one: taken where the template fit checks
+      // them, not without the crops.
+      EXPECT_EQ(found, !hide_middle ? kSteps - 1 : with_crop ? kSteps - 2 : 0);
+      EXPECT_EQ(blurred, 0);
+      worst_of[with_crop] = std::max(worst_of[with_crop], worst);
     }
   std::printf("follower on a synthetic move: worst error %.3f px by the centroid, %.3f px fitted\n", worst_of[0],
               worst_of[1]);

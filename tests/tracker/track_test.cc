@@ -243,16 +243,16 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
 }
 
 // What the follower reaches today on this recording (measured 2026-12-16,
-// with the template fit: 65 samples from 1284 frames, error median 0.051 px,
-// 99th percentile 0.71 px, error over sigma 0.41 RMS; docs/TRACKER.md says
-// where the rest are lost). The bounds keep that from getting worse
+// with the template fit and frames reached by one pass: 265 samples from 1284
+// frames, error median 0.040 px, 99th percentile 0.50 px, error over sigma
+// 0.34 RMS; docs/TRACKER.md says where the rest go). The bounds keep that from getting worse
 // unnoticed, and sigma from claiming more than the samples hold.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
   EXPECT_GE(g.settled, 11);
-  EXPECT_GE(g.moving, 55);
-  EXPECT_LE(g.median, 0.08);
-  EXPECT_LE(g.p99, 1.0);
+  EXPECT_GE(g.moving, 240);
+  EXPECT_LE(g.median, 0.06);
+  EXPECT_LE(g.p99, 0.7);
   EXPECT_LE(g.z_rms, 1.0);
 }
 
