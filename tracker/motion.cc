@@ -160,7 +160,7 @@ std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std
 struct TipTemplate {
   cv::Point2d centre;                // the tip, in template pixels
   double reach = 0;                  // px: the disc kept
-  cv::Mat e, m, ex, ey, mx, my;      // CV_32F: D + M·b, M and their gradients
+  cv::Mat planes;  // CV_32FC(6), per pixel: D + M·b, M, and their x and y gradients (e, m, ex, ey, mx, my)
 };
 
 std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& background, const Options& o) {
@@ -173,10 +173,10 @@ std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& back
   tip.patch.convertTo(patch, CV_32F);
   background(box).convertTo(b, CV_32F);
   d = patch - b;
-  t.m = cv::Mat(d.size(), CV_32F);
+  cv::Mat m(d.size(), CV_32F);  // the coverage
   for (int y = 0; y < d.rows; ++y)
     for (int x = 0; x < d.cols; ++x)
-      t.m.at<float>(y, x) = static_cast<float>(
+      m.at<float>(y, x) = static_cast<float>(
           std::clamp(d.at<float>(y, x) / std::max(tip.grey - b.at<float>(y, x), 2.0 * o.contrast_threshold), 0.0, 1.0));
   // The tip's radius: where the coverage's median over a ring falls below
   // half (the pointer fills a sector of the ring, not half of it).
@@ -186,7 +186,7 @@ std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& back
     for (int y = 0; y < d.rows; ++y)
       for (int x = 0; x < d.cols; ++x) {
         const double rr = std::hypot(x - t.centre.x, y - t.centre.y);
-        if (rr >= r - 0.5 && rr < r + 0.5) ring.push_back(t.m.at<float>(y, x));
+        if (rr >= r - 0.5 && rr < r + 0.5) ring.push_back(m.at<float>(y, x));
       }
     if (ring.empty()) break;
     std::nth_element(ring.begin(), ring.begin() + ring.size() / 2, ring.end());
@@ -201,23 +201,29 @@ std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& back
       const double rr = std::hypot(x - t.centre.x, y - t.centre.y);
       const float keep = static_cast<float>(std::clamp(t.reach + 0.5 - rr, 0.0, 1.0));
       // Inside the disc the tip covers all of the pixel, however it is shaded.
-      if (rr <= radius - 1) t.m.at<float>(y, x) = 1;
-      d.at<float>(y, x) *= keep, t.m.at<float>(y, x) *= keep;
+      if (rr <= radius - 1) m.at<float>(y, x) = 1;
+      d.at<float>(y, x) *= keep, m.at<float>(y, x) *= keep;
     }
-  t.e = d + t.m.mul(b);
-  cv::Sobel(t.e, t.ex, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(t.e, t.ey, CV_32F, 0, 1, 3, 1.0 / 8);
-  cv::Sobel(t.m, t.mx, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(t.m, t.my, CV_32F, 0, 1, 3, 1.0 / 8);
+  const cv::Mat e = d + m.mul(b);
+  cv::Mat ex, ey, mx, my;
+  cv::Sobel(e, ex, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(e, ey, CV_32F, 0, 1, 3, 1.0 / 8);
+  cv::Sobel(m, mx, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(m, my, CV_32F, 0, 1, 3, 1.0 / 8);
+  cv::merge(std::vector<cv::Mat>{e, m, ex, ey, mx, my}, t.planes);
   return t;
 }
 
-// Bilinear, 0 outside.
-inline float Sample(const cv::Mat& f, double x, double y) {
+// The six planes bilinear at (x, y); 0 outside.
+inline void Sample(const cv::Mat& f, double x, double y, float out[6]) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= f.cols || y0 + 1 >= f.rows) return 0;
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= f.cols || y0 + 1 >= f.rows) {
+    for (int c = 0; c < 6; ++c) out[c] = 0;
+    return;
+  }
   const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
-  const float* r0 = f.ptr<float>(y0) + x0;
-  const float* r1 = f.ptr<float>(y0 + 1) + x0;
-  return (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
+  const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
+  const float* r0 = f.ptr<float>(y0) + 6 * x0;
+  const float* r1 = f.ptr<float>(y0 + 1) + 6 * x0;
+  for (int c = 0; c < 6; ++c) out[c] = w00 * r0[c] + w01 * r0[6 + c] + w10 * r1[c] + w11 * r1[6 + c];
 }
 
 // The streak's mean position c: the template swept from c − d/2 to c + d/2
@@ -230,6 +236,8 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
   Eigen::Vector4d p(c0.x, c0.y, d0.x, d0.y);
   double rss = 0;
   int count = 0;
+  // Sub-positions 0.5 px apart (1 px apart left a 2.9 px outlier on the
+  // rendered recording).
   const int n = std::clamp(static_cast<int>(std::ceil(2 * std::hypot(d0.x, d0.y))) + 3, 3, 33);
   const double scale = 2.0 * o.contrast_threshold;  // grey levels: the Cauchy weight's half point
   for (int iteration = 0; iteration < 15; ++iteration) {
@@ -241,23 +249,31 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
     Eigen::Matrix4d h = Eigen::Matrix4d::Zero();
     Eigen::Vector4d g = Eigen::Vector4d::Zero();
     rss = 0, count = 0;
+    const double reach2 = t.reach * t.reach, edge2 = (t.reach + 1) * (t.reach + 1);
+    const double dd = p[2] * p[2] + p[3] * p[3];
     for (int y = roi.y; y < roi.y + roi.height; ++y) {
       const uchar* fr = grey.ptr<uchar>(y);
       const uchar* bg = background.ptr<uchar>(y);
       for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        // Beyond the template's edge from every point of the segment: nothing.
+        const double rx = x - p[0], ry = y - p[1];
+        const double along = dd > 0 ? std::clamp((rx * p[2] + ry * p[3]) / dd, -0.5, 0.5) : 0.0;
+        const double qx = rx - along * p[2], qy = ry - along * p[3];
+        if (qx * qx + qy * qy > edge2) continue;
         double model = 0;
         Eigen::Vector4d j = Eigen::Vector4d::Zero();
         bool covered = false;
         for (int k = 0; k < n; ++k) {
           const double s = (k + 0.5) / n - 0.5;
-          const double tx = x - (p[0] + s * p[2]) + t.centre.x, ty = y - (p[1] + s * p[3]) + t.centre.y;
-          const double from_centre = std::hypot(tx - t.centre.x, ty - t.centre.y);
-          if (from_centre > t.reach + 1) continue;
-          covered = covered || from_centre <= t.reach;
-          const double m = Sample(t.m, tx, ty);
-          model += Sample(t.e, tx, ty) - m * bg[x];
-          const double gx = Sample(t.ex, tx, ty) - bg[x] * Sample(t.mx, tx, ty);
-          const double gy = Sample(t.ey, tx, ty) - bg[x] * Sample(t.my, tx, ty);
+          const double ox = rx - s * p[2], oy = ry - s * p[3];  // from the sub-position
+          const double from_centre2 = ox * ox + oy * oy;
+          if (from_centre2 > edge2) continue;
+          covered = covered || from_centre2 <= reach2;
+          const double tx = ox + t.centre.x, ty = oy + t.centre.y;
+          float v[6];
+          Sample(t.planes, tx, ty, v);
+          model += v[0] - v[1] * bg[x];
+          const double gx = v[2] - bg[x] * v[4], gy = v[3] - bg[x] * v[5];
           // d model / d p: y moves against p.
           j[0] -= gx, j[1] -= gy, j[2] -= s * gx, j[3] -= s * gy;
         }
@@ -278,7 +294,7 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
     if (!step.allFinite()) return false;
     p += step;
     if (std::hypot(p[0] - c0.x, p[1] - c0.y) > 2.0) return false;
-    if (step.head<2>().norm() < 1e-3) break;
+    if (step.head<2>().norm() < 5e-3) break;  // px: a tenth of the error it has
   }
   *c_out = cv::Point2d(p[0], p[1]);
   *residual = std::sqrt(rss / std::max(count, 1));
