@@ -294,7 +294,7 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
     if (!step.allFinite()) return false;
     p += step;
     if (std::hypot(p[0] - c0.x, p[1] - c0.y) > 2.0) return false;
-    if (step.head<2>().norm() < 5e-3) break;  // px: a tenth of the error it has
+    if (step.head<2>().norm() < 5e-3) break;  // px: a tenth of the samples' median error
   }
   *c_out = cv::Point2d(p[0], p[1]);
   *residual = std::sqrt(rss / std::max(count, 1));
