@@ -243,6 +243,15 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   // The tracker, on the robot's clock: frames stamped by the host at grab.
   tracker::Options track_options = e.tracker;
   track_options.log_offset = offset;
+  // Frames of the moving arm need each frame's exposure time on the joint
+  // log's clock and a timed solve against the log; a live frame's time is
+  // when the host grabbed it, and the live solve is untimed. On a loopback
+  // run they fitted to 1.76 px RMS against 0.006 px from the settled ones.
+  if (track_options.motion.enabled) {
+    track_options.motion.enabled = false;
+    hooks.Note("live: tracker.motion is not used live (a live frame is timed when the host grabs it, not when it "
+               "was exposed, and the live solve does not interpolate the joint log); settled configurations only");
+  }
   tracker::StreamTracker stream(layout, track_options);
   stream_ptr = &stream;
   CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, hooks);
@@ -535,6 +544,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
              std::to_string(state.samples.size()) + " in " + samples_path + "; " + Num(elapsed(), 4) + " s");
   const tracker::Stats stats = stream.GetStats();
   const std::string tracking = tracker::FormatStats(stats);
+  if (!tracking.empty()) hooks.Note(tracking.substr(0, tracking.size() - 1));  // what the frames gave, as `run` says it
   if (stop_reason == "stopped by Ctrl-C")
     return Outcome::Failed("stopped by Ctrl-C; the " + std::to_string(state.samples.size()) + " samples are in " +
                            samples_path + ", and `autocal live` again resumes from them.");

@@ -84,7 +84,9 @@ class Plot {
       if (integer_x) xv = std::min(std::floor(x1_), std::max(std::ceil(x0_), std::round(xv))) + 0.0;  // + 0.0: no "-0"
       const int px = At(xv, 0).x;
       cv::line(img, {px, area_.y + area_.height}, {px, area_.y + area_.height + 4}, kInk, 1);
-      Text(img, Fmt(xv), {px, area_.y + area_.height + 16}, 0.35, kInk, false, true);
+      // A count in full: 3 digits made a 1115th row "1.12e+03", clipped at the edge.
+      Text(img, integer_x ? std::to_string(static_cast<long>(xv)) : Fmt(xv), {px, area_.y + area_.height + 16}, 0.35,
+           kInk, false, true);
     }
     cv::rectangle(img, area_, kInk, 1);
     Text(img, xlabel_, {area_.x + area_.width / 2, img.rows - 8}, 0.4, kInk, false, true);

@@ -135,8 +135,11 @@ class Live : public ::testing::Test {
 };
 
 TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
-  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig(""))));
+  // With tracker.motion asked for, which the live loop says it leaves out.
+  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig("tracker:\n  motion: {enabled: true}\n"))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("live: tracker.motion is not used live"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("8 settled configurations in the joint log"), std::string::npos) << o.output;
   // The 13 ms clock offset, estimated from pings (to a few hundredths of a ms).
   std::smatch offset;
   ASSERT_TRUE(std::regex_search(o.output, offset, std::regex("its clock runs ([0-9.]+) ms ahead"))) << o.output;
