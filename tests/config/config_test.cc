@@ -237,6 +237,10 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
   int configs = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kSource + "/samples")) {
     if (entry.path().extension() != ".yaml") continue;
+    // Not the hidden copies other tests write beside the samples while they
+    // run (ConfigRandom's .head_hold_*, this test's .roundtrip_*): run in
+    // parallel, one was listed here and gone by the time it was loaded.
+    if (entry.path().filename().string().front() == '.') continue;
     ++configs;
     Experiment e;
     InputError error;
