@@ -118,7 +118,10 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   const Hooks hooks = console.StageHooks();
   const config::Experiment& e = job.experiment;
   const model::Rig* truth = TruthOf(e);
-  const std::vector<model::Sample>& samples = data.samples;
+  // Weighted by their sigma (σ_ref/σ, model::WeightBySigma) however they
+  // came: tracked now, read back from samples.csv, or from the live loop.
+  std::vector<model::Sample> samples = data.samples;
+  model::WeightBySigma(&samples);
   console.Line("experiment " + e.name + ": " + std::to_string(data.work.rig.params.NumFree()) + " free parameters, " +
                std::to_string(samples.size()) + " samples (" + data.origin + ")");
   bool nominal_far = false;

@@ -18,7 +18,6 @@
 #include "app/pipeline.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
-#include "model/loop.h"
 #include "plan/planner.h"
 #include "robot/client.h"
 #include "robot/sim_robot.h"
@@ -558,7 +557,6 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   // Then what `run` does with samples.
   SampleSet data;
   data.samples = state.samples;
-  model::WeightBySigma(&data.samples);  // as samples.csv read back is, and as `run` weights what it tracks
   data.origin = samples_path;
   data.work = e;
   data.tracking = tracking;

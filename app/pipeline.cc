@@ -692,9 +692,6 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
     for (size_t k = 0; k < columns.size(); ++k) columns[k].second.push_back(values[k]);
     if (!s.thumb_left.empty()) out.value.thumbnails.push_back({s.configuration, s.thumb_left, s.thumb_right});
   }
-  // Weighted by their sigma as when samples.csv is read back, so that a run
-  // that tracks and one that reuses its samples solve the same problem.
-  model::WeightBySigma(&out.value.samples);
   const std::string comment =
       st.stopped ? "PARTIAL: tracking was stopped (Ctrl-C); only the configurations finished by then are here." : "";
   if (!config::WriteSamplesCsv(outputs.samples_path, e.rig.layout, out.value.samples, &error, columns, comment))

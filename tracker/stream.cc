@@ -577,6 +577,7 @@ struct CameraState {
       double first = kInf, last = -kInf;
       std::vector<double> peaks;
       const Record* showing = nullptr;  // the crop centred nearest the still tip
+      auto off = [&](const Record& r) { return std::hypot(r.crop_centre.x - still.u, r.crop_centre.y - still.v); };
       for (const Examined& e : window_records) {
         first = std::min(first, e.record.t), last = std::max(last, e.record.t);
         if (e.record.crop.empty()) continue;
@@ -587,12 +588,11 @@ struct CameraState {
         double peak = 0;
         if (near.area() > 0) cv::minMaxLoc(e.record.crop(near), nullptr, &peak);
         if (peak > 0) peaks.push_back(peak);
-        auto off = [&](const Record& r) { return std::hypot(r.crop_centre.x - still.u, r.crop_centre.y - still.v); };
         if (!showing || off(e.record) < off(*showing)) showing = &e.record;
       }
       Still& kept = stills[window_of_records];
       kept = {segment, first, last, cv::Point2d(still.u, still.v), peaks.empty() ? 255.0 : Median(peaks), {}, {}};
-      if (showing && std::hypot(showing->crop_centre.x - still.u, showing->crop_centre.y - still.v) <= 2)
+      if (showing && off(*showing) <= 2)
         kept.patch = showing->crop, kept.origin = showing->crop_origin;
     }
     std::vector<Record> resolved;
