@@ -1,6 +1,7 @@
 #include "tracker/motion.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <optional>
@@ -160,7 +161,7 @@ std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std
 struct TipTemplate {
   cv::Point2d centre;                // the tip, in template pixels
   double reach = 0;                  // px: the disc kept
-  cv::Mat planes;  // CV_32FC(6), per pixel: D + M·b, M, and their x and y gradients (e, m, ex, ey, mx, my)
+  cv::Mat planes[6];  // CV_32F: D + M·b, M, and their x and y gradients (e, m, ex, ey, mx, my)
 };
 
 std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& background, const Options& o) {
@@ -208,22 +209,45 @@ std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& back
   cv::Mat ex, ey, mx, my;
   cv::Sobel(e, ex, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(e, ey, CV_32F, 0, 1, 3, 1.0 / 8);
   cv::Sobel(m, mx, CV_32F, 1, 0, 3, 1.0 / 8), cv::Sobel(m, my, CV_32F, 0, 1, 3, 1.0 / 8);
-  cv::merge(std::vector<cv::Mat>{e, m, ex, ey, mx, my}, t.planes);
+  t.planes[0] = e, t.planes[1] = m, t.planes[2] = ex, t.planes[3] = ey, t.planes[4] = mx, t.planes[5] = my;
   return t;
 }
 
-// The six planes bilinear at (x, y); 0 outside.
-inline void Sample(const cv::Mat& f, double x, double y, float out[6]) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= f.cols || y0 + 1 >= f.rows) {
-    for (int c = 0; c < 6; ++c) out[c] = 0;
-    return;
+// One row of one sub-position's template added to the accumulators (the
+// model, −J over c and d, and the count of sub-positions within reach), for
+// columns [lo, hi): `taps` are the six planes' rows above and below, `w` the
+// bilinear weights, pixel i's offset from the sub-position (ox0 + i, oy).
+void SplatRow(const float* const taps[12], const float* __restrict b, const std::array<float, 4>& w, float s, float ox0,
+              float oy2, float reach2, float edge2, int lo, int hi, float* const out[6]) {
+  const float *__restrict e0 = taps[0], *__restrict e1 = taps[1], *__restrict m0 = taps[2], *__restrict m1 = taps[3],
+              *__restrict ex0 = taps[4], *__restrict ex1 = taps[5], *__restrict ey0 = taps[6],
+              *__restrict ey1 = taps[7], *__restrict mx0 = taps[8], *__restrict mx1 = taps[9],
+              *__restrict my0 = taps[10], *__restrict my1 = taps[11];
+  float *__restrict pm = out[0], *__restrict p0 = out[1], *__restrict p1 = out[2], *__restrict p2 = out[3],
+        *__restrict p3 = out[4], *__restrict pr = out[5];
+  const float w00 = w[0], w01 = w[1], w10 = w[2], w11 = w[3];
+  // The rows do not overlap; GCC would otherwise check 18 arrays pairwise
+  // for aliasing, more than it will, and not vectorise.
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#elif defined(__GNUC__)
+#pragma GCC ivdep
+#endif
+  for (int i = lo; i < hi; ++i) {
+    const float ox = ox0 + static_cast<float>(i), d2 = ox * ox + oy2;
+    const float keep = d2 <= edge2 ? 1.0f : 0.0f;  // within the template's edge of this sub-position
+    const float e = keep * (w00 * e0[i] + w01 * e0[i + 1] + w10 * e1[i] + w11 * e1[i + 1]);
+    const float m = keep * (w00 * m0[i] + w01 * m0[i + 1] + w10 * m1[i] + w11 * m1[i + 1]);
+    const float ex = keep * (w00 * ex0[i] + w01 * ex0[i + 1] + w10 * ex1[i] + w11 * ex1[i + 1]);
+    const float ey = keep * (w00 * ey0[i] + w01 * ey0[i + 1] + w10 * ey1[i] + w11 * ey1[i + 1]);
+    const float mx = keep * (w00 * mx0[i] + w01 * mx0[i + 1] + w10 * mx1[i] + w11 * mx1[i + 1]);
+    const float my = keep * (w00 * my0[i] + w01 * my0[i + 1] + w10 * my1[i] + w11 * my1[i + 1]);
+    pm[i] += e - m * b[i];
+    const float gx = ex - b[i] * mx, gy = ey - b[i] * my;
+    // d model / d p: y moves against p.
+    p0[i] += gx, p1[i] += gy, p2[i] += s * gx, p3[i] += s * gy;
+    pr[i] += d2 <= reach2 ? 1.0f : 0.0f;
   }
-  const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
-  const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
-  const float* r0 = f.ptr<float>(y0) + 6 * x0;
-  const float* r1 = f.ptr<float>(y0 + 1) + 6 * x0;
-  for (int c = 0; c < 6; ++c) out[c] = w00 * r0[c] + w01 * r0[6 + c] + w10 * r1[c] + w11 * r1[6 + c];
 }
 
 // The streak's mean position c: the template swept from c − d/2 to c + d/2
@@ -234,64 +258,97 @@ inline void Sample(const cv::Mat& f, double x, double y, float out[6]) {
 bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& background, const cv::Point2d& c0,
                const cv::Point2d& d0, const Options& o, cv::Point2d* c_out, double* residual) {
   Eigen::Vector4d p(c0.x, c0.y, d0.x, d0.y);
+  Eigen::Vector4d last_step = Eigen::Vector4d::Zero();
   double rss = 0;
   int count = 0;
   // Sub-positions 0.5 px apart (1 px apart left a 2.9 px outlier on the
   // rendered recording).
   const int n = std::clamp(static_cast<int>(std::ceil(2 * std::hypot(d0.x, d0.y))) + 3, 3, 33);
   const double scale = 2.0 * o.contrast_threshold;  // grey levels: the Cauchy weight's half point
+  std::vector<float> acc, bgf;  // per iteration: the accumulated model, and the background, over the roi
+  float sub[33];  // the sub-positions, as fractions of d from c
+  for (int k = 0; k < n; ++k) sub[k] = static_cast<float>((k + 0.5) / n - 0.5);
   for (int iteration = 0; iteration < 15; ++iteration) {
     const double half = 0.5 * std::hypot(p[2], p[3]) + t.reach + 2;
     const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(p[0] - half)), static_cast<int>(std::floor(p[1] - half)),
                                   static_cast<int>(std::ceil(2 * half)) + 1, static_cast<int>(std::ceil(2 * half)) + 1) &
                          cv::Rect(0, 0, grey.cols, grey.rows);
     if (roi.area() == 0) return false;
+    // The swept template, sub-position by sub-position: each lands on the
+    // pixel grid at one fractional offset, so one set of bilinear weights
+    // serves all its pixels, and the rows are contiguous (vectorised).
+    const int W = roi.width, H = roi.height;
+    bgf.resize(static_cast<size_t>(W) * H);
+    for (int j = 0; j < H; ++j) {
+      const uchar* bg = background.ptr<uchar>(roi.y + j) + roi.x;
+      for (int i = 0; i < W; ++i) bgf[j * W + i] = bg[i];
+    }
+    acc.assign(static_cast<size_t>(6) * W * H, 0.0f);
+    float *am = acc.data(), *a0 = am + W * H, *a1 = a0 + W * H, *a2 = a1 + W * H, *a3 = a2 + W * H,
+          *reached = a3 + W * H;  // model, −J (c, d), and how many sub-positions are within reach
+    const float reach2 = static_cast<float>(t.reach * t.reach), edge2 = static_cast<float>((t.reach + 1) * (t.reach + 1));
+    const int tw = t.planes[0].cols, th = t.planes[0].rows;
+    for (int k = 0; k < n; ++k) {
+      const float s = sub[k];
+      // Pixel x (roi column i) samples the template at x − c − s d + centre.
+      const double fx = roi.x - p[0] - s * p[2] + t.centre.x, fy = roi.y - p[1] - s * p[3] + t.centre.y;
+      const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+      const float ax = static_cast<float>(fx - ix), ay = static_cast<float>(fy - iy);
+      const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
+      // Columns and rows whose four taps lie in the template, and within
+      // its edge (reach + 1) of the sub-position.
+      const double oy0 = fy - t.centre.y, ox0 = fx - t.centre.x;  // pixel (i, j)'s offset from it: (ox0 + i, oy0 + j)
+      const double edge = t.reach + 1;
+      const int j_lo = std::max({0, -iy, static_cast<int>(std::ceil(-edge - oy0))});
+      const int j_hi = std::min({H, th - 1 - iy, static_cast<int>(std::floor(edge - oy0)) + 1});
+      for (int j = j_lo; j < j_hi; ++j) {
+        const float oy = static_cast<float>(oy0 + j), oy2 = oy * oy;
+        const double half_width = std::sqrt(std::max(0.0, edge * edge - (oy0 + j) * (oy0 + j)));
+        const int i_lo = std::max({0, -ix, static_cast<int>(std::ceil(-half_width - ox0))});
+        const int i_hi = std::min({W, tw - 1 - ix, static_cast<int>(std::floor(half_width - ox0)) + 1});
+        const float* taps[12];
+        for (int c = 0; c < 6; ++c)
+          taps[2 * c] = t.planes[c].ptr<float>(iy + j) + ix, taps[2 * c + 1] = t.planes[c].ptr<float>(iy + j + 1) + ix;
+        float* out[6];
+        for (int c = 0; c < 6; ++c) out[c] = acc.data() + (c * H + j) * W;
+        SplatRow(taps, bgf.data() + j * W, {w00, w01, w10, w11}, s, static_cast<float>(ox0), oy2, reach2, edge2, i_lo,
+                 i_hi, out);
+      }
+    }
     Eigen::Matrix4d h = Eigen::Matrix4d::Zero();
     Eigen::Vector4d g = Eigen::Vector4d::Zero();
     rss = 0, count = 0;
-    const double reach2 = t.reach * t.reach, edge2 = (t.reach + 1) * (t.reach + 1);
-    const double dd = p[2] * p[2] + p[3] * p[3];
-    for (int y = roi.y; y < roi.y + roi.height; ++y) {
-      const uchar* fr = grey.ptr<uchar>(y);
-      const uchar* bg = background.ptr<uchar>(y);
-      for (int x = roi.x; x < roi.x + roi.width; ++x) {
-        // Beyond the template's edge from every point of the segment: nothing.
-        const double rx = x - p[0], ry = y - p[1];
-        const double along = dd > 0 ? std::clamp((rx * p[2] + ry * p[3]) / dd, -0.5, 0.5) : 0.0;
-        const double qx = rx - along * p[2], qy = ry - along * p[3];
-        if (qx * qx + qy * qy > edge2) continue;
-        double model = 0;
-        Eigen::Vector4d j = Eigen::Vector4d::Zero();
-        bool covered = false;
-        for (int k = 0; k < n; ++k) {
-          const double s = (k + 0.5) / n - 0.5;
-          const double ox = rx - s * p[2], oy = ry - s * p[3];  // from the sub-position
-          const double from_centre2 = ox * ox + oy * oy;
-          if (from_centre2 > edge2) continue;
-          covered = covered || from_centre2 <= reach2;
-          const double tx = ox + t.centre.x, ty = oy + t.centre.y;
-          float v[6];
-          Sample(t.planes, tx, ty, v);
-          model += v[0] - v[1] * bg[x];
-          const double gx = v[2] - bg[x] * v[4], gy = v[3] - bg[x] * v[5];
-          // d model / d p: y moves against p.
-          j[0] -= gx, j[1] -= gy, j[2] -= s * gx, j[3] -= s * gy;
-        }
+    for (int j = 0; j < H; ++j) {
+      const uchar* fr = grey.ptr<uchar>(roi.y + j) + roi.x;
+      const uchar* bg = background.ptr<uchar>(roi.y + j) + roi.x;
+      for (int i = 0; i < W; ++i) {
+        const int o = j * W + i;
         // Only where the swept template reaches: what lies beyond it (the
         // rest of the pointer, sweeping along beside the streak) it does not
         // describe.
-        if (!covered) continue;
-        model /= n, j /= n;
-        const double r = (static_cast<double>(fr[x]) - bg[x]) - model;
+        if (reached[o] == 0) continue;
+        const double model = am[o] / n;
+        const Eigen::Vector4d jac(-a0[o] / n, -a1[o] / n, -a2[o] / n, -a3[o] / n);
+        const double r = (static_cast<double>(fr[i]) - bg[i]) - model;
         const double w = 1.0 / (1.0 + (r / scale) * (r / scale));
-        h += w * j * j.transpose();
+        h += w * jac * jac.transpose();
         rss += r * r, ++count;
-        g += w * j * r;
+        g += w * jac * r;
       }
     }
     h.diagonal() += Eigen::Vector4d::Constant(1e-6 + 1e-3 * h.diagonal().maxCoeff());
     const Eigen::Vector4d step = h.ldlt().solve(g);
     if (!step.allFinite()) return false;
+    // The model is even in d (the segment from c − d/2 to c + d/2 is the one
+    // from c + d/2 to c − d/2), so for a short streak Gauss-Newton can
+    // overshoot through d = 0 and cycle between two points, c moving back
+    // and forth by a few hundredths of a pixel (a third of the fits did, to
+    // their last iteration): the cycle's middle is the answer.
+    if (iteration > 0 && step.dot(last_step) < -0.8 * step.norm() * last_step.norm()) {
+      p += 0.5 * step;
+      break;
+    }
+    last_step = step;
     p += step;
     if (std::hypot(p[0] - c0.x, p[1] - c0.y) > 2.0) return false;
     if (step.head<2>().norm() < 5e-3) break;  // px: a tenth of the samples' median error

@@ -347,8 +347,14 @@ struct CameraState {
     if (frame.image.empty()) return;  // the driver skipped decoding it (it did not know better)
     cv::Mat& image = frame.image;
     if (grey_buffer.empty() && !pool.empty()) grey_buffer = std::move(pool.back()), pool.pop_back();
-    if (image.channels() == 1) image.copyTo(grey_buffer);
-    else cv::cvtColor(image, grey_buffer, cv::COLOR_BGR2GRAY);
+    if (image.channels() == 1) {
+      // Taken, not copied: the caller's frame gets the spare buffer back to
+      // decode the next frame into (a copy and fresh pages cost a sixth of
+      // tracking with every frame looked at).
+      cv::swap(image, grey_buffer);
+    } else {
+      cv::cvtColor(image, grey_buffer, cv::COLOR_BGR2GRAY);
+    }
     const cv::Mat& learn_image = o.cue == Cue::kColour ? image : grey_buffer;  // the colour cue compares colours
     if (learn) Learn(tl, learn_image);
     if (in_move) {
@@ -646,7 +652,10 @@ struct CameraState {
     return n;
   }
 
+  bool finished = false;  // by EndOfFrames or Finish
   void Finish() {
+    if (finished) return;
+    finished = true;
     Drain();
     // What the log never decided is outside it.
     for (Frame& f : incoming) {
@@ -1002,12 +1011,22 @@ void StreamTracker::PushFrame(Camera camera, Frame& frame) {
   CameraState& c = *impl_->cams[static_cast<int>(camera)];
   ++c.stats.frames;
   c.Drain();
-  if (c.incoming.empty() && c.Decided(frame)) return;  // processed in place: the caller keeps its buffers
+  if (c.incoming.empty() && c.Decided(frame)) return;  // processed in place: frame.image may now be another buffer
   c.incoming.push_back(std::move(frame));
   frame = Frame();
 }
 
 void StreamTracker::SetFps(Camera camera, double fps) { impl_->cams[static_cast<int>(camera)]->fps = fps; }
+
+bool StreamTracker::EndOfFrames(Camera camera) {
+  Impl& m = *impl_;
+  {
+    std::lock_guard<std::mutex> lock(m.log_mutex);
+    if (!m.log_ended) return false;
+  }
+  m.cams[static_cast<int>(camera)]->Finish();
+  return true;
+}
 
 void StreamTracker::Finish() {
   Impl& m = *impl_;

@@ -51,8 +51,9 @@ class StreamTracker {
   bool Wants(Camera camera, double t) const;
   // The next frame of one camera, in its stream's order: frame.image may be
   // empty when Wants said no. Processed at once when the log decides it (its
-  // image buffer is then left to the caller, or taken along when the frame
-  // must wait for a background), else kept until the log catches up. Wants
+  // image buffer is then taken, and frame.image left empty or holding a spare
+  // buffer of the tracker's to decode the next frame into), else kept until
+  // the log catches up. Wants
   // and PushFrame of one camera come from one thread; the two cameras'
   // threads and the readings' thread may run at once.
   void PushFrame(Camera camera, Frame& frame);
@@ -61,6 +62,13 @@ class StreamTracker {
   // Tracking was stopped early (Ctrl-C): Finish does not report windows
   // without frames as dropped.
   void Stop();
+  // The camera's stream has ended (not stopped), on that camera's thread:
+  // once the readings have ended too, its open segment and window are closed
+  // and resolved here, so that each camera's last segment (all of whose
+  // frames wait for its background when learning_time is 0) is done on its
+  // own thread rather than by Finish on one. False, doing nothing, while
+  // readings may still come.
+  bool EndOfFrames(Camera camera);
   // The streams have ended (or stopped): every open segment and window is
   // closed and resolved.
   void Finish();

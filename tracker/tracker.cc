@@ -189,11 +189,15 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   if (stopped) stop = true;
   auto feed = [&](FrameSource* source, Camera camera) {
     Frame frame;
-    while (!stop && source->Grab(&frame)) {
+    while (!stop) {
+      if (!source->Grab(&frame)) {
+        if (source->Error().empty()) stream.EndOfFrames(camera);  // the video's end
+        return;
+      }
       ++done;
       // A frame not wanted keeps the previous frame's pixels: the tracker
       // does not look at them.
-      if (stream.Wants(camera, frame.t) && !source->Retrieve(&frame)) break;
+      if (stream.Wants(camera, frame.t) && !source->Retrieve(&frame)) return;
       stream.PushFrame(camera, frame);
     }
   };
