@@ -1024,7 +1024,12 @@ bool StreamTracker::EndOfFrames(Camera camera) {
     std::lock_guard<std::mutex> lock(m.log_mutex);
     if (!m.log_ended) return false;
   }
-  m.cams[static_cast<int>(camera)]->Finish();
+  CameraState& c = *m.cams[static_cast<int>(camera)];
+  c.Finish();
+  // The spare frame buffers (a segment's worth) are freed here, in parallel,
+  // rather than when the tracker is destroyed.
+  c.pool.clear(), c.pool.shrink_to_fit();
+  c.grey_buffer.release();
   return true;
 }
 
