@@ -13,7 +13,7 @@ cd "$(dirname "$0")"
 
 packages=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libopencv-dev
           nlohmann-json3-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
-          liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev)
+          liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev libjpeg-dev)
 # The sanitizer and fuzzing build of `test` needs clang and its runtimes.
 [ "${1:-}" = test ] && packages+=(clang libclang-rt-dev)
 missing=()

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -18,6 +19,7 @@
 #include "app/pipeline.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
+#include "model/trajectory.h"
 #include "plan/planner.h"
 #include "robot/client.h"
 #include "robot/sim_robot.h"
@@ -44,10 +46,14 @@ std::string Num(double v, int precision = 3) {
 // stops delivering is logged once and reopened until it comes back.
 class CaptureThread {
  public:
+  // `robot_offset`: how far the robot's clock runs ahead of the host's. A
+  // frame stamped with its exposure on the robot's clock (kExposureMarker)
+  // is put on the host's, as grabbed frames are, for the tracker's log_offset
+  // to map back.
   CaptureThread(std::string name, std::string url, tracker::Camera camera, tracker::StreamTracker* stream,
-                const Hooks& hooks)
-      : name_(std::move(name)), url_(std::move(url)), camera_(camera), stream_(stream), hooks_(hooks),
-        thread_([this] { Loop(); }) {}
+                double robot_offset, const Hooks& hooks)
+      : name_(std::move(name)), url_(std::move(url)), camera_(camera), stream_(stream), robot_offset_(robot_offset),
+        hooks_(hooks), thread_([this] { Loop(); }) {}
   ~CaptureThread() { Stop(); }
   void Stop() {
     stop_ = true;
@@ -89,6 +95,7 @@ class CaptureThread {
       }
       delivering_ = true;
       ++frames_;
+      if (frame.exposure_time) frame.t -= robot_offset_;
       if (keep_latest_) {
         std::lock_guard<std::mutex> lock(latest_mutex_);
         frame.image.copyTo(latest_);
@@ -100,6 +107,7 @@ class CaptureThread {
   std::string name_, url_;
   tracker::Camera camera_;
   tracker::StreamTracker* stream_;
+  double robot_offset_;
   const Hooks& hooks_;
   std::atomic<bool> stop_{false}, delivering_{false}, keep_latest_{false};
   std::atomic<long> frames_{0};
@@ -217,16 +225,22 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   std::atomic<tracker::StreamTracker*> stream_ptr{nullptr};
   robot::RobotClient client;
   std::mutex log_mutex;
+  // The joint log as taken, for the final solve of a timed rig.
+  std::vector<double> log_times;
+  std::vector<Eigen::VectorXd> log_rows;
   client.OnState([&](const robot::State& s) {
     tracker::StreamTracker* st = stream_ptr.load();
     if (!st) return;
     std::vector<double> readings = s.joints;
     readings.insert(readings.end(), s.cameras.begin(), s.cameras.end());
     std::string why;
+    std::lock_guard<std::mutex> lock(log_mutex);
     if (!st->PushReadings(s.t, readings, &why)) {
-      std::lock_guard<std::mutex> lock(log_mutex);
       hooks.Note("live: a robot state was not taken (" + why + ")");
+      return;
     }
+    log_times.push_back(s.t);
+    log_rows.push_back(Eigen::Map<const Eigen::VectorXd>(readings.data(), static_cast<Eigen::Index>(readings.size())));
   });
   std::atomic<int> malformed_reported{0};
   client.OnMalformed([&](const std::string& what) {
@@ -239,22 +253,21 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   hooks.Note("live: connected to " + client.hello().robot + " at " + live.robot + "; its clock runs " +
              Num(offset * 1000, 4) + " ms ahead of this host's (±" + Num(rtt * 500, 2) + " ms)");
 
-  // The tracker, on the robot's clock: frames stamped by the host at grab.
+  // The tracker, on the robot's clock: frames stamped by the host at grab,
+  // or by the camera at exposure (then on the robot's clock).
   tracker::Options track_options = e.tracker;
   track_options.log_offset = offset;
-  // Frames of the moving arm need each frame's exposure time on the joint
-  // log's clock and a timed solve against the log; a live frame's time is
-  // when the host grabbed it, and the live solve is untimed. On a loopback
-  // run they fitted to 1.76 px RMS against 0.006 px from the settled ones.
-  if (track_options.motion.enabled) {
-    track_options.motion.enabled = false;
-    hooks.Note("live: tracker.motion is not used live (a live frame is timed when the host grabs it, not when it "
-               "was exposed, and the live solve does not interpolate the joint log); settled configurations only");
-  }
+  // Frames of the moving arm are placed by their exposure time: only frames
+  // a camera stamped with it are used (a host's time at grab came out 1.76 px
+  // RMS against 0.006 px from the settled samples on a loopback run).
+  const bool motion = track_options.motion.enabled;
+  if (motion)
+    hooks.Note("live: tracker.motion: frames of the moving arm are used from cameras that stamp each frame with "
+               "its exposure time (docs/ROBOT_PROTOCOL.md); the summary at the end says how many came");
   tracker::StreamTracker stream(layout, track_options);
   stream_ptr = &stream;
-  CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, hooks);
-  CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, hooks);
+  CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, offset, hooks);
+  CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, offset, hooks);
   std::unique_ptr<LiveWindow> window;
   if (live.window) {
     if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
@@ -277,8 +290,9 @@ Outcome Live(const LiveArgs& args, const Console& console) {
       state.samples.clear();
   }
   config::SamplesCsvAppender appender;
-  const std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
-                                       "quality_left", "quality_right", "recording"};
+  std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
+                                 "quality_left", "quality_right", "recording"};
+  if (motion) extra.push_back("sigma");  // the moving arm's samples are noisier (docs/FORMATS.md)
   if (!appender.Open(samples_path, layout, extra, &error)) return Outcome::BadInput(error + ".");
 
   // The planner: candidates at the nominal rig (or the watched model).
@@ -318,19 +332,36 @@ Outcome Live(const LiveArgs& args, const Console& console) {
     const long residuals = static_cast<long>(state.samples.size()) * rows;
     return residuals >= 2 * n && residuals - n >= 50;
   };
+  // This session's samples of the moving arm: their index in state.samples
+  // and frame time, for a timed rig's final solve (the loop solves them
+  // untimed: the tracker took their readings from the log at that time).
+  std::vector<std::pair<size_t, double>> timed;
+  int moving_samples = 0;
   auto take_samples = [&]() {
     for (tracker::TrackedSample& t : stream.TakeSamples()) {
-      if (!appender.Append(t.sample,
-                           {t.t, static_cast<double>(t.configuration), static_cast<double>(t.detections),
-                            t.spread_left, t.spread_right, t.quality_left, t.quality_right,
-                            static_cast<double>(epoch)},
-                           &error))
-        hooks.Note("live: " + error);
+      std::vector<double> columns{t.t, static_cast<double>(t.configuration), static_cast<double>(t.detections),
+                                  t.spread_left, t.spread_right, t.quality_left, t.quality_right,
+                                  static_cast<double>(epoch)};
+      if (motion) columns.push_back(t.sample.sigma);
+      if (!appender.Append(t.sample, columns, &error)) hooks.Note("live: " + error);
+      const bool moving = t.configuration < 0;
+      if (moving) timed.emplace_back(state.samples.size(), t.sample.t);
+      t.sample.t = std::numeric_limits<double>::quiet_NaN();
       state.samples.push_back(t.sample);
       ++new_samples;
+      if (moving) {
+        // Many to a move: into the running solution without a line each,
+        // and not tested for drift (the monitor's noise is the settled
+        // samples'). The next settled sample's line counts them.
+        ++moving_samples;
+        if (!watching && state.incremental && state.incremental->Moved() <= 1) state.incremental->Add(t.sample);
+        continue;
+      }
       if (window) window->Tips(t.sample);
       std::ostringstream line;
-      line << "live: sample " << state.samples.size() << " (" << configurations << " configurations visited)";
+      line << "live: sample " << state.samples.size() << " (" << configurations << " configurations visited";
+      if (moving_samples > 0) line << "; " << moving_samples << " from the moving arm";
+      line << ")";
       if (watching) {
         const solver::DriftTest test = monitor->Check(t.sample);
         const int index = static_cast<int>(state.samples.size());
@@ -554,12 +585,28 @@ Outcome Live(const LiveArgs& args, const Console& console) {
     return Outcome::Ok();
   }
   if (state.samples.empty()) return Outcome::Failed("no configuration gave a sample; the tracker says:\n" + tracking);
-  // Then what `run` does with samples.
+  // Then what `run` does with samples. A timed rig (solver.time_offset)
+  // solves this session's samples of the moving arm against the joint log
+  // taken, its offsets started at the clock offset measured (the samples' t
+  // is the host's clock, the log the robot's); samples resumed from an
+  // earlier session stay untimed.
   SampleSet data;
   data.samples = state.samples;
   data.origin = samples_path;
   data.work = e;
   data.tracking = tracking;
+  if (e.rig.layout.timed && !timed.empty()) {
+    std::shared_ptr<const model::JointTrajectory> log;
+    {
+      std::lock_guard<std::mutex> lock(log_mutex);
+      log = std::make_shared<model::JointTrajectory>(log_times, log_rows);
+    }
+    for (const auto& [index, t] : timed) data.samples[index].t = t, data.samples[index].log = log;
+    for (const char* name : {"left.time_offset", "right.time_offset"})
+      data.work.rig.params[data.work.rig.params.Find(name)].value = offset;
+    hooks.Note("live: the " + std::to_string(timed.size()) + " samples of the moving arm are solved against the "
+               "joint log, the clock offsets started at " + Num(offset * 1000, 4) + " ms");
+  }
   return CalibrateAndReport(job, data, console);
 }
 

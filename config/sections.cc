@@ -407,7 +407,9 @@ const KeyTable<robot::SimRobotOptions>& SimRobotKeys() {
           .Num("joint_accel", [](O& o) -> auto& { return o.joint_accel; }, "rad/s²: a joint's peak acceleration")
           .Num("head_speed", [](O& o) -> auto& { return o.head_speed; }, "rad/s: the camera axes' peak speed")
           .Num("head_accel", [](O& o) -> auto& { return o.head_accel; }, "rad/s²")
-          .Int("jpeg_quality", [](O& o) -> auto& { return o.jpeg_quality; }, 1, 100, "of the MJPEG frames");
+          .Int("jpeg_quality", [](O& o) -> auto& { return o.jpeg_quality; }, 1, 100, "of the MJPEG frames")
+          .Flag("stamp_exposure", [](O& o) -> auto& { return o.stamp_exposure; },
+                "each frame carries its exposure time on the robot's clock (docs/ROBOT_PROTOCOL.md)");
   return table;
 }
 

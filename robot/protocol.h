@@ -19,6 +19,13 @@ namespace autocal::robot {
 
 constexpr int kProtocolVersion = 1;
 
+// The cameras' side of the protocol: an MJPEG frame may carry the middle of
+// its exposure, on the robot's clock (or one synchronised to it), in a JPEG
+// comment segment reading "autocal exposure <seconds>". With it, frames of
+// the moving arm can be used live (tracker.motion). The tracker reads it
+// (tracker::kExposureMarker, the same text).
+inline constexpr const char* kExposureMarker = "autocal exposure ";
+
 struct Hello {
   int protocol = kProtocolVersion;
   std::string robot;  // a name, for messages

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
+#include <deque>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -74,9 +76,17 @@ struct SimRobot::Impl {
   int nj;
   std::chrono::steady_clock::time_point start;
 
-  // Motion.
+  // Motion: the moves so far, latest last (a move starts where the arm is).
+  // A frame rendered late, on a loaded host, shows the arm where it was at
+  // the frame's own time, even if another move has begun since.
+  struct Path {
+    double start = 0, duration = 0;
+    Eigen::VectorXd from, to;
+  };
   mutable std::mutex motion_mutex;
-  Eigen::VectorXd from, to;
+  Eigen::VectorXd rest;  // before the first move
+  std::deque<Path> history;  // the last kHistory moves
+  static constexpr size_t kHistory = 64;
   double move_start = 0, move_duration = 0;
   long move_id = 0, moves = 0;
   bool reach_owed = false, never_reach = false;
@@ -101,10 +111,10 @@ struct SimRobot::Impl {
 
   Impl(const model::Rig& t, const sim::RecordingOptions& r, const SimRobotOptions& options)
       : truth(t), ro(r), o(options), nj(t.layout.NumJoints()), bumped(options.faults.size(), 0) {
-    from = to = Eigen::VectorXd::Zero(t.layout.NumReadings());
-    for (int k = 0; k < from.size(); ++k) {
+    rest = Eigen::VectorXd::Zero(t.layout.NumReadings());
+    for (int k = 0; k < rest.size(); ++k) {
       const auto lim = t.layout.Limit(k);
-      if (std::isfinite(lim.first) && std::isfinite(lim.second)) from[k] = to[k] = 0.5 * (lim.first + lim.second);
+      if (std::isfinite(lim.first) && std::isfinite(lim.second)) rest[k] = 0.5 * (lim.first + lim.second);
     }
   }
 
@@ -121,14 +131,15 @@ struct SimRobot::Impl {
     events.push_back(std::to_string(Elapsed()).substr(0, 7) + " s: " + what);
   }
 
-  // The readings at `elapsed` (motion_mutex held), and whether it moves.
+  // The readings at `elapsed` (motion_mutex held), and whether it moves:
+  // the latest move begun by then.
   Eigen::VectorXd At(double elapsed, bool* moving) const {
-    if (move_duration <= 0 || elapsed >= move_start + move_duration) {
-      if (moving) *moving = false;
-      return to;
-    }
-    if (moving) *moving = elapsed >= move_start;
-    return from + Smooth((elapsed - move_start) / move_duration) * (to - from);
+    if (moving) *moving = false;
+    auto m = std::find_if(history.rbegin(), history.rend(), [&](const Path& x) { return x.start <= elapsed; });
+    if (m == history.rend()) return history.empty() ? rest : history.front().from;
+    if (elapsed >= m->start + m->duration) return m->to;
+    if (moving) *moving = true;
+    return m->from + Smooth((elapsed - m->start) / m->duration) * (m->to - m->from);
   }
 
   bool Active(Fault::Kind kind, double elapsed, int camera = 2) const {
@@ -253,14 +264,17 @@ struct SimRobot::Impl {
       return;
     }
     const double now = Elapsed();
-    from = At(now, nullptr);
-    to = target;
+    Path next;
+    next.start = now, next.from = At(now, nullptr), next.to = target;
     double duration = 0.05;
-    for (int k = 0; k < to.size(); ++k) {
-      const double d = std::abs(to[k] - from[k]);
+    for (int k = 0; k < target.size(); ++k) {
+      const double d = std::abs(next.to[k] - next.from[k]);
       const double v = k < nj ? o.joint_speed : o.head_speed, a = k < nj ? o.joint_accel : o.head_accel;
       duration = std::max({duration, 1.875 * d / v, std::sqrt(5.774 * d / a)});
     }
+    next.duration = duration;
+    history.push_back(std::move(next));
+    if (history.size() > kHistory) history.pop_front();
     move_start = now, move_duration = duration, move_id = move->id, reach_owed = true;
     never_reach = MoveFault(Fault::Kind::kNeverReach, moves) != nullptr;
     Event("move " + id + " begins (" + std::to_string(duration).substr(0, 5) + " s)" +
@@ -323,6 +337,16 @@ struct SimRobot::Impl {
                        &cache[cam], &image);
         std::vector<uchar> buffer;
         cv::imencode(".jpg", image, buffer, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality});
+        if (o.stamp_exposure) {
+          // The exposure's middle on the robot's clock, in a comment segment
+          // right after the JPEG's start marker (kExposureMarker).
+          char stamp[64];
+          const int length = std::snprintf(stamp, sizeof stamp, "%s%.6f", kExposureMarker, RobotTime(t));
+          const std::size_t size = static_cast<std::size_t>(length) + 2;  // the length field counts itself
+          const uchar segment[4] = {0xFF, 0xFE, static_cast<uchar>(size >> 8), static_cast<uchar>(size & 0xFF)};
+          buffer.insert(buffer.begin() + 2, stamp, stamp + length);
+          buffer.insert(buffer.begin() + 2, segment, segment + 4);
+        }
         {
           std::lock_guard<std::mutex> lock(frame_mutex);
           jpeg[cam].assign(buffer.begin(), buffer.end());

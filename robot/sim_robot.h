@@ -40,6 +40,9 @@ struct SimRobotOptions {
   double joint_accel = 6.0;  // rad/s², a joint's peak acceleration
   double head_speed = 1.0, head_accel = 4.0;  // the camera axes'
   int jpeg_quality = 95;
+  // Each frame carries the middle of its exposure on the robot's clock
+  // (robot::kExposureMarker); off, the cameras are like most webcams.
+  bool stamp_exposure = true;
   std::vector<Fault> faults;
 
   bool IsValid(std::string* error) const;

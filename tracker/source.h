@@ -13,9 +13,20 @@ namespace autocal::tracker {
 
 struct Frame {
   int index = -1;  // 0, 1, … in stream order
-  double t = 0;    // s, on the stream's clock (the timestamp CSV's, the container's, or the host's)
+  double t = 0;    // s, on the stream's clock (the timestamp CSV's, the container's, the frame's stamp, or the host's)
   cv::Mat image;   // by Retrieve: grey, or BGR (Pixels)
+  // Whether t is when the frame was exposed (a recording's timestamp, or the
+  // stamp a camera put in the frame: kExposureMarker) rather than when the
+  // host grabbed it. Only exposure times place the moving arm's frames
+  // (tracker.motion). A live source sets it in Retrieve.
+  bool exposure_time = true;
 };
+
+// A live MJPEG frame may carry its exposure time in a JPEG comment (COM)
+// segment reading "autocal exposure <seconds>", the middle of the exposure
+// on the camera's clock (sim-robot's cameras stamp it on the robot's clock,
+// as a camera synchronised to the robot would; docs/ROBOT_PROTOCOL.md).
+inline constexpr const char* kExposureMarker = "autocal exposure ";
 
 class FrameSource {
  public:
@@ -47,7 +58,8 @@ class FrameSource {
 // counting from 0); it is required for image sequences and optional for video
 // files, whose container's timestamps are used without it. Live sources take
 // the host's clock (seconds since the epoch, as a joint logger on the same host
-// would write) and ignore `timestamps`.
+// would write) and ignore `timestamps`; a live MJPEG frame with an exposure
+// stamp (kExposureMarker) takes the stamp.
 enum class SourceKind { kVideoFile, kImageSequence, kLive };
 SourceKind KindOf(const std::string& source);
 

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "model/trajectory.h"
 #include "tracker/background.h"
 #include "tracker/detect.h"
 #include "tracker/motion.h"
@@ -197,7 +198,14 @@ struct StreamTracker::Impl {
   // The log's readings at time t (log clock), linear between the bracketing
   // rows; false where the rows are further apart than max_log_gap or t is
   // outside (log_mutex held).
-  bool Interpolate(double t, std::vector<double>* readings) const {
+  // The readings at log time t, from the rows on both sides of it (no
+  // further apart than max_log_gap): linear, or with `smooth` as the solver
+  // interpolates the log (model::JointTrajectory: cubic Hermite with
+  // Catmull-Rom tangents, from the two rows beyond those). A moving arm needs
+  // the smooth form: linear between rows 15 ms apart, as a loaded host's
+  // stream can be, is off by a millimetre at the tip at 30 rad/s²; a settled
+  // one does not, and keeps the linear.
+  bool Interpolate(double t, std::vector<double>* readings, bool smooth = false) const {
     const auto& r = rows;
     auto it = std::lower_bound(r.begin(), r.end(), t, [](const std::vector<double>& row, double x) { return row[0] < x; });
     if (it == r.end()) return false;
@@ -209,6 +217,19 @@ struct StreamTracker::Impl {
     const auto& a = *(it - 1);
     const auto& b = *it;
     if (b[0] - a[0] > o.max_log_gap) return false;
+    if (smooth) {
+      const auto first = it - 1 == r.begin() ? it - 1 : it - 2, last = it + 1 == r.end() ? it : it + 1;
+      std::vector<double> times;
+      std::vector<Eigen::VectorXd> values;
+      for (auto row = first; row <= last; ++row) {
+        times.push_back((*row)[0]);
+        values.push_back(Eigen::Map<const Eigen::VectorXd>(row->data() + 1, static_cast<Eigen::Index>(row->size() - 1)));
+      }
+      Eigen::VectorXd q;
+      model::JointTrajectory(std::move(times), std::move(values)).At(t, &q);
+      readings->assign(q.data(), q.data() + q.size());
+      return true;
+    }
     const double w = (t - a[0]) / (b[0] - a[0]);
     readings->resize(a.size() - 1);
     for (size_t c = 1; c < a.size(); ++c) (*readings)[c - 1] = a[c] + w * (b[c] - a[c]);
@@ -358,7 +379,8 @@ struct CameraState {
     const cv::Mat& learn_image = o.cue == Cue::kColour ? image : grey_buffer;  // the colour cue compares colours
     if (learn) Learn(tl, learn_image);
     if (in_move) {
-      KeepMoving(frame.t, tl);
+      if (frame.exposure_time) KeepMoving(frame.t, tl);
+      else ++motion_stats.grab_timed;
       return;
     }
     if (!in_window) return;
@@ -754,7 +776,7 @@ void StreamTracker::Impl::PairMove(const std::vector<MotionPoint>& lefts, const 
     std::vector<double> q;
     {
       std::lock_guard<std::mutex> lock(log_mutex);
-      if (!Interpolate(l.t + o.log_offset, &q)) {
+      if (!Interpolate(l.t + o.log_offset, &q, /*smooth=*/true)) {
         ++stats.log_gaps;
         continue;
       }
@@ -1066,6 +1088,7 @@ Stats StreamTracker::GetStats() const {
   for (const auto& c : m.cams) {
     const Stats::Motion& f = c->motion_stats;
     s.motion.frames += f.frames, s.motion.unanchored += f.unanchored, s.motion.buffer_full += f.buffer_full;
+    s.motion.grab_timed += f.grab_timed;
     s.motion.found += f.found, s.motion.lost += f.lost, s.motion.blurred += f.blurred, s.motion.disagree += f.disagree;
     s.motion.touched += f.touched, s.motion.unfitted += f.unfitted;
   }

@@ -68,6 +68,9 @@ std::string FormatStats(const Stats& st) {
   if (st.stopped) out << "; stopped before the end";
   out << "\n";
   const Stats::Motion& m = st.motion;
+  if (m.grab_timed)
+    out << "moving arm: " << m.grab_timed << " frames not used: the camera does not stamp its frames with their "
+        << "exposure time, and the host's time at grab is too late and too uneven to place a moving tip\n";
   if (m.frames || m.buffer_full) {
     out << "moving arm: " << m.samples << " samples from " << m.frames << " frames held (both cameras): " << m.found
         << " followed to the tip";

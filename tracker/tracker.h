@@ -76,6 +76,7 @@ struct Stats {
     int frames = 0;       // held for a move
     int unanchored = 0;   // in a move without a tip found at both ends in the same still segment
     int buffer_full = 0;  // dropped: max_buffered_frames were held
+    int grab_timed = 0;   // not held: timed when the host grabbed them, not at exposure (Frame::exposure_time)
     int found = 0;        // followed to the streak (by both passes alike, or by the one that reached it)
     int lost = 0;         // a pass lost the tip before this frame
     int blurred = 0;      // streak longer than max_speed_px

@@ -135,10 +135,8 @@ class Live : public ::testing::Test {
 };
 
 TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
-  // With tracker.motion asked for, which the live loop says it leaves out.
-  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig("tracker:\n  motion: {enabled: true}\n"))));
+  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig(""))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
-  EXPECT_NE(o.output.find("live: tracker.motion is not used live"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("8 settled configurations in the joint log"), std::string::npos) << o.output;
   // The 13 ms clock offset, estimated from pings (to a few hundredths of a ms).
   std::smatch offset;
@@ -162,6 +160,48 @@ TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
   EXPECT_LT(std::stod(m[1].str()), 4.0) << o.output;
   EXPECT_NE(Slurp(dir_ / "out" / "result.yaml").find("usable: true"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "report.html"));
+}
+
+// tracker.motion live: sim-robot's cameras stamp each frame with its
+// exposure on the robot's clock, so the frames of the moving arm are placed
+// where they were exposed and calibrate with the settled ones. Timed when
+// the host grabbed them instead they fitted to 1.76 px RMS against 0.006 px.
+TEST_F(Live, TheMovingArmsFramesCalibrateLiveFromCamerasThatStampTheirExposure) {
+  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig("tracker:\n  motion: {enabled: true}\n"))));
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("moving arm: ([0-9]+) samples from"))) << o.output;
+  // How many frames a loaded host renders in time varies (unloaded, about
+  // 160 of these samples and every configuration); how well they fit does not.
+  const int moving = std::stoi(m[1].str());
+  EXPECT_GE(moving, 10) << o.output;
+  EXPECT_NE(o.output.find(std::to_string(moving) + " from the moving arm"), std::string::npos) << o.output;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("([0-9]+) settled configurations in the joint log, ([0-9]+) dropped")))
+      << o.output;
+  EXPECT_EQ(SampleRows(), moving + std::stoi(m[1].str()) - std::stoi(m[2].str())) << o.output;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("residual: image, [0-9]+ residuals, RMS ([0-9.e-]+) px")))
+      << o.output;
+  std::printf("live loopback with the moving arm: %d samples from it, fit RMS %s px\n", moving, m[1].str().c_str());
+  EXPECT_LT(std::stod(m[1].str()), 0.1) << o.output;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("every free parameter within ([0-9.]+) std"))) << o.output;
+  std::printf("live loopback with the moving arm: every free parameter within %s std of the truth\n", m[1].str().c_str());
+  // Their errors are biased along each move a little beyond their std
+  // (docs/TRACKER.md), so 6 std; frames placed at the wrong time are off by
+  // tens.
+  EXPECT_LT(std::stod(m[1].str()), 6.0) << o.output;
+}
+
+// Cameras without exposure stamps: the loop says the moving arm's frames
+// were not used, and calibrates from the settled configurations.
+TEST_F(Live, CamerasWithoutExposureStampsGiveSettledSamplesOnly) {
+  const Outcome o =
+      RunLive(Start(ExactlyModelled(SmallConfig("  stamp_exposure: false\ntracker:\n  motion: {enabled: true}\n"))));
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("frames not used: the camera does not stamp its frames with their exposure time"),
+            std::string::npos)
+      << o.output;
+  EXPECT_EQ(o.output.find("from the moving arm"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("status: converged"), std::string::npos) << o.output;
 }
 
 // A 2 s camera outage, a 1 s gap in the joint stream, a refused move: the

@@ -181,7 +181,36 @@ TEST(SimRobot, MovesAnswersPingsAndServesCameras) {
   ASSERT_TRUE(left->Grab(&frame) && left->Retrieve(&frame)) << left->Error();
   EXPECT_EQ(frame.image.cols, 640);
   EXPECT_EQ(frame.image.rows, 480);
+  // Stamped with its exposure on the robot's clock (the protocol's marker is
+  // the one the tracker reads), which runs clock_offset ahead of the host's:
+  // a little before now there, not at the host's time of grab.
+  EXPECT_STREQ(robot::kExposureMarker, tracker::kExposureMarker);
+  EXPECT_TRUE(frame.exposure_time);
+  const double robot_now = HostNow() + rig.e.simulation()->recording.clock_offset;
+  EXPECT_LT(frame.t, robot_now);
+  EXPECT_GT(frame.t, robot_now - 1.0);
   client.Close();
+  robot.Stop();
+}
+
+// Cameras that do not stamp their frames (sim_robot.stamp_exposure off, like
+// most webcams): the frame's time is the host's at grab.
+TEST(SimRobot, UnstampedCamerasGiveTheHostsTimeAtGrab) {
+  Rig rig;
+  SimRobotOptions o;
+  o.stamp_exposure = false;
+  SimRobot robot(rig.e.simulation()->truth, rig.e.simulation()->recording, o);
+  std::string error;
+  ASSERT_TRUE(robot.Start(0, &error)) << error;
+  std::unique_ptr<tracker::FrameSource> left =
+      tracker::OpenSource("http://127.0.0.1:" + std::to_string(robot.camera_port()) + "/left.mjpg", "", &error);
+  ASSERT_TRUE(left) << error;
+  tracker::Frame frame;
+  const double before = HostNow();
+  ASSERT_TRUE(left->Grab(&frame) && left->Retrieve(&frame)) << left->Error();
+  EXPECT_FALSE(frame.exposure_time);
+  EXPECT_GE(frame.t, before);
+  EXPECT_LE(frame.t, HostNow());
   robot.Stop();
 }
 

@@ -560,5 +560,55 @@ TEST(FrameSource, AVideoFileReadsAsOpenCvsCaptureDoes) {
   fs::remove_all(dir);
 }
 
+// A grey MJPEG frame is the JPEG decoded grey, exactly: the same pixels as
+// OpenCV's imdecode gives for the frame's own packet (read raw through
+// OpenCV's capture), also for a frame retrieved after others were skipped
+// and into a buffer that held another frame.
+TEST(FrameSource, AGreyMjpegFrameIsItsJpegDecodedGrey) {
+  const fs::path dir = fs::temp_directory_path() / ("autocal_jpeg_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "mjpg.avi").string();
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> level(0, 255);
+  constexpr int kCount = 12;
+  {
+    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, cv::Size(96, 72), true);
+    ASSERT_TRUE(writer.isOpened());
+    for (int f = 0; f < kCount; ++f) {
+      cv::Mat frame(72, 96, CV_8UC3);
+      for (int y = 0; y < frame.rows; ++y)
+        for (int x = 0; x < frame.cols; ++x) frame.at<cv::Vec3b>(y, x) = cv::Vec3b(level(rng), level(rng), level(rng));
+      writer << frame;
+    }
+  }
+  std::vector<cv::Mat> expected;
+  {
+    cv::VideoCapture cap(path, cv::CAP_FFMPEG);
+    ASSERT_TRUE(cap.set(cv::CAP_PROP_FORMAT, -1));  // raw packets
+    cv::Mat packet;
+    while (cap.read(packet)) expected.push_back(cv::imdecode(packet, cv::IMREAD_GRAYSCALE));
+  }
+  ASSERT_EQ(expected.size(), static_cast<size_t>(kCount));
+  for (const int every : {1, 3}) {
+    SCOPED_TRACE("every " + std::to_string(every));
+    std::string error;
+    auto source = OpenSource(path, "", &error, Pixels::kGrey);
+    ASSERT_NE(source, nullptr) << error;
+    Frame frame;
+    int n = 0;
+    while (source->Grab(&frame)) {
+      if (n % every == 0) {
+        ASSERT_TRUE(source->Retrieve(&frame)) << source->Error();
+        ASSERT_EQ(frame.image.type(), CV_8UC1);
+        ASSERT_EQ(frame.image.size(), expected[n].size());
+        EXPECT_EQ(cv::norm(frame.image, expected[n], cv::NORM_INF), 0) << "frame " << n;
+      }
+      ++n;
+    }
+    EXPECT_EQ(n, kCount);
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace autocal::tracker
