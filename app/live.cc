@@ -284,10 +284,14 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   LiveState state;
   if (fs::exists(samples_path)) {
     config::InputError read_error;
-    if (config::ReadSamplesCsv(samples_path, layout, &state.samples, &read_error))
+    if (config::ReadSamplesCsv(samples_path, layout, &state.samples, &read_error)) {
       hooks.Note("live: resuming from the " + std::to_string(state.samples.size()) + " samples in " + samples_path);
-    else
+      // Untimed: an earlier session's joint log is not this one's (their
+      // readings are the tracker's, taken from that log at their time).
+      for (model::Sample& s : state.samples) s.t = std::numeric_limits<double>::quiet_NaN();
+    } else {
       state.samples.clear();
+    }
   }
   config::SamplesCsvAppender appender;
   std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
