@@ -150,6 +150,7 @@ TEST(SimRobot, MovesAnswersPingsAndServesCameras) {
   o.faults.push_back({Fault::Kind::kNeverReach, 0, 0, 2, 1, 3, "", 0});
   SimRobot robot(rig.e.simulation()->truth, rig.e.simulation()->recording, o);
   std::string error;
+  const double host_before_start = HostNow();
   ASSERT_TRUE(robot.Start(0, &error)) << error;
   // A second robot on the same ports is refused with the reason.
   SimRobot twin(rig.e.simulation()->truth, rig.e.simulation()->recording, o);
@@ -181,14 +182,15 @@ TEST(SimRobot, MovesAnswersPingsAndServesCameras) {
   ASSERT_TRUE(left->Grab(&frame) && left->Retrieve(&frame)) << left->Error();
   EXPECT_EQ(frame.image.cols, 640);
   EXPECT_EQ(frame.image.rows, 480);
-  // Stamped with its exposure on the robot's clock (the protocol's marker is
-  // the one the tracker reads), which runs clock_offset ahead of the host's:
-  // a little before now there, not at the host's time of grab.
+  // Stamped with its exposure (the protocol's marker is the one the tracker
+  // reads), on the robot's clock, which runs clock_offset ahead of the
+  // host's: a time of this run there. (How long ago depends on how far the
+  // rendering lags, which a sanitizer build makes long.)
   EXPECT_STREQ(robot::kExposureMarker, tracker::kExposureMarker);
   EXPECT_TRUE(frame.exposure_time);
-  const double robot_now = HostNow() + rig.e.simulation()->recording.clock_offset;
-  EXPECT_LT(frame.t, robot_now);
-  EXPECT_GT(frame.t, robot_now - 1.0);
+  const double ahead = rig.e.simulation()->recording.clock_offset;
+  EXPECT_LT(frame.t, HostNow() + ahead);
+  EXPECT_GT(frame.t, host_before_start + ahead - 0.05);  // the host's clock may be slewed by a few ms
   client.Close();
   robot.Stop();
 }
