@@ -1,8 +1,8 @@
-add_library(autocal_tracker background.cc detect.cc motion.cc options.cc source.cc stream.cc table.cc tracker.cc)
+add_library(autocal_tracker background.cc detect.cc jpeg.cc motion.cc options.cc source.cc stream.cc table.cc tracker.cc)
 add_library(autocal::tracker ALIAS autocal_tracker)
 # Video files are decoded with FFmpeg's libraries directly (source.cc says why).
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
-# MJPEG frames are decoded grey by libjpeg-turbo directly (source.cc, JpegGrey).
+# MJPEG frames are decoded grey by libjpeg-turbo directly (jpeg.h).
 find_package(JPEG REQUIRED)
 target_link_libraries(autocal_tracker PUBLIC autocal::model Eigen3::Eigen opencv_core
                       PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_bgsegm

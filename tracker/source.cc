@@ -3,20 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csetjmp>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <limits>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tracker/jpeg.h"
 #include "tracker/table.h"
-
-// jpeglib.h needs FILE and size_t declared before it.
-#include <jpeglib.h>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -69,85 +64,6 @@ bool IsFullRangeLuma(const AVFrame& f) {
       return false;
   }
 }
-
-// A JPEG decoded by libjpeg-turbo straight into the frame's buffer, with one
-// decompressor kept for the stream. That is what OpenCV's imdecode does too,
-// but it makes a decoder per call and copies each row out of its own; on the
-// default recording with every frame decoded grey this saves 6–11 % of the
-// decoding, with the same pixels. For a grey output libjpeg leaves out the
-// chroma planes' inverse DCT. It also reads the exposure stamp of a live
-// frame (kExposureMarker).
-class JpegDecoder {
- public:
-  JpegDecoder() {
-    cinfo_.err = jpeg_std_error(&error_.manager);
-    error_.manager.error_exit = &Fail;
-    error_.manager.output_message = &Quiet;  // a warning (corrupt data) is not ours to print
-    jpeg_create_decompress(&cinfo_);
-    jpeg_save_markers(&cinfo_, JPEG_COM, 0xFFFF);
-  }
-  ~JpegDecoder() { jpeg_destroy_decompress(&cinfo_); }
-  JpegDecoder(const JpegDecoder&) = delete;
-  JpegDecoder& operator=(const JpegDecoder&) = delete;
-
-  // Grey or BGR; false if libjpeg cannot read it, or it is not width ×
-  // height (when those are given, > 0). `exposure`, if given, is set to the
-  // frame's stamp, or NaN without one.
-  bool Decode(const uint8_t* data, size_t size, Pixels pixels, int width, int height, cv::Mat* image,
-              double* exposure = nullptr) {
-    if (exposure) *exposure = std::numeric_limits<double>::quiet_NaN();
-    if (setjmp(error_.jump)) {
-      jpeg_abort_decompress(&cinfo_);
-      return false;
-    }
-    // No local with a destructor from here on: a longjmp would skip it.
-    jpeg_mem_src(&cinfo_, data, static_cast<unsigned long>(size));
-    if (jpeg_read_header(&cinfo_, TRUE) != JPEG_HEADER_OK || (width > 0 && static_cast<int>(cinfo_.image_width) != width) ||
-        (height > 0 && static_cast<int>(cinfo_.image_height) != height)) {
-      jpeg_abort_decompress(&cinfo_);
-      return false;
-    }
-    if (exposure) *exposure = Stamp();
-    const bool grey = pixels == Pixels::kGrey;
-    cinfo_.out_color_space = grey ? JCS_GRAYSCALE : JCS_EXT_BGR;
-    jpeg_start_decompress(&cinfo_);
-    const int rows = static_cast<int>(cinfo_.output_height);
-    image->create(rows, static_cast<int>(cinfo_.output_width), grey ? CV_8UC1 : CV_8UC3);
-    JSAMPROW out[16];
-    while (cinfo_.output_scanline < cinfo_.output_height) {
-      const int first = static_cast<int>(cinfo_.output_scanline);
-      const int n = std::min(16, rows - first);
-      for (int i = 0; i < n; ++i) out[i] = image->ptr<uchar>(first + i);
-      jpeg_read_scanlines(&cinfo_, out, static_cast<JDIMENSION>(n));
-    }
-    jpeg_finish_decompress(&cinfo_);
-    return true;
-  }
-
- private:
-  struct Error {
-    jpeg_error_mgr manager;  // first: libjpeg hands back a pointer to it
-    std::jmp_buf jump;
-  };
-  static void Fail(j_common_ptr cinfo) { std::longjmp(reinterpret_cast<Error*>(cinfo->err)->jump, 1); }
-  static void Quiet(j_common_ptr) {}
-  // The exposure stamp among the comment segments, or NaN.
-  double Stamp() const {
-    const size_t n = std::strlen(kExposureMarker);
-    for (jpeg_saved_marker_ptr m = cinfo_.marker_list; m; m = m->next) {
-      if (m->marker != JPEG_COM || m->data_length <= n || std::memcmp(m->data, kExposureMarker, n) != 0) continue;
-      char text[64] = {};
-      std::memcpy(text, m->data + n, std::min<size_t>(m->data_length - n, sizeof text - 1));
-      char* end = nullptr;
-      const double t = std::strtod(text, &end);
-      if (end != text && std::isfinite(t)) return t;
-    }
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-
-  jpeg_decompress_struct cinfo_{};
-  Error error_{};
-};
 
 class VideoFileSource : public FrameSource {
  public:
@@ -256,10 +172,14 @@ class VideoFileSource : public FrameSource {
       // planes' inverse DCT that libavcodec's decoder always does
       // (docs/PERFORMANCE.md: a track decoding every frame, 2.81–3.01 s
       // against 3.13–3.51 s). A packet it cannot read goes to libavcodec.
-      if (pixels_ == Pixels::kGrey && codec_->codec_id == AV_CODEC_ID_MJPEG &&
-          jpeg_.Decode(packet_->data, static_cast<size_t>(packet_->size), pixels_, codec_->width, codec_->height,
-                       &frame->image))
-        return true;
+      if (pixels_ == Pixels::kGrey && codec_->codec_id == AV_CODEC_ID_MJPEG) {
+        if (jpeg_.Decode(packet_->data, static_cast<size_t>(packet_->size), pixels_, codec_->width, codec_->height,
+                         &frame->image)) {
+          jpeg_reads_ = jpeg_reads_ != Reads::kNo ? Reads::kYes : Reads::kNo;
+          return true;
+        }
+        jpeg_reads_ = Reads::kNo;
+      }
       have_frame_ = avcodec_send_packet(codec_.get(), packet_.get()) >= 0 &&
                     avcodec_receive_frame(codec_.get(), decoded_.get()) >= 0;
       av_packet_unref(packet_.get());
@@ -267,6 +187,14 @@ class VideoFileSource : public FrameSource {
     if (have_frame_ && Convert(*decoded_, &frame->image)) return true;
     error_ = name_ + ": frame " + std::to_string(frame_) + " cannot be decoded (corrupt video?).";
     return false;
+  }
+  // An MJPEG packet, once libjpeg has read one of the stream's (Retrieve):
+  // the packets it cannot read (Huffman tables left out, say) go to
+  // libavcodec, and so does every packet after one of them.
+  bool RetrieveJpeg(Frame* frame) override {
+    if (!lazy_ || have_frame_ || jpeg_reads_ != Reads::kYes || packet_->size <= 0) return false;
+    frame->jpeg.assign(packet_->data, packet_->data + packet_->size);
+    return true;
   }
   int Count() const override { return count_; }
   double Fps() const override { return fps_; }
@@ -341,6 +269,8 @@ class VideoFileSource : public FrameSource {
 
   Pixels pixels_;
   JpegDecoder jpeg_;
+  // Whether libjpeg reads this stream's packets: unknown until one is retrieved.
+  enum class Reads { kUnknown, kYes, kNo } jpeg_reads_ = Reads::kUnknown;
   AvPtr<AVFormatContext> format_;
   AvPtr<AVCodecContext> codec_;
   AvPtr<AVPacket> packet_;

@@ -4,8 +4,10 @@
 // a time, never the whole stream.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -20,6 +22,10 @@ struct Frame {
   // host grabbed it. Only exposure times place the moving arm's frames
   // (tracker.motion). A live source sets it in Retrieve.
   bool exposure_time = true;
+  // By RetrieveJpeg: the frame as the JPEG image the stream holds it as
+  // (an MJPEG packet), for a frame to be held until it can be looked at:
+  // under a tenth of its pixels' memory, decoded once, when it is needed.
+  std::vector<uint8_t> jpeg;
 };
 
 // A live MJPEG frame may carry its exposure time in a JPEG comment (COM)
@@ -38,6 +44,11 @@ class FrameSource {
   // The pixels of the frame last grabbed, into frame->image (whose buffer is
   // reused when it has the right size).
   virtual bool Retrieve(Frame* frame) = 0;
+  // The frame last grabbed as a whole JPEG image that a JpegDecoder
+  // (jpeg.h) reads, into frame->jpeg (whose capacity is reused). False,
+  // leaving it as it was, where the stream's frames are not such images:
+  // then Retrieve gives the pixels.
+  virtual bool RetrieveJpeg(Frame* /*frame*/) { return false; }
   // Frames in the stream when known in advance, else -1 (live sources).
   virtual int Count() const { return -1; }
   // Nominal frame rate when known, else 0.

@@ -15,6 +15,7 @@
 #include "model/trajectory.h"
 #include "tracker/background.h"
 #include "tracker/detect.h"
+#include "tracker/jpeg.h"
 #include "tracker/motion.h"
 
 namespace autocal::tracker {
@@ -299,9 +300,13 @@ struct CameraState {
   struct MoveFrame {
     int segment;
     double t;
-    cv::Mat grey;
+    cv::Mat grey;               // its pixels, or
+    std::vector<uint8_t> jpeg;  // the JPEG they are decoded from when its move is followed
   };
   std::map<int, std::vector<MoveFrame>> moves;
+  MoveFrame* moves_last = nullptr;  // the frame KeepMoving added last
+  std::vector<std::vector<uint8_t>> jpeg_pool;  // spare JPEG vectors
+  JpegDecoder jpeg_decoder;
   int move_frames = 0;
   struct Still {
     int segment;
@@ -365,6 +370,18 @@ struct CameraState {
     const bool in_move = o.motion.enabled && win.where == Where::kOut;
     const bool learn = WantsToLearn(tl);
     if (!learn && !in_window && !in_move) return;
+    if (in_move && !learn && !frame.jpeg.empty()) {
+      // Held compressed (StreamTracker::Need::kJpeg), the caller given a
+      // spare vector back.
+      if (!frame.exposure_time) {
+        ++motion_stats.grab_timed;
+      } else if (KeepMoving(frame.t, tl)) {
+        moves_last->jpeg.swap(frame.jpeg);
+        if (!jpeg_pool.empty()) frame.jpeg.swap(jpeg_pool.back()), jpeg_pool.pop_back();
+      }
+      frame.jpeg.clear();
+      return;
+    }
     if (frame.image.empty()) return;  // the driver skipped decoding it (it did not know better)
     cv::Mat& image = frame.image;
     if (grey_buffer.empty() && !pool.empty()) grey_buffer = std::move(pool.back()), pool.pop_back();
@@ -379,8 +396,12 @@ struct CameraState {
     const cv::Mat& learn_image = o.cue == Cue::kColour ? image : grey_buffer;  // the colour cue compares colours
     if (learn) Learn(tl, learn_image);
     if (in_move) {
-      if (frame.exposure_time) KeepMoving(frame.t, tl);
-      else ++motion_stats.grab_timed;
+      if (!frame.exposure_time) {
+        ++motion_stats.grab_timed;
+      } else if (KeepMoving(frame.t, tl)) {
+        moves_last->grey = std::move(grey_buffer);
+        grey_buffer = cv::Mat();
+      }
       return;
     }
     if (!in_window) return;
@@ -398,12 +419,13 @@ struct CameraState {
     }
   }
 
-  // A frame of the moving arm: held (its grey image) until the window after
-  // it is resolved.
-  void KeepMoving(double t, double tl) {
+  // A frame of the moving arm, held until the window after it is resolved:
+  // false if the buffer is full, else true with moves_last its entry, to
+  // which the caller gives the frame's grey image or JPEG.
+  bool KeepMoving(double t, double tl) {
     if (move_frames >= o.motion.max_buffered_frames) {
       ++motion_stats.buffer_full;
-      return;
+      return false;
     }
     int next;
     {
@@ -412,8 +434,10 @@ struct CameraState {
     }
     ++motion_stats.frames;
     ++move_frames;
-    moves[next].push_back({segment, t, std::move(grey_buffer)});
-    grey_buffer = cv::Mat();
+    std::vector<MoveFrame>& frames = moves[next];
+    frames.push_back({segment, t, cv::Mat(), {}});
+    moves_last = &frames.back();
+    return true;
   }
 
   // The move that window w ends, once w is resolved: followed from the still
@@ -426,7 +450,7 @@ struct CameraState {
     for (auto old = moves.begin(); old != moves.end() && old->first < w; old = moves.erase(old)) {
       motion_stats.unanchored += static_cast<int>(old->second.size());
       move_frames -= static_cast<int>(old->second.size());
-      for (MoveFrame& f : old->second) pool.push_back(std::move(f.grey));
+      for (MoveFrame& f : old->second) Release(f);
     }
     auto it = moves.find(w);
     if (it != moves.end()) {
@@ -436,9 +460,12 @@ struct CameraState {
                             before->second.segment == segment && after->second.segment == segment;
       std::vector<const cv::Mat*> greys;
       std::vector<double> times;
-      for (const MoveFrame& f : frames)
-        if (anchored && f.segment == segment) greys.push_back(&f.grey), times.push_back(f.t);
-        else ++motion_stats.unanchored;
+      for (MoveFrame& f : frames)
+        if (!(anchored && f.segment == segment)) {
+          ++motion_stats.unanchored;
+        } else if (Decode(f)) {
+          greys.push_back(&f.grey), times.push_back(f.t);
+        }
       if (!greys.empty()) {
         const Still &b = before->second, &a = after->second;
         const std::vector<MotionFix> fixes =
@@ -456,12 +483,30 @@ struct CameraState {
             case MotionFix::Status::kUnfitted: ++motion_stats.unfitted; break;
           }
       }
-      for (MoveFrame& f : frames) pool.push_back(std::move(f.grey));
+      for (MoveFrame& f : frames) Release(f);
       move_frames -= static_cast<int>(frames.size());
       moves.erase(it);
     }
     stills.erase(stills.begin(), stills.lower_bound(w));  // only w is needed for the next move
     tracker.KeepMove(cam, w, std::move(points));
+  }
+
+  // A held frame's pixels, decoded from its JPEG into a spare buffer if it
+  // was held so; false, with the tracker's error set, if that JPEG cannot
+  // be read (as the source fails on a frame it cannot decode).
+  bool Decode(MoveFrame& f) {
+    if (f.jpeg.empty()) return true;
+    if (!pool.empty()) f.grey = std::move(pool.back()), pool.pop_back();
+    if (jpeg_decoder.Decode(f.jpeg.data(), f.jpeg.size(), Pixels::kGrey, 0, 0, &f.grey)) return true;
+    std::lock_guard<std::mutex> lock(tracker.out_mutex);
+    if (tracker.error.empty())
+      tracker.error = name + ": the frame at " + Seconds(f.t) + " s cannot be decoded (corrupt video?).";
+    return false;
+  }
+  // A held frame's buffers back to the pools.
+  void Release(MoveFrame& f) {
+    if (!f.grey.empty()) pool.push_back(std::move(f.grey));
+    if (f.jpeg.capacity()) jpeg_pool.push_back(std::move(f.jpeg));
   }
 
   bool WantsToLearn(double tl) const {
@@ -1015,18 +1060,18 @@ void StreamTracker::EndOfReadings() {
   m.all_runs.End(m.rows), m.right_runs.End(m.rows), m.left_runs.End(m.rows);
 }
 
-bool StreamTracker::Wants(Camera camera, double t) const {
+StreamTracker::Need StreamTracker::Wants(Camera camera, double t) const {
   const Impl& m = *impl_;
   const CameraState& c = *m.cams[static_cast<int>(camera)];
   const double tl = t + m.o.log_offset;
   std::lock_guard<std::mutex> lock(m.log_mutex);
   const Place seg = m.Segment(camera, tl), win = m.Window(tl);
-  if (seg.where == Where::kUnknown || win.where == Where::kUnknown) return true;
-  if (seg.where != Where::kIn) return false;
-  if (win.where == Where::kIn || m.o.motion.enabled) return true;
+  if (seg.where == Where::kUnknown || win.where == Where::kUnknown) return Need::kPixels;
+  if (seg.where != Where::kIn) return Need::kNothing;
+  if (win.where == Where::kIn) return Need::kPixels;
   // Learning: the camera's open segment's next target, or a new segment.
-  if (!c.open || c.segment != seg.index) return true;
-  return c.WantsToLearn(tl);
+  if (!c.open || c.segment != seg.index || c.WantsToLearn(tl)) return Need::kPixels;
+  return m.o.motion.enabled && win.where == Where::kOut ? Need::kJpeg : Need::kNothing;
 }
 
 void StreamTracker::PushFrame(Camera camera, Frame& frame) {

@@ -45,15 +45,19 @@ class StreamTracker {
   // No more readings will come (a recorded log, read whole): every frame can
   // be decided at once, and the last run ends with the log.
   void EndOfReadings();
-  // Whether a frame at video time t will be looked at (learned or examined),
-  // so a file driver can skip decoding the others. Frames the log cannot
-  // decide yet are wanted.
-  bool Wants(Camera camera, double t) const;
-  // The next frame of one camera, in its stream's order: frame.image may be
-  // empty when Wants said no. Processed at once when the log decides it (its
-  // image buffer is then taken, and frame.image left empty or holding a spare
-  // buffer of the tracker's to decode the next frame into), else kept until
-  // the log catches up. Wants
+  // What of a frame at video time t the tracker will look at, so a file
+  // driver can skip decoding the others: kNothing; kPixels (it is learned or
+  // examined; and frames the log cannot decide yet); kJpeg, a frame of the
+  // moving arm held until its move can be followed (tracker.motion), for
+  // which the compressed image will do (FrameSource::RetrieveJpeg), else the
+  // pixels.
+  enum class Need { kNothing, kPixels, kJpeg };
+  Need Wants(Camera camera, double t) const;
+  // The next frame of one camera, in its stream's order: frame.image (and
+  // frame.jpeg) may be empty when Wants said no. Processed at once when the
+  // log decides it (its image buffer, or its JPEG, is then taken, and left
+  // empty or holding a spare buffer of the tracker's to decode the next frame
+  // into), else kept until the log catches up. Wants
   // and PushFrame of one camera come from one thread; the two cameras'
   // threads and the readings' thread may run at once.
   void PushFrame(Camera camera, Frame& frame);

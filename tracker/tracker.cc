@@ -200,7 +200,15 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
       ++done;
       // A frame not wanted keeps the previous frame's pixels: the tracker
       // does not look at them.
-      if (stream.Wants(camera, frame.t) && !source->Retrieve(&frame)) return;
+      frame.jpeg.clear();
+      switch (stream.Wants(camera, frame.t)) {
+        case StreamTracker::Need::kNothing: break;
+        case StreamTracker::Need::kJpeg:
+          if (source->RetrieveJpeg(&frame)) break;
+          [[fallthrough]];
+        case StreamTracker::Need::kPixels:
+          if (!source->Retrieve(&frame)) return;
+      }
       stream.PushFrame(camera, frame);
     }
   };

@@ -14,8 +14,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tracker/jpeg.h"
 #include "tracker/motion.h"
 #include "tracker/source.h"
+#include "tracker/table.h"
 #include "tracker/tracker.h"
 
 namespace autocal::tracker {
@@ -607,7 +609,53 @@ TEST(FrameSource, AGreyMjpegFrameIsItsJpegDecodedGrey) {
     }
     EXPECT_EQ(n, kCount);
   }
+  // A frame held compressed (StreamTracker::Need::kJpeg): offered only once
+  // libjpeg has read one of the stream's packets, and decoded later to the
+  // same pixels.
+  {
+    std::string error;
+    auto source = OpenSource(path, "", &error, Pixels::kGrey);
+    ASSERT_NE(source, nullptr) << error;
+    Frame frame;
+    ASSERT_TRUE(source->Grab(&frame));
+    EXPECT_FALSE(source->RetrieveJpeg(&frame)) << "before any packet was read by libjpeg";
+    EXPECT_TRUE(frame.jpeg.empty());
+    ASSERT_TRUE(source->Retrieve(&frame)) << source->Error();
+    JpegDecoder decoder;
+    for (int n = 1; source->Grab(&frame); ++n) {
+      ASSERT_TRUE(source->RetrieveJpeg(&frame)) << "frame " << n;
+      cv::Mat decoded;
+      ASSERT_TRUE(decoder.Decode(frame.jpeg.data(), frame.jpeg.size(), Pixels::kGrey, 0, 0, &decoded));
+      EXPECT_EQ(cv::norm(decoded, expected[n], cv::NORM_INF), 0) << "frame " << n;
+    }
+  }
   fs::remove_all(dir);
+}
+
+// Fields are numbers as std::stod reads them whole, whatever the fast path.
+TEST(Table, ReadsEachFieldAsStodReadsItWhole) {
+  const fs::path path = fs::temp_directory_path() / ("autocal_table_" + std::to_string(::getpid()) + ".csv");
+  auto read = [&](const std::string& text, Table* table, std::string* error) {
+    std::ofstream(path) << text;
+    return ReadTable(path.string(), {"t", "a"}, table, error);
+  };
+  Table table;
+  std::string error;
+  ASSERT_TRUE(read("t,a\r\n# a comment\n0, 1.5\n1,+2\n\n2,-3e2\n3,0x10\n4,1e-300,", &table, &error)) << error;
+  ASSERT_EQ(table.rows.size(), 5u);
+  EXPECT_EQ(table.rows[0][1], 1.5);
+  EXPECT_EQ(table.rows[1][1], 2.0);
+  EXPECT_EQ(table.rows[2][1], -300.0);
+  EXPECT_EQ(table.rows[3][1], 16.0);
+  EXPECT_EQ(table.rows[4][1], 1e-300);
+  EXPECT_EQ(table.lines, (std::vector<int>{3, 4, 6, 7, 8}));
+  for (const std::string bad : {"1.5x", "", "1e-400", "1e400", "+-1", "nan", " "}) {
+    SCOPED_TRACE("'" + bad + "'");
+    table = Table();
+    EXPECT_FALSE(read("t,a,b\n0,1,0\n1," + bad + ",0\n", &table, &error));
+    EXPECT_NE(error.find(":3: '" + bad + "' in column a is not a finite number"), std::string::npos) << error;
+  }
+  fs::remove(path);
 }
 
 }  // namespace
