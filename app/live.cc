@@ -282,13 +282,19 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   const fs::path out_dir(job.out_dir);
   const std::string samples_path = (out_dir / "samples.csv").string();
   LiveState state;
+  // This session's moves are numbered after the resumed ones: each move's
+  // samples are one cluster of the covariance (model::Sample::move).
+  int move_base = 0;
   if (fs::exists(samples_path)) {
     config::InputError read_error;
     if (config::ReadSamplesCsv(samples_path, layout, &state.samples, &read_error)) {
       hooks.Note("live: resuming from the " + std::to_string(state.samples.size()) + " samples in " + samples_path);
       // Untimed: an earlier session's joint log is not this one's (their
       // readings are the tracker's, taken from that log at their time).
-      for (model::Sample& s : state.samples) s.t = std::numeric_limits<double>::quiet_NaN();
+      for (model::Sample& s : state.samples) {
+        s.t = std::numeric_limits<double>::quiet_NaN();
+        move_base = std::max(move_base, s.move + 1);
+      }
     } else {
       state.samples.clear();
     }
@@ -296,7 +302,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   config::SamplesCsvAppender appender;
   std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
                                  "quality_left", "quality_right", "recording"};
-  if (motion) extra.push_back("sigma");  // the moving arm's samples are noisier (docs/FORMATS.md)
+  if (motion) extra.push_back("sigma"), extra.push_back("move");  // the moving arm's samples (docs/FORMATS.md)
   if (!appender.Open(samples_path, layout, extra, &error)) return Outcome::BadInput(error + ".");
 
   // The planner: candidates at the nominal rig (or the watched model).
@@ -343,10 +349,11 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   int moving_samples = 0;
   auto take_samples = [&]() {
     for (tracker::TrackedSample& t : stream.TakeSamples()) {
+      if (t.sample.move >= 0) t.sample.move += move_base;
       std::vector<double> columns{t.t, static_cast<double>(t.configuration), static_cast<double>(t.detections),
                                   t.spread_left, t.spread_right, t.quality_left, t.quality_right,
                                   static_cast<double>(epoch)};
-      if (motion) columns.push_back(t.sample.sigma);
+      if (motion) columns.push_back(t.sample.sigma), columns.push_back(t.sample.move);
       if (!appender.Append(t.sample, columns, &error)) hooks.Note("live: " + error);
       const bool moving = t.configuration < 0;
       if (moving) timed.emplace_back(state.samples.size(), t.sample.t);

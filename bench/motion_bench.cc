@@ -24,8 +24,11 @@
 //            free: squared Mahalanobis distance of the estimate to the truth
 //            and the largest error in std, median over the draws.
 //
-// Usage: autocal_bench_motion [DRAWS=400] | time
+// Usage: autocal_bench_motion [DRAWS=400] | time | board
 //   time: only the solve at about 10⁵ timed samples against the same untimed.
+//   board: only the checkerboard's std of each intrinsic of the default
+//   rig's two cameras, per px of corner noise (σ 0.05 px, scaled), one line
+//   "board <camera>.<intrinsic> <std>" each, for bench/rendered_mc.sh.
 // DRAWS=400  (400: the spread of 54 empirical stds
 // is then ±0.085 at 2.4σ, inside the 0.85–1.15 a correct covariance must meet)
 #include <algorithm>
@@ -115,7 +118,9 @@ void Design(const Case& c) {
 // The solve at about 10⁵ timed, weighted samples (random configurations of
 // the default rig, the head still for runs of 20), against the same samples
 // untimed and unweighted (their readings at the frame times, weight 1): the
-// cost of interpolating the log and weighting, as a ratio in one process.
+// cost of interpolating the log and weighting, as a ratio in one process;
+// and the timed solve's cost of its cluster-robust covariance, against the
+// same samples without their moves.
 int SolveTime(const Case& c) {
   const auto configs = sim::RandomVisibleConfigurations(
       c.truth, sim::ReadingRanges(c.configurations), 2600, 11, 20.0, 20, true);
@@ -136,9 +141,17 @@ int SolveTime(const Case& c) {
     *r = solver::Calibrate(start, samples, options);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  solver::CalibrationResult a, b;
+  // The baseline without moves: σ̂²A⁻¹, not the cluster-robust covariance.
+  for (auto& s : plain) s.move = -1;
+  std::vector<model::Sample> unclustered = set.samples;
+  for (auto& s : unclustered) s.move = -1;
+  solver::CalibrationResult a, b, u;
   const double timed = time(model::WithTimeOffsets(c.truth, 0.0, true), set.samples, &a);
   const double base = time(untimed, plain, &b);
+  const double independent = time(model::WithTimeOffsets(c.truth, 0.0, true), unclustered, &u);
+  std::printf("the timed solve with its covariance cluster-robust over %d moves: %.2f s, against %.2f s with "
+              "σ̂²A⁻¹ (the moves forgotten): ratio %.2f\n",
+              a.moves, timed, independent, timed / independent);
   std::printf("solve at %zu samples: timed and weighted %.2f s (%d iterations, %s), untimed %.2f s (%d iterations); "
               "ratio %.2f; per iteration %.3f s against %.3f s\n",
               set.samples.size(), timed, a.iterations, a.IsSolutionUsable() ? "converged" : a.message.c_str(), base,
@@ -152,6 +165,14 @@ int main(int argc, char** argv) {
   Case def, arm6;
   if (!LoadCase("default.yaml", 60, &def) || !LoadCase("stereo_arm6.yaml", 60, &arm6)) return 2;
   if (solve_time) return SolveTime(def);
+  if (argc > 1 && std::string(argv[1]) == "board") {
+    for (const char* cam : {"left", "right"}) {
+      const std::vector<double> board = bench::BoardStd(def.truth, cam, 200, kSigma);
+      for (size_t i = 0; i < board.size(); ++i)
+        std::printf("board %s.%s %.9g\n", cam, bench::kBoardIntrinsics[i], board[i] / kSigma);
+    }
+    return 0;
+  }
   // stereo_arm6 has no recording section: the default's timing; and its
   // random configurations turn the head every time, so 60 are drawn within
   // the same ranges with the head held still for runs of 20 (its axes need
@@ -220,7 +241,11 @@ int main(int argc, char** argv) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / draws);
 
   std::printf("\n== a 10 ms clock offset, offsets fixed at 0 against free (%d draws)\n", std::max(10, draws / 10));
-  std::vector<double> maha_fixed, maha_free, worst_fixed, worst_free;
+  // Measured against σ̂²A⁻¹ (the samples' moves forgotten: their noise is
+  // independent here, so that is the right covariance). With the moves, the
+  // covariance widens for what the residuals of one move share, and a wrong
+  // clock makes them share a lot: the widening is printed too.
+  std::vector<double> maha_fixed, maha_free, worst_fixed, worst_free, widen_fixed, widen_free;
   for (int d = 0; d < std::max(10, draws / 10); ++d) {
     sim::RecordingOptions rec = def.recording;
     rec.clock_offset = 0.010;
@@ -229,10 +254,13 @@ int main(int argc, char** argv) {
     o.seed = 5000 + d;
     const model::Rig truth = model::WithTimeOffsets(def.truth, 0.010, true);
     const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
+    std::vector<model::Sample> independent = set.samples;
+    for (model::Sample& s : independent) s.move = -1;
     for (bool free : {false, true}) {
-      const solver::CalibrationResult r =
-          solver::Calibrate(model::WithTimeOffsets(def.truth, 0.0, free), set.samples, def.calibration);
+      const model::Rig start = model::WithTimeOffsets(def.truth, 0.0, free);
+      const solver::CalibrationResult r = solver::Calibrate(start, independent, def.calibration);
       if (!r.IsSolutionUsable()) continue;
+      (free ? widen_free : widen_fixed).push_back(solver::Calibrate(start, set.samples, def.calibration).move_widening);
       Eigen::VectorXd e(r.free.size());
       for (size_t c = 0; c < r.free.size(); ++c)
         e[c] = r.rig.params[r.free[c]].value - truth.params[r.free[c]].value;
@@ -243,9 +271,11 @@ int main(int argc, char** argv) {
       (free ? worst_free : worst_fixed).push_back(worst);
     }
   }
-  std::printf("offsets fixed at 0: squared Mahalanobis distance to the truth %.0f (median), worst parameter %.1f std\n",
-              Median(maha_fixed), Median(worst_fixed));
-  std::printf("offsets free:       squared Mahalanobis distance to the truth %.0f (median), worst parameter %.1f std\n",
-              Median(maha_free), Median(worst_free));
+  std::printf("offsets fixed at 0: squared Mahalanobis distance to the truth %.0f (median), worst parameter %.1f std; "
+              "with the moves the std widen %.2fx (median)\n",
+              Median(maha_fixed), Median(worst_fixed), Median(widen_fixed));
+  std::printf("offsets free:       squared Mahalanobis distance to the truth %.0f (median), worst parameter %.1f std; "
+              "with the moves the std widen %.2fx (median)\n",
+              Median(maha_free), Median(worst_free), Median(widen_free));
   return 0;
 }

@@ -43,6 +43,11 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   out << YAML::Key << "num_image_residuals" << YAML::Value << r.num_image_residuals;
   out << YAML::Key << "image_rms" << YAML::Value; EmitNumber(out, r.image_rms);
   out << YAML::Key << "image_sigma" << YAML::Value; EmitNumber(out, r.image_sigma);
+  // Moving-arm samples: their moves, clusters of the covariance, and how much that widened the std.
+  if (r.moves > 0) {
+    out << YAML::Key << "moves" << YAML::Value << r.moves;
+    out << YAML::Key << "move_widening" << YAML::Value; EmitNumber(out, r.move_widening);
+  }
   out << YAML::Key << "conventions" << YAML::Value << YAML::BeginMap;
   for (size_t j = 0; j < r.rig.layout.arm.size(); ++j)
     out << YAML::Key << "arm." + std::to_string(j) << YAML::Value

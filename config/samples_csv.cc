@@ -33,7 +33,7 @@ const std::vector<std::string>& ExtraSampleColumns() {
   static const std::vector<std::string> extra{
       "t",        "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right",
       "t_begin",  "t_end",         "visible_left", "visible_right",  // truth_samples.csv of a simulated recording
-      "pose",     "recording",     "group",  "point", "sigma"};
+      "pose",     "recording",     "group",  "point", "sigma", "move"};
   return extra;
 }
 
@@ -146,7 +146,7 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
   // tip) when the column is absent.
   const auto point_column = index.find("point");
   const auto t_column = index.find("t"), sigma_column = index.find("sigma");
-  const auto configuration_column = index.find("configuration");
+  const auto configuration_column = index.find("configuration"), move_column = index.find("move");
   std::vector<std::string> point_names = PointNames(layout);
   samples->clear();
   while (std::getline(in, line)) {
@@ -232,6 +232,16 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
         return fail(lineno, cols[sigma_column->second],
                     "column sigma holds " + fields[sigma_column->second] +
                         "; a sample's noise estimate is a positive number of pixels.");
+    }
+    if (move_column != index.end() && !readings_only) {
+      double move = -1;
+      const std::string why = number(move_column->second, "move", &move);
+      if (!why.empty()) return fail(lineno, cols[move_column->second], why);
+      if (!(move >= -1 && move == std::floor(move) && move < 1e9))
+        return fail(lineno, cols[move_column->second],
+                    "column move holds " + fields[move_column->second] +
+                        "; it is the index of a moving-arm sample's move (an integer from 0), or −1 for a settled one.");
+      s.move = static_cast<int>(move);
     }
     int k = n + 2;
     if (readings_only) {
@@ -364,8 +374,13 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   for (const auto& e : extra) has_t = has_t && e.first != "t";
   std::vector<model::Sample> weighted = samples;
   const double sigma_ref = model::WeightBySigma(&weighted);
+  // The move of a moving-arm sample (−1: settled), when any has one.
+  bool has_move = false;
+  for (const model::Sample& s : samples) has_move = has_move || s.move >= 0;
+  for (const auto& e : extra) has_move = has_move && e.first != "move";
   if (has_t) out << ",t";
   if (sigma_ref > 0) out << ",sigma";
+  if (has_move) out << ",move";
   for (const auto& e : extra) out << "," << e.first;
   out << "\n";
   for (size_t r = 0; r < samples.size(); ++r) {
@@ -378,6 +393,7 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
     if (layout.NumPoints() > 1) out << "," << points[s.point];
     if (has_t) out << "," << s.t;
     if (sigma_ref > 0) out << "," << (s.sigma > 0 ? s.sigma : sigma_ref);
+    if (has_move) out << "," << s.move;
     for (const auto& e : extra) out << "," << e.second[r];
     out << "\n";
   }

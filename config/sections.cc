@@ -315,7 +315,9 @@ const KeyTable<sim::MotionSampleOptions>& MotionKeys() {
           .Num("blur_noise", [](O& o) -> auto& { return o.blur_noise; },
                "a moving frame's σ is hypot(noise.sigma, blur_noise · blur)")
           .Num("max_blur", [](O& o) -> auto& { return o.max_blur; }, "px; frames with longer streaks are dropped")
-          .Num("margin", [](O& o) -> auto& { return o.margin; }, "px the tip must lie inside both images");
+          .Num("margin", [](O& o) -> auto& { return o.margin; }, "px the tip must lie inside both images")
+          .Num("move_noise", [](O& o) -> auto& { return o.move_noise; },
+               "px per coordinate: an error shared by all frames of one move, drawn once a move");
   return table;
 }
 

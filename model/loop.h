@@ -48,6 +48,11 @@ struct Sample {
   double sigma = 0;          // estimated image noise of this sample (px, 1σ per coordinate); 0 unknown
   double weight = 1;
   std::shared_ptr<const JointTrajectory> log;  // the joint log t refers to; null for settled samples
+  // The move a moving-arm sample was taken in (the tracker's index of the
+  // settled window that ends it), −1 for a settled one: one move's samples
+  // share their tracking error, and the covariance counts them as a cluster
+  // (solver::CalibrationResult::moves).
+  int move = -1;
 
   bool Timed() const { return log != nullptr && t == t; }
 };

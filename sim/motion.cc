@@ -1,6 +1,9 @@
 #include "sim/motion.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <random>
 
 namespace autocal::sim {
@@ -13,6 +16,7 @@ bool MotionSampleOptions::IsValid(std::string* error) const {
   if (!(noise >= 0)) return fail("noise must be ≥ 0 px");
   if (!(exposure >= 0 && exposure < 1)) return fail("exposure must lie in [0, 1) s");
   if (!(blur_noise >= 0)) return fail("blur_noise must be ≥ 0");
+  if (!(move_noise >= 0)) return fail("move_noise must be ≥ 0 px");
   if (!(max_blur > 0)) return fail("max_blur must be > 0 px");
   if (!(margin >= 0)) return fail("margin must be ≥ 0 px");
   return true;
@@ -54,6 +58,8 @@ MotionSampleSet SimulateMotionSamples(const model::Rig& truth, const std::vector
   const int frames = static_cast<int>(std::floor(path.end() * recording.fps)) + 1;
   out.frames = frames;
   int last_settled = -1;  // the last configuration that gave its settled sample
+  std::mt19937_64 move_rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::map<int, std::array<double, 4>> move_errors;
   for (int f = 0; f < frames; ++f) {
     const double t = f / recording.fps + recording.clock_jitter * gauss(rng);
     double noise[4];
@@ -85,10 +91,22 @@ MotionSampleSet SimulateMotionSamples(const model::Rig& truth, const std::vector
     out.log->At(t + o.assumed_offset, &s.readings);
     s.sigma = moving ? std::hypot(o.noise, o.blur_noise * blur) : o.noise;
     if (!moving) last_settled = k;
-    s.u_left = uv_l[0] + s.sigma * noise[0];
-    s.v_left = truth.layout.left.dimensions == 2 ? uv_l[1] + s.sigma * noise[1] : 0.0;
-    s.u_right = uv_r[0] + s.sigma * noise[2];
-    s.v_right = truth.layout.right.dimensions == 2 ? uv_r[1] + s.sigma * noise[3] : 0.0;
+    // A move's shared error, from its own stream (the frames' draws stay as
+    // they are without it).
+    double shared[4] = {0, 0, 0, 0};
+    if (moving) {
+      s.move = k;
+      if (o.move_noise > 0) {
+        auto [it, added] = move_errors.try_emplace(k);
+        if (added)
+          for (double& e : it->second) e = o.move_noise * gauss(move_rng);
+        std::copy(it->second.begin(), it->second.end(), shared);
+      }
+    }
+    s.u_left = uv_l[0] + s.sigma * noise[0] + shared[0];
+    s.v_left = truth.layout.left.dimensions == 2 ? uv_l[1] + s.sigma * noise[1] + shared[1] : 0.0;
+    s.u_right = uv_r[0] + s.sigma * noise[2] + shared[2];
+    s.v_right = truth.layout.right.dimensions == 2 ? uv_r[1] + s.sigma * noise[3] + shared[3] : 0.0;
     out.samples.push_back(std::move(s));
     ++(moving ? out.moving : out.settled);
   }

@@ -10,7 +10,11 @@
 // The measured position is the blur streak's centre (the exposure's mean
 // image position, so curved motion is measured as a camera would) plus
 // Gaussian noise of that σ. Frames whose blur exceeds max_blur are dropped
-// and counted.
+// and counted. A moving frame's sample carries its move (model::Sample::move:
+// the configuration moved to), and, with move_noise > 0, an error shared by
+// all of one move's frames (per camera and coordinate, drawn once a move),
+// as a tracker's error from the tip's shading or the background behind a
+// streak is; its σ is not in the sample's sigma, which is the frame's own.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +39,7 @@ struct MotionSampleOptions {
   double assumed_offset = 0;   // s: the offset the samples' readings are interpolated with
   bool moving = true;          // false: only the settled configurations' samples
   double margin = 2.0;         // px inside the image
+  double move_noise = 0;       // px per coordinate: an error shared by one move's frames
   std::uint64_t seed = 1;
 
   bool IsValid(std::string* error) const;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
@@ -133,6 +134,64 @@ double MedianOf(std::vector<double> v) {
   return v[mid];
 }
 
+// With samples from moves of the arm, a covariance that counts what one
+// move's samples share. A move's tracking error is neither independent from
+// frame to frame nor one offset: on the rendered recordings it drifts along
+// the move (residuals about their move's mean correlate about 0.6 between
+// neighbouring frames) on top of an offset of the whole move, and how much
+// depends on the move. Its measure is the cluster-robust covariance, each
+// move's samples a cluster and each settled sample one of its own:
+//   A⁻¹ (c Σ_g s_g s_gᵀ) A⁻¹,   s_g = Σ_{i in g} J̃ᵢᵀ r̃ᵢ,
+// A the normal matrix, J̃ᵢ and r̃ᵢ sample i's rows as the solver weights
+// them, c = G/(G − 1) · (N − 1)/(N − n) for G clusters of N samples and n
+// free parameters. But that matrix comes from G clusters, a few times n (60
+// moves and 60 settled samples against 54 parameters on the default design):
+// its diagonal is good to about √(2/G), its inverse is not (taken whole, or
+// its variances put on σ̂²A⁻¹'s correlations, or shrunk toward σ̂²A⁻¹, the
+// squared Mahalanobis distance of an estimate to the truth came out at
+// 120–31000 for 54 parameters at the samples level). So σ̂²A⁻¹ is widened by
+// one factor, the median over the parameters of the cluster-robust std over
+// σ̂²A⁻¹'s: its structure stays, and on rendered recordings the reported
+// std then match the spread over draws on average (docs/ACCURACY.md, "One
+// move, one error"), where σ̂²A⁻¹ claimed them 1.8× too small. Unchanged
+// (moves 0) without moves.
+void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, const std::vector<model::Sample>& samples,
+                   const CalibrationOptions& options, CalibrationResult* out) {
+  std::map<int, int> cluster_of_move;
+  std::vector<int> cluster(samples.size());
+  int clusters = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (samples[i].move < 0) {
+      cluster[i] = clusters++;
+      continue;
+    }
+    const auto [it, added] = cluster_of_move.emplace(samples[i].move, clusters);
+    clusters += added;
+    cluster[i] = it->second;
+  }
+  const int n = static_cast<int>(x.size()), k = problem.BlockSize(), N = static_cast<int>(samples.size());
+  if (cluster_of_move.empty() || clusters < 2 || N <= n || !(out->sigma > 0) || !out->covariance.allFinite()) return;
+  Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(n, clusters);
+  RowMajorMatrix J(k, n);
+  Eigen::VectorXd r(k);
+  for (int i = 0; i < N; ++i) {
+    if (!EvaluateWeightedBlock(problem, x, options.solver, i, r.data(), J.data())) return;
+    scores.col(cluster[i]).noalias() += J.transpose() * r;
+  }
+  const Eigen::MatrixXd bread = out->covariance / (out->sigma * out->sigma);  // A⁻¹
+  const Eigen::MatrixXd half = bread * scores;
+  const double c = clusters / (clusters - 1.0) * (N - 1.0) / (N - n);
+  const Eigen::VectorXd robust = c * half.rowwise().squaredNorm();  // the diagonal of c·half·halfᵀ
+  std::vector<double> widen(n);
+  for (int p = 0; p < n; ++p) widen[p] = std::sqrt(robust[p] / out->covariance(p, p));
+  std::nth_element(widen.begin(), widen.begin() + n / 2, widen.end());
+  const double w = widen[n / 2];
+  if (!(w > 0) || !std::isfinite(w)) return;
+  out->covariance *= w * w;
+  out->moves = static_cast<int>(cluster_of_move.size());
+  out->move_widening = w;
+}
+
 // One solve of `samples` from `start`, filling the solve-related fields.
 void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& samples,
                const CalibrationOptions& options, CalibrationResult* out) {
@@ -193,8 +252,10 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
   out->std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
   out->covariance.resize(0, 0);
   out->normal_matrix = summary.normal_matrix;
+  out->moves = 0, out->move_widening = 1;
   if (summary.normal_matrix.rows() == n) {
     Covariance(summary.normal_matrix, out->sigma * out->sigma, &out->covariance);
+    ClusterByMove(problem, summary.x, samples, options, out);
     for (int c = 0; c < n; ++c) out->std_dev[out->free[c]] = std::sqrt(out->covariance(c, c));
   }
 }

@@ -95,7 +95,14 @@ struct CalibrationResult {
   model::Rig rig;                  // the estimate (start values where not free)
   std::vector<int> free;           // indices into rig.params
   Eigen::VectorXd std_dev;         // per table entry; NaN where fixed or undetermined
-  Eigen::MatrixXd covariance;      // free × free, (CᵀC)⁻¹σ̂²
+  Eigen::MatrixXd covariance;      // free × free, (CᵀC)⁻¹σ̂², widened for moves' shared errors (moves)
+  // Moves of the arm whose samples (model::Sample::move) share much of their
+  // tracking error, which σ̂²A⁻¹ would count as independent: the covariance
+  // is σ̂²A⁻¹ widened by move_widening, the median over the parameters of
+  // their cluster-robust std (one cluster a move) over σ̂²A⁻¹'s
+  // (calibration.cc, ClusterByMove). 0: none, and the covariance is σ̂²A⁻¹.
+  int moves = 0;
+  double move_widening = 1;
   double initial_cost = 0, final_cost = 0;
   int iterations = 0;
   std::vector<double> cost_history;

@@ -108,6 +108,24 @@ struct Partial {
   bool ok = true;
 };
 
+// IRLS: the cost ½Σρ(s) of `count` blocks' rows r (and J, if given), each
+// group's rows scaled by √ρ'(s).
+template <typename R, typename Jac>
+double WeighRows(const Loss& loss, const std::vector<int>& groups, int count, R&& r, Jac* J) {
+  double cost = 0;
+  for (int i = 0, row = 0; i < count; ++i)
+    for (int g : groups) {
+      double rho = 0, drho = 1;
+      loss.Evaluate(r.segment(row, g).squaredNorm(), &rho, &drho);
+      cost += 0.5 * rho;
+      const double w = std::sqrt(drho);
+      r.segment(row, g) *= w;
+      if (J) J->middleRows(row, g) *= w;
+      row += g;
+    }
+  return cost;
+}
+
 void Accumulate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, int begin, int end,
                 bool with_jacobian, const Loss& loss, Partial* out) {
   constexpr int kChunk = 64;
@@ -134,22 +152,8 @@ void Accumulate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, in
       out->ok = false;
       return;
     }
-    if (!robust) {
-      out->cost += 0.5 * r.squaredNorm();
-    } else {
-      // IRLS: cost ½Σρ(s); rows of each group scaled by √ρ'(s).
-      for (int i = 0, row = 0; i < count; ++i) {
-        for (int g : groups) {
-          double rho, drho;
-          loss.Evaluate(r.segment(row, g).squaredNorm(), &rho, &drho);
-          out->cost += 0.5 * rho;
-          const double w = std::sqrt(drho);
-          r.segment(row, g) *= w;
-          if (with_jacobian) jc.middleRows(row, g) *= w;
-          row += g;
-        }
-      }
-    }
+    if (!robust) out->cost += 0.5 * r.squaredNorm();
+    else out->cost += WeighRows(loss, groups, count, r, with_jacobian ? &jc : nullptr);
     if (with_jacobian) {
       const auto J = jc.topRows(count * k);
       out->jtj.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
@@ -193,6 +197,21 @@ bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, cons
   }
   return std::isfinite(*cost);
 }
+
+}  // namespace
+
+bool EvaluateWeightedBlock(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
+                           int block, double* residual, double* jacobian) {
+  const int k = problem.BlockSize(), n = problem.NumParameters();
+  if (!problem.EvaluateBlock(block, x, residual, jacobian)) return false;
+  Eigen::Map<Eigen::VectorXd> r(residual, k);
+  Eigen::Map<RowMajorMatrix> J(jacobian, k, n);
+  if (!r.allFinite() || !J.allFinite()) return false;
+  if (options.loss.kind != LossKind::kNone) WeighRows(options.loss, problem.ResidualGroups(), 1, r, &J);
+  return true;
+}
+
+namespace {
 
 std::string Sentence(const std::string& what, int iterations, double cost) {
   std::ostringstream out;

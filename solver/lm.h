@@ -56,4 +56,11 @@ bool Linearize(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
 bool EvaluateCost(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
                   const Options& options, double* cost);
 
+// One block's residual and Jacobian (BlockSize × NumParameters, row-major)
+// at x with its rows weighted by the robust loss as the solver weights them
+// (√ρ'(s) per residual group): the rows whose sums make JᵀJ and Jᵀr. False
+// outside the domain.
+bool EvaluateWeightedBlock(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
+                           int block, double* residual, double* jacobian);
+
 }  // namespace autocal::solver

@@ -145,7 +145,7 @@ struct StreamTracker::Impl {
   void KeepMove(int cam, int w, std::vector<MotionPoint> points);
   // One sample per left point with the right track on both sides of its time
   // (out_mutex held).
-  void PairMove(const std::vector<MotionPoint>& lefts, const std::vector<MotionPoint>& rights);
+  void PairMove(int w, const std::vector<MotionPoint>& lefts, const std::vector<MotionPoint>& rights);
 
   // The settled windows: the qualified runs of every reading, trimmed by
   // settle_margin at both ends.
@@ -794,11 +794,11 @@ void StreamTracker::Impl::KeepMove(int cam, int w, std::vector<MotionPoint> poin
   followed[cam][w] = std::move(points);
   const auto other = followed[1 - cam].find(w);
   if (other == followed[1 - cam].end()) return;
-  PairMove(followed[0][w], followed[1][w]);
+  PairMove(w, followed[0][w], followed[1][w]);
   followed[0].erase(w), followed[1].erase(w);
 }
 
-void StreamTracker::Impl::PairMove(const std::vector<MotionPoint>& lefts, const std::vector<MotionPoint>& rights) {
+void StreamTracker::Impl::PairMove(int w, const std::vector<MotionPoint>& lefts, const std::vector<MotionPoint>& rights) {
   // The right camera's track at each left frame's time: its own point there,
   // else linear between the right points on both sides (no further apart
   // than two pair tolerances, so across no lost frame).
@@ -834,6 +834,7 @@ void StreamTracker::Impl::PairMove(const std::vector<MotionPoint>& lefts, const 
     s.sample.readings = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
     s.sample.u_left = l.u, s.sample.v_left = l.v, s.sample.u_right = u, s.sample.v_right = v;
     s.sample.t = l.t;
+    s.sample.move = w;
     s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, streak),
                                 o.motion.fit_noise * std::max(l.residual, residual));
     ++stats.motion.samples;

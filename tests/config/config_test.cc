@@ -129,6 +129,39 @@ TEST(ConfigSamplesCsv, ReadsFrameTimesAndSigmas) {
   std::remove(path.c_str());
 }
 
+// A moving-arm sample's move (the covariance counts a move's shared error):
+// written when any sample has one, read back, −1 for a settled one; a move
+// that is not an integer from −1 is an error naming its place.
+TEST(ConfigSamplesCsv, WritesAndReadsEachMovingSamplesMove) {
+  const model::Rig rig = testing::PaperRig(testing::PaperTruth());
+  const std::string path = TempPath("move.csv");
+  std::vector<model::Sample> samples(3);
+  for (model::Sample& s : samples) s.readings = Eigen::VectorXd::Zero(rig.layout.NumReadings());
+  samples[1].move = 4, samples[2].move = 7;
+  std::string werr;
+  ASSERT_TRUE(WriteSamplesCsv(path, rig.layout, samples, &werr)) << werr;
+  std::vector<model::Sample> back;
+  InputError error;
+  ASSERT_TRUE(ReadSamplesCsv(path, rig.layout, &back, &error)) << error.Format();
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back[0].move, -1);
+  EXPECT_EQ(back[1].move, 4);
+  EXPECT_EQ(back[2].move, 7);
+  samples[1].move = samples[2].move = -1;
+  ASSERT_TRUE(WriteSamplesCsv(path, rig.layout, samples, &werr)) << werr;
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.find("move"), std::string::npos) << header;
+  for (const char* bad : {"1.5", "-2"}) {
+    std::ofstream(path) << "joint_1,joint_2,cam_right,cam_left,u_left,u_right,move\n0,0,0,0,0.1,0.2," << bad << "\n";
+    EXPECT_FALSE(ReadSamplesCsv(path, rig.layout, &back, &error)) << bad;
+    EXPECT_NE(error.Format().find(path + ":2:"), std::string::npos) << error.Format();
+    EXPECT_NE(error.message.find("index of a moving-arm sample's move"), std::string::npos) << error.message;
+  }
+  std::remove(path.c_str());
+}
+
 // Issue 10, finding 4: a column the rig does not have was silently ignored.
 TEST(ConfigSamplesCsv, AColumnTheRigDoesNotHaveIsAnErrorNamingIt) {
   const model::Rig rig = testing::PaperRig(testing::PaperTruth());  // two joints, one-dimensional cameras

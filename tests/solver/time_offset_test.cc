@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "config/experiment.h"
 #include "sim/motion.h"
@@ -149,6 +150,74 @@ TEST(TimeOffset, SamplesAreWeightedByTheirSigma) {
   std::sort(ratio.begin(), ratio.end());
   EXPECT_LE(ratio.back(), 1.0 + 1e-6);
   EXPECT_LT(ratio[ratio.size() / 2], 0.9);
+}
+
+// The frames of one move share part of their error (the tracker's, from the
+// tip's shading or the background behind a streak): counted as independent,
+// 1500 samples would claim stds several times too small. The covariance is
+// cluster-robust over moves: over 16 draws the errors over the reported
+// stds have an RMS near 1, where σ̂²A⁻¹ (the same samples with their moves
+// forgotten) gives well over 1.5. Without a shared error it stays about
+// σ̂²A⁻¹, and the squared Mahalanobis distance to the truth stays χ²-like.
+TEST(TimeOffset, TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo) {
+  const Motion& m = DefaultMotion();
+  const model::Rig truth = model::WithTimeOffsets(m.truth, m.recording.clock_offset, true);
+  // And with the cameras alone free (79 clusters against 14 parameters).
+  model::Rig cameras = truth;
+  for (int i = 0; i < cameras.params.size(); ++i)
+    cameras.params[i].free = cameras.params[i].free && (cameras.params[i].name.rfind("left.", 0) == 0 ||
+                                                        cameras.params[i].name.rfind("right.", 0) == 0);
+  std::vector<double> mahalanobis;  // of the last call's draws
+  auto rms_z = [&](double move_noise, bool forget_moves, double* widening, const model::Rig& start) {
+    double sum = 0;
+    int count = 0;
+    *widening = 0;
+    mahalanobis.clear();
+    for (int draw = 0; draw < 16; ++draw) {
+      sim::MotionSampleOptions o;
+      o.seed = 100 + draw;
+      o.move_noise = move_noise;
+      std::vector<model::Sample> samples = sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, o).samples;
+      if (forget_moves)
+        for (model::Sample& s : samples) s.move = -1;
+      const solver::CalibrationResult r = solver::Calibrate(start, samples, m.options);
+      EXPECT_TRUE(r.IsSolutionUsable()) << r.message;
+      if (!r.IsSolutionUsable()) continue;
+      EXPECT_EQ(r.moves > 0, !forget_moves);
+      *widening += r.move_widening / 16;
+      mahalanobis.push_back(Mahalanobis(r, start));
+      for (int i : r.free) {
+        const double z = (r.rig.params[i].value - truth.params[i].value) / r.std_dev[i];
+        sum += z * z, ++count;
+      }
+    }
+    return std::sqrt(sum / std::max(count, 1));
+  };
+  double shared_widening, forgotten_widening, independent_widening, cameras_widening;
+  const double shared = rms_z(0.1, false, &shared_widening, truth);
+  const double forgotten = rms_z(0.1, true, &forgotten_widening, truth);
+  const double independent = rms_z(0.0, false, &independent_widening, truth);
+  std::sort(mahalanobis.begin(), mahalanobis.end());
+  const double n = static_cast<double>(truth.params.NumFree()), median_mahalanobis = mahalanobis[8];
+  EXPECT_LT(median_mahalanobis, n + 3 * std::sqrt(2 * n)) << "χ²(" << n << ")";
+  const double camera_only = rms_z(0.1, false, &cameras_widening, cameras);
+  std::printf("RMS of error/std over 16 draws: %.2f with the moves (std widened %.2fx), %.2f without; "
+              "no shared error: %.2f (widened %.2fx)\n",
+              shared, shared_widening, forgotten, independent, independent_widening);
+  std::printf("no shared error: squared Mahalanobis distance to the truth %.0f (median) for %.0f parameters\n",
+              median_mahalanobis, n);
+  std::printf("the cameras alone free: %.2f (std widened %.2fx)\n", camera_only,
+              cameras_widening);
+  EXPECT_GT(camera_only, 0.75);
+  EXPECT_LT(camera_only, 1.3);
+  EXPECT_GT(cameras_widening, 2.0);
+  EXPECT_GT(shared, 0.75);
+  EXPECT_LT(shared, 1.3);
+  EXPECT_GT(forgotten, 1.5);
+  EXPECT_GT(shared_widening, 2.0);
+  EXPECT_GT(independent, 0.75);
+  EXPECT_LT(independent, 1.25);
+  EXPECT_NEAR(independent_widening, 1.0, 0.15);
 }
 
 }  // namespace

@@ -205,7 +205,14 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   const double exposure = ro.exposure > 0 ? ro.exposure : 0.5 / ro.fps;
   std::vector<double> errors, settled;
   double z2 = 0;
+  int wrong_move = 0;
   for (const TrackedSample& s : result.samples) {
+    // A moving frame's move is the settled window it ends: the configuration
+    // the arm moves to (for a frame in a dwell but outside its settled
+    // window, the next one after the dwell's middle); a settled sample has none.
+    const int k = path.ConfigurationAt(s.t);
+    const int to = s.t >= 0.5 * (path.dwell_begin(k) + path.dwell_end(k)) ? k + 1 : k;
+    wrong_move += s.sample.move != (s.configuration >= 0 ? -1 : to);
     if (s.configuration >= 0) {
       ++g.settled;
       for (const auto& c : summary.settled)
@@ -227,6 +234,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
     z2 += (errors.end()[-2] * errors.end()[-2] + errors.back() * errors.back()) / (s.sample.sigma * s.sample.sigma);
   }
   g.z_rms = std::sqrt(z2 / std::max<size_t>(1, 2 * errors.size()));
+  EXPECT_EQ(wrong_move, 0) << "samples whose move is not the configuration moved to";
   auto quantile = [](std::vector<double> x, double q) {
     std::sort(x.begin(), x.end());
     return x.empty() ? NAN : x[static_cast<size_t>(std::ceil(q * x.size())) - 1];
