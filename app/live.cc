@@ -163,7 +163,11 @@ class LiveWindow {
 };
 
 struct LiveState {
+  // Weighted by their sigma as `calibrate` weighs them (σ_ref/σ): σ_ref the
+  // median of the samples' at the latest full re-solve, which the running
+  // solution's normal equations were weighted with.
   std::vector<model::Sample> samples;
+  double sigma_ref = 0;
   bool usable = false;            // the latest re-solve is
   model::Rig estimate;
   Eigen::MatrixXd covariance;     // free × free
@@ -358,6 +362,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
       const bool moving = t.configuration < 0;
       if (moving) timed.emplace_back(state.samples.size(), t.sample.t);
       t.sample.t = std::numeric_limits<double>::quiet_NaN();
+      t.sample.weight = model::WeightOf(t.sample, state.sigma_ref);
       state.samples.push_back(t.sample);
       ++new_samples;
       if (moving) {
@@ -450,6 +455,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
         state.usable = state.covariance.allFinite();
         state.tip = solver::TipUncertaintyOf(state.estimate, free, state.covariance, state.samples, 256);
       } else if (static_cast<long>(state.samples.size()) * rows > n) {
+        state.sigma_ref = model::WeightBySigma(&state.samples);
         const solver::CalibrationResult r = solver::Calibrate(start, state.samples, calibration);
         state.usable = r.IsSolutionUsable();
         state.incremental.reset();

@@ -74,7 +74,7 @@ double WeightBySigma(std::vector<Sample>* samples) {
     std::nth_element(given.begin(), given.begin() + given.size() / 2, given.end());
     ref = given[given.size() / 2];
   }
-  for (Sample& s : *samples) s.weight = s.sigma > 0 ? ref / s.sigma : 1.0;
+  for (Sample& s : *samples) s.weight = WeightOf(s, ref);
   return ref;
 }
 

@@ -62,6 +62,11 @@ struct Sample {
 // noise were σ_ref. Without any sigma every weight is 1. Returns σ_ref (0 when
 // none is given).
 double WeightBySigma(std::vector<Sample>* samples);
+// One sample's weight against a σ_ref that WeightBySigma returned: σ_ref/σ,
+// 1 without a sigma (or without a σ_ref).
+inline double WeightOf(const Sample& s, double sigma_ref) {
+  return s.sigma > 0 && sigma_ref > 0 ? sigma_ref / s.sigma : 1.0;
+}
 
 enum class EvalStatus { kOk, kBehindLeft, kBehindRight, kParallelRays };
 const char* EvalStatusMessage(EvalStatus s);

@@ -153,8 +153,11 @@ double MedianOf(std::vector<double> v) {
 // one factor, the median over the parameters of the cluster-robust std over
 // σ̂²A⁻¹'s: its structure stays, and on rendered recordings the reported
 // std then match the spread over draws on average (docs/ACCURACY.md, "One
-// move, one error"), where σ̂²A⁻¹ claimed them 1.8× too small. Unchanged
-// (moves 0) without moves.
+// move, one error"), where σ̂²A⁻¹ claimed them 1.8× too small. Never below
+// 1: with independent errors the cluster-robust diagonal runs small (its
+// median over σ̂²A⁻¹'s was 0.91–0.95 with about 120 clusters, the downward
+// bias of a sandwich from few clusters), and there σ̂²A⁻¹ is the right std.
+// Unchanged (moves 0) without moves.
 void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, const std::vector<model::Sample>& samples,
                    const CalibrationOptions& options, CalibrationResult* out) {
   std::map<int, int> cluster_of_move;
@@ -185,8 +188,8 @@ void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
   std::vector<double> widen(n);
   for (int p = 0; p < n; ++p) widen[p] = std::sqrt(robust[p] / out->covariance(p, p));
   std::nth_element(widen.begin(), widen.begin() + n / 2, widen.end());
-  const double w = widen[n / 2];
-  if (!(w > 0) || !std::isfinite(w)) return;
+  const double w = std::max(1.0, widen[n / 2]);
+  if (!std::isfinite(w)) return;
   out->covariance *= w * w;
   out->moves = static_cast<int>(cluster_of_move.size());
   out->move_widening = w;

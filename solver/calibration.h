@@ -100,7 +100,8 @@ struct CalibrationResult {
   // tracking error, which σ̂²A⁻¹ would count as independent: the covariance
   // is σ̂²A⁻¹ widened by move_widening, the median over the parameters of
   // their cluster-robust std (one cluster a move) over σ̂²A⁻¹'s
-  // (calibration.cc, ClusterByMove). 0: none, and the covariance is σ̂²A⁻¹.
+  // (calibration.cc, ClusterByMove), never below 1. moves 0: none, and the
+  // covariance is σ̂²A⁻¹.
   int moves = 0;
   double move_widening = 1;
   double initial_cost = 0, final_cost = 0;

@@ -22,6 +22,7 @@ IncrementalCalibration::IncrementalCalibration(const CalibrationResult& c) : rig
   g_ = Eigen::VectorXd::Zero(n);  // converged: the gradient vanished at x0
   c0_ = 2 * c.final_cost;
   residuals_ = c.num_residuals;
+  widening_ = c.move_widening;
   Solve();
 }
 
@@ -50,7 +51,7 @@ void IncrementalCalibration::Solve() {
   const double cost = std::max(0.0, c0_ + g_.dot(step));
   const int n = static_cast<int>(free_.size());
   sigma_ = residuals_ > n ? std::sqrt(cost / (residuals_ - n)) : std::numeric_limits<double>::quiet_NaN();
-  solver::Covariance(H_, sigma_ * sigma_, &covariance_);
+  solver::Covariance(H_, sigma_ * sigma_ * widening_ * widening_, &covariance_);
 }
 
 model::Rig IncrementalCalibration::Estimate() const {
@@ -64,7 +65,7 @@ double IncrementalCalibration::Sigma() const { return sigma_; }
 double IncrementalCalibration::Moved() const {
   double worst = 0;
   for (int k = 0; k < x_.size(); ++k)
-    worst = std::max(worst, std::abs(x_[k] - x0_[k]) / std::sqrt(std::max(covariance_(k, k), 1e-300)));
+    worst = std::max(worst, std::abs(x_[k] - x0_[k]) * widening_ / std::sqrt(std::max(covariance_(k, k), 1e-300)));
   return worst;
 }
 

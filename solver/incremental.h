@@ -4,6 +4,9 @@
 // equations in O(n³) — independent of how many samples came before. While
 // the solution stays within a fraction of a std of x0, the linearisation
 // holds; beyond (Moved() > 1) a full calibration should re-linearise.
+// Samples of the moving arm share part of their error within a move: the
+// covariance keeps the full calibration's widening for that
+// (CalibrationResult::move_widening), which the next full one renews.
 #pragma once
 
 #include <vector>
@@ -25,12 +28,14 @@ class IncrementalCalibration {
   // evaluate it (it is then left out).
   bool Add(const model::Sample& sample);
 
-  // The current solution: the rig, σ̂ and the covariance σ̂²(JᵀJ)⁻¹.
+  // The current solution: the rig, σ̂ and the covariance σ̂²(JᵀJ)⁻¹, widened
+  // as the full calibration's was.
   model::Rig Estimate() const;
   double Sigma() const;
   const Eigen::MatrixXd& Covariance() const { return covariance_; }
   int residuals() const { return residuals_; }
-  // The largest |x − x0| in the parameters' std: beyond 1, re-linearise.
+  // The largest |x − x0| in the parameters' std (σ̂²(JᵀJ)⁻¹'s, not widened):
+  // beyond 1, re-linearise.
   double Moved() const;
 
  private:
@@ -44,6 +49,7 @@ class IncrementalCalibration {
   double c0_ = 0;  // Σr² at x0
   int residuals_ = 0;
   double sigma_ = 0;
+  double widening_ = 1;  // CalibrationResult::move_widening
   Eigen::MatrixXd covariance_;
 };
 

@@ -12,6 +12,7 @@
 #include "sim/motion.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
+#include "solver/incremental.h"
 
 namespace autocal {
 namespace {
@@ -218,6 +219,48 @@ TEST(TimeOffset, TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo) {
   EXPECT_GT(independent, 0.75);
   EXPECT_LT(independent, 1.25);
   EXPECT_NEAR(independent_widening, 1.0, 0.15);
+}
+
+// The live loop's running solution (solver/incremental) adds each new sample
+// to the normal equations of the last full calibration: its std keep that
+// calibration's widening for the moves, so they stay near those a full
+// calibration of all the samples reports, where σ̂²(JᵀJ)⁻¹ alone would claim
+// them several times smaller.
+TEST(TimeOffset, TheRunningSolutionKeepsTheWideningForTheMoves) {
+  const Motion& m = DefaultMotion();
+  const model::Rig truth = model::WithTimeOffsets(m.truth, m.recording.clock_offset, true);
+  sim::MotionSampleOptions o;
+  o.seed = 7;
+  o.move_noise = 0.1;
+  const std::vector<model::Sample> all =
+      sim::SimulateMotionSamples(m.truth, m.configurations, m.recording, o).samples;
+  const std::vector<model::Sample> first(all.begin(), all.begin() + all.size() * 2 / 3);
+  const solver::CalibrationResult base = solver::Calibrate(truth, first, m.options);
+  ASSERT_TRUE(base.IsSolutionUsable()) << base.message;
+  EXPECT_GT(base.move_widening, 2.0);
+  solver::IncrementalCalibration running(base);
+  for (size_t i = first.size(); i < all.size(); ++i) running.Add(all[i]);
+  const solver::CalibrationResult full = solver::Calibrate(truth, all, m.options);
+  ASSERT_TRUE(full.IsSolutionUsable()) << full.message;
+  std::vector<double> ratio;
+  for (size_t c = 0; c < full.free.size(); ++c)
+    ratio.push_back(std::sqrt(running.Covariance()(c, c) / full.covariance(c, c)));
+  std::sort(ratio.begin(), ratio.end());
+  const double median = ratio[ratio.size() / 2];
+  std::printf("running over full calibration's std: median %.2f (%.2f–%.2f); widening %.2fx then %.2fx\n", median,
+              ratio.front(), ratio.back(), base.move_widening, full.move_widening);
+  EXPECT_GT(median, 0.75);
+  EXPECT_LT(median, 1.33);
+  // And its estimate is the full calibration's (the problem is near linear
+  // here, though the estimate moved several of the first samples' std).
+  const model::Rig estimate = running.Estimate();
+  double worst = 0;
+  for (size_t c = 0; c < full.free.size(); ++c) {
+    const int i = full.free[c];
+    worst = std::max(worst, std::abs(estimate.params[i].value - full.rig.params[i].value) / full.std_dev[i]);
+  }
+  std::printf("running estimate off the full calibration's by %.2f std at most\n", worst);
+  EXPECT_LT(worst, 0.5);
 }
 
 }  // namespace
