@@ -304,7 +304,6 @@ struct CameraState {
     std::vector<uint8_t> jpeg;  // the JPEG they are decoded from when its move is followed
   };
   std::map<int, std::vector<MoveFrame>> moves;
-  MoveFrame* moves_last = nullptr;  // the frame KeepMoving added last
   std::vector<std::vector<uint8_t>> jpeg_pool;  // spare JPEG vectors
   JpegDecoder jpeg_decoder;
   int move_frames = 0;
@@ -373,10 +372,8 @@ struct CameraState {
     if (in_move && !learn && !frame.jpeg.empty()) {
       // Held compressed (StreamTracker::Need::kJpeg), the caller given a
       // spare vector back.
-      if (!frame.exposure_time) {
-        ++motion_stats.grab_timed;
-      } else if (KeepMoving(frame.t, tl)) {
-        moves_last->jpeg.swap(frame.jpeg);
+      if (MoveFrame* held = KeepMoving(frame, tl)) {
+        held->jpeg.swap(frame.jpeg);
         if (!jpeg_pool.empty()) frame.jpeg.swap(jpeg_pool.back()), jpeg_pool.pop_back();
       }
       frame.jpeg.clear();
@@ -396,12 +393,7 @@ struct CameraState {
     const cv::Mat& learn_image = o.cue == Cue::kColour ? image : grey_buffer;  // the colour cue compares colours
     if (learn) Learn(tl, learn_image);
     if (in_move) {
-      if (!frame.exposure_time) {
-        ++motion_stats.grab_timed;
-      } else if (KeepMoving(frame.t, tl)) {
-        moves_last->grey = std::move(grey_buffer);
-        grey_buffer = cv::Mat();
-      }
+      if (MoveFrame* held = KeepMoving(frame, tl)) held->grey = std::move(grey_buffer), grey_buffer = cv::Mat();
       return;
     }
     if (!in_window) return;
@@ -420,12 +412,17 @@ struct CameraState {
   }
 
   // A frame of the moving arm, held until the window after it is resolved:
-  // false if the buffer is full, else true with moves_last its entry, to
-  // which the caller gives the frame's grey image or JPEG.
-  bool KeepMoving(double t, double tl) {
+  // its entry, to which the caller gives the frame's grey image or JPEG;
+  // null (counted) if the frame was timed when grabbed, not at its exposure,
+  // or the buffer is full.
+  MoveFrame* KeepMoving(const Frame& frame, double tl) {
+    if (!frame.exposure_time) {
+      ++motion_stats.grab_timed;
+      return nullptr;
+    }
     if (move_frames >= o.motion.max_buffered_frames) {
       ++motion_stats.buffer_full;
-      return false;
+      return nullptr;
     }
     int next;
     {
@@ -435,9 +432,8 @@ struct CameraState {
     ++motion_stats.frames;
     ++move_frames;
     std::vector<MoveFrame>& frames = moves[next];
-    frames.push_back({segment, t, cv::Mat(), {}});
-    moves_last = &frames.back();
-    return true;
+    frames.push_back({segment, frame.t, cv::Mat(), {}});
+    return &frames.back();
   }
 
   // The move that window w ends, once w is resolved: followed from the still
