@@ -24,7 +24,14 @@
 //            free: squared Mahalanobis distance of the estimate to the truth
 //            and the largest error in std, median over the draws.
 //
-// Usage: autocal_bench_motion [DRAWS=400] | time | board
+//   sphere   the tip a ball whose image is its outline, not its centre's
+//            projection: a share of that shift added to every sample, and the
+//            parameters' mean error over the draws with and without it;
+//   outline  a rendered run's settled tips against the centre's projection and
+//            the outline's centre (CONFIG: the run's config, RUN_DIR its --out).
+//
+// Usage: autocal_bench_motion [DRAWS=400] | time | board | sphere [DRAWS=40] [SHARE=0.4]
+//        | outline CONFIG RUN_DIR
 //   time: only the solve at about 10⁵ timed samples against the same untimed.
 //   board: only the checkerboard's std of each intrinsic of the default
 //   rig's two cameras, per px of corner noise (σ 0.05 px, scaled), one line
@@ -40,6 +47,8 @@
 
 #include "bench/board.h"
 #include "bench/experiment.h"
+#include "config/samples_csv.h"
+#include "model/camera.h"
 #include "model/loop.h"
 #include "sim/motion.h"
 #include "solver/calibration.h"
@@ -113,6 +122,141 @@ void Design(const Case& c) {
   }
 }
 
+// The tip is a ball of radius r, and a camera sees its outline: an ellipse
+// whose centre lies outward of the centre's projection, the normalised
+// coordinates scaled by z²/(z² − r²) (z the depth in the camera frame). The
+// model predicts the centre's projection. `share` of that shift added to
+// every sample (the tracked settled tips of the rendered recordings carry
+// 0.27–0.48 of it, the slope of their error on it), and the parameters'
+// mean error over `draws` draws against the same draws without it.
+int Sphere(const Case& c, int draws, double share) {
+  const double radius = c.recording.tip_radius;
+  const model::Rig truth = model::WithTimeOffsets(c.truth, c.recording.clock_offset, true);
+  const model::LoopModel loop(truth.layout);
+  const Eigen::VectorXd v = truth.params.Values();
+  const int kl = truth.params.CameraIndex("left", model::kF), kr = truth.params.CameraIndex("right", model::kF);
+  auto outline = [&](const Eigen::Vector3d& p, int k, const Eigen::Vector2d& at) {
+    const double z2 = p.z() * p.z(), scale = z2 / (z2 - radius * radius);
+    Eigen::Vector2d uv = at;
+    model::Project(v.data() + k, Eigen::Vector3d(scale * p.x(), scale * p.y(), p.z()), &uv);
+    return uv;
+  };
+  for (bool moving : {false, true}) {
+    std::vector<std::vector<double>> z[2];  // without, with the shift: per free parameter, over the draws
+    std::vector<std::string> names;
+    double shift_sum = 0;
+    int shift_count = 0;
+    for (int d = 0; d < draws; ++d) {
+      sim::MotionSampleOptions o;
+      o.noise = kSigma;
+      o.moving = moving;
+      o.assumed_offset = c.recording.clock_offset;
+      o.seed = 7000 + d;
+      std::vector<model::Sample> samples = sim::SimulateMotionSamples(truth, c.configurations, c.recording, o).samples;
+      for (int with = 0; with < 2; ++with) {
+        if (with)
+          for (model::Sample& s : samples) {
+            const model::Prediction p = loop.PredictSample(v.data(), s);
+            const Eigen::Vector2d l = outline(p.tip_in_left, kl, p.uv_left) - p.uv_left,
+                                  r = outline(p.tip_in_right, kr, p.uv_right) - p.uv_right;
+            s.u_left += share * l.x(), s.v_left += share * l.y(), s.u_right += share * r.x(), s.v_right += share * r.y();
+            shift_sum += l.norm() + r.norm(), shift_count += 2;
+          }
+        const solver::CalibrationResult r =
+            solver::Calibrate(model::WithTimeOffsets(c.truth, moving ? 0.0 : c.recording.clock_offset, moving),
+                              samples, c.calibration);  // the clocks are not identifiable without motion
+        if (!r.IsSolutionUsable()) continue;
+        z[with].resize(r.free.size());
+        names.resize(r.free.size());
+        for (size_t k = 0; k < r.free.size(); ++k) {
+          const int i = r.free[k];
+          z[with][k].push_back((r.rig.params[i].value - truth.params[i].value) / r.std_dev[i]);
+          names[k] = r.rig.params[i].name;
+        }
+      }
+    }
+    std::printf("%s, %d draws, ball radius %.1f mm, %.2f of its outline's shift (%.4f px on average) added:\n",
+                moving ? "settled + motion" : "settled only", draws, radius * 1e3, share,
+                shift_count ? shift_sum / shift_count : 0.0);
+    for (int with = 0; with < 2; ++with) {
+      double rms = 0, largest = 0;
+      std::string largest_name;
+      for (size_t k = 0; k < z[with].size(); ++k) {
+        double mean = 0;
+        for (double x : z[with][k]) mean += x / z[with][k].size();
+        rms += mean * mean / z[with].size();
+        if (std::abs(mean) > std::abs(largest)) largest = mean, largest_name = names[k];
+      }
+      std::printf("  %-14s mean error/std RMS over %zu parameters %.2f (%.2f expected unbiased), largest %+.2f (%s);",
+                  with ? "with the shift" : "without", z[with].size(), std::sqrt(rms), 1 / std::sqrt(draws), largest,
+                  largest_name.c_str());
+      for (size_t k = 0; k < z[with].size(); ++k)
+        if (names[k] == "head.3.s" || names[k] == "head.0.s" || names[k] == "left.f" || names[k] == "right.f") {
+          double mean = 0;
+          for (double x : z[with][k]) mean += x / z[with][k].size();
+          std::printf(" %s %+.2f", names[k].c_str(), mean);
+        }
+      std::printf("\n");
+    }
+  }
+  return 0;
+}
+
+// A rendered run's settled samples (RUN_DIR/samples.csv, move −1) against
+// its truth (RUN_DIR/recording/truth_samples.csv, matched by the nearest
+// readings): the error against the ball centre's projection and against its
+// outline's centre, and the slope of the error on the outline's shift — the
+// share of it the tracker carries.
+int Outline(const char* config_path, const std::string& run_dir) {
+  config::Experiment e;
+  char* argv[] = {const_cast<char*>(config_path)};
+  if (!bench::LoadSimulatedExperiment(1, argv, 0, "default.yaml", &e)) return 2;
+  const model::Rig& truth = e.simulation()->truth;
+  const double radius = e.simulation()->recording.tip_radius;
+  model::RigLayout untimed = truth.layout;
+  untimed.timed = false;
+  const model::Rig rig = model::WithLayout(truth, untimed);
+  const model::LoopModel loop(untimed);
+  const Eigen::VectorXd v = rig.params.Values();
+  const int kl = rig.params.CameraIndex("left", model::kF), kr = rig.params.CameraIndex("right", model::kF);
+  std::vector<model::Sample> tracked, truths;
+  config::InputError error;
+  if (!config::ReadSamplesCsv(run_dir + "/samples.csv", e.rig.layout, &tracked, &error) ||
+      !config::ReadSamplesCsv(run_dir + "/recording/truth_samples.csv", untimed, &truths, &error)) {
+    std::fprintf(stderr, "%s\n", error.Format().c_str());
+    return 2;
+  }
+  double to_centre = 0, to_outline = 0, shift_norm = 0, shift2 = 0, shift_error = 0;
+  int n = 0;
+  for (const model::Sample& s : tracked) {
+    if (s.move >= 0 || truths.empty()) continue;
+    const model::Sample* t = &truths[0];
+    for (const model::Sample& c : truths)
+      if ((c.readings - s.readings).norm() < (t->readings - s.readings).norm()) t = &c;
+    const model::Prediction p = loop.Predict(v.data(), t->readings);
+    for (int cam = 0; cam < 2; ++cam) {
+      const Eigen::Vector3d P = cam ? p.tip_in_right : p.tip_in_left;
+      const double z2 = P.z() * P.z(), scale = z2 / (z2 - radius * radius);
+      const Eigen::Vector2d centre = cam ? p.uv_right : p.uv_left;
+      Eigen::Vector2d outline = centre;
+      model::Project(v.data() + (cam ? kr : kl), Eigen::Vector3d(scale * P.x(), scale * P.y(), P.z()), &outline);
+      const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
+      const Eigen::Vector2d error_centre = at - centre, shift = outline - centre;
+      to_centre += error_centre.squaredNorm(), to_outline += (at - outline).squaredNorm();
+      shift_norm += shift.norm(), shift2 += shift.squaredNorm(), shift_error += shift.dot(error_centre), ++n;
+    }
+  }
+  if (n == 0) {
+    std::fprintf(stderr, "%s: no settled samples\n", run_dir.c_str());
+    return 1;
+  }
+  std::printf("%s: %d images of settled tips; error RMS %.4f px against the centre's projection, %.4f px against the outline's "
+              "centre; the outline %.4f px outward on average; the error carries %.2f of it\n",
+              run_dir.c_str(), n, std::sqrt(to_centre / n), std::sqrt(to_outline / n), shift_norm / n,
+              shift_error / shift2);
+  return 0;
+}
+
 }  // namespace
 
 // The solve at about 10⁵ timed, weighted samples (random configurations of
@@ -165,6 +309,9 @@ int main(int argc, char** argv) {
   Case def, arm6;
   if (!LoadCase("default.yaml", 60, &def) || !LoadCase("stereo_arm6.yaml", 60, &arm6)) return 2;
   if (solve_time) return SolveTime(def);
+  if (argc > 3 && std::string(argv[1]) == "outline") return Outline(argv[2], argv[3]);
+  if (argc > 1 && std::string(argv[1]) == "sphere")
+    return Sphere(def, argc > 2 ? std::atoi(argv[2]) : 40, argc > 3 ? std::atof(argv[3]) : 0.4);
   if (argc > 1 && std::string(argv[1]) == "board") {
     for (const char* cam : {"left", "right"}) {
       const std::vector<double> board = bench::BoardStd(def.truth, cam, 200, kSigma);

@@ -372,8 +372,7 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   bool has_t = !samples.empty();
   for (const model::Sample& s : samples) has_t = has_t && s.t == s.t;
   for (const auto& e : extra) has_t = has_t && e.first != "t";
-  std::vector<model::Sample> weighted = samples;
-  const double sigma_ref = model::WeightBySigma(&weighted);
+  const double sigma_ref = model::MedianSigma(samples);
   // The move of a moving-arm sample (−1: settled), when any has one.
   bool has_move = false;
   for (const model::Sample& s : samples) has_move = has_move || s.move >= 0;

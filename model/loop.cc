@@ -65,15 +65,17 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
   right_dt_ = table_.Find("right.time_offset");
 }
 
-double WeightBySigma(std::vector<Sample>* samples) {
+double MedianSigma(const std::vector<Sample>& samples) {
   std::vector<double> given;
-  for (const Sample& s : *samples)
+  for (const Sample& s : samples)
     if (s.sigma > 0) given.push_back(s.sigma);
-  double ref = 0;
-  if (!given.empty()) {
-    std::nth_element(given.begin(), given.begin() + given.size() / 2, given.end());
-    ref = given[given.size() / 2];
-  }
+  if (given.empty()) return 0;
+  std::nth_element(given.begin(), given.begin() + given.size() / 2, given.end());
+  return given[given.size() / 2];
+}
+
+double WeightBySigma(std::vector<Sample>* samples) {
+  const double ref = MedianSigma(*samples);
   for (Sample& s : *samples) s.weight = WeightOf(s, ref);
   return ref;
 }

@@ -62,6 +62,8 @@ struct Sample {
 // noise were σ_ref. Without any sigma every weight is 1. Returns σ_ref (0 when
 // none is given).
 double WeightBySigma(std::vector<Sample>* samples);
+// That σ_ref: the median of the sigmas given, 0 when none is.
+double MedianSigma(const std::vector<Sample>& samples);
 // One sample's weight against a σ_ref that WeightBySigma returned: σ_ref/σ,
 // 1 without a sigma (or without a σ_ref).
 inline double WeightOf(const Sample& s, double sigma_ref) {
