@@ -28,10 +28,12 @@
 //            projection: a share of that shift added to every sample, and the
 //            parameters' mean error over the draws with and without it;
 //   outline  a rendered run's settled tips against the centre's projection and
-//            the outline's centre (CONFIG: the run's config, RUN_DIR its --out).
+//            the outline's centre (CONFIG: the run's config, RUN_DIR its --out);
+//   ball     one ball rendered alone: its image's centroid against both, with
+//            the camera's distortion and without.
 //
 // Usage: autocal_bench_motion [DRAWS=400] | time | board | sphere [DRAWS=40] [SHARE=0.4]
-//        | outline CONFIG RUN_DIR
+//        | outline CONFIG RUN_DIR | ball
 //   time: only the solve at about 10⁵ timed samples against the same untimed.
 //   board: only the checkerboard's std of each intrinsic of the default
 //   rig's two cameras, per px of corner noise (σ 0.05 px, scaled), one line
@@ -51,6 +53,7 @@
 #include "model/camera.h"
 #include "model/loop.h"
 #include "sim/motion.h"
+#include "sim/render.h"
 #include "solver/calibration.h"
 
 namespace {
@@ -257,6 +260,53 @@ int Outline(const char* config_path, const std::string& run_dir) {
   return 0;
 }
 
+// One ball rendered alone (sim/render.h, 16×16 rays a pixel, no background)
+// in front of the default rig's left camera, with its distortion and
+// without: the image's intensity centroid against the centre's projection
+// and the outline's centre, at depths 0.3–1 m, x/z 0.26 and 0.48 (y/z 0.3 of that).
+int Ball(const Case& c) {
+  const Eigen::VectorXd v = c.truth.params.Values();
+  const int kl = c.truth.params.CameraIndex("left", model::kF);
+  const double radius = c.recording.tip_radius;
+  sim::Renderer renderer{sim::BackgroundOptions{}};
+  for (bool distorted : {true, false}) {
+    std::vector<double> k(v.data() + kl, v.data() + kl + model::kNumCameraParams);
+    if (!distorted) std::fill(k.begin() + model::kK1, k.end(), 0.0);
+    const sim::RayMap rays(k.data(), 640, 480);
+    if (distorted)
+      std::printf("the left camera, distorted (k1 %.3f, k2 %.3f), a ball of radius %.1f mm:\n", k[model::kK1],
+                  k[model::kK2], radius * 1e3);
+    else
+      std::printf("the same without distortion:\n");
+    for (double depth : {0.3, 0.6, 1.0})
+      for (double angle : {0.25, 0.45}) {
+        sim::Scene scene;
+        scene.draw_background = false;
+        scene.tip_radius = radius;
+        scene.tip = Eigen::Vector3d(depth * std::tan(angle), 0.3 * depth * std::tan(angle), -depth);
+        cv::Mat image;
+        renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image, 16);
+        double sw = 0, su = 0, sv = 0;
+        for (int y = 0; y < image.rows; ++y)
+          for (int x = 0; x < image.cols; ++x) {
+            const double w = image.at<uchar>(y, x);
+            sw += w, su += w * x, sv += w * y;
+          }
+        const Eigen::Vector3d& p = scene.tip;
+        const double z2 = p.z() * p.z(), scale = z2 / (z2 - radius * radius);
+        Eigen::Vector2d centre, outline;
+        model::Project(k.data(), p, &centre);
+        model::Project(k.data(), Eigen::Vector3d(scale * p.x(), scale * p.y(), p.z()), &outline);
+        const Eigen::Vector2d centroid(su / sw, sv / sw);
+        std::printf("  depth %.1f m, x/z %.2f: outline's centre %.3f px outward of the centre's projection; the "
+                    "image's centroid %.3f px (%.2f of it)\n",
+                    depth, std::tan(angle), (outline - centre).norm(), (centroid - centre).norm(),
+                    (centroid - centre).dot(outline - centre) / (outline - centre).squaredNorm());
+      }
+  }
+  return 0;
+}
+
 }  // namespace
 
 // The solve at about 10⁵ timed, weighted samples (random configurations of
@@ -310,6 +360,7 @@ int main(int argc, char** argv) {
   if (!LoadCase("default.yaml", 60, &def) || !LoadCase("stereo_arm6.yaml", 60, &arm6)) return 2;
   if (solve_time) return SolveTime(def);
   if (argc > 3 && std::string(argv[1]) == "outline") return Outline(argv[2], argv[3]);
+  if (argc > 1 && std::string(argv[1]) == "ball") return Ball(def);
   if (argc > 1 && std::string(argv[1]) == "sphere")
     return Sphere(def, argc > 2 ? std::atoi(argv[2]) : 40, argc > 3 ? std::atof(argv[3]) : 0.4);
   if (argc > 1 && std::string(argv[1]) == "board") {
