@@ -172,15 +172,10 @@ void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
     clusters += added;
     cluster[i] = it->second;
   }
-  const int n = static_cast<int>(x.size()), k = problem.BlockSize(), N = static_cast<int>(samples.size());
+  const int n = static_cast<int>(x.size()), N = static_cast<int>(samples.size());
   if (cluster_of_move.empty() || clusters < 2 || N <= n || !(out->sigma > 0) || !out->covariance.allFinite()) return;
-  Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(n, clusters);
-  RowMajorMatrix J(k, n);
-  Eigen::VectorXd r(k);
-  for (int i = 0; i < N; ++i) {
-    if (!EvaluateWeightedBlock(problem, x, options.solver, i, r.data(), J.data())) return;
-    scores.col(cluster[i]).noalias() += J.transpose() * r;
-  }
+  Eigen::MatrixXd scores;
+  if (!ClusterScores(problem, x, options.solver, cluster, clusters, &scores)) return;
   const Eigen::MatrixXd bread = out->covariance / (out->sigma * out->sigma);  // A⁻¹
   const Eigen::MatrixXd half = bread * scores;
   const double c = clusters / (clusters - 1.0) * (N - 1.0) / (N - n);

@@ -162,24 +162,28 @@ void Accumulate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, in
   }
 }
 
+// How many threads share m blocks (options.num_threads, each at least
+// min_blocks_per_thread), and `work(begin, end, t)` run on each's range.
+int ThreadsFor(int m, const Options& options) {
+  return std::max(1, std::min(options.num_threads, m / std::max(1, options.min_blocks_per_thread)));
+}
+template <class Work>
+void ForBlockRanges(int m, int threads, const Work& work) {
+  if (threads == 1) return work(0, m, 0);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back(work, static_cast<int>(static_cast<long>(m) * t / threads),
+                      static_cast<int>(static_cast<long>(m) * (t + 1) / threads), t);
+  for (auto& th : pool) th.join();
+}
+
 bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
               bool with_jacobian, double* cost, Eigen::MatrixXd* jtj, Eigen::VectorXd* jtr) {
-  const int m = problem.NumBlocks();
-  const int threads =
-      std::max(1, std::min(options.num_threads, m / std::max(1, options.min_blocks_per_thread)));
+  const int m = problem.NumBlocks(), threads = ThreadsFor(m, options);
   std::vector<Partial> parts(threads);
-  if (threads == 1) {
-    Accumulate(problem, x, 0, m, with_jacobian, options.loss, &parts[0]);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) {
-      const int begin = static_cast<int>(static_cast<long>(m) * t / threads);
-      const int end = static_cast<int>(static_cast<long>(m) * (t + 1) / threads);
-      pool.emplace_back(Accumulate, std::cref(problem), std::cref(x), begin, end, with_jacobian,
-                        std::cref(options.loss), &parts[t]);
-    }
-    for (auto& th : pool) th.join();
-  }
+  ForBlockRanges(m, threads, [&](int begin, int end, int t) {
+    Accumulate(problem, x, begin, end, with_jacobian, options.loss, &parts[t]);
+  });
   *cost = 0.0;
   for (const Partial& p : parts) {
     if (!p.ok) return false;
@@ -200,14 +204,27 @@ bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, cons
 
 }  // namespace
 
-bool EvaluateWeightedBlock(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
-                           int block, double* residual, double* jacobian) {
-  const int k = problem.BlockSize(), n = problem.NumParameters();
-  if (!problem.EvaluateBlock(block, x, residual, jacobian)) return false;
-  Eigen::Map<Eigen::VectorXd> r(residual, k);
-  Eigen::Map<RowMajorMatrix> J(jacobian, k, n);
-  if (!r.allFinite() || !J.allFinite()) return false;
-  if (options.loss.kind != LossKind::kNone) WeighRows(options.loss, problem.ResidualGroups(), 1, r, &J);
+bool ClusterScores(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
+                   const std::vector<int>& cluster, int clusters, Eigen::MatrixXd* scores) {
+  const int m = problem.NumBlocks(), k = problem.BlockSize(), n = problem.NumParameters(), threads = ThreadsFor(m, options);
+  const std::vector<int> groups = problem.ResidualGroups();
+  std::vector<Eigen::MatrixXd> parts(threads);
+  std::vector<char> ok(threads, 1);
+  ForBlockRanges(m, threads, [&](int begin, int end, int t) {
+    parts[t].setZero(n, clusters);
+    RowMajorMatrix J(k, n);
+    Eigen::VectorXd r(k);
+    for (int i = begin; i < end && ok[t]; ++i) {
+      ok[t] = problem.EvaluateBlock(i, x, r.data(), J.data()) && r.allFinite() && J.allFinite();
+      if (!ok[t]) break;
+      if (options.loss.kind != LossKind::kNone) WeighRows(options.loss, groups, 1, r, &J);
+      parts[t].col(cluster[i]).noalias() += J.transpose() * r;
+    }
+  });
+  for (int t = 0; t < threads; ++t)
+    if (!ok[t]) return false;
+  *scores = std::move(parts[0]);
+  for (int t = 1; t < threads; ++t) *scores += parts[t];
   return true;
 }
 

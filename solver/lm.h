@@ -56,11 +56,12 @@ bool Linearize(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
 bool EvaluateCost(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
                   const Options& options, double* cost);
 
-// One block's residual and Jacobian (BlockSize × NumParameters, row-major)
-// at x with its rows weighted by the robust loss as the solver weights them
-// (√ρ'(s) per residual group): the rows whose sums make JᵀJ and Jᵀr. False
-// outside the domain.
-bool EvaluateWeightedBlock(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
-                           int block, double* residual, double* jacobian);
+// Each cluster's score: column cluster[i] of `scores` (NumParameters ×
+// clusters) sums block i's Jᵀr, its rows weighted by the robust loss as the
+// solver weights them (√ρ'(s) per residual group) — the sums a
+// cluster-robust covariance is made of. In parallel, as the normal
+// equations are. False outside the domain.
+bool ClusterScores(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
+                   const std::vector<int>& cluster, int clusters, Eigen::MatrixXd* scores);
 
 }  // namespace autocal::solver
