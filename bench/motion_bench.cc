@@ -134,7 +134,11 @@ void Design(const Case& c) {
 // mean error over `draws` draws against the same draws without it.
 int Sphere(const Case& c, int draws, double share) {
   const double radius = c.recording.tip_radius;
-  const model::Rig truth = model::WithTimeOffsets(c.truth, c.recording.clock_offset, true);
+  // The model of a point (rig.tip_radius 0), which the shift is added to.
+  model::RigLayout point = c.truth.layout;
+  point.tip_radius = 0;
+  const model::Rig point_truth = model::WithLayout(c.truth, point);
+  const model::Rig truth = model::WithTimeOffsets(point_truth, c.recording.clock_offset, true);
   const model::LoopModel loop(truth.layout);
   const Eigen::VectorXd v = truth.params.Values();
   const int kl = truth.params.CameraIndex("left", model::kF), kr = truth.params.CameraIndex("right", model::kF);
@@ -166,7 +170,7 @@ int Sphere(const Case& c, int draws, double share) {
             shift_sum += l.norm() + r.norm(), shift_count += 2;
           }
         const solver::CalibrationResult r =
-            solver::Calibrate(model::WithTimeOffsets(c.truth, moving ? 0.0 : c.recording.clock_offset, moving),
+            solver::Calibrate(model::WithTimeOffsets(point_truth, moving ? 0.0 : c.recording.clock_offset, moving),
                               samples, c.calibration);  // the clocks are not identifiable without motion
         if (!r.IsSolutionUsable()) continue;
         z[with].resize(r.free.size());
@@ -218,6 +222,7 @@ int Outline(const char* config_path, const std::string& run_dir) {
   const double radius = e.simulation()->recording.tip_radius;
   model::RigLayout untimed = truth.layout;
   untimed.timed = false;
+  untimed.tip_radius = 0;  // the centre's projection; ProjectBall below for the ball
   const model::Rig rig = model::WithLayout(truth, untimed);
   const model::LoopModel loop(untimed);
   const Eigen::VectorXd v = rig.params.Values();
@@ -229,7 +234,7 @@ int Outline(const char* config_path, const std::string& run_dir) {
     std::fprintf(stderr, "%s\n", error.Format().c_str());
     return 2;
   }
-  double to_centre = 0, to_outline = 0, shift_norm = 0, shift2 = 0, shift_error = 0;
+  double to_centre = 0, to_outline = 0, to_ball = 0, shift_norm = 0, shift2 = 0, shift_error = 0;
   int n = 0;
   for (const model::Sample& s : tracked) {
     if (s.move >= 0 || truths.empty()) continue;
@@ -244,8 +249,11 @@ int Outline(const char* config_path, const std::string& run_dir) {
       Eigen::Vector2d outline = centre;
       model::Project(v.data() + (cam ? kr : kl), Eigen::Vector3d(scale * P.x(), scale * P.y(), P.z()), &outline);
       const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
+      Eigen::Vector2d ball = centre;
+      model::ProjectBall(v.data() + (cam ? kr : kl), P, radius, &ball);
       const Eigen::Vector2d error_centre = at - centre, shift = outline - centre;
       to_centre += error_centre.squaredNorm(), to_outline += (at - outline).squaredNorm();
+      to_ball += (at - ball).squaredNorm();
       shift_norm += shift.norm(), shift2 += shift.squaredNorm(), shift_error += shift.dot(error_centre), ++n;
     }
   }
@@ -254,9 +262,10 @@ int Outline(const char* config_path, const std::string& run_dir) {
     return 1;
   }
   std::printf("%s: %d images of settled tips; error RMS %.4f px against the centre's projection, %.4f px against the outline's "
-              "centre; the outline %.4f px outward on average; the error carries %.2f of it\n",
-              run_dir.c_str(), n, std::sqrt(to_centre / n), std::sqrt(to_outline / n), shift_norm / n,
-              shift_error / shift2);
+              "centre, %.4f px against the ball's image (ProjectBall); the outline %.4f px outward on average; the "
+              "error carries %.2f of it\n",
+              run_dir.c_str(), n, std::sqrt(to_centre / n), std::sqrt(to_outline / n), std::sqrt(to_ball / n),
+              shift_norm / n, shift_error / shift2);
   return 0;
 }
 
@@ -298,10 +307,13 @@ int Ball(const Case& c) {
         model::Project(k.data(), p, &centre);
         model::Project(k.data(), Eigen::Vector3d(scale * p.x(), scale * p.y(), p.z()), &outline);
         const Eigen::Vector2d centroid(su / sw, sv / sw);
+        Eigen::Vector2d ball;
+        model::ProjectBall(k.data(), p, radius, &ball);
         std::printf("  depth %.1f m, x/z %.2f: outline's centre %.3f px outward of the centre's projection; the "
-                    "image's centroid %.3f px (%.2f of it)\n",
+                    "image's centroid %.3f px (%.2f of it); ProjectBall %.4f px from the centroid\n",
                     depth, std::tan(angle), (outline - centre).norm(), (centroid - centre).norm(),
-                    (centroid - centre).dot(outline - centre) / (outline - centre).squaredNorm());
+                    (centroid - centre).dot(outline - centre) / (outline - centre).squaredNorm(),
+                    (ball - centroid).norm());
       }
   }
   return 0;

@@ -164,7 +164,7 @@ void ParsePose(const YAML::Node& pose, const std::string& cam, model::Rig* rig) 
 }
 
 model::Rig ParseRig(const YAML::Node& rig_node) {
-  CheckKeys(rig_node, "rig", {"arm", "head", "cameras", "points"});
+  CheckKeys(rig_node, "rig", {"arm", "head", "cameras", "points", "tip_radius"});
   for (const char* key : {"arm", "cameras"})
     if (!rig_node[key]) Fail(rig_node, std::string("rig needs '") + key + "'.");
   const YAML::Node arm = rig_node["arm"], cams = rig_node["cameras"];
@@ -195,6 +195,12 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
 
   model::RigLayout layout;
   layout.fixed_cameras = fixed;
+  if (rig_node["tip_radius"]) {
+    layout.tip_radius = Number(rig_node["tip_radius"], "rig.tip_radius");
+    if (!(layout.tip_radius >= 0 && layout.tip_radius < 1))
+      Fail(rig_node["tip_radius"], "rig.tip_radius is the tip ball's radius in the rig's length unit, 0 (a point) "
+                                   "or more and under 1, such as 0.008.");
+  }
   // rig.points: markers besides the tip, each its own last link.
   const YAML::Node points = rig_node["points"];
   if (points) {
@@ -779,6 +785,7 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
+  if (rig.layout.tip_radius > 0) out << YAML::Key << "tip_radius" << YAML::Value << ShortestNumber(rig.layout.tip_radius);
   if (!rig.layout.points.empty()) {
     out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
     for (size_t k = 0; k < rig.layout.points.size(); ++k) {

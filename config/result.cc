@@ -59,6 +59,11 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   // Cameras without axes (fixed by pose): the head's links hold their poses,
   // and the result names each as OpenCV extrinsics too.
   if (r.rig.layout.fixed_cameras) out << YAML::Key << "fixed_cameras" << YAML::Value << true;
+  // The tip's ball (rig.tip_radius), which its predicted images depend on.
+  if (r.rig.layout.tip_radius > 0) {
+    out << YAML::Key << "tip_radius" << YAML::Value;
+    EmitNumber(out, r.rig.layout.tip_radius);
+  }
   // Markers besides the tip (rig.points), whose parameters are point.1.* …
   if (!r.rig.layout.points.empty()) out << YAML::Key << "points" << YAML::Value << YAML::Flow << r.rig.layout.points;
   out << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
@@ -232,6 +237,11 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
       }
     }
     layout.fixed_cameras = root["fixed_cameras"] && root["fixed_cameras"].as<bool>();
+    if (root["tip_radius"]) {
+      layout.tip_radius = root["tip_radius"].as<double>();
+      if (!(layout.tip_radius >= 0 && layout.tip_radius < 1))
+        return fail(root["tip_radius"], "tip_radius must be 0 or more and under 1.");
+    }
     // A timed rig's clock offsets are parameters like any other (model/rig.h).
     layout.timed = static_cast<bool>(params["left.time_offset"]);
     if (root["points"]) {

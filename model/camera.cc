@@ -1,29 +1,86 @@
 #include "model/camera.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/LU>
+
 namespace autocal::model {
+
+namespace {
+
+// OpenCV's distortion of normalised coordinates (xn, yn): (xd, yd) and, if
+// asked, ∂(xd, yd)/∂(xn, yn).
+void Distort(const double* k, double xn, double yn, double* xd, double* yd, Eigen::Matrix2d* d_dist) {
+  const double k1 = k[kK1], k2 = k[kK2], p1 = k[kP1], p2 = k[kP2], k3 = k[kK3];
+  const double r2 = xn * xn + yn * yn;
+  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  *xd = xn * radial + 2.0 * p1 * xn * yn + p2 * (r2 + 2.0 * xn * xn);
+  *yd = yn * radial + p1 * (r2 + 2.0 * yn * yn) + 2.0 * p2 * xn * yn;
+  if (!d_dist) return;
+  const double dradial = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // ∂radial/∂r2
+  Eigen::Matrix2d& d = *d_dist;
+  d(0, 0) = radial + 2.0 * xn * xn * dradial + 2.0 * p1 * yn + 6.0 * p2 * xn;
+  d(0, 1) = 2.0 * xn * yn * dradial + 2.0 * p1 * xn + 2.0 * p2 * yn;
+  d(1, 0) = 2.0 * xn * yn * dradial + 2.0 * p1 * xn + 2.0 * p2 * yn;
+  d(1, 1) = radial + 2.0 * yn * yn * dradial + 6.0 * p1 * yn + 2.0 * p2 * xn;
+}
+
+// Through a distorting lens the image of a ball's outline, a small ellipse
+// of the normalised plane, is not centred on its distorted centre: the
+// centroid ∫D·J / ∫J of what is imaged (D the distortion map, J its area
+// scale det ∇D) lies off it by ½ D_ij C_ij + D_i C_ij J_j / J to second
+// order in the ellipse's size, C its second moments. The offset, in
+// distorted normalised coordinates, for a ball of `radius` at p.
+Eigen::Vector2d LensShift(const double* k, const Eigen::Vector3d& p, double radius) {
+  const double z = p.z(), z2 = z * z, r2 = radius * radius, s = z2 / (z2 - r2);
+  const double xn = -s * p.x() / z, yn = s * p.y() / z;  // the outline's centre
+  const double norm = std::hypot(xn, yn);
+  // The semi-axes, ½(tan(θ + ρ) − tan(θ − ρ)) along the radius and
+  // sin ρ / √(cos²θ − sin²ρ) across it (θ the centre's angle off the axis, ρ
+  // the ball's angular radius), without trigonometry: t = tan θ, u = tan ρ.
+  const double t2 = (p.x() * p.x() + p.y() * p.y()) / z2, u2 = r2 / std::max(1e-300, p.squaredNorm() - r2);
+  const double a = std::sqrt(u2) * (1 + t2) / std::max(1e-300, 1 - t2 * u2);
+  const double b = radius / std::sqrt(z2 - r2);
+  Eigen::Vector2d er(1.0, 0.0);
+  if (norm > 0) er = Eigen::Vector2d(xn, yn) / norm;
+  const Eigen::Vector2d et(-er.y(), er.x());
+  const Eigen::Matrix2d C = 0.25 * (a * a * er * er.transpose() + b * b * et * et.transpose());
+  const double h = std::max(1e-6, 0.5 * b);  // a step within the ellipse
+  double xd, yd;
+  Eigen::Matrix2d d0, dxp, dxm, dyp, dym;  // ∇D at the centre and a step either way
+  Distort(k, xn, yn, &xd, &yd, &d0);
+  Distort(k, xn + h, yn, &xd, &yd, &dxp);
+  Distort(k, xn - h, yn, &xd, &yd, &dxm);
+  Distort(k, xn, yn + h, &xd, &yd, &dyp);
+  Distort(k, xn, yn - h, &xd, &yd, &dym);
+  const Eigen::Matrix2d d_x = (dxp - dxm) / (2 * h), d_y = (dyp - dym) / (2 * h);
+  const Eigen::Vector2d d_xx = d_x.col(0), d_xy = d_x.col(1), d_yy = d_y.col(1);
+  const double J = d0.determinant();
+  const Eigen::Vector2d grad_J((dxp.determinant() - dxm.determinant()) / (2 * h),
+                               (dyp.determinant() - dym.determinant()) / (2 * h));
+  Eigen::Vector2d shift = 0.5 * (C(0, 0) * d_xx + 2 * C(0, 1) * d_xy + C(1, 1) * d_yy);
+  if (J > 0) shift += d0 * (C * grad_J) / J;
+  return shift;
+}
+
+}  // namespace
 
 bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
              CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics) {
   const double z = p.z();
   if (!(z < 0.0)) return false;
   const double f = k[kF], aspect = k[kAspect];
-  const double k1 = k[kK1], k2 = k[kK2], p1 = k[kP1], p2 = k[kP2], k3 = k[kK3];
   // OpenCV normalised coordinates: x_cv = x, y_cv = −y, z_cv = −z.
   const double xn = -p.x() / z, yn = p.y() / z;
   const double r2 = xn * xn + yn * yn;
-  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double xd = xn * radial + 2.0 * p1 * xn * yn + p2 * (r2 + 2.0 * xn * xn);
-  const double yd = yn * radial + p1 * (r2 + 2.0 * yn * yn) + 2.0 * p2 * xn * yn;
+  double xd, yd;
+  Eigen::Matrix2d d_dist;  // ∂(xd, yd)/∂(xn, yn)
+  Distort(k, xn, yn, &xd, &yd, d_point ? &d_dist : nullptr);
   const double fy = f * aspect;
   (*uv) << f * xd - k[kUOff], fy * yd - k[kVOff];
 
   if (d_point) {
-    const double dradial = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // ∂radial/∂r2
-    Eigen::Matrix2d d_dist;  // ∂(xd, yd)/∂(xn, yn)
-    d_dist(0, 0) = radial + 2.0 * xn * xn * dradial + 2.0 * p1 * yn + 6.0 * p2 * xn;
-    d_dist(0, 1) = 2.0 * xn * yn * dradial + 2.0 * p1 * xn + 2.0 * p2 * yn;
-    d_dist(1, 0) = 2.0 * xn * yn * dradial + 2.0 * p1 * xn + 2.0 * p2 * yn;
-    d_dist(1, 1) = radial + 2.0 * yn * yn * dradial + 6.0 * p1 * yn + 2.0 * p2 * xn;
     Eigen::Matrix<double, 2, 3> d_norm;  // ∂(xn, yn)/∂p
     const double iz = 1.0 / z;
     d_norm << -iz, 0.0, p.x() * iz * iz,  //
@@ -47,10 +104,66 @@ bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
     J(1, kK1) = fy * yn * r2;
     J(1, kK2) = fy * yn * r4;
     J(1, kK3) = fy * yn * r6;
-    J(0, kP1) = f * 2.0 * xn * yn;
+    const double p_xy = 2.0 * xn * yn;
+    J(0, kP1) = f * p_xy;
     J(0, kP2) = f * (r2 + 2.0 * xn * xn);
     J(1, kP1) = fy * (r2 + 2.0 * yn * yn);
-    J(1, kP2) = fy * 2.0 * xn * yn;
+    J(1, kP2) = fy * p_xy;
+  }
+  return true;
+}
+
+bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
+                 CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics) {
+  if (!(radius > 0)) return Project(k, p, uv, d_point, d_intrinsics);
+  const double z = p.z(), z2 = z * z, r2 = radius * radius;
+  if (!(z < 0.0) || !(z2 > r2)) return false;
+  // The outline: the cone from the focal point tangent to the ball meets
+  // the normalised plane in an ellipse whose centre is the centre's
+  // normalised coordinates scaled by z²/(z² − r²).
+  const double s = z2 / (z2 - r2);
+  const Eigen::Vector3d q(s * p.x(), s * p.y(), z);
+  CameraJacobianPoint d_q;
+  if (!Project(k, q, uv, d_point ? &d_q : nullptr, d_intrinsics)) return false;
+  if (d_point) {
+    const double ds = -2.0 * z * r2 / ((z2 - r2) * (z2 - r2));  // ∂s/∂z
+    Eigen::Matrix3d d_qp;
+    d_qp << s, 0.0, ds * p.x(),  //
+        0.0, s, ds * p.y(),      //
+        0.0, 0.0, 1.0;
+    *d_point = d_q * d_qp;
+  }
+  // Without distortion the lens's share is 0, but not its derivatives in
+  // the distortion's coefficients.
+  if (!HasDistortion(k) && !d_intrinsics) return true;
+  const Eigen::Vector2d shift = LensShift(k, p, radius);
+  const double f = k[kF], fy = k[kF] * k[kAspect];
+  (*uv) += Eigen::Vector2d(f * shift.x(), fy * shift.y());
+  // The lens's share is small and smooth: its derivatives by forward
+  // differences (steps far inside its stencil's; the share is a few
+  // thousandths of the image's derivatives, so their error is far below
+  // the analytic part's rounding).
+  if (d_point) {
+    const double step = 1e-7 * p.norm();
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Vector3d plus = p;
+      plus[i] += step;
+      const Eigen::Vector2d d = (LensShift(k, plus, radius) - shift) / step;
+      (*d_point)(0, i) += f * d.x(), (*d_point)(1, i) += fy * d.y();
+    }
+  }
+  if (d_intrinsics) {
+    CameraJacobianIntrinsics& J = *d_intrinsics;
+    J(0, kF) += shift.x(), J(1, kF) += k[kAspect] * shift.y(), J(1, kAspect) += f * shift.y();
+    double plus[kNumCameraParams];
+    std::copy(k, k + kNumCameraParams, plus);
+    for (int c : {kK1, kK2, kP1, kP2, kK3}) {
+      const double step = 1e-7;
+      plus[c] = k[c] + step;
+      const Eigen::Vector2d d = (LensShift(plus, p, radius) - shift) / step;
+      plus[c] = k[c];
+      J(0, c) += f * d.x(), J(1, c) += fy * d.y();
+    }
   }
   return true;
 }

@@ -25,6 +25,16 @@ bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
              CameraJacobianPoint* d_point = nullptr,
              CameraJacobianIntrinsics* d_intrinsics = nullptr);
 
+// The centroid of the image of a ball of `radius` centred at p (camera
+// frame), which Project gives for a point (radius 0): its outline lies
+// outward of the centre's projection (by 0.01–0.2 px for an 8 mm ball at
+// 1–0.3 m), and a distorting lens moves the centroid of what it images back
+// in (docs/ACCURACY.md, "The ball's outline"). The Jacobians are analytic
+// for the outline's centre; the lens's share (second order in the ball's
+// size) is differentiated by central differences.
+bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
+                 CameraJacobianPoint* d_point = nullptr, CameraJacobianIntrinsics* d_intrinsics = nullptr);
+
 // The undistorted line of sight of eq. (9) in the camera frame,
 //   m = (u + u_off, −(v + v_off)/aspect, −f),
 // so that the paper's u_L = −R_L·m. For a one-dimensional camera pass v = 0

@@ -122,8 +122,9 @@ Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readi
   out.tip_in_base = BaseFromTip(params, readings.data(), point).translation();
   out.tip_in_left = BaseFromLeft(params, readings.data()).inverse() * out.tip_in_base;
   out.tip_in_right = BaseFromRight(params, readings.data()).inverse() * out.tip_in_base;
-  out.in_front_left = Project(params + left_k_, out.tip_in_left, &out.uv_left);
-  out.in_front_right = Project(params + right_k_, out.tip_in_right, &out.uv_right);
+  const double ball = point == 0 ? layout_.tip_radius : 0.0;
+  out.in_front_left = ProjectBall(params + left_k_, out.tip_in_left, ball, &out.uv_left);
+  out.in_front_right = ProjectBall(params + right_k_, out.tip_in_right, ball, &out.uv_right);
   return out;
 }
 
@@ -187,9 +188,10 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   Eigen::Vector2d uv_l, uv_r;
   CameraJacobianPoint dl_point, dr_point;
   CameraJacobianIntrinsics dl_k, dr_k;
-  if (!Project(params + left_k_, tip_left, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr))
+  const double ball = s.point == 0 ? layout_.tip_radius : 0.0;  // the tip's ball (rig.tip_radius)
+  if (!ProjectBall(params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr))
     return EvalStatus::kBehindLeft;
-  if (!Project(params + right_k_, tip_right, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr))
+  if (!ProjectBall(params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr))
     return EvalStatus::kBehindRight;
 
   const int dl = layout_.left.dimensions, dr = layout_.right.dimensions;

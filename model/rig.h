@@ -81,6 +81,10 @@ struct RigLayout {
   // right.time_offset (s), with t_log = t_frame + offset. A sample with a log
   // then takes its readings from the log at that time (model/loop.h).
   bool timed = false;
+  // The tip is a ball of this radius (m, rig.tip_radius; 0: a point): its
+  // image's centroid is predicted, not its centre's projection
+  // (model/camera.h, ProjectBall).
+  double tip_radius = 0;
 
   int NumPoints() const { return 1 + static_cast<int>(points.size()); }
 

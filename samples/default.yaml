@@ -29,6 +29,7 @@ name: default
 unit: m
 
 rig:
+  tip_radius: 0.008   # m: the tip is a ball, whose image's centroid the model predicts (docs/CONFIG.md)
   arm:
     - {convention: hayati, theta_off: pi/2, a: 1.3, free: [theta_off, a, alpha, beta]}
     - {convention: dh, s: -0.298, alpha: pi/2, limits: [-2.7925, 2.7925], free: [theta_off, s, a, alpha]}

@@ -197,6 +197,8 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
     r.rig.params[r.rig.params.Find("left.time_offset")].value = 0.0131;
     r.rig.params[r.rig.params.Find("right.time_offset")].value = -0.0042;
     r.rig.params[r.rig.params.Find("right.time_offset")].free = true;
+    layout.tip_radius = 0.008;  // and the tip's ball
+    r.rig = model::WithLayout(r.rig, layout);
   }
   r.std_dev.setConstant(r.rig.params.size(), 0.5);
   const std::string path = TempPath("result.yaml");
@@ -208,6 +210,7 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
   ASSERT_EQ(back.params.size(), r.rig.params.size());
   EXPECT_EQ(back.layout.head[1], model::Convention::kHayati);
   EXPECT_EQ(back.layout.timed, timed);
+  EXPECT_EQ(back.layout.tip_radius, timed ? 0.008 : 0.0);
   for (int i = 0; i < back.params.size(); ++i) {
     EXPECT_EQ(back.params[i].value, r.rig.params[i].value) << back.params[i].name;
     EXPECT_EQ(back.params[i].free, r.rig.params[i].free);
@@ -298,6 +301,7 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
     ASSERT_EQ(back.rig.params.size(), e.rig.params.size());
     EXPECT_EQ(back.rig.layout.arm, e.rig.layout.arm);
     EXPECT_EQ(back.rig.layout.head, e.rig.layout.head);
+    EXPECT_EQ(back.rig.layout.tip_radius, e.rig.layout.tip_radius);
     EXPECT_EQ(back.rig.layout.fixed_cameras, e.rig.layout.fixed_cameras);
     for (int i = 0; i < e.rig.params.size(); ++i) {
       if (exact) {

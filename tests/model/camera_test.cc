@@ -51,5 +51,38 @@ TEST(ModelCamera, DistortionIsOpenCvs) {
   EXPECT_NEAR(uv[1], fy * yd + cy, 1e-10);
 }
 
+// A ball's image: without distortion the centre of its outline, the
+// centre's normalised coordinates scaled by z²/(z² − r²) (the tangent cone's
+// section: its extreme rays at θ ± ρ meet the image plane at tan(θ ± ρ));
+// of radius 0, the point.
+TEST(ModelCamera, ABallIsSeenByItsOutline) {
+  const Eigen::Vector3d p(0.35, -0.12, -0.4);
+  const double r = 0.01;
+  Eigen::Vector2d point, ball, none;
+  ASSERT_TRUE(Project(K, p, &point));
+  ASSERT_TRUE(ProjectBall(K, p, 0.0, &none));
+  EXPECT_EQ(none, point);
+  ASSERT_TRUE(ProjectBall(K, p, r, &ball));
+  // The extreme rays in the plane of the axis and the centre.
+  const double theta = std::atan(std::hypot(p.x(), p.y()) / -p.z()), rho = std::asin(r / p.norm());
+  const double centre = 0.5 * (std::tan(theta + rho) + std::tan(theta - rho));  // normalised, from the axis
+  const Eigen::Vector2d axis(320, 240);
+  EXPECT_NEAR((ball - axis).norm() / (point - axis).norm(), centre / std::tan(theta), 1e-12);
+  EXPECT_GT((ball - point).norm(), 0.1);  // px, at 0.4 m
+  // Its Jacobian against central differences.
+  CameraJacobianPoint d;
+  ASSERT_TRUE(ProjectBall(K, p, r, &ball, &d));
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d plus = p, minus = p;
+    plus[i] += 1e-6, minus[i] -= 1e-6;
+    Eigen::Vector2d a, b;
+    ASSERT_TRUE(ProjectBall(K, plus, r, &a));
+    ASSERT_TRUE(ProjectBall(K, minus, r, &b));
+    EXPECT_LT(((a - b) / 2e-6 - d.col(i)).norm(), 1e-6 * d.norm()) << "column " << i;
+  }
+  // Nearer than its radius there is no image to speak of.
+  EXPECT_FALSE(ProjectBall(K, Eigen::Vector3d(0, 0, -0.005), r, &ball));
+}
+
 }  // namespace
 }  // namespace autocal::model

@@ -15,7 +15,7 @@ constexpr int kRigsPerCase = 150;
 
 // Returns the largest violation ratio |J_a − J_n| / tolerance over all entries.
 double WorstRatio(const LoopModel& loop, ResidualKind kind, const Eigen::VectorXd& values,
-                  const Sample& sample, std::string* where) {
+                  const Sample& sample, std::string* where, double relative = 1e-6) {
   const int rows = loop.ResidualSize(kind), n = static_cast<int>(values.size());
   std::vector<int> column_of(n);
   for (int i = 0; i < n; ++i) column_of[i] = i;
@@ -41,7 +41,7 @@ double WorstRatio(const LoopModel& loop, ResidualKind kind, const Eigen::VectorX
     // Tolerance 1e-6 of the row's largest entry: four orders above the
     // difference error, while a wrong term (sign, missing factor, wrong frame)
     // is wrong by the size of the entry itself.
-    const double tol = 1e-6 * std::max(1.0, J.row(row).cwiseAbs().maxCoeff());
+    const double tol = relative * std::max(1.0, J.row(row).cwiseAbs().maxCoeff());
     for (int c = 0; c < n; ++c) {
       const double ratio = std::abs(J(row, c) - numeric(row, c)) / tol;
       if (ratio > worst) {
@@ -55,15 +55,28 @@ double WorstRatio(const LoopModel& loop, ResidualKind kind, const Eigen::VectorX
   return worst;
 }
 
-void CheckMany(ResidualKind kind, bool distortion, std::uint64_t seed) {
+void CheckMany(ResidualKind kind, bool distortion, std::uint64_t seed, double tip_radius = 0, double relative = 1e-6) {
   std::mt19937_64 rng(seed);
   int dh = 0, hayati = 0;
   for (int k = 0; k < kRigsPerCase; ++k) {
-    const testing::RandomCase c = testing::DrawRandomCase(rng, distortion);
+    testing::RandomCase c = testing::DrawRandomCase(rng, distortion);
     for (Convention conv : c.rig.layout.arm) (conv == Convention::kDH ? dh : hayati)++;
+    if (tip_radius > 0) {
+      model::RigLayout ball = c.rig.layout;
+      ball.tip_radius = tip_radius;
+      c.rig = model::WithLayout(c.rig, ball);
+      // Within 45° of both cameras' axes: further out these random lenses
+      // fold over (k3·r⁶ of 10⁶ px), where no lens is used.
+      const Prediction p = LoopModel(c.rig.layout).Predict(c.rig.params.Values().data(), c.sample.readings);
+      if (std::hypot(p.tip_in_left.x(), p.tip_in_left.y()) > -p.tip_in_left.z() ||
+          std::hypot(p.tip_in_right.x(), p.tip_in_right.y()) > -p.tip_in_right.z()) {
+        --k;
+        continue;
+      }
+    }
     const LoopModel loop(c.rig.layout);
     std::string where;
-    const double worst = WorstRatio(loop, kind, c.rig.params.Values(), c.sample, &where);
+    const double worst = WorstRatio(loop, kind, c.rig.params.Values(), c.sample, &where, relative);
     ASSERT_LE(worst, 1.0) << "rig " << k << " (" << c.rig.layout.NumJoints() << " joints): " << where;
   }
   EXPECT_GT(dh, 50);  // both conventions were exercised
@@ -75,6 +88,14 @@ TEST(ModelJacobian, ImageSpaceWithDistortionMatchesCentralDifferences) {
   CheckMany(ResidualKind::kImage, true, 12);
 }
 TEST(ModelJacobian, TaskSpaceMatchesCentralDifferences) { CheckMany(ResidualKind::kTask, false, 13); }
+// A ball for a tip (rig.tip_radius, model/camera.h ProjectBall) of radius
+// 0.005 (the tip at least 0.3 from the cameras' focal points). The lens's share
+// of its image is differentiated by central differences inside ProjectBall:
+// to 10⁻⁴ of the row.
+TEST(ModelJacobian, ABallForATipMatchesCentralDifferences) {
+  CheckMany(ResidualKind::kImage, false, 14, 0.005, 1e-4);
+  CheckMany(ResidualKind::kImage, true, 15, 0.005, 1e-4);
+}
 
 // A sample of another marker (rig.points) goes through that point's own last
 // link: its parameters get columns, arm.N's none.

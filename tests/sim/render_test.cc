@@ -67,6 +67,47 @@ TEST(SimRender, TipCentroidMatchesTheProjectionEverywhere) {
   std::printf("tip centroid vs projection: max %.4f px over %d positions\n", worst, count);
 }
 
+// Near the camera the tip's image is not centred on its centre's projection:
+// its outline lies outward, and the distortion moves the centroid of what it
+// images back in. ProjectBall (rig.tip_radius) gives the centroid to what
+// the 8-bit, 8×8-ray render resolves; Project misses it by several times that.
+TEST(SimRender, ANearBallsCentroidIsProjectBalls) {
+  const RayMap rays(kIntrinsics, 640, 480);
+  const Renderer renderer({});
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double worst_ball = 0, worst_point = 0;
+  int count = 0;
+  for (int k = 0; k < 60; ++k) {
+    const double u = 30 + 580 * U(rng), v = 30 + 420 * U(rng), distance = 0.3 + 0.3 * U(rng);
+    const Eigen::Vector3d tip = rays.At(static_cast<float>(u), static_cast<float>(v)).cast<double>() * distance;
+    Scene scene;
+    scene.tip = tip;
+    scene.draw_background = false;
+    Eigen::Vector2d point, ball;
+    ASSERT_TRUE(model::Project(kIntrinsics, tip, &point));
+    ASSERT_TRUE(model::ProjectBall(kIntrinsics, tip, scene.tip_radius, &ball));
+    if (ball[0] < 25 || ball[0] > 614 || ball[1] < 25 || ball[1] > 454) continue;
+    cv::Mat image;
+    renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image);
+    double sum = 0, sx = 0, sy = 0;
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) {
+        const double i = image.at<uchar>(y, x);
+        sum += i, sx += i * x, sy += i * y;
+      }
+    const Eigen::Vector2d centroid(sx / sum, sy / sum);
+    worst_ball = std::max(worst_ball, (centroid - ball).norm());
+    worst_point = std::max(worst_point, (centroid - point).norm());
+    ++count;
+  }
+  std::printf("a ball 0.3–0.6 m away: centroid vs ProjectBall max %.4f px, vs Project max %.4f px, over %d positions\n",
+              worst_ball, worst_point, count);
+  EXPECT_GT(count, 40);
+  EXPECT_LE(worst_ball, 0.01);
+  EXPECT_GT(worst_point, 3 * worst_ball);
+}
+
 // The room: whichever way a camera looks from inside it, it sees texture;
 // from outside, flat grey (what the recording warns about).
 TEST(SimRender, TheRoomIsTexturedEveryWay) {
