@@ -140,9 +140,8 @@ bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen
   const double f = k[kF], fy = k[kF] * k[kAspect];
   (*uv) += Eigen::Vector2d(f * shift.x(), fy * shift.y());
   // The lens's share is small and smooth: its derivatives by forward
-  // differences (steps far inside its stencil's; the share is a few
-  // thousandths of the image's derivatives, so their error is far below
-  // the analytic part's rounding).
+  // differences, with steps far inside its stencil's (ModelJacobian checks
+  // the whole row against central differences to 10⁻⁴).
   if (d_point) {
     const double step = 1e-7 * p.norm();
     for (int i = 0; i < 3; ++i) {
