@@ -51,7 +51,9 @@ case "${1:-}" in
     # frame rate; the protocol, client and socket tests do run there. And the
     # five numeric tests that repeat whole planning or drift-watching runs
     # (50–130 s each under the sanitizers, 1–2 s here): the same code runs
-    # under the sanitizers in the other Planner and DriftDetector tests.
+    # under the sanitizers in the other Planner and DriftDetector tests. And
+    # the 16-draw test of the moves' covariance (160 s there, 3 s here): the
+    # same solves run there in the other TimeOffset tests.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOCAL_SANITIZE=ON \
@@ -60,7 +62,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*)$'
+      -E '^(AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo)$'
     ;;
   build)
     ;;
