@@ -19,6 +19,19 @@ namespace {
 // 640×480, f 600, strong barrel distortion as in samples/stereo_arm6.yaml.
 const double kIntrinsics[model::kNumCameraParams] = {598, 1.001, -325, -243, -0.25, 0.1, 0.0005, -0.0003, 0};
 
+// An 8-bit image's intensity centroid (OpenCV pixel centres); false if it is black.
+bool Centroid(const cv::Mat& image, Eigen::Vector2d* at) {
+  double sum = 0, sx = 0, sy = 0;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      const double i = image.at<uchar>(y, x);
+      sum += i, sx += i * x, sy += i * y;
+    }
+  if (!(sum > 0)) return false;
+  *at = Eigen::Vector2d(sx / sum, sy / sum);
+  return true;
+}
+
 TEST(SimRayMap, RaysProjectBackToTheirPixels) {
   const RayMap rays(kIntrinsics, 640, 480);
   double worst = 0;
@@ -52,14 +65,9 @@ TEST(SimRender, TipCentroidMatchesTheProjectionEverywhere) {
     scene.draw_background = false;
     cv::Mat image;
     renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image);
-    double sum = 0, sx = 0, sy = 0;
-    for (int y = 0; y < image.rows; ++y)
-      for (int x = 0; x < image.cols; ++x) {
-        const double i = image.at<uchar>(y, x);
-        sum += i, sx += i * x, sy += i * y;
-      }
-    ASSERT_GT(sum, 0);
-    worst = std::max(worst, (Eigen::Vector2d(sx / sum, sy / sum) - uv).norm());
+    Eigen::Vector2d centroid;
+    ASSERT_TRUE(Centroid(image, &centroid));
+    worst = std::max(worst, (centroid - uv).norm());
     ++count;
   }
   EXPECT_GT(count, 100);
@@ -90,13 +98,8 @@ TEST(SimRender, ANearBallsCentroidIsProjectBalls) {
     if (ball[0] < 25 || ball[0] > 614 || ball[1] < 25 || ball[1] > 454) continue;
     cv::Mat image;
     renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image);
-    double sum = 0, sx = 0, sy = 0;
-    for (int y = 0; y < image.rows; ++y)
-      for (int x = 0; x < image.cols; ++x) {
-        const double i = image.at<uchar>(y, x);
-        sum += i, sx += i * x, sy += i * y;
-      }
-    const Eigen::Vector2d centroid(sx / sum, sy / sum);
+    Eigen::Vector2d centroid;
+    ASSERT_TRUE(Centroid(image, &centroid));
     worst_ball = std::max(worst_ball, (centroid - ball).norm());
     worst_point = std::max(worst_point, (centroid - point).norm());
     ++count;
