@@ -56,7 +56,11 @@ case "${1:-}" in
     # same solves run there in the other TimeOffset tests.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
+      # Line tables are all a sanitizer's report needs (file and line of each
+      # frame); full debug info made the build about a fifth slower.
       CC=clang CXX=clang++ cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOCAL_SANITIZE=ON \
+        -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
         -DAUTOCAL_FUZZ=ON -DAUTOCAL_BUILD_BENCH=OFF
     fi
     cmake --build "$asan" -j2

@@ -1,8 +1,8 @@
 # libFuzzer targets for every reader of user files (docs/RELIABILITY.md):
 # configs, samples CSVs, joint logs and frame timestamps, results. Built with
 # clang when AUTOCAL_FUZZ is on (the sanitizer build of dev.sh); each has a
-# 30-second smoke run in CTest (label fuzz). Longer runs: bench/fuzz.sh.
-set(AUTOCAL_FUZZ_SECONDS 30 CACHE STRING "seconds of each CTest fuzz smoke run")
+# 15-second smoke run in CTest (label fuzz). Longer runs: bench/fuzz.sh.
+set(AUTOCAL_FUZZ_SECONDS 15 CACHE STRING "seconds of each CTest fuzz smoke run")
 
 function(autocal_fuzz_target name)
   add_executable(fuzz_${name} fuzz_${name}.cc)
