@@ -504,6 +504,9 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
     }
     if (spec.configurations.empty()) Fail(c["rows"], "rows must hold at least one configuration.");
   }
+  // The rendered ball is the rig's (rig.tip_radius) unless the recording
+  // names its own: one key for one ball.
+  if (rig.layout.tip_radius > 0) spec.recording.tip_radius = rig.layout.tip_radius;
   if (node["recording"]) {
     spec.render = true;
     RecordingKeys().ReadValid(node["recording"], "data.simulate.recording", &spec.recording);

@@ -66,6 +66,31 @@ data: {samples: none.csv}
   std::remove(path.c_str());
 }
 
+// One ball: a simulated recording renders the rig's tip_radius unless its
+// own key names another.
+TEST(ConfigExperiment, TheRenderedBallIsTheRigsUnlessTheRecordingNamesOne) {
+  auto load = [](const std::string& recording) {
+    const std::string path = TempPath("ball.yaml");
+    std::ofstream(path) << R"(
+rig:
+  arm: [{a: 0.5}, {a: 0.4}]
+  head: [{}, {}, {}, {}]
+  cameras: {left: {f: 500}, right: {f: 500}}
+  tip_radius: 0.005
+data:
+  simulate:
+    grid: {joint_1: [0, 0.1], cam_right: [0], cam_left: [0]}
+    recording: )" << recording << "\n";
+    Experiment e;
+    InputError error;
+    EXPECT_TRUE(LoadExperiment(path, &e, &error)) << error.Format();
+    std::remove(path.c_str());
+    return e.simulation() ? e.simulation()->recording.tip_radius : NAN;
+  };
+  EXPECT_EQ(load("{fps: 30}"), 0.005);
+  EXPECT_EQ(load("{fps: 30, tip_radius: 0.008}"), 0.008);
+}
+
 TEST(ConfigSamplesCsv, RoundTripsAndAcceptsAnyColumnOrder) {
   const model::Rig rig = testing::PaperRig(testing::PaperTruth());
   const auto samples = testing::PaperSamples();
