@@ -114,7 +114,7 @@ bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
 }
 
 bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
-                 CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics) {
+                 CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics, unsigned lens_columns) {
   if (!(radius > 0)) return Project(k, p, uv, d_point, d_intrinsics);
   const double z = p.z(), z2 = z * z, r2 = radius * radius;
   if (!(z < 0.0) || !(z2 > r2)) return false;
@@ -133,9 +133,9 @@ bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen
         0.0, 0.0, 1.0;
     *d_point = d_q * d_qp;
   }
-  // Without distortion the lens's share is 0, but not its derivatives in
-  // the distortion's coefficients.
-  if (!HasDistortion(k) && !d_intrinsics) return true;
+  // Without distortion the lens's share is 0, and so are its derivatives in
+  // p; not those in the distortion's coefficients.
+  if (!HasDistortion(k) && (!d_intrinsics || lens_columns == 0)) return true;
   const Eigen::Vector2d shift = LensShift(k, p, radius);
   const double f = k[kF], fy = k[kF] * k[kAspect];
   (*uv) += Eigen::Vector2d(f * shift.x(), fy * shift.y());
@@ -157,6 +157,7 @@ bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen
     double plus[kNumCameraParams];
     std::copy(k, k + kNumCameraParams, plus);
     for (int c : {kK1, kK2, kP1, kP2, kK3}) {
+      if (!(lens_columns & (1u << c))) continue;
       const double step = 1e-7;
       plus[c] = k[c] + step;
       const Eigen::Vector2d d = (LensShift(plus, p, radius) - shift) / step;

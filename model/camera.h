@@ -31,9 +31,14 @@ bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
 // 1–0.3 m), and a distorting lens moves the centroid of what it images back
 // in (docs/ACCURACY.md, "The ball's outline"). The Jacobians are analytic
 // for the outline's centre; the lens's share (second order in the ball's
-// size) is differentiated by central differences.
+// size) is differentiated by forward differences, in the distortion
+// coefficients only where bit c of `lens_columns` is set (c one of kK1 …
+// kK3; the others' columns of d_intrinsics then leave out the share: pass
+// the free ones).
+constexpr unsigned kAllLensColumns = (1u << kK1) | (1u << kK2) | (1u << kP1) | (1u << kP2) | (1u << kK3);
 bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
-                 CameraJacobianPoint* d_point = nullptr, CameraJacobianIntrinsics* d_intrinsics = nullptr);
+                 CameraJacobianPoint* d_point = nullptr, CameraJacobianIntrinsics* d_intrinsics = nullptr,
+                 unsigned lens_columns = kAllLensColumns);
 
 // The undistorted line of sight of eq. (9) in the camera frame,
 //   m = (u + u_off, −(v + v_off)/aspect, −f),

@@ -189,9 +189,18 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   CameraJacobianPoint dl_point, dr_point;
   CameraJacobianIntrinsics dl_k, dr_k;
   const double ball = s.point == 0 ? layout_.tip_radius : 0.0;  // the tip's ball (rig.tip_radius)
-  if (!ProjectBall(params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr))
+  // The lens share's derivatives only in the free distortion coefficients.
+  auto free_lens = [&](int k0) {
+    unsigned bits = 0;
+    if (J)
+      for (int c : {kK1, kK2, kP1, kP2, kK3}) bits |= column_of[k0 + c] >= 0 ? 1u << c : 0u;
+    return bits;
+  };
+  if (!ProjectBall(params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr,
+                   free_lens(left_k_)))
     return EvalStatus::kBehindLeft;
-  if (!ProjectBall(params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr))
+  if (!ProjectBall(params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr,
+                   free_lens(right_k_)))
     return EvalStatus::kBehindRight;
 
   const int dl = layout_.left.dimensions, dr = layout_.right.dimensions;

@@ -14,13 +14,17 @@ namespace {
 constexpr int kRigsPerCase = 150;
 
 // Returns the largest violation ratio |J_a − J_n| / tolerance over all entries.
+// Parameters in `fixed` get no column (their entries are not compared).
 double WorstRatio(const LoopModel& loop, ResidualKind kind, const Eigen::VectorXd& values,
-                  const Sample& sample, std::string* where, double relative = 1e-6) {
+                  const Sample& sample, std::string* where, double relative = 1e-6,
+                  const std::vector<int>& fixed = {}) {
   const int rows = loop.ResidualSize(kind), n = static_cast<int>(values.size());
   std::vector<int> column_of(n);
   for (int i = 0; i < n; ++i) column_of[i] = i;
+  for (int i : fixed) column_of[i] = -1;
   Eigen::VectorXd r(rows);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J(rows, n);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(rows, n);
   EXPECT_EQ(loop.Evaluate(kind, values.data(), sample, r.data(), J.data(), column_of.data(), n),
             EvalStatus::kOk);
   Eigen::MatrixXd numeric(rows, n);
@@ -43,6 +47,7 @@ double WorstRatio(const LoopModel& loop, ResidualKind kind, const Eigen::VectorX
     // is wrong by the size of the entry itself.
     const double tol = relative * std::max(1.0, J.row(row).cwiseAbs().maxCoeff());
     for (int c = 0; c < n; ++c) {
+      if (column_of[c] < 0) continue;
       const double ratio = std::abs(J(row, c) - numeric(row, c)) / tol;
       if (ratio > worst) {
         worst = ratio;
@@ -74,9 +79,15 @@ void CheckMany(ResidualKind kind, bool distortion, std::uint64_t seed, double ti
         continue;
       }
     }
+    // Every other ball rig with some distortion coefficients fixed: the
+    // lens share's derivatives are then taken in the free ones only.
+    std::vector<int> fixed;
+    if (tip_radius > 0 && k % 2 == 1)
+      fixed = {c.rig.params.CameraIndex("left", kP1), c.rig.params.CameraIndex("left", kK3),
+               c.rig.params.CameraIndex("right", kK2)};
     const LoopModel loop(c.rig.layout);
     std::string where;
-    const double worst = WorstRatio(loop, kind, c.rig.params.Values(), c.sample, &where, relative);
+    const double worst = WorstRatio(loop, kind, c.rig.params.Values(), c.sample, &where, relative, fixed);
     ASSERT_LE(worst, 1.0) << "rig " << k << " (" << c.rig.layout.NumJoints() << " joints): " << where;
   }
   EXPECT_GT(dh, 50);  // both conventions were exercised
@@ -90,7 +101,7 @@ TEST(ModelJacobian, ImageSpaceWithDistortionMatchesCentralDifferences) {
 TEST(ModelJacobian, TaskSpaceMatchesCentralDifferences) { CheckMany(ResidualKind::kTask, false, 13); }
 // A ball for a tip (rig.tip_radius, model/camera.h ProjectBall) of radius
 // 0.005 (the tip at least 0.3 from the cameras' focal points). The lens's share
-// of its image is differentiated by central differences inside ProjectBall:
+// of its image is differentiated by forward differences inside ProjectBall:
 // to 10⁻⁴ of the row.
 TEST(ModelJacobian, ABallForATipMatchesCentralDifferences) {
   CheckMany(ResidualKind::kImage, false, 14, 0.005, 1e-4);
