@@ -29,11 +29,18 @@
 //            parameters' mean error over the draws with and without it;
 //   outline  a rendered run's settled tips against the centre's projection and
 //            the outline's centre (CONFIG: the run's config, RUN_DIR its --out);
+//   moves    a rendered run's samples of the moving arm against the ball's
+//            true image: the error the frames of a move share, and by image
+//            speed the error against sigma and along the pointer (CONFIG,
+//            RUN_DIR as for outline, with its plan.csv; SAMPLES another
+//            samples CSV of it);
 //   ball     one ball rendered alone: its image's centroid against both, with
 //            the camera's distortion and without.
 //
 // Usage: autocal_bench_motion [DRAWS=400] | time | board | sphere [DRAWS=40] [SHARE=0.4]
-//        | outline CONFIG RUN_DIR | ball
+//        | outline CONFIG RUN_DIR [SAMPLES] | moves CONFIG RUN_DIR [SAMPLES] | ball
+//   For a draw of bench/rendered_mc.sh: CONFIG DRAW/config.yaml, RUN_DIR DRAW,
+//   SAMPLES DRAW/motion/samples.csv (or settled/).
 //   time: only the solve at about 10⁵ timed samples against the same untimed.
 //   board: only the checkerboard's std of each intrinsic of the default
 //   rig's two cameras, per px of corner noise (σ 0.05 px, scaled), one line
@@ -44,6 +51,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -214,7 +222,7 @@ int Sphere(const Case& c, int draws, double share) {
 // readings): the error against the ball centre's projection and against its
 // outline's centre, and the slope of the error on the outline's shift — the
 // share of it the tracker carries.
-int Outline(const char* config_path, const std::string& run_dir) {
+int Outline(const char* config_path, const std::string& run_dir, const std::string& samples_path) {
   config::Experiment e;
   char* argv[] = {const_cast<char*>(config_path)};
   if (!bench::LoadSimulatedExperiment(1, argv, 0, "default.yaml", &e)) return 2;
@@ -229,7 +237,7 @@ int Outline(const char* config_path, const std::string& run_dir) {
   const int kl = rig.params.CameraIndex("left", model::kF), kr = rig.params.CameraIndex("right", model::kF);
   std::vector<model::Sample> tracked, truths;
   config::InputError error;
-  if (!config::ReadSamplesCsv(run_dir + "/samples.csv", e.rig.layout, &tracked, &error) ||
+  if (!config::ReadSamplesCsv(samples_path, e.rig.layout, &tracked, &error) ||
       !config::ReadSamplesCsv(run_dir + "/recording/truth_samples.csv", untimed, &truths, &error)) {
     std::fprintf(stderr, "%s\n", error.Format().c_str());
     return 2;
@@ -266,6 +274,89 @@ int Outline(const char* config_path, const std::string& run_dir) {
               "error carries %.2f of it\n",
               run_dir.c_str(), n, std::sqrt(to_centre / n), std::sqrt(to_outline / n), std::sqrt(to_ball / n),
               shift_norm / n, shift_error / shift2);
+  return 0;
+}
+
+// A rendered run's moving-arm samples against the truth they image: the
+// exposure's mean of the ball's image (ProjectBall through the true rig at
+// blur_subframes times over the exposure, as the renderer draws it), the
+// configurations from the run's plan.csv. Per camera: the error's median and
+// RMS, its RMS over sigma, and what the moves share: each move's mean error,
+// RMS over the moves (weighted by their samples). Then by the tip's image
+// speed: the error's RMS against sigma's, and the error's mean along the
+// pointer's image (towards the arm; the direction arm.N.a shortened moves
+// the tip). SAMPLES: another samples CSV of the same recording (default
+// RUN_DIR/samples.csv).
+int Moves(const char* config_path, const std::string& run_dir, const std::string& samples_path) {
+  config::Experiment e;
+  char* argv[] = {const_cast<char*>(config_path)};
+  if (!bench::LoadSimulatedExperiment(1, argv, 0, "default.yaml", &e)) return 2;
+  const sim::RecordingOptions& ro = e.simulation()->recording;
+  model::RigLayout untimed = e.simulation()->truth.layout;
+  untimed.timed = false;
+  untimed.tip_radius = ro.tip_radius;
+  const model::Rig rig = model::WithLayout(e.simulation()->truth, untimed);
+  const model::LoopModel loop(untimed);
+  const Eigen::VectorXd v = rig.params.Values();
+  Eigen::VectorXd shorter = v;  // the pointer 2 cm shorter: its image's direction
+  shorter[rig.params.LinkIndex("arm", untimed.NumJoints(), "a")] -= 0.02;
+  std::vector<model::Sample> tracked, planned;
+  config::InputError error;
+  if (!config::ReadSamplesCsv(samples_path, e.rig.layout, &tracked, &error) ||
+      !config::ReadSamplesCsv(run_dir + "/plan.csv", untimed, &planned, &error)) {
+    std::fprintf(stderr, "%s\n", error.Format().c_str());
+    return 2;
+  }
+  std::vector<Eigen::VectorXd> configurations;
+  for (const model::Sample& p : planned) configurations.push_back(p.readings);
+  const sim::Path path(configurations, ro, untimed.NumJoints());
+  const double exposure = ro.exposure > 0 ? ro.exposure : 0.5 / ro.fps;
+  const int n_sub = ro.motion_blur ? std::max(1, ro.blur_subframes) : 1;
+  auto truth_at = [&](const Eigen::VectorXd& params, double t, int cam) {
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (int k = 0; k < n_sub; ++k) {
+      const double ts = t + (n_sub > 1 ? exposure * (k / (n_sub - 1.0) - 0.5) : 0.0);
+      const model::Prediction p = loop.Predict(params.data(), path.At(ts, nullptr));
+      m += (cam ? p.uv_right : p.uv_left) / n_sub;
+    }
+    return m;
+  };
+  constexpr int kBins = 5;  // image speed, 100 px/s wide, the last open
+  for (int cam = 0; cam < 2; ++cam) {
+    std::vector<double> norms;
+    double e2 = 0, z2 = 0;
+    struct Bin { int n = 0; double e2 = 0, sigma2 = 0, along = 0; } bins[kBins];
+    std::map<int, std::pair<Eigen::Vector2d, int>> moves;
+    for (const model::Sample& s : tracked) {
+      if (s.move < 0 || !std::isfinite(s.t)) continue;
+      const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
+      const Eigen::Vector2d truth = truth_at(v, s.t, cam);
+      const Eigen::Vector2d err = at - truth;
+      const double speed = ((truth_at(v, s.t + 1e-3, cam) - truth_at(v, s.t - 1e-3, cam)) / 2e-3).norm();
+      const Eigen::Vector2d towards_arm = (truth_at(shorter, s.t, cam) - truth).normalized();
+      norms.push_back(err.norm()), e2 += err.squaredNorm(), z2 += err.squaredNorm() / (s.sigma * s.sigma);
+      auto& m = moves.try_emplace(s.move, Eigen::Vector2d::Zero(), 0).first->second;
+      m.first += err, ++m.second;
+      Bin& b = bins[std::min(kBins - 1, static_cast<int>(speed / 100))];
+      ++b.n, b.e2 += err.squaredNorm() / 2, b.sigma2 += s.sigma * s.sigma, b.along += err.dot(towards_arm);
+    }
+    if (norms.empty()) {
+      std::fprintf(stderr, "%s: no samples of the moving arm\n", samples_path.c_str());
+      return 1;
+    }
+    double shared2 = 0;
+    for (const auto& [id, m] : moves) shared2 += (m.first / m.second).squaredNorm() * m.second;
+    std::printf("%s camera: %zu samples in %zu moves; error median %.4f px, RMS %.4f px, over sigma %.2f RMS per "
+                "coordinate; the moves' mean error RMS %.4f px\n",
+                cam ? "right" : "left", norms.size(), moves.size(), Median(norms), std::sqrt(e2 / norms.size()),
+                std::sqrt(z2 / (2 * norms.size())), std::sqrt(shared2 / norms.size()));
+    for (int k = 0; k < kBins; ++k)
+      if (bins[k].n > 0)
+        std::printf("  %3d–%-3s px/s: %4d samples; error RMS per coordinate %.4f px against sigma %.4f; along the "
+                    "pointer %+.4f px\n",
+                    100 * k, k + 1 < kBins ? std::to_string(100 * (k + 1)).c_str() : "", bins[k].n,
+                    std::sqrt(bins[k].e2 / bins[k].n), std::sqrt(bins[k].sigma2 / bins[k].n), bins[k].along / bins[k].n);
+  }
   return 0;
 }
 
@@ -371,7 +462,10 @@ int main(int argc, char** argv) {
   Case def, arm6;
   if (!LoadCase("default.yaml", 60, &def) || !LoadCase("stereo_arm6.yaml", 60, &arm6)) return 2;
   if (solve_time) return SolveTime(def);
-  if (argc > 3 && std::string(argv[1]) == "outline") return Outline(argv[2], argv[3]);
+  if (argc > 3 && std::string(argv[1]) == "outline")
+    return Outline(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv");
+  if (argc > 3 && std::string(argv[1]) == "moves")
+    return Moves(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv");
   if (argc > 1 && std::string(argv[1]) == "ball") return Ball(def);
   if (argc > 1 && std::string(argv[1]) == "sphere")
     return Sphere(def, argc > 2 ? std::atoi(argv[2]) : 40, argc > 3 ? std::atof(argv[3]) : 0.4);

@@ -6,13 +6,16 @@
 # own tracking error (the tip's shading, the pointer beside it, the
 # background behind a streak), fixed for a given configuration, varies
 # between draws as it would between users. PLANS=fixed keeps samples/
-# default.yaml's plan. Each draw is tracked and calibrated by `autocal run`,
-# once settled-only (samples/default.yaml as it is) and once with the moving
-# arm's frames (tracker.motion on, the clock offsets free, loss_scale 0.3 px:
-# docs/TRACKER.md's motion run). Per parameter, over the draws: z = error /
-# reported std; its std (1 for an honest std) and mean (0 without bias); per
-# kind the range of that std over the parameters, the intrinsics' median,
-# and the RMS and largest |mean z|. About 60 s a run on a 2-core machine.
+# default.yaml's plan. Each draw is rendered once (`autocal simulate`, about
+# 45 s on a 2-core machine) and then tracked and calibrated twice (`autocal
+# track`, `autocal calibrate`, about 5 s each): settled-only (samples/
+# default.yaml's tracker and solver) and with the moving arm's frames
+# (tracker.motion on, the clock offsets free, loss_scale 0.3 px: docs/
+# TRACKER.md's motion run). A draw's folder is reused where it holds its
+# recording or result. Per parameter, over the draws: z = error / reported
+# std; its std (1 for an honest std) and mean (0 without bias); per kind the
+# range of that std over the parameters, the intrinsics' median, and the RMS
+# and largest |mean z|; then the worst intrinsic against the checkerboard.
 # Usage: bench/rendered_mc.sh [DRAWS=8] [OUT=autocal-out/rendered_mc] [BUILD_DIR=build] [PLANS=vary]
 set -euo pipefail
 draws="${1:-8}"
@@ -21,42 +24,70 @@ build="$(cd "${3:-build}" && pwd)"
 plans="${4:-vary}"
 case "$plans" in vary|fixed) ;; *) echo "PLANS is vary or fixed, not '$plans'" >&2; exit 2 ;; esac
 src="$(cd "$(dirname "$0")/.." && pwd)"
+autocal="$build/app/autocal"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 
-# The config of one kind and seed: the recording's seed line replaced.
+# The motion run's config of one seed: the recording's (and the plan's)
+# seed line replaced, the moving arm's keys added.
 config() {
-  local kind=$1 seed=$2
-  awk -v seed="$seed" -v kind="$kind" -v plans="$plans" '
+  local seed=$1
+  awk -v seed="$seed" -v plans="$plans" '
     /^    recording:/ { in_recording = 1 }
     in_recording && /^      seed:/ { sub(/seed: [0-9]+/, "seed: " seed); in_recording = 0 }
     /^plan:/ { in_plan = 1 }
     in_plan && plans == "vary" && /^  seed:/ { sub(/seed: [0-9]+/, "seed: " seed); in_plan = 0 }
-    kind == "motion" && /^  loss_scale: 0.03$/ { print "  loss_scale: 0.3"; print "  time_offset: {free: true}"; next }
+    /^  loss_scale: 0.03$/ { print "  loss_scale: 0.3"; print "  time_offset: {free: true}"; next }
     { print }
-    END { if (kind == "motion") { print "tracker:"; print "  motion: {enabled: true}" } }
+    END { print "tracker:"; print "  motion: {enabled: true}" }
   ' "$src/samples/default.yaml"
 }
 
-for kind in settled motion; do
-  for ((seed = 1; seed <= draws; ++seed)); do
-    dir="$out/$kind-$plans-$seed"
-    [ -f "$dir/summary.md" ] && continue  # done in an earlier call
-    config "$kind" "$seed" > "$dir.yaml"
-    echo "$kind, seed $seed ($plans plans) …" >&2
-    "$build/app/autocal" run "$dir.yaml" --out "$dir" > "$dir.log" 2>&1 || echo "  failed: $dir.log" >&2
+for ((seed = 1; seed <= draws; ++seed)); do
+  dir="$out/$plans-$seed"
+  mkdir -p "$dir"
+  if [ ! -f "$dir/recording/truth.yaml" ]; then
+    config "$seed" > "$dir/config.yaml"
+    echo "seed $seed ($plans plans): rendering …" >&2
+    "$autocal" simulate "$dir/config.yaml" --out "$dir/recording" --force > "$dir/simulate.log" 2>&1 ||
+      { echo "  failed: $dir/simulate.log" >&2; continue; }
+    "$autocal" plan "$dir/config.yaml" --out "$dir/plan.csv" > "$dir/plan.log" 2>&1 || true
+  fi
+  # The recording's own config (recording.yaml) holds every key: the motion
+  # run's as written, the settled-only run's with motion off and
+  # samples/default.yaml's solver.
+  for kind in settled motion; do
+    [ -f "$dir/$kind/result.yaml" ] && continue
+    mkdir -p "$dir/$kind"
+    if [ "$kind" = motion ]; then
+      cp "$dir/recording/recording.yaml" "$dir/recording/$kind.yaml"
+    else
+      sed -e 's/^    enabled: true$/    enabled: false/' -e 's/^  loss_scale: 0.3$/  loss_scale: 0.03/' \
+        -e 's/^  time_offset: {free: true, start: 0}$/  time_offset: {free: false, start: 0}/' \
+        "$dir/recording/recording.yaml" > "$dir/recording/$kind.yaml"
+    fi
+    echo "seed $seed: $kind …" >&2
+    "$autocal" track "$dir/recording/$kind.yaml" --out "$dir/$kind/samples.csv" > "$dir/$kind/track.log" 2>&1 &&
+      "$autocal" calibrate "$dir/recording/$kind.yaml" --samples "$dir/$kind/samples.csv" \
+        --out "$dir/$kind/result.yaml" > "$dir/$kind/calibrate.log" 2>&1 ||
+      echo "  failed: $dir/$kind/*.log" >&2
   done
 done
 
-# summary.md's parameter rows: | name | estimate | std | truth |
+# result.yaml's and truth.yaml's parameter rows: `  name: {value: v, std: s, free: true…}`.
+params() {
+  awk '/^  (arm|head|left|right)\.[a-z_0-9.]+: \{value: / {
+    name = $1; sub(/:$/, "", name); v = $3; sub(/,$/, "", v); s = $5; sub(/,$/, "", s); f = $7; sub(/[,}]$/, "", f)
+    print name, v, s, f }' "$1"
+}
 for kind in settled motion; do
   for ((seed = 1; seed <= draws; ++seed)); do
-    awk -v kind="$kind" -v seed="$seed" -F'|' '
-      NF >= 6 && $2 ~ /^ (arm|head|left|right)\./ {
-        name = $2; gsub(/ /, "", name)
-        est = $3 + 0; std = $4 + 0; truth = $5 + 0
-        if (std > 0) printf "%s %d %s %.17g %.17g\n", kind, seed, name, est - truth, std
-      }' "$out/$kind-$plans-$seed/summary.md"
+    dir="$out/$plans-$seed"
+    [ -f "$dir/$kind/result.yaml" ] || continue
+    # The clock offsets are left out: their truth is the recording's, not truth.yaml's.
+    join <(params "$dir/recording/truth.yaml" | sort) <(params "$dir/$kind/result.yaml" | sort) |
+      awk -v kind="$kind" -v seed="$seed" '$7 == "true" && $6 != "~" && $1 !~ /time_offset$/ {
+        printf "%s %d %s %.17g %.17g\n", kind, seed, $1, $5 - $2, $6 }'
   done
 done > "$out/errors.txt"
 
@@ -89,28 +120,40 @@ awk '
 # Against the checkerboard: each draw's worst intrinsic std (both cameras)
 # over a 9×6 board's in 20 views (bench/board.h: same camera, OpenCV's
 # calibrateCamera) whose corners have the noise of a settled tip: that
-# draw's settled-only σ̂. Median and range over the draws, per kind.
+# draw's settled-only σ̂. Median and range over the draws, per kind. Then
+# the same without the reported std: each intrinsic's RMS error over the
+# draws against the board's std at the draws' median σ̂, the worst of them.
 if [ -x "$build/bench/autocal_bench_motion" ]; then
   "$build/bench/autocal_bench_motion" board > "$out/board.txt"
   for ((seed = 1; seed <= draws; ++seed)); do
-    awk -v seed="$seed" '/^image_sigma:/ { print "sigma", seed, $2 }' "$out/settled-$plans-$seed/result.yaml"
+    f="$out/$plans-$seed/settled/result.yaml"
+    [ -f "$f" ] && awk -v seed="$seed" '/^image_sigma:/ { print "sigma", seed, $2 }' "$f"
   done > "$out/board_sigma.txt"
   awk '
     FILENAME ~ /board\.txt$/ { per_px[$2] = $3; next }
-    FILENAME ~ /board_sigma\.txt$/ { sigma[$2] = $3; next }
+    FILENAME ~ /board_sigma\.txt$/ { sigma[$2] = $3; all[++ns] = $3; next }
     ($3 in per_px) && sigma[$2] > 0 {
       r = $5 / (per_px[$3] * sigma[$2]); k = $1 "|" $2
       if (!(k in worst) || r > worst[k]) { worst[k] = r; name[k] = $3 }
+      e2[$1 "|" $3] += $4 * $4; ne[$1 "|" $3]++
     }
     END {
-      for (k in worst) { split(k, p, "|"); n[p[1]]++; v[p[1], n[p[1]]] = worst[k]; names[p[1]] = names[p[1]] " " name[k] }
+      for (i = 1; i <= ns; ++i) for (j = i + 1; j <= ns; ++j) if (all[j] < all[i]) { t = all[i]; all[i] = all[j]; all[j] = t }
+      ms = ns % 2 ? all[(ns + 1) / 2] : 0.5 * (all[ns / 2] + all[ns / 2 + 1])
+      for (k in worst) { split(k, p, "|"); n[p[1]]++; v[p[1], n[p[1]]] = worst[k] }
       for (kind in n) {
         m = n[kind]
         for (i = 1; i <= m; ++i) w[i] = v[kind, i]
         for (i = 1; i <= m; ++i) for (j = i + 1; j <= m; ++j) if (w[j] < w[i]) { t = w[i]; w[i] = w[j]; w[j] = t }
         med = m % 2 ? w[(m + 1) / 2] : 0.5 * (w[m / 2] + w[m / 2 + 1])
-        printf "== board, %s: worst intrinsic std over the board'"'"'s, median %.2f (%.2f–%.2f over %d draws; worst:%s)\n",
-               kind, med, w[1], w[m], m, names[kind]
+        honest = 0; hname = ""
+        for (k in e2) {
+          split(k, p, "|"); if (p[1] != kind) continue
+          h = sqrt(e2[k] / ne[k]) / (per_px[p[2]] * ms)
+          if (h > honest) { honest = h; hname = p[2] }
+        }
+        printf "== board, %s: worst intrinsic std over the board'"'"'s, median %.2f (%.2f–%.2f over %d draws); worst RMS error over the draws over the board'"'"'s std at the median σ̂ %.4f px: %.2f (%s)\n",
+               kind, med, w[1], w[m], m, ms, honest, hname
       }
     }' "$out/board.txt" "$out/board_sigma.txt" "$out/errors.txt" | sort
 fi

@@ -160,7 +160,8 @@ std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std
 // b being the background behind the still tip: it covers bg(x) instead.
 struct TipTemplate {
   cv::Point2d centre;                // the tip, in template pixels
-  double reach = 0;                  // px: the disc kept
+  double reach = 0;                  // px: the disc the fit uses, around each sub-position
+  double extent = 0;                 // px: the disc the planes hold (reach + the longest streak); a fit uses reach + its own
   cv::Mat planes[6];  // CV_32F: D + M·b, M, and their x and y gradients (e, m, ex, ey, mx, my)
 };
 
@@ -196,11 +197,41 @@ std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& back
   }
   if (radius <= 0) return std::nullopt;
   t.reach = radius + 1.5;
+  // A pixel within reach of one sub-position lies up to a streak's length
+  // from another, and the template must say what that one covers there: the
+  // pointer, which goes on beyond the reach (a fit takes the reach plus its
+  // own streak's length). Cut at the reach, a streak moving along its
+  // pointer met the pointer's smear where the model had background, and the
+  // fit moved away from the pointer: 0.08 px on average above 300 px/s
+  // (docs/TRACKER.md). Only in the pointer's sector, the direction in which
+  // the ring just beyond the disc differs most from the background (within
+  // 10° of the true one for half the rendered tips, 24° for three quarters):
+  // elsewhere lies background, or something that does not move with the tip
+  // (a link near the still tip, which pulled a few fits by up to 2 px).
+  t.extent = t.reach + o.motion.max_speed_px;
+  cv::Point2d pointer(0, 0);
+  {
+    double total = 0;
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x) {
+        const cv::Point2d off(x - t.centre.x, y - t.centre.y);
+        const double rr = std::hypot(off.x, off.y);
+        if (rr < radius + 0.5 || rr > radius + 3.5) continue;
+        const double w = std::abs(d.at<float>(y, x));
+        pointer += w * off / rr, total += w;
+      }
+    const double n = std::hypot(pointer.x, pointer.y);
+    pointer = total > 0 && n > 0.2 * total ? pointer / n : cv::Point2d(0, 0);
+  }
+  const double cos_sector = std::cos(35 * M_PI / 180);  // the sector's half-width
   for (int y = 0; y < d.rows; ++y)
     for (int x = 0; x < d.cols; ++x) {
-      // A soft edge a pixel wide at the reach, so the gradients are finite.
-      const double rr = std::hypot(x - t.centre.x, y - t.centre.y);
-      const float keep = static_cast<float>(std::clamp(t.reach + 0.5 - rr, 0.0, 1.0));
+      // A soft edge a pixel wide, so the gradients are finite: at the
+      // extent in the pointer's sector, at the reach elsewhere.
+      const cv::Point2d off(x - t.centre.x, y - t.centre.y);
+      const double rr = std::hypot(off.x, off.y);
+      const double edge = pointer.dot(off) > cos_sector * rr ? t.extent : t.reach;
+      const float keep = static_cast<float>(std::clamp(edge + 0.5 - rr, 0.0, 1.0));
       // Inside the disc the tip covers all of the pixel, however it is shaded.
       if (rr <= radius - 1) m.at<float>(y, x) = 1;
       d.at<float>(y, x) *= keep, m.at<float>(y, x) *= keep;
@@ -256,7 +287,7 @@ void SplatRow(const float* const taps[12], const float* __restrict b, const std:
 // link) is left out. False if it does not settle or moves far from `c0`;
 // `residual` is the RMS of the last iteration's residuals (grey levels).
 bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& background, const cv::Point2d& c0,
-               const cv::Point2d& d0, const Options& o, cv::Point2d* c_out, double* residual) {
+               const cv::Point2d& d0, const Options& o, cv::Point2d* c_out, cv::Point2d* d_out, double* residual) {
   Eigen::Vector4d p(c0.x, c0.y, d0.x, d0.y);
   Eigen::Vector4d last_step = Eigen::Vector4d::Zero();
   double rss = 0;
@@ -286,7 +317,9 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
     acc.assign(static_cast<size_t>(6) * W * H, 0.0f);
     float *am = acc.data(), *a0 = am + W * H, *a1 = a0 + W * H, *a2 = a1 + W * H, *a3 = a2 + W * H,
           *reached = a3 + W * H;  // model, −J (c, d), and how many sub-positions are within reach
-    const float reach2 = static_cast<float>(t.reach * t.reach), edge2 = static_cast<float>((t.reach + 1) * (t.reach + 1));
+    // What the template holds within this streak's length of the reach.
+    const double edge = std::min(t.extent, t.reach + std::hypot(p[2], p[3])) + 1;
+    const float reach2 = static_cast<float>(t.reach * t.reach), edge2 = static_cast<float>(edge * edge);
     const int tw = t.planes[0].cols, th = t.planes[0].rows;
     for (int k = 0; k < n; ++k) {
       const float s = sub[k];
@@ -296,9 +329,8 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
       const float ax = static_cast<float>(fx - ix), ay = static_cast<float>(fy - iy);
       const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
       // Columns and rows whose four taps lie in the template, and within
-      // its edge (reach + 1) of the sub-position.
+      // its edge of the sub-position.
       const double oy0 = fy - t.centre.y, ox0 = fx - t.centre.x;  // pixel (i, j)'s offset from it: (ox0 + i, oy0 + j)
-      const double edge = t.reach + 1;
       const int j_lo = std::max({0, -iy, static_cast<int>(std::ceil(-edge - oy0))});
       const int j_hi = std::min({H, th - 1 - iy, static_cast<int>(std::floor(edge - oy0)) + 1});
       for (int j = j_lo; j < j_hi; ++j) {
@@ -354,6 +386,7 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
     if (step.head<2>().norm() < 5e-3) break;  // px: a tenth of the samples' median error
   }
   *c_out = cv::Point2d(p[0], p[1]);
+  *d_out = cv::Point2d(p[2], p[3]);
   *residual = std::sqrt(rss / std::max(count, 1));
   return true;
 }
@@ -413,10 +446,13 @@ std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, con
       const double n = std::hypot(step.x, step.y);
       if (n > 0) d = step * (std::min(m.streak, n) / n);
     }
-    cv::Point2d c;
-    if (FitStreak(*t, *frames[i], background, cv::Point2d(m.u, m.v), d, o, &c, &m.residual) &&
+    // The fit's extent d, not the moments' length, is the streak `sigma`
+    // grows with: the moments of a slow tip with its pointer say 2.5 px
+    // where the fit says under 1 (docs/TRACKER.md).
+    cv::Point2d c, extent;
+    if (FitStreak(*t, *frames[i], background, cv::Point2d(m.u, m.v), d, o, &c, &extent, &m.residual) &&
         m.residual <= o.motion.max_fit_residual)
-      m.u = c.x, m.v = c.y;
+      m.u = c.x, m.v = c.y, m.streak = std::hypot(extent.x, extent.y);
     else
       m.status = S::kUnfitted;
   }

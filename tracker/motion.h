@@ -43,7 +43,10 @@ struct MotionFix {
 // the streak's centre and extent): the centroid is only where the fit starts.
 // The centroid of a shaded tip, or of one with the pointer in front of part
 // of it, is off its centre by up to 0.3 px even when still; the template
-// holds that shading and the pointer's first pixels, and moves them along.
+// holds that shading and the pointer beside the tip, and moves them along.
+// The fit uses the pixels within the tip's disc and 1.5 px around each
+// sub-position; the template holds max_speed_px more, the pointer that other
+// sub-positions bring into those pixels.
 struct StillTip {
   cv::Point2d at;
   double t = 0;

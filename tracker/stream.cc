@@ -24,7 +24,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kLookBack = 0.025;  // s: a reading is still when within tolerance of its value this long before
-constexpr int kCrop = 32;
+constexpr int kCrop = 48;  // px: a settled frame's crop around its tip, the moves' template (tracker/motion.h)
 
 struct Interval {
   double begin, end;
