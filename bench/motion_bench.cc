@@ -285,8 +285,9 @@ int Outline(const char* config_path, const std::string& run_dir, const std::stri
 // RMS over the moves (weighted by their samples). Then by the tip's image
 // speed: the error's RMS against sigma's, and the error's mean along the
 // pointer's image (towards the arm; the direction arm.N.a shortened moves
-// the tip). SAMPLES: another samples CSV of the same recording (default
-// RUN_DIR/samples.csv).
+// the tip); and the error's mean outward from the principal point, by the
+// distance from it (what biases radial distortion). SAMPLES: another
+// samples CSV of the same recording (default RUN_DIR/samples.csv).
 int Moves(const char* config_path, const std::string& run_dir, const std::string& samples_path) {
   config::Experiment e;
   char* argv[] = {const_cast<char*>(config_path)};
@@ -326,6 +327,9 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     std::vector<double> norms;
     double e2 = 0, z2 = 0;
     struct Bin { int n = 0; double e2 = 0, sigma2 = 0, along = 0; } bins[kBins];
+    struct Ring { int n = 0; double radial = 0; } rings[4];  // by distance from the principal point, 120 px wide
+    const int kc = rig.params.CameraIndex(cam ? "right" : "left", model::kF);
+    const Eigen::Vector2d principal(-v[kc + model::kUOff], -v[kc + model::kVOff]);
     std::map<int, std::pair<Eigen::Vector2d, int>> moves;
     for (const model::Sample& s : tracked) {
       if (s.move < 0 || !std::isfinite(s.t)) continue;
@@ -339,6 +343,9 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
       m.first += err, ++m.second;
       Bin& b = bins[std::min(kBins - 1, static_cast<int>(speed / 100))];
       ++b.n, b.e2 += err.squaredNorm() / 2, b.sigma2 += s.sigma * s.sigma, b.along += err.dot(towards_arm);
+      const Eigen::Vector2d out = truth - principal;
+      Ring& ring = rings[std::min(3, static_cast<int>(out.norm() / 120))];
+      ++ring.n, ring.radial += err.dot(out.normalized());
     }
     if (norms.empty()) {
       std::fprintf(stderr, "%s: no samples of the moving arm\n", samples_path.c_str());
@@ -356,6 +363,12 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
                     "pointer %+.4f px\n",
                     100 * k, k + 1 < kBins ? std::to_string(100 * (k + 1)).c_str() : "", bins[k].n,
                     std::sqrt(bins[k].e2 / bins[k].n), std::sqrt(bins[k].sigma2 / bins[k].n), bins[k].along / bins[k].n);
+    std::printf("  outward from the principal point, mean error:");
+    for (int k = 0; k < 4; ++k)
+      if (rings[k].n > 0)
+        std::printf(" %d–%s px %+.4f (%d)", 120 * k, k < 3 ? std::to_string(120 * (k + 1)).c_str() : "", rings[k].radial / rings[k].n,
+                    rings[k].n);
+    std::printf("\n");
   }
   return 0;
 }
