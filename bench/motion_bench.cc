@@ -52,6 +52,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -217,31 +218,56 @@ int Sphere(const Case& c, int draws, double share) {
   return 0;
 }
 
+// A rendered run read for grading: its experiment, the true rig on an
+// untimed layout (its model and values) whose tip is the rendered ball or,
+// without `ball`, a point, and the samples tracked from it (on the
+// config's layout).
+struct RenderedRun {
+  config::Experiment e;
+  model::RigLayout untimed;
+  model::Rig rig;
+  std::unique_ptr<model::LoopModel> loop;
+  Eigen::VectorXd v;
+  std::vector<model::Sample> tracked;
+};
+
+bool LoadRenderedRun(const char* config_path, const std::string& samples_path, bool ball, RenderedRun* r) {
+  char* argv[] = {const_cast<char*>(config_path)};
+  if (!bench::LoadSimulatedExperiment(1, argv, 0, "default.yaml", &r->e)) return false;
+  r->untimed = r->e.simulation()->truth.layout;
+  r->untimed.timed = false;
+  r->untimed.tip_radius = ball ? r->e.simulation()->recording.tip_radius : 0.0;
+  r->rig = model::WithLayout(r->e.simulation()->truth, r->untimed);
+  r->loop = std::make_unique<model::LoopModel>(r->untimed);
+  r->v = r->rig.params.Values();
+  config::InputError error;
+  if (!config::ReadSamplesCsv(samples_path, r->e.rig.layout, &r->tracked, &error)) {
+    std::fprintf(stderr, "%s\n", error.Format().c_str());
+    return false;
+  }
+  return true;
+}
+
 // A rendered run's settled samples (RUN_DIR/samples.csv, move −1) against
 // its truth (RUN_DIR/recording/truth_samples.csv, matched by the nearest
 // readings): the error against the ball centre's projection and against its
 // outline's centre, and the slope of the error on the outline's shift — the
 // share of it the tracker carries.
 int Outline(const char* config_path, const std::string& run_dir, const std::string& samples_path) {
-  config::Experiment e;
-  char* argv[] = {const_cast<char*>(config_path)};
-  if (!bench::LoadSimulatedExperiment(1, argv, 0, "default.yaml", &e)) return 2;
-  const model::Rig& truth = e.simulation()->truth;
-  const double radius = e.simulation()->recording.tip_radius;
-  model::RigLayout untimed = truth.layout;
-  untimed.timed = false;
-  untimed.tip_radius = 0;  // the centre's projection; ProjectBall below for the ball
-  const model::Rig rig = model::WithLayout(truth, untimed);
-  const model::LoopModel loop(untimed);
-  const Eigen::VectorXd v = rig.params.Values();
+  RenderedRun run;  // the centre's projection (a point); ProjectBall below for the ball
+  if (!LoadRenderedRun(config_path, samples_path, false, &run)) return 2;
+  const double radius = run.e.simulation()->recording.tip_radius;
+  const model::Rig& rig = run.rig;
+  const model::LoopModel& loop = *run.loop;
+  const Eigen::VectorXd& v = run.v;
   const int kl = rig.params.CameraIndex("left", model::kF), kr = rig.params.CameraIndex("right", model::kF);
-  std::vector<model::Sample> tracked, truths;
+  std::vector<model::Sample> truths;
   config::InputError error;
-  if (!config::ReadSamplesCsv(samples_path, e.rig.layout, &tracked, &error) ||
-      !config::ReadSamplesCsv(run_dir + "/recording/truth_samples.csv", untimed, &truths, &error)) {
+  if (!config::ReadSamplesCsv(run_dir + "/recording/truth_samples.csv", run.untimed, &truths, &error)) {
     std::fprintf(stderr, "%s\n", error.Format().c_str());
     return 2;
   }
+  const std::vector<model::Sample>& tracked = run.tracked;
   double to_centre = 0, to_outline = 0, to_ball = 0, shift_norm = 0, shift2 = 0, shift_error = 0;
   int n = 0;
   for (const model::Sample& s : tracked) {
@@ -289,22 +315,19 @@ int Outline(const char* config_path, const std::string& run_dir, const std::stri
 // distance from it (what biases radial distortion). SAMPLES: another
 // samples CSV of the same recording (default RUN_DIR/samples.csv).
 int Moves(const char* config_path, const std::string& run_dir, const std::string& samples_path) {
-  config::Experiment e;
-  char* argv[] = {const_cast<char*>(config_path)};
-  if (!bench::LoadSimulatedExperiment(1, argv, 0, "default.yaml", &e)) return 2;
-  const sim::RecordingOptions& ro = e.simulation()->recording;
-  model::RigLayout untimed = e.simulation()->truth.layout;
-  untimed.timed = false;
-  untimed.tip_radius = ro.tip_radius;
-  const model::Rig rig = model::WithLayout(e.simulation()->truth, untimed);
-  const model::LoopModel loop(untimed);
-  const Eigen::VectorXd v = rig.params.Values();
+  RenderedRun run;
+  if (!LoadRenderedRun(config_path, samples_path, true, &run)) return 2;
+  const sim::RecordingOptions& ro = run.e.simulation()->recording;
+  const model::RigLayout& untimed = run.untimed;
+  const model::Rig& rig = run.rig;
+  const model::LoopModel& loop = *run.loop;
+  const Eigen::VectorXd& v = run.v;
   Eigen::VectorXd shorter = v;  // the pointer 2 cm shorter: its image's direction
   shorter[rig.params.LinkIndex("arm", untimed.NumJoints(), "a")] -= 0.02;
-  std::vector<model::Sample> tracked, planned;
+  const std::vector<model::Sample>& tracked = run.tracked;
+  std::vector<model::Sample> planned;
   config::InputError error;
-  if (!config::ReadSamplesCsv(samples_path, e.rig.layout, &tracked, &error) ||
-      !config::ReadSamplesCsv(run_dir + "/plan.csv", untimed, &planned, &error)) {
+  if (!config::ReadSamplesCsv(run_dir + "/plan.csv", untimed, &planned, &error)) {
     std::fprintf(stderr, "%s\n", error.Format().c_str());
     return 2;
   }
