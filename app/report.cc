@@ -125,10 +125,10 @@ std::string FitFigures(const ReportInput& in, const std::string& sigma_name) {
     s << " (solved in task space: RMS " << Fmt(r.rms, 4) << " " << in.unit << ")";
   if (r.moves > 0 && r.move_widening > 1)
     s << "; the std widened " << Fmt(r.move_widening, 3) << "x for the errors the frames of each of " << r.moves
-      << " moves share (cluster-robust, median over the parameters)";
+      << " moves share (delete-one-move jackknife, median over the parameters)";
   else if (r.moves > 0)
     s << "; the frames of each of " << r.moves
-      << " moves share no error that widens the std (cluster-robust, median over the parameters)";
+      << " moves share no error that widens the std (delete-one-move jackknife, median over the parameters)";
   return s.str();
 }
 

@@ -452,7 +452,8 @@ int Ball(const Case& c) {
 // the default rig, the head still for runs of 20), against the same samples
 // untimed and unweighted (their readings at the frame times, weight 1): the
 // cost of interpolating the log and weighting, as a ratio in one process;
-// and the timed solve's cost of its cluster-robust covariance, against the
+// and the timed solve's cost of its covariance widened for the moves
+// (the delete-one-move jackknife), against the
 // same samples without their moves.
 int SolveTime(const Case& c) {
   const auto configs = sim::RandomVisibleConfigurations(
@@ -474,7 +475,7 @@ int SolveTime(const Case& c) {
     *r = solver::Calibrate(start, samples, options);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  // The baseline without moves: σ̂²A⁻¹, not the cluster-robust covariance.
+  // The baseline without moves: σ̂²A⁻¹, not widened.
   for (auto& s : plain) s.move = -1;
   std::vector<model::Sample> unclustered = set.samples;
   for (auto& s : unclustered) s.move = -1;
@@ -482,7 +483,7 @@ int SolveTime(const Case& c) {
   const double timed = time(model::WithTimeOffsets(c.truth, 0.0, true), set.samples, &a);
   const double base = time(untimed, plain, &b);
   const double independent = time(model::WithTimeOffsets(c.truth, 0.0, true), unclustered, &u);
-  std::printf("the timed solve with its covariance cluster-robust over %d moves: %.2f s, against %.2f s with "
+  std::printf("the timed solve with its covariance widened over %d moves: %.2f s, against %.2f s with "
               "σ̂²A⁻¹ (the moves forgotten): ratio %.2f\n",
               a.moves, timed, independent, timed / independent);
   std::printf("solve at %zu samples: timed and weighted %.2f s (%d iterations, %s), untimed %.2f s (%d iterations); "

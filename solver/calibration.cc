@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "model/camera.h"
@@ -139,24 +140,27 @@ double MedianOf(std::vector<double> v) {
 // frame to frame nor one offset: on the rendered recordings it drifts along
 // the move (residuals about their move's mean correlate about 0.6 between
 // neighbouring frames) on top of an offset of the whole move, and how much
-// depends on the move. Its measure is the cluster-robust covariance, each
+// depends on the move. Its measure is the delete-one-cluster jackknife, each
 // move's samples a cluster and each settled sample one of its own:
-//   A⁻¹ (c Σ_g s_g s_gᵀ) A⁻¹,   s_g = Σ_{i in g} J̃ᵢᵀ r̃ᵢ,
-// A the normal matrix, J̃ᵢ and r̃ᵢ sample i's rows as the solver weights
-// them, c = G/(G − 1) · (N − 1)/(N − n) for G clusters of N samples and n
-// free parameters. But that matrix comes from G clusters, a few times n (60
-// moves and 60 settled samples against 54 parameters on the default design):
-// its diagonal is good to about √(2/G), its inverse is not (taken whole, or
-// its variances put on σ̂²A⁻¹'s correlations, or shrunk toward σ̂²A⁻¹, the
+//   (G − 1)/G · Σ_g δ_g δ_gᵀ,   δ_g = (A − B_g)⁻¹ s_g,   s_g = Σ_{i in g} J̃ᵢᵀ r̃ᵢ,
+// A the normal matrix, B_g cluster g's share of it, J̃ᵢ and r̃ᵢ sample i's
+// rows as the solver weights them: δ_g is how far one Gauss-Newton step
+// moves the estimate when g is left out. The plain cluster-robust sandwich
+// (δ_g = A⁻¹ s_g, times G/(G − 1) · (N − 1)/(N − n)) runs small from G
+// clusters a few times n (60 moves and 60 settled samples against 54
+// parameters on the default design), since each cluster pulls the fit toward
+// its own error; the jackknife does not, and leans large instead (MacKinnon,
+// Nielsen and Webb's CV3). Measured (docs/ACCURACY.md, "One move, one
+// error"): over 40 rendered recordings the errors over the reported std have
+// a std of 1.02 on average over the parameters, against 1.23 with the
+// sandwich; at the samples level, where the sandwich gave 1.18, 0.87. Its
+// diagonal is good to about √(2/G), its inverse is not (taken whole, or its
+// variances put on σ̂²A⁻¹'s correlations, or shrunk toward σ̂²A⁻¹, the
 // squared Mahalanobis distance of an estimate to the truth came out at
 // 120–31000 for 54 parameters at the samples level). So σ̂²A⁻¹ is widened by
-// one factor, the median over the parameters of the cluster-robust std over
-// σ̂²A⁻¹'s: its structure stays, and on rendered recordings the reported
-// std then match the spread over draws on average (docs/ACCURACY.md, "One
-// move, one error"), where σ̂²A⁻¹ claimed them 1.8× too small. Never below
-// 1: with independent errors the cluster-robust diagonal runs small (its
-// median over σ̂²A⁻¹'s was 0.91–0.95 with about 120 clusters, the downward
-// bias of a sandwich from few clusters), and there σ̂²A⁻¹ is the right std.
+// one factor, the median over the parameters of the jackknife's std over
+// σ̂²A⁻¹'s: its structure stays. Never below 1: with independent errors
+// σ̂²A⁻¹ is the right std, and the jackknife's median over it came out 1.13.
 // Unchanged (moves 0) without moves.
 void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, const std::vector<model::Sample>& samples,
                    const CalibrationOptions& options, CalibrationResult* out) {
@@ -175,11 +179,26 @@ void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
   const int n = static_cast<int>(x.size()), N = static_cast<int>(samples.size());
   if (cluster_of_move.empty() || clusters < 2 || N <= n || !(out->sigma > 0) || !out->covariance.allFinite()) return;
   Eigen::MatrixXd scores;
-  if (!ClusterScores(problem, x, options.solver, cluster, clusters, &scores)) return;
+  std::vector<Eigen::MatrixXd> normals;
+  if (!ClusterScores(problem, x, options.solver, cluster, clusters, &scores, &normals)) return;
+  // Cluster g's term of the jackknife: how far the estimate moves when
+  // g's samples are left out, one Gauss-Newton step, (A − B_g)⁻¹ s_g with
+  // B_g their share of A, solved in A's diagonal scaling. A cluster that
+  // alone fixes some direction (A − B_g not positive definite) keeps the
+  // plain sandwich's term A⁻¹ s_g.
+  const Eigen::MatrixXd& A = out->normal_matrix;
   const Eigen::MatrixXd bread = out->covariance / (out->sigma * out->sigma);  // A⁻¹
-  const Eigen::MatrixXd half = bread * scores;
-  const double c = clusters / (clusters - 1.0) * (N - 1.0) / (N - n);
-  const Eigen::VectorXd robust = c * half.rowwise().squaredNorm();  // the diagonal of c·half·halfᵀ
+  const Eigen::VectorXd scale = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * A * scale.asDiagonal();
+  Eigen::VectorXd robust = Eigen::VectorXd::Zero(n);
+  for (int g = 0; g < clusters; ++g) {
+    const Eigen::LLT<Eigen::MatrixXd> left_out(scaled - scale.asDiagonal() * normals[g] * scale.asDiagonal());
+    Eigen::VectorXd d;
+    if (left_out.info() == Eigen::Success) d = scale.cwiseProduct(left_out.solve(scale.cwiseProduct(scores.col(g))));
+    if (left_out.info() != Eigen::Success || !d.allFinite()) d = bread * scores.col(g);
+    robust += d.cwiseAbs2();
+  }
+  robust *= (clusters - 1.0) / clusters;
   std::vector<double> widen(n);
   for (int p = 0; p < n; ++p) widen[p] = std::sqrt(robust[p] / out->covariance(p, p));
   std::nth_element(widen.begin(), widen.begin() + n / 2, widen.end());

@@ -205,26 +205,57 @@ bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, cons
 }  // namespace
 
 bool ClusterScores(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
-                   const std::vector<int>& cluster, int clusters, Eigen::MatrixXd* scores) {
+                   const std::vector<int>& cluster, int clusters, Eigen::MatrixXd* scores,
+                   std::vector<Eigen::MatrixXd>* normals) {
   const int m = problem.NumBlocks(), k = problem.BlockSize(), n = problem.NumParameters(), threads = ThreadsFor(m, options);
   const std::vector<int> groups = problem.ResidualGroups();
   std::vector<Eigen::MatrixXd> parts(threads);
+  std::vector<std::vector<Eigen::MatrixXd>> normal_parts(normals ? threads : 0);
   std::vector<char> ok(threads, 1);
+  // In runs of up to kChunk consecutive blocks of one cluster, so that its
+  // share of JᵀJ grows by matrix products as in Accumulate.
+  constexpr int kChunk = 64;
   ForBlockRanges(m, threads, [&](int begin, int end, int t) {
     parts[t].setZero(n, clusters);
-    RowMajorMatrix J(k, n);
-    Eigen::VectorXd r(k);
-    for (int i = begin; i < end && ok[t]; ++i) {
-      ok[t] = problem.EvaluateBlock(i, x, r.data(), J.data()) && r.allFinite() && J.allFinite();
-      if (!ok[t]) break;
-      if (options.loss.kind != LossKind::kNone) WeighRows(options.loss, groups, 1, r, &J);
-      parts[t].col(cluster[i]).noalias() += J.transpose() * r;
+    if (normals) normal_parts[t].resize(clusters);
+    RowMajorMatrix jc(kChunk * k, n);
+    Eigen::VectorXd rc(kChunk * k);
+    for (int start = begin; start < end && ok[t];) {
+      const int g = cluster[start];
+      int count = 0;
+      for (; count < kChunk && start + count < end && cluster[start + count] == g; ++count) {
+        ok[t] = problem.EvaluateBlock(start + count, x, rc.data() + count * k, jc.data() + count * k * n);
+        if (!ok[t]) return;
+      }
+      start += count;
+      auto r = rc.head(count * k);
+      auto J = jc.topRows(count * k);
+      ok[t] = r.allFinite() && J.allFinite();
+      if (!ok[t]) return;
+      if (options.loss.kind != LossKind::kNone) WeighRows(options.loss, groups, count, r, &J);
+      parts[t].col(g).noalias() += J.transpose() * r;
+      if (!normals) continue;
+      Eigen::MatrixXd& B = normal_parts[t][g];
+      if (B.size() == 0) B.setZero(n, n);
+      B.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
     }
   });
   for (int t = 0; t < threads; ++t)
     if (!ok[t]) return false;
   *scores = std::move(parts[0]);
   for (int t = 1; t < threads; ++t) *scores += parts[t];
+  if (!normals) return true;
+  normals->assign(clusters, Eigen::MatrixXd());
+  for (int g = 0; g < clusters; ++g) {
+    Eigen::MatrixXd& B = (*normals)[g];
+    for (int t = 0; t < threads; ++t) {
+      if (normal_parts[t][g].size() == 0) continue;
+      if (B.size() == 0) B = std::move(normal_parts[t][g]);
+      else B += normal_parts[t][g];
+    }
+    if (B.size() == 0) B.setZero(n, n);
+    B = B.selfadjointView<Eigen::Lower>();
+  }
   return true;
 }
 

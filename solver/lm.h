@@ -60,8 +60,10 @@ bool EvaluateCost(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
 // clusters) sums block i's Jᵀr, its rows weighted by the robust loss as the
 // solver weights them (√ρ'(s) per residual group) — the sums a
 // cluster-robust covariance is made of. In parallel, as the normal
-// equations are. False outside the domain.
+// equations are. With `normals`, also each cluster's share of the normal
+// matrix, J̃ᵀJ̃ over its blocks (n × n, full). False outside the domain.
 bool ClusterScores(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, const Options& options,
-                   const std::vector<int>& cluster, int clusters, Eigen::MatrixXd* scores);
+                   const std::vector<int>& cluster, int clusters, Eigen::MatrixXd* scores,
+                   std::vector<Eigen::MatrixXd>* normals = nullptr);
 
 }  // namespace autocal::solver

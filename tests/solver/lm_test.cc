@@ -96,6 +96,50 @@ TEST(SolverLm, ParallelAccumulationEqualsSerial) {
   EXPECT_LT((g1 - g2).norm(), 1e-12 * g1.norm());
 }
 
+// The clusters' scores and shares of the normal matrix add up to Jᵀr and
+// JᵀJ, also with the robust loss's weights and with a cluster split between
+// the threads' ranges (the covariance's jackknife leaves each out of them).
+TEST(SolverLm, ClusterScoresAndNormalsSumToTheNormalEquations) {
+  ExpFit problem(2.0, -1.5, 1001);
+  const Eigen::Vector2d x(1.0, 0.3);
+  for (const LossKind loss : {LossKind::kNone, LossKind::kHuber}) {
+    Options options;
+    options.num_threads = 2;
+    options.min_blocks_per_thread = 100;
+    options.loss.kind = loss;
+    options.loss.scale = 0.05;
+    std::vector<int> cluster(problem.NumBlocks());
+    for (int i = 0; i < problem.NumBlocks(); ++i) cluster[i] = (i / 7) % 5;  // cluster 1 spans the threads' seam
+    double cost;
+    Eigen::MatrixXd H, scores;
+    Eigen::VectorXd g;
+    std::vector<Eigen::MatrixXd> normals;
+    ASSERT_TRUE(Linearize(problem, x, options, &cost, &H, &g));
+    ASSERT_TRUE(ClusterScores(problem, x, options, cluster, 5, &scores, &normals));
+    ASSERT_EQ(normals.size(), 5u);
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(2, 2);
+    for (const Eigen::MatrixXd& B : normals) {
+      ASSERT_EQ(B.rows(), 2);
+      EXPECT_LT((B - B.transpose()).norm(), 1e-12 * B.norm());
+      sum += B;
+    }
+    EXPECT_LT((sum - H).norm(), 1e-10 * H.norm());
+    EXPECT_LT((scores.rowwise().sum() - g).norm(), 1e-10 * g.norm());
+    // Cluster 3 alone, by hand.
+    Eigen::Matrix2d B3 = Eigen::Matrix2d::Zero();
+    for (int i = 0; i < problem.NumBlocks(); ++i) {
+      if (cluster[i] != 3) continue;
+      double r, J[2];
+      problem.EvaluateBlock(i, x, &r, J);
+      const Eigen::Vector2d j(J[0], J[1]);
+      B3 += j * j.transpose();
+    }
+    if (loss == LossKind::kNone) {
+      EXPECT_LT((normals[3] - B3).norm(), 1e-12 * B3.norm());
+    }
+  }
+}
+
 TEST(SolverLm, RejectsInvalidOptionsWithAMessage) {
   Options o;
   o.initial_damping = -1;

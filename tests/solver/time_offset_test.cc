@@ -156,10 +156,13 @@ TEST(TimeOffset, SamplesAreWeightedByTheirSigma) {
 // The frames of one move share part of their error (the tracker's, from the
 // tip's shading or the background behind a streak): counted as independent,
 // 1500 samples would claim stds several times too small. The covariance is
-// cluster-robust over moves: over 16 draws the errors over the reported
-// stds have an RMS near 1, where σ̂²A⁻¹ (the same samples with their moves
-// forgotten) gives well over 1.5. Without a shared error it stays about
-// σ̂²A⁻¹, and the squared Mahalanobis distance to the truth stays χ²-like.
+// widened by the delete-one-move jackknife: over 16 draws the errors over
+// the reported stds have an RMS a little under 1 (0.87; the plain
+// cluster-robust sandwich, which a few times as many clusters as parameters
+// pulls small, gave 1.18), where σ̂²A⁻¹ (the same samples with their moves
+// forgotten) gives well over 1.5. Without a shared error it stays near
+// σ̂²A⁻¹ (widened 1.13), and the squared Mahalanobis distance to the truth
+// stays χ²-like.
 TEST(TimeOffset, TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo) {
   const Motion& m = DefaultMotion();
   const model::Rig truth = model::WithTimeOffsets(m.truth, m.recording.clock_offset, true);
@@ -212,13 +215,14 @@ TEST(TimeOffset, TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo) {
   EXPECT_GT(camera_only, 0.75);
   EXPECT_LT(camera_only, 1.3);
   EXPECT_GT(cameras_widening, 2.0);
-  EXPECT_GT(shared, 0.75);
-  EXPECT_LT(shared, 1.3);
+  EXPECT_GT(shared, 0.7);
+  EXPECT_LT(shared, 1.1);
   EXPECT_GT(forgotten, 1.5);
   EXPECT_GT(shared_widening, 2.0);
-  EXPECT_GT(independent, 0.75);
+  EXPECT_GT(independent, 0.7);
   EXPECT_LT(independent, 1.25);
-  EXPECT_NEAR(independent_widening, 1.0, 0.15);
+  EXPECT_GE(independent_widening, 1.0);
+  EXPECT_LT(independent_widening, 1.25);
 }
 
 // The live loop's running solution (solver/incremental) adds each new sample
