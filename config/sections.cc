@@ -295,7 +295,7 @@ const KeyTable<tracker::MotionOptions>& TrackerMotionKeys() {
                "px: the forward and backward passes further apart drop the frame")
           .Num("max_touched", [](O& o) -> auto& { return o.max_touched; },
                "share of the ring around a streak unlike the background that drops the frame")
-          .Num("sigma_still", [](O& o) -> auto& { return o.sigma_still; }, "px, one frame's noise for a still tip")
+          .Num("sigma_still", [](O& o) -> auto& { return o.sigma_still; }, "px, one frame's noise for a still tip, as it weighs")
           .Num("blur_noise", [](O& o) -> auto& { return o.blur_noise; },
                "a frame's sigma = hypot(sigma_still, blur_noise * streak, fit_noise * fit residual)")
           .Num("fit_noise", [](O& o) -> auto& { return o.fit_noise; },

@@ -37,7 +37,7 @@ struct MotionOptions {
   double search_radius = 10;      // px around the predicted position, plus the travel since the last frame
   double max_disagreement = 0.3;  // px: the two passes' centroids further apart drop the frame
   double max_touched = 0.2;      // share of the ring around a streak unlike the background (a link behind it): more drops the frame
-  double sigma_still = 0.15;      // px: a moving-arm frame's noise at no blur (the streak's centroid, not a circle fit)
+  double sigma_still = 0.3;       // px: a moving-arm frame's weight at no blur (its error is mostly its settled tip's: docs/TRACKER.md)
   double blur_noise = 0.03;       // a frame's σ = hypot(sigma_still, blur_noise · streak px, fit_noise · fit residual)
   double fit_noise = 0.01;        // px per grey level of the template fit's RMS residual, in σ
   double max_fit_residual = 30;   // grey levels: a template fit with a larger RMS residual drops the frame
