@@ -152,9 +152,8 @@ int Sphere(const Case& c, int draws, double share) {
   const Eigen::VectorXd v = truth.params.Values();
   const int kl = truth.params.CameraIndex("left", model::kF), kr = truth.params.CameraIndex("right", model::kF);
   auto outline = [&](const Eigen::Vector3d& p, int k, const Eigen::Vector2d& at) {
-    const double z2 = p.z() * p.z(), scale = z2 / (z2 - radius * radius);
     Eigen::Vector2d uv = at;
-    model::Project(v.data() + k, Eigen::Vector3d(scale * p.x(), scale * p.y(), p.z()), &uv);
+    model::Project(v.data() + k, model::OutlineCentre(p, radius), &uv);
     return uv;
   };
   for (bool moving : {false, true}) {
@@ -278,10 +277,9 @@ int Outline(const char* config_path, const std::string& run_dir, const std::stri
     const model::Prediction p = loop.Predict(v.data(), t->readings);
     for (int cam = 0; cam < 2; ++cam) {
       const Eigen::Vector3d P = cam ? p.tip_in_right : p.tip_in_left;
-      const double z2 = P.z() * P.z(), scale = z2 / (z2 - radius * radius);
       const Eigen::Vector2d centre = cam ? p.uv_right : p.uv_left;
       Eigen::Vector2d outline = centre;
-      model::Project(v.data() + (cam ? kr : kl), Eigen::Vector3d(scale * P.x(), scale * P.y(), P.z()), &outline);
+      model::Project(v.data() + (cam ? kr : kl), model::OutlineCentre(P, radius), &outline);
       const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
       Eigen::Vector2d ball = centre;
       model::ProjectBall(v.data() + (cam ? kr : kl), P, radius, &ball);
@@ -429,10 +427,9 @@ int Ball(const Case& c) {
             sw += w, su += w * x, sv += w * y;
           }
         const Eigen::Vector3d& p = scene.tip;
-        const double z2 = p.z() * p.z(), scale = z2 / (z2 - radius * radius);
         Eigen::Vector2d centre, outline;
         model::Project(k.data(), p, &centre);
-        model::Project(k.data(), Eigen::Vector3d(scale * p.x(), scale * p.y(), p.z()), &outline);
+        model::Project(k.data(), model::OutlineCentre(p, radius), &outline);
         const Eigen::Vector2d centroid(su / sw, sv / sw);
         Eigen::Vector2d ball;
         model::ProjectBall(k.data(), p, radius, &ball);

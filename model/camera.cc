@@ -33,8 +33,9 @@ void Distort(const double* k, double xn, double yn, double* xd, double* yd, Eige
 // order in the ellipse's size, C its second moments. The offset, in
 // distorted normalised coordinates, for a ball of `radius` at p.
 Eigen::Vector2d LensShift(const double* k, const Eigen::Vector3d& p, double radius) {
-  const double z = p.z(), z2 = z * z, r2 = radius * radius, s = z2 / (z2 - r2);
-  const double xn = -s * p.x() / z, yn = s * p.y() / z;  // the outline's centre
+  const double z = p.z(), z2 = z * z, r2 = radius * radius;
+  const Eigen::Vector3d c = OutlineCentre(p, radius);
+  const double xn = -c.x() / z, yn = c.y() / z;  // the outline's centre
   const double norm = std::hypot(xn, yn);
   // The semi-axes, ½(tan(θ + ρ) − tan(θ − ρ)) along the radius and
   // sin ρ / √(cos²θ − sin²ρ) across it (θ the centre's angle off the axis, ρ
@@ -118,11 +119,8 @@ bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen
   if (!(radius > 0)) return Project(k, p, uv, d_point, d_intrinsics);
   const double z = p.z(), z2 = z * z, r2 = radius * radius;
   if (!(z < 0.0) || !(z2 > r2)) return false;
-  // The outline: the cone from the focal point tangent to the ball meets
-  // the normalised plane in an ellipse whose centre is the centre's
-  // normalised coordinates scaled by z²/(z² − r²).
-  const double s = z2 / (z2 - r2);
-  const Eigen::Vector3d q(s * p.x(), s * p.y(), z);
+  const double s = z2 / (z2 - r2);  // OutlineCentre's scale
+  const Eigen::Vector3d q = OutlineCentre(p, radius);
   CameraJacobianPoint d_q;
   if (!Project(k, q, uv, d_point ? &d_q : nullptr, d_intrinsics)) return false;
   if (d_point) {
@@ -135,14 +133,15 @@ bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen
   }
   // Without distortion the lens's share is 0, and so are its derivatives in
   // p; not those in the distortion's coefficients.
-  if (!HasDistortion(k) && (!d_intrinsics || lens_columns == 0)) return true;
+  const bool distorted = HasDistortion(k);
+  if (!distorted && (!d_intrinsics || lens_columns == 0)) return true;
   const Eigen::Vector2d shift = LensShift(k, p, radius);
   const double f = k[kF], fy = k[kF] * k[kAspect];
   (*uv) += Eigen::Vector2d(f * shift.x(), fy * shift.y());
   // The lens's share is small and smooth: its derivatives by forward
   // differences, with steps far inside its stencil's (ModelJacobian checks
   // the whole row against central differences to 10⁻⁴).
-  if (d_point) {
+  if (d_point && distorted) {
     const double step = 1e-7 * p.norm();
     for (int i = 0; i < 3; ++i) {
       Eigen::Vector3d plus = p;

@@ -35,6 +35,14 @@ bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
 // coefficients only where bit c of `lens_columns` is set (c one of kK1 …
 // kK3; the others' columns of d_intrinsics then leave out the share: pass
 // the free ones).
+// A point on the ray through the centre of the outline of a ball of
+// `radius` centred at p (camera frame, z < 0, z² > radius²): the cone from
+// the focal point tangent to the ball meets the normalised plane in an
+// ellipse centred on p's normalised coordinates scaled by z²/(z² − r²).
+inline Eigen::Vector3d OutlineCentre(const Eigen::Vector3d& p, double radius) {
+  const double z2 = p.z() * p.z(), s = z2 / (z2 - radius * radius);
+  return Eigen::Vector3d(s * p.x(), s * p.y(), p.z());
+}
 constexpr unsigned kAllLensColumns = (1u << kK1) | (1u << kK2) | (1u << kP1) | (1u << kP2) | (1u << kK3);
 bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
                  CameraJacobianPoint* d_point = nullptr, CameraJacobianIntrinsics* d_intrinsics = nullptr,
