@@ -51,7 +51,7 @@ JpegDecoder::JpegDecoder() : state_(std::make_unique<State>()) {
 JpegDecoder::~JpegDecoder() { jpeg_destroy_decompress(&state_->cinfo); }
 
 bool JpegDecoder::Decode(const uint8_t* data, size_t size, Pixels pixels, int width, int height, cv::Mat* image,
-                         double* exposure) {
+                         double* exposure, int first_row, int end_row) {
   if (exposure) *exposure = std::numeric_limits<double>::quiet_NaN();
   jpeg_decompress_struct& cinfo = state_->cinfo;
   if (setjmp(state_->error.jump)) {
@@ -71,14 +71,17 @@ bool JpegDecoder::Decode(const uint8_t* data, size_t size, Pixels pixels, int wi
   jpeg_start_decompress(&cinfo);
   const int rows = static_cast<int>(cinfo.output_height);
   image->create(rows, static_cast<int>(cinfo.output_width), grey ? CV_8UC1 : CV_8UC3);
+  const int end = std::clamp(end_row, 0, rows);
+  if (first_row > 0 && first_row < end) jpeg_skip_scanlines(&cinfo, static_cast<JDIMENSION>(first_row));
   JSAMPROW out[16];
-  while (cinfo.output_scanline < cinfo.output_height) {
+  while (static_cast<int>(cinfo.output_scanline) < end) {
     const int first = static_cast<int>(cinfo.output_scanline);
-    const int n = std::min(16, rows - first);
+    const int n = std::min(16, end - first);
     for (int i = 0; i < n; ++i) out[i] = image->ptr<uchar>(first + i);
     jpeg_read_scanlines(&cinfo, out, static_cast<JDIMENSION>(n));
   }
-  jpeg_finish_decompress(&cinfo);
+  if (end < rows) jpeg_abort_decompress(&cinfo);  // the rest is not wanted
+  else jpeg_finish_decompress(&cinfo);
   return true;
 }
 

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 
 #include <opencv2/core.hpp>
@@ -27,9 +28,11 @@ class JpegDecoder {
   // Grey or BGR into `image` (its buffer reused when it has the size); false
   // if libjpeg cannot read it, or it is not width × height (when those are
   // given, > 0). `exposure`, if given, is set to the frame's stamp, or NaN
-  // without one.
+  // without one. Only rows [first_row, end_row) are decoded when those are
+  // given (the others keep what the buffer held): libjpeg still reads the
+  // rows above, but does not transform them, and stops after the last.
   bool Decode(const uint8_t* data, size_t size, Pixels pixels, int width, int height, cv::Mat* image,
-              double* exposure = nullptr);
+              double* exposure = nullptr, int first_row = 0, int end_row = std::numeric_limits<int>::max());
 
  private:
   struct State;

@@ -17,15 +17,18 @@ struct Scratch {
 };
 
 // One frame: the streak nearest the prediction, or why there is none.
-MotionFix FindStreak(const cv::Mat& grey, const cv::Mat& background, const cv::Point2d& predicted, double radius,
+MotionFix FindStreak(FrameRows& frame, const cv::Mat& background, const cv::Point2d& predicted, double radius,
                      double tip_grey, const Options& o, Scratch* w) {
   MotionFix fix;
-  const cv::Rect image(0, 0, grey.cols, grey.rows);
+  const cv::Rect image(cv::Point(0, 0), frame.Size());
   const int r = static_cast<int>(std::ceil(radius));
   const cv::Rect roi =
       cv::Rect(static_cast<int>(std::lround(predicted.x)) - r, static_cast<int>(std::lround(predicted.y)) - r,
                2 * r + 1, 2 * r + 1) & image;
   if (roi.width < 3 || roi.height < 3) return fix;  // out of the image
+  const cv::Mat* rows = frame.Rows(roi.y, roi.y + roi.height);
+  if (!rows) return fix;
+  const cv::Mat& grey = *rows;
   cv::subtract(grey(roi), background(roi), w->contrast, cv::noArray(), CV_16S);
   // The largest contrast after a 3×3 box filter: a streak, not a hot pixel.
   cv::blur(w->contrast, w->smooth, cv::Size(3, 3));
@@ -131,7 +134,7 @@ MotionFix FindStreak(const cv::Mat& grey, const cv::Mat& background, const cv::P
 }
 
 // One pass through the frames in the order given, from a tip at `start`.
-std::vector<MotionFix> Pass(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
+std::vector<MotionFix> Pass(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
                             const std::vector<size_t>& order, const cv::Mat& background, const StillTip& start,
                             const Options& o) {
   std::vector<MotionFix> out(frames.size());
@@ -286,7 +289,7 @@ void SplatRow(const float* const taps[12], const float* __restrict b, const std:
 // weights so that what the template does not hold (the pointer beyond it, a
 // link) is left out. False if it does not settle or moves far from `c0`;
 // `residual` is the RMS of the last iteration's residuals (grey levels).
-bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& background, const cv::Point2d& c0,
+bool FitStreak(const TipTemplate& t, FrameRows& frame, const cv::Mat& background, const cv::Point2d& c0,
                const cv::Point2d& d0, const Options& o, cv::Point2d* c_out, cv::Point2d* d_out, double* residual) {
   Eigen::Vector4d p(c0.x, c0.y, d0.x, d0.y);
   Eigen::Vector4d last_step = Eigen::Vector4d::Zero();
@@ -303,8 +306,11 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
     const double half = 0.5 * std::hypot(p[2], p[3]) + t.reach + 2;
     const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(p[0] - half)), static_cast<int>(std::floor(p[1] - half)),
                                   static_cast<int>(std::ceil(2 * half)) + 1, static_cast<int>(std::ceil(2 * half)) + 1) &
-                         cv::Rect(0, 0, grey.cols, grey.rows);
+                         cv::Rect(cv::Point(0, 0), frame.Size());
     if (roi.area() == 0) return false;
+    const cv::Mat* rows = frame.Rows(roi.y, roi.y + roi.height);
+    if (!rows) return false;
+    const cv::Mat& grey = *rows;
     // The swept template, sub-position by sub-position: each lands on the
     // pixel grid at one fractional offset, so one set of bilinear weights
     // serves all its pixels, and the rows are contiguous (vectorised).
@@ -393,7 +399,7 @@ bool FitStreak(const TipTemplate& t, const cv::Mat& grey, const cv::Mat& backgro
 
 }  // namespace
 
-std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
+std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
                                   const cv::Mat& background, const StillTip& from, const StillTip& to,
                                   const Options& o) {
   std::vector<size_t> order(frames.size());

@@ -55,9 +55,33 @@ struct StillTip {
   cv::Point origin;
 };
 
+// A grey frame of a move whose rows are decoded as they are asked for: a
+// fix looks at a window around the tip, so a moving frame held as its JPEG
+// need not be decoded whole (tracker/stream.cc).
+class FrameRows {
+ public:
+  virtual ~FrameRows() = default;
+  virtual cv::Size Size() const = 0;
+  // The frame with at least rows [y0, y1) as the video holds them (the
+  // others may hold anything); null if it cannot be decoded.
+  virtual const cv::Mat* Rows(int y0, int y1) = 0;
+};
+
+// A frame decoded already.
+class DecodedRows final : public FrameRows {
+ public:
+  explicit DecodedRows(const cv::Mat& grey) : grey_(grey) {}
+  cv::Size Size() const override { return grey_.size(); }
+  const cv::Mat* Rows(int, int) override { return &grey_; }
+
+ private:
+  const cv::Mat& grey_;
+};
+
 // `frames` (grey, in time order, at `times`, video clock) lie between the
-// tips `from` and `to`; `background` is the still camera's. One fix per frame.
-std::vector<MotionFix> FollowMove(const std::vector<const cv::Mat*>& frames, const std::vector<double>& times,
+// tips `from` and `to`; `background` is the still camera's. One fix per
+// frame; a frame that cannot be decoded is lost.
+std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
                                   const cv::Mat& background, const StillTip& from, const StillTip& to,
                                   const Options& options);
 

@@ -301,7 +301,30 @@ struct CameraState {
     int segment;
     double t;
     cv::Mat grey;               // its pixels, or
-    std::vector<uint8_t> jpeg;  // the JPEG they are decoded from when its move is followed
+    std::vector<uint8_t> jpeg;  // the JPEG they are decoded from when its move is followed,
+    int rows_from = 0, rows_to = 0;  // rows of it decoded so far into grey
+  };
+  // A held frame as the follower asks for it (tracker/motion.h): a JPEG's
+  // rows are decoded as a fix asks for them, kRowMargin more each side so
+  // that the next windows (the other pass's, the fit's) mostly fall within,
+  // and again over the union where one does not. Most of a moving frame's
+  // rows are then never transformed (docs/PERFORMANCE.md).
+  struct HeldRows final : FrameRows {
+    static constexpr int kRowMargin = 24;
+    HeldRows(CameraState* c, MoveFrame* f, cv::Size s) : camera(c), frame(f), size(s) {}
+    cv::Size Size() const override { return size; }
+    const cv::Mat* Rows(int y0, int y1) override {
+      MoveFrame& f = *frame;
+      if (f.jpeg.empty() || (y0 >= f.rows_from && y1 <= f.rows_to)) return &f.grey;
+      const bool some = f.rows_to > f.rows_from;
+      const int from = std::max(0, (some ? std::min(y0, f.rows_from) : y0) - kRowMargin),
+                to = std::min(size.height, (some ? std::max(y1, f.rows_to) : y1) + kRowMargin);
+      if (!camera->Decode(f, from, to)) return nullptr;
+      return &f.grey;
+    }
+    CameraState* camera;
+    MoveFrame* frame;
+    cv::Size size;
   };
   std::map<int, std::vector<MoveFrame>> moves;
   std::vector<std::vector<uint8_t>> jpeg_pool;  // spare JPEG vectors
@@ -454,14 +477,17 @@ struct CameraState {
       const auto before = stills.find(w - 1), after = stills.find(w);
       const bool anchored = background_ok && before != stills.end() && after != stills.end() &&
                             before->second.segment == segment && after->second.segment == segment;
-      std::vector<const cv::Mat*> greys;
+      std::vector<HeldRows> held;
       std::vector<double> times;
+      held.reserve(frames.size());
       for (MoveFrame& f : frames)
         if (!(anchored && f.segment == segment)) {
           ++motion_stats.unanchored;
-        } else if (Decode(f)) {
-          greys.push_back(&f.grey), times.push_back(f.t);
+        } else {
+          held.emplace_back(this, &f, background->Image().size()), times.push_back(f.t);
         }
+      std::vector<FrameRows*> greys;
+      for (HeldRows& h : held) greys.push_back(&h);
       if (!greys.empty()) {
         const Still &b = before->second, &a = after->second;
         const std::vector<MotionFix> fixes =
@@ -487,13 +513,15 @@ struct CameraState {
     tracker.KeepMove(cam, w, std::move(points));
   }
 
-  // A held frame's pixels, decoded from its JPEG into a spare buffer if it
-  // was held so; false, with the tracker's error set, if that JPEG cannot
+  // Rows [from, to) of a held frame's pixels, decoded from its JPEG into a
+  // spare buffer; false, with the tracker's error set, if that JPEG cannot
   // be read (as the source fails on a frame it cannot decode).
-  bool Decode(MoveFrame& f) {
-    if (f.jpeg.empty()) return true;
-    if (!pool.empty()) f.grey = std::move(pool.back()), pool.pop_back();
-    if (jpeg_decoder.Decode(f.jpeg.data(), f.jpeg.size(), Pixels::kGrey, 0, 0, &f.grey)) return true;
+  bool Decode(MoveFrame& f, int from, int to) {
+    if (f.grey.empty() && !pool.empty()) f.grey = std::move(pool.back()), pool.pop_back();
+    if (jpeg_decoder.Decode(f.jpeg.data(), f.jpeg.size(), Pixels::kGrey, 0, 0, &f.grey, nullptr, from, to)) {
+      f.rows_from = from, f.rows_to = to;
+      return true;
+    }
     std::lock_guard<std::mutex> lock(tracker.out_mutex);
     if (tracker.error.empty())
       tracker.error = name + ": the frame at " + Seconds(f.t) + " s cannot be decoded (corrupt video?).";

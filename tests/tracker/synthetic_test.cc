@@ -451,14 +451,17 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
       SCOPED_TRACE(std::string(hide_middle ? "the disc hidden in frame 10" : "visible throughout") +
                    (with_crop ? ", fitted" : ", centroid"));
       std::vector<cv::Mat> images;
-      std::vector<const cv::Mat*> frames;
+      std::vector<DecodedRows> decoded;
+      std::vector<FrameRows*> frames;
       std::vector<double> times;
       std::vector<cv::Point2d> truth(kSteps - 1);
       for (int k = 1; k < kSteps; ++k) {
         times.push_back(static_cast<double>(k) / kSteps);
         images.push_back(draw(times.back(), !(hide_middle && k == 10), &truth[k - 1]));
       }
-      for (const cv::Mat& m : images) frames.push_back(&m);
+      decoded.reserve(images.size());
+      for (const cv::Mat& m : images) decoded.emplace_back(m);
+      for (DecodedRows& d : decoded) frames.push_back(&d);
       const std::vector<MotionFix> fixes =
           FollowMove(frames, times, background, still(from, 0.0, with_crop), still(to, 1.0, with_crop), o);
       ASSERT_EQ(fixes.size(), frames.size());
@@ -627,6 +630,24 @@ TEST(FrameSource, AGreyMjpegFrameIsItsJpegDecodedGrey) {
       cv::Mat decoded;
       ASSERT_TRUE(decoder.Decode(frame.jpeg.data(), frame.jpeg.size(), Pixels::kGrey, 0, 0, &decoded));
       EXPECT_EQ(cv::norm(decoded, expected[n], cv::NORM_INF), 0) << "frame " << n;
+      // And rows of it alone (tracker/motion.h FrameRows): the same pixels
+      // there, from bands that start and end inside a row of blocks, at the
+      // top, in the middle and at the bottom; the rows outside untouched.
+      const int rows = expected[n].rows;
+      for (const auto& [from, to] : {std::pair{0, 7}, std::pair{13, 61}, std::pair{rows / 2 - 5, rows / 2 + 30},
+                                      std::pair{rows - 19, rows}, std::pair{rows - 1, rows + 40}}) {
+        cv::Mat band(expected[n].size(), CV_8UC1, cv::Scalar(77));
+        ASSERT_TRUE(decoder.Decode(frame.jpeg.data(), frame.jpeg.size(), Pixels::kGrey, 0, 0, &band, nullptr, from, to));
+        const cv::Range inside(from, std::min(to, rows));
+        EXPECT_EQ(cv::norm(band.rowRange(inside), expected[n].rowRange(inside), cv::NORM_INF), 0)
+            << "frame " << n << ", rows " << from << "–" << to;
+        if (from > 0) {
+          EXPECT_EQ(cv::countNonZero(band.rowRange(0, from) != 77), 0) << "above row " << from;
+        }
+        if (to < rows) {
+          EXPECT_EQ(cv::countNonZero(band.rowRange(to, rows) != 77), 0) << "below row " << to;
+        }
+      }
     }
   }
   fs::remove_all(dir);
