@@ -265,8 +265,8 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
 // What the follower reaches today on this recording (measured 2026-12-18,
 // with the template fit, frames reached by one pass, and the template's
 // pointer beyond its reach: 254 samples from 1284 frames, error median
-// 0.039 px, 99th percentile 0.57 px, error over sigma 0.33 RMS;
-// docs/TRACKER.md says where the rest go). The bounds keep that from getting worse
+// 0.039 px, 99th percentile 0.57 px, error over sigma 0.25 RMS with
+// sigma_still 0.3, 0.33 with 0.15; docs/TRACKER.md says where the rest go). The bounds keep that from getting worse
 // unnoticed, and sigma from claiming more than the samples hold.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
