@@ -31,7 +31,8 @@
 //            the outline's centre (CONFIG: the run's config, RUN_DIR its --out);
 //   moves    a rendered run's samples of the moving arm against the ball's
 //            true image: the error the frames of a move share, and by image
-//            speed the error against sigma and along the pointer (CONFIG,
+//            speed the error against sigma, along the pointer, and on its
+//            anchor's (the nearest settled sample's) own error (CONFIG,
 //            RUN_DIR as for outline, with its plan.csv; SAMPLES another
 //            samples CSV of it);
 //   ball     one ball rendered alone: its image's centroid against both, with
@@ -344,10 +345,27 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     return m;
   };
   constexpr int kBins = 5;  // image speed, 100 px/s wide, the last open
+  // A moving frame's anchor: the settled sample nearest in its readings,
+  // the nearer end of its move, whose still tip made the template that
+  // placed it (tracker/motion.cc, FollowMove's nearer_from: the nearer in
+  // time, the same but near the middle of a move). A settled row's t is not
+  // kept (config/samples_csv.cc), so not by time.
+  std::vector<const model::Sample*> settled;
+  for (const model::Sample& s : tracked)
+    if (s.move < 0) settled.push_back(&s);
+  auto anchor_of = [&](const model::Sample& s) -> const model::Sample* {
+    const model::Sample* best = nullptr;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const model::Sample* a : settled) {
+      const double d = (a->readings - s.readings).squaredNorm();
+      if (d < nearest) nearest = d, best = a;
+    }
+    return best;
+  };
   for (int cam = 0; cam < 2; ++cam) {
     std::vector<double> norms;
     double e2 = 0, z2 = 0;
-    struct Bin { int n = 0; double e2 = 0, sigma2 = 0, along = 0; } bins[kBins];
+    struct Bin { int n = 0; double e2 = 0, sigma2 = 0, along = 0, ea = 0, aa = 0; } bins[kBins];
     struct Ring { int n = 0; double radial = 0; } rings[4];  // by distance from the principal point, 120 px wide
     const int kc = rig.params.CameraIndex(cam ? "right" : "left", model::kF);
     const Eigen::Vector2d principal(-v[kc + model::kUOff], -v[kc + model::kVOff]);
@@ -364,6 +382,13 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
       m.first += err, ++m.second;
       Bin& b = bins[std::min(kBins - 1, static_cast<int>(speed / 100))];
       ++b.n, b.e2 += err.squaredNorm() / 2, b.sigma2 += s.sigma * s.sigma, b.along += err.dot(towards_arm);
+      if (const model::Sample* a = anchor_of(s)) {
+        const model::Prediction pa = loop.Predict(v.data(), a->readings);
+        const Eigen::Vector2d anchor_err = (cam ? Eigen::Vector2d(a->u_right, a->v_right)
+                                                : Eigen::Vector2d(a->u_left, a->v_left)) -
+                                           (cam ? pa.uv_right : pa.uv_left);
+        b.ea += err.dot(anchor_err), b.aa += anchor_err.squaredNorm();
+      }
       const Eigen::Vector2d out = truth - principal;
       Ring& ring = rings[std::min(3, static_cast<int>(out.norm() / 120))];
       ++ring.n, ring.radial += err.dot(out.normalized());
@@ -381,9 +406,11 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     for (int k = 0; k < kBins; ++k)
       if (bins[k].n > 0)
         std::printf("  %3d–%-3s px/s: %4d samples; error RMS per coordinate %.4f px against sigma %.4f; along the "
-                    "pointer %+.4f px\n",
+                    "pointer %+.4f px; the anchor's settled error in it: slope %.2f, its share of the error %.2f\n",
                     100 * k, k + 1 < kBins ? std::to_string(100 * (k + 1)).c_str() : "", bins[k].n,
-                    std::sqrt(bins[k].e2 / bins[k].n), std::sqrt(bins[k].sigma2 / bins[k].n), bins[k].along / bins[k].n);
+                    std::sqrt(bins[k].e2 / bins[k].n), std::sqrt(bins[k].sigma2 / bins[k].n), bins[k].along / bins[k].n,
+                    bins[k].aa > 0 ? bins[k].ea / bins[k].aa : 0.0,
+                    bins[k].aa > 0 ? bins[k].ea * bins[k].ea / bins[k].aa / (2 * bins[k].e2) : 0.0);
     std::printf("  outward from the principal point, mean error:");
     for (int k = 0; k < 4; ++k)
       if (rings[k].n > 0)
