@@ -509,19 +509,22 @@ Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
                std::to_string(nominal.size()) +
                " configurations: the nominal rig is far from the real one, or those configurations would not be "
                "seen; they are kept in the check");
-  // The clocks' offsets move only samples of the moving arm, which settled
-  // configurations are not: they are judged once the samples are in (the
-  // solve names them if the samples leave them undetermined).
+  // The clocks' offsets and drift rates move only samples of the moving
+  // arm, which settled configurations are not: they are judged once the
+  // samples are in (the solve names them if the samples leave them
+  // undetermined).
   model::Rig rig = e.rig;
-  std::vector<std::string> timed;
-  for (const char* name : {"left.time_offset", "right.time_offset"})
+  std::string timed;
+  int num_timed = 0;
+  for (const std::string& name : model::ClockParameterNames())
     if (const int i = rig.params.Find(name); i >= 0 && rig.params[i].free) {
       rig.params[i].free = false;
-      timed.push_back(name);
+      timed += (timed.empty() ? "" : ", ") + name;
+      ++num_timed;
     }
-  if (!timed.empty())
-    hooks.Note("note: " + timed[0] + (timed.size() > 1 ? " and " + timed[1] : "") +
-               " are identifiable only from samples of the moving arm (its image velocity moves with the clock); "
+  if (num_timed > 0)
+    hooks.Note("note: " + timed + (num_timed > 1 ? " are" : " is") +
+               " identifiable only from samples of the moving arm (its image velocity moves with the clock); "
                "this check is of the settled configurations, so they are judged with the samples");
   out.value.report = solver::AnalyzeIdentifiability(rig, nominal, e.calibration.residual, e.identifiability);
   if (!out.value.report.evaluated) out.outcome = Outcome::BadInput(e.path + ": " + out.value.report.message);

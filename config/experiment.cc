@@ -32,7 +32,7 @@ std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
              names.push_back("time_offset");
              return names;
            }()},
-          {"solver.time_offset", {"free", "start"}},
+          {"solver.time_offset", {"free", "start", "drift"}},
           {"tracker.motion", TrackerMotionKeys().Names()},
           {"data.simulate.motion", MotionKeys().Names()},
           {"check", IdentifiabilityKeys().Names()},
@@ -522,11 +522,13 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
       Fail(node["motion"], "samples from the moving arm are timed against the joint log: add "
                            "'solver: {time_offset: {free: true}}' (docs/CONFIG.md), or drop data.simulate.motion.");
   }
-  // The true clock offsets are the recording's, unless the truth names them.
+  // The true clock offsets and drift rates are the recording's, unless the
+  // truth names them.
   if (rig.layout.timed)
-    for (const char* name : {"left.time_offset", "right.time_offset"})
-      if (!node["truth"] || !node["truth"][name]) spec.truth.params[spec.truth.params.Find(name)].value =
-                                                     spec.recording.clock_offset;
+    for (const std::string& name : model::ClockParameterNames())
+      if (!node["truth"] || !node["truth"][name])
+        spec.truth.params[spec.truth.params.Find(name)].value =
+            name.find("drift") != std::string::npos ? spec.recording.clock_drift : spec.recording.clock_offset;
   // A bad rig: the tip inside the arm's own links in most configurations (the
   // listed ones, or for a plan 200 drawn within the limits).
   if (!random) {
@@ -624,12 +626,13 @@ void ParseSimRobot(const YAML::Node& node, Experiment* e) {
   if (!e->sim_robot.IsValid(&error)) Fail(node, "sim_robot settings: " + error + ".");
 }
 
-// solver.time_offset: {free, start}: the rig becomes timed (model/rig.h),
-// each camera's offset to the joint log a parameter started at `start` (a
-// number, or {left, right}; default the recording's log_offset).
+// solver.time_offset: {free, start, drift}: the rig becomes timed
+// (model/rig.h), each camera's offset to the joint log a parameter started at
+// `start` (a number, or {left, right}; default the recording's log_offset),
+// and with drift: true each camera's drift rate too, started at 0.
 void ParseTimeOffset(const YAML::Node& node, const YAML::Node& root, Experiment* e) {
   if (!node.IsMap()) Fail(node, "solver.time_offset must be a mapping, e.g. {free: true, start: 0.013}.");
-  CheckKeys(node, "solver.time_offset", {"free", "start"});
+  CheckKeys(node, "solver.time_offset", {"free", "start", "drift"});
   model::RigLayout layout = e->rig.layout;
   layout.timed = true;
   e->rig = model::WithLayout(e->rig, layout);
@@ -648,10 +651,15 @@ void ParseTimeOffset(const YAML::Node& node, const YAML::Node& root, Experiment*
     if (!(std::abs(left) <= 10 && std::abs(right) <= 10))
       Fail(start, "solver.time_offset.start is in seconds (joint-log clock minus camera clock), at most 10 s either way.");
   }
+  const bool drift = node["drift"] && Boolean(node["drift"], "solver.time_offset.drift");
+  if (drift && !free)
+    Fail(node["drift"], "solver.time_offset.drift frees the clocks' drift rates, which needs their offsets free "
+                        "too: drop 'free: false' or the drift.");
   for (const auto& [cam, v] : {std::pair<const char*, double>{"left", left}, {"right", right}}) {
     model::Parameter& p = e->rig.params[e->rig.params.Find(std::string(cam) + ".time_offset")];
     p.value = v;
     p.free = free;
+    e->rig.params[e->rig.params.Find(std::string(cam) + ".time_drift")].free = drift;
   }
 }
 
@@ -902,6 +910,7 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
       out << YAML::Flow << YAML::BeginMap << YAML::Key << "left" << YAML::Value << ShortestNumber(l.value)
           << YAML::Key << "right" << YAML::Value << ShortestNumber(r.value) << YAML::EndMap;
     }
+    out << YAML::Key << "drift" << YAML::Value << e.rig.params[e.rig.params.Find("left.time_drift")].free;
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

@@ -260,6 +260,9 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
     for (int i = 0; i < rig->params.size(); ++i) {
       model::Parameter& p = rig->params[i];
       const YAML::Node entry = params[p.name];
+      // A result written before the clocks' drift rates (model/rig.h) has
+      // none: they were 0 and fixed, as the table starts them.
+      if (!entry && p.name.find(".time_drift") != std::string::npos) continue;
       if (!entry) return fail(params, "the result lacks parameter " + p.name + ".");
       const YAML::Node v = entry.IsMap() ? entry["value"] : entry;
       if (!v) return fail(entry, p.name + " has no value.");

@@ -250,6 +250,8 @@ const KeyTable<sim::RecordingOptions>& RecordingKeys() {
                "quantisation of every reading: 2π / 2^bits")
           .Num("encoder_noise", [](O& o) -> auto& { return o.encoder_noise; }, "rad, Gaussian, per logged reading")
           .Num("clock_offset", [](O& o) -> auto& { return o.clock_offset; }, "s, joint-log clock minus video clock")
+          .Num("clock_drift", [](O& o) -> auto& { return o.clock_drift; },
+               "s/s the joint-log clock gains on the video clock")
           .Num("clock_jitter", [](O& o) -> auto& { return o.clock_jitter; }, "s, Gaussian jitter of each frame time")
           .Choice("codec", [](O& o) -> auto& { return o.codec; },
                   std::vector<std::pair<std::string, std::string>>{{"MJPG", "MJPG"}, {"FFV1", "FFV1"}},

@@ -63,6 +63,13 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
   right_k_ = table_.CameraIndex("right", kF);
   left_dt_ = table_.Find("left.time_offset");
   right_dt_ = table_.Find("right.time_offset");
+  left_drift_ = table_.Find("left.time_drift");
+  right_drift_ = table_.Find("right.time_drift");
+}
+
+double LoopModel::LogTime(const double* params, const Sample& s, int camera) const {
+  return s.t + params[camera == 0 ? left_dt_ : right_dt_] +
+         params[camera == 0 ? left_drift_ : right_drift_] * (s.t - s.log->begin());
 }
 
 double MedianSigma(const std::vector<Sample>& samples) {
@@ -131,7 +138,7 @@ Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readi
 Eigen::VectorXd LoopModel::SampleReadings(const double* params, const Sample& s, int camera) const {
   if (left_dt_ < 0 || !s.Timed()) return s.readings;
   Eigen::VectorXd q;
-  s.log->At(s.t + params[camera == 0 ? left_dt_ : right_dt_], &q);
+  s.log->At(LogTime(params, s, camera), &q);
   return q;
 }
 
@@ -169,8 +176,8 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   const double* q_l = s.readings.data();
   const double* q_r = q_l;
   if (timed) {
-    s.log->At(s.t + params[left_dt_], &w.q_left, J ? &w.qdot_left : nullptr);
-    s.log->At(s.t + params[right_dt_], &w.q_right, J ? &w.qdot_right : nullptr);
+    s.log->At(LogTime(params, s, 0), &w.q_left, J ? &w.qdot_left : nullptr);
+    s.log->At(LogTime(params, s, 1), &w.q_right, J ? &w.qdot_right : nullptr);
     AUTOCAL_CHECK(w.q_left.size() == s.readings.size(), "a joint log with " << w.q_left.size() << " readings");
     q_l = w.q_left.data(), q_r = w.q_right.data();
   }
@@ -261,9 +268,16 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
       }
       return v;
     };
-    put(left_dt_, gl * (along(w.arm, arm, w.qdot_left, tip_l) - along(w.left, left_, w.qdot_left, tip_l)), zero);
-    put(right_dt_, zero,
-        gr * (along(w.arm_right, arm, w.qdot_right, tip_r) - along(w.right, right_, w.qdot_right, tip_r)));
+    const Eigen::Vector2d d_left =
+        gl * (along(w.arm, arm, w.qdot_left, tip_l) - along(w.left, left_, w.qdot_left, tip_l));
+    const Eigen::Vector2d d_right =
+        gr * (along(w.arm_right, arm, w.qdot_right, tip_r) - along(w.right, right_, w.qdot_right, tip_r));
+    put(left_dt_, d_left, zero);
+    put(right_dt_, zero, d_right);
+    // A drift rate moves the log's time by (t − t_0) per unit.
+    const double since = s.t - s.log->begin();
+    put(left_drift_, since * d_left, zero);
+    put(right_drift_, zero, since * d_right);
   }
   return EvalStatus::kOk;
 }

@@ -97,8 +97,9 @@ class LoopModel {
 
   Prediction Predict(const double* params, const Eigen::VectorXd& readings, int point = 0) const;
   // A sample's prediction as its residual sees it: a timed sample's left
-  // image (and tip) at the log's readings at t + left offset, its right image
-  // at t + right offset; otherwise Predict at its readings.
+  // image (and tip) at the log's readings at its left clock's time on the
+  // log (t + offset + drift · (t − t_0), model/rig.h), its right image at the
+  // right clock's; otherwise Predict at its readings.
   Prediction PredictSample(const double* params, const Sample& sample) const;
   // The readings a camera's rows of a sample use (0 left, 1 right).
   Eigen::VectorXd SampleReadings(const double* params, const Sample& sample, int camera) const;
@@ -125,7 +126,12 @@ class LoopModel {
   Chain left_;            // base → left camera: Ã2 Ã3
   Chain right_;           // base → right camera: Ã1⁻¹ Ã0⁻¹
   int left_k_, right_k_;  // first intrinsic index of each camera
-  int left_dt_ = -1, right_dt_ = -1;  // the time offsets' indices (timed layouts)
+  int left_dt_ = -1, right_dt_ = -1;        // the time offsets' indices (timed layouts)
+  int left_drift_ = -1, right_drift_ = -1;  // the drift rates' (model/rig.h)
+
+  // A timed sample's time on the joint log's clock for one camera (0 left,
+  // 1 right): t + offset + drift · (t − t_0), t_0 the log's first row.
+  double LogTime(const double* params, const Sample& s, int camera) const;
 };
 
 }  // namespace autocal::model

@@ -46,7 +46,7 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
   }
   for (int k = 1; k < layout.NumPoints(); ++k) add_link("point", k, Convention::kDH);
   if (layout.timed)
-    for (const char* cam : {"left", "right"}) params_.push_back({std::string(cam) + ".time_offset", 0.0, false, false});
+    for (const std::string& name : ClockParameterNames()) params_.push_back({name, 0.0, false, false});
   for (int i = 0; i < size(); ++i) index_[params_[i].name] = i;
 }
 
@@ -92,6 +92,12 @@ Rig WithLayout(const Rig& rig, RigLayout layout) {
     if (i >= 0) out.params[i] = p;
   }
   return out;
+}
+
+const std::vector<std::string>& ClockParameterNames() {
+  static const std::vector<std::string> names = {"left.time_offset", "right.time_offset", "left.time_drift",
+                                                 "right.time_drift"};
+  return names;
 }
 
 Rig WithTimeOffsets(const Rig& rig, double offset, bool free) {

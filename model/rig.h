@@ -78,8 +78,12 @@ struct RigLayout {
   std::vector<std::string> points;
   // Samples timed against a joint log (issue 14, solver.time_offset): each
   // camera's clock offset to the log is a parameter, left.time_offset and
-  // right.time_offset (s), with t_log = t_frame + offset. A sample with a log
-  // then takes its readings from the log at that time (model/loop.h).
+  // right.time_offset (s), and its drift rate, left.time_drift and
+  // right.time_drift (s/s, fixed at 0 unless solver.time_offset.drift), with
+  //   t_log = t_frame + offset + drift · (t_frame − t_0),
+  // t_0 the log's first row (so that the offset is the one at the log's start,
+  // whatever epoch the clocks count from). A sample with a log then takes its
+  // readings from the log at that time (model/loop.h).
   bool timed = false;
   // The tip is a ball of this radius (m, rig.tip_radius; 0: a point): its
   // image's centroid is predicted, not its centre's projection
@@ -102,7 +106,7 @@ struct RigLayout {
 // The named parameter table of a layout. Order: arm.0..arm.N, head.0..head.3
 // (each with its convention's names), then left.*, right.*, then point.1.*,
 // point.2.* … (D-H names) for the layout's extra points, then, for a timed
-// layout, left.time_offset and right.time_offset.
+// layout, the clock parameters (ClockParameterNames).
 class ParameterTable {
  public:
   ParameterTable() = default;
@@ -141,6 +145,10 @@ struct Rig {
 // The rig on another layout (more points, timed), its parameters copied by
 // name: those the new layout lacks are dropped, new ones keep their defaults.
 Rig WithLayout(const Rig& rig, RigLayout layout);
+
+// A timed layout's clock parameters, in the table's order: left.time_offset,
+// right.time_offset, left.time_drift, right.time_drift.
+const std::vector<std::string>& ClockParameterNames();
 
 // The rig made timed (if it is not) with both cameras' clock offsets,
 // left.time_offset and right.time_offset, set to `offset` (s) and freed or

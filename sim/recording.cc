@@ -34,6 +34,7 @@ bool RecordingOptions::IsValid(std::string* error) const {
   if (!(encoder_noise >= 0) || !(clock_jitter >= 0) || !(sensor_noise >= 0) || !(flicker >= 0))
     return fail("noise, jitter and flicker must be ≥ 0");
   if (!(clock_jitter < 0.25 / fps)) return fail("clock_jitter must be below a quarter frame");
+  if (!(std::abs(clock_drift) <= 1e-3)) return fail("clock_drift must be within ±1e-3 s/s (1000 ppm)");
   if (codec != "MJPG" && codec != "FFV1") return fail("codec must be MJPG or FFV1");
   if (!(tip_radius > 0 && link_radius > 0 && pointer_radius > 0 && distractor_radius > 0))
     return fail("radii must be > 0");
@@ -93,8 +94,12 @@ model::JointTrajectory LogPath(const Path& path, const RecordingOptions& o, std:
   const double step = 2 * M_PI / std::pow(2.0, o.encoder_bits);
   std::vector<double> times;
   std::vector<Eigen::VectorXd> rows;
-  for (double tau = 0; tau - o.clock_offset <= path.end(); tau += 1.0 / o.log_rate) {
-    Eigen::VectorXd q = path.At(tau - o.clock_offset, nullptr);
+  // The video time of log time τ: τ = offset + t · (1 + drift). The log's
+  // first row is at τ = 0, model/rig.h's t_0, so its time_offset and
+  // time_drift are exactly clock_offset and clock_drift.
+  const auto video = [&](double tau) { return (tau - o.clock_offset) / (1 + o.clock_drift); };
+  for (double tau = 0; video(tau) <= path.end(); tau += 1.0 / o.log_rate) {
+    Eigen::VectorXd q = path.At(video(tau), nullptr);
     for (int i = 0; i < q.size(); ++i) q[i] = std::round((q[i] + o.encoder_noise * (*gauss)(*rng)) / step) * step;
     times.push_back(tau);
     rows.push_back(std::move(q));

@@ -91,6 +91,44 @@ data:
   EXPECT_EQ(load("{fps: 30, tip_radius: 0.008}"), 0.008);
 }
 
+// solver.time_offset.drift frees both clocks' drift rates (started at 0);
+// a simulated recording's clock_drift is their truth; drift without free
+// offsets is refused with a sentence.
+TEST(ConfigExperiment, TheClocksDriftRatesAreFreedByTimeOffsetDrift) {
+  auto load = [](const std::string& time_offset, Experiment* e, InputError* error) {
+    const std::string path = TempPath("drift.yaml");
+    std::ofstream(path) << R"(
+rig:
+  arm: [{a: 0.5}, {a: 0.4}]
+  head: [{}, {}, {}, {}]
+  cameras: {left: {f: 500}, right: {f: 500}}
+data:
+  simulate:
+    grid: {joint_1: [0, 0.1], cam_right: [0], cam_left: [0]}
+    recording: {clock_offset: 0.02, clock_drift: 4.0e-5}
+solver:
+  time_offset: )" << time_offset << "\n";
+    const bool ok = LoadExperiment(path, e, error);
+    std::remove(path.c_str());
+    return ok;
+  };
+  Experiment e;
+  InputError error;
+  ASSERT_TRUE(load("{free: true, drift: true}", &e, &error)) << error.Format();
+  for (const char* cam : {"left", "right"}) {
+    const model::Parameter& p = e.rig.params[e.rig.params.Find(std::string(cam) + ".time_drift")];
+    EXPECT_TRUE(p.free) << cam;
+    EXPECT_EQ(p.value, 0.0) << cam;
+    const model::Rig& truth = e.simulation()->truth;
+    EXPECT_EQ(truth.params[truth.params.Find(std::string(cam) + ".time_drift")].value, 4.0e-5) << cam;
+    EXPECT_EQ(truth.params[truth.params.Find(std::string(cam) + ".time_offset")].value, 0.02) << cam;
+  }
+  ASSERT_TRUE(load("{free: true}", &e, &error)) << error.Format();
+  EXPECT_FALSE(e.rig.params[e.rig.params.Find("left.time_drift")].free);
+  EXPECT_FALSE(load("{free: false, drift: true}", &e, &error));
+  EXPECT_NE(error.message.find("needs their offsets free"), std::string::npos) << error.Format();
+}
+
 TEST(ConfigSamplesCsv, RoundTripsAndAcceptsAnyColumnOrder) {
   const model::Rig rig = testing::PaperRig(testing::PaperTruth());
   const auto samples = testing::PaperSamples();
@@ -222,6 +260,8 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
     r.rig.params[r.rig.params.Find("left.time_offset")].value = 0.0131;
     r.rig.params[r.rig.params.Find("right.time_offset")].value = -0.0042;
     r.rig.params[r.rig.params.Find("right.time_offset")].free = true;
+    r.rig.params[r.rig.params.Find("left.time_drift")].value = 3.5e-5;  // and their drift rates
+    r.rig.params[r.rig.params.Find("left.time_drift")].free = true;
     layout.tip_radius = 0.008;  // and the tip's ball
     r.rig = model::WithLayout(r.rig, layout);
   }
@@ -239,6 +279,22 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
   for (int i = 0; i < back.params.size(); ++i) {
     EXPECT_EQ(back.params[i].value, r.rig.params[i].value) << back.params[i].name;
     EXPECT_EQ(back.params[i].free, r.rig.params[i].free);
+  }
+  if (timed) {
+    // A result written before the drift rates existed loads with them 0 and
+    // fixed.
+    std::ifstream in(path);
+    std::string line, old;
+    while (std::getline(in, line))
+      if (line.find(".time_drift:") == std::string::npos) old += line + "\n";
+    in.close();
+    std::ofstream(path) << old;
+    ASSERT_TRUE(LoadResultRig(path, &back, &error)) << error.Format();
+    for (const char* name : {"left.time_drift", "right.time_drift"}) {
+      EXPECT_EQ(back.params[back.params.Find(name)].value, 0.0) << name;
+      EXPECT_FALSE(back.params[back.params.Find(name)].free) << name;
+    }
+    EXPECT_EQ(back.params[back.params.Find("left.time_offset")].value, 0.0131);
   }
   std::remove(path.c_str());
   }

@@ -147,9 +147,10 @@ TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {
 }
 
 // A sample from the moving arm (issue 14): each camera takes its readings
-// from the joint log at t + its time offset, and the offsets' columns are the
-// tip's image velocity. Random rigs, a curved log around the sample, both
-// offsets apart and a weight.
+// from the joint log at t + its time offset + its drift · (t − t_0), and the
+// offsets' columns are the tip's image velocity, the drifts' that times
+// t − t_0. Random rigs, a curved log around the sample starting at 100 s (so
+// that t − t_0 is not t), both offsets and drifts apart and a weight.
 TEST(ModelJacobian, TimedSamplesMatchCentralDifferences) {
   std::mt19937_64 rng(15);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -161,8 +162,10 @@ TEST(ModelJacobian, TimedSamplesMatchCentralDifferences) {
     Rig rig = WithLayout(c.rig, layout);
     rig.params[rig.params.Find("left.time_offset")].value = 0.013;
     rig.params[rig.params.Find("right.time_offset")].value = -0.021;
-    // 100 Hz log of a smooth motion through the sample's readings at 0.5 s;
-    // t + offsets land between its rows, away from the knots.
+    rig.params[rig.params.Find("left.time_drift")].value = 2e-4;
+    rig.params[rig.params.Find("right.time_drift")].value = -3e-4;
+    // 100 Hz log of a smooth motion through the sample's readings at 100.5 s;
+    // the log's times land between its rows, away from the knots.
     const int nr = layout.NumReadings();
     const Eigen::VectorXd vel = 0.5 * Eigen::VectorXd::NullaryExpr(nr, [&] { return U(rng); });
     const Eigen::VectorXd acc = 2.0 * Eigen::VectorXd::NullaryExpr(nr, [&] { return U(rng); });
@@ -170,13 +173,13 @@ TEST(ModelJacobian, TimedSamplesMatchCentralDifferences) {
     std::vector<Eigen::VectorXd> rows;
     for (int i = 0; i <= 100; ++i) {
       const double t = 0.01 * i, d = t - 0.5;
-      times.push_back(t);
+      times.push_back(100 + t);
       rows.push_back(c.sample.readings + d * vel + (0.5 * d * d) * acc +
                      0.05 * std::sin(7 * t) * Eigen::VectorXd::Ones(nr));
     }
     Sample sample = c.sample;
     sample.log = std::make_shared<JointTrajectory>(times, rows);
-    sample.t = 0.5053;
+    sample.t = 100.5053;
     sample.weight = 0.7;
     const LoopModel loop(layout);
     const Eigen::VectorXd v = rig.params.Values();

@@ -86,6 +86,95 @@ TEST(TimeOffset, AJointLogFortyMillisecondsOffIsFound) {
   EXPECT_GT(Mahalanobis(fixed, truth), 4 * Mahalanobis(free, truth));
 }
 
+// A joint-log clock that gains 100 ppm on the cameras' (8 ms over the
+// recording) on top of a 20 ms offset: with the drift rates free (started
+// at 0), the offsets and rates come out at the truth and the rig with them;
+// with the rates held at 0 the offsets alone cannot follow the clock, and the
+// same samples give a rig many std away.
+TEST(TimeOffset, AClockThatDriftsIsFoundWithItsRate) {
+  const Motion& m = DefaultMotion();
+  sim::RecordingOptions rec = m.recording;
+  rec.clock_offset = 0.020;
+  rec.clock_drift = 1e-4;
+  sim::MotionSampleOptions o;
+  o.seed = 5;
+  o.assumed_offset = rec.clock_offset;
+  const sim::MotionSampleSet set = sim::SimulateMotionSamples(m.truth, m.configurations, rec, o);
+  ASSERT_GT(set.moving, 300);
+  double last = 0;
+  for (const model::Sample& s : set.samples) last = std::max(last, s.t);
+  ASSERT_GT(rec.clock_drift * last, 0.006);  // the drift's share of the clock at the end, s
+  auto with_drift = [&](double offset, double drift, bool free_drift) {
+    model::Rig rig = model::WithTimeOffsets(m.truth, offset, true);
+    for (const char* name : {"left.time_drift", "right.time_drift"}) {
+      model::Parameter& p = rig.params[rig.params.Find(name)];
+      p.value = drift;
+      p.free = free_drift;
+    }
+    return rig;
+  };
+  const model::Rig truth = with_drift(rec.clock_offset, rec.clock_drift, true);
+
+  const solver::CalibrationResult free = solver::Calibrate(with_drift(0.0, 0.0, true), set.samples, m.options);
+  ASSERT_TRUE(free.IsSolutionUsable()) << free.message;
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    const int i = free.rig.params.Find(name);
+    EXPECT_NEAR(free.rig.params[i].value, rec.clock_offset, 4 * free.std_dev[i]) << name;
+    EXPECT_LT(free.std_dev[i], 0.0005) << name;
+  }
+  for (const char* name : {"left.time_drift", "right.time_drift"}) {
+    const int i = free.rig.params.Find(name);
+    EXPECT_NEAR(free.rig.params[i].value, rec.clock_drift, 4 * free.std_dev[i]) << name;
+    EXPECT_LT(free.std_dev[i], 1e-5) << name;  // 10 ppm
+  }
+  const double n = static_cast<double>(free.free.size());
+  EXPECT_LT(Mahalanobis(free, truth), n + 5 * std::sqrt(2 * n));
+
+  // The same samples and log on clocks that count from 10⁴ s (as a host's
+  // epoch does): the drift is about the log's first row, so nothing moves.
+  constexpr double kEpoch = 1e4;
+  std::vector<double> times = set.log->times();
+  for (double& t : times) t += kEpoch;
+  const auto shifted_log = std::make_shared<model::JointTrajectory>(times, set.log->rows());
+  std::vector<model::Sample> shifted = set.samples;
+  for (model::Sample& s : shifted) s.t += kEpoch, s.log = shifted_log;
+  const solver::CalibrationResult later = solver::Calibrate(with_drift(0.0, 0.0, true), shifted, m.options);
+  ASSERT_TRUE(later.IsSolutionUsable()) << later.message;
+  for (const char* name : {"left.time_offset", "right.time_offset", "left.time_drift", "right.time_drift"}) {
+    const int i = free.rig.params.Find(name);
+    EXPECT_NEAR(later.rig.params[i].value, free.rig.params[i].value, 0.01 * free.std_dev[i]) << name;
+  }
+
+  // The rates held at 0: the rig's parameters (the clocks' left out, which
+  // the two solves do not share) against the truth's, with the free solve's
+  // covariance.
+  const solver::CalibrationResult fixed = solver::Calibrate(with_drift(0.0, 0.0, false), set.samples, m.options);
+  ASSERT_TRUE(fixed.IsSolutionUsable()) << fixed.message;
+  auto rig_distance = [&](const solver::CalibrationResult& r) {
+    std::vector<int> rows;
+    for (size_t c = 0; c < free.free.size(); ++c)
+      if (free.rig.params[free.free[c]].name.find(".time_") == std::string::npos) rows.push_back(static_cast<int>(c));
+    Eigen::VectorXd e(rows.size());
+    Eigen::MatrixXd cov(rows.size(), rows.size());
+    for (size_t a = 0; a < rows.size(); ++a) {
+      const int i = free.free[rows[a]];
+      e[a] = r.rig.params[i].value - truth.params[i].value;
+      for (size_t b = 0; b < rows.size(); ++b) cov(a, b) = free.covariance(rows[a], rows[b]);
+    }
+    return e.dot(cov.ldlt().solve(e));
+  };
+  std::printf("drift 100 ppm, offset 20 ms: free offsets %.4f/%.4f ms (std %.4f), drifts %.2f/%.2f ppm (std %.2f); "
+              "the rig's distance to the truth %.1f free, %.1f with the drifts held at 0 (%zu parameters)\n",
+              free.rig.params[free.rig.params.Find("left.time_offset")].value * 1e3,
+              free.rig.params[free.rig.params.Find("right.time_offset")].value * 1e3,
+              free.std_dev[free.rig.params.Find("left.time_offset")] * 1e3,
+              free.rig.params[free.rig.params.Find("left.time_drift")].value * 1e6,
+              free.rig.params[free.rig.params.Find("right.time_drift")].value * 1e6,
+              free.std_dev[free.rig.params.Find("left.time_drift")] * 1e6, rig_distance(free), rig_distance(fixed),
+              free.free.size() - 4);
+  EXPECT_GT(rig_distance(fixed), 4 * rig_distance(free));
+}
+
 // Settled samples alone do not move with the clock: only the log's encoder
 // noise gives the offsets' columns anything, so their std is milliseconds,
 // beyond the 0.5 ms a calibration of the clocks needs, where the moving arm
