@@ -44,7 +44,7 @@ case "${1:-}" in
     # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
-    # the first seven tests below. The tracker runs under the sanitizers in the
+    # the first eight tests below. The tracker runs under the sanitizers in the
     # synthetic and recording tests. Also left out: the tests that need the
     # simulated robot to render its cameras in real time (the live loop's,
     # and sim-robot's camera outage), which the sanitizers slow below the
@@ -66,7 +66,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo)$'
+      -E '^(AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo)$'
     ;;
   build)
     ;;

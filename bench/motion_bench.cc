@@ -36,10 +36,13 @@
 //            RUN_DIR as for outline, with its plan.csv; SAMPLES another
 //            samples CSV of it);
 //   ball     one ball rendered alone: its image's centroid against both, with
-//            the camera's distortion and without.
+//            the camera's distortion and without;
+//   drift    the clocks' drift rates free with their offsets: recovered over
+//            DRAWS draws (default 100), and a 50 ppm drift held at 0 against
+//            free.
 //
 // Usage: autocal_bench_motion [DRAWS=400] | time | board | sphere [DRAWS=40] [SHARE=0.4]
-//        | outline CONFIG RUN_DIR [SAMPLES] | moves CONFIG RUN_DIR [SAMPLES] | ball
+//        | outline CONFIG RUN_DIR [SAMPLES] | moves CONFIG RUN_DIR [SAMPLES] | ball | drift [DRAWS=100]
 //   For a draw of bench/rendered_mc.sh: CONFIG DRAW/config.yaml, RUN_DIR DRAW,
 //   SAMPLES DRAW/motion/samples.csv (or settled/).
 //   time: only the solve at about 10⁵ timed samples against the same untimed.
@@ -367,6 +370,8 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     double e2 = 0, z2 = 0;
     struct Bin { int n = 0; double e2 = 0, sigma2 = 0, along = 0, ea = 0, aa = 0; } bins[kBins];
     struct Ring { int n = 0; double radial = 0; } rings[4];  // by distance from the principal point, 120 px wide
+    constexpr int kPhases = 8;
+    struct Phase { int n = 0; double sum = 0, sum2 = 0; } phases[2][kPhases];
     const int kc = rig.params.CameraIndex(cam ? "right" : "left", model::kF);
     const Eigen::Vector2d principal(-v[kc + model::kUOff], -v[kc + model::kVOff]);
     std::map<int, std::pair<Eigen::Vector2d, int>> moves;
@@ -392,6 +397,12 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
       const Eigen::Vector2d out = truth - principal;
       Ring& ring = rings[std::min(3, static_cast<int>(out.norm() / 120))];
       ++ring.n, ring.radial += err.dot(out.normalized());
+      if (speed < 100)  // the slow frames' error by the true position's sub-pixel phase, per axis
+        for (int axis = 0; axis < 2; ++axis) {
+          const double phase = truth[axis] - std::floor(truth[axis]);
+          Phase& ph = phases[axis][std::min(kPhases - 1, static_cast<int>(phase * kPhases))];
+          ++ph.n, ph.sum += err[axis], ph.sum2 += err[axis] * err[axis];
+        }
     }
     if (norms.empty()) {
       std::fprintf(stderr, "%s: no samples of the moving arm\n", samples_path.c_str());
@@ -411,6 +422,12 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
                     std::sqrt(bins[k].e2 / bins[k].n), std::sqrt(bins[k].sigma2 / bins[k].n), bins[k].along / bins[k].n,
                     bins[k].aa > 0 ? bins[k].ea / bins[k].aa : 0.0,
                     bins[k].aa > 0 ? bins[k].ea * bins[k].ea / bins[k].aa / (2 * bins[k].e2) : 0.0);
+    for (int axis = 0; axis < 2; ++axis) {
+      std::printf("  under 100 px/s, the error in %c by the true %c's sub-pixel phase (eighths), mean:", "uv"[axis],
+                  "uv"[axis]);
+      for (const Phase& ph : phases[axis]) std::printf(" %+.4f (%d)", ph.n ? ph.sum / ph.n : 0.0, ph.n);
+      std::printf("\n");
+    }
     std::printf("  outward from the principal point, mean error:");
     for (int k = 0; k < 4; ++k)
       if (rings[k].n > 0)
@@ -517,6 +534,117 @@ int SolveTime(const Case& c) {
   return 0;
 }
 
+// The clocks' drift rates (model/rig.h): DRAWS draws on the default design,
+// offsets spread over −50 … +50 ms and drift rates over −100 … +100 ppm, each
+// solved from offsets and rates 0 with both free. Then, at 50 ppm, the rig's
+// squared Mahalanobis distance to the truth (its own parameters, the clocks'
+// left out, against the free solve's covariance) with the rates held at 0
+// and free.
+int ClockDrift(const Case& def, int draws) {
+  auto rig_with = [&](double offset, double drift, bool free_drift) {
+    model::Rig rig = model::WithTimeOffsets(def.truth, offset, true);
+    for (const char* name : {"left.time_drift", "right.time_drift"}) {
+      model::Parameter& p = rig.params[rig.params.Find(name)];
+      p.value = drift, p.free = free_drift;
+    }
+    return rig;
+  };
+  auto stats = [](const std::vector<double>& v, double* mean, double* sd) {
+    *mean = 0;
+    for (double x : v) *mean += x;
+    *mean /= v.size();
+    double var = 0;
+    for (double x : v) var += (x - *mean) * (x - *mean);
+    *sd = std::sqrt(var / (v.size() - 1));
+  };
+  std::printf("== clock drift, %d draws on %s: offsets −50 … +50 ms, drift rates −100 … +100 ppm\n", draws,
+              def.name.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<std::string> clocks = {"left.time_offset", "right.time_offset", "left.time_drift",
+                                           "right.time_drift"};
+  std::vector<std::vector<double>> err(4), pred(4);
+  std::vector<std::vector<double>> z;
+  int failed = 0;
+  for (int d = 0; d < draws; ++d) {
+    const double u = draws > 1 ? d / (draws - 1.0) : 0.5;
+    sim::RecordingOptions rec = def.recording;
+    rec.clock_offset = -0.05 + 0.1 * u;
+    rec.clock_drift = 1e-4 * std::cos(7.0 * d);  // spread over ±100 ppm, not in step with the offset
+    sim::MotionSampleOptions o;
+    o.noise = kSigma;
+    o.seed = 9000 + d;
+    const model::Rig truth = rig_with(rec.clock_offset, rec.clock_drift, true);
+    const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
+    const solver::CalibrationResult r = solver::Calibrate(rig_with(0, 0, true), set.samples, def.calibration);
+    if (!r.IsSolutionUsable()) {
+      ++failed;
+      continue;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const int i = r.rig.params.Find(clocks[k]);
+      err[k].push_back(r.rig.params[i].value - truth.params[i].value), pred[k].push_back(r.std_dev[i]);
+    }
+    z.resize(r.free.size());
+    for (size_t c = 0; c < r.free.size(); ++c) {
+      const int i = r.free[c];
+      z[c].push_back((r.rig.params[i].value - truth.params[i].value) / r.std_dev[i]);
+    }
+    if ((d + 1) % 10 == 0) std::fprintf(stderr, "  %d/%d draws\n", d + 1, draws);
+  }
+  double m, sd;
+  for (int k = 0; k < 4; ++k) {
+    stats(err[k], &m, &sd);
+    const double unit = k < 2 ? 1e3 : 1e6;
+    std::printf("%-18s error mean %+.4f %s, std %.4f, predicted %.4f (median), ratio %.2f\n", clocks[k].c_str(),
+                m * unit, k < 2 ? "ms" : "ppm", sd * unit, Median(pred[k]) * unit, sd / Median(pred[k]));
+  }
+  double lo = 1e9, hi = 0, worst_mean = 0;
+  for (const auto& v : z) {
+    stats(v, &m, &sd);
+    lo = std::min(lo, sd), hi = std::max(hi, sd), worst_mean = std::max(worst_mean, std::abs(m));
+  }
+  std::printf("every free parameter (%zu): empirical/predicted std %.2f … %.2f, largest |mean error| %.2f std; "
+              "%d of %d draws unusable; %.2f s per draw\n",
+              z.size(), lo, hi, worst_mean, failed, draws,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / draws);
+
+  const int biased = std::max(10, draws / 10);
+  std::vector<double> held, freed;
+  for (int d = 0; d < biased; ++d) {
+    sim::RecordingOptions rec = def.recording;
+    rec.clock_drift = 5e-5;
+    sim::MotionSampleOptions o;
+    o.noise = kSigma;
+    o.seed = 9500 + d;
+    o.assumed_offset = rec.clock_offset;
+    const model::Rig truth = rig_with(rec.clock_offset, rec.clock_drift, true);
+    const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, def.configurations, rec, o);
+    const solver::CalibrationResult free = solver::Calibrate(rig_with(0, 0, true), set.samples, def.calibration);
+    const solver::CalibrationResult fixed = solver::Calibrate(rig_with(0, 0, false), set.samples, def.calibration);
+    if (!free.IsSolutionUsable() || !fixed.IsSolutionUsable()) continue;
+    std::vector<int> rows;
+    for (size_t c = 0; c < free.free.size(); ++c)
+      if (free.rig.params[free.free[c]].name.find(".time_") == std::string::npos) rows.push_back(static_cast<int>(c));
+    Eigen::MatrixXd cov(rows.size(), rows.size());
+    for (size_t a = 0; a < rows.size(); ++a)
+      for (size_t b = 0; b < rows.size(); ++b) cov(a, b) = free.covariance(rows[a], rows[b]);
+    const auto ldlt = cov.ldlt();
+    auto distance = [&](const solver::CalibrationResult& r) {
+      Eigen::VectorXd e(rows.size());
+      for (size_t a = 0; a < rows.size(); ++a) {
+        const int i = free.free[rows[a]];
+        e[a] = r.rig.params[i].value - truth.params[i].value;
+      }
+      return e.dot(ldlt.solve(e));
+    };
+    held.push_back(distance(fixed)), freed.push_back(distance(free));
+  }
+  std::printf("a 50 ppm drift (6.5 ms over the recording), %zu draws: the rig's squared Mahalanobis distance to the "
+              "truth (%zu parameters, median) %.0f with the rates held at 0, %.0f with them free\n",
+              held.size(), z.empty() ? 0 : z.size() - 4, Median(held), Median(freed));
+  return 0;
+}
+
 int main(int argc, char** argv) {
   const bool solve_time = argc > 1 && std::string(argv[1]) == "time";
   const int draws = argc > 1 && !solve_time ? std::atoi(argv[1]) : 400;
@@ -528,6 +656,7 @@ int main(int argc, char** argv) {
   if (argc > 3 && std::string(argv[1]) == "moves")
     return Moves(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv");
   if (argc > 1 && std::string(argv[1]) == "ball") return Ball(def);
+  if (argc > 1 && std::string(argv[1]) == "drift") return ClockDrift(def, argc > 2 ? std::atoi(argv[2]) : 100);
   if (argc > 1 && std::string(argv[1]) == "sphere")
     return Sphere(def, argc > 2 ? std::atoi(argv[2]) : 40, argc > 3 ? std::atof(argv[3]) : 0.4);
   if (argc > 1 && std::string(argv[1]) == "board") {

@@ -289,7 +289,13 @@ struct Planner::Impl {
       return;
     }
     values = rig.params.Values();
-    free = rig.params.FreeIndices();
+    // A configuration is planned as a settled one, which the clocks'
+    // parameters (model/rig.h) do not move: they are not planned for, as
+    // `check` leaves them out too, and a timed rig plans as its untimed one.
+    for (int i : rig.params.FreeIndices()) {
+      const std::vector<std::string>& clocks = model::ClockParameterNames();
+      if (std::find(clocks.begin(), clocks.end(), rig.params[i].name) == clocks.end()) free.push_back(i);
+    }
     n = static_cast<int>(free.size());
     column_of.assign(rig.params.size(), -1);
     for (int c = 0; c < n; ++c) column_of[free[c]] = c;

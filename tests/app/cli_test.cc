@@ -264,19 +264,21 @@ TEST(AppCli, RunReusesFinishedStages) {
 }
 
 // A rendered recording whose joint log runs 40 ms ahead of the cameras
-// (issue 14): the default experiment shortened to 12 configurations, tracked
+// (issue 14): the default experiment shortened to 16 configurations, tracked
 // with the moving arm's frames (tracker.motion) and solved with the clock
 // offsets free, finds both offsets to well within 0.5 ms, and finds them
 // again from its samples.csv. The same samples solved with the offsets held
-// at 0 fit 40 times worse. (Measured 2026-12-16:
-// 39.77 and 39.74 ms, std 0.07–0.08 ms; image RMS 0.070 px free, 2.88 px
-// held at 0. While tracked samples went unweighted, and settled rows read
-// back took their readings from the log, the second run differed from the
-// first: 0.0709 px against 0.0704.)
+// at 0 fit 40 times worse. (Measured 2026-12-19: 40.06 and 39.94 ms, std
+// 0.19–0.20 ms; image RMS 0.070 px free, 4.19 px held at 0. 12
+// configurations, 48 settled rows for 52 parameters, stopped at the
+// iteration limit once the plan left the clocks out; they had converged on
+// the plan that counted them. While tracked samples went unweighted, and
+// settled rows read back took their readings from the log, the second run
+// differed from the first: 0.0709 px against 0.0704.)
 TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
   TempDir dir;
   std::string config = Slurp(kSource + "/samples/default.yaml");
-  config = Replace(config, "\n  count: 60\n", "\n  count: 12\n");
+  config = Replace(config, "\n  count: 60\n", "\n  count: 16\n");
   config = Replace(config, "      clock_offset: 0.013 ", "      clock_offset: 0.040 ");
   config = Replace(config, "  loss_scale: 0.03\n", "  loss_scale: 0.3\n  time_offset: {free: true}\n");
   config = Replace(config, "  folds: 5 ", "  folds: 0 ");
@@ -308,6 +310,33 @@ TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
                                   "' --out '" + out + "'");
   EXPECT_NE(held.output.find("simulate: reusing the recording"), std::string::npos) << held.output;
   EXPECT_GT(YAML::LoadFile(out + "/result.yaml")["image_rms"].as<double>(), 10 * free_rms);
+}
+
+// The same with a joint-log clock that gains 300 ppm on the cameras' (11 ms
+// over the 38 s recording) and solver.time_offset.drift: both rates come out
+// at the truth within 4 std and 20 ppm, the offsets within 0.5 ms, and the
+// console lists them with the rig. (Measured 2026-12-19: 297.8 and 302.5
+// ppm, std 15 ppm; offsets 13.13 and 12.92 ms, std 0.35 ms.)
+TEST(AppCli, ARecordingWhoseClockDriftsGivesItsRate) {
+  TempDir dir;
+  std::string config = Slurp(kSource + "/samples/default.yaml");
+  config = Replace(config, "\n  count: 60\n", "\n  count: 16\n");
+  config = Replace(config, "      clock_offset: 0.013 ", "      clock_drift: 3.0e-4\n      clock_offset: 0.013 ");
+  config = Replace(config, "  loss_scale: 0.03\n", "  loss_scale: 0.3\n  time_offset: {free: true, drift: true}\n");
+  config = Replace(config, "  folds: 5 ", "  folds: 0 ");
+  config += "tracker:\n  motion: {enabled: true}\n";
+  const std::string out = dir / "out";
+  const Outcome run = RunAutocal("run '" + dir.Write("drift.yaml", config) + "' --out '" + out + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("left.time_drift"), std::string::npos) << run.output;
+  const YAML::Node fit = YAML::LoadFile(out + "/result.yaml");
+  for (const char* name : {"left.time_drift", "right.time_drift"}) {
+    const YAML::Node p = fit["parameters"][name];
+    ASSERT_TRUE(p && p["free"].as<bool>()) << name;
+    EXPECT_NEAR(p["value"].as<double>(), 3.0e-4, std::min(2e-5, 4 * p["std"].as<double>())) << name;
+  }
+  for (const char* name : {"left.time_offset", "right.time_offset"})
+    EXPECT_NEAR(fit["parameters"][name]["value"].as<double>(), 0.013, 0.0005) << name;
 }
 
 TEST(AppCli, TaskSpaceRunFromPhi0FailsWithTheCollapse) {
