@@ -79,9 +79,19 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   return solver.IsValid(error);
 }
 
+namespace {
+
+// The diagonal scaling D that gives D·A·D a unit diagonal (A a normal
+// matrix): the frame in which the covariance and the jackknife factor A.
+Eigen::VectorXd UnitDiagonalScale(const Eigen::MatrixXd& a) {
+  return a.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+}
+
+}  // namespace
+
 bool Covariance(const Eigen::MatrixXd& jtj, double sigma2, Eigen::MatrixXd* covariance) {
   const int n = static_cast<int>(jtj.rows());
-  const Eigen::VectorXd scale = jtj.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::VectorXd scale = UnitDiagonalScale(jtj);
   const Eigen::MatrixXd scaled = scale.asDiagonal() * jtj * scale.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
   const Eigen::VectorXd ev = eig.eigenvalues();
@@ -188,7 +198,7 @@ void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
   // plain sandwich's term A⁻¹ s_g.
   const Eigen::MatrixXd& A = out->normal_matrix;
   const Eigen::MatrixXd bread = out->covariance / (out->sigma * out->sigma);  // A⁻¹
-  const Eigen::VectorXd scale = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::VectorXd scale = UnitDiagonalScale(A);
   const Eigen::MatrixXd scaled = scale.asDiagonal() * A * scale.asDiagonal();
   Eigen::VectorXd robust = Eigen::VectorXd::Zero(n);
   for (int g = 0; g < clusters; ++g) {
