@@ -32,9 +32,11 @@
 //   moves    a rendered run's samples of the moving arm against the ball's
 //            true image: the error the frames of a move share, and by image
 //            speed the error against sigma, along the pointer, and on its
-//            anchor's (the nearest settled sample's) own error (CONFIG,
-//            RUN_DIR as for outline, with its plan.csv; SAMPLES another
-//            samples CSV of it);
+//            anchor's (the nearest settled sample's) own error; for the
+//            frames under 100 px/s, the error by the distance from the
+//            anchor's tip (along the motion and across it, speeding up and
+//            slowing down) and by the sub-pixel phase (CONFIG, RUN_DIR as for
+//            outline, with its plan.csv; SAMPLES another samples CSV of it);
 //   ball     one ball rendered alone: its image's centroid against both, with
 //            the camera's distortion and without;
 //   drift    the clocks' drift rates free with their offsets: recovered over
@@ -370,6 +372,8 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     double e2 = 0, z2 = 0;
     struct Bin { int n = 0; double e2 = 0, sigma2 = 0, along = 0, ea = 0, aa = 0; } bins[kBins];
     struct Ring { int n = 0; double radial = 0; } rings[4];  // by distance from the principal point, 120 px wide
+    constexpr int kFar = 5;  // 5 px wide, the last open
+    struct Far { int n = 0; double e2 = 0, along[2] = {0, 0}, along2 = 0, across2 = 0; int n_along[2] = {0, 0}; } far[kFar];
     constexpr int kPhases = 8;
     struct Phase { int n = 0; double sum = 0, sum2 = 0; } phases[2][kPhases];
     const int kc = rig.params.CameraIndex(cam ? "right" : "left", model::kF);
@@ -393,6 +397,20 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
                                                 : Eigen::Vector2d(a->u_left, a->v_left)) -
                                            (cam ? pa.uv_right : pa.uv_left);
         b.ea += err.dot(anchor_err), b.aa += anchor_err.squaredNorm();
+        if (speed < 100) {  // the slow frames' error by how far the tip is from its anchor's (template's) place
+          const double away = (truth - (cam ? pa.uv_right : pa.uv_left)).norm();
+          Far& f = far[std::min(kFar - 1, static_cast<int>(away / 5))];
+          ++f.n, f.e2 += err.squaredNorm() / 2;
+          // Along the motion, by whether the tip speeds up or slows down.
+          const Eigen::Vector2d vel = (truth_at(v, s.t + 1e-3, cam) - truth_at(v, s.t - 1e-3, cam)) / 2e-3;
+          const double later = (truth_at(v, s.t + 6e-3, cam) - truth_at(v, s.t + 4e-3, cam)).norm() / 2e-3;
+          const double earlier = (truth_at(v, s.t - 4e-3, cam) - truth_at(v, s.t - 6e-3, cam)).norm() / 2e-3;
+          if (vel.norm() > 1e-9) {
+            const double along = err.dot(vel.normalized()), across = err.dot(Eigen::Vector2d(-vel[1], vel[0]).normalized());
+            f.along[later > earlier] += along, f.n_along[later > earlier] += 1, f.across2 += across * across,
+                f.along2 += along * along;
+          }
+        }
       }
       const Eigen::Vector2d out = truth - principal;
       Ring& ring = rings[std::min(3, static_cast<int>(out.norm() / 120))];
@@ -422,6 +440,19 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
                     std::sqrt(bins[k].e2 / bins[k].n), std::sqrt(bins[k].sigma2 / bins[k].n), bins[k].along / bins[k].n,
                     bins[k].aa > 0 ? bins[k].ea / bins[k].aa : 0.0,
                     bins[k].aa > 0 ? bins[k].ea * bins[k].ea / bins[k].aa / (2 * bins[k].e2) : 0.0);
+    std::printf("  under 100 px/s, the error RMS per coordinate by the distance from the anchor's tip:");
+    for (int k = 0; k < kFar; ++k)
+      if (far[k].n > 0)
+        std::printf(" %d–%s px %.4f (%d)", 5 * k, k + 1 < kFar ? std::to_string(5 * (k + 1)).c_str() : "",
+                    std::sqrt(far[k].e2 / far[k].n), far[k].n);
+    std::printf("\n    along the motion / across it, RMS; the mean along it speeding up, slowing down:");
+    for (int k = 0; k < kFar; ++k)
+      if (far[k].n > 0)
+        std::printf(" %d–%s px %.4f/%.4f, %+.4f, %+.4f", 5 * k, k + 1 < kFar ? std::to_string(5 * (k + 1)).c_str() : "",
+                    std::sqrt(far[k].along2 / far[k].n), std::sqrt(far[k].across2 / far[k].n),
+                    far[k].n_along[1] ? far[k].along[1] / far[k].n_along[1] : 0.0,
+                    far[k].n_along[0] ? far[k].along[0] / far[k].n_along[0] : 0.0);
+    std::printf("\n");
     for (int axis = 0; axis < 2; ++axis) {
       std::printf("  under 100 px/s, the error in %c by the true %c's sub-pixel phase (eighths), mean:", "uv"[axis],
                   "uv"[axis]);
