@@ -68,8 +68,8 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
 }
 
 double LoopModel::LogTime(const double* params, const Sample& s, int camera) const {
-  return s.t + params[camera == 0 ? left_dt_ : right_dt_] +
-         params[camera == 0 ? left_drift_ : right_drift_] * (s.t - s.log->begin());
+  const double offset = params[camera == 0 ? left_dt_ : right_dt_];
+  return s.t + offset + params[camera == 0 ? left_drift_ : right_drift_] * (s.t + offset - s.log->begin());
 }
 
 double MedianSigma(const std::vector<Sample>& samples) {
@@ -272,12 +272,13 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
         gl * (along(w.arm, arm, w.qdot_left, tip_l) - along(w.left, left_, w.qdot_left, tip_l));
     const Eigen::Vector2d d_right =
         gr * (along(w.arm_right, arm, w.qdot_right, tip_r) - along(w.right, right_, w.qdot_right, tip_r));
-    put(left_dt_, d_left, zero);
-    put(right_dt_, zero, d_right);
-    // A drift rate moves the log's time by (t − t_0) per unit.
-    const double since = s.t - s.log->begin();
-    put(left_drift_, since * d_left, zero);
-    put(right_drift_, zero, since * d_right);
+    // t_log = t + offset + drift · (t + offset − t_0): an offset moves it by
+    // 1 + drift, a drift rate by the log's time since t_0.
+    put(left_dt_, (1 + params[left_drift_]) * d_left, zero);
+    put(right_dt_, zero, (1 + params[right_drift_]) * d_right);
+    const double t0 = s.log->begin();
+    put(left_drift_, (s.t + params[left_dt_] - t0) * d_left, zero);
+    put(right_drift_, zero, (s.t + params[right_dt_] - t0) * d_right);
   }
   return EvalStatus::kOk;
 }

@@ -98,7 +98,7 @@ class LoopModel {
   Prediction Predict(const double* params, const Eigen::VectorXd& readings, int point = 0) const;
   // A sample's prediction as its residual sees it: a timed sample's left
   // image (and tip) at the log's readings at its left clock's time on the
-  // log (t + offset + drift · (t − t_0), model/rig.h), its right image at the
+  // log (t + offset + drift · (t + offset − t_0), model/rig.h), its right image at the
   // right clock's; otherwise Predict at its readings.
   Prediction PredictSample(const double* params, const Sample& sample) const;
   // The readings a camera's rows of a sample use (0 left, 1 right).
@@ -130,7 +130,8 @@ class LoopModel {
   int left_drift_ = -1, right_drift_ = -1;  // the drift rates' (model/rig.h)
 
   // A timed sample's time on the joint log's clock for one camera (0 left,
-  // 1 right): t + offset + drift · (t − t_0), t_0 the log's first row.
+  // 1 right): t + offset + drift · (t + offset − t_0), t_0 the log's first
+  // row (model/rig.h).
   double LogTime(const double* params, const Sample& s, int camera) const;
 };
 

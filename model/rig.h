@@ -80,10 +80,11 @@ struct RigLayout {
   // camera's clock offset to the log is a parameter, left.time_offset and
   // right.time_offset (s), and its drift rate, left.time_drift and
   // right.time_drift (s/s, fixed at 0 unless solver.time_offset.drift), with
-  //   t_log = t_frame + offset + drift · (t_frame − t_0),
-  // t_0 the log's first row (so that the offset is the one at the log's start,
-  // whatever epoch the clocks count from). A sample with a log then takes its
-  // readings from the log at that time (model/loop.h).
+  //   t_log = t_frame + offset + drift · (t_frame + offset − t_0),
+  // t_0 the log's first row: the drift gained over the log's own time since
+  // it began, so that the offset is the one at the log's start whatever epoch
+  // either clock counts from. A sample with a log then takes its readings
+  // from the log at that time (model/loop.h).
   bool timed = false;
   // The tip is a ball of this radius (m, rig.tip_radius; 0: a point): its
   // image's centroid is predicted, not its centre's projection

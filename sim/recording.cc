@@ -94,10 +94,10 @@ model::JointTrajectory LogPath(const Path& path, const RecordingOptions& o, std:
   const double step = 2 * M_PI / std::pow(2.0, o.encoder_bits);
   std::vector<double> times;
   std::vector<Eigen::VectorXd> rows;
-  // The video time of log time τ: τ = offset + t · (1 + drift). The log's
+  // The video time of log time τ: τ = (t + offset) · (1 + drift). The log's
   // first row is at τ = 0, model/rig.h's t_0, so its time_offset and
   // time_drift are exactly clock_offset and clock_drift.
-  const auto video = [&](double tau) { return (tau - o.clock_offset) / (1 + o.clock_drift); };
+  const auto video = [&](double tau) { return tau / (1 + o.clock_drift) - o.clock_offset; };
   for (double tau = 0; video(tau) <= path.end(); tau += 1.0 / o.log_rate) {
     Eigen::VectorXd q = path.At(video(tau), nullptr);
     for (int i = 0; i < q.size(); ++i) q[i] = std::round((q[i] + o.encoder_noise * (*gauss)(*rng)) / step) * step;

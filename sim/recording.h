@@ -31,7 +31,7 @@ struct RecordingOptions {
   int encoder_bits = 18;          // quantisation of every reading: 2π / 2^bits
   double encoder_noise = 2e-5;    // rad, Gaussian, per logged reading
   double clock_offset = 0.013;    // s, joint-log clock minus video clock at the video's start
-  double clock_drift = 0;         // s/s the joint-log clock gains on the video clock (1e-5: 10 ppm)
+  double clock_drift = 0;         // s/s the joint-log clock gains (1e-5: 10 ppm): log = (video + offset)(1 + drift)
   double clock_jitter = 0.0005;   // s, Gaussian jitter of each frame time
   std::string codec = "MJPG";     // MJPG (lossy) or FFV1 (lossless)
   double sensor_noise = 0.0;      // grey levels (0–255), Gaussian per pixel
@@ -80,7 +80,7 @@ class Path {
 };
 
 // The joint log of a path as a recording writes it: on its own clock (log =
-// clock_offset + video · (1 + clock_drift)), at log_rate, each reading with encoder noise and
+// (video + clock_offset) · (1 + clock_drift)), at log_rate, each reading with encoder noise and
 // quantised to 2π/2^encoder_bits. Draws from `rng` through `gauss`.
 model::JointTrajectory LogPath(const Path& path, const RecordingOptions& options, std::mt19937_64* rng,
                                std::normal_distribution<double>* gauss);

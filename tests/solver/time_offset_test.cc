@@ -130,19 +130,29 @@ TEST(TimeOffset, AClockThatDriftsIsFoundWithItsRate) {
   const double n = static_cast<double>(free.free.size());
   EXPECT_LT(Mahalanobis(free, truth), n + 5 * std::sqrt(2 * n));
 
-  // The same samples and log on clocks that count from 10⁴ s (as a host's
-  // epoch does): the drift is about the log's first row, so nothing moves.
+  // The same samples and log on clocks that count from another epoch: both
+  // from 10⁴ s (a host's since 1970), or the log alone (a robot's since its
+  // boot, the offsets started there). The drift is over the log's own time
+  // since its first row, so the rates and the rig come out the same, and the
+  // offsets shifted by the log's epoch.
   constexpr double kEpoch = 1e4;
   std::vector<double> times = set.log->times();
   for (double& t : times) t += kEpoch;
   const auto shifted_log = std::make_shared<model::JointTrajectory>(times, set.log->rows());
-  std::vector<model::Sample> shifted = set.samples;
-  for (model::Sample& s : shifted) s.t += kEpoch, s.log = shifted_log;
-  const solver::CalibrationResult later = solver::Calibrate(with_drift(0.0, 0.0, true), shifted, m.options);
-  ASSERT_TRUE(later.IsSolutionUsable()) << later.message;
-  for (const char* name : {"left.time_offset", "right.time_offset", "left.time_drift", "right.time_drift"}) {
-    const int i = free.rig.params.Find(name);
-    EXPECT_NEAR(later.rig.params[i].value, free.rig.params[i].value, 0.01 * free.std_dev[i]) << name;
+  for (bool cameras_too : {true, false}) {
+    std::vector<model::Sample> shifted = set.samples;
+    for (model::Sample& s : shifted) s.t += cameras_too ? kEpoch : 0.0, s.log = shifted_log;
+    const double log_ahead = cameras_too ? 0.0 : kEpoch;
+    const solver::CalibrationResult later = solver::Calibrate(with_drift(log_ahead, 0.0, true), shifted, m.options);
+    ASSERT_TRUE(later.IsSolutionUsable()) << later.message;
+    for (const char* name : {"left.time_offset", "right.time_offset", "left.time_drift", "right.time_drift"}) {
+      const int i = free.rig.params.Find(name);
+      const double expected = free.rig.params[i].value + (std::string(name).find("offset") != std::string::npos
+                                                              ? log_ahead : 0.0);
+      EXPECT_NEAR(later.rig.params[i].value, expected, 0.01 * free.std_dev[i]) << name << ", cameras too "
+                                                                                << cameras_too;
+    }
+    EXPECT_NEAR(later.sigma, free.sigma, 1e-6 * free.sigma);
   }
 
   // The rates held at 0: the rig's parameters (the clocks' left out, which
