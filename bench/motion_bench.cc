@@ -591,8 +591,7 @@ int ClockDrift(const Case& def, int draws) {
   std::printf("== clock drift, %d draws on %s: offsets −50 … +50 ms, drift rates −100 … +100 ppm\n", draws,
               def.name.c_str());
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<std::string> clocks = {"left.time_offset", "right.time_offset", "left.time_drift",
-                                           "right.time_drift"};
+  const std::vector<std::string>& clocks = model::ClockParameterNames();
   std::vector<std::vector<double>> err(4), pred(4);
   std::vector<std::vector<double>> z;
   int failed = 0;

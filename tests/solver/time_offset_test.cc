@@ -145,10 +145,9 @@ TEST(TimeOffset, AClockThatDriftsIsFoundWithItsRate) {
     const double log_ahead = cameras_too ? 0.0 : kEpoch;
     const solver::CalibrationResult later = solver::Calibrate(with_drift(log_ahead, 0.0, true), shifted, m.options);
     ASSERT_TRUE(later.IsSolutionUsable()) << later.message;
-    for (const char* name : {"left.time_offset", "right.time_offset", "left.time_drift", "right.time_drift"}) {
+    for (const std::string& name : model::ClockParameterNames()) {
       const int i = free.rig.params.Find(name);
-      const double expected = free.rig.params[i].value + (std::string(name).find("offset") != std::string::npos
-                                                              ? log_ahead : 0.0);
+      const double expected = free.rig.params[i].value + (name.find("offset") != std::string::npos ? log_ahead : 0.0);
       EXPECT_NEAR(later.rig.params[i].value, expected, 0.01 * free.std_dev[i]) << name << ", cameras too "
                                                                                 << cameras_too;
     }
