@@ -565,6 +565,29 @@ int SolveTime(const Case& c) {
   return 0;
 }
 
+// The mean and the sample std of v.
+void MeanStd(const std::vector<double>& v, double* mean, double* sd) {
+  *mean = 0;
+  for (double x : v) *mean += x;
+  *mean /= v.size();
+  double var = 0;
+  for (double x : v) var += (x - *mean) * (x - *mean);
+  *sd = std::sqrt(var / (v.size() - 1));
+}
+
+// A Monte Carlo's line over every free parameter: z[c] their errors over
+// their reported std, one per usable draw.
+void PrintEveryParameter(const std::vector<std::vector<double>>& z, int failed, int draws, double seconds) {
+  double lo = 1e9, hi = 0, worst_mean = 0, m, sd;
+  for (const auto& v : z) {
+    MeanStd(v, &m, &sd);
+    lo = std::min(lo, sd), hi = std::max(hi, sd), worst_mean = std::max(worst_mean, std::abs(m));
+  }
+  std::printf("every free parameter (%zu): empirical/predicted std %.2f … %.2f, largest |mean error| %.2f std; "
+              "%d of %d draws unusable; %.2f s per draw\n",
+              z.size(), lo, hi, worst_mean, failed, draws, seconds / draws);
+}
+
 // The clocks' drift rates (model/rig.h): DRAWS draws on the default design,
 // offsets spread over −50 … +50 ms and drift rates over −100 … +100 ppm, each
 // solved from offsets and rates 0 with both free. Then, at 50 ppm, the rig's
@@ -579,14 +602,6 @@ int ClockDrift(const Case& def, int draws) {
       p.value = drift, p.free = free_drift;
     }
     return rig;
-  };
-  auto stats = [](const std::vector<double>& v, double* mean, double* sd) {
-    *mean = 0;
-    for (double x : v) *mean += x;
-    *mean /= v.size();
-    double var = 0;
-    for (double x : v) var += (x - *mean) * (x - *mean);
-    *sd = std::sqrt(var / (v.size() - 1));
   };
   std::printf("== clock drift, %d draws on %s: offsets −50 … +50 ms, drift rates −100 … +100 ppm\n", draws,
               def.name.c_str());
@@ -623,20 +638,12 @@ int ClockDrift(const Case& def, int draws) {
   }
   double m, sd;
   for (int k = 0; k < 4; ++k) {
-    stats(err[k], &m, &sd);
+    MeanStd(err[k], &m, &sd);
     const double unit = k < 2 ? 1e3 : 1e6;
     std::printf("%-18s error mean %+.4f %s, std %.4f, predicted %.4f (median), ratio %.2f\n", clocks[k].c_str(),
                 m * unit, k < 2 ? "ms" : "ppm", sd * unit, Median(pred[k]) * unit, sd / Median(pred[k]));
   }
-  double lo = 1e9, hi = 0, worst_mean = 0;
-  for (const auto& v : z) {
-    stats(v, &m, &sd);
-    lo = std::min(lo, sd), hi = std::max(hi, sd), worst_mean = std::max(worst_mean, std::abs(m));
-  }
-  std::printf("every free parameter (%zu): empirical/predicted std %.2f … %.2f, largest |mean error| %.2f std; "
-              "%d of %d draws unusable; %.2f s per draw\n",
-              z.size(), lo, hi, worst_mean, failed, draws,
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / draws);
+  PrintEveryParameter(z, failed, draws, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 
   const int biased = std::max(10, draws / 10);
   std::vector<double> held, freed;
@@ -739,30 +746,14 @@ int main(int argc, char** argv) {
     }
     if ((d + 1) % 10 == 0) std::fprintf(stderr, "  %d/%d draws\n", d + 1, draws);
   }
-  auto stats = [](const std::vector<double>& v, double* mean, double* sd) {
-    *mean = 0;
-    for (double x : v) *mean += x;
-    *mean /= v.size();
-    double var = 0;
-    for (double x : v) var += (x - *mean) * (x - *mean);
-    *sd = std::sqrt(var / (v.size() - 1));
-  };
   double m, s;
-  stats(err_l, &m, &s);
+  MeanStd(err_l, &m, &s);
   std::printf("left.time_offset:  error mean %+.3f ms, std %.3f ms, predicted %.3f ms (median), ratio %.2f\n", m * 1e3,
               s * 1e3, Median(pred_l) * 1e3, s / Median(pred_l));
-  stats(err_r, &m, &s);
+  MeanStd(err_r, &m, &s);
   std::printf("right.time_offset: error mean %+.3f ms, std %.3f ms, predicted %.3f ms (median), ratio %.2f\n", m * 1e3,
               s * 1e3, Median(pred_r) * 1e3, s / Median(pred_r));
-  double lo = 1e9, hi = 0, worst_mean = 0;
-  for (const auto& v : z) {
-    stats(v, &m, &s);
-    lo = std::min(lo, s), hi = std::max(hi, s), worst_mean = std::max(worst_mean, std::abs(m));
-  }
-  std::printf("every free parameter (%zu): empirical/predicted std %.2f … %.2f, largest |mean error| %.2f std; "
-              "%d of %d draws unusable; %.1f s per draw\n",
-              z.size(), lo, hi, worst_mean, failed, draws,
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / draws);
+  PrintEveryParameter(z, failed, draws, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 
   std::printf("\n== a 10 ms clock offset, offsets fixed at 0 against free (%d draws)\n", std::max(10, draws / 10));
   // Measured against σ̂²A⁻¹ (the samples' moves forgotten: their noise is

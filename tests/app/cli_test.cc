@@ -275,14 +275,21 @@ TEST(AppCli, RunReusesFinishedStages) {
 // the plan that counted them. While tracked samples went unweighted, and
 // settled rows read back took their readings from the log, the second run
 // differed from the first: 0.0709 px against 0.0704.)
-TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
-  TempDir dir;
+// The default experiment shortened to 16 configurations, its joint log's
+// clock `clock` (recording keys, replacing clock_offset), tracked with the
+// moving arm's frames and solved with `time_offset` (solver.time_offset).
+std::string ClockConfig(const std::string& clock, const std::string& time_offset) {
   std::string config = Slurp(kSource + "/samples/default.yaml");
   config = Replace(config, "\n  count: 60\n", "\n  count: 16\n");
-  config = Replace(config, "      clock_offset: 0.013 ", "      clock_offset: 0.040 ");
-  config = Replace(config, "  loss_scale: 0.03\n", "  loss_scale: 0.3\n  time_offset: {free: true}\n");
+  config = Replace(config, "      clock_offset: 0.013 ", "      " + clock + " ");
+  config = Replace(config, "  loss_scale: 0.03\n", "  loss_scale: 0.3\n  time_offset: " + time_offset + "\n");
   config = Replace(config, "  folds: 5 ", "  folds: 0 ");
-  config += "tracker:\n  motion: {enabled: true}\n";
+  return config + "tracker:\n  motion: {enabled: true}\n";
+}
+
+TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
+  TempDir dir;
+  const std::string config = ClockConfig("clock_offset: 0.040", "{free: true}");
   const std::string out = dir / "out";
   const Outcome free = RunAutocal("run '" + dir.Write("free.yaml", config) + "' --out '" + out + "'");
   ASSERT_EQ(free.exit_code, 0) << free.output;
@@ -319,12 +326,8 @@ TEST(AppCli, ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks) {
 // ppm, std 15 ppm; offsets 13.13 and 12.92 ms, std 0.35 ms.)
 TEST(AppCli, ARecordingWhoseClockDriftsGivesItsRate) {
   TempDir dir;
-  std::string config = Slurp(kSource + "/samples/default.yaml");
-  config = Replace(config, "\n  count: 60\n", "\n  count: 16\n");
-  config = Replace(config, "      clock_offset: 0.013 ", "      clock_drift: 3.0e-4\n      clock_offset: 0.013 ");
-  config = Replace(config, "  loss_scale: 0.03\n", "  loss_scale: 0.3\n  time_offset: {free: true, drift: true}\n");
-  config = Replace(config, "  folds: 5 ", "  folds: 0 ");
-  config += "tracker:\n  motion: {enabled: true}\n";
+  const std::string config =
+      ClockConfig("clock_drift: 3.0e-4\n      clock_offset: 0.013", "{free: true, drift: true}");
   const std::string out = dir / "out";
   const Outcome run = RunAutocal("run '" + dir.Write("drift.yaml", config) + "' --out '" + out + "'");
   ASSERT_EQ(run.exit_code, 0) << run.output;
