@@ -63,7 +63,7 @@ for ((seed = 1; seed <= draws; ++seed)); do
       cp "$dir/recording/recording.yaml" "$dir/recording/$kind.yaml"
     else
       sed -e 's/^    enabled: true$/    enabled: false/' -e 's/^  loss_scale: 0.3$/  loss_scale: 0.03/' \
-        -e 's/^  time_offset: {free: true, start: 0}$/  time_offset: {free: false, start: 0}/' \
+        -e 's/^  time_offset: {free: true, start: 0\(, drift: false\)\{0,1\}}$/  time_offset: {free: false, start: 0}/' \
         "$dir/recording/recording.yaml" > "$dir/recording/$kind.yaml"
     fi
     echo "seed $seed: $kind …" >&2

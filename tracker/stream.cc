@@ -24,6 +24,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kLookBack = 0.025;  // s: a reading is still when within tolerance of its value this long before
+constexpr double kStillCrop = 0.1;  // px from the still tips' median: the frames whose crops make the moves' template
 constexpr int kCrop = 48;  // px: a settled frame's crop around its tip, the moves' template (tracker/motion.h)
 
 struct Interval {
@@ -335,7 +336,7 @@ struct CameraState {
     double t_first, t_last;
     cv::Point2d tip;
     double grey;  // the tip's grey level: the median over the window of its brightest pixel
-    cv::Mat patch;  // a settled frame's crop showing the tip, at `origin`
+    cv::Mat patch;  // the still frames' crops showing the tip, averaged (CV_32F), at `origin`
     cv::Point origin;
   };
   std::map<int, Still> stills;
@@ -673,8 +674,14 @@ struct CameraState {
     if (o.motion.enabled && best && !ambiguous && best_support >= o.min_detections) {
       double first = kInf, last = -kInf;
       std::vector<double> peaks;
-      const Record* showing = nullptr;  // the crop centred nearest the still tip
-      auto off = [&](const Record& r) { return std::hypot(r.crop_centre.x - still.u, r.crop_centre.y - still.v); };
+      // The frames whose crop shows the still tip: their tips' median is
+      // where it is, and the crops of those within kStillCrop of it, at one
+      // crop origin (the most frequent), averaged, are the moves' template,
+      // centred on those frames' mean tip. One frame's crop carried its own
+      // sensor noise, and its centre another frame's tip: each an error every
+      // frame of the move placed by it shares.
+      std::vector<const Record*> showing;
+      std::vector<double> us, vs;
       for (const Examined& e : window_records) {
         first = std::min(first, e.record.t), last = std::max(last, e.record.t);
         if (e.record.crop.empty()) continue;
@@ -685,12 +692,35 @@ struct CameraState {
         double peak = 0;
         if (near.area() > 0) cv::minMaxLoc(e.record.crop(near), nullptr, &peak);
         if (peak > 0) peaks.push_back(peak);
-        if (!showing || off(e.record) < off(*showing)) showing = &e.record;
+        const Tip& t = e.record.detection.tips.front();  // the crop's centre
+        if (std::hypot(t.u - still.u, t.v - still.v) > o.still_radius) continue;
+        showing.push_back(&e.record), us.push_back(t.u), vs.push_back(t.v);
       }
       Still& kept = stills[window_of_records];
       kept = {segment, first, last, cv::Point2d(still.u, still.v), peaks.empty() ? 255.0 : Median(peaks), {}, {}};
-      if (showing && off(*showing) <= 2)
-        kept.patch = showing->crop, kept.origin = showing->crop_origin;
+      if (!showing.empty()) {
+        const cv::Point2d median(Median(us), Median(vs));
+        std::map<std::pair<int, int>, std::vector<const Record*>> by_origin;
+        for (const Record* r : showing) {
+          const Tip& t = r->detection.tips.front();
+          if (std::hypot(t.u - median.x, t.v - median.y) <= kStillCrop)
+            by_origin[{r->crop_origin.x, r->crop_origin.y}].push_back(r);
+        }
+        const std::vector<const Record*>* most = nullptr;
+        for (const auto& [origin, records] : by_origin)
+          if (!most || records.size() > most->size()) most = &records;
+        if (most) {
+          cv::Mat sum = cv::Mat::zeros(most->front()->crop.size(), CV_32F);
+          cv::Point2d at(0, 0);
+          int n = 0;
+          for (const Record* r : *most) {
+            if (r->crop.size() != sum.size()) continue;  // clipped at the border otherwise
+            cv::accumulate(r->crop, sum);
+            at += cv::Point2d(r->detection.tips.front().u, r->detection.tips.front().v), ++n;
+          }
+          kept.patch = sum / n, kept.origin = most->front()->crop_origin, kept.tip = at / n;
+        }
+      }
     }
     std::vector<Record> resolved;
     for (Examined& e : window_records) {

@@ -266,7 +266,9 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
 // with the template fit, frames reached by one pass, and the template's
 // pointer beyond its reach: 254 samples from 1284 frames, error median
 // 0.039 px, 99th percentile 0.57 px, error over sigma 0.25 RMS with
-// sigma_still 0.3, 0.33 with 0.15; docs/TRACKER.md says where the rest go). The bounds keep that from getting worse
+// sigma_still 0.3, 0.33 with 0.15; with the template averaged over the
+// still frames, 2026-12-20: 252 samples, 0.041 px, 0.55 px, 0.25;
+// docs/TRACKER.md says where the rest go). The bounds keep that from getting worse
 // unnoticed, and sigma from claiming more than the samples hold.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
@@ -275,6 +277,22 @@ TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   EXPECT_LE(g.median, 0.06);
   EXPECT_LE(g.p99, 0.7);
   EXPECT_LE(g.z_rms, 1.0);
+}
+
+// An arm that is still creeping when its readings count as settled (here a
+// settle_tolerance ten times the default's, and no margin): the moves'
+// template must be the tip of the frames where it stood still, centred on
+// where those frames saw it. Made of one frame's crop and centred on
+// another frame's tip, as it was until 2026-12-20, the moves on this
+// recording erred by 0.235 px (median, both cameras); averaged over the still
+// frames and centred on their mean tip, by 0.059 px.
+TEST(TrackerMotion, ALooselySettledArmsMovesArePlacedByItsStillFrames) {
+  const MotionGrade g = TrackMotion("loose", [](std::string* yaml) {
+    *yaml += "tracker:\n  settle_tolerance: 2.0e-3\n  settle_margin: 0\n";
+  });
+  EXPECT_GE(g.settled, 11);
+  EXPECT_GE(g.moving, 180);
+  EXPECT_LE(g.median, 0.08);
 }
 
 }  // namespace
