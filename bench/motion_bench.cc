@@ -140,6 +140,52 @@ void Design(const Case& c) {
   }
 }
 
+// What the moving frames must reach for the board (issue 14's target): the
+// Cramér–Rao std of every intrinsic of both cameras over a 20-view board's
+// at the same noise, the settled samples at σ and each moving frame at
+// `factor` times its σ of Design (hypot(σ, blur_noise · blur)), independent
+// from frame to frame. The ratio depends on the factor only: the rendered
+// recordings' settled σ̂ (about 0.021 px) is the board's there too.
+int Need(const Case& c) {
+  std::vector<double> board[2];
+  for (int cam = 0; cam < 2; ++cam) board[cam] = bench::BoardStd(c.truth, cam ? "right" : "left", 200, kSigma);
+  sim::MotionSampleOptions o;
+  o.noise = kSigma;
+  o.assumed_offset = c.recording.clock_offset;
+  const model::Rig truth = model::WithTimeOffsets(c.truth, c.recording.clock_offset, true);
+  const sim::MotionSampleSet set = sim::SimulateMotionSamples(truth, c.configurations, c.recording, o);
+  const std::vector<int> free = truth.params.FreeIndices();
+  std::printf("%s: %d settled samples at σ, %d moving frames; worst intrinsic std over the board's at σ, by the "
+              "moving frames' σ over Design's (independent noise):\n",
+              c.name.c_str(), set.settled, set.moving);
+  for (double factor : {0.0, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0}) {
+    std::vector<model::Sample> samples;
+    for (model::Sample s : set.samples) {
+      if (s.move >= 0) {
+        if (factor == 0) continue;  // settled only
+        s.sigma *= factor;
+      }
+      s.weight = kSigma / s.sigma;  // residuals in units of σ: the covariance below is absolute
+      samples.push_back(s);
+    }
+    const Eigen::MatrixXd cov = bench::CramerRaoCovariance(truth, samples, kSigma);
+    double worst = 0;
+    std::string worst_name;
+    for (int cam = 0; cam < 2; ++cam)
+      for (int i = 0; i < 6; ++i) {
+        const std::string name = std::string(cam ? "right." : "left.") + bench::kBoardIntrinsics[i];
+        const auto it = std::find(free.begin(), free.end(), truth.params.Find(name));
+        if (it == free.end()) continue;
+        const double ratio = std::sqrt(cov(it - free.begin(), it - free.begin())) / board[cam][i];
+        if (!(ratio <= worst)) worst = ratio, worst_name = name;
+      }
+    if (factor == 0) std::printf("  settled only: %.2f (%s)\n", worst, worst_name.c_str());
+    else std::printf("  moving frames at %.1f× (a still tip's %.3f px at σ 0.021): %.2f (%s)\n", factor, factor * 0.021,
+                     worst, worst_name.c_str());
+  }
+  return 0;
+}
+
 // The tip is a ball of radius r, and a camera sees its outline: an ellipse
 // whose centre lies outward of the centre's projection, the normalised
 // coordinates scaled by z²/(z² − r²) (z the depth in the camera frame). The
@@ -693,6 +739,7 @@ int main(int argc, char** argv) {
   if (argc > 3 && std::string(argv[1]) == "moves")
     return Moves(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv");
   if (argc > 1 && std::string(argv[1]) == "ball") return Ball(def);
+  if (argc > 1 && std::string(argv[1]) == "need") return Need(def);
   if (argc > 1 && std::string(argv[1]) == "drift") return ClockDrift(def, argc > 2 ? std::atoi(argv[2]) : 100);
   if (argc > 1 && std::string(argv[1]) == "sphere")
     return Sphere(def, argc > 2 ? std::atoi(argv[2]) : 40, argc > 3 ? std::atof(argv[3]) : 0.4);
