@@ -36,7 +36,13 @@
 //            frames under 100 px/s, the error by the distance from the
 //            anchor's tip (along the motion and across it, speeding up and
 //            slowing down) and by the sub-pixel phase (CONFIG, RUN_DIR as for
-//            outline, with its plan.csv; SAMPLES another samples CSV of it);
+//            outline, with its plan.csv; SAMPLES another samples CSV of it;
+//            PER_SAMPLE a CSV to write each moving sample's error to: camera,
+//            move, t, image speed, distance from its anchor's tip, du, dv,
+//            sigma);
+//   need     the Cramér–Rao worst intrinsic over the board's, settled-only
+//            and with the moving frames' independent noise at 1–6 times
+//            Design's: what the moving frames must reach for the board;
 //   ball     one ball rendered alone: its image's centroid against both, with
 //            the camera's distortion and without;
 //   drift    the clocks' drift rates free with their offsets: recovered over
@@ -44,7 +50,8 @@
 //            free.
 //
 // Usage: autocal_bench_motion [DRAWS=400] | time | board | sphere [DRAWS=40] [SHARE=0.4]
-//        | outline CONFIG RUN_DIR [SAMPLES] | moves CONFIG RUN_DIR [SAMPLES] | ball | drift [DRAWS=100]
+//        | outline CONFIG RUN_DIR [SAMPLES] | moves CONFIG RUN_DIR [SAMPLES [PER_SAMPLE]] | ball | need
+//        | drift [DRAWS=100]
 //   For a draw of bench/rendered_mc.sh: CONFIG DRAW/config.yaml, RUN_DIR DRAW,
 //   SAMPLES DRAW/motion/samples.csv (or settled/).
 //   time: only the solve at about 10⁵ timed samples against the same untimed.
@@ -364,7 +371,8 @@ int Outline(const char* config_path, const std::string& run_dir, const std::stri
 // the tip); and the error's mean outward from the principal point, by the
 // distance from it (what biases radial distortion). SAMPLES: another
 // samples CSV of the same recording (default RUN_DIR/samples.csv).
-int Moves(const char* config_path, const std::string& run_dir, const std::string& samples_path) {
+int Moves(const char* config_path, const std::string& run_dir, const std::string& samples_path,
+          const std::string& per_sample) {
   RenderedRun run;
   if (!LoadRenderedRun(config_path, samples_path, true, &run)) return 2;
   const sim::RecordingOptions& ro = run.e.simulation()->recording;
@@ -413,6 +421,8 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     }
     return best;
   };
+  FILE* out = per_sample.empty() ? nullptr : std::fopen(per_sample.c_str(), "w");
+  if (out) std::fprintf(out, "camera,move,t,speed,away,du,dv,sigma\n");
   for (int cam = 0; cam < 2; ++cam) {
     std::vector<double> norms;
     double e2 = 0, z2 = 0;
@@ -427,6 +437,17 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
     std::map<int, std::pair<Eigen::Vector2d, int>> moves;
     for (const model::Sample& s : tracked) {
       if (s.move < 0 || !std::isfinite(s.t)) continue;
+      if (out) {
+        const model::Sample* a = anchor_of(s);
+        const Eigen::Vector2d truth = truth_at(v, s.t, cam);
+        const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
+        const double speed = ((truth_at(v, s.t + 1e-3, cam) - truth_at(v, s.t - 1e-3, cam)) / 2e-3).norm();
+        const double away = a ? (truth - (cam ? loop.Predict(v.data(), a->readings).uv_right
+                                              : loop.Predict(v.data(), a->readings).uv_left)).norm()
+                              : NAN;
+        std::fprintf(out, "%s,%d,%.6f,%.3f,%.3f,%.6f,%.6f,%.4f\n", cam ? "right" : "left", s.move, s.t, speed, away,
+                     at[0] - truth[0], at[1] - truth[1], s.sigma);
+      }
       const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
       const Eigen::Vector2d truth = truth_at(v, s.t, cam);
       const Eigen::Vector2d err = at - truth;
@@ -512,6 +533,7 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
                     rings[k].n);
     std::printf("\n");
   }
+  if (out) std::fclose(out);
   return 0;
 }
 
@@ -737,7 +759,7 @@ int main(int argc, char** argv) {
   if (argc > 3 && std::string(argv[1]) == "outline")
     return Outline(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv");
   if (argc > 3 && std::string(argv[1]) == "moves")
-    return Moves(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv");
+    return Moves(argv[2], argv[3], argc > 4 ? argv[4] : std::string(argv[3]) + "/samples.csv", argc > 5 ? argv[5] : "");
   if (argc > 1 && std::string(argv[1]) == "ball") return Ball(def);
   if (argc > 1 && std::string(argv[1]) == "need") return Need(def);
   if (argc > 1 && std::string(argv[1]) == "drift") return ClockDrift(def, argc > 2 ? std::atoi(argv[2]) : 100);

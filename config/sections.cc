@@ -304,6 +304,10 @@ const KeyTable<tracker::MotionOptions>& TrackerMotionKeys() {
                "px per grey level of the template fit's RMS residual, in a frame's sigma")
           .Num("max_fit_residual", [](O& o) -> auto& { return o.max_fit_residual; },
                "grey levels: a template fit with a larger RMS residual drops the frame")
+          .Num("detect_travel", [](O& o) -> auto& { return o.detect_travel; },
+               "px per frame: a slower tip is placed by the settled detector, not the template (0: never)")
+          .Num("sigma_detected", [](O& o) -> auto& { return o.sigma_detected; },
+               "px, a frame's sigma when both cameras' tips were placed by the settled detector")
           .Int("max_buffered_frames", [](O& o) -> auto& { return o.max_buffered_frames; }, 0, 100000,
                "moving-arm frames held per camera until their move is followed");
   return table;

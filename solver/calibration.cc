@@ -150,8 +150,14 @@ double MedianOf(std::vector<double> v) {
 // frame to frame nor one offset: on the rendered recordings it drifts along
 // the move (residuals about their move's mean correlate about 0.6 between
 // neighbouring frames) on top of an offset of the whole move, and how much
-// depends on the move. Its measure is the delete-one-cluster jackknife, each
-// move's samples a cluster and each settled sample one of its own:
+// depends on the move; and a frame near a settled tip shares that tip's
+// error (the tip's image at that pose, which the settled detector and the
+// template both see), so the two moves that start and end at a settled
+// configuration share some of it too. Its measure is the delete-one-cluster
+// jackknife, each settled sample a cluster with the halves of the moves
+// nearest it (ClustersByAnchor: split at the move's middle in time, each half
+// with the settled sample nearest in readings to that end; a move with no
+// settled sample to join is a cluster of its own):
 //   (G − 1)/G · Σ_g δ_g δ_gᵀ,   δ_g = (A − B_g)⁻¹ s_g,   s_g = Σ_{i in g} J̃ᵢᵀ r̃ᵢ,
 // A the normal matrix, B_g cluster g's share of it, J̃ᵢ and r̃ᵢ sample i's
 // rows as the solver weights them: δ_g is how far one Gauss-Newton step
@@ -172,22 +178,63 @@ double MedianOf(std::vector<double> v) {
 // σ̂²A⁻¹'s: its structure stays. Never below 1: with independent errors
 // σ̂²A⁻¹ is the right std, and the jackknife's median over it came out 1.13.
 // Unchanged (moves 0) without moves.
-void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, const std::vector<model::Sample>& samples,
-                   const CalibrationOptions& options, CalibrationResult* out) {
-  std::map<int, int> cluster_of_move;
-  std::vector<int> cluster(samples.size());
-  int clusters = 0;
+// Which cluster each sample is in (clusters by the settled sample whose
+// still tip a moving frame is nearest: ClusterByMove); returns the count.
+int ClustersByAnchor(const std::vector<model::Sample>& samples, std::vector<int>* cluster, int* moves) {
+  struct Move {
+    double first = std::numeric_limits<double>::infinity(), last = -std::numeric_limits<double>::infinity();
+    size_t at_first = 0, at_last = 0;  // its samples at those times
+    int anchors[2] = {-1, -1};         // the settled samples nearest in readings to its two ends
+  };
+  std::map<int, Move> by_move;
+  std::vector<size_t> settled;
   for (size_t i = 0; i < samples.size(); ++i) {
-    if (samples[i].move < 0) {
-      cluster[i] = clusters++;
+    const model::Sample& s = samples[i];
+    if (s.move < 0) {
+      settled.push_back(i);
       continue;
     }
-    const auto [it, added] = cluster_of_move.emplace(samples[i].move, clusters);
-    clusters += added;
-    cluster[i] = it->second;
+    Move& m = by_move[s.move];
+    if (s.t < m.first) m.first = s.t, m.at_first = i;
+    if (s.t > m.last) m.last = s.t, m.at_last = i;
   }
+  *moves = static_cast<int>(by_move.size());
+  auto nearest = [&](const Eigen::VectorXd& q) {
+    int best = -1;
+    double d = std::numeric_limits<double>::infinity();
+    for (size_t j : settled)
+      if (const double dj = (samples[j].readings - q).squaredNorm(); dj < d) d = dj, best = static_cast<int>(j);
+    return best;
+  };
+  for (auto& [id, m] : by_move)
+    m.anchors[0] = nearest(samples[m.at_first].readings), m.anchors[1] = nearest(samples[m.at_last].readings);
+  cluster->assign(samples.size(), -1);
+  int clusters = 0;
+  for (size_t j : settled) (*cluster)[j] = clusters++;
+  std::map<int, int> own;  // a move without a settled sample to join: a cluster of its own
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const model::Sample& s = samples[i];
+    if (s.move < 0) continue;
+    const Move& m = by_move[s.move];
+    const int anchor = m.anchors[s.t < 0.5 * (m.first + m.last) ? 0 : 1];
+    if (anchor >= 0) {
+      (*cluster)[i] = (*cluster)[anchor];
+    } else {
+      const auto [it, added] = own.emplace(s.move, clusters);
+      clusters += added;
+      (*cluster)[i] = it->second;
+    }
+  }
+  return clusters;
+}
+
+void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, const std::vector<model::Sample>& samples,
+                   const CalibrationOptions& options, CalibrationResult* out) {
+  std::vector<int> cluster;
+  int moves = 0;
+  const int clusters = ClustersByAnchor(samples, &cluster, &moves);
   const int n = static_cast<int>(x.size()), N = static_cast<int>(samples.size());
-  if (cluster_of_move.empty() || clusters < 2 || N <= n || !(out->sigma > 0) || !out->covariance.allFinite()) return;
+  if (moves == 0 || clusters < 2 || N <= n || !(out->sigma > 0) || !out->covariance.allFinite()) return;
   Eigen::MatrixXd scores;
   std::vector<Eigen::MatrixXd> normals;
   if (!ClusterScores(problem, x, options.solver, cluster, clusters, &scores, &normals)) return;
@@ -215,7 +262,7 @@ void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
   const double w = std::max(1.0, widen[n / 2]);
   if (!std::isfinite(w)) return;
   out->covariance *= w * w;
-  out->moves = static_cast<int>(cluster_of_move.size());
+  out->moves = moves;
   out->move_widening = w;
 }
 

@@ -99,7 +99,8 @@ struct CalibrationResult {
   // Moves of the arm whose samples (model::Sample::move) share much of their
   // tracking error, which σ̂²A⁻¹ would count as independent: the covariance
   // is σ̂²A⁻¹ widened by move_widening, the median over the parameters of
-  // their std from the delete-one-move jackknife over σ̂²A⁻¹'s
+  // their std from the delete-one-cluster jackknife (each settled sample with
+  // the halves of the moves at it) over σ̂²A⁻¹'s
   // (calibration.cc, ClusterByMove), never below 1. moves 0: none, and the
   // covariance is σ̂²A⁻¹.
   int moves = 0;

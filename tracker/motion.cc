@@ -1,5 +1,7 @@
 #include "tracker/motion.h"
 
+#include "tracker/detect.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,6 +13,8 @@
 
 namespace autocal::tracker {
 namespace {
+
+constexpr int kDetectHalf = 24;  // px: the crop a slow frame's tip is detected in, as a settled frame's (stream.cc)
 
 struct Scratch {
   cv::Mat contrast, smooth, mask, labels, stats, centroids, region;
@@ -447,9 +451,11 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
     const size_t a = i > 0 && out[i - 1].status != S::kLost ? i - 1 : i;
     const size_t b = i + 1 < out.size() && out[i + 1].status != S::kLost ? i + 1 : i;
     cv::Point2d d(0, 0);
+    double travel = 0;  // px per frame
     if (b > a) {
       const cv::Point2d step = (cv::Point2d(out[b].u, out[b].v) - cv::Point2d(out[a].u, out[a].v)) / double(b - a);
       const double n = std::hypot(step.x, step.y);
+      travel = n;
       if (n > 0) d = step * (std::min(m.streak, n) / n);
     }
     // The fit's extent d, not the moments' length, is the streak `sigma`
@@ -457,10 +463,30 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
     // where the fit says under 1 (docs/TRACKER.md).
     cv::Point2d c, extent;
     if (FitStreak(*t, *frames[i], background, cv::Point2d(m.u, m.v), d, o, &c, &extent, &m.residual) &&
-        m.residual <= o.motion.max_fit_residual)
+        m.residual <= o.motion.max_fit_residual) {
       m.u = c.x, m.v = c.y, m.streak = std::hypot(extent.x, extent.y);
-    else
+      // A slow frame's tip is a disc as a settled one is, and the settled
+      // detector (circle refinement) places it on its own, where the
+      // template carries what changed since its still frames (its pointer,
+      // the background behind its rim): below 50 px/s its error is about
+      // half the fit's away from the still tip (docs/TRACKER.md). It
+      // must agree with the fit to within half a pixel.
+      if (b > a && travel <= o.motion.detect_travel) {
+        const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(m.u)) - kDetectHalf,
+                                      static_cast<int>(std::lround(m.v)) - kDetectHalf, 2 * kDetectHalf, 2 * kDetectHalf) &
+                             cv::Rect(cv::Point(0, 0), frames[i]->Size());
+        if (const cv::Mat* rows = roi.area() > 0 ? frames[i]->Rows(roi.y, roi.y + roi.height) : nullptr) {
+          const cv::Mat grey = (*rows)(roi);
+          const Detection found = Detect(grey, grey, background(roi), o);
+          if (found.verdict == Verdict::kFound) {
+            const cv::Point2d at(found.tips.front().u + roi.x, found.tips.front().v + roi.y);
+            if (std::hypot(at.x - m.u, at.y - m.v) <= 0.5) m.u = at.x, m.v = at.y, m.detected = true;
+          }
+        }
+      }
+    } else {
       m.status = S::kUnfitted;
+    }
   }
   return out;
 }

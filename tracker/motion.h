@@ -33,6 +33,7 @@ struct MotionFix {
   double u = 0, v = 0;  // px, the streak's centroid (OpenCV pixel centres)
   double streak = 0;    // px, the streak's length beyond its width
   double residual = 0;  // grey levels, RMS: the template fit's residual (0: not fitted)
+  bool detected = false;  // placed by the settled detector (a slow frame: motion.detect_travel), not the template
 };
 
 // A still tip to follow from: where it is, when (video clock), its grey

@@ -72,6 +72,8 @@ bool Options::IsValid(std::string* error) const {
   if (!(motion.blur_noise >= 0)) return fail("motion.blur_noise must be ≥ 0");
   if (!(motion.fit_noise >= 0)) return fail("motion.fit_noise must be ≥ 0");
   if (!(motion.max_fit_residual > 0)) return fail("motion.max_fit_residual must be positive");
+  if (!(motion.detect_travel >= 0)) return fail("motion.detect_travel must be ≥ 0 (0: never)");
+  if (!(motion.sigma_detected > 0)) return fail("motion.sigma_detected must be positive");
   if (motion.max_buffered_frames < 0) return fail("motion.max_buffered_frames must be ≥ 0");
   return true;
 }

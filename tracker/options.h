@@ -41,6 +41,8 @@ struct MotionOptions {
   double blur_noise = 0.03;       // a frame's σ = hypot(sigma_still, blur_noise · streak px, fit_noise · fit residual)
   double fit_noise = 0.01;        // px per grey level of the template fit's RMS residual, in σ
   double max_fit_residual = 30;   // grey levels: a template fit with a larger RMS residual drops the frame
+  double detect_travel = 1.6;     // px per frame: a slower tip is placed by the settled detector, not the template (0: never)
+  double sigma_detected = 0.05;   // px: a frame's σ when both cameras' tips were placed so (docs/TRACKER.md)
   int max_buffered_frames = 1200;  // moving-arm frames held per camera until their move is followed (VGA grey: 0.3 MB)
 };
 

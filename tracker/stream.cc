@@ -136,6 +136,7 @@ struct StreamTracker::Impl {
   struct MotionPoint {
     double t = 0;  // video clock
     double u = 0, v = 0, streak = 0, residual = 0;
+    bool detected = false;  // placed by the settled detector
   };
   std::map<int, std::vector<MotionPoint>> followed[2];
 
@@ -497,7 +498,8 @@ struct CameraState {
         for (size_t i = 0; i < fixes.size(); ++i) switch (fixes[i].status) {
             case MotionFix::Status::kFound:
               ++motion_stats.found;
-              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak, fixes[i].residual});
+              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak, fixes[i].residual, fixes[i].detected});
+              motion_stats.detected += fixes[i].detected;
               break;
             case MotionFix::Status::kLost: ++motion_stats.lost; break;
             case MotionFix::Status::kBlurred: ++motion_stats.blurred; break;
@@ -860,14 +862,15 @@ void StreamTracker::Impl::PairMove(int w, const std::vector<MotionPoint>& lefts,
   for (const MotionPoint& l : lefts) {
     while (k + 1 < rights.size() && rights[k + 1].t <= l.t) ++k;
     double u, v, streak, residual;
+    bool detected = false;
     if (!rights.empty() && std::abs(rights[k].t - l.t) <= 1e-6) {
-      u = rights[k].u, v = rights[k].v, streak = rights[k].streak, residual = rights[k].residual;
+      u = rights[k].u, v = rights[k].v, streak = rights[k].streak, residual = rights[k].residual, detected = rights[k].detected;
     } else if (k + 1 < rights.size() && rights[k].t < l.t && l.t < rights[k + 1].t &&
                rights[k + 1].t - rights[k].t <= 2 * o.pair_tolerance) {
       const MotionPoint &a = rights[k], &b = rights[k + 1];
       const double f = (l.t - a.t) / (b.t - a.t);
       u = a.u + f * (b.u - a.u), v = a.v + f * (b.v - a.v), streak = std::max(a.streak, b.streak);
-      residual = std::max(a.residual, b.residual);
+      residual = std::max(a.residual, b.residual), detected = a.detected && b.detected;
     } else {
       ++stats.motion.unpaired;
       continue;
@@ -891,6 +894,7 @@ void StreamTracker::Impl::PairMove(int w, const std::vector<MotionPoint>& lefts,
     s.sample.move = w;
     s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, streak),
                                 o.motion.fit_noise * std::max(l.residual, residual));
+    if (detected && l.detected) s.sample.sigma = o.motion.sigma_detected;
     ++stats.motion.samples;
     ready.push_back(std::move(s));
   }
@@ -1190,7 +1194,7 @@ Stats StreamTracker::GetStats() const {
     s.motion.frames += f.frames, s.motion.unanchored += f.unanchored, s.motion.buffer_full += f.buffer_full;
     s.motion.grab_timed += f.grab_timed;
     s.motion.found += f.found, s.motion.lost += f.lost, s.motion.blurred += f.blurred, s.motion.disagree += f.disagree;
-    s.motion.touched += f.touched, s.motion.unfitted += f.unfitted;
+    s.motion.touched += f.touched, s.motion.unfitted += f.unfitted, s.motion.detected += f.detected;
   }
   s.frames_outside_log = m.cams[0]->frames_outside_log + m.cams[1]->frames_outside_log;
   return s;

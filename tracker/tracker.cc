@@ -74,6 +74,7 @@ std::string FormatStats(const Stats& st) {
   if (m.frames || m.buffer_full) {
     out << "moving arm: " << m.samples << " samples from " << m.frames << " frames held (both cameras): " << m.found
         << " followed to the tip";
+    if (m.detected) out << " (" << m.detected << " of them slow, placed as a settled tip is)";
     if (m.lost) out << ", " << m.lost << " lost";
     if (m.blurred) out << ", " << m.blurred << " too blurred (max_speed_px)";
     if (m.touched) out << ", " << m.touched << " in front of something moving (max_touched)";

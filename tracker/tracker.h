@@ -83,6 +83,7 @@ struct Stats {
     int touched = 0;      // streak in front of something moving (max_touched)
     int disagree = 0;     // the two passes found different streaks
     int unfitted = 0;     // the still tip's template swept along the streak did not fit it
+    int detected = 0;     // of those found, placed by the settled detector (slow: motion.detect_travel)
     int samples = 0;      // left frames found, paired with the right camera's track at their time
     int unpaired = 0;     // left frames found without right frames found on both sides of their time
   } motion;

@@ -259,8 +259,11 @@ TEST(TimeOffset, SamplesAreWeightedByTheirSigma) {
 // cluster-robust sandwich, which a few times as many clusters as parameters
 // pulls small, gave 1.18), where σ̂²A⁻¹ (the same samples with their moves
 // forgotten) gives well over 1.5. Without a shared error it stays near
-// σ̂²A⁻¹ (widened 1.13), and the squared Mahalanobis distance to the truth
-// stays χ²-like.
+// σ̂²A⁻¹, and the squared Mahalanobis distance to the truth stays χ²-like:
+// widened 1.13 with a cluster per move, 1.30 (RMS 0.75) since 2026-12-20,
+// a cluster being a settled sample with the halves of the moves at it (60
+// clusters of about 40 samples, where the jackknife leans larger; with
+// shared errors RMS 0.91, widened 4.11).
 TEST(TimeOffset, TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo) {
   const Motion& m = DefaultMotion();
   const model::Rig truth = model::WithTimeOffsets(m.truth, m.recording.clock_offset, true);
@@ -320,7 +323,7 @@ TEST(TimeOffset, TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo) {
   EXPECT_GT(independent, 0.7);
   EXPECT_LT(independent, 1.25);
   EXPECT_GE(independent_widening, 1.0);
-  EXPECT_LT(independent_widening, 1.25);
+  EXPECT_LT(independent_widening, 1.4);
 }
 
 // The live loop's running solution (solver/incremental) adds each new sample

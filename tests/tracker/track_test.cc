@@ -174,6 +174,8 @@ struct MotionGrade {
   double median = NAN, p99 = NAN, worst = NAN;
   double settled_median = NAN;
   double z_rms = NAN;  // the motion samples' error per coordinate over their sigma, RMS
+  int detected = 0;    // samples whose tips both cameras' settled detector placed (sigma_detected)
+  double detected_median = NAN, template_slow_median = NAN;  // theirs, and the template's at the same speeds
 };
 
 MotionGrade TrackMotion(const std::string& name, const std::function<void(std::string*)>& edit) {
@@ -215,7 +217,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   const model::LoopModel loop(untimed);
   const Eigen::VectorXd v = model::WithLayout(truth, untimed).params.Values();
   const double exposure = ro.exposure > 0 ? ro.exposure : 0.5 / ro.fps;
-  std::vector<double> errors, settled;
+  std::vector<double> errors, settled, detected, template_slow;
   double z2 = 0;
   int wrong_move = 0;
   for (const TrackedSample& s : result.samples) {
@@ -243,6 +245,15 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
     }
     errors.push_back(std::hypot(s.sample.u_left - left[0], s.sample.v_left - left[1]));
     errors.push_back(std::hypot(s.sample.u_right - right[0], s.sample.v_right - right[1]));
+    if (s.sample.sigma == o.motion.sigma_detected) {
+      ++g.detected;
+      detected.insert(detected.end(), errors.end() - 2, errors.end());
+    } else {
+      // The template's frames as slow as the detector's: under 50 px/s in the left image.
+      const Eigen::Vector2d ahead = loop.Predict(v.data(), path.At(s.t + 1e-3, nullptr)).uv_left;
+      const Eigen::Vector2d behind = loop.Predict(v.data(), path.At(s.t - 1e-3, nullptr)).uv_left;
+      if ((ahead - behind).norm() / 2e-3 < 50) template_slow.insert(template_slow.end(), errors.end() - 2, errors.end());
+    }
     z2 += (errors.end()[-2] * errors.end()[-2] + errors.back() * errors.back()) / (s.sample.sigma * s.sample.sigma);
   }
   g.z_rms = std::sqrt(z2 / std::max<size_t>(1, 2 * errors.size()));
@@ -253,11 +264,13 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   };
   g.median = quantile(errors, 0.5), g.p99 = quantile(errors, 0.99), g.worst = quantile(errors, 1.0);
   g.settled_median = quantile(settled, 0.5);
+  g.detected_median = quantile(detected, 0.5), g.template_slow_median = quantile(template_slow, 0.5);
   std::printf("tracker motion (%s): %d settled samples (median error %.3f px), %d motion samples of %d frames "
               "held (%d blurred): error median %.3f px, 99th percentile %.3f px, max %.3f px; error over sigma "
-              "%.2f RMS per coordinate\n%s",
+              "%.2f RMS per coordinate; %d placed by the settled detector (median error %.3f px; the template's "
+              "under 50 px/s %.3f px)\n%s",
               name.c_str(), g.settled, g.settled_median, g.moving, g.frames, g.blurred, g.median, g.p99, g.worst, g.z_rms,
-              FormatStats(result.stats).c_str());
+              g.detected, g.detected_median, g.template_slow_median, FormatStats(result.stats).c_str());
   fs::remove_all(dir);
   return g;
 }
@@ -267,9 +280,12 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
 // pointer beyond its reach: 254 samples from 1284 frames, error median
 // 0.039 px, 99th percentile 0.57 px, error over sigma 0.25 RMS with
 // sigma_still 0.3, 0.33 with 0.15; with the template averaged over the
-// still frames, 2026-12-20: 252 samples, 0.041 px, 0.55 px, 0.25;
-// docs/TRACKER.md says where the rest go). The bounds keep that from getting worse
-// unnoticed, and sigma from claiming more than the samples hold.
+// still frames, 2026-12-20: 252 samples, 0.041 px, 0.55 px, 0.25; with the
+// slow frames placed by the settled detector: 0.037 px, 0.55 px, 0.34, the
+// 72 samples so placed in both cameras 0.013 px (median; 0.020 px where the
+// template placed the same frames); docs/TRACKER.md says where the rest go).
+// The bounds keep that from getting worse unnoticed, and sigma from claiming
+// more than the samples hold.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
   EXPECT_GE(g.settled, 11);
@@ -277,6 +293,8 @@ TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   EXPECT_LE(g.median, 0.06);
   EXPECT_LE(g.p99, 0.7);
   EXPECT_LE(g.z_rms, 1.0);
+  EXPECT_GE(g.detected, 50);
+  EXPECT_LE(g.detected_median, 0.017);
 }
 
 // An arm that is still creeping when its readings count as settled (here a
