@@ -125,10 +125,12 @@ std::string FitFigures(const ReportInput& in, const std::string& sigma_name) {
     s << " (solved in task space: RMS " << Fmt(r.rms, 4) << " " << in.unit << ")";
   if (r.moves > 0 && r.move_widening > 1)
     s << "; the std widened " << Fmt(r.move_widening, 3) << "x for the errors the frames of each of " << r.moves
-      << " moves share (delete-one-move jackknife, median over the parameters)";
+      << " moves share (delete-one-cluster jackknife, a cluster a settled sample with the halves of the moves at it; "
+         "median over the parameters)";
   else if (r.moves > 0)
     s << "; the frames of each of " << r.moves
-      << " moves share no error that widens the std (delete-one-move jackknife, median over the parameters)";
+      << " moves share no error that widens the std (delete-one-cluster jackknife, a cluster a settled sample with "
+         "the halves of the moves at it; median over the parameters)";
   return s.str();
 }
 

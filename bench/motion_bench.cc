@@ -593,7 +593,7 @@ int Ball(const Case& c) {
 // untimed and unweighted (their readings at the frame times, weight 1): the
 // cost of interpolating the log and weighting, as a ratio in one process;
 // and the timed solve's cost of its covariance widened for the moves
-// (the delete-one-move jackknife), against the
+// (the delete-one-cluster jackknife), against the
 // same samples without their moves.
 int SolveTime(const Case& c) {
   const auto configs = sim::RandomVisibleConfigurations(

@@ -254,7 +254,7 @@ TEST(TimeOffset, SamplesAreWeightedByTheirSigma) {
 // The frames of one move share part of their error (the tracker's, from the
 // tip's shading or the background behind a streak): counted as independent,
 // 1500 samples would claim stds several times too small. The covariance is
-// widened by the delete-one-move jackknife: over 16 draws the errors over
+// widened by the delete-one-cluster jackknife: over 16 draws the errors over
 // the reported stds have an RMS a little under 1 (0.87; the plain
 // cluster-robust sandwich, which a few times as many clusters as parameters
 // pulls small, gave 1.18), where σ̂²A⁻¹ (the same samples with their moves
