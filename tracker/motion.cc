@@ -454,9 +454,8 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
     double travel = 0;  // px per frame
     if (b > a) {
       const cv::Point2d step = (cv::Point2d(out[b].u, out[b].v) - cv::Point2d(out[a].u, out[a].v)) / double(b - a);
-      const double n = std::hypot(step.x, step.y);
-      travel = n;
-      if (n > 0) d = step * (std::min(m.streak, n) / n);
+      travel = std::hypot(step.x, step.y);
+      if (travel > 0) d = step * (std::min(m.streak, travel) / travel);
     }
     // The fit's extent d, not the moments' length, is the streak `sigma`
     // grows with: the moments of a slow tip with its pointer say 2.5 px
@@ -469,9 +468,10 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
       // detector (circle refinement) places it on its own, where the
       // template carries what changed since its still frames (its pointer,
       // the background behind its rim): below 50 px/s its error is about
-      // half the fit's away from the still tip (docs/TRACKER.md). It
-      // must agree with the fit to within half a pixel.
-      if (b > a && travel <= o.motion.detect_travel) {
+      // half the fit's away from the still tip (docs/ACCURACY.md, "Slow
+      // frames placed as settled tips are"). It must agree with the fit to
+      // within half a pixel.
+      if (o.motion.detect_travel > 0 && b > a && travel <= o.motion.detect_travel) {
         const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(m.u)) - kDetectHalf,
                                       static_cast<int>(std::lround(m.v)) - kDetectHalf, 2 * kDetectHalf, 2 * kDetectHalf) &
                              cv::Rect(cv::Point(0, 0), frames[i]->Size());
