@@ -176,7 +176,8 @@ double MedianOf(std::vector<double> v) {
 // 120–31000 for 54 parameters at the samples level). So σ̂²A⁻¹ is widened by
 // one factor, the median over the parameters of the jackknife's std over
 // σ̂²A⁻¹'s: its structure stays. Never below 1: with independent errors
-// σ̂²A⁻¹ is the right std, and the jackknife's median over it came out 1.13.
+// σ̂²A⁻¹ is the right std, and the jackknife's median over it came out 1.13
+// with a cluster per move, 1.30 with these (tests/solver/time_offset_test.cc).
 // Unchanged (moves 0) without moves.
 // Which cluster each sample is in (clusters by the settled sample whose
 // still tip a moving frame is nearest: ClusterByMove); returns the count.

@@ -14,7 +14,7 @@
 namespace autocal::tracker {
 namespace {
 
-constexpr int kDetectHalf = 24;  // px: the crop a slow frame's tip is detected in, as a settled frame's (stream.cc)
+constexpr int kDetectHalf = kTipCrop / 2;
 
 struct Scratch {
   cv::Mat contrast, smooth, mask, labels, stats, centroids, region;

@@ -27,6 +27,10 @@
 
 namespace autocal::tracker {
 
+// px: the square crop around a tip that a settled frame keeps (the moves'
+// template, tracker/stream.cc) and that a slow moving frame's tip is detected in.
+constexpr int kTipCrop = 48;
+
 struct MotionFix {
   enum class Status { kFound, kLost, kBlurred, kTouched, kDisagree, kUnfitted };
   Status status = Status::kLost;

@@ -25,7 +25,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kLookBack = 0.025;  // s: a reading is still when within tolerance of its value this long before
 constexpr double kStillCrop = 0.1;  // px from the still tips' median: the frames whose crops make the moves' template
-constexpr int kCrop = 48;  // px: a settled frame's crop around its tip, the moves' template (tracker/motion.h)
 
 struct Interval {
   double begin, end;
@@ -622,7 +621,7 @@ struct CameraState {
       if (p.record.detection.verdict == Verdict::kFound) {
         const Tip& t = p.record.detection.tips.front();
         p.record.crop_centre = {static_cast<int>(std::lround(t.u)), static_cast<int>(std::lround(t.v))};
-        const cv::Rect box = cv::Rect(p.record.crop_centre - cv::Point(kCrop / 2, kCrop / 2), cv::Size(kCrop, kCrop)) &
+        const cv::Rect box = cv::Rect(p.record.crop_centre - cv::Point(kTipCrop / 2, kTipCrop / 2), cv::Size(kTipCrop, kTipCrop)) &
                              cv::Rect(0, 0, p.grey.cols, p.grey.rows);
         p.record.crop = p.grey(box).clone();
         p.record.crop_origin = box.tl();
