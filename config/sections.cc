@@ -308,6 +308,8 @@ const KeyTable<tracker::MotionOptions>& TrackerMotionKeys() {
                "px per frame: a slower tip is placed by the settled detector, not the template (0: never)")
           .Num("sigma_detected", [](O& o) -> auto& { return o.sigma_detected; },
                "px, a frame's sigma when both cameras' tips were placed by the settled detector")
+          .Num("still_radius", [](O& o) -> auto& { return o.still_radius; },
+               "px: a frame whose tip lies this near its move's still tip in both cameras is no sample (0: every frame is)")
           .Int("max_buffered_frames", [](O& o) -> auto& { return o.max_buffered_frames; }, 0, 100000,
                "moving-arm frames held per camera until their move is followed");
   return table;

@@ -484,6 +484,10 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
           }
         }
       }
+      // A tip still where a still tip of its move is, before the joint
+      // readings count as settled or after: the settled configuration again.
+      const double still = std::min(std::hypot(m.u - from.at.x, m.v - from.at.y), std::hypot(m.u - to.at.x, m.v - to.at.y));
+      m.at_still = o.motion.still_radius > 0 && still <= o.motion.still_radius;
     } else {
       m.status = S::kUnfitted;
     }

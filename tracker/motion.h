@@ -38,6 +38,7 @@ struct MotionFix {
   double streak = 0;    // px, the streak's length beyond its width
   double residual = 0;  // grey levels, RMS: the template fit's residual (0: not fitted)
   bool detected = false;  // placed by the settled detector (a slow frame: motion.detect_travel), not the template
+  bool at_still = false;  // within motion.still_radius of a still tip of its move: the arm still, not (yet, or any more) settled by the log
 };
 
 // A still tip to follow from: where it is, when (video clock), its grey

@@ -74,6 +74,7 @@ bool Options::IsValid(std::string* error) const {
   if (!(motion.max_fit_residual > 0)) return fail("motion.max_fit_residual must be positive");
   if (!(motion.detect_travel >= 0)) return fail("motion.detect_travel must be ≥ 0 (0: never)");
   if (!(motion.sigma_detected > 0)) return fail("motion.sigma_detected must be positive");
+  if (!(motion.still_radius >= 0)) return fail("motion.still_radius must be ≥ 0 (0: every frame is a sample)");
   if (motion.max_buffered_frames < 0) return fail("motion.max_buffered_frames must be ≥ 0");
   return true;
 }

@@ -43,6 +43,7 @@ struct MotionOptions {
   double max_fit_residual = 30;   // grey levels: a template fit with a larger RMS residual drops the frame
   double detect_travel = 1.6;     // px per frame: a slower tip is placed by the settled detector, not the template (0: never)
   double sigma_detected = 0.05;   // px: a frame's σ when both cameras' tips were placed so (docs/TRACKER.md)
+  double still_radius = 0.1;      // px: a frame whose tip lies this near its move's still tip in both cameras is no sample (0: every frame is)
   int max_buffered_frames = 1200;  // moving-arm frames held per camera until their move is followed (VGA grey: 0.3 MB)
 };
 

@@ -136,6 +136,7 @@ struct StreamTracker::Impl {
     double t = 0;  // video clock
     double u = 0, v = 0, streak = 0, residual = 0;
     bool detected = false;  // placed by the settled detector
+    bool at_still = false;  // at a still tip of its move (motion.still_radius)
   };
   std::map<int, std::vector<MotionPoint>> followed[2];
 
@@ -497,7 +498,8 @@ struct CameraState {
         for (size_t i = 0; i < fixes.size(); ++i) switch (fixes[i].status) {
             case MotionFix::Status::kFound:
               ++motion_stats.found;
-              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak, fixes[i].residual, fixes[i].detected});
+              points.push_back({times[i], fixes[i].u, fixes[i].v, fixes[i].streak, fixes[i].residual, fixes[i].detected,
+                                fixes[i].at_still});
               motion_stats.detected += fixes[i].detected;
               break;
             case MotionFix::Status::kLost: ++motion_stats.lost; break;
@@ -861,17 +863,25 @@ void StreamTracker::Impl::PairMove(int w, const std::vector<MotionPoint>& lefts,
   for (const MotionPoint& l : lefts) {
     while (k + 1 < rights.size() && rights[k + 1].t <= l.t) ++k;
     double u, v, streak, residual;
-    bool detected = false;
+    bool detected = false, at_still = false;
     if (!rights.empty() && std::abs(rights[k].t - l.t) <= 1e-6) {
       u = rights[k].u, v = rights[k].v, streak = rights[k].streak, residual = rights[k].residual, detected = rights[k].detected;
+      at_still = rights[k].at_still;
     } else if (k + 1 < rights.size() && rights[k].t < l.t && l.t < rights[k + 1].t &&
                rights[k + 1].t - rights[k].t <= 2 * o.pair_tolerance) {
       const MotionPoint &a = rights[k], &b = rights[k + 1];
       const double f = (l.t - a.t) / (b.t - a.t);
       u = a.u + f * (b.u - a.u), v = a.v + f * (b.v - a.v), streak = std::max(a.streak, b.streak);
       residual = std::max(a.residual, b.residual), detected = a.detected && b.detected;
+      at_still = a.at_still && b.at_still;
     } else {
       ++stats.motion.unpaired;
+      continue;
+    }
+    // Both tips where the settled tip is: the frame shows the settled
+    // configuration again, with its error (docs/TRACKER.md, step 7).
+    if (at_still && l.at_still) {
+      ++stats.motion.at_still;
       continue;
     }
     std::vector<double> q;

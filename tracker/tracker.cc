@@ -83,6 +83,8 @@ std::string FormatStats(const Stats& st) {
     if (m.unanchored) out << ", " << m.unanchored << " in moves without a tip at both ends";
     if (m.buffer_full) out << "; " << m.buffer_full << " dropped, the buffer full (max_buffered_frames)";
     if (m.unpaired) out << "; " << m.unpaired << " left frames without the right tip around their time";
+    if (m.at_still)
+      out << "; " << m.at_still << " left frames not made samples: both tips still at their settled tip (still_radius)";
     out << "\n";
   }
   return out.str();

@@ -85,6 +85,7 @@ struct Stats {
     int unfitted = 0;     // the still tip's template swept along the streak did not fit it
     int detected = 0;     // of those found, placed by the settled detector (slow: motion.detect_travel)
     int samples = 0;      // left frames found, paired with the right camera's track at their time
+    int at_still = 0;     // left frames found and paired, no sample: both tips at a still tip (motion.still_radius)
     int unpaired = 0;     // left frames found without right frames found on both sides of their time
   } motion;
 };

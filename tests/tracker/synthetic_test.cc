@@ -485,6 +485,36 @@ TEST(FollowMove, FindsTheStreaksMeanPositionFromBothEnds) {
       EXPECT_EQ(found, !hide_middle ? kSteps - 1 : with_crop ? kSteps - 2 : 0);
       EXPECT_EQ(blurred, 0);
       worst_of[with_crop] = std::max(worst_of[with_crop], worst);
+      if (!with_crop || hide_middle) continue;
+      // A frame before the move starts and one after it ends show the still
+      // tips again: at_still, where none of the moving frames 0.3 px or more
+      // from both still tips is; with still_radius 0, none is.
+      cv::Point2d unused;
+      images.insert(images.begin(), draw(-1.0 / kSteps, true, &unused));
+      images.push_back(draw(1 + 1.0 / kSteps, true, &unused));
+      times.insert(times.begin(), -1.0 / kSteps), times.push_back(1 + 1.0 / kSteps);
+      truth.insert(truth.begin(), from), truth.push_back(to);
+      decoded.clear(), frames.clear();
+      for (const cv::Mat& m : images) decoded.emplace_back(m);
+      for (DecodedRows& d : decoded) frames.push_back(&d);
+      for (const double radius : {o.motion.still_radius, 0.0}) {
+        Options r = o;
+        r.motion.still_radius = radius;
+        const std::vector<MotionFix> padded =
+            FollowMove(frames, times, background, still(from, 0.0, true), still(to, 1.0, true), r);
+        ASSERT_EQ(padded.size(), frames.size());
+        for (size_t i = 0; i < padded.size(); ++i) {
+          ASSERT_EQ(padded[i].status, MotionFix::Status::kFound) << "frame " << i;
+          const bool still_frame = i == 0 || i + 1 == padded.size();
+          const bool moved = std::min(cv::norm(truth[i] - from), cv::norm(truth[i] - to)) >= 0.3;
+          if (radius > 0 && still_frame) {
+            EXPECT_TRUE(padded[i].at_still) << "frame " << i;
+          }
+          if (radius == 0 || moved) {
+            EXPECT_FALSE(padded[i].at_still) << "frame " << i << ", radius " << radius;
+          }
+        }
+      }
     }
   std::printf("follower on a synthetic move: worst error %.3f px by the centroid, %.3f px fitted\n", worst_of[0],
               worst_of[1]);

@@ -176,6 +176,7 @@ struct MotionGrade {
   double z_rms = NAN;  // the motion samples' error per coordinate over their sigma, RMS
   int detected = 0;    // samples whose tips both cameras' settled detector placed (sigma_detected)
   double detected_median = NAN, template_slow_median = NAN;  // theirs, and the template's at the same speeds
+  int at_still = 0;    // frames left to their settled sample (motion.still_radius)
 };
 
 MotionGrade TrackMotion(const std::string& name, const std::function<void(std::string*)>& edit) {
@@ -265,6 +266,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   g.median = quantile(errors, 0.5), g.p99 = quantile(errors, 0.99), g.worst = quantile(errors, 1.0);
   g.settled_median = quantile(settled, 0.5);
   g.detected_median = quantile(detected, 0.5), g.template_slow_median = quantile(template_slow, 0.5);
+  g.at_still = result.stats.motion.at_still;
   std::printf("tracker motion (%s): %d settled samples (median error %.3f px), %d motion samples of %d frames "
               "held (%d blurred): error median %.3f px, 99th percentile %.3f px, max %.3f px; error over sigma "
               "%.2f RMS per coordinate; %d placed by the settled detector (median error %.3f px; the template's "
@@ -283,13 +285,17 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
 // still frames, 2026-12-20: 252 samples, 0.041 px, 0.55 px, 0.25; with the
 // slow frames placed by the settled detector: 0.037 px, 0.55 px, 0.34, the
 // 72 samples so placed in both cameras 0.013 px (median; 0.020 px where the
-// template placed the same frames); docs/TRACKER.md says where the rest go).
-// The bounds keep that from getting worse unnoticed, and sigma from claiming
-// more than the samples hold.
+// template placed the same frames); with the frames whose tips are still at
+// their settled tip left to it (still_radius): 15 of them, 237 samples, 0.041
+// px, 0.59 px, 0.35, 57 placed by the detector at 0.013 px; docs/TRACKER.md
+// says where the rest go). The bounds keep that from getting worse
+// unnoticed, and sigma from claiming more than the samples hold.
 TEST(TrackerMotion, FramesOfTheMovingArmBecomeSamples) {
   const MotionGrade g = TrackMotion("default", [](std::string*) {});
   EXPECT_GE(g.settled, 11);
-  EXPECT_GE(g.moving, 240);
+  EXPECT_GE(g.moving, 225);
+  EXPECT_GE(g.moving + g.at_still, 240);
+  EXPECT_GE(g.at_still, 5);
   EXPECT_LE(g.median, 0.06);
   EXPECT_LE(g.p99, 0.7);
   EXPECT_LE(g.z_rms, 1.0);
