@@ -862,25 +862,22 @@ void StreamTracker::Impl::PairMove(int w, const std::vector<MotionPoint>& lefts,
   size_t k = 0;
   for (const MotionPoint& l : lefts) {
     while (k + 1 < rights.size() && rights[k + 1].t <= l.t) ++k;
-    double u, v, streak, residual;
-    bool detected = false, at_still = false;
+    MotionPoint r;  // the right camera's at l.t
     if (!rights.empty() && std::abs(rights[k].t - l.t) <= 1e-6) {
-      u = rights[k].u, v = rights[k].v, streak = rights[k].streak, residual = rights[k].residual, detected = rights[k].detected;
-      at_still = rights[k].at_still;
+      r = rights[k];
     } else if (k + 1 < rights.size() && rights[k].t < l.t && l.t < rights[k + 1].t &&
                rights[k + 1].t - rights[k].t <= 2 * o.pair_tolerance) {
       const MotionPoint &a = rights[k], &b = rights[k + 1];
       const double f = (l.t - a.t) / (b.t - a.t);
-      u = a.u + f * (b.u - a.u), v = a.v + f * (b.v - a.v), streak = std::max(a.streak, b.streak);
-      residual = std::max(a.residual, b.residual), detected = a.detected && b.detected;
-      at_still = a.at_still && b.at_still;
+      r = {l.t, a.u + f * (b.u - a.u), a.v + f * (b.v - a.v), std::max(a.streak, b.streak),
+           std::max(a.residual, b.residual), a.detected && b.detected, a.at_still && b.at_still};
     } else {
       ++stats.motion.unpaired;
       continue;
     }
     // Both tips where the settled tip is: the frame shows the settled
     // configuration again, with its error (docs/TRACKER.md, step 7).
-    if (at_still && l.at_still) {
+    if (r.at_still && l.at_still) {
       ++stats.motion.at_still;
       continue;
     }
@@ -898,12 +895,12 @@ void StreamTracker::Impl::PairMove(int w, const std::vector<MotionPoint>& lefts,
     s.detections = 1;
     s.quality_left = s.quality_right = 1;
     s.sample.readings = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
-    s.sample.u_left = l.u, s.sample.v_left = l.v, s.sample.u_right = u, s.sample.v_right = v;
+    s.sample.u_left = l.u, s.sample.v_left = l.v, s.sample.u_right = r.u, s.sample.v_right = r.v;
     s.sample.t = l.t;
     s.sample.move = w;
-    s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, streak),
-                                o.motion.fit_noise * std::max(l.residual, residual));
-    if (detected && l.detected) s.sample.sigma = o.motion.sigma_detected;
+    s.sample.sigma = std::hypot(o.motion.sigma_still, o.motion.blur_noise * std::max(l.streak, r.streak),
+                                o.motion.fit_noise * std::max(l.residual, r.residual));
+    if (r.detected && l.detected) s.sample.sigma = o.motion.sigma_detected;
     ++stats.motion.samples;
     ready.push_back(std::move(s));
   }
