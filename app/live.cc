@@ -46,14 +46,18 @@ std::string Num(double v, int precision = 3) {
 // stops delivering is logged once and reopened until it comes back.
 class CaptureThread {
  public:
-  // `robot_offset`: how far the robot's clock runs ahead of the host's. A
-  // frame stamped with its exposure on the robot's clock (kExposureMarker)
-  // is put on the host's, as grabbed frames are, for the tracker's log_offset
-  // to map back.
+  // The tracker takes frames on the host's clock and puts them on the
+  // robot's with its log_offset, `robot_offset`: how far the robot's clock
+  // ran ahead of the host's when it was measured. A frame stamped with its
+  // exposure on the robot's clock (kExposureMarker) is put on the host's
+  // with that offset. A frame stamped by the host at grab is first put on the
+  // robot's clock by the states received around then (RobotTimeAt), which
+  // follow a robot clock that drifts from the host's or waits (a simulated
+  // robot on a loaded host) since the offset was measured.
   CaptureThread(std::string name, std::string url, tracker::Camera camera, tracker::StreamTracker* stream,
-                double robot_offset, const Hooks& hooks)
-      : name_(std::move(name)), url_(std::move(url)), camera_(camera), stream_(stream), robot_offset_(robot_offset),
-        hooks_(hooks), thread_([this] { Loop(); }) {}
+                const robot::RobotClient& robot, double robot_offset, const Hooks& hooks)
+      : name_(std::move(name)), url_(std::move(url)), camera_(camera), stream_(stream), robot_(robot),
+        robot_offset_(robot_offset), hooks_(hooks), thread_([this] { Loop(); }) {}
   ~CaptureThread() { Stop(); }
   void Stop() {
     stop_ = true;
@@ -61,6 +65,8 @@ class CaptureThread {
   }
   long frames() const { return frames_; }
   bool delivering() const { return delivering_; }
+  // The robot's clock at the latest frame's exposure (or grab); −∞ before one.
+  double latest_robot_time() const { return latest_robot_time_; }
   // A copy of the latest frame (for the window).
   cv::Mat Latest() const {
     std::lock_guard<std::mutex> lock(latest_mutex_);
@@ -95,7 +101,12 @@ class CaptureThread {
       }
       delivering_ = true;
       ++frames_;
-      if (frame.exposure_time) frame.t -= robot_offset_;
+      if (!frame.exposure_time) {
+        const double t = robot_.RobotTimeAt(frame.t);
+        frame.t = std::isfinite(t) ? t : frame.t + robot_offset_;
+      }
+      latest_robot_time_ = frame.t;
+      frame.t -= robot_offset_;
       if (keep_latest_) {
         std::lock_guard<std::mutex> lock(latest_mutex_);
         frame.image.copyTo(latest_);
@@ -107,7 +118,9 @@ class CaptureThread {
   std::string name_, url_;
   tracker::Camera camera_;
   tracker::StreamTracker* stream_;
+  const robot::RobotClient& robot_;
   double robot_offset_;
+  std::atomic<double> latest_robot_time_{-std::numeric_limits<double>::infinity()};
   const Hooks& hooks_;
   std::atomic<bool> stop_{false}, delivering_{false}, keep_latest_{false};
   std::atomic<long> frames_{0};
@@ -270,8 +283,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
                "its exposure time (docs/ROBOT_PROTOCOL.md); the summary at the end says how many came");
   tracker::StreamTracker stream(layout, track_options);
   stream_ptr = &stream;
-  CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, offset, hooks);
-  CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, offset, hooks);
+  CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, client, offset, hooks);
+  CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, client, offset, hooks);
   std::unique_ptr<LiveWindow> window;
   if (live.window) {
     if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
@@ -579,7 +592,17 @@ Outcome Live(const LiveArgs& args, const Console& console) {
     client.WaitForRobotTime(reached + live.dwell, live.dwell * 3 + 10, keep_going);
   }
 
-  // The end: the last windows close with the streams.
+  // The end: the last windows close with the streams, once both cameras'
+  // frames have caught up with the robot's last state (frames a loaded host
+  // has yet to decode are not lost), within 10 s; a camera that is away is
+  // not waited for.
+  {
+    const double until = client.LastState().t;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    auto behind = [&](const CaptureThread& c) { return c.delivering() && c.latest_robot_time() < until; };
+    while ((behind(left) || behind(right)) && !hooks.StopRequested() && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   window.reset();
   left.Stop();
   right.Stop();
@@ -650,6 +673,10 @@ Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
     for (; shown < events.size(); ++shown) console.Line("sim-robot: " + events[shown]);
   }
   robot.Stop();
+  if (robot.Held() > 0.05)
+    console.Line("sim-robot: the renders fell behind real time, and the simulation waited " + Num(robot.Held(), 3) +
+                 " s for them in " + Num(robot.Elapsed(), 4) + " s of its own: its arm, its clock and its faults "
+                 "waited too, so no frame was skipped");
   return Outcome::Ok();
 }
 

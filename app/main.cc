@@ -104,12 +104,13 @@ int main(int argc, char** argv) {
 
   SimRobotArgs simrobot;
   auto* simrobot_cmd = app.add_subcommand(
-      "sim-robot", "Serve the config's true rig in real time over loopback: the robot protocol on 127.0.0.1:PORT, "
-                   "the cameras as MJPEG on PORT+1 (/left.mjpg, /right.mjpg), faults from sim_robot:.");
+      "sim-robot", "Serve the config's true rig in real time over loopback (slower when its renders cannot keep up: "
+                   "it waits for them): the robot protocol on 127.0.0.1:PORT, the cameras as MJPEG on PORT+1 "
+                   "(/left.mjpg, /right.mjpg), faults from sim_robot:.");
   simrobot_cmd->add_option("config", simrobot.config, "experiment YAML with data.simulate")->required();
   simrobot_cmd->add_option("--port", simrobot.port, "the robot protocol's port; the cameras use PORT+1 (0: any free)")
       ->check(CLI::Range(0, 65534));
-  simrobot_cmd->add_option("--duration", simrobot.duration, "seconds to serve (default: until Ctrl-C)")
+  simrobot_cmd->add_option("--duration", simrobot.duration, "seconds of the simulation to serve (default: until Ctrl-C)")
       ->check(CLI::Range(0.0, 1e7));
 
   ExportArgs exp;

@@ -1,5 +1,6 @@
 #include "robot/client.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -87,6 +88,8 @@ void RobotClient::ReadLoop() {
       std::lock_guard<std::mutex> lock(mutex_);
       last_state_ = *s;
       have_state_ = true;
+      arrivals_.emplace_back(received, s->t);
+      if (arrivals_.size() > kArrivals) arrivals_.pop_front();
     } else if (const auto* r = std::get_if<Reached>(&m)) {
       std::lock_guard<std::mutex> lock(mutex_);
       ended_[r->id] = {true, ""};
@@ -104,6 +107,21 @@ void RobotClient::ReadLoop() {
   }
   connected_ = false;
   changed_.notify_all();
+}
+
+double RobotClient::RobotTimeAt(double host_time) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (arrivals_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  // The last state received by host_time, and the one after it.
+  auto after = std::upper_bound(arrivals_.begin(), arrivals_.end(), host_time,
+                                [](double h, const std::pair<double, double>& a) { return h < a.first; });
+  if (after == arrivals_.begin()) return after->second - (after->first - host_time);
+  const auto& [received, t] = *std::prev(after);
+  const double since = host_time - received;
+  if (after != arrivals_.end()) return std::min(t + since, after->second);
+  // Beyond the last state: at most one and a half state periods on.
+  const double period = arrivals_.size() > 1 ? t - std::prev(after, 2)->second : since;
+  return t + std::min(since, 1.5 * period);
 }
 
 long RobotClient::SendMove(const std::vector<double>& joints, const std::vector<double>& cameras) {

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -58,6 +59,14 @@ class RobotClient {
   // is kept. `rtt` receives that round trip (s).
   bool EstimateClockOffset(int pings, double* offset, double* rtt, std::string* error);
 
+  // The robot's clock when the host's read host_time (HostNow()), from the
+  // states received around then: the latest state received by then plus the
+  // host's seconds since, but not past the next state (after a pause in the
+  // robot's clock) nor more than one and a half state periods beyond the
+  // last. It follows a robot clock that drifts from or waits behind the
+  // host's, which a clock offset measured once does not. NaN before any state.
+  double RobotTimeAt(double host_time) const;
+
   State LastState() const;
   int malformed() const { return malformed_; }
   void Close();
@@ -77,6 +86,8 @@ class RobotClient {
   bool have_state_ = false;
   std::map<long, std::pair<bool, std::string>> ended_;  // move id → (reached, reason)
   std::map<long, std::pair<double, double>> pongs_;     // ping id → (robot t, host receive time)
+  static constexpr size_t kArrivals = 512;
+  std::deque<std::pair<double, double>> arrivals_;      // the latest states' (host receive time, robot t)
   long next_id_ = 1;
   std::atomic<int> malformed_{0};
 };

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -76,9 +77,19 @@ struct SimRobot::Impl {
   int nj;
   std::chrono::steady_clock::time_point start;
 
+  // The simulation's clock: real time while the renders keep up, held at the
+  // next frame's time until that frame is out when they do not (a loaded
+  // host, a sanitizer build). The whole simulation runs on it — the arm, the
+  // robot's clock in its states and pongs, the faults — so what the cameras
+  // show and what the robot reports agree, and no frame is skipped, however
+  // slowly the host renders.
+  mutable std::mutex clock_mutex;
+  double limit = 0;         // the clock stops here until the frame of that time is out
+  mutable double held = 0;  // s of real time the clock has been held, in all
+
   // Motion: the moves so far, latest last (a move starts where the arm is).
-  // A frame rendered late, on a loaded host, shows the arm where it was at
-  // the frame's own time, even if another move has begun since.
+  // A frame's exposure begins before its time, so the arm it blurs may be on
+  // the move before.
   struct Path {
     double start = 0, duration = 0;
     Eigen::VectorXd from, to;
@@ -97,8 +108,11 @@ struct SimRobot::Impl {
   std::vector<char> bumped;
   std::mutex frame_mutex;
   std::condition_variable frame_cv;
-  std::string jpeg[2];
-  long sequence[2] = {0, 0};
+  // Each camera's latest frames, the newest last: every viewer gets every
+  // frame in turn, however late it reads, while it keeps within kRecent.
+  static constexpr size_t kRecent = 90;
+  std::deque<std::string> recent[2];
+  long sequence[2] = {0, 0};  // frames out so far; recent's last is number sequence
 
   Listener listener;
   httplib::Server http;
@@ -110,7 +124,8 @@ struct SimRobot::Impl {
   std::vector<std::string> events;
 
   Impl(const model::Rig& t, const sim::RecordingOptions& r, const SimRobotOptions& options)
-      : truth(t), ro(r), o(options), nj(t.layout.NumJoints()), bumped(options.faults.size(), 0) {
+      : truth(t), ro(r), o(options), nj(t.layout.NumJoints()), start(std::chrono::steady_clock::now()),
+        bumped(options.faults.size(), 0) {
     rest = Eigen::VectorXd::Zero(t.layout.NumReadings());
     for (int k = 0; k < rest.size(); ++k) {
       const auto lim = t.layout.Limit(k);
@@ -118,13 +133,37 @@ struct SimRobot::Impl {
     }
   }
 
-  double Elapsed() const {
+  double WallElapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  // The host's clock at that steady instant, read now: the host clock may be
-  // slewed (NTP moves it up to 500 ppm), so start + steady elapsed drifts from
+  // The simulation's seconds since the start (see clock_mutex).
+  double Elapsed() const {
+    std::lock_guard<std::mutex> lock(clock_mutex);
+    double v = WallElapsed() - held;
+    if (v > limit) held += v - limit, v = limit;
+    return v;
+  }
+  void AllowUntil(double t) {
+    std::lock_guard<std::mutex> lock(clock_mutex);
+    const double v = WallElapsed() - held;
+    if (v > limit) held += v - limit;  // held until now: the clock resumes from `limit`
+    limit = t;
+  }
+  bool Holding() const {
+    std::lock_guard<std::mutex> lock(clock_mutex);
+    return WallElapsed() - held >= limit;
+  }
+  double Held() const {
+    Elapsed();
+    std::lock_guard<std::mutex> lock(clock_mutex);
+    return held;
+  }
+  // The robot's clock at `elapsed` seconds of the simulation: the host's at
+  // the start plus those seconds plus clock_offset. The host's clock at the
+  // start is read now, as HostNow() − steady seconds since: the host clock may
+  // be slewed (NTP moves it up to 500 ppm), so a start read once drifts from
   // it by milliseconds within seconds, which a client's ping estimate sees.
-  double RobotTime(double elapsed) const { return HostNow() - (Elapsed() - elapsed) + ro.clock_offset; }
+  double RobotTime(double elapsed) const { return HostNow() - WallElapsed() + elapsed + ro.clock_offset; }
 
   void Event(const std::string& what) {
     std::lock_guard<std::mutex> lock(events_mutex);
@@ -179,49 +218,65 @@ struct SimRobot::Impl {
     if (!c.SendLine(Encode(hello))) return;
     std::mt19937_64 rng(ro.seed + 17);
     std::normal_distribution<double> gauss(0.0, 1.0);
-    const double step = 2 * M_PI / std::pow(2.0, ro.encoder_bits);
     double next_state = Elapsed();
     bool in_gap = false;
     while (!stopping) {
       const double now = Elapsed();
+      // While the clock is held, the next state waits for the renders: poll
+      // gently, leaving the host to them.
+      const double wait = next_state - now;
       std::string line;
-      const auto read = c.ReadLine(&line, std::max(0.0, next_state - now));
+      const auto read = c.ReadLine(&line, wait <= 0 ? 0.0 : Holding() ? std::max(wait, 0.002) : wait);
       if (read == Connection::Read::kClosed) break;
       if (read == Connection::Read::kTooLong) c.SendLine(Encode(ErrorMessage{"a line longer than 64 KiB"}));
       if (read == Connection::Read::kLine) Handle(c, line);
       const double t = Elapsed();
       ApplyBumps(t);
-      if (t >= next_state) {
-        next_state = std::max(next_state + 1.0 / o.state_rate, t);
-        const bool gap = Active(Fault::Kind::kJointGap, t);
-        if (gap != in_gap) Event(gap ? "joint stream gap begins" : "joint stream gap ends"), in_gap = gap;
-        State s;
-        bool moving;
-        Eigen::VectorXd q;
-        long owed = -1;
-        {
-          std::lock_guard<std::mutex> lock(motion_mutex);
-          q = At(t, &moving);
-          if (!moving && reach_owed && t >= move_start + move_duration) {
-            reach_owed = false;
-            if (!never_reach) owed = move_id;
-          }
-        }
-        if (!gap) {
-          s.t = RobotTime(t);
-          for (int k = 0; k < q.size(); ++k) {
-            const double v = std::round((q[k] + ro.encoder_noise * gauss(rng)) / step) * step;
-            (k < nj ? s.joints : s.cameras).push_back(v);
-          }
-          s.moving = moving;
-          if (!c.SendLine(Encode(s))) break;
-        }
-        if (owed >= 0) {
-          c.SendLine(Encode(Reached{owed}));
-          Event("move " + std::to_string(owed) + " reached");
-        }
+      // Every state period of the simulation's clock has its state, sent
+      // late if this thread was kept from running (a loaded host): a gap in
+      // the joint log would break the still segments the tracker finds in it.
+      // Over a second behind, the stream skips ahead, as a stalled one would.
+      if (t - next_state > 1.0) next_state = t;
+      bool sent = true;
+      for (; t >= next_state && sent; next_state += 1.0 / o.state_rate)
+        sent = SendState(c, next_state, rng, gauss, &in_gap);
+      if (!sent) break;
+    }
+  }
+
+  // The state at `ts` of the simulation's clock (unless in a joint gap), then
+  // the end of the move if it ended by then; false when the client is gone.
+  bool SendState(Connection& c, double ts, std::mt19937_64& rng, std::normal_distribution<double>& gauss,
+                 bool* in_gap) {
+    const double step = 2 * M_PI / std::pow(2.0, ro.encoder_bits);
+    const bool gap = Active(Fault::Kind::kJointGap, ts);
+    if (gap != *in_gap) Event(gap ? "joint stream gap begins" : "joint stream gap ends"), *in_gap = gap;
+    bool moving;
+    Eigen::VectorXd q;
+    long owed = -1;
+    {
+      std::lock_guard<std::mutex> lock(motion_mutex);
+      q = At(ts, &moving);
+      if (!moving && reach_owed && ts >= move_start + move_duration) {
+        reach_owed = false;
+        if (!never_reach) owed = move_id;
       }
     }
+    if (!gap) {
+      State s;
+      s.t = RobotTime(ts);
+      for (int k = 0; k < q.size(); ++k) {
+        const double v = std::round((q[k] + ro.encoder_noise * gauss(rng)) / step) * step;
+        (k < nj ? s.joints : s.cameras).push_back(v);
+      }
+      s.moving = moving;
+      if (!c.SendLine(Encode(s))) return false;
+    }
+    if (owed >= 0) {
+      c.SendLine(Encode(Reached{owed}));
+      Event("move " + std::to_string(owed) + " reached");
+    }
+    return true;
   }
 
   void Handle(Connection& c, const std::string& line) {
@@ -292,21 +347,25 @@ struct SimRobot::Impl {
     }
   }
 
-  // Renders both cameras at the recording's frame rate, in real time.
+  // Renders both cameras at the recording's frame rate: frame k at k / fps
+  // of the simulation's clock. The clock runs on while a frame renders, and
+  // waits half a frame past the next frame's time if the frame is not out
+  // by then (clock_mutex); the half frame leaves room for the renderer's
+  // sleep to oversleep.
+  std::unique_ptr<sim::CameraFrames> frames;
+  sim::BackgroundCache cache[2];
   void RenderLoop() {
-    std::unique_ptr<sim::CameraFrames> frames;
-    sim::BackgroundCache cache[2];
     std::mt19937_64 drop(ro.seed + 29);
     std::uniform_real_distribution<double> unit(0, 1);
     bool outage[2] = {false, false};
     for (long k = 0; !stopping; ++k) {
       const double t = k / ro.fps;
-      const double wait = t - Elapsed();
-      if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
-      if (wait < -1.0) k = static_cast<long>(Elapsed() * ro.fps);  // fell behind: skip ahead
+      for (double wait; (wait = t - Elapsed()) > 0 && !stopping;)
+        std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+      AllowUntil((k + 1.5) / ro.fps);
       {
         std::lock_guard<std::mutex> lock(rig_mutex);
-        if (!frames || rig_changed) frames = std::make_unique<sim::CameraFrames>(truth, ro), rig_changed = false;
+        if (rig_changed) frames = std::make_unique<sim::CameraFrames>(truth, ro), rig_changed = false;
       }
       bool moving;
       {
@@ -349,7 +408,8 @@ struct SimRobot::Impl {
         }
         {
           std::lock_guard<std::mutex> lock(frame_mutex);
-          jpeg[cam].assign(buffer.begin(), buffer.end());
+          recent[cam].emplace_back(buffer.begin(), buffer.end());
+          if (recent[cam].size() > kRecent) recent[cam].pop_front();
           ++sequence[cam];
         }
         frame_cv.notify_all();
@@ -363,20 +423,33 @@ struct SimRobot::Impl {
       res.set_content("camera unavailable", "text/plain");
       return;
     }
-    auto last = std::make_shared<long>(0);
+    // The last frame sent: a viewer starts at the newest frame.
+    long first;
+    {
+      std::lock_guard<std::mutex> lock(frame_mutex);
+      first = std::max(0L, sequence[cam] - 1);
+    }
+    auto last = std::make_shared<long>(first);
     res.set_content_provider("multipart/x-mixed-replace; boundary=frame", [this, cam, last](size_t,
                                                                                            httplib::DataSink& sink) {
       std::string part;
+      long fell_behind = 0;
       {
         std::unique_lock<std::mutex> lock(frame_mutex);
         frame_cv.wait_for(lock, std::chrono::milliseconds(500),
                           [&] { return stopping || sequence[cam] != *last || Active(Fault::Kind::kCameraOutage, Elapsed(), cam); });
         if (stopping || Active(Fault::Kind::kCameraOutage, Elapsed(), cam)) return false;  // the camera goes away
         if (sequence[cam] == *last) return true;
-        *last = sequence[cam];
-        part = "--frame\r\nContent-Type: image/jpeg\r\nContent-Length: " + std::to_string(jpeg[cam].size()) +
-               "\r\n\r\n" + jpeg[cam] + "\r\n";
+        const long oldest = sequence[cam] - static_cast<long>(recent[cam].size()) + 1;
+        if (*last + 1 < oldest) fell_behind = oldest - (*last + 1), *last = oldest - 1;
+        const std::string& jpeg = recent[cam][static_cast<size_t>(*last + 1 - oldest)];
+        ++*last;
+        part = "--frame\r\nContent-Type: image/jpeg\r\nContent-Length: " + std::to_string(jpeg.size()) +
+               "\r\n\r\n" + jpeg + "\r\n";
       }
+      if (fell_behind > 0)
+        Event("a viewer of the " + std::string(cam == 0 ? "left" : "right") + " camera fell " +
+              std::to_string(fell_behind) + " frames behind; they were skipped");
       return sink.write(part.data(), part.size());
     });
   }
@@ -412,6 +485,14 @@ bool SimRobot::Start(int port, std::string* error) {
              "another --port";
     return false;
   }
+  // The renderer is made before the clock starts, so that a client's first
+  // pings do not wait on it.
+  m.frames = std::make_unique<sim::CameraFrames>(m.truth, m.ro);
+  for (int cam = 0; cam < 2; ++cam) {  // and the backgrounds at the rest pose
+    cv::Mat image;
+    m.frames->Render(cam == 0, [&m](double) { return m.rest; }, 0, false, m.ro.seed, &m.cache[cam], &image);
+  }
+  m.limit = 1.5 / m.ro.fps, m.held = 0;  // frame 0's, as RenderLoop allows
   m.start = std::chrono::steady_clock::now();
   m.stopping = false;
   m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
@@ -428,6 +509,7 @@ int SimRobot::camera_port() const { return impl_->camera_port; }
 void SimRobot::Stop() {
   Impl& m = *impl_;
   if (m.stopping.exchange(true)) return;
+  m.AllowUntil(std::numeric_limits<double>::infinity());  // nothing waits on a renderer that stops
   m.frame_cv.notify_all();
   m.http.stop();
   if (m.http_thread.joinable()) m.http_thread.join();
@@ -437,6 +519,8 @@ void SimRobot::Stop() {
 }
 
 double SimRobot::Elapsed() const { return impl_->Elapsed(); }
+double SimRobot::Held() const { return impl_->Held(); }
+double SimRobot::RobotTime(double elapsed) const { return impl_->RobotTime(elapsed); }
 
 std::vector<std::string> SimRobot::Events() const {
   std::lock_guard<std::mutex> lock(impl_->events_mutex);

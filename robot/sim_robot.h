@@ -1,8 +1,9 @@
 // A simulated robot and its two cameras, served over loopback the way a real
 // rig is reached (`autocal sim-robot`): the robot protocol on TCP (robot/
 // protocol.h) and the cameras as MJPEG over HTTP, like IP cameras
-// (/left.mjpg, /right.mjpg). It runs in real time on the config's TRUE rig:
-// moves follow smooth velocity- and acceleration-limited trajectories, states
+// (/left.mjpg, /right.mjpg). It runs in real time, or as fast as its cameras
+// render (Elapsed()), on the config's TRUE rig: moves follow smooth
+// velocity- and acceleration-limited trajectories, states
 // carry encoder quantisation and noise on a clock offset from the host's, the
 // cameras are rendered at the recording's frame rate (sim/recording.h). Faults
 // from the config: frames dropped, a camera that disconnects and comes back, a
@@ -65,8 +66,18 @@ class SimRobot {
   int camera_port() const;
   void Stop();
 
-  // Seconds since the start; the robot's clock is host time + clock_offset.
+  // Seconds of the simulation since the start. They are real seconds while
+  // the cameras' renders keep up; on a host too loaded for them (or a
+  // sanitizer build) the simulation's clock waits for each frame, and the
+  // arm, the robot's clock, its states and the faults wait with it. So no
+  // frame is skipped and what the cameras show always agrees with what the
+  // robot reports, however slowly the host renders.
   double Elapsed() const;
+  // Real seconds the clock has waited for the renders so far: the robot's
+  // clock has fallen that far behind host time + clock_offset.
+  double Held() const;
+  // The robot's clock at `elapsed` seconds of the simulation.
+  double RobotTime(double elapsed) const;
   // What happened, one line per event (a client, a move, a fault).
   std::vector<std::string> Events() const;
   // The true rig now (a bump changes it).

@@ -3,7 +3,8 @@
 // `autocal live` against it as a user runs it. A fast, small rig — eight
 // configurations at two head poses, seven free parameters — so that the loop
 // runs on every CI; every wait is bounded, and nothing passes or fails on
-// the machine's speed alone (the loop's own clock is the robot's).
+// the machine's speed alone: the loop's own clock is the robot's, and the
+// simulated robot's clock waits for its renders on a loaded host.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -101,7 +102,11 @@ class Live : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override {
-    if (robot_) robot_->Stop();
+    if (robot_) {
+      robot_->Stop();
+      std::printf("simulated robot: %.2f s of its own, of which its clock waited %.2f s for the renders\n",
+                  robot_->Elapsed(), robot_->Held());
+    }
     if (!HasFailure()) fs::remove_all(dir_);
   }
   // Starts the simulated robot of `config` and returns the arguments that
@@ -113,7 +118,6 @@ class Live : public ::testing::Test {
     autocal::config::InputError error;
     EXPECT_TRUE(autocal::config::LoadExperiment(path, &e, &error)) << error.Format();
     robot_ = std::make_unique<autocal::robot::SimRobot>(e.simulation()->truth, e.simulation()->recording, e.sim_robot);
-    host_start_ = autocal::robot::HostNow();
     std::string why;
     EXPECT_TRUE(robot_->Start(0, &why)) << why;
     const std::string cams = "http://127.0.0.1:" + std::to_string(robot_->camera_port());
@@ -123,6 +127,15 @@ class Live : public ::testing::Test {
   Outcome RunLive(const std::string& args) {
     return autocal::testing::RunCommand("timeout 300 '" + std::string(AUTOCAL_BINARY) + "' live " + args);
   }
+  // What `autocal live` measured: how far the robot's clock runs ahead of the host's (s).
+  static double ClockAhead(const std::string& output) {
+    std::smatch m;
+    if (!std::regex_search(output, m, std::regex("its clock runs (-?[0-9.]+) ms ahead"))) {
+      ADD_FAILURE() << "no clock offset in\n" << output;
+      return 0;
+    }
+    return std::stod(m[1].str()) / 1000;
+  }
   int SampleRows() const {
     std::ifstream in(dir_ / "out" / "samples.csv");
     int rows = -1;  // the header
@@ -131,21 +144,24 @@ class Live : public ::testing::Test {
   }
   fs::path dir_;
   std::unique_ptr<autocal::robot::SimRobot> robot_;
-  double host_start_ = 0;
 };
 
 TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
   const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig(""))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("8 settled configurations in the joint log"), std::string::npos) << o.output;
-  // The 13 ms clock offset, estimated from pings (to a few hundredths of a ms).
-  std::smatch offset;
-  ASSERT_TRUE(std::regex_search(o.output, offset, std::regex("its clock runs ([0-9.]+) ms ahead"))) << o.output;
-  EXPECT_NEAR(std::stod(offset[1].str()), 13.0, 0.2) << o.output;
+  // The 13 ms clock offset, estimated from pings (to a few hundredths of a
+  // ms), less what the simulation's clock had waited for its renders by then
+  // on a loaded host (none on an idle one).
+  const double ahead = ClockAhead(o.output) * 1000;
+  EXPECT_LE(ahead, 13.0 + 0.2) << o.output;
+  EXPECT_GE(ahead, 13.0 - robot_->Held() * 1000 - 0.2) << o.output;
   EXPECT_NE(o.output.find("max_configurations reached after 8 configurations"), std::string::npos) << o.output;
-  EXPECT_GE(SampleRows(), 6) << o.output;
+  // Every configuration a sample, on a loaded host too: the simulation's
+  // clock waits for its renders, and the loop for the robot's clock.
+  EXPECT_EQ(SampleRows(), 8) << o.output;
   // The status line after each sample, then what run prints.
-  EXPECT_NE(o.output.find("live: sample 6"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("live: sample 8"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("status: converged"), std::string::npos) << o.output;
   const std::smatch m = [&] {
     std::smatch s;
@@ -171,10 +187,11 @@ TEST_F(Live, TheMovingArmsFramesCalibrateLiveFromCamerasThatStampTheirExposure) 
   ASSERT_EQ(o.exit_code, 0) << o.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("moving arm: ([0-9]+) samples from"))) << o.output;
-  // How many frames a loaded host renders in time varies (unloaded, about
-  // 160 of these samples and every configuration); how well they fit does not.
+  // 145–147 of them, on an idle host and beside three busy loops alike (the
+  // simulation's clock waits for its renders; the frames' phase along each
+  // move varies from run to run).
   const int moving = std::stoi(m[1].str());
-  EXPECT_GE(moving, 10) << o.output;
+  EXPECT_GE(moving, 120) << o.output;
   EXPECT_NE(o.output.find(std::to_string(moving) + " from the moving arm"), std::string::npos) << o.output;
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("([0-9]+) settled configurations in the joint log, ([0-9]+) dropped")))
       << o.output;
@@ -222,7 +239,9 @@ TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
   for (size_t at = o.output.find("live: sample "); at != std::string::npos; at = o.output.find("live: sample ", at + 1))
     ++reported;
   EXPECT_EQ(SampleRows(), reported) << o.output;
-  // No sample from the outage (the samples' t is the host's clock).
+  // No sample from the outage, 5–7 s of the simulation's clock. The samples'
+  // t is the robot's clock less the offset `live` measured.
+  const double to_robot = ClockAhead(o.output);
   std::ifstream csv(dir_ / "out" / "samples.csv");
   std::string header;
   std::getline(csv, header);
@@ -237,7 +256,7 @@ TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
     std::stringstream row(line);
     std::string field;
     for (int k = 0; k <= t_column; ++k) std::getline(row, field, ',');
-    const double t = std::stod(field) - host_start_;
+    const double t = std::stod(field) + to_robot - robot_->RobotTime(0);
     EXPECT_FALSE(t > 5.0 && t < 7.0) << "a sample at " << t << " s, in the right camera's outage";
   }
   // Again, to eight configurations: it starts from the samples it has.

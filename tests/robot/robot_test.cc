@@ -161,8 +161,10 @@ TEST(SimRobot, MovesAnswersPingsAndServesCameras) {
   ASSERT_TRUE(client.Connect("tcp://127.0.0.1:" + std::to_string(robot.port()), 6, 2, 10, &error)) << error;
   double offset = 0, rtt = 0;
   ASSERT_TRUE(client.EstimateClockOffset(10, &offset, &rtt, &error)) << error;
-  // The recording's clock offset, 13 ms, to within the round trip.
-  EXPECT_NEAR(offset, rig.e.simulation()->recording.clock_offset, 0.002 + rtt);
+  // The recording's clock offset, 13 ms, to within the round trip, less what
+  // the simulation's clock has waited for its renders (none on an idle host).
+  EXPECT_LE(offset, rig.e.simulation()->recording.clock_offset + 0.002 + rtt);
+  EXPECT_GE(offset, rig.e.simulation()->recording.clock_offset - robot.Held() - 0.002 - rtt);
   std::string reason;
   long id = client.SendMove(rig.Joints(0.2), {-0.1, -0.1});
   EXPECT_EQ(client.WaitForMove(id, 10, 20, &reason), RobotClient::MoveEnd::kReached);
@@ -213,6 +215,56 @@ TEST(SimRobot, UnstampedCamerasGiveTheHostsTimeAtGrab) {
   EXPECT_FALSE(frame.exposure_time);
   EXPECT_GE(frame.t, before);
   EXPECT_LE(frame.t, HostNow());
+  robot.Stop();
+}
+
+// Cameras at 1000 fps, which no host renders in real time: the simulation's
+// clock waits for each frame. Every frame comes, one millisecond after the
+// one before on the robot's clock, to a viewer slower than real time too; the
+// robot's clock falls behind the host's by what the clock waited; and the
+// client's RobotTimeAt follows it, where the offset measured at the start
+// does not.
+TEST(SimRobot, ItsClockWaitsForRendersThatFallBehindAndNoFrameIsSkipped) {
+  Rig rig;
+  sim::RecordingOptions fast = rig.e.simulation()->recording;
+  fast.fps = 1000, fast.clock_jitter = 0, fast.exposure = 0;
+  SimRobot robot(rig.e.simulation()->truth, fast, SimRobotOptions{});
+  std::string error;
+  ASSERT_TRUE(robot.Start(0, &error)) << error;
+  RobotClient client;
+  ASSERT_TRUE(client.Connect("tcp://127.0.0.1:" + std::to_string(robot.port()), 6, 2, 10, &error)) << error;
+  double offset = 0, rtt = 0;
+  ASSERT_TRUE(client.EstimateClockOffset(5, &offset, &rtt, &error)) << error;
+  std::unique_ptr<tracker::FrameSource> left =
+      tracker::OpenSource("http://127.0.0.1:" + std::to_string(robot.camera_port()) + "/left.mjpg", "", &error);
+  ASSERT_TRUE(left) << error;
+  const auto started = std::chrono::steady_clock::now();
+  std::vector<double> stamps;
+  double worst_mapped = 0, worst_offset = 0;
+  for (int k = 0; k < 24; ++k) {
+    tracker::Frame frame;
+    ASSERT_TRUE(left->Grab(&frame) && left->Retrieve(&frame)) << left->Error();
+    const double grabbed = HostNow();
+    ASSERT_TRUE(frame.exposure_time);
+    stamps.push_back(frame.t);
+    if (k >= 12) {  // once the clock has waited a while
+      worst_mapped = std::max(worst_mapped, std::abs(client.RobotTimeAt(grabbed) - frame.t));
+      worst_offset = std::max(worst_offset, std::abs(grabbed + offset - frame.t));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(k % 2 ? 5 : 0));  // a slow viewer, at times
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  for (size_t k = 1; k < stamps.size(); ++k) EXPECT_NEAR(stamps[k] - stamps[k - 1], 0.001, 2e-6) << "frame " << k;
+  const double held = robot.Held();
+  EXPECT_GT(held, 0.3 * wall);
+  // Within one and a half state periods (5 ms each); the first offset is off
+  // by about what the clock waited.
+  EXPECT_LT(worst_mapped, 0.02);
+  EXPECT_GT(worst_offset, 0.5 * held);
+  std::printf("1000 fps: 24 frames in %.3f s of the host's, the clock held %.3f s; a grab's robot time from the "
+              "states off by %.4f s at most, from the first offset by %.3f s\n",
+              wall, held, worst_mapped, worst_offset);
+  client.Close();
   robot.Stop();
 }
 
