@@ -66,7 +66,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|SimRobot\.AJointGapAndACameraOutageHappenWhenTheConfigSays|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo)$'
+      -E '^(AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo)$'
     ;;
   build)
     ;;

@@ -198,11 +198,9 @@ struct StreamTracker::Impl {
   void MakeSamples();
   std::optional<TrackedSample> MakeSample(int w, const Interval& window, const std::vector<Record>& lefts,
                                           const std::vector<Record>& rights);
-  // The log's readings at time t (log clock), linear between the bracketing
-  // rows; false where the rows are further apart than max_log_gap or t is
-  // outside (log_mutex held).
-  // The readings at log time t, from the rows on both sides of it (no
-  // further apart than max_log_gap): linear, or with `smooth` as the solver
+  // The readings at log time t (log_mutex held), from the rows on both sides
+  // of it; false where they are further apart than max_log_gap or t is
+  // outside the log. Linear, or with `smooth` as the solver
   // interpolates the log (model::JointTrajectory: cubic Hermite with
   // Catmull-Rom tangents, from the two rows beyond those). A moving arm needs
   // the smooth form: linear between rows 15 ms apart, as a loaded host's
