@@ -667,10 +667,17 @@ Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
                "/left.mjpg and /right.mjpg; Ctrl-C stops it");
   const StopScope catch_interrupt;
   size_t shown = 0;
+  bool behind = false;
   while (!hooks.StopRequested() && (args.duration <= 0 || robot.Elapsed() < args.duration)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const std::vector<std::string> events = robot.Events();
     for (; shown < events.size(); ++shown) console.Line("sim-robot: " + events[shown]);
+    if (!behind && robot.Held() > 0.5) {
+      behind = true;
+      console.Line("sim-robot: the renders fall behind real time (a busy host, or more frames a second than it "
+                   "renders): the simulation waits for them, and its clock with it, which then runs behind this "
+                   "host's");
+    }
   }
   robot.Stop();
   if (robot.Held() > 0.05)
