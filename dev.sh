@@ -45,10 +45,10 @@ case "${1:-}" in
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
     # the first eight tests below. The tracker runs under the sanitizers in the
-    # synthetic and recording tests. Also left out: the tests that need the
-    # simulated robot to render its cameras in real time (the live loop's,
-    # and sim-robot's camera outage), which the sanitizers slow below the
-    # frame rate; the protocol, client and socket tests do run there. And the
+    # synthetic and recording tests. Also left out: the live loop's tests,
+    # for their time (the simulated robot's clock waits for its renders, so
+    # they pass there, but at 2-3 minutes each); the protocol, client, socket
+    # and sim-robot tests do run there. And the
     # five numeric tests that repeat whole planning or drift-watching runs
     # (50–130 s each under the sanitizers, 1–2 s here): the same code runs
     # under the sanitizers in the other Planner and DriftDetector tests. And
