@@ -136,26 +136,32 @@ struct SimRobot::Impl {
   double WallElapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  // The simulation's seconds now (clock_mutex held): real seconds less those
+  // held, and any real time past `limit` counted as held.
+  double NowLocked() const {
+    const double v = WallElapsed() - held;
+    if (v <= limit) return v;
+    held += v - limit;
+    return limit;
+  }
   // The simulation's seconds since the start (see clock_mutex).
   double Elapsed() const {
     std::lock_guard<std::mutex> lock(clock_mutex);
-    double v = WallElapsed() - held;
-    if (v > limit) held += v - limit, v = limit;
-    return v;
+    return NowLocked();
   }
+  // Lets the clock run on to t; it resumes from where it was held.
   void AllowUntil(double t) {
     std::lock_guard<std::mutex> lock(clock_mutex);
-    const double v = WallElapsed() - held;
-    if (v > limit) held += v - limit;  // held until now: the clock resumes from `limit`
+    NowLocked();
     limit = t;
   }
   bool Holding() const {
     std::lock_guard<std::mutex> lock(clock_mutex);
-    return WallElapsed() - held >= limit;
+    return NowLocked() >= limit;
   }
   double Held() const {
-    Elapsed();
     std::lock_guard<std::mutex> lock(clock_mutex);
+    NowLocked();
     return held;
   }
   // The robot's clock at `elapsed` seconds of the simulation: the host's at
