@@ -16,6 +16,7 @@
 #include "config/samples_csv.h"
 #include "sim/samples.h"
 #include "tests/common/rigs.h"
+#include "tests/common/same_rig.h"
 
 namespace autocal::config {
 namespace {
@@ -372,38 +373,22 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
     std::remove(copy.c_str());
     ASSERT_TRUE(loaded) << entry.path() << ": " << error.Format() << "\n" << text;
     // Fixed cameras are written as OpenCV extrinsics (rvec, tvec), the form
-    // users give; the head parameters they map to come back to rounding
-    // (1e-12), not bit for bit, and so does the text.
-    const bool exact = !e.rig.layout.fixed_cameras;
-    if (exact) {
+    // users give; their poses come back to rounding, not bit for bit, and so
+    // does the text (tests/common/same_rig.h).
+    if (!e.rig.layout.fixed_cameras) {
       EXPECT_EQ(ExperimentYaml(back, folder), text) << entry.path();
     }
     EXPECT_EQ(back.name, e.name);
-    ASSERT_EQ(back.rig.params.size(), e.rig.params.size());
     EXPECT_EQ(back.rig.layout.arm, e.rig.layout.arm);
     EXPECT_EQ(back.rig.layout.head, e.rig.layout.head);
     EXPECT_EQ(back.rig.layout.tip_radius, e.rig.layout.tip_radius);
-    EXPECT_EQ(back.rig.layout.fixed_cameras, e.rig.layout.fixed_cameras);
-    for (int i = 0; i < e.rig.params.size(); ++i) {
-      if (exact) {
-        EXPECT_EQ(back.rig.params[i].value, e.rig.params[i].value) << e.rig.params[i].name;
-      } else {
-        EXPECT_NEAR(back.rig.params[i].value, e.rig.params[i].value, 1e-12) << e.rig.params[i].name;
-      }
-      EXPECT_EQ(back.rig.params[i].free, e.rig.params[i].free) << e.rig.params[i].name;
-    }
+    EXPECT_EQ(testing::RigDifference(e.rig, back.rig), "") << entry.path();
     EXPECT_EQ(back.data.index(), e.data.index());
     if (e.simulation()) {
       ASSERT_EQ(back.simulation()->configurations.size(), e.simulation()->configurations.size());
       for (size_t k = 0; k < e.simulation()->configurations.size(); ++k)
         EXPECT_EQ(back.simulation()->configurations[k], e.simulation()->configurations[k]);
-      for (int i = 0; i < e.rig.params.size(); ++i) {
-        if (exact) {
-          EXPECT_EQ(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value);
-        } else {
-          EXPECT_NEAR(back.simulation()->truth.params[i].value, e.simulation()->truth.params[i].value, 1e-12);
-        }
-      }
+      EXPECT_EQ(testing::RigDifference(e.simulation()->truth, back.simulation()->truth), "") << entry.path();
     }
   }
   EXPECT_GE(configs, 3);
@@ -414,6 +399,37 @@ TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
   const std::string text = ExperimentYaml(e, "");
   EXPECT_NE(text.find("s: -0.298,"), std::string::npos) << text;
   EXPECT_EQ(text.find("99999"), std::string::npos) << text;
+}
+
+// A fixed camera level on the base's x axis has θ = π exactly; written as
+// extrinsics it came back as θ = −π, the same pose (the config fuzz target's
+// finding of 2026-12-20). The round trip compares poses, not those numbers.
+TEST(ConfigRoundTrip, AFixedCameraAtThetaPiComesBackAsTheSamePose) {
+  std::string text;
+  {
+    std::ifstream in(kSource + "/samples/fixed_cameras.yaml");
+    std::stringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  const std::string right = "pose: {position: [1.6, -0.3, 0.8], look_at: [0.35, 0.0, 0.3]}";
+  ASSERT_NE(text.find(right), std::string::npos);
+  text.replace(text.find(right), right.size(), "pose: {position: [1.6, 0, 0.8], look_at: [0.35, 0, 0.8]}");
+  const std::string dir = TempPath("theta_pi");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/level.yaml") << text;
+  Experiment e, back;
+  InputError error;
+  ASSERT_TRUE(LoadExperiment(dir + "/level.yaml", &e, &error)) << error.Format();
+  EXPECT_EQ(std::abs(e.rig.params[e.rig.params.Find("head.0.theta_off")].value), M_PI);
+  std::ofstream(dir + "/again.yaml") << ExperimentYaml(e, dir);
+  ASSERT_TRUE(LoadExperiment(dir + "/again.yaml", &back, &error)) << error.Format();
+  EXPECT_EQ(testing::RigDifference(e.rig, back.rig), "");
+  // And a real difference is found: the camera 1 µm away.
+  const int s = back.rig.params.Find("head.0.s");
+  back.rig.params[s].value += 1e-6;
+  EXPECT_NE(testing::RigDifference(e.rig, back.rig).find("right camera's pose"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 // Every key a table reads is written, and a changed value comes back.

@@ -1,11 +1,9 @@
 // libFuzzer target: the config loader (config/experiment.h). Every input
 // either loads or is refused with a message naming the file; what loads is
 // written back and must load again to the same text (the round trip of
-// issue 10, finding 6), or for fixed cameras to the same values.
-#include <algorithm>
-#include <cmath>
-
+// issue 10, finding 6), or for fixed cameras to the same rig.
 #include "config/experiment.h"
+#include "tests/common/same_rig.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -22,18 +20,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string again = fuzz::AsFile(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "again.yaml");
   config::Experiment back;
   AUTOCAL_FUZZ_ASSERT(config::LoadExperiment(again, &back, &error), error.Format() + "\n" + text);
-  // Fixed cameras are written as OpenCV extrinsics, which map onto the head
-  // parameters to rounding, not bit for bit: there the values must agree to
-  // 1e-12 (relative); everywhere else the text itself comes back.
-  if (!e.rig.layout.fixed_cameras) {
+  // Fixed cameras are written as OpenCV extrinsics: their poses come back to
+  // rounding, not bit for bit (tests/common/same_rig.h); everywhere else the
+  // text itself comes back.
+  if (!e.rig.layout.fixed_cameras)
     AUTOCAL_FUZZ_ASSERT(config::ExperimentYaml(back, folder) == text, text);
-  } else {
-    AUTOCAL_FUZZ_ASSERT(back.rig.params.size() == e.rig.params.size(), text);
-    for (int i = 0; i < e.rig.params.size(); ++i) {
-      const double a = e.rig.params[i].value, b = back.rig.params[i].value;
-      AUTOCAL_FUZZ_ASSERT(std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(a)), e.rig.params[i].name + "\n" + text);
-      AUTOCAL_FUZZ_ASSERT(e.rig.params[i].free == back.rig.params[i].free, e.rig.params[i].name + "\n" + text);
-    }
+  const std::string difference = testing::RigDifference(e.rig, back.rig);
+  AUTOCAL_FUZZ_ASSERT(difference.empty(), difference + "\n" + text);
+  AUTOCAL_FUZZ_ASSERT(!e.simulation() == !back.simulation(), text);
+  if (e.simulation()) {
+    const std::string truth = testing::RigDifference(e.simulation()->truth, back.simulation()->truth);
+    AUTOCAL_FUZZ_ASSERT(truth.empty(), "truth: " + truth + "\n" + text);
   }
   return 0;
 }
