@@ -49,12 +49,12 @@ bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& bo
 // The directions (rad, from the centre) in which something other than the
 // background lies just beyond the rim: pixels 1.2–2.7 px beyond the fitted
 // outline that differ from the background by `threshold` or more. Their
-// blend with the rim is not the background's. Empty when they surround
-// three quarters of the tip or more (in front of a surface all round, the
-// tip blends with it nearly evenly, and so does a tip a compressed stream
-// rings around).
+// blend with the rim is not the background's. Empty, with `*all_round` set,
+// when they surround three quarters of the tip or more: in front of a
+// surface all round there is no clean rim to keep (and a tip a compressed
+// stream rings around looks the same).
 std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& background, double cx, double cy, double r,
-                                      double threshold) {
+                                      double threshold, bool* all_round) {
   std::vector<double> at;
   int ring = 0;
   const int lo_x = std::max(0, static_cast<int>(std::floor(cx - r - 3))),
@@ -69,7 +69,8 @@ std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& backgr
       if (std::abs(static_cast<double>(grey.at<uchar>(y, x)) - background.at<uchar>(y, x)) >= threshold)
         at.push_back(std::atan2(y - cy, x - cx));
     }
-  if (4 * static_cast<int>(at.size()) > 3 * ring) at.clear();
+  *all_round = 4 * static_cast<int>(at.size()) > 3 * ring;
+  if (*all_round) at.clear();
   return at;
 }
 
@@ -80,6 +81,8 @@ struct Outline {
   double u = 0, v = 0, r = 0;
   double gap = 0;                     // rad: the widest arc without a crossing
   std::vector<double> touched;        // rad: the directions in which something touches the rim (TouchedDirections)
+  bool surrounded = false;            // something touches the rim nearly all round: the tip is in front of a surface
+  bool covered = false;               // something lies in front of the disc (Detect: pixels inside it not lit)
 };
 
 // The centre of the tip's outline: sub-pixel crossings of `level` between
@@ -131,7 +134,7 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
     if (round == 0) {
       // What touches the rim, judged once from the first fit; a crossing
       // within `reach` of it is left out.
-      outline->touched = TouchedDirections(grey, background, cx, cy, r, touch_threshold);
+      outline->touched = TouchedDirections(grey, background, cx, cy, r, touch_threshold, &outline->surrounded);
       const double reach = TouchReach(r);
       for (size_t i = 0; i < edge.size(); ++i) {
         const double a = std::atan2(edge[i].y - cy, edge[i].x - cx);
@@ -147,6 +150,7 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
       if (4 * kept < static_cast<long>(edge.size())) {
         std::fill(clean.begin(), clean.end(), 1);
         outline->touched.clear();
+        outline->surrounded = true;
       } else if (kept < 8) {
         // Too few left for a circle (a small tip): the whole outline gives
         // the start, and the disc fit still leaves the touched rim out.
@@ -198,14 +202,34 @@ double PixelCoverage(double s, double cos_t, double sin_t, double* slope) {
   return s >= 0 ? share : 1 - share;
 }
 
+// Bilinear interpolation of an 8-bit image, clamped to its pixels.
+double Bilinear(const cv::Mat& m, double x, double y) {
+  if (m.cols < 2 || m.rows < 2) return m.at<uchar>(0, 0);
+  x = std::min(std::max(x, 0.0), m.cols - 1.001), y = std::min(std::max(y, 0.0), m.rows - 1.001);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double fx = x - x0, fy = y - y0;
+  const uchar *a = m.ptr<uchar>(y0) + x0, *b = m.ptr<uchar>(y0 + 1) + x0;
+  return (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
+}
+
 // The tip as a disc fitted to each pixel's share of it, (grey − background) /
-// (peak − background), by Gauss–Newton in centre and radius, leaving out the
-// rim where something touches it (the outline's touched directions): there
-// the share is not the tip's, and unlike an intensity centroid the fit needs
-// no symmetric set of pixels. Locally the rim is taken as straight across a
-// pixel. False when the fit fails.
+// (peak − background), by Gauss–Newton in centre and radius; unlike an
+// intensity centroid the fit needs no symmetric set of pixels. Locally the
+// rim is taken as straight across a pixel. What touches or covers the tip:
+// - the rim where something touches it (the outline's touched directions) is
+//   left out: there the share is not the tip's;
+// - in front of a surface all round (`surrounded`), nothing is left out; a
+//   rim pixel's background is instead the frame itself just beyond the rim
+//   along the pixel's radius, where that differs from the learned background
+//   by `touch_threshold` (the surface behind the tip, which the learned
+//   background does not hold);
+// - with something in front of the disc (`covered`: the pointer seen across
+//   its edge), pixels darker than the fitted disc by over 0.15 of the tip's
+//   contrast are dropped from the second iteration on: the cover and its
+//   blended edge.
+// False when the fit fails.
 bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
-             double peak, const Outline& outline, double* u, double* v) {
+             double peak, const Outline& outline, double touch_threshold, double* u, double* v) {
   const double reach = TouchReach(outline.r);
   struct Pixel {
     double x, y, share;
@@ -216,16 +240,24 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
     const uchar* b = background.ptr<uchar>(y + box.y) + box.x;
     const uchar* m = region.ptr<uchar>(y);
     for (int x = 0; x < box.width; ++x) {
-      if (!m[x] || !(peak - b[x] > 10)) continue;
+      if (!m[x]) continue;
       const double px = x + box.x, py = y + box.y;
-      const double dx = px - outline.u, dy = py - outline.v;
-      if (std::hypot(dx, dy) > outline.r - 1.0) {
+      const double dx = px - outline.u, dy = py - outline.v, d = std::hypot(dx, dy);
+      double behind = b[x];
+      if (d > outline.r - 1.0) {
         const double angle = std::atan2(dy, dx);
         bool touched = false;
         for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
         if (touched) continue;
+        if (outline.surrounded && d > 1e-9) {
+          const double beyond = outline.r + 2.2;
+          const double qx = outline.u + beyond * dx / d, qy = outline.v + beyond * dy / d;
+          const double seen = Bilinear(grey, qx, qy);
+          if (std::abs(seen - Bilinear(background, qx, qy)) >= touch_threshold) behind = seen;
+        }
       }
-      pixels.push_back({px, py, std::min(1.2, std::max(-0.2, (g[x] - static_cast<double>(b[x])) / (peak - b[x])))});
+      if (!(peak - behind > 10)) continue;
+      pixels.push_back({px, py, std::min(1.2, std::max(-0.2, (g[x] - behind) / (peak - behind)))});
     }
   }
   if (pixels.size() < 8) return false;
@@ -239,6 +271,7 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
       if (!(d > 1e-9)) continue;
       double slope = 0;
       const double share = PixelCoverage(p[2] - d, dx / d, dy / d, &slope);
+      if (outline.covered && iteration > 0 && q.share - share < -0.15) continue;
       const Eigen::Vector3d J(slope * dx / d, slope * dy / d, slope);  // ∂share/∂(cx, cy, r)
       A += J * J.transpose();
       g += J * (q.share - share);
@@ -252,6 +285,18 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
   if (!(p[2] > 0) || std::hypot(p[0] - outline.u, p[1] - outline.v) > outline.r) return false;
   *u = p[0], *v = p[1];
   return true;
+}
+
+// Whether something lies in front of the tip's disc: a pixel more than 1.5 px
+// inside the outline below the bright threshold, which the evenly lit tip
+// would reach there (the pointer seen across the disc's edge).
+bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, int bright_threshold) {
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const uchar* g = grey.ptr<uchar>(y);
+    for (int x = box.x; x < box.x + box.width; ++x)
+      if (g[x] < bright_threshold && std::hypot(x - outline.u, y - outline.v) < outline.r - 1.5) return true;
+  }
+  return false;
 }
 
 bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
@@ -414,12 +459,14 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
         c.rejected = "rim covered", ++partly_covered;
       } else {
         // Where something touches the rim (the pointer behind the tip, a link,
-        // a bright neighbour) the disc is fitted to the rest of the tip. On a
-        // clean disc the centroid is the more precise; where it disagrees
-        // with the circle's centre, something next to the tip pulls it, and
-        // the circle's centre is taken.
-        if (!outline.touched.empty()) {
-          if (!DiscFit(grey, background, region, box, peak_grey, outline, &tip.u, &tip.v))
+        // a bright neighbour), surrounds it, or covers the disc's edge (the
+        // pointer in front), the disc is fitted (DiscFit says how each is
+        // met). On a clean disc the centroid is the more precise; where it
+        // disagrees with the circle's centre, something next to the tip pulls
+        // it, and the circle's centre is taken.
+        outline.covered = CoveredInside(grey, box, outline, o.bright_threshold);
+        if (!outline.touched.empty() || outline.surrounded || outline.covered) {
+          if (!DiscFit(grey, background, region, box, peak_grey, outline, o.contrast_threshold / 4.0, &tip.u, &tip.v))
             tip.u = outline.u, tip.v = outline.v;
         } else if (std::hypot(outline.u - tip.u, outline.v - tip.v) > o.circle_switch) {
           tip.u = outline.u, tip.v = outline.v;

@@ -31,7 +31,16 @@ constexpr int kFrames = 30;                  // 3 s
 constexpr double kStillBegin = 1.0, kStillEnd = 2.0;  // the arm is settled
 const cv::Point2d kTip(40.3, 30.6);
 
-enum class Shape { kBrightDisc, kRedDisc, kBar, kDiscBesideBrightBar, kDiscRimCovered, kDiscOnAPointer };
+enum class Shape {
+  kBrightDisc,
+  kRedDisc,
+  kBar,
+  kDiscBesideBrightBar,
+  kDiscRimCovered,
+  kDiscOnAPointer,
+  kBigDiscNotchedByAPointer,  // radius 6 px, a dark pointer in front of its right edge
+  kBigDiscBeforeAnEdge,       // radius 6 px, in front of a surface that steps from dark to light under it
+};
 
 class Synthetic : public ::testing::Test {
  protected:
@@ -51,14 +60,22 @@ class Synthetic : public ::testing::Test {
     cv::RNG rng(7);  // the same texture in every frame (cv::randu would draw a new one)
     rng.fill(bg, cv::RNG::UNIFORM, cv::Scalar::all(60), cv::Scalar::all(140));
     cv::GaussianBlur(bg, bg, cv::Size(5, 5), 1.5);
+    if (shape == Shape::kBigDiscNotchedByAPointer)  // an even patch of the room behind the tip
+      cv::rectangle(bg, cv::Rect(25, 15, 32, 32), cv::Scalar::all(90), cv::FILLED);
     cv::Mat frame = bg.clone();
     if (t >= kStillBegin && t <= kStillEnd) {
       if (shape == Shape::kDiscBesideBrightBar)  // a lit link just behind the tip, touching it
         cv::rectangle(frame, cv::Rect(static_cast<int>(kTip.x + 2.5), 10, 12, 50), cv::Scalar::all(190), cv::FILLED);
       if (shape == Shape::kDiscOnAPointer)  // a dark pointer, 2 px thick, from behind the tip's centre to the right
         cv::line(frame, cv::Point(40, 31), cv::Point(kW - 1, 31), cv::Scalar::all(25), 2, cv::LINE_8);
+      if (shape == Shape::kBigDiscBeforeAnEdge) {  // a link's face behind the tip, darker left of x = 42, lighter right
+        cv::rectangle(frame, cv::Rect(20, 12, 22, 40), cv::Scalar::all(165), cv::FILLED);
+        cv::rectangle(frame, cv::Rect(42, 12, 20, 40), cv::Scalar::all(25), cv::FILLED);
+      }
+      const bool big = shape == Shape::kBigDiscNotchedByAPointer || shape == Shape::kBigDiscBeforeAnEdge;
+      const double radius = big ? 6.0 : 3.0;
       if (shape != Shape::kBar) {
-        // An exact disc of radius 3 px: each pixel's coverage measured on a
+        // An exact disc of radius 3 px (6 px for the big ones): each pixel's coverage measured on a
         // 16×16 grid (OpenCV's LINE_AA circles are not exact enough here).
         const cv::Scalar colour = shape == Shape::kRedDisc ? cv::Scalar(30, 30, 230) : cv::Scalar::all(255);
         for (int y = 0; y < kH; ++y)
@@ -66,12 +83,14 @@ class Synthetic : public ::testing::Test {
             int in = 0;
             for (int j = 0; j < 16; ++j)
               for (int i = 0; i < 16; ++i)
-                in += std::hypot(x - 0.5 + (i + 0.5) / 16 - kTip.x, y - 0.5 + (j + 0.5) / 16 - kTip.y) <= 3.0;
+                in += std::hypot(x - 0.5 + (i + 0.5) / 16 - kTip.x, y - 0.5 + (j + 0.5) / 16 - kTip.y) <= radius;
             if (!in) continue;
             cv::Vec3b& p = frame.at<cv::Vec3b>(y, x);
             for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uchar>(p[c] + (colour[c] - p[c]) * in / 256.0);
           }
       }
+      if (shape == Shape::kBigDiscNotchedByAPointer)  // 2 px thick, below the centre, from inside the disc to the right,
+        cv::rectangle(frame, cv::Rect(42, 32, 40, 2), cv::Scalar::all(88), cv::FILLED);  // as grey as the room
       if (shape == Shape::kDiscRimCovered)  // a dark link in front, over the disc's right side
         cv::rectangle(frame, cv::Rect(static_cast<int>(kTip.x + 1.7), 10, 12, 50), cv::Scalar::all(40), cv::FILLED);
       if (shape == Shape::kBar) cv::rectangle(frame, cv::Rect(38, 30, 5, kH - 30), cv::Scalar::all(20), cv::FILLED);
@@ -129,6 +148,23 @@ class Synthetic : public ::testing::Test {
     std::string error;
     EXPECT_TRUE(Track(files, layout_, o, &result, &error, hooks)) << error;
     return result;
+  }
+
+  // The left tip's u error with `refine: centroid` and with the default
+  // refinement (the disc fit where something touches or covers the tip);
+  // the default's sample is checked against kTip to `tolerance`.
+  std::pair<double, double> CentroidAndFitErrors(Shape shape, double tolerance) {
+    const RecordingFiles files = Make(shape);
+    Options centroid;
+    centroid.refine = Refine::kCentroid;
+    const TrackResult by_centroid = TrackOk(files, centroid);
+    const TrackResult fitted = TrackOk(files, Options());
+    ExpectTipAt(fitted, kTip, tolerance);
+    if (by_centroid.samples.size() != 1 || fitted.samples.size() != 1) {
+      ADD_FAILURE() << "one sample each expected";
+      return {NAN, NAN};
+    }
+    return {by_centroid.samples[0].sample.u_left - kTip.x, fitted.samples[0].sample.u_left - kTip.x};
   }
 
   static void ExpectTipAt(const TrackResult& r, const cv::Point2d& where, double tolerance) {
@@ -195,19 +231,10 @@ TEST_F(Synthetic, EveryBackgroundMethodFindsTheTip) {
 // A bright surface touching the tip pulls the intensity centroid towards it;
 // the disc fitted to the rest of the tip not.
 TEST_F(Synthetic, CircleRefinementResistsABrightNeighbour) {
-  const RecordingFiles files = Make(Shape::kDiscBesideBrightBar);
-  Options centroid;
-  centroid.refine = Refine::kCentroid;
-  const TrackResult pulled = TrackOk(files, centroid);
-  ASSERT_EQ(pulled.samples.size(), 1u);
-  const double bias = pulled.samples[0].sample.u_left - kTip.x;
-  std::printf("tip beside a bright bar: centroid off by %.3f px", bias);
+  // Measured: the disc fit −0.007 px (the circle through the outline alone: 0.16 px).
+  const auto [bias, left] = CentroidAndFitErrors(Shape::kDiscBesideBrightBar, 0.05);
+  std::printf("tip beside a bright bar: centroid off by %.3f px, disc fit by %.3f px\n", bias, left);
   EXPECT_GT(bias, 0.5);  // the case the circle is for
-  const TrackResult circle = TrackOk(files, Options());
-  ASSERT_EQ(circle.samples.size(), 1u);
-  std::printf(", disc fit by %.3f px\n", circle.samples[0].sample.u_left - kTip.x);
-  // Measured 0.003 px (the circle through the outline alone: 0.16 px).
-  ExpectTipAt(circle, kTip, 0.05);
 }
 
 // The pointer that carries the tip, behind it: its dark stem touches the rim
@@ -215,19 +242,34 @@ TEST_F(Synthetic, CircleRefinementResistsABrightNeighbour) {
 // background, so the intensity centroid moves away from it. The tip's disc
 // is fitted to the pixels' shares of it elsewhere.
 TEST_F(Synthetic, APointerBehindTheTipDoesNotPushItsCentre) {
-  const RecordingFiles files = Make(Shape::kDiscOnAPointer);
-  Options centroid;
-  centroid.refine = Refine::kCentroid;
-  const TrackResult pushed = TrackOk(files, centroid);
-  ASSERT_EQ(pushed.samples.size(), 1u);
-  const double bias = pushed.samples[0].sample.u_left - kTip.x;
-  const TrackResult circle = TrackOk(files, Options());
-  ASSERT_EQ(circle.samples.size(), 1u);
-  const double left = circle.samples[0].sample.u_left - kTip.x;
+  const auto [bias, left] = CentroidAndFitErrors(Shape::kDiscOnAPointer, 0.02);
   std::printf("tip on a dark pointer: centroid off by %.3f px, disc fit by %.3f px\n", bias, left);
   EXPECT_LT(bias, -0.015);  // away from the pointer (measured −0.024 px): what the disc fit removes
   EXPECT_LT(std::abs(left), std::abs(bias) / 3);  // measured −0.005 px
-  ExpectTipAt(circle, kTip, 0.02);
+}
+
+// The pointer in front of the disc's edge, seen from its side: a notch that
+// the outline's gap lets pass, and as grey as the room behind it, so nothing
+// touches the rim beyond it. The centroid moves away from the notch, and so,
+// less, does the outline's circle: before the tracker looked inside the disc
+// (2026-12-22) the circle was taken, 0.094 px off. Now the notch and its
+// blended edge are left out of the disc's fit.
+TEST_F(Synthetic, APointerInFrontOfTheDiscsEdgeDoesNotPushItsCentre) {
+  const auto [bias, left] = CentroidAndFitErrors(Shape::kBigDiscNotchedByAPointer, 0.03);
+  std::printf("tip notched by a pointer in front: centroid off by %.3f px, disc fit by %.3f px\n", bias, left);
+  EXPECT_LT(bias, -0.1);
+  EXPECT_LT(std::abs(left), std::abs(bias) / 5);  // measured −0.002 px
+}
+
+// In front of a surface all round (a link's face behind the tip), with the
+// face's shading stepping under the tip: the rim blends with the face, not
+// with the learned background. The disc is fitted with each rim pixel's
+// background taken from just beyond the rim; before (2026-12-22) the
+// outline's circle was taken, 0.217 px off.
+TEST_F(Synthetic, ATipInFrontOfASteppedSurfaceKeepsItsCentre) {
+  const auto [bias, left] = CentroidAndFitErrors(Shape::kBigDiscBeforeAnEdge, 0.03);
+  std::printf("tip before a stepped surface: centroid off by %.3f px, disc fit by %.3f px\n", bias, left);
+  EXPECT_LT(std::abs(left), std::abs(bias) / 5);  // measured −0.000 px
 }
 
 // Part of the rim covered: the tip is rejected, not estimated from the rest.
