@@ -48,3 +48,8 @@ add_executable(autocal_bench_motion motion_bench.cc)
 target_link_libraries(autocal_bench_motion PRIVATE autocal::config autocal::plan autocal::solver autocal::sim opencv_core
                       opencv_calib3d)
 target_compile_definitions(autocal_bench_motion PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(autocal_bench_board rendered_board.cc)
+target_link_libraries(autocal_bench_board PRIVATE autocal::config autocal::plan autocal::solver autocal::sim opencv_core
+                      opencv_imgproc opencv_calib3d opencv_videoio)
+target_compile_definitions(autocal_bench_board PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

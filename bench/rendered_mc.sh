@@ -15,7 +15,9 @@
 # recording or result. Per parameter, over the draws: z = error / reported
 # std; its std (1 for an honest std) and mean (0 without bias); per kind the
 # range of that std over the parameters, the intrinsics' median, and the RMS
-# and largest |mean z|; then the worst intrinsic against the checkerboard.
+# and largest |mean z|; then the worst intrinsic against the checkerboard:
+# the board of bench/board.h with corner noise at the draws' σ̂, and the
+# board rendered (bench/rendered_board.cc, when built).
 # Usage: bench/rendered_mc.sh [DRAWS=8] [OUT=autocal-out/rendered_mc] [BUILD_DIR=build] [PLANS=vary]
 set -euo pipefail
 draws="${1:-8}"
@@ -156,4 +158,40 @@ if [ -x "$build/bench/autocal_bench_motion" ]; then
                kind, med, w[1], w[m], m, ms, honest, hname
       }
     }' "$out/board.txt" "$out/board_sigma.txt" "$out/errors.txt" | sort
+fi
+
+# Against the checkerboard rendered (bench/rendered_board.cc): the board drawn
+# through the same true cameras with the recording's sensor noise and codec,
+# its corners found by OpenCV, over 40 draws of 20 views (made once per OUT,
+# about 6 min). Each intrinsic's RMS error over the draws against the
+# board's RMS error, the worst of them per kind: no σ̂ enters.
+if [ -x "$build/bench/autocal_bench_board" ]; then
+  if [ ! -f "$out/board_rendered.txt" ]; then
+    echo "rendering the checkerboard (40 draws) …" >&2
+    "$build/bench/autocal_bench_board" 40 "$src/samples/default.yaml" 1 "$out/board_rendered" \
+      > "$out/board_rendered.log" 2> /dev/null || echo "  failed: $out/board_rendered.log" >&2
+  fi
+  [ -f "$out/board_rendered.txt" ] && awk '
+    FILENAME ~ /board_rendered\.txt$/ { b2[$3] += $4 * $4; nb[$3]++; next }
+    { k = $1 "|" $3; e2[k] += $4 * $4; ne[k]++; s[$1 "|" $2 "|" $3] = $5; kinds[$1] = 1; seeds[$2] = 1 }
+    END {
+      for (k in e2) {
+        split(k, p, "|"); if (!(p[2] in nb)) continue
+        r = sqrt(e2[k] / ne[k]) / sqrt(b2[p[2]] / nb[p[2]])
+        if (r > worst[p[1]]) { worst[p[1]] = r; wname[p[1]] = p[2] }
+        line[p[1]] = line[p[1]] sprintf(" %s %.2f", p[2], r)
+      }
+      for (kind in kinds) {
+        m = 0
+        for (seed in seeds) {
+          w = -1
+          for (name in nb) if ((kind "|" seed "|" name) in s) { r = s[kind "|" seed "|" name] / sqrt(b2[name] / nb[name]); if (r > w) w = r }
+          if (w >= 0) v[++m] = w
+        }
+        for (i = 1; i <= m; ++i) for (j = i + 1; j <= m; ++j) if (v[j] < v[i]) { t = v[i]; v[i] = v[j]; v[j] = t }
+        med = m % 2 ? v[(m + 1) / 2] : 0.5 * (v[m / 2] + v[m / 2 + 1])
+        printf "== rendered board, %s: worst intrinsic std over the rendered board'"'"'s RMS error, median %.2f (%.2f–%.2f over %d draws); worst RMS error over the draws over the rendered board'"'"'s (%d board draws): %.2f (%s);%s\n",
+               kind, med, v[1], v[m], m, nb[wname[kind]], worst[kind], wname[kind], line[kind]
+      }
+    }' "$out/board_rendered.txt" "$out/errors.txt" | sort
 fi
