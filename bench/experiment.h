@@ -2,8 +2,11 @@
 // samples/, which must simulate (data.simulate); a message on stderr if not.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "config/experiment.h"
 #include "model/loop.h"
@@ -13,6 +16,13 @@
 #include "solver/problem.h"
 
 namespace autocal::bench {
+
+// The upper median (the middle of an odd count); NaN when empty.
+inline double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
 
 inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char* default_config,
                                     config::Experiment* e) {

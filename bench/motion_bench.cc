@@ -81,14 +81,9 @@
 namespace {
 
 using namespace autocal;
+using bench::Median;
 
 constexpr double kSigma = 0.05;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // The truth on a timed layout, both offsets free and at `offset`.
 struct Case {

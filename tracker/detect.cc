@@ -452,8 +452,10 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
       double peak_grey = 0;
       cv::minMaxLoc(grey(box), nullptr, &peak_grey, nullptr, nullptr, region);
       const double level = peak_grey - 0.35 * (peak_grey - o.bright_threshold);
+      // What differs from the background by a quarter of the contrast threshold touches the tip.
+      const double touch_threshold = o.contrast_threshold / 4.0;
       Outline outline;
-      if (!CircleCentre(grey, background, box, level, o.contrast_threshold / 4.0, &outline)) {
+      if (!CircleCentre(grey, background, box, level, touch_threshold, &outline)) {
         c.rejected = "no outline";
       } else if (outline.gap > o.max_outline_gap * M_PI / 180) {
         c.rejected = "rim covered", ++partly_covered;
@@ -466,7 +468,7 @@ Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::
         // it, and the circle's centre is taken.
         outline.covered = CoveredInside(grey, box, outline, o.bright_threshold);
         if (!outline.touched.empty() || outline.surrounded || outline.covered) {
-          if (!DiscFit(grey, background, region, box, peak_grey, outline, o.contrast_threshold / 4.0, &tip.u, &tip.v))
+          if (!DiscFit(grey, background, region, box, peak_grey, outline, touch_threshold, &tip.u, &tip.v))
             tip.u = outline.u, tip.v = outline.v;
         } else if (std::hypot(outline.u - tip.u, outline.v - tip.v) > o.circle_switch) {
           tip.u = outline.u, tip.v = outline.v;
