@@ -36,9 +36,10 @@ std::string Num(double v, int precision = 10) {
 }
 
 // Start, estimate and std of every free parameter (and the truth when known).
-std::string FormatTable(const model::Rig& start, const solver::CalibrationResult& r, const model::Rig* truth) {
+std::string FormatTable(const model::Rig& start, const solver::CalibrationResult& r, const model::Rig* truth,
+                        const std::string& unit) {
   std::ostringstream out;
-  out << std::left << std::setw(20) << "parameter";
+  out << std::left << std::setw(20) << "parameter" << std::setw(6) << "unit";
   if (truth) out << std::right << std::setw(20) << "true";
   out << std::right << std::setw(20) << "start" << std::setw(20) << "estimate" << std::setw(12) << "std";
   if (truth) out << std::setw(12) << "|est-true|";
@@ -51,7 +52,8 @@ std::string FormatTable(const model::Rig& start, const solver::CalibrationResult
         fixed += (fixed.empty() ? "" : ", ") + p.name + " = " + Num(p.value, 6);
       continue;
     }
-    out << std::left << std::setw(20) << p.name << std::right;
+    out << std::left << std::setw(20) << p.name << std::setw(6) << model::ParameterUnit(p.name, unit, r.rig.layout)
+        << std::right;
     if (truth) out << std::setw(20) << Num(truth->params[i].value, 12);
     out << std::setw(20) << Num(start.params[i].value, 12) << std::setw(20) << Num(p.value, 12) << std::setw(12)
         << Num(r.std_dev[i], 3);
@@ -141,14 +143,17 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   const Staged<solver::CalibrationResult> cal = CalibrateSamples(work, samples);
   if (cal.value.status == solver::Status::kInvalidInput) return cal.outcome;
   const solver::CalibrationResult& r = cal.value;
-  console.Print(FormatTable(work.rig, r, truth) + solver::BriefReport(r, e.unit));
+  console.Print(FormatTable(work.rig, r, truth, e.unit) + solver::BriefReport(r, e.unit));
   if (truth && r.IsSolutionUsable()) {
     const auto [worst, name] = WorstAgainstTruth(r, *truth, false);
-    console.Line("largest error against the truth: " + Num(worst, 3) + " (" + name + ")");
+    console.Line("largest error against the truth: " + Num(worst, 3) + " " +
+                 model::ParameterUnit(name, e.unit, r.rig.layout) + " (" + name + ")");
   }
 
   ReportInput report;
   report.name = e.name, report.unit = e.unit, report.config_path = e.path;
+  report.command = job.command;
+  report.coverage_x = e.plan.coverage_x, report.coverage_y = e.plan.coverage_y;
   report.samples = samples;
   report.result = r;
   report.truth = truth;
@@ -171,7 +176,8 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
     text += "against the truth: every free parameter within " + Num(worst, 3) + " std (worst " + name + ")\n";
   }
   text += "files: " + (out_dir / "report.html").string() + ", " + (out_dir / "summary.md").string() + ", " +
-          (out_dir / "result.yaml").string() + ", " + (out_dir / "export").string() + "\n";
+          (out_dir / "result.yaml").string() + (r.IsSolutionUsable() ? ", " + (out_dir / "export").string() : "") +
+          "\n";
   console.Print(text);
   if (!cal.outcome.ok()) return cal.outcome;
   return validation.outcome;
@@ -193,14 +199,16 @@ Outcome Run(const RunArgs& args, const Console& console) {
 
 Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job, console.StageHooks()); !o.ok()) return o;
+  JobArgs job_args(args.config, args.residual);
+  job_args.plan_simulation = args.samples.empty();  // samples given: the simulation's configurations are not used
+  if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
   const Hooks hooks = console.StageHooks();
   const Staged<SampleSet> data = AcquireSamples(job, args.samples, hooks);
   if (!data.outcome.ok()) return data.outcome;
   const config::Experiment e = WithStart(job.experiment, data.value.samples, console);
   const Staged<solver::CalibrationResult> cal = CalibrateSamples(e, data.value.samples);
   if (cal.value.status == solver::Status::kInvalidInput) return cal.outcome;
-  console.Print(FormatTable(e.rig, cal.value, nullptr) + solver::BriefReport(cal.value, e.unit));
+  console.Print(FormatTable(e.rig, cal.value, nullptr, e.unit) + solver::BriefReport(cal.value, e.unit));
   if (Outcome o = WriteResultKeepingPrevious(args.out, cal.value, e, nullptr, hooks); !o.ok()) return o;
   console.Line("result: " + args.out);
   return cal.outcome;
@@ -290,13 +298,43 @@ Outcome Track(const TrackArgs& args, const Console& console) {
   return TrackRecording(job.experiment, {args.out, args.overlay, args.backgrounds}, console.StageHooks()).outcome;
 }
 
+bool ParseHeadAngles(const std::string& text, Eigen::Vector2d* angles) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, ',');) parts.push_back(part);
+  if (parts.size() != 2) return false;
+  bool named[2] = {false, false};
+  bool seen[2] = {false, false};
+  for (int k = 0; k < 2; ++k) {
+    std::string value = parts[k];
+    int slot = k;  // unnamed: right first
+    if (const size_t eq = value.find('='); eq != std::string::npos) {
+      const std::string name = value.substr(0, eq);
+      if (name != "right" && name != "left") return false;
+      slot = name == "right" ? 0 : 1;
+      named[k] = true;
+      value = value.substr(eq + 1);
+    }
+    if (seen[slot]) return false;
+    seen[slot] = true;
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || !std::isfinite(v)) return false;
+    (*angles)[slot] = v;
+  }
+  return named[0] == named[1];  // both named or neither
+}
+
 Outcome Export(const ExportArgs& args, const Console& console) {
   model::Rig rig;
   config::InputError error;
   std::string name;
   if (!config::LoadResultRig(args.result, &rig, &error, &name)) return Outcome::BadInput(error.Format());
   Eigen::Vector2d angles;
-  if (!args.head_angles.empty()) angles << args.head_angles[0], args.head_angles[1];
+  if (!args.head_angles.empty() && !ParseHeadAngles(args.head_angles, &angles))
+    return Outcome::BadInput("--head-angles takes the two camera axes' readings in radians, right camera first "
+                             "(RIGHT,LEFT, for example -0.1,-0.12) or named (right=-0.1,left=-0.12); not '" +
+                             args.head_angles + "'.");
   std::vector<std::string> written;
   std::string werr;
   if (!WriteExports(rig, args.out, name, args.head_angles.empty() ? nullptr : &angles, &written, &werr))
@@ -308,6 +346,9 @@ Outcome Export(const ExportArgs& args, const Console& console) {
 Outcome ImportUrdf(const ImportUrdfArgs& args, const Console& console) {
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   if (!args.tip_offset.empty()) offset << args.tip_offset[0], args.tip_offset[1], args.tip_offset[2];
+  if (!offset.allFinite())
+    return Outcome::BadInput("--tip-offset must be three finite numbers x,y,z (m, in the tip link's frame), for "
+                             "example 0.02,0.1,0.");
   robot::UrdfChain chain;
   std::string error;
   if (!robot::ReadUrdfChain(args.urdf, args.base, args.tip, offset, &chain, &error)) return Outcome::BadInput(error);
@@ -337,7 +378,9 @@ Outcome ImportUrdf(const ImportUrdfArgs& args, const Console& console) {
 
 Outcome Plan(const PlanArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config), &job); !o.ok()) return o;
+  JobArgs job_args(args.config);
+  job_args.plan_simulation = false;  // planned below, with the command line's settings
+  if (Outcome o = LoadJob(job_args, &job); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   plan::Options options = e.plan;
   if (args.count > 0) options.count = args.count;
@@ -351,14 +394,27 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   const Staged<plan::Plan> planned = PlanConfigurations(e, options, console.StageHooks());
   if (!planned.outcome.ok()) return planned.outcome;
   if (Outcome o = WritePlanCsv(args.out, e.rig, planned.value); !o.ok()) return o;
-  console.Line(FormatPlanSummary(planned.value.summary, options));
+  console.Line(FormatPlanSummary(planned.value.summary, options, e.unit));
   console.Line("wrote " + args.out + " (readings in visiting order; data.simulate.configurations: FILE reads it)");
+  // A plan is only as good as what `check` says of it: a design whose
+  // criterion is finite only through the planner's ridge leaves parameters
+  // undetermined. Said in check's own words, and the job fails (exit 1).
+  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, {});
+  if (check.outcome.exit == Exit::kBadInput) return check.outcome;
+  if (!check.outcome.ok()) {
+    console.Print(solver::FormatReport(check.value.report));
+    return Outcome::Failed(e.path + ": the " + std::to_string(planned.value.configurations.size()) +
+                           " planned configurations do not determine every free parameter (what `autocal check` says "
+                           "of them is above); fix the parameters named, or widen the limits that hold them.");
+  }
   return Outcome::Ok();
 }
 
 Outcome Check(const CheckArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config, args.residual), &job, console.StageHooks()); !o.ok()) return o;
+  JobArgs job_args(args.config, args.residual);
+  job_args.plan_simulation = args.samples.empty();
+  if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
   const Staged<ConfigurationSet> planned = PlannedConfigurations(job, args.samples);
   if (!planned.outcome.ok()) return planned.outcome;
   // Measured samples (a samples file with image columns) give a start found

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "app/console.h"
 #include "app/outcome.h"
 #include "app/pipeline.h"
@@ -62,9 +64,13 @@ Outcome Plan(const PlanArgs& args, const Console& console);
 
 struct ExportArgs {
   std::string result, out;
-  std::vector<double> head_angles;  // cam_right, cam_left; empty: no camera poses
+  // "RIGHT,LEFT" or "right=R,left=L" (either order); empty: no camera poses.
+  std::string head_angles;
 };
 Outcome Export(const ExportArgs& args, const Console& console);
+// --head-angles: "RIGHT,LEFT" or "right=R,left=L" into (cam_right, cam_left);
+// false on anything else.
+bool ParseHeadAngles(const std::string& text, Eigen::Vector2d* angles);
 
 struct ImportUrdfArgs {
   std::string urdf, base, tip, out;

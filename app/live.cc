@@ -42,6 +42,14 @@ std::string Num(double v, int precision = 3) {
   return o.str();
 }
 
+// How far one clock runs from another, for a person: "13 ms ahead of",
+// "17.8 s behind".
+std::string ClockDifference(double seconds) {
+  const double a = std::abs(seconds);
+  const std::string size = a < 1 ? Num(a * 1000, 3) + " ms" : a < 3600 ? Num(a, 4) + " s" : Num(a / 3600, 4) + " h";
+  return size + (seconds < 0 ? " behind" : " ahead of");
+}
+
 // One camera's frames into the tracker, on a thread of its own. A camera that
 // stops delivering is logged once and reopened until it comes back.
 class CaptureThread {
@@ -197,6 +205,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   JobArgs job_args(args.config);
   job_args.out_dir = args.out_dir;
   job_args.default_out_dir = true;
+  job_args.command = args.watch.empty() ? "live" : "watch";
+  job_args.plan_simulation = false;  // the loop plans its own configurations
   if (Outcome o = LoadJob(job_args, &job, hooks); !o.ok()) return o;
   config::Experiment& e = job.experiment;
   robot::LiveOptions live = e.live;
@@ -238,37 +248,78 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
 
+  // The samples so far: a restart resumes from them.
+  const fs::path out_dir(job.out_dir);
+  const std::string samples_path = (out_dir / "samples.csv").string();
+  LiveState state;
+  // This session's moves are numbered after the resumed ones: each move's
+  // samples are one cluster of the covariance (model::Sample::move).
+  int move_base = 0;
+  config::SamplesCsvAppender appender;
+  std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
+                                 "quality_left", "quality_right", "recording"};
+  if (e.tracker.motion.enabled) extra.push_back("sigma"), extra.push_back("move");  // the moving arm's samples (docs/FORMATS.md)
+  const bool resuming = fs::exists(samples_path);
+  // Opened first: a file this job cannot append to is refused before it is
+  // read as one to resume from.
+  if (!appender.Open(samples_path, layout, extra, &error)) return Outcome::BadInput(error + ".");
+  if (resuming) {
+    config::InputError read_error;
+    if (config::ReadSamplesCsv(samples_path, layout, &state.samples, &read_error)) {
+      hooks.Note("live: resuming from the " + std::to_string(state.samples.size()) + " samples in " + samples_path);
+      // Untimed: an earlier session's joint log is not this one's (their
+      // readings are the tracker's, taken from that log at their time).
+      for (model::Sample& s : state.samples) {
+        s.t = std::numeric_limits<double>::quiet_NaN();
+        move_base = std::max(move_base, s.move + 1);
+      }
+    } else {
+      state.samples.clear();
+    }
+  }
+
   // The robot: its states feed the tracker's log (the robot's clock).
   std::atomic<tracker::StreamTracker*> stream_ptr{nullptr};
-  robot::RobotClient client;
   std::mutex log_mutex;
   // The joint log as taken, for the final solve of a timed rig.
   std::vector<double> log_times;
   std::vector<Eigen::VectorXd> log_rows;
+  // States the tracker refuses: the first few said, the rest counted.
+  constexpr int kStatesToSay = 5;
+  int refused_states = 0;
+  std::atomic<int> malformed_reported{0};
+  // Declared after what its callbacks use, so that it (and its reader
+  // thread) is gone before they are.
+  robot::RobotClient client;
   client.OnState([&](const robot::State& s) {
+    // Under the lock, which the tracker's end takes too (below): a state
+    // that comes as the tracker goes is dropped, never given to it gone.
+    std::lock_guard<std::mutex> lock(log_mutex);
     tracker::StreamTracker* st = stream_ptr.load();
     if (!st) return;
     std::vector<double> readings = s.joints;
     readings.insert(readings.end(), s.cameras.begin(), s.cameras.end());
     std::string why;
-    std::lock_guard<std::mutex> lock(log_mutex);
     if (!st->PushReadings(s.t, readings, &why)) {
-      hooks.Note("live: a robot state was not taken (" + why + ")");
+      if (++refused_states <= kStatesToSay)
+        hooks.Note("live: a robot state was not taken (" + why + ")" +
+                   (refused_states == kStatesToSay ? "; further ones are counted, not shown" : ""));
       return;
     }
     log_times.push_back(s.t);
     log_rows.push_back(Eigen::Map<const Eigen::VectorXd>(readings.data(), static_cast<Eigen::Index>(readings.size())));
   });
-  std::atomic<int> malformed_reported{0};
   client.OnMalformed([&](const std::string& what) {
     if (malformed_reported++ < 5) hooks.Note("live: the robot sent a line autocal does not take: " + what);
   });
+  hooks.Note("live: connecting to the robot at " + live.robot + " (for up to " + Num(live.connect_timeout) +
+             " s, live.connect_timeout)…");
   if (!client.Connect(live.robot, layout.NumJoints(), 2, live.connect_timeout, &error))
     return Outcome::BadInput(error + ".");
   double offset = 0, rtt = 0;
   if (!client.EstimateClockOffset(10, &offset, &rtt, &error)) return Outcome::Failed(live.robot + ": " + error + ".");
   hooks.Note("live: connected to " + client.hello().robot + " at " + live.robot + "; its clock runs " +
-             Num(offset * 1000, 4) + " ms ahead of this host's (±" + Num(rtt * 500, 2) + " ms)");
+             ClockDifference(offset) + " this host's (±" + Num(rtt * 500, 2) + " ms)");
 
   // The tracker, on the robot's clock: frames stamped by the host at grab,
   // or by the camera at exposure (then on the robot's clock).
@@ -283,6 +334,16 @@ Outcome Live(const LiveArgs& args, const Console& console) {
                "its exposure time (docs/ROBOT_PROTOCOL.md); the summary at the end says how many came");
   tracker::StreamTracker stream(layout, track_options);
   stream_ptr = &stream;
+  // Before the tracker goes (on every return from here), the robot's states
+  // stop reaching it.
+  struct Unhook {
+    std::mutex& mutex;
+    std::atomic<tracker::StreamTracker*>& stream;
+    ~Unhook() {
+      std::lock_guard<std::mutex> lock(mutex);
+      stream = nullptr;
+    }
+  } unhook{log_mutex, stream_ptr};
   CaptureThread left("left", live.left, tracker::Camera::kLeft, &stream, client, offset, hooks);
   CaptureThread right("right", live.right, tracker::Camera::kRight, &stream, client, offset, hooks);
   std::unique_ptr<LiveWindow> window;
@@ -295,33 +356,6 @@ Outcome Live(const LiveArgs& args, const Console& console) {
     }
   }
 
-  // The samples so far: a restart resumes from them.
-  const fs::path out_dir(job.out_dir);
-  const std::string samples_path = (out_dir / "samples.csv").string();
-  LiveState state;
-  // This session's moves are numbered after the resumed ones: each move's
-  // samples are one cluster of the covariance (model::Sample::move).
-  int move_base = 0;
-  if (fs::exists(samples_path)) {
-    config::InputError read_error;
-    if (config::ReadSamplesCsv(samples_path, layout, &state.samples, &read_error)) {
-      hooks.Note("live: resuming from the " + std::to_string(state.samples.size()) + " samples in " + samples_path);
-      // Untimed: an earlier session's joint log is not this one's (their
-      // readings are the tracker's, taken from that log at their time).
-      for (model::Sample& s : state.samples) {
-        s.t = std::numeric_limits<double>::quiet_NaN();
-        move_base = std::max(move_base, s.move + 1);
-      }
-    } else {
-      state.samples.clear();
-    }
-  }
-  config::SamplesCsvAppender appender;
-  std::vector<std::string> extra{"t", "configuration", "detections", "spread_left", "spread_right",
-                                 "quality_left", "quality_right", "recording"};
-  if (motion) extra.push_back("sigma"), extra.push_back("move");  // the moving arm's samples (docs/FORMATS.md)
-  if (!appender.Open(samples_path, layout, extra, &error)) return Outcome::BadInput(error + ".");
-
   // The planner: candidates at the nominal rig (or the watched model).
   const model::Rig& planning_rig = watching ? watched : e.rig;
   plan::Planner planner(planning_rig, e.plan);
@@ -330,10 +364,24 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   const int head_run = live.head_run > 0 ? live.head_run : e.plan.min_run;
 
   // Watching: the drift monitor and what came after an alarm.
+  auto recalibrate_after_of = [](const robot::LiveOptions& l, const config::Experiment& x) {
+    return l.watch.recalibrate_after > 0 ? l.watch.recalibrate_after : x.plan.count;
+  };
   std::unique_ptr<solver::DriftMonitor> monitor;
   if (watching)
     monitor = std::make_unique<solver::DriftMonitor>(watched, extras.covariance, extras.image_sigma,
                                                      live.watch.alarm_probability);
+  if (watching) {
+    const int dof = layout.left.dimensions + layout.right.dimensions;
+    hooks.Note("live: watching " + args.watch + ": each new sample's χ² (its image residual against the result's noise "
+               "and uncertainty, " + std::to_string(dof) + " degrees of freedom) is tested against " +
+               Num(solver::ChiSquareQuantile(live.watch.alarm_probability, dof), 3) + " (p < " +
+               Num(live.watch.alarm_probability, 2) + ", live.watch.alarm_probability); two in a row beyond it are a "
+               "drift, named after " + std::to_string(live.watch.explain_samples) + " samples and recalibrated after " +
+               std::to_string(recalibrate_after_of(live, e)) + ". The watch ends after " +
+               std::to_string(live.stop.max_configurations) + " configurations (live.stop.max_configurations, "
+               "--max-configurations) or " + Num(live.stop.max_time, 4) + " s (max_time, --max-time), or at Ctrl-C");
+  }
   model::Rig watched_now = watched;
   std::vector<model::Sample> since_alarm;
   solver::DriftDetector detector;
@@ -341,7 +389,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   double suspect_chi2 = 0;
   bool explained = false;
   int epoch = 0, alarms = 0, outliers = 0, undisturbed = 0;
-  const int recalibrate_after = live.watch.recalibrate_after > 0 ? live.watch.recalibrate_after : e.plan.count;
+  const int recalibrate_after = recalibrate_after_of(live, e);
 
   solver::CalibrationOptions calibration = e.calibration;
   calibration.reject_outliers = false;
@@ -364,6 +412,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   // untimed: the tracker took their readings from the log at that time).
   std::vector<std::pair<size_t, double>> timed;
   int moving_samples = 0;
+  std::vector<Thumbnail> thumbnails;  // a detection crop per settled sample, for the report
   auto take_samples = [&]() {
     for (tracker::TrackedSample& t : stream.TakeSamples()) {
       if (t.sample.move >= 0) t.sample.move += move_base;
@@ -387,6 +436,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
         continue;
       }
       if (window) window->Tips(t.sample);
+      if (!t.thumb_left.empty() && !t.thumb_right.empty())
+        thumbnails.push_back({t.configuration, t.thumb_left, t.thumb_right});
       std::ostringstream line;
       line << "live: sample " << state.samples.size() << " (" << configurations << " configurations visited";
       if (moving_samples > 0) line << "; " << moving_samples << " from the moving arm";
@@ -452,7 +503,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
             }
           }
         }
-        line << ": χ² " << Num(test.chi2, 3) << (test.alarm ? " ALARM" : "");
+        line << ": χ² " << Num(test.chi2, 3) << (test.alarm ? " > " : " ≤ ") << Num(test.threshold, 3)
+             << (test.alarm ? " ALARM" : "");
         hooks.Note(line.str());
         continue;
       }
@@ -500,10 +552,18 @@ Outcome Live(const LiveArgs& args, const Console& console) {
              << worst_name
              << "), tip σ " << Num(tip * scale) << " " << u << " (target " << Num(live.stop.tip_std * scale) << " "
              << u << ")";
-        if (!redundant())
+        if (!redundant()) {
           line << ", σ̂ not yet reliable (" << state.samples.size() * rows << " residuals for " << n << " parameters)";
-        else
-          line << ", about " << Num(left_configs * per_config, 2) << " s to go";
+        } else if (tip <= live.stop.tip_std) {
+          line << ", target reached";
+        } else if (configurations >= live.stop.max_configurations) {
+          line << ", all " << live.stop.max_configurations << " configurations (max_configurations) visited";
+        } else {
+          // By the tip σ's 1/√N, at this session's pace, within max_time.
+          const double to_go = std::min(left_configs * per_config, live.stop.max_time - elapsed());
+          line << ", about " << (to_go >= 120 ? Num(to_go / 60, 2) + " min" : Num(std::max(1.0, std::ceil(to_go)), 3) + " s")
+               << " to go";
+        }
       } else {
         line << ": " << (static_cast<long>(state.samples.size()) * rows > n ? "not yet identifiable"
                                                                             : "too few samples to solve yet");
@@ -612,6 +672,11 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   hooks.Note("live: " + stop_reason + " after " + std::to_string(configurations) + " configurations (" +
              std::to_string(refused) + " skipped), " + std::to_string(new_samples) + " new samples, " +
              std::to_string(state.samples.size()) + " in " + samples_path + "; " + Num(elapsed(), 4) + " s");
+  {
+    std::lock_guard<std::mutex> lock(log_mutex);
+    if (refused_states > kStatesToSay)
+      hooks.Note("live: " + std::to_string(refused_states) + " robot states were not taken in all");
+  }
   const tracker::Stats stats = stream.GetStats();
   const std::string tracking = tracker::FormatStats(stats);
   if (!tracking.empty()) hooks.Note(tracking.substr(0, tracking.size() - 1));  // what the frames gave, as `run` says it
@@ -635,6 +700,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   data.origin = samples_path;
   data.work = e;
   data.tracking = tracking;
+  data.thumbnails = thumbnails;
   if (e.rig.layout.timed && !timed.empty()) {
     std::shared_ptr<const model::JointTrajectory> log;
     {
@@ -645,7 +711,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
     for (const char* name : {"left.time_offset", "right.time_offset"})
       data.work.rig.params[data.work.rig.params.Find(name)].value = offset;
     hooks.Note("live: the " + std::to_string(timed.size()) + " samples of the moving arm are solved against the "
-               "joint log, the clock offsets started at " + Num(offset * 1000, 4) + " ms");
+               "joint log, the clock offsets started at the robot's clock measured at the start (" +
+               ClockDifference(offset) + " this host's)");
   }
   return CalibrateAndReport(job, data, console);
 }
@@ -653,7 +720,9 @@ Outcome Live(const LiveArgs& args, const Console& console) {
 Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
   const Hooks hooks = console.StageHooks();
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config), &job, hooks); !o.ok()) return o;
+  JobArgs job_args(args.config);
+  job_args.plan_simulation = false;  // the robot serves the truth wherever it is sent
+  if (Outcome o = LoadJob(job_args, &job, hooks); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   const config::SimulateSpec* sim = e.simulation();
   if (!sim)

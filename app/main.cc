@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
                    "(/left.mjpg, /right.mjpg), faults from sim_robot:.");
   simrobot_cmd->add_option("config", simrobot.config, "experiment YAML with data.simulate")->required();
   simrobot_cmd->add_option("--port", simrobot.port, "the robot protocol's port; the cameras use PORT+1 (0: any free)")
+      ->capture_default_str()
       ->check(CLI::Range(0, 65534));
   simrobot_cmd->add_option("--duration", simrobot.duration, "seconds of the simulation to serve (default: until Ctrl-C)")
       ->check(CLI::Range(0.0, 1e7));
@@ -119,9 +120,9 @@ int main(int argc, char** argv) {
                 "(with --head-angles) the camera poses.");
   exp_cmd->add_option("result", exp.result, "result YAML")->required();
   exp_cmd->add_option("--out", exp.out, "folder to write into")->required();
-  exp_cmd->add_option("--head-angles", exp.head_angles, "cam_right,cam_left readings (rad)")
-      ->delimiter(',')
-      ->expected(2);
+  exp_cmd->add_option("--head-angles", exp.head_angles,
+                      "the camera axes' readings (rad), right camera first: RIGHT,LEFT or right=R,left=L "
+                      "(the samples' cam_right, cam_left); writes the camera poses at them");
 
   ImportUrdfArgs urdf;
   auto* import_cmd = app.add_subcommand("import", "Bring in what a lab already has: `import urdf` writes rig.arm.");

@@ -204,13 +204,22 @@ Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::O
   return out;
 }
 
-std::string FormatPlanSummary(const plan::Summary& s, const plan::Options& o) {
+std::string FormatPlanSummary(const plan::Summary& s, const plan::Options& o, const std::string& unit) {
   std::ostringstream out;
   out << s.message << " (" << s.visible << " seen unhidden of " << s.drawn << " drawn within the limits); "
       << plan::CriterionName(o.criterion) << " " << Num(s.criterion_value, 5) << ", log det " << Num(s.log_det, 5)
-      << "; tips in " << s.cells_left << " and " << s.cells_right << " of " << o.coverage_x * o.coverage_y
-      << " image cells (left, right); joint travel " << Num(s.travel, 4) << " rad against " << Num(s.random_travel, 4)
-      << " in random order; " << Num(s.seconds, 3) << " s";
+      << "; where the nominal rig puts them, tips in " << s.cells_left << " and " << s.cells_right << " of "
+      << o.coverage_x * o.coverage_y << " image cells (left, right); joint travel " << Num(s.travel, 4)
+      << " rad against " << Num(s.random_travel, 4) << " in random order; " << Num(s.seconds, 3) << " s";
+  if (std::isfinite(s.tip_sigma)) {
+    const bool metres = unit == "m";
+    const double scale = kPlanNoise * (metres ? 1000 : 1);
+    out << "\npredicted tip σ at " << kPlanNoise << " px of image noise (it scales with the noise): "
+        << Num(s.tip_sigma * scale, 3) << " " << (metres ? "mm" : unit) << " (median over the candidates)";
+    if (std::isfinite(s.random_tip_sigma))
+      out << " against " << Num(s.random_tip_sigma * scale, 3) << " " << (metres ? "mm" : unit)
+          << " for as many random candidates";
+  }
   return out.str();
 }
 
@@ -218,20 +227,79 @@ Outcome WritePlanCsv(const std::string& path, const model::Rig& nominal, const p
   const model::LoopModel model(nominal.layout);
   const Eigen::VectorXd values = nominal.params.Values();
   std::vector<model::Sample> rows;
-  std::vector<std::pair<std::string, std::vector<double>>> extra{{"configuration", {}}, {"group", {}}};
+  std::vector<std::pair<std::string, std::vector<double>>> extra;
+  for (const char* coordinate : {"u_left", "v_left", "u_right", "v_right"}) {
+    const bool v = coordinate[0] == 'v';
+    const model::CameraLayout& camera = std::string(coordinate).find("left") != std::string::npos
+                                            ? nominal.layout.left : nominal.layout.right;
+    if (!v || camera.dimensions == 2) extra.push_back({std::string("expected_") + coordinate, {}});
+  }
+  extra.push_back({"configuration", {}});
+  extra.push_back({"group", {}});
   for (size_t i = 0; i < plan.configurations.size(); ++i) {
     const model::Prediction p = model.Predict(values.data(), plan.configurations[i]);
     model::Sample s;
     s.readings = plan.configurations[i];
-    s.u_left = p.uv_left[0], s.v_left = p.uv_left[1], s.u_right = p.uv_right[0], s.v_right = p.uv_right[1];
     rows.push_back(s);
-    extra[0].second.push_back(static_cast<double>(i));
-    extra[1].second.push_back(i < plan.head_pose.size() ? plan.head_pose[i] : 0);
+    const double uv[] = {p.uv_left[0], p.uv_left[1], p.uv_right[0], p.uv_right[1]};
+    for (auto& [name, column] : extra) {
+      if (name == "configuration") column.push_back(static_cast<double>(i));
+      else if (name == "group") column.push_back(i < plan.head_pose.size() ? plan.head_pose[i] : 0);
+      else column.push_back(uv[(name.find("right") != std::string::npos ? 2 : 0) + (name[9] == 'v' ? 1 : 0)]);
+    }
   }
   std::string error;
   if (!config::WriteSamplesCsv(path, nominal.layout, rows, &error, extra,
-                               "Planned configurations (autocal plan): readings in visiting order, their head-pose\n"
-                               "group, and where the nominal rig expects the tip in each image."))
+                               "Planned configurations (autocal plan): readings in visiting order, where the nominal\n"
+                               "rig expects the tip in each image, and their head-pose group. Not measurements.",
+                               /*readings_only=*/true))
+    return Outcome::BadInput(error);
+  return Outcome::Ok();
+}
+
+std::string DefaultOutDir(const std::string& name, const std::string& command) {
+  return (fs::path("autocal-out") / (command == "run" ? name : name + "-" + command)).string();
+}
+
+Outcome ClaimOutputFolder(const std::string& dir, const std::string& config_path, const std::string& name,
+                          const std::string& command, bool asked, const Hooks& hooks) {
+  std::error_code ec;
+  const fs::path marker = fs::path(dir) / ".autocal-job";
+  fs::path config = fs::weakly_canonical(config_path, ec);
+  if (ec) config = fs::absolute(config_path);
+  if (fs::exists(marker)) {
+    std::string held_config, held_command;
+    try {
+      const YAML::Node node = YAML::LoadFile(marker.string());
+      if (node["config"]) held_config = node["config"].as<std::string>();
+      if (node["command"]) held_command = node["command"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      // Unreadable: written by no job of ours; claimed anew below.
+    }
+    auto how = [](const std::string& cmd) { return cmd == "watch" ? std::string("live --watch") : cmd; };
+    const bool other_config = !held_config.empty() && held_config != config.string();
+    const bool other_command = !held_command.empty() && held_command != command;
+    // Asked for by --out, the folder is taken over, and said so; a default
+    // folder that another job holds is not.
+    if ((other_config || other_command) && asked)
+      hooks.Note("note: " + dir + " held the output of `autocal " + how(held_command) + " " + held_config +
+                 "`; --out gives it to this job, whose files replace those of the same name");
+    else if (other_config)
+      return Outcome::BadInput(dir + " holds the output of `autocal " + how(held_command) + " " + held_config +
+                               "`, another config whose output folder has this name; give " + config_path +
+                               " its own `name:`, or pass --out with another folder (or remove " + dir + ").");
+    else if (other_command)
+      return Outcome::BadInput(dir + " holds the output of `autocal " + how(held_command) + "` for this config; `autocal " +
+                               how(command) + "` keeps its own (by default " + DefaultOutDir(name, command) +
+                               "): pass --out with another folder (or remove " + dir + ").");
+    else if (!held_config.empty() && !held_command.empty())
+      return Outcome::Ok();
+  }
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "command" << YAML::Value << command << YAML::Key << "config" << YAML::Value
+      << config.string() << YAML::EndMap;
+  std::string error;
+  if (!config::WriteFileAtomically(marker.string(), std::string(out.c_str()) + "\n", &error))
     return Outcome::BadInput(error);
   return Outcome::Ok();
 }
@@ -243,16 +311,21 @@ Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks) {
   if (args.residual == "image") job->experiment.calibration.residual = model::ResidualKind::kImage;
   if (args.residual == "task") job->experiment.calibration.residual = model::ResidualKind::kTask;
   job->fresh = args.fresh;
+  job->command = args.command;
   job->out_dir = args.out_dir;
-  if (job->out_dir.empty() && args.default_out_dir) job->out_dir = (fs::path("autocal-out") / job->experiment.name).string();
+  if (job->out_dir.empty() && args.default_out_dir) job->out_dir = DefaultOutDir(job->experiment.name, args.command);
   if (!job->out_dir.empty()) {
     std::error_code ec;
     fs::create_directories(job->out_dir, ec);
     if (ec) return Outcome::BadInput(job->out_dir + ": cannot create the output folder (" + ec.message() + ").");
+    if (Outcome o = ClaimOutputFolder(job->out_dir, args.config, job->experiment.name, args.command,
+                                      !args.out_dir.empty(), hooks);
+        !o.ok())
+      return o;
   }
   config::Experiment& e = job->experiment;
   auto* sim = std::get_if<config::SimulateSpec>(&e.data);
-  if (!sim || !sim->planned || !sim->configurations.empty()) return Outcome::Ok();
+  if (!args.plan_simulation || !sim || !sim->planned || !sim->configurations.empty()) return Outcome::Ok();
   // Planned configurations: planned now, kept in <out>/plan.csv with a run.
   const std::string key = StageKey({SectionsText(e.path, {"unit", "rig", "data", "plan"})}, {});
   const std::string plan_path = job->out_dir.empty() ? "" : (fs::path(job->out_dir) / "plan.csv").string();
@@ -266,7 +339,7 @@ Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks) {
   }
   const Staged<plan::Plan> planned = PlanConfigurations(e, e.plan, hooks);
   if (!planned.outcome.ok()) return planned.outcome;
-  hooks.Note("plan: " + FormatPlanSummary(planned.value.summary, e.plan));
+  hooks.Note("plan: " + FormatPlanSummary(planned.value.summary, e.plan, e.unit));
   sim->configurations = planned.value.configurations;
   if (!plan_path.empty()) {
     if (Outcome o = WritePlanCsv(plan_path, e.rig, planned.value); !o.ok()) return o;
@@ -325,17 +398,32 @@ Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log
   std::string error;
   if (!tracker::ReadJointLog(joint_log, e.rig.layout, log.get(), &error)) return Outcome::BadInput(error);
   const double start = e.rig.params[e.rig.params.Find("left.time_offset")].value;
-  int inside = 0;
-  for (model::Sample& s : *samples) {
+  int inside = 0, outside = 0, first_outside = -1, last_outside = -1;
+  for (size_t i = 0; i < samples->size(); ++i) {
+    model::Sample& s = (*samples)[i];
     if (!(s.t == s.t)) continue;
     s.log = log;
-    inside += s.t + start >= log->begin() && s.t + start <= log->end();
+    if (s.t + start >= log->begin() && s.t + start <= log->end()) {
+      ++inside;
+    } else {
+      if (outside++ == 0) first_outside = static_cast<int>(i);
+      last_outside = static_cast<int>(i);
+    }
   }
+  const std::string span = "the joint log runs from " + Num(log->begin(), 10) + " to " + Num(log->end(), 10) + " s";
   if (inside == 0)
-    return Outcome::BadInput(joint_log + ": the joint log runs from " + std::to_string(log->begin()) + " to " +
-                             std::to_string(log->end()) + " s, and no sample's t plus the start offset (" +
-                             std::to_string(start) + " s) falls inside it; the samples' t are on another clock, or "
-                             "this is another recording's log.");
+    return Outcome::BadInput(joint_log + ": " + span + ", and no sample's t plus the start offset (" + Num(start, 6) +
+                             " s) falls inside it; the samples' t are on another clock, or this is another "
+                             "recording's log.");
+  // A sample the log does not span has no readings to take: refused, not
+  // left for the solver to fail on.
+  if (outside > 0)
+    return Outcome::BadInput(joint_log + ": " + span + ", and " + std::to_string(outside) + " of the " +
+                             std::to_string(inside + outside) + " timed samples fall outside it (the first sample " +
+                             std::to_string(first_outside + 1) + " at t + offset " +
+                             Num((*samples)[first_outside].t + start, 10) + " s" +
+                             (last_outside > first_outside ? ", the last sample " + std::to_string(last_outside + 1) : "") +
+                             "); give the whole log the samples were taken with, or leave those samples out.");
   return Outcome::Ok();
 }
 
@@ -574,13 +662,21 @@ Staged<solver::ValidationResult> ValidateCalibration(const config::Experiment& e
                                       std::to_string(samples.size()) + " samples; the file changed while it was read.");
       return out;
     }
+    if (std::all_of(groups.begin(), groups.end(), [&](const std::string& g) { return g == groups.front(); }))
+      return {{}, Outcome::BadInput(e.path + ": validation.group_by: " + e.validation.group_by + " leaves one group out at "
+                                    "a time, and every sample of " + samples_file + " has the same " +
+                                    e.validation.group_by + " ('" + (groups.empty() ? "" : groups.front()) +
+                                    "'), so none can be left out; group by a column with at least two values, or "
+                                    "remove the key for k-fold validation.")};
     hooks.Note("validating (leaving out one " + e.validation.group_by + " at a time)…");
   } else if (e.validation.folds >= 2) {
     hooks.Note("validating (" + std::to_string(e.validation.folds) + " folds)…");
   }
   out.value = solver::CrossValidate(calibration, samples, e.calibration, e.validation, groups.empty() ? nullptr : &groups);
-  if (out.value.ran && !out.value.generalises)
+  if (out.value.ran && !out.value.error_within)
     out.outcome = Outcome::Failed("the calibration does not generalise to held-out configurations: " + out.value.message);
+  else if (out.value.ran && !out.value.generalises)
+    out.outcome = Outcome::Failed("the calibration could not be validated in full: " + out.value.message);
   return out;
 }
 
@@ -609,11 +705,22 @@ Outcome Publish(const Job& job, ReportInput* report, const Hooks& hooks) {
   if (!written.ok()) return written;
   report->files.push_back("result.yaml");
   std::string error;
+  const fs::path exports = out_dir / "export";
   if (r.IsSolutionUsable()) {
     std::vector<std::string> exported;
-    if (!WriteExports(r.rig, (out_dir / "export").string(), e.name, nullptr, &exported, &error))
+    if (!WriteExports(r.rig, exports.string(), e.name, nullptr, &exported, &error))
       return Outcome::BadInput(error);
     report->files.push_back("export/ (OpenCV and ROS camera files, link tables, URDF)");
+  } else if (fs::exists(exports)) {
+    // An earlier run's exports do not belong beside a result that is not
+    // usable; they are kept, under a name that says whose they are.
+    std::error_code ec;
+    const fs::path prev = out_dir / "export.prev";
+    fs::remove_all(prev, ec);
+    fs::rename(exports, prev, ec);
+    if (ec) return Outcome::BadInput(exports.string() + ": cannot move the earlier exports aside (" + ec.message() + ").");
+    hooks.Note("moved the earlier run's exports to " + prev.string() + ": this result is not usable, so none are written");
+    report->files.push_back("export.prev/ (the earlier run's exports)");
   }
   if (fs::exists(out_dir / "samples.csv")) report->files.push_back("samples.csv");
   if (fs::exists(out_dir / "recording")) report->files.push_back("recording/ (the simulated recording)");

@@ -26,8 +26,14 @@ struct JobArgs {
   std::string config;    // the config file
   std::string residual;  // "", "image" or "task": overrides solver.residual
   std::string out_dir;   // the job's output folder; "" for commands that write single files
-  bool default_out_dir = false;  // with out_dir empty: autocal-out/<name>
+  bool default_out_dir = false;  // with out_dir empty: DefaultOutDir(name, command)
   bool fresh = false;    // redo every reusable stage (render, track)
+  // What the job is: "run", "live" or "watch" (live --watch). Its output
+  // folder is claimed for it (ClaimOutputFolder), and it names the report.
+  std::string command = "run";
+  // Plan data.simulate's configurations when they are to be planned; the
+  // commands that use only its truth (live, sim-robot) do not need them.
+  bool plan_simulation = true;
 };
 
 // A loaded job: the experiment with the command line's overrides applied.
@@ -35,6 +41,7 @@ struct Job {
   config::Experiment experiment;
   std::string out_dir;  // created by LoadJob when not empty
   bool fresh = false;
+  std::string command = "run";
 };
 
 // The prologue of every command that reads a config. A simulation whose
@@ -42,6 +49,19 @@ struct Job {
 // output folder the plan is kept there (plan.csv) and reused while the rig,
 // the data and the plan section are unchanged.
 Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks = {});
+
+// A job's default output folder: autocal-out/<name> for `run`,
+// autocal-out/<name>-live and -watch for `live` and `live --watch`, so that
+// each keeps its own samples, result and report.
+std::string DefaultOutDir(const std::string& name, const std::string& command);
+
+// Makes `dir` the output of `command` on `config_path` (its experiment
+// `name`), recorded in dir/.autocal-job. A default folder (`asked` false)
+// that holds another config's output, or another command's, is refused (bad
+// input) with what holds it and the way out; one given by --out is taken
+// over with a note. No job overwrites another's files unasked.
+Outcome ClaimOutputFolder(const std::string& dir, const std::string& config_path, const std::string& name,
+                          const std::string& command, bool asked, const Hooks& hooks);
 
 // The planner on e's nominal rig with `options`; failed when it cannot find
 // enough configurations. docs/PLAN.md.
@@ -51,8 +71,13 @@ Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::O
 // head-pose group, and the image coordinates the nominal rig expects there.
 // `data.simulate.configurations: FILE` reads it back.
 Outcome WritePlanCsv(const std::string& path, const model::Rig& nominal, const plan::Plan& plan);
-// One line for a person: how many, from how many candidates, coverage, travel, time.
-std::string FormatPlanSummary(const plan::Summary& summary, const plan::Options& options);
+// For a person: how many, from how many candidates, coverage, travel, time;
+// then the predicted tip σ of the plan and of random candidates at
+// kPlanNoise px of image noise (`unit` the config's length unit).
+std::string FormatPlanSummary(const plan::Summary& summary, const plan::Options& options, const std::string& unit);
+// The image noise (px per coordinate) the plan's tip σ is quoted at: a
+// conservative figure for a tracked tip (docs/ACCURACY.md).
+inline constexpr double kPlanNoise = 0.05;
 
 // Samples with everything known about where they came from.
 struct SampleSet {

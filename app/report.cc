@@ -1,6 +1,7 @@
 #include "app/report.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -13,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "config/error.h"
+#include "plan/planner.h"
 
 namespace autocal::app {
 
@@ -89,7 +91,7 @@ class Plot {
            kInk, false, true);
     }
     cv::rectangle(img, area_, kInk, 1);
-    Text(img, xlabel_, {area_.x + area_.width / 2, img.rows - 8}, 0.4, kInk, false, true);
+    Text(img, xlabel_, {area_.x + area_.width / 2, area_.y + area_.height + 37}, 0.4, kInk, false, true);
     Text(img, ylabel_, {8, 38}, 0.4);
   }
   void Legend(const std::vector<std::pair<std::string, cv::Scalar>>& items) {
@@ -114,29 +116,14 @@ class Plot {
 
 std::string ImageUnit(const ReportInput& in) { return model::ImageUnit(in.result.rig.layout); }
 
-// The fit in image units (what the plots and validation use) and, after a
-// task-space fit, the residual that was solved in the config's unit.
-std::string FitFigures(const ReportInput& in, const std::string& sigma_name) {
-  const auto& r = in.result;
-  std::ostringstream s;
-  s << "RMS " << Fmt(r.image_rms, 4) << " " << ImageUnit(in) << ", " << sigma_name << " " << Fmt(r.image_sigma, 4)
-    << " " << ImageUnit(in);
-  if (r.residual == model::ResidualKind::kTask)
-    s << " (solved in task space: RMS " << Fmt(r.rms, 4) << " " << in.unit << ")";
-  if (r.moves > 0 && r.move_widening > 1)
-    s << "; the std widened " << Fmt(r.move_widening, 3) << "x for the errors the frames of each of " << r.moves
-      << " moves share (delete-one-cluster jackknife, a cluster a settled sample with the halves of the moves at it; "
-         "median over the parameters)";
-  else if (r.moves > 0)
-    s << "; the frames of each of " << r.moves
-      << " moves share no error that widens the std (delete-one-cluster jackknife, a cluster a settled sample with "
-         "the halves of the moves at it; median over the parameters)";
-  return s.str();
-}
-
 struct Residuals {
   std::vector<Eigen::Vector4d> per_sample;  // u_left v_left u_right v_right, predicted − measured
-  std::vector<double> coordinates;          // every coordinate (v only for 2-D cameras)
+  // Every coordinate's residual standardised by what the fit says it should
+  // be: r / (σ̂·√(1 − h)), the row's weight included and h its leverage
+  // (the hat matrix's diagonal, Σh = n): a fit absorbs n of the N residuals'
+  // spread, most from the rows with few like them. N(0, 1) when the noise
+  // model holds. Empty when the fit has no σ̂.
+  std::vector<double> standardised;
 };
 
 Residuals ComputeResiduals(const ReportInput& in) {
@@ -149,10 +136,48 @@ Residuals ComputeResiduals(const ReportInput& in) {
     Eigen::Vector4d r(pr.uv_left[0] - s.u_left, planar ? 0 : pr.uv_left[1] - s.v_left, pr.uv_right[0] - s.u_right,
                       planar ? 0 : pr.uv_right[1] - s.v_right);
     out.per_sample.push_back(r);
-    for (int k = 0; k < 4; ++k)
-      if (!planar || k % 2 == 0) out.coordinates.push_back(r[k]);
+  }
+  const double sigma = in.result.image_sigma;
+  const std::vector<int>& free = in.result.free;
+  const int n = static_cast<int>(free.size());
+  if (!(sigma > 0) || n == 0) return out;
+  std::vector<int> column_of(p.size(), -1);
+  for (int c = 0; c < n; ++c) column_of[free[c]] = c;
+  const int rows = model.ResidualSize(model::ResidualKind::kImage);
+  std::vector<Eigen::MatrixXd> jacobians;
+  std::vector<Eigen::VectorXd> residuals;
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);
+  for (const model::Sample& s : in.samples) {
+    Eigen::VectorXd r(rows);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> j(rows, n);
+    if (model.Evaluate(model::ResidualKind::kImage, p.data(), s, r.data(), j.data(), column_of.data(), n) !=
+        model::EvalStatus::kOk)
+      return out;
+    jtj += j.transpose() * j;
+    jacobians.push_back(j);
+    residuals.push_back(r);
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(jtj);
+  if (ldlt.info() != Eigen::Success) return out;
+  for (size_t i = 0; i < residuals.size(); ++i) {
+    const Eigen::MatrixXd h = jacobians[i] * ldlt.solve(jacobians[i].transpose());
+    for (int k = 0; k < rows; ++k)
+      out.standardised.push_back(residuals[i][k] / (sigma * std::sqrt(std::max(1e-12, 1 - h(k, k)))));
   }
   return out;
+}
+
+// 1.4826 × the median absolute deviation: a Gaussian's σ, untouched by a
+// few large values.
+double RobustSpread(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  auto median = [](std::vector<double>& x) {
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    return x[x.size() / 2];
+  };
+  const double m = median(v);
+  for (double& x : v) x = std::abs(x - m);
+  return 1.4826 * median(v);
 }
 
 cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
@@ -182,21 +207,34 @@ cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
   return plot.img;
 }
 
+// What the histogram's shape says: a core narrower than N(0, 1) with the
+// spread carried by a few large residuals is a heavy tail, not a noise model
+// too pessimistic.
+std::string HistogramVerdict(const Residuals& res) {
+  const double width = RobustSpread(res.standardised);
+  if (!std::isfinite(width)) return "no standardised residuals (the fit has no sigma-hat)";
+  std::string verdict = "robust width (1.4826 MAD) " + Fmt(width, 2);
+  if (width < 0.8) return verdict + ": a narrow core; a few large residuals (heavy tails) carry sigma-hat";
+  if (width > 1.25) return verdict + ": wider than N(0,1), the noise larger than sigma-hat says";
+  return verdict + ": as N(0,1)";
+}
+
 cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res) {
-  Plot plot(560, 320, "Residuals against the noise model N(0, sigma^2)");
-  const double sigma = in.result.image_sigma > 0 ? in.result.image_sigma : 1;
+  Plot plot(560, 340, "Standardised residuals against the noise model N(0, 1)", 70, 65);
   constexpr int kBins = 32;
   constexpr double kLo = -4, kHi = 4, kWidth = (kHi - kLo) / kBins;
   std::vector<int> count(kBins, 0);
   int outside = 0;
-  for (double r : res.coordinates) {
-    const int b = static_cast<int>(std::floor((r / sigma - kLo) / kWidth));
+  for (double z : res.standardised) {
+    const int b = static_cast<int>(std::floor((z - kLo) / kWidth));
     if (b < 0 || b >= kBins) ++outside;
     else ++count[b];
   }
-  const double n = static_cast<double>(res.coordinates.size());
+  const double n = static_cast<double>(res.standardised.size());
   const double peak = std::max<double>(*std::max_element(count.begin(), count.end()), n * kWidth / std::sqrt(2 * M_PI));
-  plot.X(kLo, kHi, "residual / sigma (sigma = " + Fmt(sigma) + " " + ImageUnit(in) + ")");
+  Text(plot.img, HistogramVerdict(res), {8, plot.img.rows - 8}, 0.35);
+  plot.X(kLo, kHi, "r / (sigma-hat sqrt(1 - h)), h the leverage (sigma-hat = " + Fmt(in.result.image_sigma) + " " +
+                       ImageUnit(in) + ")");
   plot.Y(0, peak * 1.15 + 1, "count");
   plot.Axes();
   for (int b = 0; b < kBins; ++b) {
@@ -210,20 +248,24 @@ cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res) {
     if (i) cv::line(plot.img, last, p, kWarn, 2, cv::LINE_AA);
     last = p;
   }
-  plot.Legend({{std::to_string(res.coordinates.size()) + " coordinates, " + std::to_string(outside) + " beyond 4 sigma",
+  plot.Legend({{std::to_string(res.standardised.size()) + " coordinates, " + std::to_string(outside) + " beyond 4",
                 kLeft},
                {"N(0,1)", kWarn}});
   return plot.img;
 }
 
 cv::Mat CostPlot(const ReportInput& in) {
-  Plot plot(560, 320, "Cost per iteration (0.5 sum r^2)");
-  const auto& c = in.result.cost_history;
+  const auto& r = in.result;
+  Plot plot(560, 320, std::string("Cost ") + (r.loss == solver::LossKind::kNone ? "0.5 sum r^2" : "0.5 sum rho(r^2)") +
+                          " at the start and after each accepted step");
+  const auto& c = r.cost_history;
   double lo = 1e300, hi = 0;
   for (double v : c)
     if (v > 0) lo = std::min(lo, v), hi = std::max(hi, v);
   if (c.empty() || !(hi > 0)) lo = 1e-3, hi = 1;
-  plot.X(0, std::max<double>(1, c.size() - 1), "iteration");
+  plot.X(0, std::max<double>(1, c.size() - 1),
+         "accepted step (" + std::to_string(r.accepted_steps) + " of " + std::to_string(r.iterations) +
+             " iterations; a rejected one changes no cost)");
   plot.Y(lo / 2, hi * 2, "cost", true);
   plot.Axes(true);
   for (size_t i = 0; i < c.size(); ++i) {
@@ -288,15 +330,31 @@ cv::Mat SingularPlot(const ReportInput& in) {
   return plot.img;
 }
 
-// Where the tips fall in each image: the samples' measured coordinates over an
-// 8 × 6 grid of cells (the planner's coverage grid, docs/PLAN.md), cells
-// holding a tip shaded. Only for two-dimensional cameras with a size.
+// Where the tips fall in each image: the samples' measured coordinates over
+// the planner's coverage grid (plan.coverage_x × coverage_y, docs/PLAN.md),
+// cells holding a tip shaded. Only for two-dimensional cameras with a size.
+// The cells of the planner's grid that hold a measured tip, per camera.
+std::array<int, 2> CoveredCells(const ReportInput& in) {
+  std::array<int, 2> covered{0, 0};
+  const model::RigLayout& l = in.result.rig.layout;
+  for (int c = 0; c < 2; ++c) {
+    std::vector<char> seen(static_cast<size_t>(in.coverage_x) * in.coverage_y, 0);
+    for (const model::Sample& s : in.samples) {
+      const int cell = plan::CoverageCell(c == 0 ? l.left : l.right, c == 0 ? s.u_left : s.u_right,
+                                          c == 0 ? s.v_left : s.v_right, in.coverage_x, in.coverage_y);
+      if (cell >= 0 && !seen[cell]) seen[cell] = 1, ++covered[c];
+    }
+  }
+  return covered;
+}
+
 cv::Mat CoveragePlot(const ReportInput& in) {
   const model::RigLayout& l = in.result.rig.layout;
-  constexpr int kW = 320, kGx = 8, kGy = 6;
+  constexpr int kW = 320;
+  const int kGx = in.coverage_x, kGy = in.coverage_y;
   const int kH = l.left.width > 0 ? kW * l.left.height / l.left.width : 240;
   cv::Mat img(kH + 70, 2 * kW + 60, CV_8UC3, cv::Scalar(255, 255, 255));
-  int covered[2] = {0, 0};
+  const std::array<int, 2> covered = CoveredCells(in);
   for (int c = 0; c < 2; ++c) {
     const model::CameraLayout& cl = c == 0 ? l.left : l.right;
     const cv::Rect box(20 + c * (kW + 20), 48, kW, kH);
@@ -304,15 +362,15 @@ cv::Mat CoveragePlot(const ReportInput& in) {
     std::vector<cv::Point2d> tips;
     for (const model::Sample& s : in.samples) {
       const double u = c == 0 ? s.u_left : s.u_right, v = c == 0 ? s.v_left : s.v_right;
-      if (!(u >= 0 && u < cl.width && v >= 0 && v < cl.height)) continue;
-      ++count[std::min(kGy - 1, static_cast<int>(v / cl.height * kGy)) * kGx +
-              std::min(kGx - 1, static_cast<int>(u / cl.width * kGx))];
+      const int cell = plan::CoverageCell(cl, u, v, kGx, kGy);
+      if (cell < 0) continue;
+      ++count[cell];
       tips.emplace_back(box.x + u / cl.width * kW, box.y + v / cl.height * kH);
     }
     for (int cy = 0; cy < kGy; ++cy)
       for (int cx = 0; cx < kGx; ++cx) {
         const cv::Rect cell(box.x + cx * kW / kGx, box.y + cy * kH / kGy, kW / kGx, kH / kGy);
-        if (count[cy * kGx + cx]) cv::rectangle(img, cell, cv::Scalar(232, 245, 232), cv::FILLED), ++covered[c];
+        if (count[cy * kGx + cx]) cv::rectangle(img, cell, cv::Scalar(232, 245, 232), cv::FILLED);
         cv::rectangle(img, cell, kGrid, 1);
       }
     for (const cv::Point2d& p : tips)
@@ -323,7 +381,10 @@ cv::Mat CoveragePlot(const ReportInput& in) {
                   std::to_string(kGx * kGy) + " cells",
          {box.x, box.y + kH + 18}, 0.4, c == 0 ? kLeft : kRight);
   }
-  Text(img, "Where the tips fall in each image (" + std::to_string(in.samples.size()) + " samples)", {8, 18}, 0.5);
+  Text(img, "Where the measured tips fall in each image (" + std::to_string(in.samples.size()) + " samples)", {8, 18},
+       0.5);
+  Text(img, "on the planner's grid; `autocal plan` counts the cells where the nominal rig puts the tips", {8, 36},
+       0.35);
   return img;
 }
 
@@ -405,7 +466,10 @@ std::string GroupTable(const ReportInput& in, bool markdown) {
     t << "  " << std::left << std::setw(14) << v.group_by << std::right << std::setw(8) << "samples" << std::setw(14)
       << ("RMS " + unit) << std::setw(16) << ("tip " + in.unit) << "\n";
   for (const solver::GroupScore& g : v.groups) {
-    const std::string verdict = g.failed ? "fit failed" : g.generalises ? "ok" : "does not generalise";
+    const std::string verdict = g.failed                   ? "not predicted: the fit without it did not converge"
+                                : !std::isfinite(g.rms_px) ? "not scored"
+                                : g.generalises            ? "ok"
+                                                           : "does not generalise";
     if (markdown)
       t << "| " << g.label << " | " << g.samples << " | " << Fmt(g.rms_px) << " | " << Fmt(g.median_tip) << " | "
         << verdict << " |\n";
@@ -416,16 +480,35 @@ std::string GroupTable(const ReportInput& in, bool markdown) {
   return t.str();
 }
 
+// Both cameras two-dimensional with a size: the coverage can be counted.
+static bool HasCoverage(const ReportInput& in) {
+  const model::RigLayout& l = in.result.rig.layout;
+  return l.left.dimensions == 2 && l.right.dimensions == 2 && l.left.width > 0 && l.right.width > 0 &&
+         l.left.height > 0 && l.right.height > 0;
+}
+
+static std::string CoverageLine(const ReportInput& in) {
+  const std::array<int, 2> covered = CoveredCells(in);
+  return "the measured tips lie in " + std::to_string(covered[0]) + " (left) and " + std::to_string(covered[1]) +
+         " (right) of the " + std::to_string(in.coverage_x * in.coverage_y) + " cells of the planner's " +
+         std::to_string(in.coverage_x) + " × " + std::to_string(in.coverage_y) +
+         " grid (`autocal plan` counts the cells where the nominal rig puts the planned tips)";
+}
+
+// The held-out tip error, the same line in the console, summary.md and the report.
+static std::string HeldOutTipLine(const ReportInput& in) {
+  return "Held-out tip error (the arm model's tip against the tip triangulated from the held-out images): median " +
+         Fmt(in.validation.median_tip) + " " + in.unit + ", 95 % " + Fmt(in.validation.p95_tip) + " " + in.unit;
+}
+
 std::string ShortSummary(const ReportInput& in) {
   const auto& r = in.result;
   std::ostringstream s;
-  s << "status: " << solver::StatusName(r.status) << "; " << FitFigures(in, "sigma-hat") << ", over "
+  s << "status: " << solver::StatusName(r.status) << "; " << solver::FitFigures(r, in.unit) << "; "
     << in.samples.size() << " samples\n";
   s << "validation: " << in.validation.message << "\n" << GroupTable(in, false);
-  if (std::isfinite(in.validation.median_tip))
-    s << "held-out tip error (arm model vs triangulated): median " << Fmt(in.validation.median_tip) << " " << in.unit
-      << ", 95 % " << Fmt(in.validation.p95_tip) << " " << in.unit << "\n";
-  const auto weak = Weakest(r, 3);
+  if (std::isfinite(in.validation.median_tip)) s << HeldOutTipLine(in) << "\n";
+  const auto weak = r.IsSolutionUsable() ? Weakest(r, 3) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
     s << "weakest parameters (most entangled; std):";
     for (const auto& [name, vif] : weak) {
@@ -450,9 +533,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
       {"residuals", ResidualPlot(in, res)}, {"histogram", HistogramPlot(in, res)}, {"cost", CostPlot(in)},
       {"parameters", ParameterPlot(in)},   {"singular_values", SingularPlot(in)}};
   const model::RigLayout& layout = in.result.rig.layout;
-  if (layout.left.dimensions == 2 && layout.right.dimensions == 2 && layout.left.width > 0 && layout.right.width > 0 &&
-      layout.left.height > 0 && layout.right.height > 0)
-    plots.emplace_back("coverage", CoveragePlot(in));
+  if (HasCoverage(in)) plots.emplace_back("coverage", CoveragePlot(in));
   if (!in.thumbnails.empty()) plots.emplace_back("detections", ThumbnailSheet(in.thumbnails));
   std::map<std::string, std::string> embedded;
   for (const auto& [name, img] : plots) {
@@ -466,18 +547,17 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
 
   const auto& r = in.result;
   std::ostringstream md;
-  md << "# autocal: " << in.name << "\n\n";
+  const std::string title = "autocal " + in.command + ": " + in.name;
+  md << "# " << title << "\n\n";
   md << "Config: `" << in.config_path << "`\n\n";
   md << "- **Status:** " << solver::StatusName(r.status) << " — " << r.message << "\n";
   const std::string unit = ImageUnit(in);
-  md << "- **Fit:** " << FitFigures(in, "σ̂") << ", " << r.num_image_residuals << " image residuals, "
-     << r.free.size() << " free parameters, " << r.iterations << " iterations\n";
+  md << "- **Fit:** " << solver::FitFigures(r, in.unit) << "; " << in.samples.size() << " samples\n";
   md << "- **Validation:** " << in.validation.message << "\n" << GroupTable(in, true);
-  if (std::isfinite(in.validation.median_tip))
-    md << "- **Held-out tip error** (arm model against the tip triangulated from the held-out images): median " << Fmt(in.validation.median_tip) << " " << in.unit << ", 95 % "
-       << Fmt(in.validation.p95_tip) << " " << in.unit << "\n";
+  if (std::isfinite(in.validation.median_tip)) md << "- " << HeldOutTipLine(in) << "\n";
   md << "- **Identifiability at the estimate:** " << in.identifiability.message << "\n";
-  const auto weak = Weakest(r, 5);
+  if (HasCoverage(in)) md << "- **Image coverage:** " << CoverageLine(in) << "\n";
+  const auto weak = r.IsSolutionUsable() ? Weakest(r, 5) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
     md << "- **Weakest parameters** (variance inflation: how much the others' uncertainty widens it):";
     for (const auto& [name, vif] : weak) md << " " << name << " " << Fmt(vif, 2) << "×;";
@@ -493,11 +573,12 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
     md << "- **Against the truth:** every free parameter within " << Fmt(worst, 3) << " σ (worst " << worst_name
        << ")\n";
   }
-  md << "\n## Parameters\n\n| parameter | estimate | std |" << (in.truth ? " truth |" : "") << "\n|---|---|---|"
-     << (in.truth ? "---|" : "") << "\n";
+  auto unit_of = [&](int i) { return model::ParameterUnit(r.rig.params[i].name, in.unit, r.rig.layout); };
+  md << "\n## Parameters\n\n| parameter | unit | estimate | std |" << (in.truth ? " truth |" : "")
+     << "\n|---|---|---|---|" << (in.truth ? "---|" : "") << "\n";
   for (int i : r.free) {
-    md << "| " << r.rig.params[i].name << " | " << Fmt(r.rig.params[i].value, 9) << " | " << Fmt(r.std_dev[i], 3)
-       << " |";
+    md << "| " << r.rig.params[i].name << " | " << unit_of(i) << " | " << Fmt(r.rig.params[i].value, 9) << " | "
+       << Fmt(r.std_dev[i], 3) << " |";
     if (in.truth) md << " " << Fmt(in.truth->params[i].value, 9) << " |";
     md << "\n";
   }
@@ -510,35 +591,41 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   written->push_back(md_path);
 
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>autocal: " << Html(in.name)
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Html(title)
        << "</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
           "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}"
           "td:first-child{text-align:left}pre{background:#f4f4f4;padding:8px;overflow-x:auto}"
           ".ok{color:#2a7}.bad{color:#c33}img{max-width:100%;border:1px solid #ddd;margin:6px 0}</style>"
           "</head><body>\n";
-  html << "<h1>autocal: " << Html(in.name) << "</h1>\n<p>Config: <code>" << Html(in.config_path) << "</code></p>\n";
+  html << "<h1>" << Html(title) << "</h1>\n<p>Config: <code>" << Html(in.config_path) << "</code></p>\n";
   html << "<p class=\"" << (r.IsSolutionUsable() ? "ok" : "bad") << "\"><b>" << solver::StatusName(r.status)
        << "</b>: " << Html(r.message) << "</p>\n";
-  html << "<ul><li>" << Html(FitFigures(in, "σ̂")) << " over " << in.samples.size()
-       << " samples, " << r.free.size() << " free parameters</li>\n<li class=\""
-       << (in.validation.generalises ? "ok" : "bad") << "\">" << Html(in.validation.message) << "</li>\n<li>"
-       << Html(in.identifiability.message) << "</li></ul>\n";
-  auto img = [&](const std::string& name, const std::string& caption) {
+  html << "<ul><li>" << Html(solver::FitFigures(r, in.unit)) << "; " << in.samples.size()
+       << " samples</li>\n<li class=\""
+       << (in.validation.generalises ? "ok" : "bad") << "\">" << Html(in.validation.message) << "</li>\n";
+  if (std::isfinite(in.validation.median_tip))
+    html << "<li>" << Html(HeldOutTipLine(in)) << "</li>\n";
+  html << "<li>" << Html(in.identifiability.message) << "</li></ul>\n";
+  auto img = [&](const std::string& name, const std::string& caption, const std::string& note = "") {
     if (!embedded.count(name)) return;
     html << "<h2>" << caption << "</h2>\n<img alt=\"" << name << "\" src=\"data:image/png;base64," << embedded[name]
          << "\">\n";
+    if (!note.empty()) html << "<p>" << Html(note) << "</p>\n";
   };
   img("residuals", "Residuals per configuration");
-  img("histogram", "Residual histogram");
-  img("cost", "Cost per iteration");
+  img("histogram", "Residual histogram",
+      "Each residual divided by the σ̂ the fit gives it, σ̂·√(1 − h) with h its leverage; " + HistogramVerdict(res) +
+          ".");
+  img("cost", "Cost per accepted step");
   img("parameters", "Parameter estimates");
   img("singular_values", "Identifiability: singular values");
-  img("coverage", "Image coverage");
+  img("coverage", "Image coverage", HasCoverage(in) ? "T" + CoverageLine(in).substr(1) + "." : "");
   img("detections", "Detections");
-  html << "<h2>Parameters</h2>\n<table><tr><th>parameter</th><th>estimate</th><th>std</th>"
+  html << "<h2>Parameters</h2>\n<table><tr><th>parameter</th><th>unit</th><th>estimate</th><th>std</th>"
        << (in.truth ? "<th>truth</th>" : "") << "</tr>\n";
   for (int i : r.free) {
-    html << "<tr><td>" << r.rig.params[i].name << "</td><td>" << Fmt(r.rig.params[i].value, 9) << "</td><td>"
+    html << "<tr><td>" << r.rig.params[i].name << "</td><td>" << Html(unit_of(i)) << "</td><td>"
+         << Fmt(r.rig.params[i].value, 9) << "</td><td>"
          << Fmt(r.std_dev[i], 3) << "</td>";
     if (in.truth) html << "<td>" << Fmt(in.truth->params[i].value, 9) << "</td>";
     html << "</tr>\n";

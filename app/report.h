@@ -22,6 +22,8 @@ struct Thumbnail {
 
 struct ReportInput {
   std::string name, unit, config_path;
+  std::string command = "run";               // what made it: "run" or "live", in the title
+  int coverage_x = 8, coverage_y = 6;        // the planner's coverage grid (plan.coverage_x, coverage_y)
   std::vector<model::Sample> samples;
   solver::CalibrationResult result;
   const model::Rig* truth = nullptr;         // simulated rigs

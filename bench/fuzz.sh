@@ -2,7 +2,7 @@
 # Long libFuzzer runs of every reader of user files (docs/RELIABILITY.md),
 # two at a time on a two-core machine. Needs the sanitizer build that
 # `./dev.sh test` makes (build-asan, with AUTOCAL_FUZZ=ON).
-# Usage: bench/fuzz.sh [SECONDS=600] [TARGET…]   (targets: config samples_csv joint_log result)
+# Usage: bench/fuzz.sh [SECONDS=600] [TARGET…]   (targets: config samples_csv joint_log result urdf configurations)
 # Each target's corpus grows in build-asan/tests/fuzz/long/<target>/; a crash,
 # hang or leak leaves crash-*/timeout-*/leak-* files there and is reported.
 set -euo pipefail
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-600}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(config samples_csv joint_log result)
+[ ${#targets[@]} -eq 0 ] && targets=(config samples_csv joint_log result urdf configurations)
 build=build-asan/tests/fuzz
 long="$build/long"
 mkdir -p "$long"

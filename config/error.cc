@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -54,10 +55,20 @@ std::string DidYouMean(const std::string& word, const std::vector<std::string>& 
 
 bool WriteFileAtomically(const std::string& path, const std::string& contents, std::string* error) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  // The folder an output goes into is made, as --out DIR is.
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+    std::filesystem::create_directories(folder, ec);
+    if (ec) {
+      if (error) *error = path + ": cannot create its folder " + folder.string() + " (" + ec.message() + ")";
+      return false;
+    }
+  }
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
-      if (error) *error = "cannot create " + tmp + ": " + std::strerror(errno);
+      if (error) *error = path + ": cannot write the file (" + std::strerror(errno) + ")";
       return false;
     }
     out << contents;

@@ -34,6 +34,7 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
       << (r.residual == model::ResidualKind::kImage ? model::ImageUnit(r.rig.layout) : info.unit);
   out << YAML::Key << "image_unit" << YAML::Value << model::ImageUnit(r.rig.layout);
   out << YAML::Key << "iterations" << YAML::Value << r.iterations;
+  out << YAML::Key << "accepted_steps" << YAML::Value << r.accepted_steps;
   out << YAML::Key << "initial_cost" << YAML::Value; EmitNumber(out, r.initial_cost);
   out << YAML::Key << "final_cost" << YAML::Value; EmitNumber(out, r.final_cost);
   out << YAML::Key << "num_residuals" << YAML::Value << r.num_residuals;

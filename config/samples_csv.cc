@@ -5,6 +5,7 @@
 #include <cstring>
 #include <unistd.h>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -33,7 +34,9 @@ const std::vector<std::string>& ExtraSampleColumns() {
   static const std::vector<std::string> extra{
       "t",        "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right",
       "t_begin",  "t_end",         "visible_left", "visible_right",  // truth_samples.csv of a simulated recording
-      "pose",     "recording",     "group",  "point", "sigma", "move"};
+      "pose",     "recording",     "group",  "point", "sigma", "move",
+      // a plan's (autocal plan): where the nominal rig puts the tip
+      "expected_u_left", "expected_v_left", "expected_u_right", "expected_v_right"};
   return extra;
 }
 
@@ -95,7 +98,12 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
     return false;
   };
   std::ifstream in(path);
-  if (!in) return fail(0, 0, "cannot open the samples file; check the path (relative paths are taken from the config's folder).");
+  if (!in) {
+    std::error_code ec;
+    const std::string full = std::filesystem::absolute(path, ec).lexically_normal().string();
+    return fail(0, 0, "cannot open the samples file (looked for " + (ec ? path : full) +
+                          "; the paths in a config are relative to the config's own folder).");
+  }
   std::string line;
   int lineno = 0;
   std::vector<std::string> header;
@@ -131,6 +139,12 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
       where.push_back(-1);
       continue;
     }
+    if (it == index.end() && index.count("expected_" + name))
+      return fail(lineno, 1,
+                  "this is a plan (autocal plan), not measured samples: its expected_" + name +
+                      " column is where the nominal rig puts the tip, and calibrating on it would only give the "
+                      "nominal rig back; visit its configurations and track them, or simulate them with "
+                      "data.simulate.configurations.");
     if (it == index.end())
       return fail(lineno, 1,
                   "missing column '" + name + "'" + DidYouMean(name, header) +
@@ -303,10 +317,11 @@ SamplesCsvAppender::~SamplesCsvAppender() {
 bool SamplesCsvAppender::Open(const std::string& path, const model::RigLayout& layout,
                               const std::vector<std::string>& extra, std::string* error) {
   path_ = path, layout_ = layout, extra_ = extra.size();
+  std::vector<std::string> columns = SampleColumns(layout);
+  if (layout.NumPoints() > 1) columns.push_back("point");
+  columns.insert(columns.end(), extra.begin(), extra.end());
   std::string header;
-  for (const std::string& c : SampleColumns(layout)) header += (header.empty() ? "" : ",") + c;
-  if (layout.NumPoints() > 1) header += ",point";
-  for (const std::string& c : extra) header += "," + c;
+  for (const std::string& c : columns) header += (header.empty() ? "" : ",") + c;
   std::ifstream existing(path);
   std::string line;
   bool fresh = true;
@@ -314,8 +329,22 @@ bool SamplesCsvAppender::Open(const std::string& path, const model::RigLayout& l
     if (line.empty() || line[0] == '#') continue;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line != header) {
-      *error = path + ": an existing samples file with other columns (" + line.substr(0, 80) +
-               "…); move it away or give another --out";
+      // Name what differs: the columns it lacks and those it has beyond.
+      std::vector<std::string> has;
+      std::stringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) has.push_back(f);
+      auto missing_from = [](const std::vector<std::string>& from, const std::vector<std::string>& in) {
+        std::string out;
+        for (const std::string& c : from)
+          if (std::find(in.begin(), in.end(), c) == in.end()) out += (out.empty() ? "" : ", ") + c;
+        return out;
+      };
+      const std::string lacks = missing_from(columns, has), beyond = missing_from(has, columns);
+      std::string what = !lacks.empty() ? "it lacks the column(s) " + lacks : "";
+      if (!beyond.empty()) what += (what.empty() ? "it has the column(s) " : ", and has ") + beyond + " beyond them";
+      if (what.empty()) what = "its columns are in another order";
+      *error = path + ": an existing samples file that this job cannot append to (" + what +
+               "): it was written by another kind of job; move it away or give another --out";
       return false;
     }
     fresh = false;
@@ -357,12 +386,13 @@ bool SamplesCsvAppender::Append(const model::Sample& s, const std::vector<double
 bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
                      const std::vector<model::Sample>& samples, std::string* error,
                      const std::vector<std::pair<std::string, std::vector<double>>>& extra,
-                     const std::string& comment) {
+                     const std::string& comment, bool readings_only) {
   std::ostringstream out;
   out << std::setprecision(17);
   std::istringstream lines(comment);
   for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
-  const std::vector<std::string> cols = SampleColumns(layout);
+  std::vector<std::string> cols = SampleColumns(layout);
+  if (readings_only) cols.resize(layout.NumReadings());
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
   const std::vector<std::string> points = PointNames(layout);
   if (layout.NumPoints() > 1) out << ",point";
@@ -385,10 +415,12 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   for (size_t r = 0; r < samples.size(); ++r) {
     const model::Sample& s = samples[r];
     for (int k = 0; k < s.readings.size(); ++k) out << (k ? "," : "") << s.readings[k];
-    out << "," << s.u_left;
-    if (layout.left.dimensions == 2) out << "," << s.v_left;
-    out << "," << s.u_right;
-    if (layout.right.dimensions == 2) out << "," << s.v_right;
+    if (!readings_only) {
+      out << "," << s.u_left;
+      if (layout.left.dimensions == 2) out << "," << s.v_left;
+      out << "," << s.u_right;
+      if (layout.right.dimensions == 2) out << "," << s.v_right;
+    }
     if (layout.NumPoints() > 1) out << "," << points[s.point];
     if (has_t) out << "," << s.t;
     if (sigma_ref > 0) out << "," << (s.sigma > 0 ? s.sigma : sigma_ref);

@@ -40,10 +40,12 @@ bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
 
 // Writes the samples atomically. `extra` columns (name, one value per sample)
 // follow the standard ones; `comment` lines go above the header as '#' lines.
+// With `readings_only`, the image columns are left out (configurations, not
+// measurements: a plan).
 bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
                      const std::vector<model::Sample>& samples, std::string* error,
                      const std::vector<std::pair<std::string, std::vector<double>>>& extra = {},
-                     const std::string& comment = "");
+                     const std::string& comment = "", bool readings_only = false);
 
 // Appends samples to a samples CSV as they come, each row written and
 // flushed at once (the live loop: nothing recorded is lost on a crash or a

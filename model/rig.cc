@@ -116,6 +116,16 @@ const char* ImageUnit(const RigLayout& layout) {
   return layout.left.width > 0 && layout.right.width > 0 ? "px" : "image units";
 }
 
+std::string ParameterUnit(const std::string& name, const std::string& length_unit, const RigLayout& layout) {
+  const std::string last = name.substr(name.rfind('.') + 1);
+  if (last == "theta_off" || last == "alpha" || last == "beta") return "rad";
+  if (last == "s" || last == "a") return length_unit;
+  if (last == "f" || last == "u_off" || last == "v_off") return ImageUnit(layout);
+  if (last == "time_offset") return "s";
+  if (last == "time_drift") return "s/s";
+  return "1";  // aspect and the distortion coefficients
+}
+
 std::vector<std::string> ForbiddenFree(const Rig& rig) {
   std::vector<std::string> names;
   auto check = [&](const std::string& name) {

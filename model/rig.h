@@ -161,6 +161,11 @@ Rig WithTimeOffsets(const Rig& rig, double offset, bool free);
 // the image plane's own unit). The one place that names it.
 const char* ImageUnit(const RigLayout& layout);
 
+// The unit a parameter's value is in, by its name: "rad" for angles,
+// `length_unit` for lengths, the image unit for f, u_off and v_off, "s" and
+// "s/s" for the clocks, "1" for aspect and the distortion coefficients.
+std::string ParameterUnit(const std::string& name, const std::string& length_unit, const RigLayout& layout);
+
 // Parameters that the conventions make redundant and that must stay fixed
 // (head.3.a, head.3.alpha; head.1.a, head.1.alpha of fixed cameras; point.k.alpha;
 // aspect and v_off of one-dimensional cameras).

@@ -159,26 +159,29 @@ struct Planner::Impl {
     return true;
   }
 
+  // Why a drawn configuration is no candidate (kSeen: it is one).
+  enum Reject : char { kSeen = 0, kNotInView, kTipSize, kExcluded, kHidden, kNumRejects };
+
   // Whether the nominal rig sees the tip at q in both images, unhidden, and
-  // outside every exclusion; its coverage cells.
-  bool Visible(const Eigen::VectorXd& q, std::array<int, 2>* cells) const {
+  // outside every exclusion (and if not, why); its coverage cells.
+  Reject Visible(const Eigen::VectorXd& q, std::array<int, 2>* cells) const {
     const model::Prediction p = model.Predict(values.data(), q);
     const model::RigLayout& l = rig.layout;
-    if (!p.in_front_left || !p.in_front_right) return false;
+    if (!p.in_front_left || !p.in_front_right) return kNotInView;
     if (!l.left.InImage(p.uv_left[0], p.uv_left[1], o.margin) || !l.right.InImage(p.uv_right[0], p.uv_right[1], o.margin))
-      return false;
+      return kNotInView;
     for (const auto& [cam, tip] : {std::pair<const char*, const Eigen::Vector3d*>{"left", &p.tip_in_left},
                                    {"right", &p.tip_in_right}}) {
       const double f = values[rig.params.CameraIndex(cam, model::kF)];
       const double radius_px = std::abs(f) * o.body.tip_radius / std::max(-tip->z(), 1e-9);
-      if (radius_px < o.min_tip_px || radius_px > o.max_tip_px) return false;
+      if (radius_px < o.min_tip_px || radius_px > o.max_tip_px) return kTipSize;
     }
     for (const Exclusion& x : o.exclusions)
       if (!x.readings.empty()) {
         bool inside = true;
         for (size_t k = 0; k < x.readings.size() && k < static_cast<size_t>(q.size()); ++k)
           inside = inside && !(q[k] < x.readings[k].first) && !(q[k] > x.readings[k].second);
-        if (inside) return false;
+        if (inside) return kExcluded;
       }
     const model::ArmBody body = model::ArmBodyAt(rig, q, o.body);
     for (const Exclusion& x : o.exclusions) {
@@ -186,27 +189,22 @@ struct Planner::Impl {
       auto in_box = [&](const Eigen::Vector3d& pt, double pad) {
         return (pt.array() >= x.box_min.array() - pad).all() && (pt.array() <= x.box_max.array() + pad).all();
       };
-      if (in_box(body.tip, body.tip_radius)) return false;
+      if (in_box(body.tip, body.tip_radius)) return kExcluded;
       for (const model::Capsule& c : body.capsules)
         for (int s = 0; s <= 8; ++s)
-          if (in_box(c.a + (c.b - c.a) * (s / 8.0), c.radius)) return false;
+          if (in_box(c.a + (c.b - c.a) * (s / 8.0), c.radius)) return kExcluded;
     }
     const Eigen::Vector3d eye_left = model.BaseFromLeft(values.data(), q.data()).translation();
     const Eigen::Vector3d eye_right = model.BaseFromRight(values.data(), q.data()).translation();
-    if (model::TipHidden(body, eye_left) || model::TipHidden(body, eye_right)) return false;
+    if (model::TipHidden(body, eye_left) || model::TipHidden(body, eye_right)) return kHidden;
     // A pointer in front of the tip biases its centre (measured: the estimate
     // of the tip's offset on the last link then drifts by 3–4 std).
-    if (model::PointerCoversTip(body, eye_left) || model::PointerCoversTip(body, eye_right)) return false;
-    auto cell_of = [&](const model::CameraLayout& cl, const Eigen::Vector2d& uv) {
-      if (cl.width <= 0 || cl.height <= 0 || cl.dimensions != 2) return -1;
-      const int cx = std::clamp(static_cast<int>(uv[0] / cl.width * o.coverage_x), 0, o.coverage_x - 1);
-      const int cy = std::clamp(static_cast<int>(uv[1] / cl.height * o.coverage_y), 0, o.coverage_y - 1);
-      return cy * o.coverage_x + cx;
-    };
-    (*cells)[0] = cell_of(l.left, p.uv_left);
-    (*cells)[1] = cell_of(l.right, p.uv_right);
-    return true;
+    if (model::PointerCoversTip(body, eye_left) || model::PointerCoversTip(body, eye_right)) return kHidden;
+    (*cells)[0] = CoverageCell(l.left, p.uv_left[0], p.uv_left[1], o.coverage_x, o.coverage_y);
+    (*cells)[1] = CoverageCell(l.right, p.uv_right[0], p.uv_right[1], o.coverage_x, o.coverage_y);
+    return kSeen;
   }
+  long rejected[kNumRejects] = {0, 0, 0, 0, 0};  // the draws, by why they are no candidate
 
   void Draw() {
     const int nr = rig.layout.NumReadings(), nj = rig.layout.NumJoints();
@@ -247,7 +245,7 @@ struct Planner::Impl {
       ParallelFor(trials, o.num_threads, [&](int a, int e) {
         std::array<int, 2> cells;
         for (int h = a; h < e; ++h)
-          for (int p = 0; p < probes; ++p) seen[h] += Visible(probe[static_cast<size_t>(h) * probes + p], &cells);
+          for (int p = 0; p < probes; ++p) seen[h] += Visible(probe[static_cast<size_t>(h) * probes + p], &cells) == kSeen;
       });
       std::vector<int> order(trials);
       std::iota(order.begin(), order.end(), 0);
@@ -274,7 +272,8 @@ struct Planner::Impl {
       });
       for (int b = 0; b < batch && static_cast<int>(readings.size()) < o.candidates; ++b) {
         ++drawn;
-        if (!keep[b]) continue;
+        ++rejected[static_cast<int>(keep[b])];
+        if (keep[b] != kSeen) continue;
         readings.push_back(qs[b]);
         head.push_back((drawn - 1) % num_heads);
         cell.push_back(cells[b]);
@@ -305,10 +304,21 @@ struct Planner::Impl {
     }
     Draw();
     if (static_cast<int>(readings.size()) < o.count) {
+      // What took the draws, largest first, each with its remedy.
+      std::vector<std::pair<long, std::string>> why{
+          {rejected[kNotInView], "had the tip outside an image (by " + std::to_string(static_cast<int>(o.margin)) +
+                                     " px, plan.margin) or behind a camera: widen the limits or turn the head towards "
+                                     "the arm"},
+          {rejected[kTipSize], "showed the tip too small or too large (plan.min_tip_px, max_tip_px)"},
+          {rejected[kExcluded], "lay in an exclusion (plan.exclude): shrink or remove it"},
+          {rejected[kHidden], "had the tip hidden by a link or the pointer"}};
+      std::stable_sort(why.begin(), why.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      std::string reasons;
+      for (const auto& [count, what] : why)
+        if (count > 0) reasons += (reasons.empty() ? "" : "; ") + std::to_string(count) + " " + what;
       message = "only " + std::to_string(readings.size()) + " of " + std::to_string(drawn) +
-                " configurations drawn within the limits keep the tip in view of both cameras (by " +
-                std::to_string(static_cast<int>(o.margin)) + " px) and unhidden; " + std::to_string(o.count) +
-                " are needed: widen the limits, turn the head towards the arm, or ask for fewer.";
+                " configurations drawn within the limits are candidates, and " + std::to_string(o.count) +
+                " are needed (or ask for fewer): of the draws, " + reasons + ".";
       return;
     }
     // Jacobians, then the column scaling D: unit RMS over the candidates.
@@ -533,6 +543,30 @@ struct Planner::Impl {
     }
   }
 
+  // The median over the candidates (at most 1000, evenly spaced) of the
+  // tip's predicted std per unit image noise under the scaled information M:
+  // sqrt(trace(J_P D M⁻¹ D J_Pᵀ)), J_P the tip's derivative (eqs. 20–22).
+  // NaN when M does not determine every free parameter (its ridge alone
+  // holds a direction).
+  double TipSigma(const Eigen::MatrixXd& info) const {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
+    if (eig.info() != Eigen::Success || !(eig.eigenvalues()[0] > 10 * 1e-6)) return NAN;
+    const Eigen::MatrixXd inverse = eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                    eig.eigenvectors().transpose();
+    const int C = static_cast<int>(readings.size());
+    const int stride = std::max(1, C / 1000);
+    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jp(3, n);
+    std::vector<double> radius;
+    for (int c = 0; c < C; c += stride) {
+      model.Tip(values.data(), readings[c].data(), jp.data(), column_of.data(), n);
+      const Eigen::MatrixXd scaled = jp * scale.asDiagonal();
+      radius.push_back(std::sqrt((scaled * inverse * scaled.transpose()).trace()));
+    }
+    if (radius.empty()) return NAN;
+    std::nth_element(radius.begin(), radius.begin() + radius.size() / 2, radius.end());
+    return radius[radius.size() / 2];
+  }
+
   double LogDet() const {
     const Eigen::LLT<Eigen::MatrixXd> llt(M);
     return 2 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
@@ -716,6 +750,16 @@ Plan Planner::Batch() {
     total += JointTravel(shuffled);
   }
   s.random_travel = total / 20;
+  // Against as many candidates drawn at random (what docs/ACCURACY.md
+  // compares the plan with).
+  s.tip_sigma = m.TipSigma(m.M);
+  std::vector<int> order(NumCandidates());
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  Eigen::MatrixXd random = 1e-6 * Eigen::MatrixXd::Identity(m.n, m.n);
+  for (size_t k = 0; k < order.size() && k < static_cast<size_t>(target); ++k)
+    random += m.Jc(order[k]).transpose() * m.Jc(order[k]);
+  s.random_tip_sigma = m.TipSigma(random);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.message = s.ok ? "planned " + std::to_string(route.size()) + " configurations from " + std::to_string(NumCandidates()) +
                          " candidates"
@@ -795,6 +839,13 @@ Plan PlanConfigurations(const model::Rig& nominal, const Options& options) {
   Plan plan = planner.Batch();
   plan.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return plan;
+}
+
+int CoverageCell(const model::CameraLayout& camera, double u, double v, int grid_x, int grid_y) {
+  if (camera.width <= 0 || camera.height <= 0 || camera.dimensions != 2 || !camera.InImage(u, v)) return -1;
+  const int cx = std::clamp(static_cast<int>(u / camera.width * grid_x), 0, grid_x - 1);
+  const int cy = std::clamp(static_cast<int>(v / camera.height * grid_y), 0, grid_y - 1);
+  return cy * grid_x + cx;
 }
 
 double JointTravel(const std::vector<Eigen::VectorXd>& q) {

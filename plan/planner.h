@@ -32,6 +32,7 @@
 // nearest neighbour and 2-opt on joint travel.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -95,8 +96,20 @@ struct Summary {
   int cells_left = 0, cells_right = 0;  // coverage cells holding a tip, per camera
   double travel = 0;              // rad: Σ over moves and joints of |Δreading|, in the planned order
   double random_travel = 0;       // rad: the same configurations in random order (mean of 20 shuffles)
+  // The predicted 1σ tip uncertainty in base coordinates at the nominal rig,
+  // per unit of image noise (length units per image unit): the median over
+  // the candidates of sqrt(trace(J_P M⁻¹ J_Pᵀ)). Of the plan, and of as many
+  // candidates drawn at random (the design the plan is measured against).
+  // NaN when the design does not determine every free parameter.
+  double tip_sigma = NAN, random_tip_sigma = NAN;
   double seconds = 0;             // wall time of the planning
 };
+
+// The cell of the coverage grid (grid_x × grid_y over the image) that an
+// image point falls in, row by row from the top left; −1 outside the image or
+// for a camera without a size. The planner balances these cells and the
+// report counts them, so both count the same cells.
+int CoverageCell(const model::CameraLayout& camera, double u, double v, int grid_x, int grid_y);
 
 struct Plan {
   std::vector<Eigen::VectorXd> configurations;  // readings, in visiting order

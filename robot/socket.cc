@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <cerrno>
 #include <cstring>
+#include <sstream>
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
@@ -51,8 +52,10 @@ bool Connection::Connect(const std::string& host, int port, double timeout_s, st
     Close();
     if (std::chrono::steady_clock::now() >= deadline) {
       freeaddrinfo(found);
-      *error = "cannot connect to " + host + ":" + std::to_string(port) + " (" + std::strerror(e) +
-               "); is the robot (or autocal sim-robot) running there?";
+      std::ostringstream m;
+      m << "cannot connect to " << host << ":" << port << " (" << std::strerror(e) << ") within " << timeout_s
+        << " s; start the robot (or autocal sim-robot) there, or give its address with --robot";
+      *error = m.str();
       return false;
     }
     ::usleep(50000);

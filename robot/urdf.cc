@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <set>
+#include <sstream>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -83,9 +86,31 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
       *error = path + " has no link '" + name + "'; its links are " + link_names() + ".";
       return false;
     }
-  // Walk up from the tip to the base, then turn the path around.
+  // A URDF is a tree: a link with two parents is refused, naming both
+  // joints (urdfdom keeps one of them, by the joints' names).
+  std::map<std::string, std::string> parent_joint_of;
+  for (const auto& [name, joint] : model->joints_) {
+    if (!joint) continue;
+    const auto [at, inserted] = parent_joint_of.emplace(joint->child_link_name, name);
+    if (!inserted) {
+      *error = path + ": link '" + joint->child_link_name + "' is the child of two joints, '" + at->second + "' and '" +
+               name + "'; a URDF is a tree, each link with one parent joint: remove one of them (a closed chain "
+               "cannot be described in URDF).";
+      return false;
+    }
+  }
+  // Walk up from the tip to the base, then turn the path around. A joint
+  // from a link back up its own chain makes a cycle, which the walk would
+  // follow for ever: refused, naming it.
   std::vector<urdf::JointSharedPtr> up;
+  std::set<std::string> seen;
   for (urdf::LinkConstSharedPtr link = model->getLink(tip); link->name != base;) {
+    if (!seen.insert(link->name).second) {
+      *error = path + ": the joints above link '" + tip + "' form a cycle through link '" + link->name +
+               "' (joint '" + link->parent_joint->name + "' leads back to it); a URDF is a tree: remove the joint that "
+               "closes the loop.";
+      return false;
+    }
     if (!link->parent_joint) {
       *error = path + ": link '" + tip + "' does not descend from '" + base + "' (the chain reaches the root '" +
                link->name + "'); --base must be an ancestor of --tip.";
@@ -93,6 +118,10 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
     }
     up.push_back(link->parent_joint);
     link = model->getLink(link->parent_joint->parent_link_name);
+    if (!link) {
+      *error = path + ": joint '" + up.back()->name + "' names a parent link that does not exist.";
+      return false;
+    }
   }
   chain->robot = model->getName();
   chain->base = base;
@@ -104,6 +133,10 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
     UrdfJoint out;
     out.name = j.name;
     out.parent_from_joint = ToIsometry(j.parent_to_joint_origin_transform);
+    if (!out.parent_from_joint.matrix().allFinite()) {
+      *error = path + ": joint '" + j.name + "' has an origin that is not a finite number (its xyz or rpy).";
+      return false;
+    }
     if (j.type == urdf::Joint::FIXED) {
       out.is_fixed = true;
     } else if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
@@ -114,13 +147,21 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
         return false;
       }
       out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
-      if (!(out.axis.norm() > 1e-9)) {
-        *error = path + ": joint '" + j.name + "' has a zero axis.";
+      if (!(out.axis.norm() > 1e-9) || !out.axis.allFinite()) {
+        *error = path + ": joint '" + j.name + "' has a zero axis (or one that is not a finite number).";
         return false;
       }
       out.axis.normalize();
-      if (j.type == urdf::Joint::REVOLUTE && j.limits && j.limits->lower < j.limits->upper)
+      if (j.type == urdf::Joint::REVOLUTE && j.limits) {
+        if (!std::isfinite(j.limits->lower) || !std::isfinite(j.limits->upper) || j.limits->lower > j.limits->upper) {
+          std::ostringstream m;
+          m << path << ": joint '" << j.name << "' has the limits lower " << j.limits->lower << " and upper "
+            << j.limits->upper << " rad; lower must not exceed upper (swap them), and both must be numbers.";
+          *error = m.str();
+          return false;
+        }
         out.limits = {j.limits->lower, j.limits->upper};
+      }
     } else {
       *error = path + ": joint '" + j.name + "' is " + TypeName(j.type) +
                "; autocal calibrates revolute arms only (continuous, revolute and fixed joints). Choose a --base "

@@ -315,13 +315,22 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
   if (out->cost_history.empty()) out->initial_cost = summary.initial_cost;  // first round
   out->final_cost = summary.final_cost;
   out->iterations += summary.iterations;
+  out->accepted_steps += summary.accepted_steps;
   out->cost_history.insert(out->cost_history.end(), summary.cost_history.begin(),
                            summary.cost_history.end());
   out->rig.params.SetValues(problem.FullValues(summary.x));
   if (summary.status == Status::kInvalidInput) return;
 
   const int N = out->num_residuals, n = problem.NumParameters();
-  out->rms = std::sqrt(2.0 * summary.final_cost / N);
+  // The RMS is of the residuals themselves; with a robust loss the cost is
+  // ρ's, and σ̂ (which scales the covariance) comes from it.
+  double plain_cost = summary.final_cost;
+  if (options.solver.loss.kind != LossKind::kNone) {
+    Options plain = options.solver;
+    plain.loss.kind = LossKind::kNone;
+    if (!EvaluateCost(problem, summary.x, plain, &plain_cost)) plain_cost = std::numeric_limits<double>::quiet_NaN();
+  }
+  out->rms = std::sqrt(2.0 * plain_cost / N);
   out->sigma = N > n ? std::sqrt(2.0 * summary.final_cost / (N - n))
                      : std::numeric_limits<double>::quiet_NaN();
   out->std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
@@ -526,46 +535,71 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
   return out;
 }
 
+namespace {
+
+std::string Num(double v, int precision) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream o;
+  o << std::setprecision(precision) << v;
+  return o.str();
+}
+
+}  // namespace
+
+std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
+  const std::string px = model::ImageUnit(r.rig.layout);
+  std::ostringstream out;
+  if (r.residual == model::ResidualKind::kTask)
+    out << "task-space RMS " << Num(r.rms, 4) << " " << unit << " (the residual solved); in image space ";
+  if (std::isfinite(r.image_rms))
+    out << "RMS " << Num(r.image_rms, 4) << " " << px << ", σ̂ " << Num(r.image_sigma, 4) << " " << px;
+  else
+    out << "no RMS (the estimate puts a tip behind a camera or on parallel lines of sight)";
+  // With a robust loss the covariance is scaled by the loss's σ̂, not the
+  // plain one: large residuals count less there.
+  if (r.loss != LossKind::kNone && std::isfinite(r.sigma) && r.residual == model::ResidualKind::kImage)
+    out << " (the std are scaled by " << Num(r.sigma, 4) << " " << px << ", the σ̂ of the " << LossKindName(r.loss)
+        << " cost at " << Num(r.loss_scale, 4) << " " << px << ")";
+  out << ", " << r.num_image_residuals << " image residuals, " << r.free.size() << " free parameters, "
+      << r.iterations << " iterations (" << r.accepted_steps << " steps accepted";
+  if (r.rejection_rounds > 0) out << ", over " << r.rejection_rounds + 1 << " solves";
+  out << ")";
+  if (r.moves > 0 && r.move_widening > 1)
+    out << "; the std widened " << Num(r.move_widening, 3) << "x for the errors the frames of each of " << r.moves
+        << " moves share (delete-one-cluster jackknife, a cluster a settled sample with the halves of the moves at "
+           "it; median over the parameters)";
+  else if (r.moves > 0)
+    out << "; the frames of each of " << r.moves
+        << " moves share no error that widens the std (delete-one-cluster jackknife, a cluster a settled sample "
+           "with the halves of the moves at it; median over the parameters)";
+  return out.str();
+}
+
 std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
-  auto num = [](double v, int precision) {
-    if (!std::isfinite(v)) return std::string("-");
-    std::ostringstream o;
-    o << std::setprecision(precision) << v;
-    return o.str();
-  };
-  const std::string image_unit = model::ImageUnit(r.rig.layout);
-  const std::string runit = r.residual == model::ResidualKind::kImage ? image_unit : unit;
   std::ostringstream out;
   out << "status: " << StatusName(r.status) << " — " << r.message << "\n"
-      << "residual: " << model::ResidualKindName(r.residual) << ", " << r.num_residuals << " residuals, RMS "
-      << num(r.rms, 4) << " " << runit << ", cost " << num(r.initial_cost, 4) << " → " << num(r.final_cost, 4)
-      << " in " << r.iterations << " iterations";
-  if (r.loss != LossKind::kNone) out << ", " << LossKindName(r.loss) << " loss at " << r.loss_scale << " " << runit;
-  out << "\n";
-  if (r.residual != model::ResidualKind::kImage && std::isfinite(r.image_rms))
-    out << "in image space at the estimate: RMS " << num(r.image_rms, 4) << " " << image_unit << ", σ̂ "
-        << num(r.image_sigma, 4) << " " << image_unit << "\n";
+      << "fit: " << FitFigures(r, unit) << "\n";
   if (!r.rejected.empty()) {
     out << "rejected " << r.rejected.size() << " outlier sample(s) in " << r.rejection_rounds << " round(s):";
     for (size_t i = 0; i < r.rejected.size() && i < 10; ++i)
-      out << " #" << r.rejected[i].sample + 1 << " (" << num(r.rejected[i].residual_norm, 3) << ")";
+      out << " #" << r.rejected[i].sample + 1 << " (" << Num(r.rejected[i].residual_norm, 3) << ")";
     if (r.rejected.size() > 10) out << " … (all in the result file)";
     out << "\n";
   }
   if (!r.correlations.empty()) {
-    out << "strongly correlated (|ρ| > " << num(r.correlation_threshold, 3) << "): ";
+    out << "strongly correlated (|ρ| > " << Num(r.correlation_threshold, 3) << "): ";
     for (size_t i = 0; i < r.correlations.size() && i < 8; ++i)
       out << (i ? ", " : "") << r.correlations[i].a << "~" << r.correlations[i].b << " "
-          << num(r.correlations[i].rho, 3);
+          << Num(r.correlations[i].rho, 3);
     if (r.correlations.size() > 8) out << ", … " << r.correlations.size() << " pairs in all";
     out << "\n";
   }
   if (r.tip_uncertainty.valid) {
     const double scale = unit == "m" ? 1000.0 : 1.0;
     const std::string u = unit == "m" ? "mm" : unit;
-    out << "predicted tip uncertainty (1σ, base frame) over the sampled workspace: median "
-        << num(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << num(r.tip_uncertainty.p95 * scale, 3)
-        << " " << u << ", max " << num(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
+    out << "predicted tip uncertainty (1σ, base frame) over the sampled configurations, at this fit's noise: median "
+        << Num(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << Num(r.tip_uncertainty.p95 * scale, 3)
+        << " " << u << ", max " << Num(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
   }
   return out.str();
 }

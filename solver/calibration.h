@@ -106,11 +106,15 @@ struct CalibrationResult {
   int moves = 0;
   double move_widening = 1;
   double initial_cost = 0, final_cost = 0;
-  int iterations = 0;
-  std::vector<double> cost_history;
+  int iterations = 0;               // LM steps tried, over every solve (outlier rejection repeats it)
+  int accepted_steps = 0;           // of which accepted: cost_history has a point after each
+  std::vector<double> cost_history;  // the cost at each solve's start and after each accepted step
   int num_residuals = 0;
   double rms = 0;                  // sqrt(Σr²/N) of the residual solved (image units, or length for task space)
-  double sigma = 0;                // σ̂ = sqrt(Σr²/(N − n)) of the residual solved
+  // σ̂, the scale of the covariance: sqrt(Σr²/(N − n)) of the residual
+  // solved, or with a robust loss sqrt(Σρ(r²)/(N − n)) (below the plain one
+  // when large residuals are down-weighted).
+  double sigma = 0;
   // The image-space figures at the estimate, whatever residual was solved:
   // the ones validation and the report compare (model::ImageUnit). Equal to
   // rms and sigma after an image-space fit.
@@ -138,6 +142,12 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
 // samples' configurations (at most max_samples, evenly spaced).
 TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& free, const Eigen::MatrixXd& covariance,
                                 const std::vector<model::Sample>& samples, int max_samples);
+
+// The fit's figures in one line, as every output prints them: RMS and σ̂ of
+// the image residuals (and the residual solved, for task space), the scale
+// of the std when a robust loss makes it differ from σ̂, counts, iterations,
+// and the widening for moves' shared errors.
+std::string FitFigures(const CalibrationResult& result, const std::string& length_unit);
 
 // A few lines for a person: status, residual and RMS (in `length_unit` for the
 // task-space residual, model::ImageUnit for image space), costs, rejected

@@ -320,11 +320,13 @@ Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
   double lambda = options.initial_damping, nu = 2.0;
   bool last_accepted = true, trial_linearized = false;
   s.status = Status::kMaxIterations;
+  // s.iterations counts the steps tried (accepted or not); a tolerance met
+  // before a step is tried ends the count there.
   for (int iter = 1; iter <= options.max_iterations; ++iter) {
-    s.iterations = iter;
+    s.iterations = iter - 1;
     if (cost == 0.0) {
       s.status = Status::kConverged;
-      s.message = Sentence("Converged: the residual is exactly zero", iter - 1, cost);
+      s.message = Sentence("Converged: the residual is exactly zero", s.iterations, cost);
       break;
     }
     const Eigen::VectorXd diag =
@@ -335,7 +337,7 @@ Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
     const Eigen::VectorXd scaled_gradient = g.array() / diag.array().sqrt();
     if (scaled_gradient.cwiseAbs().maxCoeff() <= options.gradient_tolerance * std::sqrt(2.0 * cost)) {
       s.status = Status::kConverged;
-      s.message = Sentence("Converged: the gradient vanished", iter - 1, cost);
+      s.message = Sentence("Converged: the gradient vanished", s.iterations, cost);
       break;
     }
     Eigen::MatrixXd A = H;
@@ -350,9 +352,10 @@ Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
     if (solved && step.norm() <= options.parameter_tolerance *
                                      (x.norm() + options.parameter_tolerance)) {
       s.status = Status::kConverged;
-      s.message = Sentence("Converged: the parameter step fell below the tolerance", iter - 1, cost);
+      s.message = Sentence("Converged: the parameter step fell below the tolerance", s.iterations, cost);
       break;
     }
+    s.iterations = iter;
     double new_cost = 0.0;
     double rho = -1.0;
     Eigen::VectorXd x_new, g_new;

@@ -59,6 +59,23 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Why a fold's fit is not usable, for a person. Without its samples the data
+// may determine a direction only weakly (running out of iterations along it)
+// or not at all: that is a weak direction to name, not a failure to carry
+// over.
+std::string FoldFailure(const CalibrationResult& r) {
+  std::string said = r.message;
+  if (!said.empty() && said.back() == '.') said.pop_back();
+  switch (r.status) {
+    case Status::kMaxIterations:
+      return "its fit ran out of iterations, the sign of a direction its samples determine only weakly (" + said + ")";
+    case Status::kUnidentifiable:
+      return "without the held-out samples the free parameters are not all determined: " + said;
+    default:
+      return std::string("its fit is ") + StatusName(r.status) + ": " + said;
+  }
+}
+
 }  // namespace
 
 ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
@@ -136,6 +153,8 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     if (!r.IsSolutionUsable()) {
       ++out.failed_folds;
       if (groups) out.groups[f].failed = true;
+      out.fold_failures.push_back((groups ? out.group_by + " '" + out.groups[f].label + "'" : "fold " + std::to_string(f + 1)) +
+                                  ": " + FoldFailure(r));
       continue;
     }
     const Eigen::VectorXd params = r.rig.params.Values();
@@ -172,7 +191,7 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     out.median_tip = Median(tips);
     out.p95_tip = tips[static_cast<size_t>(std::ceil(0.95 * tips.size())) - 1];
   }
-  out.generalises = out.failed_folds == 0 && std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * out.fit_sigma;
+  out.error_within = std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * out.fit_sigma;
   const GroupScore* worst = nullptr;
   for (size_t g = 0; g < out.groups.size(); ++g) {
     GroupScore& score = out.groups[g];
@@ -181,9 +200,10 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
                                group_squares[g].size());
     score.median_tip = Median(group_tips[g]);
     score.generalises = !score.failed && std::isfinite(score.rms_px) && score.rms_px <= v.generalise_ratio * out.fit_sigma;
-    out.generalises = out.generalises && score.generalises;
+    if (!score.failed && !score.generalises) out.error_within = false;
     if (!score.failed && (!worst || score.rms_px > worst->rms_px)) worst = &score;
   }
+  out.generalises = out.error_within && out.failed_folds == 0;
   std::ostringstream m;
   m.precision(3);
   const std::string unit = model::ImageUnit(full.rig.layout);
@@ -194,9 +214,29 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << " " << unit
       << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
   if (worst) m << "; worst " << out.group_by << " '" << worst->label << "' " << worst->rms_px << " " << unit;
-  if (out.failed_folds) m << "; " << out.failed_folds << (groups ? " groups' fits" : " folds") << " did not converge";
-  m << (out.generalises ? ": the calibration generalises." : ": the calibration does NOT generalise (held-out error over "
-                                                               + std::to_string(v.generalise_ratio).substr(0, 3) + "× σ̂).");
+  const std::string limit = "generalise_ratio " + [&] {
+    std::ostringstream r;
+    r << v.generalise_ratio;
+    return r.str();
+  }() + " × σ̂";
+  if (out.generalises) {
+    m << ", within " << limit << ": the calibration generalises.";
+  } else if (squares.empty()) {
+    m << ": nothing was predicted.";
+  } else if (!out.error_within) {
+    m << ": the calibration does NOT generalise: the held-out error";
+    if (worst && !(out.rms_px > v.generalise_ratio * out.fit_sigma))
+      m << " of " << out.group_by << " '" << worst->label << "'";
+    m << " is over " << limit << ".";
+  } else {
+    m << ", within " << limit << ".";
+  }
+  if (out.failed_folds) {
+    m << " Not validated in full: " << out.failed_folds << " of " << folds << (groups ? " groups" : " folds")
+      << " could not be predicted, because the fit without them did not converge (";
+    for (size_t k = 0; k < out.fold_failures.size(); ++k) m << (k ? "; " : "") << out.fold_failures[k];
+    m << ").";
+  }
   out.message = m.str();
   return out;
 }

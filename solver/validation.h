@@ -53,11 +53,15 @@ struct ValidationResult {
   std::vector<GroupScore> groups;  // leave-one-group-out: one per group, in order of first appearance
   int folds = 0;
   int failed_folds = 0;        // folds whose calibration did not converge (their samples are not scored)
+  // Why each of those did not: "fold 2: <what stopped it>", naming a weakly
+  // determined direction when that is what stopped it.
+  std::vector<std::string> fold_failures;
+  bool error_within = false;   // rms_px ≤ generalise_ratio·fit_sigma (every scored group's too)
   std::vector<HeldOut> held_out;
   double rms_px = NAN;         // sqrt(mean of squared coordinates), held out (model::ImageUnit)
   double median_tip = NAN, p95_tip = NAN;  // length units
   double fit_sigma = NAN;      // image-space σ̂ of the full calibration, for comparison
-  bool generalises = false;    // rms_px ≤ generalise_ratio·fit_sigma and no fold failed
+  bool generalises = false;    // error_within and no fold failed
   std::string message;
 };
 

@@ -39,7 +39,7 @@ target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SO
 
 autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/stages_test.cc
              app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc app/live_test.cc
-             app/initialize_test.cc)
+             app/initialize_test.cc app/first_contact_test.cc)
 target_link_libraries(app_tests PRIVATE autocal::app autocal::robot opencv_core opencv_calib3d opencv_videoio)
 target_compile_definitions(app_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
                                              AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -58,3 +58,14 @@ gtest_discover_tests(app_recording_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "Recor
                      TEST_LIST recording_fixture_tests PROPERTIES FIXTURES_SETUP app_recording)
 gtest_discover_tests(app_recording_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "RecordingTest.*"
                      TEST_LIST recording_tests PROPERTIES FIXTURES_REQUIRED app_recording)
+
+# The README's tour, its commands as written (about five minutes, most of it
+# the live loop in real time): given a high cost so that CTest starts it first
+# and the other tests run beside it.
+add_executable(app_tour_tests app/tour_test.cc)
+target_include_directories(app_tour_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(app_tour_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(app_tour_tests PRIVATE AUTOCAL_BINARY="$<TARGET_FILE:autocal>"
+                                                  AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(app_tour_tests autocal)
+gtest_discover_tests(app_tour_tests DISCOVERY_TIMEOUT 60 PROPERTIES COST 100000 TIMEOUT 1800)

@@ -73,7 +73,7 @@ class VideoFileSource : public FrameSource {
     name_ = path;
     if (!timestamps.empty() && !ReadFrameTimestamps(timestamps, &stamps_, error)) return false;
     if (!fs::is_regular_file(path)) {
-      *error = path + ": cannot open the video: no such file.";
+      *error = CannotOpen(path, "the video");
       return false;
     }
     // Our own sentences name the file and frame; FFmpeg's log would only add

@@ -1,9 +1,11 @@
 #include "tracker/stream.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <optional>
@@ -37,8 +39,9 @@ double Median(std::vector<double> v) {
 
 std::string Seconds(double t) {
   std::ostringstream s;
-  s.precision(3);
-  s << std::fixed << t;
+  // Fixed point for times up to an epoch's seconds; beyond, a few digits say it.
+  if (std::abs(t) < 1e10) s << std::fixed << std::setprecision(3) << t;
+  else s << std::setprecision(6) << t;
   return s.str();
 }
 
@@ -108,6 +111,9 @@ struct StreamTracker::Impl {
   StillRuns all_runs, right_runs, left_runs;
   bool log_ended = false;
   double min_segment;
+  // The first reading's time, for messages (Stats::log_start); read without
+  // log_mutex by the threads that make samples.
+  std::atomic<double> log_start{std::numeric_limits<double>::quiet_NaN()};
 
   // Resolved records per window and camera, and the samples made of them.
   struct Record {
@@ -938,8 +944,8 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
                                                              const std::vector<Record>& rights) {
   const int n = layout.NumJoints();
   ++stats.settled;
-  const std::string where = "configuration " + std::to_string(w) + " (log " + Seconds(window.begin) + "–" +
-                            Seconds(window.end) + " s)";
+  const std::string where = "configuration " + std::to_string(w) + " (log " +
+                            LogSpan(window.begin, window.end, log_start) + ")";
   auto drop = [&](const std::string& brief, const std::string& detail) {
     stats.dropped.push_back({w, window.begin, window.end, brief, where + ": " + detail});
   };
@@ -1109,6 +1115,7 @@ bool StreamTracker::PushReadings(double t, const std::vector<double>& readings, 
     }
   std::vector<double> row{t};
   row.insert(row.end(), readings.begin(), readings.end());
+  if (m.rows.empty()) m.log_start = t;
   m.rows.push_back(std::move(row));
   m.all_runs.Add(m.rows), m.right_runs.Add(m.rows), m.left_runs.Add(m.rows);
   return true;
@@ -1191,6 +1198,7 @@ Stats StreamTracker::GetStats() const {
   const Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.out_mutex);
   Stats s = m.stats;
+  s.log_start = m.log_start;
   s.left = m.cams[0]->stats;
   s.right = m.cams[1]->stats;
   for (const auto& c : m.cams) {

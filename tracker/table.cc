@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string_view>
@@ -33,11 +34,19 @@ bool ParseNumber(std::string_view f, double* v) {
 
 }  // namespace
 
+std::string CannotOpen(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const std::filesystem::path full = std::filesystem::absolute(path, ec).lexically_normal();
+  std::string where = ec ? path : full.string();
+  return path + ": cannot open " + what + " (looked for " + where +
+         "; the paths in a config are relative to the config's own folder).";
+}
+
 bool ReadTable(const std::string& path, const std::vector<std::string>& columns, Table* out,
                std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    *error = path + ": cannot open the file; check the path in data.recording.";
+    *error = CannotOpen(path, "the file");
     return false;
   }
   std::ostringstream whole;

@@ -18,6 +18,11 @@ struct Table {
 // a finite number. On failure returns false with one sentence naming file:line.
 bool ReadTable(const std::string& path, const std::vector<std::string>& columns, Table* out, std::string* error);
 
+// A file that cannot be opened, said so that the user sees where autocal
+// looked: "joints.csv: cannot open the file (looked for /home/me/joints.csv;
+// a config's paths are relative to its own folder)".
+std::string CannotOpen(const std::string& path, const std::string& what);
+
 // A frame-timestamp CSV: columns t,frame, one row per frame, frames counting
 // 0, 1, 2, … .
 bool ReadFrameTimestamps(const std::string& path, Table* table, std::string* error);

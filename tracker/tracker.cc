@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <sstream>
 #include <thread>
 
@@ -17,8 +18,9 @@ namespace {
 
 std::string Seconds(double t) {
   std::ostringstream s;
-  s.precision(3);
-  s << std::fixed << t;
+  // Fixed point for times up to an epoch's seconds; beyond, a few digits say it.
+  if (std::abs(t) < 1e10) s << std::fixed << std::setprecision(3) << t;
+  else s << std::setprecision(6) << t;
   return s.str();
 }
 
@@ -38,6 +40,12 @@ std::vector<std::string> LogColumns(const model::RigLayout& layout) {
 
 }  // namespace
 
+std::string LogSpan(double begin, double end, double log_start) {
+  if (std::isfinite(log_start) && std::abs(log_start) >= 1e6)
+    return Seconds(begin - log_start) + "–" + Seconds(end - log_start) + " s into the joint log";
+  return Seconds(begin) + "–" + Seconds(end) + " s";
+}
+
 std::string FormatStats(const Stats& st) {
   std::ostringstream out;
   for (const auto* c : {&st.left, &st.right}) {
@@ -56,8 +64,8 @@ std::string FormatStats(const Stats& st) {
   out << "\n";
   bool hidden = false;
   for (const DroppedConfiguration& d : st.dropped) {
-    out << "  dropped configuration " << d.configuration << " (" << Seconds(d.t_begin) << "–" << Seconds(d.t_end)
-        << " s): " << d.brief << "\n";
+    out << "  dropped configuration " << d.configuration << " (" << LogSpan(d.t_begin, d.t_end, st.log_start)
+        << "): " << d.brief << "\n";
     hidden = hidden || d.brief.rfind("hidden", 0) == 0;
   }
   if (hidden)

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,9 @@ struct DroppedConfiguration {
 
 struct Stats {
   CameraStats left, right;
+  // The joint log's first time (s, log clock; NaN before a reading): a robot
+  // that counts from an epoch has its times said from here.
+  double log_start = std::numeric_limits<double>::quiet_NaN();
   int settled = 0;            // settled configurations in the joint log
   int pairs = 0;              // examined left frames with a right frame within pair_tolerance
   int unpaired = 0;           // examined left frames without one
@@ -123,6 +127,11 @@ struct TrackHooks {
 // The tracker's account of every frame and configuration, a few lines for a
 // person (what `track` prints).
 std::string FormatStats(const Stats& stats);
+
+// A span of log time for a person: "126.475–126.920 s" on a log that counts
+// from its own start, "12.305–12.750 s into the joint log" on one that counts
+// from an epoch (|log_start| ≥ 10⁶ s), whose raw times say nothing.
+std::string LogSpan(double begin, double end, double log_start);
 
 // A joint log (t, joint_1 … joint_N, cam_right, cam_left; the log's clock) as
 // the smooth trajectory timed samples take their readings from (issue 14).

@@ -97,7 +97,7 @@ TEST_F(BadRecording, TheValidRecordingTracks) {
 
 TEST_F(BadRecording, MissingVideo) {
   fs::remove(dir_ / "left.avi");
-  ExpectRejected({Path("left.avi") + ": cannot open the video: no such file"});
+  ExpectRejected({Path("left.avi") + ": cannot open the video (looked for " + Path("left.avi")});
 }
 
 TEST_F(BadRecording, UnreadableVideo) {

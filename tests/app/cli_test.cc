@@ -12,8 +12,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include "tests/common/cli.h"
+#include "tests/common/text.h"
 
 namespace {
+
+using autocal::testing::Slurp;
+using autocal::testing::Replace;
 
 namespace fs = std::filesystem;
 const std::string kBinary = AUTOCAL_BINARY;
@@ -68,12 +72,6 @@ data:
 solver:
   residual: image
 )";
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("test bug: no '" + from + "'");
-  return text.replace(at, from.size(), to);
-}
 
 struct BadConfig {
   const char* name;
@@ -197,13 +195,6 @@ TEST(AppCli, PaperPlanarRunRecoversTheTruth) {
   EXPECT_TRUE(fs::exists(dir / "out/result.prev.yaml"));
 }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // run validates on held-out configurations and writes the report: plots,
 // a self-contained report.html and summary.md.
 TEST(AppCli, RunValidatesAndWritesTheReport) {
@@ -212,7 +203,7 @@ TEST(AppCli, RunValidatesAndWritesTheReport) {
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("5-fold validation: held-out prediction error"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("the calibration generalises"), std::string::npos) << o.output;
-  EXPECT_NE(o.output.find("held-out tip error"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("Held-out tip error"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("weakest parameters"), std::string::npos) << o.output;
   for (const char* plot : {"residuals", "histogram", "cost", "parameters", "singular_values", "coverage"})
     EXPECT_TRUE(fs::exists(dir / ("out/plots/" + std::string(plot) + ".png"))) << plot;
@@ -418,7 +409,7 @@ TEST(AppCli, PlanWritesConfigurationsThatASimulationReads) {
   const std::string blind = dir.Write("blind.yaml", config + "\nplan: {margin: 400, count: 10, candidates: 100}\n");
   const Outcome none = RunAutocal("plan '" + blind + "' --out '" + (dir / "none.csv") + "'");
   EXPECT_EQ(none.exit_code, 1) << none.output;
-  EXPECT_NE(none.output.find("keep the tip in view of both cameras"), std::string::npos) << none.output;
+  EXPECT_NE(none.output.find("had the tip outside an image"), std::string::npos) << none.output;
   EXPECT_FALSE(fs::exists(dir / "none.csv"));
   EXPECT_EQ(RunAutocal("plan '" + blind + "' --criterion e --out '" + (dir / "x.csv") + "'").exit_code, 2);
 }

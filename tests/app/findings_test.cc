@@ -9,34 +9,22 @@
 #include <sstream>
 
 #include "tests/common/cli.h"
+#include "tests/common/text.h"
 
 namespace {
+
+using autocal::testing::Slurp;
+using autocal::testing::Replace;
 
 namespace fs = std::filesystem;
 using autocal::testing::Outcome;
 using autocal::testing::RunAutocal;
 const std::string kSource = AUTOCAL_SOURCE_DIR;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("test bug: no '" + from + "'");
-  return text.replace(at, from.size(), to);
-}
-
 class Findings : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("autocal_findings_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = autocal::testing::ScratchDir("autocal_findings");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& text) const {
@@ -160,7 +148,7 @@ TEST_F(Findings, ValidationAfterATaskSpaceFitComparesPixelsWithPixels) {
   // The task-space fit's own RMS is in metres; what validation compares is in
   // pixels on both sides: the image-space σ̂ at the estimate is of the order of
   // the 0.3 px noise, where the metric one is of the order of millimetres.
-  EXPECT_NE(o.output.find("task, 600 residuals, RMS"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("task-space RMS "), std::string::npos) << o.output;
   const size_t at = o.output.find("against the fit's σ̂ ");
   ASSERT_NE(at, std::string::npos) << o.output;
   const double sigma = std::stod(o.output.substr(at + std::string("against the fit's σ̂ ").size()));

@@ -18,56 +18,15 @@
 #include "robot/sim_robot.h"
 #include "config/experiment.h"
 #include "tests/common/cli.h"
+#include "tests/common/text.h"
+#include "tests/common/live_rig.h"
 
 namespace {
 
+using autocal::testing::Slurp;
+
 namespace fs = std::filesystem;
 using autocal::testing::Outcome;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// samples/default.yaml made small and quick: seven free parameters (joint 1's
-// offset, both pan offsets, both principal points), eight planned
-// configurations at two head poses, a fast arm.
-std::string SmallConfig(const std::string& faults) {
-  std::string c = std::regex_replace(Slurp(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml"),
-                                     std::regex(R"(free: \[[^\]]*\])"), "free: []");
-  auto set_free = [&](const std::string& line_start, const std::string& free) {
-    const size_t at = c.find(line_start);
-    if (at == std::string::npos) throw std::runtime_error("test bug: no " + line_start);
-    const size_t f = c.find("free: []", at);
-    c.replace(f, 8, "free: [" + free + "]");
-  };
-  set_free("    - {convention: dh, s: -0.298", "theta_off");
-  set_free("    - {convention: hayati, a: -0.25", "theta_off");
-  set_free("    - {convention: dh, alpha: pi/2, limits: [-0.4, 0.2]", "theta_off");
-  set_free("    left:  {dimensions: 2", "u_off, v_off");
-  set_free("    right: {dimensions: 2", "u_off, v_off");
-  c = c.substr(0, c.find("\nlive:"));  // the default's live and plan sections make way for these
-  c += R"(
-live:
-  dwell: 0.4
-  head_run: 4
-  connect_timeout: 20
-  stop: {tip_std: 0, max_configurations: 8, max_time: 300}
-plan: {count: 8, head_poses: 2, min_run: 4, candidates: 2000, seed: 3}
-sim_robot:
-  joint_speed: 4
-  joint_accel: 30
-  head_speed: 3
-  head_accel: 20
-)" + faults;
-  c = std::regex_replace(c, std::regex("validation:\n  folds: 5"), "validation:\n  folds: 0");
-  // Its residuals are the fixed parameters' errors (about a pixel), not the
-  // tracker's noise that the default's Huber scale is set for: least squares.
-  c = std::regex_replace(c, std::regex("  loss: huber\n  loss_scale: [0-9.]+\n"), "");
-  return c;
-}
 
 // The config with a truth that differs from the nominal rig only in the free
 // parameters: the model then fits to the tracker's noise (a few hundredths of
@@ -96,10 +55,7 @@ std::string ExactlyModelled(std::string config) {
 class Live : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("autocal_live_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = autocal::testing::ScratchDir("autocal_live");
   }
   void TearDown() override {
     if (robot_) {
@@ -114,15 +70,7 @@ class Live : public ::testing::Test {
   std::string Start(const std::string& config, const std::string& out = "out") {
     const std::string path = (dir_ / "live.yaml").string();
     std::ofstream(path) << config;
-    autocal::config::Experiment e;
-    autocal::config::InputError error;
-    EXPECT_TRUE(autocal::config::LoadExperiment(path, &e, &error)) << error.Format();
-    robot_ = std::make_unique<autocal::robot::SimRobot>(e.simulation()->truth, e.simulation()->recording, e.sim_robot);
-    std::string why;
-    EXPECT_TRUE(robot_->Start(0, &why)) << why;
-    const std::string cams = "http://127.0.0.1:" + std::to_string(robot_->camera_port());
-    return "'" + path + "' --robot tcp://127.0.0.1:" + std::to_string(robot_->port()) + " --left " + cams +
-           "/left.mjpg --right " + cams + "/right.mjpg --out '" + (dir_ / out).string() + "'";
+    return "'" + path + "'" + autocal::testing::StartSimRobot(path, &robot_) + " --out '" + (dir_ / out).string() + "'";
   }
   Outcome RunLive(const std::string& args) {
     return autocal::testing::RunCommand("timeout 300 '" + std::string(AUTOCAL_BINARY) + "' live " + args);
@@ -130,11 +78,12 @@ class Live : public ::testing::Test {
   // What `autocal live` measured: how far the robot's clock runs ahead of the host's (s).
   static double ClockAhead(const std::string& output) {
     std::smatch m;
-    if (!std::regex_search(output, m, std::regex("its clock runs (-?[0-9.]+) ms ahead"))) {
+    if (!std::regex_search(output, m, std::regex("its clock runs ([0-9.]+) (ms|s|h) (ahead of|behind)"))) {
       ADD_FAILURE() << "no clock offset in\n" << output;
       return 0;
     }
-    return std::stod(m[1].str()) / 1000;
+    const double scale = m[2] == "ms" ? 1e-3 : m[2] == "s" ? 1 : 3600;
+    return std::stod(m[1].str()) * scale * (m[3] == "behind" ? -1 : 1);
   }
   int SampleRows() const {
     std::ifstream in(dir_ / "out" / "samples.csv");
@@ -147,7 +96,7 @@ class Live : public ::testing::Test {
 };
 
 TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
-  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig(""))));
+  const Outcome o = RunLive(Start(ExactlyModelled(autocal::testing::SmallLiveConfig(""))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("8 settled configurations in the joint log"), std::string::npos) << o.output;
   // The 13 ms clock offset, estimated from pings (to a few hundredths of a
@@ -163,6 +112,13 @@ TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
   // The status line after each sample, then what run prints.
   EXPECT_NE(o.output.find("live: sample 8"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("status: converged"), std::string::npos) << o.output;
+  // No estimate of what is left once nothing is: the eighth configuration's
+  // line says so instead of "about 0 s to go".
+  EXPECT_EQ(o.output.find("about 0 s to go"), std::string::npos) << o.output;
+  // The report says it is the live loop's, and shows its detections.
+  const std::string html = Slurp(dir_ / "out" / "report.html");
+  EXPECT_NE(html.find("<title>autocal live: "), std::string::npos);
+  EXPECT_NE(html.find("<h2>Detections</h2>"), std::string::npos);
   const std::smatch m = [&] {
     std::smatch s;
     std::regex_search(o.output, s, std::regex("every free parameter within ([0-9.]+) std"));
@@ -183,7 +139,7 @@ TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
 // where they were exposed and calibrate with the settled ones. Timed when
 // the host grabbed them instead they fitted to 1.76 px RMS against 0.006 px.
 TEST_F(Live, TheMovingArmsFramesCalibrateLiveFromCamerasThatStampTheirExposure) {
-  const Outcome o = RunLive(Start(ExactlyModelled(SmallConfig("tracker:\n  motion: {enabled: true}\n"))));
+  const Outcome o = RunLive(Start(ExactlyModelled(autocal::testing::SmallLiveConfig("tracker:\n  motion: {enabled: true}\n"))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("moving arm: ([0-9]+) samples from"))) << o.output;
@@ -196,7 +152,7 @@ TEST_F(Live, TheMovingArmsFramesCalibrateLiveFromCamerasThatStampTheirExposure) 
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("([0-9]+) settled configurations in the joint log, ([0-9]+) dropped")))
       << o.output;
   EXPECT_EQ(SampleRows(), moving + std::stoi(m[1].str()) - std::stoi(m[2].str())) << o.output;
-  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("residual: image, [0-9]+ residuals, RMS ([0-9.e-]+) px")))
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("fit: RMS ([0-9.e-]+) px")))
       << o.output;
   std::printf("live loopback with the moving arm: %d samples from it, fit RMS %s px\n", moving, m[1].str().c_str());
   EXPECT_LT(std::stod(m[1].str()), 0.1) << o.output;
@@ -212,7 +168,7 @@ TEST_F(Live, TheMovingArmsFramesCalibrateLiveFromCamerasThatStampTheirExposure) 
 // were not used, and calibrates from the settled configurations.
 TEST_F(Live, CamerasWithoutExposureStampsGiveSettledSamplesOnly) {
   const Outcome o =
-      RunLive(Start(ExactlyModelled(SmallConfig("  stamp_exposure: false\ntracker:\n  motion: {enabled: true}\n"))));
+      RunLive(Start(ExactlyModelled(autocal::testing::SmallLiveConfig("  stamp_exposure: false\ntracker:\n  motion: {enabled: true}\n"))));
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("frames not used: the camera does not stamp its frames with their exposure time"),
             std::string::npos)
@@ -225,7 +181,7 @@ TEST_F(Live, CamerasWithoutExposureStampsGiveSettledSamplesOnly) {
 // loop finishes, every sample it reported is in samples.csv, none comes from
 // the outage, and a second run resumes from them.
 TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
-  const std::string args = Start(SmallConfig(R"(  faults:
+  const std::string args = Start(autocal::testing::SmallLiveConfig(R"(  faults:
     - {kind: camera_outage, camera: right, at: 5, duration: 2}
     - {kind: joint_gap, at: 10, duration: 1}
     - {kind: refuse_move, move: 3}
@@ -273,16 +229,20 @@ TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
 // raised, put down to that camera's pan link (head.2), and the samples after it
 // recalibrate the rig to the moved offset.
 TEST_F(Live, WatchingNamesABumpedCameraAndRecalibrates) {
-  const Outcome first = RunLive(Start(ExactlyModelled(SmallConfig(""))));
+  const Outcome first = RunLive(Start(ExactlyModelled(autocal::testing::SmallLiveConfig(""))));
   ASSERT_EQ(first.exit_code, 0) << first.output;
   const fs::path watched = dir_ / "watched.yaml";
   fs::copy_file(dir_ / "out" / "result.yaml", watched);
   constexpr double kBump = 0.3 * M_PI / 180;
-  std::string config = SmallConfig("  faults:\n    - {kind: bump, parameter: head.2.theta_off, delta: " +
+  std::string config = autocal::testing::SmallLiveConfig("  faults:\n    - {kind: bump, parameter: head.2.theta_off, delta: " +
                                    std::to_string(kBump) + ", at: 5}\n");
   config.replace(config.find("  stop: {"), 0, "  watch: {explain_samples: 2, recalibrate_after: 6}\n");
   const Outcome o = RunLive(Start(ExactlyModelled(config), "watch") + " --watch '" + watched.string() + "' --max-configurations 16");
   ASSERT_EQ(o.exit_code, 0) << o.output;
+  // It says at the start what it tests and when it ends, and each χ² with its threshold.
+  EXPECT_NE(o.output.find("is tested against"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("The watch ends after 16 configurations"), std::string::npos) << o.output;
+  EXPECT_TRUE(std::regex_search(o.output, std::regex("χ² [0-9.e+]+ (≤|>) [0-9.]+"))) << o.output;
   EXPECT_NE(o.output.find("live: DRIFT at"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("the drift is best explained by head.2"), std::string::npos) << o.output;
   ASSERT_NE(o.output.find("live: recalibrated on the 6 samples after the drift"), std::string::npos) << o.output;

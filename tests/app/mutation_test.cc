@@ -18,20 +18,16 @@
 #include <sstream>
 
 #include "tests/common/cli.h"
+#include "tests/common/text.h"
 
 namespace {
+
+using autocal::testing::Slurp;
 
 namespace fs = std::filesystem;
 using autocal::testing::Outcome;
 using autocal::testing::RunAutocal;
 const std::string kSource = AUTOCAL_SOURCE_DIR;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;

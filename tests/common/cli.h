@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <sys/wait.h>
 
@@ -25,10 +26,15 @@ inline Outcome RunCommand(const std::string& command) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+// The autocal binary under test: the one built with the tests, or another
+// build's named by AUTOCAL_TEST_BINARY (to show a test fails on older code).
+inline std::string Binary() {
+  const char* other = std::getenv("AUTOCAL_TEST_BINARY");
+  return other && *other ? other : AUTOCAL_BINARY;
+}
+
 // `args` is appended to the binary's quoted path, as a shell would read it. A
 // signal that ends autocal shows as the shell's 128 + n.
-inline Outcome RunAutocal(const std::string& args) {
-  return RunCommand("'" + std::string(AUTOCAL_BINARY) + "' " + args);
-}
+inline Outcome RunAutocal(const std::string& args) { return RunCommand("'" + Binary() + "' " + args); }
 
 }  // namespace autocal::testing

@@ -17,9 +17,12 @@
 #include "sim/samples.h"
 #include "tests/common/rigs.h"
 #include "tests/common/same_rig.h"
+#include "tests/common/text.h"
 
 namespace autocal::config {
 namespace {
+
+using autocal::testing::Slurp;
 
 const std::string kSource = AUTOCAL_SOURCE_DIR;
 
@@ -341,13 +344,6 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
 
 namespace autocal::config {
 namespace {
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Issue 10, finding 6: writing a config and reading it back gives every field
 // back, for every sample config, with numbers in their shortest exact form.

@@ -1,5 +1,6 @@
 # libFuzzer targets for every reader of user files (docs/RELIABILITY.md):
-# configs, samples CSVs, joint logs and frame timestamps, results. Built with
+# configs, samples CSVs, joint logs and frame timestamps, results, URDFs and
+# plans' configurations CSVs. Built with
 # clang when AUTOCAL_FUZZ is on (the sanitizer build of dev.sh); each has a
 # 15-second smoke run in CTest (label fuzz). Longer runs: bench/fuzz.sh.
 set(AUTOCAL_FUZZ_SECONDS 15 CACHE STRING "seconds of each CTest fuzz smoke run")
@@ -27,3 +28,5 @@ autocal_fuzz_target(config autocal::config)
 autocal_fuzz_target(samples_csv autocal::config)
 autocal_fuzz_target(joint_log autocal::tracker)
 autocal_fuzz_target(result autocal::config)
+autocal_fuzz_target(urdf autocal::robot)
+autocal_fuzz_target(configurations autocal::config)

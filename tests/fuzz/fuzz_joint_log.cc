@@ -1,10 +1,12 @@
 // libFuzzer target: the recording's tables (tracker/table.h): the joint log
-// (and the settled configurations `check` takes from it) and a frame-timestamp
-// file. Whatever reads has strictly increasing, finite times.
+// (the settled configurations `check` takes from it, and the trajectory timed
+// samples are interpolated on) and a frame-timestamp file. Whatever reads has
+// strictly increasing, finite times.
 #include <cmath>
 
 #include "tests/fuzz/fuzz_input.h"
 #include "tracker/table.h"
+#include "model/trajectory.h"
 #include "tracker/tracker.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -30,5 +32,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<Eigen::VectorXd> configurations;
   if (tracker::SettledConfigurations(path, layout, tracker::Options(), &configurations, &error))
     for (const Eigen::VectorXd& q : configurations) AUTOCAL_FUZZ_ASSERT(q.size() == 4 && q.allFinite(), "settled");
+  // The log timed samples take their readings from: interpolated anywhere in
+  // its span, and its ends, it gives finite readings (and rates) of its size.
+  model::JointTrajectory trajectory;
+  if (tracker::ReadJointLog(path, layout, &trajectory, &error)) {
+    AUTOCAL_FUZZ_ASSERT(trajectory.size() >= 2 && trajectory.NumReadings() == 4, "joint log rows");
+    Eigen::VectorXd q, qdot;
+    for (double f : {0.0, 0.25, 0.5, 0.999, 1.0}) {
+      const double t = trajectory.begin() + f * (trajectory.end() - trajectory.begin());
+      trajectory.At(t, &q, &qdot);
+      AUTOCAL_FUZZ_ASSERT(q.size() == 4 && q.allFinite() && qdot.allFinite(), "interpolated at " + std::to_string(t));
+    }
+  } else {
+    AUTOCAL_FUZZ_ASSERT(error.rfind(path, 0) == 0, error);
+  }
   return 0;
 }

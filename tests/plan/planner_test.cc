@@ -172,7 +172,8 @@ TEST(Planner, TooFewVisibleCandidatesIsASentence) {
   s.options.margin = 400;  // nothing is 400 px inside a 640×480 image
   Planner planner(s.nominal, s.options);
   EXPECT_FALSE(planner.ok());
-  EXPECT_NE(planner.message().find("keep the tip in view"), std::string::npos) << planner.message();
+  EXPECT_NE(planner.message().find("had the tip outside an image (by 400 px, plan.margin)"), std::string::npos)
+      << planner.message();
   const Plan plan = planner.Batch();
   EXPECT_FALSE(plan.summary.ok);
 }
