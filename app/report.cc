@@ -232,7 +232,8 @@ cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res) {
   }
   const double n = static_cast<double>(res.standardised.size());
   const double peak = std::max<double>(*std::max_element(count.begin(), count.end()), n * kWidth / std::sqrt(2 * M_PI));
-  Text(plot.img, HistogramVerdict(res), {8, plot.img.rows - 8}, 0.35);
+  Text(plot.img, "robust width (1.4826 MAD): " + Fmt(RobustSpread(res.standardised), 2) + " (1 for N(0, 1))",
+       {8, plot.img.rows - 8}, 0.35);
   plot.X(kLo, kHi, "r / (sigma-hat sqrt(1 - h)), h the leverage (sigma-hat = " + Fmt(in.result.image_sigma) + " " +
                        ImageUnit(in) + ")");
   plot.Y(0, peak * 1.15 + 1, "count");

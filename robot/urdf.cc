@@ -70,6 +70,16 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
       return false;
     }
   }
+  // urdfdom links hold their children by shared_ptr: a URDF with a cycle
+  // would keep its links alive for ever. Its graph is cut when we are done.
+  struct CutGraph {
+    const urdf::ModelInterfaceSharedPtr& model;
+    ~CutGraph() {
+      std::vector<urdf::LinkSharedPtr> links;
+      model->getLinks(links);
+      for (const urdf::LinkSharedPtr& l : links) l->child_links.clear(), l->child_joints.clear(), l->parent_joint.reset();
+    }
+  } cut{model};
   auto link_names = [&] {
     std::vector<urdf::LinkSharedPtr> links;
     model->getLinks(links);

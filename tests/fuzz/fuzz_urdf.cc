@@ -24,12 +24,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     AUTOCAL_FUZZ_ASSERT(values.allFinite(), "imported values");
     const Eigen::VectorXd readings = Eigen::VectorXd::Zero(rig.layout.NumReadings());
     const Eigen::Vector3d urdf_tip = robot::ComposeTip(chain, readings.head(chain.NumMoving()));
-    const Eigen::Vector3d tip = model::LoopModel(rig.layout).Tip(values.data(), readings.data());
+    const Eigen::Vector3d modelled = model::LoopModel(rig.layout).Tip(values.data(), readings.data());
     // ToRig rounds every value to 1e-12; a chain's tip moves by no more than
     // its lengths times that, for each link.
     double reach = 1;
     for (const robot::UrdfJoint& j : chain.path) reach += j.parent_from_joint.translation().norm();
-    AUTOCAL_FUZZ_ASSERT((tip - urdf_tip).norm() <= 1e-9 * reach * (1 + chain.path.size()), "tip");
+    AUTOCAL_FUZZ_ASSERT((modelled - urdf_tip).norm() <= 1e-9 * reach * (1 + chain.path.size()), "tip");
   }
   return 0;
 }
