@@ -36,7 +36,8 @@ if(AUTOCAL_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# One library per layer (DESIGN.md §2); each links only the layers below it.
+# One library per layer (docs/ARCHITECTURE.md); each links only the layers below it.
+add_subdirectory(base)
 add_subdirectory(model)
 add_subdirectory(solver)
 add_subdirectory(sim)

@@ -1,5 +1,7 @@
 #include "app/commands.h"
 
+#include "base/numbers.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -28,13 +30,6 @@ std::string DefaultConfig() { return std::string(AUTOCAL_SAMPLES_DIR) + "/defaul
 
 namespace {
 
-std::string Num(double v, int precision = 10) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
-
 // Start, estimate and std of every free parameter (and the truth when known).
 std::string FormatTable(const model::Rig& start, const solver::CalibrationResult& r, const model::Rig* truth,
                         const std::string& unit) {
@@ -49,15 +44,15 @@ std::string FormatTable(const model::Rig& start, const solver::CalibrationResult
     const model::Parameter& p = r.rig.params[i];
     if (!p.free) {
       if (p.value != 0.0 || (truth && truth->params[i].value != 0.0))
-        fixed += (fixed.empty() ? "" : ", ") + p.name + " = " + Num(p.value, 6);
+        fixed += (fixed.empty() ? "" : ", ") + p.name + " = " + FormatNumber(p.value, 6);
       continue;
     }
     out << std::left << std::setw(20) << p.name << std::setw(6) << model::ParameterUnit(p.name, unit, r.rig.layout)
         << std::right;
-    if (truth) out << std::setw(20) << Num(truth->params[i].value, 12);
-    out << std::setw(20) << Num(start.params[i].value, 12) << std::setw(20) << Num(p.value, 12) << std::setw(12)
-        << Num(r.std_dev[i], 3);
-    if (truth) out << std::setw(12) << Num(std::abs(p.value - truth->params[i].value), 3);
+    if (truth) out << std::setw(20) << FormatNumber(truth->params[i].value, 12);
+    out << std::setw(20) << FormatNumber(start.params[i].value, 12) << std::setw(20) << FormatNumber(p.value, 12) << std::setw(12)
+        << FormatNumber(r.std_dev[i], 3);
+    if (truth) out << std::setw(12) << FormatNumber(std::abs(p.value - truth->params[i].value), 3);
     out << "\n";
   }
   if (!fixed.empty()) out << "fixed (non-zero): " << fixed << "\n";
@@ -92,7 +87,7 @@ config::Experiment WithStart(const config::Experiment& e, const std::vector<mode
   if (nominal_far) *nominal_far = start.NominalFarFromData();
   if (initialized) *initialized = start.initialized;
   auto fit = [&](double rms, int unprojected) {
-    std::string s = "RMS " + Num(rms, 4) + " " + model::ImageUnit(e.rig.layout);
+    std::string s = "RMS " + FormatNumber(rms, 4) + " " + model::ImageUnit(e.rig.layout);
     if (unprojected > 0) s += ", " + std::to_string(unprojected) + " samples behind a camera";
     return s;
   };
@@ -146,7 +141,7 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   console.Print(FormatTable(work.rig, r, truth, e.unit) + solver::BriefReport(r, e.unit));
   if (truth && r.IsSolutionUsable()) {
     const auto [worst, name] = WorstAgainstTruth(r, *truth, false);
-    console.Line("largest error against the truth: " + Num(worst, 3) + " " +
+    console.Line("largest error against the truth: " + FormatNumber(worst, 3) + " " +
                  model::ParameterUnit(name, e.unit, r.rig.layout) + " (" + name + ")");
   }
 
@@ -173,7 +168,7 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   std::string text = "\n== " + e.name + " ==\n" + ShortSummary(report);
   if (truth && r.IsSolutionUsable()) {
     const auto [worst, name] = WorstAgainstTruth(r, *truth, true);
-    text += "against the truth: every free parameter within " + Num(worst, 3) + " std (worst " + name + ")\n";
+    text += "against the truth: every free parameter within " + FormatNumber(worst, 3) + " std (worst " + name + ")\n";
   }
   text += "files: " + (out_dir / "report.html").string() + ", " + (out_dir / "summary.md").string() + ", " +
           (out_dir / "result.yaml").string() + (r.IsSolutionUsable() ? ", " + (out_dir / "export").string() : "") +

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "app/console.h"
-#include "app/outcome.h"
+#include "base/outcome.h"
 #include "app/pipeline.h"
 
 namespace autocal::app {

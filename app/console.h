@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "app/outcome.h"
+#include "base/outcome.h"
 
 namespace autocal::app {
 

@@ -1,5 +1,7 @@
 #include "app/export.h"
 
+#include "base/numbers.h"
+
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -41,12 +43,6 @@ UrdfJoint Joint(const std::string& name, const std::string& parent, const std::s
                 const std::string& type, const Eigen::Isometry3d& origin, Eigen::Vector3d axis,
                 int reading) {
   return {name, parent, child, type, origin.translation(), RollPitchYaw(origin.linear()), axis, reading};
-}
-
-std::string Num(double v) {
-  std::ostringstream o;
-  o << std::setprecision(12) << v;
-  return o.str();
 }
 
 bool WriteText(const fs::path& path, const std::string& text, std::vector<std::string>* written,
@@ -100,10 +96,10 @@ std::string LinkTable(const model::Rig& rig, const std::string& chain) {
       const int i = rig.params.Find(p + n);
       if (rig.params[i].free) free += (free.empty() ? "" : " ") + n;
     }
-    out << chain << "." << j << "," << model::ConventionName(c) << "," << Num(Value(rig, p + "theta_off"))
-        << "," << (c == model::Convention::kDH ? Num(Value(rig, p + "s")) : "") << ","
-        << Num(Value(rig, p + "a")) << "," << Num(Value(rig, p + "alpha")) << ","
-        << (c == model::Convention::kHayati ? Num(Value(rig, p + "beta")) : "") << "," << free << "\n";
+    out << chain << "." << j << "," << model::ConventionName(c) << "," << FormatNumber(Value(rig, p + "theta_off"), 12)
+        << "," << (c == model::Convention::kDH ? FormatNumber(Value(rig, p + "s"), 12) : "") << ","
+        << FormatNumber(Value(rig, p + "a"), 12) << "," << FormatNumber(Value(rig, p + "alpha"), 12) << ","
+        << (c == model::Convention::kHayati ? FormatNumber(Value(rig, p + "beta"), 12) : "") << "," << free << "\n";
   }
   return out.str();
 }
@@ -124,10 +120,10 @@ std::string Urdf(const model::Rig& rig, const std::string& name) {
   for (const UrdfJoint& j : joints) {
     out << "  <joint name=\"" << j.name << "\" type=\"" << j.type << "\">\n"
         << "    <parent link=\"" << j.parent << "\"/>\n    <child link=\"" << j.child << "\"/>\n"
-        << "    <origin xyz=\"" << Num(j.xyz.x()) << " " << Num(j.xyz.y()) << " " << Num(j.xyz.z())
-        << "\" rpy=\"" << Num(j.rpy.x()) << " " << Num(j.rpy.y()) << " " << Num(j.rpy.z()) << "\"/>\n";
+        << "    <origin xyz=\"" << FormatNumber(j.xyz.x(), 12) << " " << FormatNumber(j.xyz.y(), 12) << " " << FormatNumber(j.xyz.z(), 12)
+        << "\" rpy=\"" << FormatNumber(j.rpy.x(), 12) << " " << FormatNumber(j.rpy.y(), 12) << " " << FormatNumber(j.rpy.z(), 12) << "\"/>\n";
     if (j.type == "revolute")
-      out << "    <axis xyz=\"" << Num(j.axis.x()) << " " << Num(j.axis.y()) << " " << Num(j.axis.z())
+      out << "    <axis xyz=\"" << FormatNumber(j.axis.x(), 12) << " " << FormatNumber(j.axis.y(), 12) << " " << FormatNumber(j.axis.z(), 12)
           << "\"/>\n    <limit lower=\"-3.14159265\" upper=\"3.14159265\" effort=\"0\" velocity=\"0\"/>\n";
     out << "  </joint>\n";
   }

@@ -1,5 +1,7 @@
 #include "app/live.h"
 
+#include "base/numbers.h"
+
 #include <array>
 #include <atomic>
 #include <cstdlib>
@@ -35,18 +37,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Num(double v, int precision = 3) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
-
 // How far one clock runs from another, for a person: "13 ms ahead of",
 // "17.8 s behind".
 std::string ClockDifference(double seconds) {
   const double a = std::abs(seconds);
-  const std::string size = a < 1 ? Num(a * 1000, 3) + " ms" : a < 3600 ? Num(a, 4) + " s" : Num(a / 3600, 4) + " h";
+  const std::string size = a < 1 ? FormatNumber(a * 1000, 3) + " ms" : a < 3600 ? FormatNumber(a, 4) + " s" : FormatNumber(a / 3600, 4) + " h";
   return size + (seconds < 0 ? " behind" : " ahead of");
 }
 
@@ -312,14 +307,14 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   client.OnMalformed([&](const std::string& what) {
     if (malformed_reported++ < 5) hooks.Note("live: the robot sent a line autocal does not take: " + what);
   });
-  hooks.Note("live: connecting to the robot at " + live.robot + " (for up to " + Num(live.connect_timeout) +
+  hooks.Note("live: connecting to the robot at " + live.robot + " (for up to " + FormatNumber(live.connect_timeout, 3) +
              " s, live.connect_timeout)…");
   if (!client.Connect(live.robot, layout.NumJoints(), 2, live.connect_timeout, &error))
     return Outcome::BadInput(error + ".");
   double offset = 0, rtt = 0;
   if (!client.EstimateClockOffset(10, &offset, &rtt, &error)) return Outcome::Failed(live.robot + ": " + error + ".");
   hooks.Note("live: connected to " + client.hello().robot + " at " + live.robot + "; its clock runs " +
-             ClockDifference(offset) + " this host's (±" + Num(rtt * 500, 2) + " ms)");
+             ClockDifference(offset) + " this host's (±" + FormatNumber(rtt * 500, 2) + " ms)");
 
   // The tracker, on the robot's clock: frames stamped by the host at grab,
   // or by the camera at exposure (then on the robot's clock).
@@ -375,12 +370,12 @@ Outcome Live(const LiveArgs& args, const Console& console) {
     const int dof = layout.left.dimensions + layout.right.dimensions;
     hooks.Note("live: watching " + args.watch + ": each new sample's χ² (its image residual against the result's noise "
                "and uncertainty, " + std::to_string(dof) + " degrees of freedom) is tested against " +
-               Num(solver::ChiSquareQuantile(live.watch.alarm_probability, dof), 3) + " (p < " +
-               Num(live.watch.alarm_probability, 2) + ", live.watch.alarm_probability); two in a row beyond it are a "
+               FormatNumber(solver::ChiSquareQuantile(live.watch.alarm_probability, dof), 3) + " (p < " +
+               FormatNumber(live.watch.alarm_probability, 2) + ", live.watch.alarm_probability); two in a row beyond it are a "
                "drift, named after " + std::to_string(live.watch.explain_samples) + " samples and recalibrated after " +
                std::to_string(recalibrate_after_of(live, e)) + ". The watch ends after " +
                std::to_string(live.stop.max_configurations) + " configurations (live.stop.max_configurations, "
-               "--max-configurations) or " + Num(live.stop.max_time, 4) + " s (max_time, --max-time), or at Ctrl-C");
+               "--max-configurations) or " + FormatNumber(live.stop.max_time, 4) + " s (max_time, --max-time), or at Ctrl-C");
   }
   model::Rig watched_now = watched;
   std::vector<model::Sample> since_alarm;
@@ -456,10 +451,10 @@ Outcome Live(const LiveArgs& args, const Console& console) {
               break;
             case solver::DriftDetector::Verdict::kDrift:
               ++alarms;
-              hooks.Note("live: DRIFT at " + Num(elapsed(), 4) + " s: samples " + std::to_string(index - 1) + " and " +
-                         std::to_string(index) + " are beyond the model's noise (χ² " + Num(suspect_chi2, 4) +
-                         " and " + Num(test.chi2, 4) + " against " + Num(test.threshold, 3) + ", p < " +
-                         Num(live.watch.alarm_probability, 2) + " each)");
+              hooks.Note("live: DRIFT at " + FormatNumber(elapsed(), 4) + " s: samples " + std::to_string(index - 1) + " and " +
+                         std::to_string(index) + " are beyond the model's noise (χ² " + FormatNumber(suspect_chi2, 4) +
+                         " and " + FormatNumber(test.chi2, 4) + " against " + FormatNumber(test.threshold, 3) + ", p < " +
+                         FormatNumber(live.watch.alarm_probability, 2) + " each)");
               ++epoch;
               since_alarm = {suspect, t.sample};
               break;
@@ -475,12 +470,12 @@ Outcome Live(const LiveArgs& args, const Console& console) {
             std::ostringstream m;
             m << "live: the drift is best explained by " << x.group << " (";
             for (size_t k = 0; k < x.parameters.size(); ++k)
-              m << (k ? ", " : "") << x.parameters[k] << " " << std::showpos << Num(x.shift[k], 3) << std::noshowpos;
-            m << "; χ² " << Num(x.chi2_before, 4) << " → " << Num(x.chi2_after, 4) << ", " << Num(x.size, 3)
+              m << (k ? ", " : "") << x.parameters[k] << " " << std::showpos << FormatNumber(x.shift[k], 3) << std::noshowpos;
+            m << "; χ² " << FormatNumber(x.chi2_before, 4) << " → " << FormatNumber(x.chi2_after, 4) << ", " << FormatNumber(x.size, 3)
               << " std)";
             if (!x.runner_up.empty())
               m << (x.runner_up_margin < 10 ? "; nearly as well by " : "; next best ") << x.runner_up << " (by "
-                << Num(x.runner_up_margin, 3) << " in the information criterion)";
+                << FormatNumber(x.runner_up_margin, 3) << " in the information criterion)";
             hooks.Note(m.str());
           }
           if (static_cast<int>(since_alarm.size()) >= recalibrate_after) {
@@ -503,7 +498,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
             }
           }
         }
-        line << ": χ² " << Num(test.chi2, 3) << (test.alarm ? " > " : " ≤ ") << Num(test.threshold, 3)
+        line << ": χ² " << FormatNumber(test.chi2, 3) << (test.alarm ? " > " : " ≤ ") << FormatNumber(test.threshold, 3)
              << (test.alarm ? " ALARM" : "");
         hooks.Note(line.str());
         continue;
@@ -548,9 +543,9 @@ Outcome Live(const LiveArgs& args, const Console& console) {
         const std::string u = e.unit == "m" ? "mm" : e.unit;
         const double m = static_cast<double>(state.samples.size()) * rows;
         const double rms = state.sigma * std::sqrt(std::max(0.0, m - n) / m);  // σ̂ = sqrt(Σr²/(m − n))
-        line << ": RMS " << Num(rms) << " px, σ̂ " << Num(state.sigma) << " px, worst std " << Num(worst) << " ("
+        line << ": RMS " << FormatNumber(rms, 3) << " px, σ̂ " << FormatNumber(state.sigma, 3) << " px, worst std " << FormatNumber(worst, 3) << " ("
              << worst_name
-             << "), tip σ " << Num(tip * scale) << " " << u << " (target " << Num(live.stop.tip_std * scale) << " "
+             << "), tip σ " << FormatNumber(tip * scale, 3) << " " << u << " (target " << FormatNumber(live.stop.tip_std * scale, 3) << " "
              << u << ")";
         if (!redundant()) {
           line << ", σ̂ not yet reliable (" << state.samples.size() * rows << " residuals for " << n << " parameters)";
@@ -561,7 +556,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
         } else {
           // By the tip σ's 1/√N, at this session's pace, within max_time.
           const double to_go = std::min(left_configs * per_config, live.stop.max_time - elapsed());
-          line << ", about " << (to_go >= 120 ? Num(to_go / 60, 2) + " min" : Num(std::max(1.0, std::ceil(to_go)), 3) + " s")
+          line << ", about " << (to_go >= 120 ? FormatNumber(to_go / 60, 2) + " min" : FormatNumber(std::max(1.0, std::ceil(to_go)), 3) + " s")
                << " to go";
         }
       } else {
@@ -632,7 +627,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
       ++refused;
       hooks.Note(std::string("live: move ") + std::to_string(id) +
                  (end == robot::RobotClient::MoveEnd::kRefused ? " refused (" + reason + ")"
-                                                               : " not reached within " + Num(live.move_timeout) +
+                                                               : " not reached within " + FormatNumber(live.move_timeout, 3) +
                                                                      " s") +
                  "; that configuration is skipped");
       planner.Exclude(c);
@@ -671,7 +666,7 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   take_samples();
   hooks.Note("live: " + stop_reason + " after " + std::to_string(configurations) + " configurations (" +
              std::to_string(refused) + " skipped), " + std::to_string(new_samples) + " new samples, " +
-             std::to_string(state.samples.size()) + " in " + samples_path + "; " + Num(elapsed(), 4) + " s");
+             std::to_string(state.samples.size()) + " in " + samples_path + "; " + FormatNumber(elapsed(), 4) + " s");
   {
     std::lock_guard<std::mutex> lock(log_mutex);
     if (refused_states > kStatesToSay)
@@ -750,8 +745,8 @@ Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
   }
   robot.Stop();
   if (robot.Held() > 0.05)
-    console.Line("sim-robot: the renders fell behind real time, and the simulation waited " + Num(robot.Held(), 3) +
-                 " s for them in " + Num(robot.Elapsed(), 4) + " s of its own: its arm, its clock and its faults "
+    console.Line("sim-robot: the renders fell behind real time, and the simulation waited " + FormatNumber(robot.Held(), 3) +
+                 " s for them in " + FormatNumber(robot.Elapsed(), 4) + " s of its own: its arm, its clock and its faults "
                  "waited too, so no frame was skipped");
   return Outcome::Ok();
 }

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "app/console.h"
-#include "app/outcome.h"
+#include "base/outcome.h"
 
 namespace autocal::app {
 

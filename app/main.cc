@@ -9,9 +9,10 @@
 
 #include "app/commands.h"
 #include "app/live.h"
-#include "model/check.h"
+#include "base/check.h"
 
 int main(int argc, char** argv) {
+  using namespace autocal;
   using namespace autocal::app;
   CLI::App app{"autocal: target-free calibration of a robot arm and its stereo head.\n"
                "Exit status: 0 success, 1 the job ran but failed its quality test, "

@@ -1,5 +1,7 @@
 #include "app/pipeline.h"
 
+#include "base/numbers.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -31,13 +33,6 @@ struct Overloaded : F... {
 };
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
-
-std::string Num(double v, int precision = 4) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -207,17 +202,17 @@ Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::O
 std::string FormatPlanSummary(const plan::Summary& s, const plan::Options& o, const std::string& unit) {
   std::ostringstream out;
   out << s.message << " (" << s.visible << " seen unhidden of " << s.drawn << " drawn within the limits); "
-      << plan::CriterionName(o.criterion) << " " << Num(s.criterion_value, 5) << ", log det " << Num(s.log_det, 5)
+      << plan::CriterionName(o.criterion) << " " << FormatNumber(s.criterion_value, 5) << ", log det " << FormatNumber(s.log_det, 5)
       << "; where the nominal rig puts them, tips in " << s.cells_left << " and " << s.cells_right << " of "
-      << o.coverage_x * o.coverage_y << " image cells (left, right); joint travel " << Num(s.travel, 4)
-      << " rad against " << Num(s.random_travel, 4) << " in random order; " << Num(s.seconds, 3) << " s";
+      << o.coverage_x * o.coverage_y << " image cells (left, right); joint travel " << FormatNumber(s.travel, 4)
+      << " rad against " << FormatNumber(s.random_travel, 4) << " in random order; " << FormatNumber(s.seconds, 3) << " s";
   if (std::isfinite(s.tip_sigma)) {
     const bool metres = unit == "m";
     const double scale = kPlanNoise * (metres ? 1000 : 1);
     out << "\npredicted tip σ at " << kPlanNoise << " px of image noise (it scales with the noise): "
-        << Num(s.tip_sigma * scale, 3) << " " << (metres ? "mm" : unit) << " (median over the candidates)";
+        << FormatNumber(s.tip_sigma * scale, 3) << " " << (metres ? "mm" : unit) << " (median over the candidates)";
     if (std::isfinite(s.random_tip_sigma))
-      out << " against " << Num(s.random_tip_sigma * scale, 3) << " " << (metres ? "mm" : unit)
+      out << " against " << FormatNumber(s.random_tip_sigma * scale, 3) << " " << (metres ? "mm" : unit)
           << " for as many random candidates";
   }
   return out.str();
@@ -410,9 +405,9 @@ Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log
       last_outside = static_cast<int>(i);
     }
   }
-  const std::string span = "the joint log runs from " + Num(log->begin(), 10) + " to " + Num(log->end(), 10) + " s";
+  const std::string span = "the joint log runs from " + FormatNumber(log->begin(), 10) + " to " + FormatNumber(log->end(), 10) + " s";
   if (inside == 0)
-    return Outcome::BadInput(joint_log + ": " + span + ", and no sample's t plus the start offset (" + Num(start, 6) +
+    return Outcome::BadInput(joint_log + ": " + span + ", and no sample's t plus the start offset (" + FormatNumber(start, 6) +
                              " s) falls inside it; the samples' t are on another clock, or this is another "
                              "recording's log.");
   // A sample the log does not span has no readings to take: refused, not
@@ -421,7 +416,7 @@ Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log
     return Outcome::BadInput(joint_log + ": " + span + ", and " + std::to_string(outside) + " of the " +
                              std::to_string(inside + outside) + " timed samples fall outside it (the first sample " +
                              std::to_string(first_outside + 1) + " at t + offset " +
-                             Num((*samples)[first_outside].t + start, 10) + " s" +
+                             FormatNumber((*samples)[first_outside].t + start, 10) + " s" +
                              (last_outside > first_outside ? ", the last sample " + std::to_string(last_outside + 1) : "") +
                              "); give the whole log the samples were taken with, or leave those samples out.");
   return Outcome::Ok();
@@ -768,7 +763,7 @@ Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name
   for (const auto& s : summary.settled) both += s.visible_left && s.visible_right;
   std::ostringstream note;
   note << "wrote a recording to " << dir.string() << ": " << summary.frames << " frame pairs ("
-       << Num(summary.duration, 3) << " s), " << summary.log_rows << " joint-log rows, " << summary.settled.size()
+       << FormatNumber(summary.duration, 3) << " s), " << summary.log_rows << " joint-log rows, " << summary.settled.size()
        << " configurations, " << both << " with the tip visible in both images";
   hooks.Note(note.str());
   return Outcome::Ok();

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "app/outcome.h"
+#include "base/outcome.h"
 #include "app/report.h"
 #include "config/experiment.h"
 #include "solver/calibration.h"

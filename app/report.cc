@@ -1,5 +1,7 @@
 #include "app/report.h"
 
+#include "base/numbers.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -25,12 +27,6 @@ namespace {
 const cv::Scalar kInk(40, 40, 40), kGrid(225, 225, 225), kLeft(180, 110, 30), kRight(40, 120, 230),
     kAccent(60, 160, 60), kWarn(50, 50, 200);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
-
-std::string Fmt(double v, int digits = 3) {
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
-}
 
 void Text(cv::Mat& img, const std::string& t, cv::Point p, double scale = 0.4, const cv::Scalar& c = kInk,
           bool right_align = false, bool centre = false) {
@@ -78,7 +74,7 @@ class Plot {
     for (double yv : ys) {
       const int py = area_.y + area_.height - static_cast<int>(std::lround((yv - y0_) / (y1_ - y0_) * area_.height));
       cv::line(img, {area_.x, py}, {area_.x + area_.width, py}, kGrid, 1);
-      if (y_ticks) Text(img, ylog_ ? "1e" + Fmt(yv, 3) : Fmt(yv), {area_.x - 6, py + 4}, 0.35, kInk, true);
+      if (y_ticks) Text(img, ylog_ ? "1e" + FormatNumber(yv, 3) : FormatNumber(yv, 3), {area_.x - 6, py + 4}, 0.35, kInk, true);
     }
     // x: five ticks, at whole numbers when the axis counts things.
     for (int i = 0; i <= 4; ++i) {
@@ -87,7 +83,7 @@ class Plot {
       const int px = At(xv, 0).x;
       cv::line(img, {px, area_.y + area_.height}, {px, area_.y + area_.height + 4}, kInk, 1);
       // A count in full: 3 digits made a 1115th row "1.12e+03", clipped at the edge.
-      Text(img, integer_x ? std::to_string(static_cast<long>(xv)) : Fmt(xv), {px, area_.y + area_.height + 16}, 0.35,
+      Text(img, integer_x ? std::to_string(static_cast<long>(xv)) : FormatNumber(xv, 3), {px, area_.y + area_.height + 16}, 0.35,
            kInk, false, true);
     }
     cv::rectangle(img, area_, kInk, 1);
@@ -170,14 +166,9 @@ Residuals ComputeResiduals(const ReportInput& in) {
 // 1.4826 × the median absolute deviation: a Gaussian's σ, untouched by a
 // few large values.
 double RobustSpread(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  auto median = [](std::vector<double>& x) {
-    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
-    return x[x.size() / 2];
-  };
-  const double m = median(v);
+  const double m = Median(v);
   for (double& x : v) x = std::abs(x - m);
-  return 1.4826 * median(v);
+  return 1.4826 * Median(v);
 }
 
 cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
@@ -213,7 +204,7 @@ cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
 std::string HistogramVerdict(const Residuals& res) {
   const double width = RobustSpread(res.standardised);
   if (!std::isfinite(width)) return "no standardised residuals (the fit has no sigma-hat)";
-  std::string verdict = "robust width (1.4826 MAD) " + Fmt(width, 2);
+  std::string verdict = "robust width (1.4826 MAD) " + FormatNumber(width, 2);
   if (width < 0.8) return verdict + ": a narrow core; a few large residuals (heavy tails) carry sigma-hat";
   if (width > 1.25) return verdict + ": wider than N(0,1), the noise larger than sigma-hat says";
   return verdict + ": as N(0,1)";
@@ -232,9 +223,9 @@ cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res) {
   }
   const double n = static_cast<double>(res.standardised.size());
   const double peak = std::max<double>(*std::max_element(count.begin(), count.end()), n * kWidth / std::sqrt(2 * M_PI));
-  Text(plot.img, "robust width (1.4826 MAD): " + Fmt(RobustSpread(res.standardised), 2) + " (1 for N(0, 1))",
+  Text(plot.img, "robust width (1.4826 MAD): " + FormatNumber(RobustSpread(res.standardised), 2) + " (1 for N(0, 1))",
        {8, plot.img.rows - 8}, 0.35);
-  plot.X(kLo, kHi, "r / (sigma-hat sqrt(1 - h)), h the leverage (sigma-hat = " + Fmt(in.result.image_sigma) + " " +
+  plot.X(kLo, kHi, "r / (sigma-hat sqrt(1 - h)), h the leverage (sigma-hat = " + FormatNumber(in.result.image_sigma, 3) + " " +
                        ImageUnit(in) + ")");
   plot.Y(0, peak * 1.15 + 1, "count");
   plot.Axes();
@@ -472,11 +463,11 @@ std::string GroupTable(const ReportInput& in, bool markdown) {
                                 : g.generalises            ? "ok"
                                                            : "does not generalise";
     if (markdown)
-      t << "| " << g.label << " | " << g.samples << " | " << Fmt(g.rms_px) << " | " << Fmt(g.median_tip) << " | "
+      t << "| " << g.label << " | " << g.samples << " | " << FormatNumber(g.rms_px, 3) << " | " << FormatNumber(g.median_tip, 3) << " | "
         << verdict << " |\n";
     else
       t << "  " << std::left << std::setw(14) << g.label << std::right << std::setw(8) << g.samples << std::setw(14)
-        << Fmt(g.rms_px) << std::setw(16) << Fmt(g.median_tip) << "  " << verdict << "\n";
+        << FormatNumber(g.rms_px, 3) << std::setw(16) << FormatNumber(g.median_tip, 3) << "  " << verdict << "\n";
   }
   return t.str();
 }
@@ -499,7 +490,7 @@ static std::string CoverageLine(const ReportInput& in) {
 // The held-out tip error, the same line in the console, summary.md and the report.
 static std::string HeldOutTipLine(const ReportInput& in) {
   return "Held-out tip error (the arm model's tip against the tip triangulated from the held-out images): median " +
-         Fmt(in.validation.median_tip) + " " + in.unit + ", 95 % " + Fmt(in.validation.p95_tip) + " " + in.unit;
+         FormatNumber(in.validation.median_tip, 3) + " " + in.unit + ", 95 % " + FormatNumber(in.validation.p95_tip, 3) + " " + in.unit;
 }
 
 std::string ShortSummary(const ReportInput& in) {
@@ -514,7 +505,7 @@ std::string ShortSummary(const ReportInput& in) {
     s << "weakest parameters (most entangled; std):";
     for (const auto& [name, vif] : weak) {
       const int i = r.rig.params.Find(name);
-      s << " " << name << " (" << Fmt(r.std_dev[i]) << ", inflation " << Fmt(vif, 2) << "x)";
+      s << " " << name << " (" << FormatNumber(r.std_dev[i], 3) << ", inflation " << FormatNumber(vif, 2) << "x)";
     }
     s << "\n";
   }
@@ -561,7 +552,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   const auto weak = r.IsSolutionUsable() ? Weakest(r, 5) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
     md << "- **Weakest parameters** (variance inflation: how much the others' uncertainty widens it):";
-    for (const auto& [name, vif] : weak) md << " " << name << " " << Fmt(vif, 2) << "×;";
+    for (const auto& [name, vif] : weak) md << " " << name << " " << FormatNumber(vif, 2) << "×;";
     md << "\n";
   }
   if (in.truth && r.IsSolutionUsable()) {
@@ -571,16 +562,16 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
       const double z = std::abs(in.truth->params[i].value - r.rig.params[i].value) / r.std_dev[i];
       if (z > worst) worst = z, worst_name = r.rig.params[i].name;
     }
-    md << "- **Against the truth:** every free parameter within " << Fmt(worst, 3) << " σ (worst " << worst_name
+    md << "- **Against the truth:** every free parameter within " << FormatNumber(worst, 3) << " σ (worst " << worst_name
        << ")\n";
   }
   auto unit_of = [&](int i) { return model::ParameterUnit(r.rig.params[i].name, in.unit, r.rig.layout); };
   md << "\n## Parameters\n\n| parameter | unit | estimate | std |" << (in.truth ? " truth |" : "")
      << "\n|---|---|---|---|" << (in.truth ? "---|" : "") << "\n";
   for (int i : r.free) {
-    md << "| " << r.rig.params[i].name << " | " << unit_of(i) << " | " << Fmt(r.rig.params[i].value, 9) << " | "
-       << Fmt(r.std_dev[i], 3) << " |";
-    if (in.truth) md << " " << Fmt(in.truth->params[i].value, 9) << " |";
+    md << "| " << r.rig.params[i].name << " | " << unit_of(i) << " | " << FormatNumber(r.rig.params[i].value, 9) << " | "
+       << FormatNumber(r.std_dev[i], 3) << " |";
+    if (in.truth) md << " " << FormatNumber(in.truth->params[i].value, 9) << " |";
     md << "\n";
   }
   if (!in.tracking.empty()) md << "\n## Tracking\n\n```\n" << in.tracking << "```\n";
@@ -626,9 +617,9 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
        << (in.truth ? "<th>truth</th>" : "") << "</tr>\n";
   for (int i : r.free) {
     html << "<tr><td>" << r.rig.params[i].name << "</td><td>" << Html(unit_of(i)) << "</td><td>"
-         << Fmt(r.rig.params[i].value, 9) << "</td><td>"
-         << Fmt(r.std_dev[i], 3) << "</td>";
-    if (in.truth) html << "<td>" << Fmt(in.truth->params[i].value, 9) << "</td>";
+         << FormatNumber(r.rig.params[i].value, 9) << "</td><td>"
+         << FormatNumber(r.std_dev[i], 3) << "</td>";
+    if (in.truth) html << "<td>" << FormatNumber(in.truth->params[i].value, 9) << "</td>";
     html << "</tr>\n";
   }
   html << "</table>\n";

@@ -14,15 +14,9 @@
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/problem.h"
+#include "base/numbers.h"
 
 namespace autocal::bench {
-
-// The upper median (the middle of an odd count); NaN when empty.
-inline double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 inline bool LoadSimulatedExperiment(int argc, char** argv, int index, const char* default_config,
                                     config::Experiment* e) {

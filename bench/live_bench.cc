@@ -32,7 +32,6 @@
 #include "tracker/detect.h"
 
 namespace {
-using autocal::bench::Median;
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace

@@ -81,7 +81,6 @@
 namespace {
 
 using namespace autocal;
-using bench::Median;
 
 constexpr double kSigma = 0.05;
 

@@ -37,6 +37,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "base/numbers.h"
 #include "bench/board.h"
 #include "bench/experiment.h"
 #include "model/loop.h"
@@ -62,12 +63,6 @@ struct Row {
   bool mc = false;
   std::vector<double> std_dev;  // the Cramér–Rao std of every free parameter
 };
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 Row Evaluate(const std::string& name, const config::Experiment& e, const std::vector<Eigen::VectorXd>& configs,
              const std::vector<double>& board, const std::vector<Eigen::VectorXd>& workspace,

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "base/numbers.h"
 #include "config/experiment.h"
 #include "model/loop.h"
 #include "sim/samples.h"
@@ -44,11 +45,6 @@ model::Rig WithPoints(const model::Rig& rig, const double (*points)[3]) {
     }
   }
   return out;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? NAN : v[v.size() / 2];
 }
 
 }  // namespace

@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
       mean /= n;
       for (double x : errors[i]) var += (x - mean) * (x - mean);
       std::printf("  %-7s %12.6g %12.4g %12.4g %12.4g %12.4g %12.4g\n", bench::kBoardIntrinsics[i], truth_values[i], mean,
-                  std::sqrt(rms / n), std::sqrt(var / (n - 1)), bench::Median(reported[i]), std::sqrt(rms / n) / corner_rms);
+                  std::sqrt(rms / n), std::sqrt(var / (n - 1)), Median(reported[i]), std::sqrt(rms / n) / corner_rms);
     }
   }
   std::printf("%.0f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -15,6 +15,7 @@
 #include <random>
 #include <vector>
 
+#include "base/numbers.h"
 #include "solver/calibration.h"
 #include "tests/common/rigs.h"
 
@@ -25,11 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 // One evaluation pass: JᵀJ, Jᵀr and the cost over all samples at the start.

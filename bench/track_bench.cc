@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "base/numbers.h"
 #include "bench/experiment.h"
 #include "config/experiment.h"
 #include "sim/recording.h"
@@ -31,10 +32,6 @@
 namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 }  // namespace
 
 // Every frame of both videos, grey, through tracker::OpenSource.

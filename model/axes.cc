@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "model/chain.h"
-#include "model/check.h"
+#include "base/check.h"
 
 namespace autocal::model {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "model/check.h"
+#include "base/check.h"
 #include "model/loop.h"
 
 namespace autocal::model {

@@ -1,10 +1,12 @@
 #include "model/loop.h"
 
+#include "base/numbers.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include "model/camera.h"
-#include "model/check.h"
+#include "base/check.h"
 
 namespace autocal::model {
 
@@ -76,9 +78,7 @@ double MedianSigma(const std::vector<Sample>& samples) {
   std::vector<double> given;
   for (const Sample& s : samples)
     if (s.sigma > 0) given.push_back(s.sigma);
-  if (given.empty()) return 0;
-  std::nth_element(given.begin(), given.begin() + given.size() / 2, given.end());
-  return given[given.size() / 2];
+  return given.empty() ? 0 : Median(given);
 }
 
 double WeightBySigma(std::vector<Sample>* samples) {

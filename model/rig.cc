@@ -1,6 +1,6 @@
 #include "model/rig.h"
 
-#include "model/check.h"
+#include "base/check.h"
 
 namespace autocal::model {
 

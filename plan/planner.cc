@@ -12,7 +12,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
-#include "model/check.h"
+#include "base/check.h"
 #include "model/loop.h"
 
 namespace autocal::plan {

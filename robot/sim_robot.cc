@@ -1,5 +1,7 @@
 #include "robot/sim_robot.h"
 
+#include "sim/move.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -60,16 +62,6 @@ bool SimRobotOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-// Minimum-jerk profile on [0, 1]: peak speed 1.875·d/T, peak acceleration 5.774·d/T².
-double Smooth(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * s * (10 + s * (-15 + 6 * s));
-}
-
-}  // namespace
-
 struct SimRobot::Impl {
   model::Rig truth;
   sim::RecordingOptions ro;
@@ -90,13 +82,9 @@ struct SimRobot::Impl {
   // Motion: the moves so far, latest last (a move starts where the arm is).
   // A frame's exposure begins before its time, so the arm it blurs may be on
   // the move before.
-  struct Path {
-    double start = 0, duration = 0;
-    Eigen::VectorXd from, to;
-  };
   mutable std::mutex motion_mutex;
   Eigen::VectorXd rest;  // before the first move
-  std::deque<Path> history;  // the last kHistory moves
+  std::deque<sim::Move> history;  // the last kHistory moves
   static constexpr size_t kHistory = 64;
   double move_start = 0, move_duration = 0;
   long move_id = 0, moves = 0;
@@ -180,11 +168,11 @@ struct SimRobot::Impl {
   // the latest move begun by then.
   Eigen::VectorXd At(double elapsed, bool* moving) const {
     if (moving) *moving = false;
-    auto m = std::find_if(history.rbegin(), history.rend(), [&](const Path& x) { return x.start <= elapsed; });
+    auto m = std::find_if(history.rbegin(), history.rend(), [&](const sim::Move& x) { return x.start <= elapsed; });
     if (m == history.rend()) return history.empty() ? rest : history.front().from;
-    if (elapsed >= m->start + m->duration) return m->to;
+    if (elapsed >= m->end()) return m->to;
     if (moving) *moving = true;
-    return m->from + Smooth((elapsed - m->start) / m->duration) * (m->to - m->from);
+    return m->At(elapsed);
   }
 
   bool Active(Fault::Kind kind, double elapsed, int camera = 2) const {
@@ -325,14 +313,10 @@ struct SimRobot::Impl {
       return;
     }
     const double now = Elapsed();
-    Path next;
+    sim::Move next;
     next.start = now, next.from = At(now, nullptr), next.to = target;
-    double duration = 0.05;
-    for (int k = 0; k < target.size(); ++k) {
-      const double d = std::abs(next.to[k] - next.from[k]);
-      const double v = k < nj ? o.joint_speed : o.head_speed, a = k < nj ? o.joint_accel : o.head_accel;
-      duration = std::max({duration, 1.875 * d / v, std::sqrt(5.774 * d / a)});
-    }
+    const double duration =
+        sim::MoveDuration(next.from, next.to, nj, o.joint_speed, o.head_speed, 0.05, o.joint_accel, o.head_accel);
     next.duration = duration;
     history.push_back(std::move(next));
     if (history.size() > kHistory) history.pop_front();

@@ -1,5 +1,7 @@
 #include "sim/recording.h"
 
+#include "sim/move.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -45,28 +47,11 @@ bool RecordingOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-// Minimum-jerk profile on [0, 1].
-double Smooth(double s) {
-  s = std::clamp(s, 0.0, 1.0);
-  return s * s * s * (10 + s * (-15 + 6 * s));
-}
-
-}  // namespace
-
 Path::Path(const std::vector<Eigen::VectorXd>& q, const RecordingOptions& o, int num_joints)
     : q_(q), num_joints_(num_joints) {
   double t = 0;
   for (size_t k = 0; k < q.size(); ++k) {
-    double move = 0;
-    if (k > 0) {
-      move = o.min_move;
-      for (int i = 0; i < q[k].size(); ++i) {
-        const double speed = i < num_joints ? o.arm_speed : o.head_speed;
-        move = std::max(move, std::abs(q[k][i] - q[k - 1][i]) / speed * 1.875);  // peak of the profile
-      }
-    }
+    const double move = k == 0 ? 0 : MoveDuration(q[k - 1], q[k], num_joints, o.arm_speed, o.head_speed, o.min_move);
     move_begin_.push_back(t);
     t += move;
     dwell_begin_.push_back(t);
@@ -85,8 +70,7 @@ Eigen::VectorXd Path::At(double t, bool* moving) const {
     return q_[k];
   }
   if (moving) *moving = true;
-  const double s = Smooth((t - move_begin_[k]) / (dwell_begin_[k] - move_begin_[k]));
-  return q_[k - 1] + s * (q_[k] - q_[k - 1]);
+  return Move{move_begin_[k], dwell_begin_[k] - move_begin_[k], q_[k - 1], q_[k]}.At(t);
 }
 
 model::JointTrajectory LogPath(const Path& path, const RecordingOptions& o, std::mt19937_64* rng,

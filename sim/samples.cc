@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "model/check.h"
+#include "base/check.h"
 
 namespace autocal::sim {
 

@@ -1,5 +1,7 @@
 #include "solver/calibration.h"
 
+#include "base/numbers.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -11,7 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "model/camera.h"
-#include "model/check.h"
+#include "base/check.h"
 #include "solver/identifiability.h"
 
 namespace autocal::solver {
@@ -137,13 +139,6 @@ struct CollapseProbe {
 }  // namespace
 
 namespace {
-
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 // With samples from moves of the arm, a covariance that counts what one
 // move's samples share. A move's tracking error is neither independent from
@@ -474,9 +469,9 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
       const std::vector<double> norms = ResidualNorms(out.rig, samples, options.residual, nullptr);
       std::vector<double> kept_norms;
       for (int i : kept) kept_norms.push_back(norms[i]);
-      const double med = MedianOf(kept_norms);
+      const double med = Median(kept_norms);
       for (double& e : kept_norms) e = std::abs(e - med);
-      const double limit = med + options.outlier_threshold * 1.4826 * MedianOf(kept_norms);
+      const double limit = med + options.outlier_threshold * 1.4826 * Median(kept_norms);
       std::vector<bool> now(samples.size());
       for (size_t i = 0; i < samples.size(); ++i) now[i] = norms[i] > limit;
       if (now == rejected) break;
@@ -535,37 +530,26 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
   return out;
 }
 
-namespace {
-
-std::string Num(double v, int precision) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream o;
-  o << std::setprecision(precision) << v;
-  return o.str();
-}
-
-}  // namespace
-
 std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
   const std::string px = model::ImageUnit(r.rig.layout);
   std::ostringstream out;
   if (r.residual == model::ResidualKind::kTask)
-    out << "task-space RMS " << Num(r.rms, 4) << " " << unit << " (the residual solved); in image space ";
+    out << "task-space RMS " << FormatNumber(r.rms, 4) << " " << unit << " (the residual solved); in image space ";
   if (std::isfinite(r.image_rms))
-    out << "RMS " << Num(r.image_rms, 4) << " " << px << ", σ̂ " << Num(r.image_sigma, 4) << " " << px;
+    out << "RMS " << FormatNumber(r.image_rms, 4) << " " << px << ", σ̂ " << FormatNumber(r.image_sigma, 4) << " " << px;
   else
     out << "no RMS (the estimate puts a tip behind a camera or on parallel lines of sight)";
   // With a robust loss the covariance is scaled by the loss's σ̂, not the
   // plain one: large residuals count less there.
   if (r.loss != LossKind::kNone && std::isfinite(r.sigma) && r.residual == model::ResidualKind::kImage)
-    out << " (the std are scaled by " << Num(r.sigma, 4) << " " << px << ", the σ̂ of the " << LossKindName(r.loss)
-        << " cost at " << Num(r.loss_scale, 4) << " " << px << ")";
+    out << " (the std are scaled by " << FormatNumber(r.sigma, 4) << " " << px << ", the σ̂ of the " << LossKindName(r.loss)
+        << " cost at " << FormatNumber(r.loss_scale, 4) << " " << px << ")";
   out << ", " << r.num_image_residuals << " image residuals, " << r.free.size() << " free parameters, "
       << r.iterations << " iterations (" << r.accepted_steps << " steps accepted";
   if (r.rejection_rounds > 0) out << ", over " << r.rejection_rounds + 1 << " solves";
   out << ")";
   if (r.moves > 0 && r.move_widening > 1)
-    out << "; the std widened " << Num(r.move_widening, 3) << "x for the errors the frames of each of " << r.moves
+    out << "; the std widened " << FormatNumber(r.move_widening, 3) << "x for the errors the frames of each of " << r.moves
         << " moves share (delete-one-cluster jackknife, a cluster a settled sample with the halves of the moves at "
            "it; median over the parameters)";
   else if (r.moves > 0)
@@ -582,15 +566,15 @@ std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
   if (!r.rejected.empty()) {
     out << "rejected " << r.rejected.size() << " outlier sample(s) in " << r.rejection_rounds << " round(s):";
     for (size_t i = 0; i < r.rejected.size() && i < 10; ++i)
-      out << " #" << r.rejected[i].sample + 1 << " (" << Num(r.rejected[i].residual_norm, 3) << ")";
+      out << " #" << r.rejected[i].sample + 1 << " (" << FormatNumber(r.rejected[i].residual_norm, 3) << ")";
     if (r.rejected.size() > 10) out << " … (all in the result file)";
     out << "\n";
   }
   if (!r.correlations.empty()) {
-    out << "strongly correlated (|ρ| > " << Num(r.correlation_threshold, 3) << "): ";
+    out << "strongly correlated (|ρ| > " << FormatNumber(r.correlation_threshold, 3) << "): ";
     for (size_t i = 0; i < r.correlations.size() && i < 8; ++i)
       out << (i ? ", " : "") << r.correlations[i].a << "~" << r.correlations[i].b << " "
-          << Num(r.correlations[i].rho, 3);
+          << FormatNumber(r.correlations[i].rho, 3);
     if (r.correlations.size() > 8) out << ", … " << r.correlations.size() << " pairs in all";
     out << "\n";
   }
@@ -598,8 +582,8 @@ std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
     const double scale = unit == "m" ? 1000.0 : 1.0;
     const std::string u = unit == "m" ? "mm" : unit;
     out << "predicted tip uncertainty (1σ, base frame) over the sampled configurations, at this fit's noise: median "
-        << Num(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << Num(r.tip_uncertainty.p95 * scale, 3)
-        << " " << u << ", max " << Num(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
+        << FormatNumber(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << FormatNumber(r.tip_uncertainty.p95 * scale, 3)
+        << " " << u << ", max " << FormatNumber(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
   }
   return out.str();
 }

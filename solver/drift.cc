@@ -6,7 +6,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "model/check.h"
+#include "base/check.h"
 
 namespace autocal::solver {
 

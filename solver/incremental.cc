@@ -5,7 +5,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "model/check.h"
+#include "base/check.h"
 
 namespace autocal::solver {
 

@@ -1,5 +1,7 @@
 #include "solver/validation.h"
 
+#include "base/numbers.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -52,12 +54,6 @@ bool ValidationOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // Why a fold's fit is not usable, for a person. Without its samples the data
 // may determine a direction only weakly (running out of iterations along it)

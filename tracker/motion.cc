@@ -1,5 +1,7 @@
 #include "tracker/motion.h"
 
+#include "base/numbers.h"
+
 #include "tracker/detect.h"
 
 #include <algorithm>
@@ -197,9 +199,7 @@ std::optional<TipTemplate> MakeTemplate(const StillTip& tip, const cv::Mat& back
         const double rr = std::hypot(x - t.centre.x, y - t.centre.y);
         if (rr >= r - 0.5 && rr < r + 0.5) ring.push_back(m.at<float>(y, x));
       }
-    if (ring.empty()) break;
-    std::nth_element(ring.begin(), ring.begin() + ring.size() / 2, ring.end());
-    if (ring[ring.size() / 2] < 0.5) break;
+    if (ring.empty() || Median(ring) < 0.5) break;
     radius = r;
   }
   if (radius <= 0) return std::nullopt;

@@ -1,5 +1,7 @@
 #include "tracker/stream.h"
 
+#include "base/numbers.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -31,19 +33,6 @@ constexpr double kStillCrop = 0.1;  // px from the still tips' median: the frame
 struct Interval {
   double begin, end;
 };
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-std::string Seconds(double t) {
-  std::ostringstream s;
-  // Fixed point for times up to an epoch's seconds; beyond, a few digits say it.
-  if (std::abs(t) < 1e10) s << std::fixed << std::setprecision(3) << t;
-  else s << std::setprecision(6) << t;
-  return s.str();
-}
 
 // Runs of log rows in which the given readings stay still: every reading
 // within `tol` of its value 25 ms earlier, and no gap in the log; kept when
@@ -532,7 +521,7 @@ struct CameraState {
     }
     std::lock_guard<std::mutex> lock(tracker.out_mutex);
     if (tracker.error.empty())
-      tracker.error = name + ": the frame at " + Seconds(f.t) + " s cannot be decoded (corrupt video?).";
+      tracker.error = name + ": the frame at " + FormatFixed(f.t) + " s cannot be decoded (corrupt video?).";
     return false;
   }
   // A held frame's buffers back to the pools.
@@ -1011,7 +1000,7 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
         hidden ? "no frame shows anything tip-like against the background: the tip is hidden, or, if the arm "
                  "stood still for as long as the camera did, the background holds the tip (keep the head still "
                  "while the arm visits several configurations)"
-               : "the tip is found in too few of its frames (min_found_fraction " + Seconds(o.min_found_fraction) +
+               : "the tip is found in too few of its frames (min_found_fraction " + FormatFixed(o.min_found_fraction) +
                      "), so it is likely partly hidden";
     const bool left_worse = found_left <= found_right;
     const std::vector<Record>& worse = left_worse ? lefts : rights;
@@ -1064,9 +1053,9 @@ std::optional<TrackedSample> StreamTracker::Impl::MakeSample(int w, const Interv
       break;
     }
   if (std::max(s.spread_left, s.spread_right) > o.max_spread) {
-    drop("detections disagree (spread " + Seconds(std::max(s.spread_left, s.spread_right)) + " px)",
-         "its detections disagree (spread " + Seconds(s.spread_left) + " px left, " + Seconds(s.spread_right) +
-             " px right; max_spread " + Seconds(o.max_spread) + "): the tip moved, or something else was taken for it");
+    drop("detections disagree (spread " + FormatFixed(std::max(s.spread_left, s.spread_right)) + " px)",
+         "its detections disagree (spread " + FormatFixed(s.spread_left) + " px left, " + FormatFixed(s.spread_right) +
+             " px right; max_spread " + FormatFixed(o.max_spread) + "): the tip moved, or something else was taken for it");
     return std::nullopt;
   }
   return s;
@@ -1104,13 +1093,13 @@ bool StreamTracker::PushReadings(double t, const std::vector<double>& readings, 
   }
   std::lock_guard<std::mutex> lock(m.log_mutex);
   if (!std::isfinite(t) || (!m.rows.empty() && !(t > m.rows.back()[0]))) {
-    *error = "joint readings must come in increasing time (" + Seconds(t) + " s after " +
-             Seconds(m.rows.empty() ? 0 : m.rows.back()[0]) + " s)";
+    *error = "joint readings must come in increasing time (" + FormatFixed(t) + " s after " +
+             FormatFixed(m.rows.empty() ? 0 : m.rows.back()[0]) + " s)";
     return false;
   }
   for (double v : readings)
     if (!std::isfinite(v)) {
-      *error = "a joint reading at " + Seconds(t) + " s is not a finite number";
+      *error = "a joint reading at " + FormatFixed(t) + " s is not a finite number";
       return false;
     }
   std::vector<double> row{t};

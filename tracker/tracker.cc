@@ -1,5 +1,7 @@
 #include "tracker/tracker.h"
 
+#include "base/numbers.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -16,19 +18,6 @@
 namespace autocal::tracker {
 namespace {
 
-std::string Seconds(double t) {
-  std::ostringstream s;
-  // Fixed point for times up to an epoch's seconds; beyond, a few digits say it.
-  if (std::abs(t) < 1e10) s << std::fixed << std::setprecision(3) << t;
-  else s << std::setprecision(6) << t;
-  return s.str();
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 // The joint log's columns: t, joint_1..joint_N, cam_right, cam_left.
 std::vector<std::string> LogColumns(const model::RigLayout& layout) {
   std::vector<std::string> cols{"t"};
@@ -42,8 +31,8 @@ std::vector<std::string> LogColumns(const model::RigLayout& layout) {
 
 std::string LogSpan(double begin, double end, double log_start) {
   if (std::isfinite(log_start) && std::abs(log_start) >= 1e6)
-    return Seconds(begin - log_start) + "–" + Seconds(end - log_start) + " s into the joint log";
-  return Seconds(begin) + "–" + Seconds(end) + " s";
+    return FormatFixed(begin - log_start) + "–" + FormatFixed(end - log_start) + " s into the joint log";
+  return FormatFixed(begin) + "–" + FormatFixed(end) + " s";
 }
 
 std::string FormatStats(const Stats& st) {
@@ -159,14 +148,14 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   if (left_source->TimeSpan(&l0, &l1) && right_source->TimeSpan(&r0, &r1)) {
     if (std::max(l0, r0) >= std::min(l1, r1)) {
       *error = files.left_timestamps + " and " + files.right_timestamps + ": the two videos do not overlap in time (" +
-               Seconds(l0) + "–" + Seconds(l1) + " s and " + Seconds(r0) + "–" + Seconds(r1) +
+               FormatFixed(l0) + "–" + FormatFixed(l1) + " s and " + FormatFixed(r0) + "–" + FormatFixed(r1) +
                " s); were they recorded together?";
       return false;
     }
     const double g0 = log.rows.front()[0] - o.log_offset, g1 = log.rows.back()[0] - o.log_offset;
     if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
-      *error = files.joint_log + ": the joint log (" + Seconds(log.rows.front()[0]) + "–" + Seconds(log.rows.back()[0]) +
-               " s) does not cover the videos (" + Seconds(std::max(l0, r0)) + "–" + Seconds(std::min(l1, r1)) +
+      *error = files.joint_log + ": the joint log (" + FormatFixed(log.rows.front()[0]) + "–" + FormatFixed(log.rows.back()[0]) +
+               " s) does not cover the videos (" + FormatFixed(std::max(l0, r0)) + "–" + FormatFixed(std::min(l1, r1)) +
                " s); check that both use the same clock (data.recording.log_offset).";
       return false;
     }

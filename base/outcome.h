@@ -1,15 +1,15 @@
 // What a command, or one stage of it, came to, and how a stage reports while
 // it works. Stages never print: they return a value with an Outcome and speak
 // through Hooks, which the console (app/console.h) binds to the terminal. The
-// process exit status (DESIGN.md §5) comes from an Outcome in one place,
-// ExitStatus.
+// process exit status (docs/ARCHITECTURE.md) comes from an Outcome in one
+// place, ExitStatus.
 #pragma once
 
 #include <functional>
 #include <string>
 #include <utility>
 
-namespace autocal::app {
+namespace autocal {
 
 enum class Exit {
   kOk = 0,        // success
@@ -57,4 +57,4 @@ struct Hooks {
   bool StopRequested() const { return stop_requested && stop_requested(); }
 };
 
-}  // namespace autocal::app
+}  // namespace autocal

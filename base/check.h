@@ -1,6 +1,6 @@
 // Internal-invariant checks for autocal.
 //
-// Two kinds of error exist in autocal (see docs/ERRORS in STYLE): bad input from
+// Two kinds of error exist in autocal (docs/ARCHITECTURE.md): bad input from
 // a user, which is returned as a status with a message naming the file and the
 // fix, and a broken invariant inside the code, which is a bug. AUTOCAL_CHECK is
 // for the second kind only: it throws autocal::InternalError, never exits.
