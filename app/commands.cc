@@ -381,8 +381,9 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   if (args.count > 0) options.count = args.count;
   if (args.candidates > 0) options.candidates = args.candidates;
   if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
-  if (!args.criterion.empty() && !plan::ParseCriterion(args.criterion, &options.criterion))
-    return Outcome::BadInput("--criterion must be d, a_intrinsics, a_tip or nai, not '" + args.criterion + "'.");
+  if (!args.criterion.empty() && !plan::CriterionNames().Parse(args.criterion, &options.criterion))
+    return Outcome::BadInput("--criterion must be " + plan::CriterionNames().Sentence() + ", not '" + args.criterion +
+                             "'.");
   if (options.candidates < options.count) options.candidates = std::max(options.candidates, 20 * options.count);
   std::string error;
   if (!options.IsValid(&error)) return Outcome::BadInput(args.config + ": plan settings: " + error + ".");
@@ -424,7 +425,7 @@ Outcome Check(const CheckArgs& args, const Console& console) {
     e = WithStart(job.experiment, measured, console, nullptr, &initialized);
     if (initialized) at = "at the start found from the samples";
   }
-  console.Line("check " + e.name + " (" + model::ResidualKindName(e.calibration.residual) + " residual, " +
+  console.Line("check " + e.name + " (" + model::ResidualKindNames()(e.calibration.residual) + " residual, " +
                std::to_string(planned.value.configurations.size()) + " configurations " + planned.value.origin +
                ", " + at + ")");
   const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, console.StageHooks());

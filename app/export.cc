@@ -96,7 +96,7 @@ std::string LinkTable(const model::Rig& rig, const std::string& chain) {
       const int i = rig.params.Find(p + n);
       if (rig.params[i].free) free += (free.empty() ? "" : " ") + n;
     }
-    out << chain << "." << j << "," << model::ConventionName(c) << "," << FormatNumber(Value(rig, p + "theta_off"), 12)
+    out << chain << "." << j << "," << model::ConventionNames()(c) << "," << FormatNumber(Value(rig, p + "theta_off"), 12)
         << "," << (c == model::Convention::kDH ? FormatNumber(Value(rig, p + "s"), 12) : "") << ","
         << FormatNumber(Value(rig, p + "a"), 12) << "," << FormatNumber(Value(rig, p + "alpha"), 12) << ","
         << (c == model::Convention::kHayati ? FormatNumber(Value(rig, p + "beta"), 12) : "") << "," << free << "\n";

@@ -9,6 +9,8 @@
 
 #include "app/commands.h"
 #include "app/live.h"
+#include "model/loop.h"
+#include "plan/options.h"
 #include "base/check.h"
 
 int main(int argc, char** argv) {
@@ -30,7 +32,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--samples", run.samples, "a samples CSV to calibrate instead of the config's data");
   run_cmd->add_flag("--fresh", run.fresh, "redo every stage (simulate, track) even when its inputs are unchanged");
   run_cmd->add_option("--residual", run.residual, "override solver.residual")
-      ->check(CLI::IsMember({"image", "task"}));
+      ->check(CLI::IsMember(model::ResidualKindNames().List()));
 
   CalibrateArgs cal;
   auto* cal_cmd = app.add_subcommand("calibrate", "Estimate the free parameters from samples.");
@@ -38,7 +40,7 @@ int main(int argc, char** argv) {
   cal_cmd->add_option("--samples", cal.samples, "samples CSV (default: the config's data)");
   cal_cmd->add_option("--out", cal.out, "result YAML to write")->required();
   cal_cmd->add_option("--residual", cal.residual, "override solver.residual")
-      ->check(CLI::IsMember({"image", "task"}));
+      ->check(CLI::IsMember(model::ResidualKindNames().List()));
 
   SimulateArgs sim;
   auto* sim_cmd = app.add_subcommand("simulate", "Simulate data from the config's true rig.");
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
   check_cmd->add_option("config", check.config, "experiment YAML")->required();
   check_cmd->add_option("--samples", check.samples, "take the configurations from this CSV");
   check_cmd->add_option("--residual", check.residual, "override solver.residual")
-      ->check(CLI::IsMember({"image", "task"}));
+      ->check(CLI::IsMember(model::ResidualKindNames().List()));
 
   TrackArgs track;
   auto* track_cmd = app.add_subcommand(
@@ -81,11 +83,12 @@ int main(int argc, char** argv) {
               "(docs/PLAN.md).");
   plan_cmd->add_option("config", plan.config, "experiment YAML (its rig, limits and plan section)")->required();
   plan_cmd->add_option("--out", plan.out, "configurations CSV to write")->required();
-  plan_cmd->add_option("--count", plan.count, "configurations to choose (default: plan.count)")->check(CLI::Range(1, 100000));
-  plan_cmd->add_option("--criterion", plan.criterion, "d, a_intrinsics, a_tip or nai (default: plan.criterion)")
-      ->check(CLI::IsMember({"d", "a_intrinsics", "a_tip", "nai"}));
+  plan_cmd->add_option("--count", plan.count, "configurations to choose (default: plan.count)")
+      ->check(CLI::Range(1, plan::kMaxCount));
+  plan_cmd->add_option("--criterion", plan.criterion, plan::CriterionNames().Sentence() + " (default: plan.criterion)")
+      ->check(CLI::IsMember(plan::CriterionNames().List()));
   plan_cmd->add_option("--candidates", plan.candidates, "candidate configurations (default: plan.candidates)")
-      ->check(CLI::Range(1, 2000000));
+      ->check(CLI::Range(1, plan::kMaxCandidates));
   plan_cmd->add_option("--seed", plan.seed, "random seed (default: plan.seed)")->check(CLI::Range(0LL, 2147483647LL));
 
   LiveArgs live;

@@ -191,7 +191,7 @@ std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples)
 }
 
 Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks) {
-  hooks.Note("planning " + std::to_string(options.count) + " configurations (" + plan::CriterionName(options.criterion) +
+  hooks.Note("planning " + std::to_string(options.count) + " configurations (" + plan::CriterionNames()(options.criterion) +
              "-optimal, from " + std::to_string(options.candidates) + " candidates)…");
   Staged<plan::Plan> out;
   out.value = plan::PlanConfigurations(e.rig, options);
@@ -202,7 +202,7 @@ Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::O
 std::string FormatPlanSummary(const plan::Summary& s, const plan::Options& o, const std::string& unit) {
   std::ostringstream out;
   out << s.message << " (" << s.visible << " seen unhidden of " << s.drawn << " drawn within the limits); "
-      << plan::CriterionName(o.criterion) << " " << FormatNumber(s.criterion_value, 5) << ", log det " << FormatNumber(s.log_det, 5)
+      << plan::CriterionNames()(o.criterion) << " " << FormatNumber(s.criterion_value, 5) << ", log det " << FormatNumber(s.log_det, 5)
       << "; where the nominal rig puts them, tips in " << s.cells_left << " and " << s.cells_right << " of "
       << o.coverage_x * o.coverage_y << " image cells (left, right); joint travel " << FormatNumber(s.travel, 4)
       << " rad against " << FormatNumber(s.random_travel, 4) << " in random order; " << FormatNumber(s.seconds, 3) << " s";
@@ -303,8 +303,7 @@ Outcome LoadJob(const JobArgs& args, Job* job, const Hooks& hooks) {
   *job = Job();
   config::InputError error;
   if (!config::LoadExperiment(args.config, &job->experiment, &error)) return Outcome::BadInput(error.Format());
-  if (args.residual == "image") job->experiment.calibration.residual = model::ResidualKind::kImage;
-  if (args.residual == "task") job->experiment.calibration.residual = model::ResidualKind::kTask;
+  if (!args.residual.empty()) model::ResidualKindNames().Parse(args.residual, &job->experiment.calibration.residual);
   job->fresh = args.fresh;
   job->command = args.command;
   job->out_dir = args.out_dir;
@@ -625,7 +624,7 @@ Staged<solver::CalibrationResult> CalibrateSamples(const config::Experiment& e,
   if (out.value.status == solver::Status::kInvalidInput)
     out.outcome = Outcome::BadInput(e.path + ": " + out.value.message);
   else if (!out.value.IsSolutionUsable())
-    out.outcome = Outcome::Failed("the calibration is not usable (" + std::string(solver::StatusName(out.value.status)) +
+    out.outcome = Outcome::Failed("the calibration is not usable (" + std::string(solver::StatusNames()(out.value.status)) +
                                   "): " + out.value.message);
   return out;
 }

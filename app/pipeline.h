@@ -14,6 +14,7 @@
 #include "base/outcome.h"
 #include "app/report.h"
 #include "config/experiment.h"
+#include "plan/planner.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
 #include "solver/validation.h"

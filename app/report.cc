@@ -496,7 +496,7 @@ static std::string HeldOutTipLine(const ReportInput& in) {
 std::string ShortSummary(const ReportInput& in) {
   const auto& r = in.result;
   std::ostringstream s;
-  s << "status: " << solver::StatusName(r.status) << "; " << solver::FitFigures(r, in.unit) << "; "
+  s << "status: " << solver::StatusNames()(r.status) << "; " << solver::FitFigures(r, in.unit) << "; "
     << in.samples.size() << " samples\n";
   s << "validation: " << in.validation.message << "\n" << GroupTable(in, false);
   if (std::isfinite(in.validation.median_tip)) s << HeldOutTipLine(in) << "\n";
@@ -542,7 +542,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   const std::string title = "autocal " + in.command + ": " + in.name;
   md << "# " << title << "\n\n";
   md << "Config: `" << in.config_path << "`\n\n";
-  md << "- **Status:** " << solver::StatusName(r.status) << " — " << r.message << "\n";
+  md << "- **Status:** " << solver::StatusNames()(r.status) << " — " << r.message << "\n";
   const std::string unit = ImageUnit(in);
   md << "- **Fit:** " << solver::FitFigures(r, in.unit) << "; " << in.samples.size() << " samples\n";
   md << "- **Validation:** " << in.validation.message << "\n" << GroupTable(in, true);
@@ -590,7 +590,7 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
           ".ok{color:#2a7}.bad{color:#c33}img{max-width:100%;border:1px solid #ddd;margin:6px 0}</style>"
           "</head><body>\n";
   html << "<h1>" << Html(title) << "</h1>\n<p>Config: <code>" << Html(in.config_path) << "</code></p>\n";
-  html << "<p class=\"" << (r.IsSolutionUsable() ? "ok" : "bad") << "\"><b>" << solver::StatusName(r.status)
+  html << "<p class=\"" << (r.IsSolutionUsable() ? "ok" : "bad") << "\"><b>" << solver::StatusNames()(r.status)
        << "</b>: " << Html(r.message) << "</p>\n";
   html << "<ul><li>" << Html(solver::FitFigures(r, in.unit)) << "; " << in.samples.size()
        << " samples</li>\n<li class=\""

@@ -167,11 +167,11 @@ int main(int argc, char** argv) {
   for (model::ResidualKind kind : {model::ResidualKind::kImage, model::ResidualKind::kTask}) {
     const Draws d = Run(nominal0, truth0, configs, heldout, sigma, draws, kind);
     if (d.estimates.size() < 2) {
-      std::printf("%-10s %10zu %8d\n", model::ResidualKindName(kind), d.estimates.size(), d.failed);
+      std::printf("%-10s %10zu %8d\n", model::ResidualKindNames()(kind), d.estimates.size(), d.failed);
       continue;
     }
     const Stats st = Summarise(d, truth0_x, crb0);
-    std::printf("%-10s %10zu %8d %14.3f %14.3f %14.3f %12.4f %14.3f %14.3f\n", model::ResidualKindName(kind),
+    std::printf("%-10s %10zu %8d %14.3f %14.3f %14.3f %12.4f %14.3f %14.3f\n", model::ResidualKindNames()(kind),
                 d.estimates.size(), d.failed, st.rms_over_crb.mean(), st.rms_over_crb.maxCoeff(),
                 st.emp_over_pred.mean(), Mean(d.heldout_px), Mean(d.heldout_mm), Mean(d.heldout_cam_mm));
   }

@@ -56,7 +56,7 @@ void PrintRow(const char* name, int m, int free, const solver::CalibrationResult
               double eval) {
   std::printf("%-22s %8d %6d %6d %11.3f %12.4f %10.4f %10.1f %14.1f %12.4g   %s\n", name, m, free,
               r.iterations, solve * 1e3, solve * 1e3 / r.iterations, eval * 1e3, solve / eval,
-              solve * 1e9 / r.iterations / m, r.final_cost / m, solver::StatusName(r.status));
+              solve * 1e9 / r.iterations / m, r.final_cost / m, solver::StatusNames()(r.status));
 }
 
 model::Rig PerturbedTruth(const model::Rig& nominal, std::uint64_t seed) {

@@ -13,6 +13,8 @@
 #include "config/sections.h"
 #include "model/body.h"
 #include "model/camera_pose.h"
+#include "sim/samples.h"
+#include "tracker/source.h"
 
 namespace autocal::config {
 
@@ -72,11 +74,12 @@ model::Convention ParseConventionOf(const YAML::Node& link, const std::string& w
   if (!link.IsMap()) Fail(link, where + " must be a mapping such as {convention: dh, a: 0.4, free: [a]}.");
   if (!link["convention"]) return model::Convention::kDH;
   const std::string c = String(link["convention"], where + ".convention");
-  auto conv = model::ParseConvention(c);
-  if (!conv)
-    Fail(link["convention"],
-         "unknown convention '" + c + "' for " + where + DidYouMean(c, {"dh", "hayati"}) + "; use dh or hayati.");
-  return *conv;
+  model::Convention conv;
+  if (!model::ConventionNames().Parse(c, &conv))
+    Fail(link["convention"], "unknown convention '" + c + "' for " + where +
+                                 DidYouMean(c, model::ConventionNames().List()) + "; use " +
+                                 model::ConventionNames().Sentence() + ".");
+  return conv;
 }
 
 // Fills values and free flags of one link (or camera) from its mapping.
@@ -597,7 +600,7 @@ void ParseSimRobot(const YAML::Node& node, Experiment* e) {
       const std::string kind = String(f["kind"], "fault.kind");
       const std::vector<std::string> kinds{"drop_frames", "camera_outage", "joint_gap", "refuse_move", "never_reach",
                                            "bump"};
-      if (!robot::ParseFaultKind(kind, &fault.kind))
+      if (!robot::FaultKindNames().Parse(kind, &fault.kind))
         Fail(f["kind"], "unknown fault kind '" + kind + "'" + DidYouMean(kind, kinds) + "; kinds are " + Join(kinds) + ".");
       if (f["at"]) fault.at = Number(f["at"], "fault.at");
       if (f["duration"]) fault.duration = Number(f["duration"], "fault.duration");
@@ -739,7 +742,7 @@ void EmitValues(YAML::Emitter& out, const model::Rig& rig, const std::string& pr
 // One link as a flow mapping: convention, values, limits, free.
 void EmitLink(YAML::Emitter& out, const model::Rig& rig, const std::string& chain, int j, model::Convention c,
               int reading) {
-  out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionName(c);
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionNames()(c);
   EmitValues(out, rig, chain + "." + std::to_string(j), model::LinkParameterNames(c), false);
   const auto lim = rig.layout.Limit(reading);
   if (reading >= 0 && std::isfinite(lim.first) && std::isfinite(lim.second))
@@ -961,7 +964,7 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
   SimRobotKeys().WriteKeys(out, e.sim_robot);
   out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
   for (const robot::Fault& f : e.sim_robot.faults) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << robot::FaultKindName(f.kind);
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << robot::FaultKindNames()(f.kind);
     using K = robot::Fault::Kind;
     if (f.kind != K::kRefuseMove && f.kind != K::kNeverReach) out << YAML::Key << "at" << YAML::Value << ShortestNumber(f.at);
     if (f.kind == K::kDropFrames || f.kind == K::kCameraOutage || f.kind == K::kJointGap)

@@ -18,17 +18,12 @@
 
 #include "config/error.h"
 #include "model/rig.h"
-#include "plan/planner.h"
+#include "plan/options.h"
 #include "robot/live_options.h"
-#include "robot/sim_robot.h"
-#include "sim/motion.h"
-#include "sim/recording.h"
-#include "sim/samples.h"
-#include "solver/calibration.h"
-#include "solver/identifiability.h"
-#include "solver/validation.h"
-#include "tracker/source.h"
-#include "tracker/tracker.h"
+#include "robot/sim_robot_options.h"
+#include "sim/options.h"
+#include "solver/options.h"
+#include "tracker/options.h"
 
 namespace autocal::config {
 

@@ -1,14 +1,12 @@
-// One table per options struct: the keys of a config section, each with how it
-// is read, how it is written and a line of documentation. The same table
-// drives the allowed-keys check (with did-you-mean), parsing, defaults (the
-// struct's own in-class values, untouched when a key is absent), writing, and
-// the test that docs/CONFIG.md names every key, so a key cannot be known to
-// the parser and forgotten by the writer.
+// The YAML side of the option tables (base/options.h): each library declares
+// its options' keys next to its options struct, and config/ reads and writes
+// them here: the allowed-keys check (with did-you-mean), parsing, writing.
 //
 // Internal to config/: the readers throw ParseFailure, which the loaders turn
 // into an InputError (file:line:column and one sentence).
 #pragma once
 
+#include <algorithm>
 #include <cctype>
 #include <functional>
 #include <string>
@@ -18,6 +16,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "base/options.h"
 #include "config/error.h"
 
 namespace autocal::config {
@@ -47,92 +46,14 @@ std::vector<double> NumberList(const YAML::Node& node, const std::string& what);
 // 0.29799999999999999); "nan"/"inf" never occur in a config (Number refuses them).
 std::string ShortestNumber(double v);
 
+// A section's keys in YAML: an options struct's table (base/options.h) read
+// and written.
 template <class T>
 class KeyTable {
  public:
-  struct Key {
-    std::string name, doc;
-    std::function<void(const YAML::Node& value, const std::string& what, T* target)> read;
-    std::function<void(YAML::Emitter& out, const T& source)> write;  // the value only
-  };
+  explicit KeyTable(const OptionTable<T>& table) : table_(table) {}
 
-  // A double member; `get(T&)` returns a reference to it.
-  template <class Get>
-  KeyTable& Num(const char* name, Get get, const char* doc) {
-    return Add(name, doc, [get](const YAML::Node& n, const std::string& what, T* t) { get(*t) = Number(n, what); },
-               [get](YAML::Emitter& out, const T& t) { out << ShortestNumber(get(const_cast<T&>(t))); });
-  }
-  // An integral member (int, unsigned, uint64_t …) within [lo, hi].
-  template <class Get>
-  KeyTable& Int(const char* name, Get get, long long lo, long long hi, const char* doc) {
-    using F = std::remove_reference_t<decltype(get(std::declval<T&>()))>;
-    return Add(name, doc,
-               [get, lo, hi](const YAML::Node& n, const std::string& what, T* t) {
-                 get(*t) = static_cast<F>(Integer(n, what, lo, hi));
-               },
-               [get](YAML::Emitter& out, const T& t) {
-                 out << std::to_string(static_cast<long long>(get(const_cast<T&>(t))));
-               });
-  }
-  template <class Get>
-  KeyTable& Flag(const char* name, Get get, const char* doc) {
-    return Add(name, doc, [get](const YAML::Node& n, const std::string& what, T* t) { get(*t) = Boolean(n, what); },
-               [get](YAML::Emitter& out, const T& t) { out << (get(const_cast<T&>(t)) ? "true" : "false"); });
-  }
-  // A string member (a URL, a device).
-  template <class Get>
-  KeyTable& Text(const char* name, Get get, const char* doc) {
-    return Add(name, doc, [get](const YAML::Node& n, const std::string& what, T* t) { get(*t) = String(n, what); },
-               [get](YAML::Emitter& out, const T& t) { out << get(const_cast<T&>(t)); });
-  }
-  // One of named values (an enum, or a string from a fixed set).
-  template <class Get, class V>
-  KeyTable& Choice(const char* name, Get get, std::vector<std::pair<std::string, V>> choices, const char* doc) {
-    std::vector<std::string> names;
-    for (const auto& c : choices) names.push_back(c.first);
-    return Add(
-        name, doc,
-        [get, choices, names](const YAML::Node& n, const std::string& what, T* t) {
-          const std::string v = String(n, what);
-          for (const auto& c : choices)
-            if (c.first == v) {
-              get(*t) = c.second;
-              return;
-            }
-          Fail(n, what + " must be one of " + Join(names) + DidYouMean(v, names) + ", not '" + v + "'.");
-        },
-        [get, choices](YAML::Emitter& out, const T& t) {
-          for (const auto& c : choices)
-            if (c.second == get(const_cast<T&>(t))) {
-              out << c.first;
-              return;
-            }
-          out << YAML::Null;
-        });
-  }
-  // Two double members written as one [a, b] list.
-  template <class GetA, class GetB>
-  KeyTable& Pair(const char* name, GetA a, GetB b, const char* doc) {
-    return Add(
-        name, doc,
-        [a, b](const YAML::Node& n, const std::string& what, T* t) {
-          const std::vector<double> v = NumberList(n, what);
-          if (v.size() != 2) Fail(n, what + " must be a list of two numbers, [first, second].");
-          a(*t) = v[0];
-          b(*t) = v[1];
-        },
-        [a, b](YAML::Emitter& out, const T& t) {
-          out << YAML::Flow << YAML::BeginSeq << ShortestNumber(a(const_cast<T&>(t)))
-              << ShortestNumber(b(const_cast<T&>(t))) << YAML::EndSeq;
-        });
-  }
-
-  const std::vector<Key>& keys() const { return keys_; }
-  std::vector<std::string> Names() const {
-    std::vector<std::string> names;
-    for (const Key& k : keys_) names.push_back(k.name);
-    return names;
-  }
+  std::vector<std::string> Names() const { return table_.Keys(); }
 
   // Reads the keys present in `map` (`where` names the section, e.g.
   // "tracker"); `extra` keys are allowed too and left to the caller.
@@ -140,8 +61,8 @@ class KeyTable {
     std::vector<std::string> allowed = Names();
     allowed.insert(allowed.end(), extra.begin(), extra.end());
     CheckKeys(map, where, allowed);
-    for (const Key& k : keys_)
-      if (map[k.name]) k.read(map[k.name], where + "." + k.name, out);
+    for (const auto& o : table_.options())
+      if (map[o.name]) o.set(*out, ReadValue(map[o.name], where + "." + o.name, o));
   }
   // Read, then the struct's own IsValid; a failure is placed at the key its
   // sentence starts with, or at the section.
@@ -150,11 +71,11 @@ class KeyTable {
     Read(map, where, out, extra);
     std::string error;
     if (out->IsValid(&error)) return;
-    for (const Key& k : keys_)
-      if (map[k.name] && error.compare(0, k.name.size(), k.name) == 0 &&
-          (error.size() == k.name.size() || !(std::isalnum(static_cast<unsigned char>(error[k.name.size()])) ||
-                                              error[k.name.size()] == '_')))
-        Fail(map[k.name], where + "." + error + ".");
+    for (const auto& o : table_.options())
+      if (map[o.name] && error.compare(0, o.name.size(), o.name) == 0 &&
+          (error.size() == o.name.size() || !(std::isalnum(static_cast<unsigned char>(error[o.name.size()])) ||
+                                              error[o.name.size()] == '_')))
+        Fail(map[o.name], where + "." + error + ".");
     Fail(map, where + " settings: " + error + ".");
   }
   // Every key with its value, as a block mapping (WriteKeys: without the
@@ -165,19 +86,55 @@ class KeyTable {
     out << YAML::EndMap;
   }
   void WriteKeys(YAML::Emitter& out, const T& value) const {
-    for (const Key& k : keys_) {
-      out << YAML::Key << k.name << YAML::Value;
-      k.write(out, value);
+    for (const auto& o : table_.options()) {
+      out << YAML::Key << o.name << YAML::Value;
+      WriteValue(out, o, o.get(value));
     }
   }
 
  private:
-  template <class R, class W>
-  KeyTable& Add(const char* name, const char* doc, R read, W write) {
-    keys_.push_back({name, doc, std::move(read), std::move(write)});
-    return *this;
+  using Option = typename OptionTable<T>::Option;
+  using Kind = typename OptionTable<T>::Kind;
+  using Value = typename OptionTable<T>::Value;
+
+  static Value ReadValue(const YAML::Node& n, const std::string& what, const Option& o) {
+    Value v;
+    switch (o.kind) {
+      case Kind::kNumber: v.number = Number(n, what); break;
+      case Kind::kInteger: v.integer = Integer(n, what, o.lo, o.hi); break;
+      case Kind::kFlag: v.flag = Boolean(n, what); break;
+      case Kind::kText: v.text = String(n, what); break;
+      case Kind::kChoice:
+        v.text = String(n, what);
+        if (std::find(o.choices.begin(), o.choices.end(), v.text) == o.choices.end())
+          Fail(n, what + " must be one of " + Join(o.choices) + DidYouMean(v.text, o.choices) + ", not '" + v.text +
+                      "'.");
+        break;
+      case Kind::kPair: {
+        const std::vector<double> pair = NumberList(n, what);
+        if (pair.size() != 2) Fail(n, what + " must be a list of two numbers, [first, second].");
+        v.number = pair[0], v.second = pair[1];
+        break;
+      }
+    }
+    return v;
   }
-  std::vector<Key> keys_;
+  static void WriteValue(YAML::Emitter& out, const Option& o, const Value& v) {
+    switch (o.kind) {
+      case Kind::kNumber: out << ShortestNumber(v.number); break;
+      case Kind::kInteger: out << std::to_string(v.integer); break;
+      case Kind::kFlag: out << (v.flag ? "true" : "false"); break;
+      case Kind::kText: out << v.text; break;
+      case Kind::kChoice:
+        if (v.text == "?") out << YAML::Null;
+        else out << v.text;
+        break;
+      case Kind::kPair:
+        out << YAML::Flow << YAML::BeginSeq << ShortestNumber(v.number) << ShortestNumber(v.second) << YAML::EndSeq;
+        break;
+    }
+  }
+  const OptionTable<T>& table_;
 };
 
 }  // namespace autocal::config

@@ -25,10 +25,10 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   out << YAML::BeginMap;
   out << YAML::Key << "autocal_result" << YAML::Value << 1;
   out << YAML::Key << "name" << YAML::Value << info.name;
-  out << YAML::Key << "status" << YAML::Value << solver::StatusName(r.status);
+  out << YAML::Key << "status" << YAML::Value << solver::StatusNames()(r.status);
   out << YAML::Key << "usable" << YAML::Value << r.IsSolutionUsable();
   out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << r.message;
-  out << YAML::Key << "residual" << YAML::Value << model::ResidualKindName(r.residual);
+  out << YAML::Key << "residual" << YAML::Value << model::ResidualKindNames()(r.residual);
   out << YAML::Key << "unit" << YAML::Value << info.unit;
   out << YAML::Key << "residual_unit" << YAML::Value
       << (r.residual == model::ResidualKind::kImage ? model::ImageUnit(r.rig.layout) : info.unit);
@@ -52,10 +52,10 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   out << YAML::Key << "conventions" << YAML::Value << YAML::BeginMap;
   for (size_t j = 0; j < r.rig.layout.arm.size(); ++j)
     out << YAML::Key << "arm." + std::to_string(j) << YAML::Value
-        << model::ConventionName(r.rig.layout.arm[j]);
+        << model::ConventionNames()(r.rig.layout.arm[j]);
   for (int j = 0; j < 4; ++j)
     out << YAML::Key << "head." + std::to_string(j) << YAML::Value
-        << model::ConventionName(r.rig.layout.head[j]);
+        << model::ConventionNames()(r.rig.layout.head[j]);
   out << YAML::EndMap;
   // Cameras without axes (fixed by pose): the head's links hold their poses,
   // and the result names each as OpenCV extrinsics too.
@@ -101,7 +101,7 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   }
   out << YAML::EndMap;
   out << YAML::Key << "loss" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "kind"
-      << YAML::Value << solver::LossKindName(r.loss) << YAML::Key << "scale" << YAML::Value
+      << YAML::Value << solver::LossKindNames()(r.loss) << YAML::Key << "scale" << YAML::Value
       << r.loss_scale << YAML::EndMap;
   out << YAML::Key << "rejected" << YAML::Value << YAML::BeginSeq;
   for (const auto& rej : r.rejected) {
@@ -211,17 +211,19 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
       const YAML::Node c = conv["arm." + std::to_string(j)];
       if (!c) break;
       if (j == 65) return fail(c, "the result has more than 64 joints; autocal takes at most 64.");
-      auto cv = model::ParseConvention(c.as<std::string>());
-      if (!cv) return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
-      layout.arm.push_back(*cv);
+      model::Convention cv;
+      if (!model::ConventionNames().Parse(c.as<std::string>(), &cv))
+        return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
+      layout.arm.push_back(cv);
     }
     if (layout.arm.size() < 2) return fail(conv, "the result's conventions need arm.0 and at least arm.1.");
     for (int j = 0; j < 4; ++j) {
       const YAML::Node c = conv["head." + std::to_string(j)];
       if (!c) return fail(conv, "the result's conventions lack head." + std::to_string(j) + ".");
-      auto cv = model::ParseConvention(c.as<std::string>());
-      if (!cv) return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
-      layout.head[j] = *cv;
+      model::Convention cv;
+      if (!model::ConventionNames().Parse(c.as<std::string>(), &cv))
+        return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
+      layout.head[j] = cv;
     }
     if (cams && cams.IsMap()) {
       for (const char* cam : {"left", "right"}) {

@@ -3,15 +3,11 @@
 #pragma once
 
 #include "config/keys.h"
-#include "plan/planner.h"
+#include "plan/options.h"
 #include "robot/live_options.h"
-#include "robot/sim_robot.h"
-#include "sim/motion.h"
-#include "sim/recording.h"
-#include "sim/samples.h"
-#include "solver/calibration.h"
-#include "solver/identifiability.h"
-#include "solver/validation.h"
+#include "robot/sim_robot_options.h"
+#include "sim/options.h"
+#include "solver/options.h"
 #include "tracker/options.h"
 
 namespace autocal::config {

@@ -10,7 +10,10 @@
 
 namespace autocal::model {
 
-const char* ResidualKindName(ResidualKind k) { return k == ResidualKind::kImage ? "image" : "task"; }
+const Names<ResidualKind>& ResidualKindNames() {
+  static const Names<ResidualKind> names{{ResidualKind::kImage, "image"}, {ResidualKind::kTask, "task"}};
+  return names;
+}
 
 const char* EvalStatusMessage(EvalStatus s) {
   switch (s) {

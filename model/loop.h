@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "base/names.h"
 #include "model/chain.h"
 #include "model/rig.h"
 #include "model/trajectory.h"
@@ -27,7 +28,7 @@
 namespace autocal::model {
 
 enum class ResidualKind { kImage, kTask };
-const char* ResidualKindName(ResidualKind k);  // "image" or "task"
+const Names<ResidualKind>& ResidualKindNames();  // "image" or "task"
 
 // One sample: the raw readings and the measured image coordinates.
 //

@@ -4,12 +4,9 @@
 
 namespace autocal::model {
 
-const char* ConventionName(Convention c) { return c == Convention::kDH ? "dh" : "hayati"; }
-
-std::optional<Convention> ParseConvention(const std::string& name) {
-  if (name == "dh") return Convention::kDH;
-  if (name == "hayati") return Convention::kHayati;
-  return std::nullopt;
+const Names<Convention>& ConventionNames() {
+  static const Names<Convention> names{{Convention::kDH, "dh"}, {Convention::kHayati, "hayati"}};
+  return names;
 }
 
 const std::vector<std::string>& LinkParameterNames(Convention c) {

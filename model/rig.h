@@ -21,12 +21,13 @@
 
 #include <Eigen/Core>
 
+#include "base/names.h"
+
 namespace autocal::model {
 
 enum class Convention { kDH, kHayati };
 
-const char* ConventionName(Convention c);  // "dh" or "hayati"
-std::optional<Convention> ParseConvention(const std::string& name);
+const Names<Convention>& ConventionNames();  // "dh", "hayati"
 
 // The parameter names a link of a convention has, in table order.
 const std::vector<std::string>& LinkParameterNames(Convention c);

@@ -17,46 +17,6 @@
 
 namespace autocal::plan {
 
-const char* CriterionName(Criterion c) {
-  switch (c) {
-    case Criterion::kD: return "d";
-    case Criterion::kAIntrinsics: return "a_intrinsics";
-    case Criterion::kATip: return "a_tip";
-    case Criterion::kNoiseAmplification: return "nai";
-  }
-  return "?";
-}
-
-bool ParseCriterion(const std::string& name, Criterion* c) {
-  for (Criterion k : {Criterion::kD, Criterion::kAIntrinsics, Criterion::kATip, Criterion::kNoiseAmplification})
-    if (name == CriterionName(k)) {
-      *c = k;
-      return true;
-    }
-  return false;
-}
-
-bool Options::IsValid(std::string* error) const {
-  auto fail = [&](const char* what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (count < 1 || count > 100000) return fail("count must lie in 1 … 100000");
-  if (candidates < 1 || candidates > 2000000) return fail("candidates must lie in 1 … 2000000");
-  if (candidates < count) return fail("candidates must be at least count");
-  if (!(margin >= 0)) return fail("margin must be ≥ 0 px");
-  if (!(min_tip_px > 0 && min_tip_px < max_tip_px)) return fail("min_tip_px must be positive and below max_tip_px");
-  if (head_poses < 1 || head_poses > 10000) return fail("head_poses must lie in 1 … 10000");
-  if (min_run < 1 || max_run < min_run) return fail("min_run must be at least 1 and max_run at least min_run");
-  if (coverage_x < 1 || coverage_y < 1 || coverage_x * coverage_y > 10000)
-    return fail("coverage_x and coverage_y must be at least 1 (and their product at most 10000)");
-  if (!(coverage_share >= 1)) return fail("coverage_share must be at least 1");
-  if (exchange_passes < 0 || exchange_passes > 100) return fail("exchange_passes must lie in 0 … 100");
-  if (num_threads < 1 || num_threads > 256) return fail("num_threads must lie in 1 … 256");
-  if (!(body.link_radius > 0 && body.pointer_radius > 0 && body.tip_radius > 0))
-    return fail("the body's radii must be positive");
-  return true;
-}
 
 namespace {
 

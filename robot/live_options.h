@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "base/options.h"
+
 namespace autocal::robot {
 
 struct LiveStop {
@@ -53,5 +55,9 @@ struct LiveOptions {
     return true;
   }
 };
+
+const OptionTable<LiveOptions>& LiveOptionTable();    // live: (but stop and watch)
+const OptionTable<LiveStop>& LiveStopOptionTable();    // live.stop:
+const OptionTable<WatchOptions>& WatchOptionTable();   // live.watch:
 
 }  // namespace autocal::robot

@@ -22,45 +22,6 @@
 
 namespace autocal::robot {
 
-const char* FaultKindName(Fault::Kind kind) {
-  switch (kind) {
-    case Fault::Kind::kDropFrames: return "drop_frames";
-    case Fault::Kind::kCameraOutage: return "camera_outage";
-    case Fault::Kind::kJointGap: return "joint_gap";
-    case Fault::Kind::kRefuseMove: return "refuse_move";
-    case Fault::Kind::kNeverReach: return "never_reach";
-    case Fault::Kind::kBump: return "bump";
-  }
-  return "?";
-}
-
-bool ParseFaultKind(const std::string& name, Fault::Kind* kind) {
-  for (Fault::Kind k : {Fault::Kind::kDropFrames, Fault::Kind::kCameraOutage, Fault::Kind::kJointGap,
-                        Fault::Kind::kRefuseMove, Fault::Kind::kNeverReach, Fault::Kind::kBump})
-    if (name == FaultKindName(k)) {
-      *kind = k;
-      return true;
-    }
-  return false;
-}
-
-bool SimRobotOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(state_rate >= 1 && state_rate <= 5000)) return fail("state_rate must lie in 1 … 5000 Hz");
-  if (!(joint_speed > 0 && joint_accel > 0 && head_speed > 0 && head_accel > 0))
-    return fail("joint_speed, joint_accel, head_speed and head_accel must be positive");
-  if (jpeg_quality < 1 || jpeg_quality > 100) return fail("jpeg_quality must lie in 1 … 100");
-  for (const Fault& f : faults) {
-    if (!(f.at >= 0) || !(f.duration >= 0)) return fail("a fault's at and duration must be ≥ 0 s");
-    if (!(f.fraction > 0 && f.fraction <= 1)) return fail("a fault's fraction must lie in (0, 1]");
-    if ((f.kind == Fault::Kind::kRefuseMove || f.kind == Fault::Kind::kNeverReach) && f.move < 1)
-      return fail("refuse_move and never_reach name a move from 1 on");
-  }
-  return true;
-}
 
 struct SimRobot::Impl {
   model::Rig truth;

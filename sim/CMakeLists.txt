@@ -1,4 +1,4 @@
-add_library(autocal_sim samples.cc render.cc recording.cc motion.cc move.cc)
+add_library(autocal_sim options.cc samples.cc render.cc recording.cc motion.cc move.cc)
 add_library(autocal::sim ALIAS autocal_sim)
 target_link_libraries(autocal_sim PUBLIC autocal::model Eigen3::Eigen opencv_core
                       PRIVATE opencv_imgproc opencv_videoio Threads::Threads)

@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include "sim/options.h"
 #include "model/loop.h"
 #include "model/rig.h"
 #include "model/trajectory.h"
@@ -31,19 +32,6 @@
 
 namespace autocal::sim {
 
-struct MotionSampleOptions {
-  double noise = 0.05;         // px per coordinate, a still tip in one frame
-  double exposure = 0.004;     // s
-  double blur_noise = 0.1;     // σ grows by this share of the blur length
-  double max_blur = 8.0;       // px: longer streaks are dropped
-  double assumed_offset = 0;   // s: the offset the samples' readings are interpolated with
-  bool moving = true;          // false: only the settled configurations' samples
-  double margin = 2.0;         // px inside the image
-  double move_noise = 0;       // px per coordinate: an error shared by one move's frames
-  std::uint64_t seed = 1;
-
-  bool IsValid(std::string* error) const;
-};
 
 struct MotionSampleSet {
   std::vector<model::Sample> samples;  // timed, each with its sigma and weight

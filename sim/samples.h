@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "sim/options.h"
 #include "model/loop.h"
 #include "model/rig.h"
 
@@ -35,13 +36,6 @@ std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
 // Per reading, the [min, max] spanned by a set of configurations.
 std::vector<std::pair<double, double>> ReadingRanges(const std::vector<Eigen::VectorXd>& configurations);
 
-struct NoiseOptions {
-  double sigma = 0.0;      // standard deviation of each image coordinate (image units)
-  std::uint64_t seed = 1;  // same seed, same samples
-
-  // Returns true when valid; otherwise writes one sentence naming the option.
-  bool IsValid(std::string* error) const;
-};
 
 struct SimulatedSample {
   model::Sample sample;

@@ -542,7 +542,7 @@ std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
   // With a robust loss the covariance is scaled by the loss's σ̂, not the
   // plain one: large residuals count less there.
   if (r.loss != LossKind::kNone && std::isfinite(r.sigma) && r.residual == model::ResidualKind::kImage)
-    out << " (the std are scaled by " << FormatNumber(r.sigma, 4) << " " << px << ", the σ̂ of the " << LossKindName(r.loss)
+    out << " (the std are scaled by " << FormatNumber(r.sigma, 4) << " " << px << ", the σ̂ of the " << LossKindNames()(r.loss)
         << " cost at " << FormatNumber(r.loss_scale, 4) << " " << px << ")";
   out << ", " << r.num_image_residuals << " image residuals, " << r.free.size() << " free parameters, "
       << r.iterations << " iterations (" << r.accepted_steps << " steps accepted";
@@ -561,7 +561,7 @@ std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
 
 std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
   std::ostringstream out;
-  out << "status: " << StatusName(r.status) << " — " << r.message << "\n"
+  out << "status: " << StatusNames()(r.status) << " — " << r.message << "\n"
       << "fit: " << FitFigures(r, unit) << "\n";
   if (!r.rejected.empty()) {
     out << "rejected " << r.rejected.size() << " outlier sample(s) in " << r.rejection_rounds << " round(s):";

@@ -13,6 +13,7 @@
 #include "model/loop.h"
 #include "model/rig.h"
 #include "solver/lm.h"
+#include "solver/options.h"
 #include "solver/problem.h"
 
 namespace autocal::solver {
@@ -46,29 +47,6 @@ class CalibrationProblem final : public LeastSquaresProblem {
   model::ResidualKind kind_;
 };
 
-struct CalibrationOptions {
-  model::ResidualKind residual = model::ResidualKind::kImage;  // image space: no collapse
-  Options solver;
-  // Task-space collapse guard: stop when the free lengths shrink below this
-  // fraction of their start (as a norm) or a free focal length grows beyond its
-  // start divided by it.
-  double collapse_ratio = 0.2;
-  // Iterative outlier rejection: after a solve, samples whose residual norm
-  // exceeds median + threshold·1.4826·MAD (over the kept samples) are dropped
-  // and the solve repeated, warm, until the rejected set no longer changes.
-  bool reject_outliers = false;
-  double outlier_threshold = 4.0;   // in robust standard deviations (MAD)
-  int max_rejection_rounds = 5;
-  double correlation_threshold = 0.9;  // |ρ| above this is reported
-  // The start, before LM (done by the app, app/initialize.h): kAuto puts each
-  // camera where the data says (robust PnP of the measured pixels against the
-  // nominal arm's tips), kAutoFocal also estimates its focal length; kNone
-  // starts from the nominal rig as it is.
-  enum class Initialize { kNone, kAuto, kAutoFocal };
-  Initialize initialize = Initialize::kAuto;
-
-  bool IsValid(std::string* error) const;
-};
 
 struct RejectedSample {
   int sample = 0;                // index into the input samples (0-based)

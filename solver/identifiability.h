@@ -16,17 +16,10 @@
 
 #include "model/loop.h"
 #include "model/rig.h"
+#include "solver/options.h"
 
 namespace autocal::solver {
 
-struct IdentifiabilityOptions {
-  double null_threshold = 1e-9;   // relative singular value of a null direction
-  double weak_threshold = 1e-6;   // relative singular value of a weak direction
-  double member_threshold = 0.1;  // |component| of a unit direction to name a parameter
-
-  // Returns true when valid; otherwise writes one sentence naming the option.
-  bool IsValid(std::string* error) const;
-};
 
 struct Direction {
   double relative_singular_value = 0;  // σ_i / σ_max

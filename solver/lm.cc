@@ -9,34 +9,11 @@
 
 namespace autocal::solver {
 
-const char* StatusName(Status s) {
-  switch (s) {
-    case Status::kConverged:
-      return "converged";
-    case Status::kMaxIterations:
-      return "max_iterations";
-    case Status::kDegenerate:
-      return "degenerate";
-    case Status::kNumericalFailure:
-      return "numerical_failure";
-    case Status::kInvalidInput:
-      return "invalid_input";
-    case Status::kUnidentifiable:
-      return "unidentifiable";
-  }
-  return "?";
-}
-
-const char* LossKindName(LossKind k) {
-  switch (k) {
-    case LossKind::kNone:
-      return "none";
-    case LossKind::kHuber:
-      return "huber";
-    case LossKind::kCauchy:
-      return "cauchy";
-  }
-  return "?";
+const Names<Status>& StatusNames() {
+  static const Names<Status> names{{Status::kConverged, "converged"},         {Status::kMaxIterations, "max_iterations"},
+                                   {Status::kDegenerate, "degenerate"},       {Status::kNumericalFailure, "numerical_failure"},
+                                   {Status::kInvalidInput, "invalid_input"},  {Status::kUnidentifiable, "unidentifiable"}};
+  return names;
 }
 
 void Loss::Evaluate(double s, double* rho, double* drho) const {

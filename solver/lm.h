@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "base/names.h"
 #include "solver/options.h"
 #include "solver/problem.h"
 
@@ -23,7 +24,7 @@ enum class Status {
   kInvalidInput,    // options or problem rejected before solving
   kUnidentifiable,  // the solve ended, but the normal matrix is rank-deficient there (no covariance)
 };
-const char* StatusName(Status s);  // "converged", "max_iterations", ...
+const Names<Status>& StatusNames();  // "converged", "max_iterations", ...
 
 struct IterationInfo {
   int iteration = 0;

@@ -68,7 +68,7 @@ std::string FoldFailure(const CalibrationResult& r) {
     case Status::kUnidentifiable:
       return "without the held-out samples the free parameters are not all determined: " + said;
     default:
-      return std::string("its fit is ") + StatusName(r.status) + ": " + said;
+      return std::string("its fit is ") + StatusNames()(r.status) + ": " + said;
   }
 }
 

@@ -16,19 +16,6 @@
 
 namespace autocal::solver {
 
-struct ValidationOptions {
-  int folds = 5;            // 0 turns validation off
-  unsigned seed = 1;        // which configurations go to which fold
-  double generalise_ratio = 2.0;  // held-out RMS over the fit's σ̂ above this: does not generalise
-  // A samples column (e.g. `recording`): leave one group out instead of
-  // k-fold, with a score per group. Shuffled folds mix every workspace into
-  // every fit; a group left out asks whether the model carries over to a
-  // workspace (or a day, a recording) it never saw.
-  std::string group_by;
-
-  // Returns true when valid; otherwise writes one sentence naming the option.
-  bool IsValid(std::string* error) const;
-};
 
 struct HeldOut {
   int sample = 0;             // index into the input samples

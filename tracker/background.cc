@@ -66,26 +66,6 @@ class SubtractorBackground : public Background {
 
 }  // namespace
 
-const char* BackgroundMethodName(BackgroundMethod method) {
-  switch (method) {
-    case BackgroundMethod::kMedian: return "median";
-    case BackgroundMethod::kMog2: return "mog2";
-    case BackgroundMethod::kKnn: return "knn";
-    case BackgroundMethod::kCnt: return "cnt";
-  }
-  return "?";
-}
-
-bool ParseBackgroundMethod(const std::string& name, BackgroundMethod* method) {
-  for (BackgroundMethod m : {BackgroundMethod::kMedian, BackgroundMethod::kMog2, BackgroundMethod::kKnn,
-                             BackgroundMethod::kCnt})
-    if (name == BackgroundMethodName(m)) {
-      *method = m;
-      return true;
-    }
-  return false;
-}
-
 std::unique_ptr<Background> MakeBackground(BackgroundMethod method, int frames) {
   const int history = std::max(3, frames);
   switch (method) {

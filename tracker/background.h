@@ -13,11 +13,9 @@
 
 #include <opencv2/core.hpp>
 
-namespace autocal::tracker {
+#include "tracker/options.h"
 
-enum class BackgroundMethod { kMedian, kMog2, kKnn, kCnt };
-const char* BackgroundMethodName(BackgroundMethod method);
-bool ParseBackgroundMethod(const std::string& name, BackgroundMethod* method);
+namespace autocal::tracker {
 
 class Background {
  public:

@@ -4,7 +4,8 @@
 
 #include <string>
 
-#include "tracker/background.h"
+#include "base/names.h"
+#include "base/options.h"
 
 namespace autocal::tracker {
 
@@ -14,8 +15,7 @@ enum class Refine {
   kCircle,    // also a circle fitted to the sub-pixel outline: it rejects a tip whose rim is covered, and
               // replaces the centroid where a bright surface next to the tip pulls the centroid away
 };
-const char* RefineName(Refine refine);
-bool ParseRefine(const std::string& name, Refine* refine);
+const Names<Refine>& RefineNames();  // "centroid", "circle"
 
 // How the tip is told apart from the rest of the foreground.
 enum class Cue {
@@ -23,8 +23,11 @@ enum class Cue {
   kColour,      // a compact blob inside an HSV colour range (a painted ball)
   kSilhouette,  // the extremal point of the arm's silhouette along a direction
 };
-const char* CueName(Cue cue);
-bool ParseCue(const std::string& name, Cue* cue);
+const Names<Cue>& CueNames();  // "bright", "colour", "silhouette"
+
+// The background model learned per still-camera segment (tracker/background.h).
+enum class BackgroundMethod { kMedian, kMog2, kKnn, kCnt };
+const Names<BackgroundMethod>& BackgroundMethodNames();  // "median", "mog2", "knn", "cnt"
 
 // Samples from the moving arm (issue 14; tracker/motion.h): the frames of a
 // still camera between two settled configurations whose tips were found, the
@@ -45,6 +48,13 @@ struct MotionOptions {
   double sigma_detected = 0.05;   // px: a frame's σ when both cameras' tips were placed so (docs/TRACKER.md)
   double still_radius = 0.1;      // px: a frame whose tip lies this near its move's still tip in both cameras is no sample (0: every frame is)
   int max_buffered_frames = 1200;  // moving-arm frames held per camera until their move is followed (VGA grey: 0.3 MB)
+};
+
+// The streams of a recording. A video source may be a video file, an image
+// folder, "camera:N" or a URL (tracker/source.h); a timestamp file may be
+// empty for a video file (the container's timestamps are used then).
+struct RecordingFiles {
+  std::string left_video, right_video, left_timestamps, right_timestamps, joint_log;
 };
 
 struct Options {
@@ -88,5 +98,8 @@ struct Options {
 
   bool IsValid(std::string* error) const;
 };
+
+const OptionTable<Options>& TrackerOptionTable();        // tracker: (but motion)
+const OptionTable<MotionOptions>& MotionOptionTable();   // tracker.motion:
 
 }  // namespace autocal::tracker

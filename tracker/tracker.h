@@ -28,12 +28,7 @@
 
 namespace autocal::tracker {
 
-// The streams of a recording. A video source may be a video file, an image
-// folder, "camera:N" or a URL (tracker/source.h); a timestamp file may be
-// empty for a video file (the container's timestamps are used then).
-struct RecordingFiles {
-  std::string left_video, right_video, left_timestamps, right_timestamps, joint_log;
-};
+
 
 struct TrackedSample {
   model::Sample sample;

@@ -119,7 +119,7 @@ TEST(StereoArm6, HuberAndCauchyLossesAloneResistTheOutliers) {
     // gives each outlier a linear pull.
     EXPECT_GE(within, kind == solver::LossKind::kCauchy ? static_cast<int>(r.free.size())
                                                          : static_cast<int>(0.9 * r.free.size()))
-        << solver::LossKindName(kind);
+        << solver::LossKindNames()(kind);
   }
 }
 

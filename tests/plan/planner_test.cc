@@ -118,7 +118,7 @@ TEST(Planner, BeatsRandomConfigurationsFromTheSameCandidates) {
     o.criterion = c;
     const Plan own = PlanConfigurations(s.nominal, o);
     ASSERT_TRUE(own.summary.ok) << own.summary.message;
-    EXPECT_LE(planner.Evaluate(own.configurations, c), planner.Evaluate(plan.configurations, c)) << CriterionName(c);
+    EXPECT_LE(planner.Evaluate(own.configurations, c), planner.Evaluate(plan.configurations, c)) << CriterionNames()(c);
   }
 }
 

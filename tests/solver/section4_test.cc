@@ -113,7 +113,7 @@ TEST_P(Section4, NoLengthFixedNamesTheScaleDirection) {
 
 INSTANTIATE_TEST_SUITE_P(BothResiduals, Section4,
                          ::testing::Values(ResidualKind::kImage, ResidualKind::kTask),
-                         [](const auto& info) { return std::string(model::ResidualKindName(info.param)); });
+                         [](const auto& info) { return std::string(model::ResidualKindNames()(info.param)); });
 
 // (c) P kept in the plane perpendicular to z̃0 through both focal points (the
 // planar Section 5 rig): Γ(z̃0) = 0, so the task-space column of head.1.s vanishes.

@@ -220,7 +220,7 @@ TEST_F(Synthetic, EveryBackgroundMethodFindsTheTip) {
   const RecordingFiles files = Make(Shape::kBrightDisc);
   for (BackgroundMethod m : {BackgroundMethod::kMedian, BackgroundMethod::kMog2, BackgroundMethod::kKnn,
                              BackgroundMethod::kCnt}) {
-    SCOPED_TRACE(BackgroundMethodName(m));
+    SCOPED_TRACE(BackgroundMethodNames()(m));
     Options o;
     o.background = m;
     // CNT's background is the least exact near the tip (measured 0.15 px off).

@@ -1,0 +1,50 @@
+#include "robot/live_options.h"
+
+namespace autocal::robot {
+
+// The keys keep the names configs have always used; docs/LIVE.md describes
+// each (a test checks that it names them all).
+
+const OptionTable<LiveOptions>& LiveOptionTable() {
+  using O = LiveOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .Text("robot", [](O& o) -> auto& { return o.robot; }, "tcp://HOST:PORT of the robot protocol")
+          .Text("left", [](O& o) -> auto& { return o.left; }, "the left camera: camera:N, a URL, a GStreamer pipeline")
+          .Text("right", [](O& o) -> auto& { return o.right; }, "the right camera")
+          .Num("dwell", [](O& o) -> auto& { return o.dwell; }, "s (robot clock) still at each configuration")
+          .Num("move_timeout", [](O& o) -> auto& { return o.move_timeout; },
+               "s (robot clock) before a move counts as not reached")
+          .Num("connect_timeout", [](O& o) -> auto& { return o.connect_timeout; }, "s to reach robot and cameras")
+          .Int("head_run", [](O& o) -> auto& { return o.head_run; }, 0, 100000,
+               "configurations per head pose (0: plan.min_run)")
+          .Flag("window", [](O& o) -> auto& { return o.window; }, "show the overlay in a window");
+  return table;
+}
+
+const OptionTable<LiveStop>& LiveStopOptionTable() {
+  using O = LiveStop;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .Num("tip_std", [](O& o) -> auto& { return o.tip_std; },
+               "stop at this predicted tip uncertainty (1σ, median, length units)")
+          .Int("max_configurations", [](O& o) -> auto& { return o.max_configurations; }, 1, 1000000,
+               "stop after this many configurations")
+          .Num("max_time", [](O& o) -> auto& { return o.max_time; }, "s: stop after this long");
+  return table;
+}
+
+const OptionTable<WatchOptions>& WatchOptionTable() {
+  using O = WatchOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .Num("alarm_probability", [](O& o) -> auto& { return o.alarm_probability; },
+               "a residual less likely than this under the model's noise is a drift alarm")
+          .Int("explain_samples", [](O& o) -> auto& { return o.explain_samples; }, 1, 1000,
+               "samples after an alarm that name the parameter group that moved")
+          .Int("recalibrate_after", [](O& o) -> auto& { return o.recalibrate_after; }, 0, 100000,
+               "samples after an alarm before recalibrating (0: plan.count)");
+  return table;
+}
+
+}  // namespace autocal::robot
