@@ -18,7 +18,7 @@ run() {
   local t=$1 seeds=(tests/fuzz/seeds/"$1")
   [ "$t" = config ] && seeds+=(samples)
   mkdir -p "$long/$t"
-  (cd "$long" && ASAN_OPTIONS=detect_leaks=1 "../fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=4096 \
+  (cd "$long" && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$(cd ../../../.. && pwd)/tests/fuzz/lsan.supp" "../fuzz_$t" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=4096 \
       -print_final_stats=1 -artifact_prefix="$t-" "$t" "${seeds[@]/#/../../../../}" > "$t.log" 2>&1) || true
   local execs rate
   execs=$(grep -m1 number_of_executed_units "$long/$t.log" | awk '{print $2}')

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config/keys.h"
+#include "config/rig_yaml.h"
 #include "model/camera_pose.h"
 
 namespace autocal::config {
@@ -23,7 +24,7 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   out << YAML::BeginMap;
-  out << YAML::Key << "autocal_result" << YAML::Value << 1;
+  out << YAML::Key << "autocal_result" << YAML::Value << kResultFormat;
   out << YAML::Key << "name" << YAML::Value << info.name;
   out << YAML::Key << "status" << YAML::Value << solver::StatusNames()(r.status);
   out << YAML::Key << "usable" << YAML::Value << r.IsSolutionUsable();
@@ -49,41 +50,10 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
     out << YAML::Key << "moves" << YAML::Value << r.moves;
     out << YAML::Key << "move_widening" << YAML::Value; EmitNumber(out, r.move_widening);
   }
-  out << YAML::Key << "conventions" << YAML::Value << YAML::BeginMap;
-  for (size_t j = 0; j < r.rig.layout.arm.size(); ++j)
-    out << YAML::Key << "arm." + std::to_string(j) << YAML::Value
-        << model::ConventionNames()(r.rig.layout.arm[j]);
-  for (int j = 0; j < 4; ++j)
-    out << YAML::Key << "head." + std::to_string(j) << YAML::Value
-        << model::ConventionNames()(r.rig.layout.head[j]);
-  out << YAML::EndMap;
-  // Cameras without axes (fixed by pose): the head's links hold their poses,
-  // and the result names each as OpenCV extrinsics too.
-  if (r.rig.layout.fixed_cameras) out << YAML::Key << "fixed_cameras" << YAML::Value << true;
-  // The tip's ball (rig.tip_radius), which its predicted images depend on.
-  if (r.rig.layout.tip_radius > 0) {
-    out << YAML::Key << "tip_radius" << YAML::Value;
-    EmitNumber(out, r.rig.layout.tip_radius);
-  }
-  // Markers besides the tip (rig.points), whose parameters are point.1.* …
-  if (!r.rig.layout.points.empty()) out << YAML::Key << "points" << YAML::Value << YAML::Flow << r.rig.layout.points;
-  out << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
-  for (const char* cam : {"left", "right"}) {
-    const model::CameraLayout& cl = std::string(cam) == "left" ? r.rig.layout.left : r.rig.layout.right;
-    out << YAML::Key << cam << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
-    if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
-    if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
-    if (r.rig.layout.fixed_cameras) {
-      Eigen::Vector3d rvec, tvec;
-      model::ExtrinsicsOfBaseFromCamera(
-          model::CameraPose(r.rig, cam, Eigen::VectorXd::Zero(r.rig.layout.NumReadings())), &rvec, &tvec);
-      out << YAML::Key << "rvec" << YAML::Value << YAML::Flow << std::vector<double>{rvec.x(), rvec.y(), rvec.z()};
-      out << YAML::Key << "tvec" << YAML::Value << YAML::Flow << std::vector<double>{tvec.x(), tvec.y(), tvec.z()};
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndMap;
+  // The rig in the config's own form (config/rig_yaml.h), read back by the
+  // same function; `parameters` below holds every value exactly, with its std.
+  out << YAML::Key << "rig" << YAML::Value;
+  EmitRig(out, r.rig);
   out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
   for (int i = 0; i < r.rig.params.size(); ++i) {
     const model::Parameter& p = r.rig.params[i];
@@ -177,11 +147,6 @@ bool WriteResult(const std::string& path, const solver::CalibrationResult& resul
 
 bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, std::string* name,
                    ResultExtras* extras) {
-  auto fail = [&](const YAML::Node& node, const std::string& msg) {
-    const YAML::Mark m = node.Mark();
-    *error = {path, m.line + 1, m.column + 1, msg};
-    return false;
-  };
   if (!std::filesystem::exists(path)) {
     *error = {path, 0, 0, "no such result file; give the result.yaml that calibrate wrote."};
     return false;
@@ -197,111 +162,61 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
     return false;
   }
   try {
-    if (!root.IsMap() || !root["autocal_result"])
-      return fail(root, "not an autocal result: the key autocal_result is missing.");
-    if (!root["autocal_result"].IsScalar() || root["autocal_result"].Scalar() != "1")
-      return fail(root["autocal_result"], "this autocal reads result format 1.");
-    if (name) *name = root["name"] && root["name"].IsScalar() ? root["name"].Scalar() : "autocal";
-    const YAML::Node conv = root["conventions"], cams = root["cameras"], params = root["parameters"];
-    if (!conv || !conv.IsMap()) return fail(root, "the result has no 'conventions' mapping.");
-    if (!params || !params.IsMap()) return fail(root, "the result has no 'parameters' mapping.");
-    model::RigLayout layout;
-    layout.arm.clear();
-    for (int j = 0; j <= 65; ++j) {
-      const YAML::Node c = conv["arm." + std::to_string(j)];
-      if (!c) break;
-      if (j == 65) return fail(c, "the result has more than 64 joints; autocal takes at most 64.");
-      model::Convention cv;
-      if (!model::ConventionNames().Parse(c.as<std::string>(), &cv))
-        return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
-      layout.arm.push_back(cv);
+    if (!root.IsMap() || !root["autocal_result"]) Fail(root, "not an autocal result: the key autocal_result is missing.");
+    const long long format = Integer(root["autocal_result"], "autocal_result", 0, 1000000);
+    if (format != kResultFormat)
+      Fail(root["autocal_result"], "this result is in format " + std::to_string(format) + "; this autocal reads format " +
+                                       std::to_string(kResultFormat) +
+                                       (format < kResultFormat ? ": run calibrate (or run) again on its samples to write it anew."
+                                                               : ": use the autocal that wrote it."));
+    if (name) *name = root["name"] ? String(root["name"], "name") : "autocal";
+    if (!root["rig"]) Fail(root, "the result has no rig section.");
+    const YAML::Node params = root["parameters"];
+    if (!params || !params.IsMap()) Fail(root, "the result has no 'parameters' mapping.");
+    *rig = ParseRig(root["rig"]);
+    // A timed rig's clocks are parameters like any other (model/rig.h); the
+    // rig's form (a config's) leaves them to solver.time_offset.
+    if (params["left.time_offset"]) {
+      model::RigLayout timed = rig->layout;
+      timed.timed = true;
+      *rig = model::WithLayout(*rig, timed);
     }
-    if (layout.arm.size() < 2) return fail(conv, "the result's conventions need arm.0 and at least arm.1.");
-    for (int j = 0; j < 4; ++j) {
-      const YAML::Node c = conv["head." + std::to_string(j)];
-      if (!c) return fail(conv, "the result's conventions lack head." + std::to_string(j) + ".");
-      model::Convention cv;
-      if (!model::ConventionNames().Parse(c.as<std::string>(), &cv))
-        return fail(c, "unknown convention '" + c.as<std::string>() + "'; use dh or hayati.");
-      layout.head[j] = cv;
-    }
-    if (cams && cams.IsMap()) {
-      for (const char* cam : {"left", "right"}) {
-        const YAML::Node c = cams[cam];
-        if (!c) continue;
-        model::CameraLayout& cl = std::string(cam) == "left" ? layout.left : layout.right;
-        if (!c.IsMap()) return fail(c, std::string("cameras.") + cam + " must be a mapping {dimensions, width, height}.");
-        if (c["dimensions"]) cl.dimensions = c["dimensions"].as<int>();
-        if (c["width"]) cl.width = c["width"].as<int>();
-        if (c["height"]) cl.height = c["height"].as<int>();
-        if (cl.dimensions < 1 || cl.dimensions > 2 || cl.width < 0 || cl.width > 100000 || cl.height < 0 ||
-            cl.height > 100000)
-          return fail(c, std::string("cameras.") + cam + " has impossible dimensions (1 or 2) or size (0 to 100000 px).");
-      }
-    }
-    layout.fixed_cameras = root["fixed_cameras"] && root["fixed_cameras"].as<bool>();
-    if (root["tip_radius"]) {
-      layout.tip_radius = root["tip_radius"].as<double>();
-      if (!(layout.tip_radius >= 0 && layout.tip_radius < 1))
-        return fail(root["tip_radius"], "tip_radius must be 0 or more and under 1.");
-    }
-    // A timed rig's clock offsets are parameters like any other (model/rig.h).
-    layout.timed = static_cast<bool>(params["left.time_offset"]);
-    if (root["points"]) {
-      if (!root["points"].IsSequence() || root["points"].size() > 1000)
-        return fail(root["points"], "points must be a list of marker names.");
-      for (const auto& p : root["points"]) layout.points.push_back(p.as<std::string>());
-    }
-    if (layout.fixed_cameras) {
-      for (int j = 0; j < 4; ++j)
-        if (layout.head[j] != model::Convention::kDH)
-          return fail(conv, "a result with fixed cameras has D-H head links; head." + std::to_string(j) + " is not.");
-      layout.limits.assign(layout.NumReadings(), {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
-      layout.limits[layout.NumJoints()] = layout.limits[layout.NumJoints() + 1] = {0.0, 0.0};
-    }
-    *rig = model::Rig(layout);
+    // Every value exactly as solved, and each free flag, from `parameters`.
     for (int i = 0; i < rig->params.size(); ++i) {
       model::Parameter& p = rig->params[i];
       const YAML::Node entry = params[p.name];
-      // A result written before the clocks' drift rates (model/rig.h) has
-      // none: they were 0 and fixed, as the table starts them.
-      if (!entry && p.name.find(".time_drift") != std::string::npos) continue;
-      if (!entry) return fail(params, "the result lacks parameter " + p.name + ".");
-      const YAML::Node v = entry.IsMap() ? entry["value"] : entry;
-      if (!v) return fail(entry, p.name + " has no value.");
-      p.value = v.as<double>();
-      if (!std::isfinite(p.value)) return fail(v, p.name + " must be a finite number.");
-      if (entry.IsMap() && entry["free"]) p.free = entry["free"].as<bool>();
+      if (!entry || !entry.IsMap() || !entry["value"]) Fail(params, "the result lacks parameter " + p.name + "'s value.");
+      p.value = Number(entry["value"], p.name);
+      if (entry["free"]) p.free = Boolean(entry["free"], p.name + ".free");
+    }
+    for (const char* cam : {"left", "right"}) {
+      const std::string problem = CameraValueProblem(*rig, cam);
+      if (!problem.empty()) Fail(params, problem);
     }
     if (extras) {
       *extras = ResultExtras();
-      extras->usable = root["usable"] && root["usable"].IsScalar() && root["usable"].Scalar() == "true";
-      if (root["image_sigma"] && root["image_sigma"].IsScalar() && root["image_sigma"].Scalar() != "~" &&
-          root["image_sigma"].Scalar() != "null")
-        extras->image_sigma = root["image_sigma"].as<double>();
+      extras->usable = root["usable"] && Boolean(root["usable"], "usable");
+      if (root["image_sigma"] && !root["image_sigma"].IsNull()) extras->image_sigma = Number(root["image_sigma"], "image_sigma");
       const std::vector<int> free = rig->params.FreeIndices();
       const YAML::Node names = root["free_parameters"], cov = root["covariance"];
       if (names && cov && names.IsSequence() && cov.IsSequence() && names.size() == free.size() &&
           cov.size() == free.size()) {
         const int n = static_cast<int>(free.size());
         for (int a = 0; a < n; ++a)
-          if (names[a].as<std::string>() != rig->params[free[a]].name)
-            return fail(names[a], "free_parameters must list the free parameters in the rig's order.");
+          if (String(names[a], "free_parameters") != rig->params[free[a]].name)
+            Fail(names[a], "free_parameters must list the free parameters in the rig's order.");
         extras->covariance.resize(n, n);
         for (int a = 0; a < n; ++a) {
           if (!cov[a].IsSequence() || static_cast<int>(cov[a].size()) != n)
-            return fail(cov[a], "each covariance row holds one value per free parameter.");
-          for (int b = 0; b < n; ++b) extras->covariance(a, b) = cov[a][b].as<double>();
+            Fail(cov[a], "each covariance row holds one value per free parameter.");
+          for (int b = 0; b < n; ++b) extras->covariance(a, b) = Number(cov[a][b], "covariance");
         }
-        if (!extras->covariance.allFinite()) return fail(cov, "the covariance must hold finite numbers.");
       }
     }
-    for (const char* cam : {"left", "right"}) {
-      const double f = rig->params[rig->params.CameraIndex(cam, model::kF)].value;
-      const double aspect = rig->params[rig->params.CameraIndex(cam, model::kAspect)].value;
-      if (!(f > 0) || !(aspect > 0))
-        return fail(params, std::string(cam) + ".f and " + cam + ".aspect must be positive.");
-    }
+  } catch (const ParseFailure& f) {
+    *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
+    if (f.mark.line < 0) error->line = error->column = 0;
+    return false;
   } catch (const YAML::Exception& ex) {
     *error = {path, ex.mark.line + 1, ex.mark.column + 1, "malformed result: " + ex.msg + "."};
     return false;

@@ -1,8 +1,8 @@
-// The result YAML of DESIGN.md §5: format key `autocal_result: 1`, status and
-// message, residual kind, RMS figures, `conventions:` (each link → dh/hayati),
-// `cameras:` (dimensions), and `parameters:` with value, std (null when fixed)
-// and free for every parameter of the rig, so names and values alone
-// determine the rig. Written atomically.
+// The result YAML (docs/FORMATS.md): format key `autocal_result: 2`, status
+// and message, residual kind, RMS figures, `rig:` in a config's own form
+// (config/rig_yaml.h, read back by the same function), and `parameters:` with
+// value, std (null when fixed) and free for every parameter of the rig.
+// Written atomically.
 #pragma once
 
 #include <cmath>
@@ -16,6 +16,9 @@
 #include "solver/validation.h"
 
 namespace autocal::config {
+
+// The format of the results this autocal writes and reads.
+constexpr int kResultFormat = 2;
 
 struct ResultInfo {
   std::string name;       // experiment name

@@ -64,8 +64,9 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
     model = urdf::parseURDFFile(path);
     console_bridge::restorePreviousOutputHandler();
     if (!model) {
-      *error = path + " is not a URDF autocal can read" +
-               (capture.first_error.empty() ? std::string(".") : ": " + capture.first_error) +
+      std::string said = capture.first_error;
+      if (!said.empty() && said.back() != '.') said += '.';
+      *error = path + " is not a URDF autocal can read" + (said.empty() ? std::string(".") : ": " + said) +
                " Check it with check_urdf, or expand a xacro first.";
       return false;
     }

@@ -188,7 +188,7 @@ TEST(AppCli, PaperPlanarRunRecoversTheTruth) {
   std::ifstream result(dir / "out/result.yaml");
   std::stringstream text;
   text << result.rdbuf();
-  EXPECT_NE(text.str().find("autocal_result: 1"), std::string::npos);
+  EXPECT_NE(text.str().find("autocal_result: 2"), std::string::npos);
   EXPECT_NE(text.str().find("status: converged"), std::string::npos);
   // A second run keeps the first result.
   ASSERT_EQ(RunAutocal("run '" + kSource + "/samples/paper_planar.yaml' --out '" + (dir / "out") + "'").exit_code, 0);

@@ -284,22 +284,20 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
     EXPECT_EQ(back.params[i].value, r.rig.params[i].value) << back.params[i].name;
     EXPECT_EQ(back.params[i].free, r.rig.params[i].free);
   }
-  if (timed) {
-    // A result written before the drift rates existed loads with them 0 and
-    // fixed.
+  // A result of the format before (conventions: and cameras: instead of
+  // rig:) is refused with the way out, not misread.
+  {
     std::ifstream in(path);
-    std::string line, old;
-    while (std::getline(in, line))
-      if (line.find(".time_drift:") == std::string::npos) old += line + "\n";
-    in.close();
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string old = text.str();
+    old.replace(old.find("autocal_result: 2"), 17, "autocal_result: 1");
     std::ofstream(path) << old;
-    ASSERT_TRUE(LoadResultRig(path, &back, &error)) << error.Format();
-    for (const char* name : {"left.time_drift", "right.time_drift"}) {
-      EXPECT_EQ(back.params[back.params.Find(name)].value, 0.0) << name;
-      EXPECT_FALSE(back.params[back.params.Find(name)].free) << name;
-    }
-    EXPECT_EQ(back.params[back.params.Find("left.time_offset")].value, 0.0131);
   }
+  EXPECT_FALSE(LoadResultRig(path, &back, &error));
+  EXPECT_NE(error.message.find("this result is in format 1; this autocal reads format 2: run calibrate"),
+            std::string::npos)
+      << error.Format();
   std::remove(path.c_str());
   }
 }

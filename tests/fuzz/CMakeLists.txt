@@ -21,7 +21,8 @@ function(autocal_fuzz_target name)
   string(REPLACE ";" " " seed_dirs "${seeds}")
   add_test(NAME fuzz/${name}
            COMMAND sh -c "mkdir -p '${corpus}' && exec '$<TARGET_FILE:fuzz_${name}>' -max_total_time=${AUTOCAL_FUZZ_SECONDS} -timeout=25 -rss_limit_mb=4096 -print_final_stats=1 '${corpus}' ${seed_dirs}")
-  set_tests_properties(fuzz/${name} PROPERTIES LABELS fuzz TIMEOUT 300 ENVIRONMENT ASAN_OPTIONS=detect_leaks=1)
+  set_tests_properties(fuzz/${name} PROPERTIES LABELS fuzz TIMEOUT 300 ENVIRONMENT
+                       "ASAN_OPTIONS=detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endfunction()
 
 autocal_fuzz_target(config autocal::config)

@@ -1,4 +1,4 @@
-autocal_result: 1
+autocal_result: 2
 name: default
 status: converged
 usable: true
@@ -8,6 +8,7 @@ unit: m
 residual_unit: px
 image_unit: px
 iterations: 0
+accepted_steps: 0
 initial_cost: 0
 final_cost: 0
 num_residuals: 0
@@ -16,21 +17,24 @@ sigma: 0
 num_image_residuals: 0
 image_rms: ~
 image_sigma: ~
-conventions:
-  arm.0: hayati
-  arm.1: dh
-  arm.2: hayati
-  arm.3: dh
-  arm.4: dh
-  arm.5: dh
-  arm.6: dh
-  head.0: dh
-  head.1: hayati
-  head.2: dh
-  head.3: dh
-cameras:
-  left: {dimensions: 2, width: 640, height: 480}
-  right: {dimensions: 2, width: 640, height: 480}
+rig:
+  arm:
+    - {convention: hayati, theta_off: 1.571662, a: 1.300804, alpha: -0.001978, beta: -0.000147, free: [theta_off, a, alpha, beta]}
+    - {convention: dh, theta_off: 0.000568, s: -0.299027, a: 0.000427, alpha: 1.57004, free: [theta_off, s, a, alpha], limits: [-2.7925, 2.7925]}
+    - {convention: hayati, theta_off: 0.000262, a: 0.4318, alpha: -0.001697, beta: -0.000209, free: [theta_off, alpha, beta], limits: [-0.7854, 3.927]}
+    - {convention: dh, theta_off: 9e-06, s: 0.150137, a: 0.018971, alpha: -1.569419, free: [theta_off, s, a, alpha], limits: [-3.927, 0.7854]}
+    - {convention: dh, theta_off: 0.001414, s: 0.430055, a: 0.001181, alpha: 1.571368, free: [theta_off, s, a, alpha], limits: [-1.9199, 2.9671]}
+    - {convention: dh, theta_off: -0.000597, s: 0.000188, a: -0.001385, alpha: -1.570059, free: [theta_off, s, a, alpha], limits: [-1.7453, 1.7453]}
+    - {convention: dh, theta_off: 0.002284, s: 0.001356, a: 0.09971, free: [theta_off, s, a], limits: [-4.6426, 4.6426]}
+  head:
+    - {convention: dh, theta_off: -0.003757, s: 0.030412, a: -0.000397, alpha: -1.57083, free: [theta_off, s, a, alpha]}
+    - {convention: hayati, theta_off: -0.000687, a: -0.248924, alpha: -0.000289, beta: 0.001067, free: [theta_off, a, alpha, beta], limits: [-0.4, 0.2]}
+    - {convention: dh, theta_off: 0.001113, s: -0.001093, a: -0.000198, alpha: 1.570692, free: [theta_off, s, a, alpha], limits: [-0.4, 0.2]}
+    - {convention: dh, theta_off: -0.000231, s: -0.030922, free: [theta_off, s]}
+  cameras:
+    left: {dimensions: 2, width: 640, height: 480, f: 594.65607, aspect: 1.000947, u_off: -325.042405, v_off: -243.012849, k1: -0.241159, k2: 0.107939, free: [f, aspect, u_off, v_off, k1, k2]}
+    right: {dimensions: 2, width: 640, height: 480, f: 600.007493, aspect: 0.997292, u_off: -331.131208, v_off: -239.372028, k1: -0.250567, k2: 0.110422, free: [f, aspect, u_off, v_off, k1, k2]}
+  tip_radius: 0.008
 parameters:
   arm.0.theta_off: {value: 1.571662, std: ~, free: true}
   arm.0.a: {value: 1.300804, std: ~, free: true}

@@ -1,4 +1,4 @@
-autocal_result: 1
+autocal_result: 2
 name: paper_planar
 status: converged
 usable: true
@@ -7,7 +7,8 @@ residual: image
 unit: m
 residual_unit: image units
 image_unit: image units
-iterations: 46
+iterations: 45
+accepted_steps: 45
 initial_cost: 0.15113429593523614
 final_cost: 2.4916718655509864e-32
 num_residuals: 162
@@ -16,64 +17,66 @@ sigma: 1.8226983168006663e-17
 num_image_residuals: 162
 image_rms: 1.753892273093904e-17
 image_sigma: 1.8226983168006663e-17
-conventions:
-  arm.0: dh
-  arm.1: dh
-  arm.2: dh
-  head.0: dh
-  head.1: dh
-  head.2: dh
-  head.3: dh
-cameras:
-  left: {dimensions: 1}
-  right: {dimensions: 1}
+rig:
+  arm:
+    - {convention: dh, theta_off: -0.7999999999997426, a: 0.9999999999999664, free: [theta_off, a]}
+    - {convention: dh, theta_off: -2.1344105218415279e-13, a: 0.9999999999999765, free: [theta_off, a]}
+    - {convention: dh, theta_off: 4.054439922979434e-14, a: 0.9999999999999704, free: [theta_off, a]}
+  head:
+    - {convention: dh, s: 0.1, alpha: 1.5707963267948966, free: []}
+    - {convention: dh, theta_off: -1.0807279175318737e-13, a: 0.35999999999993576, free: [theta_off, a]}
+    - {convention: dh, theta_off: 1.3063237131897234e-13, alpha: -1.5707963267948966, free: [theta_off]}
+    - {convention: dh, s: 0.09999999999999859, free: [s]}
+  cameras:
+    left: {dimensions: 1, f: 0.05000000000000021, free: [f]}
+    right: {dimensions: 1, f: 0.05000000000000001, free: [f]}
 parameters:
-  arm.0.theta_off: {value: -0.7999999999997426, std: 1.838894435238792e-13, free: true}
-  arm.0.s: {value: 0, std: ~, free: false}
-  arm.0.a: {value: 0.9999999999999664, std: 2.592480887226503e-14, free: true}
-  arm.0.alpha: {value: 0, std: ~, free: false}
-  arm.1.theta_off: {value: -2.1344105218415279e-13, std: 5.756891888204025e-14, free: true}
-  arm.1.s: {value: 0, std: ~, free: false}
-  arm.1.a: {value: 0.9999999999999765, std: 2.6191013152165858e-14, free: true}
-  arm.1.alpha: {value: 0, std: ~, free: false}
-  arm.2.theta_off: {value: 4.054439922979434e-14, std: 1.7705212354653856e-14, free: true}
-  arm.2.s: {value: 0, std: ~, free: false}
-  arm.2.a: {value: 0.9999999999999704, std: 2.5870375297915157e-14, free: true}
-  arm.2.alpha: {value: 0, std: ~, free: false}
-  head.0.theta_off: {value: 0, std: ~, free: false}
-  head.0.s: {value: 0.1, std: ~, free: false}
-  head.0.a: {value: 0, std: ~, free: false}
-  head.0.alpha: {value: 1.5707963267948966, std: ~, free: false}
-  head.1.theta_off: {value: -1.0807279175318737e-13, std: 1.353276513449282e-13, free: true}
-  head.1.s: {value: 0, std: ~, free: false}
-  head.1.a: {value: 0.35999999999993576, std: 4.5031799432199254e-14, free: true}
-  head.1.alpha: {value: 0, std: ~, free: false}
-  head.2.theta_off: {value: 1.3063237131897234e-13, std: 1.567701484684966e-13, free: true}
-  head.2.s: {value: 0, std: ~, free: false}
-  head.2.a: {value: 0, std: ~, free: false}
-  head.2.alpha: {value: -1.5707963267948966, std: ~, free: false}
-  head.3.theta_off: {value: 0, std: ~, free: false}
-  head.3.s: {value: 0.09999999999999859, std: 2.8523870719272767e-15, free: true}
-  head.3.a: {value: 0, std: ~, free: false}
-  head.3.alpha: {value: 0, std: ~, free: false}
-  left.f: {value: 0.05000000000000021, std: 9.835740454932984e-17, free: true}
-  left.aspect: {value: 1, std: ~, free: false}
-  left.u_off: {value: 0, std: ~, free: false}
-  left.v_off: {value: 0, std: ~, free: false}
-  left.k1: {value: 0, std: ~, free: false}
-  left.k2: {value: 0, std: ~, free: false}
-  left.p1: {value: 0, std: ~, free: false}
-  left.p2: {value: 0, std: ~, free: false}
-  left.k3: {value: 0, std: ~, free: false}
-  right.f: {value: 0.05000000000000001, std: 3.107828146750523e-17, free: true}
-  right.aspect: {value: 1, std: ~, free: false}
-  right.u_off: {value: 0, std: ~, free: false}
-  right.v_off: {value: 0, std: ~, free: false}
-  right.k1: {value: 0, std: ~, free: false}
-  right.k2: {value: 0, std: ~, free: false}
-  right.p1: {value: 0, std: ~, free: false}
-  right.p2: {value: 0, std: ~, free: false}
-  right.k3: {value: 0, std: ~, free: false}
+  arm.0.theta_off: {value: -0.7999999999997426, std: 1.838894435238792e-13, free: true, truth: -0.8}
+  arm.0.s: {value: 0, std: ~, free: false, truth: 0}
+  arm.0.a: {value: 0.9999999999999664, std: 2.592480887226503e-14, free: true, truth: 1}
+  arm.0.alpha: {value: 0, std: ~, free: false, truth: 0}
+  arm.1.theta_off: {value: -2.1344105218415279e-13, std: 5.756891888204025e-14, free: true, truth: 0}
+  arm.1.s: {value: 0, std: ~, free: false, truth: 0}
+  arm.1.a: {value: 0.9999999999999765, std: 2.6191013152165858e-14, free: true, truth: 1}
+  arm.1.alpha: {value: 0, std: ~, free: false, truth: 0}
+  arm.2.theta_off: {value: 4.054439922979434e-14, std: 1.7705212354653856e-14, free: true, truth: 0}
+  arm.2.s: {value: 0, std: ~, free: false, truth: 0}
+  arm.2.a: {value: 0.9999999999999704, std: 2.5870375297915157e-14, free: true, truth: 1}
+  arm.2.alpha: {value: 0, std: ~, free: false, truth: 0}
+  head.0.theta_off: {value: 0, std: ~, free: false, truth: 0}
+  head.0.s: {value: 0.1, std: ~, free: false, truth: 0.1}
+  head.0.a: {value: 0, std: ~, free: false, truth: 0}
+  head.0.alpha: {value: 1.5707963267948966, std: ~, free: false, truth: 1.5707963267948966}
+  head.1.theta_off: {value: -1.0807279175318737e-13, std: 1.353276513449282e-13, free: true, truth: 0}
+  head.1.s: {value: 0, std: ~, free: false, truth: 0}
+  head.1.a: {value: 0.35999999999993576, std: 4.5031799432199254e-14, free: true, truth: 0.36}
+  head.1.alpha: {value: 0, std: ~, free: false, truth: 0}
+  head.2.theta_off: {value: 1.3063237131897234e-13, std: 1.567701484684966e-13, free: true, truth: 0}
+  head.2.s: {value: 0, std: ~, free: false, truth: 0}
+  head.2.a: {value: 0, std: ~, free: false, truth: 0}
+  head.2.alpha: {value: -1.5707963267948966, std: ~, free: false, truth: -1.5707963267948966}
+  head.3.theta_off: {value: 0, std: ~, free: false, truth: 0}
+  head.3.s: {value: 0.09999999999999859, std: 2.8523870719272767e-15, free: true, truth: 0.1}
+  head.3.a: {value: 0, std: ~, free: false, truth: 0}
+  head.3.alpha: {value: 0, std: ~, free: false, truth: 0}
+  left.f: {value: 0.05000000000000021, std: 9.835740454932984e-17, free: true, truth: 0.05}
+  left.aspect: {value: 1, std: ~, free: false, truth: 1}
+  left.u_off: {value: 0, std: ~, free: false, truth: 0}
+  left.v_off: {value: 0, std: ~, free: false, truth: 0}
+  left.k1: {value: 0, std: ~, free: false, truth: 0}
+  left.k2: {value: 0, std: ~, free: false, truth: 0}
+  left.p1: {value: 0, std: ~, free: false, truth: 0}
+  left.p2: {value: 0, std: ~, free: false, truth: 0}
+  left.k3: {value: 0, std: ~, free: false, truth: 0}
+  right.f: {value: 0.05000000000000001, std: 3.107828146750523e-17, free: true, truth: 0.05}
+  right.aspect: {value: 1, std: ~, free: false, truth: 1}
+  right.u_off: {value: 0, std: ~, free: false, truth: 0}
+  right.v_off: {value: 0, std: ~, free: false, truth: 0}
+  right.k1: {value: 0, std: ~, free: false, truth: 0}
+  right.k2: {value: 0, std: ~, free: false, truth: 0}
+  right.p1: {value: 0, std: ~, free: false, truth: 0}
+  right.p2: {value: 0, std: ~, free: false, truth: 0}
+  right.k3: {value: 0, std: ~, free: false, truth: 0}
 loss: {kind: none, scale: 1}
 rejected:
   []
@@ -93,4 +96,28 @@ correlations:
   - {a: arm.1.a, b: head.3.s, rho: 0.91669337952137986}
   - {a: arm.2.a, b: head.3.s, rho: 0.91580689311687802}
 tip_uncertainty: {median: 4.7524258682475958e-13, p95: 4.7712553533018354e-13, max: 4.7712553533018354e-13}
+free_parameters: [arm.0.theta_off, arm.0.a, arm.1.theta_off, arm.1.a, arm.2.theta_off, arm.2.a, head.1.theta_off, head.1.a, head.2.theta_off, head.3.s, left.f, right.f]
+covariance:
+  - [3.3815327439521953e-26, -5.966843112188679e-28, -8.9352580839067e-27, -3.5707320252302054e-28, 2.132854424736058e-27, -3.2604643843383947e-28, -2.4602798375266692e-26, -8.087707592473593e-27, 2.8541979058275777e-26, -2.183697957831624e-29, -2.9569166946507365e-30, 4.146222706569897e-31]
+  - [-5.966843112188679e-28, 6.720957150634716e-28, -5.599658437661289e-29, 6.7602035114477765e-28, -3.2391621690842034e-29, 6.6851984579187765e-28, 5.86380169289338e-28, 3.8417734923300233e-28, -6.449337218151091e-28, 6.647741086133196e-29, -2.2413095623147803e-32, -7.661672387249856e-31]
+  - [-8.935258083906697e-27, -5.599658437661292e-29, 3.314180421246931e-27, -1.6118729638767945e-28, -4.758356502838561e-28, -1.3474091550110333e-28, 5.886088238129936e-27, 2.0468731061112776e-27, -6.874966823051797e-27, -2.007387946780705e-29, 9.832956106355259e-31, 1.66609336355121e-31]
+  - [-3.570732025230206e-28, 6.7602035114477765e-28, -1.6118729638767945e-28, 6.8596916993692485e-28, -1.423506147920782e-29, 6.767623707947436e-28, 4.364520442384092e-28, 3.3357885952034617e-28, -4.697209468332414e-28, 6.848332734101676e-29, -3.883191102626741e-32, -7.765440949802962e-31]
+  - [2.1328544247360577e-27, -3.2391621690842034e-29, -4.758356502838561e-28, -1.4235061479207841e-29, 3.1347454452338755e-28, -9.554417521899413e-30, -1.6605403054512377e-27, -5.030656787089134e-28, 1.9177376591418245e-27, -2.0264452305639437e-30, -2.771064134719038e-31, 1.7674351518386092e-32]
+  - [-3.2604643843383943e-28, 6.685198457918774e-28, -1.3474091550110329e-28, 6.767623707947437e-28, -9.554417521899402e-30, 6.692763180549788e-28, 3.9170286509568277e-28, 3.2307476054198115e-28, -4.194371861523647e-28, 6.757951902014806e-29, -3.353242550263821e-32, -7.6676228045533675e-31]
+  - [-2.4602798375266698e-26, 5.863801692893381e-28, 5.886088238129936e-27, 4.364520442384092e-28, -1.6605403054512377e-27, 3.9170286509568277e-28, 1.8313573218534444e-26, 5.945017651097767e-27, -2.1213429316586514e-26, 3.393703747264676e-29, 2.0497709856492397e-30, -4.938376166530297e-31]
+  - [-8.087707592473591e-27, 3.8417734923300233e-28, 2.0468731061112776e-27, 3.335788595203462e-28, -5.030656787089134e-28, 3.230747605419811e-28, 5.945017651097766e-27, 2.0278629601018208e-27, -6.884512854379033e-27, 3.11578782516497e-29, 7.0125858545918405e-31, -3.846979568399623e-31]
+  - [2.8541979058275777e-26, -6.449337218151088e-28, -6.874966823051799e-27, -4.697209468332415e-28, 1.917737659141824e-27, -4.194371861523646e-28, -2.1213429316586514e-26, -6.884512854379032e-27, 2.457687945083447e-26, -3.596805472505257e-29, -2.302282656929991e-30, 5.320371620897869e-31]
+  - [-2.183697957831624e-29, 6.647741086133194e-29, -2.007387946780705e-29, 6.848332734101677e-29, -2.026445230563943e-30, 6.757951902014806e-29, 3.3937037472646757e-29, 3.11578782516497e-29, -3.596805472505257e-29, 8.136112008097862e-30, 2.0603371809308768e-32, -7.753922750186169e-32]
+  - [-2.9569166946507358e-30, -2.2413095623147822e-32, 9.832956106355257e-31, -3.883191102626741e-32, -2.771064134719037e-31, -3.353242550263822e-32, 2.0497709856492393e-30, 7.0125858545918405e-31, -2.3022826569299912e-30, 2.060337180930877e-32, 9.67417902968053e-33, 3.878513784114978e-35]
+  - [4.146222706569897e-31, -7.661672387249854e-31, 1.66609336355121e-31, -7.765440949802962e-31, 1.76743515183861e-32, -7.667622804553366e-31, -4.938376166530297e-31, -3.846979568399623e-31, 5.320371620897869e-31, -7.753922750186169e-32, 3.8785137841149753e-35, 9.65859578973479e-34]
+validation:
+  kind: k_fold
+  folds: 5
+  failed_folds: 0
+  held_out_rms: 2.1718068733848558e-17
+  fit_sigma: 1.8226983168006663e-17
+  held_out_tip_median: ~
+  held_out_tip_p95: ~
+  generalises: true
+  message: "5-fold validation: held-out prediction error 2.17e-17 image units RMS against the fit's σ̂ 1.82e-17 image units, within generalise_ratio 2 × σ̂: the calibration generalises."
 cost_history: [0.15113429593523614, 0.0028411673439251179, 2.9274354022918543e-05, 6.3819073195045898e-07, 1.5442878926358987e-07, 4.653377518882874e-09, 3.7292046365903165e-10, 1.7273837391196133e-10, 1.04694351156436e-10, 7.1712694209419534e-11, 5.9485675487582967e-11, 5.2728887176394584e-11, 4.7319516511812398e-11, 4.2307149642440223e-11, 3.7641622339771718e-11, 3.3268806520231918e-11, 2.9228209433799265e-11, 2.5508397717375979e-11, 2.2114440415285632e-11, 1.9033188550227047e-11, 1.6255048935829111e-11, 1.3764670286971195e-11, 1.1547514062628333e-11, 9.5872494351441186e-12, 7.8677927539068079e-12, 6.3725443450861286e-12, 5.0850561103727895e-12, 3.988797219496572e-12, 3.0673919619484267e-12, 2.3045526918308671e-12, 1.6841825747209411e-12, 1.1903728270797481e-12, 8.0747065995749557e-13, 5.2011334569789594e-13, 3.1330424098379778e-13, 1.7248840473918558e-13, 8.3670504467551884e-14, 3.3571715640219836e-14, 9.8746526698408725e-15, 1.6341027420966497e-15, 7.7164893557448741e-17, 2.9663819139707992e-19, 1.3607486501903285e-22, 1.0247806566815751e-26, 1.4343363260823939e-31, 2.4916718655509864e-32]

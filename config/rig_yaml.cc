@@ -1,0 +1,349 @@
+#include "config/rig_yaml.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "config/sections.h"
+#include "model/camera_pose.h"
+
+namespace autocal::config {
+
+namespace {
+
+model::Convention ParseConventionOf(const YAML::Node& link, const std::string& where) {
+  if (!link.IsMap()) Fail(link, where + " must be a mapping such as {convention: dh, a: 0.4, free: [a]}.");
+  if (!link["convention"]) return model::Convention::kDH;
+  const std::string c = String(link["convention"], where + ".convention");
+  model::Convention conv;
+  if (!model::ConventionNames().Parse(c, &conv))
+    Fail(link["convention"], "unknown convention '" + c + "' for " + where +
+                                 DidYouMean(c, model::ConventionNames().List()) + "; use " +
+                                 model::ConventionNames().Sentence() + ".");
+  return conv;
+}
+
+// Fills values and free flags of one link (or camera) from its mapping.
+void ParseParameters(const YAML::Node& node, const std::string& prefix, const std::vector<std::string>& names,
+                     const std::vector<std::string>& extra_keys, model::Rig* rig) {
+  std::vector<std::string> allowed = names;
+  allowed.push_back("free");
+  allowed.insert(allowed.end(), extra_keys.begin(), extra_keys.end());
+  CheckKeys(node, prefix, allowed);
+  for (const std::string& p : names)
+    if (node[p]) rig->params[rig->params.Find(prefix + "." + p)].value = Number(node[p], prefix + "." + p);
+  if (!node["free"]) return;
+  const YAML::Node free = node["free"];
+  if (!free.IsSequence()) Fail(free, prefix + ".free must be a list of parameter names, e.g. [theta_off, a].");
+  for (const auto& item : free) {
+    const std::string p = String(item, prefix + ".free");
+    if (std::find(names.begin(), names.end(), p) == names.end())
+      Fail(item, "'" + p + "' is not a parameter of " + prefix + DidYouMean(p, names) + "; it has " + Join(names) + ".");
+    rig->params[rig->params.Find(prefix + "." + p)].free = true;
+  }
+}
+
+
+// The head of a rig with fixed cameras: four D-H links with no values, no
+// limits and no free parameters; the cameras' poses fill them (ParsePose).
+YAML::Node FixedHeadNode() {
+  YAML::Node head(YAML::NodeType::Sequence);
+  for (int j = 0; j < 4; ++j) head.push_back(YAML::Node(YAML::NodeType::Map));
+  return head;
+}
+
+Eigen::Vector3d Vector3(const YAML::Node& node, const std::string& what) {
+  const std::vector<double> v = NumberList(node, what);
+  if (v.size() != 3) Fail(node, what + " must be three numbers [x, y, z].");
+  return {v[0], v[1], v[2]};
+}
+
+
+// rig.cameras.<cam>.pose: sets the camera's six pose parameters, free unless
+// the pose says free: false.
+void ParsePose(const YAML::Node& pose, const std::string& cam, model::Rig* rig) {
+  const std::string where = "rig.cameras." + cam + ".pose";
+  model::SetCameraPose(PoseOf(pose, where), cam, rig);
+  const bool free = pose["free"] ? Boolean(pose["free"], where + ".free") : true;
+  for (const std::string& name : model::PoseParameterNames(cam)) rig->params[rig->params.Find(name)].free = free;
+}
+
+// One parameter block (a link or a camera): the values that differ from
+// neutral, then the free list.
+void EmitValues(YAML::Emitter& out, const model::Rig& rig, const std::string& prefix,
+                const std::vector<std::string>& names, bool camera) {
+  std::vector<std::string> free;
+  for (const std::string& n : names) {
+    const model::Parameter& p = rig.params[rig.params.Find(prefix + "." + n)];
+    const double neutral = camera && n == "aspect" ? 1.0 : 0.0;
+    if (p.value != neutral) out << YAML::Key << n << YAML::Value << ShortestNumber(p.value);
+    if (p.free) free.push_back(n);
+  }
+  out << YAML::Key << "free" << YAML::Value << YAML::Flow << free;
+}
+
+// One link as a flow mapping: convention, values, limits, free.
+void EmitLink(YAML::Emitter& out, const model::Rig& rig, const std::string& chain, int j, model::Convention c,
+              int reading) {
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionNames()(c);
+  EmitValues(out, rig, chain + "." + std::to_string(j), model::LinkParameterNames(c), false);
+  const auto lim = rig.layout.Limit(reading);
+  if (reading >= 0 && std::isfinite(lim.first) && std::isfinite(lim.second))
+    out << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginSeq << ShortestNumber(lim.first)
+        << ShortestNumber(lim.second) << YAML::EndSeq;
+  out << YAML::EndMap;
+}
+
+// A fixed camera's pose as OpenCV extrinsics (the form `export` writes too).
+void EmitPose(YAML::Emitter& out, const model::Rig& rig, const std::string& cam) {
+  Eigen::Vector3d rvec, tvec;
+  model::ExtrinsicsOfBaseFromCamera(model::CameraPose(rig, cam, Eigen::VectorXd::Zero(rig.layout.NumReadings())),
+                                    &rvec, &tvec);
+  bool free = true;
+  for (const std::string& name : model::PoseParameterNames(cam)) free = free && rig.params[rig.params.Find(name)].free;
+  auto list = [&](const Eigen::Vector3d& v) {
+    out << YAML::Flow << YAML::BeginSeq << ShortestNumber(v.x()) << ShortestNumber(v.y()) << ShortestNumber(v.z())
+        << YAML::EndSeq;
+  };
+  out << YAML::Key << "pose" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "rvec" << YAML::Value;
+  list(rvec);
+  out << YAML::Key << "tvec" << YAML::Value;
+  list(tvec);
+  out << YAML::Key << "free" << YAML::Value << free << YAML::EndMap;
+}
+
+}  // namespace
+
+// A camera pose: OpenCV extrinsics or position + look_at (+ up), and `free`.
+Eigen::Isometry3d PoseOf(const YAML::Node& pose, const std::string& where) {
+  if (!pose.IsMap())
+    Fail(pose, where + " must be a mapping: {rvec: [...], tvec: [...]} or {position: [...], look_at: [...]}.");
+  CheckKeys(pose, where, {"rvec", "tvec", "position", "look_at", "up", "free"});
+  const bool extrinsics = pose["rvec"] || pose["tvec"];
+  const bool looking = pose["position"] || pose["look_at"] || pose["up"];
+  if (extrinsics == looking)
+    Fail(pose, where + " is either OpenCV extrinsics {rvec, tvec} (base in camera, as cv::solvePnP gives them) or "
+                       "{position, look_at, up} in base coordinates, not both.");
+  Eigen::Isometry3d base_from_camera;
+  if (extrinsics) {
+    for (const char* key : {"rvec", "tvec"})
+      if (!pose[key]) Fail(pose, where + " needs both rvec and tvec.");
+    base_from_camera = model::BaseFromCameraOfExtrinsics(Vector3(pose["rvec"], where + ".rvec"),
+                                                         Vector3(pose["tvec"], where + ".tvec"));
+  } else {
+    for (const char* key : {"position", "look_at"})
+      if (!pose[key]) Fail(pose, where + " needs position and look_at (up is optional: the base's +z).");
+    const Eigen::Vector3d up = pose["up"] ? Vector3(pose["up"], where + ".up") : Eigen::Vector3d::UnitZ();
+    if (!model::BaseFromCameraLookingAt(Vector3(pose["position"], where + ".position"),
+                                        Vector3(pose["look_at"], where + ".look_at"), up, &base_from_camera))
+      Fail(pose, where + ": the camera looks at its own position or straight along up; move look_at or give "
+                         "another up.");
+  }
+  if (model::PoseConditioning(base_from_camera) < 1e-3)
+    Fail(pose, where + ": the camera looks straight along the base's z axis, where its six pose parameters are "
+                       "singular (Euler ZXZ, docs/CONFIG.md); tilt it by a degree or more, or give the base frame "
+                       "another z.");
+  return base_from_camera;
+}
+
+// The camera values a rig cannot work with, as one sentence (empty when fine).
+std::string CameraValueProblem(const model::Rig& rig, const std::string& cam) {
+  const double f = rig.params[rig.params.CameraIndex(cam, model::kF)].value;
+  const double aspect = rig.params[rig.params.CameraIndex(cam, model::kAspect)].value;
+  if (!(f > 0)) return cam + ".f must be a positive focal length (pixels, or the image unit of a one-dimensional camera).";
+  if (!(aspect > 0)) return cam + ".aspect must be positive (f_y / f_x, usually 1).";
+  return "";
+}
+
+model::Rig ParseRig(const YAML::Node& rig_node) {
+  CheckKeys(rig_node, "rig", {"arm", "head", "cameras", "points", "tip_radius"});
+  for (const char* key : {"arm", "cameras"})
+    if (!rig_node[key]) Fail(rig_node, std::string("rig needs '") + key + "'.");
+  const YAML::Node arm = rig_node["arm"], cams = rig_node["cameras"];
+  // Without rig.head the cameras are fixed and given by their poses.
+  const bool fixed = !rig_node["head"];
+  const YAML::Node head = fixed ? FixedHeadNode() : rig_node["head"];
+  if (!arm.IsSequence() || arm.size() < 2)
+    Fail(arm, "rig.arm must be a list of at least two links: A0 (the base link, no joint) and one per joint.");
+  if (arm.size() > 65)
+    Fail(arm, "rig.arm has " + std::to_string(arm.size()) + " links; autocal takes at most 64 joints.");
+  if (!head.IsSequence() || head.size() != 4)
+    Fail(head, "rig.head must be a list of exactly four links, head.0 … head.3 (paper eqs. 5–6).");
+  CheckKeys(cams, "rig.cameras", {"left", "right"});
+  for (const char* cam : {"left", "right"})
+    if (!cams[cam]) Fail(cams, std::string("rig.cameras needs '") + cam + "'.");
+
+  for (const char* cam : {"left", "right"}) {
+    if (fixed && cams[cam].IsMap() && !cams[cam]["pose"])
+      Fail(cams[cam], std::string("rig.cameras.") + cam +
+                          " needs a pose: the rig has no head, so its cameras are fixed (eye-to-hand) and each is "
+                          "given as pose: {rvec: […], tvec: […]} (OpenCV extrinsics, base in camera) or pose: "
+                          "{position: […], look_at: […]} in base coordinates; or give rig.head for cameras on axes.");
+    if (!fixed && cams[cam].IsMap() && cams[cam]["pose"])
+      Fail(cams[cam]["pose"], std::string("rig.cameras.") + cam +
+                                  ".pose is for cameras without axes; this rig has rig.head, whose links place the "
+                                  "cameras. Remove rig.head for fixed cameras, or remove the pose.");
+  }
+
+  model::RigLayout layout;
+  layout.fixed_cameras = fixed;
+  if (rig_node["tip_radius"]) {
+    layout.tip_radius = Number(rig_node["tip_radius"], "rig.tip_radius");
+    if (!(layout.tip_radius >= 0 && layout.tip_radius < 1))
+      Fail(rig_node["tip_radius"], "rig.tip_radius is the tip ball's radius in the rig's length unit, 0 (a point) "
+                                   "or more and under 1, such as 0.008.");
+  }
+  // rig.points: markers besides the tip, each its own last link.
+  const YAML::Node points = rig_node["points"];
+  if (points) {
+    if (!points.IsSequence())
+      Fail(points, "rig.points must be a list such as [{name: led1, theta_off: 2.1, s: 0.03, a: 0.08, free: [theta_off, "
+                   "s, a]}].");
+    for (size_t k = 0; k < points.size(); ++k) {
+      const YAML::Node p = points[k];
+      if (!p.IsMap() || !p["name"])
+        Fail(p, "each of rig.points needs a name (the samples' point column names it): {name: led1, a: 0.08, …}.");
+      const std::string name = String(p["name"], "rig.points[].name");
+      const bool word = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+      });
+      if (!word || name == "tip" || std::isdigit(static_cast<unsigned char>(name[0])) ||
+          std::find(layout.points.begin(), layout.points.end(), name) != layout.points.end())
+        Fail(p["name"], "point name '" + name + "' must be a new word (letters, digits, _ or -, not starting with a "
+                        "digit), and not 'tip', which is arm.N's origin.");
+      layout.points.push_back(name);
+    }
+  }
+  for (size_t j = 0; j < arm.size(); ++j) layout.arm.push_back(ParseConventionOf(arm[j], "arm." + std::to_string(j)));
+  for (size_t j = 0; j < 4; ++j) layout.head[j] = ParseConventionOf(head[j], "head." + std::to_string(j));
+  for (const std::string cam : {"left", "right"}) {
+    const YAML::Node c = cams[cam];
+    if (!c.IsMap()) Fail(c, "rig.cameras." + cam + " must be a mapping such as {dimensions: 2, f: 600, free: [f]}.");
+    model::CameraLayout& cl = cam == "left" ? layout.left : layout.right;
+    if (c["dimensions"]) cl.dimensions = static_cast<int>(Integer(c["dimensions"], cam + ".dimensions", 1, 2));
+    if (c["width"]) cl.width = static_cast<int>(Integer(c["width"], cam + ".width (pixels)", 1, 100000));
+    if (c["height"]) cl.height = static_cast<int>(Integer(c["height"], cam + ".height (pixels)", 1, 100000));
+  }
+
+  // Reading limits: on each jointed link (arm.1…arm.N, head.1 = cam_right,
+  // head.2 = cam_left).
+  const int nj = static_cast<int>(arm.size()) - 1;
+  layout.limits.assign(nj + 2, {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  auto limits = [&](const YAML::Node& link, const std::string& where, int reading) {
+    if (!link["limits"]) return;
+    if (reading < 0) Fail(link["limits"], where + " has no joint reading, so it has no limits.");
+    const std::vector<double> v = NumberList(link["limits"], where + ".limits");
+    if (v.size() != 2 || !(v[0] <= v[1]) || v[1] - v[0] > 100)
+      Fail(link["limits"], where + ".limits must be [low, high] with low ≤ high (rad), at most 100 rad apart.");
+    layout.limits[reading] = {v[0], v[1]};
+  };
+  for (size_t j = 0; j < arm.size(); ++j) limits(arm[j], "arm." + std::to_string(j), static_cast<int>(j) - 1);
+  for (int j = 0; j < 4; ++j) limits(head[j], "head." + std::to_string(j), j == 1 ? nj : j == 2 ? nj + 1 : -1);
+  if (fixed) layout.limits[nj] = layout.limits[nj + 1] = {0.0, 0.0};  // no camera axes: the readings are 0
+
+  model::Rig rig(layout);
+  for (size_t j = 0; j < arm.size(); ++j)
+    ParseParameters(arm[j], "arm." + std::to_string(j), model::LinkParameterNames(layout.arm[j]),
+                    {"convention", "limits"}, &rig);
+  for (size_t j = 0; j < 4; ++j)
+    ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]),
+                    {"convention", "limits"}, &rig);
+  for (const char* cam : {"left", "right"})
+    ParseParameters(cams[cam], cam, model::CameraParameterNames(), {"dimensions", "width", "height", "pose"}, &rig);
+  for (size_t k = 0; k < layout.points.size(); ++k)
+    ParseParameters(points[k], "point." + std::to_string(k + 1), model::LinkParameterNames(model::Convention::kDH),
+                    {"name"}, &rig);
+  if (fixed) {
+    for (const char* cam : {"left", "right"}) ParsePose(cams[cam]["pose"], cam, &rig);
+    // The base frame is the arm's: what places it moves with the cameras' poses.
+    std::vector<std::string> gauge;
+    for (const model::Parameter& p : rig.params.all())
+      if (p.free && (p.name.rfind("arm.0.", 0) == 0 || p.name == "arm.1.theta_off" || p.name == "arm.1.s"))
+        gauge.push_back(p.name);
+    if (!gauge.empty())
+      Fail(arm, "with fixed cameras the base frame is the arm's base, so " + Join(gauge) +
+                    " cannot be told from a move of both cameras; fix them (remove them from free), as `autocal "
+                    "import urdf` does.");
+  }
+
+  // Redundant parameters (DESIGN.md §3) may not be freed.
+  for (const std::string& name : model::ForbiddenFree(rig)) {
+    const std::string prefix = name.substr(0, name.rfind('.'));
+    if (prefix.rfind("point.", 0) == 0)
+      Fail(points[std::stoi(prefix.substr(6)) - 1]["free"],
+           name + " is redundant (a point is the origin of its link; its alpha turns nothing); remove it from free.");
+    if (prefix == "head.1") Fail(cams["right"], name + " is fixed 0 for fixed cameras (their pose has six parameters).");
+    const YAML::Node where = prefix == "head.3" ? head[3] : cams[prefix];
+    Fail(where["free"], name + " is redundant (" +
+                            (prefix == "head.3" ? std::string("ã3 and α̃3 are fixed 0 by the head's convention")
+                                                : std::string("a one-dimensional camera measures no v")) +
+                            "); remove it from the free list.");
+  }
+  for (const char* cam : {"left", "right"}) {
+    const std::string problem = CameraValueProblem(rig, cam);
+    if (!problem.empty()) Fail(cams[cam], problem);
+  }
+  return rig;
+}
+
+void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
+  const int nj = rig.layout.NumJoints();
+  auto link = [&](const std::string& chain, int j, model::Convention c, int reading) {
+    EmitLink(out, rig, chain, j, c, reading);
+  };
+  auto values = [&](const std::string& prefix, const std::vector<std::string>& names, bool camera) {
+    EmitValues(out, rig, prefix, names, camera);
+  };
+  out << YAML::BeginMap;
+  out << YAML::Key << "arm" << YAML::Value << YAML::BeginSeq;
+  for (size_t j = 0; j < rig.layout.arm.size(); ++j)
+    link("arm", static_cast<int>(j), rig.layout.arm[j], static_cast<int>(j) - 1);
+  out << YAML::EndSeq;
+  if (!rig.layout.fixed_cameras) {
+    out << YAML::Key << "head" << YAML::Value << YAML::BeginSeq;
+    for (int j = 0; j < 4; ++j) link("head", j, rig.layout.head[j], j == 1 ? nj : j == 2 ? nj + 1 : -1);
+    out << YAML::EndSeq;
+  }
+  out << YAML::Key << "cameras" << YAML::Value << YAML::BeginMap;
+  for (const std::string cam : {"left", "right"}) {
+    const model::CameraLayout& cl = cam == "left" ? rig.layout.left : rig.layout.right;
+    out << YAML::Key << cam << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
+    if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
+    if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
+    values(cam, model::CameraParameterNames(), true);
+    if (rig.layout.fixed_cameras) EmitPose(out, rig, cam);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  if (rig.layout.tip_radius > 0) out << YAML::Key << "tip_radius" << YAML::Value << ShortestNumber(rig.layout.tip_radius);
+  if (!rig.layout.points.empty()) {
+    out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+    for (size_t k = 0; k < rig.layout.points.size(); ++k) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << rig.layout.points[k];
+      EmitValues(out, rig, "point." + std::to_string(k + 1), model::LinkParameterNames(model::Convention::kDH), false);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
+}
+
+std::string ArmSectionYaml(const model::Rig& rig, const std::vector<std::string>& link_comments,
+                           const std::string& comment) {
+  YAML::Emitter out;
+  if (!comment.empty()) out << YAML::Comment(comment) << YAML::Newline;
+  out << YAML::BeginMap << YAML::Key << "rig" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "arm" << YAML::Value << YAML::BeginSeq;
+  for (size_t j = 0; j < rig.layout.arm.size(); ++j) {
+    EmitLink(out, rig, "arm", static_cast<int>(j), rig.layout.arm[j], static_cast<int>(j) - 1);
+    if (j < link_comments.size() && !link_comments[j].empty())
+      out << YAML::Comment("arm." + std::to_string(j) + ": " + link_comments[j]);
+  }
+  out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace autocal::config
