@@ -66,7 +66,7 @@ void EmitMatrix(YAML::Emitter& out, const char* key, const Eigen::MatrixXd& m) {
 std::string RosCameraInfo(const model::Rig& rig, const std::string& camera,
                           const std::string& name) {
   const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
-  const Eigen::Matrix3d K = CameraMatrix(rig, camera);
+  const Eigen::Matrix3d K = model::Camera::CameraMatrix(model::CameraIntrinsics(rig, camera).data());
   Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
   P.leftCols<3>() = K;
   YAML::Emitter out;
@@ -76,8 +76,8 @@ std::string RosCameraInfo(const model::Rig& rig, const std::string& camera,
   out << YAML::Key << "image_height" << YAML::Value << cl.height;
   out << YAML::Key << "camera_name" << YAML::Value << name + "_" + camera;
   EmitMatrix(out, "camera_matrix", K);
-  out << YAML::Key << "distortion_model" << YAML::Value << "plumb_bob";
-  EmitMatrix(out, "distortion_coefficients", DistortionCoefficients(rig, camera).transpose());
+  out << YAML::Key << "distortion_model" << YAML::Value << model::Camera::RosDistortionModel();
+  EmitMatrix(out, "distortion_coefficients", model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, camera).data()).transpose());
   EmitMatrix(out, "rectification_matrix", Eigen::Matrix3d::Identity());
   EmitMatrix(out, "projection_matrix", P);
   out << YAML::EndMap;
@@ -132,21 +132,6 @@ std::string Urdf(const model::Rig& rig, const std::string& name) {
 }
 
 }  // namespace
-
-Eigen::Matrix3d CameraMatrix(const model::Rig& rig, const std::string& camera) {
-  const double f = Value(rig, camera + ".f"), aspect = Value(rig, camera + ".aspect");
-  Eigen::Matrix3d K;
-  K << f, 0, -Value(rig, camera + ".u_off"), 0, f * aspect, -Value(rig, camera + ".v_off"), 0, 0, 1;
-  return K;
-}
-
-Eigen::Matrix<double, 5, 1> DistortionCoefficients(const model::Rig& rig, const std::string& camera) {
-  Eigen::Matrix<double, 5, 1> d;
-  d << Value(rig, camera + ".k1"), Value(rig, camera + ".k2"), Value(rig, camera + ".p1"),
-      Value(rig, camera + ".p2"), Value(rig, camera + ".k3");
-  return d;
-}
-
 
 Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& r) {
   const double pitch = std::atan2(-r(2, 0), std::hypot(r(0, 0), r(1, 0)));
@@ -211,8 +196,8 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
   for (const std::string camera : {"left", "right"}) {
     const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
     cv::Mat K, dist;
-    cv::eigen2cv(CameraMatrix(rig, camera), K);
-    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(DistortionCoefficients(rig, camera).transpose()), dist);
+    cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, camera).data()), K);
+    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, camera).data()).transpose()), dist);
     cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
     fsw << "image_width" << cl.width << "image_height" << cl.height << "camera_matrix" << K
         << "distortion_coefficients" << dist;

@@ -20,9 +20,6 @@
 
 namespace autocal::app {
 
-// K = [f 0 c_x; 0 f·aspect c_y; 0 0 1] with c = −(u_off, v_off); dist = k1 k2 p1 p2 k3.
-Eigen::Matrix3d CameraMatrix(const model::Rig& rig, const std::string& camera);
-Eigen::Matrix<double, 5, 1> DistortionCoefficients(const model::Rig& rig, const std::string& camera);
 
 // One joint of the URDF fragment: T_parent_child = Trans(xyz)·RPY(rpy)·Rot(axis, q).
 struct UrdfJoint {

@@ -57,8 +57,8 @@ CameraFit FitCamera(const model::Rig& rig, const std::string& cam, const std::ve
   fit.points = static_cast<int>(points.size());
   const model::CameraLayout& cl = cam == "left" ? rig.layout.left : rig.layout.right;
   cv::Mat K, dist;
-  cv::eigen2cv(CameraMatrix(rig, cam), K);
-  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(DistortionCoefficients(rig, cam).transpose()), dist);
+  cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, cam).data()), K);
+  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, cam).data()).transpose()), dist);
   // Mistracked samples and a focal length 20 % off both move pixels; a
   // threshold of 4 % of the image keeps the bulk.
   const double size = std::max(cl.width, cl.height) > 0 ? std::max(cl.width, cl.height) : 1000.0;
@@ -186,7 +186,7 @@ Start FindStart(const model::Rig& nominal, const std::vector<model::Sample>& sam
       note << cam << " camera: left at its nominal pose (" << points.size() << " samples; PnP needs 6)\n";
       continue;
     }
-    const CameraFit fit = FitCamera(nominal, cam, points, pixels, focal && AllFree(nominal, {cam + ".f"}));
+    const CameraFit fit = FitCamera(nominal, cam, points, pixels, focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}));
     if (!fit.ok) {
       note << cam << " camera: left at its nominal pose (" << fit.why << ")\n";
       continue;
@@ -200,14 +200,14 @@ Start FindStart(const model::Rig& nominal, const std::vector<model::Sample>& sam
     const std::array<double, 6> d =
         model::DecomposeZxzPose(left ? camera_from_points.inverse() : camera_from_points, &nominal_values);
     for (size_t k = 0; k < pose.size(); ++k) Set(&start, pose[k], d[k]);
-    if (focal && AllFree(nominal, {cam + ".f"})) Set(&start, cam + ".f", fit.f);
+    if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)})) Set(&start, model::CameraParameterName(cam, model::kF), fit.f);
     const double moved = (model::CameraPose(start, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation() -
                           model::CameraPose(nominal, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation())
                              .norm();
     note << cam << " camera: pose from PnP on " << fit.inliers << " of " << fit.points << " samples (moved "
          << std::round(moved * 1000) / 1000 << " " << unit << ")";
-    if (focal && AllFree(nominal, {cam + ".f"}))
-      note << ", f " << std::round(Value(nominal, cam + ".f")) << " → " << std::round(fit.f);
+    if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}))
+      note << ", f " << std::round(Value(nominal, model::CameraParameterName(cam, model::kF))) << " → " << std::round(fit.f);
     if (!left && !right_dh) note << "; its shift along the right axis stays nominal (Hayati head.1)";
     note << "\n";
   }

@@ -703,8 +703,8 @@ Outcome Live(const LiveArgs& args, const Console& console) {
       log = std::make_shared<model::JointTrajectory>(log_times, log_rows);
     }
     for (const auto& [index, t] : timed) data.samples[index].t = t, data.samples[index].log = log;
-    for (const char* name : {"left.time_offset", "right.time_offset"})
-      data.work.rig.params[data.work.rig.params.Find(name)].value = offset;
+    for (const model::ClockParam name : {model::kLeftTimeOffset, model::kRightTimeOffset})
+      data.work.rig.params[data.work.rig.params.Find(model::ClockParameterName(name))].value = offset;
     hooks.Note("live: the " + std::to_string(timed.size()) + " samples of the moving arm are solved against the "
                "joint log, the clock offsets started at the robot's clock measured at the start (" +
                ClockDifference(offset) + " this host's)");

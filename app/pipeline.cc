@@ -391,7 +391,7 @@ Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log
   auto log = std::make_shared<model::JointTrajectory>();
   std::string error;
   if (!tracker::ReadJointLog(joint_log, e.rig.layout, log.get(), &error)) return Outcome::BadInput(error);
-  const double start = e.rig.params[e.rig.params.Find("left.time_offset")].value;
+  const double start = e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kLeftTimeOffset))].value;
   int inside = 0, outside = 0, first_outside = -1, last_outside = -1;
   for (size_t i = 0; i < samples->size(); ++i) {
     model::Sample& s = (*samples)[i];
@@ -467,7 +467,7 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
               sim::MotionSampleOptions mo = sim.motion_options;
               mo.noise = sim.noise.sigma;
               mo.seed = sim.noise.seed;
-              mo.assumed_offset = e.rig.params[e.rig.params.Find("left.time_offset")].value;
+              mo.assumed_offset = e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kLeftTimeOffset))].value;
               const sim::MotionSampleSet set = sim::SimulateMotionSamples(sim.truth, sim.configurations, sim.recording, mo);
               out.value.samples = set.samples;
               log = set.log;

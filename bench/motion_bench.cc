@@ -206,7 +206,7 @@ int Sphere(const Case& c, int draws, double share) {
   const int kl = truth.params.CameraIndex("left", model::kF), kr = truth.params.CameraIndex("right", model::kF);
   auto outline = [&](const Eigen::Vector3d& p, int k, const Eigen::Vector2d& at) {
     Eigen::Vector2d uv = at;
-    model::Project(v.data() + k, model::OutlineCentre(p, radius), &uv);
+    model::Camera::Project(v.data() + k, model::OutlineCentre(p, radius), &uv);
     return uv;
   };
   for (bool moving : {false, true}) {
@@ -332,10 +332,10 @@ int Outline(const char* config_path, const std::string& run_dir, const std::stri
       const Eigen::Vector3d P = cam ? p.tip_in_right : p.tip_in_left;
       const Eigen::Vector2d centre = cam ? p.uv_right : p.uv_left;
       Eigen::Vector2d outline = centre;
-      model::Project(v.data() + (cam ? kr : kl), model::OutlineCentre(P, radius), &outline);
+      model::Camera::Project(v.data() + (cam ? kr : kl), model::OutlineCentre(P, radius), &outline);
       const Eigen::Vector2d at = cam ? Eigen::Vector2d(s.u_right, s.v_right) : Eigen::Vector2d(s.u_left, s.v_left);
       Eigen::Vector2d ball = centre;
-      model::ProjectBall(v.data() + (cam ? kr : kl), P, radius, &ball);
+      model::Camera::ProjectBall(v.data() + (cam ? kr : kl), P, radius, &ball);
       const Eigen::Vector2d error_centre = at - centre, shift = outline - centre;
       to_centre += error_centre.squaredNorm(), to_outline += (at - outline).squaredNorm();
       to_ball += (at - ball).squaredNorm();
@@ -565,11 +565,11 @@ int Ball(const Case& c) {
           }
         const Eigen::Vector3d& p = scene.tip;
         Eigen::Vector2d centre, outline;
-        model::Project(k.data(), p, &centre);
-        model::Project(k.data(), model::OutlineCentre(p, radius), &outline);
+        model::Camera::Project(k.data(), p, &centre);
+        model::Camera::Project(k.data(), model::OutlineCentre(p, radius), &outline);
         const Eigen::Vector2d centroid(su / sw, sv / sw);
         Eigen::Vector2d ball;
-        model::ProjectBall(k.data(), p, radius, &ball);
+        model::Camera::ProjectBall(k.data(), p, radius, &ball);
         std::printf("  depth %.1f m, x/z %.2f: outline's centre %.3f px outward of the centre's projection; the "
                     "image's centroid %.3f px (%.2f of it); ProjectBall %.4f px from the centroid\n",
                     depth, std::tan(angle), (outline - centre).norm(), (centroid - centre).norm(),

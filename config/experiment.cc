@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "config/samples_csv.h"
 #include "config/rig_yaml.h"
@@ -432,11 +433,13 @@ void ParseTimeOffset(const YAML::Node& node, const YAML::Node& root, Experiment*
   if (drift && !free)
     Fail(node["drift"], "solver.time_offset.drift frees the clocks' drift rates, which needs their offsets free "
                         "too: drop 'free: false' or the drift.");
-  for (const auto& [cam, v] : {std::pair<const char*, double>{"left", left}, {"right", right}}) {
-    model::Parameter& p = e->rig.params[e->rig.params.Find(std::string(cam) + ".time_offset")];
+  using model::ClockParameterName;
+  for (const auto& [offset, rate, v] : {std::tuple{model::kLeftTimeOffset, model::kLeftTimeDrift, left},
+                                        std::tuple{model::kRightTimeOffset, model::kRightTimeDrift, right}}) {
+    model::Parameter& p = e->rig.params[e->rig.params.Find(ClockParameterName(offset))];
     p.value = v;
     p.free = free;
-    e->rig.params[e->rig.params.Find(std::string(cam) + ".time_drift")].free = drift;
+    e->rig.params[e->rig.params.Find(ClockParameterName(rate))].free = drift;
   }
 }
 
@@ -575,8 +578,8 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
   out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
   SolverKeys().WriteKeys(out, e.calibration);
   if (e.rig.layout.timed) {
-    const model::Parameter& l = e.rig.params[e.rig.params.Find("left.time_offset")];
-    const model::Parameter& r = e.rig.params[e.rig.params.Find("right.time_offset")];
+    const model::Parameter& l = e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kLeftTimeOffset))];
+    const model::Parameter& r = e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kRightTimeOffset))];
     out << YAML::Key << "time_offset" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "free"
         << YAML::Value << l.free << YAML::Key << "start" << YAML::Value;
     if (l.value == r.value) {
@@ -585,7 +588,7 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
       out << YAML::Flow << YAML::BeginMap << YAML::Key << "left" << YAML::Value << ShortestNumber(l.value)
           << YAML::Key << "right" << YAML::Value << ShortestNumber(r.value) << YAML::EndMap;
     }
-    out << YAML::Key << "drift" << YAML::Value << e.rig.params[e.rig.params.Find("left.time_drift")].free;
+    out << YAML::Key << "drift" << YAML::Value << e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kLeftTimeDrift))].free;
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

@@ -176,7 +176,7 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
     *rig = ParseRig(root["rig"]);
     // A timed rig's clocks are parameters like any other (model/rig.h); the
     // rig's form (a config's) leaves them to solver.time_offset.
-    if (params["left.time_offset"]) {
+    if (params[model::ClockParameterName(model::kLeftTimeOffset)]) {
       model::RigLayout timed = rig->layout;
       timed.timed = true;
       *rig = model::WithLayout(*rig, timed);

@@ -251,7 +251,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]),
                     {"convention", "limits"}, &rig);
   for (const char* cam : {"left", "right"})
-    ParseParameters(cams[cam], cam, model::CameraParameterNames(), {"dimensions", "width", "height", "pose"}, &rig);
+    ParseParameters(cams[cam], cam, model::Camera::ParameterNames(), {"dimensions", "width", "height", "pose"}, &rig);
   for (size_t k = 0; k < layout.points.size(); ++k)
     ParseParameters(points[k], "point." + std::to_string(k + 1), model::LinkParameterNames(model::Convention::kDH),
                     {"name"}, &rig);
@@ -313,7 +313,7 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
     out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
     if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
     if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
-    values(cam, model::CameraParameterNames(), true);
+    values(cam, model::Camera::ParameterNames(), true);
     if (rig.layout.fixed_cameras) EmitPose(out, rig, cam);
     out << YAML::EndMap;
   }

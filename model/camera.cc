@@ -67,7 +67,7 @@ Eigen::Vector2d LensShift(const double* k, const Eigen::Vector3d& p, double radi
 
 }  // namespace
 
-bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
+bool PinholeOpenCvCamera::Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
              CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics) {
   const double z = p.z();
   if (!(z < 0.0)) return false;
@@ -114,7 +114,7 @@ bool Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
   return true;
 }
 
-bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
+bool PinholeOpenCvCamera::ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
                  CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics, unsigned lens_columns) {
   if (!(radius > 0)) return Project(k, p, uv, d_point, d_intrinsics);
   const double z = p.z(), z2 = z * z, r2 = radius * radius;
@@ -167,7 +167,7 @@ bool ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen
   return true;
 }
 
-Eigen::Vector3d LineOfSight(const double* k, double u, double v,
+Eigen::Vector3d PinholeOpenCvCamera::UndistortedRay(const double* k, double u, double v,
                             Eigen::Matrix<double, 3, kNumCameraParams>* d_intrinsics) {
   const double aspect = k[kAspect];
   const double vv = v + k[kVOff];
@@ -181,8 +181,50 @@ Eigen::Vector3d LineOfSight(const double* k, double u, double v,
   return {u + k[kUOff], -vv / aspect, -k[kF]};
 }
 
-bool HasDistortion(const double* k) {
+bool PinholeOpenCvCamera::HasDistortion(const double* k) {
   return k[kK1] != 0.0 || k[kK2] != 0.0 || k[kP1] != 0.0 || k[kP2] != 0.0 || k[kK3] != 0.0;
+}
+
+const std::vector<std::string>& PinholeOpenCvCamera::ParameterNames() {
+  static const std::vector<std::string> names{"f",  "aspect", "u_off", "v_off", "k1",
+                                              "k2", "p1",     "p2",    "k3"};
+  return names;
+}
+
+Eigen::Vector3d PinholeOpenCvCamera::Unproject(const double* k, double u, double v) {
+  // The camera-frame point at depth 1 for OpenCV normalised coordinates.
+  auto from_normalised = [](double xn, double yn) { return Eigen::Vector3d(xn, -yn, -1.0); };
+  // Newton's method on Project from the undistorted point: the exact inverse
+  // of this model's own distortion (not OpenCV's fixed-iteration
+  // undistortPoints).
+  const double fx = k[kF], fy = k[kF] * k[kAspect];
+  double xn = (u + k[kUOff]) / fx, yn = (v + k[kVOff]) / fy;
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Vector2d uv;
+    CameraJacobianPoint J;
+    if (!Project(k, from_normalised(xn, yn), &uv, &J)) break;
+    const Eigen::Vector2d err(uv[0] - u, uv[1] - v);
+    if (err.norm() < 1e-10) break;
+    Eigen::Matrix2d Jn;  // ∂uv/∂(xn, yn)
+    Jn.col(0) = J.col(0);
+    Jn.col(1) = -J.col(1);
+    const Eigen::Vector2d step = Jn.partialPivLu().solve(err);
+    xn -= step[0];
+    yn -= step[1];
+  }
+  return from_normalised(xn, yn).normalized();
+}
+
+Eigen::Matrix3d PinholeOpenCvCamera::CameraMatrix(const double* k) {
+  Eigen::Matrix3d K;
+  K << k[kF], 0, -k[kUOff], 0, k[kF] * k[kAspect], -k[kVOff], 0, 0, 1;
+  return K;
+}
+
+Eigen::Matrix<double, 5, 1> PinholeOpenCvCamera::OpenCvDistortion(const double* k) {
+  Eigen::Matrix<double, 5, 1> d;
+  d << k[kK1], k[kK2], k[kP1], k[kP2], k[kK3];
+  return d;
 }
 
 }  // namespace autocal::model

@@ -66,10 +66,10 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
   right_.AppendLink(table_, "head", 0, layout.head[0], -1, true);
   left_k_ = table_.CameraIndex("left", kF);
   right_k_ = table_.CameraIndex("right", kF);
-  left_dt_ = table_.Find("left.time_offset");
-  right_dt_ = table_.Find("right.time_offset");
-  left_drift_ = table_.Find("left.time_drift");
-  right_drift_ = table_.Find("right.time_drift");
+  left_dt_ = table_.Find(ClockParameterName(kLeftTimeOffset));
+  right_dt_ = table_.Find(ClockParameterName(kRightTimeOffset));
+  left_drift_ = table_.Find(ClockParameterName(kLeftTimeDrift));
+  right_drift_ = table_.Find(ClockParameterName(kRightTimeDrift));
 }
 
 double LoopModel::LogTime(const double* params, const Sample& s, int camera) const {
@@ -133,8 +133,8 @@ Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readi
   out.tip_in_left = BaseFromLeft(params, readings.data()).inverse() * out.tip_in_base;
   out.tip_in_right = BaseFromRight(params, readings.data()).inverse() * out.tip_in_base;
   const double ball = point == 0 ? layout_.tip_radius : 0.0;
-  out.in_front_left = ProjectBall(params + left_k_, out.tip_in_left, ball, &out.uv_left);
-  out.in_front_right = ProjectBall(params + right_k_, out.tip_in_right, ball, &out.uv_right);
+  out.in_front_left = Camera::ProjectBall(params + left_k_, out.tip_in_left, ball, &out.uv_left);
+  out.in_front_right = Camera::ProjectBall(params + right_k_, out.tip_in_right, ball, &out.uv_right);
   return out;
 }
 
@@ -206,10 +206,10 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
       for (int c : {kK1, kK2, kP1, kP2, kK3}) bits |= column_of[k0 + c] >= 0 ? 1u << c : 0u;
     return bits;
   };
-  if (!ProjectBall(params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr,
+  if (!Camera::ProjectBall(params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr,
                    free_lens(left_k_)))
     return EvalStatus::kBehindLeft;
-  if (!ProjectBall(params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr,
+  if (!Camera::ProjectBall(params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr,
                    free_lens(right_k_)))
     return EvalStatus::kBehindRight;
 
@@ -302,8 +302,8 @@ EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double
   Eigen::Matrix<double, 3, kNumCameraParams> dm_l, dm_r;
   const double v_l = layout_.left.dimensions == 2 ? s.v_left : 0.0;
   const double v_r = layout_.right.dimensions == 2 ? s.v_right : 0.0;
-  const Eigen::Vector3d m_l = LineOfSight(params + left_k_, s.u_left, v_l, J ? &dm_l : nullptr);
-  const Eigen::Vector3d m_r = LineOfSight(params + right_k_, s.u_right, v_r, J ? &dm_r : nullptr);
+  const Eigen::Vector3d m_l = Camera::UndistortedRay(params + left_k_, s.u_left, v_l, J ? &dm_l : nullptr);
+  const Eigen::Vector3d m_r = Camera::UndistortedRay(params + right_k_, s.u_right, v_r, J ? &dm_r : nullptr);
   const Eigen::Vector3d u_L = -R_L * m_l;  // eq. (9)
   const Eigen::Vector3d u_R = -R_R * m_r;  // eq. (10)
   const Eigen::Vector3d p = rr - l;        // left focal point → right focal point, eq. (7)

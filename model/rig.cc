@@ -15,12 +15,6 @@ const std::vector<std::string>& LinkParameterNames(Convention c) {
   return c == Convention::kDH ? dh : hayati;
 }
 
-const std::vector<std::string>& CameraParameterNames() {
-  static const std::vector<std::string> names{"f",  "aspect", "u_off", "v_off", "k1",
-                                              "k2", "p1",     "p2",    "k3"};
-  return names;
-}
-
 ParameterTable::ParameterTable(const RigLayout& layout) {
   AUTOCAL_CHECK(!layout.arm.empty(), "an arm has at least the base link A0");
   auto add_link = [this](const std::string& chain, int j, Convention c) {
@@ -34,7 +28,7 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
   for (int j = 0; j < static_cast<int>(layout.arm.size()); ++j) add_link("arm", j, layout.arm[j]);
   for (int j = 0; j < 4; ++j) add_link("head", j, layout.head[j]);
   for (const char* cam : {"left", "right"}) {
-    for (const std::string& p : CameraParameterNames()) {
+    for (const std::string& p : Camera::ParameterNames()) {
       Parameter param;
       param.name = std::string(cam) + "." + p;
       if (p == "aspect") param.value = 1.0;
@@ -57,9 +51,17 @@ int ParameterTable::LinkIndex(const std::string& chain, int link, const std::str
 }
 
 int ParameterTable::CameraIndex(const std::string& camera, CameraParam p) const {
-  const int i = Find(camera + "." + CameraParameterNames()[p]);
+  const int i = Find(CameraParameterName(camera, p));
   AUTOCAL_CHECK(i >= 0, "no camera named " << camera);
   return i;
+}
+
+bool ParameterTable::IsIntrinsic(int i) const {
+  for (const char* camera : {"left", "right"}) {
+    const int first = CameraIndex(camera, kF);
+    if (i >= first && i < first + Camera::kNumParameters) return true;
+  }
+  return false;
 }
 
 Eigen::VectorXd ParameterTable::Values() const {
@@ -101,8 +103,8 @@ Rig WithTimeOffsets(const Rig& rig, double offset, bool free) {
   RigLayout layout = rig.layout;
   layout.timed = true;
   Rig out = rig.layout.timed ? rig : WithLayout(rig, layout);
-  for (const char* name : {"left.time_offset", "right.time_offset"}) {
-    Parameter& p = out.params[out.params.Find(name)];
+  for (const ClockParam name : {kLeftTimeOffset, kRightTimeOffset}) {
+    Parameter& p = out.params[out.params.Find(ClockParameterName(name))];
     p.value = offset;
     p.free = free;
   }
@@ -111,6 +113,17 @@ Rig WithTimeOffsets(const Rig& rig, double offset, bool free) {
 
 const char* ImageUnit(const RigLayout& layout) {
   return layout.left.width > 0 && layout.right.width > 0 ? "px" : "image units";
+}
+
+std::string CameraParameterName(const std::string& camera, CameraParam p) {
+  return camera + "." + Camera::ParameterNames()[p];
+}
+
+Eigen::VectorXd CameraIntrinsics(const Rig& rig, const std::string& camera) {
+  const int first = rig.params.CameraIndex(camera, kF);
+  Eigen::VectorXd k(Camera::kNumParameters);
+  for (int i = 0; i < k.size(); ++i) k[i] = rig.params[first + i].value;
+  return k;
 }
 
 std::string ParameterUnit(const std::string& name, const std::string& length_unit, const RigLayout& layout) {
@@ -136,14 +149,11 @@ std::vector<std::string> ForbiddenFree(const Rig& rig) {
     check("head.1.alpha");
   }
   for (int k = 1; k < rig.layout.NumPoints(); ++k) check("point." + std::to_string(k) + ".alpha");
-  if (rig.layout.left.dimensions == 1) {
-    check("left.aspect");
-    check("left.v_off");
-  }
-  if (rig.layout.right.dimensions == 1) {
-    check("right.aspect");
-    check("right.v_off");
-  }
+  for (const char* camera : {"left", "right"})
+    if ((std::string(camera) == "left" ? rig.layout.left : rig.layout.right).dimensions == 1) {
+      check(CameraParameterName(camera, kAspect));
+      check(CameraParameterName(camera, kVOff));
+    }
   return names;
 }
 

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "base/names.h"
+#include "model/camera.h"
 
 namespace autocal::model {
 
@@ -31,11 +32,6 @@ const Names<Convention>& ConventionNames();  // "dh", "hayati"
 
 // The parameter names a link of a convention has, in table order.
 const std::vector<std::string>& LinkParameterNames(Convention c);
-// The intrinsic parameter names of a camera, in table order (DESIGN.md §3).
-const std::vector<std::string>& CameraParameterNames();
-
-// Index of each intrinsic inside a camera's block of the table.
-enum CameraParam { kF = 0, kAspect, kUOff, kVOff, kK1, kK2, kP1, kP2, kK3, kNumCameraParams };
 
 struct Parameter {
   std::string name;   // e.g. "arm.1.theta_off"
@@ -124,6 +120,8 @@ class ParameterTable {
   // Index of a link parameter ("arm", 2, "a"), or -1 when the link lacks it.
   int LinkIndex(const std::string& chain, int link, const std::string& param) const;
   int CameraIndex(const std::string& camera, CameraParam p) const;
+  // Whether entry i is one of a camera's intrinsics.
+  bool IsIntrinsic(int i) const;
 
   Eigen::VectorXd Values() const;
   void SetValues(const Eigen::VectorXd& values);
@@ -149,8 +147,10 @@ struct Rig {
 Rig WithLayout(const Rig& rig, RigLayout layout);
 
 // A timed layout's clock parameters, in the table's order: left.time_offset,
-// right.time_offset, left.time_drift, right.time_drift.
+// right.time_offset, left.time_drift, right.time_drift (ClockParam indexes them).
+enum ClockParam { kLeftTimeOffset = 0, kRightTimeOffset, kLeftTimeDrift, kRightTimeDrift };
 const std::vector<std::string>& ClockParameterNames();
+inline const std::string& ClockParameterName(ClockParam p) { return ClockParameterNames()[p]; }
 
 // The rig made timed (if it is not) with both cameras' clock offsets,
 // left.time_offset and right.time_offset, set to `offset` (s) and freed or
@@ -161,6 +161,13 @@ Rig WithTimeOffsets(const Rig& rig, double offset, bool free);
 // (width), else "image units" (the paper's one-dimensional cameras measure in
 // the image plane's own unit). The one place that names it.
 const char* ImageUnit(const RigLayout& layout);
+
+// A camera's intrinsic's name in the table: "left.f" for ("left", kF).
+std::string CameraParameterName(const std::string& camera, CameraParam p);
+
+// A camera's intrinsics, in its model's order (model/camera.h): "left" or
+// "right".
+Eigen::VectorXd CameraIntrinsics(const Rig& rig, const std::string& camera);
 
 // The unit a parameter's value is in, by its name: "rad" for angles,
 // `length_unit` for lengths, the image unit for f, u_off and v_off, "s" and

@@ -322,10 +322,8 @@ struct Planner::Impl {
   void BuildWeight() {
     Q = Eigen::MatrixXd::Zero(n, n);
     if (o.criterion == Criterion::kAIntrinsics) {
-      for (int c = 0; c < n; ++c) {
-        const std::string& name = rig.params[free[c]].name;
-        if (name.rfind("left.", 0) == 0 || name.rfind("right.", 0) == 0) Q(c, c) = 1;
-      }
+      for (int c = 0; c < n; ++c)
+        if (rig.params.IsIntrinsic(free[c])) Q(c, c) = 1;
     } else if (o.criterion == Criterion::kATip) {
       // The mean over up to 512 workspace configurations of J_Pᵀ J_P (base
       // frame), in scaled columns.

@@ -144,8 +144,14 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
     UrdfJoint out;
     out.name = j.name;
     out.parent_from_joint = ToIsometry(j.parent_to_joint_origin_transform);
-    if (!out.parent_from_joint.matrix().allFinite()) {
-      *error = path + ": joint '" + j.name + "' has an origin that is not a finite number (its xyz or rpy).";
+    // Metres: an arm's joints lie within a kilometre of each other, and
+    // lengths far beyond overflow the chain's D-H form (its squares).
+    const Eigen::Vector3d xyz = out.parent_from_joint.translation();
+    if (!out.parent_from_joint.matrix().allFinite() || xyz.cwiseAbs().maxCoeff() > 1e3) {
+      std::ostringstream m;
+      m << path << ": joint '" << j.name << "' has its origin at xyz " << xyz.x() << " " << xyz.y() << " " << xyz.z()
+        << " m from its parent's; an arm's joint origins lie within 1000 m, in finite numbers (xyz and rpy).";
+      *error = m.str();
       return false;
     }
     if (j.type == urdf::Joint::FIXED) {

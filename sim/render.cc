@@ -15,30 +15,6 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// The autocal camera-frame point at depth 1 for OpenCV normalised coordinates.
-Eigen::Vector3d FromNormalised(double xn, double yn) { return {xn, -yn, -1.0}; }
-
-// Newton's method on model::Project: the exact inverse of the model's own
-// distortion (not OpenCV's fixed-iteration undistortPoints).
-Eigen::Vector3d LineOfSight(const double* k, double u, double v) {
-  const double fx = k[model::kF], fy = k[model::kF] * k[model::kAspect];
-  double xn = (u + k[model::kUOff]) / fx, yn = (v + k[model::kVOff]) / fy;
-  for (int it = 0; it < 20; ++it) {
-    Eigen::Vector2d uv;
-    model::CameraJacobianPoint J;
-    if (!model::Project(k, FromNormalised(xn, yn), &uv, &J)) break;
-    const Eigen::Vector2d err(uv[0] - u, uv[1] - v);
-    if (err.norm() < 1e-10) break;
-    Eigen::Matrix2d Jn;  // ∂uv/∂(xn, yn)
-    Jn.col(0) = J.col(0);
-    Jn.col(1) = -J.col(1);
-    const Eigen::Vector2d step = Jn.partialPivLu().solve(err);
-    xn -= step[0];
-    yn -= step[1];
-  }
-  return FromNormalised(xn, yn).normalized();
-}
-
 using model::HitCapsule;
 using model::HitSphere;
 
@@ -46,7 +22,7 @@ using model::HitSphere;
 // a margin; false when it is behind the camera.
 bool BallBox(const double* k, const Eigen::Vector3d& p, double r, int w, int h, cv::Rect* box) {
   Eigen::Vector2d uv;
-  if (!(p.z() < -r) || !model::Project(k, p, &uv)) return false;
+  if (!(p.z() < -r) || !model::Camera::Project(k, p, &uv)) return false;
   // The radius in pixels, enlarged for distortion and rounding.
   const double rp = 1.5 * k[model::kF] * std::max(1.0, k[model::kAspect]) * r / (-p.z() - r) + 3.0;
   const int x0 = std::max(0, static_cast<int>(std::floor(uv[0] - rp)));
@@ -64,7 +40,7 @@ RayMap::RayMap(const double* k, int width, int height)
     : width_(width), height_(height), intrinsics_(k, k + model::kNumCameraParams) {
   rays_.resize(static_cast<size_t>(width) * height);
   for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) rays_[y * width + x] = LineOfSight(k, x, y).cast<float>();
+    for (int x = 0; x < width; ++x) rays_[y * width + x] = model::Camera::Unproject(k, x, y).cast<float>();
 }
 
 Eigen::Vector3f RayMap::At(float u, float v) const {

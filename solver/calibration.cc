@@ -121,7 +121,8 @@ struct CollapseProbe {
     for (size_t c = 0; c < free.size(); ++c) {
       const model::Parameter& p = t[free[c]];
       if (p.is_length) length_cols.push_back(static_cast<int>(c));
-      if (p.name == "left.f" || p.name == "right.f") focal_cols.push_back(static_cast<int>(c));
+      if (free[c] == t.CameraIndex("left", model::kF) || free[c] == t.CameraIndex("right", model::kF))
+        focal_cols.push_back(static_cast<int>(c));
     }
   }
   double Lengths(const Eigen::VectorXd& x) const {
@@ -437,7 +438,7 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
     bool distortion_free = false;
     for (int k = model::kK1; k <= model::kK3; ++k)
       distortion_free = distortion_free || start.params[lk + k].free || start.params[rk + k].free;
-    if (model::HasDistortion(values.data() + lk) || model::HasDistortion(values.data() + rk) ||
+    if (model::Camera::HasDistortion(values.data() + lk) || model::Camera::HasDistortion(values.data() + rk) ||
         distortion_free) {
       out.message = "The task-space residual uses undistorted lines of sight (eq. 9) and cannot "
                     "model lens distortion; use residual: image, or undistort the samples and "

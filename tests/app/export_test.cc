@@ -239,8 +239,8 @@ TEST(ExportFixedCameras, ImportExportRoundTripsTheOpenCvExtrinsics) {
     const model::Prediction p = loop.Predict(v.data(), q);
     const Eigen::Vector3d tip = p.tip_in_base;
     cv::Mat K, dist;
-    cv::eigen2cv(CameraMatrix(loaded, cam), K);
-    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(DistortionCoefficients(loaded, cam).transpose()), dist);
+    cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(loaded, cam).data()), K);
+    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(loaded, cam).data()).transpose()), dist);
     std::vector<cv::Point2d> uv;
     cv::projectPoints(std::vector<cv::Point3d>{{tip.x(), tip.y(), tip.z()}}, r_out, t_out, K, dist, uv);
     const Eigen::Vector2d want = cam == "left" ? p.uv_left : p.uv_right;

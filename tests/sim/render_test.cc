@@ -38,7 +38,7 @@ TEST(SimRayMap, RaysProjectBackToTheirPixels) {
   for (int y = 0; y < 480; y += 7)
     for (int x = 0; x < 640; x += 7) {
       Eigen::Vector2d uv;
-      ASSERT_TRUE(model::Project(kIntrinsics, rays.Pixel(x, y).cast<double>(), &uv));
+      ASSERT_TRUE(model::Camera::Project(kIntrinsics, rays.Pixel(x, y).cast<double>(), &uv));
       worst = std::max(worst, (uv - Eigen::Vector2d(x, y)).norm());
     }
   EXPECT_LT(worst, 1e-3);  // float rays: ~1e-7 relative, i.e. ~1e-4 px
@@ -58,7 +58,7 @@ TEST(SimRender, TipCentroidMatchesTheProjectionEverywhere) {
     const double distance = 0.8 + 1.2 * U(rng);
     const Eigen::Vector3d tip = rays.At(static_cast<float>(u), static_cast<float>(v)).cast<double>() * distance;
     Eigen::Vector2d uv;
-    ASSERT_TRUE(model::Project(kIntrinsics, tip, &uv));
+    ASSERT_TRUE(model::Camera::Project(kIntrinsics, tip, &uv));
     if (uv[0] < 12 || uv[0] > 627 || uv[1] < 12 || uv[1] > 467) continue;
     Scene scene;
     scene.tip = tip;  // camera frame = base frame here
@@ -93,8 +93,8 @@ TEST(SimRender, ANearBallsCentroidIsProjectBalls) {
     scene.tip = tip;
     scene.draw_background = false;
     Eigen::Vector2d point, ball;
-    ASSERT_TRUE(model::Project(kIntrinsics, tip, &point));
-    ASSERT_TRUE(model::ProjectBall(kIntrinsics, tip, scene.tip_radius, &ball));
+    ASSERT_TRUE(model::Camera::Project(kIntrinsics, tip, &point));
+    ASSERT_TRUE(model::Camera::ProjectBall(kIntrinsics, tip, scene.tip_radius, &ball));
     if (ball[0] < 25 || ball[0] > 614 || ball[1] < 25 || ball[1] > 454) continue;
     cv::Mat image;
     renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image);
