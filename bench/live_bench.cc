@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
       b->Finish();
       background[c] = b->Image().clone();
     }
-    tracker::DetectScratch scratch[2];
+    const std::unique_ptr<tracker::TipDetector> detector[2] = {tracker::MakeTipDetector(o), tracker::MakeTipDetector(o)};
     // The frames examined: spread over the recording (its first head pose's
     // configurations, where the arm stands still and moves).
     const size_t all = std::min(grey[0].size(), grey[1].size());
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       const auto t0 = Clock::now();
       for (int c = 0; c < 2; ++c) {
         cv::cvtColor(colour[c][k], work[c], cv::COLOR_BGR2GRAY);
-        found += tracker::Detect(colour[c][k], work[c], background[c], o, nullptr, &scratch[c]).verdict ==
+        found += detector[c]->Detect(colour[c][k], work[c], background[c]).verdict ==
                  tracker::Verdict::kFound;
       }
       per_pair.push_back(1000 * Since(t0));

@@ -1,5 +1,7 @@
 #include "tracker/detect.h"
 
+#include "base/check.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -305,199 +307,303 @@ bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
 
 double Clamp01(double x) { return std::min(1.0, std::max(0.0, x)); }
 
-}  // namespace
+// The steps every cue shares, each cue's own in its detector below:
+// contrast against the background, a mask of what differs (and what the cue
+// looks for), connected components, each one's shape or its rejection, the
+// contrast-weighted centroid, a refinement, and a quality score.
+// Working images kept between calls, so that a stream's frames reuse them.
+struct DetectScratch {
+  cv::Mat contrast, mask, bright, labels, stats, centroids, colour;
+  std::vector<cv::Mat> channels;
+};
 
-Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::Mat& full_background,
-                 const Options& o, DetectionTrace* trace, DetectScratch* scratch) {
-  Detection out;
-  DetectScratch local;
-  DetectScratch& w = scratch ? *scratch : local;
-  // The bright cue looks only around the pixels bright enough to be a tip
-  // (margin for the rim): most of a frame is then never touched twice.
-  cv::Rect roi(0, 0, full_grey.cols, full_grey.rows);
-  if (o.cue == Cue::kBright) {
-    cv::compare(full_grey, o.bright_threshold, w.bright, cv::CMP_GE);
-    if (cv::countNonZero(w.bright) == 0) {
+class CueDetector : public TipDetector {
+ public:
+  explicit CueDetector(const Options& o) : o_(o) {}
+
+  Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::Mat& full_background,
+                   DetectionTrace* trace) final {
+    Detection out;
+    DetectScratch& w = w_;
+    cv::Rect roi(0, 0, full_grey.cols, full_grey.rows);
+    if (!Roi(full_grey, &roi)) {
       if (trace) trace->mask = cv::Mat::zeros(full_grey.size(), CV_8U);
       out.verdict = Verdict::kNoForeground;
       return out;
     }
-    const cv::Rect b = cv::boundingRect(w.bright);
-    roi &= cv::Rect(b.x - 4, b.y - 4, b.width + 8, b.height + 8);
-  }
-  const cv::Mat image = full_image(roi), grey = full_grey(roi), background = full_background(roi);
-  const cv::Point offset = roi.tl();
-  const cv::Size full_size = full_grey.size();
-  // Contrast: signed for a bright tip, absolute for the other cues.
-  cv::Mat& contrast = w.contrast;
-  cv::Mat& mask = w.mask;
-  if (background.channels() == 3 && image.channels() == 3) {
-    // A colour background (colour cue): the largest difference of a channel.
-    cv::absdiff(image, background, w.colour);
-    cv::split(w.colour, w.channels);
-    cv::max(w.channels[0], w.channels[1], w.channels[0]);
-    cv::max(w.channels[0], w.channels[2], w.channels[0]);
-    w.channels[0].convertTo(contrast, CV_16S);
-  } else {
-    cv::subtract(grey, background, contrast, cv::noArray(), CV_16S);
-    if (o.cue != Cue::kBright) contrast = cv::abs(contrast);
-  }
-  cv::compare(contrast, o.contrast_threshold, mask, cv::CMP_GE);
-  switch (o.cue) {
-    case Cue::kBright: cv::bitwise_and(mask, w.bright(roi), mask); break;
-    case Cue::kColour: {
-      cv::Mat hsv, in_range;
-      if (image.channels() == 3) {
-        cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
-        auto range = [&](double lo, double hi, cv::Mat* m) {
-          cv::inRange(hsv, cv::Scalar(lo, o.min_saturation, o.min_value), cv::Scalar(hi, 255, 255), *m);
-        };
-        if (o.hue_min <= o.hue_max) {
-          range(o.hue_min, o.hue_max, &in_range);
-        } else {  // wraps through red
-          cv::Mat a, b;
-          range(o.hue_min, 180, &a);
-          range(0, o.hue_max, &b);
-          in_range = a | b;
-        }
-      } else {
-        in_range = cv::Mat::zeros(grey.size(), CV_8U);  // a grey video has no colour
-      }
-      mask &= in_range;
-      break;
+    const cv::Mat image = full_image(roi), grey = full_grey(roi), background = full_background(roi);
+    const cv::Point offset = roi.tl();
+    const cv::Size full_size = full_grey.size();
+    cv::Mat& contrast = w.contrast;
+    cv::Mat& mask = w.mask;
+    if (background.channels() == 3 && image.channels() == 3) {
+      // A colour background (colour cue): the largest difference of a channel.
+      cv::absdiff(image, background, w.colour);
+      cv::split(w.colour, w.channels);
+      cv::max(w.channels[0], w.channels[1], w.channels[0]);
+      cv::max(w.channels[0], w.channels[2], w.channels[0]);
+      w.channels[0].convertTo(contrast, CV_16S);
+    } else {
+      cv::subtract(grey, background, contrast, cv::noArray(), CV_16S);
+      if (!SignedContrast()) contrast = cv::abs(contrast);
     }
-    case Cue::kSilhouette: cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U)); break;
-  }
-  if (trace) {
-    trace->mask = cv::Mat::zeros(full_size, CV_8U);
-    mask.copyTo(trace->mask(roi));
-  }
-  cv::Mat& labels = w.labels;
-  cv::Mat& stats = w.stats;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, w.centroids, 8, CV_32S);
-  if (n <= 1) {
-    out.verdict = Verdict::kNoForeground;
+    cv::compare(contrast, o_.contrast_threshold, mask, cv::CMP_GE);
+    Mask(image, grey, roi, &mask);
+    if (trace) {
+      trace->mask = cv::Mat::zeros(full_size, CV_8U);
+      mask.copyTo(trace->mask(roi));
+    }
+    cv::Mat& labels = w.labels;
+    cv::Mat& stats = w.stats;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, w.centroids, 8, CV_32S);
+    if (n <= 1) {
+      out.verdict = Verdict::kNoForeground;
+      return out;
+    }
+    Frame f{grey, background, labels, stats, offset, full_size, cv::Rect(0, 0, grey.cols, grey.rows), n};
+    Counts counts;
+    BeginComponents(f);
+    for (int i = 1; i < n; ++i) {
+      Candidate c{f.BoxOf(i), stats.at<int>(i, cv::CC_STAT_AREA), nullptr};
+      Shaped shaped;
+      shaped.box = c.box;
+      c.rejected = Shape(f, i, c, &shaped, &counts);
+      Tip tip;
+      if (!c.rejected && !Centroid(contrast, shaped.region, shaped.box, &tip.u, &tip.v)) c.rejected = "no contrast";
+      if (!c.rejected) c.rejected = Refine(f, shaped, &tip, &counts);
+      if (!c.rejected) {
+        double peak = 0;
+        cv::minMaxLoc(contrast(shaped.box), nullptr, &peak, nullptr, nullptr, shaped.region);
+        tip.score = cv::mean(contrast(shaped.box), shaped.region)[0] * cv::countNonZero(shaped.region);
+        tip.quality = Clamp01((peak - o_.contrast_threshold) / o_.contrast_threshold) * shaped.shape;
+        if (tip.quality < o_.min_quality) c.rejected = "low quality", ++counts.low_quality;
+      }
+      c.box += offset;
+      tip.u += offset.x, tip.v += offset.y;
+      if (trace) trace->candidates.push_back(c);
+      if (!c.rejected) out.tips.push_back(tip);
+    }
+    std::sort(out.tips.begin(), out.tips.end(), [](const Tip& a, const Tip& b) { return a.score > b.score; });
+    if (!out.tips.empty()) {
+      out.verdict = Verdict::kFound;
+      out.tip = out.tips.front();
+    } else {
+      out.verdict = counts.at_border        ? Verdict::kAtBorder
+                    : counts.partly_covered ? Verdict::kCovered
+                    : counts.low_quality    ? Verdict::kLowQuality
+                                            : Verdict::kNoCandidate;
+    }
     return out;
   }
-  auto box_of = [&](int i) {
-    return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                    stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+
+ protected:
+  // One frame's components, in the region of interest's coordinates.
+  struct Frame {
+    const cv::Mat& grey;
+    const cv::Mat& background;
+    const cv::Mat& labels;
+    const cv::Mat& stats;
+    cv::Point offset;       // of the region of interest in the frame
+    cv::Size full_size;     // the frame's
+    cv::Rect rect;          // the region of interest's own
+    int components;
+    cv::Rect BoxOf(int i) const {
+      return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                      stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    }
   };
-  const cv::Rect frame_rect(0, 0, grey.cols, grey.rows);
-  int at_border = 0, low_quality = 0, partly_covered = 0;
-  // The silhouette cue has one candidate: the largest foreground component.
-  int largest = 1;
-  for (int i = 2; i < n; ++i)
-    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = i;
-  for (int i = 1; i < n; ++i) {
-    Candidate c{box_of(i), stats.at<int>(i, cv::CC_STAT_AREA), nullptr};
-    double shape = 1;
-    cv::Rect box = c.box;
+  // A candidate's pixels for its centroid: its region within its box, and
+  // how tip-like its shape is (0–1).
+  struct Shaped {
+    cv::Rect box;
     cv::Mat region;
-    if (o.cue == Cue::kSilhouette) {
-      if (i != largest) c.rejected = "not the largest";
-      else if (c.area < o.min_area) c.rejected = "small";
+    double shape = 1;
+  };
+  // Why the frame's candidates were rejected, for its verdict.
+  struct Counts {
+    int at_border = 0, low_quality = 0, partly_covered = 0;
+  };
+
+  // Narrows the region examined; false when the frame can hold no tip.
+  virtual bool Roi(const cv::Mat&, cv::Rect*) { return true; }
+  // A bright tip's contrast keeps its sign; the others' is absolute.
+  virtual bool SignedContrast() const { return false; }
+  // What the cue looks for, ANDed into the mask of what differs.
+  virtual void Mask(const cv::Mat& image, const cv::Mat& grey, const cv::Rect& roi, cv::Mat* mask) = 0;
+  virtual void BeginComponents(const Frame&) {}
+  // Component i's shape and pixels, or why it is no tip.
+  virtual const char* Shape(const Frame& f, int i, const Candidate& c, Shaped* shaped, Counts* counts) = 0;
+  // The tip refined beyond its centroid, or why it is no tip.
+  virtual const char* Refine(const Frame&, const Shaped&, Tip*, Counts*) { return nullptr; }
+
+  const Options o_;
+  DetectScratch w_;
+};
+
+// A compact blob: area, fill, elongation and the border, then its pixels
+// with the anti-aliased rim (below the thresholds) around them.
+class BlobDetector : public CueDetector {
+ public:
+  using CueDetector::CueDetector;
+
+ protected:
+  const char* Shape(const Frame& f, int i, const Candidate& c, Shaped* shaped, Counts* counts) override {
+    const double fill = static_cast<double>(c.area) / c.box.area();
+    const int lo = std::min(c.box.width, c.box.height), hi = std::max(c.box.width, c.box.height);
+    const char* rejected = nullptr;
+    if (c.area < o_.min_area) rejected = "small";
+    else if (c.area > o_.max_area) rejected = "large";
+    else if (fill < o_.min_fill) rejected = "not filled";
+    else if (hi > o_.max_elongation * lo + 1) rejected = "elongated";
+    else if (TouchesBorder(c.box + f.offset, f.full_size)) rejected = "at border", ++counts->at_border;
+    shaped->shape = Clamp01(fill / (M_PI / 4)) * Clamp01((lo + 1.0) / hi);
+    if (rejected) return rejected;
+    const cv::Mat region = f.labels(c.box) == i;
+    const cv::Rect grown = cv::Rect(c.box.x - 2, c.box.y - 2, c.box.width + 4, c.box.height + 4) & f.rect;
+    cv::Mat grown_region = cv::Mat::zeros(grown.size(), CV_8U);
+    region.copyTo(grown_region(c.box - grown.tl()));
+    cv::dilate(grown_region, shaped->region, cv::Mat::ones(5, 5, CV_8U));
+    shaped->box = grown;
+    return nullptr;
+  }
+};
+
+// The brightest compact blob (a lit or retro-reflective ball), refined by
+// its outline's circle where tracker.refine is circle.
+class BrightDetector final : public BlobDetector {
+ public:
+  using BlobDetector::BlobDetector;
+
+ protected:
+  // Only around the pixels bright enough to be a tip (a margin for the rim):
+  // most of a frame is then never touched twice.
+  bool Roi(const cv::Mat& grey, cv::Rect* roi) override {
+    cv::compare(grey, o_.bright_threshold, w_.bright, cv::CMP_GE);
+    if (cv::countNonZero(w_.bright) == 0) return false;
+    const cv::Rect b = cv::boundingRect(w_.bright);
+    *roi &= cv::Rect(b.x - 4, b.y - 4, b.width + 8, b.height + 8);
+    return true;
+  }
+  bool SignedContrast() const override { return true; }
+  void Mask(const cv::Mat&, const cv::Mat&, const cv::Rect& roi, cv::Mat* mask) override {
+    cv::bitwise_and(*mask, w_.bright(roi), *mask);
+  }
+  const char* Refine(const Frame& f, const Shaped& shaped, Tip* tip, Counts* counts) override {
+    if (o_.refine != Refine::kCircle) return nullptr;
+    // The outline at a level between the tip's peak and the bright threshold.
+    double peak_grey = 0;
+    cv::minMaxLoc(f.grey(shaped.box), nullptr, &peak_grey, nullptr, nullptr, shaped.region);
+    const double level = peak_grey - 0.35 * (peak_grey - o_.bright_threshold);
+    // What differs from the background by a quarter of the contrast threshold touches the tip.
+    const double touch_threshold = o_.contrast_threshold / 4.0;
+    Outline outline;
+    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline)) return "no outline";
+    if (outline.gap > o_.max_outline_gap * M_PI / 180) return ++counts->partly_covered, "rim covered";
+    // Where something touches the rim (the pointer behind the tip, a link, a
+    // bright neighbour), surrounds it, or covers the disc's edge (the pointer
+    // in front), the disc is fitted (DiscFit says how each is met). On a
+    // clean disc the centroid is the more precise; where it disagrees with
+    // the circle's centre, something next to the tip pulls it, and the
+    // circle's centre is taken.
+    outline.covered = CoveredInside(f.grey, shaped.box, outline, o_.bright_threshold);
+    if (!outline.touched.empty() || outline.surrounded || outline.covered) {
+      if (!DiscFit(f.grey, f.background, shaped.region, shaped.box, peak_grey, outline, touch_threshold, &tip->u,
+                   &tip->v))
+        tip->u = outline.u, tip->v = outline.v;
+    } else if (std::hypot(outline.u - tip->u, outline.v - tip->v) > o_.circle_switch) {
+      tip->u = outline.u, tip->v = outline.v;
+    }
+    return nullptr;
+  }
+};
+
+// A compact blob inside an HSV colour range (a painted ball).
+class ColourDetector final : public BlobDetector {
+ public:
+  using BlobDetector::BlobDetector;
+
+ protected:
+  void Mask(const cv::Mat& image, const cv::Mat& grey, const cv::Rect&, cv::Mat* mask) override {
+    cv::Mat hsv, in_range;
+    if (image.channels() == 3) {
+      cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+      auto range = [&](double lo, double hi, cv::Mat* m) {
+        cv::inRange(hsv, cv::Scalar(lo, o_.min_saturation, o_.min_value), cv::Scalar(hi, 255, 255), *m);
+      };
+      if (o_.hue_min <= o_.hue_max) {
+        range(o_.hue_min, o_.hue_max, &in_range);
+      } else {  // wraps through red
+        cv::Mat a, b;
+        range(o_.hue_min, 180, &a);
+        range(0, o_.hue_max, &b);
+        in_range = a | b;
+      }
     } else {
-      const double fill = static_cast<double>(c.area) / c.box.area();
-      const int lo = std::min(c.box.width, c.box.height), hi = std::max(c.box.width, c.box.height);
-      if (c.area < o.min_area) c.rejected = "small";
-      else if (c.area > o.max_area) c.rejected = "large";
-      else if (fill < o.min_fill) c.rejected = "not filled";
-      else if (hi > o.max_elongation * lo + 1) c.rejected = "elongated";
-      else if (TouchesBorder(c.box + offset, full_size)) c.rejected = "at border", ++at_border;
-      shape = Clamp01(fill / (M_PI / 4)) * Clamp01((lo + 1.0) / hi);
+      in_range = cv::Mat::zeros(grey.size(), CV_8U);  // a grey video has no colour
     }
-    if (!c.rejected) {
-      region = labels(box) == i;
-      if (o.cue == Cue::kSilhouette) {
-        // The silhouette's extremal pixel along the tip direction, then the
-        // pixels of the silhouette within silhouette_radius of it.
-        const double norm = std::hypot(o.silhouette_dx, o.silhouette_dy);
-        const double dx = o.silhouette_dx / norm, dy = o.silhouette_dy / norm;
-        // Ties (a flat end square to the direction) are averaged.
-        double reach = -1e300;
-        for (int y = 0; y < box.height; ++y)
-          for (int x = 0; x < box.width; ++x)
-            if (region.at<uchar>(y, x)) reach = std::max(reach, dx * (x + box.x) + dy * (y + box.y));
-        double ex = 0, ey = 0;
-        int count = 0;
-        for (int y = 0; y < box.height; ++y)
-          for (int x = 0; x < box.width; ++x)
-            if (region.at<uchar>(y, x) && dx * (x + box.x) + dy * (y + box.y) >= reach - 0.5)
-              ex += x + box.x, ey += y + box.y, ++count;
-        const cv::Point extreme(static_cast<int>(std::lround(ex / count)), static_cast<int>(std::lround(ey / count)));
-        if (TouchesBorder(cv::Rect(extreme + offset, cv::Size(1, 1)), full_size)) {
-          c.rejected = "at border", ++at_border;
-        } else {
-          const int r = static_cast<int>(std::ceil(o.silhouette_radius));
-          const cv::Rect disc_box = cv::Rect(extreme.x - r, extreme.y - r, 2 * r + 1, 2 * r + 1) & frame_rect;
-          cv::Mat disc = cv::Mat::zeros(disc_box.size(), CV_8U);
-          cv::circle(disc, extreme - disc_box.tl(), r, 255, cv::FILLED);
-          region = (labels(disc_box) == i) & disc;
-          box = disc_box;
-        }
-      } else {
-        // Include the anti-aliased rim, which lies below the thresholds.
-        const cv::Rect grown = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & frame_rect;
-        cv::Mat grown_region = cv::Mat::zeros(grown.size(), CV_8U);
-        region.copyTo(grown_region(box - grown.tl()));
-        cv::dilate(grown_region, region, cv::Mat::ones(5, 5, CV_8U));
-        box = grown;
-      }
-    }
-    Tip tip;
-    if (!c.rejected && !Centroid(contrast, region, box, &tip.u, &tip.v)) c.rejected = "no contrast";
-    if (!c.rejected && o.cue == Cue::kBright && o.refine == Refine::kCircle) {
-      // The outline at a level between the tip's peak and the bright threshold.
-      double peak_grey = 0;
-      cv::minMaxLoc(grey(box), nullptr, &peak_grey, nullptr, nullptr, region);
-      const double level = peak_grey - 0.35 * (peak_grey - o.bright_threshold);
-      // What differs from the background by a quarter of the contrast threshold touches the tip.
-      const double touch_threshold = o.contrast_threshold / 4.0;
-      Outline outline;
-      if (!CircleCentre(grey, background, box, level, touch_threshold, &outline)) {
-        c.rejected = "no outline";
-      } else if (outline.gap > o.max_outline_gap * M_PI / 180) {
-        c.rejected = "rim covered", ++partly_covered;
-      } else {
-        // Where something touches the rim (the pointer behind the tip, a link,
-        // a bright neighbour), surrounds it, or covers the disc's edge (the
-        // pointer in front), the disc is fitted (DiscFit says how each is
-        // met). On a clean disc the centroid is the more precise; where it
-        // disagrees with the circle's centre, something next to the tip pulls
-        // it, and the circle's centre is taken.
-        outline.covered = CoveredInside(grey, box, outline, o.bright_threshold);
-        if (!outline.touched.empty() || outline.surrounded || outline.covered) {
-          if (!DiscFit(grey, background, region, box, peak_grey, outline, touch_threshold, &tip.u, &tip.v))
-            tip.u = outline.u, tip.v = outline.v;
-        } else if (std::hypot(outline.u - tip.u, outline.v - tip.v) > o.circle_switch) {
-          tip.u = outline.u, tip.v = outline.v;
-        }
-      }
-    }
-    if (!c.rejected) {
-      double peak = 0;
-      cv::minMaxLoc(contrast(box), nullptr, &peak, nullptr, nullptr, region);
-      tip.score = cv::mean(contrast(box), region)[0] * cv::countNonZero(region);
-      tip.quality = Clamp01((peak - o.contrast_threshold) / o.contrast_threshold) * shape;
-      if (tip.quality < o.min_quality) c.rejected = "low quality", ++low_quality;
-    }
-    c.box += offset;
-    tip.u += offset.x, tip.v += offset.y;
-    if (trace) trace->candidates.push_back(c);
-    if (!c.rejected) out.tips.push_back(tip);
+    *mask &= in_range;
   }
-  std::sort(out.tips.begin(), out.tips.end(), [](const Tip& a, const Tip& b) { return a.score > b.score; });
-  if (!out.tips.empty()) {
-    out.verdict = Verdict::kFound;
-    out.tip = out.tips.front();
-  } else {
-    out.verdict = at_border        ? Verdict::kAtBorder
-                  : partly_covered ? Verdict::kCovered
-                  : low_quality    ? Verdict::kLowQuality
-                                   : Verdict::kNoCandidate;
+};
+
+// The extremal point of the arm's silhouette along a direction: one
+// candidate, the largest foreground component, and the pixels of it within
+// silhouette_radius of its extremal pixel.
+class SilhouetteDetector final : public CueDetector {
+ public:
+  using CueDetector::CueDetector;
+
+ protected:
+  void Mask(const cv::Mat&, const cv::Mat&, const cv::Rect&, cv::Mat* mask) override {
+    cv::morphologyEx(*mask, *mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
   }
-  return out;
+  void BeginComponents(const Frame& f) override {
+    largest_ = 1;
+    for (int i = 2; i < f.components; ++i)
+      if (f.stats.at<int>(i, cv::CC_STAT_AREA) > f.stats.at<int>(largest_, cv::CC_STAT_AREA)) largest_ = i;
+  }
+  const char* Shape(const Frame& f, int i, const Candidate& c, Shaped* shaped, Counts* counts) override {
+    if (i != largest_) return "not the largest";
+    if (c.area < o_.min_area) return "small";
+    const cv::Rect box = c.box;
+    const cv::Mat region = f.labels(box) == i;
+    const double norm = std::hypot(o_.silhouette_dx, o_.silhouette_dy);
+    const double dx = o_.silhouette_dx / norm, dy = o_.silhouette_dy / norm;
+    // Ties (a flat end square to the direction) are averaged.
+    double reach = -1e300;
+    for (int y = 0; y < box.height; ++y)
+      for (int x = 0; x < box.width; ++x)
+        if (region.at<uchar>(y, x)) reach = std::max(reach, dx * (x + box.x) + dy * (y + box.y));
+    double ex = 0, ey = 0;
+    int count = 0;
+    for (int y = 0; y < box.height; ++y)
+      for (int x = 0; x < box.width; ++x)
+        if (region.at<uchar>(y, x) && dx * (x + box.x) + dy * (y + box.y) >= reach - 0.5)
+          ex += x + box.x, ey += y + box.y, ++count;
+    const cv::Point extreme(static_cast<int>(std::lround(ex / count)), static_cast<int>(std::lround(ey / count)));
+    if (TouchesBorder(cv::Rect(extreme + f.offset, cv::Size(1, 1)), f.full_size)) return ++counts->at_border, "at border";
+    const int r = static_cast<int>(std::ceil(o_.silhouette_radius));
+    const cv::Rect disc_box = cv::Rect(extreme.x - r, extreme.y - r, 2 * r + 1, 2 * r + 1) & f.rect;
+    cv::Mat disc = cv::Mat::zeros(disc_box.size(), CV_8U);
+    cv::circle(disc, extreme - disc_box.tl(), r, 255, cv::FILLED);
+    shaped->region = (f.labels(disc_box) == i) & disc;
+    shaped->box = disc_box;
+    return nullptr;
+  }
+
+ private:
+  int largest_ = 1;
+};
+
+}  // namespace
+
+std::unique_ptr<TipDetector> MakeTipDetector(const Options& options) {
+  switch (options.cue) {
+    case Cue::kBright: return std::make_unique<BrightDetector>(options);
+    case Cue::kColour: return std::make_unique<ColourDetector>(options);
+    case Cue::kSilhouette: return std::make_unique<SilhouetteDetector>(options);
+  }
+  AUTOCAL_CHECK(false, "a cue without a detector");
+  return nullptr;
 }
 
 }  // namespace autocal::tracker

@@ -7,6 +7,7 @@
 // any is rejected with a reason.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -56,16 +57,21 @@ struct DetectionTrace {
   std::vector<Candidate> candidates;
 };
 
-// Working images kept between calls, so that a stream's frames reuse them.
-struct DetectScratch {
-  cv::Mat contrast, mask, bright, labels, stats, centroids, colour;
-  std::vector<cv::Mat> channels;
+// Finds the tip in frames by one cue (tracker.cue), as OpenCV's background
+// subtractors are: an interface, a factory, one hidden implementation per
+// cue. A detector keeps its working images between calls, so a stream's
+// frames reuse them: one detector per camera stream.
+class TipDetector {
+ public:
+  virtual ~TipDetector() = default;
+  // `image` is the frame as decoded (BGR for the colour cue), `grey` its
+  // grey version, `background` the learned background: grey, or BGR for the
+  // colour cue on a colour video.
+  virtual Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background,
+                           DetectionTrace* trace = nullptr) = 0;
 };
 
-// `image` is the frame as decoded (BGR for the colour cue), `grey` its grey
-// version, `background` the learned background: grey, or BGR for the colour
-// cue on a colour video.
-Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background, const Options& options,
-                 DetectionTrace* trace = nullptr, DetectScratch* scratch = nullptr);
+// The detector of options.cue, with the options' thresholds.
+std::unique_ptr<TipDetector> MakeTipDetector(const Options& options);
 
 }  // namespace autocal::tracker

@@ -415,6 +415,7 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
                                    template_to = MakeTemplate(to, background, o);
   std::vector<MotionFix> out(frames.size());
   std::vector<bool> alone(frames.size(), false);  // reached by one pass only
+  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o);  // for the slow frames
   using S = MotionFix::Status;
   for (size_t i = 0; i < frames.size(); ++i) {
     const MotionFix& f = forward[i];
@@ -477,7 +478,7 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
                              cv::Rect(cv::Point(0, 0), frames[i]->Size());
         if (const cv::Mat* rows = roi.area() > 0 ? frames[i]->Rows(roi.y, roi.y + roi.height) : nullptr) {
           const cv::Mat grey = (*rows)(roi);
-          const Detection found = Detect(grey, grey, background(roi), o);
+          const Detection found = detector->Detect(grey, grey, background(roi));
           if (found.verdict == Verdict::kFound) {
             const cv::Point2d at(found.tips.front().u + roi.x, found.tips.front().v + roi.y);
             if (std::hypot(at.x - m.u, at.y - m.v) <= 0.5) m.u = at.x, m.v = at.y, m.detected = true;

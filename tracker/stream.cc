@@ -338,12 +338,13 @@ struct CameraState {
   double last_tl = -kInf;
   cv::Mat grey_buffer;
   std::vector<cv::Mat> pool;
-  DetectScratch scratch;
+  std::unique_ptr<TipDetector> detector;  // this camera's, by tracker.cue
   cv::VideoWriter writer;
   std::string overlay_dir;
 
-  CameraState(StreamTracker::Impl& t, int c) : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o),
-                                               overlay_dir(t.overlay_dir) {}
+  CameraState(StreamTracker::Impl& t, int c)
+      : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o), detector(MakeTipDetector(t.o)),
+        overlay_dir(t.overlay_dir) {}
 
   Camera Which() const { return cam == 0 ? Camera::kLeft : Camera::kRight; }
 
@@ -612,7 +613,7 @@ struct CameraState {
     if (!background_ok) {
       p.record.detection.verdict = Verdict::kNoBackground;
     } else {
-      p.record.detection = Detect(p.image, p.grey, background->Image(), o, overlay ? &trace : nullptr, &scratch);
+      p.record.detection = detector->Detect(p.image, p.grey, background->Image(), overlay ? &trace : nullptr);
       if (p.record.detection.verdict == Verdict::kFound) {
         const Tip& t = p.record.detection.tips.front();
         p.record.crop_centre = {static_cast<int>(std::lround(t.u)), static_cast<int>(std::lround(t.v))};
