@@ -44,6 +44,7 @@ add_subdirectory(sim)
 add_subdirectory(tracker)
 add_subdirectory(plan)
 add_subdirectory(robot)
+add_subdirectory(live)
 add_subdirectory(config)
 add_subdirectory(app)
 

@@ -80,14 +80,10 @@ std::string FormatPlanSummary(const plan::Summary& summary, const plan::Options&
 // conservative figure for a tracked tip (docs/ACCURACY.md).
 inline constexpr double kPlanNoise = 0.05;
 
-// Samples with everything known about where they came from.
-struct SampleSet {
-  std::vector<model::Sample> samples;
-  std::string origin;                  // for a person: a file, or how they were simulated
-  std::string file;                    // the samples CSV they were read from or tracked into; "" when simulated
-  config::Experiment work;             // the experiment they belong to (a rendered recording's own config)
-  std::string tracking;                // the tracker's summary when tracked
-  std::vector<Thumbnail> thumbnails;   // one detection crop per tracked configuration
+// Samples with where they came from (tracker/sample_set.h), and the
+// experiment they belong to: a rendered recording's own config, or the job's.
+struct SampleSet : tracker::SampleSet {
+  config::Experiment work;
 };
 
 // The job's samples: `samples_file` when given, else the config's data —

@@ -12,13 +12,11 @@
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
 #include "solver/validation.h"
+#include "tracker/sample_set.h"
 
 namespace autocal::app {
 
-struct Thumbnail {
-  int configuration = 0;
-  cv::Mat left, right;  // grey crops around the tip
-};
+using tracker::Thumbnail;
 
 struct ReportInput {
   std::string name, unit, config_path;

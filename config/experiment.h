@@ -19,7 +19,7 @@
 #include "config/error.h"
 #include "model/rig.h"
 #include "plan/options.h"
-#include "robot/live_options.h"
+#include "live/options.h"
 #include "robot/sim_robot_options.h"
 #include "sim/options.h"
 #include "solver/options.h"
@@ -71,7 +71,7 @@ struct Experiment {
   tracker::Options tracker;                      // tracker: (and data.recording.log_offset)
   solver::ValidationOptions validation;          // validation:
   plan::Options plan;                            // plan: (and data.simulate.plan:)
-  robot::LiveOptions live;                       // live:
+  live::LiveOptions live;                       // live:
   robot::SimRobotOptions sim_robot;              // sim_robot: (what `autocal sim-robot` simulates)
 
   const SimulateSpec* simulation() const { return std::get_if<SimulateSpec>(&data); }

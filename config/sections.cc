@@ -143,18 +143,18 @@ const KeyTable<plan::Options>& PlanKeys() {
   return table;
 }
 
-const KeyTable<robot::LiveOptions>& LiveKeys() {
-  static const KeyTable<robot::LiveOptions> table(robot::LiveOptionTable());
+const KeyTable<live::LiveOptions>& LiveKeys() {
+  static const KeyTable<live::LiveOptions> table(live::LiveOptionTable());
   return table;
 }
 
-const KeyTable<robot::LiveStop>& LiveStopKeys() {
-  static const KeyTable<robot::LiveStop> table(robot::LiveStopOptionTable());
+const KeyTable<live::LiveStop>& LiveStopKeys() {
+  static const KeyTable<live::LiveStop> table(live::LiveStopOptionTable());
   return table;
 }
 
-const KeyTable<robot::WatchOptions>& WatchKeys() {
-  static const KeyTable<robot::WatchOptions> table(robot::WatchOptionTable());
+const KeyTable<live::WatchOptions>& WatchKeys() {
+  static const KeyTable<live::WatchOptions> table(live::WatchOptionTable());
   return table;
 }
 

@@ -4,7 +4,7 @@
 
 #include "config/keys.h"
 #include "plan/options.h"
-#include "robot/live_options.h"
+#include "live/options.h"
 #include "robot/sim_robot_options.h"
 #include "sim/options.h"
 #include "solver/options.h"
@@ -21,9 +21,9 @@ const KeyTable<sim::RecordingOptions>& RecordingKeys();          // data.simulat
 const KeyTable<sim::NoiseOptions>& NoiseKeys();                  // data.simulate.noise:
 const KeyTable<sim::MotionSampleOptions>& MotionKeys();          // data.simulate.motion:
 const KeyTable<plan::Options>& PlanKeys();                       // plan: (and data.simulate.plan:), but `exclude`
-const KeyTable<robot::LiveOptions>& LiveKeys();                  // live:, but `stop` and `watch`
-const KeyTable<robot::LiveStop>& LiveStopKeys();                 // live.stop:
-const KeyTable<robot::WatchOptions>& WatchKeys();                // live.watch:
+const KeyTable<live::LiveOptions>& LiveKeys();                  // live:, but `stop` and `watch`
+const KeyTable<live::LiveStop>& LiveStopKeys();                 // live.stop:
+const KeyTable<live::WatchOptions>& WatchKeys();                // live.watch:
 const KeyTable<robot::SimRobotOptions>& SimRobotKeys();          // sim_robot:, but `faults`
 
 }  // namespace autocal::config

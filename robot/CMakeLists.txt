@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(urdfdom REQUIRED)  # Debian's liburdfdom-dev: `autocal import urdf`
 
-add_library(autocal_robot socket.cc protocol.cc client.cc live_options.cc sim_robot_options.cc sim_robot.cc urdf.cc)
+add_library(autocal_robot socket.cc protocol.cc client.cc sim_robot_options.cc sim_robot.cc urdf.cc)
 add_library(autocal::robot ALIAS autocal_robot)
 target_link_libraries(autocal_robot PUBLIC autocal::model autocal::sim
                       PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB opencv_core opencv_imgcodecs

@@ -33,6 +33,10 @@ autocal_test(robot_tests robot/robot_test.cc robot/urdf_test.cc)
 target_link_libraries(robot_tests PRIVATE autocal::robot autocal::config autocal::tracker urdfdom::urdfdom_model)
 target_compile_definitions(robot_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+autocal_test(live_tests live/online_test.cc)
+target_link_libraries(live_tests PRIVATE autocal::live autocal::config autocal::sim autocal::plan)
+target_compile_definitions(live_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 autocal_test(config_tests config/config_test.cc)
 target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

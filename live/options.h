@@ -1,13 +1,14 @@
 // The settings of a live session (the config's `live:` section; docs/LIVE.md):
 // where the robot and the cameras are, how long to dwell, when to stop, and
-// how `--watch` tells drift from noise. The loop itself is app/live.cc.
+// how `--watch` tells drift from noise, with their option tables
+// (base/options.h). The loop itself is live/acquire.h.
 #pragma once
 
 #include <string>
 
 #include "base/options.h"
 
-namespace autocal::robot {
+namespace autocal::live {
 
 struct LiveStop {
   double tip_std = 0.002;        // stop when the predicted tip uncertainty (1σ, median) is this low (length units)
@@ -60,4 +61,4 @@ const OptionTable<LiveOptions>& LiveOptionTable();    // live: (but stop and wat
 const OptionTable<LiveStop>& LiveStopOptionTable();    // live.stop:
 const OptionTable<WatchOptions>& WatchOptionTable();   // live.watch:
 
-}  // namespace autocal::robot
+}  // namespace autocal::live

@@ -1,6 +1,6 @@
-#include "robot/live_options.h"
+#include "live/options.h"
 
-namespace autocal::robot {
+namespace autocal::live {
 
 // The keys keep the names configs have always used; docs/LIVE.md describes
 // each (a test checks that it names them all).
@@ -47,4 +47,4 @@ const OptionTable<WatchOptions>& WatchOptionTable() {
   return table;
 }
 
-}  // namespace autocal::robot
+}  // namespace autocal::live
