@@ -1,4 +1,5 @@
-add_library(autocal_tracker background.cc detect.cc jpeg.cc motion.cc options.cc source.cc stream.cc table.cc tracker.cc)
+add_library(autocal_tracker background.cc detect.cc jpeg.cc motion.cc options.cc source.cc stream.cc stream_camera.cc
+            stream_log.cc stream_samples.cc table.cc tracker.cc)
 add_library(autocal::tracker ALIAS autocal_tracker)
 # Video files are decoded with FFmpeg's libraries directly (source.cc says why).
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
