@@ -524,7 +524,6 @@ bool WriteReport(const ReportInput& in, const std::string& dir, std::vector<std:
   std::vector<std::pair<std::string, cv::Mat>> plots{
       {"residuals", ResidualPlot(in, res)}, {"histogram", HistogramPlot(in, res)}, {"cost", CostPlot(in)},
       {"parameters", ParameterPlot(in)},   {"singular_values", SingularPlot(in)}};
-  const model::RigLayout& layout = in.result.rig.layout;
   if (HasCoverage(in)) plots.emplace_back("coverage", CoveragePlot(in));
   if (!in.thumbnails.empty()) plots.emplace_back("detections", ThumbnailSheet(in.thumbnails));
   std::map<std::string, std::string> embedded;

@@ -35,6 +35,12 @@ int EditDistance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
+std::string Join(const std::vector<std::string>& words, const std::string& separator) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "" : separator) + w;
+  return s;
+}
+
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates) {
   std::string best;
   int best_d = 1 << 30;

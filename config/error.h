@@ -21,6 +21,9 @@ int EditDistance(const std::string& a, const std::string& b);
 // " (did you mean 'x'?)" for the closest candidate within a small distance, or "".
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);
 
+// The words with `separator` between them ("a, b, c").
+std::string Join(const std::vector<std::string>& words, const std::string& separator = ", ");
+
 // Writes `contents` to `path` atomically: a temporary file in the same folder,
 // flushed, then renamed over the target. Returns false with `error` set.
 bool WriteFileAtomically(const std::string& path, const std::string& contents, std::string* error);

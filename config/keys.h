@@ -28,7 +28,9 @@ struct ParseFailure {
 
 [[noreturn]] void Fail(const YAML::Node& node, const std::string& message);
 
-std::string Join(const std::vector<std::string>& words);
+// A path the config names, resolved against the config's folder
+// (`config_path` is the config file's path).
+std::string ConfigPath(const YAML::Node& node, const std::string& what, const std::string& config_path);
 
 // Every key of `map` must be one of `allowed`; `map` must be a mapping.
 void CheckKeys(const YAML::Node& map, const std::string& where, const std::vector<std::string>& allowed);

@@ -90,186 +90,222 @@ std::vector<std::string> SplitRow(const std::string& line, std::vector<int>* sta
 
 }  // namespace
 
-bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout,
-                    std::vector<model::Sample>* samples, InputError* error,
-                    bool readings_only) {
-  auto fail = [&](int line, int col, const std::string& msg) {
-    *error = {path, line, col, msg};
+namespace {
+
+// A problem at a line and column of the file.
+struct Problem {
+  int line = 0, column = 0;
+  std::string message;
+};
+
+// The next line that is neither blank nor a comment; false at the end.
+bool NextRow(std::istream& in, std::string* line, int* lineno) {
+  while (std::getline(in, *line)) {
+    ++*lineno;
+    const size_t first = line->find_first_not_of(" \t\r");
+    if (first != std::string::npos && (*line)[first] != '#') return true;
+  }
+  return false;
+}
+
+// A field as a finite number, or why it is not one.
+std::string FiniteNumber(const std::string& f, const std::string& column, double* x) {
+  size_t used = 0;
+  try {
+    *x = std::stod(f, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (f.empty() || used != f.size()) return "'" + f + "' in column " + column + " is not a number.";
+  if (!std::isfinite(*x)) return "column " + column + " holds " + f + "; remove the row or give a finite value.";
+  return "";
+}
+
+// The index of the rig's point (rig.points) a row names, by name or by its
+// index; −1 when it names none.
+int PointIndex(const std::string& name, const std::vector<std::string>& point_names) {
+  const auto it = std::find(point_names.begin(), point_names.end(), name);
+  if (it != point_names.end()) return static_cast<int>(it - point_names.begin());
+  size_t used = 0;
+  int k = -1;
+  try {
+    k = std::stoi(name, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  return name.empty() || used != name.size() || k < 0 || k >= static_cast<int>(point_names.size()) ? -1 : k;
+}
+
+// A samples file's columns as one rig reads them: the header checked, then
+// each row turned into a sample.
+class SamplesReader {
+ public:
+  SamplesReader(const model::RigLayout& layout, bool readings_only)
+      : layout_(layout), readings_only_(readings_only), point_names_(PointNames(layout)) {}
+
+  // The header row at `line`; false with `problem` set.
+  bool Header(const std::string& row, int line, Problem* problem) {
+    std::vector<int> cols;
+    header_ = SplitRow(row, &cols);
+    for (size_t i = 0; i < header_.size(); ++i) {
+      if (header_[i].empty()) return Fail(line, cols[i], "empty column name in the header.", problem);
+      if (!index_.emplace(header_[i], static_cast<int>(i)).second)
+        return Fail(line, cols[i], "column '" + header_[i] + "' appears twice in the header.", problem);
+    }
+    const std::vector<std::string> all = SampleColumns(layout_);
+    for (size_t i = 0; i < header_.size(); ++i) {
+      const std::string why = ForeignColumn(header_[i], layout_, all);
+      if (!why.empty()) return Fail(line, cols[i], why, problem);
+    }
+    needed_ = all;
+    if (readings_only_) needed_.resize(layout_.NumReadings());
+    for (const std::string& name : needed_) {
+      const auto it = index_.find(name);
+      // Cameras fixed by pose have no axes: their readings are 0 when absent.
+      if (it == index_.end() && layout_.fixed_cameras && (name == "cam_right" || name == "cam_left")) {
+        where_.push_back(-1);
+        continue;
+      }
+      if (it == index_.end() && index_.count("expected_" + name))
+        return Fail(line, 1,
+                    "this is a plan (autocal plan), not measured samples: its expected_" + name +
+                        " column is where the nominal rig puts the tip, and calibrating on it would only give the "
+                        "nominal rig back; visit its configurations and track them, or simulate them with "
+                        "data.simulate.configurations.",
+                    problem);
+      if (it == index_.end())
+        return Fail(line, 1,
+                    "missing column '" + name + "'" + DidYouMean(name, header_) + "; a rig with " +
+                        std::to_string(layout_.NumJoints()) + " joints needs the columns " + Join(needed_, ",") + ".",
+                    problem);
+      where_.push_back(it->second);
+    }
+    return true;
+  }
+
+  // One row at `line` as a sample; false with `problem` set.
+  bool Row(const std::string& row, int line, model::Sample* s, Problem* problem) const {
+    std::vector<int> cols;
+    const std::vector<std::string> fields = SplitRow(row, &cols);
+    if (fields.size() != header_.size())
+      return Fail(line, 1,
+                  "this row has " + std::to_string(fields.size()) + " fields but the header has " +
+                      std::to_string(header_.size()) + "; every row needs one value per column.",
+                  problem);
+    // The column `name`'s field as a number: false (with `problem`) when it
+    // is not one.
+    auto number = [&](int c, const std::string& name, double* x) {
+      const std::string why = FiniteNumber(fields[c], name, x);
+      return why.empty() || Fail(line, cols[c], why, problem);
+    };
+    std::vector<double> v(needed_.size());
+    for (size_t k = 0; k < needed_.size(); ++k)
+      if (where_[k] >= 0 && !number(where_[k], needed_[k], &v[k])) return false;  // an absent camera reading: 0
+    const int n = layout_.NumJoints();
+    if (layout_.fixed_cameras && (v[n] != 0 || v[n + 1] != 0))
+      return Fail(line, cols[where_[v[n] != 0 ? n : n + 1]],
+                  "the rig's cameras are fixed (they have poses, no axes), so cam_right and cam_left must be 0; "
+                  "remove the columns, or give the rig a head (rig.head) if the cameras turn.",
+                  problem);
+    *s = model::Sample();
+    if (const int c = Column("point"); c >= 0) {
+      // Which marker the row saw (rig.points); 0 (the tip) without the column.
+      s->point = PointIndex(fields[c], point_names_);
+      if (s->point < 0)
+        return Fail(line, cols[c],
+                    "'" + fields[c] + "' in column point is not a point of this rig" +
+                        DidYouMean(fields[c], point_names_) + "; it has " + Join(point_names_) +
+                        " (rig.points), or their indices from 0.",
+                    problem);
+    }
+    s->readings = Eigen::Map<const Eigen::VectorXd>(v.data(), layout_.NumReadings());
+    if (const int c = Column("t"); c >= 0) {
+      if (!number(c, "t", &s->t)) return false;
+      // A settled configuration's row (configuration ≥ 0) holds the medians
+      // of its readings, better than the log at any one time: its t is only
+      // kept, as the tracker keeps it untimed.
+      double configuration = -1;
+      const int k = Column("configuration");
+      if (k >= 0 && FiniteNumber(fields[k], "configuration", &configuration).empty() && configuration >= 0)
+        s->t = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (readings_only_) return true;
+    if (const int c = Column("sigma"); c >= 0) {
+      if (!number(c, "sigma", &s->sigma)) return false;
+      if (!(s->sigma > 0))
+        return Fail(line, cols[c],
+                    "column sigma holds " + fields[c] + "; a sample's noise estimate is a positive number of pixels.",
+                    problem);
+    }
+    if (const int c = Column("move"); c >= 0) {
+      double move = -1;
+      if (!number(c, "move", &move)) return false;
+      if (!(move >= -1 && move == std::floor(move) && move < 1e9))
+        return Fail(line, cols[c],
+                    "column move holds " + fields[c] +
+                        "; it is the index of a moving-arm sample's move (an integer from 0), or −1 for a settled one.",
+                    problem);
+      s->move = static_cast<int>(move);
+    }
+    int k = n + 2;
+    s->u_left = v[k++];
+    if (layout_.left.dimensions == 2) s->v_left = v[k++];
+    s->u_right = v[k++];
+    if (layout_.right.dimensions == 2) s->v_right = v[k++];
+    return true;
+  }
+
+ private:
+  static bool Fail(int line, int column, const std::string& message, Problem* problem) {
+    *problem = {line, column, message};
+    return false;
+  }
+  // The header's index of a column, or −1.
+  int Column(const std::string& name) const {
+    const auto it = index_.find(name);
+    return it == index_.end() ? -1 : it->second;
+  }
+
+  const model::RigLayout& layout_;
+  const bool readings_only_;
+  const std::vector<std::string> point_names_;
+  std::vector<std::string> header_;
+  std::map<std::string, int> index_;
+  std::vector<std::string> needed_;  // the rig's columns, in the rig's order
+  std::vector<int> where_;           // each one's index in the header (−1: an absent fixed camera's reading)
+};
+
+}  // namespace
+
+bool ReadSamplesCsv(const std::string& path, const model::RigLayout& layout, std::vector<model::Sample>* samples,
+                    InputError* error, bool readings_only) {
+  auto fail = [&](const Problem& p) {
+    *error = {path, p.line, p.column, p.message};
     return false;
   };
   std::ifstream in(path);
   if (!in) {
     std::error_code ec;
     const std::string full = std::filesystem::absolute(path, ec).lexically_normal().string();
-    return fail(0, 0, "cannot open the samples file (looked for " + (ec ? path : full) +
-                          "; the paths in a config are relative to the config's own folder).");
+    return fail({0, 0, "cannot open the samples file (looked for " + (ec ? path : full) +
+                           "; the paths in a config are relative to the config's own folder)."});
   }
   std::string line;
   int lineno = 0;
-  std::vector<std::string> header;
-  std::vector<int> header_cols;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
-      continue;
-    header = SplitRow(line, &header_cols);
-    break;
-  }
-  if (header.empty())
-    return fail(0, 0, "the samples file is empty; it needs a header row (" +
-                          SampleColumns(layout).front() + ", …) and one row per configuration.");
-  std::map<std::string, int> index;
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i].empty()) return fail(lineno, header_cols[i], "empty column name in the header.");
-    if (!index.emplace(header[i], static_cast<int>(i)).second)
-      return fail(lineno, header_cols[i], "column '" + header[i] + "' appears twice in the header.");
-  }
-  const std::vector<std::string> all = SampleColumns(layout);
-  for (size_t i = 0; i < header.size(); ++i) {
-    const std::string why = ForeignColumn(header[i], layout, all);
-    if (!why.empty()) return fail(lineno, header_cols[i], why);
-  }
-  std::vector<std::string> needed = all;
-  if (readings_only) needed.resize(layout.NumReadings());
-  std::vector<int> where;
-  for (const std::string& name : needed) {
-    auto it = index.find(name);
-    // Cameras fixed by pose have no axes: their readings are 0 when absent.
-    if (it == index.end() && layout.fixed_cameras && (name == "cam_right" || name == "cam_left")) {
-      where.push_back(-1);
-      continue;
-    }
-    if (it == index.end() && index.count("expected_" + name))
-      return fail(lineno, 1,
-                  "this is a plan (autocal plan), not measured samples: its expected_" + name +
-                      " column is where the nominal rig puts the tip, and calibrating on it would only give the "
-                      "nominal rig back; visit its configurations and track them, or simulate them with "
-                      "data.simulate.configurations.");
-    if (it == index.end())
-      return fail(lineno, 1,
-                  "missing column '" + name + "'" + DidYouMean(name, header) +
-                      "; a rig with " + std::to_string(layout.NumJoints()) +
-                      " joints needs the columns " + [&] {
-                        std::string s;
-                        for (const auto& n : needed) s += (s.empty() ? "" : ",") + n;
-                        return s;
-                      }() + ".");
-    where.push_back(it->second);
-  }
-  // Which marker each row saw (rig.points): a name, or its index; 0 (the
-  // tip) when the column is absent.
-  const auto point_column = index.find("point");
-  const auto t_column = index.find("t"), sigma_column = index.find("sigma");
-  const auto configuration_column = index.find("configuration"), move_column = index.find("move");
-  std::vector<std::string> point_names = PointNames(layout);
+  if (!NextRow(in, &line, &lineno))
+    return fail({0, 0, "the samples file is empty; it needs a header row (" + SampleColumns(layout).front() +
+                           ", …) and one row per configuration."});
+  SamplesReader reader(layout, readings_only);
+  Problem problem;
+  if (!reader.Header(line, lineno, &problem)) return fail(problem);
   samples->clear();
-  while (std::getline(in, line)) {
-    ++lineno;
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::vector<int> cols;
-    const std::vector<std::string> fields = SplitRow(line, &cols);
-    if (fields.size() != header.size()) {
-      std::ostringstream msg;
-      msg << "this row has " << fields.size() << " fields but the header has " << header.size()
-          << "; every row needs one value per column.";
-      return fail(lineno, 1, msg.str());
-    }
-    // The field of column `c` as a finite number, or a message.
-    auto number = [&](int c, const std::string& name, double* x) {
-      const std::string& f = fields[c];
-      size_t used = 0;
-      try {
-        *x = std::stod(f, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (f.empty() || used != f.size()) return "'" + f + "' in column " + name + " is not a number.";
-      if (!std::isfinite(*x)) return "column " + name + " holds " + f + "; remove the row or give a finite value.";
-      return std::string();
-    };
-    std::vector<double> v(needed.size());
-    for (size_t k = 0; k < needed.size(); ++k) {
-      if (where[k] < 0) continue;  // an absent camera reading: 0
-      const std::string why = number(where[k], needed[k], &v[k]);
-      if (!why.empty()) return fail(lineno, cols[where[k]], why);
-    }
-    const int n = layout.NumJoints();
-    if (layout.fixed_cameras && (v[n] != 0 || v[n + 1] != 0))
-      return fail(lineno, cols[where[v[n] != 0 ? n : n + 1]],
-                  "the rig's cameras are fixed (they have poses, no axes), so cam_right and cam_left must be 0; "
-                  "remove the columns, or give the rig a head (rig.head) if the cameras turn.");
+  while (NextRow(in, &line, &lineno)) {
     model::Sample s;
-    if (point_column != index.end() && static_cast<size_t>(point_column->second) < fields.size()) {
-      const std::string& name = fields[point_column->second];
-      const auto it = std::find(point_names.begin(), point_names.end(), name);
-      int k = -1;
-      if (it != point_names.end()) {
-        k = static_cast<int>(it - point_names.begin());
-      } else {
-        size_t used = 0;
-        try {
-          k = std::stoi(name, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (name.empty() || used != name.size() || k < 0 || k >= layout.NumPoints()) k = -1;
-      }
-      if (k < 0)
-        return fail(lineno, cols[point_column->second],
-                    "'" + name + "' in column point is not a point of this rig" + DidYouMean(name, point_names) +
-                        "; it has " + [&] {
-                          std::string all;
-                          for (const auto& n : point_names) all += (all.empty() ? "" : ", ") + n;
-                          return all;
-                        }() + " (rig.points), or their indices from 0.");
-      s.point = k;
-    }
-    s.readings.resize(layout.NumReadings());
-    for (int k = 0; k < n + 2; ++k) s.readings[k] = v[k];
-    // The frame time and the sample's own noise estimate (issue 14).
-    if (t_column != index.end()) {
-      const std::string why = number(t_column->second, "t", &s.t);
-      if (!why.empty()) return fail(lineno, cols[t_column->second], why);
-      // A settled configuration's row (configuration ≥ 0) holds the medians
-      // of its readings, better than the log at any one time: its t is only
-      // kept, as the tracker keeps it untimed.
-      double configuration = -1;
-      if (configuration_column != index.end() &&
-          number(configuration_column->second, "configuration", &configuration).empty() && configuration >= 0)
-        s.t = std::numeric_limits<double>::quiet_NaN();
-    }
-    if (sigma_column != index.end() && !readings_only) {
-      const std::string why = number(sigma_column->second, "sigma", &s.sigma);
-      if (!why.empty()) return fail(lineno, cols[sigma_column->second], why);
-      if (!(s.sigma > 0))
-        return fail(lineno, cols[sigma_column->second],
-                    "column sigma holds " + fields[sigma_column->second] +
-                        "; a sample's noise estimate is a positive number of pixels.");
-    }
-    if (move_column != index.end() && !readings_only) {
-      double move = -1;
-      const std::string why = number(move_column->second, "move", &move);
-      if (!why.empty()) return fail(lineno, cols[move_column->second], why);
-      if (!(move >= -1 && move == std::floor(move) && move < 1e9))
-        return fail(lineno, cols[move_column->second],
-                    "column move holds " + fields[move_column->second] +
-                        "; it is the index of a moving-arm sample's move (an integer from 0), or −1 for a settled one.");
-      s.move = static_cast<int>(move);
-    }
-    int k = n + 2;
-    if (readings_only) {
-      samples->push_back(s);
-      continue;
-    }
-    s.u_left = v[k++];
-    if (layout.left.dimensions == 2) s.v_left = v[k++];
-    s.u_right = v[k++];
-    if (layout.right.dimensions == 2) s.v_right = v[k++];
-    samples->push_back(s);
+    if (!reader.Row(line, lineno, &s, &problem)) return fail(problem);
+    samples->push_back(std::move(s));
   }
   if (samples->empty())
-    return fail(lineno, 0, "the samples file has a header but no rows; add one row per configuration.");
+    return fail({lineno, 0, "the samples file has a header but no rows; add one row per configuration."});
   model::WeightBySigma(samples);
   return true;
 }

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <regex>
 
 namespace autocal::config {
@@ -13,10 +14,11 @@ namespace autocal::config {
   throw ParseFailure{node.Mark(), message};
 }
 
-std::string Join(const std::vector<std::string>& words) {
-  std::string s;
-  for (const auto& w : words) s += (s.empty() ? "" : ", ") + w;
-  return s;
+std::string ConfigPath(const YAML::Node& node, const std::string& what, const std::string& config_path) {
+  std::filesystem::path p = String(node, what);
+  if (p.empty()) Fail(node, what + " must name a file.");
+  if (p.is_relative()) p = std::filesystem::path(config_path).parent_path() / p;
+  return p.lexically_normal().string();
 }
 
 void CheckKeys(const YAML::Node& map, const std::string& where, const std::vector<std::string>& allowed) {

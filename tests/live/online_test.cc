@@ -53,7 +53,9 @@ TEST(OnlineCalibration, OneSampleAtATimeReachesTheBatchSolution) {
       EXPECT_FALSE(online.usable()) << k;
       EXPECT_NE(online.StatusLine(static_cast<int>(k + 1), 10, "m").find("too few samples"), std::string::npos);
     }
-    if (online.usable()) EXPECT_EQ(online.TargetMet(), online.Redundant()) << k;
+    if (online.usable()) {
+      EXPECT_EQ(online.TargetMet(), online.Redundant()) << k;
+    }
   }
   ASSERT_TRUE(online.usable());
   EXPECT_TRUE(online.TargetMet());
