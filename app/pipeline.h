@@ -164,5 +164,9 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
 
 // The readings of each sample.
 std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples);
+// A samples CSV read for this rig (only the readings' columns with
+// `readings_only`); bad input with the file's message.
+Outcome ReadSamples(const std::string& path, const model::RigLayout& layout, std::vector<model::Sample>* samples,
+                    bool readings_only = false);
 
 }  // namespace autocal::app

@@ -27,4 +27,10 @@ class StageCache {
 // modification time (a missing file contributes that fact).
 std::string StageKey(const std::vector<std::string>& texts, const std::vector<std::string>& files);
 
+// A file's whole text ("" when it cannot be read).
+std::string ReadText(const std::string& path);
+// The named top-level sections of a YAML file, re-emitted: a stage key that
+// ignores the sections (and comments) the stage does not read.
+std::string SectionsText(const std::string& path, const std::vector<std::string>& sections);
+
 }  // namespace autocal::app

@@ -1,9 +1,11 @@
-#include "app/stages.h"
+#include "app/stage_cache.h"
 
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <yaml-cpp/yaml.h>
 
 #include "config/error.h"
 
@@ -20,6 +22,27 @@ void Mix(const std::string& s, std::uint64_t* h) {
 }
 
 }  // namespace
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string SectionsText(const std::string& path, const std::vector<std::string>& sections) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    YAML::Emitter out;
+    out << YAML::BeginMap;
+    for (const std::string& s : sections)
+      if (root[s]) out << YAML::Key << s << YAML::Value << root[s];
+    out << YAML::EndMap;
+    return out.c_str();
+  } catch (const YAML::Exception&) {
+    return ReadText(path);  // loaded before, so this does not happen; the whole text is a safe key
+  }
+}
 
 std::string StageKey(const std::vector<std::string>& texts, const std::vector<std::string>& files) {
   std::uint64_t h = 14695981039346656037ull;

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "app/stages.h"
+#include "app/stage_cache.h"
 
 namespace autocal::app {
 namespace {
