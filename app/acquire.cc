@@ -181,7 +181,7 @@ bool WriteSimulatedSamples(const std::string& path, const model::RigLayout& layo
 namespace {
 
 // A timed rig's samples take their readings from the joint log their t
-// refers to (issue 14): attached to every sample with a t.
+// refers to: attached to every sample with a t.
 Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log, std::vector<model::Sample>* samples) {
   int timed = 0;
   for (const model::Sample& s : *samples) timed += s.t == s.t;

@@ -1,4 +1,4 @@
-// The subcommands of `autocal` (DESIGN.md §5), each a short composition of the
+// The subcommands of `autocal` (docs/ARCHITECTURE.md §7), each a short composition of the
 // stages in app/pipeline.h. Each returns an Outcome; main() turns it into the
 // exit status (0 success, 1 the job ran but failed its own quality test, 2 bad
 // usage or bad input) through Console::Finish. Only the console prints.

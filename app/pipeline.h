@@ -1,4 +1,4 @@
-// The stages of autocal's job (DESIGN.md §2, app/): load the job, acquire its
+// The stages of autocal's job (docs/ARCHITECTURE.md §1, app/): load the job, acquire its
 // samples (read, simulate, render and track), check identifiability at the
 // nominal rig, calibrate, validate, publish (result, exports, report). Each
 // stage returns its value with an Outcome and reports only through Hooks; the

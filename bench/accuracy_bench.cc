@@ -1,5 +1,5 @@
 // Monte-Carlo accuracy of the calibration on samples/stereo_arm6.yaml against
-// the Cramér–Rao bound (issue "Real rigs" §5).
+// the Cramér–Rao bound.
 //
 // For each of N noise draws (same configurations, new pixel noise) the rig is
 // calibrated from its nominal values. Per free parameter it prints

@@ -1,5 +1,5 @@
-// autocal's solver against the one a user would assemble from Ceres (issue
-// "Real rigs" §6): the stereo_arm6 problem at m = 10³, 10⁴, 10⁵ configurations,
+// autocal's solver against the one a user would assemble from Ceres: the
+// stereo_arm6 problem at m = 10³, 10⁴, 10⁵ configurations,
 // the same image-space residual (the same chains, evaluated here on Ceres Jets
 // for automatic differentiation), the same start (the nominal rig), the same
 // tolerances and thread count; Ceres with DENSE_QR and DENSE_NORMAL_CHOLESKY.

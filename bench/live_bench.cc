@@ -1,4 +1,4 @@
-// The live loop's latencies (issue "The live loop"), each against the budget
+// The live loop's latencies, each against the budget
 // of one frame period at 30 fps (33 ms):
 //   tracker   the detection work per stereo frame of 640×480 (both cameras'
 //             Detect against a learned background, on frames of the default

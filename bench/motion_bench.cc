@@ -1,4 +1,4 @@
-// Every frame counts (issue 14), at the samples level: settled frames only
+// Samples from every frame, at the samples level: settled frames only
 // against settled + moving frames along the same recording's path, and the
 // clock offset between the joint log and the cameras as a parameter.
 //
@@ -141,7 +141,7 @@ void Design(const Case& c) {
   }
 }
 
-// What the moving frames must reach for the board (issue 14's target): the
+// What the moving frames must reach for the board: the
 // Cramér–Rao std of every intrinsic of both cameras over a 20-view board's
 // at the same noise, the settled samples at σ and each moving frame at
 // `factor` times its σ of Design (hypot(σ, blur_noise · blur)), independent

@@ -1,4 +1,4 @@
-// Planned against random configurations (issue "Plan the experiment"), and
+// Planned against random configurations, and
 // target-free calibration against a checkerboard.
 //
 // For the default rig and stereo_arm6 (a PUMA 560 within its published
@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
     for (const std::string& line : per_parameter) std::printf("%s\n", line.c_str());
     std::printf("\n");
   }
-  // Planning time for the issue's budget.
+  // Planning time: 200 configurations from 100 000 candidates.
   config::Experiment e;
   if (!bench::LoadSimulatedExperiment(0, nullptr, 1, "default.yaml", &e)) return 2;
   plan::Options options = e.plan;

@@ -1,5 +1,4 @@
-// Several markers against one (rig.points, issue "A real rig from its own
-// description" §4) on samples/stereo_arm6.yaml.
+// Several markers against one (rig.points) on samples/stereo_arm6.yaml.
 //
 // The rig's pointer tip (arm.6) plus two LEDs on the same last link, 6–7 cm
 // off joint 6's axis on either side. For N configurations (the first N of the

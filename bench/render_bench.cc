@@ -1,5 +1,5 @@
-// Rendering throughput of simulated recordings (issue "Simulated recordings"
-// §7): stereo frame pairs per second at 640×480, including encoding, for the
+// Rendering throughput of simulated recordings: stereo frame pairs per second
+// at 640×480, including encoding, for the
 // default experiment's recording settings; and, measured in the same run as the
 // baseline, encoding alone (the same number of pre-rendered frame pairs written
 // with the same codec, one thread per camera as in the simulator).

@@ -1,4 +1,4 @@
-// The checkerboard, rendered (issue 14's "same camera, same noise"): the
+// The checkerboard, rendered ("same camera, same noise"): the
 // board of bench/board.h drawn through the default experiment's true camera
 // as the recordings are drawn (each pixel's coverage on a 4×4 grid of rays,
 // the recording's sensor noise, 8 bits, written and read back through the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Monte Carlo over rendered recordings (issue 14): the default experiment
+# Monte Carlo over rendered recordings: the default experiment
 # rendered DRAWS times, draw i with recording seed i (other sensor and encoder
 # noise) and, with PLANS=vary (the default), plan seed i too: another 60
 # planned configurations of the same true rig, so that each configuration's

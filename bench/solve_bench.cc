@@ -1,4 +1,4 @@
-// Solver benchmarks (issue "Foundation" §9), printed as a table:
+// Solver benchmarks, printed as a table:
 //  * the paper's Section 5 solve from φ0 (median of many runs);
 //  * a six-joint arm with 2-D cameras (tests/common/rigs.h StereoArm6Rig) at
 //    m = 10², 10³, 10⁴, 10⁵ configurations, image-space residual, from the

@@ -1,8 +1,8 @@
-// Tracker speed against decoding (issue "Tracker" §7): both streams of a
+// Tracker speed against decoding: both streams of a
 // 640×480 MJPG recording, one thread per stream in both cases; the baseline
 // merely decodes every frame (VideoCapture::read), the tracker does its whole
 // job. Alternated `rounds` times in this one process; the medians are printed
-// with their ratio (tracker rate over decoding rate; the issue asks ≥ 0.8).
+// with their ratio (tracker rate over decoding rate; docs/PERFORMANCE.md asks ≥ 0.8).
 //
 // Usage: autocal_bench_track [ROUNDS=3] [CONFIG=samples/default.yaml]
 // (the recording is simulated from CONFIG into a temporary folder first).

@@ -27,7 +27,7 @@
 
 namespace autocal::config {
 
-// data.samples: a samples CSV (DESIGN.md §5).
+// data.samples: a samples CSV (docs/FORMATS.md).
 struct SamplesData {
   std::string path;       // resolved against the config's folder
   std::string joint_log;  // data.joint_log: the log the samples' t refer to (timed rigs); may be empty

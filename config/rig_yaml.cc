@@ -268,7 +268,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
                     "import urdf` does.");
   }
 
-  // Redundant parameters (DESIGN.md §3) may not be freed.
+  // Redundant parameters (docs/ARCHITECTURE.md §3) may not be freed.
   for (const std::string& name : model::ForbiddenFree(rig)) {
     const std::string prefix = name.substr(0, name.rfind('.'));
     if (prefix.rfind("point.", 0) == 0)

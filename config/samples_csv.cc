@@ -432,7 +432,7 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
   const std::vector<std::string> points = PointNames(layout);
   if (layout.NumPoints() > 1) out << ",point";
-  // The frame time and the noise estimate (issue 14) when the samples have
+  // The frame time and the noise estimate when the samples have
   // them (t: all of them); a sample without a sigma among others gets the median (the σ_ref
   // its weight 1 stands for).
   bool has_t = !samples.empty();

@@ -1,4 +1,4 @@
-// The samples CSV of DESIGN.md §5: one header row, comma separated, '#' starts a
+// The samples CSV of docs/FORMATS.md: one header row, comma separated, '#' starts a
 // comment line, columns by name in any order: t (optional), joint_1 … joint_N,
 // cam_right, cam_left, u_left, v_left, u_right, v_right (v_* absent for
 // one-dimensional cameras). Besides these only the documented extra columns

@@ -9,7 +9,7 @@
 //
 // Link j maps frame j−1 (whose z is the axis joint j turns about; frame −1 is
 // the base, z its z axis) to frame j, whose z is the axis of joint j+1:
-//   * D-H (DESIGN.md §3) when the two axes are skew or cross: x_j along their
+//   * D-H (docs/ARCHITECTURE.md §3) when the two axes are skew or cross: x_j along their
 //     common normal, the origin at its foot on the new axis.
 //   * Hayati (paper §4) when they are parallel within `parallel_tolerance`:
 //     the origin where the new axis meets the plane normal to the old z

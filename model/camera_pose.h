@@ -13,7 +13,7 @@
 //
 // OpenCV's extrinsics are base in camera: x_cv = R(rvec)·x_base + tvec, with
 // OpenCV's camera frame (z forward, y down), which is autocal's turned by π
-// about x (DESIGN.md §3).
+// about x (docs/ARCHITECTURE.md §3).
 #pragma once
 
 #include <array>

@@ -260,7 +260,7 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
     put(right_k_ + k, zero, dr_k.col(k));
   }
   // A time offset moves every reading along the log: the tip's velocity from
-  // the joints' velocities, less the camera frame's (issue 14).
+  // the joints' velocities, less the camera frame's.
   if (timed) {
     auto along = [](const std::vector<FactorPose>& factors, const Chain& chain, const Eigen::VectorXd& qdot,
                     const Eigen::Vector3d& x) {

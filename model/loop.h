@@ -32,7 +32,7 @@ const Names<ResidualKind>& ResidualKindNames();  // "image" or "task"
 
 // One sample: the raw readings and the measured image coordinates.
 //
-// A sample from a moving arm (issue 14) also has its frame time `t` and the
+// A sample from a moving arm also has its frame time `t` and the
 // joint log it was taken from: on a timed layout (RigLayout::timed) each
 // camera's rows then use the log's readings at t + that camera's time offset,
 // so the offset can move them; `readings` holds them at the offset the sample

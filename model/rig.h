@@ -1,7 +1,7 @@
 // The rig: which links the arm and the head have, which convention each uses,
 // the cameras' dimensions, and the named parameter table with free/fixed flags.
 //
-// Conventions (DESIGN.md §3, paper §2):
+// Conventions (docs/ARCHITECTURE.md §3, paper §2):
 //   D-H link    A = Rot(z,θ) Trans(z,s) Trans(x,a) Rot(x,α)        (eq. before (1))
 //   Hayati link A = Rot(z,θ) Trans(x,a) Rot(x,α) Rot(y,β)
 // with θ = reading + theta_off for jointed links and θ = theta_off otherwise.
@@ -73,7 +73,7 @@ struct RigLayout {
   // point.k = DH(θ_N + θ_off, s, a, 0) after arm.N−1, like arm.N but with its
   // own offset. These are the names of points 1, 2, … (a sample's `point`).
   std::vector<std::string> points;
-  // Samples timed against a joint log (issue 14, solver.time_offset): each
+  // Samples timed against a joint log (solver.time_offset): each
   // camera's clock offset to the log is a parameter, left.time_offset and
   // right.time_offset (s), and its drift rate, left.time_drift and
   // right.time_drift (s/s, fixed at 0 unless solver.time_offset.drift), with

@@ -1,5 +1,5 @@
 // A logged joint trajectory, interpolated smoothly so that readings can be
-// taken at any time, with their velocity (issue 14: a sample from a moving
+// taken at any time, with their velocity (a sample from a moving
 // arm gets its readings at its frame time plus the clock offset, inside the
 // solver, and the offset's derivative is the tip's image velocity from these
 // joint velocities).

@@ -65,8 +65,8 @@ Planner::Impl::Reject Planner::Impl::Visible(const Eigen::VectorXd& q, std::arra
   const Eigen::Vector3d eye_left = model.BaseFromLeft(values.data(), q.data()).translation();
   const Eigen::Vector3d eye_right = model.BaseFromRight(values.data(), q.data()).translation();
   if (model::TipHidden(body, eye_left) || model::TipHidden(body, eye_right)) return kHidden;
-  // A pointer in front of the tip biases its centre (measured: the estimate
-  // of the tip's offset on the last link then drifts by 3–4 std).
+  // A pointer in front of the tip biases its centre, and with it the estimate
+  // of the tip's offset on the last link (by several std).
   if (model::PointerCoversTip(body, eye_left) || model::PointerCoversTip(body, eye_right)) return kHidden;
   (*cells)[0] = CoverageCell(l.left, p.uv_left[0], p.uv_left[1], o.coverage_x, o.coverage_y);
   (*cells)[1] = CoverageCell(l.right, p.uv_right[0], p.uv_right[1], o.coverage_x, o.coverage_y);

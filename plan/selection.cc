@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "base/numbers.h"
 #include "plan/planner_impl.h"
 
 namespace autocal::plan {
@@ -193,9 +194,7 @@ double Planner::Impl::TipSigma(const Eigen::MatrixXd& info) const {
     const Eigen::MatrixXd scaled = jp * scale.asDiagonal();
     radius.push_back(std::sqrt((scaled * inverse * scaled.transpose()).trace()));
   }
-  if (radius.empty()) return NAN;
-  std::nth_element(radius.begin(), radius.begin() + radius.size() / 2, radius.end());
-  return radius[radius.size() / 2];
+  return Median(radius);
 }
 
 double Planner::Impl::LogDet() const {

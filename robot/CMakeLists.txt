@@ -1,5 +1,5 @@
 # The robot protocol's client, and the simulated robot and cameras served over
-# loopback (DESIGN.md §2: robot/ depends on model and sim).
+# loopback (docs/ARCHITECTURE.md §1: robot/ depends on model and sim).
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -1,4 +1,4 @@
-# Every frame counts (issue 14): the default experiment's rig and its 60
+# Samples from every frame: the default experiment's rig and its 60
 # planned configurations, but with a sample from every 30 fps frame along the
 # moves between them (the head still, the arm moving), not only one per
 # settled configuration, and the joint log's clock 40 ms ahead of the cameras'.

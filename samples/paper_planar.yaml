@@ -1,5 +1,5 @@
 # The example of Section 5 of Bennett, Geiger & Hollerbach (1991), with the
-# geometry pinned in DESIGN.md §4: a planar two-joint arm, a stereo head with
+# geometry pinned in docs/ARCHITECTURE.md §6: a planar two-joint arm, a stereo head with
 # one rotation axis per camera, two one-dimensional cameras (only u measured).
 # The nominal values below are the paper's start φ0; data.simulate.truth holds
 # the paper's "actual" φ. head.0.s is fixed at 0.1 m and sets the unit.

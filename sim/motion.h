@@ -1,4 +1,4 @@
-// Samples from every frame (issue 14), at the samples level: the arm follows a
+// Samples from every frame, at the samples level: the arm follows a
 // recording's path (sim/recording.h), each camera frame at time t sees the
 // true tip where the arm is at t on the video clock, and the joint log runs on
 // its own clock, clock_offset ahead, as a recording writes it. Each frame with

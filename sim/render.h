@@ -1,5 +1,5 @@
 // Rendering a simulated camera image through the rig's own camera model
-// (pinhole with OpenCV distortion, DESIGN.md §3): every pixel's line of sight
+// (pinhole with OpenCV distortion, docs/ARCHITECTURE.md §3): every pixel's line of sight
 // is the inverse of model::Project, so what is drawn is exactly what the model
 // predicts. The scene is a world-fixed textured room (six walls at finite
 // depth, so a camera sees texture whichever way it looks; turning a camera

@@ -255,8 +255,7 @@ void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
   robust *= (clusters - 1.0) / clusters;
   std::vector<double> widen(n);
   for (int p = 0; p < n; ++p) widen[p] = std::sqrt(robust[p] / out->covariance(p, p));
-  std::nth_element(widen.begin(), widen.begin() + n / 2, widen.end());
-  const double w = std::max(1.0, widen[n / 2]);
+  const double w = std::max(1.0, Median(widen));
   if (!std::isfinite(w)) return;
   out->covariance *= w * w;
   out->moves = moves;
@@ -282,7 +281,7 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
     return;
   }
 
-  // Guard against the trivial zero of the task-space error (DESIGN.md §4).
+  // Guard against the trivial zero of the task-space error (docs/ARCHITECTURE.md §6).
   CollapseProbe probe(start.params, out->free);
   probe.length0 = probe.Lengths(x0);
   probe.focal0 = probe.Focal(x0);
@@ -428,7 +427,7 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
   const std::vector<std::string> forbidden = model::ForbiddenFree(start);
   if (!forbidden.empty()) {
     out.message = forbidden.front() +
-                  " is redundant in this rig and must be fixed (DESIGN.md §3); remove it from the free set.";
+                  " is redundant in this rig and must be fixed (docs/ARCHITECTURE.md §3); remove it from the free set.";
     return out;
   }
   if (options.residual == model::ResidualKind::kTask) {

@@ -1,7 +1,7 @@
 // Calibration of a rig from samples: the closed-loop least-squares problem over
 // the free parameters, solved by Levenberg–Marquardt (eqs. 18–19), with the
 // covariance (CᵀC)⁻¹σ̂² and the guard against the task-space collapse
-// (DESIGN.md §4: eq. 13 is zero for f → ∞ and all lengths → 0, whatever the data).
+// (docs/ARCHITECTURE.md §6: eq. 13 is zero for f → ∞ and all lengths → 0, whatever the data).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The tip through the frames of one move (issue 14, tracker.motion): the
+// The tip through the frames of one move (tracker.motion): the
 // frames of a still camera between two settled configurations, whose tips the
 // settled detection has found. A moving tip is a streak, dimmer than the still
 // tip and of no fixed shape, so it is not detected on its own: it is followed

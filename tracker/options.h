@@ -29,7 +29,7 @@ const Names<Cue>& CueNames();  // "bright", "colour", "silhouette"
 enum class BackgroundMethod { kMedian, kMog2, kKnn, kCnt };
 const Names<BackgroundMethod>& BackgroundMethodNames();  // "median", "mog2", "knn", "cnt"
 
-// Samples from the moving arm (issue 14; tracker/motion.h): the frames of a
+// Samples from the moving arm (tracker/motion.h): the frames of a
 // still camera between two settled configurations whose tips were found, the
 // tip followed through them from both ends. Every frame found by both passes
 // alike pairs with the other camera's at its time into a timed sample with a

@@ -1,4 +1,4 @@
-// The tracker: recorded stereo video plus the joint log → samples (DESIGN.md §5).
+// The tracker: recorded stereo video plus the joint log → samples (docs/TRACKER.md, docs/FORMATS.md).
 //
 // Per camera, frames stream from a source (tracker/source.h) once: the joint
 // log's camera-axis readings cut the stream into segments in which that camera
@@ -129,7 +129,7 @@ std::string FormatStats(const Stats& stats);
 std::string LogSpan(double begin, double end, double log_start);
 
 // A joint log (t, joint_1 … joint_N, cam_right, cam_left; the log's clock) as
-// the smooth trajectory timed samples take their readings from (issue 14).
+// the smooth trajectory timed samples take their readings from.
 // Returns false with `error` on bad input.
 bool ReadJointLog(const std::string& path, const model::RigLayout& layout, model::JointTrajectory* log,
                   std::string* error);

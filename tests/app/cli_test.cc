@@ -255,7 +255,7 @@ TEST(AppCli, RunReusesFinishedStages) {
 }
 
 // A rendered recording whose joint log runs 40 ms ahead of the cameras
-// (issue 14): the default experiment shortened to 16 configurations, tracked
+//: the default experiment shortened to 16 configurations, tracked
 // with the moving arm's frames (tracker.motion) and solved with the clock
 // offsets free, finds both offsets to well within 0.5 ms, and finds them
 // again from its samples.csv. The same samples solved with the offsets held
@@ -414,7 +414,7 @@ TEST(AppCli, PlanWritesConfigurationsThatASimulationReads) {
   EXPECT_EQ(RunAutocal("plan '" + blind + "' --criterion e --out '" + (dir / "x.csv") + "'").exit_code, 2);
 }
 
-// A real rig's first steps (issue "A real rig from its own description"):
+// A real rig's first steps:
 // import urdf writes a rig.arm that loads; simulate takes configurations from
 // a CSV; calibrate and run take --samples with no data section; predict takes
 // a config; a tracked run's dropped configurations go to samples.dropped.csv.

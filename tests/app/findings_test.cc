@@ -1,4 +1,4 @@
-// The findings of "Correct on every input" (issue 10), each reproduced as it
+// Inputs that once went wrong, each reproduced as it
 // was found: a crash, a false success, a silently ignored column, a unit mixed
 // up, a setting lost on the way through recording.yaml. Runs the built binary.
 #include <gtest/gtest.h>
@@ -35,7 +35,7 @@ class Findings : public ::testing::Test {
   fs::path dir_;
 };
 
-// Finding 2: every head link left at 0 in the nominal rig. The tip is then in
+// Every head link left at 0 in the nominal rig. The tip is then in
 // front of the cameras but far outside both images; check and run crashed on
 // an empty Jacobian. check must answer, and run calibrates (calibrate alone
 // converges from this start).
@@ -69,7 +69,7 @@ TEST_F(Findings, NominalHeadAtZeroIsAnsweredNotACrash) {
   EXPECT_NE(run.output.find("status: converged"), std::string::npos) << run.output;
 }
 
-// Finding 2, the other way round: the nominal head turns the cameras away, so
+// The other way round: the nominal head turns the cameras away, so
 // the tip is behind a camera in every configuration. Nothing can be evaluated
 // at that start: one sentence, exit 2, for check and run alike.
 TEST_F(Findings, TipBehindTheCamerasEverywhereIsBadInput) {
@@ -88,7 +88,7 @@ TEST_F(Findings, TipBehindTheCamerasEverywhereIsBadInput) {
   EXPECT_FALSE(fs::exists(dir_ / "out" / "result.yaml"));
 }
 
-// Finding 3: with no length fixed the overall scale is free; calibrate said
+// With no length fixed the overall scale is free; calibrate said
 // "converged" and wrote usable: true. It must fail, name the scale and say
 // which length to fix.
 TEST_F(Findings, FreeScaleIsNeverUsable) {
@@ -104,7 +104,7 @@ TEST_F(Findings, FreeScaleIsNeverUsable) {
   EXPECT_EQ(result.find("status: converged"), std::string::npos) << result;
 }
 
-// Finding 4: a column the rig does not have was silently ignored.
+// A column the rig does not have was silently ignored.
 TEST_F(Findings, UnknownSamplesColumnIsAnError) {
   const std::string config = kSource + "/samples/stereo_arm6.yaml";
   ASSERT_EQ(RunAutocal("simulate '" + config + "' --samples-only --out " + Q("s.csv")).exit_code, 0);
@@ -130,7 +130,7 @@ TEST_F(Findings, UnknownSamplesColumnIsAnError) {
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
 }
 
-// Finding 5: the image-space figures are the ones validation and the report
+// The image-space figures are the ones validation and the report
 // use, whatever residual was solved, and a sized camera's unit is px. After a
 // task-space fit (residuals in metres), validation compared the held-out
 // pixels with σ̂ in metres.
@@ -163,7 +163,7 @@ TEST_F(Findings, ValidationAfterATaskSpaceFitComparesPixelsWithPixels) {
   EXPECT_TRUE(std::regex_search(arm6.output, std::regex("RMS 0\\.[23][0-9]* px"))) << arm6.output;
 }
 
-// Finding 6: recording.yaml kept only part of the config, so `track` on it
+// recording.yaml kept only part of the config, so `track` on it
 // used other settings than `run` did.
 TEST_F(Findings, RecordingConfigKeepsEverySetting) {
   std::string c = Slurp(kSource + "/samples/default.yaml");

@@ -66,7 +66,7 @@ void ExpectSameMinimumFromFarOff(const config::Experiment& e, const model::Rig& 
 }
 
 // The OpenCV-to-paper flip got wrong (a camera turned by π about its x axis,
-// DESIGN.md §3): every tip is behind it, and LM cannot even start. The start
+// docs/ARCHITECTURE.md §3): every tip is behind it, and LM cannot even start. The start
 // from the data does not depend on the nominal pose and gets there.
 TEST(InitializeFromData, ACameraWithTheOpenCvFlipWrongIsFoundAgain) {
   const config::Experiment e = Load("fixed_cameras.yaml");

@@ -1,4 +1,4 @@
-// The live loop end to end over loopback (issue "The live loop"): a
+// The live loop end to end over loopback: a
 // simulated robot in this process (robot/sim_robot.h, ports the OS picks),
 // `autocal live` against it as a user runs it. A fast, small rig — eight
 // configurations at two head poses, seven free parameters — so that the loop

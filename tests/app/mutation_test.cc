@@ -1,4 +1,4 @@
-// The whole command under mutated input (issue 10): the sample configs and a
+// The whole command under mutated input: the sample configs and a
 // samples CSV with bytes flipped, lines deleted, duplicated or swapped,
 // numbers replaced by NaN, infinities, huge and subnormal values, and the text
 // truncated. `check` and `calibrate` on each must exit 0, 1 or 2 — never a

@@ -208,7 +208,7 @@ TEST_F(RecordingTest, RecordingConfigLoadsAsARealRecording) {
   EXPECT_EQ(e.rig.params.NumFree(), 52);
 }
 
-// Finding 1 of issue 10: check on a recording config dereferenced a
+// Check on a recording config dereferenced a
 // simulation it does not have (bus error). It checks the configurations the
 // joint log settles at, before any tracking.
 TEST_F(RecordingTest, CheckOnARecordingUsesTheSettledConfigurationsOfItsJointLog) {

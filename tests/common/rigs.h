@@ -1,5 +1,5 @@
 // Rigs shared by the tests and benchmarks: the paper's Section 5 example as
-// pinned in DESIGN.md §4, a 3-D rig for the Section 4 cases, random rigs.
+// pinned in docs/ARCHITECTURE.md §6, a 3-D rig for the Section 4 cases, random rigs.
 #pragma once
 
 #include <cmath>
@@ -30,7 +30,7 @@ inline void SetFreeVgaCameras(model::Rig& rig) {
   }
 }
 
-// Parameter order of DESIGN.md §4.
+// Parameter order of docs/ARCHITECTURE.md §6.
 inline const std::vector<std::string>& PaperOrder() {
   static const std::vector<std::string> names{
       "arm.0.a",        "arm.1.a",          "arm.2.a",  "arm.0.theta_off", "arm.1.theta_off",

@@ -1,5 +1,5 @@
 // Whether a rig written out and read back is the rig it was (the config round
-// trip of issue 10, finding 6): shared by the config tests and the config
+// trip): shared by the config tests and the config
 // fuzz target.
 #pragma once
 

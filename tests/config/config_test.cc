@@ -1,5 +1,5 @@
 // The YAML experiment reader and the samples CSV: the paper's config equals the
-// rig pinned in DESIGN.md §4, and the CSV round-trips.
+// rig pinned in docs/ARCHITECTURE.md §6, and the CSV round-trips.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -160,7 +160,7 @@ TEST(ConfigSamplesCsv, RoundTripsAndAcceptsAnyColumnOrder) {
   std::remove(path.c_str());
 }
 
-// Issue 14: a frame time and a sample's own noise estimate. Weights are
+// A frame time and a sample's own noise estimate. Weights are
 // σ_ref/σ with σ_ref the median sigma; without the column every weight is 1;
 // a sigma that is not a positive number is an error naming its place.
 TEST(ConfigSamplesCsv, ReadsFrameTimesAndSigmas) {
@@ -229,7 +229,7 @@ TEST(ConfigSamplesCsv, WritesAndReadsEachMovingSamplesMove) {
   std::remove(path.c_str());
 }
 
-// Issue 10, finding 4: a column the rig does not have was silently ignored.
+// A column the rig does not have was silently ignored.
 TEST(ConfigSamplesCsv, AColumnTheRigDoesNotHaveIsAnErrorNamingIt) {
   const model::Rig rig = testing::PaperRig(testing::PaperTruth());  // two joints, one-dimensional cameras
   const std::string path = TempPath("foreign.csv");
@@ -257,7 +257,7 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
   for (bool timed : {false, true}) {
   solver::CalibrationResult r;
   r.rig = testing::Spatial3DRig(true);
-  if (timed) {  // the clocks' offsets come back with the rig (issue 14)
+  if (timed) {  // the clocks' offsets come back with the rig
     model::RigLayout layout = r.rig.layout;
     layout.timed = true;
     r.rig = model::WithLayout(r.rig, layout);
@@ -343,7 +343,7 @@ TEST(ConfigRandom, HeadHoldKeepsTheHeadStillForRunsOfConfigurations) {
 namespace autocal::config {
 namespace {
 
-// Issue 10, finding 6: writing a config and reading it back gives every field
+// Writing a config and reading it back gives every field
 // back, for every sample config, with numbers in their shortest exact form.
 TEST(ConfigRoundTrip, EverySampleConfigWritesAndLoadsBackTheSame) {
   int configs = 0;

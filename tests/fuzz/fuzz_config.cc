@@ -1,7 +1,6 @@
 // libFuzzer target: the config loader (config/experiment.h). Every input
 // either loads or is refused with a message naming the file; what loads is
-// written back and must load again to the same text (the round trip of
-// issue 10, finding 6), or for fixed cameras to the same rig.
+// written back and must load again to the same text (the round trip), or for fixed cameras to the same rig.
 #include "config/experiment.h"
 #include "tests/common/same_rig.h"
 #include "tests/fuzz/fuzz_input.h"

@@ -146,7 +146,7 @@ TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {
   EXPECT_GT(checked, kRigsPerCase / 2);
 }
 
-// A sample from the moving arm (issue 14): each camera takes its readings
+// A sample from the moving arm: each camera takes its readings
 // from the joint log at t + its time offset + its drift · (t − t_0), and the
 // offsets' columns are the tip's image velocity, the drifts' that times
 // t − t_0. Random rigs, a curved log around the sample starting at 100 s (so

@@ -59,7 +59,7 @@ TEST(ModelKinematics, DhLinkMatrixMatchesItsDefinition) {
 }
 
 TEST(ModelKinematics, PaperPlanarTipIsInTheBasePlaneAndInFrontOfBothCameras) {
-  // DESIGN.md §4: in the Section 5 geometry the tip is in front of both cameras,
+  // docs/ARCHITECTURE.md §6: in the Section 5 geometry the tip is in front of both cameras,
   // 2–3 m away, 40–70° off axis, with about 7° between the lines of sight.
   RigLayout layout;
   layout.arm = {Convention::kDH, Convention::kDH, Convention::kDH};

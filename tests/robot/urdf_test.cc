@@ -65,7 +65,7 @@ TEST_P(UrdfImport, ImportedChainReproducesTheUrdfToANanometre) {
   int hayati = 0;
   for (const model::LinkValues& v : arm.links) hayati += v.convention == model::Convention::kHayati;
   EXPECT_EQ(hayati, c.hayati);
-  EXPECT_EQ(arm.links.back().alpha, 0.0);  // the tip's link (DESIGN.md §3)
+  EXPECT_EQ(arm.links.back().alpha, 0.0);  // the tip's link (docs/ARCHITECTURE.md §3)
   const model::LoopModel loop(layout);
   const Eigen::VectorXd params = rig.params.Values();
 

@@ -1,5 +1,5 @@
 // The paper's Section 4 cases as tests of the identifiability report
-// (DESIGN.md §4 records what an independent implementation measured).
+// (docs/ARCHITECTURE.md §6 records what an independent implementation measured).
 #include <gtest/gtest.h>
 
 #include <set>

@@ -1,4 +1,4 @@
-// The paper's Section 5 example (DESIGN.md §4): recovered to 1e-8 from φ0 with
+// The paper's Section 5 example (docs/ARCHITECTURE.md §6): recovered to 1e-8 from φ0 with
 // the image-space residual; the task-space residual collapses from φ0 (reported
 // as a failure) and converges from 30 % of φ0's offset.
 #include <gtest/gtest.h>
@@ -80,7 +80,7 @@ TEST(SolverSection5, TaskSpaceFromThirtyPercentOfTheOffsetConverges) {
 }
 
 TEST(SolverSection5, IllConditionedButIdentifiableAtTheTruth) {
-  // DESIGN.md §4: the Jacobian's condition number at the truth is about 3·10^5.
+  // docs/ARCHITECTURE.md §6: the Jacobian's condition number at the truth is about 3·10^5.
   const auto report = AnalyzeIdentifiability(PaperRig(PaperTruth()), testing::PaperSamples(),
                                              model::ResidualKind::kImage);
   EXPECT_TRUE(report.Identifiable()) << report.message;

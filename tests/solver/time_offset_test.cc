@@ -1,4 +1,4 @@
-// Samples from the moving arm (issue 14), at the samples level: the clock
+// Samples from the moving arm, at the samples level: the clock
 // offset between the joint log and the cameras is found with the rig, a wrong
 // fixed one biases it, weights follow each sample's sigma, and without motion
 // the offset is not identifiable.

@@ -348,9 +348,8 @@ TEST_F(Synthetic, OverlayVideosShowEveryExaminedFrame) {
 }
 
 // A stop asked for at the first progress report ends the tracking before any
-// frame is read, however quickly the recording would track. (Issue 10,
-// finding 7: the first report came after 100 ms, so a recording that tracked
-// faster was never stopped and the test depended on the machine's speed.)
+// frame is read, however quickly the recording would track. (With a first report
+// only after 100 ms, a recording that tracked faster could not be stopped.)
 TEST_F(Synthetic, AStopRequestEndsCleanly) {
   TrackHooks hooks;
   int reports = 0;

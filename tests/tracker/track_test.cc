@@ -1,7 +1,7 @@
 // The tracker on a simulated recording generated here, graded against the
 // recording's truth (truth_samples.csv): every configuration whose tip both
 // cameras see gives a sample, none whose tip is hidden does, and the image
-// coordinates are within the accuracy the tracker issue asks for.
+// coordinates are within the accuracy docs/TRACKER.md states.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -163,7 +163,7 @@ TEST(TrackerHardRecording, DistractorAndNoise) {
   EXPECT_LE(g.p99, 0.5);
 }
 
-// Frames of the moving arm (issue 14, tracker.motion): the default
+// Frames of the moving arm (tracker.motion): the default
 // recording shortened to 12 planned configurations, rendered with a smooth
 // blur (9 sub-frames over the half-frame exposure), tracked with motion
 // samples on. Each motion sample is graded against the truth at its frame
