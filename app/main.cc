@@ -2,8 +2,11 @@
 // (Bennett, Geiger & Hollerbach 1991). This file only parses the command line;
 // app/commands.cc does the work.
 #include <exception>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <new>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -13,135 +16,183 @@
 #include "plan/options.h"
 #include "base/check.h"
 
+namespace {
+
+using namespace autocal;
+using namespace autocal::app;
+
+// A subcommand as parsed: its CLI node, and how it runs once chosen. Each
+// Add* declares one subcommand's options over arguments it owns.
+struct Command {
+  CLI::App* cmd;
+  std::function<Outcome(const Console&)> run;
+};
+
+Command AddRun(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "The whole job for a config: data (a recording is tracked, a simulated one rendered first; or a "
+             "samples CSV) → identifiability check → calibrate → validate → report and exports. Without CONFIG, "
+             "the built-in default experiment.");
+  cmd->add_option("config", a->config, "experiment YAML (default: " + DefaultConfig() + ")");
+  cmd->add_option("--out", a->out_dir, "output folder (default autocal-out/<name>)");
+  cmd->add_option("--samples", a->samples, "a samples CSV to calibrate instead of the config's data");
+  cmd->add_flag("--fresh", a->fresh, "redo every stage (simulate, track) even when its inputs are unchanged");
+  cmd->add_option("--residual", a->residual, "override solver.residual")
+      ->check(CLI::IsMember(model::ResidualKindNames().List()));
+  return {cmd, [a](const Console& console) { return Run(*a, console); }};
+}
+
+Command AddCalibrate(CLI::App& app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = app.add_subcommand("calibrate", "Estimate the free parameters from samples.");
+  cmd->add_option("config", a->config, "experiment YAML")->required();
+  cmd->add_option("--samples", a->samples, "samples CSV (default: the config's data)");
+  cmd->add_option("--out", a->out, "result YAML to write")->required();
+  cmd->add_option("--residual", a->residual, "override solver.residual")
+      ->check(CLI::IsMember(model::ResidualKindNames().List()));
+  return {cmd, [a](const Console& console) { return Calibrate(*a, console); }};
+}
+
+Command AddSimulate(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Simulate data from the config's true rig.");
+  cmd->add_option("config", a->config, "experiment YAML with data.simulate")->required();
+  cmd->add_option("--out", a->out, "the recording folder (with --samples-only: the samples CSV)")->required();
+  cmd->add_flag("--samples-only", a->samples_only, "write only samples.csv (no video)");
+  cmd->add_option("--configurations", a->configurations,
+                      "a CSV with the reading columns (e.g. what `plan` writes) instead of the config's");
+  cmd->add_flag("--force", a->force, "overwrite an earlier recording in the folder");
+  return {cmd, [a](const Console& console) { return Simulate(*a, console); }};
+}
+
+Command AddPredict(CLI::App& app) {
+  auto a = std::make_shared<PredictArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "predict", "Image coordinates and tip position predicted by a result for each row's angles.");
+  cmd->add_option("result", a->result, "result YAML, or a config (its nominal rig)")->required();
+  cmd->add_flag("--truth", a->truth, "with a config: predict with its data.simulate truth");
+  cmd->add_option("--samples", a->samples, "CSV with the reading columns")->required();
+  cmd->add_option("--out", a->out, "CSV to write")->required();
+  return {cmd, [a](const Console& console) { return Predict(*a, console); }};
+}
+
+Command AddCheck(CLI::App& app) {
+  auto a = std::make_shared<CheckArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "check", "Identifiability of the free parameters at the nominal rig, before any data.");
+  cmd->add_option("config", a->config, "experiment YAML")->required();
+  cmd->add_option("--samples", a->samples, "take the configurations from this CSV");
+  cmd->add_option("--residual", a->residual, "override solver.residual")
+      ->check(CLI::IsMember(model::ResidualKindNames().List()));
+  return {cmd, [a](const Console& console) { return Check(*a, console); }};
+}
+
+Command AddTrack(CLI::App& app) {
+  auto a = std::make_shared<TrackArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Recorded stereo video + joint log (data.recording) → samples CSV (docs/TRACKER.md).");
+  cmd->add_option("config", a->config, "config with data.recording (e.g. a recording.yaml)")->required();
+  cmd->add_option("--out", a->out, "samples CSV to write")->required();
+  cmd->add_option("--overlay", a->overlay,
+                        "folder for left_overlay.avi and right_overlay.avi: mask, candidates, tip and verdict of "
+                        "every examined frame");
+  cmd->add_option("--backgrounds", a->backgrounds, "folder for the learned backgrounds (PNG)");
+  return {cmd, [a](const Console& console) { return Track(*a, console); }};
+}
+
+Command AddPlan(CLI::App& app) {
+  auto a = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Choose the configurations to visit, from the nominal rig, for identifiability and image coverage "
+              "(docs/PLAN.md).");
+  cmd->add_option("config", a->config, "experiment YAML (its rig, limits and plan section)")->required();
+  cmd->add_option("--out", a->out, "configurations CSV to write")->required();
+  cmd->add_option("--count", a->count, "configurations to choose (default: a->count)")
+      ->check(CLI::Range(1, plan::kMaxCount));
+  cmd->add_option("--criterion", a->criterion, plan::CriterionNames().Sentence() + " (default: a->criterion)")
+      ->check(CLI::IsMember(plan::CriterionNames().List()));
+  cmd->add_option("--candidates", a->candidates, "candidate configurations (default: a->candidates)")
+      ->check(CLI::Range(1, plan::kMaxCandidates));
+  cmd->add_option("--seed", a->seed, "random seed (default: a->seed)")->check(CLI::Range(0LL, 2147483647LL));
+  return {cmd, [a](const Console& console) { return Plan(*a, console); }};
+}
+
+Command AddLive(CLI::App& app) {
+  auto a = std::make_shared<LiveArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "live", "The live loop: plan, move the robot, track, re-solve after every sample, stop at the target, then "
+              "validate, report and export (docs/LIVE.md). With --watch, test every sample against a result "
+              "and recalibrate on drift.");
+  cmd->add_option("config", a->config, "experiment YAML (rig, plan, live sections)")->required();
+  cmd->add_option("--robot", a->robot, "tcp://HOST:PORT of the robot (default: a->robot)");
+  cmd->add_option("--left", a->left, "left camera: camera:N, a URL or a GStreamer pipeline (default: a->left)");
+  cmd->add_option("--right", a->right, "right camera (default: a->right)");
+  cmd->add_option("--out", a->out_dir, "output folder (default autocal-out/<name>); samples.csv there resumes");
+  cmd->add_option("--watch", a->watch, "a result to watch for drift instead of calibrating anew");
+  cmd->add_option("--max-configurations", a->max_configurations, "override a->stop.max_configurations")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--max-time", a->max_time, "override a->stop.max_time (s)")->check(CLI::Range(1.0, 1e7));
+  return {cmd, [a](const Console& console) { return Live(*a, console); }};
+}
+
+Command AddSimRobot(CLI::App& app) {
+  auto a = std::make_shared<SimRobotArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim-robot", "Serve the config's true rig in real time over loopback (slower when its renders cannot keep up: "
+                   "it waits for them): the robot protocol on 127.0.0.1:PORT, the cameras as MJPEG on PORT+1 "
+                   "(/left.mjpg, /right.mjpg), faults from sim_robot:.");
+  cmd->add_option("config", a->config, "experiment YAML with data.simulate")->required();
+  cmd->add_option("--port", a->port, "the robot protocol's port; the cameras use PORT+1 (0: any free)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65534));
+  cmd->add_option("--duration", a->duration, "seconds of the simulation to serve (default: until Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e7));
+  return {cmd, [a](const Console& console) { return SimRobotCommand(*a, console); }};
+}
+
+Command AddExport(CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "export", "Write a result as OpenCV and ROS camera files, link tables, a URDF fragment and "
+                "(with --head-angles) the camera poses.");
+  cmd->add_option("result", a->result, "result YAML")->required();
+  cmd->add_option("--out", a->out, "folder to write into")->required();
+  cmd->add_option("--head-angles", a->head_angles,
+                      "the camera axes' readings (rad), right camera first: RIGHT,LEFT or right=R,left=L "
+                      "(the samples' cam_right, cam_left); writes the camera poses at them");
+  return {cmd, [a](const Console& console) { return Export(*a, console); }};
+}
+
+Command AddImportUrdf(CLI::App& app) {
+  auto a = std::make_shared<ImportUrdfArgs>();
+  CLI::App* import_cmd = app.add_subcommand("import", "Bring in what a lab already has: `import urdf` writes rig.arm.");
+  import_cmd->require_subcommand(1);
+  CLI::App* cmd = import_cmd->add_subcommand(
+      "urdf", "The arm of a URDF as a config's rig.arm: the minimal D-H/Hayati chain from --base to --tip, nominal "
+              "values, joint limits and an identifiable free set, each link commented with its URDF joint.");
+  cmd->add_option("urdf", a->urdf, "the robot's URDF (expand a xacro first)")->required();
+  cmd->add_option("--base", a->base, "the link the arm stands on (the base frame)")->required();
+  cmd->add_option("--tip", a->tip, "the link that carries the tracked point")->required();
+  cmd->add_option("--tip-offset", a->tip_offset, "x,y,z of the tracked point in the tip link's frame")
+      ->delimiter(',')
+      ->expected(3);
+  cmd->add_option("--out", a->out, "YAML to write (the rig.arm section)")->required();
+  return {cmd, [a](const Console& console) { return ImportUrdf(*a, console); }};
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace autocal;
-  using namespace autocal::app;
   CLI::App app{"autocal: target-free calibration of a robot arm and its stereo head.\n"
                "Exit status: 0 success, 1 the job ran but failed its quality test, "
                "2 bad usage or bad input."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "autocal 0.1.0");
-
-  RunArgs run;
-  auto* run_cmd = app.add_subcommand(
-      "run", "The whole job for a config: data (a recording is tracked, a simulated one rendered first; or a "
-             "samples CSV) → identifiability check → calibrate → validate → report and exports. Without CONFIG, "
-             "the built-in default experiment.");
-  run_cmd->add_option("config", run.config, "experiment YAML (default: " + DefaultConfig() + ")");
-  run_cmd->add_option("--out", run.out_dir, "output folder (default autocal-out/<name>)");
-  run_cmd->add_option("--samples", run.samples, "a samples CSV to calibrate instead of the config's data");
-  run_cmd->add_flag("--fresh", run.fresh, "redo every stage (simulate, track) even when its inputs are unchanged");
-  run_cmd->add_option("--residual", run.residual, "override solver.residual")
-      ->check(CLI::IsMember(model::ResidualKindNames().List()));
-
-  CalibrateArgs cal;
-  auto* cal_cmd = app.add_subcommand("calibrate", "Estimate the free parameters from samples.");
-  cal_cmd->add_option("config", cal.config, "experiment YAML")->required();
-  cal_cmd->add_option("--samples", cal.samples, "samples CSV (default: the config's data)");
-  cal_cmd->add_option("--out", cal.out, "result YAML to write")->required();
-  cal_cmd->add_option("--residual", cal.residual, "override solver.residual")
-      ->check(CLI::IsMember(model::ResidualKindNames().List()));
-
-  SimulateArgs sim;
-  auto* sim_cmd = app.add_subcommand("simulate", "Simulate data from the config's true rig.");
-  sim_cmd->add_option("config", sim.config, "experiment YAML with data.simulate")->required();
-  sim_cmd->add_option("--out", sim.out, "the recording folder (with --samples-only: the samples CSV)")->required();
-  sim_cmd->add_flag("--samples-only", sim.samples_only, "write only samples.csv (no video)");
-  sim_cmd->add_option("--configurations", sim.configurations,
-                      "a CSV with the reading columns (e.g. what `plan` writes) instead of the config's");
-  sim_cmd->add_flag("--force", sim.force, "overwrite an earlier recording in the folder");
-
-  PredictArgs pred;
-  auto* pred_cmd = app.add_subcommand(
-      "predict", "Image coordinates and tip position predicted by a result for each row's angles.");
-  pred_cmd->add_option("result", pred.result, "result YAML, or a config (its nominal rig)")->required();
-  pred_cmd->add_flag("--truth", pred.truth, "with a config: predict with its data.simulate truth");
-  pred_cmd->add_option("--samples", pred.samples, "CSV with the reading columns")->required();
-  pred_cmd->add_option("--out", pred.out, "CSV to write")->required();
-
-  CheckArgs check;
-  auto* check_cmd = app.add_subcommand(
-      "check", "Identifiability of the free parameters at the nominal rig, before any data.");
-  check_cmd->add_option("config", check.config, "experiment YAML")->required();
-  check_cmd->add_option("--samples", check.samples, "take the configurations from this CSV");
-  check_cmd->add_option("--residual", check.residual, "override solver.residual")
-      ->check(CLI::IsMember(model::ResidualKindNames().List()));
-
-  TrackArgs track;
-  auto* track_cmd = app.add_subcommand(
-      "track", "Recorded stereo video + joint log (data.recording) → samples CSV (docs/TRACKER.md).");
-  track_cmd->add_option("config", track.config, "config with data.recording (e.g. a recording.yaml)")->required();
-  track_cmd->add_option("--out", track.out, "samples CSV to write")->required();
-  track_cmd->add_option("--overlay", track.overlay,
-                        "folder for left_overlay.avi and right_overlay.avi: mask, candidates, tip and verdict of "
-                        "every examined frame");
-  track_cmd->add_option("--backgrounds", track.backgrounds, "folder for the learned backgrounds (PNG)");
-
-  PlanArgs plan;
-  auto* plan_cmd = app.add_subcommand(
-      "plan", "Choose the configurations to visit, from the nominal rig, for identifiability and image coverage "
-              "(docs/PLAN.md).");
-  plan_cmd->add_option("config", plan.config, "experiment YAML (its rig, limits and plan section)")->required();
-  plan_cmd->add_option("--out", plan.out, "configurations CSV to write")->required();
-  plan_cmd->add_option("--count", plan.count, "configurations to choose (default: plan.count)")
-      ->check(CLI::Range(1, plan::kMaxCount));
-  plan_cmd->add_option("--criterion", plan.criterion, plan::CriterionNames().Sentence() + " (default: plan.criterion)")
-      ->check(CLI::IsMember(plan::CriterionNames().List()));
-  plan_cmd->add_option("--candidates", plan.candidates, "candidate configurations (default: plan.candidates)")
-      ->check(CLI::Range(1, plan::kMaxCandidates));
-  plan_cmd->add_option("--seed", plan.seed, "random seed (default: plan.seed)")->check(CLI::Range(0LL, 2147483647LL));
-
-  LiveArgs live;
-  auto* live_cmd = app.add_subcommand(
-      "live", "The live loop: plan, move the robot, track, re-solve after every sample, stop at the target, then "
-              "validate, report and export (docs/LIVE.md). With --watch, test every sample against a result "
-              "and recalibrate on drift.");
-  live_cmd->add_option("config", live.config, "experiment YAML (rig, plan, live sections)")->required();
-  live_cmd->add_option("--robot", live.robot, "tcp://HOST:PORT of the robot (default: live.robot)");
-  live_cmd->add_option("--left", live.left, "left camera: camera:N, a URL or a GStreamer pipeline (default: live.left)");
-  live_cmd->add_option("--right", live.right, "right camera (default: live.right)");
-  live_cmd->add_option("--out", live.out_dir, "output folder (default autocal-out/<name>); samples.csv there resumes");
-  live_cmd->add_option("--watch", live.watch, "a result to watch for drift instead of calibrating anew");
-  live_cmd->add_option("--max-configurations", live.max_configurations, "override live.stop.max_configurations")
-      ->check(CLI::Range(1, 1000000));
-  live_cmd->add_option("--max-time", live.max_time, "override live.stop.max_time (s)")->check(CLI::Range(1.0, 1e7));
-
-  SimRobotArgs simrobot;
-  auto* simrobot_cmd = app.add_subcommand(
-      "sim-robot", "Serve the config's true rig in real time over loopback (slower when its renders cannot keep up: "
-                   "it waits for them): the robot protocol on 127.0.0.1:PORT, the cameras as MJPEG on PORT+1 "
-                   "(/left.mjpg, /right.mjpg), faults from sim_robot:.");
-  simrobot_cmd->add_option("config", simrobot.config, "experiment YAML with data.simulate")->required();
-  simrobot_cmd->add_option("--port", simrobot.port, "the robot protocol's port; the cameras use PORT+1 (0: any free)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 65534));
-  simrobot_cmd->add_option("--duration", simrobot.duration, "seconds of the simulation to serve (default: until Ctrl-C)")
-      ->check(CLI::Range(0.0, 1e7));
-
-  ExportArgs exp;
-  auto* exp_cmd = app.add_subcommand(
-      "export", "Write a result as OpenCV and ROS camera files, link tables, a URDF fragment and "
-                "(with --head-angles) the camera poses.");
-  exp_cmd->add_option("result", exp.result, "result YAML")->required();
-  exp_cmd->add_option("--out", exp.out, "folder to write into")->required();
-  exp_cmd->add_option("--head-angles", exp.head_angles,
-                      "the camera axes' readings (rad), right camera first: RIGHT,LEFT or right=R,left=L "
-                      "(the samples' cam_right, cam_left); writes the camera poses at them");
-
-  ImportUrdfArgs urdf;
-  auto* import_cmd = app.add_subcommand("import", "Bring in what a lab already has: `import urdf` writes rig.arm.");
-  import_cmd->require_subcommand(1);
-  auto* urdf_cmd = import_cmd->add_subcommand(
-      "urdf", "The arm of a URDF as a config's rig.arm: the minimal D-H/Hayati chain from --base to --tip, nominal "
-              "values, joint limits and an identifiable free set, each link commented with its URDF joint.");
-  urdf_cmd->add_option("urdf", urdf.urdf, "the robot's URDF (expand a xacro first)")->required();
-  urdf_cmd->add_option("--base", urdf.base, "the link the arm stands on (the base frame)")->required();
-  urdf_cmd->add_option("--tip", urdf.tip, "the link that carries the tracked point")->required();
-  urdf_cmd->add_option("--tip-offset", urdf.tip_offset, "x,y,z of the tracked point in the tip link's frame")
-      ->delimiter(',')
-      ->expected(3);
-  urdf_cmd->add_option("--out", urdf.out, "YAML to write (the rig.arm section)")->required();
-
+  // In the order --help lists them.
+  const std::vector<Command> commands{AddRun(app),  AddCalibrate(app), AddSimulate(app), AddPredict(app),
+                                      AddCheck(app), AddTrack(app),    AddPlan(app),     AddLive(app),
+                                      AddSimRobot(app), AddExport(app), AddImportUrdf(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -160,17 +211,8 @@ int main(int argc, char** argv) {
   const Console console;
   try {
     Outcome outcome = Outcome::BadInput("no command given; see autocal --help.");
-    if (*run_cmd) outcome = Run(run, console);
-    else if (*cal_cmd) outcome = Calibrate(cal, console);
-    else if (*sim_cmd) outcome = Simulate(sim, console);
-    else if (*pred_cmd) outcome = Predict(pred, console);
-    else if (*check_cmd) outcome = Check(check, console);
-    else if (*exp_cmd) outcome = Export(exp, console);
-    else if (*track_cmd) outcome = Track(track, console);
-    else if (*plan_cmd) outcome = Plan(plan, console);
-    else if (*live_cmd) outcome = Live(live, console);
-    else if (*simrobot_cmd) outcome = SimRobotCommand(simrobot, console);
-    else if (*urdf_cmd) outcome = ImportUrdf(urdf, console);
+    for (const Command& c : commands)
+      if (*c.cmd) outcome = c.run(console);
     return console.Finish(outcome);
   } catch (const autocal::InternalError& e) {
     return console.Finish(Outcome::Failed(e.what()));

@@ -206,6 +206,99 @@ void CameraFrames::RenderExposure(bool is_left, const std::function<Eigen::Vecto
   *out = acc;
 }
 
+namespace {
+
+// A camera that sees mostly flat grey (outside the room, looking out) gives
+// a tracker no background to learn: a warning per such camera.
+std::vector<std::string> FlatViewWarnings(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
+                                          const RecordingOptions& o) {
+  const model::LoopModel loop(truth.layout);
+  const Eigen::VectorXd values = truth.params.Values();
+  BackgroundOptions bg;
+  bg.depth = o.background_depth;
+  const Renderer room(bg);
+  std::vector<std::string> warnings;
+  for (int cam = 0; cam < 2; ++cam) {
+    const std::string name = cam == 0 ? "left" : "right";
+    const model::CameraLayout& c = cam == 0 ? truth.layout.left : truth.layout.right;
+    const RayMap rays(values.data() + truth.params.CameraIndex(name, model::kF), c.width, c.height);
+    double flat = 0;
+    for (const Eigen::VectorXd& q : {configurations.front(), configurations.back()})
+      flat = std::max(flat, room.FlatShare(rays, cam == 0 ? loop.BaseFromLeft(values.data(), q.data())
+                                                          : loop.BaseFromRight(values.data(), q.data())));
+    if (flat > 0.5)
+      warnings.push_back(name + " camera: " + std::to_string(static_cast<int>(std::round(100 * flat))) +
+                         " % of its view is flat grey, no texture: it stands outside the textured room "
+                         "(walls at background_depth on every base axis) looking out, so a tracker can "
+                         "learn no background; raise recording.background_depth beyond the cameras.");
+  }
+  return warnings;
+}
+
+// The settled configurations with their true image points and visibility.
+std::vector<SettledConfiguration> SettledTruth(const model::Rig& truth,
+                                               const std::vector<Eigen::VectorXd>& configurations, const Path& path,
+                                               const RecordingOptions& o) {
+  const model::LoopModel loop(truth.layout);
+  const Eigen::VectorXd values = truth.params.Values();
+  std::vector<SettledConfiguration> settled;
+  for (size_t k = 0; k < configurations.size(); ++k) {
+    SettledConfiguration s;
+    s.index = static_cast<int>(k);
+    s.t_begin = path.dwell_begin(static_cast<int>(k));
+    s.t_end = path.dwell_end(static_cast<int>(k));
+    s.readings = configurations[k];
+    const model::Prediction p = loop.Predict(values.data(), s.readings);
+    s.uv_left = p.uv_left;
+    s.uv_right = p.uv_right;
+    const Scene scene = ArmScene(truth, s.readings, o);
+    s.visible_left = p.in_front_left && InImage(truth.layout.left, p.uv_left) &&
+                     !Renderer::TipOccluded(scene, loop.BaseFromLeft(values.data(), s.readings.data()));
+    s.visible_right = p.in_front_right && InImage(truth.layout.right, p.uv_right) &&
+                      !Renderer::TipOccluded(scene, loop.BaseFromRight(values.data(), s.readings.data()));
+    settled.push_back(s);
+  }
+  return settled;
+}
+
+// joints.csv: the log on its own clock; its number of rows.
+int WriteJointLog(const model::JointTrajectory& joints, int n, const fs::path& file) {
+  std::ostringstream log;
+  log << std::setprecision(12) << "t";
+  for (int j = 1; j <= n; ++j) log << ",joint_" << j;
+  log << ",cam_right,cam_left\n";
+  for (int k = 0; k < joints.size(); ++k) {
+    log << joints.times()[k];
+    for (int i = 0; i < joints.rows()[k].size(); ++i) log << "," << joints.rows()[k][i];
+    log << "\n";
+  }
+  std::ofstream(file.string()) << log.str();
+  return joints.size();
+}
+
+void WriteFrameTimes(const std::vector<double>& times, const fs::path& file) {
+  std::ofstream out(file.string());
+  out << std::setprecision(12) << "frame,t\n";
+  for (size_t f = 0; f < times.size(); ++f) out << f << "," << times[f] << "\n";
+}
+
+// truth_samples.csv: the samples format plus visibility and timing columns.
+void WriteTruthSamples(const std::vector<SettledConfiguration>& settled, int n, const fs::path& file) {
+  std::ostringstream ts;
+  ts << std::setprecision(17) << "t";
+  for (int j = 1; j <= n; ++j) ts << ",joint_" << j;
+  ts << ",cam_right,cam_left,u_left,v_left,u_right,v_right,visible_left,visible_right,configuration,t_begin,t_end\n";
+  for (const SettledConfiguration& s : settled) {
+    ts << 0.5 * (s.t_begin + s.t_end);
+    for (int i = 0; i < s.readings.size(); ++i) ts << "," << s.readings[i];
+    ts << "," << s.uv_left[0] << "," << s.uv_left[1] << "," << s.uv_right[0] << "," << s.uv_right[1] << ","
+       << s.visible_left << "," << s.visible_right << "," << s.index << "," << s.t_begin << "," << s.t_end << "\n";
+  }
+  std::ofstream(file.string()) << ts.str();
+}
+
+}  // namespace
+
 bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
                     const RecordingOptions& o, const std::string& dir_name, RecordingSummary* summary,
                     std::string* error, const Progress& progress) {
@@ -223,69 +316,14 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   }
   const fs::path dir(dir_name);
   const int n = truth.layout.NumJoints();
-  const model::LoopModel loop(truth.layout);
-  const Eigen::VectorXd values = truth.params.Values();
   const Path path(configurations, o, n);
+  // One generator in a fixed order (the log's noise, the frames' jitter,
+  // the frames' noise seeds), so that a seed gives one recording.
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
-
-  // A camera that sees mostly flat grey (outside the room, looking out) gives
-  // a tracker no background to learn.
-  summary->warnings.clear();
-  {
-    BackgroundOptions bg;
-    bg.depth = o.background_depth;
-    const Renderer room(bg);
-    for (int cam = 0; cam < 2; ++cam) {
-      const std::string name = cam == 0 ? "left" : "right";
-      const RayMap rays(values.data() + truth.params.CameraIndex(name, model::kF), cam == 0 ? cl.width : cr.width,
-                        cam == 0 ? cl.height : cr.height);
-      double flat = 0;
-      for (const Eigen::VectorXd& q : {configurations.front(), configurations.back()})
-        flat = std::max(flat, room.FlatShare(rays, cam == 0 ? loop.BaseFromLeft(values.data(), q.data())
-                                                            : loop.BaseFromRight(values.data(), q.data())));
-      if (flat > 0.5)
-        summary->warnings.push_back(name + " camera: " + std::to_string(static_cast<int>(std::round(100 * flat))) +
-                                    " % of its view is flat grey, no texture: it stands outside the textured room "
-                                    "(walls at background_depth on every base axis) looking out, so a tracker can "
-                                    "learn no background; raise recording.background_depth beyond the cameras.");
-    }
-  }
-
-  // Settled configurations and their truth.
-  summary->settled.clear();
-  for (size_t k = 0; k < configurations.size(); ++k) {
-    SettledConfiguration s;
-    s.index = static_cast<int>(k);
-    s.t_begin = path.dwell_begin(static_cast<int>(k));
-    s.t_end = path.dwell_end(static_cast<int>(k));
-    s.readings = configurations[k];
-    const model::Prediction p = loop.Predict(values.data(), s.readings);
-    s.uv_left = p.uv_left;
-    s.uv_right = p.uv_right;
-    const Scene scene = ArmScene(truth, s.readings, o);
-    s.visible_left = p.in_front_left && InImage(cl, p.uv_left) &&
-                     !Renderer::TipOccluded(scene, loop.BaseFromLeft(values.data(), s.readings.data()));
-    s.visible_right = p.in_front_right && InImage(cr, p.uv_right) &&
-                      !Renderer::TipOccluded(scene, loop.BaseFromRight(values.data(), s.readings.data()));
-    summary->settled.push_back(s);
-  }
-
-  // Joint log: on its own clock, quantised and noisy.
-  {
-    const model::JointTrajectory joints = LogPath(path, o, &rng, &gauss);
-    std::ostringstream log;
-    log << std::setprecision(12) << "t";
-    for (int j = 1; j <= n; ++j) log << ",joint_" << j;
-    log << ",cam_right,cam_left\n";
-    for (int k = 0; k < joints.size(); ++k) {
-      log << joints.times()[k];
-      for (int i = 0; i < joints.rows()[k].size(); ++i) log << "," << joints.rows()[k][i];
-      log << "\n";
-    }
-    summary->log_rows = joints.size();
-    std::ofstream((dir / "joints.csv").string()) << log.str();
-  }
+  summary->warnings = FlatViewWarnings(truth, configurations, o);
+  summary->settled = SettledTruth(truth, configurations, path, o);
+  summary->log_rows = WriteJointLog(LogPath(path, o, &rng, &gauss), n, dir / "joints.csv");
 
   // Frame times: nominal, plus jitter (kept increasing).
   const int frames = static_cast<int>(std::floor(path.end() * o.fps)) + 1;
@@ -294,11 +332,8 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
     t_left[f] = f / o.fps + o.clock_jitter * gauss(rng);
     t_right[f] = f / o.fps + o.clock_jitter * gauss(rng);
   }
-  for (auto* ts : {&t_left, &t_right}) {
-    std::ofstream out((dir / (ts == &t_left ? "left_frames.csv" : "right_frames.csv")).string());
-    out << std::setprecision(12) << "frame,t\n";
-    for (int f = 0; f < frames; ++f) out << f << "," << (*ts)[f] << "\n";
-  }
+  WriteFrameTimes(t_left, dir / "left_frames.csv");
+  WriteFrameTimes(t_right, dir / "right_frames.csv");
 
   const int fourcc = o.codec == "FFV1" ? cv::VideoWriter::fourcc('F', 'F', 'V', '1')
                                         : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
@@ -311,22 +346,19 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   std::vector<std::uint64_t> noise_seeds(frames);
   for (int f = 0; f < frames; ++f) noise_seeds[f] = rng();
 
-  const CameraFrames frames_of(truth, o);
-  auto render = [&](bool is_left, double t, std::uint64_t seed, BackgroundCache* cache, cv::Mat* out) {
-    bool moving = false;
-    path.At(t, &moving);
-    frames_of.Render(is_left, [&](double ts) { return path.At(ts, nullptr); }, t, moving, seed, cache, out);
-  };
-
   // Each camera renders and encodes its own stream on its own thread.
+  const CameraFrames frames_of(truth, o);
   std::atomic<int> done{0};
   auto stream = [&](bool is_left) {
     BackgroundCache cache;
     cv::VideoWriter& writer = is_left ? left : right;
     const std::vector<double>& times = is_left ? t_left : t_right;
     for (int f = 0; f < frames; ++f) {
+      bool moving = false;
+      path.At(times[f], &moving);
       cv::Mat image;
-      render(is_left, times[f], is_left ? noise_seeds[f] : noise_seeds[f] ^ 0x9e3779b97f4a7c15ULL, &cache, &image);
+      frames_of.Render(is_left, [&](double ts) { return path.At(ts, nullptr); }, times[f], moving,
+                       is_left ? noise_seeds[f] : noise_seeds[f] ^ 0x9e3779b97f4a7c15ULL, &cache, &image);
       writer << image;
       const int d = ++done;
       if (progress && is_left) progress(d / 2, frames);
@@ -340,19 +372,7 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   right.release();
   summary->frames = frames;
   summary->duration = path.end();
-
-  // truth_samples.csv: the samples format plus visibility and timing columns.
-  std::ostringstream ts;
-  ts << std::setprecision(17) << "t";
-  for (int j = 1; j <= n; ++j) ts << ",joint_" << j;
-  ts << ",cam_right,cam_left,u_left,v_left,u_right,v_right,visible_left,visible_right,configuration,t_begin,t_end\n";
-  for (const SettledConfiguration& s : summary->settled) {
-    ts << 0.5 * (s.t_begin + s.t_end);
-    for (int i = 0; i < s.readings.size(); ++i) ts << "," << s.readings[i];
-    ts << "," << s.uv_left[0] << "," << s.uv_left[1] << "," << s.uv_right[0] << "," << s.uv_right[1] << ","
-       << s.visible_left << "," << s.visible_right << "," << s.index << "," << s.t_begin << "," << s.t_end << "\n";
-  }
-  std::ofstream((dir / "truth_samples.csv").string()) << ts.str();
+  WriteTruthSamples(summary->settled, n, dir / "truth_samples.csv");
   return true;
 }
 

@@ -256,31 +256,47 @@ bool EvaluateCost(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
   return Evaluate(problem, x, options, false, cost, nullptr, nullptr);
 }
 
+namespace {
+
+// Why a problem cannot be solved as posed, or empty when it can.
+std::string Refusal(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0, const Options& options) {
+  std::string error;
+  if (!options.IsValid(&error)) return "Invalid solver options: " + error + ".";
+  const int n = problem.NumParameters();
+  if (x0.size() != n) return "The start vector has the wrong size.";
+  if (n == 0) return "There are no free parameters to estimate.";
+  if (problem.NumBlocks() * problem.BlockSize() < n) {
+    std::ostringstream out;
+    out << "There are fewer residuals (" << problem.NumBlocks() * problem.BlockSize() << ") than free parameters ("
+        << n << "); add configurations or fix parameters.";
+    return out.str();
+  }
+  return "";
+}
+
+// The damped step of eq. 18, (H + λ·diag)δ = −g; false when the damped
+// matrix is not positive definite or the step is not finite.
+bool DampedStep(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& diag, double lambda,
+                Eigen::VectorXd* step) {
+  Eigen::MatrixXd A = H;
+  A.diagonal() += lambda * diag;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  *step = -ldlt.solve(g);
+  return step->allFinite();
+}
+
+}  // namespace
+
+// Longer than most: one loop whose state (x, H, g, λ, ν, the last verdict)
+// every branch updates, kept together so that it reads as eqs. 18–19 and
+// their stopping tests do.
 Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
               const Options& options, const IterationCallback& callback) {
   Summary s;
   s.x = x0;
-  std::string error;
-  if (!options.IsValid(&error)) {
-    s.message = "Invalid solver options: " + error + ".";
-    return s;
-  }
-  const int n = problem.NumParameters();
-  if (x0.size() != n) {
-    s.message = "The start vector has the wrong size.";
-    return s;
-  }
-  if (n == 0) {
-    s.message = "There are no free parameters to estimate.";
-    return s;
-  }
-  if (problem.NumBlocks() * problem.BlockSize() < n) {
-    std::ostringstream out;
-    out << "There are fewer residuals (" << problem.NumBlocks() * problem.BlockSize()
-        << ") than free parameters (" << n << "); add configurations or fix parameters.";
-    s.message = out.str();
-    return s;
-  }
+  s.message = Refusal(problem, x0, options);
+  if (!s.message.empty()) return s;
 
   Eigen::VectorXd x = x0, g;
   Eigen::MatrixXd H;
@@ -317,15 +333,8 @@ Summary Solve(const LeastSquaresProblem& problem, const Eigen::VectorXd& x0,
       s.message = Sentence("Converged: the gradient vanished", s.iterations, cost);
       break;
     }
-    Eigen::MatrixXd A = H;
-    A.diagonal() += lambda * diag;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
     Eigen::VectorXd step;
-    bool solved = ldlt.info() == Eigen::Success && ldlt.isPositive();
-    if (solved) {
-      step = -ldlt.solve(g);
-      solved = step.allFinite();
-    }
+    const bool solved = DampedStep(H, g, diag, lambda, &step);
     if (solved && step.norm() <= options.parameter_tolerance *
                                      (x.norm() + options.parameter_tolerance)) {
       s.status = Status::kConverged;

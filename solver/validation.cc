@@ -72,85 +72,96 @@ std::string FoldFailure(const CalibrationResult& r) {
   }
 }
 
-}  // namespace
-
-ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
-                               const CalibrationOptions& options, const ValidationOptions& v,
-                               const std::vector<std::string>* groups) {
-  ValidationResult out;
-  out.fit_sigma = full.image_sigma;  // image space, like the held-out error, whatever residual was solved
-  const int n = static_cast<int>(samples.size());
-  const int free = static_cast<int>(full.free.size());
-  const int per_sample = full.rig.layout.left.dimensions + full.rig.layout.right.dimensions;
-  // fold_of[i]: the fold sample i is held out in.
-  std::vector<int> fold_of(n);
-  int folds = v.folds;
-  if (groups) {
-    out.group_by = v.group_by.empty() ? "group" : v.group_by;
-    for (int i = 0; i < n; ++i) {
-      const std::string& label = (*groups)[i];
-      auto it = std::find_if(out.groups.begin(), out.groups.end(), [&](const GroupScore& g) { return g.label == label; });
-      if (it == out.groups.end()) it = out.groups.insert(out.groups.end(), GroupScore{label});
-      fold_of[i] = static_cast<int>(it - out.groups.begin());
-      ++it->samples;
-    }
-    folds = static_cast<int>(out.groups.size());
-    if (folds < 2) {
-      out.message = "not validated: every sample has the same " + out.group_by + " ('" +
-                    (out.groups.empty() ? std::string() : out.groups[0].label) +
-                    "'), so no group can be left out; group by another column or use k-fold.";
-      return out;
-    }
-    int largest = 0;
-    for (const GroupScore& g : out.groups) largest = std::max(largest, g.samples);
-    if ((n - largest) * per_sample <= free) {
-      std::ostringstream m;
-      m << "not validated: leaving out the largest " << out.group_by << " leaves " << n - largest << " samples, "
-        << (n - largest) * per_sample << " residuals, for " << free << " free parameters.";
-      out.message = m.str();
-      return out;
-    }
-  } else {
-    if (v.folds < 2) {
-      out.message = "validation is off (validation.folds < 2).";
-      return out;
-    }
-    if (v.folds > n) {
-      out.message = "not validated: " + std::to_string(n) + " samples cannot fill " + std::to_string(v.folds) + " folds.";
-      return out;
-    }
-    // Each fold's training set must still over-determine the free parameters.
-    const int train = n - (n + v.folds - 1) / v.folds;
-    if (train * per_sample <= free) {
-      std::ostringstream m;
-      m << "not validated: " << n << " samples are too few for " << v.folds << " folds (each fit would keep " << train
-        << " samples, " << train * per_sample << " residuals, for " << free << " free parameters).";
-      out.message = m.str();
-      return out;
-    }
-    std::vector<int> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::mt19937 rng(v.seed);
-    std::shuffle(order.begin(), order.end(), rng);
-    for (int i = 0; i < n; ++i) fold_of[order[i]] = i % v.folds;
+// The folds of leave-one-group-out: one per distinct label, in order of
+// first appearance. False (with out->message) when no group can be left out
+// or the largest leaves too few residuals.
+bool GroupFolds(const std::vector<std::string>& groups, int n, int per_sample, int free, const ValidationOptions& v,
+                ValidationResult* out, std::vector<int>* fold_of) {
+  out->group_by = v.group_by.empty() ? "group" : v.group_by;
+  for (int i = 0; i < n; ++i) {
+    const std::string& label = groups[i];
+    auto it = std::find_if(out->groups.begin(), out->groups.end(), [&](const GroupScore& g) { return g.label == label; });
+    if (it == out->groups.end()) it = out->groups.insert(out->groups.end(), GroupScore{label});
+    (*fold_of)[i] = static_cast<int>(it - out->groups.begin());
+    ++it->samples;
   }
-  out.ran = true;
-  out.folds = folds;
+  if (out->groups.size() < 2) {
+    out->message = "not validated: every sample has the same " + out->group_by + " ('" +
+                   (out->groups.empty() ? std::string() : out->groups[0].label) +
+                   "'), so no group can be left out; group by another column or use k-fold.";
+    return false;
+  }
+  int largest = 0;
+  for (const GroupScore& g : out->groups) largest = std::max(largest, g.samples);
+  if ((n - largest) * per_sample <= free) {
+    std::ostringstream m;
+    m << "not validated: leaving out the largest " << out->group_by << " leaves " << n - largest << " samples, "
+      << (n - largest) * per_sample << " residuals, for " << free << " free parameters.";
+    out->message = m.str();
+    return false;
+  }
+  return true;
+}
+
+// The folds of k-fold: the samples shuffled by the seed and dealt out. False
+// (with out->message) when there are too few samples.
+bool KFolds(int n, int per_sample, int free, const ValidationOptions& v, ValidationResult* out,
+            std::vector<int>* fold_of) {
+  if (v.folds < 2) {
+    out->message = "validation is off (validation.folds < 2).";
+    return false;
+  }
+  if (v.folds > n) {
+    out->message = "not validated: " + std::to_string(n) + " samples cannot fill " + std::to_string(v.folds) + " folds.";
+    return false;
+  }
+  // Each fold's training set must still over-determine the free parameters.
+  const int train = n - (n + v.folds - 1) / v.folds;
+  if (train * per_sample <= free) {
+    std::ostringstream m;
+    m << "not validated: " << n << " samples are too few for " << v.folds << " folds (each fit would keep " << train
+      << " samples, " << train * per_sample << " residuals, for " << free << " free parameters).";
+    out->message = m.str();
+    return false;
+  }
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 rng(v.seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  for (int i = 0; i < n; ++i) (*fold_of)[order[i]] = i % v.folds;
+  return true;
+}
+
+// The held-out errors, over every fold and per group: weighted squared
+// image residuals and triangulated tip errors.
+struct Errors {
+  std::vector<double> squares, tips;
+  std::vector<std::vector<double>> group_squares, group_tips;
+};
+
+// Each fold fitted without its samples, from the full fit's rig, and its
+// samples predicted.
+Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Sample>& samples,
+                    const CalibrationOptions& options, const std::vector<int>& fold_of, bool grouped,
+                    ValidationResult* out) {
+  const int n = static_cast<int>(samples.size());
+  const bool planar = full.rig.layout.left.dimensions + full.rig.layout.right.dimensions == 2;  // no v
   const model::LoopModel model(full.rig.layout);
   CalibrationOptions o = options;
   o.reject_outliers = false;
-  std::vector<double> squares, tips;
-  std::vector<std::vector<double>> group_squares(out.groups.size()), group_tips(out.groups.size());
-  for (int f = 0; f < folds; ++f) {
+  Errors e;
+  e.group_squares.resize(out->groups.size()), e.group_tips.resize(out->groups.size());
+  for (int f = 0; f < out->folds; ++f) {
     std::vector<model::Sample> fit;
     std::vector<int> held;
     for (int i = 0; i < n; ++i) (fold_of[i] == f ? held.push_back(i) : fit.push_back(samples[i]));
     const CalibrationResult r = Calibrate(full.rig, fit, o);
     if (!r.IsSolutionUsable()) {
-      ++out.failed_folds;
-      if (groups) out.groups[f].failed = true;
-      out.fold_failures.push_back((groups ? out.group_by + " '" + out.groups[f].label + "'" : "fold " + std::to_string(f + 1)) +
-                                  ": " + FoldFailure(r));
+      ++out->failed_folds;
+      if (grouped) out->groups[f].failed = true;
+      out->fold_failures.push_back(
+          (grouped ? out->group_by + " '" + out->groups[f].label + "'" : "fold " + std::to_string(f + 1)) + ": " +
+          FoldFailure(r));
       continue;
     }
     const Eigen::VectorXd params = r.rig.params.Values();
@@ -160,64 +171,77 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
       HeldOut h;
       h.sample = i;
       h.fold = f;
-      const bool planar = per_sample == 2;  // one-dimensional cameras: no v
       h.residual << p.uv_left[0] - s.u_left, planar ? 0 : p.uv_left[1] - s.v_left, p.uv_right[0] - s.u_right,
           planar ? 0 : p.uv_right[1] - s.v_right;
       // Weighted like the fit's residuals (σ̂ is in pixels of a typical
       // sample: model::WeightBySigma), so the two compare.
       for (int k = 0; k < 4; ++k)
         if (!planar || k % 2 == 0) {
-          squares.push_back(s.weight * s.weight * h.residual[k] * h.residual[k]);
-          if (groups) group_squares[f].push_back(squares.back());
+          e.squares.push_back(s.weight * s.weight * h.residual[k] * h.residual[k]);
+          if (grouped) e.group_squares[f].push_back(e.squares.back());
         }
       Eigen::Vector3d x;
       if (Triangulate(model, params.data(), s, p.tip_in_base, &x)) {
         h.tip_error = (x - p.tip_in_base).norm();
-        tips.push_back(h.tip_error);
-        if (groups) group_tips[f].push_back(h.tip_error);
+        e.tips.push_back(h.tip_error);
+        if (grouped) e.group_tips[f].push_back(h.tip_error);
       }
-      out.held_out.push_back(h);
+      out->held_out.push_back(h);
     }
   }
-  std::sort(out.held_out.begin(), out.held_out.end(), [](const HeldOut& a, const HeldOut& b) { return a.sample < b.sample; });
-  if (!squares.empty())
-    out.rms_px = std::sqrt(std::accumulate(squares.begin(), squares.end(), 0.0) / squares.size());
-  if (!tips.empty()) {
+  std::sort(out->held_out.begin(), out->held_out.end(),
+            [](const HeldOut& a, const HeldOut& b) { return a.sample < b.sample; });
+  return e;
+}
+
+double Rms(const std::vector<double>& squares) {
+  return squares.empty() ? NAN : std::sqrt(std::accumulate(squares.begin(), squares.end(), 0.0) / squares.size());
+}
+
+// The figures and verdicts from the errors; the worst group that was fitted
+// (null without groups).
+const GroupScore* Score(const Errors& e, const ValidationOptions& v, ValidationResult* out) {
+  if (!e.squares.empty()) out->rms_px = Rms(e.squares);
+  if (!e.tips.empty()) {
+    std::vector<double> tips = e.tips;
     std::sort(tips.begin(), tips.end());
-    out.median_tip = Median(tips);
-    out.p95_tip = tips[static_cast<size_t>(std::ceil(0.95 * tips.size())) - 1];
+    out->median_tip = Median(tips);
+    out->p95_tip = tips[static_cast<size_t>(std::ceil(0.95 * tips.size())) - 1];
   }
-  out.error_within = std::isfinite(out.rms_px) && out.rms_px <= v.generalise_ratio * out.fit_sigma;
+  out->error_within = std::isfinite(out->rms_px) && out->rms_px <= v.generalise_ratio * out->fit_sigma;
   const GroupScore* worst = nullptr;
-  for (size_t g = 0; g < out.groups.size(); ++g) {
-    GroupScore& score = out.groups[g];
-    if (!group_squares[g].empty())
-      score.rms_px = std::sqrt(std::accumulate(group_squares[g].begin(), group_squares[g].end(), 0.0) /
-                               group_squares[g].size());
-    score.median_tip = Median(group_tips[g]);
-    score.generalises = !score.failed && std::isfinite(score.rms_px) && score.rms_px <= v.generalise_ratio * out.fit_sigma;
-    if (!score.failed && !score.generalises) out.error_within = false;
+  for (size_t g = 0; g < out->groups.size(); ++g) {
+    GroupScore& score = out->groups[g];
+    if (!e.group_squares[g].empty()) score.rms_px = Rms(e.group_squares[g]);
+    score.median_tip = Median(e.group_tips[g]);
+    score.generalises =
+        !score.failed && std::isfinite(score.rms_px) && score.rms_px <= v.generalise_ratio * out->fit_sigma;
+    if (!score.failed && !score.generalises) out->error_within = false;
     if (!score.failed && (!worst || score.rms_px > worst->rms_px)) worst = &score;
   }
-  out.generalises = out.error_within && out.failed_folds == 0;
+  out->generalises = out->error_within && out->failed_folds == 0;
+  return worst;
+}
+
+// The verdict's sentence: the error against σ̂, the worst group, whether it
+// generalises and which folds could not be predicted.
+std::string Describe(const ValidationResult& out, const ValidationOptions& v, const GroupScore* worst, bool grouped,
+                     bool predicted, const std::string& unit) {
   std::ostringstream m;
   m.precision(3);
-  const std::string unit = model::ImageUnit(full.rig.layout);
-  if (groups)
-    m << "leave-one-" << out.group_by << "-out validation (" << folds << " groups): held-out prediction error "
+  if (grouped)
+    m << "leave-one-" << out.group_by << "-out validation (" << out.folds << " groups): held-out prediction error "
       << out.rms_px << " " << unit << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
   else
     m << v.folds << "-fold validation: held-out prediction error " << out.rms_px << " " << unit
       << " RMS against the fit's σ̂ " << out.fit_sigma << " " << unit;
   if (worst) m << "; worst " << out.group_by << " '" << worst->label << "' " << worst->rms_px << " " << unit;
-  const std::string limit = "generalise_ratio " + [&] {
-    std::ostringstream r;
-    r << v.generalise_ratio;
-    return r.str();
-  }() + " × σ̂";
+  std::ostringstream ratio;
+  ratio << v.generalise_ratio;
+  const std::string limit = "generalise_ratio " + ratio.str() + " × σ̂";
   if (out.generalises) {
     m << ", within " << limit << ": the calibration generalises.";
-  } else if (squares.empty()) {
+  } else if (!predicted) {
     m << ": nothing was predicted.";
   } else if (!out.error_within) {
     m << ": the calibration does NOT generalise: the held-out error";
@@ -228,12 +252,33 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
     m << ", within " << limit << ".";
   }
   if (out.failed_folds) {
-    m << " Not validated in full: " << out.failed_folds << " of " << folds << (groups ? " groups" : " folds")
+    m << " Not validated in full: " << out.failed_folds << " of " << out.folds << (grouped ? " groups" : " folds")
       << " could not be predicted, because the fit without them did not converge (";
     for (size_t k = 0; k < out.fold_failures.size(); ++k) m << (k ? "; " : "") << out.fold_failures[k];
     m << ").";
   }
-  out.message = m.str();
+  return m.str();
+}
+
+}  // namespace
+
+ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
+                               const CalibrationOptions& options, const ValidationOptions& v,
+                               const std::vector<std::string>* groups) {
+  ValidationResult out;
+  out.fit_sigma = full.image_sigma;  // image space, like the held-out error, whatever residual was solved
+  const int n = static_cast<int>(samples.size());
+  const int free = static_cast<int>(full.free.size());
+  const int per_sample = full.rig.layout.left.dimensions + full.rig.layout.right.dimensions;
+  std::vector<int> fold_of(n);  // the fold sample i is held out in
+  if (groups ? !GroupFolds(*groups, n, per_sample, free, v, &out, &fold_of)
+             : !KFolds(n, per_sample, free, v, &out, &fold_of))
+    return out;
+  out.ran = true;
+  out.folds = groups ? static_cast<int>(out.groups.size()) : v.folds;
+  const Errors errors = PredictFolds(full, samples, options, fold_of, groups != nullptr, &out);
+  const GroupScore* worst = Score(errors, v, &out);
+  out.message = Describe(out, v, worst, groups != nullptr, !errors.squares.empty(), model::ImageUnit(full.rig.layout));
   return out;
 }
 
