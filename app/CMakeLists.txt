@@ -1,5 +1,5 @@
 # The command's code as a library (tests call it too), plus the executable.
-add_library(autocal_app acquire.cc commands.cc console.cc export.cc initialize.cc job.cc live.cc pipeline.cc report.cc
+add_library(autocal_app acquire.cc commands.cc console.cc export.cc initialize.cc job.cc live.cc pipeline.cc report.cc report_plots.cc
             stage_cache.cc)
 add_library(autocal::app ALIAS autocal_app)
 target_link_libraries(autocal_app PUBLIC autocal::config autocal::live autocal::solver autocal::sim autocal::tracker autocal::plan autocal::robot autocal::model

@@ -44,7 +44,7 @@ add_executable(autocal_bench_points points_bench.cc)
 target_link_libraries(autocal_bench_points PRIVATE autocal::config autocal::solver autocal::sim)
 target_compile_definitions(autocal_bench_points PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(autocal_bench_motion motion_bench.cc)
+add_executable(autocal_bench_motion motion_bench.cc motion_rendered.cc)
 target_link_libraries(autocal_bench_motion PRIVATE autocal::config autocal::plan autocal::solver autocal::sim opencv_core
                       opencv_calib3d)
 target_compile_definitions(autocal_bench_motion PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

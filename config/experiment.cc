@@ -296,18 +296,10 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
 
 }  // namespace
 
-std::string ExperimentYaml(const Experiment& e, const std::string& folder, const std::string& comment) {
-  YAML::Emitter out;
-  out << YAML::BeginMap;
-  out << YAML::Key << "autocal" << YAML::Value << 1;
-  out << YAML::Key << "name" << YAML::Value << e.name;
-  out << YAML::Key << "unit" << YAML::Value << e.unit;
-  out << YAML::Key << "rig" << YAML::Value;
-  EmitRig(out, e.rig);
-  if (!e.samples_file() || !e.samples_file()->empty()) {  // no data section: samples from the command line
-    out << YAML::Key << "data" << YAML::Value;
-    EmitData(out, e, folder);
-  }
+namespace {
+
+// solver:, with the clocks' time_offset when the rig is timed.
+void EmitSolver(YAML::Emitter& out, const Experiment& e) {
   out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
   SolverKeys().WriteKeys(out, e.calibration);
   if (e.rig.layout.timed) {
@@ -325,17 +317,10 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
-  out << YAML::Key << "check" << YAML::Value;
-  IdentifiabilityKeys().Write(out, e.identifiability);
-  out << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
-  TrackerKeys().WriteKeys(out, e.tracker);
-  out << YAML::Key << "motion" << YAML::Value;
-  TrackerMotionKeys().Write(out, e.tracker.motion);
-  out << YAML::EndMap;
-  out << YAML::Key << "validation" << YAML::Value;
-  ValidationKeys().Write(out, e.validation);
-  out << YAML::Key << "plan" << YAML::Value << YAML::BeginMap;
-  PlanKeys().WriteKeys(out, e.plan);
+}
+
+// plan.exclude: each exclusion as a box or as reading ranges.
+void EmitExclusions(YAML::Emitter& out, const Experiment& e) {
   out << YAML::Key << "exclude" << YAML::Value << YAML::BeginSeq;
   const std::vector<std::string> readings = ReadingNames(e.rig.layout);
   for (const plan::Exclusion& x : e.plan.exclusions) {
@@ -360,18 +345,13 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
     }
     out << YAML::EndMap;
   }
-  out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "live" << YAML::Value << YAML::BeginMap;
-  LiveKeys().WriteKeys(out, e.live);
-  out << YAML::Key << "stop" << YAML::Value;
-  LiveStopKeys().Write(out, e.live.stop);
-  out << YAML::Key << "watch" << YAML::Value;
-  WatchKeys().Write(out, e.live.watch);
-  out << YAML::EndMap;
-  out << YAML::Key << "sim_robot" << YAML::Value << YAML::BeginMap;
-  SimRobotKeys().WriteKeys(out, e.sim_robot);
+  out << YAML::EndSeq;
+}
+
+// sim_robot.faults: each with the keys its kind has.
+void EmitFaults(YAML::Emitter& out, const std::vector<robot::Fault>& faults) {
   out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
-  for (const robot::Fault& f : e.sim_robot.faults) {
+  for (const robot::Fault& f : faults) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << robot::FaultKindNames()(f.kind);
     using K = robot::Fault::Kind;
     if (f.kind != K::kRefuseMove && f.kind != K::kNeverReach) out << YAML::Key << "at" << YAML::Value << ShortestNumber(f.at);
@@ -386,7 +366,48 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
           << ShortestNumber(f.delta);
     out << YAML::EndMap;
   }
-  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::EndSeq;
+}
+
+}  // namespace
+
+std::string ExperimentYaml(const Experiment& e, const std::string& folder, const std::string& comment) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "autocal" << YAML::Value << 1;
+  out << YAML::Key << "name" << YAML::Value << e.name;
+  out << YAML::Key << "unit" << YAML::Value << e.unit;
+  out << YAML::Key << "rig" << YAML::Value;
+  EmitRig(out, e.rig);
+  if (!e.samples_file() || !e.samples_file()->empty()) {  // no data section: samples from the command line
+    out << YAML::Key << "data" << YAML::Value;
+    EmitData(out, e, folder);
+  }
+  EmitSolver(out, e);
+  out << YAML::Key << "check" << YAML::Value;
+  IdentifiabilityKeys().Write(out, e.identifiability);
+  out << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
+  TrackerKeys().WriteKeys(out, e.tracker);
+  out << YAML::Key << "motion" << YAML::Value;
+  TrackerMotionKeys().Write(out, e.tracker.motion);
+  out << YAML::EndMap;
+  out << YAML::Key << "validation" << YAML::Value;
+  ValidationKeys().Write(out, e.validation);
+  out << YAML::Key << "plan" << YAML::Value << YAML::BeginMap;
+  PlanKeys().WriteKeys(out, e.plan);
+  EmitExclusions(out, e);
+  out << YAML::EndMap;
+  out << YAML::Key << "live" << YAML::Value << YAML::BeginMap;
+  LiveKeys().WriteKeys(out, e.live);
+  out << YAML::Key << "stop" << YAML::Value;
+  LiveStopKeys().Write(out, e.live.stop);
+  out << YAML::Key << "watch" << YAML::Value;
+  WatchKeys().Write(out, e.live.watch);
+  out << YAML::EndMap;
+  out << YAML::Key << "sim_robot" << YAML::Value << YAML::BeginMap;
+  SimRobotKeys().WriteKeys(out, e.sim_robot);
+  EmitFaults(out, e.sim_robot.faults);
+  out << YAML::EndMap;
   out << YAML::EndMap;
   std::ostringstream text;
   std::istringstream lines(comment);

@@ -18,6 +18,101 @@ void EmitNumber(YAML::Emitter& out, double v) {
   else out << YAML::Null;
 }
 
+// parameters: every parameter with its value, std (null when fixed), free
+// flag and, when simulated, its truth.
+void EmitParameters(YAML::Emitter& out, const solver::CalibrationResult& r, const model::Rig* truth) {
+  out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  for (int i = 0; i < r.rig.params.size(); ++i) {
+    const model::Parameter& p = r.rig.params[i];
+    out << YAML::Key << p.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "value" << YAML::Value;
+    EmitNumber(out, p.value);
+    out << YAML::Key << "std" << YAML::Value;
+    EmitNumber(out, p.free && i < r.std_dev.size() ? r.std_dev[i] : NAN);
+    out << YAML::Key << "free" << YAML::Value << p.free;
+    if (truth) {
+      out << YAML::Key << "truth" << YAML::Value;
+      EmitNumber(out, truth->params[i].value);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+}
+
+// The loss, the rejected samples, the strong correlations and the tip's
+// uncertainty.
+void EmitDiagnostics(YAML::Emitter& out, const solver::CalibrationResult& r) {
+  out << YAML::Key << "loss" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "kind"
+      << YAML::Value << solver::LossKindNames()(r.loss) << YAML::Key << "scale" << YAML::Value
+      << r.loss_scale << YAML::EndMap;
+  out << YAML::Key << "rejected" << YAML::Value << YAML::BeginSeq;
+  for (const auto& rej : r.rejected) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "sample" << YAML::Value << rej.sample + 1
+        << YAML::Key << "residual_norm" << YAML::Value << rej.residual_norm << YAML::Key
+        << "residual" << YAML::Value << YAML::Flow
+        << std::vector<double>(rej.residual.data(), rej.residual.data() + rej.residual.size())
+        << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "correlations" << YAML::Value << YAML::BeginSeq;
+  for (const auto& c : r.correlations)
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "a" << YAML::Value << c.a << YAML::Key
+        << "b" << YAML::Value << c.b << YAML::Key << "rho" << YAML::Value << c.rho << YAML::EndMap;
+  out << YAML::EndSeq;
+  if (r.tip_uncertainty.valid) {
+    out << YAML::Key << "tip_uncertainty" << YAML::Value << YAML::Flow << YAML::BeginMap
+        << YAML::Key << "median" << YAML::Value << r.tip_uncertainty.median << YAML::Key << "p95"
+        << YAML::Value << r.tip_uncertainty.p95 << YAML::Key << "max" << YAML::Value
+        << r.tip_uncertainty.max << YAML::EndMap;
+  }
+}
+
+// The free parameters' covariance (σ̂²(JᵀJ)⁻¹), in the order of free_parameters.
+void EmitCovariance(YAML::Emitter& out, const solver::CalibrationResult& r) {
+  const int n = static_cast<int>(r.free.size());
+  if (r.covariance.rows() == n && n > 0 && r.covariance.allFinite()) {
+    std::vector<std::string> names;
+    for (int i : r.free) names.push_back(r.rig.params[i].name);
+    out << YAML::Key << "free_parameters" << YAML::Value << YAML::Flow << names;
+    out << YAML::Key << "covariance" << YAML::Value << YAML::BeginSeq;
+    for (int a = 0; a < n; ++a) {
+      out << YAML::Flow << YAML::BeginSeq;
+      for (int b = 0; b < n; ++b) out << ShortestNumber(r.covariance(a, b));
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndSeq;
+  }
+}
+
+// validation: the held-out figures and verdict, per group when grouped.
+void EmitValidation(YAML::Emitter& out, const solver::ValidationResult& v) {
+  out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "kind" << YAML::Value << (v.group_by.empty() ? "k_fold" : "leave_one_group_out");
+  if (!v.group_by.empty()) out << YAML::Key << "group_by" << YAML::Value << v.group_by;
+  out << YAML::Key << "folds" << YAML::Value << v.folds;
+  out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
+  out << YAML::Key << "held_out_rms" << YAML::Value; EmitNumber(out, v.rms_px);
+  out << YAML::Key << "fit_sigma" << YAML::Value; EmitNumber(out, v.fit_sigma);
+  out << YAML::Key << "held_out_tip_median" << YAML::Value; EmitNumber(out, v.median_tip);
+  out << YAML::Key << "held_out_tip_p95" << YAML::Value; EmitNumber(out, v.p95_tip);
+  out << YAML::Key << "generalises" << YAML::Value << v.generalises;
+  out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << v.message;
+  if (!v.groups.empty()) {
+    out << YAML::Key << "groups" << YAML::Value << YAML::BeginSeq;
+    for (const solver::GroupScore& g : v.groups) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "group" << YAML::Value << YAML::DoubleQuoted << g.label
+          << YAML::Key << "samples" << YAML::Value << g.samples << YAML::Key << "held_out_rms" << YAML::Value;
+      EmitNumber(out, g.rms_px);
+      out << YAML::Key << "held_out_tip_median" << YAML::Value;
+      EmitNumber(out, g.median_tip);
+      out << YAML::Key << "fit_converged" << YAML::Value << !g.failed << YAML::Key << "generalises" << YAML::Value
+          << g.generalises << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& info) {
@@ -54,87 +149,10 @@ std::string ResultYaml(const solver::CalibrationResult& r, const ResultInfo& inf
   // same function; `parameters` below holds every value exactly, with its std.
   out << YAML::Key << "rig" << YAML::Value;
   EmitRig(out, r.rig);
-  out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
-  for (int i = 0; i < r.rig.params.size(); ++i) {
-    const model::Parameter& p = r.rig.params[i];
-    out << YAML::Key << p.name << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "value" << YAML::Value;
-    EmitNumber(out, p.value);
-    out << YAML::Key << "std" << YAML::Value;
-    EmitNumber(out, p.free && i < r.std_dev.size() ? r.std_dev[i] : NAN);
-    out << YAML::Key << "free" << YAML::Value << p.free;
-    if (info.truth) {
-      out << YAML::Key << "truth" << YAML::Value;
-      EmitNumber(out, info.truth->params[i].value);
-    }
-    out << YAML::EndMap;
-  }
-  out << YAML::EndMap;
-  out << YAML::Key << "loss" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "kind"
-      << YAML::Value << solver::LossKindNames()(r.loss) << YAML::Key << "scale" << YAML::Value
-      << r.loss_scale << YAML::EndMap;
-  out << YAML::Key << "rejected" << YAML::Value << YAML::BeginSeq;
-  for (const auto& rej : r.rejected) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "sample" << YAML::Value << rej.sample + 1
-        << YAML::Key << "residual_norm" << YAML::Value << rej.residual_norm << YAML::Key
-        << "residual" << YAML::Value << YAML::Flow
-        << std::vector<double>(rej.residual.data(), rej.residual.data() + rej.residual.size())
-        << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "correlations" << YAML::Value << YAML::BeginSeq;
-  for (const auto& c : r.correlations)
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "a" << YAML::Value << c.a << YAML::Key
-        << "b" << YAML::Value << c.b << YAML::Key << "rho" << YAML::Value << c.rho << YAML::EndMap;
-  out << YAML::EndSeq;
-  if (r.tip_uncertainty.valid) {
-    out << YAML::Key << "tip_uncertainty" << YAML::Value << YAML::Flow << YAML::BeginMap
-        << YAML::Key << "median" << YAML::Value << r.tip_uncertainty.median << YAML::Key << "p95"
-        << YAML::Value << r.tip_uncertainty.p95 << YAML::Key << "max" << YAML::Value
-        << r.tip_uncertainty.max << YAML::EndMap;
-  }
-  // The free parameters' covariance (σ̂²(JᵀJ)⁻¹), in the order of free_parameters.
-  const int n = static_cast<int>(r.free.size());
-  if (r.covariance.rows() == n && n > 0 && r.covariance.allFinite()) {
-    std::vector<std::string> names;
-    for (int i : r.free) names.push_back(r.rig.params[i].name);
-    out << YAML::Key << "free_parameters" << YAML::Value << YAML::Flow << names;
-    out << YAML::Key << "covariance" << YAML::Value << YAML::BeginSeq;
-    for (int a = 0; a < n; ++a) {
-      out << YAML::Flow << YAML::BeginSeq;
-      for (int b = 0; b < n; ++b) out << ShortestNumber(r.covariance(a, b));
-      out << YAML::EndSeq;
-    }
-    out << YAML::EndSeq;
-  }
-  if (info.validation && info.validation->ran) {
-    const solver::ValidationResult& v = *info.validation;
-    out << YAML::Key << "validation" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "kind" << YAML::Value << (v.group_by.empty() ? "k_fold" : "leave_one_group_out");
-    if (!v.group_by.empty()) out << YAML::Key << "group_by" << YAML::Value << v.group_by;
-    out << YAML::Key << "folds" << YAML::Value << v.folds;
-    out << YAML::Key << "failed_folds" << YAML::Value << v.failed_folds;
-    out << YAML::Key << "held_out_rms" << YAML::Value; EmitNumber(out, v.rms_px);
-    out << YAML::Key << "fit_sigma" << YAML::Value; EmitNumber(out, v.fit_sigma);
-    out << YAML::Key << "held_out_tip_median" << YAML::Value; EmitNumber(out, v.median_tip);
-    out << YAML::Key << "held_out_tip_p95" << YAML::Value; EmitNumber(out, v.p95_tip);
-    out << YAML::Key << "generalises" << YAML::Value << v.generalises;
-    out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << v.message;
-    if (!v.groups.empty()) {
-      out << YAML::Key << "groups" << YAML::Value << YAML::BeginSeq;
-      for (const solver::GroupScore& g : v.groups) {
-        out << YAML::Flow << YAML::BeginMap << YAML::Key << "group" << YAML::Value << YAML::DoubleQuoted << g.label
-            << YAML::Key << "samples" << YAML::Value << g.samples << YAML::Key << "held_out_rms" << YAML::Value;
-        EmitNumber(out, g.rms_px);
-        out << YAML::Key << "held_out_tip_median" << YAML::Value;
-        EmitNumber(out, g.median_tip);
-        out << YAML::Key << "fit_converged" << YAML::Value << !g.failed << YAML::Key << "generalises" << YAML::Value
-            << g.generalises << YAML::EndMap;
-      }
-      out << YAML::EndSeq;
-    }
-    out << YAML::EndMap;
-  }
+  EmitParameters(out, r, info.truth);
+  EmitDiagnostics(out, r);
+  EmitCovariance(out, r);
+  if (info.validation && info.validation->ran) EmitValidation(out, *info.validation);
   out << YAML::Key << "cost_history" << YAML::Value << YAML::Flow << r.cost_history;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

@@ -157,6 +157,102 @@ std::string CameraValueProblem(const model::Rig& rig, const std::string& cam) {
   return "";
 }
 
+namespace {
+
+// The cameras' mapping: both present, each with a pose exactly when the rig
+// has no head.
+void CheckCameras(const YAML::Node& cams, bool fixed) {
+  CheckKeys(cams, "rig.cameras", {"left", "right"});
+  for (const char* cam : {"left", "right"})
+    if (!cams[cam]) Fail(cams, std::string("rig.cameras needs '") + cam + "'.");
+  for (const char* cam : {"left", "right"}) {
+    if (fixed && cams[cam].IsMap() && !cams[cam]["pose"])
+      Fail(cams[cam], std::string("rig.cameras.") + cam +
+                          " needs a pose: the rig has no head, so its cameras are fixed (eye-to-hand) and each is "
+                          "given as pose: {rvec: […], tvec: […]} (OpenCV extrinsics, base in camera) or pose: "
+                          "{position: […], look_at: […]} in base coordinates; or give rig.head for cameras on axes.");
+    if (!fixed && cams[cam].IsMap() && cams[cam]["pose"])
+      Fail(cams[cam]["pose"], std::string("rig.cameras.") + cam +
+                                  ".pose is for cameras without axes; this rig has rig.head, whose links place the "
+                                  "cameras. Remove rig.head for fixed cameras, or remove the pose.");
+  }
+}
+
+// rig.points: markers besides the tip, each its own last link; their names.
+std::vector<std::string> ParsePointNames(const YAML::Node& points) {
+  std::vector<std::string> names;
+  if (!points) return names;
+  if (!points.IsSequence())
+    Fail(points,
+         "rig.points must be a list such as [{name: led1, theta_off: 2.1, s: 0.03, a: 0.08, free: [theta_off, "
+         "s, a]}].");
+  for (size_t k = 0; k < points.size(); ++k) {
+    const YAML::Node p = points[k];
+    if (!p.IsMap() || !p["name"])
+      Fail(p, "each of rig.points needs a name (the samples' point column names it): {name: led1, a: 0.08, …}.");
+    const std::string name = String(p["name"], "rig.points[].name");
+    const bool word = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    if (!word || name == "tip" || std::isdigit(static_cast<unsigned char>(name[0])) ||
+        std::find(names.begin(), names.end(), name) != names.end())
+      Fail(p["name"], "point name '" + name +
+                          "' must be a new word (letters, digits, _ or -, not starting with a "
+                          "digit), and not 'tip', which is arm.N's origin.");
+    names.push_back(name);
+  }
+  return names;
+}
+
+// Reading limits: on each jointed link (arm.1…arm.N, head.1 = cam_right,
+// head.2 = cam_left); fixed cameras' readings are 0.
+void ParseLimits(const YAML::Node& arm, const YAML::Node& head, bool fixed, model::RigLayout* layout) {
+  const int nj = static_cast<int>(arm.size()) - 1;
+  layout->limits.assign(nj + 2, {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  auto limits = [&](const YAML::Node& link, const std::string& where, int reading) {
+    if (!link["limits"]) return;
+    if (reading < 0) Fail(link["limits"], where + " has no joint reading, so it has no limits.");
+    const std::vector<double> v = NumberList(link["limits"], where + ".limits");
+    if (v.size() != 2 || !(v[0] <= v[1]) || v[1] - v[0] > 100)
+      Fail(link["limits"], where + ".limits must be [low, high] with low ≤ high (rad), at most 100 rad apart.");
+    layout->limits[reading] = {v[0], v[1]};
+  };
+  for (size_t j = 0; j < arm.size(); ++j) limits(arm[j], "arm." + std::to_string(j), static_cast<int>(j) - 1);
+  for (int j = 0; j < 4; ++j) limits(head[j], "head." + std::to_string(j), j == 1 ? nj : j == 2 ? nj + 1 : -1);
+  if (fixed) layout->limits[nj] = layout->limits[nj + 1] = {0.0, 0.0};  // no camera axes: the readings are 0
+}
+
+// With fixed cameras the base frame is the arm's: what places it moves with
+// the cameras' poses, so it may not be free.
+void CheckFixedGauge(const YAML::Node& arm, const model::Rig& rig) {
+  std::vector<std::string> gauge;
+  for (const model::Parameter& p : rig.params.all())
+    if (p.free && (p.name.rfind("arm.0.", 0) == 0 || p.name == "arm.1.theta_off" || p.name == "arm.1.s"))
+      gauge.push_back(p.name);
+  if (!gauge.empty())
+    Fail(arm, "with fixed cameras the base frame is the arm's base, so " + Join(gauge) +
+                  " cannot be told from a move of both cameras; fix them (remove them from free), as `autocal "
+                  "import urdf` does.");
+}
+
+// Redundant parameters (docs/ARCHITECTURE.md §3) may not be freed.
+void CheckRedundant(const model::Rig& rig, const YAML::Node& cams, const YAML::Node& head, const YAML::Node& points) {
+  for (const std::string& name : model::ForbiddenFree(rig)) {
+    const std::string prefix = name.substr(0, name.rfind('.'));
+    if (prefix.rfind("point.", 0) == 0)
+      Fail(points[std::stoi(prefix.substr(6)) - 1]["free"],
+           name + " is redundant (a point is the origin of its link; its alpha turns nothing); remove it from free.");
+    if (prefix == "head.1") Fail(cams["right"], name + " is fixed 0 for fixed cameras (their pose has six parameters).");
+    const YAML::Node where = prefix == "head.3" ? head[3] : cams[prefix];
+    Fail(where["free"], name + " is redundant (" +
+                            (prefix == "head.3" ? std::string("ã3 and α̃3 are fixed 0 by the head's convention")
+                                                : std::string("a one-dimensional camera measures no v")) +
+                            "); remove it from the free list.");
+  }
+}
+
+}  // namespace
+
 model::Rig ParseRig(const YAML::Node& rig_node) {
   CheckKeys(rig_node, "rig", {"arm", "head", "cameras", "points", "tip_radius"});
   for (const char* key : {"arm", "cameras"})
@@ -171,21 +267,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     Fail(arm, "rig.arm has " + std::to_string(arm.size()) + " links; autocal takes at most 64 joints.");
   if (!head.IsSequence() || head.size() != 4)
     Fail(head, "rig.head must be a list of exactly four links, head.0 … head.3 (paper eqs. 5–6).");
-  CheckKeys(cams, "rig.cameras", {"left", "right"});
-  for (const char* cam : {"left", "right"})
-    if (!cams[cam]) Fail(cams, std::string("rig.cameras needs '") + cam + "'.");
-
-  for (const char* cam : {"left", "right"}) {
-    if (fixed && cams[cam].IsMap() && !cams[cam]["pose"])
-      Fail(cams[cam], std::string("rig.cameras.") + cam +
-                          " needs a pose: the rig has no head, so its cameras are fixed (eye-to-hand) and each is "
-                          "given as pose: {rvec: […], tvec: […]} (OpenCV extrinsics, base in camera) or pose: "
-                          "{position: […], look_at: […]} in base coordinates; or give rig.head for cameras on axes.");
-    if (!fixed && cams[cam].IsMap() && cams[cam]["pose"])
-      Fail(cams[cam]["pose"], std::string("rig.cameras.") + cam +
-                                  ".pose is for cameras without axes; this rig has rig.head, whose links place the "
-                                  "cameras. Remove rig.head for fixed cameras, or remove the pose.");
-  }
+  CheckCameras(cams, fixed);
 
   model::RigLayout layout;
   layout.fixed_cameras = fixed;
@@ -195,27 +277,8 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
       Fail(rig_node["tip_radius"], "rig.tip_radius is the tip ball's radius in the rig's length unit, 0 (a point) "
                                    "or more and under 1, such as 0.008.");
   }
-  // rig.points: markers besides the tip, each its own last link.
+  layout.points = ParsePointNames(rig_node["points"]);
   const YAML::Node points = rig_node["points"];
-  if (points) {
-    if (!points.IsSequence())
-      Fail(points, "rig.points must be a list such as [{name: led1, theta_off: 2.1, s: 0.03, a: 0.08, free: [theta_off, "
-                   "s, a]}].");
-    for (size_t k = 0; k < points.size(); ++k) {
-      const YAML::Node p = points[k];
-      if (!p.IsMap() || !p["name"])
-        Fail(p, "each of rig.points needs a name (the samples' point column names it): {name: led1, a: 0.08, …}.");
-      const std::string name = String(p["name"], "rig.points[].name");
-      const bool word = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-      });
-      if (!word || name == "tip" || std::isdigit(static_cast<unsigned char>(name[0])) ||
-          std::find(layout.points.begin(), layout.points.end(), name) != layout.points.end())
-        Fail(p["name"], "point name '" + name + "' must be a new word (letters, digits, _ or -, not starting with a "
-                        "digit), and not 'tip', which is arm.N's origin.");
-      layout.points.push_back(name);
-    }
-  }
   for (size_t j = 0; j < arm.size(); ++j) layout.arm.push_back(ParseConventionOf(arm[j], "arm." + std::to_string(j)));
   for (size_t j = 0; j < 4; ++j) layout.head[j] = ParseConventionOf(head[j], "head." + std::to_string(j));
   for (const std::string cam : {"left", "right"}) {
@@ -227,21 +290,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     if (c["height"]) cl.height = static_cast<int>(Integer(c["height"], cam + ".height (pixels)", 1, 100000));
   }
 
-  // Reading limits: on each jointed link (arm.1…arm.N, head.1 = cam_right,
-  // head.2 = cam_left).
-  const int nj = static_cast<int>(arm.size()) - 1;
-  layout.limits.assign(nj + 2, {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
-  auto limits = [&](const YAML::Node& link, const std::string& where, int reading) {
-    if (!link["limits"]) return;
-    if (reading < 0) Fail(link["limits"], where + " has no joint reading, so it has no limits.");
-    const std::vector<double> v = NumberList(link["limits"], where + ".limits");
-    if (v.size() != 2 || !(v[0] <= v[1]) || v[1] - v[0] > 100)
-      Fail(link["limits"], where + ".limits must be [low, high] with low ≤ high (rad), at most 100 rad apart.");
-    layout.limits[reading] = {v[0], v[1]};
-  };
-  for (size_t j = 0; j < arm.size(); ++j) limits(arm[j], "arm." + std::to_string(j), static_cast<int>(j) - 1);
-  for (int j = 0; j < 4; ++j) limits(head[j], "head." + std::to_string(j), j == 1 ? nj : j == 2 ? nj + 1 : -1);
-  if (fixed) layout.limits[nj] = layout.limits[nj + 1] = {0.0, 0.0};  // no camera axes: the readings are 0
+  ParseLimits(arm, head, fixed, &layout);
 
   model::Rig rig(layout);
   for (size_t j = 0; j < arm.size(); ++j)
@@ -257,30 +306,10 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
                     {"name"}, &rig);
   if (fixed) {
     for (const char* cam : {"left", "right"}) ParsePose(cams[cam]["pose"], cam, &rig);
-    // The base frame is the arm's: what places it moves with the cameras' poses.
-    std::vector<std::string> gauge;
-    for (const model::Parameter& p : rig.params.all())
-      if (p.free && (p.name.rfind("arm.0.", 0) == 0 || p.name == "arm.1.theta_off" || p.name == "arm.1.s"))
-        gauge.push_back(p.name);
-    if (!gauge.empty())
-      Fail(arm, "with fixed cameras the base frame is the arm's base, so " + Join(gauge) +
-                    " cannot be told from a move of both cameras; fix them (remove them from free), as `autocal "
-                    "import urdf` does.");
+    CheckFixedGauge(arm, rig);
   }
 
-  // Redundant parameters (docs/ARCHITECTURE.md §3) may not be freed.
-  for (const std::string& name : model::ForbiddenFree(rig)) {
-    const std::string prefix = name.substr(0, name.rfind('.'));
-    if (prefix.rfind("point.", 0) == 0)
-      Fail(points[std::stoi(prefix.substr(6)) - 1]["free"],
-           name + " is redundant (a point is the origin of its link; its alpha turns nothing); remove it from free.");
-    if (prefix == "head.1") Fail(cams["right"], name + " is fixed 0 for fixed cameras (their pose has six parameters).");
-    const YAML::Node where = prefix == "head.3" ? head[3] : cams[prefix];
-    Fail(where["free"], name + " is redundant (" +
-                            (prefix == "head.3" ? std::string("ã3 and α̃3 are fixed 0 by the head's convention")
-                                                : std::string("a one-dimensional camera measures no v")) +
-                            "); remove it from the free list.");
-  }
+  CheckRedundant(rig, cams, head, points);
   for (const char* cam : {"left", "right"}) {
     const std::string problem = CameraValueProblem(rig, cam);
     if (!problem.empty()) Fail(cams[cam], problem);

@@ -43,6 +43,118 @@ const char* TypeName(int type) {
   }
 }
 
+// The URDF parsed by urdfdom, its first complaint kept for the message.
+urdf::ModelInterfaceSharedPtr ParseModel(const std::string& path, std::string* error) {
+  static std::mutex mutex;  // console_bridge's handler is global
+  std::lock_guard<std::mutex> lock(mutex);
+  Capture capture;
+  console_bridge::useOutputHandler(&capture);
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) {
+    std::string said = capture.first_error;
+    if (!said.empty() && said.back() != '.') said += '.';
+    *error = path + " is not a URDF autocal can read" + (said.empty() ? std::string(".") : ": " + said) +
+             " Check it with check_urdf, or expand a xacro first.";
+  }
+  return model;
+}
+
+// A URDF is a tree: a link with two parents is refused, naming both joints
+// (urdfdom keeps one of them, by the joints' names).
+bool CheckTree(const urdf::ModelInterface& model, const std::string& path, std::string* error) {
+  std::map<std::string, std::string> parent_joint_of;
+  for (const auto& [name, joint] : model.joints_) {
+    if (!joint) continue;
+    const auto [at, inserted] = parent_joint_of.emplace(joint->child_link_name, name);
+    if (!inserted) {
+      *error = path + ": link '" + joint->child_link_name + "' is the child of two joints, '" + at->second + "' and '" +
+               name + "'; a URDF is a tree, each link with one parent joint: remove one of them (a closed chain "
+               "cannot be described in URDF).";
+      return false;
+    }
+  }
+  return true;
+}
+
+// The joints from the tip up to the base, tip first. A joint from a link
+// back up its own chain makes a cycle, which the walk would follow for ever:
+// refused, naming it.
+bool WalkUp(const urdf::ModelInterface& model, const std::string& base, const std::string& tip,
+            const std::string& path, std::vector<urdf::JointSharedPtr>* up, std::string* error) {
+  std::set<std::string> seen;
+  for (urdf::LinkConstSharedPtr link = model.getLink(tip); link->name != base;) {
+    if (!seen.insert(link->name).second) {
+      *error = path + ": the joints above link '" + tip + "' form a cycle through link '" + link->name +
+               "' (joint '" + link->parent_joint->name + "' leads back to it); a URDF is a tree: remove the joint that "
+               "closes the loop.";
+      return false;
+    }
+    if (!link->parent_joint) {
+      *error = path + ": link '" + tip + "' does not descend from '" + base + "' (the chain reaches the root '" +
+               link->name + "'); --base must be an ancestor of --tip.";
+      return false;
+    }
+    up->push_back(link->parent_joint);
+    link = model.getLink(link->parent_joint->parent_link_name);
+    if (!link) {
+      *error = path + ": joint '" + up->back()->name + "' names a parent link that does not exist.";
+      return false;
+    }
+  }
+  return true;
+}
+
+// One joint of the chain as autocal takes it: fixed, or revolute with a
+// unit axis and its limits; anything else refused with the way out.
+bool ReadJoint(const urdf::Joint& j, const std::string& path, UrdfJoint* joint, std::string* error) {
+  UrdfJoint& out = *joint;
+  out.name = j.name;
+  out.parent_from_joint = ToIsometry(j.parent_to_joint_origin_transform);
+  // Metres: an arm's joints lie within a kilometre of each other, and
+  // lengths far beyond overflow the chain's D-H form (its squares).
+  const Eigen::Vector3d xyz = out.parent_from_joint.translation();
+  if (!out.parent_from_joint.matrix().allFinite() || xyz.cwiseAbs().maxCoeff() > 1e3) {
+    std::ostringstream m;
+    m << path << ": joint '" << j.name << "' has its origin at xyz " << xyz.x() << " " << xyz.y() << " " << xyz.z()
+      << " m from its parent's; an arm's joint origins lie within 1000 m, in finite numbers (xyz and rpy).";
+    *error = m.str();
+    return false;
+  }
+  if (j.type == urdf::Joint::FIXED) {
+    out.is_fixed = true;
+  } else if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
+    if (j.mimic) {
+      *error = path + ": joint '" + j.name + "' mimics '" + j.mimic->joint_name +
+               "'; autocal reads every joint of the chain on its own and cannot follow a mimic joint. "
+               "Choose a --tip before it, or make it a fixed joint at its calibration pose.";
+      return false;
+    }
+    out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
+    if (!(out.axis.norm() > 1e-9) || !out.axis.allFinite()) {
+      *error = path + ": joint '" + j.name + "' has a zero axis (or one that is not a finite number).";
+      return false;
+    }
+    out.axis.normalize();
+    if (j.type == urdf::Joint::REVOLUTE && j.limits) {
+      if (!std::isfinite(j.limits->lower) || !std::isfinite(j.limits->upper) || j.limits->lower > j.limits->upper) {
+        std::ostringstream m;
+        m << path << ": joint '" << j.name << "' has the limits lower " << j.limits->lower << " and upper "
+          << j.limits->upper << " rad; lower must not exceed upper (swap them), and both must be numbers.";
+        *error = m.str();
+        return false;
+      }
+      out.limits = {j.limits->lower, j.limits->upper};
+    }
+  } else {
+    *error = path + ": joint '" + j.name + "' is " + TypeName(j.type) +
+             "; autocal calibrates revolute arms only (continuous, revolute and fixed joints). Choose a --base "
+             "after it, or describe the joint as fixed at its calibration pose.";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int UrdfChain::NumMoving() const {
@@ -55,22 +167,8 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
     *error = path + ": no such file; give the robot's URDF (xacro files must be expanded first: xacro in.xacro > out.urdf).";
     return false;
   }
-  urdf::ModelInterfaceSharedPtr model;
-  {
-    static std::mutex mutex;  // console_bridge's handler is global
-    std::lock_guard<std::mutex> lock(mutex);
-    Capture capture;
-    console_bridge::useOutputHandler(&capture);
-    model = urdf::parseURDFFile(path);
-    console_bridge::restorePreviousOutputHandler();
-    if (!model) {
-      std::string said = capture.first_error;
-      if (!said.empty() && said.back() != '.') said += '.';
-      *error = path + " is not a URDF autocal can read" + (said.empty() ? std::string(".") : ": " + said) +
-               " Check it with check_urdf, or expand a xacro first.";
-      return false;
-    }
-  }
+  const urdf::ModelInterfaceSharedPtr model = ParseModel(path, error);
+  if (!model) return false;
   // urdfdom links hold their children by shared_ptr: a URDF with a cycle
   // would keep its links alive for ever. Its graph is cut when we are done.
   struct CutGraph {
@@ -97,95 +195,18 @@ bool ReadUrdfChain(const std::string& path, const std::string& base, const std::
       *error = path + " has no link '" + name + "'; its links are " + link_names() + ".";
       return false;
     }
-  // A URDF is a tree: a link with two parents is refused, naming both
-  // joints (urdfdom keeps one of them, by the joints' names).
-  std::map<std::string, std::string> parent_joint_of;
-  for (const auto& [name, joint] : model->joints_) {
-    if (!joint) continue;
-    const auto [at, inserted] = parent_joint_of.emplace(joint->child_link_name, name);
-    if (!inserted) {
-      *error = path + ": link '" + joint->child_link_name + "' is the child of two joints, '" + at->second + "' and '" +
-               name + "'; a URDF is a tree, each link with one parent joint: remove one of them (a closed chain "
-               "cannot be described in URDF).";
-      return false;
-    }
-  }
-  // Walk up from the tip to the base, then turn the path around. A joint
-  // from a link back up its own chain makes a cycle, which the walk would
-  // follow for ever: refused, naming it.
+  if (!CheckTree(*model, path, error)) return false;
   std::vector<urdf::JointSharedPtr> up;
-  std::set<std::string> seen;
-  for (urdf::LinkConstSharedPtr link = model->getLink(tip); link->name != base;) {
-    if (!seen.insert(link->name).second) {
-      *error = path + ": the joints above link '" + tip + "' form a cycle through link '" + link->name +
-               "' (joint '" + link->parent_joint->name + "' leads back to it); a URDF is a tree: remove the joint that "
-               "closes the loop.";
-      return false;
-    }
-    if (!link->parent_joint) {
-      *error = path + ": link '" + tip + "' does not descend from '" + base + "' (the chain reaches the root '" +
-               link->name + "'); --base must be an ancestor of --tip.";
-      return false;
-    }
-    up.push_back(link->parent_joint);
-    link = model->getLink(link->parent_joint->parent_link_name);
-    if (!link) {
-      *error = path + ": joint '" + up.back()->name + "' names a parent link that does not exist.";
-      return false;
-    }
-  }
+  if (!WalkUp(*model, base, tip, path, &up, error)) return false;
   chain->robot = model->getName();
   chain->base = base;
   chain->tip = tip;
   chain->tip_offset = tip_offset;
   chain->path.clear();
   for (auto it = up.rbegin(); it != up.rend(); ++it) {
-    const urdf::Joint& j = **it;
-    UrdfJoint out;
-    out.name = j.name;
-    out.parent_from_joint = ToIsometry(j.parent_to_joint_origin_transform);
-    // Metres: an arm's joints lie within a kilometre of each other, and
-    // lengths far beyond overflow the chain's D-H form (its squares).
-    const Eigen::Vector3d xyz = out.parent_from_joint.translation();
-    if (!out.parent_from_joint.matrix().allFinite() || xyz.cwiseAbs().maxCoeff() > 1e3) {
-      std::ostringstream m;
-      m << path << ": joint '" << j.name << "' has its origin at xyz " << xyz.x() << " " << xyz.y() << " " << xyz.z()
-        << " m from its parent's; an arm's joint origins lie within 1000 m, in finite numbers (xyz and rpy).";
-      *error = m.str();
-      return false;
-    }
-    if (j.type == urdf::Joint::FIXED) {
-      out.is_fixed = true;
-    } else if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
-      if (j.mimic) {
-        *error = path + ": joint '" + j.name + "' mimics '" + j.mimic->joint_name +
-                 "'; autocal reads every joint of the chain on its own and cannot follow a mimic joint. "
-                 "Choose a --tip before it, or make it a fixed joint at its calibration pose.";
-        return false;
-      }
-      out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
-      if (!(out.axis.norm() > 1e-9) || !out.axis.allFinite()) {
-        *error = path + ": joint '" + j.name + "' has a zero axis (or one that is not a finite number).";
-        return false;
-      }
-      out.axis.normalize();
-      if (j.type == urdf::Joint::REVOLUTE && j.limits) {
-        if (!std::isfinite(j.limits->lower) || !std::isfinite(j.limits->upper) || j.limits->lower > j.limits->upper) {
-          std::ostringstream m;
-          m << path << ": joint '" << j.name << "' has the limits lower " << j.limits->lower << " and upper "
-            << j.limits->upper << " rad; lower must not exceed upper (swap them), and both must be numbers.";
-          *error = m.str();
-          return false;
-        }
-        out.limits = {j.limits->lower, j.limits->upper};
-      }
-    } else {
-      *error = path + ": joint '" + j.name + "' is " + TypeName(j.type) +
-               "; autocal calibrates revolute arms only (continuous, revolute and fixed joints). Choose a --base "
-               "after it, or describe the joint as fixed at its calibration pose.";
-      return false;
-    }
-    chain->path.push_back(out);
+    UrdfJoint joint;
+    if (!ReadJoint(**it, path, &joint, error)) return false;
+    chain->path.push_back(joint);
   }
   if (chain->NumMoving() == 0) {
     *error = path + ": there is no moving joint between '" + base + "' and '" + tip + "'.";

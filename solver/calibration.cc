@@ -14,6 +14,7 @@
 
 #include "model/camera.h"
 #include "base/check.h"
+#include "solver/covariance.h"
 #include "solver/identifiability.h"
 
 namespace autocal::solver {
@@ -81,33 +82,6 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   return solver.IsValid(error);
 }
 
-namespace {
-
-// The diagonal scaling D that gives D·A·D a unit diagonal (A a normal
-// matrix): the frame in which the covariance and the jackknife factor A.
-Eigen::VectorXd UnitDiagonalScale(const Eigen::MatrixXd& a) {
-  return a.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-}
-
-}  // namespace
-
-bool Covariance(const Eigen::MatrixXd& jtj, double sigma2, Eigen::MatrixXd* covariance) {
-  const int n = static_cast<int>(jtj.rows());
-  const Eigen::VectorXd scale = UnitDiagonalScale(jtj);
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * jtj * scale.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
-  const Eigen::VectorXd ev = eig.eigenvalues();
-  // Scaled JᵀJ has unit diagonal, so its largest eigenvalue is between 1 and n;
-  // an eigenvalue below n·ε of that is zero within rounding.
-  if (eig.info() != Eigen::Success || !(ev.minCoeff() > ev.maxCoeff() * n * 1e-15)) {
-    covariance->setConstant(n, n, std::numeric_limits<double>::quiet_NaN());
-    return false;
-  }
-  const Eigen::MatrixXd inv =
-      eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-  *covariance = sigma2 * (scale.asDiagonal() * inv * scale.asDiagonal());
-  return true;
-}
 
 namespace {
 
@@ -136,131 +110,6 @@ struct CollapseProbe {
     return f;
   }
 };
-
-}  // namespace
-
-namespace {
-
-// With samples from moves of the arm, a covariance that counts what one
-// move's samples share. A move's tracking error is neither independent from
-// frame to frame nor one offset: on the rendered recordings it drifts along
-// the move (residuals about their move's mean correlate about 0.6 between
-// neighbouring frames) on top of an offset of the whole move, and how much
-// depends on the move; and a frame near a settled tip shares that tip's
-// error (the tip's image at that pose, which the settled detector and the
-// template both see), so the two moves that start and end at a settled
-// configuration share some of it too. Its measure is the delete-one-cluster
-// jackknife, each settled sample a cluster with the halves of the moves
-// nearest it (ClustersByAnchor: split at the move's middle in time, each half
-// with the settled sample nearest in readings to that end; a move with no
-// settled sample to join is a cluster of its own):
-//   (G − 1)/G · Σ_g δ_g δ_gᵀ,   δ_g = (A − B_g)⁻¹ s_g,   s_g = Σ_{i in g} J̃ᵢᵀ r̃ᵢ,
-// A the normal matrix, B_g cluster g's share of it, J̃ᵢ and r̃ᵢ sample i's
-// rows as the solver weights them: δ_g is how far one Gauss-Newton step
-// moves the estimate when g is left out. The plain cluster-robust sandwich
-// (δ_g = A⁻¹ s_g, times G/(G − 1) · (N − 1)/(N − n)) runs small from G
-// clusters a few times n (60 moves and 60 settled samples against 54
-// parameters on the default design), since each cluster pulls the fit toward
-// its own error; the jackknife does not, and leans large instead (MacKinnon,
-// Nielsen and Webb's CV3). Measured (docs/ACCURACY.md, "One move, one
-// error"): over 40 rendered recordings the errors over the reported std have
-// a std of 1.02 on average over the parameters, against 1.23 with the
-// sandwich; at the samples level, where the sandwich gave 1.18, 0.87. Its
-// diagonal is good to about √(2/G), its inverse is not (taken whole, or its
-// variances put on σ̂²A⁻¹'s correlations, or shrunk toward σ̂²A⁻¹, the
-// squared Mahalanobis distance of an estimate to the truth came out at
-// 120–31000 for 54 parameters at the samples level). So σ̂²A⁻¹ is widened by
-// one factor, the median over the parameters of the jackknife's std over
-// σ̂²A⁻¹'s: its structure stays. Never below 1: with independent errors
-// σ̂²A⁻¹ is the right std, and the jackknife's median over it came out 1.13
-// with a cluster per move, 1.30 with these (tests/solver/time_offset_test.cc).
-// Unchanged (moves 0) without moves.
-// Which cluster each sample is in (clusters by the settled sample whose
-// still tip a moving frame is nearest: ClusterByMove); returns the count.
-int ClustersByAnchor(const std::vector<model::Sample>& samples, std::vector<int>* cluster, int* moves) {
-  struct Move {
-    double first = std::numeric_limits<double>::infinity(), last = -std::numeric_limits<double>::infinity();
-    size_t at_first = 0, at_last = 0;  // its samples at those times
-    int anchors[2] = {-1, -1};         // the settled samples nearest in readings to its two ends
-  };
-  std::map<int, Move> by_move;
-  std::vector<size_t> settled;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const model::Sample& s = samples[i];
-    if (s.move < 0) {
-      settled.push_back(i);
-      continue;
-    }
-    Move& m = by_move[s.move];
-    if (s.t < m.first) m.first = s.t, m.at_first = i;
-    if (s.t > m.last) m.last = s.t, m.at_last = i;
-  }
-  *moves = static_cast<int>(by_move.size());
-  auto nearest = [&](const Eigen::VectorXd& q) {
-    int best = -1;
-    double d = std::numeric_limits<double>::infinity();
-    for (size_t j : settled)
-      if (const double dj = (samples[j].readings - q).squaredNorm(); dj < d) d = dj, best = static_cast<int>(j);
-    return best;
-  };
-  for (auto& [id, m] : by_move)
-    m.anchors[0] = nearest(samples[m.at_first].readings), m.anchors[1] = nearest(samples[m.at_last].readings);
-  cluster->assign(samples.size(), -1);
-  int clusters = 0;
-  for (size_t j : settled) (*cluster)[j] = clusters++;
-  std::map<int, int> own;  // a move without a settled sample to join: a cluster of its own
-  for (size_t i = 0; i < samples.size(); ++i) {
-    const model::Sample& s = samples[i];
-    if (s.move < 0) continue;
-    const Move& m = by_move[s.move];
-    const int anchor = m.anchors[s.t < 0.5 * (m.first + m.last) ? 0 : 1];
-    if (anchor >= 0) {
-      (*cluster)[i] = (*cluster)[anchor];
-    } else {
-      const auto [it, added] = own.emplace(s.move, clusters);
-      clusters += added;
-      (*cluster)[i] = it->second;
-    }
-  }
-  return clusters;
-}
-
-void ClusterByMove(const CalibrationProblem& problem, const Eigen::VectorXd& x, const std::vector<model::Sample>& samples,
-                   const CalibrationOptions& options, CalibrationResult* out) {
-  std::vector<int> cluster;
-  int moves = 0;
-  const int clusters = ClustersByAnchor(samples, &cluster, &moves);
-  const int n = static_cast<int>(x.size()), N = static_cast<int>(samples.size());
-  if (moves == 0 || clusters < 2 || N <= n || !(out->sigma > 0) || !out->covariance.allFinite()) return;
-  Eigen::MatrixXd scores;
-  std::vector<Eigen::MatrixXd> normals;
-  if (!ClusterScores(problem, x, options.solver, cluster, clusters, &scores, &normals)) return;
-  // Cluster g's term of the jackknife: how far the estimate moves when
-  // g's samples are left out, one Gauss-Newton step, (A − B_g)⁻¹ s_g with
-  // B_g their share of A, solved in A's diagonal scaling. A cluster that
-  // alone fixes some direction (A − B_g not positive definite) keeps the
-  // plain sandwich's term A⁻¹ s_g.
-  const Eigen::MatrixXd& A = out->normal_matrix;
-  const Eigen::MatrixXd bread = out->covariance / (out->sigma * out->sigma);  // A⁻¹
-  const Eigen::VectorXd scale = UnitDiagonalScale(A);
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * A * scale.asDiagonal();
-  Eigen::VectorXd robust = Eigen::VectorXd::Zero(n);
-  for (int g = 0; g < clusters; ++g) {
-    const Eigen::LLT<Eigen::MatrixXd> left_out(scaled - scale.asDiagonal() * normals[g] * scale.asDiagonal());
-    Eigen::VectorXd d;
-    if (left_out.info() == Eigen::Success) d = scale.cwiseProduct(left_out.solve(scale.cwiseProduct(scores.col(g))));
-    if (left_out.info() != Eigen::Success || !d.allFinite()) d = bread * scores.col(g);
-    robust += d.cwiseAbs2();
-  }
-  robust *= (clusters - 1.0) / clusters;
-  std::vector<double> widen(n);
-  for (int p = 0; p < n; ++p) widen[p] = std::sqrt(robust[p] / out->covariance(p, p));
-  const double w = std::max(1.0, Median(widen));
-  if (!std::isfinite(w)) return;
-  out->covariance *= w * w;
-  out->moves = moves;
-  out->move_widening = w;
-}
 
 // One solve of `samples` from `start`, filling the solve-related fields.
 void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& samples,
@@ -334,7 +183,7 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
   out->moves = 0, out->move_widening = 1;
   if (summary.normal_matrix.rows() == n) {
     Covariance(summary.normal_matrix, out->sigma * out->sigma, &out->covariance);
-    ClusterByMove(problem, summary.x, samples, options, out);
+    WidenForMoves(problem, summary.x, samples, options, out);
     for (int c = 0; c < n; ++c) out->std_dev[out->free[c]] = std::sqrt(out->covariance(c, c));
   }
 }
@@ -409,6 +258,117 @@ TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& f
   return out;
 }
 
+namespace {
+
+// Why the samples cannot calibrate this start as asked, or empty.
+std::string Refusal(const model::Rig& start, const std::vector<model::Sample>& samples,
+                    const CalibrationOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) return "Invalid solver settings: " + error + ".";
+  const std::vector<std::string> forbidden = model::ForbiddenFree(start);
+  if (!forbidden.empty())
+    return forbidden.front() +
+           " is redundant in this rig and must be fixed (docs/ARCHITECTURE.md §3); remove it from the free set.";
+  if (options.residual == model::ResidualKind::kTask) {
+    const Eigen::VectorXd values = start.params.Values();
+    const int lk = start.params.CameraIndex("left", model::kF);
+    const int rk = start.params.CameraIndex("right", model::kF);
+    bool distortion_free = false;
+    for (int k = model::kK1; k <= model::kK3; ++k)
+      distortion_free = distortion_free || start.params[lk + k].free || start.params[rk + k].free;
+    if (model::Camera::HasDistortion(values.data() + lk) || model::Camera::HasDistortion(values.data() + rk) ||
+        distortion_free)
+      return "The task-space residual uses undistorted lines of sight (eq. 9) and cannot model lens distortion; use "
+             "residual: image, or undistort the samples and set k1 k2 p1 p2 k3 to 0.";
+  }
+
+  // With no more residuals than parameters the fit has no redundancy: no
+  // σ̂, no covariance, nothing to tell a good fit from a bad one.
+  const int per_sample = model::LoopModel(start.layout).ResidualSize(options.residual);
+  const long residuals = static_cast<long>(samples.size()) * per_sample;
+  const size_t free = start.params.FreeIndices().size();
+  if (residuals <= static_cast<long>(free)) {
+    std::ostringstream msg;
+    msg << "There are " << residuals << " residuals (" << samples.size() << " samples) for " << free
+        << " free parameters; a calibration needs more residuals than free parameters: add configurations or "
+           "fix parameters.";
+    return msg.str();
+  }
+  return "";
+}
+
+// The outlier rounds (options.reject_outliers): samples whose residual lies
+// beyond the median by outlier_threshold robust stds are left out and the
+// solve repeated, warm, until the set no longer changes. The samples kept.
+std::vector<int> RejectOutliers(const std::vector<model::Sample>& samples, const CalibrationOptions& options,
+                                CalibrationResult* out) {
+  std::vector<int> kept(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) kept[i] = static_cast<int>(i);
+  if (!options.reject_outliers || !out->IsSolutionUsable()) return kept;
+  std::vector<bool> rejected(samples.size(), false);
+  for (int round = 1; round <= options.max_rejection_rounds; ++round) {
+    const std::vector<double> norms = ResidualNorms(out->rig, samples, options.residual, nullptr);
+    std::vector<double> kept_norms;
+    for (int i : kept) kept_norms.push_back(norms[i]);
+    const double med = Median(kept_norms);
+    for (double& e : kept_norms) e = std::abs(e - med);
+    const double limit = med + options.outlier_threshold * 1.4826 * Median(kept_norms);
+    std::vector<bool> now(samples.size());
+    for (size_t i = 0; i < samples.size(); ++i) now[i] = norms[i] > limit;
+    if (now == rejected) break;
+    rejected = now;
+    kept.clear();
+    std::vector<model::Sample> subset;
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (!rejected[i]) {
+        kept.push_back(static_cast<int>(i));
+        subset.push_back(samples[i]);
+      }
+    out->rejection_rounds = round;
+    model::Rig warm = out->rig;  // continue from the current estimate
+    SolveOnce(warm, subset, options, out);
+    if (!out->IsSolutionUsable()) break;
+  }
+  std::vector<Eigen::VectorXd> rows;
+  const std::vector<double> norms = ResidualNorms(out->rig, samples, options.residual, &rows);
+  for (size_t i = 0; i < samples.size(); ++i)
+    if (rejected[i]) out->rejected.push_back({static_cast<int>(i), norms[i], rows[i]});
+  return kept;
+}
+
+// Converged is not enough: without a covariance the estimate is one point
+// of a family that fits equally well (paper §4); the status says so and the
+// message names the family's directions.
+void MarkUnidentifiable(CalibrationResult* out) {
+  const int n = static_cast<int>(out->free.size());
+  // Nor is running out of iterations on a rank-deficient problem: that is the
+  // same family, and its directions are the answer.
+  if ((out->IsSolutionUsable() || out->status == Status::kMaxIterations) &&
+      (out->covariance.rows() != n || !out->covariance.allFinite())) {
+    const bool ran_out = out->status == Status::kMaxIterations;
+    out->status = Status::kUnidentifiable;
+    std::ostringstream msg;
+    msg << (ran_out ? "The solve ran out of iterations" : "The solve converged")
+        << ", but the free parameters are not all determined by these samples (the normal matrix is rank-deficient "
+           "at the estimate).";
+    if (out->normal_matrix.rows() == n) {
+      Eigen::VectorXd x(n);
+      for (int c = 0; c < n; ++c) x[c] = out->rig.params[out->free[c]].value;
+      // The covariance fails below n·1e-15 of the largest scaled eigenvalue:
+      // name the directions that lie there (at least the weakest one).
+      const double threshold = std::sqrt(n * 1e-15) * 2;
+      std::vector<Direction> null = NullDirectionsOfNormalMatrix(out->normal_matrix, out->rig.params, out->free, x, 1.0);
+      size_t keep = 1;
+      while (keep < null.size() && null[keep].relative_singular_value <= threshold) ++keep;
+      null.resize(std::min(keep, null.size()));
+      msg << ExplainNull(null);
+    }
+    out->message = msg.str();
+  }
+}
+
+}  // namespace
+
 CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
                             const CalibrationOptions& options) {
   CalibrationResult out;
@@ -419,113 +379,15 @@ CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sa
   out.correlation_threshold = options.correlation_threshold;
   out.free = start.params.FreeIndices();
   out.std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
-  std::string error;
-  if (!options.IsValid(&error)) {
-    out.message = "Invalid solver settings: " + error + ".";
-    return out;
-  }
-  const std::vector<std::string> forbidden = model::ForbiddenFree(start);
-  if (!forbidden.empty()) {
-    out.message = forbidden.front() +
-                  " is redundant in this rig and must be fixed (docs/ARCHITECTURE.md §3); remove it from the free set.";
-    return out;
-  }
-  if (options.residual == model::ResidualKind::kTask) {
-    const Eigen::VectorXd values = start.params.Values();
-    const int lk = start.params.CameraIndex("left", model::kF);
-    const int rk = start.params.CameraIndex("right", model::kF);
-    bool distortion_free = false;
-    for (int k = model::kK1; k <= model::kK3; ++k)
-      distortion_free = distortion_free || start.params[lk + k].free || start.params[rk + k].free;
-    if (model::Camera::HasDistortion(values.data() + lk) || model::Camera::HasDistortion(values.data() + rk) ||
-        distortion_free) {
-      out.message = "The task-space residual uses undistorted lines of sight (eq. 9) and cannot "
-                    "model lens distortion; use residual: image, or undistort the samples and "
-                    "set k1 k2 p1 p2 k3 to 0.";
-      return out;
-    }
-  }
-
-  {
-    // With no more residuals than parameters the fit has no redundancy: no
-    // σ̂, no covariance, nothing to tell a good fit from a bad one.
-    const int per_sample = model::LoopModel(start.layout).ResidualSize(options.residual);
-    const long residuals = static_cast<long>(samples.size()) * per_sample;
-    if (residuals <= static_cast<long>(out.free.size())) {
-      std::ostringstream msg;
-      msg << "There are " << residuals << " residuals (" << samples.size() << " samples) for " << out.free.size()
-          << " free parameters; a calibration needs more residuals than free parameters: add configurations or "
-             "fix parameters.";
-      out.message = msg.str();
-      return out;
-    }
-  }
+  out.message = Refusal(start, samples, options);
+  if (!out.message.empty()) return out;
   SolveOnce(start, samples, options, &out);
-  std::vector<int> kept(samples.size());
-  for (size_t i = 0; i < samples.size(); ++i) kept[i] = static_cast<int>(i);
-  if (options.reject_outliers && out.IsSolutionUsable()) {
-    std::vector<bool> rejected(samples.size(), false);
-    for (int round = 1; round <= options.max_rejection_rounds; ++round) {
-      const std::vector<double> norms = ResidualNorms(out.rig, samples, options.residual, nullptr);
-      std::vector<double> kept_norms;
-      for (int i : kept) kept_norms.push_back(norms[i]);
-      const double med = Median(kept_norms);
-      for (double& e : kept_norms) e = std::abs(e - med);
-      const double limit = med + options.outlier_threshold * 1.4826 * Median(kept_norms);
-      std::vector<bool> now(samples.size());
-      for (size_t i = 0; i < samples.size(); ++i) now[i] = norms[i] > limit;
-      if (now == rejected) break;
-      rejected = now;
-      kept.clear();
-      std::vector<model::Sample> subset;
-      for (size_t i = 0; i < samples.size(); ++i)
-        if (!rejected[i]) {
-          kept.push_back(static_cast<int>(i));
-          subset.push_back(samples[i]);
-        }
-      out.rejection_rounds = round;
-      model::Rig warm = out.rig;  // continue from the current estimate
-      SolveOnce(warm, subset, options, &out);
-      if (!out.IsSolutionUsable()) break;
-    }
-    std::vector<Eigen::VectorXd> rows;
-    const std::vector<double> norms = ResidualNorms(out.rig, samples, options.residual, &rows);
-    for (size_t i = 0; i < samples.size(); ++i)
-      if (rejected[i]) out.rejected.push_back({static_cast<int>(i), norms[i], rows[i]});
-  }
   std::vector<model::Sample> used;
-  for (int i : kept) used.push_back(samples[i]);
+  for (int i : RejectOutliers(samples, options, &out)) used.push_back(samples[i]);
   if (out.status != Status::kInvalidInput)
     ImageFigures(out.rig, used, static_cast<int>(out.free.size()), &out.num_image_residuals, &out.image_rms,
                  &out.image_sigma);
-  // Converged is not enough: without a covariance the estimate is one point
-  // of a family that fits equally well (paper §4).
-  const int n = static_cast<int>(out.free.size());
-  // Nor is running out of iterations on a rank-deficient problem: that is the
-  // same family, and its directions are the answer.
-  if ((out.IsSolutionUsable() || out.status == Status::kMaxIterations) &&
-      (out.covariance.rows() != n || !out.covariance.allFinite())) {
-    const bool ran_out = out.status == Status::kMaxIterations;
-    out.status = Status::kUnidentifiable;
-    std::ostringstream msg;
-    msg << (ran_out ? "The solve ran out of iterations" : "The solve converged")
-        << ", but the free parameters are not all determined by these samples (the normal matrix is rank-deficient "
-           "at the estimate).";
-    if (out.normal_matrix.rows() == n) {
-      Eigen::VectorXd x(n);
-      for (int c = 0; c < n; ++c) x[c] = out.rig.params[out.free[c]].value;
-      // The covariance fails below n·1e-15 of the largest scaled eigenvalue:
-      // name the directions that lie there.
-      // name the directions that lie there (at least the weakest one).
-      const double threshold = std::sqrt(n * 1e-15) * 2;
-      std::vector<Direction> null = NullDirectionsOfNormalMatrix(out.normal_matrix, out.rig.params, out.free, x, 1.0);
-      size_t keep = 1;
-      while (keep < null.size() && null[keep].relative_singular_value <= threshold) ++keep;
-      null.resize(std::min(keep, null.size()));
-      msg << ExplainNull(null);
-    }
-    out.message = msg.str();
-  }
+  MarkUnidentifiable(&out);
   if (out.IsSolutionUsable()) Diagnose(used, options, &out);
   return out;
 }

@@ -79,7 +79,7 @@ struct CalibrationResult {
   // is σ̂²A⁻¹ widened by move_widening, the median over the parameters of
   // their std from the delete-one-cluster jackknife (each settled sample with
   // the halves of the moves at it) over σ̂²A⁻¹'s
-  // (calibration.cc, ClusterByMove), never below 1. moves 0: none, and the
+  // (solver/covariance.h, WidenForMoves), never below 1. moves 0: none, and the
   // covariance is σ̂²A⁻¹.
   int moves = 0;
   double move_widening = 1;

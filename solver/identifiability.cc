@@ -172,6 +172,67 @@ bool IdentifiabilityOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// The directions the analysis names, weakest first: the null space separated
+// into directions a person can act on (each with the parameter to fix), then
+// the weak ones as the SVD gives them.
+void FindDirections(const Eigen::MatrixXd& scaled, const Eigen::BDCSVD<Eigen::MatrixXd>& svd,
+                    const std::vector<std::string>& names, const Eigen::VectorXd& scale_dir,
+                    const IdentifiabilityOptions& options, IdentifiabilityReport* report) {
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double smax = sv.size() ? sv[0] : 0.0;
+  const int n = static_cast<int>(names.size());
+  std::vector<int> null_columns;
+  for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i)
+    if (!(smax > 0 && sv[i] / smax > options.null_threshold)) null_columns.push_back(i);
+  if (!null_columns.empty()) {
+    Eigen::MatrixXd basis(n, null_columns.size());
+    for (size_t j = 0; j < null_columns.size(); ++j) basis.col(j) = svd.matrixV().col(null_columns[j]);
+    std::vector<int> pivots;
+    const std::vector<Eigen::VectorXd> separated =
+        null_columns.size() > 1 ? SeparateNullSpace(basis, scale_dir, &pivots) : std::vector<Eigen::VectorXd>{basis.col(0)};
+    if (null_columns.size() == 1) pivots = {-1};
+    for (size_t j = 0; j < separated.size(); ++j) {
+      const double rel = smax > 0 ? (scaled * separated[j]).norm() / smax : 0.0;
+      Direction d = Describe(separated[j], rel, true, names, scale_dir, options.member_threshold);
+      d.kind = KindOf(d);
+      d.fix = pivots[j] >= 0 ? names[pivots[j]] : (!d.is_scale && !d.members.empty() ? d.members.front().first : "");
+      report->directions.push_back(d);
+    }
+  }
+  for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i) {
+    const double rel = smax > 0 ? sv[i] / smax : 0.0;
+    if (rel > options.weak_threshold) break;
+    if (rel <= options.null_threshold) continue;
+    report->directions.push_back(Describe(svd.matrixV().col(i), rel, false, names, scale_dir, options.member_threshold));
+  }
+}
+
+// The analysis in one sentence, with what to do.
+std::string Verdict(const IdentifiabilityReport& report) {
+  const int n = report.num_free;
+  std::ostringstream msg;
+  if (report.Identifiable() && report.directions.empty()) {
+    msg << "All " << n << " free parameters are identifiable from these configurations (rank "
+        << report.rank << " of " << n << ", condition number " << std::setprecision(3)
+        << report.condition_number << ").";
+  } else if (report.Identifiable()) {
+    msg << "All " << n << " free parameters are identifiable, but " << report.directions.size()
+        << " direction(s) are weak (condition number " << std::setprecision(3)
+        << report.condition_number << "); their parameters will have large std.";
+  } else {
+    msg << "Not identifiable: rank " << report.rank << " of " << n << " free parameters.";
+    for (const std::string& z : report.zero_columns)
+      msg << " " << z << " changes no residual with these configurations; fix it or add "
+          << "configurations that move it.";
+    msg << ExplainNull(report.directions);
+  }
+  return msg.str();
+}
+
+}  // namespace
+
 IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
                                              const std::vector<model::Sample>& samples,
                                              model::ResidualKind kind,
@@ -242,50 +303,8 @@ IdentifiabilityReport AnalyzeIdentifiability(const model::Rig& rig,
   }
   std::vector<std::string> names;
   for (int c : free) names.push_back(rig.params[c].name);
-  // The null directions, separated into ones a person can act on, then the
-  // weak ones as the SVD gives them.
-  std::vector<int> null_columns;
-  for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i)
-    if (!(smax > 0 && sv[i] / smax > options.null_threshold)) null_columns.push_back(i);
-  if (!null_columns.empty()) {
-    Eigen::MatrixXd basis(n, null_columns.size());
-    for (size_t j = 0; j < null_columns.size(); ++j) basis.col(j) = svd.matrixV().col(null_columns[j]);
-    std::vector<int> pivots;
-    const std::vector<Eigen::VectorXd> separated =
-        null_columns.size() > 1 ? SeparateNullSpace(basis, scale_dir, &pivots) : std::vector<Eigen::VectorXd>{basis.col(0)};
-    if (null_columns.size() == 1) pivots = {-1};
-    for (size_t j = 0; j < separated.size(); ++j) {
-      const double rel = smax > 0 ? (scaled * separated[j]).norm() / smax : 0.0;
-      Direction d = Describe(separated[j], rel, true, names, scale_dir, options.member_threshold);
-      d.kind = KindOf(d);
-      d.fix = pivots[j] >= 0 ? names[pivots[j]] : (!d.is_scale && !d.members.empty() ? d.members.front().first : "");
-      report.directions.push_back(d);
-    }
-  }
-  for (int i = static_cast<int>(sv.size()) - 1; i >= 0; --i) {
-    const double rel = smax > 0 ? sv[i] / smax : 0.0;
-    if (rel > options.weak_threshold) break;
-    if (rel <= options.null_threshold) continue;
-    report.directions.push_back(Describe(svd.matrixV().col(i), rel, false, names, scale_dir, options.member_threshold));
-  }
-
-  std::ostringstream msg;
-  if (report.Identifiable() && report.directions.empty()) {
-    msg << "All " << n << " free parameters are identifiable from these configurations (rank "
-        << report.rank << " of " << n << ", condition number " << std::setprecision(3)
-        << report.condition_number << ").";
-  } else if (report.Identifiable()) {
-    msg << "All " << n << " free parameters are identifiable, but " << report.directions.size()
-        << " direction(s) are weak (condition number " << std::setprecision(3)
-        << report.condition_number << "); their parameters will have large std.";
-  } else {
-    msg << "Not identifiable: rank " << report.rank << " of " << n << " free parameters.";
-    for (const std::string& z : report.zero_columns)
-      msg << " " << z << " changes no residual with these configurations; fix it or add "
-          << "configurations that move it.";
-    msg << ExplainNull(report.directions);
-  }
-  report.message = msg.str();
+  FindDirections(scaled, svd, names, scale_dir, options, &report);
+  report.message = Verdict(report);
   return report;
 }
 

@@ -124,68 +124,37 @@ bool SettledConfigurations(const std::string& joint_log, const model::RigLayout&
   return true;
 }
 
-bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& o, TrackResult* result,
-           std::string* error, const TrackHooks& hooks) {
-  *result = TrackResult();
-  if (!o.IsValid(error)) return false;
-  if (layout.left.dimensions != 2 || layout.right.dimensions != 2) {
-    *error = "the tracker needs two-dimensional cameras";
+namespace {
+
+// Where the frame times are known in advance: the two streams must overlap,
+// and the log must cover some of that time.
+bool CheckSpans(const RecordingFiles& files, FrameSource& left, FrameSource& right, const Table& log,
+                double log_offset, std::string* error) {
+  double l0, l1, r0, r1;
+  if (!left.TimeSpan(&l0, &l1) || !right.TimeSpan(&r0, &r1)) return true;
+  if (std::max(l0, r0) >= std::min(l1, r1)) {
+    *error = files.left_timestamps + " and " + files.right_timestamps + ": the two videos do not overlap in time (" +
+             FormatFixed(l0) + "–" + FormatFixed(l1) + " s and " + FormatFixed(r0) + "–" + FormatFixed(r1) +
+             " s); were they recorded together?";
     return false;
   }
-  Table log;
-  if (!ReadTable(files.joint_log, LogColumns(layout), &log, error)) return false;
-  // Only the colour cue looks at colours; the others take grey frames, which
-  // a video file gives without a conversion.
-  const Pixels pixels = o.cue == Cue::kColour ? Pixels::kColour : Pixels::kGrey;
-  std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error, pixels);
-  if (!left_source) return false;
-  std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error, pixels);
-  if (!right_source) return false;
-
-  // Where the frame times are known in advance: the two streams must overlap,
-  // and the log must cover some of that time.
-  double l0, l1, r0, r1;
-  if (left_source->TimeSpan(&l0, &l1) && right_source->TimeSpan(&r0, &r1)) {
-    if (std::max(l0, r0) >= std::min(l1, r1)) {
-      *error = files.left_timestamps + " and " + files.right_timestamps + ": the two videos do not overlap in time (" +
-               FormatFixed(l0) + "–" + FormatFixed(l1) + " s and " + FormatFixed(r0) + "–" + FormatFixed(r1) +
-               " s); were they recorded together?";
-      return false;
-    }
-    const double g0 = log.rows.front()[0] - o.log_offset, g1 = log.rows.back()[0] - o.log_offset;
-    if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
-      *error = files.joint_log + ": the joint log (" + FormatFixed(log.rows.front()[0]) + "–" + FormatFixed(log.rows.back()[0]) +
-               " s) does not cover the videos (" + FormatFixed(std::max(l0, r0)) + "–" + FormatFixed(std::min(l1, r1)) +
-               " s); check that both use the same clock (data.recording.log_offset).";
-      return false;
-    }
+  const double g0 = log.rows.front()[0] - log_offset, g1 = log.rows.back()[0] - log_offset;
+  if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
+    *error = files.joint_log + ": the joint log (" + FormatFixed(log.rows.front()[0]) + "–" +
+             FormatFixed(log.rows.back()[0]) + " s) does not cover the videos (" + FormatFixed(std::max(l0, r0)) +
+             "–" + FormatFixed(std::min(l1, r1)) + " s); check that both use the same clock (data.recording.log_offset).";
+    return false;
   }
-  if (!hooks.overlay_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(hooks.overlay_dir, ec);
-    if (ec) {
-      *error = hooks.overlay_dir + ": cannot create the overlay folder (" + ec.message() + ").";
-      return false;
-    }
-  }
+  return true;
+}
 
-  // The online tracker, fed from files: the whole log first (so every frame
-  // is decided as it comes), then each video in its own thread, decoding only
-  // the frames the tracker wants.
-  StreamTracker stream(layout, o, hooks.overlay_dir);
-  for (const auto& row : log.rows)
-    if (!stream.PushReadings(row[0], std::vector<double>(row.begin() + 1, row.end()), error)) {
-      *error = files.joint_log + ": " + *error;
-      return false;
-    }
-  stream.EndOfReadings();
-  stream.SetFps(Camera::kLeft, left_source->Fps());
-  stream.SetFps(Camera::kRight, right_source->Fps());
-
+// Each video fed to the tracker on its own thread, decoding only the frames
+// it wants, with progress; true when the user asked to stop.
+bool FeedFrames(FrameSource& left_source, FrameSource& right_source, StreamTracker& stream, const TrackHooks& hooks) {
   std::atomic<bool> stop{false};
   std::atomic<long> done{0};
-  const long total = left_source->Count() >= 0 && right_source->Count() >= 0
-                         ? static_cast<long>(left_source->Count()) + right_source->Count() : -1;
+  const long total = left_source.Count() >= 0 && right_source.Count() >= 0
+                         ? static_cast<long>(left_source.Count()) + right_source.Count() : -1;
   // The first report comes before any frame: a stop asked for at once is
   // honoured however quickly the recording would track.
   bool stopped = hooks.progress && !hooks.progress({0, total});
@@ -213,8 +182,8 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
     }
   };
   std::atomic<int> running{2};
-  std::thread tl([&] { feed(left_source.get(), Camera::kLeft); --running; });
-  std::thread tr([&] { feed(right_source.get(), Camera::kRight); --running; });
+  std::thread tl([&] { feed(&left_source, Camera::kLeft); --running; });
+  std::thread tr([&] { feed(&right_source, Camera::kRight); --running; });
   while (running > 0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (hooks.progress && !stop && !hooks.progress({done.load(), total})) stop = true, stopped = true;
@@ -222,6 +191,53 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   tl.join();
   tr.join();
   if (hooks.progress) hooks.progress({done.load(), total});
+  return stopped;
+}
+
+}  // namespace
+
+bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& o, TrackResult* result,
+           std::string* error, const TrackHooks& hooks) {
+  *result = TrackResult();
+  if (!o.IsValid(error)) return false;
+  if (layout.left.dimensions != 2 || layout.right.dimensions != 2) {
+    *error = "the tracker needs two-dimensional cameras";
+    return false;
+  }
+  Table log;
+  if (!ReadTable(files.joint_log, LogColumns(layout), &log, error)) return false;
+  // Only the colour cue looks at colours; the others take grey frames, which
+  // a video file gives without a conversion.
+  const Pixels pixels = o.cue == Cue::kColour ? Pixels::kColour : Pixels::kGrey;
+  std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error, pixels);
+  if (!left_source) return false;
+  std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error, pixels);
+  if (!right_source) return false;
+
+  if (!CheckSpans(files, *left_source, *right_source, log, o.log_offset, error)) return false;
+  if (!hooks.overlay_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(hooks.overlay_dir, ec);
+    if (ec) {
+      *error = hooks.overlay_dir + ": cannot create the overlay folder (" + ec.message() + ").";
+      return false;
+    }
+  }
+
+  // The online tracker, fed from files: the whole log first (so every frame
+  // is decided as it comes), then each video in its own thread, decoding only
+  // the frames the tracker wants.
+  StreamTracker stream(layout, o, hooks.overlay_dir);
+  for (const auto& row : log.rows)
+    if (!stream.PushReadings(row[0], std::vector<double>(row.begin() + 1, row.end()), error)) {
+      *error = files.joint_log + ": " + *error;
+      return false;
+    }
+  stream.EndOfReadings();
+  stream.SetFps(Camera::kLeft, left_source->Fps());
+  stream.SetFps(Camera::kRight, right_source->Fps());
+
+  const bool stopped = FeedFrames(*left_source, *right_source, stream, hooks);
   for (const FrameSource* s : {left_source.get(), right_source.get()})
     if (!s->Error().empty()) {
       *error = s->Error();
