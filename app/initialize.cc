@@ -140,6 +140,76 @@ double ImageRms(const model::Rig& rig, const std::vector<model::Sample>& samples
   return count > 0 ? std::sqrt(sum / count) : std::numeric_limits<double>::infinity();
 }
 
+namespace {
+
+// One camera's pose (and with `focal` its f) from PnP on the samples' tips
+// through the nominal arm, into `start`; what was done, or why not, a line
+// of `note`.
+void StartCamera(const model::Rig& nominal, const std::string& cam, const std::vector<model::Sample>& samples,
+                 bool focal, const std::string& unit, model::Rig* start_rig, std::ostringstream* note_out) {
+  model::Rig& start = *start_rig;
+  std::ostringstream& note = *note_out;
+  const model::LoopModel loop(nominal.layout);
+  const Eigen::VectorXd v = nominal.params.Values();
+  const int n = nominal.layout.NumJoints();
+  const Eigen::Isometry3d rest = RightAxisRest(nominal);
+  const bool left = cam == "left";
+  const model::CameraLayout& cl = left ? nominal.layout.left : nominal.layout.right;
+  // The camera's six pose parameters, in DecomposeZxzPose's order; a Hayati
+  // head.1 has no s, so the right camera then has five.
+  std::vector<std::string> pose = model::PoseParameterNames(cam);
+  const bool right_dh = nominal.layout.head[1] == model::Convention::kDH;
+  if (!left && !right_dh) pose.pop_back();
+  const bool dh = nominal.layout.head[left ? 2 : 0] == model::Convention::kDH &&
+                  (!left || nominal.layout.head[3] == model::Convention::kDH);
+  if (cl.dimensions != 2 || !dh || !AllFree(nominal, pose)) {
+    note << cam << " camera: left at its nominal pose ("
+         << (cl.dimensions != 2 ? "one-dimensional" : !dh ? "its head links are not D-H" : "its pose is fixed")
+         << ")\n";
+    return;
+  }
+  // The tips, in the frame the camera is fixed in.
+  std::vector<cv::Point3d> points;
+  std::vector<cv::Point2d> pixels;
+  for (const model::Sample& s : samples) {
+    const Eigen::Vector3d tip = loop.Tip(v.data(), s.readings.data(), nullptr, nullptr, 0, s.point);
+    const Eigen::Vector3d p = left ? Eigen::Vector3d(Eigen::AngleAxisd(-s.readings[n + 1], Eigen::Vector3d::UnitZ()) * tip)
+                                   : Eigen::Vector3d(Eigen::AngleAxisd(s.readings[n], Eigen::Vector3d::UnitZ()) * (rest * tip));
+    points.emplace_back(p.x(), p.y(), p.z());
+    pixels.emplace_back(left ? s.u_left : s.u_right, left ? s.v_left : s.v_right);
+  }
+  if (points.size() < 6) {
+    note << cam << " camera: left at its nominal pose (" << points.size() << " samples; PnP needs 6)\n";
+    return;
+  }
+  const CameraFit fit = FitCamera(nominal, cam, points, pixels, focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}));
+  if (!fit.ok) {
+    note << cam << " camera: left at its nominal pose (" << fit.why << ")\n";
+    return;
+  }
+  // autocal's camera frame from the fitted frame, then the head parameters.
+  const Eigen::Isometry3d camera_from_points = model::CvFromAutocal().inverse() * fit.cv_from_points;
+  // The form nearest the nominal values (the other is the same pose with
+  // θ + π, α → −α: far from the nominal rig in parameter space).
+  std::array<double, 6> nominal_values{};
+  for (size_t k = 0; k < pose.size(); ++k) nominal_values[k] = Value(nominal, pose[k]);
+  const std::array<double, 6> d =
+      model::DecomposeZxzPose(left ? camera_from_points.inverse() : camera_from_points, &nominal_values);
+  for (size_t k = 0; k < pose.size(); ++k) Set(&start, pose[k], d[k]);
+  if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)})) Set(&start, model::CameraParameterName(cam, model::kF), fit.f);
+  const double moved = (model::CameraPose(start, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation() -
+                        model::CameraPose(nominal, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation())
+                           .norm();
+  note << cam << " camera: pose from PnP on " << fit.inliers << " of " << fit.points << " samples (moved "
+       << std::round(moved * 1000) / 1000 << " " << unit << ")";
+  if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}))
+    note << ", f " << std::round(Value(nominal, model::CameraParameterName(cam, model::kF))) << " → " << std::round(fit.f);
+  if (!left && !right_dh) note << "; its shift along the right axis stays nominal (Hayati head.1)";
+  note << "\n";
+}
+
+}  // namespace
+
 Start FindStart(const model::Rig& nominal, const std::vector<model::Sample>& samples,
                 solver::CalibrationOptions::Initialize mode, const std::string& unit) {
   Start out;
@@ -150,67 +220,9 @@ Start FindStart(const model::Rig& nominal, const std::vector<model::Sample>& sam
   if (mode == solver::CalibrationOptions::Initialize::kNone || samples.empty()) return out;
   const bool focal = mode == solver::CalibrationOptions::Initialize::kAutoFocal;
 
-  const model::LoopModel loop(nominal.layout);
-  const Eigen::VectorXd v = nominal.params.Values();
-  const int n = nominal.layout.NumJoints();
-  const Eigen::Isometry3d rest = RightAxisRest(nominal);
   model::Rig start = nominal;
   std::ostringstream note;
-  for (const std::string cam : {"left", "right"}) {
-    const bool left = cam == "left";
-    const model::CameraLayout& cl = left ? nominal.layout.left : nominal.layout.right;
-    // The camera's six pose parameters, in DecomposeZxzPose's order; a Hayati
-    // head.1 has no s, so the right camera then has five.
-    std::vector<std::string> pose = model::PoseParameterNames(cam);
-    const bool right_dh = nominal.layout.head[1] == model::Convention::kDH;
-    if (!left && !right_dh) pose.pop_back();
-    const bool dh = nominal.layout.head[left ? 2 : 0] == model::Convention::kDH &&
-                    (!left || nominal.layout.head[3] == model::Convention::kDH);
-    if (cl.dimensions != 2 || !dh || !AllFree(nominal, pose)) {
-      note << cam << " camera: left at its nominal pose ("
-           << (cl.dimensions != 2 ? "one-dimensional" : !dh ? "its head links are not D-H" : "its pose is fixed")
-           << ")\n";
-      continue;
-    }
-    // The tips, in the frame the camera is fixed in.
-    std::vector<cv::Point3d> points;
-    std::vector<cv::Point2d> pixels;
-    for (const model::Sample& s : samples) {
-      const Eigen::Vector3d tip = loop.Tip(v.data(), s.readings.data(), nullptr, nullptr, 0, s.point);
-      const Eigen::Vector3d p = left ? Eigen::Vector3d(Eigen::AngleAxisd(-s.readings[n + 1], Eigen::Vector3d::UnitZ()) * tip)
-                                     : Eigen::Vector3d(Eigen::AngleAxisd(s.readings[n], Eigen::Vector3d::UnitZ()) * (rest * tip));
-      points.emplace_back(p.x(), p.y(), p.z());
-      pixels.emplace_back(left ? s.u_left : s.u_right, left ? s.v_left : s.v_right);
-    }
-    if (points.size() < 6) {
-      note << cam << " camera: left at its nominal pose (" << points.size() << " samples; PnP needs 6)\n";
-      continue;
-    }
-    const CameraFit fit = FitCamera(nominal, cam, points, pixels, focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}));
-    if (!fit.ok) {
-      note << cam << " camera: left at its nominal pose (" << fit.why << ")\n";
-      continue;
-    }
-    // autocal's camera frame from the fitted frame, then the head parameters.
-    const Eigen::Isometry3d camera_from_points = model::CvFromAutocal().inverse() * fit.cv_from_points;
-    // The form nearest the nominal values (the other is the same pose with
-    // θ + π, α → −α: far from the nominal rig in parameter space).
-    std::array<double, 6> nominal_values{};
-    for (size_t k = 0; k < pose.size(); ++k) nominal_values[k] = Value(nominal, pose[k]);
-    const std::array<double, 6> d =
-        model::DecomposeZxzPose(left ? camera_from_points.inverse() : camera_from_points, &nominal_values);
-    for (size_t k = 0; k < pose.size(); ++k) Set(&start, pose[k], d[k]);
-    if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)})) Set(&start, model::CameraParameterName(cam, model::kF), fit.f);
-    const double moved = (model::CameraPose(start, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation() -
-                          model::CameraPose(nominal, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation())
-                             .norm();
-    note << cam << " camera: pose from PnP on " << fit.inliers << " of " << fit.points << " samples (moved "
-         << std::round(moved * 1000) / 1000 << " " << unit << ")";
-    if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}))
-      note << ", f " << std::round(Value(nominal, model::CameraParameterName(cam, model::kF))) << " → " << std::round(fit.f);
-    if (!left && !right_dh) note << "; its shift along the right axis stays nominal (Hayati head.1)";
-    note << "\n";
-  }
+  for (const std::string cam : {"left", "right"}) StartCamera(nominal, cam, samples, focal, unit, &start, &note);
   int unprojected = 0;
   const double rms = ImageRms(start, samples, &unprojected);
   // Kept only when it fits better: fewer samples behind a camera, or as few

@@ -67,23 +67,11 @@ class OptionTable {
   }
   template <class Member>
   OptionTable& Flag(const char* name, Member member, const char* doc) {
-    return Add(name, doc, Kind::kFlag,
-               [member](const T& t) {
-                 Value v;
-                 v.flag = Field(member, t);
-                 return v;
-               },
-               [member](T& t, const Value& v) { member(t) = v.flag; });
+    return Plain(name, member, doc, Kind::kFlag, &Value::flag);
   }
   template <class Member>
   OptionTable& Text(const char* name, Member member, const char* doc) {
-    return Add(name, doc, Kind::kText,
-               [member](const T& t) {
-                 Value v;
-                 v.text = Field(member, t);
-                 return v;
-               },
-               [member](T& t, const Value& v) { member(t) = v.text; });
+    return Plain(name, member, doc, Kind::kText, &Value::text);
   }
   template <class Member, class E>
   OptionTable& Choice(const char* name, Member member, const Names<E>& names, const char* doc) {
@@ -125,6 +113,17 @@ class OptionTable {
     Value v;
     v.number = d;
     return v;
+  }
+  // A field read and written as it is, in the Value slot its kind uses.
+  template <class Member, class V>
+  OptionTable& Plain(const char* name, Member member, const char* doc, Kind kind, V Value::*slot) {
+    return Add(name, doc, kind,
+               [member, slot](const T& t) {
+                 Value v;
+                 v.*slot = Field(member, t);
+                 return v;
+               },
+               [member, slot](T& t, const Value& v) { member(t) = v.*slot; });
   }
   template <class Get, class Set>
   OptionTable& Add(const char* name, const char* doc, Kind kind, Get get, Set set) {

@@ -24,6 +24,8 @@
 #include "solver/calibration.h"
 #include "solver/drift.h"
 
+// Longer than most: a benchmark's script, its measurements one after
+// another, each printing its lines; nothing else calls its parts.
 int main(int argc, char** argv) {
   using namespace autocal;
   const int trials = argc > 1 ? std::atoi(argv[1]) : 50;

@@ -36,6 +36,8 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
 
+// Longer than most: a benchmark's script, its measurements one after
+// another, each printing its lines; nothing else calls its parts.
 int main(int argc, char** argv) {
   using namespace autocal;
   const int frames_wanted = argc > 1 ? std::atoi(argv[1]) : 200;

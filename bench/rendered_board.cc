@@ -129,6 +129,8 @@ std::vector<cv::Mat> ThroughCodec(const std::vector<cv::Mat>& frames, const std:
 
 }  // namespace
 
+// Longer than most: a benchmark's script, its measurements one after
+// another, each printing its lines; nothing else calls its parts.
 int main(int argc, char** argv) {
   const int draws = argc > 1 ? std::atoi(argv[1]) : 40;
   config::Experiment e;

@@ -169,6 +169,10 @@ EvalStatus LoopModel::Evaluate(ResidualKind kind, const double* params, const Sa
 }
 
 
+// Longer than most, on purpose: the residual and every block of its
+// Jacobian come from the same intermediate values (the chains' factor poses,
+// the projections' derivatives, the timed readings' velocities), which a
+// split would have to hand around; each block names its equations.
 EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, double* r, double* J,
                                     const int* column_of, int nc) const {
   Scratch& w = ThreadScratch();

@@ -22,6 +22,38 @@ bool MotionSampleOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// What a camera frame at t sees of the moving tip: the exposure's mean
+// image position over five instants, the streak's length (first to last
+// instant) and whether the tip is in front of both cameras and inside both
+// images.
+struct Exposed {
+  Eigen::Vector2d left = Eigen::Vector2d::Zero(), right = Eigen::Vector2d::Zero();
+  double blur = 0;
+  bool seen = true;
+};
+
+Exposed Expose(const model::LoopModel& loop, const Eigen::VectorXd& v, const Path& path, const model::RigLayout& layout,
+               double exposure, double margin, double t) {
+  constexpr int kSub = 5;
+  Exposed e;
+  Eigen::Vector2d first_l, first_r, last_l, last_r;
+  for (int k = 0; k < kSub; ++k) {
+    const double ts = t + exposure * (k / (kSub - 1.0) - 0.5);
+    const model::Prediction p = loop.Predict(v.data(), path.At(ts, nullptr));
+    e.seen = e.seen && p.in_front_left && p.in_front_right;
+    e.left += p.uv_left / kSub, e.right += p.uv_right / kSub;
+    if (k == 0) first_l = p.uv_left, first_r = p.uv_right;
+    last_l = p.uv_left, last_r = p.uv_right;
+  }
+  e.blur = std::max((last_l - first_l).norm(), (last_r - first_r).norm());
+  e.seen = e.seen && layout.left.InImage(e.left[0], e.left[1], margin) && layout.right.InImage(e.right[0], e.right[1], margin);
+  return e;
+}
+
+}  // namespace
+
 MotionSampleSet SimulateMotionSamples(const model::Rig& truth, const std::vector<Eigen::VectorXd>& configurations,
                                       const RecordingOptions& recording, const MotionSampleOptions& o) {
   MotionSampleSet out;
@@ -35,26 +67,6 @@ MotionSampleSet SimulateMotionSamples(const model::Rig& truth, const std::vector
   const model::Rig untimed = model::WithLayout(truth, layout);
   const model::LoopModel loop(layout);
   const Eigen::VectorXd v = untimed.params.Values();
-  // The exposure's mean image position, over five instants, and the streak's
-  // length (first to last instant).
-  constexpr int kSub = 5;
-  auto exposed = [&](double t, Eigen::Vector2d* left, Eigen::Vector2d* right, double* blur, bool* seen) {
-    left->setZero(), right->setZero();
-    Eigen::Vector2d first_l, first_r, last_l, last_r;
-    *seen = true;
-    for (int k = 0; k < kSub; ++k) {
-      const double ts = t + o.exposure * (k / (kSub - 1.0) - 0.5);
-      const model::Prediction p = loop.Predict(v.data(), path.At(ts, nullptr));
-      *seen = *seen && p.in_front_left && p.in_front_right;
-      *left += p.uv_left / kSub, *right += p.uv_right / kSub;
-      if (k == 0) first_l = p.uv_left, first_r = p.uv_right;
-      last_l = p.uv_left, last_r = p.uv_right;
-    }
-    *blur = std::max((last_l - first_l).norm(), (last_r - first_r).norm());
-    *seen = *seen && truth.layout.left.InImage((*left)[0], (*left)[1], o.margin) &&
-            truth.layout.right.InImage((*right)[0], (*right)[1], o.margin);
-  };
-
   const int frames = static_cast<int>(std::floor(path.end() * recording.fps)) + 1;
   out.frames = frames;
   int last_settled = -1;  // the last configuration that gave its settled sample
@@ -73,11 +85,11 @@ MotionSampleSet SimulateMotionSamples(const model::Rig& truth, const std::vector
     if (moving && !o.moving) continue;
     const int k = path.ConfigurationAt(t);
     if (!moving && (k == last_settled || t < 0.5 * (path.dwell_begin(k) + path.dwell_end(k)))) continue;
-    Eigen::Vector2d uv_l, uv_r;
-    double blur = 0;
-    bool seen = false;
-    exposed(t, &uv_l, &uv_r, &blur, &seen);
-    if (!seen) {
+    const Exposed seen = Expose(loop, v, path, truth.layout, o.exposure, o.margin, t);
+    const Eigen::Vector2d& uv_l = seen.left;
+    const Eigen::Vector2d& uv_r = seen.right;
+    const double blur = seen.blur;
+    if (!seen.seen) {
       ++out.unseen;
       continue;
     }

@@ -154,6 +154,10 @@ void Renderer::RenderBackground(const RayMap& rays, const Eigen::Isometry3d& bas
   }
 }
 
+// Longer than most: the background, each capsule and the tip write one
+// radiance image through one depth buffer, and the capsules' drawing (a
+// lambda) shares the per-row spans; kept together so that the depth test
+// is in one place.
 void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isometry3d& base_from_camera,
                       cv::Mat* image, int tip_samples, BackgroundCache* cache) const {
   const int w = rays.width(), h = rays.height();

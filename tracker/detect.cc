@@ -98,6 +98,9 @@ struct Outline {
 // `touch_threshold`) are left out of the fit, as their neighbours along it:
 // blending with it instead of the background moves them. Returns false when
 // too few crossings remain.
+//
+// Longer than most: the crossings, the rim test and the circle fit are one
+// measurement over the same rays from the centre, kept in one place.
 bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double level,
                   double touch_threshold, Outline* outline) {
   std::vector<cv::Point2d> edge;

@@ -23,6 +23,11 @@ struct Scratch {
 };
 
 // One frame: the streak nearest the prediction, or why there is none.
+//
+// Longer than most: one measurement whose steps (the window, the core at a
+// rising level, its moments, the capsule, the coverage-weighted centre, the
+// ring around it) each read the previous one's scratch images; each step is
+// marked.
 MotionFix FindStreak(FrameRows& frame, const cv::Mat& background, const cv::Point2d& predicted, double radius,
                      double tip_grey, const Options& o, Scratch* w) {
   MotionFix fix;
@@ -293,6 +298,9 @@ void SplatRow(const float* const taps[12], const float* __restrict b, const std:
 // weights so that what the template does not hold (the pointer beyond it, a
 // link) is left out. False if it does not settle or moves far from `c0`;
 // `residual` is the RMS of the last iteration's residuals (grey levels).
+//
+// Longer than most: one Gauss-Newton loop whose residual, weights and
+// normal equations are accumulated in the same pass over the window.
 bool FitStreak(const TipTemplate& t, FrameRows& frame, const cv::Mat& background, const cv::Point2d& c0,
                const cv::Point2d& d0, const Options& o, cv::Point2d* c_out, cv::Point2d* d_out, double* residual) {
   Eigen::Vector4d p(c0.x, c0.y, d0.x, d0.y);
@@ -401,23 +409,16 @@ bool FitStreak(const TipTemplate& t, FrameRows& frame, const cv::Mat& background
   return true;
 }
 
-}  // namespace
-
-std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
-                                  const cv::Mat& background, const StillTip& from, const StillTip& to,
-                                  const Options& o) {
-  std::vector<size_t> order(frames.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, o);
-  std::reverse(order.begin(), order.end());
-  const std::vector<MotionFix> backward = Pass(frames, times, order, background, to, o);
-  const std::optional<TipTemplate> template_from = MakeTemplate(from, background, o),
-                                   template_to = MakeTemplate(to, background, o);
-  std::vector<MotionFix> out(frames.size());
-  std::vector<bool> alone(frames.size(), false);  // reached by one pass only
-  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o);  // for the slow frames
+// The two passes' fixes of each frame combined: their mean where both
+// reached it and agree; where one pass alone did, its fix (marked in
+// `alone`, for the template fit to check).
+std::vector<MotionFix> MergePasses(const std::vector<MotionFix>& forward, const std::vector<MotionFix>& backward,
+                                   const Options& o, std::vector<bool>* alone_out) {
+  std::vector<MotionFix> out(forward.size());
+  std::vector<bool>& alone = *alone_out;
+  alone.assign(forward.size(), false);
   using S = MotionFix::Status;
-  for (size_t i = 0; i < frames.size(); ++i) {
+  for (size_t i = 0; i < forward.size(); ++i) {
     const MotionFix& f = forward[i];
     const MotionFix& b = backward[i];
     MotionFix& m = out[i];
@@ -436,6 +437,41 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
     else if (f.status == S::kTouched || b.status == S::kTouched) m.status = S::kTouched;
     else m.status = S::kFound;
   }
+  return out;
+}
+
+// The settled detector's place for a slow frame's tip, taken when it is
+// within half a pixel of the fit's (FollowMove says why).
+void PlaceSlowFrame(FrameRows& frame, const cv::Mat& background, TipDetector& detector, MotionFix* fix) {
+  MotionFix& m = *fix;
+  const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(m.u)) - kDetectHalf,
+                                static_cast<int>(std::lround(m.v)) - kDetectHalf, 2 * kDetectHalf, 2 * kDetectHalf) &
+                       cv::Rect(cv::Point(0, 0), frame.Size());
+  const cv::Mat* rows = roi.area() > 0 ? frame.Rows(roi.y, roi.y + roi.height) : nullptr;
+  if (!rows) return;
+  const cv::Mat grey = (*rows)(roi);
+  const Detection found = detector.Detect(grey, grey, background(roi));
+  if (found.verdict != Verdict::kFound) return;
+  const cv::Point2d at(found.tips.front().u + roi.x, found.tips.front().v + roi.y);
+  if (std::hypot(at.x - m.u, at.y - m.v) <= 0.5) m.u = at.x, m.v = at.y, m.detected = true;
+}
+
+}  // namespace
+
+std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
+                                  const cv::Mat& background, const StillTip& from, const StillTip& to,
+                                  const Options& o) {
+  std::vector<size_t> order(frames.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, o);
+  std::reverse(order.begin(), order.end());
+  const std::vector<MotionFix> backward = Pass(frames, times, order, background, to, o);
+  const std::optional<TipTemplate> template_from = MakeTemplate(from, background, o),
+                                   template_to = MakeTemplate(to, background, o);
+  std::vector<bool> alone;  // reached by one pass only
+  std::vector<MotionFix> out = MergePasses(forward, backward, o, &alone);
+  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o);  // for the slow frames
+  using S = MotionFix::Status;
   // Each frame taken, placed by the still tip's template swept along the
   // streak (the end nearer in time), started from the centroid.
   for (size_t i = 0; i < out.size(); ++i) {
@@ -472,19 +508,8 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
       // half the fit's away from the still tip (docs/ACCURACY.md, "Slow
       // frames placed as settled tips are"). It must agree with the fit to
       // within half a pixel.
-      if (o.motion.detect_travel > 0 && b > a && travel <= o.motion.detect_travel) {
-        const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(m.u)) - kDetectHalf,
-                                      static_cast<int>(std::lround(m.v)) - kDetectHalf, 2 * kDetectHalf, 2 * kDetectHalf) &
-                             cv::Rect(cv::Point(0, 0), frames[i]->Size());
-        if (const cv::Mat* rows = roi.area() > 0 ? frames[i]->Rows(roi.y, roi.y + roi.height) : nullptr) {
-          const cv::Mat grey = (*rows)(roi);
-          const Detection found = detector->Detect(grey, grey, background(roi));
-          if (found.verdict == Verdict::kFound) {
-            const cv::Point2d at(found.tips.front().u + roi.x, found.tips.front().v + roi.y);
-            if (std::hypot(at.x - m.u, at.y - m.v) <= 0.5) m.u = at.x, m.v = at.y, m.detected = true;
-          }
-        }
-      }
+      if (o.motion.detect_travel > 0 && b > a && travel <= o.motion.detect_travel)
+        PlaceSlowFrame(*frames[i], background, *detector, &m);
       // A tip still where a still tip of its move is, before the joint
       // readings count as settled or after: the settled configuration again.
       const double still = std::min(std::hypot(m.u - from.at.x, m.v - from.at.y), std::hypot(m.u - to.at.x, m.v - to.at.y));

@@ -35,9 +35,7 @@ class TempDir {
   }
   ~TempDir() { fs::remove_all(path_); }
   std::string Write(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
+    return autocal::testing::WriteIn(path_, name, text);
   }
   std::string operator/(const std::string& name) const { return (path_ / name).string(); }
 

@@ -28,8 +28,7 @@ class Findings : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
+    return autocal::testing::WriteIn(dir_, name, text);
   }
   std::string Q(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
   fs::path dir_;

@@ -49,9 +49,7 @@ class FirstContact : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
   }
   std::string Write(const std::string& name, const std::string& text) const {
-    fs::create_directories((dir_ / name).parent_path());
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
+    return autocal::testing::WriteIn(dir_, name, text);
   }
   // autocal run from dir_ (or a folder inside it) as the working folder.
   Outcome In(const std::string& folder, const std::string& args) const {

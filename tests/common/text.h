@@ -1,6 +1,6 @@
 // Helpers the tests share: a file's whole text, a config edited by replacing
-// one fragment (a test whose fragment is gone fails loudly), and a scratch
-// folder per test.
+// one fragment (a test whose fragment is gone fails loudly), a scratch
+// folder per test and a file written in it.
 #pragma once
 
 #include <filesystem>
@@ -40,6 +40,13 @@ inline std::filesystem::path ScratchDir(const std::string& prefix) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// Writes `text` to dir/name (creating the folders it needs); its path.
+inline std::string WriteIn(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+  std::filesystem::create_directories((dir / name).parent_path());
+  std::ofstream(dir / name) << text;
+  return (dir / name).string();
 }
 
 }  // namespace autocal::testing
