@@ -448,17 +448,7 @@ bool LoadExperiment(const std::string& path, Experiment* e, InputError* error) {
     *error = {path, 0, 0, std::string("cannot read the config: ") + ex.what()};
     return false;
   }
-  try {
-    ParseDocument(root, e);
-  } catch (const ParseFailure& f) {
-    *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
-    if (f.mark.line < 0) error->line = error->column = 0;
-    return false;
-  } catch (const YAML::Exception& ex) {
-    *error = {path, ex.mark.line + 1, ex.mark.column + 1, ex.msg + "."};
-    return false;
-  }
-  return true;
+  return ParseReporting(path, "", error, [&] { ParseDocument(root, e); });
 }
 
 }  // namespace autocal::config

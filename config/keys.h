@@ -28,6 +28,24 @@ struct ParseFailure {
 
 [[noreturn]] void Fail(const YAML::Node& node, const std::string& message);
 
+// Runs `parse` over a loaded document, turning a Fail (or yaml-cpp's own
+// exception, its message after `yaml_prefix`) into `error` at its line and
+// column in `path`; false then.
+template <class Parse>
+bool ParseReporting(const std::string& path, const std::string& yaml_prefix, InputError* error, Parse parse) {
+  try {
+    parse();
+  } catch (const ParseFailure& f) {
+    *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
+    if (f.mark.line < 0) error->line = error->column = 0;
+    return false;
+  } catch (const YAML::Exception& ex) {
+    *error = {path, ex.mark.line + 1, ex.mark.column + 1, yaml_prefix + ex.msg + "."};
+    return false;
+  }
+  return true;
+}
+
 // A path the config names, resolved against the config's folder
 // (`config_path` is the config file's path).
 std::string ConfigPath(const YAML::Node& node, const std::string& what, const std::string& config_path);

@@ -179,7 +179,7 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
     *error = {path, 0, 0, std::string("cannot read the result: ") + ex.what()};
     return false;
   }
-  try {
+  return ParseReporting(path, "malformed result: ", error, [&] {
     if (!root.IsMap() || !root["autocal_result"]) Fail(root, "not an autocal result: the key autocal_result is missing.");
     const long long format = Integer(root["autocal_result"], "autocal_result", 0, 1000000);
     if (format != kResultFormat)
@@ -231,15 +231,7 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
         }
       }
     }
-  } catch (const ParseFailure& f) {
-    *error = {path, f.mark.line + 1, f.mark.column + 1, f.message};
-    if (f.mark.line < 0) error->line = error->column = 0;
-    return false;
-  } catch (const YAML::Exception& ex) {
-    *error = {path, ex.mark.line + 1, ex.mark.column + 1, "malformed result: " + ex.msg + "."};
-    return false;
-  }
-  return true;
+  });
 }
 
 }  // namespace autocal::config
