@@ -1,4 +1,4 @@
-add_library(autocal_tracker background.cc detect.cc jpeg.cc motion.cc options.cc source.cc stream.cc stream_camera.cc
+add_library(autocal_tracker background.cc detect.cc jpeg.cc refine.cc motion.cc options.cc source.cc stream.cc stream_camera.cc
             stream_log.cc stream_samples.cc table.cc tracker.cc)
 add_library(autocal::tracker ALIAS autocal_tracker)
 # Video files are decoded with FFmpeg's libraries directly (source.cc says why).

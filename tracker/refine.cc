@@ -1,0 +1,250 @@
+// The sub-pixel measurements of a tip the detectors share (refine.h).
+#include "tracker/refine.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+namespace autocal::tracker {
+
+namespace {
+
+// The directions (rad, from the centre) in which something other than the
+// background lies just beyond the rim: pixels 1.2–2.7 px beyond the fitted
+// outline that differ from the background by `threshold` or more. Their
+// blend with the rim is not the background's. Empty, with `*all_round` set,
+// when they surround three quarters of the tip or more: in front of a
+// surface all round there is no clean rim to keep (and a tip a compressed
+// stream rings around looks the same).
+std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& background, double cx, double cy, double r,
+                                      double threshold, bool* all_round) {
+  std::vector<double> at;
+  int ring = 0;
+  const int lo_x = std::max(0, static_cast<int>(std::floor(cx - r - 3))),
+            hi_x = std::min(grey.cols - 1, static_cast<int>(std::ceil(cx + r + 3))),
+            lo_y = std::max(0, static_cast<int>(std::floor(cy - r - 3))),
+            hi_y = std::min(grey.rows - 1, static_cast<int>(std::ceil(cy + r + 3)));
+  for (int y = lo_y; y <= hi_y; ++y)
+    for (int x = lo_x; x <= hi_x; ++x) {
+      const double d = std::hypot(x - cx, y - cy);
+      if (d < r + 1.2 || d > r + 2.7) continue;
+      ++ring;
+      if (std::abs(static_cast<double>(grey.at<uchar>(y, x)) - background.at<uchar>(y, x)) >= threshold)
+        at.push_back(std::atan2(y - cy, x - cx));
+    }
+  *all_round = 4 * static_cast<int>(at.size()) > 3 * ring;
+  if (*all_round) at.clear();
+  return at;
+}
+
+// How far along the rim (rad) the blend with a touching pixel reaches.
+double TouchReach(double r) { return 1.0 / std::max(r, 1.0); }
+
+// The share of a unit pixel covered by a half-plane whose edge passes at
+// signed distance s from the pixel's centre (positive: the centre is inside),
+// with the edge's normal at angle θ: the distribution of a uniform square
+// projected on the normal is trapezoidal, with sides a = |cos θ| ≥ b = |sin θ|.
+// Returns the share and its derivative in s.
+double PixelCoverage(double s, double cos_t, double sin_t, double* slope) {
+  double a = std::abs(cos_t), b = std::abs(sin_t);
+  if (a < b) std::swap(a, b);
+  const double t = std::abs(s), inner = (a - b) / 2, outer = (a + b) / 2;
+  double share, density;
+  if (t <= inner) {
+    share = 0.5 + t / a, density = 1 / a;
+  } else if (t < outer) {
+    const double rest = outer - t;
+    share = 1 - rest * rest / (2 * a * b), density = rest / (a * b);
+  } else {
+    share = 1, density = 0;
+  }
+  *slope = density;
+  return s >= 0 ? share : 1 - share;
+}
+
+// Bilinear interpolation of an 8-bit image, clamped to its pixels.
+double Bilinear(const cv::Mat& m, double x, double y) {
+  if (m.cols < 2 || m.rows < 2) return m.at<uchar>(0, 0);
+  x = std::min(std::max(x, 0.0), m.cols - 1.001), y = std::min(std::max(y, 0.0), m.rows - 1.001);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double fx = x - x0, fy = y - y0;
+  const uchar *a = m.ptr<uchar>(y0) + x0, *b = m.ptr<uchar>(y0 + 1) + x0;
+  return (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
+}
+
+}  // namespace
+
+bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v) {
+  double sum = 0, sx = 0, sy = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const short* c = contrast.ptr<short>(y + box.y) + box.x;
+    const uchar* r = region.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!r[x]) continue;
+      const double w = std::max(0, c[x] - 8);
+      sum += w, sx += w * (x + box.x), sy += w * (y + box.y);
+    }
+  }
+  if (!(sum > 0)) return false;
+  *u = sx / sum;
+  *v = sy / sum;
+  return true;
+}
+
+// Longer than most: the crossings, the rim test and the circle fit are one
+// measurement over the same rays from the centre, kept in one place.
+bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double level,
+                  double touch_threshold, Outline* outline) {
+  std::vector<cv::Point2d> edge;
+  auto at = [&](int x, int y) { return static_cast<double>(grey.at<uchar>(y, x)); };
+  for (int y = box.y; y < box.y + box.height; ++y)
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      const double a = at(x, y);
+      if (x + 1 < box.x + box.width) {
+        const double b = at(x + 1, y);
+        if ((a >= level) != (b >= level)) edge.emplace_back(x + (a - level) / (a - b), y);
+      }
+      if (y + 1 < box.y + box.height) {
+        const double b = at(x, y + 1);
+        if ((a >= level) != (b >= level)) edge.emplace_back(x, y + (a - level) / (a - b));
+      }
+    }
+  std::vector<char> keep(edge.size(), 1), clean(edge.size(), 1);
+  double cx = 0, cy = 0, r = 0;
+  for (int round = 0; round < 5; ++round) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < edge.size(); ++i) {
+      if (!keep[i]) continue;
+      const Eigen::Vector3d row(edge[i].x, edge[i].y, 1);
+      A += row * row.transpose();
+      b -= row * (edge[i].x * edge[i].x + edge[i].y * edge[i].y);
+      ++n;
+    }
+    if (n < 8) return false;
+    const Eigen::Vector3d d = A.ldlt().solve(b);
+    cx = -d[0] / 2, cy = -d[1] / 2;
+    const double r2 = cx * cx + cy * cy - d[2];
+    if (!(r2 > 0)) return false;
+    r = std::sqrt(r2);
+    if (round == 0) {
+      // What touches the rim, judged once from the first fit; a crossing
+      // within `reach` of it is left out.
+      outline->touched = TouchedDirections(grey, background, cx, cy, r, touch_threshold, &outline->surrounded);
+      const double reach = TouchReach(r);
+      for (size_t i = 0; i < edge.size(); ++i) {
+        const double a = std::atan2(edge[i].y - cy, edge[i].x - cx);
+        for (double b : outline->touched)
+          if (std::abs(std::remainder(a - b, 2 * M_PI)) <= reach) {
+            clean[i] = 0;
+            break;
+          }
+      }
+      // Touched (with the reach) most of the way round, the tip blends with
+      // what surrounds it nearly evenly: the whole outline is fitted.
+      const long kept = std::count(clean.begin(), clean.end(), 1);
+      if (4 * kept < static_cast<long>(edge.size())) {
+        std::fill(clean.begin(), clean.end(), 1);
+        outline->touched.clear();
+        outline->surrounded = true;
+      } else if (kept < 8) {
+        // Too few left for a circle (a small tip): the whole outline gives
+        // the start, and the disc fit still leaves the touched rim out.
+        std::fill(clean.begin(), clean.end(), 1);
+      }
+    }
+    bool changed = false;
+    for (size_t i = 0; i < edge.size(); ++i) {
+      const bool in = clean[i] && std::abs(std::hypot(edge[i].x - cx, edge[i].y - cy) - r) <= 0.35;
+      changed = changed || in != static_cast<bool>(keep[i]);
+      keep[i] = in;
+    }
+    if (!changed) break;
+  }
+  outline->u = cx, outline->v = cy, outline->r = r;
+  // The outline's largest gap: the widest arc without a crossing on the
+  // circle. A touched crossing is still the tip's outline (whatever touches
+  // it lies behind), though pulled from the circle by up to a pixel.
+  std::vector<double> angles;
+  for (size_t i = 0; i < edge.size(); ++i)
+    if (keep[i] || (!clean[i] && std::abs(std::hypot(edge[i].x - cx, edge[i].y - cy) - r) <= 1.0))
+      angles.push_back(std::atan2(edge[i].y - cy, edge[i].x - cx));
+  std::sort(angles.begin(), angles.end());
+  double& gap = outline->gap;
+  gap = angles.empty() ? 2 * M_PI : angles.front() + 2 * M_PI - angles.back();
+  for (size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
+  return angles.size() >= 8;
+}
+
+bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
+             double peak, const Outline& outline, double touch_threshold, double* u, double* v) {
+  const double reach = TouchReach(outline.r);
+  struct Pixel {
+    double x, y, share;
+  };
+  std::vector<Pixel> pixels;
+  for (int y = 0; y < box.height; ++y) {
+    const uchar* g = grey.ptr<uchar>(y + box.y) + box.x;
+    const uchar* b = background.ptr<uchar>(y + box.y) + box.x;
+    const uchar* m = region.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!m[x]) continue;
+      const double px = x + box.x, py = y + box.y;
+      const double dx = px - outline.u, dy = py - outline.v, d = std::hypot(dx, dy);
+      double behind = b[x];
+      if (d > outline.r - 1.0) {
+        const double angle = std::atan2(dy, dx);
+        bool touched = false;
+        for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
+        if (touched) continue;
+        if (outline.surrounded && d > 1e-9) {
+          const double beyond = outline.r + 2.2;
+          const double qx = outline.u + beyond * dx / d, qy = outline.v + beyond * dy / d;
+          const double seen = Bilinear(grey, qx, qy);
+          if (std::abs(seen - Bilinear(background, qx, qy)) >= touch_threshold) behind = seen;
+        }
+      }
+      if (!(peak - behind > 10)) continue;
+      pixels.push_back({px, py, std::min(1.2, std::max(-0.2, (g[x] - behind) / (peak - behind)))});
+    }
+  }
+  if (pixels.size() < 8) return false;
+  // The outline was found at a level near the peak, inside the rim.
+  Eigen::Vector3d p(outline.u, outline.v, outline.r + 0.4);
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (const Pixel& q : pixels) {
+      const double dx = q.x - p[0], dy = q.y - p[1], d = std::hypot(dx, dy);
+      if (!(d > 1e-9)) continue;
+      double slope = 0;
+      const double share = PixelCoverage(p[2] - d, dx / d, dy / d, &slope);
+      if (outline.covered && iteration > 0 && q.share - share < -0.15) continue;
+      const Eigen::Vector3d J(slope * dx / d, slope * dy / d, slope);  // ∂share/∂(cx, cy, r)
+      A += J * J.transpose();
+      g += J * (q.share - share);
+    }
+    if (!(A.determinant() > 1e-12)) return false;
+    const Eigen::Vector3d step = A.ldlt().solve(g);
+    if (!step.allFinite()) return false;
+    p += step;
+    if (step.head<2>().norm() < 1e-4) break;
+  }
+  if (!(p[2] > 0) || std::hypot(p[0] - outline.u, p[1] - outline.v) > outline.r) return false;
+  *u = p[0], *v = p[1];
+  return true;
+}
+
+bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, int bright_threshold) {
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const uchar* g = grey.ptr<uchar>(y);
+    for (int x = box.x; x < box.x + box.width; ++x)
+      if (g[x] < bright_threshold && std::hypot(x - outline.u, y - outline.v) < outline.r - 1.5) return true;
+  }
+  return false;
+}
+
+}  // namespace autocal::tracker

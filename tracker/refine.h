@@ -1,0 +1,63 @@
+// The sub-pixel measurements of a tip that the cue detectors share
+// (refine.cc): the contrast-weighted centroid, the outline's circle and the
+// disc fitted to the pixels' coverage. Private to tracker/.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace autocal::tracker {
+
+// The tip's outline as CircleCentre finds it.
+struct Outline {
+  double u = 0, v = 0, r = 0;
+  double gap = 0;                     // rad: the widest arc without a crossing
+  std::vector<double> touched;        // rad: the directions in which something touches the rim (TouchedDirections)
+  bool surrounded = false;            // something touches the rim nearly all round: the tip is in front of a surface
+  bool covered = false;               // something lies in front of the disc (Detect: pixels inside it not lit)
+};
+
+// The weighted centroid of (contrast − 8) over `region` (a mask the size of
+// `box`, a dilated blob): the sub-pixel tip; false when nothing is above the floor.
+bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v);
+
+// The centre of the tip's outline: sub-pixel crossings of `level` between
+// 4-neighbours in `box`, a least-squares circle through them (Kåsa), refitted
+// without the crossings off the circle (where something crosses the disc or
+// touches the tip). Unlike the intensity centroid, a brighter surface next to
+// the tip does not pull it. `gap` is the widest arc of the circle without a
+// crossing on it: a thin pointer across the disc interrupts the outline for
+// about 60° in the default recording, an arm link over the rim for 140° and
+// more. Crossings where something touches the rim (TouchedDirections, with
+// `touch_threshold`) are left out of the fit, as their neighbours along it:
+// blending with it instead of the background moves them. Returns false when
+// too few crossings remain.
+bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double level,
+                  double touch_threshold, Outline* outline);
+
+// The tip as a disc fitted to each pixel's share of it, (grey − background) /
+// (peak − background), by Gauss–Newton in centre and radius; unlike an
+// intensity centroid the fit needs no symmetric set of pixels. Locally the
+// rim is taken as straight across a pixel. What touches or covers the tip:
+// - the rim where something touches it (the outline's touched directions) is
+//   left out: there the share is not the tip's;
+// - in front of a surface all round (`surrounded`), nothing is left out; a
+//   rim pixel's background is instead the frame itself just beyond the rim
+//   along the pixel's radius, where that differs from the learned background
+//   by `touch_threshold` (the surface behind the tip, which the learned
+//   background does not hold);
+// - with something in front of the disc (`covered`: the pointer seen across
+//   its edge), pixels darker than the fitted disc by over 0.15 of the tip's
+//   contrast are dropped from the second iteration on: the cover and its
+//   blended edge.
+// False when the fit fails.
+bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
+             double peak, const Outline& outline, double touch_threshold, double* u, double* v);
+
+// Whether something lies in front of the tip's disc: a pixel more than 1.5 px
+// inside the outline below the bright threshold, which the evenly lit tip
+// would reach there (the pointer seen across the disc's edge).
+bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, int bright_threshold);
+
+}  // namespace autocal::tracker
