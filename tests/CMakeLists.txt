@@ -1,6 +1,6 @@
 include(GoogleTest)
 
-# One executable per layer; tests are named <layer>/<what> (STYLE.md).
+# One executable per layer; tests are named <layer>/<what> (docs/ARCHITECTURE.md §1: each library's tests are in tests/<library>/).
 function(autocal_test name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
