@@ -8,6 +8,9 @@ function(autocal_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+autocal_test(base_tests base/base_test.cc)
+target_link_libraries(base_tests PRIVATE autocal::base)
+
 autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc model/camera_pose_test.cc)
 target_link_libraries(model_tests PRIVATE autocal::model autocal::sim)
 
