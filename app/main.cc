@@ -108,13 +108,13 @@ Command AddPlan(CLI::App& app) {
               "(docs/PLAN.md).");
   cmd->add_option("config", a->config, "experiment YAML (its rig, limits and plan section)")->required();
   cmd->add_option("--out", a->out, "configurations CSV to write")->required();
-  cmd->add_option("--count", a->count, "configurations to choose (default: a->count)")
+  cmd->add_option("--count", a->count, "configurations to choose (default: the config's plan.count)")
       ->check(CLI::Range(1, plan::kMaxCount));
-  cmd->add_option("--criterion", a->criterion, plan::CriterionNames().Sentence() + " (default: a->criterion)")
+  cmd->add_option("--criterion", a->criterion, plan::CriterionNames().Sentence() + " (default: the config's plan.criterion)")
       ->check(CLI::IsMember(plan::CriterionNames().List()));
-  cmd->add_option("--candidates", a->candidates, "candidate configurations (default: a->candidates)")
+  cmd->add_option("--candidates", a->candidates, "candidate configurations (default: the config's plan.candidates)")
       ->check(CLI::Range(1, plan::kMaxCandidates));
-  cmd->add_option("--seed", a->seed, "random seed (default: a->seed)")->check(CLI::Range(0LL, 2147483647LL));
+  cmd->add_option("--seed", a->seed, "random seed (default: the config's plan.seed)")->check(CLI::Range(0LL, 2147483647LL));
   return {cmd, [a](const Console& console) { return Plan(*a, console); }};
 }
 
@@ -125,14 +125,14 @@ Command AddLive(CLI::App& app) {
               "validate, report and export (docs/LIVE.md). With --watch, test every sample against a result "
               "and recalibrate on drift.");
   cmd->add_option("config", a->config, "experiment YAML (rig, plan, live sections)")->required();
-  cmd->add_option("--robot", a->robot, "tcp://HOST:PORT of the robot (default: a->robot)");
-  cmd->add_option("--left", a->left, "left camera: camera:N, a URL or a GStreamer pipeline (default: a->left)");
-  cmd->add_option("--right", a->right, "right camera (default: a->right)");
+  cmd->add_option("--robot", a->robot, "tcp://HOST:PORT of the robot (default: the config's live.robot)");
+  cmd->add_option("--left", a->left, "left camera: camera:N, a URL or a GStreamer pipeline (default: the config's live.left)");
+  cmd->add_option("--right", a->right, "right camera (default: the config's live.right)");
   cmd->add_option("--out", a->out_dir, "output folder (default autocal-out/<name>); samples.csv there resumes");
   cmd->add_option("--watch", a->watch, "a result to watch for drift instead of calibrating anew");
-  cmd->add_option("--max-configurations", a->max_configurations, "override a->stop.max_configurations")
+  cmd->add_option("--max-configurations", a->max_configurations, "override the config's live.stop.max_configurations")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--max-time", a->max_time, "override a->stop.max_time (s)")->check(CLI::Range(1.0, 1e7));
+  cmd->add_option("--max-time", a->max_time, "override the config's live.stop.max_time (s)")->check(CLI::Range(1.0, 1e7));
   return {cmd, [a](const Console& console) { return Live(*a, console); }};
 }
 

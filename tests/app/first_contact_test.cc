@@ -315,6 +315,18 @@ TEST_F(FirstContact, HelpSaysTheDefaultPortAndTheHeadAnglesOrder) {
   }
 }
 
+// Every subcommand's help names the config's keys, not the code's variables
+// ("default: a->count" was printed for a while).
+TEST_F(FirstContact, HelpNamesTheConfigsKeysNotTheCodes) {
+  for (const char* cmd : {"run", "calibrate", "simulate", "predict", "check", "track", "plan", "live", "sim-robot", "export", "import", "import urdf"}) {
+    const Outcome o = RunAutocal(std::string(cmd) + " --help");
+    ASSERT_EQ(o.exit_code, 0) << cmd << "\n" << o.output;
+    EXPECT_EQ(o.output.find("a->"), std::string::npos) << cmd << "\n" << o.output;
+    EXPECT_EQ(o.output.find("args."), std::string::npos) << cmd << "\n" << o.output;
+  }
+  EXPECT_NE(RunAutocal("plan --help").output.find("the config's plan.count"), std::string::npos);
+}
+
 // Folds that stop unconverged are named with why, not taken for a failure
 // to generalise when the held-out error is within the limit.
 TEST(FirstContactValidation, AFoldThatStopsIsNamedNotCalledAFailureToGeneralise) {
