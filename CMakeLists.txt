@@ -31,10 +31,17 @@ if(AUTOCAL_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "AUTOCAL_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  # Coverage instrumentation in every library, so the fuzzers are guided by
-  # the readers' code and not only by their own small files.
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+# Coverage instrumentation for the fuzzers' guidance, in the files that read
+# user input (each library names its own), so that the fuzzers are guided by
+# the readers' code and not only by their own small files. Not everywhere:
+# the counters it adds are shared by every thread, and two threads running
+# the same instrumented loop (the planner's) ran three times slower than one.
+function(autocal_fuzz_guided)
+  if(AUTOCAL_FUZZ)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 # One library per layer (docs/ARCHITECTURE.md); each links only the layers below it.
 add_subdirectory(base)

@@ -49,12 +49,7 @@ case "${1:-}" in
     # synthetic and recording tests. Also left out: the live loop's tests,
     # for their time (the simulated robot's clock waits for its renders, so
     # they pass there, but at 2-3 minutes each); the protocol, client, socket
-    # and sim-robot tests do run there. And the
-    # five numeric tests that repeat whole planning or drift-watching runs
-    # (50–130 s each under the sanitizers, 1–2 s here): the same code runs
-    # under the sanitizers in the other Planner and DriftDetector tests. And
-    # the 16-draw test of the moves' covariance (160 s there, 3 s here): the
-    # same solves run there in the other TimeOffset tests.
+    # and sim-robot tests do run there.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       # Line tables are all a sanitizer's report needs (file and line of each
@@ -67,7 +62,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|Live\..*|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|Planner\.TheSameSeedGivesTheSamePlanAnotherSeedAnother|Drift\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|Live\..*)$'
     ;;
   build)
     ;;

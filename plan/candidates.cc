@@ -109,7 +109,7 @@ void Planner::Impl::Draw() {
       }
     }
     std::vector<int> seen(trials, 0);
-    ParallelFor(trials, o.num_threads, [&](int a, int e) {
+    ParallelFor(workers, trials, kGrain, [&](int a, int e) {
       std::array<int, 2> cells;
       for (int h = a; h < e; ++h)
         for (int p = 0; p < probes; ++p) seen[h] += Visible(probe[static_cast<size_t>(h) * probes + p], &cells) == kSeen;
@@ -134,7 +134,7 @@ void Planner::Impl::Draw() {
       const auto& hp = heads[(drawn + b) % num_heads];
       qs[b][nj] = hp.first, qs[b][nj + 1] = hp.second;
     }
-    ParallelFor(batch, o.num_threads, [&](int a, int e) {
+    ParallelFor(workers, batch, kGrain, [&](int a, int e) {
       for (int b = a; b < e; ++b) keep[b] = Visible(qs[b], &cells[b]);
     });
     for (int b = 0; b < batch && static_cast<int>(readings.size()) < o.candidates; ++b) {
@@ -192,7 +192,7 @@ void Planner::Impl::Build() {
   const int C = static_cast<int>(readings.size());
   J.assign(static_cast<size_t>(C) * kRows * n, 0.0);
   std::vector<char> good(C, 1);
-  ParallelFor(C, o.num_threads, [&](int a, int e) {
+  ParallelFor(workers, C, kGrain, [&](int a, int e) {
     for (int c = a; c < e; ++c) good[c] = Jacobian(readings[c], J.data() + static_cast<size_t>(c) * kRows * n);
   });
   // (Visible candidates are in front, so every Jacobian exists; a

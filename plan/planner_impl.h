@@ -4,13 +4,14 @@
 // planner.cc composes them into Planner's search, exchange and ordering.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "base/workers.h"
 #include "model/loop.h"
 #include "plan/planner.h"
 
@@ -41,19 +42,8 @@ inline Small Times(const Eigen::Map<const Block>& j, const Tall& u) {
   return w;
 }
 
-// Runs fn(begin, end) over [0, n) split across threads.
-template <class F>
-void ParallelFor(int n, int threads, const F& fn) {
-  threads = std::max(1, std::min(threads, n / 512 + 1));
-  if (threads == 1) {
-    fn(0, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back([&, t] { fn(n * t / threads, n * (t + 1) / threads); });
-  for (auto& th : pool) th.join();
-}
-
+// Candidates per thread at least, in the loops over them.
+constexpr int kGrain = 512;
 
 struct Planner::Impl {
   model::Rig rig;
@@ -86,7 +76,10 @@ struct Planner::Impl {
   int updates_since_refresh = 0;
   std::vector<char> active;                  // candidates whose G/H are kept up to date
 
-  Impl(const model::Rig& r, const Options& options) : rig(r), o(options), model(r.layout) {}
+  Workers workers;                           // o.num_threads, for the loops over the candidates
+
+  Impl(const model::Rig& r, const Options& options)
+      : rig(r), o(options), model(r.layout), workers(std::clamp(options.num_threads, 1, 256)) {}
 
   Eigen::Map<const Block> Jc(int c) const { return Eigen::Map<const Block>(J.data() + static_cast<size_t>(c) * kRows * n, kRows, n); }
 

@@ -37,7 +37,7 @@ void Planner::Impl::Refresh() {
   const Eigen::MatrixXd Linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n));
   const int C = static_cast<int>(readings.size());
   G.resize(C), H.resize(C);
-  ParallelFor(C, o.num_threads, [&](int a, int e) {
+  ParallelFor(workers, C, kGrain, [&](int a, int e) {
     Eigen::MatrixXd y(n, kRows);
     for (int c = a; c < e; ++c) {
       if (!active[c]) continue;
@@ -67,7 +67,7 @@ void Planner::Impl::Update(const Block& jj, double sign) {
   }
   Minv -= sign * u * Sinv * u.transpose();
   const int C = static_cast<int>(readings.size());
-  ParallelFor(C, o.num_threads, [&](int a, int e) {
+  ParallelFor(workers, C, kGrain, [&](int a, int e) {
     for (int c = a; c < e; ++c) {
       if (!active[c]) continue;
       const Eigen::Map<const Block> j = Jc(c);

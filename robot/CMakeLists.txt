@@ -7,6 +7,7 @@ find_package(urdfdom REQUIRED)  # Debian's liburdfdom-dev: `autocal import urdf`
 
 add_library(autocal_robot socket.cc protocol.cc client.cc sim_robot_options.cc sim_robot.cc urdf.cc)
 add_library(autocal::robot ALIAS autocal_robot)
+autocal_fuzz_guided(urdf.cc sim_robot_options.cc)
 target_link_libraries(autocal_robot PUBLIC autocal::model autocal::sim
                       PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB opencv_core opencv_imgcodecs
                               Threads::Threads urdfdom::urdfdom_model)

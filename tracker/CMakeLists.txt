@@ -1,6 +1,7 @@
 add_library(autocal_tracker background.cc detect.cc jpeg.cc refine.cc motion.cc options.cc source.cc stream.cc stream_camera.cc
             stream_log.cc stream_samples.cc table.cc tracker.cc)
 add_library(autocal::tracker ALIAS autocal_tracker)
+autocal_fuzz_guided(table.cc source.cc options.cc)  # the joint log's and frame times' readers
 # Video files are decoded with FFmpeg's libraries directly (source.cc says why).
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 # MJPEG frames are decoded grey by libjpeg-turbo directly (jpeg.h).

@@ -4,6 +4,7 @@
 // the struct's own fields, and a failed check as an exception, never an exit.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -13,6 +14,7 @@
 #include "base/names.h"
 #include "base/numbers.h"
 #include "base/options.h"
+#include "base/workers.h"
 
 namespace {
 
@@ -88,6 +90,38 @@ TEST(BaseCheck, AFailedCheckThrowsNamingTheCondition) {
     EXPECT_NE(std::string(e.what()).find("1 + 1 == 3"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("arithmetic"), std::string::npos) << e.what();
   }
+}
+
+// Every share of every loop runs once, on as many threads as asked, however
+// many loops the same workers run and whatever their share counts.
+TEST(BaseWorkers, EveryShareRunsOnceOnTheThreadsAsked) {
+  Workers workers(3);
+  EXPECT_EQ(workers.size(), 3);
+  for (int loop = 0; loop < 200; ++loop) {
+    const int shares = 1 + loop % 3;
+    std::vector<int> runs(shares, 0);
+    std::vector<std::thread::id> by(shares);
+    workers.Run(shares, [&](int t) {
+      ++runs[t];
+      by[t] = std::this_thread::get_id();
+    });
+    for (int t = 0; t < shares; ++t) EXPECT_EQ(runs[t], 1) << loop << " " << t;
+    EXPECT_EQ(by[0], std::this_thread::get_id());
+    for (int t = 1; t < shares; ++t) EXPECT_NE(by[t], std::this_thread::get_id());
+  }
+  std::vector<int> hits(10000, 0);
+  ParallelFor(workers, 10000, 512, [&](int a, int e) {
+    for (int i = a; i < e; ++i) ++hits[i];
+  });
+  for (int h : hits) ASSERT_EQ(h, 1);
+  std::atomic<int> calls{0};
+  ParallelFor(workers, 100, 512, [&](int a, int e) {  // fewer than a grain: the caller alone
+    EXPECT_EQ(a, 0);
+    EXPECT_EQ(e, 100);
+    ++calls;
+  });
+  EXPECT_EQ(calls, 1);
+  EXPECT_THROW(workers.Run(4, [](int) {}), InternalError);
 }
 
 }  // namespace
