@@ -325,6 +325,7 @@ Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string
     std::vector<model::Sample> rows;
     out.outcome = ReadSamples(path, e.rig.layout, &rows, /*readings_only=*/true);
     out.value.configurations = Readings(rows);
+    out.value.points = Points(rows);
     out.value.origin = "from " + path;
     return out;
   };

@@ -124,7 +124,7 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   bool nominal_far = false;
   const config::Experiment work = WithStart(data.work, samples, console, &nominal_far);
 
-  const Staged<NominalCheck> check = CheckIdentifiability(work, Readings(samples), hooks);
+  const Staged<NominalCheck> check = CheckIdentifiability(work, Readings(samples), Points(samples), hooks);
   if (check.value.report.evaluated) console.Line("identifiability: " + check.value.report.message);
   if (check.outcome.exit == Exit::kFailed && (check.value.FarFromTheData() || nominal_far)) {
     // Measured samples decide: the calibration's own rank test at the
@@ -395,7 +395,7 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   // A plan is only as good as what `check` says of it: a design whose
   // criterion is finite only through the planner's ridge leaves parameters
   // undetermined. Said in check's own words, and the job fails (exit 1).
-  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, {});
+  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, {}, {});
   if (check.outcome.exit == Exit::kBadInput) return check.outcome;
   if (!check.outcome.ok()) {
     console.Print(solver::FormatReport(check.value.report));
@@ -428,8 +428,11 @@ Outcome Check(const CheckArgs& args, const Console& console) {
   console.Line("check " + e.name + " (" + model::ResidualKindNames()(e.calibration.residual) + " residual, " +
                std::to_string(planned.value.configurations.size()) + " configurations " + planned.value.origin +
                ", " + at + ")");
-  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, console.StageHooks());
+  const Staged<NominalCheck> check =
+      CheckIdentifiability(e, planned.value.configurations, planned.value.points, console.StageHooks());
   if (check.value.report.evaluated) console.Print(solver::FormatReport(check.value.report));
+  if (const std::string weak = solver::WeakTipSentence(check.value.tip, e.unit); !weak.empty())
+    console.Line("weak direction (at " + FormatNumber(check.value.noise_sigma, 3) + " px of noise): " + weak);
   if (check.outcome.exit == Exit::kFailed && check.value.FarFromTheData())
     console.Line("note: the nominal rig puts the tip outside the images in most configurations, so this check at "
                  "the nominal rig may not hold for the real rig; with samples, `autocal run` judges identifiability "

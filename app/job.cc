@@ -31,6 +31,12 @@ std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples)
   return out;
 }
 
+std::vector<int> Points(const std::vector<model::Sample>& samples) {
+  std::vector<int> out;
+  for (const model::Sample& s : samples) out.push_back(s.point);
+  return out;
+}
+
 Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks) {
   hooks.Note("planning " + std::to_string(options.count) + " configurations (" + plan::CriterionNames()(options.criterion) +
              "-optimal, from " + std::to_string(options.candidates) + " candidates)…");

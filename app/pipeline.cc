@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "app/export.h"
+#include "base/check.h"
 #include "base/numbers.h"
 #include "config/result.h"
 #include "config/samples_csv.h"
@@ -17,7 +18,8 @@ namespace autocal::app {
 namespace fs = std::filesystem;
 
 Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
-                                          const std::vector<Eigen::VectorXd>& configurations, const Hooks& hooks) {
+                                          const std::vector<Eigen::VectorXd>& configurations,
+                                          const std::vector<int>& points, const Hooks& hooks) {
   // Before any data: the Jacobian at the nominal rig, with the measurements
   // the nominal rig itself predicts. A configuration only has to be
   // evaluable (the tip in front of both cameras); one the nominal rig puts
@@ -27,17 +29,23 @@ Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
   std::vector<model::Sample> nominal;
   int behind = 0, outside = 0, first_behind = -1;
   std::string first_camera;
+  AUTOCAL_CHECK(points.empty() || points.size() == configurations.size(), "points " << points.size());
   for (size_t i = 0; i < configurations.size(); ++i) {
-    const model::Prediction p = model.Predict(values.data(), configurations[i]);
-    if (!p.in_front_left || !p.in_front_right || !p.uv_left.allFinite() || !p.uv_right.allFinite()) {
-      if (behind++ == 0) first_behind = static_cast<int>(i), first_camera = p.in_front_left ? "right" : "left";
-      continue;
+    const int first = points.empty() ? 0 : points[i];
+    const int last = points.empty() ? e.rig.layout.NumPoints() - 1 : points[i];
+    for (int point = first; point <= last; ++point) {
+      const model::Prediction p = model.Predict(values.data(), configurations[i], point);
+      if (!p.in_front_left || !p.in_front_right || !p.uv_left.allFinite() || !p.uv_right.allFinite()) {
+        if (behind++ == 0) first_behind = static_cast<int>(i), first_camera = p.in_front_left ? "right" : "left";
+        continue;
+      }
+      model::Sample s;
+      s.readings = configurations[i];
+      s.point = point;
+      s.u_left = p.uv_left[0], s.v_left = p.uv_left[1], s.u_right = p.uv_right[0], s.v_right = p.uv_right[1];
+      nominal.push_back(s);
+      outside += !e.rig.layout.left.InImage(s.u_left, s.v_left) || !e.rig.layout.right.InImage(s.u_right, s.v_right);
     }
-    model::Sample s;
-    s.readings = configurations[i];
-    s.u_left = p.uv_left[0], s.v_left = p.uv_left[1], s.u_right = p.uv_right[0], s.v_right = p.uv_right[1];
-    nominal.push_back(s);
-    outside += !e.rig.layout.left.InImage(s.u_left, s.v_left) || !e.rig.layout.right.InImage(s.u_right, s.v_right);
   }
   Staged<NominalCheck> out;
   out.value.configurations = static_cast<int>(configurations.size());
@@ -78,6 +86,17 @@ Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
                " identifiable only from samples of the moving arm (its image velocity moves with the clock); "
                "this check is of the settled configurations, so they are judged with the samples");
   out.value.report = solver::AnalyzeIdentifiability(rig, nominal, e.calibration.residual, e.identifiability);
+  if (out.value.report.Identifiable() && e.calibration.residual == model::ResidualKind::kImage) {
+    const solver::CalibrationProblem problem(model, rig.params, nominal, e.calibration.residual);
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J, covariance;
+    out.value.noise_sigma = e.simulation() && e.simulation()->noise.sigma > 0 ? e.simulation()->noise.sigma : 1.0;
+    const double sigma = out.value.noise_sigma;
+    if (solver::StackResiduals(problem, problem.FreeValues(), &r, &J) &&
+        solver::Covariance(J.transpose() * J, sigma * sigma, &covariance))
+      out.value.tip = solver::TipUncertaintyOf(rig, rig.params.FreeIndices(), covariance, nominal, 4096, sigma,
+                                               e.calibration.weak_tip_ratio);
+  }
   if (!out.value.report.evaluated) out.outcome = Outcome::BadInput(e.path + ": " + out.value.report.message);
   else if (!out.value.report.Identifiable())
     out.outcome = Outcome::Failed("the free parameters of " + e.path +
@@ -135,7 +154,8 @@ Staged<solver::ValidationResult> ValidateCalibration(const config::Experiment& e
   } else if (e.validation.folds >= 2) {
     hooks.Note("validating (" + std::to_string(e.validation.folds) + " folds)…");
   }
-  out.value = solver::CrossValidate(calibration, samples, e.calibration, e.validation, groups.empty() ? nullptr : &groups);
+  out.value = solver::CrossValidate(calibration, samples, e.calibration, e.validation, groups.empty() ? nullptr : &groups,
+                                    e.unit);
   if (out.value.ran && !out.value.error_within)
     out.outcome = Outcome::Failed("the calibration does not generalise to held-out configurations: " + out.value.message);
   else if (out.value.ran && !out.value.generalises)

@@ -108,6 +108,10 @@ bool WriteSimulatedSamples(const std::string& path, const model::RigLayout& layo
 // configurations, or the settled configurations of a recording's joint log.
 struct ConfigurationSet {
   std::vector<Eigen::VectorXd> configurations;
+  // The point seen at each, when they come from samples (a samples file's
+  // `point` column); empty: every configuration sees every point, as a
+  // simulation gives them.
+  std::vector<int> points;
   std::string origin;  // for a person: where they come from
 };
 Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string& samples_file);
@@ -121,12 +125,21 @@ struct NominalCheck {
   int configurations = 0;
   int behind = 0;   // the tip behind a camera at the nominal rig: left out
   int outside = 0;  // the tip in front but outside an image: kept
+  // What a calibration from these configurations would know of the tip
+  // (image-space residual, identifiable free set): its covariance from the
+  // Jacobian at the nominal rig, at noise_sigma px; the weakest direction's
+  // ratio to one view does not depend on that σ.
+  solver::TipUncertainty tip;
+  double noise_sigma = 1;
   // The nominal rig puts most tips outside the images: it is far from the
   // real rig, and its linearisation says little about the real one.
   bool FarFromTheData() const { return 2 * outside > configurations - behind; }
 };
+// `points` (one per configuration, or empty: every point at each) says which
+// of the rig's points each configuration sees.
 Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
-                                          const std::vector<Eigen::VectorXd>& configurations, const Hooks& hooks);
+                                          const std::vector<Eigen::VectorXd>& configurations,
+                                          const std::vector<int>& points, const Hooks& hooks);
 
 // Calibration from the nominal rig. Bad input when the solver refuses the
 // problem, failed when the result is not usable.
@@ -164,6 +177,8 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
 
 // The readings of each sample.
 std::vector<Eigen::VectorXd> Readings(const std::vector<model::Sample>& samples);
+// Each sample's point (model::Sample::point).
+std::vector<int> Points(const std::vector<model::Sample>& samples);
 // A samples CSV read for this rig (only the readings' columns with
 // `readings_only`); bad input with the file's message.
 Outcome ReadSamples(const std::string& path, const model::RigLayout& layout, std::vector<model::Sample>* samples,

@@ -170,6 +170,8 @@ std::string SummaryMarkdown(const ReportInput& in) {
   md << "- **Validation:** " << in.validation.message << "\n" << GroupTable(in, true);
   if (std::isfinite(in.validation.median_tip)) md << "- " << HeldOutTipLine(in) << "\n";
   md << "- **Identifiability at the estimate:** " << in.identifiability.message << "\n";
+  if (const std::string weak = solver::WeakTipSentence(r.tip_uncertainty, in.unit); !weak.empty())
+    md << "- **Weak direction:** " << weak << "\n";
   if (HasCoverage(in)) md << "- **Image coverage:** " << CoverageLine(in) << "\n";
   const auto weak = r.IsSolutionUsable() ? Weakest(r, 5) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
@@ -223,7 +225,10 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
        << (in.validation.generalises ? "ok" : "bad") << "\">" << Html(in.validation.message) << "</li>\n";
   if (std::isfinite(in.validation.median_tip))
     html << "<li>" << Html(HeldOutTipLine(in)) << "</li>\n";
-  html << "<li>" << Html(in.identifiability.message) << "</li></ul>\n";
+  html << "<li>" << Html(in.identifiability.message) << "</li>\n";
+  if (const std::string weak = solver::WeakTipSentence(r.tip_uncertainty, in.unit); !weak.empty())
+    html << "<li class=\"bad\">Weak direction: " << Html(weak) << "</li>\n";
+  html << "</ul>\n";
   auto img = [&](const std::string& name, const std::string& caption, const std::string& note = "") {
     if (!embedded.count(name)) return;
     html << "<h2>" << caption << "</h2>\n<img alt=\"" << name << "\" src=\"data:image/png;base64," << embedded.at(name)

@@ -65,6 +65,21 @@ void EmitDiagnostics(YAML::Emitter& out, const solver::CalibrationResult& r) {
         << YAML::Value << r.tip_uncertainty.p95 << YAML::Key << "max" << YAML::Value
         << r.tip_uncertainty.max << YAML::EndMap;
   }
+  const solver::WeakTipDirection& w = r.tip_uncertainty.weakest;
+  if (r.tip_uncertainty.valid && w.valid && w.weak) {
+    out << YAML::Key << "weak_tip_direction" << YAML::Value << YAML::BeginMap << YAML::Key << "std" << YAML::Value
+        << w.std << YAML::Key << "direction" << YAML::Value << YAML::Flow << YAML::BeginSeq << w.direction.x()
+        << w.direction.y() << w.direction.z() << YAML::EndSeq << YAML::Key << "sample" << YAML::Value << w.sample + 1
+        << YAML::Key << "ratio" << YAML::Value << w.ratio << YAML::Key << "members" << YAML::Value << YAML::BeginSeq;
+    for (const auto& [name, rho] : w.members)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << name << YAML::Key << "rho"
+          << YAML::Value << rho << YAML::EndMap;
+    out << YAML::EndSeq;
+    if (w.joint > 0)
+      out << YAML::Key << "turn_joint" << YAML::Value << w.joint << YAML::Key << "std_after" << YAML::Value
+          << w.std_after;
+    out << YAML::EndMap;
+  }
 }
 
 // The free parameters' covariance (σ̂²(JᵀJ)⁻¹), in the order of free_parameters.

@@ -16,6 +16,7 @@
 #include "base/check.h"
 #include "solver/covariance.h"
 #include "solver/identifiability.h"
+#include "solver/tip_uncertainty.h"
 
 namespace autocal::solver {
 
@@ -79,6 +80,8 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (max_rejection_rounds < 1) return fail("max_rejection_rounds must be at least 1");
   if (!(correlation_threshold > 0 && correlation_threshold < 1))
     return fail("correlation_threshold must lie in (0, 1)");
+  if (!(weak_tip_ratio >= 1 && std::isfinite(weak_tip_ratio)))
+    return fail("weak_tip_ratio must be at least 1 (a finite number)");
   return solver.IsValid(error);
 }
 
@@ -219,44 +222,14 @@ void Diagnose(const std::vector<model::Sample>& samples, const CalibrationOption
   std::sort(out->correlations.begin(), out->correlations.end(),
             [](const Correlation& x, const Correlation& y) { return std::abs(x.rho) > std::abs(y.rho); });
 
-  out->tip_uncertainty = TipUncertaintyOf(out->rig, out->free, out->covariance, samples, 4096);
+  // The weakest direction's remedy is tried with image rows, so only for an
+  // image-space fit.
+  const double sigma = out->residual == model::ResidualKind::kImage ? out->sigma : 0.0;
+  out->tip_uncertainty =
+      TipUncertaintyOf(out->rig, out->free, out->covariance, samples, 4096, sigma, options.weak_tip_ratio);
 }
 
 }  // namespace
-
-TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& free, const Eigen::MatrixXd& covariance,
-                                const std::vector<model::Sample>& samples, int max_samples) {
-  TipUncertainty out;
-  const int n = static_cast<int>(free.size());
-  if (covariance.rows() != n || !covariance.allFinite()) return out;
-  // Only arm parameters move P in base coordinates: restrict Σ to them.
-  const model::LoopModel model(rig.layout);
-  const Eigen::VectorXd v = rig.params.Values();
-  std::vector<int> column_of(v.size(), -1), arm_cols;
-  for (int c = 0; c < n; ++c)
-    if (rig.params[free[c]].name.rfind("arm.", 0) == 0) {
-      column_of[free[c]] = static_cast<int>(arm_cols.size());
-      arm_cols.push_back(c);
-    }
-  const int na = static_cast<int>(arm_cols.size());
-  if (na == 0) return out;
-  Eigen::MatrixXd cov(na, na);
-  for (int a = 0; a < na; ++a)
-    for (int b = 0; b < na; ++b) cov(a, b) = covariance(arm_cols[a], arm_cols[b]);
-  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> J(3, na);
-  // The workspace statistic needs no more than a few thousand configurations:
-  // evenly spaced ones stand for the rest when m is large.
-  const size_t stride = std::max<size_t>(1, samples.size() / std::max(1, max_samples));
-  std::vector<double> radius;
-  for (size_t i = 0; i < samples.size(); i += stride) {
-    model.Tip(v.data(), samples[i].readings.data(), J.data(), column_of.data(), na, samples[i].point);
-    radius.push_back(std::sqrt((J * cov * J.transpose()).trace()));
-  }
-  std::sort(radius.begin(), radius.end());
-  if (radius.empty()) return out;
-  out = {radius[radius.size() / 2], radius[std::min(radius.size() - 1, radius.size() * 95 / 100)], radius.back(), true};
-  return out;
-}
 
 namespace {
 
@@ -447,6 +420,8 @@ std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
         << FormatNumber(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << FormatNumber(r.tip_uncertainty.p95 * scale, 3)
         << " " << u << ", max " << FormatNumber(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
   }
+  if (const std::string weak = WeakTipSentence(r.tip_uncertainty, unit); !weak.empty())
+    out << "weak direction: " << weak << "\n";
   return out.str();
 }
 

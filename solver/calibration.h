@@ -15,6 +15,7 @@
 #include "solver/lm.h"
 #include "solver/options.h"
 #include "solver/problem.h"
+#include "solver/tip_uncertainty.h"
 
 namespace autocal::solver {
 
@@ -57,14 +58,6 @@ struct RejectedSample {
 struct Correlation {
   std::string a, b;
   double rho = 0;
-};
-
-// Predicted 1σ uncertainty of P in base coordinates over the sampled
-// configurations: sqrt(trace(J_P Σ J_Pᵀ)) per configuration (length units);
-// beyond 4096 samples, over 4096 evenly spaced ones.
-struct TipUncertainty {
-  double median = 0, p95 = 0, max = 0;
-  bool valid = false;
 };
 
 struct CalibrationResult {
@@ -115,11 +108,6 @@ struct CalibrationResult {
 // with the null directions named and the fix said.
 CalibrationResult Calibrate(const model::Rig& start, const std::vector<model::Sample>& samples,
                             const CalibrationOptions& options);
-
-// The predicted tip uncertainty of a covariance (free × free) over the
-// samples' configurations (at most max_samples, evenly spaced).
-TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& free, const Eigen::MatrixXd& covariance,
-                                const std::vector<model::Sample>& samples, int max_samples);
 
 // The fit's figures in one line, as every output prints them: RMS and σ̂ of
 // the image residuals (and the residual solved, for task space), the scale

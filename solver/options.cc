@@ -49,6 +49,9 @@ const OptionTable<CalibrationOptions>& CalibrationOptionTable() {
                "rounds of rejection at most")
           .Num("correlation_threshold", [](O& o) -> auto& { return o.correlation_threshold; },
                "|ρ| above this is reported")
+          .Num("weak_tip_ratio", [](O& o) -> auto& { return o.weak_tip_ratio; },
+               "the tip's worst-known direction is named, with its remedy, when the calibration knows it this many "
+               "times worse than one stereo view of it")
           .Choice("initialize", [](O& o) -> auto& { return o.initialize; },
                   InitializeNames(),
                   "the start: camera poses (and focal lengths) found from the data, or the nominal rig as it is");

@@ -60,6 +60,7 @@ struct CalibrationOptions {
   double outlier_threshold = 4.0;   // in robust standard deviations (MAD)
   int max_rejection_rounds = 5;
   double correlation_threshold = 0.9;  // |ρ| above this is reported
+  double weak_tip_ratio = 10;          // the tip's worst direction is named when known this × worse than one view
   // The start, before LM (done by the app, app/initialize.h): kAuto puts each
   // camera where the data says (robust PnP of the measured pixels against the
   // nominal arm's tips), kAutoFocal also estimates its focal length; kNone

@@ -81,7 +81,11 @@ bool GroupFolds(const std::vector<std::string>& groups, int n, int per_sample, i
   for (int i = 0; i < n; ++i) {
     const std::string& label = groups[i];
     auto it = std::find_if(out->groups.begin(), out->groups.end(), [&](const GroupScore& g) { return g.label == label; });
-    if (it == out->groups.end()) it = out->groups.insert(out->groups.end(), GroupScore{label});
+    if (it == out->groups.end()) {
+      GroupScore g;
+      g.label = label;
+      it = out->groups.insert(out->groups.end(), g);
+    }
     (*fold_of)[i] = static_cast<int>(it - out->groups.begin());
     ++it->samples;
   }
@@ -164,6 +168,13 @@ Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Samp
           FoldFailure(r));
       continue;
     }
+    if (grouped) {
+      std::vector<model::Sample> held_samples;
+      for (int i : held) held_samples.push_back(samples[i]);
+      const double sigma = r.residual == model::ResidualKind::kImage ? r.sigma : 0.0;
+      out->groups[f].tip_without =
+          TipUncertaintyOf(r.rig, r.free, r.covariance, held_samples, 4096, sigma, options.weak_tip_ratio);
+    }
     const Eigen::VectorXd params = r.rig.params.Values();
     for (int i : held) {
       const model::Sample& s = samples[i];
@@ -226,7 +237,7 @@ const GroupScore* Score(const Errors& e, const ValidationOptions& v, ValidationR
 // The verdict's sentence: the error against σ̂, the worst group, whether it
 // generalises and which folds could not be predicted.
 std::string Describe(const ValidationResult& out, const ValidationOptions& v, const GroupScore* worst, bool grouped,
-                     bool predicted, const std::string& unit) {
+                     bool predicted, const std::string& unit, const std::string& length_unit) {
   std::ostringstream m;
   m.precision(3);
   if (grouped)
@@ -248,6 +259,9 @@ std::string Describe(const ValidationResult& out, const ValidationOptions& v, co
     if (worst && !(out.rms_px > v.generalise_ratio * out.fit_sigma))
       m << " of " << out.group_by << " '" << worst->label << "'";
     m << " is over " << limit << ".";
+    const std::string why = worst ? WeakTipSentence(worst->tip_without, length_unit) : "";
+    if (!why.empty())
+      m << " Why " << out.group_by << " '" << worst->label << "' is not predicted: by the fit without it, " << why;
   } else {
     m << ", within " << limit << ".";
   }
@@ -264,7 +278,7 @@ std::string Describe(const ValidationResult& out, const ValidationOptions& v, co
 
 ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
                                const CalibrationOptions& options, const ValidationOptions& v,
-                               const std::vector<std::string>* groups) {
+                               const std::vector<std::string>* groups, const std::string& length_unit) {
   ValidationResult out;
   out.fit_sigma = full.image_sigma;  // image space, like the held-out error, whatever residual was solved
   const int n = static_cast<int>(samples.size());
@@ -278,7 +292,8 @@ ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<
   out.folds = groups ? static_cast<int>(out.groups.size()) : v.folds;
   const Errors errors = PredictFolds(full, samples, options, fold_of, groups != nullptr, &out);
   const GroupScore* worst = Score(errors, v, &out);
-  out.message = Describe(out, v, worst, groups != nullptr, !errors.squares.empty(), model::ImageUnit(full.rig.layout));
+  out.message = Describe(out, v, worst, groups != nullptr, !errors.squares.empty(), model::ImageUnit(full.rig.layout),
+                         length_unit);
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include "model/loop.h"
 #include "model/rig.h"
 #include "solver/calibration.h"
+#include "solver/tip_uncertainty.h"
 
 namespace autocal::solver {
 
@@ -32,6 +33,10 @@ struct GroupScore {
   double rms_px = NAN;         // held-out prediction error, image units
   double median_tip = NAN;     // held-out tip error, length units
   bool generalises = false;    // rms_px ≤ generalise_ratio·fit_sigma
+  // The tip's uncertainty at this group's configurations by the fit without
+  // it, with its weakest direction there: why a group is not predicted, when
+  // the others leave a direction loose that it needs.
+  TipUncertainty tip_without;
 };
 
 struct ValidationResult {
@@ -55,10 +60,12 @@ struct ValidationResult {
 // `full` is the calibration on all samples: each fold starts from it (the
 // fold's own minimum is then found in a few steps). With `groups` (one label
 // per sample, validation.group_by's column) each group is a fold and the
-// result scores every group.
+// result scores every group, and the message names the weak direction that
+// leaves the worst group unpredicted, if there is one (lengths in
+// `length_unit`, the config's unit).
 ValidationResult CrossValidate(const CalibrationResult& full, const std::vector<model::Sample>& samples,
                                const CalibrationOptions& options, const ValidationOptions& validation,
-                               const std::vector<std::string>* groups = nullptr);
+                               const std::vector<std::string>* groups = nullptr, const std::string& length_unit = "m");
 
 // The point closest, in reprojection error, to both measured image points
 // (Gauss–Newton from `start`, base coordinates); false when it does not converge.
