@@ -182,4 +182,32 @@ TEST_F(Findings, RecordingConfigKeepsEverySetting) {
   EXPECT_EQ(rec.find("0.29799999"), std::string::npos) << rec;
 }
 
+// A rig with several points whose samples see only one of them: check took
+// the samples' configurations and predicted the tip at each, so the seen
+// point's parameters changed no residual and a determined free set was called
+// unidentifiable. It judges each configuration at the point its sample saw.
+TEST_F(Findings, CheckJudgesEachSampleAtThePointItSaw) {
+  std::string config = Slurp(kSource + "/samples/fixed_cameras.yaml");
+  config = Replace(config, "a: 0.1, free: [theta_off, s, a], limits", "a: 0.1, free: [], limits");
+  config = Replace(config, "  cameras:\n",
+                   "  points:\n    - {name: led1, theta_off: 2.1, s: 0.04, a: 0.07, free: [theta_off, s, a]}\n"
+                   "  cameras:\n");
+  const std::string path = Write("points.yaml", config);
+  ASSERT_EQ(RunAutocal("simulate " + Q("points.yaml") + " --samples-only --out " + Q("all.csv")).exit_code, 0);
+  // Only the rows of led1.
+  std::istringstream all(Slurp((dir_ / "all.csv").string()));
+  std::string line, kept;
+  std::getline(all, line);
+  kept = line + "\n";
+  int rows = 0;
+  while (std::getline(all, line))
+    if (line.find(",led1") != std::string::npos) kept += line + "\n", ++rows;
+  ASSERT_GT(rows, 50);
+  Write("led1.csv", kept);
+  const Outcome o = RunAutocal("check " + Q("points.yaml") + " --samples " + Q("led1.csv"));
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(o.output.find("changes no residual"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("identifiable"), std::string::npos) << o.output;
+}
+
 }  // namespace
