@@ -79,7 +79,7 @@ std::string GroupTable(const ReportInput& in, bool markdown) {
     t << "  " << std::left << std::setw(14) << v.group_by << std::right << std::setw(8) << "samples" << std::setw(14)
       << ("RMS " + unit) << std::setw(16) << ("tip " + in.unit) << "\n";
   for (const solver::GroupScore& g : v.groups) {
-    const std::string verdict = g.failed                   ? "not predicted: the fit without it did not converge"
+    const std::string verdict = g.failed                   ? "not predicted: " + g.failure
                                 : !std::isfinite(g.rms_px) ? "not scored"
                                 : g.generalises            ? "ok"
                                                            : "does not generalise";

@@ -162,7 +162,12 @@ Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Samp
     const CalibrationResult r = Calibrate(full.rig, fit, o);
     if (!r.IsSolutionUsable()) {
       ++out->failed_folds;
-      if (grouped) out->groups[f].failed = true;
+      if (grouped) {
+        out->groups[f].failed = true;
+        out->groups[f].failure = r.status == Status::kMaxIterations    ? "its fit ran out of iterations"
+                                 : r.status == Status::kUnidentifiable ? "the others leave parameters undetermined"
+                                                                       : std::string("its fit is ") + StatusNames()(r.status);
+      }
       out->fold_failures.push_back(
           (grouped ? out->group_by + " '" + out->groups[f].label + "'" : "fold " + std::to_string(f + 1)) + ": " +
           FoldFailure(r));
@@ -267,7 +272,7 @@ std::string Describe(const ValidationResult& out, const ValidationOptions& v, co
   }
   if (out.failed_folds) {
     m << " Not validated in full: " << out.failed_folds << " of " << out.folds << (grouped ? " groups" : " folds")
-      << " could not be predicted, because the fit without them did not converge (";
+      << " could not be predicted, because the fit without them gave no usable calibration (";
     for (size_t k = 0; k < out.fold_failures.size(); ++k) m << (k ? "; " : "") << out.fold_failures[k];
     m << ").";
   }

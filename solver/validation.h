@@ -29,7 +29,8 @@ struct HeldOut {
 struct GroupScore {
   std::string label;
   int samples = 0;
-  bool failed = false;         // its fit (without it) did not converge
+  bool failed = false;         // its fit (without it) gave no usable calibration
+  std::string failure;         // why, in a few words: "ran out of iterations", "left parameters undetermined", …
   double rms_px = NAN;         // held-out prediction error, image units
   double median_tip = NAN;     // held-out tip error, length units
   bool generalises = false;    // rms_px ≤ generalise_ratio·fit_sigma
