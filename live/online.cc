@@ -79,13 +79,11 @@ std::string OnlineCalibration::StatusLine(int configurations, double elapsed, co
                             : samples_.size();
   const double left_configs =
       std::min<double>(stop_.max_configurations - configurations, std::max(0.0, needed - samples_.size()));
-  const double scale = unit == "m" ? 1000 : 1;
-  const std::string u = unit == "m" ? "mm" : unit;
   const double m = static_cast<double>(residuals);
   const double rms = sigma_ * std::sqrt(std::max(0.0, m - free_count_) / m);  // σ̂ = sqrt(Σr²/(m − n))
   line << ": RMS " << FormatNumber(rms, 3) << " px, σ̂ " << FormatNumber(sigma_, 3) << " px, worst std "
-       << FormatNumber(worst, 3) << " (" << worst_name << "), tip σ " << FormatNumber(tip * scale, 3) << " " << u
-       << " (target " << FormatNumber(stop_.tip_std * scale, 3) << " " << u << ")";
+       << FormatNumber(worst, 3) << " (" << worst_name << "), tip σ " << solver::TipLength(tip, unit)
+       << " (target " << solver::TipLength(stop_.tip_std, unit) << ")";
   if (!Redundant()) {
     line << ", σ̂ not yet reliable (" << residuals << " residuals for " << free_count_ << " parameters)";
   } else if (tip <= stop_.tip_std) {

@@ -414,11 +414,9 @@ std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
     out << "\n";
   }
   if (r.tip_uncertainty.valid) {
-    const double scale = unit == "m" ? 1000.0 : 1.0;
-    const std::string u = unit == "m" ? "mm" : unit;
     out << "predicted tip uncertainty (1σ, base frame) over the sampled configurations, at this fit's noise: median "
-        << FormatNumber(r.tip_uncertainty.median * scale, 3) << " " << u << ", 95 % " << FormatNumber(r.tip_uncertainty.p95 * scale, 3)
-        << " " << u << ", max " << FormatNumber(r.tip_uncertainty.max * scale, 3) << " " << u << "\n";
+        << TipLength(r.tip_uncertainty.median, unit) << ", 95 % " << TipLength(r.tip_uncertainty.p95, unit) << ", max "
+        << TipLength(r.tip_uncertainty.max, unit) << "\n";
   }
   if (const std::string weak = WeakTipSentence(r.tip_uncertainty, unit); !weak.empty())
     out << "weak direction: " << weak << "\n";

@@ -188,17 +188,19 @@ TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& f
   return out;
 }
 
+std::string TipLength(double length, const std::string& unit) {
+  return unit == "m" ? FormatNumber(length * 1000.0, 3) + " mm" : FormatNumber(length, 3) + " " + unit;
+}
+
 std::string WeakTipSentence(const TipUncertainty& tip, const std::string& unit) {
   const WeakTipDirection& w = tip.weakest;
   if (!tip.valid || !w.valid || !w.weak) return "";
-  const double scale = unit == "m" ? 1000.0 : 1.0;
-  const std::string u = unit == "m" ? "mm" : unit;
   std::ostringstream out;
-  out << "the tip is known only to " << FormatNumber(w.std * scale, 3) << " " << u << " (1σ) along ("
+  out << "the tip is known only to " << TipLength(w.std, unit) << " (1σ) along ("
       << FormatNumber(w.direction.x(), 2) << ", " << FormatNumber(w.direction.y(), 2) << ", "
       << FormatNumber(w.direction.z(), 2) << ") in the base frame at sample " << w.sample + 1 << ", "
       << FormatNumber(w.ratio, 3) << " times worse than one stereo view of it there ("
-      << FormatNumber(w.view_std * scale, 3) << " " << u << ")";
+      << TipLength(w.view_std, unit) << ")";
   if (!w.members.empty()) {
     out << ": ";
     for (size_t i = 0; i < w.members.size(); ++i) {
@@ -214,7 +216,7 @@ std::string WeakTipSentence(const TipUncertainty& tip, const std::string& unit) 
   if (w.joint > 0) {
     std::ostringstream visit;
     visit << "visit configurations that turn joint " << w.joint << " (as many again as the samples, turned by 0.3 rad, "
-          << "would bring it to " << FormatNumber(w.std_after * scale, 3) << " " << u << ")";
+          << "would bring it to " << TipLength(w.std_after, unit) << ")";
     remedies.push_back(visit.str());
   }
   if (!remedies.empty()) {

@@ -69,6 +69,10 @@ TipUncertainty TipUncertaintyOf(const model::Rig& rig, const std::vector<int>& f
                                 const std::vector<model::Sample>& samples, int max_samples, double image_sigma = 0,
                                 double weak_ratio = 10);
 
+// A tip length for a person, to 3 significant digits: in mm when the rig's
+// unit is m, otherwise in that unit ("0.105 mm").
+std::string TipLength(double length, const std::string& unit);
+
 // The weak direction in a sentence ("" unless weak): "the tip is known only
 // to 36 mm (1σ) along (0.12, -0.98, 0.15) … at sample 17, 90 times worse
 // than one stereo view of it there (0.4 mm): arm.6.s (ρ +0.99), head.2.s
