@@ -430,7 +430,15 @@ Outcome Check(const CheckArgs& args, const Console& console) {
                ", " + at + ")");
   const Staged<NominalCheck> check =
       CheckIdentifiability(e, planned.value.configurations, planned.value.points, console.StageHooks());
-  if (check.value.report.evaluated) console.Print(solver::FormatReport(check.value.report));
+  if (check.value.report.evaluated) {
+    if (!check.value.priors.empty()) console.Line("from the data alone, without the priors:");
+    console.Print(solver::FormatReport(check.value.report));
+  }
+  if (check.value.held_by_priors)
+    console.Line("the priors hold what these configurations leave undetermined: a calibration is determined, the "
+                 "parameters the prior holds staying near nominal");
+  if (const std::string priors = solver::PriorSentence(check.value.priors, e.rig.layout, e.unit); !priors.empty())
+    console.Line("priors (at " + FormatNumber(check.value.noise_sigma, 3) + " px of noise): " + priors);
   if (const std::string weak = solver::WeakTipSentence(check.value.tip, e.unit); !weak.empty())
     console.Line("weak direction (at " + FormatNumber(check.value.noise_sigma, 3) + " px of noise): " + weak);
   if (check.outcome.exit == Exit::kFailed && check.value.FarFromTheData())

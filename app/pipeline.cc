@@ -86,19 +86,31 @@ Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
                " identifiable only from samples of the moving arm (its image velocity moves with the clock); "
                "this check is of the settled configurations, so they are judged with the samples");
   out.value.report = solver::AnalyzeIdentifiability(rig, nominal, e.calibration.residual, e.identifiability);
-  if (out.value.report.Identifiable() && e.calibration.residual == model::ResidualKind::kImage) {
+  // The data's information and the priors' (at the noise assumed): what a
+  // MAP calibration from these configurations would know. The priors may
+  // hold what the data leave undetermined.
+  out.value.noise_sigma = e.simulation() && e.simulation()->noise.sigma > 0 ? e.simulation()->noise.sigma : 1.0;
+  const double sigma = out.value.noise_sigma;
+  const std::vector<int> free = rig.params.FreeIndices();
+  Eigen::MatrixXd covariance;
+  if (out.value.report.evaluated) {
     const solver::CalibrationProblem problem(model, rig.params, nominal, e.calibration.residual);
     Eigen::VectorXd r;
-    Eigen::MatrixXd J, covariance;
-    out.value.noise_sigma = e.simulation() && e.simulation()->noise.sigma > 0 ? e.simulation()->noise.sigma : 1.0;
-    const double sigma = out.value.noise_sigma;
-    if (solver::StackResiduals(problem, problem.FreeValues(), &r, &J) &&
-        solver::Covariance(J.transpose() * J, sigma * sigma, &covariance))
-      out.value.tip = solver::TipUncertaintyOf(rig, rig.params.FreeIndices(), covariance, nominal, 4096, sigma,
-                                               e.calibration.weak_tip_ratio);
+    Eigen::MatrixXd J;
+    if (solver::StackResiduals(problem, problem.FreeValues(), &r, &J)) {
+      Eigen::MatrixXd information = J.transpose() * J;
+      const bool priors = solver::AddPriorInformation(rig.params, free, sigma, &information) > 0;
+      if (solver::Covariance(information, sigma * sigma, &covariance) && priors) {
+        out.value.priors = solver::PriorHolds(rig.params, free, covariance);
+        out.value.held_by_priors = !out.value.report.Identifiable();
+      }
+    }
   }
+  if ((out.value.report.Identifiable() || out.value.held_by_priors) &&
+      e.calibration.residual == model::ResidualKind::kImage && covariance.rows() == static_cast<int>(free.size()))
+    out.value.tip = solver::TipUncertaintyOf(rig, free, covariance, nominal, 4096, sigma, e.calibration.weak_tip_ratio);
   if (!out.value.report.evaluated) out.outcome = Outcome::BadInput(e.path + ": " + out.value.report.message);
-  else if (!out.value.report.Identifiable())
+  else if (!out.value.report.Identifiable() && !out.value.held_by_priors)
     out.outcome = Outcome::Failed("the free parameters of " + e.path +
                                   " are not identifiable from these configurations; fix the free set first "
                                   "(autocal check " + e.path + " shows the details).");

@@ -131,6 +131,11 @@ struct NominalCheck {
   // ratio to one view does not depend on that σ.
   solver::TipUncertainty tip;
   double noise_sigma = 1;
+  // With priors: what each holds at noise_sigma (solver/prior.h), and
+  // whether they hold what the data alone leave undetermined (the check
+  // then passes: a MAP calibration is determined).
+  std::vector<solver::PriorHold> priors;
+  bool held_by_priors = false;
   // The nominal rig puts most tips outside the images: it is far from the
   // real rig, and its linearisation says little about the real one.
   bool FarFromTheData() const { return 2 * outside > configurations - behind; }

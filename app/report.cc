@@ -158,6 +158,19 @@ bool WritePlots(const ReportInput& in, const Residuals& res, const std::string& 
 
 std::string Title(const ReportInput& in) { return "autocal " + in.command + ": " + in.name; }
 
+// The prior column of the parameter table: "" when no parameter has a
+// prior (no column), "—" for one without, else its std and what holds it.
+std::string PriorCell(const solver::CalibrationResult& r, int i) {
+  if (r.priors.empty()) return "";
+  const model::Parameter& p = r.rig.params[i];
+  for (const solver::PriorHold& h : r.priors)
+    if (h.name == p.name)
+      return FormatNumber(h.prior_std, 3) + (h.Held()         ? " (the prior holds it)"
+                                             : h.Determined() ? " (the data determine it)"
+                                                              : " (prior and data share it)");
+  return "—";
+}
+
 // summary.md: the figures, the parameter table, the tracking and the files.
 std::string SummaryMarkdown(const ReportInput& in) {
   const auto& r = in.result;
@@ -172,6 +185,8 @@ std::string SummaryMarkdown(const ReportInput& in) {
   md << "- **Identifiability at the estimate:** " << in.identifiability.message << "\n";
   if (const std::string weak = solver::WeakTipSentence(r.tip_uncertainty, in.unit); !weak.empty())
     md << "- **Weak direction:** " << weak << "\n";
+  if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
+    md << "- **Priors:** " << priors << "\n";
   if (HasCoverage(in)) md << "- **Image coverage:** " << CoverageLine(in) << "\n";
   const auto weak = r.IsSolutionUsable() ? Weakest(r, 5) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
@@ -190,11 +205,14 @@ std::string SummaryMarkdown(const ReportInput& in) {
        << ")\n";
   }
   auto unit_of = [&](int i) { return model::ParameterUnit(r.rig.params[i].name, in.unit, r.rig.layout); };
-  md << "\n## Parameters\n\n| parameter | unit | estimate | std |" << (in.truth ? " truth |" : "")
-     << "\n|---|---|---|---|" << (in.truth ? "---|" : "") << "\n";
+  const bool priors = !r.priors.empty();
+  md << "\n## Parameters\n\n| parameter | unit | estimate | std |" << (priors ? " prior std |" : "")
+     << (in.truth ? " truth |" : "") << "\n|---|---|---|---|" << (priors ? "---|" : "") << (in.truth ? "---|" : "")
+     << "\n";
   for (int i : r.free) {
     md << "| " << r.rig.params[i].name << " | " << unit_of(i) << " | " << FormatNumber(r.rig.params[i].value, 9) << " | "
        << FormatNumber(r.std_dev[i], 3) << " |";
+    if (priors) md << " " << PriorCell(r, i) << " |";
     if (in.truth) md << " " << FormatNumber(in.truth->params[i].value, 9) << " |";
     md << "\n";
   }
@@ -228,6 +246,8 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
   html << "<li>" << Html(in.identifiability.message) << "</li>\n";
   if (const std::string weak = solver::WeakTipSentence(r.tip_uncertainty, in.unit); !weak.empty())
     html << "<li class=\"bad\">Weak direction: " << Html(weak) << "</li>\n";
+  if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
+    html << "<li>Priors: " << Html(priors) << "</li>\n";
   html << "</ul>\n";
   auto img = [&](const std::string& name, const std::string& caption, const std::string& note = "") {
     if (!embedded.count(name)) return;
@@ -245,11 +265,12 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
   img("coverage", "Image coverage", HasCoverage(in) ? "T" + CoverageLine(in).substr(1) + "." : "");
   img("detections", "Detections");
   html << "<h2>Parameters</h2>\n<table><tr><th>parameter</th><th>unit</th><th>estimate</th><th>std</th>"
-       << (in.truth ? "<th>truth</th>" : "") << "</tr>\n";
+       << (r.priors.empty() ? "" : "<th>prior std</th>") << (in.truth ? "<th>truth</th>" : "") << "</tr>\n";
   for (int i : r.free) {
     html << "<tr><td>" << r.rig.params[i].name << "</td><td>" << Html(unit_of(i)) << "</td><td>"
          << FormatNumber(r.rig.params[i].value, 9) << "</td><td>"
          << FormatNumber(r.std_dev[i], 3) << "</td>";
+    if (!r.priors.empty()) html << "<td>" << Html(PriorCell(r, i)) << "</td>";
     if (in.truth) html << "<td>" << FormatNumber(in.truth->params[i].value, 9) << "</td>";
     html << "</tr>\n";
   }

@@ -65,6 +65,15 @@ void EmitDiagnostics(YAML::Emitter& out, const solver::CalibrationResult& r) {
         << YAML::Value << r.tip_uncertainty.p95 << YAML::Key << "max" << YAML::Value
         << r.tip_uncertainty.max << YAML::EndMap;
   }
+  if (!r.priors.empty()) {
+    out << YAML::Key << "prior_scale" << YAML::Value << r.prior_scale;
+    out << YAML::Key << "priors" << YAML::Value << YAML::BeginSeq;
+    for (const solver::PriorHold& h : r.priors)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << h.name << YAML::Key << "prior_std"
+          << YAML::Value << h.prior_std << YAML::Key << "posterior_std" << YAML::Value << h.posterior_std << YAML::Key
+          << "held" << YAML::Value << (h.Held() ? "prior" : h.Determined() ? "data" : "both") << YAML::EndMap;
+    out << YAML::EndSeq;
+  }
   const solver::WeakTipDirection& w = r.tip_uncertainty.weakest;
   if (r.tip_uncertainty.valid && w.valid && w.weak) {
     out << YAML::Key << "weak_tip_direction" << YAML::Value << YAML::BeginMap << YAML::Key << "std" << YAML::Value

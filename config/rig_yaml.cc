@@ -25,24 +25,78 @@ model::Convention ParseConventionOf(const YAML::Node& link, const std::string& w
   return conv;
 }
 
-// Fills values and free flags of one link (or camera) from its mapping.
+// <prefix>.prior: {sigma: S} (every free parameter of the block, each in
+// its own unit) or {sigma: {name: S, …}}, and optionally {mean: {name: M,
+// …}} (default: the value given). Only free parameters take one.
+template <class CheckName>
+void ParsePrior(const YAML::Node& prior, const std::string& prefix, const CheckName& check_name, model::Rig* rig) {
+  const std::string where = prefix + ".prior";
+  if (!prior.IsMap() || !prior["sigma"])
+    Fail(prior, where + " must be a mapping such as {sigma: 0.001} (every free parameter, in its own unit) or "
+                        "{sigma: {s: 0.001, alpha: 0.002}}.");
+  CheckKeys(prior, where, {"sigma", "mean"});
+  auto set = [&](const YAML::Node& at, const std::string& name, double sigma) {
+    model::Parameter& p = rig->params[rig->params.Find(prefix + "." + name)];
+    if (!(sigma > 0) || !std::isfinite(sigma))
+      Fail(at, where + ".sigma of " + name + " must be a positive number (the std about the nominal value).");
+    if (!p.free)
+      Fail(at, where + " gives " + p.name + " a prior, but it is fixed; add " + name + " to " + prefix +
+                   ".free, or remove its prior.");
+    p.prior_sigma = sigma;
+    p.prior_mean = p.value;
+  };
+  const YAML::Node sigma = prior["sigma"];
+  if (sigma.IsMap()) {
+    for (const auto& kv : sigma) {
+      const std::string name = String(kv.first, where + ".sigma");
+      check_name(kv.first, name);
+      set(kv.second, name, Number(kv.second, where + ".sigma." + name));
+    }
+  } else {
+    const double all = Number(sigma, where + ".sigma");
+    bool any = false;
+    for (int i = 0; i < rig->params.size(); ++i)
+      if (rig->params[i].name.rfind(prefix + ".", 0) == 0 && rig->params[i].free) {
+        set(sigma, rig->params[i].name.substr(prefix.size() + 1), all);
+        any = true;
+      }
+    if (!any) Fail(sigma, where + " has no free parameter to hold; list them in " + prefix + ".free.");
+  }
+  if (!prior["mean"]) return;
+  if (!prior["mean"].IsMap()) Fail(prior["mean"], where + ".mean must be a mapping such as {s: 0.554}.");
+  for (const auto& kv : prior["mean"]) {
+    const std::string name = String(kv.first, where + ".mean");
+    check_name(kv.first, name);
+    model::Parameter& p = rig->params[rig->params.Find(prefix + "." + name)];
+    if (!p.HasPrior()) Fail(kv.first, where + ".mean gives " + p.name + " a mean but no sigma.");
+    p.prior_mean = Number(kv.second, where + ".mean." + name);
+  }
+}
+
+// Fills values, free flags and priors of one link (or camera) from its mapping.
 void ParseParameters(const YAML::Node& node, const std::string& prefix, const std::vector<std::string>& names,
                      const std::vector<std::string>& extra_keys, model::Rig* rig) {
   std::vector<std::string> allowed = names;
   allowed.push_back("free");
+  allowed.push_back("prior");
   allowed.insert(allowed.end(), extra_keys.begin(), extra_keys.end());
   CheckKeys(node, prefix, allowed);
   for (const std::string& p : names)
     if (node[p]) rig->params[rig->params.Find(prefix + "." + p)].value = Number(node[p], prefix + "." + p);
-  if (!node["free"]) return;
-  const YAML::Node free = node["free"];
-  if (!free.IsSequence()) Fail(free, prefix + ".free must be a list of parameter names, e.g. [theta_off, a].");
-  for (const auto& item : free) {
-    const std::string p = String(item, prefix + ".free");
+  auto check_name = [&](const YAML::Node& item, const std::string& p) {
     if (std::find(names.begin(), names.end(), p) == names.end())
       Fail(item, "'" + p + "' is not a parameter of " + prefix + DidYouMean(p, names) + "; it has " + Join(names) + ".");
-    rig->params[rig->params.Find(prefix + "." + p)].free = true;
+  };
+  if (node["free"]) {
+    const YAML::Node free = node["free"];
+    if (!free.IsSequence()) Fail(free, prefix + ".free must be a list of parameter names, e.g. [theta_off, a].");
+    for (const auto& item : free) {
+      const std::string p = String(item, prefix + ".free");
+      check_name(item, p);
+      rig->params[rig->params.Find(prefix + "." + p)].free = true;
+    }
   }
+  if (node["prior"]) ParsePrior(node["prior"], prefix, check_name, rig);
 }
 
 
@@ -75,13 +129,30 @@ void ParsePose(const YAML::Node& pose, const std::string& cam, model::Rig* rig) 
 void EmitValues(YAML::Emitter& out, const model::Rig& rig, const std::string& prefix,
                 const std::vector<std::string>& names, bool camera) {
   std::vector<std::string> free;
+  std::vector<const model::Parameter*> priors;
+  bool moved = false;  // a prior's mean is not the value (an estimate's rig)
   for (const std::string& n : names) {
     const model::Parameter& p = rig.params[rig.params.Find(prefix + "." + n)];
     const double neutral = camera && n == "aspect" ? 1.0 : 0.0;
     if (p.value != neutral) out << YAML::Key << n << YAML::Value << ShortestNumber(p.value);
     if (p.free) free.push_back(n);
+    if (p.free && p.HasPrior()) priors.push_back(&p), moved = moved || p.prior_mean != p.value;
   }
   out << YAML::Key << "free" << YAML::Value << YAML::Flow << free;
+  if (priors.empty()) return;
+  const size_t skip = prefix.size() + 1;
+  out << YAML::Key << "prior" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "sigma" << YAML::Value
+      << YAML::BeginMap;
+  for (const model::Parameter* p : priors)
+    out << YAML::Key << p->name.substr(skip) << YAML::Value << ShortestNumber(p->prior_sigma);
+  out << YAML::EndMap;
+  if (moved) {
+    out << YAML::Key << "mean" << YAML::Value << YAML::BeginMap;
+    for (const model::Parameter* p : priors)
+      out << YAML::Key << p->name.substr(skip) << YAML::Value << ShortestNumber(p->prior_mean);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
 }
 
 // One link as a flow mapping: convention, values, limits, free.

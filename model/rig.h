@@ -38,6 +38,12 @@ struct Parameter {
   double value = 0.0; // radians or the config's length unit; pixels for intrinsics
   bool free = false;
   bool is_length = false;  // s, a, or a head/arm length: scales with the rig
+  // A Gaussian prior about prior_mean (the nominal value the config gave)
+  // with std prior_sigma (in the value's unit): the datasheet's tolerance.
+  // 0: none. Only a free parameter has one (solver/prior.h).
+  double prior_sigma = 0.0;
+  double prior_mean = 0.0;
+  bool HasPrior() const { return prior_sigma > 0.0; }
 };
 
 // What a camera measures: 1 (u only) or 2 (u, v) coordinates, and its image

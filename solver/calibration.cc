@@ -27,7 +27,16 @@ CalibrationProblem::CalibrationProblem(const model::LoopModel& model,
     : model_(model), full_(table.Values()), free_(table.FreeIndices()),
       column_of_(table.size(), -1), samples_(samples), kind_(kind) {
   AUTOCAL_CHECK(table.size() == model.table().size(), "table and model disagree");
-  for (int c = 0; c < static_cast<int>(free_.size()); ++c) column_of_[free_[c]] = c;
+  std::vector<double> mean, sigma;
+  for (int c = 0; c < static_cast<int>(free_.size()); ++c) {
+    column_of_[free_[c]] = c;
+    if (!table[free_[c]].HasPrior()) continue;
+    prior_.columns.push_back(c);
+    mean.push_back(table[free_[c]].prior_mean);
+    sigma.push_back(table[free_[c]].prior_sigma);
+  }
+  prior_.mean = Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size()));
+  prior_.sigma = Eigen::Map<const Eigen::VectorXd>(sigma.data(), static_cast<Eigen::Index>(sigma.size()));
 }
 
 Eigen::VectorXd CalibrationProblem::FreeValues() const {
@@ -155,20 +164,39 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
     };
   }
 
-  const Summary summary = Solve(problem, x0, options.solver, guard);
+  const int N = out->num_residuals, n = problem.NumParameters(), p = problem.Prior()->size();
+  // σ̂ of a cost over the data's rows and the prior's (pseudo-observations).
+  auto sigma_of = [&](double cost) {
+    return N + p > n ? std::sqrt(2.0 * cost / (N + p - n)) : std::numeric_limits<double>::quiet_NaN();
+  };
+  // The prior's rows are in units of the data's σ̂, which the solve finds:
+  // from the start's RMS, the MAP solve is repeated, warm, at the σ̂ it
+  // gives until that settles (to 1 %, a few rounds).
+  if (p > 0) {
+    double cost = 0;
+    problem.SetPriorScale(0);
+    problem.SetPriorScale(EvaluateCost(problem, x0, options.solver, &cost) && cost > 0 ? std::sqrt(2 * cost / N) : 1);
+  }
+  Summary summary;
+  std::string message;  // the last round's that took a step: a last round may only confirm it
+  for (int round = 0;; ++round) {
+    summary = Solve(problem, round == 0 ? x0 : summary.x, options.solver, guard);
+    if (round == 0 || summary.iterations > 0 || !summary.IsSolutionUsable()) message = summary.message;
+    if (out->cost_history.empty()) out->initial_cost = summary.initial_cost;  // first round
+    out->iterations += summary.iterations;
+    out->accepted_steps += summary.accepted_steps;
+    out->cost_history.insert(out->cost_history.end(), summary.cost_history.begin(), summary.cost_history.end());
+    const double sigma = sigma_of(summary.final_cost), scale = problem.Prior()->scale;
+    if (p == 0 || round == 5 || !summary.IsSolutionUsable() || !(sigma > 0) || std::abs(sigma / scale - 1) < 0.01)
+      break;
+    problem.SetPriorScale(sigma);
+  }
   out->status = summary.status;
-  out->message = summary.status == Status::kDegenerate && !collapse.empty() ? collapse
-                                                                            : summary.message;
-  if (out->cost_history.empty()) out->initial_cost = summary.initial_cost;  // first round
+  out->message = summary.status == Status::kDegenerate && !collapse.empty() ? collapse : message;
   out->final_cost = summary.final_cost;
-  out->iterations += summary.iterations;
-  out->accepted_steps += summary.accepted_steps;
-  out->cost_history.insert(out->cost_history.end(), summary.cost_history.begin(),
-                           summary.cost_history.end());
   out->rig.params.SetValues(problem.FullValues(summary.x));
   if (summary.status == Status::kInvalidInput) return;
 
-  const int N = out->num_residuals, n = problem.NumParameters();
   // The RMS is of the residuals themselves; with a robust loss the cost is
   // ρ's, and σ̂ (which scales the covariance) comes from it.
   double plain_cost = summary.final_cost;
@@ -177,9 +205,9 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
     plain.loss.kind = LossKind::kNone;
     if (!EvaluateCost(problem, summary.x, plain, &plain_cost)) plain_cost = std::numeric_limits<double>::quiet_NaN();
   }
-  out->rms = std::sqrt(2.0 * plain_cost / N);
-  out->sigma = N > n ? std::sqrt(2.0 * summary.final_cost / (N - n))
-                     : std::numeric_limits<double>::quiet_NaN();
+  out->rms = std::sqrt(2.0 * (plain_cost - problem.Prior()->Cost(summary.x)) / N);
+  out->sigma = sigma_of(summary.final_cost);
+  out->prior_scale = p > 0 ? problem.Prior()->scale : 0;
   out->std_dev.setConstant(start.params.size(), std::numeric_limits<double>::quiet_NaN());
   out->covariance.resize(0, 0);
   out->normal_matrix = summary.normal_matrix;
@@ -211,6 +239,7 @@ void Diagnose(const std::vector<model::Sample>& samples, const CalibrationOption
               CalibrationResult* out) {
   const int n = static_cast<int>(out->free.size());
   if (out->covariance.rows() != n || !out->covariance.allFinite()) return;
+  out->priors = PriorHolds(out->rig.params, out->free, out->covariance);
   const Eigen::VectorXd sd = out->covariance.diagonal().cwiseSqrt();
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b) {
@@ -381,6 +410,11 @@ std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
         << " cost at " << FormatNumber(r.loss_scale, 4) << " " << px << ")";
   out << ", " << r.num_image_residuals << " image residuals, " << r.free.size() << " free parameters, "
       << r.iterations << " iterations (" << r.accepted_steps << " steps accepted";
+  if (r.prior_scale > 0) {
+    int priors = 0;
+    for (int i : r.free) priors += r.rig.params[i].HasPrior();
+    out << "; " << priors << " priors, their rows at σ̂ " << FormatNumber(r.prior_scale, 4);
+  }
   if (r.rejection_rounds > 0) out << ", over " << r.rejection_rounds + 1 << " solves";
   out << ")";
   if (r.moves > 0 && r.move_widening > 1)
@@ -420,6 +454,8 @@ std::string BriefReport(const CalibrationResult& r, const std::string& unit) {
   }
   if (const std::string weak = WeakTipSentence(r.tip_uncertainty, unit); !weak.empty())
     out << "weak direction: " << weak << "\n";
+  if (const std::string priors = PriorSentence(r.priors, r.rig.layout, unit); !priors.empty())
+    out << "priors: " << priors << "\n";
   return out.str();
 }
 

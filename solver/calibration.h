@@ -14,6 +14,7 @@
 #include "model/rig.h"
 #include "solver/lm.h"
 #include "solver/options.h"
+#include "solver/prior.h"
 #include "solver/problem.h"
 #include "solver/tip_uncertainty.h"
 
@@ -32,6 +33,10 @@ class CalibrationProblem final : public LeastSquaresProblem {
   bool EvaluateBlock(int block, const Eigen::VectorXd& x, double* residual,
                      double* jacobian) const override;
   std::vector<int> ResidualGroups() const override;  // one group per camera (image space)
+  // The free parameters' priors (model::Parameter::prior_sigma), their rows
+  // in units of `scale` (SetPriorScale; 1 at first).
+  const PriorRows* Prior() const override { return &prior_; }
+  void SetPriorScale(double scale) { prior_.scale = scale; }
 
   Eigen::VectorXd FreeValues() const;                        // x from the table
   Eigen::VectorXd FullValues(const Eigen::VectorXd& x) const;  // table values with x
@@ -46,6 +51,7 @@ class CalibrationProblem final : public LeastSquaresProblem {
   std::vector<int> column_of_;
   const std::vector<model::Sample>& samples_;
   model::ResidualKind kind_;
+  PriorRows prior_;
 };
 
 
@@ -100,6 +106,10 @@ struct CalibrationResult {
   std::vector<Correlation> correlations;  // |ρ| > correlation_threshold, strongest first
   double correlation_threshold = 0.9;
   TipUncertainty tip_uncertainty;
+  // With priors (model::Parameter::prior_sigma): the σ̂ their rows were
+  // scaled by (0 without), and what each holds (solver/prior.h).
+  double prior_scale = 0;
+  std::vector<PriorHold> priors;
   bool IsSolutionUsable() const { return status == Status::kConverged; }
 };
 

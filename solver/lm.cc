@@ -60,6 +60,26 @@ bool Options::IsValid(std::string* error) const {
   return true;
 }
 
+double PriorRows::Cost(const Eigen::VectorXd& x) const {
+  double cost = 0;
+  for (int i = 0; i < size(); ++i) {
+    const double r = (x[columns[i]] - mean[i]) * scale / sigma[i];
+    cost += 0.5 * r * r;
+  }
+  return cost;
+}
+
+void PriorRows::Add(const Eigen::VectorXd& x, double* cost, Eigen::MatrixXd* jtj, Eigen::VectorXd* jtr) const {
+  *cost += Cost(x);
+  if (!jtj) return;
+  for (int i = 0; i < size(); ++i) {
+    const int c = columns[i];
+    const double w = scale / sigma[i];
+    (*jtj)(c, c) += w * w;
+    (*jtr)[c] += w * w * (x[c] - mean[i]);
+  }
+}
+
 bool StackResiduals(const LeastSquaresProblem& problem, const Eigen::VectorXd& x,
                     Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
   const int m = problem.NumBlocks(), k = problem.BlockSize(), n = problem.NumParameters();
@@ -174,8 +194,10 @@ bool Evaluate(const LeastSquaresProblem& problem, const Eigen::VectorXd& x, cons
       *jtr += parts[t].jtr;
     }
     *jtj = jtj->selfadjointView<Eigen::Lower>();
-    if (!jtj->allFinite() || !jtr->allFinite()) return false;
   }
+  if (const PriorRows* prior = problem.Prior(); prior && !prior->empty())
+    prior->Add(x, cost, with_jacobian ? jtj : nullptr, jtr);
+  if (with_jacobian && (!jtj->allFinite() || !jtr->allFinite())) return false;
   return std::isfinite(*cost);
 }
 
@@ -265,7 +287,8 @@ std::string Refusal(const LeastSquaresProblem& problem, const Eigen::VectorXd& x
   const int n = problem.NumParameters();
   if (x0.size() != n) return "The start vector has the wrong size.";
   if (n == 0) return "There are no free parameters to estimate.";
-  if (problem.NumBlocks() * problem.BlockSize() < n) {
+  const int prior = problem.Prior() ? problem.Prior()->size() : 0;
+  if (problem.NumBlocks() * problem.BlockSize() + prior < n) {
     std::ostringstream out;
     out << "There are fewer residuals (" << problem.NumBlocks() * problem.BlockSize() << ") than free parameters ("
         << n << "); add configurations or fix parameters.";

@@ -211,8 +211,8 @@ std::string WeakTipSentence(const TipUncertainty& tip, const std::string& unit) 
   }
   std::vector<std::string> remedies;
   if (!w.fix.empty())
-    remedies.push_back("fix " + w.fix + " (of the arm's, the most tied to it: ρ " + (w.fix_rho >= 0 ? "+" : "") +
-                       FormatNumber(w.fix_rho, 2) + ")");
+    remedies.push_back("fix " + w.fix + " or give it a prior (of the arm's, the most tied to it: ρ " +
+                       (w.fix_rho >= 0 ? "+" : "") + FormatNumber(w.fix_rho, 2) + "; rig: prior: {sigma: …})");
   if (w.joint > 0) {
     std::ostringstream visit;
     visit << "visit configurations that turn joint " << w.joint << " (as many again as the samples, turned by 0.3 rad, "

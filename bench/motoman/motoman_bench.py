@@ -138,9 +138,18 @@ def fmt(x):
     return repr(float(x))
 
 
-def write_config(path, arm, points, target, samples_csv, camera_only, group_by, name):
+def write_config(path, arm, points, target, samples_csv, camera_only, group_by, name, prior=None):
     rows = dh_rows(arm)
-    arm_free = lambda free: "[]" if camera_only else "[" + ", ".join(free) + "]"
+
+    def arm_free(free):
+        """The free list, and with `prior` (length, angle std) a prior on each."""
+        if camera_only:
+            return "[]"
+        text = "[" + ", ".join(free) + "]"
+        if prior:
+            sigma = ", ".join(f"{p}: {fmt(prior[0] if p in ('s', 'a') else prior[1])}" for p in free)
+            text += f", prior: {{sigma: {{{sigma}}}}}"
+        return text
     lines = [
         "autocal: 1",
         f"name: {name}",
@@ -249,9 +258,15 @@ def main():
     ap.add_argument("--arms", default="left,right")
     ap.add_argument("--sessions", choices=["all", "leica"], default="all",
                     help="all (but rep_* and updated_*), or only the sessions with Leica points (leica_*)")
+    ap.add_argument("--prior", metavar="LENGTH,ANGLE",
+                    help="a prior about nominal on every free arm and face parameter: the std of lengths (m) and "
+                         "of angles (rad), e.g. 0.001,0.002")
     ap.add_argument("--grade", choices=["face", "centre"], default="face",
                     help="the point graded against the Leica: the (first) marker face, or the end effector's centre")
     a = ap.parse_args()
+    prior = tuple(float(v) for v in a.prior.split(",")) if a.prior else None
+    if prior is not None and (len(prior) != 2 or min(prior) <= 0):
+        sys.exit("motoman_bench: --prior takes two positive numbers, LENGTH,ANGLE (m, rad), e.g. 0.001,0.002")
     out = a.out or tempfile.mkdtemp(prefix="motoman_bench_")
     os.makedirs(out, exist_ok=True)
     print(f"motoman_bench: writing into {out}")
@@ -299,14 +314,15 @@ def main():
         for variant, camera_only, group_by in (("calibrated", False, False), ("camera_only", True, False),
                                                ("leave_one_out", False, True)):
             cfg = os.path.join(folder, f"{variant}.yaml")
-            write_config(cfg, arm, faces, centres.mean(0), samples_csv, camera_only, group_by, f"motoman_{arm}_{variant}")
+            write_config(cfg, arm, faces, centres.mean(0), samples_csv, camera_only, group_by, f"motoman_{arm}_{variant}",
+                         prior)
             code = run([a.autocal, "run", cfg, "--out", os.path.join(folder, variant)], log)
             results[variant] = (cfg, os.path.join(folder, variant, "result.yaml"), code)
             print(f"  autocal run {variant}: exit {code}")
             summary = os.path.join(folder, variant, "summary.md")
             if os.path.exists(summary):
                 for line in open(summary):
-                    if line.startswith(("- **Fit:**", "- **Validation:**", "- **Weak direction:**")):
+                    if line.startswith(("- **Fit:**", "- **Validation:**", "- **Weak direction:**", "- **Priors:**")):
                         print("    " + line.strip()[2:])
                     elif line.startswith("| ") and variant == "leave_one_out" and "recording" not in line and \
                             "---" not in line and line.count("|") == 6:
@@ -334,7 +350,7 @@ def main():
             sub = os.path.join(folder, f"without_{rec}.csv")
             write_samples(sub, keep)
             cfg = os.path.join(folder, f"without_{rec}.yaml")
-            write_config(cfg, arm, faces, centres.mean(0), sub, False, False, f"motoman_{arm}_without_{rec}")
+            write_config(cfg, arm, faces, centres.mean(0), sub, False, False, f"motoman_{arm}_without_{rec}", prior)
             res = os.path.join(folder, f"without_{rec}.result.yaml")
             code = run([a.autocal, "calibrate", cfg, "--out", res], log)
             if code != 0 or not os.path.exists(res):
