@@ -67,7 +67,7 @@ std::pair<double, std::string> WorstAgainstTruth(const solver::CalibrationResult
   double worst = 0;
   std::string name;
   for (int i : r.free) {
-    double err = std::abs(r.rig.params[i].value - truth.params[i].value);
+    double err = std::abs(model::ParameterDifference(truth.params[i].name, r.rig.params[i].value, truth.params[i].value));
     if (in_std) err /= r.std_dev[i];
     if (err > worst) worst = err, name = r.rig.params[i].name;
   }
@@ -395,7 +395,7 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   // A plan is only as good as what `check` says of it: a design whose
   // criterion is finite only through the planner's ridge leaves parameters
   // undetermined. Said in check's own words, and the job fails (exit 1).
-  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, {}, {});
+  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, planned.value.points, {});
   if (check.outcome.exit == Exit::kBadInput) return check.outcome;
   if (!check.outcome.ok()) {
     console.Print(solver::FormatReport(check.value.report));

@@ -84,19 +84,27 @@ std::string RosCameraInfo(const model::Rig& rig, const std::string& camera,
   return std::string(out.c_str()) + "\n";
 }
 
+// The links of the arms (chain "arm": every arm's, one after the other) or
+// of the head, one row each.
 std::string LinkTable(const model::Rig& rig, const std::string& chain) {
   std::ostringstream out;
   out << "link,convention,theta_off,s,a,alpha,beta,free\n";
-  const int count = chain == "arm" ? static_cast<int>(rig.layout.arm.size()) : 4;
-  for (int j = 0; j < count; ++j) {
-    const model::Convention c = chain == "arm" ? rig.layout.arm[j] : rig.layout.head[j];
-    const std::string p = chain + "." + std::to_string(j) + ".";
+  std::vector<std::pair<std::string, model::Convention>> links;  // prefix, convention
+  if (chain == "arm") {
+    for (int a = 0; a < rig.layout.NumArms(); ++a)
+      for (int j = 0; j <= rig.layout.ArmJoints(a); ++j)
+        links.emplace_back(rig.layout.ArmPrefix(a) + "." + std::to_string(j), rig.layout.ArmLinks(a)[j]);
+  } else {
+    for (int j = 0; j < 4; ++j) links.emplace_back(chain + "." + std::to_string(j), rig.layout.head[j]);
+  }
+  for (const auto& [link, c] : links) {
+    const std::string p = link + ".";
     std::string free;
     for (const std::string& n : model::LinkParameterNames(c)) {
       const int i = rig.params.Find(p + n);
       if (rig.params[i].free) free += (free.empty() ? "" : " ") + n;
     }
-    out << chain << "." << j << "," << model::ConventionNames()(c) << "," << FormatNumber(Value(rig, p + "theta_off"), 12)
+    out << link << "," << model::ConventionNames()(c) << "," << FormatNumber(Value(rig, p + "theta_off"), 12)
         << "," << (c == model::Convention::kDH ? FormatNumber(Value(rig, p + "s"), 12) : "") << ","
         << FormatNumber(Value(rig, p + "a"), 12) << "," << FormatNumber(Value(rig, p + "alpha"), 12) << ","
         << (c == model::Convention::kHayati ? FormatNumber(Value(rig, p + "beta"), 12) : "") << "," << free << "\n";
@@ -145,22 +153,31 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   // T = A0·Rz(q1)·B1·Rz(q2)·B2 … with B_j the constant part of link j: each
   // joint's origin is the previous link's constant part, its axis z.
   std::vector<UrdfJoint> joints;
-  const int n = rig.layout.NumJoints();
+  const model::RigLayout& layout = rig.layout;
+  const int n = layout.NumJoints();
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
-  std::string parent = "head_base";
-  for (int j = 1; j <= n; ++j) {
-    const std::string child = "arm_link_" + std::to_string(j);
-    joints.push_back(Joint("joint_" + std::to_string(j), parent, child, "revolute",
-                           LinkConstant(rig, "arm", j - 1, rig.layout.arm[j - 1]), z, j - 1));
-    parent = child;
-  }
-  joints.push_back(Joint("arm_tip_joint", parent, "arm_tip", "fixed",
-                         LinkConstant(rig, "arm", n, rig.layout.arm[n]), z, -1));
-  // The other markers (rig.points), each on its own last link after joint N.
-  for (int k = 1; k < rig.layout.NumPoints(); ++k) {
-    const std::string name = rig.layout.points[k - 1];
-    joints.push_back(Joint("point_" + name + "_joint", parent, "point_" + name, "fixed",
-                           LinkConstant(rig, "point", k, model::Convention::kDH), z, -1));
+  // Each arm's chain from the base: joint_j, arm_link_j, arm_tip for one
+  // arm; <name>_joint_j, <name>_link_j, <name>_tip for each of rig.arms.
+  for (int a = 0; a < layout.NumArms(); ++a) {
+    const std::string name = layout.ArmName(a), chain = layout.ArmPrefix(a);
+    const std::string joint = name.empty() ? "joint_" : name + "_joint_", link = name.empty() ? "arm_link_" : name + "_link_";
+    const std::string tip = name.empty() ? "arm_tip" : name + "_tip";
+    const int na = layout.ArmJoints(a);
+    std::string parent = "head_base";
+    for (int j = 1; j <= na; ++j) {
+      const std::string child = link + std::to_string(j);
+      joints.push_back(Joint(joint + std::to_string(j), parent, child, "revolute",
+                             LinkConstant(rig, chain, j - 1, layout.ArmLinks(a)[j - 1]), z, j - 1));
+      parent = child;
+    }
+    joints.push_back(Joint(tip + "_joint", parent, tip, "fixed", LinkConstant(rig, chain, na, layout.ArmLinks(a)[na]), z, -1));
+    // The arm's other markers (rig.points), each on its own last link after joint N.
+    for (int k = 1; k < layout.NumPoints(); ++k) {
+      if (layout.TargetArm(k) != a) continue;
+      const std::string point = layout.points[k - 1];
+      joints.push_back(Joint("point_" + point + "_joint", parent, "point_" + point, "fixed",
+                             LinkConstant(rig, "point", k, model::Convention::kDH), z, -1));
+    }
   }
   // Left camera: base →Rz(θ_L)·B̃2·Ã3→ camera.
   // Fixed cameras have no axes: their "pan" joints are fixed at reading 0.

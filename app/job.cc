@@ -79,9 +79,11 @@ Outcome WritePlanCsv(const std::string& path, const model::Rig& nominal, const p
   extra.push_back({"configuration", {}});
   extra.push_back({"group", {}});
   for (size_t i = 0; i < plan.configurations.size(); ++i) {
-    const model::Prediction p = model.Predict(values.data(), plan.configurations[i]);
+    const int target = i < plan.points.size() ? plan.points[i] : 0;
+    const model::Prediction p = model.Predict(values.data(), plan.configurations[i], target);
     model::Sample s;
     s.readings = plan.configurations[i];
+    s.point = target;
     rows.push_back(s);
     const double uv[] = {p.uv_left[0], p.uv_left[1], p.uv_right[0], p.uv_right[1]};
     for (auto& [name, column] : extra) {

@@ -32,7 +32,7 @@ Staged<NominalCheck> CheckIdentifiability(const config::Experiment& e,
   AUTOCAL_CHECK(points.empty() || points.size() == configurations.size(), "points " << points.size());
   for (size_t i = 0; i < configurations.size(); ++i) {
     const int first = points.empty() ? 0 : points[i];
-    const int last = points.empty() ? e.rig.layout.NumPoints() - 1 : points[i];
+    const int last = points.empty() ? e.rig.layout.NumTargets() - 1 : points[i];
     for (int point = first; point <= last; ++point) {
       const model::Prediction p = model.Predict(values.data(), configurations[i], point);
       if (!p.in_front_left || !p.in_front_right || !p.uv_left.allFinite() || !p.uv_right.allFinite()) {

@@ -198,7 +198,9 @@ std::string SummaryMarkdown(const ReportInput& in) {
     double worst = 0;
     std::string worst_name;
     for (int i : r.free) {
-      const double z = std::abs(in.truth->params[i].value - r.rig.params[i].value) / r.std_dev[i];
+      const double z =
+          std::abs(model::ParameterDifference(r.rig.params[i].name, in.truth->params[i].value, r.rig.params[i].value)) /
+          r.std_dev[i];
       if (z > worst) worst = z, worst_name = r.rig.params[i].name;
     }
     md << "- **Against the truth:** every free parameter within " << FormatNumber(worst, 3) << " σ (worst " << worst_name

@@ -271,7 +271,7 @@ cv::Mat ParameterPlot(const ReportInput& in) {
     cv::line(plot.img, plot.At(-3, y), plot.At(3, y), kLeft, 2);
     cv::circle(plot.img, plot.At(0, y), 3, kLeft, cv::FILLED, cv::LINE_AA);
     if (in.truth && sd > 0) {
-      const double z = (in.truth->params[i].value - r.rig.params[i].value) / sd;
+      const double z = model::ParameterDifference(r.rig.params[i].name, in.truth->params[i].value, r.rig.params[i].value) / sd;
       const double zc = std::max(-4.9, std::min(4.9, z));
       cv::circle(plot.img, plot.At(zc, y), 4, std::abs(z) > 3 ? kWarn : kAccent, cv::FILLED, cv::LINE_AA);
     }

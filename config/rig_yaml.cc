@@ -155,13 +155,12 @@ void EmitValues(YAML::Emitter& out, const model::Rig& rig, const std::string& pr
   out << YAML::EndMap;
 }
 
-// One link as a flow mapping: convention, values, limits, free.
+// One link as a flow mapping: convention, values, limits (when finite), free.
 void EmitLink(YAML::Emitter& out, const model::Rig& rig, const std::string& chain, int j, model::Convention c,
-              int reading) {
+              const std::pair<double, double>& lim) {
   out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionNames()(c);
   EmitValues(out, rig, chain + "." + std::to_string(j), model::LinkParameterNames(c), false);
-  const auto lim = rig.layout.Limit(reading);
-  if (reading >= 0 && std::isfinite(lim.first) && std::isfinite(lim.second))
+  if (std::isfinite(lim.first) && std::isfinite(lim.second))
     out << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginSeq << ShortestNumber(lim.first)
         << ShortestNumber(lim.second) << YAML::EndSeq;
   out << YAML::EndMap;
@@ -275,21 +274,37 @@ std::vector<std::string> ParsePointNames(const YAML::Node& points) {
   return names;
 }
 
-// Reading limits: on each jointed link (arm.1…arm.N, head.1 = cam_right,
-// head.2 = cam_left); fixed cameras' readings are 0.
-void ParseLimits(const YAML::Node& arm, const YAML::Node& head, bool fixed, model::RigLayout* layout) {
-  const int nj = static_cast<int>(arm.size()) - 1;
+// A jointed link's limits, [low, high] (rad); ±∞ without them.
+std::pair<double, double> LinkLimits(const YAML::Node& link, const std::string& where, bool jointed) {
+  const std::pair<double, double> none{-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited};
+  if (!link["limits"]) return none;
+  if (!jointed) Fail(link["limits"], where + " has no joint reading, so it has no limits.");
+  const std::vector<double> v = NumberList(link["limits"], where + ".limits");
+  if (v.size() != 2 || !(v[0] <= v[1]) || v[1] - v[0] > 100)
+    Fail(link["limits"], where + ".limits must be [low, high] with low ≤ high (rad), at most 100 rad apart.");
+  return {v[0], v[1]};
+}
+
+// Reading limits: on each jointed link (each arm's 1…N, head.1 = cam_right,
+// head.2 = cam_left); the first arm's and the cameras' in layout.limits,
+// the others' with their arm; fixed cameras' readings are 0.
+void ParseLimits(const std::vector<std::pair<std::string, YAML::Node>>& arms, const YAML::Node& head, bool fixed,
+                 model::RigLayout* layout) {
+  const int nj = layout->NumJoints();
   layout->limits.assign(nj + 2, {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
-  auto limits = [&](const YAML::Node& link, const std::string& where, int reading) {
-    if (!link["limits"]) return;
-    if (reading < 0) Fail(link["limits"], where + " has no joint reading, so it has no limits.");
-    const std::vector<double> v = NumberList(link["limits"], where + ".limits");
-    if (v.size() != 2 || !(v[0] <= v[1]) || v[1] - v[0] > 100)
-      Fail(link["limits"], where + ".limits must be [low, high] with low ≤ high (rad), at most 100 rad apart.");
-    layout->limits[reading] = {v[0], v[1]};
-  };
-  for (size_t j = 0; j < arm.size(); ++j) limits(arm[j], "arm." + std::to_string(j), static_cast<int>(j) - 1);
-  for (int j = 0; j < 4; ++j) limits(head[j], "head." + std::to_string(j), j == 1 ? nj : j == 2 ? nj + 1 : -1);
+  for (int a = 0; a < static_cast<int>(arms.size()); ++a) {
+    const YAML::Node& arm = arms[a].second;
+    for (size_t j = 0; j < arm.size(); ++j) {
+      const auto limits = LinkLimits(arm[j], layout->ArmPrefix(a) + "." + std::to_string(j), j > 0);
+      if (j == 0) continue;
+      if (a == 0) layout->limits[j - 1] = limits;
+      else layout->more_arms[a - 1].limits.push_back(limits);
+    }
+  }
+  for (int j = 0; j < 4; ++j) {
+    const auto limits = LinkLimits(head[j], "head." + std::to_string(j), j == 1 || j == 2);
+    if (j == 1 || j == 2) layout->limits[j == 1 ? nj : nj + 1] = limits;
+  }
   if (fixed) layout->limits[nj] = layout->limits[nj + 1] = {0.0, 0.0};  // no camera axes: the readings are 0
 }
 
@@ -297,11 +312,13 @@ void ParseLimits(const YAML::Node& arm, const YAML::Node& head, bool fixed, mode
 // the cameras' poses, so it may not be free.
 void CheckFixedGauge(const YAML::Node& arm, const model::Rig& rig) {
   std::vector<std::string> gauge;
+  const std::string first = rig.layout.ArmPrefix(0) + ".";
   for (const model::Parameter& p : rig.params.all())
-    if (p.free && (p.name.rfind("arm.0.", 0) == 0 || p.name == "arm.1.theta_off" || p.name == "arm.1.s"))
+    if (p.free && (p.name.rfind(first + "0.", 0) == 0 || p.name == first + "1.theta_off" || p.name == first + "1.s"))
       gauge.push_back(p.name);
   if (!gauge.empty())
-    Fail(arm, "with fixed cameras the base frame is the arm's base, so " + Join(gauge) +
+    Fail(arm, "with fixed cameras the base frame is the " + std::string(rig.layout.NumArms() > 1 ? "first " : "") +
+                  "arm's base, so " + Join(gauge) +
                   " cannot be told from a move of both cameras; fix them (remove them from free), as `autocal "
                   "import urdf` does.");
 }
@@ -324,18 +341,76 @@ void CheckRedundant(const model::Rig& rig, const YAML::Node& cams, const YAML::N
 
 }  // namespace
 
+// rig.arm (one arm, name "") or rig.arms ({name: links, …}, in the order
+// written): each arm's name and links, checked.
+std::vector<std::pair<std::string, YAML::Node>> ParseArms(const YAML::Node& rig_node) {
+  if (rig_node["arm"] && rig_node["arms"])
+    Fail(rig_node["arms"], "rig has both arm and arms: give one arm as rig.arm: [links], or several as rig.arms: "
+                           "{left: [links], right: [links]}.");
+  if (!rig_node["arm"] && !rig_node["arms"])
+    Fail(rig_node, "rig needs 'arm' (a list of links) or 'arms' (several arms: {name: [links], …}).");
+  std::vector<std::pair<std::string, YAML::Node>> arms;
+  if (rig_node["arm"]) {
+    arms.emplace_back("", rig_node["arm"]);
+  } else {
+    const YAML::Node node = rig_node["arms"];
+    if (!node.IsMap() || node.size() == 0)
+      Fail(node, "rig.arms must be a mapping of arm names to their links, such as {left: [{…}, …], right: [{…}, …]}.");
+    for (const auto& kv : node) {
+      const std::string name = String(kv.first, "rig.arms");
+      const bool word = !name.empty() && !std::isdigit(static_cast<unsigned char>(name[0])) &&
+                        std::all_of(name.begin(), name.end(), [](char c) {
+                          return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+                        });
+      if (!word) Fail(kv.first, "arm name '" + name + "' must be a word (letters, digits, _ or -, not starting with a digit).");
+      for (const auto& [other, unused] : arms)
+        if (other == name) Fail(kv.first, "rig.arms names '" + name + "' twice.");
+      arms.emplace_back(name, kv.second);
+    }
+  }
+  for (const auto& [name, arm] : arms) {
+    const std::string where = name.empty() ? "rig.arm" : "rig.arms." + name;
+    if (!arm.IsSequence() || arm.size() < 2)
+      Fail(arm, where + " must be a list of at least two links: A0 (the base link, no joint) and one per joint.");
+    if (arm.size() > 65)
+      Fail(arm, where + " has " + std::to_string(arm.size()) + " links; autocal takes at most 64 joints.");
+  }
+  return arms;
+}
+
+// Per point, the arm it is on (its `arm:`, by name; the first without).
+std::vector<int> ParsePointArms(const YAML::Node& points, const model::RigLayout& layout) {
+  std::vector<int> arms;
+  if (!points) return arms;
+  for (size_t k = 0; k < points.size(); ++k) {
+    const YAML::Node a = points[k]["arm"];
+    if (!a) {
+      arms.push_back(0);
+      continue;
+    }
+    const std::string name = String(a, "rig.points[].arm");
+    const int found = layout.NumArms() > 1 ? layout.FindArm(name) : -1;
+    if (found < 0) {
+      std::vector<std::string> names;
+      for (int i = 0; i < layout.NumArms(); ++i) names.push_back(layout.ArmName(i));
+      Fail(a, layout.NumArms() > 1 ? "'" + name + "' is not an arm of this rig" + DidYouMean(name, names) + "; it has " +
+                                         Join(names) + " (rig.arms)."
+                                   : std::string("a point's arm names one of rig.arms; this rig has one arm (rig.arm), "
+                                                 "so remove it."));
+    }
+    arms.push_back(found);
+  }
+  return arms;
+}
+
 model::Rig ParseRig(const YAML::Node& rig_node) {
-  CheckKeys(rig_node, "rig", {"arm", "head", "cameras", "points", "tip_radius"});
-  for (const char* key : {"arm", "cameras"})
-    if (!rig_node[key]) Fail(rig_node, std::string("rig needs '") + key + "'.");
-  const YAML::Node arm = rig_node["arm"], cams = rig_node["cameras"];
+  CheckKeys(rig_node, "rig", {"arm", "arms", "head", "cameras", "points", "tip_radius"});
+  const std::vector<std::pair<std::string, YAML::Node>> arms = ParseArms(rig_node);
+  if (!rig_node["cameras"]) Fail(rig_node, "rig needs 'cameras'.");
+  const YAML::Node arm = arms[0].second, cams = rig_node["cameras"];
   // Without rig.head the cameras are fixed and given by their poses.
   const bool fixed = !rig_node["head"];
   const YAML::Node head = fixed ? FixedHeadNode() : rig_node["head"];
-  if (!arm.IsSequence() || arm.size() < 2)
-    Fail(arm, "rig.arm must be a list of at least two links: A0 (the base link, no joint) and one per joint.");
-  if (arm.size() > 65)
-    Fail(arm, "rig.arm has " + std::to_string(arm.size()) + " links; autocal takes at most 64 joints.");
   if (!head.IsSequence() || head.size() != 4)
     Fail(head, "rig.head must be a list of exactly four links, head.0 … head.3 (paper eqs. 5–6).");
   CheckCameras(cams, fixed);
@@ -350,7 +425,15 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
   }
   layout.points = ParsePointNames(rig_node["points"]);
   const YAML::Node points = rig_node["points"];
-  for (size_t j = 0; j < arm.size(); ++j) layout.arm.push_back(ParseConventionOf(arm[j], "arm." + std::to_string(j)));
+  layout.arm_name = arms[0].first;
+  for (size_t a = 1; a < arms.size(); ++a) layout.more_arms.push_back({arms[a].first, {}, {}});
+  for (size_t a = 0; a < arms.size(); ++a) {
+    std::vector<model::Convention>& links = a == 0 ? layout.arm : layout.more_arms[a - 1].links;
+    const std::string prefix = layout.ArmPrefix(static_cast<int>(a)) + ".";
+    for (size_t j = 0; j < arms[a].second.size(); ++j)
+      links.push_back(ParseConventionOf(arms[a].second[j], prefix + std::to_string(j)));
+  }
+  layout.point_arm = ParsePointArms(points, layout);
   for (size_t j = 0; j < 4; ++j) layout.head[j] = ParseConventionOf(head[j], "head." + std::to_string(j));
   for (const std::string cam : {"left", "right"}) {
     const YAML::Node c = cams[cam];
@@ -361,12 +444,13 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     if (c["height"]) cl.height = static_cast<int>(Integer(c["height"], cam + ".height (pixels)", 1, 100000));
   }
 
-  ParseLimits(arm, head, fixed, &layout);
+  ParseLimits(arms, head, fixed, &layout);
 
   model::Rig rig(layout);
-  for (size_t j = 0; j < arm.size(); ++j)
-    ParseParameters(arm[j], "arm." + std::to_string(j), model::LinkParameterNames(layout.arm[j]),
-                    {"convention", "limits"}, &rig);
+  for (int a = 0; a < layout.NumArms(); ++a)
+    for (size_t j = 0; j < arms[a].second.size(); ++j)
+      ParseParameters(arms[a].second[j], layout.ArmPrefix(a) + "." + std::to_string(j),
+                      model::LinkParameterNames(layout.ArmLinks(a)[j]), {"convention", "limits"}, &rig);
   for (size_t j = 0; j < 4; ++j)
     ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]),
                     {"convention", "limits"}, &rig);
@@ -374,7 +458,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     ParseParameters(cams[cam], cam, model::Camera::ParameterNames(), {"dimensions", "width", "height", "pose"}, &rig);
   for (size_t k = 0; k < layout.points.size(); ++k)
     ParseParameters(points[k], "point." + std::to_string(k + 1), model::LinkParameterNames(model::Convention::kDH),
-                    {"name"}, &rig);
+                    {"name", "arm"}, &rig);
   if (fixed) {
     for (const char* cam : {"left", "right"}) ParsePose(cams[cam]["pose"], cam, &rig);
     CheckFixedGauge(arm, rig);
@@ -390,17 +474,32 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
 
 void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
   const int nj = rig.layout.NumJoints();
+  const std::pair<double, double> none{-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited};
   auto link = [&](const std::string& chain, int j, model::Convention c, int reading) {
-    EmitLink(out, rig, chain, j, c, reading);
+    EmitLink(out, rig, chain, j, c, reading >= 0 ? rig.layout.Limit(reading) : none);
+  };
+  // An arm's links, with its joints' limits.
+  auto arm = [&](int a) {
+    out << YAML::BeginSeq;
+    for (int j = 0; j <= rig.layout.ArmJoints(a); ++j)
+      EmitLink(out, rig, rig.layout.ArmPrefix(a), j, rig.layout.ArmLinks(a)[j], j > 0 ? rig.layout.ArmLimit(a, j - 1) : none);
+    out << YAML::EndSeq;
   };
   auto values = [&](const std::string& prefix, const std::vector<std::string>& names, bool camera) {
     EmitValues(out, rig, prefix, names, camera);
   };
   out << YAML::BeginMap;
-  out << YAML::Key << "arm" << YAML::Value << YAML::BeginSeq;
-  for (size_t j = 0; j < rig.layout.arm.size(); ++j)
-    link("arm", static_cast<int>(j), rig.layout.arm[j], static_cast<int>(j) - 1);
-  out << YAML::EndSeq;
+  if (rig.layout.NumArms() == 1 && rig.layout.arm_name.empty()) {
+    out << YAML::Key << "arm" << YAML::Value;
+    arm(0);
+  } else {
+    out << YAML::Key << "arms" << YAML::Value << YAML::BeginMap;
+    for (int a = 0; a < rig.layout.NumArms(); ++a) {
+      out << YAML::Key << rig.layout.ArmName(a) << YAML::Value;
+      arm(a);
+    }
+    out << YAML::EndMap;
+  }
   if (!rig.layout.fixed_cameras) {
     out << YAML::Key << "head" << YAML::Value << YAML::BeginSeq;
     for (int j = 0; j < 4; ++j) link("head", j, rig.layout.head[j], j == 1 ? nj : j == 2 ? nj + 1 : -1);
@@ -423,6 +522,8 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
     out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
     for (size_t k = 0; k < rig.layout.points.size(); ++k) {
       out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << rig.layout.points[k];
+      if (rig.layout.NumArms() > 1)
+        out << YAML::Key << "arm" << YAML::Value << rig.layout.ArmName(rig.layout.TargetArm(static_cast<int>(k) + 1));
       EmitValues(out, rig, "point." + std::to_string(k + 1), model::LinkParameterNames(model::Convention::kDH), false);
       out << YAML::EndMap;
     }
@@ -438,7 +539,9 @@ std::string ArmSectionYaml(const model::Rig& rig, const std::vector<std::string>
   out << YAML::BeginMap << YAML::Key << "rig" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "arm" << YAML::Value << YAML::BeginSeq;
   for (size_t j = 0; j < rig.layout.arm.size(); ++j) {
-    EmitLink(out, rig, "arm", static_cast<int>(j), rig.layout.arm[j], static_cast<int>(j) - 1);
+    EmitLink(out, rig, "arm", static_cast<int>(j), rig.layout.arm[j],
+             j > 0 ? rig.layout.Limit(static_cast<int>(j) - 1)
+                   : std::pair<double, double>{-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
     if (j < link_comments.size() && !link_comments[j].empty())
       out << YAML::Comment("arm." + std::to_string(j) + ": " + link_comments[j]);
   }

@@ -20,6 +20,23 @@ std::vector<std::string> PointNames(const model::RigLayout& layout) {
   return names;
 }
 
+const std::string& PointLabel(const model::RigLayout& layout, int target) {
+  static const std::string tip = "tip";
+  return target > 0 && target < layout.NumPoints() ? layout.points[target - 1] : tip;
+}
+
+// The columns after the image columns that say what a row saw: point (with
+// rig.points) and arm (with rig.arms), and a row's fields for them.
+std::string TargetColumns(const model::RigLayout& layout) {
+  return std::string(layout.NumPoints() > 1 ? ",point" : "") + (layout.NumArms() > 1 ? ",arm" : "");
+}
+std::string TargetFields(const model::RigLayout& layout, int target) {
+  std::string out;
+  if (layout.NumPoints() > 1) out += "," + PointLabel(layout, target);
+  if (layout.NumArms() > 1) out += "," + layout.ArmName(layout.TargetArm(target));
+  return out;
+}
+
 std::vector<std::string> SampleColumns(const model::RigLayout& layout) {
   std::vector<std::string> cols;
   for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
@@ -34,7 +51,7 @@ const std::vector<std::string>& ExtraSampleColumns() {
   static const std::vector<std::string> extra{
       "t",        "configuration", "detections", "spread_left", "spread_right", "quality_left", "quality_right",
       "t_begin",  "t_end",         "visible_left", "visible_right",  // truth_samples.csv of a simulated recording
-      "pose",     "recording",     "group",  "point", "sigma", "move",
+      "pose",     "recording",     "group",  "point", "arm", "sigma", "move",
       // a plan's (autocal plan): where the nominal rig puts the tip
       "expected_u_left", "expected_v_left", "expected_u_right", "expected_v_right"};
   return extra;
@@ -218,6 +235,24 @@ class SamplesReader {
                         " (rig.points), or their indices from 0.",
                     problem);
     }
+    if (const int c = Column("arm"); c >= 0 && layout_.NumArms() > 1) {
+      // Which arm (rig.arms) the row is of: its tip, or a point on it.
+      const int arm = layout_.FindArm(fields[c]);
+      if (arm < 0) {
+        std::vector<std::string> names;
+        for (int a = 0; a < layout_.NumArms(); ++a) names.push_back(layout_.ArmName(a));
+        return Fail(line, cols[c],
+                    "'" + fields[c] + "' in column arm is not an arm of this rig" + DidYouMean(fields[c], names) +
+                        "; it has " + Join(names) + " (rig.arms).",
+                    problem);
+      }
+      if (s->point == 0) s->point = layout_.ArmTip(arm);
+      else if (layout_.TargetArm(s->point) != arm)
+        return Fail(line, cols[c],
+                    "point " + point_names_[s->point] + " is on arm " + layout_.ArmName(layout_.TargetArm(s->point)) +
+                        " (rig.points), but this row says arm " + fields[c] + ".",
+                    problem);
+    }
     s->readings = Eigen::Map<const Eigen::VectorXd>(v.data(), layout_.NumReadings());
     if (const int c = Column("t"); c >= 0) {
       if (!number(c, "t", &s->t)) return false;
@@ -355,6 +390,7 @@ bool SamplesCsvAppender::Open(const std::string& path, const model::RigLayout& l
   path_ = path, layout_ = layout, extra_ = extra.size();
   std::vector<std::string> columns = SampleColumns(layout);
   if (layout.NumPoints() > 1) columns.push_back("point");
+  if (layout.NumArms() > 1) columns.push_back("arm");
   columns.insert(columns.end(), extra.begin(), extra.end());
   std::string header;
   for (const std::string& c : columns) header += (header.empty() ? "" : ",") + c;
@@ -407,7 +443,7 @@ bool SamplesCsvAppender::Append(const model::Sample& s, const std::vector<double
   if (layout_.left.dimensions == 2) row << "," << s.v_left;
   row << "," << s.u_right;
   if (layout_.right.dimensions == 2) row << "," << s.v_right;
-  if (layout_.NumPoints() > 1) row << "," << PointNames(layout_)[s.point];
+  row << TargetFields(layout_, s.point);
   for (size_t k = 0; k < extra_; ++k) row << "," << (k < extra.size() ? extra[k] : 0.0);
   row << "\n";
   const std::string text = row.str();
@@ -430,8 +466,7 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
   std::vector<std::string> cols = SampleColumns(layout);
   if (readings_only) cols.resize(layout.NumReadings());
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
-  const std::vector<std::string> points = PointNames(layout);
-  if (layout.NumPoints() > 1) out << ",point";
+  out << TargetColumns(layout);
   // The frame time and the noise estimate when the samples have
   // them (t: all of them); a sample without a sigma among others gets the median (the σ_ref
   // its weight 1 stands for).
@@ -457,7 +492,7 @@ bool WriteSamplesCsv(const std::string& path, const model::RigLayout& layout,
       out << "," << s.u_right;
       if (layout.right.dimensions == 2) out << "," << s.v_right;
     }
-    if (layout.NumPoints() > 1) out << "," << points[s.point];
+    out << TargetFields(layout, s.point);
     if (has_t) out << "," << s.t;
     if (sigma_ref > 0) out << "," << (s.sigma > 0 ? s.sigma : sigma_ref);
     if (has_move) out << "," << s.move;

@@ -22,6 +22,12 @@ std::vector<std::string> SampleColumns(const model::RigLayout& layout);
 // The names a `point` column takes: "tip" (point 0), then rig.points' names.
 // Files of a rig with several points get the column after the image columns.
 std::vector<std::string> PointNames(const model::RigLayout& layout);
+// What the point column says of a target (model::Sample::point): a point's
+// name, or "tip" for any arm's tip. With several arms (rig.arms) an `arm`
+// column names the row's arm: the tip is that arm's, a point must be on it;
+// without the column a point's row is of the point's arm, a tip's of the
+// first arm.
+const std::string& PointLabel(const model::RigLayout& layout, int target);
 
 // The extra columns a samples file may hold, read past: what the tracker
 // writes (t, configuration, detections, spread_left, spread_right,

@@ -230,7 +230,9 @@ void CheckTipOutsideTheArm(const YAML::Node& node, const SimulateSpec& spec) {
   }
   int inside = 0;
   for (const Eigen::VectorXd& q : probe)
-    inside += model::TipInsideLink(model::ArmBodyAt(spec.truth, q, model::BodyOptions())) >= 0;
+    for (int a = 0; a < spec.truth.layout.NumArms(); ++a)
+      inside += model::TipInsideLink(model::ArmBodyAt(spec.truth, q, model::BodyOptions(), a)) >= 0;
+  inside /= spec.truth.layout.NumArms();
   if (probe.size() >= 5 && 2 * inside > static_cast<int>(probe.size()))
     Fail(node, TipInsideTheArm(spec.truth) + " Lengthen it (its a or s).");
 }

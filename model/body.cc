@@ -20,18 +20,20 @@ double Value(const Rig& rig, const std::string& name) {
 
 }  // namespace
 
-ArmBody ArmBodyAt(const Rig& rig, const Eigen::VectorXd& readings, const BodyOptions& o) {
+ArmBody ArmBodyAt(const Rig& rig, const Eigen::VectorXd& readings, const BodyOptions& o, int arm) {
   ArmBody body;
-  const int n = rig.layout.NumJoints();
+  const int n = rig.layout.ArmJoints(arm);
+  const std::vector<Convention>& links = rig.layout.ArmLinks(arm);
+  const std::string chain = rig.layout.ArmPrefix(arm) + ".";
   std::vector<Eigen::Vector3d> origins;
-  const std::string p0 = "arm.0.";
-  Eigen::Matrix4d T = LinkMatrix(rig.layout.arm[0], Value(rig, p0 + "theta_off"), Value(rig, p0 + "s"),
+  const std::string p0 = chain + "0.";
+  Eigen::Matrix4d T = LinkMatrix(links[0], Value(rig, p0 + "theta_off"), Value(rig, p0 + "s"),
                                  Value(rig, p0 + "a"), Value(rig, p0 + "alpha"), Value(rig, p0 + "beta"));
   const Eigen::Vector3d base = T.block<3, 1>(0, 3);
   body.capsules.push_back({base - 0.8 * T.block<3, 1>(0, 2), base, 1.6 * o.link_radius, 0.45f});
   for (int j = 1; j <= n; ++j) {
-    const std::string p = "arm." + std::to_string(j) + ".";
-    const Convention c = rig.layout.arm[j];
+    const std::string p = chain + std::to_string(j) + ".";
+    const Convention c = links[j];
     const double theta = Value(rig, p + "theta_off") + readings[j - 1];
     // Each link's own offset along z (s) and along x (a) as separate segments.
     const Eigen::Matrix4d elbow =

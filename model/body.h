@@ -36,7 +36,8 @@ struct ArmBody {
   double tip_radius = 0.008;
 };
 
-ArmBody ArmBodyAt(const Rig& rig, const Eigen::VectorXd& readings, const BodyOptions& options);
+// Arm `arm`'s body (0 the first; rig.arms) at the readings.
+ArmBody ArmBodyAt(const Rig& rig, const Eigen::VectorXd& readings, const BodyOptions& options, int arm = 0);
 
 // Ray–capsule and ray–sphere intersections: the distance along the unit ray
 // from o in direction d, +∞ when missed; `normal` receives the outward normal.

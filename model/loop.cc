@@ -50,15 +50,18 @@ Scratch& ThreadScratch() {
 }  // namespace
 
 LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) {
-  const int n = layout.NumJoints();
-  arm_.resize(layout.NumPoints());
-  for (int k = 0; k < layout.NumPoints(); ++k) {
+  arm_.resize(layout.NumTargets());
+  for (int k = 0; k < layout.NumTargets(); ++k) {
+    // The target's arm, to its last joint's link, then the tip's link or
+    // the point's own, which turns with joint N like arm.N.
+    const int a = layout.TargetArm(k), n = layout.ArmJoints(a);
+    const std::string chain = layout.ArmPrefix(a);
     for (int j = 0; j < n; ++j)
-      arm_[k].AppendLink(table_, "arm", j, layout.arm[j], j == 0 ? -1 : j - 1, false);
-    // The point's own last link turns with joint N like arm.N.
-    if (k == 0) arm_[k].AppendLink(table_, "arm", n, layout.arm[n], n - 1, false);
+      arm_[k].AppendLink(table_, chain, j, layout.ArmLinks(a)[j], j == 0 ? -1 : j - 1, false);
+    if (k == 0 || k >= layout.NumPoints()) arm_[k].AppendLink(table_, chain, n, layout.ArmLinks(a)[n], n - 1, false);
     else arm_[k].AppendLink(table_, "point", k, Convention::kDH, n - 1, false);
   }
+  const int n = layout.NumJoints();
   const int cam_right = n, cam_left = n + 1;
   left_.AppendLink(table_, "head", 2, layout.head[2], cam_left, false);
   left_.AppendLink(table_, "head", 3, layout.head[3], -1, false);
@@ -96,7 +99,7 @@ int LoopModel::ResidualSize(ResidualKind kind) const {
 
 const Chain& LoopModel::ArmTo(int point) const {
   AUTOCAL_CHECK(point >= 0 && point < static_cast<int>(arm_.size()),
-                "point " << point << " of a rig with " << arm_.size() << " points");
+                "target " << point << " of a rig with " << arm_.size() << " (its arms' tips and points)");
   return arm_[point];
 }
 

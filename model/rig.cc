@@ -1,5 +1,7 @@
 #include "model/rig.h"
 
+#include <cmath>
+
 #include "base/check.h"
 
 namespace autocal::model {
@@ -25,7 +27,8 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
       params_.push_back(param);
     }
   };
-  for (int j = 0; j < static_cast<int>(layout.arm.size()); ++j) add_link("arm", j, layout.arm[j]);
+  for (int a = 0; a < layout.NumArms(); ++a)
+    for (int j = 0; j <= layout.ArmJoints(a); ++j) add_link(layout.ArmPrefix(a), j, layout.ArmLinks(a)[j]);
   for (int j = 0; j < 4; ++j) add_link("head", j, layout.head[j]);
   for (const char* cam : {"left", "right"}) {
     for (const std::string& p : Camera::ParameterNames()) {
@@ -39,6 +42,19 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
   if (layout.timed)
     for (const std::string& name : ClockParameterNames()) params_.push_back({name, 0.0, false, false});
   for (int i = 0; i < size(); ++i) index_[params_[i].name] = i;
+}
+
+int RigLayout::FindArm(const std::string& name) const {
+  for (int a = 0; a < NumArms(); ++a)
+    if (ArmName(a) == name) return a;
+  return -1;
+}
+
+std::pair<double, double> RigLayout::ArmLimit(int a, int joint) const {
+  if (a == 0) return Limit(joint);
+  const auto& limits = more_arms[a - 1].limits;
+  if (joint >= 0 && joint < static_cast<int>(limits.size())) return limits[joint];
+  return {-kUnlimited, kUnlimited};
 }
 
 int ParameterTable::Find(const std::string& name) const {
@@ -134,6 +150,13 @@ std::string ParameterUnit(const std::string& name, const std::string& length_uni
   if (last == "time_offset") return "s";
   if (last == "time_drift") return "s/s";
   return "1";  // aspect and the distortion coefficients
+}
+
+double ParameterDifference(const std::string& name, double a, double b) {
+  const double d = a - b;
+  const std::string last = name.substr(name.rfind('.') + 1);
+  if (last != "theta_off" && last != "alpha" && last != "beta") return d;
+  return std::remainder(d, 2 * RigLayout::kPi);
 }
 
 std::vector<std::string> ForbiddenFree(const Rig& rig) {

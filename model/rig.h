@@ -11,6 +11,7 @@
 // (eqs. 5–6); head.3.a and head.3.alpha are redundant and always fixed at 0.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <optional>
@@ -59,9 +60,19 @@ struct CameraLayout {
   }
 };
 
+// An arm beyond the first (rig.arms): a chain of its own from the base
+// frame, links A0 … AN named arm.<name>.<j>.*, its joints read from the same
+// slots joint_1 … as the first arm's. A sample is of one arm: the target
+// it saw (Sample::point, RigLayout::NumTargets) says which.
+struct ArmLayout {
+  std::string name;
+  std::vector<Convention> links;                  // A0 .. AN
+  std::vector<std::pair<double, double>> limits;  // per joint (rad), as RigLayout::limits
+};
+
 // The topology of a rig: everything except the parameter values.
 struct RigLayout {
-  std::vector<Convention> arm;                  // arm.0 (A0) .. arm.N
+  std::vector<Convention> arm;                  // the first arm: arm.0 (A0) .. arm.N
   std::array<Convention, 4> head{Convention::kDH, Convention::kDH, Convention::kDH,
                                  Convention::kDH};
   CameraLayout left, right;
@@ -94,9 +105,41 @@ struct RigLayout {
   // (model/camera.h, ProjectBall).
   double tip_radius = 0;
 
-  int NumPoints() const { return 1 + static_cast<int>(points.size()); }
+  // Several arms sharing the base and the cameras (rig.arms): the first
+  // arm's name (its links are then arm.<name>.<j>; "" for rig.arm, whose
+  // links are arm.<j>), and the others. point_arm: per point, the arm it is
+  // on (0 the first, a the more_arms[a − 1]); empty: all on the first.
+  std::string arm_name;
+  std::vector<ArmLayout> more_arms;
+  std::vector<int> point_arm;
 
-  int NumJoints() const { return static_cast<int>(arm.size()) - 1; }
+  int NumPoints() const { return 1 + static_cast<int>(points.size()); }
+  int NumArms() const { return 1 + static_cast<int>(more_arms.size()); }
+  const std::vector<Convention>& ArmLinks(int a) const { return a == 0 ? arm : more_arms[a - 1].links; }
+  int ArmJoints(int a) const { return static_cast<int>(ArmLinks(a).size()) - 1; }
+  const std::string& ArmName(int a) const { return a == 0 ? arm_name : more_arms[a - 1].name; }
+  // The prefix of arm a's link parameters: "arm" or "arm.<name>".
+  std::string ArmPrefix(int a) const { return ArmName(a).empty() ? "arm" : "arm." + ArmName(a); }
+  // The arm (by name) or −1.
+  int FindArm(const std::string& name) const;
+  // What a sample sees (Sample::point): 0 the first arm's tip, 1 … P the
+  // points (rig.points), P + a the tip of arm a ≥ 1.
+  int NumTargets() const { return NumPoints() + static_cast<int>(more_arms.size()); }
+  int ArmTip(int a) const { return a == 0 ? 0 : NumPoints() + a - 1; }
+  int TargetArm(int target) const {
+    if (target == 0) return 0;
+    if (target < NumPoints()) return point_arm.empty() ? 0 : point_arm[target - 1];
+    return target - NumPoints() + 1;
+  }
+  // Arm a's joint limit (0-based joint), ±∞ without one.
+  std::pair<double, double> ArmLimit(int a, int joint) const;
+
+  // The reading slots for joints: the most any arm has.
+  int NumJoints() const {
+    int n = static_cast<int>(arm.size()) - 1;
+    for (const ArmLayout& m : more_arms) n = std::max(n, static_cast<int>(m.links.size()) - 1);
+    return n;
+  }
   // Readings per sample: joint_1..joint_N, cam_right, cam_left.
   int NumReadings() const { return NumJoints() + 2; }
   std::pair<double, double> Limit(int reading) const {
@@ -179,6 +222,10 @@ Eigen::VectorXd CameraIntrinsics(const Rig& rig, const std::string& camera);
 // `length_unit` for lengths, the image unit for f, u_off and v_off, "s" and
 // "s/s" for the clocks, "1" for aspect and the distortion coefficients.
 std::string ParameterUnit(const std::string& name, const std::string& length_unit, const RigLayout& layout);
+
+// a − b of a parameter's values: for an angle (theta_off, alpha, beta)
+// wrapped into [−π, π], θ and θ + 2π being the same link.
+double ParameterDifference(const std::string& name, double a, double b);
 
 // Parameters that the conventions make redundant and that must stay fixed
 // (head.3.a, head.3.alpha; head.1.a, head.1.alpha of fixed cameras; point.k.alpha;

@@ -12,11 +12,12 @@ namespace autocal::plan {
 
 // The scaled image Jacobian of one configuration at the nominal rig (false
 // when the tip is behind a camera there).
-bool Planner::Impl::Jacobian(const Eigen::VectorXd& q, double* out) const {
-  const model::Prediction p = model.Predict(values.data(), q);
+bool Planner::Impl::Jacobian(const Eigen::VectorXd& q, int target, double* out) const {
+  const model::Prediction p = model.Predict(values.data(), q, target);
   if (!p.in_front_left || !p.in_front_right) return false;
   model::Sample s;
   s.readings = q;
+  s.point = target;
   s.u_left = p.uv_left[0], s.v_left = p.uv_left[1], s.u_right = p.uv_right[0], s.v_right = p.uv_right[1];
   const int rows = model.ResidualSize(model::ResidualKind::kImage);
   std::vector<double> r(rows), jac(static_cast<size_t>(rows) * n);
@@ -32,8 +33,8 @@ bool Planner::Impl::Jacobian(const Eigen::VectorXd& q, double* out) const {
 
 // Whether the nominal rig sees the tip at q in both images, unhidden, and
 // outside every exclusion (and if not, why); its coverage cells.
-Planner::Impl::Reject Planner::Impl::Visible(const Eigen::VectorXd& q, std::array<int, 2>* cells) const {
-  const model::Prediction p = model.Predict(values.data(), q);
+Planner::Impl::Reject Planner::Impl::Visible(const Eigen::VectorXd& q, int target, std::array<int, 2>* cells) const {
+  const model::Prediction p = model.Predict(values.data(), q, target);
   const model::RigLayout& l = rig.layout;
   if (!p.in_front_left || !p.in_front_right) return kNotInView;
   if (!l.left.InImage(p.uv_left[0], p.uv_left[1], o.margin) || !l.right.InImage(p.uv_right[0], p.uv_right[1], o.margin))
@@ -51,7 +52,7 @@ Planner::Impl::Reject Planner::Impl::Visible(const Eigen::VectorXd& q, std::arra
         inside = inside && !(q[k] < x.readings[k].first) && !(q[k] > x.readings[k].second);
       if (inside) return kExcluded;
     }
-  const model::ArmBody body = model::ArmBodyAt(rig, q, o.body);
+  const model::ArmBody body = model::ArmBodyAt(rig, q, o.body, rig.layout.TargetArm(target));
   for (const Exclusion& x : o.exclusions) {
     if (!x.has_box) continue;
     auto in_box = [&](const Eigen::Vector3d& pt, double pad) {
@@ -77,14 +78,17 @@ void Planner::Impl::Draw() {
   const int nr = rig.layout.NumReadings(), nj = rig.layout.NumJoints();
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  // A reading without limits is drawn over [−π, π].
-  auto limit = [&](int k) {
-    auto lim = rig.layout.Limit(k);
+  // A reading without limits is drawn over [−π, π]; a joint within the
+  // limits of the arm drawn for (arm 0's for the head's probes), 0 beyond
+  // that arm's joints.
+  auto limit = [&](int k, int arm = 0) {
+    auto lim = k < nj ? rig.layout.ArmLimit(arm, k) : rig.layout.Limit(k);
+    if (k < nj && k >= rig.layout.ArmJoints(arm)) lim = {0.0, 0.0};
     if (!std::isfinite(lim.first) || !std::isfinite(lim.second)) lim = {-model::RigLayout::kPi, model::RigLayout::kPi};
     return lim;
   };
-  auto in = [&](int k) {
-    const auto lim = limit(k);
+  auto in = [&](int k, int arm = 0) {
+    const auto lim = limit(k, arm);
     return lim.first + (lim.second - lim.first) * unit(rng);
   };
   // Head poses: the camera axes' readings. Eight times as many as wanted
@@ -112,7 +116,7 @@ void Planner::Impl::Draw() {
     ParallelFor(workers, trials, kGrain, [&](int a, int e) {
       std::array<int, 2> cells;
       for (int h = a; h < e; ++h)
-        for (int p = 0; p < probes; ++p) seen[h] += Visible(probe[static_cast<size_t>(h) * probes + p], &cells) == kSeen;
+        for (int p = 0; p < probes; ++p) seen[h] += Visible(probe[static_cast<size_t>(h) * probes + p], 0, &cells) == kSeen;
     });
     std::vector<int> order(trials);
     std::iota(order.begin(), order.end(), 0);
@@ -125,23 +129,29 @@ void Planner::Impl::Draw() {
   const long max_draws = std::max<long>(200000, 200L * o.candidates);
   const int batch = 4096;
   std::vector<Eigen::VectorXd> qs(batch);
+  std::vector<int> targets(batch);
   std::vector<std::array<int, 2>> cells(batch);
   std::vector<char> keep(batch);
+  // With several arms (rig.arms) the draws take turns among them.
+  const int arms = rig.layout.NumArms();
   while (static_cast<int>(readings.size()) < o.candidates && drawn < max_draws) {
     for (int b = 0; b < batch; ++b) {
+      const int arm = static_cast<int>(((drawn + b) / num_heads) % arms);
+      targets[b] = rig.layout.ArmTip(arm);
       qs[b].resize(nr);
-      for (int k = 0; k < nj; ++k) qs[b][k] = in(k);
+      for (int k = 0; k < nj; ++k) qs[b][k] = in(k, arm);
       const auto& hp = heads[(drawn + b) % num_heads];
       qs[b][nj] = hp.first, qs[b][nj + 1] = hp.second;
     }
     ParallelFor(workers, batch, kGrain, [&](int a, int e) {
-      for (int b = a; b < e; ++b) keep[b] = Visible(qs[b], &cells[b]);
+      for (int b = a; b < e; ++b) keep[b] = Visible(qs[b], targets[b], &cells[b]);
     });
     for (int b = 0; b < batch && static_cast<int>(readings.size()) < o.candidates; ++b) {
       ++drawn;
       ++rejected[static_cast<int>(keep[b])];
       if (keep[b] != kSeen) continue;
       readings.push_back(qs[b]);
+      target.push_back(targets[b]);
       head.push_back((drawn - 1) % num_heads);
       cell.push_back(cells[b]);
     }
@@ -193,7 +203,7 @@ void Planner::Impl::Build() {
   J.assign(static_cast<size_t>(C) * kRows * n, 0.0);
   std::vector<char> good(C, 1);
   ParallelFor(workers, C, kGrain, [&](int a, int e) {
-    for (int c = a; c < e; ++c) good[c] = Jacobian(readings[c], J.data() + static_cast<size_t>(c) * kRows * n);
+    for (int c = a; c < e; ++c) good[c] = Jacobian(readings[c], target[c], J.data() + static_cast<size_t>(c) * kRows * n);
   });
   // (Visible candidates are in front, so every Jacobian exists; a
   // non-finite one is dropped.)
@@ -202,11 +212,12 @@ void Planner::Impl::Build() {
     if (!good[c]) continue;
     if (kept != c) {
       std::copy_n(J.begin() + static_cast<size_t>(c) * kRows * n, kRows * n, J.begin() + static_cast<size_t>(kept) * kRows * n);
-      readings[kept] = readings[c], head[kept] = head[c], cell[kept] = cell[c];
+      readings[kept] = readings[c], target[kept] = target[c], head[kept] = head[c], cell[kept] = cell[c];
     }
     ++kept;
   }
-  readings.resize(kept), head.resize(kept), cell.resize(kept), J.resize(static_cast<size_t>(kept) * kRows * n);
+  readings.resize(kept), target.resize(kept), head.resize(kept), cell.resize(kept);
+  J.resize(static_cast<size_t>(kept) * kRows * n);
   Eigen::VectorXd sq = Eigen::VectorXd::Zero(n);
   for (int c = 0; c < kept; ++c) sq += Jc(c).colwise().squaredNorm().transpose();
   scale = (sq / std::max(kept, 1)).cwiseSqrt().unaryExpr([](double v) { return v > 0 ? 1.0 / v : 1.0; });
@@ -239,7 +250,7 @@ void Planner::Impl::BuildWeight() {
     Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jp(3, n);
     int w = 0;
     for (int c = 0; c < C; c += step, ++w) {
-      model.Tip(values.data(), readings[c].data(), jp.data(), column_of.data(), n);
+      model.Tip(values.data(), readings[c].data(), jp.data(), column_of.data(), n, target[c]);
       const Eigen::MatrixXd js = jp * scale.asDiagonal();
       Q += js.transpose() * js;
     }

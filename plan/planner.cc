@@ -22,12 +22,12 @@ const std::string& Planner::message() const { return impl_->message; }
 int Planner::NumCandidates() const { return static_cast<int>(impl_->readings.size()); }
 const Eigen::VectorXd& Planner::Candidate(int i) const { return impl_->readings[i]; }
 
-void Planner::AddVisited(const Eigen::VectorXd& q) {
+void Planner::AddVisited(const Eigen::VectorXd& q, int target) {
   Impl& m = *impl_;
   AUTOCAL_CHECK(m.ok, "planner not ready: " << m.message);
   AUTOCAL_CHECK(q.size() == m.rig.layout.NumReadings(), "readings of size " << q.size());
   Block j(kRows, m.n);
-  if (!m.Jacobian(q, j.data())) return;  // the nominal rig cannot evaluate it: no information to count
+  if (!m.Jacobian(q, target, j.data())) return;  // the nominal rig cannot evaluate it: no information to count
   j = j * m.scale.asDiagonal();
   m.Update(j, +1);
   ++m.visited;
@@ -194,6 +194,7 @@ Plan Planner::Batch() {
   const auto& R = m.readings;
   for (int c : route) {
     plan.configurations.push_back(R[c]);
+    plan.points.push_back(m.target[c]);
     plan.head_pose.push_back(m.head[c]);
   }
   Summary& s = plan.summary;
@@ -226,13 +227,14 @@ Plan Planner::Batch() {
   return plan;
 }
 
-double Planner::Evaluate(const std::vector<Eigen::VectorXd>& configurations, Criterion criterion) const {
+double Planner::Evaluate(const std::vector<Eigen::VectorXd>& configurations, Criterion criterion,
+                         const std::vector<int>& points) const {
   const Impl& m = *impl_;
   AUTOCAL_CHECK(m.ok, "planner not ready: " << m.message);
   Eigen::MatrixXd M = 1e-6 * Eigen::MatrixXd::Identity(m.n, m.n);
   Block j(kRows, m.n);
-  for (const Eigen::VectorXd& q : configurations) {
-    if (!m.Jacobian(q, j.data())) continue;
+  for (size_t i = 0; i < configurations.size(); ++i) {
+    if (!m.Jacobian(configurations[i], i < points.size() ? points[i] : 0, j.data())) continue;
     j = j * m.scale.asDiagonal();
     M += j.transpose() * j;
   }
@@ -246,7 +248,7 @@ double Planner::Evaluate(const std::vector<Eigen::VectorXd>& configurations, Cri
   Impl weights(m.rig, m.o);
   weights.o.criterion = criterion;
   weights.values = m.values, weights.free = m.free, weights.column_of = m.column_of, weights.n = m.n;
-  weights.readings = m.readings, weights.scale = m.scale;
+  weights.readings = m.readings, weights.target = m.target, weights.scale = m.scale;
   weights.BuildWeight();
   return (weights.Q * llt.solve(Eigen::MatrixXd::Identity(m.n, m.n))).trace();
 }
@@ -275,6 +277,7 @@ Plan Planner::RandomDesign(int count, std::uint64_t seed) {
   for (int c : order) {
     m.Choose(c, +1);
     plan.configurations.push_back(m.readings[c]);
+    plan.points.push_back(m.target[c]);
     plan.head_pose.push_back(m.head[c]);
   }
   Summary& s = plan.summary;

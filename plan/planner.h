@@ -75,6 +75,9 @@ int CoverageCell(const model::CameraLayout& camera, double u, double v, int grid
 
 struct Plan {
   std::vector<Eigen::VectorXd> configurations;  // readings, in visiting order
+  // What each shows (model::Sample::point): the tip of the arm it is for
+  // (rig.arms; 0 with one arm).
+  std::vector<int> points;
   std::vector<int> head_pose;                   // the head pose group of each, from 0
   Summary summary;
 };
@@ -96,7 +99,7 @@ class Planner {
   // The incremental form, for the live loop: configurations already visited
   // (their information enters M), then the index of the best candidate to
   // visit next, or −1 when none improves the criterion.
-  void AddVisited(const Eigen::VectorXd& readings);
+  void AddVisited(const Eigen::VectorXd& readings, int target = 0);
   void AddCandidate(int index);
   int NextBest() const;
   // The best candidate at one head pose (a run of configurations while the
@@ -122,7 +125,8 @@ class Planner {
   // this planner's column scaling (configurations the nominal rig cannot
   // evaluate add nothing). For d and nai larger is better; for the A
   // criteria smaller.
-  double Evaluate(const std::vector<Eigen::VectorXd>& configurations, Criterion criterion) const;
+  double Evaluate(const std::vector<Eigen::VectorXd>& configurations, Criterion criterion,
+                  const std::vector<int>& points = {}) const;
 
  private:
   struct Impl;

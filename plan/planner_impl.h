@@ -58,6 +58,7 @@ struct Planner::Impl {
 
   // Candidates.
   std::vector<Eigen::VectorXd> readings;
+  std::vector<int> target;                   // what each shows (model::Sample::point: an arm's tip)
   std::vector<int> head;                     // head pose of each
   std::vector<std::array<int, 2>> cell;      // coverage cell per camera (−1: none)
   std::vector<double> J;                     // kRows × n per candidate, row-major, scaled
@@ -87,16 +88,17 @@ struct Planner::Impl {
   // A and NAI criteria start from a D-optimal core that makes M well posed.
   int Warmup() const { return o.criterion == Criterion::kD ? 0 : (n + kRows - 1) / kRows + 2; }
 
-  // The scaled image Jacobian of one configuration at the nominal rig (false
-  // when the tip is behind a camera there).
-  bool Jacobian(const Eigen::VectorXd& q, double* out) const;
+  // The scaled image Jacobian of one configuration at the nominal rig, of
+  // the target it shows (an arm's tip, RigLayout::ArmTip; false when the tip
+  // is behind a camera there).
+  bool Jacobian(const Eigen::VectorXd& q, int target, double* out) const;
 
   // Why a drawn configuration is no candidate (kSeen: it is one).
   enum Reject : char { kSeen = 0, kNotInView, kTipSize, kExcluded, kHidden, kNumRejects };
 
   // Whether the nominal rig sees the tip at q in both images, unhidden, and
   // outside every exclusion (and if not, why); its coverage cells.
-  Reject Visible(const Eigen::VectorXd& q, std::array<int, 2>* cells) const;
+  Reject Visible(const Eigen::VectorXd& q, int target, std::array<int, 2>* cells) const;
   long rejected[kNumRejects] = {0, 0, 0, 0, 0};  // the draws, by why they are no candidate
 
   void Draw();

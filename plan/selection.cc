@@ -190,7 +190,7 @@ double Planner::Impl::TipSigma(const Eigen::MatrixXd& info) const {
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jp(3, n);
   std::vector<double> radius;
   for (int c = 0; c < C; c += stride) {
-    model.Tip(values.data(), readings[c].data(), jp.data(), column_of.data(), n);
+    model.Tip(values.data(), readings[c].data(), jp.data(), column_of.data(), n, target[c]);
     const Eigen::MatrixXd scaled = jp * scale.asDiagonal();
     radius.push_back(std::sqrt((scaled * inverse * scaled.transpose()).trace()));
   }

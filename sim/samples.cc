@@ -48,12 +48,16 @@ std::vector<Eigen::VectorXd> RandomVisibleConfigurations(
   // Kept: the tip in view of both cameras, and not run into the arm itself
   // (a configuration no robot reaches; its tip a link would cut in every view).
   const model::BodyOptions body;
+  // With several arms (rig.arms), a configuration any arm shows so is kept.
   auto visible = [&](const Eigen::VectorXd& q) {
-    const model::Prediction p = model.Predict(values.data(), q);
-    if (reject_collisions && model::TipInsideLink(model::ArmBodyAt(truth, q, body)) >= 0) return false;
-    return p.in_front_left && p.in_front_right &&
-           truth.layout.left.InImage(p.uv_left[0], p.uv_left[1], margin) &&
-           truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin);
+    for (int a = 0; a < truth.layout.NumArms(); ++a) {
+      const model::Prediction p = model.Predict(values.data(), q, truth.layout.ArmTip(a));
+      if (reject_collisions && model::TipInsideLink(model::ArmBodyAt(truth, q, body, a)) >= 0) continue;
+      if (p.in_front_left && p.in_front_right && truth.layout.left.InImage(p.uv_left[0], p.uv_left[1], margin) &&
+          truth.layout.right.InImage(p.uv_right[0], p.uv_right[1], margin))
+        return true;
+    }
+    return false;
   };
   std::vector<Eigen::VectorXd> out;
   // Enough draws for ranges that keep 1 % of the configurations in view, and
@@ -110,9 +114,9 @@ std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,
   std::mt19937_64 rng(noise.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::vector<SimulatedSample> out;
-  out.reserve(configurations.size() * truth.layout.NumPoints());
+  out.reserve(configurations.size() * truth.layout.NumTargets());
   for (const Eigen::VectorXd& q : configurations)
-  for (int point = 0; point < truth.layout.NumPoints(); ++point) {
+  for (int point = 0; point < truth.layout.NumTargets(); ++point) {
     AUTOCAL_CHECK(q.size() == truth.layout.NumReadings(), "configuration of size " << q.size());
     const model::Prediction p = model.Predict(values.data(), q, point);
     SimulatedSample s;

@@ -43,7 +43,8 @@ struct SimulatedSample {
 };
 
 // Noise-free projections of the true rig at each configuration, plus noise:
-// one sample per configuration and point (rig.points), point 0 first.
+// one sample per configuration and target (each arm's tip and rig.points,
+// model::RigLayout::NumTargets), target 0 first.
 // Configurations whose tip is behind a camera, or outside an image of known
 // size, are flagged not visible.
 std::vector<SimulatedSample> SimulateSamples(const model::Rig& truth,

@@ -79,10 +79,10 @@ void TryRemedies(const model::Rig& rig, const std::vector<int>& free, const Eige
   constexpr int kAt = 64;        // configurations turned, evenly spaced over the samples
   const size_t stride = std::max<size_t>(1, samples.size() / kAt);
   for (int joint = 0; joint < rig.layout.NumJoints(); ++joint) {
-    const auto [lo, hi] = rig.layout.Limit(joint);
     std::vector<model::Sample> extra;
     for (size_t i = 0; i < samples.size(); i += stride)
       for (double sign : {-1.0, 1.0}) {
+        const auto [lo, hi] = rig.layout.ArmLimit(rig.layout.TargetArm(samples[i].point), joint);
         model::Sample s;
         s.readings = samples[i].readings;
         s.point = samples[i].point;

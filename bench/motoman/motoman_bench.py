@@ -138,44 +138,69 @@ def fmt(x):
     return repr(float(x))
 
 
-def write_config(path, arm, points, target, samples_csv, camera_only, group_by, name, prior=None):
-    rows = dh_rows(arm)
+def point_name(arm, face, joint):
+    """A face's name among rig.points: face3, or left_face3 in a joint rig (both arms' faces)."""
+    return f"{arm}_face{face}" if joint else f"face{face}"
 
-    def arm_free(free):
+
+def arm_links(arm, free_of, first):
+    """An arm's links as config lines (indented for a list): TT, S, L, U, R, B, T.
+
+    The first arm's TT and S's offset and s are fixed: with fixed cameras the
+    base frame is its base. A second arm's are free: they place it against
+    the first (the torso link between them, unknown to the cameras)."""
+    rows = dh_rows(arm)
+    tt_free = [] if first else ["theta_off", "s", "a", "alpha"]
+    s_free = ["a", "alpha"] if first else ["theta_off", "s", "a", "alpha"]
+    lines = [
+        f"- {{convention: dh, theta_off: {fmt(rows[0][3])}, s: {fmt(rows[0][1])}, a: {fmt(rows[0][0])}, "
+        f"alpha: {fmt(rows[0][2])}, free: {free_of(tt_free)}}}  # TT: the torso to the arm (E fixed at 0)",
+        f"- {{convention: dh, theta_off: {fmt(rows[1][3])}, s: {fmt(rows[1][1])}, a: {fmt(rows[1][0])}, "
+        f"alpha: {fmt(rows[1][2])}, free: {free_of(s_free)}}}  # S",
+        # L and U turn about parallel axes (alpha = pi): Hayati, s = 0; the first arm's a sets the unit.
+        f"- {{convention: hayati, theta_off: {fmt(rows[2][3])}, a: {fmt(rows[2][0])}, alpha: {fmt(rows[2][2])}, "
+        f"free: {free_of(['theta_off', 'alpha', 'beta'] if first else ['theta_off', 'a', 'alpha', 'beta'])}}}  # L",
+    ]
+    for k, label in ((3, "U"), (4, "R"), (5, "B")):
+        a, d, alpha, off = rows[k]
+        lines.append(f"- {{convention: dh, theta_off: {fmt(off)}, s: {fmt(d)}, a: {fmt(a)}, alpha: {fmt(alpha)}, "
+                     f"free: {free_of(['theta_off', 's', 'a', 'alpha'])}}}  # {label}")
+    # T to the end effector's centre (the EE row folded in): the tip, which the
+    # Leica grades; the faces are points beside it.
+    lines.append(f"- {{convention: dh, s: {fmt(rows[6][1] + rows[7][1])}, free: []}}  # T, to the end effector's centre")
+    return lines
+
+
+def write_config(path, arms, faces, target, samples_csv, camera_only, group_by, name, prior=None):
+    """arms: one arm's name (rig.arm) or several (rig.arms, the first the base frame); faces: per arm."""
+    joint = len(arms) > 1
+
+    def free_of(free):
         """The free list, and with `prior` (length, angle std) a prior on each."""
-        if camera_only:
+        if camera_only or not free:
             return "[]"
         text = "[" + ", ".join(free) + "]"
         if prior:
             sigma = ", ".join(f"{p}: {fmt(prior[0] if p in ('s', 'a') else prior[1])}" for p in free)
             text += f", prior: {{sigma: {{{sigma}}}}}"
         return text
-    lines = [
-        "autocal: 1",
-        f"name: {name}",
-        "unit: m",
-        "rig:",
-        "  arm:",
-        f"    - {{convention: dh, theta_off: {fmt(rows[0][3])}, s: {fmt(rows[0][1])}, a: {fmt(rows[0][0])}, "
-        f"alpha: {fmt(rows[0][2])}, free: []}}  # TT: the torso to the arm (E fixed at 0)",
-        f"    - {{convention: dh, theta_off: {fmt(rows[1][3])}, s: {fmt(rows[1][1])}, a: {fmt(rows[1][0])}, "
-        f"alpha: {fmt(rows[1][2])}, free: {arm_free(['a', 'alpha'])}}}  # S",
-        # L and U turn about parallel axes (alpha = pi): Hayati, s = 0; its a sets the unit.
-        f"    - {{convention: hayati, theta_off: {fmt(rows[2][3])}, a: {fmt(rows[2][0])}, alpha: {fmt(rows[2][2])}, "
-        f"free: {arm_free(['theta_off', 'alpha', 'beta'])}}}  # L (a fixed: the unit)",
-    ]
-    for k, label in ((3, "U"), (4, "R"), (5, "B")):
-        a, d, alpha, off = rows[k]
-        lines.append(f"    - {{convention: dh, theta_off: {fmt(off)}, s: {fmt(d)}, a: {fmt(a)}, alpha: {fmt(alpha)}, "
-                     f"free: {arm_free(['theta_off', 's', 'a', 'alpha'])}}}  # {label}")
-    # T to the end effector's centre (the EE row folded in): the tip, which the
-    # Leica grades; the faces are points beside it.
-    lines.append(f"    - {{convention: dh, s: {fmt(rows[6][1] + rows[7][1])}, free: []}}  # T, to the end effector's centre")
+    lines = ["autocal: 1", f"name: {name}", "unit: m", "rig:"]
+    if joint:
+        lines.append("  arms:")
+        for k, arm in enumerate(arms):
+            lines.append(f"    {arm}:")
+            lines += ["      " + x for x in arm_links(arm, free_of, k == 0)]
+    else:
+        lines.append("  arm:")
+        lines += ["    " + x for x in arm_links(arms[0], free_of, True)]
     lines.append("  points:")
-    for face in points:
-        x, y, z = FACES[face - 1]
-        lines.append(f"    - {{name: face{face}, theta_off: {fmt(math.atan2(y, x))}, s: {fmt(rows[6][1] + rows[7][1] + z)}, "
-                     f"a: {fmt(math.hypot(x, y))}, free: {arm_free(['theta_off', 's', 'a'])}}}")
+    for arm in arms:
+        rows = dh_rows(arm)
+        for face in faces[arm]:
+            x, y, z = FACES[face - 1]
+            lines.append(f"    - {{name: {point_name(arm, face, joint)}, " + (f"arm: {arm}, " if joint else "") +
+                         f"theta_off: {fmt(math.atan2(y, x))}, s: {fmt(rows[6][1] + rows[7][1] + z)}, "
+                         f"a: {fmt(math.hypot(x, y))}, free: {free_of(['theta_off', 's', 'a'])}}}")
     lines.append("  cameras:")
     for eye in ("left", "right"):
         fx, fy, c_v, c_u = EYES[eye]
@@ -190,23 +215,26 @@ def write_config(path, arm, points, target, samples_csv, camera_only, group_by, 
         f.write("\n".join(lines) + "\n")
 
 
-def write_samples(path, rows):
+def write_samples(path, rows, joint):
+    """rows: (arm, recording, pose, face, q, uv_left, uv_right, leica)."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["recording", "pose", "point"] + [f"joint_{k}" for k in range(1, 7)] +
+        w.writerow(["recording", "pose", "point"] + (["arm"] if joint else []) + [f"joint_{k}" for k in range(1, 7)] +
                    ["u_left", "v_left", "u_right", "v_right"])
-        for rec, pose, face, q, uvl, uvr, _ in rows:
-            w.writerow([rec, pose, f"face{face}"] + [repr(float(v)) for v in q] + [repr(float(v)) for v in (*uvl, *uvr)])
+        for arm, rec, pose, face, q, uvl, uvr, _ in rows:
+            w.writerow([rec, pose, point_name(arm, face, joint)] + ([arm] if joint else []) +
+                       [repr(float(v)) for v in q] + [repr(float(v)) for v in (*uvl, *uvr)])
 
 
-def write_leica_poses(path, poses, point):
+def write_leica_poses(path, poses, point, arm):
     """One row per pose with a Leica point: the readings `predict` needs, and
-    the point it predicts (a face, or the tip: the end effector's centre)."""
+    the point it predicts (a face, or the tip: the end effector's centre) of
+    `arm`."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["point"] + [f"joint_{k}" for k in range(1, 7)])
+        w.writerow(["point", "arm"] + [f"joint_{k}" for k in range(1, 7)])
         for q in poses:
-            w.writerow([point] + [repr(float(v)) for v in q])
+            w.writerow([point, arm] + [repr(float(v)) for v in q])
 
 
 def run(cmd, log):
@@ -255,7 +283,9 @@ def main():
     ap.add_argument("--faces", default="one",
                     help="one: the face each arm shows most often (as the outside run did); all: every face; "
                          "or a list of face numbers (1-20)")
-    ap.add_argument("--arms", default="left,right")
+    ap.add_argument("--arms", default="left,right,joint",
+                    help="what to calibrate, in turn: left, right (an arm alone) and joint (both arms and the "
+                         "shared cameras in one solve, rig.arms)")
     ap.add_argument("--sessions", choices=["all", "leica"], default="all",
                     help="all (but rep_* and updated_*), or only the sessions with Leica points (leica_*)")
     ap.add_argument("--prior", metavar="LENGTH,ANGLE",
@@ -271,94 +301,121 @@ def main():
     os.makedirs(out, exist_ok=True)
     print(f"motoman_bench: writing into {out}")
     data = sessions(a.data, a.sessions == "leica")
-    for arm in a.arms.split(","):
-        folder = os.path.join(out, arm)
-        os.makedirs(folder, exist_ok=True)
-        log = os.path.join(folder, "bench.log")
-        open(log, "w").close()
-        per_session = [(name, samples_of(arm, d, None)) for name, d in data]
-        per_session = [(n, r) for n, r in per_session if r]
-        counts = {}
-        for _, r in per_session:
-            for x in r:
-                counts[x[1]] = counts.get(x[1], 0) + 1
-        if a.faces == "all":
-            faces = sorted(counts)
-        elif a.faces == "one":
-            faces = [max(counts, key=counts.get)]
-        else:
-            faces = [int(f) for f in a.faces.split(",")]
-        rows, leica, poses = [], {}, {}
-        for rec, (name, r) in enumerate(per_session):
-            label = name[len("leica_"):] if name.startswith("leica_") else name
-            for pose, face, q, uvl, uvr, lp in r:
-                if face in faces:
-                    rows.append((label, pose, face, q, uvl, uvr, lp))
-            # The Leica point of each pose (one per pose; the rows of a pose share it).
-            by_pose = {}
-            for pose, face, q, uvl, uvr, lp in r:
-                if np.all(np.isfinite(lp)) and np.any(lp != 0):
-                    by_pose.setdefault(pose, (q, lp))
-            if len(by_pose) >= 4:
-                leica[name] = (label, [v[0] for v in by_pose.values()], np.array([v[1] for v in by_pose.values()]))
-        sessions_used = sorted({r[0] for r in rows})
-        centres = np.array([forward(arm, r[3]) for r in rows])
-        samples_csv = os.path.join(folder, "samples.csv")
-        write_samples(samples_csv, rows)
-        print(f"{arm} arm: {len(rows)} samples of face(s) {faces} from {len(sessions_used)} sessions; "
-              f"{sum(len(v[1]) for v in leica.values())} Leica poses in {len(leica)} sessions")
-        for name, (rec, qs, _) in leica.items():
-            write_leica_poses(os.path.join(folder, f"leica_{rec}.csv"), qs,
-                              f"face{faces[0]}" if a.grade == "face" else "tip")
-        results = {}
-        for variant, camera_only, group_by in (("calibrated", False, False), ("camera_only", True, False),
-                                               ("leave_one_out", False, True)):
-            cfg = os.path.join(folder, f"{variant}.yaml")
-            write_config(cfg, arm, faces, centres.mean(0), samples_csv, camera_only, group_by, f"motoman_{arm}_{variant}",
-                         prior)
-            code = run([a.autocal, "run", cfg, "--out", os.path.join(folder, variant)], log)
-            results[variant] = (cfg, os.path.join(folder, variant, "result.yaml"), code)
-            print(f"  autocal run {variant}: exit {code}")
-            summary = os.path.join(folder, variant, "summary.md")
-            if os.path.exists(summary):
-                for line in open(summary):
-                    if line.startswith(("- **Fit:**", "- **Validation:**", "- **Weak direction:**", "- **Priors:**")):
-                        print("    " + line.strip()[2:])
-                    elif line.startswith("| ") and variant == "leave_one_out" and "recording" not in line and \
-                            "---" not in line and line.count("|") == 6:
-                        print("    " + line.strip())
-        nominal_cfg = results["calibrated"][0]
+    prepared = {arm: prepare(arm, data, a.faces) for arm in ("left", "right")}
+    for unit in a.arms.split(","):
+        arms = ["left", "right"] if unit == "joint" else [unit]
+        if any(arm not in prepared for arm in arms):
+            sys.exit(f"motoman_bench: --arms takes left, right and joint, not {unit}")
+        bench_unit(a, unit, arms, prepared, out, prior)
+
+
+def prepare(arm, data, faces_arg):
+    """An arm's samples of the faces asked for, its Leica poses per session, and its faces."""
+    per_session = [(name, samples_of(arm, d, None)) for name, d in data]
+    per_session = [(n, r) for n, r in per_session if r]
+    counts = {}
+    for _, r in per_session:
+        for x in r:
+            counts[x[1]] = counts.get(x[1], 0) + 1
+    if faces_arg == "all":
+        faces = sorted(counts)
+    elif faces_arg == "one":
+        faces = [max(counts, key=counts.get)]
+    else:
+        faces = [int(f) for f in faces_arg.split(",")]
+    rows, leica = [], {}
+    for name, r in per_session:
+        label = name[len("leica_"):] if name.startswith("leica_") else name
+        for pose, face, q, uvl, uvr, lp in r:
+            if face in faces:
+                rows.append((arm, label, pose, face, q, uvl, uvr, lp))
+        # The Leica point of each pose (one per pose; the rows of a pose share it).
+        by_pose = {}
+        for pose, face, q, uvl, uvr, lp in r:
+            if np.all(np.isfinite(lp)) and np.any(lp != 0):
+                by_pose.setdefault(pose, (q, lp))
+        if len(by_pose) >= 4:
+            leica[name] = (label, [v[0] for v in by_pose.values()], np.array([v[1] for v in by_pose.values()]))
+    centres = np.array([forward(arm, r[4]) for r in rows])
+    return {"faces": faces, "rows": rows, "leica": leica, "centres": centres}
+
+
+def bench_unit(a, unit, arms, prepared, out, prior):
+    """One calibration unit: an arm alone, or both arms in one solve (unit "joint")."""
+    joint = len(arms) > 1
+    folder = os.path.join(out, unit)
+    os.makedirs(folder, exist_ok=True)
+    log = os.path.join(folder, "bench.log")
+    open(log, "w").close()
+    faces = {arm: prepared[arm]["faces"] for arm in arms}
+    rows = [r for arm in arms for r in prepared[arm]["rows"]]
+    target = np.concatenate([prepared[arm]["centres"] for arm in arms]).mean(0)
+    samples_csv = os.path.join(folder, "samples.csv")
+    write_samples(samples_csv, rows, joint)
+    for arm in arms:
+        p = prepared[arm]
+        print(f"{unit}: {arm} arm: {len(p['rows'])} samples of face(s) {p['faces']} from "
+              f"{len({r[1] for r in p['rows']})} sessions; {sum(len(v[1]) for v in p['leica'].values())} Leica poses in "
+              f"{len(p['leica'])} sessions")
+        for name, (rec, qs, _) in p["leica"].items():
+            write_leica_poses(os.path.join(folder, f"leica_{arm}_{rec}.csv"), qs,
+                              point_name(arm, p["faces"][0], joint) if a.grade == "face" else "tip", arm)
+    results = {}
+    for variant, camera_only, group_by in (("calibrated", False, False), ("camera_only", True, False),
+                                           ("leave_one_out", False, True)):
+        cfg = os.path.join(folder, f"{variant}.yaml")
+        write_config(cfg, arms, faces, target, samples_csv, camera_only, group_by, f"motoman_{unit}_{variant}", prior)
+        code = run([a.autocal, "run", cfg, "--out", os.path.join(folder, variant)], log)
+        results[variant] = (cfg, os.path.join(folder, variant, "result.yaml"), code)
+        print(f"  autocal run {variant}: exit {code}")
+        summary = os.path.join(folder, variant, "summary.md")
+        if os.path.exists(summary):
+            for line in open(summary):
+                if line.startswith(("- **Fit:**", "- **Validation:**", "- **Weak direction:**", "- **Priors:**")):
+                    print("    " + line.strip()[2:])
+                elif line.startswith("| ") and variant == "leave_one_out" and "recording" not in line and \
+                        "---" not in line and line.count("|") == 6:
+                    print("    " + line.strip())
+    for arm in arms:
+        leica = prepared[arm]["leica"]
         table = []
-        for label, rig_file in (("nominal", nominal_cfg), ("camera-only", results["camera_only"][1]),
+        for label, rig_file in (("nominal", results["calibrated"][0]), ("camera-only", results["camera_only"][1]),
                                 ("calibrated", results["calibrated"][1])):
             if not os.path.exists(rig_file):
                 table.append((label, None))
                 continue
-            pred = {n: predict(a.autocal, rig_file, os.path.join(folder, f"leica_{rec}.csv"),
-                               os.path.join(folder, f"pred_{label}_{rec}.csv"), log) for n, (rec, _, _) in leica.items()}
+            pred = {n: predict(a.autocal, rig_file, os.path.join(folder, f"leica_{arm}_{rec}.csv"),
+                               os.path.join(folder, f"pred_{label}_{arm}_{rec}.csv"), log)
+                    for n, (rec, _, _) in leica.items()}
             table.append((label, grade(pred, {n: v[2] for n, v in leica.items()})))
-        print(f"  Leica, one similarity per session (mm): pooled RMS, mean")
+        print(f"  {arm} arm, Leica, one similarity per session (mm): pooled RMS, mean")
         for label, g in table:
             print(f"    {label:12s} " + ("(no result)" if g is None else f"{g[0]:.3f}  {g[1]:.3f}"))
         for label, g in table:
             if g is not None:
                 print(f"    {label:12s} per session RMS: " + ", ".join(f"{n} {v:.3f}" for n, v in sorted(g[2].items())))
-        # Leave one session out: calibrate without it, grade it.
-        print("  held out, one session at a time (calibrated without it):")
-        for name, (rec, qs, lp) in leica.items():
-            keep = [r for r in rows if r[0] != rec]
-            sub = os.path.join(folder, f"without_{rec}.csv")
-            write_samples(sub, keep)
-            cfg = os.path.join(folder, f"without_{rec}.yaml")
-            write_config(cfg, arm, faces, centres.mean(0), sub, False, False, f"motoman_{arm}_without_{rec}", prior)
-            res = os.path.join(folder, f"without_{rec}.result.yaml")
-            code = run([a.autocal, "calibrate", cfg, "--out", res], log)
-            if code != 0 or not os.path.exists(res):
-                print(f"    {name}: calibration without it failed (exit {code}; {log})")
-                continue
-            p = predict(a.autocal, res, os.path.join(folder, f"leica_{rec}.csv"), os.path.join(folder, f"pred_without_{rec}.csv"), log)
-            e = np.linalg.norm(similarity_residuals(p, lp), axis=1) * 1000
-            print(f"    {name}: Leica RMS {math.sqrt((e ** 2).mean()):.3f} mm over {len(e)} poses")
+    # Leave one session out: calibrate without it (both arms' rows of it, in
+    # a joint solve), grade it.
+    print("  held out, one session at a time (calibrated without it):")
+    for rec in sorted({v[0] for arm in arms for v in prepared[arm]["leica"].values()}):
+        keep = [r for r in rows if r[1] != rec]
+        sub = os.path.join(folder, f"without_{rec}.csv")
+        write_samples(sub, keep, joint)
+        cfg = os.path.join(folder, f"without_{rec}.yaml")
+        write_config(cfg, arms, faces, target, sub, False, False, f"motoman_{unit}_without_{rec}", prior)
+        res = os.path.join(folder, f"without_{rec}.result.yaml")
+        code = run([a.autocal, "calibrate", cfg, "--out", res], log)
+        if code != 0 or not os.path.exists(res):
+            print(f"    {rec}: calibration without it failed (exit {code}; {log})")
+            continue
+        for arm in arms:
+            for name, (label, qs, lp) in prepared[arm]["leica"].items():
+                if label != rec:
+                    continue
+                p = predict(a.autocal, res, os.path.join(folder, f"leica_{arm}_{rec}.csv"),
+                            os.path.join(folder, f"pred_without_{arm}_{rec}.csv"), log)
+                e = np.linalg.norm(similarity_residuals(p, lp), axis=1) * 1000
+                print(f"    {name} ({arm} arm): Leica RMS {math.sqrt((e ** 2).mean()):.3f} mm over {len(e)} poses")
 
 
 if __name__ == "__main__":
