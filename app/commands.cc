@@ -371,12 +371,55 @@ Outcome ImportUrdf(const ImportUrdfArgs& args, const Console& console) {
   return Outcome::Ok();
 }
 
+// What a plan adds to samples already taken, at the nominal rig: the tip's
+// worst direction (and its median uncertainty) before and after.
+std::string WeakDirectionChange(const NominalCheck& before, const NominalCheck& after, size_t taken, size_t planned,
+                                const std::string& at, const std::string& unit) {
+  std::ostringstream out;
+  const solver::WeakTipDirection& b = before.tip.weakest;
+  const solver::WeakTipDirection& a = after.tip.weakest;
+  out << at << " and " << FormatNumber(before.noise_sigma, 3) << " px of noise: ";
+  if (!before.report.Identifiable() && !before.held_by_priors)
+    out << "the " << taken << " samples taken leave parameters undetermined";
+  else if (before.tip.valid && b.valid)
+    out << "the " << taken << " samples taken know the tip to " << solver::TipLength(before.tip.median, unit)
+        << " (median), and worst to " << solver::TipLength(b.std, unit) << " along (" << FormatNumber(b.direction.x(), 2)
+        << ", " << FormatNumber(b.direction.y(), 2) << ", " << FormatNumber(b.direction.z(), 2) << "), "
+        << FormatNumber(b.ratio, 3) << " times one view" << (b.weak ? " (weak)" : "");
+  else
+    out << "the " << taken << " samples taken give no tip uncertainty";
+  out << "; with the " << planned << " planned, ";
+  if (after.tip.valid && a.valid)
+    out << "to " << solver::TipLength(after.tip.median, unit) << " (median) and worst to " << solver::TipLength(a.std, unit)
+        << ", " << FormatNumber(a.ratio, 3) << " times one view" << (a.weak ? " (still weak)" : "");
+  else
+    out << "still undetermined";
+  return out.str();
+}
+
 Outcome Plan(const PlanArgs& args, const Console& console) {
   Job job;
   JobArgs job_args(args.config);
   job_args.plan_simulation = false;  // planned below, with the command line's settings
   if (Outcome o = LoadJob(job_args, &job); !o.ok()) return o;
-  const config::Experiment& e = job.experiment;
+  config::Experiment e = job.experiment;
+  // Samples already taken: the plan builds on their configurations, and
+  // measured ones (with image columns) give a start found from the data
+  // (solver.initialize), where the plan is made, as `check` judges there.
+  std::vector<model::Sample> taken;
+  std::string at = "at the nominal rig";
+  if (!args.samples.empty()) {
+    std::vector<model::Sample> measured;
+    config::InputError unused;
+    if (config::ReadSamplesCsv(args.samples, e.rig.layout, &measured, &unused)) {
+      bool initialized = false;
+      e = WithStart(job.experiment, measured, console, nullptr, &initialized);
+      if (initialized) at = "at the start found from the samples";
+      taken = measured;
+    } else if (Outcome o = ReadSamples(args.samples, e.rig.layout, &taken, /*readings_only=*/true); !o.ok()) {
+      return o;
+    }
+  }
   plan::Options options = e.plan;
   if (args.count > 0) options.count = args.count;
   if (args.candidates > 0) options.candidates = args.candidates;
@@ -387,7 +430,7 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   if (options.candidates < options.count) options.candidates = std::max(options.candidates, 20 * options.count);
   std::string error;
   if (!options.IsValid(&error)) return Outcome::BadInput(args.config + ": plan settings: " + error + ".");
-  const Staged<plan::Plan> planned = PlanConfigurations(e, options, console.StageHooks());
+  const Staged<plan::Plan> planned = PlanConfigurations(e, options, console.StageHooks(), taken);
   if (!planned.outcome.ok()) return planned.outcome;
   if (Outcome o = WritePlanCsv(args.out, e.rig, planned.value); !o.ok()) return o;
   console.Line(FormatPlanSummary(planned.value.summary, options, e.unit));
@@ -395,7 +438,19 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   // A plan is only as good as what `check` says of it: a design whose
   // criterion is finite only through the planner's ridge leaves parameters
   // undetermined. Said in check's own words, and the job fails (exit 1).
-  const Staged<NominalCheck> check = CheckIdentifiability(e, planned.value.configurations, planned.value.points, {});
+  // With samples taken, of them and the plan together, and what the plan
+  // does to their weak direction.
+  std::vector<Eigen::VectorXd> configurations = Readings(taken);
+  std::vector<int> points = Points(taken);
+  configurations.insert(configurations.end(), planned.value.configurations.begin(), planned.value.configurations.end());
+  points.insert(points.end(), planned.value.points.begin(), planned.value.points.end());
+  if (!taken.empty()) {
+    const Staged<NominalCheck> before = CheckIdentifiability(e, Readings(taken), Points(taken), {});
+    const Staged<NominalCheck> after = CheckIdentifiability(e, configurations, points, {});
+    console.Line(WeakDirectionChange(before.value, after.value, taken.size(), planned.value.configurations.size(), at,
+                                     e.unit));
+  }
+  const Staged<NominalCheck> check = CheckIdentifiability(e, configurations, points, {});
   if (check.outcome.exit == Exit::kBadInput) return check.outcome;
   if (!check.outcome.ok()) {
     console.Print(solver::FormatReport(check.value.report));

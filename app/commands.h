@@ -59,6 +59,7 @@ struct PlanArgs {
   int candidates = 0;      // 0: the config's
   long long seed = -1;     // −1: the config's
   std::string criterion;   // "": the config's
+  std::string samples;     // samples already taken: plan the next ones given them
 };
 Outcome Plan(const PlanArgs& args, const Console& console);
 

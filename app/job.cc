@@ -37,11 +37,13 @@ std::vector<int> Points(const std::vector<model::Sample>& samples) {
   return out;
 }
 
-Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks) {
+Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks,
+                                      const std::vector<model::Sample>& taken) {
   hooks.Note("planning " + std::to_string(options.count) + " configurations (" + plan::CriterionNames()(options.criterion) +
-             "-optimal, from " + std::to_string(options.candidates) + " candidates)…");
+             "-optimal, from " + std::to_string(options.candidates) + " candidates" +
+             (taken.empty() ? "" : ", given the " + std::to_string(taken.size()) + " samples taken") + ")…");
   Staged<plan::Plan> out;
-  out.value = plan::PlanConfigurations(e.rig, options);
+  out.value = plan::PlanConfigurations(e.rig, options, Readings(taken), Points(taken));
   if (!out.value.summary.ok) out.outcome = Outcome::Failed(e.path + ": " + out.value.summary.message);
   return out;
 }

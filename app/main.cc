@@ -115,6 +115,9 @@ Command AddPlan(CLI::App& app) {
   cmd->add_option("--candidates", a->candidates, "candidate configurations (default: the config's plan.candidates)")
       ->check(CLI::Range(1, plan::kMaxCandidates));
   cmd->add_option("--seed", a->seed, "random seed (default: the config's plan.seed)")->check(CLI::Range(0LL, 2147483647LL));
+  cmd->add_option("--samples", a->samples,
+                  "samples already taken (a samples CSV): plan the --count configurations that add most to them, and "
+                  "say what they do to the weak direction");
   return {cmd, [a](const Console& console) { return Plan(*a, console); }};
 }
 

@@ -64,9 +64,11 @@ std::string DefaultOutDir(const std::string& name, const std::string& command);
 Outcome ClaimOutputFolder(const std::string& dir, const std::string& config_path, const std::string& name,
                           const std::string& command, bool asked, const Hooks& hooks);
 
-// The planner on e's nominal rig with `options`; failed when it cannot find
-// enough configurations. docs/PLAN.md.
-Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks);
+// The planner on e's nominal rig with `options`, building on the samples
+// `taken` (their configurations' information counts; none: a fresh
+// design); failed when it cannot find enough configurations. docs/PLAN.md.
+Staged<plan::Plan> PlanConfigurations(const config::Experiment& e, const plan::Options& options, const Hooks& hooks,
+                                      const std::vector<model::Sample>& taken = {});
 
 // A plan as a configurations CSV (the samples format): the readings, the
 // head-pose group, and the image coordinates the nominal rig expects there.

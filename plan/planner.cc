@@ -294,9 +294,12 @@ Plan Planner::RandomDesign(int count, std::uint64_t seed) {
   return plan;
 }
 
-Plan PlanConfigurations(const model::Rig& nominal, const Options& options) {
+Plan PlanConfigurations(const model::Rig& nominal, const Options& options, const std::vector<Eigen::VectorXd>& visited,
+                        const std::vector<int>& visited_points) {
   const auto t0 = std::chrono::steady_clock::now();
   Planner planner(nominal, options);
+  if (planner.ok())
+    for (size_t i = 0; i < visited.size(); ++i) planner.AddVisited(visited[i], i < visited_points.size() ? visited_points[i] : 0);
   Plan plan = planner.Batch();
   plan.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return plan;

@@ -133,8 +133,11 @@ class Planner {
   std::unique_ptr<Impl> impl_;
 };
 
-// Convenience: a planner and its batch design.
-Plan PlanConfigurations(const model::Rig& nominal, const Options& options);
+// Convenience: a planner and its batch design, given the configurations
+// already visited (and the target each showed: model::Sample::point), whose
+// information the design then builds on.
+Plan PlanConfigurations(const model::Rig& nominal, const Options& options, const std::vector<Eigen::VectorXd>& visited = {},
+                        const std::vector<int>& visited_points = {});
 
 // Σ over consecutive configurations and readings of |Δreading| (rad).
 double JointTravel(const std::vector<Eigen::VectorXd>& configurations);
