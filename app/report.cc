@@ -142,6 +142,7 @@ bool WritePlots(const ReportInput& in, const Residuals& res, const std::string& 
   std::vector<std::pair<std::string, cv::Mat>> plots{
       {"residuals", ResidualPlot(in, res)}, {"histogram", HistogramPlot(in, res)}, {"cost", CostPlot(in)},
       {"parameters", ParameterPlot(in)},   {"singular_values", SingularPlot(in)}};
+  if (!ResidualStructure(in, res).empty()) plots.emplace_back("structure", StructurePlot(in, res));
   if (HasCoverage(in)) plots.emplace_back("coverage", CoveragePlot(in));
   if (!in.thumbnails.empty()) plots.emplace_back("detections", ThumbnailSheet(in.thumbnails));
   for (const auto& [name, img] : plots) {
@@ -188,6 +189,8 @@ std::string SummaryMarkdown(const ReportInput& in) {
   if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
     md << "- **Priors:** " << priors << "\n";
   if (HasCoverage(in)) md << "- **Image coverage:** " << CoverageLine(in) << "\n";
+  if (const std::string structure = StructureLine(ResidualStructure(in, ComputeResiduals(in))); !structure.empty())
+    md << "- **Residual structure:** " << structure << " (plots/structure.png)\n";
   const auto weak = r.IsSolutionUsable() ? Weakest(r, 5) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
     md << "- **Weakest parameters** (variance inflation: how much the others' uncertainty widens it):";
@@ -261,6 +264,10 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
   img("histogram", "Residual histogram",
       "Each residual divided by the σ̂ the fit gives it, σ̂·√(1 − h) with h its leverage; " + HistogramVerdict(res) +
           ".");
+  img("structure", "Residuals against the joints and the distance from the base",
+      "Each sample's residual coordinates (dots: u and v of the left and right images) against each joint's reading and "
+      "the tip's distance from the base, with their means over " + std::to_string(kStructureBins) +
+          " equal-count bins (lines; v in green): " + StructureLine(ResidualStructure(in, res)) + ".");
   img("cost", "Cost per accepted step");
   img("parameters", "Parameter estimates");
   img("singular_values", "Identifiability: singular values");

@@ -3,6 +3,7 @@
 #include "app/report_plots.h"
 
 #include <algorithm>
+#include <numeric>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -181,6 +182,128 @@ cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
   legend.push_back({"- - sigma*sqrt2", kAccent});
   plot.Legend(legend);
   return plot.img;
+}
+
+namespace {
+
+// Per sample, what the structure is judged against: each joint's reading,
+// then the tip's distance from the base (at the estimate); their names.
+std::vector<std::vector<double>> StructureAxes(const ReportInput& in, std::vector<std::string>* names) {
+  const model::RigLayout& layout = in.result.rig.layout;
+  const model::LoopModel model(layout);
+  const Eigen::VectorXd p = in.result.rig.params.Values();
+  std::vector<std::vector<double>> axes(layout.NumJoints() + 1);
+  names->clear();
+  for (int j = 0; j < layout.NumJoints(); ++j) names->push_back("joint " + std::to_string(j + 1));
+  names->push_back("distance from the base");
+  for (const model::Sample& s : in.samples) {
+    for (int j = 0; j < layout.NumJoints(); ++j) axes[j].push_back(s.readings[j]);
+    axes.back().push_back(model.PredictSample(p.data(), s).tip_in_base.norm());
+  }
+  return axes;
+}
+
+// The samples in kStructureBins equal-count bins of `x`: each sample's bin.
+std::vector<int> Bins(const std::vector<double>& x) {
+  std::vector<int> order(x.size()), bin(x.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return x[a] < x[b]; });
+  for (size_t k = 0; k < order.size(); ++k) bin[order[k]] = static_cast<int>(k * kStructureBins / order.size());
+  return bin;
+}
+
+// The image coordinates a rig measures (u_left [v_left] u_right [v_right]) as indices into a residual's four.
+std::vector<int> Coordinates(const model::RigLayout& layout) {
+  std::vector<int> c{0};
+  if (layout.left.dimensions == 2) c.push_back(1);
+  c.push_back(2);
+  if (layout.right.dimensions == 2) c.push_back(3);
+  return c;
+}
+
+}  // namespace
+
+std::vector<StructureScore> ResidualStructure(const ReportInput& in, const Residuals& res) {
+  std::vector<StructureScore> out;
+  const size_t n = res.per_sample.size();
+  if (n < 4 * kStructureBins) return out;
+  std::vector<std::string> names;
+  const std::vector<std::vector<double>> axes = StructureAxes(in, &names);
+  const std::vector<int> coords = Coordinates(in.result.rig.layout);
+  for (size_t a = 0; a < axes.size(); ++a) {
+    const std::vector<int> bin = Bins(axes[a]);
+    double total = 0, between = 0;
+    for (int c : coords) {
+      double mean = 0;
+      std::vector<double> sum(kStructureBins, 0), count(kStructureBins, 0);
+      for (size_t i = 0; i < n; ++i) mean += res.per_sample[i][c], sum[bin[i]] += res.per_sample[i][c], ++count[bin[i]];
+      mean /= n;
+      for (size_t i = 0; i < n; ++i) total += (res.per_sample[i][c] - mean) * (res.per_sample[i][c] - mean);
+      for (int b = 0; b < kStructureBins; ++b)
+        if (count[b] > 0) between += count[b] * (sum[b] / count[b] - mean) * (sum[b] / count[b] - mean);
+    }
+    if (total > 0) out.push_back({names[a], between / total, (kStructureBins - 1.0) / n});
+  }
+  return out;
+}
+
+std::string StructureLine(const std::vector<StructureScore>& scores) {
+  if (scores.empty()) return "";
+  const auto top = std::max_element(scores.begin(), scores.end(),
+                                    [](const StructureScore& a, const StructureScore& b) { return a.explained < b.explained; });
+  std::ostringstream out;
+  out << "the residuals' means over " << kStructureBins << " bins of " << top->what << " explain "
+      << FormatNumber(100 * top->explained, 2) << " % of their variance, against " << FormatNumber(100 * top->by_chance, 2)
+      << " % from noise alone";
+  out << (top->explained > 5 * top->by_chance ? ": an effect the model lacks that depends on where the arm is"
+                                              : ": no structure beyond noise");
+  out << " (";
+  for (size_t i = 0; i < scores.size(); ++i)
+    out << (i ? ", " : "") << scores[i].what << " " << FormatNumber(100 * scores[i].explained, 2) << " %";
+  out << ")";
+  return out.str();
+}
+
+cv::Mat StructurePlot(const ReportInput& in, const Residuals& res) {
+  std::vector<std::string> names;
+  const std::vector<std::vector<double>> axes = StructureAxes(in, &names);
+  const std::vector<StructureScore> scores = ResidualStructure(in, res);
+  const std::vector<int> coords = Coordinates(in.result.rig.layout);
+  double top = 1e-12;
+  for (const auto& r : res.per_sample)
+    for (int c : coords) top = std::max(top, std::abs(r[c]));
+  const int columns = 3, rows = (static_cast<int>(axes.size()) + columns - 1) / columns;
+  cv::Mat sheet(rows * 230, columns * 330, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (size_t a = 0; a < axes.size(); ++a) {
+    std::string title = a + 1 == axes.size() ? "distance" : names[a];
+    for (const StructureScore& s : scores)
+      if (s.what == names[a]) title += ": bins explain " + FormatNumber(100 * s.explained, 2) + " %";
+    Plot plot(330, 230, title, 55, 45);
+    const auto [lo, hi] = std::minmax_element(axes[a].begin(), axes[a].end());
+    if (lo == axes[a].end()) return sheet;
+    plot.X(*lo, *hi, a + 1 == axes.size() ? "tip from the base (" + in.unit + ")" : "reading (rad)");
+    plot.Y(-top * 1.05, top * 1.05, ImageUnit(in));
+    plot.Axes();
+    const std::vector<int> bin = Bins(axes[a]);
+    for (int c : coords) {
+      const cv::Scalar colour = c < 2 ? kLeft : kRight;
+      std::vector<double> sum(kStructureBins, 0), x(kStructureBins, 0), count(kStructureBins, 0);
+      for (size_t i = 0; i < res.per_sample.size(); ++i) {
+        cv::circle(plot.img, plot.At(axes[a][i], res.per_sample[i][c]), 1, colour, cv::FILLED);
+        sum[bin[i]] += res.per_sample[i][c], x[bin[i]] += axes[a][i], ++count[bin[i]];
+      }
+      cv::Point last(-1, -1);
+      for (int b = 0; b < kStructureBins; ++b) {
+        if (count[b] == 0) continue;
+        const cv::Point p = plot.At(x[b] / count[b], sum[b] / count[b]);
+        if (last.x >= 0) cv::line(plot.img, last, p, c % 2 ? kAccent : colour, 2, cv::LINE_AA);
+        last = p;
+      }
+    }
+    if (a == 0) plot.Legend({{"u left", kLeft}, {"u right", kRight}, {"v: bins", kAccent}});
+    plot.img.copyTo(sheet(cv::Rect(static_cast<int>(a % columns) * 330, static_cast<int>(a / columns) * 230, 330, 230)));
+  }
+  return sheet;
 }
 
 // What the histogram's shape says: a core narrower than N(0, 1) with the

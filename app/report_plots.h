@@ -32,7 +32,27 @@ std::string HistogramVerdict(const Residuals& res);
 // The cells of the planner's grid that hold a measured tip, per camera.
 std::array<int, 2> CoveredCells(const ReportInput& in);
 
+// Structure in the residuals: against each joint's reading and against the
+// tip's distance from the base, the share of the residuals' variance that
+// their means over kStructureBins equal-count bins of it explain (pooled
+// over the image coordinates), and what noise alone would give, (bins − 1)/N.
+// A share well above chance is an effect the model lacks that depends on
+// where the arm is (compliance under gravity, a joint's error that repeats
+// with its angle), not noise.
+constexpr int kStructureBins = 8;
+struct StructureScore {
+  std::string what;       // "joint 3", "distance from the base"
+  double explained = 0;   // 0..1
+  double by_chance = 0;
+};
+std::vector<StructureScore> ResidualStructure(const ReportInput& in, const Residuals& res);
+// The share above in a sentence: the largest, against chance.
+std::string StructureLine(const std::vector<StructureScore>& scores);
+
 cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res);
+// The residuals against each joint's reading and the distance from the
+// base, with their binned means: what ResidualStructure scores.
+cv::Mat StructurePlot(const ReportInput& in, const Residuals& res);
 cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res);
 cv::Mat CostPlot(const ReportInput& in);
 cv::Mat ParameterPlot(const ReportInput& in);
