@@ -204,6 +204,15 @@ Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Samp
       }
       out->held_out.push_back(h);
     }
+    if (grouped && !held.empty()) {
+      Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+      double squares = 0;
+      for (size_t k = out->held_out.size() - held.size(); k < out->held_out.size(); ++k)
+        sum += out->held_out[k].residual, squares += out->held_out[k].residual.squaredNorm();
+      GroupScore& g = out->groups[f];
+      g.mean_residual = sum / static_cast<double>(held.size());
+      g.offset_share = squares > 0 ? held.size() * g.mean_residual.squaredNorm() / squares : NAN;
+    }
   }
   std::sort(out->held_out.begin(), out->held_out.end(),
             [](const HeldOut& a, const HeldOut& b) { return a.sample < b.sample; });
@@ -239,6 +248,23 @@ const GroupScore* Score(const Errors& e, const ValidationOptions& v, ValidationR
   return worst;
 }
 
+// What a group's held-out residuals share: their mean and its part of them.
+std::string OffsetSentence(const GroupScore& g, const std::string& group_by, const std::string& unit) {
+  std::ostringstream m;
+  const Eigen::Vector4d& r = g.mean_residual;
+  m << "have a mean of (" << FormatNumber(r[0], 3) << ", " << FormatNumber(r[1], 3) << ") " << unit << " left and ("
+    << FormatNumber(r[2], 3) << ", " << FormatNumber(r[3], 3) << ") right (u, v), " << FormatNumber(100 * g.offset_share, 2)
+    << " % of their square";
+  if (g.offset_share >= 0.5)
+    m << ": it is off as a whole, so the data disagree between one " << group_by << " and the others — the cameras "
+      << "or the robot moved between them, or it lies where the model lacks something that depends on where the arm "
+         "is (the report's residual structure)";
+  else
+    m << ": its error varies within it, an effect that depends on where the arm is which the model lacks (the "
+         "report's residual structure)";
+  return m.str();
+}
+
 // The verdict's sentence: the error against σ̂, the worst group, whether it
 // generalises and which folds could not be predicted.
 std::string Describe(const ValidationResult& out, const ValidationOptions& v, const GroupScore* worst, bool grouped,
@@ -267,6 +293,9 @@ std::string Describe(const ValidationResult& out, const ValidationOptions& v, co
     const std::string why = worst ? WeakTipSentence(worst->tip_without, length_unit) : "";
     if (!why.empty())
       m << " Why " << out.group_by << " '" << worst->label << "' is not predicted: by the fit without it, " << why;
+    else if (worst && std::isfinite(worst->offset_share))
+      m << " Why " << out.group_by << " '" << worst->label << "' is not predicted: the fit without it leaves no weak "
+        << "direction there, and its held-out residuals " << OffsetSentence(*worst, out.group_by, unit) << ".";
   } else {
     m << ", within " << limit << ".";
   }

@@ -38,6 +38,13 @@ struct GroupScore {
   // it, with its weakest direction there: why a group is not predicted, when
   // the others leave a direction loose that it needs.
   TipUncertainty tip_without;
+  // The mean of its held-out residuals (u_left v_left u_right v_right,
+  // image units) and the share of their squares it makes: near 1 the
+  // group is off as a whole (the cameras or the robot moved between
+  // groups, or it lies where the model lacks something), near 0 its error
+  // varies within it.
+  Eigen::Vector4d mean_residual = Eigen::Vector4d::Zero();
+  double offset_share = NAN;
 };
 
 struct ValidationResult {

@@ -56,5 +56,33 @@ TEST(GroupValidation, ALeftOutWorkspaceShowsWhatShuffledFoldsHide) {
   EXPECT_NE(none.message.find("same workspace"), std::string::npos) << none.message;
 }
 
+// A recording whose cameras were knocked between it and the others: its
+// samples all 3 px off along u. Held out, it is not predicted, and the
+// validation says its residuals are off as a whole.
+TEST(GroupValidation, ARecordingOffAsAWholeIsSaidToBe) {
+  config::Experiment e;
+  config::InputError error;
+  ASSERT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/fixed_cameras.yaml", &e, &error))
+      << error.Format();
+  auto samples = sim::VisibleSamples(
+      sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations, e.simulation()->noise));
+  std::vector<std::string> groups;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    groups.push_back("session" + std::to_string(i % 4));
+    if (i % 4 == 3) samples[i].u_left += 3, samples[i].u_right += 3;
+  }
+  const CalibrationResult full = Calibrate(e.rig, samples, e.calibration);
+  ASSERT_TRUE(full.IsSolutionUsable()) << full.message;
+  ValidationOptions v;
+  v.group_by = "recording";
+  const ValidationResult r = CrossValidate(full, samples, e.calibration, v, &groups);
+  std::printf("%s\n", r.message.c_str());
+  ASSERT_EQ(r.groups.size(), 4u);
+  EXPECT_FALSE(r.groups[3].generalises);
+  EXPECT_GT(r.groups[3].offset_share, 0.8);
+  EXPECT_NE(r.message.find("Why recording 'session3' is not predicted"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("it is off as a whole"), std::string::npos) << r.message;
+}
+
 }  // namespace
 }  // namespace autocal::solver
