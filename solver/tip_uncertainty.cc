@@ -207,7 +207,7 @@ std::string WeakTipSentence(const TipUncertainty& tip, const std::string& unit) 
       const auto& [name, rho] = w.members[i];
       out << (i ? ", " : "") << name << " (ρ " << (rho >= 0 ? "+" : "") << FormatNumber(rho, 2) << ")";
     }
-    out << " trade against each other along it";
+    out << (w.members.size() == 1 ? " moves it without moving the images" : " trade against each other along it");
   }
   std::vector<std::string> remedies;
   if (!w.fix.empty())
