@@ -413,7 +413,7 @@ std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
   if (r.prior_scale > 0) {
     int priors = 0;
     for (int i : r.free) priors += r.rig.params[i].HasPrior();
-    out << "; " << priors << " priors, their rows at σ̂ " << FormatNumber(r.prior_scale, 4);
+    out << "; " << priors << " priors: with their rows σ̂ is " << FormatNumber(r.prior_scale, 4) << ", which scales the std";
   }
   if (r.rejection_rounds > 0) out << ", over " << r.rejection_rounds + 1 << " solves";
   out << ")";

@@ -203,7 +203,7 @@ TEST(AppCli, RunValidatesAndWritesTheReport) {
   EXPECT_NE(o.output.find("the calibration generalises"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("Held-out tip error"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("weakest parameters"), std::string::npos) << o.output;
-  for (const char* plot : {"residuals", "histogram", "cost", "parameters", "singular_values", "coverage"})
+  for (const char* plot : {"residuals", "histogram", "structure", "cost", "parameters", "singular_values", "coverage"})
     EXPECT_TRUE(fs::exists(dir / ("out/plots/" + std::string(plot) + ".png"))) << plot;
   const std::string html = Slurp(dir / "out/report.html");
   EXPECT_EQ(html.find("src=\"plots/"), std::string::npos);  // nothing linked: it opens offline
@@ -211,10 +211,11 @@ TEST(AppCli, RunValidatesAndWritesTheReport) {
   for (size_t at = html.find("data:image/png;base64,"); at != std::string::npos;
        at = html.find("data:image/png;base64,", at + 1))
     ++images;
-  EXPECT_EQ(images, 6u);  // five plots and the image coverage (2-D cameras)
+  EXPECT_EQ(images, 7u);  // six plots and the image coverage (2-D cameras)
   const std::string md = Slurp(dir / "out/summary.md");
   EXPECT_NE(md.find("**Validation:**"), std::string::npos) << md;
   EXPECT_NE(md.find("| arm.1.a |"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Residual structure:**"), std::string::npos) << md;
 }
 
 // Too few configurations for the folds: run says so instead of validating.
