@@ -47,16 +47,22 @@ std::string PriorSentence(const std::vector<PriorHold>& holds, const model::RigL
     else if (h.Determined()) ++determined;
     else shared.push_back(stds(h));
   }
+  // At most kListed named in each list; result.yaml has them all.
+  constexpr size_t kListed = 8;
+  auto list = [&](std::ostringstream& out, const std::vector<std::string>& names) {
+    for (size_t i = 0; i < names.size() && i < kListed; ++i) out << (i ? ", " : "") << names[i];
+    if (names.size() > kListed) out << ", and " << names.size() - kListed << " more (result.yaml: priors)";
+  };
   std::ostringstream out;
   out << "the data determine " << determined << " of the " << holds.size()
       << " parameters with a prior (std below " << PriorHold::kDetermined << " of the prior's)";
   if (!held.empty()) {
     out << "; the prior holds " << held.size() << " (the data leave them near nominal, std prior → posterior): ";
-    for (size_t i = 0; i < held.size(); ++i) out << (i ? ", " : "") << held[i];
+    list(out, held);
   }
   if (!shared.empty()) {
     out << "; prior and data share " << shared.size() << ": ";
-    for (size_t i = 0; i < shared.size(); ++i) out << (i ? ", " : "") << shared[i];
+    list(out, shared);
   }
   return out.str();
 }

@@ -88,6 +88,16 @@ TEST(Prior, TheDataOverruleAPriorOnWhatTheyDetermine) {
   EXPECT_NE(PriorSentence(r.priors, r.rig.layout, e.unit).find("the data determine 1 of the 1"), std::string::npos);
 }
 
+TEST(Prior, TheSentenceNamesEightAndCountsTheRest) {
+  std::vector<PriorHold> holds;
+  for (int k = 0; k < 10; ++k) holds.push_back({"arm." + std::to_string(k) + ".a", 0.001, 0.0005});  // shared
+  model::RigLayout layout;
+  const std::string sentence = PriorSentence(holds, layout, "m");
+  EXPECT_NE(sentence.find("prior and data share 10: arm.0.a (0.001 → 0.0005 m)"), std::string::npos) << sentence;
+  EXPECT_NE(sentence.find("arm.7.a (0.001 → 0.0005 m), and 2 more (result.yaml: priors)"), std::string::npos) << sentence;
+  EXPECT_EQ(sentence.find("arm.8.a"), std::string::npos) << sentence;
+}
+
 std::string WriteConfig(const std::string& name, const std::string& arm1) {
   const std::string path = (std::filesystem::temp_directory_path() / ("autocal_prior_test_" + name)).string();
   std::ofstream(path) << "rig:\n  arm:\n    - {}\n    - " << arm1 << "\n"
