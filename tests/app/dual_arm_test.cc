@@ -22,24 +22,16 @@
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
+#include "tests/common/sample_config.h"
+#include "tests/common/urdf_frames.h"
 
 namespace autocal::app {
 namespace {
 
 namespace fs = std::filesystem;
 
-config::Experiment DualArm() {
-  config::Experiment e;
-  config::InputError error;
-  EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/dual_arm.yaml", &e, &error))
-      << error.Format();
-  return e;
-}
-
-std::vector<model::Sample> Samples(const config::Experiment& e) {
-  return sim::VisibleSamples(
-      sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations, e.simulation()->noise));
-}
+config::Experiment DualArm() { return testing::LoadSample("dual_arm.yaml"); }
+std::vector<model::Sample> Samples(const config::Experiment& e) { return testing::SimulatedSamples(e); }
 
 TEST(DualArm, BothArmsAndTheSharedCamerasAreRecoveredWithin3Std) {
   const config::Experiment e = DualArm();
@@ -175,19 +167,7 @@ TEST(DualArm, TheConfigAndTheUrdfCarryBothChains) {
   for (int trial = 0; trial < 10; ++trial) {
     Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
     for (int k = 0; k < 6; ++k) q[k] = U(rng);
-    std::map<std::string, Eigen::Isometry3d> base_from;
-    base_from["head_base"] = Eigen::Isometry3d::Identity();
-    for (const UrdfJoint& j : joints) {
-      Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
-      origin.translation() = j.xyz;
-      origin.linear() = (Eigen::AngleAxisd(j.rpy.z(), Eigen::Vector3d::UnitZ()) *
-                         Eigen::AngleAxisd(j.rpy.y(), Eigen::Vector3d::UnitY()) *
-                         Eigen::AngleAxisd(j.rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
-      Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-      if (j.type == "revolute") motion.linear() = Eigen::AngleAxisd(q[j.reading], j.axis).toRotationMatrix();
-      ASSERT_TRUE(base_from.count(j.parent)) << j.name;
-      base_from[j.child] = base_from[j.parent] * origin * motion;
-    }
+    std::map<std::string, Eigen::Isometry3d> base_from = testing::UrdfFrames(joints, q);
     for (int a = 0; a < 2; ++a) {
       const std::string tip = rig.layout.ArmName(a) + "_tip";
       ASSERT_TRUE(base_from.count(tip)) << tip;

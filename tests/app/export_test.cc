@@ -25,6 +25,7 @@
 #include "model/loop.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
+#include "tests/common/urdf_frames.h"
 
 namespace autocal::app {
 namespace {
@@ -145,19 +146,8 @@ TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
   for (int trial = 0; trial < 20; ++trial) {
     Eigen::VectorXd q(8);
     for (int k = 0; k < 8; ++k) q[k] = U(rng);
-    std::map<std::string, Eigen::Isometry3d> base_from;
-    base_from["head_base"] = Eigen::Isometry3d::Identity();
-    for (const UrdfJoint& j : joints) {
-      Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
-      origin.translation() = j.xyz;
-      origin.linear() = (Eigen::AngleAxisd(j.rpy.z(), Eigen::Vector3d::UnitZ()) *
-                         Eigen::AngleAxisd(j.rpy.y(), Eigen::Vector3d::UnitY()) *
-                         Eigen::AngleAxisd(j.rpy.x(), Eigen::Vector3d::UnitX())).toRotationMatrix();
-      Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-      if (j.type == "revolute") motion.linear() = Eigen::AngleAxisd(q[j.reading], j.axis).toRotationMatrix();
-      ASSERT_TRUE(base_from.count(j.parent)) << j.name;
-      base_from[j.child] = base_from[j.parent] * origin * motion;
-    }
+    std::map<std::string, Eigen::Isometry3d> base_from = testing::UrdfFrames(joints, q);
+    ASSERT_TRUE(base_from.count("arm_tip"));
     EXPECT_LT((base_from["arm_tip"].matrix() - loop.BaseFromTip(v.data(), q.data()).matrix()).norm(), 1e-9);
     ASSERT_TRUE(base_from.count("point_led1"));
     EXPECT_LT((base_from["point_led1"].matrix() - loop.BaseFromTip(v.data(), q.data(), 1).matrix()).norm(), 1e-9);

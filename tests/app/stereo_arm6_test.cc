@@ -10,21 +10,13 @@
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
+#include "tests/common/sample_config.h"
 
 namespace autocal {
 namespace {
 
-config::Experiment Load() {
-  config::Experiment e;
-  config::InputError error;
-  EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/stereo_arm6.yaml", &e, &error))
-      << error.Format();
-  return e;
-}
-
-std::vector<model::Sample> Samples(const config::Experiment& e) {
-  return sim::VisibleSamples(sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations, e.simulation()->noise));
-}
+config::Experiment Load() { return testing::LoadSample("stereo_arm6.yaml"); }
+std::vector<model::Sample> Samples(const config::Experiment& e) { return testing::SimulatedSamples(e); }
 
 TEST(StereoArm6, ConvergesFromNominalToTheTruthWithinItsUncertainty) {
   const config::Experiment e = Load();

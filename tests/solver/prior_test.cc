@@ -16,22 +16,13 @@
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/prior.h"
+#include "tests/common/sample_config.h"
 
 namespace autocal::solver {
 namespace {
 
-config::Experiment FixedCameras() {
-  config::Experiment e;
-  config::InputError error;
-  EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/fixed_cameras.yaml", &e, &error))
-      << error.Format();
-  return e;
-}
-
-std::vector<model::Sample> Samples(const config::Experiment& e) {
-  return sim::VisibleSamples(
-      sim::SimulateSamples(e.simulation()->truth, e.simulation()->configurations, e.simulation()->noise));
-}
+config::Experiment FixedCameras() { return testing::LoadSample("fixed_cameras.yaml"); }
+std::vector<model::Sample> Samples(const config::Experiment& e) { return testing::SimulatedSamples(e); }
 
 // The largest |estimate − truth| / std over the free parameters.
 double WorstInStd(const CalibrationResult& r, const model::Rig& truth) {

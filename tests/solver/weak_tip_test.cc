@@ -15,17 +15,12 @@
 #include "config/experiment.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
+#include "tests/common/sample_config.h"
 
 namespace autocal::solver {
 namespace {
 
-config::Experiment FixedCameras() {
-  config::Experiment e;
-  config::InputError error;
-  EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/fixed_cameras.yaml", &e, &error))
-      << error.Format();
-  return e;
-}
+config::Experiment FixedCameras() { return testing::LoadSample("fixed_cameras.yaml"); }
 
 TEST(WeakTip, ASmallWorkspaceIsNamedWithWhatToFixAndTheJointToTurn) {
   const config::Experiment e = FixedCameras();
