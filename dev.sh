@@ -13,9 +13,15 @@ cd "$(dirname "$0")"
 
 packages=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libopencv-dev
           nlohmann-json3-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
-          liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev libjpeg-dev)
-# The sanitizer and fuzzing build of `test` needs clang and its runtimes.
-[ "${1:-}" = test ] && packages+=(clang libclang-rt-dev)
+          liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev libjpeg-dev
+          librosbag-storage-dev libsensor-msgs-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
+          libsqlite3-dev libzstd-dev liblz4-dev)
+# ROS 1 bags are read with Debian's rosbag_storage (its headers include
+# pluginlib's, which need the three ROS 2 utility headers); ROS 2 bags with
+# SQLite, zstd and lz4.
+# The sanitizer and fuzzing build of `test` needs clang and its runtimes; the
+# bag tests write their bags with ROS's own python3-rosbag and ffmpeg.
+[ "${1:-}" = test ] && packages+=(clang libclang-rt-dev python3-rosbag python3-sensor-msgs ffmpeg)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -15,6 +15,7 @@
 #include "config/samples_csv.h"
 #include "sim/motion.h"
 #include "sim/samples.h"
+#include "tracker/bag_source.h"
 #include "tracker/tracker.h"
 
 namespace autocal::app {
@@ -90,7 +91,12 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
   const config::RecordingFiles& f = *work.recording();
   const std::string key =
       StageKey({SectionsText(job.experiment.path, {"rig", "data", "tracker"}), ReadText(work.path)},
-               {f.left_video, f.right_video, f.left_timestamps, f.right_timestamps, f.joint_log});
+               [&] {
+                 std::vector<std::string> inputs{f.left_video, f.right_video, f.left_timestamps, f.right_timestamps,
+                                                 f.joint_log};
+                 inputs.insert(inputs.end(), f.bag.files.begin(), f.bag.files.end());
+                 return inputs;
+               }());
   const fs::path keep = out_dir / ".stages" / "track.files";  // the summary and thumbnails
   Staged<SampleSet> out;
   out.value.work = work;
@@ -129,8 +135,7 @@ Staged<config::Experiment> RenderReusing(const Job& job, const Hooks& hooks) {
     hooks.Note("simulate: reusing the recording in " + rec.string() + " (config unchanged; --fresh redoes it)");
     // Its settings follow this config's (tracker, solver, …) although the
     // videos are reused.
-    const std::string text = config::RecordingConfigYaml(e, {"left.avi", "right.avi", "left_frames.csv",
-                                                             "right_frames.csv", "joints.csv"});
+    const std::string text = config::RecordingConfigYaml(e, config::RecordingFiles::InFolder(""));
     if (ReadText((rec / "recording.yaml").string()) != text &&
         !config::WriteFileAtomically((rec / "recording.yaml").string(), text, &error))
       return {{}, Outcome::BadInput(error)};
@@ -182,17 +187,19 @@ namespace {
 
 // A timed rig's samples take their readings from the joint log their t
 // refers to: attached to every sample with a t.
-Outcome AttachJointLog(const config::Experiment& e, const std::string& joint_log, std::vector<model::Sample>* samples) {
+Outcome AttachJointLog(const config::Experiment& e, const config::RecordingFiles& files,
+                       std::vector<model::Sample>* samples) {
   int timed = 0;
   for (const model::Sample& s : *samples) timed += s.t == s.t;
   if (timed == 0) return Outcome::Ok();
+  const std::string joint_log = files.LogName();
   if (joint_log.empty())
     return Outcome::BadInput(e.path + ": solver.time_offset interpolates the joint log at each sample's t, so it "
                                       "needs the log the samples were taken from: give it as data.joint_log next "
                                       "to data.samples (docs/CONFIG.md).");
   auto log = std::make_shared<model::JointTrajectory>();
   std::string error;
-  if (!tracker::ReadJointLog(joint_log, e.rig.layout, log.get(), &error)) return Outcome::BadInput(error);
+  if (!tracker::ReadJointLog(files, e.rig.layout, log.get(), &error)) return Outcome::BadInput(error);
   const double start = e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kLeftTimeOffset))].value;
   int inside = 0, outside = 0, first_outside = -1, last_outside = -1;
   for (size_t i = 0; i < samples->size(); ++i) {
@@ -281,9 +288,9 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
   out.value.work = e;
   // The joint log a file's timed samples refer to: data.joint_log, or the
   // recording's.
-  std::string joint_log;
-  if (const auto* d = std::get_if<config::SamplesData>(&e.data)) joint_log = d->joint_log;
-  if (const auto* d = std::get_if<config::RecordingData>(&e.data)) joint_log = d->files.joint_log;
+  config::RecordingFiles joint_log;
+  if (const auto* d = std::get_if<config::SamplesData>(&e.data)) joint_log.joint_log = d->joint_log;
+  if (const auto* d = std::get_if<config::RecordingData>(&e.data)) joint_log = d->files;
   auto read = [&](const std::string& path) {
     out.value.origin = path;
     out.value.file = path;
@@ -313,7 +320,7 @@ Staged<SampleSet> AcquireSamples(const Job& job, const std::string& samples_file
   // Tracked samples of a timed rig: the recording's joint log.
   if (got.outcome.ok() && e.rig.layout.timed && !got.value.samples.empty() && !got.value.samples.front().log) {
     const config::RecordingFiles* files = got.value.work.recording();
-    got.outcome = AttachJointLog(e, files ? files->joint_log : std::string(), &got.value.samples);
+    got.outcome = AttachJointLog(e, files ? *files : config::RecordingFiles(), &got.value.samples);
   }
   return got;
 }
@@ -343,12 +350,11 @@ Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string
           },
           [&](const config::RecordingData& d) {
             std::string error;
-            out.value.origin = "where the joint log " + d.files.joint_log + " settles, before any tracking";
-            if (!tracker::SettledConfigurations(d.files.joint_log, e.rig.layout, e.tracker, &out.value.configurations,
-                                                &error))
+            out.value.origin = "where the joint log " + d.files.LogName() + " settles, before any tracking";
+            if (!tracker::SettledConfigurations(d.files, e.rig.layout, e.tracker, &out.value.configurations, &error))
               out.outcome = Outcome::BadInput(error);
             else if (out.value.configurations.empty())
-              out.outcome = Outcome::BadInput(d.files.joint_log +
+              out.outcome = Outcome::BadInput(d.files.LogName() +
                                               ": the joint log never settles (every reading still for "
                                               "tracker.settle_time), so it holds no configuration to check; check "
                                               "tracker.settle_tolerance and settle_time.");
@@ -358,7 +364,10 @@ Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string
       e.data);
 }
 
-Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name, bool force, const Hooks& hooks) {
+Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name, bool force, const Hooks& hooks,
+                        const std::string& bag_format) {
+  if (!bag_format.empty() && bag_format != "ros1")
+    return Outcome::BadInput("--bag " + bag_format + ": the bag formats autocal writes are: ros1.");
   const config::SimulateSpec* sim = e.simulation();
   if (!sim) return Outcome::BadInput(e.path + ": rendering needs a data.simulate section (true values, configurations).");
   const model::RigLayout& layout = sim->truth.layout;
@@ -386,18 +395,28 @@ Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name
   truth.message = "The true rig of a simulated recording.";
   truth.rig = sim->truth;
   truth.std_dev.setConstant(truth.rig.params.size(), NAN);
+  const config::RecordingFiles files = config::RecordingFiles::InFolder("");
   if (!config::WriteResult((dir / "truth.yaml").string(), truth, {e.name, e.unit, nullptr}, &error) ||
-      !config::WriteFileAtomically(
-          (dir / "recording.yaml").string(),
-          config::RecordingConfigYaml(e, {"left.avi", "right.avi", "left_frames.csv", "right_frames.csv", "joints.csv"}),
-          &error))
+      !config::WriteFileAtomically((dir / "recording.yaml").string(), config::RecordingConfigYaml(e, files), &error))
     return Outcome::BadInput(error);
+  if (!bag_format.empty()) {
+    // The bag twin: the same frames (the videos' own JPEGs) and log rows, stamped.
+    config::RecordingFiles twin;
+    twin.bag.files = {"recording.bag"};
+    const Progress bag_progress = hooks.ProgressOf("writing the bag");
+    if (!tracker::WriteRecordingBag(config::RecordingFiles::InFolder(dir.string()), layout, (dir / "recording.bag").string(), twin.bag, &error,
+                                    [&](long done, long total) { bag_progress(done, total); }) ||
+        !config::WriteFileAtomically((dir / "recording_bag.yaml").string(), config::RecordingConfigYaml(e, twin),
+                                     &error))
+      return Outcome::BadInput(error);
+  }
   int both = 0;
   for (const auto& s : summary.settled) both += s.visible_left && s.visible_right;
   std::ostringstream note;
   note << "wrote a recording to " << dir.string() << ": " << summary.frames << " frame pairs ("
        << FormatNumber(summary.duration, 3) << " s), " << summary.log_rows << " joint-log rows, " << summary.settled.size()
        << " configurations, " << both << " with the tip visible in both images";
+  if (!bag_format.empty()) note << "; and as a bag, recording.bag (config: recording_bag.yaml)";
   hooks.Note(note.str());
   return Outcome::Ok();
 }

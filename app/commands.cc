@@ -1,5 +1,7 @@
 #include "app/commands.h"
 
+#include "bag/bag.h"
+
 #include "base/numbers.h"
 
 #include <cmath>
@@ -17,6 +19,7 @@
 #include "model/loop.h"
 #include "plan/planner.h"
 #include "robot/urdf.h"
+#include "tracker/bag_source.h"
 
 #ifndef AUTOCAL_SAMPLES_DIR
 #define AUTOCAL_SAMPLES_DIR "samples"
@@ -226,7 +229,8 @@ Outcome Simulate(const SimulateArgs& args, const Console& console) {
     spec.planned = false;
   }
   const Hooks hooks = console.StageHooks();
-  if (!args.samples_only) return RenderRecording(e, args.out, args.force, hooks);
+  if (!args.samples_only) return RenderRecording(e, args.out, args.force, hooks, args.bag);
+  if (!args.bag.empty()) return Outcome::BadInput("--bag writes a recording as a bag; --samples-only writes no recording.");
   const Staged<SampleSet> data = AcquireSamples(job, "", hooks);
   if (!data.outcome.ok()) return data.outcome;
   std::string error;
@@ -284,6 +288,68 @@ Outcome Predict(const PredictArgs& args, const Console& console) {
   std::string werr;
   if (!config::WriteFileAtomically(args.out, out.str(), &werr)) return Outcome::BadInput(werr);
   console.Line("wrote " + std::to_string(rows.size()) + " predictions to " + args.out);
+  return Outcome::Ok();
+}
+
+Outcome BagInfo(const BagInfoArgs& args, const Console& console) {
+  bag::Info info;
+  std::string error;
+  if (!bag::ReadInfo(args.files, &info, &error)) return Outcome::BadInput(error);
+  std::ostringstream out;
+  out << (info.files.size() == 1 ? info.files.front() : std::to_string(info.files.size()) + " files") << ": "
+      << info.format << ", " << FormatNumber(info.bytes / 1e6, 4) << " MB, " << info.messages << " messages over "
+      << FormatFixed(info.end - info.begin) << " s (" << FormatFixed(info.begin, 3) << "–" << FormatFixed(info.end, 3)
+      << " s, record time)\n";
+  size_t topic_width = 5, type_width = 4;
+  for (const bag::TopicInfo& t : info.topics)
+    topic_width = std::max(topic_width, t.topic.size()), type_width = std::max(type_width, t.type.size());
+  out << std::left << std::setw(static_cast<int>(topic_width) + 2) << "topic" << std::setw(static_cast<int>(type_width) + 2)
+      << "type" << std::right << std::setw(9) << "messages" << std::setw(10) << "rate (Hz)"
+      << "  span (s)\n";
+  for (const bag::TopicInfo& t : info.topics) {
+    const double span = t.last - t.first;
+    out << std::left << std::setw(static_cast<int>(topic_width) + 2) << t.topic
+        << std::setw(static_cast<int>(type_width) + 2) << t.type << std::right << std::setw(9) << t.count
+        << std::setw(10) << (t.count > 1 && span > 0 ? FormatNumber((t.count - 1) / span, 4) : "-") << "  "
+        << FormatFixed(t.first, 3) << "–" << FormatFixed(t.last, 3) << "\n";
+  }
+  if (!info.damage.empty()) out << "damaged: " << info.damage << "\n";
+  std::string text = out.str();
+  text.pop_back();
+  console.Line(text);
+  return Outcome::Ok();
+}
+
+Outcome BagWrite(const BagWriteArgs& args, const Console& console) {
+  Job job;
+  if (Outcome o = LoadJob(JobArgs(args.config), &job, console.StageHooks()); !o.ok()) return o;
+  const config::Experiment& e = job.experiment;
+  const config::RecordingFiles* files = e.recording();
+  if (!files || files->FromBag())
+    return Outcome::BadInput(args.config + ": bag write needs a data.recording of videos and a joint log.");
+  if (fs::path(args.out).extension() != ".bag")
+    return Outcome::BadInput(args.out + ": autocal writes ROS 1 bags; give the file a .bag name.");
+  const fs::path config_out = fs::path(args.out).replace_extension(".yaml");
+  if (fs::exists(config_out) && fs::equivalent(config_out, args.config))
+    return Outcome::BadInput(args.out + ": its config would be " + config_out.string() +
+                             ", the config being read; choose another name for the bag.");
+  config::RecordingFiles twin;
+  twin.bag.files = {args.out};
+  std::string error;
+  const Progress progress = console.StageHooks().ProgressOf("writing the bag");
+  if (!tracker::WriteRecordingBag(*files, e.rig.layout, args.out, twin.bag, &error,
+                                  [&](long done, long total) { progress(done, total); }))
+    return Outcome::BadInput(error);
+  twin.bag.files = {fs::absolute(args.out).string()};
+  config::Experiment written = e;
+  written.data = config::RecordingData{twin};
+  if (!config::WriteFileAtomically(config_out.string(),
+                                   config::ExperimentYaml(written, fs::absolute(config_out).parent_path().string(),
+                                                          "The config of " + fs::path(args.out).filename().string() +
+                                                              " (written by autocal bag write)."),
+                                   &error))
+    return Outcome::BadInput(error);
+  console.Line("wrote " + args.out + " and its config " + config_out.string());
   return Outcome::Ok();
 }
 

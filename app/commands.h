@@ -34,6 +34,7 @@ struct SimulateArgs {
   std::string configurations;  // a CSV with the reading columns instead of the config's configurations
   bool samples_only = false;
   bool force = false;  // overwrite an earlier recording in `out`
+  std::string bag;     // "ros1": also write the recording as a bag
 };
 Outcome Simulate(const SimulateArgs& args, const Console& console);
 
@@ -62,6 +63,20 @@ struct PlanArgs {
   std::string samples;     // samples already taken: plan the next ones given them
 };
 Outcome Plan(const PlanArgs& args, const Console& console);
+
+struct BagInfoArgs {
+  std::vector<std::string> files;  // one bag, or a split recording's files in order
+};
+// `autocal bag info`: topics, types, counts, rates and the time span.
+Outcome BagInfo(const BagInfoArgs& args, const Console& console);
+
+struct BagWriteArgs {
+  std::string config;  // a config with a data.recording of videos and a joint log
+  std::string out;     // the ROS 1 bag to write (.bag); its config beside it (.yaml)
+};
+// `autocal bag write`: a recording of videos and a joint log as a ROS 1 bag
+// with the default topics, and the config that reads it.
+Outcome BagWrite(const BagWriteArgs& args, const Console& console);
 
 struct ExportArgs {
   std::string result, out;

@@ -63,7 +63,31 @@ Command AddSimulate(CLI::App& app) {
   cmd->add_option("--configurations", a->configurations,
                       "a CSV with the reading columns (e.g. what `plan` writes) instead of the config's");
   cmd->add_flag("--force", a->force, "overwrite an earlier recording in the folder");
+  cmd->add_option("--bag", a->bag, "also write the recording as a bag: ros1 (recording.bag, recording_bag.yaml)");
   return {cmd, [a](const Console& console) { return Simulate(*a, console); }};
+}
+
+// `bag info` and `bag write`: one Command that runs whichever was given.
+Command AddBag(CLI::App& app) {
+  auto info = std::make_shared<BagInfoArgs>();
+  auto write = std::make_shared<BagWriteArgs>();
+  CLI::App* bag_cmd = app.add_subcommand(
+      "bag", "ROS bags: `bag info` lists what one holds; `bag write` turns a video recording into one.");
+  bag_cmd->require_subcommand(1);
+  CLI::App* info_cmd = bag_cmd->add_subcommand(
+      "info", "The bag's topics with their message types, counts, rates and time spans.");
+  info_cmd->add_option("bag", info->files,
+                       "the bag (.bag, .db3, .mcap), a split recording's files in order, or a ROS 2 bag's folder")
+      ->required();
+  CLI::App* write_cmd = bag_cmd->add_subcommand(
+      "write", "A recording of videos and a joint log as a ROS 1 bag (the default topics), with its config beside it.");
+  write_cmd->add_option("config", write->config, "config with a data.recording of videos (e.g. a recording.yaml)")
+      ->required();
+  write_cmd->add_option("--out", write->out, "the bag to write (.bag); its config gets the same name in .yaml")
+      ->required();
+  return {bag_cmd, [info, write, info_cmd](const Console& console) {
+            return *info_cmd ? BagInfo(*info, console) : BagWrite(*write, console);
+          }};
 }
 
 Command AddPredict(CLI::App& app) {
@@ -195,7 +219,7 @@ int main(int argc, char** argv) {
   // In the order --help lists them.
   const std::vector<Command> commands{AddRun(app),  AddCalibrate(app), AddSimulate(app), AddPredict(app),
                                       AddCheck(app), AddTrack(app),    AddPlan(app),     AddLive(app),
-                                      AddSimRobot(app), AddExport(app), AddImportUrdf(app)};
+                                      AddSimRobot(app), AddExport(app), AddImportUrdf(app), AddBag(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -171,8 +171,11 @@ Outcome WriteResultKeepingPrevious(const std::string& path, const solver::Calibr
 Outcome Publish(const Job& job, ReportInput* report, const Hooks& hooks);
 
 // Renders data.simulate's recording into `dir` (videos, logs, truth.yaml,
-// recording.yaml). Refuses to overwrite a recording unless `force`.
-Outcome RenderRecording(const config::Experiment& e, const std::string& dir, bool force, const Hooks& hooks);
+// recording.yaml). Refuses to overwrite a recording unless `force`. With a
+// `bag_format` ("ros1") it also writes the recording's bag twin,
+// recording.bag with the default topics, and its config, recording_bag.yaml.
+Outcome RenderRecording(const config::Experiment& e, const std::string& dir, bool force, const Hooks& hooks,
+                        const std::string& bag_format = "");
 
 // Tracks e's recording into `samples_path` (and the overlay and backgrounds
 // folders when not empty). Ctrl-C stops it cleanly: the samples finished so

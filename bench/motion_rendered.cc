@@ -151,7 +151,7 @@ int Moves(const char* config_path, const std::string& run_dir, const std::string
   auto truth_at = [&](const Eigen::VectorXd& params, double t, int cam) {
     Eigen::Vector2d m = Eigen::Vector2d::Zero();
     for (int k = 0; k < n_sub; ++k) {
-      const double ts = t + (n_sub > 1 ? exposure * (k / (n_sub - 1.0) - 0.5) : 0.0);
+      const double ts = t - sim::kClockStart + (n_sub > 1 ? exposure * (k / (n_sub - 1.0) - 0.5) : 0.0);
       const model::Prediction p = loop.Predict(params.data(), path.At(ts, nullptr));
       m += (cam ? p.uv_right : p.uv_left) / n_sub;
     }

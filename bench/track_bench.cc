@@ -80,9 +80,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
-  const tracker::RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
-                                      (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
-                                      (dir / "joints.csv").string()};
+  const tracker::RecordingFiles files = tracker::RecordingFiles::InFolder(dir.string());
   std::vector<double> decode, track;
   size_t samples = 0;
   for (int r = 0; r < rounds; ++r) {

@@ -69,9 +69,58 @@ namespace {
 // ---------------------------------------------------------------- reading
 
 
+// data.recording.bag: one file or a list, the topics, and the joints' names.
+RecordingData ParseBagRecording(const YAML::Node& r, const std::string& config_path, Experiment* e) {
+  CheckKeys(r, "data.recording", {"bag", "joint_states", "left_image", "right_image", "joints", "log_offset"});
+  RecordingFiles files;
+  const YAML::Node b = r["bag"];
+  if (b.IsSequence()) {
+    if (b.size() == 0) Fail(b, "data.recording.bag is an empty list; give the bag's files in order.");
+    for (const YAML::Node& f : b) files.bag.files.push_back(ConfigPath(f, "data.recording.bag", config_path));
+  } else {
+    files.bag.files.push_back(ConfigPath(b, "data.recording.bag", config_path));
+  }
+  auto topic = [&](const char* key, std::string* out) {
+    if (!r[key]) return;
+    *out = String(r[key], std::string("data.recording.") + key);
+    if (out->empty()) Fail(r[key], std::string("data.recording.") + key + " is empty; give the topic's name.");
+  };
+  topic("joint_states", &files.bag.joint_states);
+  topic("left_image", &files.bag.left_image);
+  topic("right_image", &files.bag.right_image);
+  if (const YAML::Node j = r["joints"]) {
+    if (!j.IsMap()) Fail(j, "data.recording.joints maps rig readings to JointState names, e.g. {joint_1: shoulder_pan_joint}.");
+    std::vector<std::string> readings;
+    for (int k = 1; k <= e->rig.layout.NumJoints(); ++k) readings.push_back("joint_" + std::to_string(k));
+    readings.push_back("cam_right");
+    readings.push_back("cam_left");
+    for (const auto& kv : j) {
+      const std::string reading = String(kv.first, "data.recording.joints");
+      if (std::find(readings.begin(), readings.end(), reading) == readings.end()) {
+        std::string list;
+        for (const std::string& x : readings) list += (list.empty() ? "" : ", ") + x;
+        Fail(kv.first, "data.recording.joints: '" + reading + "' is not one of the rig's readings (" + list + ").");
+      }
+      files.bag.joints.emplace_back(reading, String(kv.second, "data.recording.joints." + reading));
+    }
+  }
+  if (r["log_offset"]) e->tracker.log_offset = Number(r["log_offset"], "data.recording.log_offset");
+  return {files};
+}
+
 RecordingData ParseRecording(const YAML::Node& r, const std::string& config_path, Experiment* e) {
+  if (r["bag"]) {
+    for (const char* k : {"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log"})
+      if (r[k])
+        Fail(r[k], std::string("data.recording has both a bag and ") + k +
+                       "; a recording is a bag (its topics) or videos with a joint log, not both.");
+    return ParseBagRecording(r, config_path, e);
+  }
   CheckKeys(r, "data.recording",
-            {"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log", "log_offset"});
+            {"left_video", "right_video", "left_timestamps", "right_timestamps", "joint_log", "log_offset", "bag",
+             "joint_states", "left_image", "right_image", "joints"});
+  for (const char* k : {"joint_states", "left_image", "right_image", "joints"})
+    if (r[k]) Fail(r[k], std::string("data.recording.") + k + " names a topic of a bag; give the bag too (data.recording.bag).");
   for (const std::string k : {"left_video", "right_video", "joint_log"})
     if (!r[k]) Fail(r, "data.recording needs '" + k + "'.");
   // A stream is a video file, an image folder, camera:N or a URL; only paths
@@ -82,8 +131,11 @@ RecordingData ParseRecording(const YAML::Node& r, const std::string& config_path
   };
   auto optional = [&](const char* key) { return r[key] ? ConfigPath(r[key], key, config_path) : std::string(); };
   if (r["log_offset"]) e->tracker.log_offset = Number(r["log_offset"], "data.recording.log_offset");
-  return {RecordingFiles{stream("left_video"), stream("right_video"), optional("left_timestamps"),
-                         optional("right_timestamps"), ConfigPath(r["joint_log"], "joint_log", config_path)}};
+  RecordingFiles files;
+  files.left_video = stream("left_video"), files.right_video = stream("right_video");
+  files.left_timestamps = optional("left_timestamps"), files.right_timestamps = optional("right_timestamps");
+  files.joint_log = ConfigPath(r["joint_log"], "joint_log", config_path);
+  return {files};
 }
 
 void ParseLive(const YAML::Node& node, Experiment* e) {
@@ -246,6 +298,27 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
         } else if constexpr (std::is_same_v<D, RecordingData>) {
           const RecordingFiles& f = d.files;
           out << YAML::Key << "recording" << YAML::Value << YAML::BeginMap;
+          if (f.FromBag()) {
+            out << YAML::Key << "bag" << YAML::Value;
+            if (f.bag.files.size() == 1) {
+              out << RelativeTo(f.bag.files.front(), folder);
+            } else {
+              out << YAML::BeginSeq;
+              for (const std::string& b : f.bag.files) out << RelativeTo(b, folder);
+              out << YAML::EndSeq;
+            }
+            out << YAML::Key << "joint_states" << YAML::Value << f.bag.joint_states;
+            out << YAML::Key << "left_image" << YAML::Value << f.bag.left_image;
+            out << YAML::Key << "right_image" << YAML::Value << f.bag.right_image;
+            if (!f.bag.joints.empty()) {
+              out << YAML::Key << "joints" << YAML::Value << YAML::Flow << YAML::BeginMap;
+              for (const auto& [reading, name] : f.bag.joints) out << YAML::Key << reading << YAML::Value << name;
+              out << YAML::EndMap;
+            }
+            out << YAML::Key << "log_offset" << YAML::Value << ShortestNumber(e.tracker.log_offset);
+            out << YAML::EndMap;
+            return;
+          }
           out << YAML::Key << "left_video" << YAML::Value << RelativeTo(f.left_video, folder);
           out << YAML::Key << "right_video" << YAML::Value << RelativeTo(f.right_video, folder);
           if (!f.left_timestamps.empty())

@@ -261,6 +261,11 @@ std::vector<SettledConfiguration> SettledTruth(const model::Rig& truth,
   return settled;
 }
 
+// A time on a clock that counts nanoseconds, as a camera driver's and a
+// robot's stamps do (and a bag's, so a recording and its bag twin hold the
+// same times: tracker/bag_source.h).
+double OnNanoseconds(double t) { return std::round(t * 1e9) / 1e9; }
+
 // joints.csv: the log on its own clock; its number of rows.
 int WriteJointLog(const model::JointTrajectory& joints, int n, const fs::path& file) {
   std::ostringstream log;
@@ -268,7 +273,7 @@ int WriteJointLog(const model::JointTrajectory& joints, int n, const fs::path& f
   for (int j = 1; j <= n; ++j) log << ",joint_" << j;
   log << ",cam_right,cam_left\n";
   for (int k = 0; k < joints.size(); ++k) {
-    log << joints.times()[k];
+    log << std::setprecision(15) << OnNanoseconds(kClockStart + joints.times()[k]) << std::setprecision(12);
     for (int i = 0; i < joints.rows()[k].size(); ++i) log << "," << joints.rows()[k][i];
     log << "\n";
   }
@@ -278,8 +283,8 @@ int WriteJointLog(const model::JointTrajectory& joints, int n, const fs::path& f
 
 void WriteFrameTimes(const std::vector<double>& times, const fs::path& file) {
   std::ofstream out(file.string());
-  out << std::setprecision(12) << "frame,t\n";
-  for (size_t f = 0; f < times.size(); ++f) out << f << "," << times[f] << "\n";
+  out << std::setprecision(15) << "frame,t\n";  // every nanosecond
+  for (size_t f = 0; f < times.size(); ++f) out << f << "," << OnNanoseconds(kClockStart + times[f]) << "\n";
 }
 
 // truth_samples.csv: the samples format plus visibility and timing columns.
@@ -323,14 +328,15 @@ bool WriteRecording(const model::Rig& truth, const std::vector<Eigen::VectorXd>&
   std::normal_distribution<double> gauss(0.0, 1.0);
   summary->warnings = FlatViewWarnings(truth, configurations, o);
   summary->settled = SettledTruth(truth, configurations, path, o);
+  for (SettledConfiguration& s : summary->settled) s.t_begin += kClockStart, s.t_end += kClockStart;
   summary->log_rows = WriteJointLog(LogPath(path, o, &rng, &gauss), n, dir / "joints.csv");
 
   // Frame times: nominal, plus jitter (kept increasing).
   const int frames = static_cast<int>(std::floor(path.end() * o.fps)) + 1;
   std::vector<double> t_left(frames), t_right(frames);
   for (int f = 0; f < frames; ++f) {
-    t_left[f] = f / o.fps + o.clock_jitter * gauss(rng);
-    t_right[f] = f / o.fps + o.clock_jitter * gauss(rng);
+    t_left[f] = OnNanoseconds(kClockStart + f / o.fps + o.clock_jitter * gauss(rng)) - kClockStart;
+    t_right[f] = OnNanoseconds(kClockStart + f / o.fps + o.clock_jitter * gauss(rng)) - kClockStart;
   }
   WriteFrameTimes(t_left, dir / "left_frames.csv");
   WriteFrameTimes(t_right, dir / "right_frames.csv");

@@ -23,7 +23,12 @@
 namespace autocal::sim {
 
 
-// The readings along a recording's trajectory (video clock, s): a dwell at
+// What a written recording's clocks (the frames' and the joint log's) read
+// at the start of its path: the files' times are the path's plus this. No
+// camera's or robot's clock reads 0, and no bag can stamp it.
+constexpr double kClockStart = 1.0;  // s
+
+// The readings along a recording's trajectory (path time, s: the video clock less kClockStart): a dwell at
 // configuration 0, then for each next one a minimum-jerk move, as long as its
 // largest joint step needs at the options' peak speeds (at least min_move),
 // and a dwell.
@@ -61,7 +66,7 @@ model::JointTrajectory LogPath(const Path& path, const RecordingOptions& options
 // readings, the noise-free image coordinates of P and whether each camera saw it.
 struct SettledConfiguration {
   int index = 0;
-  double t_begin = 0, t_end = 0;  // video clock, s
+  double t_begin = 0, t_end = 0;  // video clock (the files' times), s
   Eigen::VectorXd readings;
   Eigen::Vector2d uv_left{0, 0}, uv_right{0, 0};
   bool visible_left = false, visible_right = false;  // in front, inside the image, not occluded

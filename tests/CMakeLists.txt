@@ -27,6 +27,12 @@ target_link_libraries(tracker_tests PRIVATE autocal::tracker autocal::config aut
                       opencv_imgcodecs opencv_videoio)
 target_compile_definitions(tracker_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+find_package(nlohmann_json 3 REQUIRED)  # the ROS 2 fixtures' expected messages
+autocal_test(bag_tests bag/bag_test.cc bag/ros2_test.cc)
+target_link_libraries(bag_tests PRIVATE autocal::bag autocal::tracker autocal::config autocal::sim autocal::plan
+                      nlohmann_json::nlohmann_json opencv_core)
+target_compile_definitions(bag_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 autocal_test(plan_tests plan/planner_test.cc)
 target_link_libraries(plan_tests PRIVATE autocal::plan autocal::config)
 target_compile_definitions(plan_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "base/names.h"
 #include "base/options.h"
@@ -55,6 +57,21 @@ struct MotionOptions {
 // empty for a video file (the container's timestamps are used then).
 struct RecordingFiles {
   std::string left_video, right_video, left_timestamps, right_timestamps, joint_log;
+  // Or a bag (data.recording.bag, bag/bag.h): its files in order, the
+  // topics, and the JointState name of each rig reading that is not called
+  // as the rig calls it (joint_1 … joint_N, cam_right, cam_left).
+  struct Bag {
+    std::vector<std::string> files;
+    std::string joint_states = "/joint_states";
+    std::string left_image = "/stereo/left/image_raw", right_image = "/stereo/right/image_raw";
+    std::vector<std::pair<std::string, std::string>> joints;  // rig reading, JointState name
+  } bag;
+  bool FromBag() const { return !bag.files.empty(); }
+  // The files of a recording that `simulate` writes, in `folder` ("": the
+  // bare names): left.avi, right.avi, left_frames.csv, right_frames.csv, joints.csv.
+  static RecordingFiles InFolder(const std::string& folder);
+  // What messages call the joint log: its file, or the bag's topic.
+  std::string LogName() const;
 };
 
 struct Options {

@@ -56,6 +56,9 @@ class FrameSource {
   // The first and last frame times when known in advance (from a timestamp file).
   virtual bool TimeSpan(double* /*first*/, double* /*last*/) const { return false; }
   const std::string& Error() const { return error_; }
+  // What damage to the stream's file cost, once read to the end ("" for none;
+  // a bag's damaged chunk, bag/bag.h).
+  virtual std::string Damage() const { return ""; }
   const std::string& Name() const { return name_; }
 
  protected:

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "tracker/bag_source.h"
 #include "tracker/source.h"
 #include "tracker/stream.h"
 #include "tracker/table.h"
@@ -27,7 +28,39 @@ std::vector<std::string> LogColumns(const model::RigLayout& layout) {
   return cols;
 }
 
+// The recording's joint log: its CSV, or its bag's joint states.
+bool ReadLog(const RecordingFiles& files, const model::RigLayout& layout, Table* log, std::string* error,
+             std::string* damage = nullptr) {
+  if (files.FromBag()) return ReadBagLog(files.bag, LogColumns(layout), layout, log, error, damage);
+  return ReadTable(files.joint_log, LogColumns(layout), log, error);
+}
+
+// One camera's frames: its video (or image folder, or stream), or its bag topic.
+std::unique_ptr<FrameSource> OpenCamera(const RecordingFiles& files, bool left, Pixels pixels, std::string* error) {
+  if (files.FromBag()) return OpenBagSource(files.bag, left ? files.bag.left_image : files.bag.right_image, error, pixels);
+  return OpenSource(left ? files.left_video : files.right_video, left ? files.left_timestamps : files.right_timestamps,
+                    error, pixels);
+}
+
 }  // namespace
+
+RecordingFiles RecordingFiles::InFolder(const std::string& folder) {
+  auto in = [&](const char* name) {
+    return folder.empty() ? std::string(name) : (std::filesystem::path(folder) / name).string();
+  };
+  RecordingFiles f;
+  f.left_video = in("left.avi"), f.right_video = in("right.avi");
+  f.left_timestamps = in("left_frames.csv"), f.right_timestamps = in("right_frames.csv");
+  f.joint_log = in("joints.csv");
+  return f;
+}
+
+std::string RecordingFiles::LogName() const {
+  if (!FromBag()) return joint_log;
+  std::string out;
+  for (const std::string& f : bag.files) out += (out.empty() ? "" : ", ") + f;
+  return out + " " + bag.joint_states;
+}
 
 std::string LogSpan(double begin, double end, double log_start) {
   if (std::isfinite(log_start) && std::abs(log_start) >= 1e6)
@@ -37,6 +70,7 @@ std::string LogSpan(double begin, double end, double log_start) {
 
 std::string FormatStats(const Stats& st) {
   std::ostringstream out;
+  for (const std::string& d : st.damage) out << "damaged: " << d << "\n";
   for (const auto* c : {&st.left, &st.right}) {
     out << (c == &st.left ? "left: " : "right: ") << c->frames << " frames read, " << c->examined
         << " examined in settled windows: " << c->verdicts[0] << " with the tip";
@@ -87,12 +121,12 @@ std::string FormatStats(const Stats& st) {
   return out.str();
 }
 
-bool ReadJointLog(const std::string& path, const model::RigLayout& layout, model::JointTrajectory* log,
+bool ReadJointLog(const RecordingFiles& files, const model::RigLayout& layout, model::JointTrajectory* log,
                   std::string* error) {
   Table table;
-  if (!ReadTable(path, LogColumns(layout), &table, error)) return false;
+  if (!ReadLog(files, layout, &table, error)) return false;
   if (table.rows.size() < 2) {
-    *error = path + ": the joint log needs at least two rows to interpolate between.";
+    *error = files.LogName() + ": the joint log needs at least two rows to interpolate between.";
     return false;
   }
   std::vector<double> times;
@@ -105,12 +139,12 @@ bool ReadJointLog(const std::string& path, const model::RigLayout& layout, model
   return true;
 }
 
-bool SettledConfigurations(const std::string& joint_log, const model::RigLayout& layout, const Options& o,
+bool SettledConfigurations(const RecordingFiles& files, const model::RigLayout& layout, const Options& o,
                            std::vector<Eigen::VectorXd>* configurations, std::string* error) {
   configurations->clear();
   if (!o.IsValid(error)) return false;
   Table log;
-  if (!ReadTable(joint_log, LogColumns(layout), &log, error)) return false;
+  if (!ReadLog(files, layout, &log, error)) return false;
   for (const auto& [begin, end] : SettledWindows(log.rows, layout, o)) {
     std::vector<std::vector<double>> columns(layout.NumReadings());
     for (const auto& row : log.rows)
@@ -140,7 +174,7 @@ bool CheckSpans(const RecordingFiles& files, FrameSource& left, FrameSource& rig
   }
   const double g0 = log.rows.front()[0] - log_offset, g1 = log.rows.back()[0] - log_offset;
   if (g0 >= std::min(l1, r1) || g1 <= std::max(l0, r0)) {
-    *error = files.joint_log + ": the joint log (" + FormatFixed(log.rows.front()[0]) + "–" +
+    *error = files.LogName() + ": the joint log (" + FormatFixed(log.rows.front()[0]) + "–" +
              FormatFixed(log.rows.back()[0]) + " s) does not cover the videos (" + FormatFixed(std::max(l0, r0)) +
              "–" + FormatFixed(std::min(l1, r1)) + " s); check that both use the same clock (data.recording.log_offset).";
     return false;
@@ -205,13 +239,14 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
     return false;
   }
   Table log;
-  if (!ReadTable(files.joint_log, LogColumns(layout), &log, error)) return false;
+  std::string log_damage;
+  if (!ReadLog(files, layout, &log, error, &log_damage)) return false;
   // Only the colour cue looks at colours; the others take grey frames, which
   // a video file gives without a conversion.
   const Pixels pixels = o.cue == Cue::kColour ? Pixels::kColour : Pixels::kGrey;
-  std::unique_ptr<FrameSource> left_source = OpenSource(files.left_video, files.left_timestamps, error, pixels);
+  std::unique_ptr<FrameSource> left_source = OpenCamera(files, true, pixels, error);
   if (!left_source) return false;
-  std::unique_ptr<FrameSource> right_source = OpenSource(files.right_video, files.right_timestamps, error, pixels);
+  std::unique_ptr<FrameSource> right_source = OpenCamera(files, false, pixels, error);
   if (!right_source) return false;
 
   if (!CheckSpans(files, *left_source, *right_source, log, o.log_offset, error)) return false;
@@ -230,7 +265,7 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   StreamTracker stream(layout, o, hooks.overlay_dir);
   for (const auto& row : log.rows)
     if (!stream.PushReadings(row[0], std::vector<double>(row.begin() + 1, row.end()), error)) {
-      *error = files.joint_log + ": " + *error;
+      *error = files.LogName() + ": " + *error;
       return false;
     }
   stream.EndOfReadings();
@@ -251,6 +286,8 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   }
   result->samples = stream.TakeSamples();
   result->stats = stream.GetStats();
+  for (const std::string& d : {log_damage, left_source->Damage(), right_source->Damage()})
+    if (!d.empty()) result->stats.damage.push_back(d);
   result->backgrounds = stream.Backgrounds();
   return true;
 }

@@ -68,6 +68,7 @@ struct Stats {
   int log_gaps = 0;           // pairs at a time the log does not cover (gap > max_log_gap)
   int frames_outside_log = 0;  // frames (both streams) outside the joint log's span
   std::vector<DroppedConfiguration> dropped;  // one per settled configuration without a sample
+  std::vector<std::string> damage;  // what damaged files cost (a bag's chunk), one sentence each
   bool stopped = false;        // the progress callback asked to stop; samples are those finished
   // tracker.motion: frames of the moving arm (head still), both cameras, and
   // what became of them.
@@ -128,17 +129,18 @@ std::string FormatStats(const Stats& stats);
 // from an epoch (|log_start| ≥ 10⁶ s), whose raw times say nothing.
 std::string LogSpan(double begin, double end, double log_start);
 
-// A joint log (t, joint_1 … joint_N, cam_right, cam_left; the log's clock) as
-// the smooth trajectory timed samples take their readings from.
-// Returns false with `error` on bad input.
-bool ReadJointLog(const std::string& path, const model::RigLayout& layout, model::JointTrajectory* log,
+// A recording's joint log (t, joint_1 … joint_N, cam_right, cam_left; the
+// log's clock: files.joint_log, or the bag's joint states) as the smooth
+// trajectory timed samples take their readings from. Returns false with
+// `error` on bad input.
+bool ReadJointLog(const RecordingFiles& files, const model::RigLayout& layout, model::JointTrajectory* log,
                   std::string* error);
 
 // The settled configurations of a joint log as the tracker finds them (every
 // reading still for settle_time, settle_margin dropped at both ends): the
 // median readings of each window, in log order. What `check` analyses for a
 // recording before anything is tracked. Returns false with `error` on bad input.
-bool SettledConfigurations(const std::string& joint_log, const model::RigLayout& layout, const Options& options,
+bool SettledConfigurations(const RecordingFiles& files, const model::RigLayout& layout, const Options& options,
                            std::vector<Eigen::VectorXd>* configurations, std::string* error);
 
 // Returns false with `error` (file and place) on bad input. hooks.progress is

@@ -138,9 +138,10 @@ class Synthetic : public ::testing::Test {
     }
     Write("joints.csv", log.str());
     const std::string ext = images ? "" : ".avi";
-    return {(dir_ / ("left" + ext)).string(), (dir_ / ("right" + ext)).string(),
-            container_times ? "" : (dir_ / "left_frames.csv").string(),
-            container_times ? "" : (dir_ / "right_frames.csv").string(), (dir_ / "joints.csv").string()};
+    RecordingFiles files = RecordingFiles::InFolder(dir_.string());
+    files.left_video = (dir_ / ("left" + ext)).string(), files.right_video = (dir_ / ("right" + ext)).string();
+    if (container_times) files.left_timestamps.clear(), files.right_timestamps.clear();
+    return files;
   }
 
   TrackResult TrackOk(const RecordingFiles& files, const Options& o, const TrackHooks& hooks = {}) {

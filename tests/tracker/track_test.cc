@@ -55,9 +55,7 @@ Grade TrackRecording(const std::string& config, const std::string& name,
   std::string err;
   EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, configurations, e.simulation()->recording, dir.string(),
                                   &summary, &err)) << err;
-  RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
-                       (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
-                       (dir / "joints.csv").string()};
+  const RecordingFiles files = RecordingFiles::InFolder(dir.string());
   TrackResult result;
   EXPECT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
   EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
@@ -201,9 +199,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   sim::RecordingSummary summary;
   std::string err;
   EXPECT_TRUE(sim::WriteRecording(e.simulation()->truth, plan.configurations, ro, dir.string(), &summary, &err)) << err;
-  RecordingFiles files{(dir / "left.avi").string(), (dir / "right.avi").string(),
-                       (dir / "left_frames.csv").string(), (dir / "right_frames.csv").string(),
-                       (dir / "joints.csv").string()};
+  const RecordingFiles files = RecordingFiles::InFolder(dir.string());
   Options o = e.tracker;
   o.motion.enabled = true;
   o.log_offset = ro.clock_offset;  // the clocks as they are: this grades the images, not the timing
@@ -225,8 +221,9 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
     // A moving frame's move is the settled window it ends: the configuration
     // the arm moves to (for a frame in a dwell but outside its settled
     // window, the next one after the dwell's middle); a settled sample has none.
-    const int k = path.ConfigurationAt(s.t);
-    const int to = s.t >= 0.5 * (path.dwell_begin(k) + path.dwell_end(k)) ? k + 1 : k;
+    const double t = s.t - sim::kClockStart;  // on the path's clock
+    const int k = path.ConfigurationAt(t);
+    const int to = t >= 0.5 * (path.dwell_begin(k) + path.dwell_end(k)) ? k + 1 : k;
     wrong_move += s.sample.move != (s.configuration >= 0 ? -1 : to);
     if (s.configuration >= 0) {
       ++g.settled;
@@ -240,7 +237,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
     ++g.moving;
     Eigen::Vector2d left = Eigen::Vector2d::Zero(), right = Eigen::Vector2d::Zero();
     for (int k = 0; k < ro.blur_subframes; ++k) {
-      const double ts = s.t + exposure * (k / (ro.blur_subframes - 1.0) - 0.5);
+      const double ts = t + exposure * (k / (ro.blur_subframes - 1.0) - 0.5);
       const model::Prediction p = loop.Predict(v.data(), path.At(ts, nullptr));
       left += p.uv_left / ro.blur_subframes, right += p.uv_right / ro.blur_subframes;
     }
@@ -345,8 +342,7 @@ class TrackerBadInput : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   void Write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
   RecordingFiles Files() const {
-    return {(dir_ / "left.avi").string(), (dir_ / "right.avi").string(), (dir_ / "left_frames.csv").string(),
-            (dir_ / "right_frames.csv").string(), (dir_ / "joints.csv").string()};
+    return RecordingFiles::InFolder(dir_.string());
   }
   std::string Error() {
     TrackResult result;

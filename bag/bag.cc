@@ -1,0 +1,135 @@
+#include "bag/bag.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "bag/ros1.h"
+#include "bag/ros2.h"
+
+namespace autocal::bag {
+
+namespace fs = std::filesystem;
+
+bool FormatOf(const std::string& path, Format* format, std::string* error) {
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".bag") *format = Format::kRos1;
+  else if (ext == ".db3") *format = Format::kDb3;
+  else if (ext == ".mcap") *format = Format::kMcap;
+  else {
+    *error = path + ": not a bag autocal reads (a ROS 1 bag ends in .bag, a ROS 2 bag in .db3 or .mcap, or is a "
+                    "folder of those).";
+    return false;
+  }
+  return true;
+}
+
+bool Supported(Format format) { return format != Format::kRos1 || ros1::kBuilt; }
+
+double StampSeconds(uint32_t sec, uint32_t nsec) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%u.%09u", sec, nsec);
+  return std::strtod(text, nullptr);
+}
+
+void SecondsToStamp(double t, uint32_t* sec, uint32_t* nsec) {
+  const long long ns = std::llround(static_cast<long double>(t) * 1e9L);
+  *sec = static_cast<uint32_t>(ns / 1000000000LL);
+  *nsec = static_cast<uint32_t>(ns % 1000000000LL);
+}
+
+namespace {
+
+// The number that ends a split file's stem ("session_12" → 12), −1 without one.
+long SplitIndex(const fs::path& p) {
+  const std::string stem = p.stem().string();
+  size_t k = stem.size();
+  while (k > 0 && std::isdigit(static_cast<unsigned char>(stem[k - 1]))) --k;
+  return k == stem.size() ? -1 : std::stol(stem.substr(k));
+}
+
+}  // namespace
+
+bool ExpandFiles(const std::vector<std::string>& given, std::vector<std::string>* files, Format* format,
+                 std::string* error) {
+  files->clear();
+  if (given.empty()) {
+    *error = "no bag file given.";
+    return false;
+  }
+  for (const std::string& g : given) {
+    std::error_code ec;
+    if (fs::is_directory(g, ec)) {
+      std::vector<fs::path> inside;
+      for (const auto& entry : fs::directory_iterator(g, ec)) {
+        const std::string ext = entry.path().extension().string();
+        if (entry.is_regular_file() && (ext == ".db3" || ext == ".mcap")) inside.push_back(entry.path());
+      }
+      if (inside.empty()) {
+        *error = g + ": a folder without a .db3 or .mcap file, so no ROS 2 bag; give the bag's folder or its files.";
+        return false;
+      }
+      std::sort(inside.begin(), inside.end(), [](const fs::path& a, const fs::path& b) {
+        return std::make_pair(SplitIndex(a), a.string()) < std::make_pair(SplitIndex(b), b.string());
+      });
+      for (const fs::path& p : inside) files->push_back(p.string());
+      continue;
+    }
+    if (!fs::is_regular_file(g, ec)) {
+      *error = g + ": cannot open the bag (looked for " + fs::absolute(g, ec).string() +
+               "; a config's paths are relative to its own folder).";
+      return false;
+    }
+    files->push_back(g);
+  }
+  for (size_t i = 0; i < files->size(); ++i) {
+    Format f;
+    if (!FormatOf((*files)[i], &f, error)) return false;
+    if (i > 0 && f != *format) {
+      *error = (*files)[i] + ": a bag's files are all of one format, and " + (*files)[0] + " is of another.";
+      return false;
+    }
+    *format = f;
+  }
+  if (!Supported(*format)) {
+    *error = files->front() + ": this autocal was built without ROS 1 bag support; install librosbag-storage-dev "
+                              "and libsensor-msgs-dev (./dev.sh does) and build again.";
+    return false;
+  }
+  return true;
+}
+
+bool ReadInfo(const std::vector<std::string>& given, Info* info, std::string* error) {
+  std::vector<std::string> files;
+  Format format;
+  if (!ExpandFiles(given, &files, &format, error)) return false;
+  if (format == Format::kRos1) return ros1::ReadInfo(files, info, error);
+  return ros2::ReadInfo(files, format, info, error);
+}
+
+std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& given, const std::string& topic,
+                                       const std::string& kind, std::string* error) {
+  std::vector<std::string> files;
+  Format format;
+  if (!ExpandFiles(given, &files, &format, error)) return nullptr;
+  if (format == Format::kRos1) return ros1::OpenTopic(files, topic, kind, error);
+  return ros2::OpenTopic(files, format, topic, kind, error);
+}
+
+std::unique_ptr<Writer> CreateWriter(const std::string& path, Format format, std::string* error) {
+  if (format != Format::kRos1) {
+    *error = path + ": autocal writes ROS 1 bags only (.bag); it reads ROS 2 bags.";
+    return nullptr;
+  }
+  if (!Supported(format)) {
+    *error = path + ": this autocal was built without ROS 1 bag support; install librosbag-storage-dev and "
+                    "libsensor-msgs-dev (./dev.sh does) and build again.";
+    return nullptr;
+  }
+  return ros1::CreateWriter(path, error);
+}
+
+}  // namespace autocal::bag

@@ -1,0 +1,765 @@
+// ROS 2 bags without ROS: the containers (rosbag2's SQLite, MCAP) and the
+// messages' CDR encoding, each read as its public specification lays it out
+// (MCAP: mcap.dev/spec; CDR: OMG's DDS-XTypes, the XCDR1 form ROS 2 writes).
+#include "bag/ros2.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <set>
+
+#include <lz4frame.h>
+#include <sqlite3.h>
+#include <zlib.h>
+#include <zstd.h>
+
+namespace autocal::bag::ros2 {
+namespace {
+
+constexpr const char* kJointStateType = "sensor_msgs/msg/JointState";
+constexpr const char* kImageType = "sensor_msgs/msg/Image";
+constexpr const char* kCompressedType = "sensor_msgs/msg/CompressedImage";
+
+std::string Joined(const std::vector<std::string>& files) {
+  std::string out;
+  for (const std::string& f : files) out += (out.empty() ? "" : ", ") + f;
+  return out;
+}
+
+double NsSeconds(uint64_t ns) { return StampSeconds(static_cast<uint32_t>(ns / 1000000000ULL), ns % 1000000000ULL); }
+
+// ---------------------------------------------------------------- CDR
+
+// A CDR-encoded message: a 4-byte encapsulation header (its second byte 0
+// big-endian, 1 little-endian), then the fields, each primitive aligned to
+// its size counted from after the header.
+class Cdr {
+ public:
+  Cdr(const uint8_t* data, size_t size) : p_(data), n_(size) {}
+  bool Start(std::string* why) {
+    if (n_ < 4) return Fail("shorter than its 4-byte CDR header", why);
+    if (p_[1] > 1) return Fail("CDR encapsulation " + std::to_string(p_[1]) + ", not XCDR1 (0 or 1)", why);
+    little_ = p_[1] == 1;
+    pos_ = 4;
+    return true;
+  }
+  template <typename T>
+  bool Get(T* v) {
+    pos_ = 4 + (pos_ - 4 + sizeof(T) - 1) / sizeof(T) * sizeof(T);
+    if (pos_ + sizeof(T) > n_) return false;
+    uint8_t b[sizeof(T)];
+    std::memcpy(b, p_ + pos_, sizeof(T));
+    if (!little_) std::reverse(b, b + sizeof(T));
+    std::memcpy(v, b, sizeof(T));
+    pos_ += sizeof(T);
+    return true;
+  }
+  bool String(std::string* s) {
+    uint32_t len;
+    if (!Get(&len) || len > n_ - pos_) return false;
+    s->assign(reinterpret_cast<const char*>(p_ + pos_), len > 0 && p_[pos_ + len - 1] == 0 ? len - 1 : len);
+    pos_ += len;
+    return true;
+  }
+  bool Bytes(std::vector<uint8_t>* out) {
+    uint32_t count;
+    if (!Get(&count) || count > n_ - pos_) return false;
+    out->assign(p_ + pos_, p_ + pos_ + count);
+    pos_ += count;
+    return true;
+  }
+  bool Doubles(std::vector<double>* out) {
+    uint32_t count;
+    if (!Get(&count) || count > (n_ - pos_) / 8 + 1) return false;
+    out->resize(count);
+    for (double& v : *out)
+      if (!Get(&v)) return false;
+    return true;
+  }
+  bool Strings(std::vector<std::string>* out) {
+    uint32_t count;
+    if (!Get(&count) || count > (n_ - pos_) / 4 + 1) return false;
+    out->resize(count);
+    for (std::string& s : *out)
+      if (!String(&s)) return false;
+    return true;
+  }
+  // std_msgs/Header: builtin_interfaces/Time (int32 sec, uint32 nanosec), frame_id.
+  bool Header(double* t, bool* zero, std::string* frame_id) {
+    int32_t sec;
+    uint32_t nanosec;
+    if (!Get(&sec) || !Get(&nanosec) || !String(frame_id)) return false;
+    *zero = sec == 0 && nanosec == 0;
+    *t = sec < 0 ? sec + nanosec * 1e-9 : StampSeconds(static_cast<uint32_t>(sec), nanosec);
+    return true;
+  }
+
+ private:
+  bool Fail(const std::string& what, std::string* why) {
+    *why = what;
+    return false;
+  }
+  const uint8_t* p_;
+  size_t n_, pos_ = 4;
+  bool little_ = true;
+};
+
+// ---------------------------------------------------------------- MCAP
+
+constexpr uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+enum Op : uint8_t {
+  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
+  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kDataEnd = 0x0F
+};
+
+// Little-endian fields of a record's content.
+class Fields {
+ public:
+  Fields(const uint8_t* p, size_t n) : p_(p), n_(n) {}
+  template <typename T>
+  bool Get(T* v) {
+    if (pos_ + sizeof(T) > n_) return false;
+    *v = 0;
+    for (size_t i = 0; i < sizeof(T); ++i) *v |= static_cast<T>(static_cast<T>(p_[pos_ + i]) << (8 * i));
+    pos_ += sizeof(T);
+    return true;
+  }
+  bool String(std::string* s) {
+    uint32_t len;
+    if (!Get(&len) || len > n_ - pos_) return false;
+    s->assign(reinterpret_cast<const char*>(p_ + pos_), len);
+    pos_ += len;
+    return true;
+  }
+  // A uint32 byte length and that many bytes (Map, Array, Schema data): skipped, or their bounds.
+  bool Span(uint32_t* len) { return Get(len) && *len <= n_ - pos_ && ((pos_ += *len), true); }
+  const uint8_t* Here() const { return p_ + pos_; }
+  size_t Left() const { return n_ - pos_; }
+  void Skip(size_t k) { pos_ += std::min(k, Left()); }
+
+ private:
+  const uint8_t* p_;
+  size_t n_, pos_ = 0;
+};
+
+struct McapChannel {
+  std::string topic, type, encoding;
+};
+
+// One MCAP file read front to back, one message at a time: chunks are
+// decompressed (and their CRC checked) as they come; a damaged chunk is
+// skipped, and the messages its index after it lists are counted lost.
+class McapScan {
+ public:
+  ~McapScan() {
+    if (f_) std::fclose(f_);
+  }
+  bool Open(const std::string& path, std::string* error) {
+    path_ = path;
+    f_ = std::fopen(path.c_str(), "rb");
+    uint8_t magic[8];
+    if (!f_ || std::fread(magic, 1, 8, f_) != 8 || std::memcmp(magic, kMagic, 8) != 0) {
+      *error = path + ": not an MCAP file (it does not begin with MCAP's magic bytes).";
+      return false;
+    }
+    return true;
+  }
+  // The channels the file's summary repeats, for the messages whose Channel
+  // record sat in a damaged chunk.
+  void Seed(const std::map<uint16_t, McapChannel>& channels) { channels_.insert(channels.begin(), channels.end()); }
+  // Chunks holding none of `channels` (by the file's chunk index) are skipped unread.
+  void OnlyChunksWith(const std::set<uint64_t>& chunk_offsets) { only_ = chunk_offsets, use_only_ = true; }
+
+  // The next message (channel id, log time, data); false at the end (or at
+  // a fatal error: then `error` is set).
+  bool Next(uint16_t* channel, uint64_t* log_time, const uint8_t** data, size_t* size, std::string* error) {
+    for (;;) {
+      if (chunk_pos_ < chunk_.size()) {
+        uint8_t op;
+        uint64_t len;
+        if (!RecordIn(chunk_, &chunk_pos_, &op, &len)) {
+          Damage("a record runs past its chunk's end");
+          chunk_pos_ = chunk_.size();
+          continue;
+        }
+        const uint8_t* body = chunk_.data() + chunk_pos_;
+        chunk_pos_ += len;
+        if (Handle(op, body, len, channel, log_time, data, size)) return true;
+        continue;
+      }
+      uint8_t head[9];
+      const long at = std::ftell(f_);
+      const size_t got = std::fread(head, 1, 9, f_);
+      if (got == 0) return false;
+      if (got < 9) return Cut(at);
+      const uint8_t op = head[0];
+      uint64_t len = 0;
+      for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
+      if (op == kFooter || op == kDataEnd) return false;  // the summary after it repeats the data
+      if (op == kChunk && use_only_ && !only_.count(static_cast<uint64_t>(at))) {
+        if (std::fseek(f_, static_cast<long>(len), SEEK_CUR) != 0) return Cut(at);
+        continue;
+      }
+      body_.resize(len);
+      if (len > 0 && std::fread(body_.data(), 1, len, f_) != len) return Cut(at);
+      if (op == kChunk) {
+        if (!ReadChunk(at, error)) return false;
+        continue;
+      }
+      if (op == kMessageIndex && last_chunk_damaged_) {
+        Fields r(body_.data(), body_.size());
+        uint16_t id;
+        uint32_t bytes;
+        if (r.Get(&id) && r.Get(&bytes)) lost_[id] += bytes / 16;
+        continue;
+      }
+      if (op == kChunk || op == kMessageIndex) continue;
+      last_chunk_damaged_ = false;
+      if (Handle(op, body_.data(), body_.size(), channel, log_time, data, size)) return true;
+    }
+  }
+
+  const std::map<uint16_t, McapChannel>& channels() const { return channels_; }
+  const std::map<uint16_t, long>& lost() const { return lost_; }
+  const std::vector<std::string>& damage() const { return damage_; }
+
+ private:
+  static bool RecordIn(const std::vector<uint8_t>& b, size_t* pos, uint8_t* op, uint64_t* len) {
+    if (*pos + 9 > b.size()) return false;
+    *op = b[*pos];
+    *len = 0;
+    for (int i = 0; i < 8; ++i) *len |= static_cast<uint64_t>(b[*pos + 1 + i]) << (8 * i);
+    *pos += 9;
+    return *len <= b.size() - *pos;
+  }
+  bool Cut(long at) {
+    damage_.push_back("the file ends inside the record at byte " + std::to_string(at) +
+                      " (a recording cut off): what came after is lost");
+    return false;
+  }
+  void Damage(const std::string& what) {
+    damage_.push_back(what);
+    last_chunk_damaged_ = true;
+  }
+  bool ReadChunk(long at, std::string* error) {
+    Fields r(body_.data(), body_.size());
+    uint64_t start, end, uncompressed, records;
+    uint32_t crc;
+    std::string compression;
+    if (!r.Get(&start) || !r.Get(&end) || !r.Get(&uncompressed) || !r.Get(&crc) || !r.String(&compression) ||
+        !r.Get(&records) || records > r.Left()) {
+      Damage("the chunk at byte " + std::to_string(at) + " is malformed");
+      return true;
+    }
+    last_chunk_damaged_ = false;
+    chunk_pos_ = 0;
+    if (compression.empty()) {
+      chunk_.assign(r.Here(), r.Here() + records);
+    } else if (compression == "zstd") {
+      chunk_.resize(uncompressed);
+      const size_t n = ZSTD_decompress(chunk_.data(), chunk_.size(), r.Here(), records);
+      if (ZSTD_isError(n) || n != uncompressed) {
+        chunk_.clear();
+        Damage("the zstd chunk at byte " + std::to_string(at) + " does not decompress");
+        return true;
+      }
+    } else if (compression == "lz4") {
+      chunk_.resize(uncompressed);
+      LZ4F_dctx* ctx = nullptr;
+      LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION);
+      size_t out = chunk_.size(), in = records;
+      const size_t rc = LZ4F_decompress(ctx, chunk_.data(), &out, r.Here(), &in, nullptr);
+      LZ4F_freeDecompressionContext(ctx);
+      if (LZ4F_isError(rc) || rc != 0 || out != uncompressed) {
+        chunk_.clear();
+        Damage("the lz4 chunk at byte " + std::to_string(at) + " does not decompress");
+        return true;
+      }
+    } else {
+      *error = path_ + ": the chunk at byte " + std::to_string(at) + " is compressed with '" + compression +
+               "', which autocal does not read (zstd, lz4 or none); convert the file with `mcap convert` or "
+               "record with zstd or lz4.";
+      return false;
+    }
+    if (crc != 0 && crc32(0L, chunk_.data(), static_cast<uInt>(chunk_.size())) != crc) {
+      chunk_.clear();
+      Damage("the chunk at byte " + std::to_string(at) + " fails its CRC");
+    }
+    return true;
+  }
+  // A Schema, Channel or Message record; true for a message.
+  bool Handle(uint8_t op, const uint8_t* body, size_t len, uint16_t* channel, uint64_t* log_time,
+              const uint8_t** data, size_t* size) {
+    Fields r(body, len);
+    if (op == kSchema) {
+      uint16_t id;
+      std::string name;
+      if (r.Get(&id) && r.String(&name)) schemas_[id] = name;
+    } else if (op == kChannel) {
+      uint16_t id, schema;
+      McapChannel c;
+      if (r.Get(&id) && r.Get(&schema) && r.String(&c.topic) && r.String(&c.encoding)) {
+        c.type = schemas_.count(schema) ? schemas_[schema] : "";
+        channels_[id] = c;
+      }
+    } else if (op == kMessage) {
+      uint32_t sequence;
+      uint64_t publish;
+      if (!r.Get(channel) || !r.Get(&sequence) || !r.Get(log_time) || !r.Get(&publish)) return false;
+      *data = r.Here(), *size = r.Left();
+      return true;
+    }
+    return false;
+  }
+
+  std::string path_;
+  FILE* f_ = nullptr;
+  std::vector<uint8_t> body_, chunk_;
+  size_t chunk_pos_ = 0;
+  bool last_chunk_damaged_ = false;
+  std::set<uint64_t> only_;
+  bool use_only_ = false;
+  std::map<uint16_t, std::string> schemas_;
+  std::map<uint16_t, McapChannel> channels_;
+  std::map<uint16_t, long> lost_;
+  std::vector<std::string> damage_;
+};
+
+// The summary section at the file's end: its channels, their message counts
+// and log-time span, and which chunks hold each channel. False when the file
+// has none (then it is scanned).
+struct McapSummary {
+  std::map<uint16_t, McapChannel> channels;
+  std::map<uint16_t, uint64_t> counts;
+  std::map<uint16_t, std::set<uint64_t>> chunks_of;  // channel → chunk offsets
+  uint64_t start = 0, end = 0;
+  bool has_chunk_index = false;
+};
+bool ReadSummary(const std::string& path, McapSummary* s) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  auto close = [&](bool ok) {
+    std::fclose(f);
+    return ok;
+  };
+  // The footer: opcode, length 20, summary_start, summary_offset_start, crc; then the magic.
+  uint8_t tail[29 + 8];
+  if (std::fseek(f, -static_cast<long>(sizeof tail), SEEK_END) != 0 || std::fread(tail, 1, sizeof tail, f) != sizeof tail ||
+      tail[0] != kFooter || std::memcmp(tail + 29, kMagic, 8) != 0)
+    return close(false);
+  Fields footer(tail + 9, 20);
+  uint64_t summary_start;
+  footer.Get(&summary_start);
+  const long footer_at = std::ftell(f) - static_cast<long>(sizeof tail);
+  if (summary_start == 0 || static_cast<long>(summary_start) >= footer_at) return close(false);
+  std::vector<uint8_t> b(static_cast<size_t>(footer_at - static_cast<long>(summary_start)));
+  if (std::fseek(f, static_cast<long>(summary_start), SEEK_SET) != 0 || std::fread(b.data(), 1, b.size(), f) != b.size())
+    return close(false);
+  std::map<uint16_t, std::string> schemas;
+  size_t pos = 0;
+  bool stats = false;
+  while (pos + 9 <= b.size()) {
+    const uint8_t op = b[pos];
+    uint64_t len = 0;
+    for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(b[pos + 1 + i]) << (8 * i);
+    pos += 9;
+    if (len > b.size() - pos) return close(false);
+    Fields r(b.data() + pos, len);
+    pos += len;
+    if (op == kSchema) {
+      uint16_t id;
+      std::string name;
+      if (r.Get(&id) && r.String(&name)) schemas[id] = name;
+    } else if (op == kChannel) {
+      uint16_t id, schema;
+      McapChannel c;
+      if (r.Get(&id) && r.Get(&schema) && r.String(&c.topic) && r.String(&c.encoding))
+        c.type = schemas.count(schema) ? schemas[schema] : "", s->channels[id] = c;
+    } else if (op == kStatistics) {
+      uint64_t messages;
+      uint16_t schema_count;
+      uint32_t channel_count, attachments, metadata, chunk_count, map_len;
+      if (!r.Get(&messages) || !r.Get(&schema_count) || !r.Get(&channel_count) || !r.Get(&attachments) ||
+          !r.Get(&metadata) || !r.Get(&chunk_count) || !r.Get(&s->start) || !r.Get(&s->end) || !r.Get(&map_len))
+        return close(false);
+      Fields m(r.Here(), std::min<size_t>(map_len, r.Left()));
+      uint16_t id;
+      uint64_t count;
+      while (m.Get(&id) && m.Get(&count)) s->counts[id] = count;
+      stats = true;
+    } else if (op == kChunkIndex) {
+      uint64_t start, end, offset, length;
+      uint32_t map_len;
+      if (!r.Get(&start) || !r.Get(&end) || !r.Get(&offset) || !r.Get(&length) || !r.Get(&map_len)) return close(false);
+      Fields m(r.Here(), std::min<size_t>(map_len, r.Left()));
+      uint16_t id;
+      uint64_t index_offset;
+      while (m.Get(&id) && m.Get(&index_offset)) s->chunks_of[id].insert(offset);
+      s->has_chunk_index = true;
+    }
+  }
+  return close(stats);
+}
+
+// ---------------------------------------------------------------- SQLite (.db3)
+
+struct Db3Topic {
+  int64_t id;
+  std::string name, type, format;
+};
+
+class Db3 {
+ public:
+  ~Db3() {
+    if (stmt_) sqlite3_finalize(stmt_);
+    if (db_) sqlite3_close(db_);
+  }
+  bool Open(const std::string& path, std::string* error) {
+    path_ = path;
+    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      *error = path + ": cannot open the SQLite file (" + std::string(db_ ? sqlite3_errmsg(db_) : "no memory") + ").";
+      return false;
+    }
+    sqlite3_stmt* q = nullptr;
+    if (sqlite3_prepare_v2(db_, "SELECT id, name, type, serialization_format FROM topics", -1, &q, nullptr) !=
+        SQLITE_OK) {
+      *error = path + ": not a ROS 2 bag (no rosbag2 topics table: " + sqlite3_errmsg(db_) + ").";
+      return false;
+    }
+    int rc;
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW)
+      topics_.push_back({sqlite3_column_int64(q, 0), Text(q, 1), Text(q, 2), Text(q, 3)});
+    sqlite3_finalize(q);
+    if (rc != SQLITE_DONE) {
+      *error = path + ": cannot read its topics (" + std::string(sqlite3_errmsg(db_)) + "); the file is damaged.";
+      return false;
+    }
+    return true;
+  }
+  const std::vector<Db3Topic>& topics() const { return topics_; }
+  // Count, first and last timestamp of a topic's messages.
+  bool Span(int64_t topic, long* count, int64_t* first, int64_t* last, std::string* error) {
+    sqlite3_stmt* q = nullptr;
+    sqlite3_prepare_v2(db_, "SELECT COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages WHERE topic_id = ?", -1,
+                       &q, nullptr);
+    sqlite3_bind_int64(q, 1, topic);
+    const bool ok = q && sqlite3_step(q) == SQLITE_ROW;
+    if (ok) *count = sqlite3_column_int64(q, 0), *first = sqlite3_column_int64(q, 1), *last = sqlite3_column_int64(q, 2);
+    else *error = path_ + ": cannot read its messages (" + std::string(sqlite3_errmsg(db_)) + "); the file is damaged.";
+    sqlite3_finalize(q);
+    return ok;
+  }
+  bool Select(int64_t topic, std::string* error) {
+    if (sqlite3_prepare_v2(db_, "SELECT timestamp, data FROM messages WHERE topic_id = ? ORDER BY timestamp, id", -1,
+                           &stmt_, nullptr) != SQLITE_OK) {
+      *error = path_ + ": cannot read its messages (" + std::string(sqlite3_errmsg(db_)) + ").";
+      return false;
+    }
+    sqlite3_bind_int64(stmt_, 1, topic);
+    return true;
+  }
+  // The next selected message; false at the end, or with `error` on a damaged file.
+  bool Next(uint64_t* t, const uint8_t** data, size_t* size, std::string* error) {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_DONE) return false;
+    if (rc != SQLITE_ROW) {
+      *error = path_ + ": a message cannot be read (" + std::string(sqlite3_errmsg(db_)) + "); the file is damaged.";
+      return false;
+    }
+    *t = static_cast<uint64_t>(sqlite3_column_int64(stmt_, 0));
+    *data = static_cast<const uint8_t*>(sqlite3_column_blob(stmt_, 1));
+    *size = static_cast<size_t>(sqlite3_column_bytes(stmt_, 1));
+    return true;
+  }
+
+ private:
+  static std::string Text(sqlite3_stmt* q, int c) {
+    const unsigned char* t = sqlite3_column_text(q, c);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  std::string path_;
+  sqlite3* db_ = nullptr;
+  sqlite3_stmt* stmt_ = nullptr;
+  std::vector<Db3Topic> topics_;
+};
+
+// ---------------------------------------------------------------- topics over files
+
+struct TopicSpan {
+  std::string type;
+  long count = 0;
+  uint64_t first = UINT64_MAX, last = 0;
+};
+
+// Every topic of the files with its type, count and span. An MCAP file's
+// summary gives the counts without a message read, but only the file's span:
+// `exact` reads every message for each topic's own.
+bool Topics(const std::vector<std::string>& files, Format format, std::map<std::string, TopicSpan>* out,
+            std::string* error, bool exact = false, std::string* damage = nullptr) {
+  for (const std::string& f : files) {
+    if (format == Format::kDb3) {
+      Db3 db;
+      if (!db.Open(f, error)) return false;
+      for (const Db3Topic& t : db.topics()) {
+        long count;
+        int64_t first, last;
+        if (!db.Span(t.id, &count, &first, &last, error)) return false;
+        TopicSpan& s = (*out)[t.name];
+        s.type = t.type, s.count += count;
+        if (count > 0)
+          s.first = std::min<uint64_t>(s.first, first), s.last = std::max<uint64_t>(s.last, last);
+      }
+      continue;
+    }
+    McapSummary summary;
+    if (!exact && ReadSummary(f, &summary)) {
+      for (const auto& [id, c] : summary.channels) {
+        TopicSpan& s = (*out)[c.topic];
+        s.type = c.type;
+        s.count += summary.counts.count(id) ? static_cast<long>(summary.counts.at(id)) : 0;
+        // The summary's statistics give the file's span, not each channel's: a channel's is the file's.
+        if (s.count > 0) s.first = std::min(s.first, summary.start), s.last = std::max(s.last, summary.end);
+      }
+      continue;
+    }
+    McapScan scan;  // every message read (or no summary: a file cut off)
+    if (!scan.Open(f, error)) return false;
+    if (ReadSummary(f, &summary)) scan.Seed(summary.channels);
+    uint16_t channel;
+    uint64_t t;
+    const uint8_t* data;
+    size_t size;
+    while (scan.Next(&channel, &t, &data, &size, error)) {
+      const auto c = scan.channels().find(channel);
+      if (c == scan.channels().end()) continue;
+      TopicSpan& s = (*out)[c->second.topic];
+      s.type = c->second.type, ++s.count, s.first = std::min(s.first, t), s.last = std::max(s.last, t);
+    }
+    if (!error->empty()) return false;
+    for (const auto& [id, c] : scan.channels())
+      if (!out->count(c.topic)) (*out)[c.topic].type = c.type;
+    for (const std::string& d : scan.damage()) {
+      long lost = 0;
+      for (const auto& [id, n] : scan.lost()) lost += n;
+      if (damage) *damage += (damage->empty() ? "" : "; ") + f + ": " + d;
+      if (damage && lost > 0) *damage += " (" + std::to_string(lost) + " messages lost in all)";
+    }
+  }
+  return true;
+}
+
+// A topic's messages over the files in order, decoded from CDR.
+class Ros2TopicReader : public TopicReader {
+ public:
+  Ros2TopicReader(std::vector<std::string> files, Format format, const std::string& topic, const std::string& type,
+                  long count, double rate)
+      : files_(std::move(files)), format_(format), count_(count), rate_(rate) {
+    topic_ = topic, type_ = type;
+  }
+  long Count() const override { return count_; }
+  double Rate() const override { return rate_; }
+  std::string Damage() const override { return damage_; }
+
+  bool Next(JointState* m) override {
+    if (!Raw()) return false;
+    Cdr c(data_, size_);
+    std::string why;
+    bool zero;
+    if (!c.Start(&why) || !c.Header(&m->t, &zero, &m->frame_id) || !c.Strings(&m->name) || !c.Doubles(&m->position))
+      return Bad(why.empty() ? "its CDR ends early" : why);
+    if (zero) return Zero();
+    if (m->position.size() != m->name.size())
+      return Bad("it has " + std::to_string(m->name.size()) + " names and " + std::to_string(m->position.size()) +
+                 " positions; a JointState needs one position per name");
+    return true;
+  }
+  bool Next(Image* m) override {
+    if (!Raw()) return false;
+    Cdr c(data_, size_);
+    std::string why;
+    bool zero;
+    if (!c.Start(&why) || !c.Header(&m->t, &zero, &m->frame_id)) return Bad(why.empty() ? "its CDR ends early" : why);
+    if (zero) return Zero();
+    if (type_ == kCompressedType) {
+      m->compressed = true, m->width = m->height = m->step = 0;
+      if (!c.String(&m->encoding) || !c.Bytes(&m->data)) return Bad("its CDR ends early");
+      return true;
+    }
+    uint8_t big;
+    m->compressed = false;
+    if (!c.Get(&m->height) || !c.Get(&m->width) || !c.String(&m->encoding) || !c.Get(&big) || !c.Get(&m->step) ||
+        !c.Bytes(&m->data))
+      return Bad("its CDR ends early");
+    return true;
+  }
+
+ private:
+  // The next raw message of the topic, from the next file when one ends.
+  bool Raw() {
+    for (;;) {
+      if (!open_) {
+        if (file_ >= files_.size()) return false;
+        if (!OpenFile()) return false;
+      }
+      uint64_t t;
+      std::string error;
+      bool got = false;
+      if (db_) {
+        got = db_->Next(&t, &data_, &size_, &error);
+      } else {
+        uint16_t channel;
+        while ((got = mcap_->Next(&channel, &t, &data_, &size_, &error))) {
+          if (channels_.count(channel)) break;
+          // Without a summary a channel becomes known as the file is read.
+          const auto c = mcap_->channels().find(channel);
+          if (watch_all_ && c != mcap_->channels().end() && c->second.topic == topic_) {
+            channels_.insert(channel);
+            break;
+          }
+        }
+      }
+      if (got) {
+        ++index_;
+        return true;
+      }
+      if (!error.empty()) {
+        error_ = error;
+        return false;
+      }
+      if (mcap_) NoteDamage();
+      db_.reset(), mcap_.reset(), open_ = false, ++file_;
+    }
+  }
+  bool OpenFile() {
+    const std::string& f = files_[file_];
+    open_ = true;
+    if (format_ == Format::kDb3) {
+      db_ = std::make_unique<Db3>();
+      if (!db_->Open(f, &error_)) return false;
+      for (const Db3Topic& t : db_->topics())
+        if (t.name == topic_) return db_->Select(t.id, &error_);
+      db_.reset(), open_ = false, ++file_;  // not in this file
+      return true;
+    }
+    mcap_ = std::make_unique<McapScan>();
+    if (!mcap_->Open(f, &error_)) return false;
+    McapSummary summary;
+    channels_.clear();
+    const bool has_summary = ReadSummary(f, &summary);
+    if (has_summary) mcap_->Seed(summary.channels);
+    if (has_summary && summary.has_chunk_index) {
+      std::set<uint64_t> chunks;
+      for (const auto& [id, c] : summary.channels)
+        if (c.topic == topic_) {
+          channels_.insert(id);
+          chunks.insert(summary.chunks_of[id].begin(), summary.chunks_of[id].end());
+        }
+      mcap_->OnlyChunksWith(chunks);
+    }
+    watch_all_ = channels_.empty();
+    return true;
+  }
+  void NoteDamage() {
+    long lost = 0;
+    for (const auto& [id, n] : mcap_->lost()) {
+      const auto c = mcap_->channels().find(id);
+      if (c != mcap_->channels().end() && c->second.topic == topic_) lost += n;
+    }
+    for (const std::string& d : mcap_->damage()) {
+      damage_ += (damage_.empty() ? "" : "; ") + files_[file_] + ": " + d;
+    }
+    if (lost > 0) damage_ += ", " + std::to_string(lost) + " messages on " + topic_ + " lost with it";
+  }
+  bool Bad(const std::string& why) {
+    error_ = files_[std::min(file_, files_.size() - 1)] + ": message " + std::to_string(index_) + " on " + topic_ +
+             " cannot be read: " + why + ".";
+    return false;
+  }
+  bool Zero() {
+    error_ = files_[std::min(file_, files_.size() - 1)] + ": message " + std::to_string(index_) + " on " + topic_ +
+             " has a header.stamp of 0, so its time is unknown: the publisher does not stamp its messages (set "
+             "header.stamp where it publishes them, then record again).";
+    return false;
+  }
+
+  std::vector<std::string> files_;
+  Format format_;
+  long count_;
+  double rate_;
+  size_t file_ = 0;
+  bool open_ = false, watch_all_ = false;
+  std::unique_ptr<Db3> db_;
+  std::unique_ptr<McapScan> mcap_;
+  std::set<uint16_t> channels_;
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+  long index_ = -1;
+  std::string damage_;
+};
+
+}  // namespace
+
+bool ReadInfo(const std::vector<std::string>& files, Format format, Info* info, std::string* error) {
+  *info = Info();
+  info->files = files;
+  info->format = format == Format::kDb3 ? "ROS 2 bag (SQLite)" : "ROS 2 bag (MCAP)";
+  std::map<std::string, TopicSpan> topics;
+  if (!Topics(files, format, &topics, error, /*exact=*/true, &info->damage)) return false;
+  uint64_t begin = UINT64_MAX, end = 0;
+  for (const auto& [name, s] : topics) {
+    TopicInfo t;
+    t.topic = name, t.type = s.type, t.count = s.count;
+    if (s.count > 0) t.first = NsSeconds(s.first), t.last = NsSeconds(s.last), begin = std::min(begin, s.first),
+                     end = std::max(end, s.last);
+    info->messages += s.count;
+    info->topics.push_back(t);
+  }
+  if (info->messages > 0) info->begin = NsSeconds(begin), info->end = NsSeconds(end);
+  for (const std::string& f : files) {
+    FILE* h = std::fopen(f.c_str(), "rb");
+    if (!h) continue;
+    std::fseek(h, 0, SEEK_END);
+    info->bytes += static_cast<uint64_t>(std::ftell(h));
+    std::fclose(h);
+  }
+  return true;
+}
+
+std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, Format format, const std::string& topic,
+                                       const std::string& kind, std::string* error) {
+  std::map<std::string, TopicSpan> topics;
+  if (!Topics(files, format, &topics, error)) return nullptr;
+  const std::vector<std::string> wanted = kind == "joint_state" ? std::vector<std::string>{kJointStateType}
+                                                                : std::vector<std::string>{kImageType, kCompressedType};
+  auto is_wanted = [&](const std::string& type) {
+    return std::find(wanted.begin(), wanted.end(), type) != wanted.end();
+  };
+  std::string name = topic;
+  if (!topics.count(name) && topics.count(topic + "/compressed")) name = topic + "/compressed";
+  const auto found = topics.find(name);
+  const std::string what = kind == "joint_state" ? kJointStateType : "sensor_msgs/msg/Image or CompressedImage";
+  const std::string key = kind == "joint_state" ? "joint_states" : "left_image or right_image";
+  if (found == topics.end() || !is_wanted(found->second.type)) {
+    std::string msg = Joined(files) + ": ";
+    msg += found == topics.end() ? "no topic " + topic
+                                 : "the topic " + name + " is a " + found->second.type + ", not a " + what;
+    std::vector<std::string> candidates;
+    for (const auto& [t, s] : topics)
+      if (is_wanted(s.type)) candidates.push_back(t);
+    if (candidates.empty()) {
+      msg += "; the bag has no " + what + " topic at all";
+    } else {
+      msg += "; its " + what + " topics: ";
+      for (size_t i = 0; i < candidates.size(); ++i) msg += (i ? ", " : "") + candidates[i];
+    }
+    *error = msg + ". Name the topic in data.recording." + key + ".";
+    return nullptr;
+  }
+  const TopicSpan& s = found->second;
+  const double span = s.count > 1 ? (NsSeconds(s.last) - NsSeconds(s.first)) : 0;
+  return std::make_unique<Ros2TopicReader>(files, format, name, s.type, s.count,
+                                           span > 0 ? (s.count - 1) / span : 0);
+}
+
+}  // namespace autocal::bag::ros2

@@ -1,0 +1,306 @@
+#include "tracker/bag_source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "bag/bag.h"
+#include "base/numbers.h"
+#include "tracker/jpeg.h"
+
+namespace autocal::tracker {
+namespace {
+
+std::string Files(const RecordingFiles::Bag& bag) {
+  std::string out;
+  for (const std::string& f : bag.files) out += (out.empty() ? "" : ", ") + f;
+  return out;
+}
+
+bool IsJpeg(const std::vector<uint8_t>& d) { return d.size() > 3 && d[0] == 0xFF && d[1] == 0xD8; }
+
+class BagFrameSource : public FrameSource {
+ public:
+  BagFrameSource(std::unique_ptr<bag::TopicReader> reader, const std::string& files, Pixels pixels)
+      : reader_(std::move(reader)), files_(files), pixels_(pixels) {
+    name_ = files + " " + reader_->Topic();
+  }
+
+  bool Grab(Frame* frame) override {
+    if (!reader_->Next(&message_)) {
+      error_ = reader_->Error();
+      return false;
+    }
+    ++index_;
+    if (index_ > 0 && !(message_.t > last_t_)) {
+      error_ = name_ + ": message " + std::to_string(index_) + "'s header.stamp " + FormatFixed(message_.t, 9) +
+               " s does not come after the one before (" + FormatFixed(last_t_, 9) +
+               " s): two images with one stamp, or a driver whose stamps go back.";
+      return false;
+    }
+    last_t_ = message_.t;
+    frame->index = index_;
+    frame->t = message_.t;
+    frame->exposure_time = true;
+    return true;
+  }
+
+  bool Retrieve(Frame* frame) override {
+    const bag::Image& m = message_;
+    if (m.compressed) {
+      if (IsJpeg(m.data) && jpeg_.Decode(m.data.data(), m.data.size(), pixels_, 0, 0, &frame->image)) return true;
+      const cv::Mat bytes(1, static_cast<int>(m.data.size()), CV_8UC1, const_cast<uint8_t*>(m.data.data()));
+      frame->image = cv::imdecode(bytes, pixels_ == Pixels::kGrey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
+      if (!frame->image.empty()) return true;
+      return Fail("its CompressedImage (format '" + m.encoding + "') cannot be decoded (JPEG and PNG are read)");
+    }
+    return Raw(m, frame);
+  }
+
+  bool RetrieveJpeg(Frame* frame) override {
+    if (!message_.compressed || !IsJpeg(message_.data)) return false;
+    frame->jpeg.assign(message_.data.begin(), message_.data.end());
+    return true;
+  }
+
+  std::string Damage() const override { return reader_->Damage(); }
+  int Count() const override { return static_cast<int>(reader_->Count()); }
+  double Fps() const override { return reader_->Rate(); }
+
+ private:
+  bool Fail(const std::string& why) {
+    error_ = name_ + ": message " + std::to_string(index_) + ": " + why + ".";
+    return false;
+  }
+
+  bool Raw(const bag::Image& m, Frame* frame) {
+    const std::string& e = m.encoding;
+    int type, code = -1;  // the OpenCV type of the message's pixels, and the conversion to BGR
+    bool grey_input = false;
+    if (e == "mono8" || e == "8UC1") {
+      type = CV_8UC1, grey_input = true;
+    } else if (e == "mono16" || e == "16UC1") {
+      type = CV_16UC1, grey_input = true;
+    } else if (e == "bgr8" || e == "8UC3") {
+      type = CV_8UC3;
+    } else if (e == "rgb8") {
+      type = CV_8UC3, code = cv::COLOR_RGB2BGR;
+    } else if (e == "bgra8") {
+      type = CV_8UC4, code = cv::COLOR_BGRA2BGR;
+    } else if (e == "rgba8") {
+      type = CV_8UC4, code = cv::COLOR_RGBA2BGR;
+    } else if (e == "bayer_rggb8") {
+      type = CV_8UC1, code = cv::COLOR_BayerBG2BGR;  // OpenCV names the pattern by its second row
+    } else if (e == "bayer_bggr8") {
+      type = CV_8UC1, code = cv::COLOR_BayerRG2BGR;
+    } else if (e == "bayer_gbrg8") {
+      type = CV_8UC1, code = cv::COLOR_BayerGR2BGR;
+    } else if (e == "bayer_grbg8") {
+      type = CV_8UC1, code = cv::COLOR_BayerGB2BGR;
+    } else {
+      return Fail("its Image encoding '" + e +
+                  "' is not read (mono8, mono16, bgr8, rgb8, bgra8, rgba8, bayer_rggb8, bayer_bggr8, bayer_gbrg8, "
+                  "bayer_grbg8 are)");
+    }
+    const size_t row = static_cast<size_t>(m.width) * CV_ELEM_SIZE(type);
+    if (m.width == 0 || m.height == 0 || m.step < row || m.data.size() < static_cast<size_t>(m.step) * m.height)
+      return Fail("its Image is " + std::to_string(m.width) + " × " + std::to_string(m.height) + " with step " +
+                  std::to_string(m.step) + " but holds " + std::to_string(m.data.size()) + " bytes");
+    cv::Mat in(static_cast<int>(m.height), static_cast<int>(m.width), type, const_cast<uint8_t*>(m.data.data()),
+               m.step);
+    if (type == CV_16UC1) {
+      in.convertTo(frame->image, CV_8U, 1.0 / 256);
+      if (pixels_ == Pixels::kColour) cv::cvtColor(frame->image, frame->image, cv::COLOR_GRAY2BGR);
+      return true;
+    }
+    if (grey_input) {
+      if (pixels_ == Pixels::kGrey) in.copyTo(frame->image);
+      else cv::cvtColor(in, frame->image, cv::COLOR_GRAY2BGR);
+      return true;
+    }
+    cv::Mat bgr;
+    if (code < 0) bgr = in;
+    else cv::cvtColor(in, bgr, code);
+    if (pixels_ == Pixels::kGrey) cv::cvtColor(bgr, frame->image, cv::COLOR_BGR2GRAY);
+    else bgr.copyTo(frame->image);
+    return true;
+  }
+
+  std::unique_ptr<bag::TopicReader> reader_;
+  std::string files_;
+  Pixels pixels_;
+  JpegDecoder jpeg_;
+  bag::Image message_;
+  int index_ = -1;
+  double last_t_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> OpenBagSource(const RecordingFiles::Bag& bag, const std::string& topic,
+                                           std::string* error, Pixels pixels) {
+  std::unique_ptr<bag::TopicReader> reader = bag::OpenTopic(bag.files, topic, "image", error);
+  if (!reader) return nullptr;
+  return std::make_unique<BagFrameSource>(std::move(reader), Files(bag), pixels);
+}
+
+bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& columns,
+                const model::RigLayout& layout, Table* log, std::string* error, std::string* damage) {
+  *log = Table();
+  log->header = columns;
+  std::unique_ptr<bag::TopicReader> reader = bag::OpenTopic(bag.files, bag.joint_states, "joint_state", error);
+  if (!reader) return false;
+  // The JointState name of each reading (columns[1…]).
+  const int n = static_cast<int>(columns.size()) - 1;
+  std::vector<std::string> names(n);
+  for (int c = 0; c < n; ++c) {
+    names[c] = columns[c + 1];
+    for (const auto& [reading, name] : bag.joints)
+      if (reading == columns[c + 1]) names[c] = name;
+  }
+  std::vector<bag::JointState> messages;
+  bag::JointState m;
+  while (reader->Next(&m)) messages.push_back(m);
+  if (!reader->Error().empty()) {
+    *error = reader->Error();
+    return false;
+  }
+  if (damage) *damage = reader->Damage();
+  // Record order need not be stamp order when several publishers share the topic.
+  std::stable_sort(messages.begin(), messages.end(),
+                   [](const bag::JointState& a, const bag::JointState& b) { return a.t < b.t; });
+  std::vector<double> latest(n, 0.0);
+  std::vector<bool> seen(n, false);
+  // A fixed-camera rig's camera readings are 0 (model/rig.h) where the bag does not name them.
+  if (layout.fixed_cameras)
+    for (int c = n - 2; c < n; ++c) seen[c] = true;
+  std::map<std::string, int> column_of;
+  for (int c = 0; c < n; ++c) column_of[names[c]] = c;
+  std::vector<std::string> bag_names;
+  long index = 0;
+  for (const bag::JointState& js : messages) {
+    ++index;
+    bool any = false;
+    for (size_t i = 0; i < js.name.size(); ++i) {
+      if (std::find(bag_names.begin(), bag_names.end(), js.name[i]) == bag_names.end())
+        bag_names.push_back(js.name[i]);
+      const auto it = column_of.find(js.name[i]);
+      if (it == column_of.end()) continue;
+      if (!std::isfinite(js.position[i])) {
+        *error = Files(bag) + ": a JointState on " + reader->Topic() + " at " + FormatFixed(js.t, 9) + " s gives " +
+                 js.name[i] + " a position that is not a number.";
+        return false;
+      }
+      latest[it->second] = js.position[i], seen[it->second] = true, any = true;
+    }
+    if (!any || std::find(seen.begin(), seen.end(), false) != seen.end()) continue;
+    std::vector<double> row{js.t};
+    row.insert(row.end(), latest.begin(), latest.end());
+    if (!log->rows.empty() && log->rows.back()[0] == js.t) log->rows.back() = row;  // one stamp, one row
+    else log->rows.push_back(row), log->lines.push_back(static_cast<int>(index));
+  }
+  std::vector<std::string> missing;
+  for (int c = 0; c < n; ++c)
+    if (!seen[c]) missing.push_back(names[c] == columns[c + 1] ? names[c] : columns[c + 1] + " (" + names[c] + ")");
+  if (!missing.empty()) {
+    std::string list, have;
+    for (const std::string& s : missing) list += (list.empty() ? "" : ", ") + s;
+    for (size_t i = 0; i < bag_names.size() && i < 16; ++i) have += (i ? ", " : "") + bag_names[i];
+    if (bag_names.size() > 16) have += ", …";
+    *error = Files(bag) + ": the joint states on " + reader->Topic() + " never name " + list +
+             (bag_names.empty() ? std::string("; they name no joint at all") : "; they name " + have) +
+             ". Say which is which in data.recording.joints, e.g. {" + columns[1] + ": " +
+             (bag_names.empty() ? std::string("shoulder_pan_joint") : bag_names.front()) + "}.";
+    return false;
+  }
+  if (log->rows.size() < 2) {
+    *error = Files(bag) + ": the joint states on " + reader->Topic() + " give " + std::to_string(log->rows.size()) +
+             " complete reading(s); the joint log needs at least two to interpolate between.";
+    return false;
+  }
+  return true;
+}
+
+bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layout, const std::string& path,
+                       const RecordingFiles::Bag& topics, std::string* error,
+                       const std::function<void(long, long)>& progress) {
+  bag::Format format;
+  if (!bag::FormatOf(path, &format, error)) return false;
+  Table log;
+  std::vector<std::string> columns{"t"};
+  for (int j = 1; j <= layout.NumJoints(); ++j) columns.push_back("joint_" + std::to_string(j));
+  columns.push_back("cam_right");
+  columns.push_back("cam_left");
+  if (!ReadTable(from.joint_log, columns, &log, error)) return false;
+  std::unique_ptr<FrameSource> sources[2] = {OpenSource(from.left_video, from.left_timestamps, error, Pixels::kGrey),
+                                             nullptr};
+  if (!sources[0]) return false;
+  sources[1] = OpenSource(from.right_video, from.right_timestamps, error, Pixels::kGrey);
+  if (!sources[1]) return false;
+  std::unique_ptr<bag::Writer> writer = bag::CreateWriter(path, format, error);
+  if (!writer) return false;
+  auto failed = [&] {
+    *error = writer->Error();
+    return false;
+  };
+  bag::JointState js;
+  js.frame_id = "base";
+  for (size_t c = 1; c < columns.size(); ++c) {
+    std::string name = columns[c];
+    for (const auto& [reading, renamed] : topics.joints)
+      if (reading == columns[c]) name = renamed;
+    js.name.push_back(name);
+  }
+  for (const auto& row : log.rows) {
+    js.t = row[0];
+    js.position.assign(row.begin() + 1, row.end());
+    if (!writer->Write(topics.joint_states, js)) return failed();
+  }
+  const long total = sources[0]->Count() >= 0 && sources[1]->Count() >= 0
+                         ? static_cast<long>(sources[0]->Count()) + sources[1]->Count() : -1;
+  long done = 0;
+  for (int cam = 0; cam < 2; ++cam) {
+    FrameSource& source = *sources[cam];
+    const std::string& topic = cam == 0 ? topics.left_image : topics.right_image;
+    Frame frame;
+    bag::Image image;
+    image.frame_id = cam == 0 ? "left_camera" : "right_camera";
+    while (source.Grab(&frame)) {
+      image.t = frame.t;
+      // A video's packet is its JPEG once the source has read one (source.h).
+      bool jpeg = source.RetrieveJpeg(&frame);
+      if (!jpeg) {
+        if (!source.Retrieve(&frame)) break;
+        jpeg = source.RetrieveJpeg(&frame);
+      }
+      if (jpeg) {
+        image.compressed = true;
+        image.encoding = "jpeg";
+        image.width = image.height = image.step = 0;
+        image.data = frame.jpeg;
+      } else {
+        image.compressed = false;
+        image.encoding = "mono8";
+        image.width = frame.image.cols, image.height = frame.image.rows, image.step = frame.image.cols;
+        image.data.resize(static_cast<size_t>(image.step) * image.height);
+        for (int r = 0; r < frame.image.rows; ++r)
+          std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + frame.image.cols,
+                    image.data.begin() + static_cast<long>(r) * image.step);
+      }
+      // image_transport's name for the compressed form of a topic.
+      if (!writer->Write(image.compressed ? topic + "/compressed" : topic, image)) return failed();
+      if (progress) progress(++done, total);
+    }
+    if (!source.Error().empty()) {
+      *error = source.Error();
+      return false;
+    }
+  }
+  if (!writer->Close()) return failed();
+  return true;
+}
+
+}  // namespace autocal::tracker
