@@ -63,12 +63,19 @@ void EmitMatrix(YAML::Emitter& out, const char* key, const Eigen::MatrixXd& m) {
   out << YAML::EndMap;
 }
 
-std::string RosCameraInfo(const model::Rig& rig, const std::string& camera,
-                          const std::string& name) {
+// A ROS camera_info: mono (R = I, P = [K 0]) without `rectified`, else the
+// pair's rectification R and projection P (StereoRectification).
+std::string RosCameraInfo(const model::Rig& rig, const std::string& camera, const std::string& name,
+                          const StereoRectification* rectified = nullptr) {
   const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
   const Eigen::Matrix3d K = model::Camera::CameraMatrix(model::CameraIntrinsics(rig, camera).data());
   Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
   P.leftCols<3>() = K;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (rectified) {
+    R = camera == "left" ? rectified->R_left : rectified->R_right;
+    P = camera == "left" ? rectified->P_left : rectified->P_right;
+  }
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   out << YAML::BeginMap;
@@ -78,7 +85,7 @@ std::string RosCameraInfo(const model::Rig& rig, const std::string& camera,
   EmitMatrix(out, "camera_matrix", K);
   out << YAML::Key << "distortion_model" << YAML::Value << model::Camera::RosDistortionModel();
   EmitMatrix(out, "distortion_coefficients", model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, camera).data()).transpose());
-  EmitMatrix(out, "rectification_matrix", Eigen::Matrix3d::Identity());
+  EmitMatrix(out, "rectification_matrix", R);
   EmitMatrix(out, "projection_matrix", P);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
@@ -200,6 +207,47 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   return joints;
 }
 
+bool RectifyStereo(const model::Rig& rig, const Eigen::Vector2d& head_angles, StereoRectification* out,
+                   std::string* error) {
+  const model::CameraLayout &cl = rig.layout.left, &cr = rig.layout.right;
+  if (cl.dimensions != 2 || cr.dimensions != 2 || cl.width <= 0 || cl.height <= 0) {
+    *error = "a stereo camera_info needs two-dimensional cameras with an image size";
+    return false;
+  }
+  if (cl.width != cr.width || cl.height != cr.height) {
+    *error = "the cameras' images differ in size (" + std::to_string(cl.width) + "×" + std::to_string(cl.height) +
+             " and " + std::to_string(cr.width) + "×" + std::to_string(cr.height) +
+             "), and OpenCV's stereoRectify takes one size for the pair";
+    return false;
+  }
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
+  q[rig.layout.NumJoints()] = head_angles[0];
+  q[rig.layout.NumJoints() + 1] = head_angles[1];
+  // OpenCV's camera frames (z forward, y down) from the base, and the right from the left.
+  const Eigen::Isometry3d left_from_base = model::CvFromAutocal() * loop.BaseFromLeft(v.data(), q.data()).inverse();
+  const Eigen::Isometry3d right_from_base = model::CvFromAutocal() * loop.BaseFromRight(v.data(), q.data()).inverse();
+  const Eigen::Isometry3d right_from_left = right_from_base * left_from_base.inverse();
+  cv::Mat K1, D1, K2, D2, R, T, R1, R2, P1, P2, Q;
+  cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, "left").data()), K1);
+  cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, "right").data()), K2);
+  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, "left").data()).transpose()), D1);
+  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, "right").data()).transpose()), D2);
+  cv::eigen2cv(Eigen::Matrix3d(right_from_left.linear()), R);
+  cv::eigen2cv(Eigen::Vector3d(right_from_left.translation()), T);
+  // As the ROS calibrator does: principal points made equal (zero disparity
+  // at infinity), alpha 0 (only valid pixels).
+  cv::stereoRectify(K1, D1, K2, D2, cv::Size(cl.width, cl.height), R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
+                    0.0);
+  cv::cv2eigen(R1, out->R_left);
+  cv::cv2eigen(R2, out->R_right);
+  cv::cv2eigen(P1, out->P_left);
+  cv::cv2eigen(P2, out->P_right);
+  out->baseline = right_from_left.translation().norm();
+  return true;
+}
+
 bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std::string& name,
                   const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
                   std::string* error) {
@@ -220,7 +268,7 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
         << "distortion_coefficients" << dist;
     if (cl.dimensions == 1) fsw << "note" << "one-dimensional camera: only u (row 1 of K) is meaningful";
     if (!WriteText(dir / (camera + "_camera.yaml"), fsw.releaseAndGetString(), written, error)) return false;
-    if (!WriteText(dir / (camera + "_camera_info.yaml"), RosCameraInfo(rig, camera, name), written, error))
+    if (!WriteText(dir / (camera + "_mono_camera_info.yaml"), RosCameraInfo(rig, camera, name), written, error))
       return false;
   }
   if (!WriteText(dir / "arm_links.csv", LinkTable(rig, "arm"), written, error)) return false;
@@ -251,6 +299,15 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
     }
     if (!WriteText(dir / "camera_poses.yaml", fsw.releaseAndGetString(), written, error)) return false;
   }
+  // The pair's camera_info: rectified where the cameras' poses are known,
+  // else the mono ones again under the names a stereo driver loads.
+  StereoRectification rectified;
+  std::string why;
+  const bool stereo = head_angles && RectifyStereo(rig, *head_angles, &rectified, &why);
+  for (const std::string camera : {"left", "right"})
+    if (!WriteText(dir / (camera + "_camera_info.yaml"), RosCameraInfo(rig, camera, name, stereo ? &rectified : nullptr),
+                   written, error))
+      return false;
   return true;
 }
 

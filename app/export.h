@@ -32,10 +32,26 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig);
 // URDF roll-pitch-yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)) of a rotation.
 Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& r);
 
+// The stereo pair rectified for a head held at `head_angles` (cam_right,
+// cam_left) by OpenCV's stereoRectify, as the ROS calibrator does it
+// (CALIB_ZERO_DISPARITY, alpha 0): the left camera is the first, so
+// P_right(0, 3) = −f′·baseline. False with `error` for cameras it cannot
+// rectify (1-D, no image size, sizes that differ).
+struct StereoRectification {
+  Eigen::Matrix3d R_left, R_right;
+  Eigen::Matrix<double, 3, 4> P_left, P_right;
+  double baseline = 0;  // m, between the optical centres
+};
+bool RectifyStereo(const model::Rig& rig, const Eigen::Vector2d& head_angles, StereoRectification* out,
+                   std::string* error);
+
 // Writes every export into `dir` (created if needed). `head_angles` (cam_right,
-// cam_left), when given, adds camera_poses.yaml; a rig with fixed cameras
-// always has it (at readings 0), its rvec/tvec the form rig.cameras.*.pose
-// takes. Returns false with `error`.
+// cam_left), when given, adds camera_poses.yaml and makes left_camera_info.yaml
+// and right_camera_info.yaml the rectified pair's (RectifyStereo; without
+// them, or for cameras it cannot rectify, they are the mono ones, which
+// *_mono_camera_info.yaml always are); a rig with fixed cameras always has
+// them (at readings 0), its rvec/tvec the form rig.cameras.*.pose takes.
+// Returns false with `error`.
 bool WriteExports(const model::Rig& rig, const std::string& dir, const std::string& name,
                   const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
                   std::string* error);

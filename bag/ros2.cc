@@ -163,6 +163,9 @@ class McapScan {
       *error = path + ": not an MCAP file (it does not begin with MCAP's magic bytes).";
       return false;
     }
+    std::fseek(f_, 0, SEEK_END);
+    size_ = static_cast<uint64_t>(std::ftell(f_));
+    std::fseek(f_, 8, SEEK_SET);
     return true;
   }
   // The channels the file's summary repeats, for the messages whose Channel
@@ -197,6 +200,7 @@ class McapScan {
       uint64_t len = 0;
       for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
       if (op == kFooter || op == kDataEnd) return false;  // the summary after it repeats the data
+      if (len > size_ - static_cast<uint64_t>(at) - 9) return Cut(at);
       if (op == kChunk && use_only_ && !only_.count(static_cast<uint64_t>(at))) {
         if (std::fseek(f_, static_cast<long>(len), SEEK_CUR) != 0) return Cut(at);
         continue;
@@ -254,6 +258,11 @@ class McapScan {
     }
     last_chunk_damaged_ = false;
     chunk_pos_ = 0;
+    // A chunk is a few megabytes; a size beyond what any recorder writes is damage, not a request.
+    if (uncompressed > kMaxChunk) {
+      Damage("the chunk at byte " + std::to_string(at) + " claims " + std::to_string(uncompressed) + " bytes");
+      return true;
+    }
     if (compression.empty()) {
       chunk_.assign(r.Here(), r.Here() + records);
     } else if (compression == "zstd") {
@@ -313,8 +322,10 @@ class McapScan {
     return false;
   }
 
+  static constexpr uint64_t kMaxChunk = uint64_t{1} << 30;
   std::string path_;
   FILE* f_ = nullptr;
+  uint64_t size_ = 0;
   std::vector<uint8_t> body_, chunk_;
   size_t chunk_pos_ = 0;
   bool last_chunk_damaged_ = false;

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "app/export.h"
 #include "config/experiment.h"
@@ -128,6 +129,61 @@ TEST_F(ExportTest, OpenCvProjectPointsReproducesPredict) {
     std::printf("%s camera: max |projectPoints - predict| = %.3g px over %zu points\n", camera.c_str(),
                 worst, uv.size());
   }
+}
+
+TEST_F(ExportTest, TheStereoCameraInfoRectifiesThePairToOneRowPerPoint) {
+  // The ROS stereo pair (as stereo_image_proc reads it): each camera's K, D,
+  // R and P. A tip seen by both, its pixels undistorted and rectified with
+  // them, lands on one row in both images, and the right P's Tx is −f′·B.
+  const Eigen::Vector2d head(-0.1, -0.1);
+  std::vector<std::string> written;
+  std::string werr;
+  ASSERT_TRUE(WriteExports(result_.rig, (dir_ / "export").string(), "arm6", &head, &written, &werr)) << werr;
+  StereoRectification want;
+  ASSERT_TRUE(RectifyStereo(result_.rig, head, &want, &werr)) << werr;
+  struct Info {
+    cv::Mat K, D, R, P;
+  };
+  auto read = [&](const std::string& file) {
+    const YAML::Node n = YAML::LoadFile((dir_ / "export" / file).string());
+    auto matrix = [&](const char* key) {
+      const YAML::Node m = n[key];
+      const std::vector<double> data = m["data"].as<std::vector<double>>();
+      return cv::Mat(m["rows"].as<int>(), m["cols"].as<int>(), CV_64F, const_cast<double*>(data.data())).clone();
+    };
+    EXPECT_EQ(n["distortion_model"].as<std::string>(), "plumb_bob");
+    return Info{matrix("camera_matrix"), matrix("distortion_coefficients"), matrix("rectification_matrix"),
+                matrix("projection_matrix")};
+  };
+  const Info left = read("left_camera_info.yaml"), right = read("right_camera_info.yaml");
+  EXPECT_NEAR(left.P.at<double>(0, 3), 0, 1e-12);
+  EXPECT_NEAR(right.P.at<double>(0, 3), -right.P.at<double>(0, 0) * want.baseline, 1e-9 * right.P.at<double>(0, 0));
+  EXPECT_GT(want.baseline, 0.01);
+  EXPECT_LT(cv::norm(left.R * left.R.t() - cv::Mat::eye(3, 3, CV_64F)), 1e-12);
+  // The mono files stay as they were: no rectification.
+  EXPECT_EQ(cv::norm(read("left_mono_camera_info.yaml").R - cv::Mat::eye(3, 3, CV_64F)), 0);
+  const model::LoopModel loop(result_.rig.layout);
+  const Eigen::VectorXd v = result_.rig.params.Values();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> joint(-0.6, 0.6);
+  double worst = 0;
+  int seen = 0;
+  for (int k = 0; k < 200; ++k) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(result_.rig.layout.NumReadings());
+    for (int j = 0; j < result_.rig.layout.NumJoints(); ++j) q[j] = joint(rng);
+    q[result_.rig.layout.NumJoints()] = head[0], q[result_.rig.layout.NumJoints() + 1] = head[1];
+    const model::Prediction p = loop.Predict(v.data(), q);
+    if (!p.in_front_left || !p.in_front_right) continue;
+    std::vector<cv::Point2d> l{{p.uv_left.x(), p.uv_left.y()}}, r{{p.uv_right.x(), p.uv_right.y()}}, lr, rr;
+    const cv::TermCriteria exact(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-14);
+    cv::undistortPoints(l, lr, left.K, left.D, left.R, left.P, exact);
+    cv::undistortPoints(r, rr, right.K, right.D, right.R, right.P, exact);
+    worst = std::max(worst, std::abs(lr[0].y - rr[0].y));
+    EXPECT_GT(lr[0].x - rr[0].x, 0) << "a point in front has a positive disparity";
+    ++seen;
+  }
+  EXPECT_GT(seen, 100);
+  EXPECT_LT(worst, 1e-6) << "px between the two rectified rows";
 }
 
 TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {

@@ -1,6 +1,6 @@
 # libFuzzer targets for every reader of user files (docs/RELIABILITY.md):
-# configs, samples CSVs, joint logs and frame timestamps, results, URDFs and
-# plans' configurations CSVs. Built with
+# configs, samples CSVs, joint logs and frame timestamps, results, URDFs,
+# plans' configurations CSVs and ROS 2 bags. Built with
 # clang when AUTOCAL_FUZZ is on (the sanitizer build of dev.sh); each has a
 # 15-second smoke run in CTest (label fuzz). Longer runs: bench/fuzz.sh.
 set(AUTOCAL_FUZZ_SECONDS 15 CACHE STRING "seconds of each CTest fuzz smoke run")
@@ -31,3 +31,4 @@ autocal_fuzz_target(joint_log autocal::tracker)
 autocal_fuzz_target(result autocal::config)
 autocal_fuzz_target(urdf autocal::robot)
 autocal_fuzz_target(configurations autocal::config)
+autocal_fuzz_target(bag autocal::bag autocal::tracker)

@@ -29,13 +29,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (tracker::ReadFrameTimestamps(path, &frames, &error)) AUTOCAL_FUZZ_ASSERT(increasing(frames), "timestamps");
   model::RigLayout layout;
   layout.arm.assign(3, model::Convention::kDH);
+  tracker::RecordingFiles files;
+  files.joint_log = path;
   std::vector<Eigen::VectorXd> configurations;
-  if (tracker::SettledConfigurations(path, layout, tracker::Options(), &configurations, &error))
+  if (tracker::SettledConfigurations(files, layout, tracker::Options(), &configurations, &error))
     for (const Eigen::VectorXd& q : configurations) AUTOCAL_FUZZ_ASSERT(q.size() == 4 && q.allFinite(), "settled");
   // The log timed samples take their readings from: interpolated anywhere in
   // its span, and its ends, it gives finite readings (and rates) of its size.
   model::JointTrajectory trajectory;
-  if (tracker::ReadJointLog(path, layout, &trajectory, &error)) {
+  if (tracker::ReadJointLog(files, layout, &trajectory, &error)) {
     AUTOCAL_FUZZ_ASSERT(trajectory.size() >= 2 && trajectory.NumReadings() == 4, "joint log rows");
     Eigen::VectorXd q, qdot;
     for (double f : {0.0, 0.25, 0.5, 0.999, 1.0}) {
