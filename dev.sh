@@ -15,7 +15,7 @@ packages=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev l
           nlohmann-json3-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
           liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev libjpeg-dev
           librosbag-storage-dev libsensor-msgs-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
-          libsqlite3-dev libzstd-dev liblz4-dev)
+          libsqlite3-dev libzstd-dev liblz4-dev libtinyxml2-dev)
 # ROS 1 bags are read with Debian's rosbag_storage (its headers include
 # pluginlib's, which need the three ROS 2 utility headers); ROS 2 bags with
 # SQLite, zstd and lz4.

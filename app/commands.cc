@@ -398,7 +398,7 @@ Outcome Export(const ExportArgs& args, const Console& console) {
                              args.head_angles + "'.");
   std::vector<std::string> written;
   std::string werr;
-  if (!WriteExports(rig, args.out, name, args.head_angles.empty() ? nullptr : &angles, &written, &werr))
+  if (!WriteExports(rig, args.out, name, args.head_angles.empty() ? nullptr : &angles, &written, &werr, args.parent))
     return Outcome::BadInput(werr);
   for (const auto& w : written) console.Line("wrote " + w);
   return Outcome::Ok();

@@ -82,6 +82,7 @@ struct ExportArgs {
   std::string result, out;
   // "RIGHT,LEFT" or "right=R,left=L" (either order); empty: no camera poses.
   std::string head_angles;
+  std::string parent;  // a link of the user's robot for head_base to hang off
 };
 Outcome Export(const ExportArgs& args, const Console& console);
 // --head-angles: "RIGHT,LEFT" or "right=R,left=L" into (cam_right, cam_left);

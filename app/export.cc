@@ -91,6 +91,35 @@ std::string RosCameraInfo(const model::Rig& rig, const std::string& camera, cons
   return std::string(out.c_str()) + "\n";
 }
 
+// A ROS 1 launch file of two tf2_ros static_transform_publisher nodes: each
+// camera's optical frame (z forward, y down) from `frame` (head_base, or the
+// link given with --parent, which head_base coincides with) at the head's angles.
+std::string StaticTfLaunch(const model::Rig& rig, const Eigen::Vector2d& head_angles, const std::string& frame) {
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
+  q[rig.layout.NumJoints()] = head_angles[0];
+  q[rig.layout.NumJoints() + 1] = head_angles[1];
+  std::ostringstream out;
+  out << "<launch>\n  <!-- autocal: the cameras' optical frames (OpenCV/ROS: z forward, y down) from " << frame
+      << ",\n       with cam_right " << FormatNumber(head_angles[0], 12) << " rad and cam_left "
+      << FormatNumber(head_angles[1], 12) << " rad. Arguments: x y z qx qy qz qw parent child. -->\n";
+  for (const std::string camera : {"left", "right"}) {
+    const Eigen::Isometry3d base_from_optical =
+        (camera == "left" ? loop.BaseFromLeft(v.data(), q.data()) : loop.BaseFromRight(v.data(), q.data())) *
+        model::CvFromAutocal().inverse();
+    const Eigen::Quaterniond r(base_from_optical.linear());
+    const Eigen::Vector3d t = base_from_optical.translation();
+    out << "  <node pkg=\"tf2_ros\" type=\"static_transform_publisher\" name=\"" << camera
+        << "_optical_tf\" args=\"" << FormatNumber(t.x(), 12) << " " << FormatNumber(t.y(), 12) << " "
+        << FormatNumber(t.z(), 12) << " " << FormatNumber(r.x(), 12) << " " << FormatNumber(r.y(), 12) << " "
+        << FormatNumber(r.z(), 12) << " " << FormatNumber(r.w(), 12) << " " << frame << " " << camera
+        << "_optical\"/>\n";
+  }
+  out << "</launch>\n";
+  return out.str();
+}
+
 // The links of the arms (chain "arm": every arm's, one after the other) or
 // of the head, one row each.
 std::string LinkTable(const model::Rig& rig, const std::string& chain) {
@@ -119,7 +148,7 @@ std::string LinkTable(const model::Rig& rig, const std::string& chain) {
   return out.str();
 }
 
-std::string Urdf(const model::Rig& rig, const std::string& name) {
+std::string Urdf(const model::Rig& rig, const std::string& name, const std::string& parent) {
   std::ostringstream out;
   out << "<?xml version=\"1.0\"?>\n"
       << "<!-- autocal: the calibrated arm and stereo head of '" << name << "' as a URDF fragment.\n"
@@ -129,7 +158,12 @@ std::string Urdf(const model::Rig& rig, const std::string& name) {
       << "     positions are the raw readings. Lengths in the config's unit. -->\n"
       << "<robot name=\"" << name << "\">\n";
   std::vector<std::string> links{"head_base"};
-  const std::vector<UrdfJoint> joints = UrdfJoints(rig);
+  std::vector<UrdfJoint> joints = UrdfJoints(rig);
+  if (!parent.empty()) {
+    links.insert(links.begin(), parent);
+    joints.insert(joints.begin(), Joint("head_base_joint", parent, "head_base", "fixed", Eigen::Isometry3d::Identity(),
+                                        Eigen::Vector3d::UnitZ(), -1));
+  }
   for (const UrdfJoint& j : joints) links.push_back(j.child);
   for (const std::string& l : links) out << "  <link name=\"" << l << "\"/>\n";
   for (const UrdfJoint& j : joints) {
@@ -139,7 +173,8 @@ std::string Urdf(const model::Rig& rig, const std::string& name) {
         << "\" rpy=\"" << FormatNumber(j.rpy.x(), 12) << " " << FormatNumber(j.rpy.y(), 12) << " " << FormatNumber(j.rpy.z(), 12) << "\"/>\n";
     if (j.type == "revolute")
       out << "    <axis xyz=\"" << FormatNumber(j.axis.x(), 12) << " " << FormatNumber(j.axis.y(), 12) << " " << FormatNumber(j.axis.z(), 12)
-          << "\"/>\n    <limit lower=\"-3.14159265\" upper=\"3.14159265\" effort=\"0\" velocity=\"0\"/>\n";
+          << "\"/>\n    <limit lower=\"" << FormatNumber(j.lower, 12) << "\" upper=\"" << FormatNumber(j.upper, 12)
+          << "\" effort=\"0\" velocity=\"0\"/>\n";
     out << "  </joint>\n";
   }
   out << "</robot>\n";
@@ -175,6 +210,8 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
       const std::string child = link + std::to_string(j);
       joints.push_back(Joint(joint + std::to_string(j), parent, child, "revolute",
                              LinkConstant(rig, chain, j - 1, layout.ArmLinks(a)[j - 1]), z, j - 1));
+      const auto [lower, upper] = layout.ArmLimit(a, j - 1);
+      if (std::isfinite(lower) && std::isfinite(upper)) joints.back().lower = lower, joints.back().upper = upper;
       parent = child;
     }
     joints.push_back(Joint(tip + "_joint", parent, tip, "fixed", LinkConstant(rig, chain, na, layout.ArmLinks(a)[na]), z, -1));
@@ -191,6 +228,11 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   const std::string pan = rig.layout.fixed_cameras ? "fixed" : "revolute";
   joints.push_back(Joint("cam_left", "head_base", "left_pan", pan, Eigen::Isometry3d::Identity(), z,
                          rig.layout.fixed_cameras ? -1 : n + 1));
+  auto limit = [&](int reading) {
+    const auto [lower, upper] = layout.Limit(reading);
+    if (std::isfinite(lower) && std::isfinite(upper)) joints.back().lower = lower, joints.back().upper = upper;
+  };
+  limit(n + 1);
   joints.push_back(Joint("left_camera_joint", "left_pan", "left_camera", "fixed",
                          LinkConstant(rig, "head", 2, rig.layout.head[2]) *
                              LinkConstant(rig, "head", 3, rig.layout.head[3]),
@@ -199,6 +241,7 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   joints.push_back(Joint("cam_right", "head_base", "right_pan", pan,
                          LinkConstant(rig, "head", 1, rig.layout.head[1]).inverse(), -z,
                          rig.layout.fixed_cameras ? -1 : n));
+  limit(n);
   joints.push_back(Joint("right_camera_joint", "right_pan", "right_camera", "fixed",
                          LinkConstant(rig, "head", 0, rig.layout.head[0]).inverse(), z, -1));
   for (const char* cam : {"left", "right"})
@@ -250,7 +293,7 @@ bool RectifyStereo(const model::Rig& rig, const Eigen::Vector2d& head_angles, St
 
 bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std::string& name,
                   const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
-                  std::string* error) {
+                  std::string* error, const std::string& parent) {
   const fs::path dir(dir_name);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -273,7 +316,7 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
   }
   if (!WriteText(dir / "arm_links.csv", LinkTable(rig, "arm"), written, error)) return false;
   if (!WriteText(dir / "head_links.csv", LinkTable(rig, "head"), written, error)) return false;
-  if (!WriteText(dir / (name + ".urdf"), Urdf(rig, name), written, error)) return false;
+  if (!WriteText(dir / (name + ".urdf"), Urdf(rig, name, parent), written, error)) return false;
 
   // Fixed cameras have one pose each: always written, at readings 0.
   const Eigen::Vector2d no_axes(0, 0);
@@ -298,6 +341,9 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
       fsw << camera + "_rvec" << rvec << camera + "_tvec" << tvec << camera + "_base_from_camera" << T;
     }
     if (!WriteText(dir / "camera_poses.yaml", fsw.releaseAndGetString(), written, error)) return false;
+    if (!WriteText(dir / "camera_tf.launch", StaticTfLaunch(rig, *head_angles, parent.empty() ? "head_base" : parent),
+                   written, error))
+      return false;
   }
   // The pair's camera_info: rectified where the cameras' poses are known,
   // else the mono ones again under the names a stereo driver loads.

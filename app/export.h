@@ -10,6 +10,7 @@
 //    cv::projectPoints(tip_in_base, rvec, tvec, K, dist) reproduces `predict`.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct UrdfJoint {
   std::string type;  // "revolute" or "fixed"
   Eigen::Vector3d xyz, rpy, axis;
   int reading = -1;  // index of the sample reading that drives it (revolute)
+  double lower = -M_PI, upper = M_PI;  // rad, the rig's limits for the reading (rig.limits), ±π without
 };
 std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig);
 // URDF roll-pitch-yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)) of a rotation.
@@ -52,8 +54,11 @@ bool RectifyStereo(const model::Rig& rig, const Eigen::Vector2d& head_angles, St
 // *_mono_camera_info.yaml always are); a rig with fixed cameras always has
 // them (at readings 0), its rvec/tvec the form rig.cameras.*.pose takes.
 // Returns false with `error`.
+// `parent`, when not empty, is a link of the user's robot that head_base
+// (autocal's base) hangs off, with an identity origin (NAME.urdf then has it
+// as its root).
 bool WriteExports(const model::Rig& rig, const std::string& dir, const std::string& name,
                   const Eigen::Vector2d* head_angles, std::vector<std::string>* written,
-                  std::string* error);
+                  std::string* error, const std::string& parent = "");
 
 }  // namespace autocal::app

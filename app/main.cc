@@ -188,6 +188,8 @@ Command AddExport(CLI::App& app) {
   cmd->add_option("--head-angles", a->head_angles,
                       "the camera axes' readings (rad), right camera first: RIGHT,LEFT or right=R,left=L "
                       "(the samples' cam_right, cam_left); writes the camera poses at them");
+  cmd->add_option("--parent", a->parent,
+                  "a link of your robot's URDF that head_base (autocal's base: import urdf's --base) hangs off");
   return {cmd, [a](const Console& console) { return Export(*a, console); }};
 }
 

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <tinyxml2.h>
 #include <yaml-cpp/yaml.h>
 
 #include "app/export.h"
@@ -184,6 +185,57 @@ TEST_F(ExportTest, TheStereoCameraInfoRectifiesThePairToOneRowPerPoint) {
   }
   EXPECT_GT(seen, 100);
   EXPECT_LT(worst, 1e-6) << "px between the two rectified rows";
+
+  // camera_tf.launch: each optical frame from head_base, the inverse of camera_poses.yaml's camera-from-base.
+  tinyxml2::XMLDocument launch;
+  ASSERT_EQ(launch.LoadFile((dir_ / "export" / "camera_tf.launch").string().c_str()), tinyxml2::XML_SUCCESS);
+  cv::FileStorage poses((dir_ / "export" / "camera_poses.yaml").string(), cv::FileStorage::READ);
+  int nodes = 0;
+  for (const tinyxml2::XMLElement* node = launch.RootElement()->FirstChildElement("node"); node;
+       node = node->NextSiblingElement("node"), ++nodes) {
+    std::istringstream args(node->Attribute("args"));
+    double x, y, z, qx, qy, qz, qw;
+    std::string parent, child;
+    args >> x >> y >> z >> qx >> qy >> qz >> qw >> parent >> child;
+    EXPECT_EQ(parent, "head_base");
+    const std::string cam = child.substr(0, child.find('_'));
+    cv::Mat rvec, tvec, R;
+    poses[cam + "_rvec"] >> rvec;
+    poses[cam + "_tvec"] >> tvec;
+    cv::Rodrigues(rvec, R);
+    Eigen::Matrix3d cv_R;
+    Eigen::Vector3d cv_t;
+    cv::cv2eigen(R, cv_R);
+    cv::cv2eigen(tvec, cv_t);
+    const Eigen::Quaterniond r(qw, qx, qy, qz);
+    EXPECT_LT((r.toRotationMatrix() - cv_R.transpose()).norm(), 1e-9) << cam;
+    EXPECT_LT((Eigen::Vector3d(x, y, z) + cv_R.transpose() * cv_t).norm(), 1e-9) << cam;
+  }
+  EXPECT_EQ(nodes, 2);
+}
+
+TEST_F(ExportTest, TheUrdfCarriesTheRigsJointLimitsAndHangsOffTheUsersLink) {
+  std::vector<std::string> written;
+  std::string werr;
+  ASSERT_TRUE(WriteExports(result_.rig, (dir_ / "export").string(), "arm6", nullptr, &written, &werr, "world"))
+      << werr;
+  std::ifstream in(dir_ / "export" / "arm6.urdf");
+  const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // samples/stereo_arm6.yaml's limits: joint 1 the PUMA's ±2.7925 rad, the head's axes [−0.4, 0.2].
+  EXPECT_NE(urdf.find("<joint name=\"joint_1\" type=\"revolute\">"), std::string::npos);
+  EXPECT_NE(urdf.find("<limit lower=\"-2.7925\" upper=\"2.7925\""), std::string::npos) << urdf;
+  EXPECT_NE(urdf.find("<limit lower=\"-0.7854\" upper=\"3.927\""), std::string::npos) << urdf;
+  EXPECT_EQ(urdf.find("lower=\"-3.14159"), std::string::npos) << "every joint of this rig has its limits";
+  for (const UrdfJoint& j : UrdfJoints(result_.rig))
+    if (j.name == "cam_right" || j.name == "cam_left") {
+      EXPECT_EQ(j.lower, -0.4) << j.name;
+      EXPECT_EQ(j.upper, 0.2) << j.name;
+    }
+  EXPECT_NE(urdf.find("<link name=\"world\"/>"), std::string::npos);
+  EXPECT_NE(urdf.find("<joint name=\"head_base_joint\" type=\"fixed\">\n    <parent link=\"world\"/>\n    "
+                      "<child link=\"head_base\"/>"),
+            std::string::npos)
+      << urdf;
 }
 
 TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {

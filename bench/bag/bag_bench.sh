@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Reading a bag must not be the slow part (docs/PERFORMANCE.md, "Bags").
+#
+#   bench/bag/bag_bench.sh RECORDING_FOLDER [AUTOCAL]
+#
+# RECORDING_FOLDER is what `autocal simulate samples/default.yaml --out DIR`
+# writes. The bench makes the recording's bags: a ROS 1 bag by `autocal bag
+# write`, and ROS 2 bags by other people's writers (tests/bag/gen: MCAP with
+# zstd and with lz4 chunks by @mcap/core, a .db3 by Python's sqlite3, the
+# messages CDR-encoded by @foxglove/rosmsg2-serialization; it needs
+# `npm install` there once). Then, each against the videos in the same
+# script, pair by pair: `autocal track` on the bag (and the samples compared
+# with the videos' byte for byte), and the decoding alone: every frame of
+# both cameras decoded grey, by ffmpeg from the videos and by autocal from
+# the bag (`autocal bag info` reads only the index, so the decode is timed
+# with a track that examines every frame: tracker.settle_time 0).
+set -euo pipefail
+rec=$(cd "$1" && pwd)
+autocal=$(realpath "${2:-$(dirname "$0")/../../build/app/autocal}")
+gen=$(cd "$(dirname "$0")/../../tests/bag/gen" && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+"$autocal" bag write "$rec/recording.yaml" --out "$work/ros1.bag" > /dev/null
+node "$gen/recording_to_ros2.mjs" "$rec" "$work/ros2" > /dev/null
+/usr/bin/python3 "$gen/write_db3.py" --stream "$work/ros2.stream" "$work/ros2.db3"
+rm -f "$work/ros2.stream"
+for b in ros2_zstd.mcap ros2_lz4.mcap ros2.db3; do
+  sed "s|bag: ros1.bag|bag: $b|" ros1.yaml > "${b%.*}_${b##*.}.yaml"
+done
+
+"$autocal" track "$rec/recording.yaml" --out videos.csv > /dev/null
+for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
+  "$autocal" track "$c.yaml" --out "$c.csv" > /dev/null
+  if cmp -s videos.csv "$c.csv"; then echo "$c: the same samples as the videos"; else echo "$c: samples DIFFER"; fi
+done
+
+time_pair() {  # label, command A, command B: median wall times and the ratio A/B over 7 pairs
+  local label=$1 a=$2 b=$3 ta=() tb=()
+  for i in 0 1 2 3 4 5 6 7; do
+    local s=$(date +%s.%N); eval "$a" > /dev/null 2>&1; local m=$(date +%s.%N); eval "$b" > /dev/null 2>&1; local e=$(date +%s.%N)
+    [ "$i" -eq 0 ] && continue   # warm-up
+    ta+=("$(echo "$m - $s" | bc)"); tb+=("$(echo "$e - $m" | bc)")
+  done
+  /usr/bin/python3 - "$label" "${ta[*]}" "${tb[*]}" <<'PY'
+import statistics, sys
+label, a, b = sys.argv[1], [float(x) for x in sys.argv[2].split()], [float(x) for x in sys.argv[3].split()]
+r = [x / y for x, y in zip(a, b)]
+print(f"{label}: {statistics.median(a):.3f} s against {statistics.median(b):.3f} s, ratio median {statistics.median(r):.3f} (min {min(r):.3f}, max {max(r):.3f})")
+PY
+}
+
+for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
+  time_pair "track $c bag / videos" "'$autocal' track $c.yaml --out t.csv" "'$autocal' track '$rec/recording.yaml' --out t.csv"
+done
+# Every frame decoded: autocal tracking with every frame examined, against ffmpeg decoding both videos grey.
+sed 's/^tracker:/tracker:\n  settle_time: 0.001\n  settle_margin: 0\n  settle_tolerance: 10/' ros1.yaml > all_ros1.yaml
+for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
+  sed "s|bag: ros1.bag|bag: $( [ $c = ros1 ] && echo ros1.bag || grep -o 'bag: .*' $c.yaml | cut -d' ' -f2 )|" all_ros1.yaml > all_$c.yaml
+  time_pair "every frame: $c bag (autocal) / videos (ffmpeg)" "'$autocal' track all_$c.yaml --out t.csv" \
+    "ffmpeg -loglevel error -threads 1 -i '$rec/left.avi' -f rawvideo -pix_fmt gray -y /dev/null && ffmpeg -loglevel error -threads 1 -i '$rec/right.avi' -f rawvideo -pix_fmt gray -y /dev/null"
+done
