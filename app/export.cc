@@ -208,7 +208,8 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
     std::string parent = "head_base";
     for (int j = 1; j <= na; ++j) {
       const std::string child = link + std::to_string(j);
-      joints.push_back(Joint(joint + std::to_string(j), parent, child, "revolute",
+      const std::string own = layout.ArmJointName(a, j - 1);  // the robot's name, as /joint_states gives it
+      joints.push_back(Joint(own.empty() ? joint + std::to_string(j) : own, parent, child, "revolute",
                              LinkConstant(rig, chain, j - 1, layout.ArmLinks(a)[j - 1]), z, j - 1));
       const auto [lower, upper] = layout.ArmLimit(a, j - 1);
       if (std::isfinite(lower) && std::isfinite(upper)) joints.back().lower = lower, joints.back().upper = upper;
@@ -226,7 +227,11 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
   // Left camera: base →Rz(θ_L)·B̃2·Ã3→ camera.
   // Fixed cameras have no axes: their "pan" joints are fixed at reading 0.
   const std::string pan = rig.layout.fixed_cameras ? "fixed" : "revolute";
-  joints.push_back(Joint("cam_left", "head_base", "left_pan", pan, Eigen::Isometry3d::Identity(), z,
+  auto name = [&](int reading, const char* fallback) {
+    const std::string own = layout.JointName(reading);
+    return own.empty() ? std::string(fallback) : own;
+  };
+  joints.push_back(Joint(name(n + 1, "cam_left"), "head_base", "left_pan", pan, Eigen::Isometry3d::Identity(), z,
                          rig.layout.fixed_cameras ? -1 : n + 1));
   auto limit = [&](int reading) {
     const auto [lower, upper] = layout.Limit(reading);
@@ -238,7 +243,7 @@ std::vector<UrdfJoint> UrdfJoints(const model::Rig& rig) {
                              LinkConstant(rig, "head", 3, rig.layout.head[3]),
                          z, -1));
   // Right camera: base_from_right = (Ã0·Ã1)⁻¹ = B̃1⁻¹·Rz(−θ_R)·Ã0⁻¹.
-  joints.push_back(Joint("cam_right", "head_base", "right_pan", pan,
+  joints.push_back(Joint(name(n, "cam_right"), "head_base", "right_pan", pan,
                          LinkConstant(rig, "head", 1, rig.layout.head[1]).inverse(), -z,
                          rig.layout.fixed_cameras ? -1 : n));
   limit(n);

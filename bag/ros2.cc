@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <set>
 
 #include <lz4frame.h>
@@ -291,11 +292,25 @@ class McapScan {
                "record with zstd or lz4.";
       return false;
     }
-    if (crc != 0 && crc32(0L, chunk_.data(), static_cast<uInt>(chunk_.size())) != crc) {
-      chunk_.clear();
-      Damage("the chunk at byte " + std::to_string(at) + " fails its CRC");
+    if (crc != 0 && !Verified(at, false)) {
+      if (crc32(0L, chunk_.data(), static_cast<uInt>(chunk_.size())) != crc) {
+        chunk_.clear();
+        Damage("the chunk at byte " + std::to_string(at) + " fails its CRC");
+      } else {
+        Verified(at, true);
+      }
     }
     return true;
+  }
+  // Whether this process has found the chunk's CRC right before (the joint
+  // states and each camera are read by readers of their own, and each
+  // decompresses every chunk that holds its messages); `mark` records it.
+  bool Verified(long at, bool mark) {
+    static std::mutex mutex;
+    static std::set<std::pair<std::string, long>> verified;
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (mark) verified.insert({path_, at});
+    return verified.count({path_, at}) > 0;
   }
   // A Schema, Channel or Message record; true for a message.
   bool Handle(uint8_t op, const uint8_t* body, size_t len, uint16_t* channel, uint64_t* log_time,
@@ -507,17 +522,20 @@ struct TopicSpan {
 // summary gives the counts without a message read, but only the file's span:
 // `exact` reads every message for each topic's own.
 bool Topics(const std::vector<std::string>& files, Format format, std::map<std::string, TopicSpan>* out,
-            std::string* error, bool exact = false, std::string* damage = nullptr) {
+            std::string* error, bool exact = false, std::string* damage = nullptr, const std::string& only = "") {
   for (const std::string& f : files) {
     if (format == Format::kDb3) {
       Db3 db;
       if (!db.Open(f, error)) return false;
       for (const Db3Topic& t : db.topics()) {
+        TopicSpan& s = (*out)[t.name];
+        s.type = t.type;
+        // A topic's count and span cost a pass over the messages table: only for the one asked about.
+        if (!only.empty() && t.name != only && t.name != only + "/compressed") continue;
         long count;
         int64_t first, last;
         if (!db.Span(t.id, &count, &first, &last, error)) return false;
-        TopicSpan& s = (*out)[t.name];
-        s.type = t.type, s.count += count;
+        s.count += count;
         if (count > 0)
           s.first = std::min<uint64_t>(s.first, first), s.last = std::max<uint64_t>(s.last, last);
       }
@@ -740,7 +758,7 @@ bool ReadInfo(const std::vector<std::string>& files, Format format, Info* info, 
 std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, Format format, const std::string& topic,
                                        const std::string& kind, std::string* error) {
   std::map<std::string, TopicSpan> topics;
-  if (!Topics(files, format, &topics, error)) return nullptr;
+  if (!Topics(files, format, &topics, error, false, nullptr, topic)) return nullptr;
   const std::vector<std::string> wanted = kind == "joint_state" ? std::vector<std::string>{kJointStateType}
                                                                 : std::vector<std::string>{kImageType, kCompressedType};
   auto is_wanted = [&](const std::string& type) {

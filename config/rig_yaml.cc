@@ -155,14 +155,16 @@ void EmitValues(YAML::Emitter& out, const model::Rig& rig, const std::string& pr
   out << YAML::EndMap;
 }
 
-// One link as a flow mapping: convention, values, limits (when finite), free.
+// One link as a flow mapping: convention, values, limits (when finite), its
+// joint's name (when it has one), free.
 void EmitLink(YAML::Emitter& out, const model::Rig& rig, const std::string& chain, int j, model::Convention c,
-              const std::pair<double, double>& lim) {
+              const std::pair<double, double>& lim, const std::string& joint = "") {
   out << YAML::Flow << YAML::BeginMap << YAML::Key << "convention" << YAML::Value << model::ConventionNames()(c);
   EmitValues(out, rig, chain + "." + std::to_string(j), model::LinkParameterNames(c), false);
   if (std::isfinite(lim.first) && std::isfinite(lim.second))
     out << YAML::Key << "limits" << YAML::Value << YAML::Flow << YAML::BeginSeq << ShortestNumber(lim.first)
         << ShortestNumber(lim.second) << YAML::EndSeq;
+  if (!joint.empty()) out << YAML::Key << "joint" << YAML::Value << joint;
   out << YAML::EndMap;
 }
 
@@ -285,25 +287,40 @@ std::pair<double, double> LinkLimits(const YAML::Node& link, const std::string& 
   return {v[0], v[1]};
 }
 
-// Reading limits: on each jointed link (each arm's 1…N, head.1 = cam_right,
-// head.2 = cam_left); the first arm's and the cameras' in layout.limits,
-// the others' with their arm; fixed cameras' readings are 0.
+// A jointed link's robot name for its joint (`joint: NAME`), "" without one.
+std::string LinkJointName(const YAML::Node& link, const std::string& where, bool jointed) {
+  if (!link["joint"]) return "";
+  if (!jointed) Fail(link["joint"], where + " has no joint reading, so it names no joint.");
+  const std::string name = String(link["joint"], where + ".joint");
+  if (name.empty()) Fail(link["joint"], where + ".joint is empty; give the joint's name or leave the key out.");
+  return name;
+}
+
+// Reading limits and joint names: on each jointed link (each arm's 1…N,
+// head.1 = cam_right, head.2 = cam_left); the first arm's and the cameras' in
+// layout.limits and joint_names, the others' with their arm; fixed cameras'
+// readings are 0.
 void ParseLimits(const std::vector<std::pair<std::string, YAML::Node>>& arms, const YAML::Node& head, bool fixed,
                  model::RigLayout* layout) {
   const int nj = layout->NumJoints();
   layout->limits.assign(nj + 2, {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  layout->joint_names.assign(nj + 2, "");
   for (int a = 0; a < static_cast<int>(arms.size()); ++a) {
     const YAML::Node& arm = arms[a].second;
     for (size_t j = 0; j < arm.size(); ++j) {
-      const auto limits = LinkLimits(arm[j], layout->ArmPrefix(a) + "." + std::to_string(j), j > 0);
+      const std::string where = layout->ArmPrefix(a) + "." + std::to_string(j);
+      const auto limits = LinkLimits(arm[j], where, j > 0);
+      const std::string name = LinkJointName(arm[j], where, j > 0);
       if (j == 0) continue;
-      if (a == 0) layout->limits[j - 1] = limits;
-      else layout->more_arms[a - 1].limits.push_back(limits);
+      if (a == 0) layout->limits[j - 1] = limits, layout->joint_names[j - 1] = name;
+      else layout->more_arms[a - 1].limits.push_back(limits), layout->more_arms[a - 1].joint_names.push_back(name);
     }
   }
   for (int j = 0; j < 4; ++j) {
-    const auto limits = LinkLimits(head[j], "head." + std::to_string(j), j == 1 || j == 2);
-    if (j == 1 || j == 2) layout->limits[j == 1 ? nj : nj + 1] = limits;
+    const std::string where = "head." + std::to_string(j);
+    const auto limits = LinkLimits(head[j], where, j == 1 || j == 2);
+    const std::string name = LinkJointName(head[j], where, j == 1 || j == 2);
+    if (j == 1 || j == 2) layout->limits[j == 1 ? nj : nj + 1] = limits, layout->joint_names[j == 1 ? nj : nj + 1] = name;
   }
   if (fixed) layout->limits[nj] = layout->limits[nj + 1] = {0.0, 0.0};  // no camera axes: the readings are 0
 }
@@ -426,7 +443,7 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
   layout.points = ParsePointNames(rig_node["points"]);
   const YAML::Node points = rig_node["points"];
   layout.arm_name = arms[0].first;
-  for (size_t a = 1; a < arms.size(); ++a) layout.more_arms.push_back({arms[a].first, {}, {}});
+  for (size_t a = 1; a < arms.size(); ++a) layout.more_arms.push_back({arms[a].first, {}, {}, {}});
   for (size_t a = 0; a < arms.size(); ++a) {
     std::vector<model::Convention>& links = a == 0 ? layout.arm : layout.more_arms[a - 1].links;
     const std::string prefix = layout.ArmPrefix(static_cast<int>(a)) + ".";
@@ -450,10 +467,10 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
   for (int a = 0; a < layout.NumArms(); ++a)
     for (size_t j = 0; j < arms[a].second.size(); ++j)
       ParseParameters(arms[a].second[j], layout.ArmPrefix(a) + "." + std::to_string(j),
-                      model::LinkParameterNames(layout.ArmLinks(a)[j]), {"convention", "limits"}, &rig);
+                      model::LinkParameterNames(layout.ArmLinks(a)[j]), {"convention", "limits", "joint"}, &rig);
   for (size_t j = 0; j < 4; ++j)
     ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]),
-                    {"convention", "limits"}, &rig);
+                    {"convention", "limits", "joint"}, &rig);
   for (const char* cam : {"left", "right"})
     ParseParameters(cams[cam], cam, model::Camera::ParameterNames(), {"dimensions", "width", "height", "pose"}, &rig);
   for (size_t k = 0; k < layout.points.size(); ++k)
@@ -476,13 +493,14 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
   const int nj = rig.layout.NumJoints();
   const std::pair<double, double> none{-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited};
   auto link = [&](const std::string& chain, int j, model::Convention c, int reading) {
-    EmitLink(out, rig, chain, j, c, reading >= 0 ? rig.layout.Limit(reading) : none);
+    EmitLink(out, rig, chain, j, c, reading >= 0 ? rig.layout.Limit(reading) : none, rig.layout.JointName(reading));
   };
   // An arm's links, with its joints' limits.
   auto arm = [&](int a) {
     out << YAML::BeginSeq;
     for (int j = 0; j <= rig.layout.ArmJoints(a); ++j)
-      EmitLink(out, rig, rig.layout.ArmPrefix(a), j, rig.layout.ArmLinks(a)[j], j > 0 ? rig.layout.ArmLimit(a, j - 1) : none);
+      EmitLink(out, rig, rig.layout.ArmPrefix(a), j, rig.layout.ArmLinks(a)[j], j > 0 ? rig.layout.ArmLimit(a, j - 1) : none,
+               rig.layout.ArmJointName(a, j - 1));
     out << YAML::EndSeq;
   };
   auto values = [&](const std::string& prefix, const std::vector<std::string>& names, bool camera) {
@@ -541,7 +559,8 @@ std::string ArmSectionYaml(const model::Rig& rig, const std::vector<std::string>
   for (size_t j = 0; j < rig.layout.arm.size(); ++j) {
     EmitLink(out, rig, "arm", static_cast<int>(j), rig.layout.arm[j],
              j > 0 ? rig.layout.Limit(static_cast<int>(j) - 1)
-                   : std::pair<double, double>{-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+                   : std::pair<double, double>{-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited},
+             rig.layout.JointName(static_cast<int>(j) - 1));
     if (j < link_comments.size() && !link_comments[j].empty())
       out << YAML::Comment("arm." + std::to_string(j) + ": " + link_comments[j]);
   }

@@ -68,6 +68,7 @@ struct ArmLayout {
   std::string name;
   std::vector<Convention> links;                  // A0 .. AN
   std::vector<std::pair<double, double>> limits;  // per joint (rad), as RigLayout::limits
+  std::vector<std::string> joint_names;           // per joint, as RigLayout::joint_names
 };
 
 // The topology of a rig: everything except the parameter values.
@@ -80,6 +81,10 @@ struct RigLayout {
   // rig's `limits`. A reading without one is unlimited (±∞); a planner draws
   // such a joint over [−π, π].
   std::vector<std::pair<double, double>> limits;
+  // The robot's own name of each reading's joint (rig.arm[j].joint: an
+  // imported URDF's, what its /joint_states calls it); "" or missing: the
+  // reading's name (joint_1 … joint_N, cam_right, cam_left).
+  std::vector<std::string> joint_names;
   // Cameras without axes (eye-to-hand: on a tripod, on the robot's base),
   // given by their poses (model/camera_pose.h): cam_right and cam_left are
   // always 0, the head links are D-H, and head.1.a, head.1.alpha are fixed 0
@@ -133,6 +138,15 @@ struct RigLayout {
   }
   // Arm a's joint limit (0-based joint), ±∞ without one.
   std::pair<double, double> ArmLimit(int a, int joint) const;
+  // Arm a's robot name for its joint (0-based), "" without one (joint_names).
+  std::string ArmJointName(int a, int joint) const {
+    const std::vector<std::string>& names = a == 0 ? joint_names : more_arms[a - 1].joint_names;
+    return joint >= 0 && joint < static_cast<int>(names.size()) ? names[joint] : "";
+  }
+  // The robot's name for a reading (0-based: joints, then cam_right, cam_left), "" without one.
+  std::string JointName(int reading) const {
+    return reading >= 0 && reading < static_cast<int>(joint_names.size()) ? joint_names[reading] : "";
+  }
 
   // The reading slots for joints: the most any arm has.
   int NumJoints() const {

@@ -239,6 +239,7 @@ ImportedArm ImportArm(const UrdfChain& chain, double parallel_tolerance) {
     names.push_back(j.name);
   }
   out.links = model::LinksFromAxes(axes, t * chain.tip_offset, parallel_tolerance);
+  out.joint_names = names;
   const int n = static_cast<int>(axes.size());
 
   // The unit: the longest a of a jointed link other than the tip's.
@@ -279,6 +280,8 @@ model::Rig ImportedArm::ToRig() const {
   for (const model::LinkValues& v : links) layout.arm.push_back(v.convention);
   layout.limits = limits;
   layout.limits.resize(layout.NumReadings(), {-model::RigLayout::kUnlimited, model::RigLayout::kUnlimited});
+  layout.joint_names = joint_names;
+  layout.joint_names.resize(layout.NumReadings());
   model::Rig rig(layout);
   for (size_t j = 0; j < links.size(); ++j) {
     const model::LinkValues& v = links[j];

@@ -51,6 +51,7 @@ struct ImportedArm {
   std::vector<model::LinkValues> links;             // arm.0 … arm.N
   std::vector<std::vector<std::string>> free;       // per link, the free parameter names
   std::vector<std::pair<double, double>> limits;    // per joint (arm.1 … arm.N)
+  std::vector<std::string> joint_names;             // per joint: the URDF's names
   std::vector<std::string> comments;                // per link, what it stands for
   int unit_link = -1;                               // the link whose a is fixed to set the unit
 

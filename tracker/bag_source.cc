@@ -157,7 +157,9 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
   const int n = static_cast<int>(columns.size()) - 1;
   std::vector<std::string> names(n);
   for (int c = 0; c < n; ++c) {
-    names[c] = columns[c + 1];
+    // data.recording.joints, else the rig's own name for the joint (rig.arm[j].joint), else the reading's.
+    const std::string own = layout.JointName(c);
+    names[c] = own.empty() ? columns[c + 1] : own;
     for (const auto& [reading, name] : bag.joints)
       if (reading == columns[c + 1]) names[c] = name;
   }

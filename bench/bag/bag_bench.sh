@@ -39,7 +39,7 @@ done
 time_pair() {  # label, command A, command B: median wall times and the ratio A/B over 7 pairs
   local label=$1 a=$2 b=$3 ta=() tb=()
   for i in 0 1 2 3 4 5 6 7; do
-    local s=$(date +%s.%N); eval "$a" > /dev/null 2>&1; local m=$(date +%s.%N); eval "$b" > /dev/null 2>&1; local e=$(date +%s.%N)
+    local s=$(date +%s.%N); eval "$a" > /dev/null 2>&1 || true; local m=$(date +%s.%N); eval "$b" > /dev/null 2>&1 || true; local e=$(date +%s.%N)
     [ "$i" -eq 0 ] && continue   # warm-up
     ta+=("$(echo "$m - $s" | bc)"); tb+=("$(echo "$e - $m" | bc)")
   done
@@ -55,9 +55,9 @@ for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   time_pair "track $c bag / videos" "'$autocal' track $c.yaml --out t.csv" "'$autocal' track '$rec/recording.yaml' --out t.csv"
 done
 # Every frame decoded: autocal tracking with every frame examined, against ffmpeg decoding both videos grey.
-sed 's/^tracker:/tracker:\n  settle_time: 0.001\n  settle_margin: 0\n  settle_tolerance: 10/' ros1.yaml > all_ros1.yaml
 for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
-  sed "s|bag: ros1.bag|bag: $( [ $c = ros1 ] && echo ros1.bag || grep -o 'bag: .*' $c.yaml | cut -d' ' -f2 )|" all_ros1.yaml > all_$c.yaml
+  sed -e 's/^  settle_time: .*/  settle_time: 0.001/' -e 's/^  settle_margin: .*/  settle_margin: 0/' \
+      -e 's/^  settle_tolerance: .*/  settle_tolerance: 10/' $c.yaml > all_$c.yaml
   time_pair "every frame: $c bag (autocal) / videos (ffmpeg)" "'$autocal' track all_$c.yaml --out t.csv" \
     "ffmpeg -loglevel error -threads 1 -i '$rec/left.avi' -f rawvideo -pix_fmt gray -y /dev/null && ffmpeg -loglevel error -threads 1 -i '$rec/right.avi' -f rawvideo -pix_fmt gray -y /dev/null"
 done

@@ -238,6 +238,22 @@ TEST_F(ExportTest, TheUrdfCarriesTheRigsJointLimitsAndHangsOffTheUsersLink) {
       << urdf;
 }
 
+TEST_F(ExportTest, TheUrdfNamesItsJointsAsTheRobotDoes) {
+  // A rig whose links name their joints (rig.arm[j].joint, what `import
+  // urdf` writes): the URDF's joints carry those names, so that
+  // robot_state_publisher takes the robot's /joint_states as they are.
+  model::Rig rig = result_.rig;
+  rig.layout.joint_names.assign(rig.layout.NumReadings(), "");
+  rig.layout.joint_names[0] = "waist";
+  rig.layout.joint_names[5] = "flange";
+  rig.layout.joint_names[rig.layout.NumJoints() + 1] = "head_left_pan";
+  std::vector<std::string> names;
+  for (const UrdfJoint& j : UrdfJoints(rig))
+    if (j.type == "revolute") names.push_back(j.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"waist", "joint_2", "joint_3", "joint_4", "joint_5", "flange",
+                                             "head_left_pan", "cam_right"}));
+}
+
 TEST_F(ExportTest, UrdfJointsComposeToTheModelsKinematics) {
   // The calibrated rig with a second marker (rig.points), to see its joint too.
   model::RigLayout layout = result_.rig.layout;

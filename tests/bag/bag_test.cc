@@ -121,7 +121,17 @@ TEST_F(BagTest, RawImagesAndTheRobotsOwnJointNamesAreRead) {
       << error;
   EXPECT_NE(error.find("data.recording.joints"), std::string::npos) << error;
   files.bag.joints = {{"joint_1", "shoulder_pan_joint"}, {"cam_left", "head_left_pan"}};
-  ExpectSameSamples(TrackOk(Videos()), TrackOk(files), 0.01);
+  const tracker::TrackResult videos = TrackOk(Videos());
+  ExpectSameSamples(videos, TrackOk(files), 0.01);
+  // Or the rig knows its joints' names (rig.arm[j].joint, as `import urdf` writes them).
+  model::RigLayout named = experiment_->rig.layout;
+  named.joint_names.assign(named.NumReadings(), "");
+  named.joint_names[0] = "shoulder_pan_joint";
+  named.joint_names[named.NumJoints() + 1] = "head_left_pan";
+  files.bag.joints.clear();
+  tracker::TrackResult by_rig;
+  ASSERT_TRUE(tracker::Track(files, named, experiment_->tracker, &by_rig, &error)) << error;
+  ExpectSameSamples(videos, by_rig, 0.01);
 }
 
 TEST_F(BagTest, TheSimulatorsBagTwinTracksAsItsVideos) {

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <urdf_parser/urdf_parser.h>
 
+#include "config/experiment.h"
 #include "model/loop.h"
 #include "robot/urdf.h"
 
@@ -115,6 +116,36 @@ TEST(UrdfImport, FreeSetFixesTheBaseAndOneLength) {
   EXPECT_EQ(arm.free.back(), (std::vector<std::string>{"theta_off", "s", "a"}));
   EXPECT_NE(arm.comments[2].find("shoulder_lift_joint"), std::string::npos) << arm.comments[2];
   EXPECT_NE(arm.comments[2].find("Hayati"), std::string::npos) << arm.comments[2];
+}
+
+TEST(UrdfImport, TheJointsKeepTheirNamesThroughTheConfig) {
+  // The URDF's names are what the robot's /joint_states carry: the rig keeps
+  // them (rig.arm[j].joint), and a config writes and reads them back (the
+  // exported URDF's use of them: tests/app/export_test.cc).
+  UrdfChain chain;
+  std::string error;
+  ASSERT_TRUE(ReadUrdfChain(kUrdfDir + "ur5.urdf", "base_link", "ee_link", {0.05, 0, 0.02}, &chain, &error)) << error;
+  const ImportedArm arm = ImportArm(chain);
+  const std::vector<std::string> names{"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                                       "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
+  EXPECT_EQ(arm.joint_names, names);
+  const model::Rig rig = arm.ToRig();
+  const std::string yaml = config::ArmSectionYaml(rig, arm.comments, "");
+  EXPECT_NE(yaml.find("joint: shoulder_pan_joint"), std::string::npos) << yaml;
+  // A config whose rig names its joints writes and reads them back.
+  config::Experiment e;
+  config::InputError load_error;
+  ASSERT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml", &e, &load_error));
+  e.rig.layout.joint_names.assign(e.rig.layout.NumReadings(), "");
+  for (int j = 0; j < 6; ++j) e.rig.layout.joint_names[j] = names[j];
+  const std::string path = (std::filesystem::temp_directory_path() / "autocal_named_joints.yaml").string();
+  std::ofstream(path) << config::ExperimentYaml(e, "");
+  config::Experiment named;
+  ASSERT_TRUE(config::LoadExperiment(path, &named, &load_error)) << load_error.Format();
+  for (int j = 0; j < 6; ++j) EXPECT_EQ(named.rig.layout.JointName(j), names[j]) << j;
+  EXPECT_EQ(named.rig.layout.JointName(6), "");  // the head's axes keep cam_right, cam_left
+  EXPECT_EQ(config::ExperimentYaml(named, ""), config::ExperimentYaml(e, ""));
+  std::filesystem::remove(path);
 }
 
 std::string WriteUrdf(const std::string& name, const std::string& joints) {
