@@ -21,10 +21,13 @@ packages=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev l
 # SQLite, zstd and lz4.
 # The sanitizer and fuzzing build of `test` needs clang and its runtimes; the
 # bag tests write their bags with ROS's own python3-rosbag and ffmpeg.
-# The ROS tools test (tests/app/ros_tools_test.cc) runs a real roscore and
-# robot_state_publisher.
+# The ROS tools tests (tests/app/ros_tools_test.cc) run a real roscore,
+# robot_state_publisher and stereo_image_proc (whose nodelet plugins need the
+# image_proc and nodelet packages' files).
 [ "${1:-}" = test ] && packages+=(clang libclang-rt-dev python3-rosbag python3-sensor-msgs ffmpeg
-                                  python3-roslaunch python3-rosmaster python3-tf2-ros ros-robot-state-publisher iproute2)
+                                  python3-roslaunch python3-rosmaster python3-tf2-ros ros-robot-state-publisher iproute2
+                                  ros-stereo-image-proc libstereo-image-proc-dev libimage-proc-dev libnodeletlib-tools
+                                  python3-yaml python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,14 +1,19 @@
-// The exports checked by the ROS tools themselves (issue 34): a real
-// roscore and robot_state_publisher, inside a private network namespace
-// (unshare -n, only loopback; tests/ros/with_roscore.sh), fed the exported
-// URDF and the robot's joint states, publish the camera and tip frames that
-// autocal's own model predicts.
+// The exports checked by the ROS tools themselves (issue 34), each beside a
+// real roscore inside a private network namespace (unshare -n, only
+// loopback; tests/ros/with_roscore.sh): robot_state_publisher, fed the
+// exported URDF and the robot's joint states, publishes the camera and tip
+// frames that autocal's own model predicts; stereo_image_proc, fed the
+// exported camera_info pair, rectifies the tip onto one row in both images.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iostream>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -89,6 +94,73 @@ TEST(RosTools, RobotStatePublisherOnTheExportedUrdfPutsTheTipAndCamerasWhereTheM
     EXPECT_LT((published[frame].translation() - want.translation()).norm(), 1e-9) << frame << " (m)";
     EXPECT_LT((published[frame].linear() - want.linear()).norm(), 1e-9) << frame;
   }
+  fs::remove_all(dir);
+}
+
+TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesARow) {
+  // The exported pair's camera_info into stereo_image_proc, with frames of
+  // the tip: a small bright blob drawn where the model projects it (its
+  // distortion included). In the rectified images stereo_image_proc
+  // publishes, the tip lies on the same row in both.
+  const config::Experiment e = testing::LoadSample("stereo_arm6.yaml");
+  const model::Rig& rig = e.simulation()->truth;
+  const Eigen::Vector2d head(-0.1, -0.12);
+  const fs::path dir = fs::temp_directory_path() / ("autocal_rectify_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "frames");
+  std::vector<std::string> written;
+  std::string error;
+  ASSERT_TRUE(WriteExports(rig, (dir / "export").string(), "arm6", &head, &written, &error)) << error;
+  const model::LoopModel loop(rig.layout);
+  const Eigen::VectorXd v = rig.params.Values();
+  const int w = rig.layout.left.width, h = rig.layout.left.height;
+  std::ofstream list(dir / "frames" / "frames.txt");
+  std::vector<Eigen::Vector4d> drawn;  // u, v left and right
+  Eigen::VectorXd q(rig.layout.NumReadings());
+  for (int k = 0; k < 40 && drawn.size() < 12; ++k) {
+    q << 0.3 - 0.05 * k, -1.0 + 0.03 * k, 0.9, -0.5 + 0.04 * k, 0.7, 0.2, head[0], head[1];
+    const model::Prediction p = loop.Predict(v.data(), q);
+    const bool inside = p.in_front_left && p.in_front_right && p.uv_left.minCoeff() > 20 && p.uv_right.minCoeff() > 20 &&
+                        p.uv_left.x() < w - 20 && p.uv_right.x() < w - 20 && p.uv_left.y() < h - 20 &&
+                        p.uv_right.y() < h - 20;
+    if (!inside) continue;
+    const int index = static_cast<int>(drawn.size());
+    for (const auto& [side, uv] : {std::pair{std::string("left"), p.uv_left}, {std::string("right"), p.uv_right}}) {
+      std::vector<uint8_t> image(static_cast<size_t>(w) * h, 10);
+      for (int y = static_cast<int>(uv.y()) - 8; y <= static_cast<int>(uv.y()) + 8; ++y)
+        for (int x = static_cast<int>(uv.x()) - 8; x <= static_cast<int>(uv.x()) + 8; ++x) {
+          const double r2 = (x - uv.x()) * (x - uv.x()) + (y - uv.y()) * (y - uv.y());
+          image[static_cast<size_t>(y) * w + x] = static_cast<uint8_t>(std::lround(10 + 240 * std::exp(-r2 / (2 * 2.0 * 2.0))));
+        }
+      std::ofstream(dir / "frames" / (side + "_" + std::to_string(index) + ".gray"), std::ios::binary)
+          .write(reinterpret_cast<const char*>(image.data()), static_cast<std::streamsize>(image.size()));
+    }
+    list << index << " " << w << " " << h << "\n";
+    drawn.push_back({p.uv_left.x(), p.uv_left.y(), p.uv_right.x(), p.uv_right.y()});
+  }
+  list.close();
+  ASSERT_GE(drawn.size(), 8u);
+  const std::string ros = std::string(AUTOCAL_SOURCE_DIR) + "/tests/ros/";
+  const auto [out, status] = Capture("unshare -n " + ros + "with_roscore.sh " + dir.string() + " " + ros +
+                                     "rectify.sh " + (dir / "frames").string() + " " +
+                                     (dir / "export" / "left_camera_info.yaml").string() + " " +
+                                     (dir / "export" / "right_camera_info.yaml").string() + " 2>&1");
+  ASSERT_EQ(status, 0) << out << "\n(needs roscore and ros-stereo-image-proc: ./dev.sh test installs them)";
+  std::vector<double> row_gap;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream in(line);
+    int index;
+    double lx, ly, rx, ry;
+    if (!(in >> index >> lx >> ly >> rx >> ry)) continue;
+    row_gap.push_back(std::abs(ly - ry));
+    EXPECT_GT(lx - rx, 0) << "frame " << index << ": a tip in front has a positive disparity";
+  }
+  ASSERT_GE(row_gap.size(), drawn.size() - 2) << out;  // a pair may be dropped by the node's queue at start
+  std::sort(row_gap.begin(), row_gap.end());
+  const double median = row_gap[row_gap.size() / 2];
+  std::cout << "stereo_image_proc: the tip's rows apart by " << median << " px (median), " << row_gap.back()
+            << " px (worst) over " << row_gap.size() << " rectified pairs\n";
+  EXPECT_LE(median, 0.1);
   fs::remove_all(dir);
 }
 
