@@ -23,12 +23,12 @@ unit: m
 rig:
   arm:
     - {convention: hayati, free: []}  # arm.0: base link: base_link → the axis of shoulder_pan_joint
-    - {convention: dh, theta_off: 3.14159265359, s: 0.089159, alpha: 1.570796326795, free: [a, alpha], limits: [-6.2832, 6.2832]}  # arm.1: shoulder_pan_joint (to the axis of shoulder_lift_joint)
-    - {convention: hayati, theta_off: 3.14159265359, a: 0.425, free: [theta_off, alpha, beta], limits: [-6.2832, 6.2832]}  # arm.2: shoulder_lift_joint (to the axis of elbow_joint, parallel: Hayati); a fixed: sets the unit
-    - {convention: hayati, a: 0.39225, free: [theta_off, a, alpha, beta], limits: [-3.1416, 3.1416]}  # arm.3: elbow_joint (to the axis of wrist_1_joint, parallel: Hayati)
-    - {convention: dh, theta_off: 3.14159265359, s: 0.10915, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.4: wrist_1_joint (to the axis of wrist_2_joint)
-    - {convention: dh, theta_off: 3.14159265359, s: 0.09465, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.5: wrist_2_joint (to the axis of wrist_3_joint)
-    - {convention: dh, s: 0.1023, a: 0.1, free: [theta_off, s, a], limits: [-6.2832, 6.2832]}  # arm.6: wrist_3_joint (to the tracked point on ee_link)
+    - {convention: dh, theta_off: 3.14159265359, s: 0.089159, alpha: 1.570796326795, free: [a, alpha], limits: [-6.2832, 6.2832], joint: shoulder_pan_joint}  # arm.1: shoulder_pan_joint (to the axis of shoulder_lift_joint)
+    - {convention: hayati, theta_off: 3.14159265359, a: 0.425, free: [theta_off, alpha, beta], limits: [-6.2832, 6.2832], joint: shoulder_lift_joint}  # arm.2: shoulder_lift_joint (to the axis of elbow_joint, parallel: Hayati); a fixed: sets the unit
+    - {convention: hayati, a: 0.39225, free: [theta_off, a, alpha, beta], limits: [-3.1416, 3.1416], joint: elbow_joint}  # arm.3: elbow_joint (to the axis of wrist_1_joint, parallel: Hayati)
+    - {convention: dh, theta_off: 3.14159265359, s: 0.10915, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832], joint: wrist_1_joint}  # arm.4: wrist_1_joint (to the axis of wrist_2_joint)
+    - {convention: dh, theta_off: 3.14159265359, s: 0.09465, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832], joint: wrist_2_joint}  # arm.5: wrist_2_joint (to the axis of wrist_3_joint)
+    - {convention: dh, s: 0.1023, a: 0.1, free: [theta_off, s, a], limits: [-6.2832, 6.2832], joint: wrist_3_joint}  # arm.6: wrist_3_joint (to the tracked point on ee_link)
   cameras:
     left:  {dimensions: 2, width: 640, height: 480, f: 600, u_off: -320, v_off: -240, free: [f, aspect, u_off, v_off],
             pose: {position: [1.6, 0.3, 0.8], look_at: [0.35, 0.0, 0.3]}}

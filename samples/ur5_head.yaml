@@ -15,12 +15,12 @@ unit: m
 rig:
   arm:
     - {convention: hayati, theta_off: 3*pi/2, a: 1.3, free: [theta_off, a, alpha, beta]}   # arm.0: the robot 1.3 m along the head's −y
-    - {convention: dh, theta_off: 3.14159265359, s: -0.880841, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.1: shoulder_pan_joint; s: 0.089159 − 0.97 (the base 0.97 m below the head)
-    - {convention: hayati, theta_off: 3.14159265359, a: 0.425, free: [theta_off, alpha, beta], limits: [-6.2832, 6.2832]}  # arm.2: shoulder_lift_joint (to the axis of elbow_joint, parallel: Hayati); a fixed: sets the unit
-    - {convention: hayati, a: 0.39225, free: [theta_off, a, alpha, beta], limits: [-3.1416, 3.1416]}  # arm.3: elbow_joint (to the axis of wrist_1_joint, parallel: Hayati)
-    - {convention: dh, theta_off: 3.14159265359, s: 0.10915, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.4: wrist_1_joint (to the axis of wrist_2_joint)
-    - {convention: dh, theta_off: 3.14159265359, s: 0.09465, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832]}  # arm.5: wrist_2_joint (to the axis of wrist_3_joint)
-    - {convention: dh, s: 0.1023, a: 0.1, free: [theta_off, s, a], limits: [-6.2832, 6.2832]}  # arm.6: wrist_3_joint (to the tracked point on ee_link)
+    - {convention: dh, theta_off: 3.14159265359, s: -0.880841, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832], joint: shoulder_pan_joint}  # arm.1: shoulder_pan_joint; s: 0.089159 − 0.97 (the base 0.97 m below the head)
+    - {convention: hayati, theta_off: 3.14159265359, a: 0.425, free: [theta_off, alpha, beta], limits: [-6.2832, 6.2832], joint: shoulder_lift_joint}  # arm.2: shoulder_lift_joint (to the axis of elbow_joint, parallel: Hayati); a fixed: sets the unit
+    - {convention: hayati, a: 0.39225, free: [theta_off, a, alpha, beta], limits: [-3.1416, 3.1416], joint: elbow_joint}  # arm.3: elbow_joint (to the axis of wrist_1_joint, parallel: Hayati)
+    - {convention: dh, theta_off: 3.14159265359, s: 0.10915, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832], joint: wrist_1_joint}  # arm.4: wrist_1_joint (to the axis of wrist_2_joint)
+    - {convention: dh, theta_off: 3.14159265359, s: 0.09465, alpha: 1.570796326795, free: [theta_off, s, a, alpha], limits: [-6.2832, 6.2832], joint: wrist_2_joint}  # arm.5: wrist_2_joint (to the axis of wrist_3_joint)
+    - {convention: dh, s: 0.1023, a: 0.1, free: [theta_off, s, a], limits: [-6.2832, 6.2832], joint: wrist_3_joint}  # arm.6: wrist_3_joint (to the tracked point on ee_link)
   head:
     - {convention: dh, s: 0.03, alpha: -pi/2, free: [theta_off, s, a, alpha]}
     - {convention: hayati, theta_off: -pi, a: 0.25, limits: [-0.4, 0.2], free: [theta_off, a, alpha, beta]}

@@ -251,7 +251,9 @@ bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layou
   bag::JointState js;
   js.frame_id = "base";
   for (size_t c = 1; c < columns.size(); ++c) {
-    std::string name = columns[c];
+    // As ReadBagLog finds them: topics.joints, else the rig's own names, else the reading's.
+    const std::string own = layout.JointName(static_cast<int>(c) - 1);
+    std::string name = own.empty() ? columns[c] : own;
     for (const auto& [reading, renamed] : topics.joints)
       if (reading == columns[c]) name = renamed;
     js.name.push_back(name);

@@ -33,9 +33,10 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
 // A recording of videos (or image folders) and a joint log written as one
 // bag at `path` with `topics`' topic names: each frame a CompressedImage
 // holding the video's own JPEG (MJPEG), on the image topic's /compressed
-// as image_transport names it, or, for another codec, a mono8 Image; each log row a JointState with the rig's reading names (or
-// their topics.joints names). Frame and row times become header stamps, to
-// the nanosecond. What `simulate --bag` writes. `progress(done, total)`, if
+// as image_transport names it, or, for another codec, a mono8 Image; each
+// log row a JointState with the names ReadBagLog looks for (topics.joints,
+// else the rig's joint names, else the readings'). Frame and row times
+// become header stamps, to the nanosecond. What `simulate --bag` writes. `progress(done, total)`, if
 // given, after every frame.
 bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layout, const std::string& path,
                        const RecordingFiles::Bag& topics, std::string* error,
