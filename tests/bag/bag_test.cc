@@ -209,8 +209,10 @@ TEST_F(BagTest, ABadBagGetsOneSentenceNamingTheFileTheTopicAndTheFix) {
   EXPECT_NE(why.find("set header.stamp where it publishes them"), std::string::npos) << why;
 }
 
-TEST_F(BagTest, AConfigTakesABagOrVideosNotBoth) {
-  const fs::path config = *dir_ / "both.yaml";
+TEST(BagConfig, AConfigTakesABagOrVideosNotBoth) {
+  const fs::path dir = fs::temp_directory_path() / ("autocal_bag_config_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path config = dir / "both.yaml";
   // default.yaml with its data section replaced.
   std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/default.yaml");
   std::string before, after;
@@ -239,6 +241,7 @@ TEST_F(BagTest, AConfigTakesABagOrVideosNotBoth) {
   std::tie(ok, why) =
       with_data("  recording:\n    bag: [a.bag, b.bag]\n    left_image: /l\n    joints: {joint_1: shoulder}\n");
   EXPECT_TRUE(ok) << why;
+  fs::remove_all(dir);
 }
 
 }  // namespace
