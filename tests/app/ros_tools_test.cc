@@ -1,4 +1,4 @@
-// The exports checked by the ROS tools themselves (issue 34), each beside a
+// The exports checked by the ROS tools themselves (docs/FORMATS.md, "Exports"), each beside a
 // real roscore inside a private network namespace (unshare -n, only
 // loopback; tests/ros/with_roscore.sh): robot_state_publisher, fed the
 // exported URDF and the robot's joint states, publishes the camera and tip
