@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "bag/choose.h"
 #include "bag/ros1.h"
 #include "bag/ros2.h"
 
@@ -25,6 +26,38 @@ bool FormatOf(const std::string& path, Format* format, std::string* error) {
     return false;
   }
   return true;
+}
+
+std::string JoinedFiles(const std::vector<std::string>& files) {
+  std::string out;
+  for (const std::string& f : files) out += (out.empty() ? "" : ", ") + f;
+  return out;
+}
+
+std::string ChooseTopic(const std::vector<std::string>& files, const std::map<std::string, std::string>& types,
+                        const std::string& topic, const std::string& kind, const std::vector<std::string>& wanted,
+                        const std::string& what, std::string* error) {
+  auto is_wanted = [&](const std::string& type) {
+    return std::find(wanted.begin(), wanted.end(), type) != wanted.end();
+  };
+  std::string name = topic;
+  if (!types.count(name) && types.count(topic + "/compressed")) name = topic + "/compressed";
+  const auto found = types.find(name);
+  if (found != types.end() && is_wanted(found->second)) return name;
+  std::string msg = JoinedFiles(files) + ": ";
+  msg += found == types.end() ? "no topic " + topic : "the topic " + name + " is a " + found->second + ", not a " + what;
+  std::vector<std::string> candidates;
+  for (const auto& [t, type] : types)
+    if (is_wanted(type)) candidates.push_back(t);
+  if (candidates.empty()) {
+    msg += "; the bag has no " + what + " topic at all";
+  } else {
+    msg += "; its " + what + " topics: ";
+    for (size_t i = 0; i < candidates.size(); ++i) msg += (i ? ", " : "") + candidates[i];
+  }
+  *error = msg + ". Name the topic in data.recording." +
+           (kind == "joint_state" ? "joint_states" : "left_image or right_image") + ".";
+  return "";
 }
 
 bool Supported(Format format) { return format != Format::kRos1 || ros1::kBuilt; }

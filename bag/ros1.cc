@@ -2,6 +2,8 @@
 // topic chunk by chunk, in record-time order, one message at a time.
 #include "bag/ros1.h"
 
+#include "bag/choose.h"
+
 #include <algorithm>
 #include <map>
 #include <set>
@@ -22,12 +24,6 @@ namespace {
 constexpr const char* kJointStateType = "sensor_msgs/JointState";
 constexpr const char* kImageType = "sensor_msgs/Image";
 constexpr const char* kCompressedType = "sensor_msgs/CompressedImage";
-
-std::string Joined(const std::vector<std::string>& files) {
-  std::string out;
-  for (const std::string& f : files) out += (out.empty() ? "" : ", ") + f;
-  return out;
-}
 
 // The files opened for reading, each its own Bag (a View reads them together).
 bool OpenAll(const std::vector<std::string>& files, std::vector<std::unique_ptr<rosbag::Bag>>* bags,
@@ -253,7 +249,7 @@ bool ReadInfo(const std::vector<std::string>& files, Info* info, std::string* er
     info->messages = view.size();
     if (info->messages > 0) info->begin = view.getBeginTime().toSec(), info->end = view.getEndTime().toSec();
   } catch (const std::exception& e) {
-    *error = Joined(files) + ": cannot read the ROS 1 bag's index (" + std::string(e.what()) + ").";
+    *error = JoinedFiles(files) + ": cannot read the ROS 1 bag's index (" + std::string(e.what()) + ").";
     return false;
   }
   info->format = "ROS 1 bag";
@@ -266,40 +262,17 @@ std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, co
   std::vector<std::unique_ptr<rosbag::Bag>> bags;
   if (!OpenAll(files, &bags, error)) return nullptr;
   const std::map<std::string, std::string> topics = Topics(bags);
-  const std::vector<std::string> wanted = kind == "joint_state" ? std::vector<std::string>{kJointStateType}
-                                                                : std::vector<std::string>{kImageType, kCompressedType};
-  auto is_wanted = [&](const std::string& type) {
-    return std::find(wanted.begin(), wanted.end(), type) != wanted.end();
-  };
-  std::string name = topic;
-  if (!topics.count(name) && topics.count(topic + "/compressed")) name = topic + "/compressed";
+  const std::string name =
+      ChooseTopic(files, topics, topic, kind,
+                  kind == "joint_state" ? std::vector<std::string>{kJointStateType}
+                                        : std::vector<std::string>{kImageType, kCompressedType},
+                  kind == "joint_state" ? "sensor_msgs/JointState" : "sensor_msgs/Image or CompressedImage", error);
+  if (name.empty()) return nullptr;
   const auto found = topics.find(name);
-  const std::string what = kind == "joint_state" ? "sensor_msgs/JointState" : "sensor_msgs/Image or CompressedImage";
-  const std::string key = kind == "joint_state" ? "joint_states" : "left_image or right_image";
-  if (found == topics.end() || !is_wanted(found->second)) {
-    std::ostringstream msg;
-    msg << Joined(files) << ": ";
-    if (found == topics.end())
-      msg << "no topic " << topic;
-    else
-      msg << "the topic " << name << " is a " << found->second << ", not a " << what;
-    std::vector<std::string> candidates;
-    for (const auto& [t, type] : topics)
-      if (is_wanted(type)) candidates.push_back(t);
-    if (candidates.empty()) {
-      msg << "; the bag has no " << what << " topic at all";
-    } else {
-      msg << "; its " << what << " topics: ";
-      for (size_t i = 0; i < candidates.size(); ++i) msg << (i ? ", " : "") << candidates[i];
-    }
-    msg << ". Name the topic in data.recording." << key << ".";
-    *error = msg.str();
-    return nullptr;
-  }
   try {
-    return std::make_unique<Ros1TopicReader>(std::move(bags), Joined(files), name, found->second);
+    return std::make_unique<Ros1TopicReader>(std::move(bags), JoinedFiles(files), name, found->second);
   } catch (const std::exception& e) {
-    *error = Joined(files) + ": cannot read " + name + " (" + std::string(e.what()) + ").";
+    *error = JoinedFiles(files) + ": cannot read " + name + " (" + std::string(e.what()) + ").";
     return nullptr;
   }
 }

@@ -3,6 +3,8 @@
 // (MCAP: mcap.dev/spec; CDR: OMG's DDS-XTypes, the XCDR1 form ROS 2 writes).
 #include "bag/ros2.h"
 
+#include "bag/choose.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -21,12 +23,6 @@ namespace {
 constexpr const char* kJointStateType = "sensor_msgs/msg/JointState";
 constexpr const char* kImageType = "sensor_msgs/msg/Image";
 constexpr const char* kCompressedType = "sensor_msgs/msg/CompressedImage";
-
-std::string Joined(const std::vector<std::string>& files) {
-  std::string out;
-  for (const std::string& f : files) out += (out.empty() ? "" : ", ") + f;
-  return out;
-}
 
 double NsSeconds(uint64_t ns) { return StampSeconds(static_cast<uint32_t>(ns / 1000000000ULL), ns % 1000000000ULL); }
 
@@ -759,32 +755,15 @@ std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, Fo
                                        const std::string& kind, std::string* error) {
   std::map<std::string, TopicSpan> topics;
   if (!Topics(files, format, &topics, error, false, nullptr, topic)) return nullptr;
-  const std::vector<std::string> wanted = kind == "joint_state" ? std::vector<std::string>{kJointStateType}
-                                                                : std::vector<std::string>{kImageType, kCompressedType};
-  auto is_wanted = [&](const std::string& type) {
-    return std::find(wanted.begin(), wanted.end(), type) != wanted.end();
-  };
-  std::string name = topic;
-  if (!topics.count(name) && topics.count(topic + "/compressed")) name = topic + "/compressed";
+  std::map<std::string, std::string> types;
+  for (const auto& [t, s] : topics) types[t] = s.type;
+  const std::string name =
+      ChooseTopic(files, types, topic, kind,
+                  kind == "joint_state" ? std::vector<std::string>{kJointStateType}
+                                        : std::vector<std::string>{kImageType, kCompressedType},
+                  kind == "joint_state" ? kJointStateType : "sensor_msgs/msg/Image or CompressedImage", error);
+  if (name.empty()) return nullptr;
   const auto found = topics.find(name);
-  const std::string what = kind == "joint_state" ? kJointStateType : "sensor_msgs/msg/Image or CompressedImage";
-  const std::string key = kind == "joint_state" ? "joint_states" : "left_image or right_image";
-  if (found == topics.end() || !is_wanted(found->second.type)) {
-    std::string msg = Joined(files) + ": ";
-    msg += found == topics.end() ? "no topic " + topic
-                                 : "the topic " + name + " is a " + found->second.type + ", not a " + what;
-    std::vector<std::string> candidates;
-    for (const auto& [t, s] : topics)
-      if (is_wanted(s.type)) candidates.push_back(t);
-    if (candidates.empty()) {
-      msg += "; the bag has no " + what + " topic at all";
-    } else {
-      msg += "; its " + what + " topics: ";
-      for (size_t i = 0; i < candidates.size(); ++i) msg += (i ? ", " : "") + candidates[i];
-    }
-    *error = msg + ". Name the topic in data.recording." + key + ".";
-    return nullptr;
-  }
   const TopicSpan& s = found->second;
   const double span = s.count > 1 ? (NsSeconds(s.last) - NsSeconds(s.first)) : 0;
   return std::make_unique<Ros2TopicReader>(files, format, name, s.type, s.count,
