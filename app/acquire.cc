@@ -15,6 +15,7 @@
 #include "config/samples_csv.h"
 #include "sim/motion.h"
 #include "sim/samples.h"
+#include "bag/bag.h"
 #include "tracker/bag_source.h"
 #include "tracker/tracker.h"
 
@@ -366,8 +367,12 @@ Staged<ConfigurationSet> PlannedConfigurations(const Job& job, const std::string
 
 Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name, bool force, const Hooks& hooks,
                         const std::string& bag_format) {
-  if (!bag_format.empty() && bag_format != "ros1")
-    return Outcome::BadInput("--bag " + bag_format + ": the bag formats autocal writes are: ros1.");
+  bag::Format format = bag::Format::kRos1;
+  std::string error;
+  // ROS 1: one file; ROS 2: a bag folder as `ros2 bag record` writes one.
+  const std::string bag_name = bag_format == "ros1" ? "recording.bag" : "recording_bag";
+  if (!bag_format.empty() && !bag::WriteFormat(bag_name, bag_format, &format, &error))
+    return Outcome::BadInput("--bag " + bag_format + ": the bag formats autocal writes are ros1, db3 and mcap.");
   const config::SimulateSpec* sim = e.simulation();
   if (!sim) return Outcome::BadInput(e.path + ": rendering needs a data.simulate section (true values, configurations).");
   const model::RigLayout& layout = sim->truth.layout;
@@ -383,7 +388,6 @@ Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name
   fs::create_directories(dir, ec);
   if (ec) return Outcome::BadInput(dir.string() + ": cannot create the folder (" + ec.message() + ").");
   sim::RecordingSummary summary;
-  std::string error;
   const Progress progress = hooks.ProgressOf("rendering frame pairs");
   if (!sim::WriteRecording(sim->truth, sim->configurations, sim->recording, dir.string(), &summary, &error,
                            [&](int done, int total) { progress(done, total); }))
@@ -402,10 +406,10 @@ Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name
   if (!bag_format.empty()) {
     // The bag twin: the same frames (the videos' own JPEGs) and log rows, stamped.
     config::RecordingFiles twin;
-    twin.bag.files = {"recording.bag"};
+    twin.bag.files = {bag_name};
     const Progress bag_progress = hooks.ProgressOf("writing the bag");
-    if (!tracker::WriteRecordingBag(config::RecordingFiles::InFolder(dir.string()), layout, (dir / "recording.bag").string(), twin.bag, &error,
-                                    [&](long done, long total) { bag_progress(done, total); }) ||
+    if (!tracker::WriteRecordingBag(config::RecordingFiles::InFolder(dir.string()), layout, (dir / bag_name).string(),
+                                    format, twin.bag, &error, [&](long done, long total) { bag_progress(done, total); }) ||
         !config::WriteFileAtomically((dir / "recording_bag.yaml").string(), config::RecordingConfigYaml(e, twin),
                                      &error))
       return Outcome::BadInput(error);
@@ -416,7 +420,7 @@ Outcome RenderRecording(const config::Experiment& e, const std::string& dir_name
   note << "wrote a recording to " << dir.string() << ": " << summary.frames << " frame pairs ("
        << FormatNumber(summary.duration, 3) << " s), " << summary.log_rows << " joint-log rows, " << summary.settled.size()
        << " configurations, " << both << " with the tip visible in both images";
-  if (!bag_format.empty()) note << "; and as a bag, recording.bag (config: recording_bag.yaml)";
+  if (!bag_format.empty()) note << "; and as a bag, " << bag_name << " (config: recording_bag.yaml)";
   hooks.Note(note.str());
   return Outcome::Ok();
 }

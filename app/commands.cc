@@ -327,20 +327,22 @@ Outcome BagWrite(const BagWriteArgs& args, const Console& console) {
   const config::RecordingFiles* files = e.recording();
   if (!files || files->FromBag())
     return Outcome::BadInput(args.config + ": bag write needs a data.recording of videos and a joint log.");
-  if (fs::path(args.out).extension() != ".bag")
-    return Outcome::BadInput(args.out + ": autocal writes ROS 1 bags; give the file a .bag name.");
-  const fs::path config_out = fs::path(args.out).replace_extension(".yaml");
+  std::string error;
+  bag::Format format;
+  if (!bag::WriteFormat(args.out, args.format, &format, &error)) return Outcome::BadInput(error);
+  fs::path named(args.out);
+  if (named.filename().empty()) named = named.parent_path();  // a folder given as "name/"
+  const fs::path config_out = fs::path(named).replace_extension(".yaml");
   if (fs::exists(config_out) && fs::equivalent(config_out, args.config))
     return Outcome::BadInput(args.out + ": its config would be " + config_out.string() +
                              ", the config being read; choose another name for the bag.");
   config::RecordingFiles twin;
   twin.bag.files = {args.out};
-  std::string error;
   const Progress progress = console.StageHooks().ProgressOf("writing the bag");
-  if (!tracker::WriteRecordingBag(*files, e.rig.layout, args.out, twin.bag, &error,
+  if (!tracker::WriteRecordingBag(*files, e.rig.layout, args.out, format, twin.bag, &error,
                                   [&](long done, long total) { progress(done, total); }))
     return Outcome::BadInput(error);
-  twin.bag.files = {fs::absolute(args.out).string()};
+  twin.bag.files = {fs::absolute(named).string()};
   config::Experiment written = e;
   written.data = config::RecordingData{twin};
   if (!config::WriteFileAtomically(config_out.string(),

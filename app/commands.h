@@ -34,7 +34,7 @@ struct SimulateArgs {
   std::string configurations;  // a CSV with the reading columns instead of the config's configurations
   bool samples_only = false;
   bool force = false;  // overwrite an earlier recording in `out`
-  std::string bag;     // "ros1": also write the recording as a bag
+  std::string bag;     // "ros1", "db3" or "mcap": also write the recording as a bag of that format
 };
 Outcome Simulate(const SimulateArgs& args, const Console& console);
 
@@ -72,10 +72,11 @@ Outcome BagInfo(const BagInfoArgs& args, const Console& console);
 
 struct BagWriteArgs {
   std::string config;  // a config with a data.recording of videos and a joint log
-  std::string out;     // the ROS 1 bag to write (.bag); its config beside it (.yaml)
+  std::string out;     // the bag to write (.bag, .db3, .mcap, or a ROS 2 bag's folder); its config beside it (.yaml)
+  std::string format;  // "ros1", "db3" or "mcap"; "" for what `out`'s extension says
 };
-// `autocal bag write`: a recording of videos and a joint log as a ROS 1 bag
-// with the default topics, and the config that reads it.
+// `autocal bag write`: a recording of videos and a joint log as a bag with
+// the default topics, and the config that reads it.
 Outcome BagWrite(const BagWriteArgs& args, const Console& console);
 
 struct ExportArgs {

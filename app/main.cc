@@ -63,7 +63,9 @@ Command AddSimulate(CLI::App& app) {
   cmd->add_option("--configurations", a->configurations,
                       "a CSV with the reading columns (e.g. what `plan` writes) instead of the config's");
   cmd->add_flag("--force", a->force, "overwrite an earlier recording in the folder");
-  cmd->add_option("--bag", a->bag, "also write the recording as a bag: ros1 (recording.bag, recording_bag.yaml)");
+  cmd->add_option("--bag", a->bag, "also write the recording as a bag: ros1 (recording.bag), db3 or mcap (the ROS 2 bag folder "
+                  "recording_bag/); its config is recording_bag.yaml")
+      ->check(CLI::IsMember({"ros1", "db3", "mcap"}));
   return {cmd, [a](const Console& console) { return Simulate(*a, console); }};
 }
 
@@ -80,11 +82,15 @@ Command AddBag(CLI::App& app) {
                        "the bag (.bag, .db3, .mcap), a split recording's files in order, or a ROS 2 bag's folder")
       ->required();
   CLI::App* write_cmd = bag_cmd->add_subcommand(
-      "write", "A recording of videos and a joint log as a ROS 1 bag (the default topics), with its config beside it.");
+      "write", "A recording of videos and a joint log as a bag (the default topics), with its config beside it.");
   write_cmd->add_option("config", write->config, "config with a data.recording of videos (e.g. a recording.yaml)")
       ->required();
-  write_cmd->add_option("--out", write->out, "the bag to write (.bag); its config gets the same name in .yaml")
+  write_cmd->add_option("--out", write->out,
+                        "the bag to write: .bag (ROS 1), .db3 or .mcap (ROS 2), or a ROS 2 bag's folder with "
+                        "--format; its config gets the same name in .yaml")
       ->required();
+  write_cmd->add_option("--format", write->format, "ros1, db3 or mcap (default: what --out's extension says)")
+      ->check(CLI::IsMember({"ros1", "db3", "mcap"}));
   return {bag_cmd, [info, write, info_cmd](const Console& console) {
             return *info_cmd ? BagInfo(*info, console) : BagWrite(*write, console);
           }};

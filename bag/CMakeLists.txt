@@ -32,17 +32,17 @@ set(AUTOCAL_HAVE_ROS1_BAG ${_ros1_found} PARENT_SCOPE)
 
 if(_ros1_found)
   message(STATUS "autocal: ROS 1 bags read with rosbag_storage")
-  add_library(autocal_bag bag.cc ros1.cc ros2.cc)
+  add_library(autocal_bag bag.cc ros1.cc ros2.cc ros2_write.cc)
   target_include_directories(autocal_bag SYSTEM PRIVATE ${ROSBAG_INCLUDE_DIR} ${SENSOR_MSGS_INCLUDE_DIR}
                              ${PLUGINLIB_INCLUDE_DIR} ${CLASS_LOADER_INCLUDE_DIR} ${RCPPUTILS_INCLUDE_DIR}
                              ${RCUTILS_INCLUDE_DIR} ${AMENT_INDEX_INCLUDE_DIR})
   target_link_libraries(autocal_bag PRIVATE ${_ros1_paths})
 else()
   message(STATUS "autocal: no rosbag_storage (librosbag-storage-dev, libsensor-msgs-dev): built without ROS 1 bags")
-  add_library(autocal_bag bag.cc ros1_none.cc ros2.cc)
+  add_library(autocal_bag bag.cc ros1_none.cc ros2.cc ros2_write.cc)
 endif()
 add_library(autocal::bag ALIAS autocal_bag)
 # ROS 2 bags need no ROS: SQLite for .db3, zstd, lz4 and zlib's CRC-32 for MCAP.
 pkg_check_modules(ROS2_BAG_DEPS REQUIRED IMPORTED_TARGET sqlite3 libzstd liblz4 zlib)
-target_link_libraries(autocal_bag PUBLIC autocal::base PRIVATE PkgConfig::ROS2_BAG_DEPS)
+target_link_libraries(autocal_bag PUBLIC autocal::base PRIVATE PkgConfig::ROS2_BAG_DEPS yaml-cpp)
 autocal_fuzz_guided(bag.cc ros2.cc)

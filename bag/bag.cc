@@ -28,6 +28,29 @@ bool FormatOf(const std::string& path, Format* format, std::string* error) {
   return true;
 }
 
+bool WriteFormat(const std::string& path, const std::string& name, Format* format, std::string* error) {
+  if (name.empty()) {
+    if (FormatOf(path, format, error)) return true;
+    *error = path + ": name the bag .bag (ROS 1), .db3 or .mcap (ROS 2), or give its format (ros1, db3 or mcap) for "
+                    "a ROS 2 bag folder.";
+    return false;
+  }
+  if (name == "ros1") *format = Format::kRos1;
+  else if (name == "db3") *format = Format::kDb3;
+  else if (name == "mcap") *format = Format::kMcap;
+  else {
+    *error = name + ": not a bag format autocal writes (ros1, db3 or mcap).";
+    return false;
+  }
+  Format named;
+  std::string ignored;
+  if ((FormatOf(path, &named, &ignored) && named != *format) || (*format == Format::kRos1 && !FormatOf(path, &named, &ignored))) {
+    *error = path + ": a " + name + " bag is named " + (*format == Format::kRos1 ? "*.bag" : *format == Format::kDb3 ? "*.db3 (or a folder)" : "*.mcap (or a folder)") + ".";
+    return false;
+  }
+  return true;
+}
+
 std::string JoinedFiles(const std::vector<std::string>& files) {
   std::string out;
   for (const std::string& f : files) out += (out.empty() ? "" : ", ") + f;
@@ -153,10 +176,7 @@ std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& given, co
 }
 
 std::unique_ptr<Writer> CreateWriter(const std::string& path, Format format, std::string* error) {
-  if (format != Format::kRos1) {
-    *error = path + ": autocal writes ROS 1 bags only (.bag); it reads ROS 2 bags.";
-    return nullptr;
-  }
+  if (format != Format::kRos1) return ros2::CreateWriter(path, format, error);
   if (!Supported(format)) {
     *error = path + ": this autocal was built without ROS 1 bag support; install librosbag-storage-dev and "
                     "libsensor-msgs-dev (./dev.sh does) and build again.";

@@ -6,9 +6,9 @@
 //
 // Formats: a ROS 1 bag (.bag, version 2.0), read and written with Debian's
 // rosbag_storage library where the build found it; without it, opening one
-// says how to get it. ROS 2 bags, read without ROS (ros2.h): rosbag2's
-// SQLite files (.db3) and MCAP files (.mcap, chunks uncompressed, zstd or
-// lz4), their messages CDR-encoded.
+// says how to get it. ROS 2 bags, read and written without ROS (ros2.h):
+// rosbag2's SQLite files (.db3) and MCAP files (.mcap, chunks uncompressed,
+// zstd or lz4), their messages CDR-encoded.
 //
 // A recording may be split over several files (rosbag record --split): the
 // files are read as one, in stamp order.
@@ -118,6 +118,15 @@ class Writer {
  protected:
   std::string error_;
 };
+// The format of a bag to be written at `path`: `name` ("ros1", "db3" or
+// "mcap") where given, else the one its extension says. A ROS 2 bag may be a
+// folder (any path without .db3 or .mcap). False with one sentence when
+// neither says one, or they disagree.
+bool WriteFormat(const std::string& path, const std::string& name, Format* format, std::string* error);
+// A ROS 1 bag at `path`; a ROS 2 one at a .db3 or .mcap `path`, or, where
+// `path` does not end so, a bag folder as `ros2 bag record -o PATH` lays
+// one out (PATH/NAME_0.db3 or .mcap, and metadata.yaml). MCAP is written
+// with zstd chunks of about 1 MiB, each indexed in the file's summary.
 std::unique_ptr<Writer> CreateWriter(const std::string& path, Format format, std::string* error);
 
 }  // namespace autocal::bag

@@ -20,10 +20,6 @@
 namespace autocal::bag::ros2 {
 namespace {
 
-constexpr const char* kJointStateType = "sensor_msgs/msg/JointState";
-constexpr const char* kImageType = "sensor_msgs/msg/Image";
-constexpr const char* kCompressedType = "sensor_msgs/msg/CompressedImage";
-
 double NsSeconds(uint64_t ns) { return StampSeconds(static_cast<uint32_t>(ns / 1000000000ULL), ns % 1000000000ULL); }
 
 // ---------------------------------------------------------------- CDR

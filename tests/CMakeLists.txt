@@ -29,7 +29,7 @@ target_compile_definitions(tracker_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_S
 
 find_package(nlohmann_json 3 REQUIRED)  # the ROS 2 fixtures' expected messages
 autocal_test(bag_tests bag/bag_test.cc bag/ros2_test.cc)
-target_link_libraries(bag_tests PRIVATE autocal::bag autocal::tracker autocal::config autocal::sim autocal::plan
+target_link_libraries(bag_tests PRIVATE autocal::bag autocal::tracker autocal::config autocal::sim autocal::plan yaml-cpp
                       nlohmann_json::nlohmann_json opencv_core)
 target_compile_definitions(bag_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -227,10 +227,8 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
 }
 
 bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layout, const std::string& path,
-                       const RecordingFiles::Bag& topics, std::string* error,
+                       bag::Format format, const RecordingFiles::Bag& topics, std::string* error,
                        const std::function<void(long, long)>& progress) {
-  bag::Format format;
-  if (!bag::FormatOf(path, &format, error)) return false;
   Table log;
   std::vector<std::string> columns{"t"};
   for (int j = 1; j <= layout.NumJoints(); ++j) columns.push_back("joint_" + std::to_string(j));
@@ -258,51 +256,63 @@ bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layou
       if (reading == columns[c]) name = renamed;
     js.name.push_back(name);
   }
-  for (const auto& row : log.rows) {
-    js.t = row[0];
-    js.position.assign(row.begin() + 1, row.end());
-    if (!writer->Write(topics.joint_states, js)) return failed();
-  }
+  size_t row = 0;
+  // The log rows up to time t (all of them for t = ∞).
+  auto rows_until = [&](double t) {
+    for (; row < log.rows.size() && log.rows[row][0] <= t; ++row) {
+      js.t = log.rows[row][0];
+      js.position.assign(log.rows[row].begin() + 1, log.rows[row].end());
+      if (!writer->Write(topics.joint_states, js)) return false;
+    }
+    return true;
+  };
   const long total = sources[0]->Count() >= 0 && sources[1]->Count() >= 0
                          ? static_cast<long>(sources[0]->Count()) + sources[1]->Count() : -1;
   long done = 0;
-  for (int cam = 0; cam < 2; ++cam) {
+  // Interleaved in time, as a recorder receives them: each camera's next
+  // frame, the earlier first, after the log rows before it.
+  Frame frames[2];
+  bool pending[2] = {sources[0]->Grab(&frames[0]), sources[1]->Grab(&frames[1])};
+  bag::Image image;
+  while (pending[0] || pending[1]) {
+    const int cam = !pending[1] || (pending[0] && frames[0].t <= frames[1].t) ? 0 : 1;
     FrameSource& source = *sources[cam];
+    Frame& frame = frames[cam];
+    if (!rows_until(frame.t)) return failed();
     const std::string& topic = cam == 0 ? topics.left_image : topics.right_image;
-    Frame frame;
-    bag::Image image;
     image.frame_id = cam == 0 ? "left_camera" : "right_camera";
-    while (source.Grab(&frame)) {
-      image.t = frame.t;
-      // A video's packet is its JPEG once the source has read one (source.h).
-      bool jpeg = source.RetrieveJpeg(&frame);
-      if (!jpeg) {
-        if (!source.Retrieve(&frame)) break;
-        jpeg = source.RetrieveJpeg(&frame);
-      }
-      if (jpeg) {
-        image.compressed = true;
-        image.encoding = "jpeg";
-        image.width = image.height = image.step = 0;
-        image.data = frame.jpeg;
-      } else {
-        image.compressed = false;
-        image.encoding = "mono8";
-        image.width = frame.image.cols, image.height = frame.image.rows, image.step = frame.image.cols;
-        image.data.resize(static_cast<size_t>(image.step) * image.height);
-        for (int r = 0; r < frame.image.rows; ++r)
-          std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + frame.image.cols,
-                    image.data.begin() + static_cast<long>(r) * image.step);
-      }
-      // image_transport's name for the compressed form of a topic.
-      if (!writer->Write(image.compressed ? topic + "/compressed" : topic, image)) return failed();
-      if (progress) progress(++done, total);
+    image.t = frame.t;
+    // A video's packet is its JPEG once the source has read one (source.h).
+    bool jpeg = source.RetrieveJpeg(&frame);
+    if (!jpeg) {
+      if (!source.Retrieve(&frame)) break;
+      jpeg = source.RetrieveJpeg(&frame);
     }
-    if (!source.Error().empty()) {
-      *error = source.Error();
+    if (jpeg) {
+      image.compressed = true;
+      image.encoding = "jpeg";
+      image.width = image.height = image.step = 0;
+      image.data = frame.jpeg;
+    } else {
+      image.compressed = false;
+      image.encoding = "mono8";
+      image.width = frame.image.cols, image.height = frame.image.rows, image.step = frame.image.cols;
+      image.data.resize(static_cast<size_t>(image.step) * image.height);
+      for (int r = 0; r < frame.image.rows; ++r)
+        std::copy(frame.image.ptr<uint8_t>(r), frame.image.ptr<uint8_t>(r) + frame.image.cols,
+                  image.data.begin() + static_cast<long>(r) * image.step);
+    }
+    // image_transport's name for the compressed form of a topic.
+    if (!writer->Write(image.compressed ? topic + "/compressed" : topic, image)) return failed();
+    if (progress) progress(++done, total);
+    pending[cam] = source.Grab(&frame);
+  }
+  for (const auto& source : sources)
+    if (!source->Error().empty()) {
+      *error = source->Error();
       return false;
     }
-  }
+  if (!rows_until(INFINITY)) return failed();
   if (!writer->Close()) return failed();
   return true;
 }

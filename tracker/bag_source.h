@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "bag/bag.h"
 #include "model/rig.h"
 #include "tracker/options.h"
 #include "tracker/source.h"
@@ -31,7 +32,8 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
                 const model::RigLayout& layout, Table* log, std::string* error, std::string* damage = nullptr);
 
 // A recording of videos (or image folders) and a joint log written as one
-// bag at `path` with `topics`' topic names: each frame a CompressedImage
+// bag of `format` at `path` (bag::CreateWriter) with `topics`' topic names,
+// the messages interleaved in time as a recorder gets them: each frame a CompressedImage
 // holding the video's own JPEG (MJPEG), on the image topic's /compressed
 // as image_transport names it, or, for another codec, a mono8 Image; each
 // log row a JointState with the names ReadBagLog looks for (topics.joints,
@@ -39,7 +41,7 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
 // become header stamps, to the nanosecond. What `simulate --bag` writes. `progress(done, total)`, if
 // given, after every frame.
 bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layout, const std::string& path,
-                       const RecordingFiles::Bag& topics, std::string* error,
+                       bag::Format format, const RecordingFiles::Bag& topics, std::string* error,
                        const std::function<void(long, long)>& progress = nullptr);
 
 }  // namespace autocal::tracker

@@ -4,8 +4,9 @@
 #   bench/bag/bag_bench.sh RECORDING_FOLDER [AUTOCAL]
 #
 # RECORDING_FOLDER is what `autocal simulate samples/default.yaml --out DIR`
-# writes. The bench makes the recording's bags: a ROS 1 bag by `autocal bag
-# write`, and ROS 2 bags by other people's writers (tests/bag/gen: MCAP with
+# writes. The bench makes the recording's bags: by `autocal bag write` a
+# ROS 1 bag, a .db3 and an MCAP file (zstd chunks); and ROS 2 bags by other
+# people's writers (tests/bag/gen: MCAP with
 # zstd and with lz4 chunks by @mcap/core, a .db3 by Python's sqlite3, the
 # messages CDR-encoded by @foxglove/rosmsg2-serialization; it needs
 # `npm install` there once). Then, each against the videos in the same
@@ -23,6 +24,8 @@ trap 'rm -rf "$work"' EXIT
 cd "$work"
 
 "$autocal" bag write "$rec/recording.yaml" --out "$work/ros1.bag" > /dev/null
+"$autocal" bag write "$rec/recording.yaml" --out "$work/autocal_db3.db3" > /dev/null
+"$autocal" bag write "$rec/recording.yaml" --out "$work/autocal_mcap.mcap" > /dev/null
 node "$gen/recording_to_ros2.mjs" "$rec" "$work/ros2" > /dev/null
 /usr/bin/python3 "$gen/write_db3.py" --stream "$work/ros2.stream" "$work/ros2.db3"
 rm -f "$work/ros2.stream"
@@ -31,7 +34,7 @@ for b in ros2_zstd.mcap ros2_lz4.mcap ros2.db3; do
 done
 
 "$autocal" track "$rec/recording.yaml" --out videos.csv > /dev/null
-for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
+for c in ros1 autocal_db3 autocal_mcap ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   "$autocal" track "$c.yaml" --out "$c.csv" > /dev/null
   if cmp -s videos.csv "$c.csv"; then echo "$c: the same samples as the videos"; else echo "$c: samples DIFFER"; fi
 done
@@ -51,11 +54,11 @@ print(f"{label}: {statistics.median(a):.3f} s against {statistics.median(b):.3f}
 PY
 }
 
-for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
+for c in ros1 autocal_db3 autocal_mcap ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   time_pair "track $c bag / videos" "'$autocal' track $c.yaml --out t.csv" "'$autocal' track '$rec/recording.yaml' --out t.csv"
 done
 # Every frame decoded: autocal tracking with every frame examined, against ffmpeg decoding both videos grey.
-for c in ros1 ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
+for c in ros1 autocal_db3 autocal_mcap ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   sed -e 's/^  settle_time: .*/  settle_time: 0.001/' -e 's/^  settle_margin: .*/  settle_margin: 0/' \
       -e 's/^  settle_tolerance: .*/  settle_tolerance: 10/' $c.yaml > all_$c.yaml
   time_pair "every frame: $c bag (autocal) / videos (ffmpeg)" "'$autocal' track all_$c.yaml --out t.csv" \

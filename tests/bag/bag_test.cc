@@ -1,7 +1,8 @@
-// Bags in (bag/bag.h, tracker/bag_source.h): a recording read from a ROS 1
-// bag gives the samples its videos give. The bags are written by ROS's own
+// Bags in (bag/bag.h, tracker/bag_source.h): a recording read from a bag
+// gives the samples its videos give. The ROS 1 bags are written by ROS's own
 // writer (python3-rosbag, tests/bag/write_ros1_bag.py) as well as by
-// autocal's, so that the reader is checked against someone else's writer.
+// autocal's, so that the reader is checked against someone else's writer;
+// the ROS 2 readers are checked against other writers in ros2_test.cc.
 #include <unistd.h>
 
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "bag/bag.h"
 #include "config/experiment.h"
@@ -134,26 +136,46 @@ TEST_F(BagTest, RawImagesAndTheRobotsOwnJointNamesAreRead) {
   ExpectSameSamples(videos, by_rig, 0.01);
 }
 
-TEST_F(BagTest, TheSimulatorsBagTwinTracksAsItsVideos) {
-  const RecordingFiles twin = Bag("twin.bag");
-  std::string error;
-  ASSERT_TRUE(tracker::WriteRecordingBag(Videos(), experiment_->rig.layout, twin.bag.files[0], twin.bag, &error))
-      << error;
-  bag::Info info;
-  ASSERT_TRUE(bag::ReadInfo(twin.bag.files, &info, &error)) << error;
-  ASSERT_EQ(info.topics.size(), 3u);
-  EXPECT_EQ(info.topics[0].topic, "/joint_states");
-  EXPECT_EQ(info.topics[0].type, "sensor_msgs/JointState");
-  EXPECT_EQ(info.topics[1].topic, "/stereo/left/image_raw/compressed");
-  EXPECT_EQ(info.topics[1].type, "sensor_msgs/CompressedImage");
-  EXPECT_EQ(info.messages, info.topics[0].count + info.topics[1].count + info.topics[2].count);
-  ExpectSameSamples(TrackOk(Videos()), TrackOk(twin));
+// In each format autocal writes: a ROS 1 file, and ROS 2 bag folders
+// (rosbag2's layout: NAME_0.db3 or NAME_0.mcap beside metadata.yaml).
+TEST_F(BagTest, TheSimulatorsBagTwinTracksAsItsVideosInEveryFormat) {
+  const tracker::TrackResult videos = TrackOk(Videos());
+  for (const auto& [name, format, joint_type, ros2] :
+       {std::tuple{"twin.bag", bag::Format::kRos1, "sensor_msgs/JointState", false},
+        std::tuple{"twin_db3", bag::Format::kDb3, "sensor_msgs/msg/JointState", true},
+        std::tuple{"twin_mcap", bag::Format::kMcap, "sensor_msgs/msg/JointState", true}}) {
+    SCOPED_TRACE(name);
+    const RecordingFiles twin = Bag(name);
+    std::string error;
+    ASSERT_TRUE(tracker::WriteRecordingBag(Videos(), experiment_->rig.layout, twin.bag.files[0], format, twin.bag,
+                                           &error))
+        << error;
+    if (ros2) {
+      const std::string file = std::string(name) + "_0" + (format == bag::Format::kDb3 ? ".db3" : ".mcap");
+      EXPECT_TRUE(fs::exists(*dir_ / name / file));
+      const YAML::Node meta = YAML::LoadFile((*dir_ / name / "metadata.yaml").string())["rosbag2_bagfile_information"];
+      EXPECT_EQ(meta["storage_identifier"].as<std::string>(), format == bag::Format::kDb3 ? "sqlite3" : "mcap");
+      EXPECT_EQ(meta["relative_file_paths"][0].as<std::string>(), file);
+      EXPECT_EQ(meta["topics_with_message_count"].size(), 3u);
+    }
+    bag::Info info;
+    ASSERT_TRUE(bag::ReadInfo(twin.bag.files, &info, &error)) << error;
+    ASSERT_EQ(info.topics.size(), 3u);
+    EXPECT_EQ(info.topics[0].topic, "/joint_states");
+    EXPECT_EQ(info.topics[0].type, joint_type);
+    EXPECT_EQ(info.topics[1].topic, "/stereo/left/image_raw/compressed");
+    EXPECT_EQ(info.topics[1].type, ros2 ? "sensor_msgs/msg/CompressedImage" : "sensor_msgs/CompressedImage");
+    EXPECT_EQ(info.messages, info.topics[0].count + info.topics[1].count + info.topics[2].count);
+    EXPECT_EQ(info.damage, "");
+    ExpectSameSamples(videos, TrackOk(twin));
+  }
 }
 
 TEST_F(BagTest, ABadBagGetsOneSentenceNamingTheFileTheTopicAndTheFix) {
   const RecordingFiles twin = Bag("bad_source.bag");
   std::string error;
-  ASSERT_TRUE(tracker::WriteRecordingBag(Videos(), experiment_->rig.layout, twin.bag.files[0], twin.bag, &error))
+  ASSERT_TRUE(tracker::WriteRecordingBag(Videos(), experiment_->rig.layout, twin.bag.files[0], bag::Format::kRos1,
+                                         twin.bag, &error))
       << error;
   const config::Experiment& e = *experiment_;
   auto track_error = [&](const RecordingFiles& f) {

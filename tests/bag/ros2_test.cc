@@ -1,8 +1,11 @@
-// ROS 2 bags read without ROS (bag/ros2.cc), against files that other
-// people's writers made: MCAP by @mcap/core (chunks uncompressed, zstd, lz4),
+// ROS 2 bags read and written without ROS (bag/ros2.cc, ros2_write.cc). The
+// readers are tested against files that other people's writers made: MCAP by @mcap/core (chunks uncompressed, zstd, lz4),
 // rosbag2's SQLite by Python's sqlite3, every message CDR-encoded by
 // @foxglove/rosmsg2-serialization (tests/bag/gen/generate.mjs, which also
 // wrote expected.json, the messages as they were given to the writers).
+#include <unistd.h>
+
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -29,10 +32,8 @@ nlohmann::json Expected(const std::string& topic) {
 
 double Stamp(const nlohmann::json& m) { return bag::StampSeconds(m["sec"], m["nanosec"]); }
 
-class Ros2Bag : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(Ros2Bag, EveryMessageReadsAsItsWriterWasGivenIt) {
-  const std::vector<std::string> files{kData + GetParam()};
+// The fixture's messages, every field, as expected.json has them.
+void ExpectTheFixturesMessages(const std::vector<std::string>& files) {
   std::string error;
   bag::Info info;
   ASSERT_TRUE(bag::ReadInfo(files, &info, &error)) << error;
@@ -89,8 +90,103 @@ TEST_P(Ros2Bag, EveryMessageReadsAsItsWriterWasGivenIt) {
   EXPECT_EQ(k, 4u);
 }
 
+class Ros2Bag : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Ros2Bag, EveryMessageReadsAsItsWriterWasGivenIt) { ExpectTheFixturesMessages({kData + GetParam()}); }
+
 INSTANTIATE_TEST_SUITE_P(Writers, Ros2Bag,
                          ::testing::Values("ros2_plain.mcap", "ros2_zstd.mcap", "ros2_lz4.mcap", "ros2.db3"));
+
+// The fixture's messages as bag.h's writer takes them.
+void WriteTheFixturesMessages(bag::Writer* w) {
+  std::ifstream in(kData + "expected.json");
+  for (const auto& m : nlohmann::json::parse(in)) {
+    const std::string type = m["type"];
+    if (type == "sensor_msgs/msg/JointState") {
+      bag::JointState js;
+      js.t = Stamp(m), js.frame_id = m["frame_id"];
+      js.name = m["name"].get<std::vector<std::string>>();
+      js.position = m["position"].get<std::vector<double>>();
+      ASSERT_TRUE(w->Write(m["topic"], js)) << w->Error();
+      continue;
+    }
+    bag::Image image;
+    image.t = Stamp(m), image.frame_id = m["frame_id"];
+    image.compressed = type == "sensor_msgs/msg/CompressedImage";
+    image.encoding = m[image.compressed ? "format" : "encoding"];
+    if (!image.compressed) image.width = m["width"], image.height = m["height"], image.step = m["step"];
+    image.data = m["data"].get<std::vector<uint8_t>>();
+    ASSERT_TRUE(w->Write(m["topic"], image)) << w->Error();
+  }
+}
+
+// autocal's own ROS 2 writers (bag/ros2_write.cc) read back every field;
+// tests/bag/gen/read_written.mjs reads what they write with other people's
+// readers.
+TEST(Ros2BagWriter, WritesEveryMessageAsTheReadersReadIt) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("autocal_ros2_write_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const auto& [name, format] : {std::pair{"w.db3", bag::Format::kDb3}, {"w.mcap", bag::Format::kMcap},
+                                     {"w_db3", bag::Format::kDb3}, {"w_mcap", bag::Format::kMcap}}) {
+    SCOPED_TRACE(name);
+    const std::string path = (dir / name).string();
+    std::string error;
+    std::unique_ptr<bag::Writer> w = bag::CreateWriter(path, format, &error);
+    ASSERT_TRUE(w) << error;
+    WriteTheFixturesMessages(w.get());
+    ASSERT_TRUE(w->Close()) << w->Error();
+    ExpectTheFixturesMessages({path});  // a file, or a bag folder with its metadata.yaml
+  }
+  fs::remove_all(dir);
+}
+
+// A stamp of 0, and an MCAP chunk compressed in a way autocal does not
+// read: one sentence each, naming the file and the fix.
+TEST(Ros2BagDamage, AStampOf0AndAnUnknownCompressionEachGetOneSentence) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("autocal_ros2_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const auto& [name, format] : {std::pair{"zero.db3", bag::Format::kDb3}, {"zero.mcap", bag::Format::kMcap}}) {
+    const std::string path = (dir / name).string();
+    std::string error;
+    std::unique_ptr<bag::Writer> w = bag::CreateWriter(path, format, &error);
+    ASSERT_TRUE(w) << error;
+    bag::JointState js;
+    js.name = {"joint_1"}, js.position = {0.5};
+    ASSERT_TRUE(w->Write("/joint_states", js));  // t = 0
+    ASSERT_TRUE(w->Close()) << w->Error();
+    auto r = bag::OpenTopic({path}, "/joint_states", "joint_state", &error);
+    ASSERT_TRUE(r) << error;
+    EXPECT_FALSE(r->Next(&js));
+    EXPECT_NE(r->Error().find(path + ": message 0 on /joint_states has a header.stamp of 0"), std::string::npos)
+        << r->Error();
+    EXPECT_NE(r->Error().find("set header.stamp where it publishes them"), std::string::npos) << r->Error();
+  }
+  // The zstd fixture with its chunks' compression renamed, the records walked as the spec lays them out.
+  std::ifstream in(kData + "ros2_zstd.mcap", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  int renamed = 0;
+  for (size_t at = 8; at + 9 <= bytes.size();) {
+    uint64_t len;
+    std::memcpy(&len, bytes.data() + at + 1, 8);
+    if (bytes[at] == 0x06 && bytes.compare(at + 9 + 32, 4, "zstd") == 0) bytes.replace(at + 9 + 32, 4, "brot"), ++renamed;
+    at += 9 + len;
+  }
+  ASSERT_GT(renamed, 0);
+  const std::string path = (dir / "brotli.mcap").string();
+  std::ofstream(path, std::ios::binary) << bytes;
+  std::string error;
+  auto r = bag::OpenTopic({path}, "/joint_states", "joint_state", &error);
+  ASSERT_TRUE(r) << error;
+  bag::JointState js;
+  EXPECT_FALSE(r->Next(&js));
+  EXPECT_NE(r->Error().find(path + ": the chunk at byte "), std::string::npos) << r->Error();
+  EXPECT_NE(r->Error().find("is compressed with 'brot', which autocal does not read (zstd, lz4 or none)"),
+            std::string::npos)
+      << r->Error();
+  fs::remove_all(dir);
+}
 
 TEST(Ros2BagDamage, MessagesAfterADamagedChunkAreReadAndTheLossIsSaid) {
   const std::vector<std::string> files{kData + "ros2_zstd_damaged.mcap"};
