@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include <Eigen/Geometry>
+#include <yaml-cpp/yaml.h>
 
 #include "app/export.h"
 #include "model/camera_pose.h"
@@ -97,12 +98,13 @@ TEST(RosTools, RobotStatePublisherOnTheExportedUrdfPutsTheTipAndCamerasWhereTheM
   fs::remove_all(dir);
 }
 
-TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesARow) {
+TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesARowAndItsPointIsTheTip) {
   // The exported pair's camera_info into stereo_image_proc, with frames of
   // the tip: a small bright blob drawn where the model projects it (its
   // distortion included). In the rectified images stereo_image_proc
-  // publishes, the tip lies on the same row in both.
-  const config::Experiment e = testing::LoadSample("stereo_arm6.yaml");
+  // publishes, the tip lies on the same row in both, and its point cloud
+  // puts the tip where it is.
+  const config::Experiment e = testing::LoadSample("default.yaml");
   const model::Rig& rig = e.simulation()->truth;
   const Eigen::Vector2d head(-0.1, -0.12);
   const fs::path dir = fs::temp_directory_path() / ("autocal_rectify_" + std::to_string(::getpid()));
@@ -115,6 +117,7 @@ TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesAR
   const int w = rig.layout.left.width, h = rig.layout.left.height;
   std::ofstream list(dir / "frames" / "frames.txt");
   std::vector<Eigen::Vector4d> drawn;  // u, v left and right
+  std::vector<Eigen::Vector3d> tips;   // in the left optical frame (OpenCV's axes)
   Eigen::VectorXd q(rig.layout.NumReadings());
   for (int k = 0; k < 40 && drawn.size() < 12; ++k) {
     q << 0.3 - 0.05 * k, -1.0 + 0.03 * k, 0.9, -0.5 + 0.04 * k, 0.7, 0.2, head[0], head[1];
@@ -136,6 +139,7 @@ TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesAR
     }
     list << index << " " << w << " " << h << "\n";
     drawn.push_back({p.uv_left.x(), p.uv_left.y(), p.uv_right.x(), p.uv_right.y()});
+    tips.push_back(model::CvFromAutocal() * p.tip_in_left);
   }
   list.close();
   ASSERT_GE(drawn.size(), 8u);
@@ -145,15 +149,30 @@ TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesAR
                                      (dir / "export" / "left_camera_info.yaml").string() + " " +
                                      (dir / "export" / "right_camera_info.yaml").string() + " 2>&1");
   ASSERT_EQ(status, 0) << out << "\n(needs roscore and ros-stereo-image-proc: ./dev.sh test installs them)";
-  std::vector<double> row_gap;
+  // points2 is in the left rectified frame: the optical frame turned by the camera_info's R.
+  const YAML::Node left = YAML::LoadFile((dir / "export" / "left_camera_info.yaml").string());
+  const YAML::Node right = YAML::LoadFile((dir / "export" / "right_camera_info.yaml").string());
+  Eigen::Matrix3d rectify;
+  for (int i = 0; i < 9; ++i) rectify(i / 3, i % 3) = left["rectification_matrix"]["data"][i].as<double>();
+  auto p = [](const YAML::Node& n, int i) { return n["projection_matrix"]["data"][i].as<double>(); };
+  // The tip triangulated from its rectified centroids with the pair's P (ROS's stereo model: the right P's Tx = −f′·B).
+  auto triangulated = [&](double lx, double ly, double rx) {
+    const double z = -p(right, 3) / (lx - rx - (p(left, 2) - p(right, 2)));
+    return Eigen::Vector3d((lx - p(left, 2)) * z / p(left, 0), (ly - p(left, 6)) * z / p(left, 5), z);
+  };
+  std::vector<double> row_gap, point_error, triangulation_error;
   std::istringstream lines(out);
   for (std::string line; std::getline(lines, line);) {
     std::istringstream in(line);
     int index;
     double lx, ly, rx, ry;
-    if (!(in >> index >> lx >> ly >> rx >> ry)) continue;
+    std::string x, y, z;  // "nan" where block matching found no disparity
+    if (!(in >> index >> lx >> ly >> rx >> ry >> x >> y >> z)) continue;
     row_gap.push_back(std::abs(ly - ry));
     EXPECT_GT(lx - rx, 0) << "frame " << index << ": a tip in front has a positive disparity";
+    const Eigen::Vector3d point(std::stod(x), std::stod(y), std::stod(z));
+    point_error.push_back(point.allFinite() ? (point - rectify * tips[index]).norm() : INFINITY);
+    triangulation_error.push_back((triangulated(lx, ly, rx) - rectify * tips[index]).norm());
   }
   ASSERT_GE(row_gap.size(), drawn.size() - 2) << out;  // a pair may be dropped by the node's queue at start
   std::sort(row_gap.begin(), row_gap.end());
@@ -161,6 +180,21 @@ TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesAR
   std::cout << "stereo_image_proc: the tip's rows apart by " << median << " px (median), " << row_gap.back()
             << " px (worst) over " << row_gap.size() << " rectified pairs\n";
   EXPECT_LE(median, 0.1);
+  // The tip triangulated from its centroids in the rectified pair with the
+  // pair's P matrices: where the model puts it.
+  std::sort(triangulation_error.begin(), triangulation_error.end());
+  const double triangulation_median = triangulation_error[triangulation_error.size() / 2];
+  // And stereo_image_proc's own points2 (its block matching, then the same
+  // P): within its disparity steps. OpenCV's block matcher gives disparity
+  // in 1/16 px, and at this rig's range (1.55–1.68 m, f′·B ≈ 150 px·m) a
+  // step is 1.1 mm of depth; the matcher's sub-pixel bias adds to that.
+  std::sort(point_error.begin(), point_error.end());
+  const double point_median = point_error[point_error.size() / 2];
+  std::cout << "stereo_image_proc: the tip triangulated from its rectified rows " << triangulation_median * 1000
+            << " mm (median) from the truth; points2 puts it " << point_median * 1000 << " mm (median), "
+            << point_error.back() * 1000 << " mm (worst) from the truth, at " << tips[0].norm() << " m\n";
+  EXPECT_LE(triangulation_median, 0.2e-3) << out;
+  EXPECT_LE(point_median, 1.5e-3) << out;
   fs::remove_all(dir);
 }
 
