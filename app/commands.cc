@@ -214,7 +214,9 @@ Outcome Calibrate(const CalibrateArgs& args, const Console& console) {
 
 Outcome Simulate(const SimulateArgs& args, const Console& console) {
   Job job;
-  if (Outcome o = LoadJob(JobArgs(args.config), &job, console.StageHooks()); !o.ok()) return o;
+  JobArgs job_args(args.config);
+  job_args.plan_simulation = args.configurations.empty();  // --configurations replaces the planned ones
+  if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
   const config::Experiment& e = job.experiment;
   if (!e.simulation())
     return Outcome::BadInput(args.config +
