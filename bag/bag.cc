@@ -44,8 +44,13 @@ bool WriteFormat(const std::string& path, const std::string& name, Format* forma
   }
   Format named;
   std::string ignored;
-  if ((FormatOf(path, &named, &ignored) && named != *format) || (*format == Format::kRos1 && !FormatOf(path, &named, &ignored))) {
-    *error = path + ": a " + name + " bag is named " + (*format == Format::kRos1 ? "*.bag" : *format == Format::kDb3 ? "*.db3 (or a folder)" : "*.mcap (or a folder)") + ".";
+  const bool has_extension = FormatOf(path, &named, &ignored);
+  if ((has_extension && named != *format) || (*format == Format::kRos1 && !has_extension)) {
+    *error = path + ": " +
+             (*format == Format::kRos1 ? "a ROS 1 bag is a file named *.bag"
+              : *format == Format::kDb3 ? "a .db3 bag is a file named *.db3, or a folder"
+                                        : "an MCAP bag is a file named *.mcap, or a folder") +
+             "; change the name or the format.";
     return false;
   }
   return true;
