@@ -163,45 +163,68 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
     for (const auto& [reading, name] : bag.joints)
       if (reading == columns[c + 1]) names[c] = name;
   }
-  std::vector<bag::JointState> messages;
+  std::map<std::string, int> column_of;
+  for (int c = 0; c < n; ++c) column_of[names[c]] = c;
+  // Each message kept as its stamp and the (column, position) pairs of the
+  // readings it names, in flat arrays: no copy of its names. A publisher
+  // sends the same names each time, so each list of names is resolved once.
+  std::vector<std::pair<std::vector<std::string>, std::vector<int>>> layouts;
+  std::vector<std::string> bag_names;
+  std::vector<double> stamps;
+  std::vector<size_t> starts;
+  std::vector<std::pair<int, double>> values;
   bag::JointState m;
-  while (reader->Next(&m)) messages.push_back(m);
+  while (reader->Next(&m)) {
+    auto layout_of = std::find_if(layouts.begin(), layouts.end(), [&](const auto& l) { return l.first == m.name; });
+    if (layout_of == layouts.end()) {
+      std::vector<int> columns_named;
+      for (const std::string& name : m.name) {
+        if (std::find(bag_names.begin(), bag_names.end(), name) == bag_names.end()) bag_names.push_back(name);
+        const auto it = column_of.find(name);
+        columns_named.push_back(it == column_of.end() ? -1 : it->second);
+      }
+      layouts.emplace_back(m.name, std::move(columns_named));
+      layout_of = layouts.end() - 1;
+    }
+    stamps.push_back(m.t);
+    starts.push_back(values.size());
+    for (size_t i = 0; i < m.name.size(); ++i) {
+      const int c = layout_of->second[i];
+      if (c < 0) continue;
+      if (!std::isfinite(m.position[i])) {
+        *error = Files(bag) + ": a JointState on " + reader->Topic() + " at " + FormatFixed(m.t, 9) + " s gives " +
+                 m.name[i] + " a position that is not a number.";
+        return false;
+      }
+      values.emplace_back(c, m.position[i]);
+    }
+  }
   if (!reader->Error().empty()) {
     *error = reader->Error();
     return false;
   }
   if (damage) *damage = reader->Damage();
+  starts.push_back(values.size());
   // Record order need not be stamp order when several publishers share the topic.
-  std::stable_sort(messages.begin(), messages.end(),
-                   [](const bag::JointState& a, const bag::JointState& b) { return a.t < b.t; });
+  std::vector<size_t> order(stamps.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return stamps[a] < stamps[b]; });
   std::vector<double> latest(n, 0.0);
   std::vector<bool> seen(n, false);
   // A fixed-camera rig's camera readings are 0 (model/rig.h) where the bag does not name them.
   if (layout.fixed_cameras)
     for (int c = n - 2; c < n; ++c) seen[c] = true;
-  std::map<std::string, int> column_of;
-  for (int c = 0; c < n; ++c) column_of[names[c]] = c;
-  std::vector<std::string> bag_names;
   long index = 0;
-  for (const bag::JointState& js : messages) {
+  for (const size_t k : order) {
     ++index;
+    const double t = stamps[k];
     bool any = false;
-    for (size_t i = 0; i < js.name.size(); ++i) {
-      if (std::find(bag_names.begin(), bag_names.end(), js.name[i]) == bag_names.end())
-        bag_names.push_back(js.name[i]);
-      const auto it = column_of.find(js.name[i]);
-      if (it == column_of.end()) continue;
-      if (!std::isfinite(js.position[i])) {
-        *error = Files(bag) + ": a JointState on " + reader->Topic() + " at " + FormatFixed(js.t, 9) + " s gives " +
-                 js.name[i] + " a position that is not a number.";
-        return false;
-      }
-      latest[it->second] = js.position[i], seen[it->second] = true, any = true;
-    }
+    for (size_t v = starts[k]; v < starts[k + 1]; ++v)
+      latest[values[v].first] = values[v].second, seen[values[v].first] = true, any = true;
     if (!any || std::find(seen.begin(), seen.end(), false) != seen.end()) continue;
-    std::vector<double> row{js.t};
+    std::vector<double> row{t};
     row.insert(row.end(), latest.begin(), latest.end());
-    if (!log->rows.empty() && log->rows.back()[0] == js.t) log->rows.back() = row;  // one stamp, one row
+    if (!log->rows.empty() && log->rows.back()[0] == t) log->rows.back() = row;  // one stamp, one row
     else log->rows.push_back(row), log->lines.push_back(static_cast<int>(index));
   }
   std::vector<std::string> missing;
