@@ -62,8 +62,9 @@ case "${1:-}" in
     # for their time (the simulated robot's clock waits for its renders, so
     # they pass there, but at 2-3 minutes each); the protocol, client, socket
     # and sim-robot tests do run there. And the bag tests that track a
-    # rendered recording (BagTest.*: each renders its own, two minutes under
-    # the sanitizers); the ROS 2 readers' tests and the bag fuzzer do run.
+    # rendered recording (BagTest.*, BagCli.*: each renders its own, two
+    # minutes under the sanitizers); the ROS 2 readers' and writers' tests and
+    # the bag fuzzer do run.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       # Line tables are all a sanitizer's report needs (file and line of each
@@ -76,7 +77,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|Live\..*|BagTest\..*)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*)$'
     ;;
   build)
     ;;

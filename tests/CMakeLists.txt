@@ -54,7 +54,7 @@ autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.c
              app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc app/live_test.cc
              app/initialize_test.cc app/first_contact_test.cc app/dual_arm_test.cc
              app/plan_given_samples_test.cc app/residual_structure_test.cc
-             app/prior_check_test.cc app/ros_tools_test.cc)
+             app/prior_check_test.cc app/ros_tools_test.cc app/bag_cli_test.cc)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)  # reads the exported launch file as ROS would
 target_link_libraries(app_tests PRIVATE autocal::app autocal::robot opencv_core opencv_calib3d opencv_videoio yaml-cpp
                       PkgConfig::TINYXML2)
