@@ -56,7 +56,7 @@ case "${1:-}" in
     # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
-    # the README's tour (which runs the live loop too) and the eight tests
+    # the README's tour (which runs the live loop too) and the nine tests
     # after it. The tracker runs under the sanitizers in the
     # synthetic and recording tests. Also left out: the live loop's tests,
     # for their time (the simulated robot's clock waits for its renders, so
@@ -77,7 +77,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*)$'
     ;;
   build)
     ;;

@@ -120,6 +120,11 @@ void CameraState::Process(Frame& frame, double tl, const Place& seg, const Place
   if (!in_window) return;
   Pending p{Record{frame.index, frame.t, win.index, {}, {}, {}, {}}, o.cue == Cue::kColour ? image : grey_buffer,
             grey_buffer};
+  if (!learned && targets.empty() && static_cast<int>(pending.size()) >= o.max_buffered_frames) {
+    // The segment's end not known (live): learned from its frames so far, evenly thinned, not dropped.
+    EndLearning();
+    ++stats.segments_learned_early;
+  }
   if (learned) {
     Examine(p);
   } else if (static_cast<int>(pending.size()) < o.max_buffered_frames) {
@@ -238,7 +243,11 @@ void CameraState::OpenSegment(const Place& seg) {
   const Interval& s = seg.interval;
   const bool whole = !(o.learning_time > 0);
   if (!whole || std::isfinite(s.end)) {
-    const double learn_end = whole ? s.end : std::min(s.end, s.begin + o.learning_time);
+    double learn_end = whole ? s.end : std::min(s.end, s.begin + o.learning_time);
+    if (whole) {
+      const double fits = LearnEndThatFits(s, learn_end);
+      if (fits < learn_end) learn_end = fits, ++stats.segments_learned_early;
+    }
     for (int i = 0; i < o.background_frames; ++i)
       targets.push_back(s.begin + (learn_end - s.begin) * i / (o.background_frames - 1));
   } else {
@@ -248,6 +257,24 @@ void CameraState::OpenSegment(const Place& seg) {
   }
   background = MakeBackground(o.background, o.background_frames);
   ++stats.segments;
+}
+
+double CameraState::LearnEndThatFits(const Interval& s, double learn_end) const {
+  if (!(fps > 0)) return learn_end;
+  std::vector<Interval> windows;
+  {
+    std::lock_guard<std::mutex> lock(tracker.log_mutex);
+    windows = tracker.Windows();
+  }
+  const double room = 0.9 * o.max_buffered_frames / fps;  // s of settled frames the buffer holds
+  double held = 0;
+  for (const Interval& w : windows) {
+    const double a = std::max(w.begin, s.begin), b = std::min(w.end, learn_end);
+    if (b <= a) continue;
+    if (held + (b - a) > room) return a + (room - held);
+    held += b - a;
+  }
+  return learn_end;
 }
 
 void CameraState::Learn(double tl, const cv::Mat& image) {

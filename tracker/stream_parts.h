@@ -293,6 +293,10 @@ struct CameraState {
   bool WantsToLearn(double tl) const;
 
   void OpenSegment(const Place& seg);
+  // Where learning a segment's background over [s.begin, learn_end] must end
+  // for the settled frames that wait for it to fit the buffer (90 % of
+  // max_buffered_frames at the camera's frame rate); learn_end when they fit.
+  double LearnEndThatFits(const Interval& s, double learn_end) const;
 
   void Learn(double tl, const cv::Mat& image);
 

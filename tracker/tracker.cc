@@ -79,6 +79,9 @@ std::string FormatStats(const Stats& st) {
     if (c->crowded) out << "; " << c->crowded << " with more than one tip-shaped blob";
     out << "; " << c->segments << " still segments";
     if (c->segments_without_background) out << " (" << c->segments_without_background << " without a background)";
+    if (c->segments_learned_early)
+      out << " (" << c->segments_learned_early << " learned from its start only: its settled frames would overflow "
+          << "max_buffered_frames while they waited for the whole)";
     out << "\n";
   }
   out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";

@@ -46,6 +46,10 @@ struct CameraStats {
   std::array<int, static_cast<int>(Verdict::kNumVerdicts)> verdicts{};  // of the examined frames
   int crowded = 0;   // examined frames with more than one tip-shaped blob (a distractor, a reflection)
   int segments = 0, segments_without_background = 0;
+  // Segments whose background was learned from their start only: learned
+  // from the whole, the settled frames waiting for it would have overflowed
+  // max_buffered_frames (a fixed camera's one long segment).
+  int segments_learned_early = 0;
 };
 
 // A settled configuration without a sample: why, in a few words for the

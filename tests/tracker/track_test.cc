@@ -130,6 +130,25 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
   EXPECT_LE(g.p99, 0.5);
 }
 
+// Fixed cameras (samples/fixed_cameras.yaml, 30 of its random
+// configurations): one still segment for the whole recording, whose settled
+// frames (about 14 per configuration) would overflow max_buffered_frames
+// (300) while they waited for a background learned from all of it. It is
+// learned from the segment's start instead. Before, the frames beyond the
+// buffer were dropped: 16 samples of the 150-configuration recording's 113
+// visible configurations, 114 now (`autocal simulate samples/fixed_cameras.yaml`,
+// then `track`).
+TEST(TrackerFixedCameras, OneLongSegmentsFramesDoNotOverflowTheBuffer) {
+  const Grade g = TrackRecording("fixed_cameras.yaml", "fixed", [](std::string* yaml) {
+    yaml->replace(yaml->find("      count: 150\n"), 17, "      count: 30\n");
+  });
+  ASSERT_GE(g.visible, 20);
+  EXPECT_GE(g.found, std::ceil(0.95 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.median, 0.1);
+  EXPECT_LE(g.p99, 0.5);
+}
+
 // The harder recording: a bright ball of the tip's size moving through the
 // view (it looks like a tip wherever it is seen: only its motion tells it
 // apart), three times the sensor noise, MJPG.
