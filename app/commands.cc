@@ -278,7 +278,7 @@ Outcome Predict(const PredictArgs& args, const Console& console) {
   const Eigen::VectorXd values = rig.params.Values();
   std::ostringstream out;
   out << std::setprecision(17);
-  for (const auto& n : config::ReadingNames(rig.layout)) out << n << ",";
+  for (const auto& n : rig.layout.ReadingNames()) out << n << ",";
   out << "u_left,v_left,u_right,v_right,tip_x,tip_y,tip_z,in_front_left,in_front_right\n";
   for (const model::Sample& s : rows) {
     const model::Prediction p = loop.Predict(values.data(), s.readings, s.point);

@@ -18,14 +18,6 @@ namespace autocal::config {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> ReadingNames(const model::RigLayout& layout) {
-  std::vector<std::string> names;
-  for (int j = 1; j <= layout.NumJoints(); ++j) names.push_back("joint_" + std::to_string(j));
-  names.push_back("cam_right");
-  names.push_back("cam_left");
-  return names;
-}
-
 std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
   return {{"solver", [] {
              auto names = SolverKeys().Names();
@@ -90,10 +82,7 @@ RecordingData ParseBagRecording(const YAML::Node& r, const std::string& config_p
   topic("right_image", &files.bag.right_image);
   if (const YAML::Node j = r["joints"]) {
     if (!j.IsMap()) Fail(j, "data.recording.joints maps rig readings to JointState names, e.g. {joint_1: shoulder_pan_joint}.");
-    std::vector<std::string> readings;
-    for (int k = 1; k <= e->rig.layout.NumJoints(); ++k) readings.push_back("joint_" + std::to_string(k));
-    readings.push_back("cam_right");
-    readings.push_back("cam_left");
+    const std::vector<std::string> readings = e->rig.layout.ReadingNames();
     for (const auto& kv : j) {
       const std::string reading = String(kv.first, "data.recording.joints");
       if (std::find(readings.begin(), readings.end(), reading) == readings.end()) {
@@ -341,7 +330,7 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
             out << YAML::Key << "plan" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::EndMap;
           } else {
             out << YAML::Key << "configurations" << YAML::Value << YAML::BeginMap;
-            out << YAML::Key << "columns" << YAML::Value << YAML::Flow << ReadingNames(e.rig.layout);
+            out << YAML::Key << "columns" << YAML::Value << YAML::Flow << e.rig.layout.ReadingNames();
             out << YAML::Key << "rows" << YAML::Value << YAML::BeginSeq;
             for (const Eigen::VectorXd& q : d.configurations) {
               out << YAML::Flow << YAML::BeginSeq;
@@ -395,7 +384,7 @@ void EmitSolver(YAML::Emitter& out, const Experiment& e) {
 // plan.exclude: each exclusion as a box or as reading ranges.
 void EmitExclusions(YAML::Emitter& out, const Experiment& e) {
   out << YAML::Key << "exclude" << YAML::Value << YAML::BeginSeq;
-  const std::vector<std::string> readings = ReadingNames(e.rig.layout);
+  const std::vector<std::string> readings = e.rig.layout.ReadingNames();
   for (const plan::Exclusion& x : e.plan.exclusions) {
     out << YAML::Flow << YAML::BeginMap;
     if (x.has_box) {

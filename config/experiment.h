@@ -108,9 +108,6 @@ std::string RecordingConfigYaml(const Experiment& e, const RecordingFiles& files
 // …), for the documentation check.
 std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys();
 
-// Reading names of a layout in sample order: joint_1..joint_N, cam_right, cam_left.
-std::vector<std::string> ReadingNames(const model::RigLayout& layout);
-
 // The most configurations a config may expand to (a grid is a product).
 constexpr long kMaxConfigurations = 1000000;
 

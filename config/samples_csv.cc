@@ -38,9 +38,8 @@ std::string TargetFields(const model::RigLayout& layout, int target) {
 }
 
 std::vector<std::string> SampleColumns(const model::RigLayout& layout) {
-  std::vector<std::string> cols;
-  for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
-  cols.insert(cols.end(), {"cam_right", "cam_left", "u_left"});
+  std::vector<std::string> cols = layout.ReadingNames();
+  cols.push_back("u_left");
   if (layout.left.dimensions == 2) cols.push_back("v_left");
   cols.push_back("u_right");
   if (layout.right.dimensions == 2) cols.push_back("v_right");

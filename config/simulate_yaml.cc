@@ -95,7 +95,7 @@ void ParseTruth(const YAML::Node& truth, const model::Rig& rig, model::Rig* out)
 // data.simulate.random: `count` configurations drawn within `ranges`, each
 // with the tip in view of both cameras (and outside the arm's links).
 std::vector<Eigen::VectorXd> RandomConfigurations(const YAML::Node& r, const model::Rig& truth) {
-  const std::vector<std::string> readings = ReadingNames(truth.layout);
+  const std::vector<std::string> readings = truth.layout.ReadingNames();
   CheckKeys(r, "data.simulate.random", {"count", "seed", "ranges", "margin", "head_hold", "reject_collisions"});
   if (!r["count"] || !r["ranges"]) Fail(r, "data.simulate.random needs 'count' and 'ranges'.");
   const int count = static_cast<int>(Integer(r["count"], "random.count", 1, 100000));
@@ -140,7 +140,7 @@ std::vector<Eigen::VectorXd> RandomConfigurations(const YAML::Node& r, const mod
 
 // data.simulate.grid: every combination of a list of values per reading.
 std::vector<Eigen::VectorXd> GridConfigurations(const YAML::Node& g, const model::RigLayout& layout) {
-  const std::vector<std::string> readings = ReadingNames(layout);
+  const std::vector<std::string> readings = layout.ReadingNames();
   CheckKeys(g, "data.simulate.grid", readings);
   std::vector<std::vector<double>> axes;
   double count = 1;
@@ -175,7 +175,7 @@ std::vector<Eigen::VectorXd> CsvConfigurations(const YAML::Node& node, const mod
 
 // data.simulate.configurations in the config: {columns: [names], rows: […]}.
 std::vector<Eigen::VectorXd> ListedConfigurations(const YAML::Node& c, const model::RigLayout& layout) {
-  const std::vector<std::string> readings = ReadingNames(layout);
+  const std::vector<std::string> readings = layout.ReadingNames();
   CheckKeys(c, "data.simulate.configurations", {"columns", "rows"});
   if (!c["columns"] || !c["rows"]) Fail(c, "data.simulate.configurations needs 'columns' (reading names) and 'rows'.");
   std::vector<int> order;
@@ -295,7 +295,7 @@ void ParsePlan(const YAML::Node& node, const std::string& where, const model::Ri
   if (!node["exclude"].IsSequence())
     Fail(node["exclude"], where + ".exclude must be a list of {readings: …} or {box: …} regions.");
   o->exclusions.clear();
-  for (const auto& x : node["exclude"]) o->exclusions.push_back(ParseExclusion(x, ReadingNames(rig.layout)));
+  for (const auto& x : node["exclude"]) o->exclusions.push_back(ParseExclusion(x, rig.layout.ReadingNames()));
 }
 
 }  // namespace autocal::config

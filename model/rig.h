@@ -156,6 +156,14 @@ struct RigLayout {
   }
   // Readings per sample: joint_1..joint_N, cam_right, cam_left.
   int NumReadings() const { return NumJoints() + 2; }
+  // Their names in sample order (the CSV columns, the joint log's after t).
+  std::vector<std::string> ReadingNames() const {
+    std::vector<std::string> names;
+    for (int j = 1; j <= NumJoints(); ++j) names.push_back("joint_" + std::to_string(j));
+    names.push_back("cam_right");
+    names.push_back("cam_left");
+    return names;
+  }
   std::pair<double, double> Limit(int reading) const {
     if (reading >= 0 && reading < static_cast<int>(limits.size())) return limits[reading];
     return {-kUnlimited, kUnlimited};

@@ -254,9 +254,7 @@ bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layou
                        const std::function<void(long, long)>& progress) {
   Table log;
   std::vector<std::string> columns{"t"};
-  for (int j = 1; j <= layout.NumJoints(); ++j) columns.push_back("joint_" + std::to_string(j));
-  columns.push_back("cam_right");
-  columns.push_back("cam_left");
+  for (std::string& name : layout.ReadingNames()) columns.push_back(std::move(name));
   if (!ReadTable(from.joint_log, columns, &log, error)) return false;
   std::unique_ptr<FrameSource> sources[2] = {OpenSource(from.left_video, from.left_timestamps, error, Pixels::kGrey),
                                              nullptr};

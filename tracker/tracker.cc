@@ -19,12 +19,10 @@
 namespace autocal::tracker {
 namespace {
 
-// The joint log's columns: t, joint_1..joint_N, cam_right, cam_left.
+// The joint log's columns: t, then the readings.
 std::vector<std::string> LogColumns(const model::RigLayout& layout) {
   std::vector<std::string> cols{"t"};
-  for (int j = 1; j <= layout.NumJoints(); ++j) cols.push_back("joint_" + std::to_string(j));
-  cols.push_back("cam_right");
-  cols.push_back("cam_left");
+  for (std::string& name : layout.ReadingNames()) cols.push_back(std::move(name));
   return cols;
 }
 
