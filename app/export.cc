@@ -2,6 +2,7 @@
 
 #include "base/numbers.h"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -91,23 +92,27 @@ std::string RosCameraInfo(const model::Rig& rig, const std::string& camera, cons
   return std::string(out.c_str()) + "\n";
 }
 
-// A ROS 1 launch file of two tf2_ros static_transform_publisher nodes: each
-// camera's optical frame (z forward, y down) from `frame` (head_base, or the
-// link given with --parent, which head_base coincides with) at the head's angles.
-std::string StaticTfLaunch(const model::Rig& rig, const Eigen::Vector2d& head_angles, const std::string& frame) {
+// Each camera's frame from the base (autocal's axes), the head at its two angles.
+std::array<Eigen::Isometry3d, 2> BaseFromCameras(const model::Rig& rig, const Eigen::Vector2d& head_angles) {
   const model::LoopModel loop(rig.layout);
   const Eigen::VectorXd v = rig.params.Values();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
   q[rig.layout.NumJoints()] = head_angles[0];
   q[rig.layout.NumJoints() + 1] = head_angles[1];
+  return {loop.BaseFromLeft(v.data(), q.data()), loop.BaseFromRight(v.data(), q.data())};
+}
+
+// A ROS 1 launch file of two tf2_ros static_transform_publisher nodes: each
+// camera's optical frame (z forward, y down) from `frame` (head_base, or the
+// link given with --parent, which head_base coincides with) at the head's angles.
+std::string StaticTfLaunch(const model::Rig& rig, const Eigen::Vector2d& head_angles, const std::string& frame) {
+  const std::array<Eigen::Isometry3d, 2> base_from = BaseFromCameras(rig, head_angles);
   std::ostringstream out;
   out << "<launch>\n  <!-- autocal: the cameras' optical frames (OpenCV/ROS: z forward, y down) from " << frame
       << ",\n       with cam_right " << FormatNumber(head_angles[0], 12) << " rad and cam_left "
       << FormatNumber(head_angles[1], 12) << " rad. Arguments: x y z qx qy qz qw parent child. -->\n";
   for (const std::string camera : {"left", "right"}) {
-    const Eigen::Isometry3d base_from_optical =
-        (camera == "left" ? loop.BaseFromLeft(v.data(), q.data()) : loop.BaseFromRight(v.data(), q.data())) *
-        model::CvFromAutocal().inverse();
+    const Eigen::Isometry3d base_from_optical = base_from[camera == "left" ? 0 : 1] * model::CvFromAutocal().inverse();
     const Eigen::Quaterniond r(base_from_optical.linear());
     const Eigen::Vector3d t = base_from_optical.translation();
     out << "  <node pkg=\"tf2_ros\" type=\"static_transform_publisher\" name=\"" << camera
@@ -268,14 +273,10 @@ bool RectifyStereo(const model::Rig& rig, const Eigen::Vector2d& head_angles, St
              "), and OpenCV's stereoRectify takes one size for the pair";
     return false;
   }
-  const model::LoopModel loop(rig.layout);
-  const Eigen::VectorXd v = rig.params.Values();
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
-  q[rig.layout.NumJoints()] = head_angles[0];
-  q[rig.layout.NumJoints() + 1] = head_angles[1];
   // OpenCV's camera frames (z forward, y down) from the base, and the right from the left.
-  const Eigen::Isometry3d left_from_base = model::CvFromAutocal() * loop.BaseFromLeft(v.data(), q.data()).inverse();
-  const Eigen::Isometry3d right_from_base = model::CvFromAutocal() * loop.BaseFromRight(v.data(), q.data()).inverse();
+  const std::array<Eigen::Isometry3d, 2> base_from = BaseFromCameras(rig, head_angles);
+  const Eigen::Isometry3d left_from_base = model::CvFromAutocal() * base_from[0].inverse();
+  const Eigen::Isometry3d right_from_base = model::CvFromAutocal() * base_from[1].inverse();
   const Eigen::Isometry3d right_from_left = right_from_base * left_from_base.inverse();
   cv::Mat K1, D1, K2, D2, R, T, R1, R2, P1, P2, Q;
   cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, "left").data()), K1);
@@ -327,16 +328,11 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
   const Eigen::Vector2d no_axes(0, 0);
   if (rig.layout.fixed_cameras) head_angles = &no_axes;
   if (head_angles) {
-    const model::LoopModel loop(rig.layout);
-    const Eigen::VectorXd v = rig.params.Values();
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(rig.layout.NumReadings());
-    q[rig.layout.NumJoints()] = (*head_angles)[0];
-    q[rig.layout.NumJoints() + 1] = (*head_angles)[1];
+    const std::array<Eigen::Isometry3d, 2> base_from = BaseFromCameras(rig, *head_angles);
     cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
     fsw << "cam_right" << (*head_angles)[0] << "cam_left" << (*head_angles)[1];
     for (const std::string camera : {"left", "right"}) {
-      const Eigen::Isometry3d base_from_camera =
-          camera == "left" ? loop.BaseFromLeft(v.data(), q.data()) : loop.BaseFromRight(v.data(), q.data());
+      const Eigen::Isometry3d& base_from_camera = base_from[camera == "left" ? 0 : 1];
       const Eigen::Isometry3d cv_from_base = model::CvFromAutocal() * base_from_camera.inverse();
       cv::Mat R, rvec, tvec, T;
       cv::eigen2cv(Eigen::Matrix3d(cv_from_base.linear()), R);
