@@ -455,14 +455,15 @@ class McapWriter : public Ros2Writer {
     if (!EmitRecord(kChunk, c)) return false;
     index.length = at_ - index.offset;
     const uint64_t indexes_at = at_;
-    for (auto& [id, entries] : index_) {
+    for (auto& channel : index_) {
+      std::vector<std::pair<uint64_t, uint64_t>>& entries = channel.second;  // a lambda takes no structured binding
       if (entries.empty()) continue;
       Record m;
-      m.Put(id);
+      m.Put(channel.first);
       m.Prefixed([&](Record& a) {
         for (const auto& [t, offset] : entries) a.Put(t), a.Put(offset);
       });
-      index.index_offsets[id] = at_;
+      index.index_offsets[channel.first] = at_;
       if (!EmitRecord(kMessageIndex, m)) return false;
       entries.clear();
     }
