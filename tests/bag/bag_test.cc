@@ -171,6 +171,27 @@ TEST_F(BagTest, TheSimulatorsBagTwinTracksAsItsVideosInEveryFormat) {
   }
 }
 
+// The moving arm's frames (tracker.motion) from a bag: held as the
+// CompressedImage's JPEG until their move is followed, as a video's are.
+TEST_F(BagTest, TheMovingArmsFramesGiveTheVideosSamples) {
+  const RecordingFiles twin = Bag("motion.mcap");
+  std::string error;
+  ASSERT_TRUE(tracker::WriteRecordingBag(Videos(), experiment_->rig.layout, twin.bag.files[0], bag::Format::kMcap,
+                                         twin.bag, &error))
+      << error;
+  tracker::Options o = experiment_->tracker;
+  o.motion.enabled = true;
+  auto track = [&](const RecordingFiles& files) {
+    tracker::TrackResult result;
+    EXPECT_TRUE(tracker::Track(files, experiment_->rig.layout, o, &result, &error)) << error;
+    return result;
+  };
+  const tracker::TrackResult videos = track(Videos()), bag = track(twin);
+  EXPECT_GT(videos.stats.motion.samples, 20);
+  EXPECT_EQ(bag.stats.motion.samples, videos.stats.motion.samples);
+  ExpectSameSamples(videos, bag);
+}
+
 TEST_F(BagTest, ABadBagGetsOneSentenceNamingTheFileTheTopicAndTheFix) {
   const RecordingFiles twin = Bag("bad_source.bag");
   std::string error;
