@@ -5,6 +5,7 @@
 // Both need no ROS. bag.cc checks the files before it calls these.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,13 @@ namespace autocal::bag::ros2 {
 inline constexpr const char* kJointStateType = "sensor_msgs/msg/JointState";
 inline constexpr const char* kImageType = "sensor_msgs/msg/Image";
 inline constexpr const char* kCompressedType = "sensor_msgs/msg/CompressedImage";
+
+// MCAP's magic bytes (at both ends of a file) and the record opcodes autocal reads and writes.
+inline constexpr uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+enum Op : uint8_t {
+  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
+  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F
+};
 
 bool ReadInfo(const std::vector<std::string>& files, Format format, Info* info, std::string* error);
 std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, Format format,
