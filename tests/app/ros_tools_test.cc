@@ -119,7 +119,7 @@ TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesAR
   std::vector<Eigen::Vector4d> drawn;  // u, v left and right
   std::vector<Eigen::Vector3d> tips;   // in the left optical frame (OpenCV's axes)
   Eigen::VectorXd q(rig.layout.NumReadings());
-  for (int k = 0; k < 40 && drawn.size() < 12; ++k) {
+  for (int k = 0; k < 60 && drawn.size() < 24; ++k) {
     q << 0.3 - 0.05 * k, -1.0 + 0.03 * k, 0.9, -0.5 + 0.04 * k, 0.7, 0.2, head[0], head[1];
     const model::Prediction p = loop.Predict(v.data(), q);
     const bool inside = p.in_front_left && p.in_front_right && p.uv_left.minCoeff() > 20 && p.uv_right.minCoeff() > 20 &&
@@ -185,16 +185,17 @@ TEST(RosTools, StereoImageProcRectifiesWithTheExportedCameraInfoSoTheTipSharesAR
   std::sort(triangulation_error.begin(), triangulation_error.end());
   const double triangulation_median = triangulation_error[triangulation_error.size() / 2];
   // And stereo_image_proc's own points2 (its block matching, then the same
-  // P): within its disparity steps. OpenCV's block matcher gives disparity
-  // in 1/16 px, and at this rig's range (1.55–1.68 m, f′·B ≈ 150 px·m) a
-  // step is 1.1 mm of depth; the matcher's sub-pixel bias adds to that.
+  // P). OpenCV's block matcher gives disparity in 1/16 px, and at this rig's
+  // range (1.55–1.69 m, f′·B ≈ 150 px·m) a step is 1.1 mm of depth, so this
+  // is its quantisation and sub-pixel bias more than the camera_info
+  // (rectify.sh sets its prefilter cap so the bright tip is not clipped).
   std::sort(point_error.begin(), point_error.end());
   const double point_median = point_error[point_error.size() / 2];
   std::cout << "stereo_image_proc: the tip triangulated from its rectified rows " << triangulation_median * 1000
             << " mm (median) from the truth; points2 puts it " << point_median * 1000 << " mm (median), "
             << point_error.back() * 1000 << " mm (worst) from the truth, at " << tips[0].norm() << " m\n";
   EXPECT_LE(triangulation_median, 0.2e-3) << out;
-  EXPECT_LE(point_median, 1.5e-3) << out;
+  EXPECT_LE(point_median, 1e-3) << out;
   fs::remove_all(dir);
 }
 
