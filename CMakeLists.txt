@@ -53,6 +53,7 @@ add_subdirectory(tracker)
 add_subdirectory(plan)
 add_subdirectory(robot)
 add_subdirectory(live)
+add_subdirectory(ros1)
 add_subdirectory(config)
 add_subdirectory(app)
 

@@ -15,15 +15,18 @@ packages=(g++ make cmake pkg-config libeigen3-dev libyaml-cpp-dev libcli11-dev l
           nlohmann-json3-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
           liburdfdom-dev libavformat-dev libavcodec-dev libswscale-dev libjpeg-dev
           librosbag-storage-dev libsensor-msgs-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
+          libroscpp-dev libtrajectory-msgs-dev
           libsqlite3-dev libzstd-dev liblz4-dev libtinyxml2-dev)
 # ROS 1 bags are read with Debian's rosbag_storage (its headers include
 # pluginlib's, which need the three ROS 2 utility headers); ROS 2 bags with
-# SQLite, zstd and lz4.
+# SQLite, zstd and lz4. The live loop's ROS robot (ros1/) is roscpp's.
 # The sanitizer and fuzzing build of `test` needs clang and its runtimes; the
 # bag tests write their bags with ROS's own python3-rosbag and ffmpeg.
 # The ROS tools tests (tests/app/ros_tools_test.cc) run a real roscore,
 # robot_state_publisher and stereo_image_proc (whose nodelet plugins need the
-# image_proc and nodelet packages' files).
+# image_proc and nodelet packages' files); the live loop's ROS tests
+# (Live.*Ros*) run `autocal live` and `autocal sim-robot --ros` beside a
+# roscore.
 [ "${1:-}" = test ] && packages+=(clang libclang-rt-dev python3-rosbag python3-sensor-msgs ffmpeg
                                   python3-roslaunch python3-rosmaster python3-tf2-ros ros-robot-state-publisher iproute2
                                   ros-stereo-image-proc libstereo-image-proc-dev libimage-proc-dev libnodeletlib-tools
@@ -41,8 +44,10 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 build=${AUTOCAL_BUILD_DIR:-build}
+# The benchmarks are built only on request (docs/PERFORMANCE.md: configure
+# with -DAUTOCAL_BUILD_BENCH=ON); CI and the two commands never need them.
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DAUTOCAL_BUILD_BENCH=OFF
 fi
 cmake --build "$build" -j2
 

@@ -14,6 +14,7 @@
 #include "live/acquire.h"
 #include "live/tcp_robot.h"
 #include "robot/sim_robot.h"
+#include "ros1/ros1.h"
 
 namespace autocal::app {
 
@@ -122,7 +123,13 @@ Outcome Live(const LiveArgs& args, const Console& console) {
   };
 
   const StopScope catch_interrupt;
-  const std::unique_ptr<live::Robot> robot = live::MakeTcpRobot(session.live);
+  std::unique_ptr<live::Robot> robot;
+  if (session.live.IsRos()) {
+    robot = ros1::MakeRobot(session.live, layout, &error);
+    if (!robot) return Outcome::BadInput(e.path + ": live.robot is a ROS robot, but " + error + ".");
+  } else {
+    robot = live::MakeTcpRobot(session.live);
+  }
   const Staged<tracker::SampleSet> acquired = live::AcquireLive(session, *robot, hooks);
   if (!acquired.outcome.ok() || watching) return acquired.outcome;
 
@@ -156,12 +163,30 @@ Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
   if (!sim)
     return Outcome::BadInput(args.config + ": sim-robot simulates the rig of a data.simulate section (its truth and "
                                            "recording settings).");
+  if (!args.ros && (args.raw_images || args.stamp_delay != 0))
+    return Outcome::BadInput("sim-robot: --raw-images and --stamp-delay are for --ros.");
   robot::SimRobot robot(sim->truth, sim->recording, e.sim_robot);
   std::string error;
-  if (!robot.Start(args.port, &error)) return Outcome::BadInput(error + ".");
-  console.Line("sim-robot: the true rig of " + args.config + " on tcp://127.0.0.1:" + std::to_string(robot.port()) +
-               ", its cameras on http://127.0.0.1:" + std::to_string(robot.camera_port()) +
-               "/left.mjpg and /right.mjpg; Ctrl-C stops it");
+  std::unique_ptr<ros1::SimNode> node;
+  if (args.ros) {
+    ros1::SimServeOptions serve;
+    serve.topics = e.live.ros, serve.raw_images = args.raw_images, serve.stamp_delay = args.stamp_delay;
+    node = ros1::ServeSimRobot(robot, sim->truth.layout, serve, &error);
+    if (!node) return Outcome::BadInput("sim-robot --ros: " + error + ".");
+    const live::RosRobotOptions& t = e.live.ros;
+    const std::string images = args.raw_images ? "" : "/compressed";
+    console.Line("sim-robot: the true rig of " + args.config + " as a ROS robot: " + t.joint_states + ", " +
+                 t.left_image + images + " and " + t.right_image + images + " published, moves taken on " +
+                 t.command + (t.head_command.empty() || t.head_command == t.command ? "" : " and " + t.head_command) +
+                 "; Ctrl-C stops it");
+  } else {
+    if (!robot.Start(args.port, &error)) return Outcome::BadInput(error + ".");
+    console.Line("sim-robot: the true rig of " + args.config + " on tcp://127.0.0.1:" + std::to_string(robot.port()) +
+                 ", its cameras on http://127.0.0.1:" + std::to_string(robot.camera_port()) +
+                 "/left.mjpg and /right.mjpg; Ctrl-C stops it");
+  }
+  console.Line("sim-robot: its clock read " + FormatFixed(robot.RobotTime(0), 6) +
+               " s at the simulation's start, from which the faults' times count");
   const StopScope catch_interrupt;
   size_t shown = 0;
   bool behind = false;
@@ -176,6 +201,7 @@ Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console) {
                    "host's");
     }
   }
+  node.reset();
   robot.Stop();
   if (robot.Held() > 0.05)
     console.Line("sim-robot: the renders fell behind real time, and the simulation waited " + FormatNumber(robot.Held(), 3) +

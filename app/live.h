@@ -32,6 +32,9 @@ struct SimRobotArgs {
   std::string config;
   int port = 7000;       // the robot protocol; the cameras on port + 1 (0: ports the OS picks)
   double duration = 0;   // s to serve; 0: until Ctrl-C
+  bool ros = false;      // serve it as a ROS 1 robot on live.robot.ros's topics instead
+  bool raw_images = false;   // --ros: sensor_msgs/Image rather than CompressedImage
+  double stamp_delay = 0;    // --ros: s added to the exposure's middle in each image's stamp
 };
 Outcome SimRobotCommand(const SimRobotArgs& args, const Console& console);
 

@@ -158,7 +158,9 @@ Command AddLive(CLI::App& app) {
               "validate, report and export (docs/LIVE.md). With --watch, test every sample against a result "
               "and recalibrate on drift.");
   cmd->add_option("config", a->config, "experiment YAML (rig, plan, live sections)")->required();
-  cmd->add_option("--robot", a->robot, "tcp://HOST:PORT of the robot (default: the config's live.robot)");
+  cmd->add_option("--robot", a->robot,
+                  "tcp://HOST:PORT of the robot, or ros:/// for a ROS 1 robot on live.robot.ros's topics (default: "
+                  "the config's live.robot)");
   cmd->add_option("--left", a->left, "left camera: camera:N, a URL or a GStreamer pipeline (default: the config's live.left)");
   cmd->add_option("--right", a->right, "right camera (default: the config's live.right)");
   cmd->add_option("--out", a->out_dir, "output folder (default autocal-out/<name>); samples.csv there resumes");
@@ -181,6 +183,14 @@ Command AddSimRobot(CLI::App& app) {
       ->check(CLI::Range(0, 65534));
   cmd->add_option("--duration", a->duration, "seconds of the simulation to serve (default: until Ctrl-C)")
       ->check(CLI::Range(0.0, 1e7));
+  cmd->add_flag("--ros", a->ros,
+                "serve it as a ROS 1 robot instead (ROS_MASTER_URI's master): joint states, the cameras' "
+                "CompressedImage topics and the JointTrajectory command topic of live.robot.ros");
+  cmd->add_flag("--raw-images", a->raw_images, "with --ros: sensor_msgs/Image (mono8, bgr8) instead of CompressedImage");
+  cmd->add_option("--stamp-delay", a->stamp_delay,
+                  "with --ros: seconds added to each image's stamp after its exposure's middle, as a camera driver "
+                  "that stamps at readout")
+      ->check(CLI::Range(-1.0, 1.0));
   return {cmd, [a](const Console& console) { return SimRobotCommand(*a, console); }};
 }
 

@@ -48,6 +48,11 @@ std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
              return names;
            }()},
           {"live.stop", LiveStopKeys().Names()},
+          {"live.robot.ros", [] {
+             auto names = RosRobotKeys().Names();
+             names.push_back("joints");
+             return names;
+           }()},
           {"live.watch", WatchKeys().Names()},
           {"sim_robot", [] {
              auto names = SimRobotKeys().Names();
@@ -60,6 +65,25 @@ namespace {
 
 // ---------------------------------------------------------------- reading
 
+
+// A map of rig readings to sensor_msgs/JointState names (data.recording.joints,
+// live.robot.ros.joints), each reading one of the rig's.
+std::vector<std::pair<std::string, std::string>> JointStateNames(const YAML::Node& j, const std::string& where,
+                                                                 const model::RigLayout& layout) {
+  if (!j.IsMap()) Fail(j, where + " maps rig readings to JointState names, e.g. {joint_1: shoulder_pan_joint}.");
+  const std::vector<std::string> readings = layout.ReadingNames();
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& kv : j) {
+    const std::string reading = String(kv.first, where);
+    if (std::find(readings.begin(), readings.end(), reading) == readings.end()) {
+      std::string list;
+      for (const std::string& x : readings) list += (list.empty() ? "" : ", ") + x;
+      Fail(kv.first, where + ": '" + reading + "' is not one of the rig's readings (" + list + ").");
+    }
+    out.emplace_back(reading, String(kv.second, where + "." + reading));
+  }
+  return out;
+}
 
 // data.recording.bag: one file or a list, the topics, and the joints' names.
 RecordingData ParseBagRecording(const YAML::Node& r, const std::string& config_path, Experiment* e) {
@@ -80,19 +104,7 @@ RecordingData ParseBagRecording(const YAML::Node& r, const std::string& config_p
   topic("joint_states", &files.bag.joint_states);
   topic("left_image", &files.bag.left_image);
   topic("right_image", &files.bag.right_image);
-  if (const YAML::Node j = r["joints"]) {
-    if (!j.IsMap()) Fail(j, "data.recording.joints maps rig readings to JointState names, e.g. {joint_1: shoulder_pan_joint}.");
-    const std::vector<std::string> readings = e->rig.layout.ReadingNames();
-    for (const auto& kv : j) {
-      const std::string reading = String(kv.first, "data.recording.joints");
-      if (std::find(readings.begin(), readings.end(), reading) == readings.end()) {
-        std::string list;
-        for (const std::string& x : readings) list += (list.empty() ? "" : ", ") + x;
-        Fail(kv.first, "data.recording.joints: '" + reading + "' is not one of the rig's readings (" + list + ").");
-      }
-      files.bag.joints.emplace_back(reading, String(kv.second, "data.recording.joints." + reading));
-    }
-  }
+  if (const YAML::Node j = r["joints"]) files.bag.joints = JointStateNames(j, "data.recording.joints", e->rig.layout);
   if (r["log_offset"]) e->tracker.log_offset = Number(r["log_offset"], "data.recording.log_offset");
   return {files};
 }
@@ -128,7 +140,26 @@ RecordingData ParseRecording(const YAML::Node& r, const std::string& config_path
 }
 
 void ParseLive(const YAML::Node& node, Experiment* e) {
-  LiveKeys().Read(node, "live", &e->live, {"stop", "watch"});
+  // live.robot is an address, or {ros: {…}}: a ROS robot and its topics.
+  const YAML::Node robot = node["robot"];
+  if (robot && robot.IsMap()) {
+    CheckKeys(robot, "live.robot", {"ros"});
+    const YAML::Node ros = robot["ros"];
+    if (!ros || !(ros.IsMap() || ros.IsNull()))
+      Fail(robot, "live.robot is an address (tcp://HOST:PORT, ros:///) or {ros: {…}}, a ROS robot's topics.");
+    if (ros.IsMap()) {
+      CheckKeys(ros, "live.robot.ros", [] {
+        auto names = RosRobotKeys().Names();
+        names.push_back("joints");
+        return names;
+      }());
+      RosRobotKeys().Read(ros, "live.robot.ros", &e->live.ros, {"joints"});
+      if (ros["joints"]) e->live.ros.joints = JointStateNames(ros["joints"], "live.robot.ros.joints", e->rig.layout);
+    }
+    e->live.robot = "ros:///";
+  }
+  LiveKeys().Read(node, "live", &e->live, {"stop", "watch", "robot"});
+  if (robot && !robot.IsMap()) e->live.robot = String(robot, "live.robot");
   if (node["stop"]) LiveStopKeys().Read(node["stop"], "live.stop", &e->live.stop);
   if (node["watch"]) WatchKeys().Read(node["watch"], "live.watch", &e->live.watch);
   std::string error;
@@ -460,7 +491,20 @@ std::string ExperimentYaml(const Experiment& e, const std::string& folder, const
   EmitExclusions(out, e);
   out << YAML::EndMap;
   out << YAML::Key << "live" << YAML::Value << YAML::BeginMap;
-  LiveKeys().WriteKeys(out, e.live);
+  LiveKeys().WriteKeys(out, e.live, {"robot"});
+  out << YAML::Key << "robot" << YAML::Value;
+  if (e.live.IsRos()) {
+    out << YAML::BeginMap << YAML::Key << "ros" << YAML::Value << YAML::BeginMap;
+    RosRobotKeys().WriteKeys(out, e.live.ros);
+    if (!e.live.ros.joints.empty()) {
+      out << YAML::Key << "joints" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      for (const auto& [reading, name] : e.live.ros.joints) out << YAML::Key << reading << YAML::Value << name;
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap << YAML::EndMap;
+  } else {
+    out << e.live.robot;
+  }
   out << YAML::Key << "stop" << YAML::Value;
   LiveStopKeys().Write(out, e.live.stop);
   out << YAML::Key << "watch" << YAML::Value;

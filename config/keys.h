@@ -81,8 +81,11 @@ class KeyTable {
     std::vector<std::string> allowed = Names();
     allowed.insert(allowed.end(), extra.begin(), extra.end());
     CheckKeys(map, where, allowed);
+    // A key of the table named in `extra` too is the caller's to read (one
+    // that may take another form, such as live.robot).
     for (const auto& o : table_.options())
-      if (map[o.name]) o.set(*out, ReadValue(map[o.name], where + "." + o.name, o));
+      if (map[o.name] && std::find(extra.begin(), extra.end(), o.name) == extra.end())
+        o.set(*out, ReadValue(map[o.name], where + "." + o.name, o));
   }
   // Read, then the struct's own IsValid; a failure is placed at the key its
   // sentence starts with, or at the section.
@@ -105,8 +108,9 @@ class KeyTable {
     WriteKeys(out, value);
     out << YAML::EndMap;
   }
-  void WriteKeys(YAML::Emitter& out, const T& value) const {
+  void WriteKeys(YAML::Emitter& out, const T& value, const std::vector<std::string>& except = {}) const {
     for (const auto& o : table_.options()) {
+      if (std::find(except.begin(), except.end(), o.name) != except.end()) continue;
       out << YAML::Key << o.name << YAML::Value;
       WriteValue(out, o, o.get(value));
     }

@@ -160,6 +160,11 @@ const KeyTable<live::WatchOptions>& WatchKeys() {
   return table;
 }
 
+const KeyTable<live::RosRobotOptions>& RosRobotKeys() {
+  static const KeyTable<live::RosRobotOptions> table(live::RosRobotOptionTable());
+  return table;
+}
+
 const KeyTable<robot::SimRobotOptions>& SimRobotKeys() {
   static const KeyTable<robot::SimRobotOptions> table(robot::SimRobotOptionTable());
   return table;

@@ -24,6 +24,7 @@ const KeyTable<plan::Options>& PlanKeys();                       // plan: (and d
 const KeyTable<live::LiveOptions>& LiveKeys();                  // live:, but `stop` and `watch`
 const KeyTable<live::LiveStop>& LiveStopKeys();                 // live.stop:
 const KeyTable<live::WatchOptions>& WatchKeys();                // live.watch:
+const KeyTable<live::RosRobotOptions>& RosRobotKeys();          // live.robot.ros:, but `joints`
 const KeyTable<robot::SimRobotOptions>& SimRobotKeys();          // sim_robot:, but `faults`
 
 }  // namespace autocal::config

@@ -9,7 +9,8 @@ const OptionTable<LiveOptions>& LiveOptionTable() {
   using O = LiveOptions;
   static const OptionTable<O> table =
       OptionTable<O>()
-          .Text("robot", [](O& o) -> auto& { return o.robot; }, "tcp://HOST:PORT of the robot protocol")
+          .Text("robot", [](O& o) -> auto& { return o.robot; },
+                "tcp://HOST:PORT of the robot protocol, or ros:/// (or a map {ros: {…}}: a ROS 1 robot)")
           .Text("left", [](O& o) -> auto& { return o.left; }, "the left camera: camera:N, a URL, a GStreamer pipeline")
           .Text("right", [](O& o) -> auto& { return o.right; }, "the right camera")
           .Num("dwell", [](O& o) -> auto& { return o.dwell; }, "s (robot clock) still at each configuration")
@@ -44,6 +45,23 @@ const OptionTable<WatchOptions>& WatchOptionTable() {
                "samples after an alarm that name the parameter group that moved")
           .Int("recalibrate_after", [](O& o) -> auto& { return o.recalibrate_after; }, 0, 100000,
                "samples after an alarm before recalibrating (0: plan.count)");
+  return table;
+}
+
+const OptionTable<RosRobotOptions>& RosRobotOptionTable() {
+  using O = RosRobotOptions;
+  static const OptionTable<O> table =
+      OptionTable<O>()
+          .Text("joint_states", [](O& o) -> auto& { return o.joint_states; }, "sensor_msgs/JointState topic")
+          .Text("left_image", [](O& o) -> auto& { return o.left_image; },
+                "the left camera's Image topic (or CompressedImage on its /compressed)")
+          .Text("right_image", [](O& o) -> auto& { return o.right_image; }, "the right camera's")
+          .Text("command", [](O& o) -> auto& { return o.command; }, "trajectory_msgs/JointTrajectory topic of the arm")
+          .Text("head_command", [](O& o) -> auto& { return o.head_command; },
+                "the camera axes' JointTrajectory topic (empty: command)")
+          .Num("tolerance", [](O& o) -> auto& { return o.tolerance; }, "rad: a move is reached this close to its target")
+          .Num("settle", [](O& o) -> auto& { return o.settle; }, "s: … held over this long")
+          .Num("speed", [](O& o) -> auto& { return o.speed; }, "rad/s: a move's time_from_start from its travel");
   return table;
 }
 

@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -62,6 +63,12 @@ struct SimRobot::Impl {
   static constexpr size_t kRecent = 90;
   std::deque<std::string> recent[2];
   long sequence[2] = {0, 0};  // frames out so far; recent's last is number sequence
+
+  // Another transport's view of each frame (OnFrame), and whether this
+  // one serves them over HTTP.
+  std::function<void(int, double, const std::vector<unsigned char>&)> on_frame;
+  bool serving = true;
+  std::atomic<long> moves_taken{0};  // by Move, numbered for the events
 
   Listener listener;
   httplib::Server http;
@@ -171,6 +178,25 @@ struct SimRobot::Impl {
     hello.joints = nj;
     hello.camera_axes = 2;
     if (!c.SendLine(Encode(hello))) return;
+    StreamStates(
+        [&](double wait) {
+          std::string line;
+          const auto read = c.ReadLine(&line, wait);
+          if (read == Connection::Read::kClosed) return false;
+          if (read == Connection::Read::kTooLong) c.SendLine(Encode(ErrorMessage{"a line longer than 64 KiB"}));
+          if (read == Connection::Read::kLine) Handle(c, line);
+          return true;
+        },
+        [&](const State& s) { return c.SendLine(Encode(s)); },
+        [&](long id) { return c.SendLine(Encode(Reached{id})); });
+  }
+
+  // The robot's states at the state rate of the simulation's clock, until
+  // Stop() or a send fails, whatever carries them: `idle(wait)` until the
+  // next is due (false: the client is gone), `send` for each state (none in
+  // a joint gap), `reached` for a move's end.
+  void StreamStates(const std::function<bool(double)>& idle, const std::function<bool(const State&)>& send,
+                    const std::function<bool(long)>& reached) {
     std::mt19937_64 rng(ro.seed + 17);
     std::normal_distribution<double> gauss(0.0, 1.0);
     double next_state = Elapsed();
@@ -180,11 +206,7 @@ struct SimRobot::Impl {
       // While the clock is held, the next state waits for the renders: poll
       // gently, leaving the host to them.
       const double wait = next_state - now;
-      std::string line;
-      const auto read = c.ReadLine(&line, wait <= 0 ? 0.0 : Holding() ? std::max(wait, 0.002) : wait);
-      if (read == Connection::Read::kClosed) break;
-      if (read == Connection::Read::kTooLong) c.SendLine(Encode(ErrorMessage{"a line longer than 64 KiB"}));
-      if (read == Connection::Read::kLine) Handle(c, line);
+      if (!idle(wait <= 0 ? 0.0 : Holding() ? std::max(wait, 0.002) : wait)) break;
       const double t = Elapsed();
       ApplyBumps(t);
       // Every state period of the simulation's clock has its state, sent
@@ -194,15 +216,15 @@ struct SimRobot::Impl {
       if (t - next_state > 1.0) next_state = t;
       bool sent = true;
       for (; t >= next_state && sent; next_state += 1.0 / o.state_rate)
-        sent = SendState(c, next_state, rng, gauss, &in_gap);
+        sent = SendState(next_state, rng, gauss, &in_gap, send, reached);
       if (!sent) break;
     }
   }
 
   // The state at `ts` of the simulation's clock (unless in a joint gap), then
   // the end of the move if it ended by then; false when the client is gone.
-  bool SendState(Connection& c, double ts, std::mt19937_64& rng, std::normal_distribution<double>& gauss,
-                 bool* in_gap) {
+  bool SendState(double ts, std::mt19937_64& rng, std::normal_distribution<double>& gauss, bool* in_gap,
+                 const std::function<bool(const State&)>& send, const std::function<bool(long)>& reached) {
     const double step = 2 * M_PI / std::pow(2.0, ro.encoder_bits);
     const bool gap = Active(Fault::Kind::kJointGap, ts);
     if (gap != *in_gap) Event(gap ? "joint stream gap begins" : "joint stream gap ends"), *in_gap = gap;
@@ -225,10 +247,10 @@ struct SimRobot::Impl {
         (k < nj ? s.joints : s.cameras).push_back(v);
       }
       s.moving = moving;
-      if (!c.SendLine(Encode(s))) return false;
+      if (!send(s)) return false;
     }
     if (owed >= 0) {
-      c.SendLine(Encode(Reached{owed}));
+      reached(owed);
       Event("move " + std::to_string(owed) + " reached");
     }
     return true;
@@ -245,33 +267,42 @@ struct SimRobot::Impl {
       c.SendLine(Encode(Pong{p->id, RobotTime(Elapsed())}));
       return;
     }
-    const auto* move = std::get_if<Move>(&m);
+    const auto* move = std::get_if<robot::Move>(&m);
     if (!move) {
       c.SendLine(Encode(ErrorMessage{"a robot takes move and ping messages"}));
       return;
     }
+    std::string refusal;
+    if (!BeginMove(move->id, move->joints, move->cameras, &refusal)) c.SendLine(Encode(Refused{move->id, refusal}));
+  }
+
+  // Starts move `id` to the targets from where the arm is now; false with
+  // the reason when it is refused (the wrong count, outside the limits, or
+  // the refuse_move fault).
+  bool BeginMove(long id_number, const std::vector<double>& joints, const std::vector<double>& cameras,
+                 std::string* refusal) {
     std::lock_guard<std::mutex> lock(motion_mutex);
     ++moves;
-    const std::string id = std::to_string(move->id);
-    if (static_cast<int>(move->joints.size()) != nj || move->cameras.size() != 2) {
-      c.SendLine(Encode(Refused{move->id, "a move needs " + std::to_string(nj) + " joint and 2 camera targets"}));
-      return;
+    const std::string id = std::to_string(id_number);
+    if (static_cast<int>(joints.size()) != nj || cameras.size() != 2) {
+      *refusal = "a move needs " + std::to_string(nj) + " joint and 2 camera targets";
+      return false;
     }
     Eigen::VectorXd target(nj + 2);
-    for (int k = 0; k < nj; ++k) target[k] = move->joints[k];
-    target[nj] = move->cameras[0], target[nj + 1] = move->cameras[1];
+    for (int k = 0; k < nj; ++k) target[k] = joints[k];
+    target[nj] = cameras[0], target[nj + 1] = cameras[1];
     for (int k = 0; k < target.size(); ++k) {
       const auto lim = truth.layout.Limit(k);
       if (target[k] < lim.first || target[k] > lim.second) {
-        c.SendLine(Encode(Refused{move->id, "outside the joint limits"}));
+        *refusal = "outside the joint limits";
         Event("move " + id + " refused: outside the limits");
-        return;
+        return false;
       }
     }
     if (MoveFault(Fault::Kind::kRefuseMove, moves)) {
-      c.SendLine(Encode(Refused{move->id, "refused (simulated fault refuse_move)"}));
+      *refusal = "refused (simulated fault refuse_move)";
       Event("move " + id + " refused (fault)");
-      return;
+      return false;
     }
     const double now = Elapsed();
     sim::Move next;
@@ -281,10 +312,11 @@ struct SimRobot::Impl {
     next.duration = duration;
     history.push_back(std::move(next));
     if (history.size() > kHistory) history.pop_front();
-    move_start = now, move_duration = duration, move_id = move->id, reach_owed = true;
+    move_start = now, move_duration = duration, move_id = id_number, reach_owed = true;
     never_reach = MoveFault(Fault::Kind::kNeverReach, moves) != nullptr;
     Event("move " + id + " begins (" + std::to_string(duration).substr(0, 5) + " s)" +
           (never_reach ? ", never to be reported reached (fault)" : ""));
+    return true;
   }
 
   void AcceptLoop() {
@@ -357,6 +389,8 @@ struct SimRobot::Impl {
           buffer.insert(buffer.begin() + 2, stamp, stamp + length);
           buffer.insert(buffer.begin() + 2, segment, segment + 4);
         }
+        if (on_frame) on_frame(cam, RobotTime(t), buffer);
+        if (!serving) continue;
         {
           std::lock_guard<std::mutex> lock(frame_mutex);
           recent[cam].emplace_back(buffer.begin(), buffer.end());
@@ -413,14 +447,7 @@ SimRobot::~SimRobot() { Stop(); }
 
 bool SimRobot::Start(int port, std::string* error) {
   Impl& m = *impl_;
-  if (!m.o.IsValid(error) || !m.ro.IsValid(error)) return false;
-  const model::CameraLayout& cl = m.truth.layout.left;
-  const model::CameraLayout& cr = m.truth.layout.right;
-  if (cl.dimensions != 2 || cr.dimensions != 2 || cl.width <= 0 || cl.height <= 0 || cr.width <= 0 ||
-      cr.height <= 0) {
-    *error = "the simulated cameras need two dimensions, a width and a height (rig.cameras)";
-    return false;
-  }
+  if (!Check(error)) return false;
   if (!m.listener.Listen(port, error)) return false;
   m.http.Get("/left.mjpg", [&m](const httplib::Request&, httplib::Response& res) { m.ServeCamera(0, res); });
   m.http.Get("/right.mjpg", [&m](const httplib::Request&, httplib::Response& res) { m.ServeCamera(1, res); });
@@ -436,6 +463,37 @@ bool SimRobot::Start(int port, std::string* error) {
              "another --port";
     return false;
   }
+  m.serving = true;
+  Run();
+  m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
+  m.accept_thread = std::thread([&m] { m.AcceptLoop(); });
+  m.Event("serving the robot on 127.0.0.1:" + std::to_string(m.listener.port()) + " and the cameras on 127.0.0.1:" +
+          std::to_string(m.camera_port));
+  return true;
+}
+
+bool SimRobot::StartUnserved(std::string* error) {
+  if (!Check(error)) return false;
+  impl_->serving = false;
+  Run();
+  return true;
+}
+
+bool SimRobot::Check(std::string* error) const {
+  const Impl& m = *impl_;
+  if (!m.o.IsValid(error) || !m.ro.IsValid(error)) return false;
+  const model::CameraLayout& cl = m.truth.layout.left;
+  const model::CameraLayout& cr = m.truth.layout.right;
+  if (cl.dimensions != 2 || cr.dimensions != 2 || cl.width <= 0 || cl.height <= 0 || cr.width <= 0 ||
+      cr.height <= 0) {
+    *error = "the simulated cameras need two dimensions, a width and a height (rig.cameras)";
+    return false;
+  }
+  return true;
+}
+
+void SimRobot::Run() {
+  Impl& m = *impl_;
   // The renderer is made before the clock starts, so that a client's first
   // pings do not wait on it.
   m.frames = std::make_unique<sim::CameraFrames>(m.truth, m.ro);
@@ -446,12 +504,24 @@ bool SimRobot::Start(int port, std::string* error) {
   m.limit = 1.5 / m.ro.fps, m.held = 0;  // frame 0's, as RenderLoop allows
   m.start = std::chrono::steady_clock::now();
   m.stopping = false;
-  m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
-  m.accept_thread = std::thread([&m] { m.AcceptLoop(); });
   m.render_thread = std::thread([&m] { m.RenderLoop(); });
-  m.Event("serving the robot on 127.0.0.1:" + std::to_string(m.listener.port()) + " and the cameras on 127.0.0.1:" +
-          std::to_string(m.camera_port));
-  return true;
+}
+
+void SimRobot::OnFrame(std::function<void(int camera, double t, const std::vector<unsigned char>& jpeg)> frame) {
+  impl_->on_frame = std::move(frame);
+}
+
+bool SimRobot::Move(const std::vector<double>& joints, const std::vector<double>& cameras, std::string* refusal) {
+  return impl_->BeginMove(++impl_->moves_taken, joints, cameras, refusal);
+}
+
+void SimRobot::StreamStates(const std::function<bool(const State&)>& send) {
+  impl_->StreamStates(
+      [](double wait) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 0.05)));
+        return true;
+      },
+      send, [](long) { return true; });
 }
 
 int SimRobot::port() const { return impl_->listener.port(); }
@@ -462,7 +532,7 @@ void SimRobot::Stop() {
   if (m.stopping.exchange(true)) return;
   m.AllowUntil(std::numeric_limits<double>::infinity());  // nothing waits on a renderer that stops
   m.frame_cv.notify_all();
-  m.http.stop();
+  if (m.serving) m.http.stop();
   if (m.http_thread.joinable()) m.http_thread.join();
   if (m.accept_thread.joinable()) m.accept_thread.join();
   if (m.render_thread.joinable()) m.render_thread.join();

@@ -12,11 +12,13 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "model/rig.h"
+#include "robot/protocol.h"
 #include "robot/sim_robot_options.h"
 #include "sim/recording.h"
 
@@ -36,6 +38,20 @@ class SimRobot {
   // (port 0: free ports the OS picks, which port() and camera_port() tell);
   // false with `error` (a port in use is named).
   bool Start(int port, std::string* error);
+  // Or the simulation alone, for another transport to carry (the ROS one,
+  // ros/sim_ros.h): its clock, the arm and the renders, with the frames
+  // handed to OnFrame, moves taken by Move and states by StreamStates.
+  bool StartUnserved(std::string* error);
+  // Called on the renderer's thread with each frame out (not in an outage,
+  // nor a dropped one): its camera (0 left, 1 right), the middle of its
+  // exposure on the robot's clock, and its JPEG. Set before Start.
+  void OnFrame(std::function<void(int camera, double t, const std::vector<unsigned char>& jpeg)> frame);
+  // Starts a move to the targets (joint_1 … joint_N; cam_right, cam_left)
+  // from where the arm is; false with the reason when it is refused.
+  bool Move(const std::vector<double>& joints, const std::vector<double>& cameras, std::string* refusal);
+  // The robot's states at its state rate, on the calling thread, until
+  // Stop() or `send` returns false (none in a joint gap).
+  void StreamStates(const std::function<bool(const State&)>& send);
   int port() const;
   int camera_port() const;
   void Stop();
@@ -60,6 +76,8 @@ class SimRobot {
   struct Impl;
 
  private:
+  bool Check(std::string* error) const;
+  void Run();  // the renderer and the clock
   std::unique_ptr<Impl> impl_;
 };
 

@@ -24,9 +24,9 @@ bool IsJpeg(const std::vector<uint8_t>& d) { return d.size() > 3 && d[0] == 0xFF
 
 class BagFrameSource : public FrameSource {
  public:
-  BagFrameSource(std::unique_ptr<bag::TopicReader> reader, const std::string& files, Pixels pixels)
-      : reader_(std::move(reader)), files_(files), pixels_(pixels) {
-    name_ = files + " " + reader_->Topic();
+  BagFrameSource(std::unique_ptr<bag::TopicReader> reader, const std::string& where, Pixels pixels)
+      : reader_(std::move(reader)), pixels_(pixels) {
+    name_ = where + " " + reader_->Topic();
   }
 
   bool Grab(Frame* frame) override {
@@ -130,7 +130,6 @@ class BagFrameSource : public FrameSource {
   }
 
   std::unique_ptr<bag::TopicReader> reader_;
-  std::string files_;
   Pixels pixels_;
   JpegDecoder jpeg_;
   bag::Image message_;
@@ -140,11 +139,28 @@ class BagFrameSource : public FrameSource {
 
 }  // namespace
 
+std::vector<std::string> JointStateNames(const model::RigLayout& layout,
+                                         const std::vector<std::pair<std::string, std::string>>& renamed) {
+  std::vector<std::string> names = layout.ReadingNames();
+  for (size_t c = 0; c < names.size(); ++c) {
+    const std::string own = layout.JointName(static_cast<int>(c));
+    const auto it = std::find_if(renamed.begin(), renamed.end(), [&](const auto& r) { return r.first == names[c]; });
+    if (it != renamed.end()) names[c] = it->second;
+    else if (!own.empty()) names[c] = own;
+  }
+  return names;
+}
+
 std::unique_ptr<FrameSource> OpenBagSource(const RecordingFiles::Bag& bag, const std::string& topic,
                                            std::string* error, Pixels pixels) {
   std::unique_ptr<bag::TopicReader> reader = bag::OpenTopic(bag.files, topic, "image", error);
   if (!reader) return nullptr;
-  return std::make_unique<BagFrameSource>(std::move(reader), Files(bag), pixels);
+  return FramesOf(std::move(reader), Files(bag), pixels);
+}
+
+std::unique_ptr<FrameSource> FramesOf(std::unique_ptr<bag::TopicReader> reader, const std::string& where,
+                                      Pixels pixels) {
+  return std::make_unique<BagFrameSource>(std::move(reader), where, pixels);
 }
 
 bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& columns,
@@ -155,13 +171,10 @@ bool ReadBagLog(const RecordingFiles::Bag& bag, const std::vector<std::string>& 
   if (!reader) return false;
   // The JointState name of each reading (columns[1…]).
   const int n = static_cast<int>(columns.size()) - 1;
-  std::vector<std::string> names(n);
-  for (int c = 0; c < n; ++c) {
-    // data.recording.joints, else the rig's own name for the joint (rig.arm[j].joint), else the reading's.
-    const std::string own = layout.JointName(c);
-    names[c] = own.empty() ? columns[c + 1] : own;
-    for (const auto& [reading, name] : bag.joints)
-      if (reading == columns[c + 1]) names[c] = name;
+  const std::vector<std::string> names = JointStateNames(layout, bag.joints);
+  if (static_cast<int>(names.size()) != n) {
+    *error = "ReadBagLog: " + std::to_string(n) + " columns for a rig of " + std::to_string(names.size()) + " readings";
+    return false;
   }
   std::map<std::string, int> column_of;
   for (int c = 0; c < n; ++c) column_of[names[c]] = c;
@@ -269,14 +282,7 @@ bool WriteRecordingBag(const RecordingFiles& from, const model::RigLayout& layou
   };
   bag::JointState js;
   js.frame_id = "base";
-  for (size_t c = 1; c < columns.size(); ++c) {
-    // As ReadBagLog finds them: topics.joints, else the rig's own names, else the reading's.
-    const std::string own = layout.JointName(static_cast<int>(c) - 1);
-    std::string name = own.empty() ? columns[c] : own;
-    for (const auto& [reading, renamed] : topics.joints)
-      if (reading == columns[c]) name = renamed;
-    js.name.push_back(name);
-  }
+  js.name = JointStateNames(layout, topics.joints);  // as ReadBagLog finds them
   size_t row = 0;
   // The log rows up to time t (all of them for t = ∞).
   auto rows_until = [&](double t) {

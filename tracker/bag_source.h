@@ -21,6 +21,19 @@ namespace autocal::tracker {
 std::unique_ptr<FrameSource> OpenBagSource(const RecordingFiles::Bag& bag, const std::string& topic,
                                            std::string* error, Pixels pixels = Pixels::kColour);
 
+// The frames of any reader of image messages: a bag's topic, or a live
+// subscription (ros1/), named `where` and the reader's topic in messages.
+std::unique_ptr<FrameSource> FramesOf(std::unique_ptr<bag::TopicReader> reader, const std::string& where,
+                                      Pixels pixels = Pixels::kColour);
+
+// The sensor_msgs/JointState name of each of the rig's readings (joint_1 …
+// joint_N, cam_right, cam_left): its name in `renamed` (reading, JointState
+// name: data.recording.joints, live.robot.ros.joints), else the rig's own
+// name for the joint (rig.arm[j].joint, as an imported URDF names it), else
+// the reading's.
+std::vector<std::string> JointStateNames(const model::RigLayout& layout,
+                                         const std::vector<std::pair<std::string, std::string>>& renamed);
+
 // The joint-state topic as a joint log: columns t, joint_1 … joint_N,
 // cam_right, cam_left (`columns`), one row per stamp once every reading has
 // been seen. Each reading is found by its JointState name (bag.joints, or

@@ -91,8 +91,34 @@ class Live : public ::testing::Test {
     for (std::string line; std::getline(in, line);) rows += !line.empty() && line[0] != '#';
     return rows;
   }
+  // `autocal live CONFIG --robot ros:/// --out DIR/OUT LIVE_ARGS` against
+  // `autocal sim-robot CONFIG --ros SIM_ARGS`, two processes in a network
+  // namespace of their own beside a real roscore (tests/ros/live_pair.sh).
+  Outcome RunRosLive(const std::string& config, const std::string& sim_args, const std::string& live_args,
+                     const std::string& out = "out") {
+    const std::string path = (dir_ / "live.yaml").string();
+    std::ofstream(path) << config;
+    const std::string ros = std::string(AUTOCAL_SOURCE_DIR) + "/tests/ros/";
+    Outcome o = autocal::testing::RunCommand(
+        "timeout 300 unshare -n " + ros + "with_roscore.sh '" + dir_.string() + "' " + ros + "live_pair.sh '" +
+        AUTOCAL_BINARY + "' '" + path + "' '" + sim_args + "' --out '" + (dir_ / out).string() + "' " + live_args);
+    sim_robot_log_ = Slurp(dir_ / "ros" / "sim_robot.log");
+    o.output += "\n(sim-robot --ros said:)\n" + sim_robot_log_ +
+                "\n(needs roscore and unshare -n: ./dev.sh test installs the packages)";
+    return o;
+  }
+  // Where the simulated robot's clock began (its log says), on that clock.
+  double SimStart() const {
+    std::smatch m;
+    if (!std::regex_search(sim_robot_log_, m, std::regex("its clock read ([0-9.]+) s at the simulation's start"))) {
+      ADD_FAILURE() << "no start in\n" << sim_robot_log_;
+      return 0;
+    }
+    return std::stod(m[1].str());
+  }
   fs::path dir_;
   std::unique_ptr<autocal::robot::SimRobot> robot_;
+  std::string sim_robot_log_;
 };
 
 TEST_F(Live, ALoopbackRunCalibratesAndPublishesThroughTheStagesOfRun) {
@@ -254,6 +280,170 @@ TEST_F(Live, WatchingNamesABumpedCameraAndRecalibrates) {
   const double moved = after["value"].as<double>() - before["value"].as<double>();
   const double std_dev = std::hypot(after["std"].as<double>(), before["std"].as<double>());
   EXPECT_LT(std::abs(moved - kBump), 3 * std_dev) << "moved " << moved << " for a bump of " << kBump;
+}
+
+// The same loop through ROS: `autocal sim-robot --ros` publishes the
+// simulated rig's joint states and camera images and takes its moves as
+// JointTrajectory messages, and `autocal live --robot ros:///` calibrates
+// it. Both transports run to the same tip target, which the small rig
+// reaches after some 16 samples (σ̂ counts as known from 15).
+TEST_F(Live, ARosRobotCalibratesAsTheTcpOneDoes) {
+  std::string config = ExactlyModelled(autocal::testing::SmallLiveConfig(""));
+  config = std::regex_replace(config, std::regex("stop: \\{tip_std: 0, max_configurations: 8"),
+                              "stop: {tip_std: 2.5e-6, max_configurations: 30");
+  auto configurations = [](const std::string& output) {
+    std::smatch m;
+    if (!std::regex_search(output, m, std::regex("reached its target after ([0-9]+) configurations")))
+      return -1;
+    return std::stoi(m[1].str());
+  };
+  auto within = [](const std::string& output) {
+    std::smatch m;
+    return std::regex_search(output, m, std::regex("every free parameter within ([0-9.]+) std")) ? std::stod(m[1].str())
+                                                                                                 : INFINITY;
+  };
+  const Outcome tcp = RunLive(Start(config, "tcp"));
+  ASSERT_EQ(tcp.exit_code, 0) << tcp.output;
+  robot_->Stop();
+  robot_.reset();
+  const Outcome ros = RunRosLive(config, "", "");
+  ASSERT_EQ(ros.exit_code, 0) << ros.output;
+  const int over_tcp = configurations(tcp.output), over_ros = configurations(ros.output);
+  std::printf("live through ROS: the tip target after %d configurations (over TCP %d); every free parameter within "
+              "%.2f std (over TCP %.2f)\n", over_ros, over_tcp, within(ros.output), within(tcp.output));
+  ASSERT_GT(over_tcp, 0) << tcp.output;
+  ASSERT_GT(over_ros, 0) << ros.output;
+  EXPECT_LE(std::abs(over_ros - over_tcp), 0.2 * over_tcp) << ros.output;
+  // 4 std as over TCP (of seven normal errors one passes 3 std in 2 % of runs).
+  EXPECT_LT(within(ros.output), 4.0) << ros.output;
+  // ROS time is the shared clock: the robot's stamps against this host's
+  // arrival times give the simulated robot's 13 ms, less its delivery.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(ros.output, m, std::regex("its clock runs ([0-9.]+) ms ahead"))) << ros.output;
+  EXPECT_NEAR(std::stod(m[1].str()), 13.0, 1.0) << ros.output;
+  EXPECT_NE(Slurp(dir_ / "out" / "result.yaml").find("usable: true"), std::string::npos);
+}
+
+// Faults through ROS: the right camera's topic stops for 2 s, the joint
+// states for 1 s, and a move is refused (which a JointTrajectory topic
+// cannot say: it is not reached within move_timeout). Every sample `live`
+// reported is in samples.csv, none comes from inside the outages, and a
+// second run resumes from them.
+TEST_F(Live, ThroughRosFaultsAreSurvivedAndARestartResumes) {
+  std::string config = autocal::testing::SmallLiveConfig(R"(  faults:
+    - {kind: camera_outage, camera: right, at: 5, duration: 2}
+    - {kind: joint_gap, at: 10, duration: 1}
+    - {kind: refuse_move, move: 3}
+)");
+  config.replace(config.find("  dwell: 0.4\n"), 0, "  move_timeout: 6\n");
+  const Outcome o = RunRosLive(config, "", "--max-configurations 6");
+  ASSERT_TRUE(o.exit_code == 0 || o.exit_code == 1) << o.output;  // six samples may not calibrate all seven
+  EXPECT_NE(o.output.find("not reached within 6 s; that configuration is skipped"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("the right camera"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("after 6 configurations (1 skipped)"), std::string::npos) << o.output;
+  int reported = 0;
+  for (size_t at = o.output.find("live: sample "); at != std::string::npos; at = o.output.find("live: sample ", at + 1))
+    ++reported;
+  EXPECT_EQ(SampleRows(), reported) << o.output;
+  EXPECT_GE(reported, 5) << o.output;
+  // The samples' t is the robot's clock (the stamps) less the offset `live`
+  // measured; the faults' times count from the simulation's start.
+  const double to_robot = ClockAhead(o.output), start = SimStart();
+  std::ifstream csv(dir_ / "out" / "samples.csv");
+  std::string header;
+  std::getline(csv, header);
+  int t_column = 0;
+  {
+    std::stringstream h(header);
+    int k = 0;
+    for (std::string name; std::getline(h, name, ','); ++k)
+      if (name == "t") t_column = k;
+  }
+  for (std::string line; std::getline(csv, line);) {
+    std::stringstream row(line);
+    std::string field;
+    for (int k = 0; k <= t_column; ++k) std::getline(row, field, ',');
+    const double t = std::stod(field) + to_robot - start;
+    EXPECT_FALSE(t > 5.0 && t < 7.0) << "a sample at " << t << " s, in the right camera's outage";
+    EXPECT_FALSE(t > 10.0 && t < 11.0) << "a sample at " << t << " s, in the joint states' gap";
+  }
+  const int before = SampleRows();
+  const Outcome again = RunRosLive(config, "", "--max-configurations 3");
+  ASSERT_TRUE(again.exit_code == 0 || again.exit_code == 1) << again.output;
+  EXPECT_NE(again.output.find("resuming from the " + std::to_string(before) + " samples"), std::string::npos)
+      << again.output;
+  EXPECT_GT(SampleRows(), before) << again.output;
+}
+
+// Clocks through ROS: the cameras' stamps are 8 ms after their exposures'
+// middles (a driver that stamps at readout), and the frames of the moving
+// arm, paired with the joint states by stamp, give each camera's clock
+// offset in the final solve (solver.time_offset).
+TEST_F(Live, ThroughRosTheMovingArmsFramesCalibrateTheCamerasStampDelay) {
+  std::string config = ExactlyModelled(autocal::testing::SmallLiveConfig("tracker:\n  motion: {enabled: true}\n"));
+  config.replace(config.find("solver:\n") + 8, 0, "  time_offset: {free: true, start: 0}\n");
+  const Outcome o = RunRosLive(config, "--stamp-delay 0.008", "");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("moving arm: ([0-9]+) samples from"))) << o.output;
+  EXPECT_GE(std::stoi(m[1].str()), 100) << o.output;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("fit: RMS ([0-9.e-]+) px"))) << o.output;
+  EXPECT_LT(std::stod(m[1].str()), 0.4) << o.output;  // as over TCP; mistimed frames fit to pixels
+  // Joint-log clock minus camera clock: the robot's 13 ms less the 8 ms the
+  // stamps lag (the config's truth knows nothing of the delay). 0.11 ms off
+  // in a first run (the moving arm's samples are biased a little along each
+  // move, docs/TRACKER.md); uncalibrated, it would be 8 ms.
+  const YAML::Node p = YAML::LoadFile((dir_ / "out" / "result.yaml").string())["parameters"];
+  for (const char* name : {"left.time_offset", "right.time_offset"}) {
+    const double offset = p[name]["value"].as<double>();
+    std::printf("live through ROS, stamps 8 ms late: %s %.3f ms (13 − 8 = 5 ms)\n", name, offset * 1000);
+    EXPECT_NEAR(offset, 0.005, 0.0005) << name << "\n" << o.output;
+  }
+}
+
+// --watch through ROS, as over TCP: the left camera's pan offset moves by
+// 0.3° five seconds into the robot's run; the drift is raised within five
+// configurations and put down to that camera's pan link (head.2).
+TEST_F(Live, ThroughRosWatchingNamesABumpedCamera) {
+  const Outcome first = RunRosLive(ExactlyModelled(autocal::testing::SmallLiveConfig("")), "", "");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const fs::path watched = dir_ / "watched.yaml";
+  fs::copy_file(dir_ / "out" / "result.yaml", watched);
+  std::string config = autocal::testing::SmallLiveConfig(
+      "  faults:\n    - {kind: bump, parameter: head.2.theta_off, delta: " + std::to_string(0.3 * M_PI / 180) +
+      ", at: 5}\n");
+  config.replace(config.find("  stop: {"), 0, "  watch: {explain_samples: 2, recalibrate_after: 6}\n");
+  const Outcome o =
+      RunRosLive(ExactlyModelled(config), "", "--watch '" + watched.string() + "' --max-configurations 12", "watch");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("live: DRIFT at"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("the drift is best explained by head.2"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("live: recalibrated on the 6 samples after the drift"), std::string::npos) << o.output;
+  // The first alarm, counted in samples (one a configuration) from the
+  // first sample after the bump (5 s of the simulation's clock).
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("live: sample ([0-9]+) [^\n]* ALARM"))) << o.output;
+  const int alarm = std::stoi(m[1].str());
+  const double to_robot = ClockAhead(o.output), start = SimStart();
+  std::ifstream csv(dir_ / "watch" / "samples.csv");
+  std::string header;
+  std::getline(csv, header);
+  int t_column = 0, k = 0;
+  {
+    std::stringstream h(header);
+    for (std::string name; std::getline(h, name, ','); ++k)
+      if (name == "t") t_column = k;
+  }
+  int before = 0;
+  for (std::string line; std::getline(csv, line);) {
+    std::stringstream row(line);
+    std::string field;
+    for (int c = 0; c <= t_column; ++c) std::getline(row, field, ',');
+    before += std::stod(field) + to_robot - start < 5.0;
+  }
+  std::printf("live through ROS: the 0.3° bump raised at the %d. sample after it\n", alarm - before);
+  EXPECT_GT(alarm, before) << "an alarm before the bump\n" << o.output;
+  EXPECT_LE(alarm - before, 5) << o.output;
 }
 
 }  // namespace

@@ -435,6 +435,9 @@ TEST(ConfigRoundTrip, EveryOptionKeyIsWrittenAndReadBack) {
   // data.simulate.motion).
   Experiment motion;
   ASSERT_TRUE(LoadExperiment(kSource + "/samples/motion.yaml", &motion, &error)) << error.Format();
+  // A ROS robot's topics are written where live.robot is one.
+  motion.live.robot = "ros:///";
+  motion.live.ros.joints = {{"joint_1", "shoulder_pan_joint"}};
   const std::string text = ExperimentYaml(e, "") + ExperimentYaml(motion, "");
   std::set<std::string> written;  // the keys of block and flow mappings
   const std::regex key(R"(([A-Za-z_][A-Za-z0-9_]*):(?=[ \n]))");
@@ -463,6 +466,14 @@ TEST(ConfigRoundTrip, EveryOptionKeyIsWrittenAndReadBack) {
   EXPECT_EQ(back.calibration.max_rejection_rounds, 7);
   EXPECT_EQ(back.identifiability.member_threshold, 0.2);
   EXPECT_EQ(back.validation.seed, 12u);
+  motion.live.ros.command = "/ur_controller/command";
+  std::ofstream(path) << ExperimentYaml(motion, "");
+  ASSERT_TRUE(LoadExperiment(path, &back, &error)) << error.Format();
+  std::remove(path.c_str());
+  EXPECT_TRUE(back.live.IsRos());
+  EXPECT_EQ(back.live.ros.command, "/ur_controller/command");
+  ASSERT_EQ(back.live.ros.joints.size(), 1u);
+  EXPECT_EQ(back.live.ros.joints[0].second, "shoulder_pan_joint");
 }
 
 // docs describe every key of every table (docs/CONFIG.md, and the tracker's,
