@@ -69,7 +69,10 @@ case "${1:-}" in
     # and sim-robot tests do run there. And the bag tests that track a
     # rendered recording (BagTest.*, BagCli.*: each renders its own, two
     # minutes under the sanitizers); the ROS 2 readers' and writers' tests and
-    # the bag fuzzer do run.
+    # the bag fuzzer do run. And two statistical tests, each many solves or
+    # plans of code the sanitizers see in the tests beside them (a minute
+    # between them there): TimeOffset.TheFramesOfOneMoveShareTheirError…
+    # and Planner.BeatsRandomConfigurations….
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       # Line tables are all a sanitizer's report needs (file and line of each
@@ -82,7 +85,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates)$'
     ;;
   build)
     ;;

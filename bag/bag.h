@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,8 @@ struct Image {
   std::string encoding;     // raw: "mono8", "bgr8", "rgb8", "bayer_rggb8", …; compressed: its format ("jpeg", "png", …)
   uint32_t width = 0, height = 0, step = 0;  // raw only
   std::vector<uint8_t> data;
+  // When a live subscription received it (s, the system clock), else NaN.
+  double arrived = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The messages of one topic, one at a time in stamp order (never the whole

@@ -53,3 +53,12 @@ add_executable(autocal_bench_board rendered_board.cc)
 target_link_libraries(autocal_bench_board PRIVATE autocal::config autocal::plan autocal::solver autocal::sim opencv_core
                       opencv_imgproc opencv_calib3d opencv_videoio)
 target_compile_definitions(autocal_bench_board PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The live loop's latency on a ROS robot (bench/ros/latency.sh runs it beside
+# `autocal sim-robot --ros` and a roscore): where the build has roscpp.
+if(AUTOCAL_HAVE_ROSCPP)
+  add_executable(autocal_bench_ros_latency ros_latency.cc)
+  target_link_libraries(autocal_bench_ros_latency PRIVATE autocal::config autocal::ros1 autocal::tracker
+                        autocal::robot)
+  target_compile_definitions(autocal_bench_ros_latency PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -64,6 +64,7 @@ class ImageTopic final : public bag::TopicReader {
     topic_ = topic, type_ = type;
     std::shared_ptr<Queue> q = queue_;
     auto push = [q](bag::Image&& image) {
+      image.arrived = robot::HostNow();
       {
         std::lock_guard<std::mutex> lock(q->mutex);
         q->images.push_back(std::move(image));
@@ -151,7 +152,7 @@ class RosRobot final : public live::Robot {
 
   std::string Address() const override {
     const char* master = std::getenv("ROS_MASTER_URI");
-    return "ROS " + o_.ros.joint_states + " (master " + (master ? master : "unset") + ")";
+    return std::string("ROS master ") + (master ? master : "(ROS_MASTER_URI unset)") + ", " + o_.ros.joint_states;
   }
   void OnState(std::function<void(const robot::State&)> state) override { state_ = std::move(state); }
   void OnProblem(std::function<void(const std::string&)> problem) override { problem_ = std::move(problem); }
@@ -215,7 +216,7 @@ class RosRobot final : public live::Robot {
     return true;
   }
   bool connected() const override { return connected_ && ros::ok(); }
-  std::string Name() const override { return "the ROS robot on " + o_.ros.joint_states; }
+  std::string Name() const override { return "the ROS robot"; }
 
   // ROS time is the shared clock, but the robot's stamps may come from
   // another machine's: its clock minus this host's is the largest stamp

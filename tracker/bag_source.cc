@@ -45,6 +45,7 @@ class BagFrameSource : public FrameSource {
     frame->index = index_;
     frame->t = message_.t;
     frame->exposure_time = true;
+    frame->arrived = message_.arrived;
     return true;
   }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ struct Frame {
   // host grabbed it. Only exposure times place the moving arm's frames
   // (tracker.motion). A live source sets it in Retrieve.
   bool exposure_time = true;
+  // When the frame reached this process (s, the system clock), where the
+  // source knows it (a ROS subscription), else NaN: for latency figures.
+  double arrived = std::numeric_limits<double>::quiet_NaN();
   // By RetrieveJpeg: the frame as the JPEG image the stream holds it as
   // (an MJPEG packet), for a frame to be held until it can be looked at:
   // under a tenth of its pixels' memory, decoded once, when it is needed.
