@@ -446,4 +446,48 @@ TEST_F(Live, ThroughRosWatchingNamesABumpedCamera) {
   EXPECT_LE(alarm - before, 5) << o.output;
 }
 
+// What a ROS user gets wrong, each said in one sentence that names the
+// topic or the joint and the key that fixes it (exit 2): no robot
+// publishing, joint states whose names are not the rig's, and a command
+// topic nothing subscribes to.
+TEST_F(Live, ThroughRosAMissingRobotJointOrControllerIsNamed) {
+  std::string config = autocal::testing::SmallLiveConfig("");
+  config.replace(config.find("connect_timeout: 20"), 19, "connect_timeout: 4");
+  const std::string sim_path = (dir_ / "sim.yaml").string(), live_path = (dir_ / "live.yaml").string();
+  const std::string ros = std::string(AUTOCAL_SOURCE_DIR) + "/tests/ros/";
+  auto run = [&](const std::string& sim_config, const std::string& live_config, bool serve) {
+    std::ofstream(sim_path) << sim_config;
+    std::ofstream(live_path) << live_config;
+    const std::string live = "'" + std::string(AUTOCAL_BINARY) + "' live '" + live_path + "' --robot ros:/// --out '" +
+                             (dir_ / "out").string() + "'";
+    const std::string both = serve ? "'" + std::string(AUTOCAL_BINARY) + "' sim-robot '" + sim_path +
+                                         "' --ros > \"$ROS_HOME/sim_robot.log\" 2>&1 & s=$!; " + live +
+                                         "; r=$?; kill -INT $s; wait $s; exit $r"
+                                   : live;
+    return autocal::testing::RunCommand("timeout 120 unshare -n " + ros + "with_roscore.sh '" + dir_.string() +
+                                        "' sh -c '" + std::regex_replace(both, std::regex("'"), "'\\''") + "'");
+  };
+  // Nothing publishes joint states.
+  Outcome o = run(config, config, false);
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("no sensor_msgs/JointState came on /joint_states within 4 s"), std::string::npos)
+      << o.output;
+  // The robot calls its first joint "waist".
+  std::string renamed = config;
+  renamed.replace(renamed.find("  dwell: 0.4\n"), 0, "  robot: {ros: {joints: {joint_1: waist}}}\n");
+  o = run(renamed, config, true);
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("the joint states on /joint_states never name joint_1; they name waist,"), std::string::npos)
+      << o.output;
+  EXPECT_NE(o.output.find("Say which is which in live.robot.ros.joints, e.g. {joint_1: waist}"), std::string::npos)
+      << o.output;
+  // The loop is pointed at another controller's topic than the robot's.
+  std::string other = config;
+  other.replace(other.find("  dwell: 0.4\n"), 0, "  robot: {ros: {command: /other_controller/command}}\n");
+  o = run(config, other, true);
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("nothing subscribes to /other_controller/command within 4 s"), std::string::npos)
+      << o.output;
+}
+
 }  // namespace
