@@ -39,7 +39,7 @@ class SimRobot {
   // false with `error` (a port in use is named).
   bool Start(int port, std::string* error);
   // Or the simulation alone, for another transport to carry (the ROS one,
-  // ros/sim_ros.h): its clock, the arm and the renders, with the frames
+  // ros1/ros1.h): its clock, the arm and the renders, with the frames
   // handed to OnFrame, moves taken by Move and states by StreamStates.
   bool StartUnserved(std::string* error);
   // Called on the renderer's thread with each frame out (not in an outage,
