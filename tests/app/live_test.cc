@@ -116,6 +116,24 @@ class Live : public ::testing::Test {
     }
     return std::stod(m[1].str());
   }
+  // The t column of OUT/samples.csv, a value per sample (host clock, s).
+  std::vector<double> SampleTimes(const std::string& out = "out") const {
+    std::ifstream csv(dir_ / out / "samples.csv");
+    std::string header;
+    std::getline(csv, header);
+    int t_column = 0, k = 0;
+    std::stringstream h(header);
+    for (std::string name; std::getline(h, name, ','); ++k)
+      if (name == "t") t_column = k;
+    std::vector<double> times;
+    for (std::string line; std::getline(csv, line);) {
+      std::stringstream row(line);
+      std::string field;
+      for (int c = 0; c <= t_column; ++c) std::getline(row, field, ',');
+      times.push_back(std::stod(field));
+    }
+    return times;
+  }
   fs::path dir_;
   std::unique_ptr<autocal::robot::SimRobot> robot_;
   std::string sim_robot_log_;
@@ -226,21 +244,8 @@ TEST_F(Live, FaultsAreSurvivedAndARestartResumes) {
   // No sample from the outage, 5–7 s of the simulation's clock. The samples'
   // t is the robot's clock less the offset `live` measured.
   const double to_robot = ClockAhead(o.output);
-  std::ifstream csv(dir_ / "out" / "samples.csv");
-  std::string header;
-  std::getline(csv, header);
-  int t_column = 0;
-  {
-    std::stringstream h(header);
-    int k = 0;
-    for (std::string name; std::getline(h, name, ','); ++k)
-      if (name == "t") t_column = k;
-  }
-  for (std::string line; std::getline(csv, line);) {
-    std::stringstream row(line);
-    std::string field;
-    for (int k = 0; k <= t_column; ++k) std::getline(row, field, ',');
-    const double t = std::stod(field) + to_robot - robot_->RobotTime(0);
+  for (const double sample_t : SampleTimes()) {
+    const double t = sample_t + to_robot - robot_->RobotTime(0);
     EXPECT_FALSE(t > 5.0 && t < 7.0) << "a sample at " << t << " s, in the right camera's outage";
   }
   // Again, to eight configurations: it starts from the samples it has.
@@ -349,21 +354,8 @@ TEST_F(Live, ThroughRosFaultsAreSurvivedAndARestartResumes) {
   // The samples' t is the robot's clock (the stamps) less the offset `live`
   // measured; the faults' times count from the simulation's start.
   const double to_robot = ClockAhead(o.output), start = SimStart();
-  std::ifstream csv(dir_ / "out" / "samples.csv");
-  std::string header;
-  std::getline(csv, header);
-  int t_column = 0;
-  {
-    std::stringstream h(header);
-    int k = 0;
-    for (std::string name; std::getline(h, name, ','); ++k)
-      if (name == "t") t_column = k;
-  }
-  for (std::string line; std::getline(csv, line);) {
-    std::stringstream row(line);
-    std::string field;
-    for (int k = 0; k <= t_column; ++k) std::getline(row, field, ',');
-    const double t = std::stod(field) + to_robot - start;
+  for (const double sample_t : SampleTimes()) {
+    const double t = sample_t + to_robot - start;
     EXPECT_FALSE(t > 5.0 && t < 7.0) << "a sample at " << t << " s, in the right camera's outage";
     EXPECT_FALSE(t > 10.0 && t < 11.0) << "a sample at " << t << " s, in the joint states' gap";
   }
@@ -425,22 +417,8 @@ TEST_F(Live, ThroughRosWatchingNamesABumpedCamera) {
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("live: sample ([0-9]+) [^\n]* ALARM"))) << o.output;
   const int alarm = std::stoi(m[1].str());
   const double to_robot = ClockAhead(o.output), start = SimStart();
-  std::ifstream csv(dir_ / "watch" / "samples.csv");
-  std::string header;
-  std::getline(csv, header);
-  int t_column = 0, k = 0;
-  {
-    std::stringstream h(header);
-    for (std::string name; std::getline(h, name, ','); ++k)
-      if (name == "t") t_column = k;
-  }
   int before = 0;
-  for (std::string line; std::getline(csv, line);) {
-    std::stringstream row(line);
-    std::string field;
-    for (int c = 0; c <= t_column; ++c) std::getline(row, field, ',');
-    before += std::stod(field) + to_robot - start < 5.0;
-  }
+  for (const double t : SampleTimes("watch")) before += t + to_robot - start < 5.0;
   std::printf("live through ROS: the 0.3° bump raised at the %d. sample after it\n", alarm - before);
   EXPECT_GT(alarm, before) << "an alarm before the bump\n" << o.output;
   EXPECT_LE(alarm - before, 5) << o.output;
