@@ -290,12 +290,14 @@ TEST_F(Live, WatchingNamesABumpedCameraAndRecalibrates) {
 // The same loop through ROS: `autocal sim-robot --ros` publishes the
 // simulated rig's joint states and camera images and takes its moves as
 // JointTrajectory messages, and `autocal live --robot ros:///` calibrates
-// it. Both transports run to the same tip target, which the small rig
-// reaches after some 16 samples (σ̂ counts as known from 15).
+// it. Both transports run to the same tip target, 4 µm, which the small
+// rig reaches once σ̂ counts as known (15 samples: about 2.5 µm there). At
+// a target of 2.5 µm, on the curve's flat part, σ̂'s own scatter decided:
+// 17 configurations through ROS and once 25 over TCP.
 TEST_F(Live, ARosRobotCalibratesAsTheTcpOneDoes) {
   std::string config = ExactlyModelled(autocal::testing::SmallLiveConfig(""));
   config = std::regex_replace(config, std::regex("stop: \\{tip_std: 0, max_configurations: 8"),
-                              "stop: {tip_std: 2.5e-6, max_configurations: 30");
+                              "stop: {tip_std: 4e-6, max_configurations: 30");
   auto configurations = [](const std::string& output) {
     std::smatch m;
     if (!std::regex_search(output, m, std::regex("reached its target after ([0-9]+) configurations")))
