@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reading a bag must not be the slow part (docs/PERFORMANCE.md, "Bags").
 #
-#   bench/bag/bag_bench.sh RECORDING_FOLDER [AUTOCAL]
+#   [PAIRS=N] bench/bag/bag_bench.sh RECORDING_FOLDER [AUTOCAL]
 #
 # RECORDING_FOLDER is what `autocal simulate samples/default.yaml --out DIR`
 # writes. The bench makes the recording's bags: by `autocal bag write` a
@@ -14,7 +14,10 @@
 # with the videos' byte for byte), and the decoding alone: every frame of
 # both cameras decoded grey, by ffmpeg from the videos and by autocal from
 # the bag (`autocal bag info` reads only the index, so the decode is timed
-# with a track that examines every frame: tracker.settle_time 0).
+# with a track that examines every frame: tracker.settle_time 0). Each pair
+# runs the bag's command, then the videos', timed by the clock (wall) and
+# by /usr/bin/time (CPU, user + system), after one warm-up pair; PAIRS of
+# them (7 unless set).
 set -euo pipefail
 rec=$(cd "$1" && pwd)
 autocal=$(realpath "${2:-$(dirname "$0")/../../build/app/autocal}")
@@ -39,18 +42,28 @@ for c in ros1 autocal_db3 autocal_mcap ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   if cmp -s videos.csv "$c.csv"; then echo "$c: the same samples as the videos"; else echo "$c: samples DIFFER"; fi
 done
 
-time_pair() {  # label, command A, command B: median wall times and the ratio A/B over 7 pairs
-  local label=$1 a=$2 b=$3 ta=() tb=()
-  for i in 0 1 2 3 4 5 6 7; do
-    local s=$(date +%s.%N); eval "$a" > /dev/null 2>&1 || true; local m=$(date +%s.%N); eval "$b" > /dev/null 2>&1 || true; local e=$(date +%s.%N)
+pairs=${PAIRS:-7}
+time_pair() {  # label, command A, command B: median wall and CPU times and the ratios A/B over $pairs pairs
+  local label=$1 a=$2 b=$3 ta=() tb=() ca=() cb=()
+  for i in $(seq 0 "$pairs"); do
+    local s=$(date +%s.%N)
+    /usr/bin/time -f '%U %S' -o cpu_a sh -c "$a" > /dev/null 2>&1 || true
+    local m=$(date +%s.%N)
+    /usr/bin/time -f '%U %S' -o cpu_b sh -c "$b" > /dev/null 2>&1 || true
+    local e=$(date +%s.%N)
     [ "$i" -eq 0 ] && continue   # warm-up
     ta+=("$(echo "$m - $s" | bc)"); tb+=("$(echo "$e - $m" | bc)")
+    ca+=("$(awk '{print $1 + $2}' cpu_a)"); cb+=("$(awk '{print $1 + $2}' cpu_b)")
   done
-  /usr/bin/python3 - "$label" "${ta[*]}" "${tb[*]}" <<'PY'
+  /usr/bin/python3 - "$label" "${ta[*]}" "${tb[*]}" "${ca[*]}" "${cb[*]}" <<'PY'
 import statistics, sys
-label, a, b = sys.argv[1], [float(x) for x in sys.argv[2].split()], [float(x) for x in sys.argv[3].split()]
+label = sys.argv[1]
+a, b, ca, cb = ([float(x) for x in arg.split()] for arg in sys.argv[2:6])
 r = [x / y for x, y in zip(a, b)]
-print(f"{label}: {statistics.median(a):.3f} s against {statistics.median(b):.3f} s, ratio median {statistics.median(r):.3f} (min {min(r):.3f}, max {max(r):.3f})")
+rc = [x / y for x, y in zip(ca, cb)]
+print(f"{label}: wall {statistics.median(a):.3f} s against {statistics.median(b):.3f} s, ratio median {statistics.median(r):.3f} "
+      f"(min {min(r):.3f}, max {max(r):.3f}); CPU {statistics.median(ca):.2f} s against {statistics.median(cb):.2f} s, "
+      f"ratio median {statistics.median(rc):.3f}")
 PY
 }
 
