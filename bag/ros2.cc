@@ -196,6 +196,8 @@ class McapScan {
   ~McapScan() {
     if (ahead_.valid()) ahead_.wait();
     if (f_) std::fclose(f_);
+    ZSTD_freeDCtx(zstd_);
+    LZ4F_freeDecompressionContext(lz4_);
   }
   bool Open(const std::string& path, std::string* error) {
     path_ = path;
@@ -339,7 +341,7 @@ class McapScan {
     return s;
   }
   // The chunk record in body_ into s->chunk, or its damage (or a fatal error) said.
-  void Decompress(McapStretch* s) const {
+  void Decompress(McapStretch* s) {
     const std::string at = std::to_string(s->chunk_at);
     Fields r(body_.data(), body_.size());
     uint64_t start, end, uncompressed, records;
@@ -358,18 +360,22 @@ class McapScan {
       std::memcpy(s->chunk.Resize(records), r.Here(), records);
     } else if (compression == "zstd") {
       s->chunk.Resize(uncompressed);
-      const size_t n = ZSTD_decompress(s->chunk.data(), s->chunk.size(), r.Here(), records);
+      if (!zstd_) zstd_ = ZSTD_createDCtx();
+      const size_t n = ZSTD_decompressDCtx(zstd_, s->chunk.data(), s->chunk.size(), r.Here(), records);
       if (ZSTD_isError(n) || n != uncompressed) {
         s->chunk.Clear();
         s->damage = "the zstd chunk at byte " + at + " does not decompress";
       }
     } else if (compression == "lz4") {
       s->chunk.Resize(uncompressed);
-      LZ4F_dctx* ctx = nullptr;
-      LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION);
+      if (!lz4_) LZ4F_createDecompressionContext(&lz4_, LZ4F_VERSION);
+      LZ4F_resetDecompressionContext(lz4_);  // whatever a damaged frame before left in it
       size_t out = s->chunk.size(), in = records;
-      const size_t rc = LZ4F_decompress(ctx, s->chunk.data(), &out, r.Here(), &in, nullptr);
-      LZ4F_freeDecompressionContext(ctx);
+      // The whole frame into one buffer in one call: what it decompressed
+      // stays where it is, so LZ4 need not copy each block's history aside.
+      LZ4F_decompressOptions_t options{};
+      options.stableDst = 1;
+      const size_t rc = LZ4F_decompress(lz4_, s->chunk.data(), &out, r.Here(), &in, &options);
       if (LZ4F_isError(rc) || rc != 0 || out != uncompressed) {
         s->chunk.Clear();
         s->damage = "the lz4 chunk at byte " + at + " does not decompress";
@@ -448,7 +454,11 @@ class McapScan {
   std::string path_;
   FILE* f_ = nullptr;
   uint64_t size_ = 0;
-  Bytes body_;                       // the read-ahead thread's: a chunk as read
+  // The read-ahead thread's: a chunk as read, and the decompressors' state,
+  // kept from chunk to chunk (each would otherwise allocate its buffers anew).
+  Bytes body_;
+  ZSTD_DCtx* zstd_ = nullptr;
+  LZ4F_dctx* lz4_ = nullptr;
   std::future<McapStretch> ahead_;   // the stretch after this one, being read
   McapStretch here_;                 // the stretch being handed out
   size_t event_ = 0, chunk_pos_ = 0;  // where in it

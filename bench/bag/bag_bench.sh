@@ -53,7 +53,7 @@ time_pair() {  # label, command A, command B: median wall and CPU times and the 
     local e=$(date +%s.%N)
     [ "$i" -eq 0 ] && continue   # warm-up
     ta+=("$(echo "$m - $s" | bc)"); tb+=("$(echo "$e - $m" | bc)")
-    ca+=("$(awk '{print $1 + $2}' cpu_a)"); cb+=("$(awk '{print $1 + $2}' cpu_b)")
+    ca+=("$(awk 'END {print $1 + $2}' cpu_a)"); cb+=("$(awk 'END {print $1 + $2}' cpu_b)")  # the last line: a failed command's status comes first
   done
   /usr/bin/python3 - "$label" "${ta[*]}" "${tb[*]}" "${ca[*]}" "${cb[*]}" <<'PY'
 import statistics, sys
