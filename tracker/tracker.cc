@@ -6,8 +6,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
 #include <iomanip>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -216,11 +218,21 @@ bool FeedFrames(FrameSource& left_source, FrameSource& right_source, StreamTrack
       stream.PushFrame(camera, frame);
     }
   };
-  std::atomic<int> running{2};
-  std::thread tl([&] { feed(&left_source, Camera::kLeft); --running; });
-  std::thread tr([&] { feed(&right_source, Camera::kRight); --running; });
-  while (running > 0) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // Progress every 100 ms, and the end as soon as both threads are done.
+  std::mutex mutex;
+  std::condition_variable finished;
+  int running = 2;
+  auto feed_then_say = [&](FrameSource* source, Camera camera) {
+    feed(source, camera);
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (--running == 0) finished.notify_one();
+  };
+  std::thread tl(feed_then_say, &left_source, Camera::kLeft);
+  std::thread tr(feed_then_say, &right_source, Camera::kRight);
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mutex);
+    if (finished.wait_for(lock, std::chrono::milliseconds(100), [&] { return running == 0; })) break;
+    lock.unlock();
     if (hooks.progress && !stop && !hooks.progress({done.load(), total})) stop = true, stopped = true;
   }
   tl.join();
