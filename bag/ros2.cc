@@ -8,12 +8,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <set>
-#include <system_error>
 
 #include <lz4frame.h>
 #include <sqlite3.h>
@@ -163,38 +161,12 @@ class Bytes {
   size_t size_ = 0, capacity_ = 0;
 };
 
-// What one read of an MCAP file's top-level records brings: the records up
-// to the next wanted chunk, and that chunk decompressed (its CRC unchecked),
-// or the file's end.
-struct McapStretch {
-  struct Event {
-    enum Kind { kRecord, kIndex, kSkippedChunk };
-    explicit Event(Kind k, uint8_t o = 0) : kind(k), op(o) {}
-    Kind kind;
-    uint8_t op;
-    std::vector<uint8_t> body;  // kRecord: a Schema, Channel or Message outside any chunk
-    uint16_t channel = 0;       // kIndex: a message index, its channel
-    long messages = 0;          //   and how many messages of it the chunk before holds
-  };
-  std::vector<Event> before;
-  bool has_chunk = false;
-  long chunk_at = 0;
-  uint32_t crc = 0;
-  Bytes chunk;              // decompressed
-  std::string damage;       // the chunk's, when it is malformed or does not decompress
-  std::string end_damage;   // the file cut off
-  std::string fatal;        // a chunk autocal cannot read at all
-};
-
 // One MCAP file read front to back, one message at a time: chunks are
 // decompressed (and their CRC checked) as they come; a damaged chunk is
 // skipped, and the messages its index after it lists are counted lost.
-// The file is read and the next chunk decompressed on a thread of its own
-// while the messages of the one before are handed out (and its CRC checked).
 class McapScan {
  public:
   ~McapScan() {
-    if (ahead_.valid()) ahead_.wait();
     if (f_) std::fclose(f_);
     ZSTD_freeDCtx(zstd_);
     LZ4F_freeDecompressionContext(lz4_);
@@ -222,42 +194,53 @@ class McapScan {
   // a fatal error: then `error` is set).
   bool Next(uint16_t* channel, uint64_t* log_time, const uint8_t** data, size_t* size, std::string* error) {
     for (;;) {
-      if (chunk_pos_ < here_.chunk.size()) {
+      if (chunk_pos_ < chunk_.size()) {
         uint8_t op;
         uint64_t len;
-        if (!RecordIn(here_.chunk, &chunk_pos_, &op, &len)) {
+        if (!RecordIn(chunk_, &chunk_pos_, &op, &len)) {
           Damage("a record runs past its chunk's end");
-          chunk_pos_ = here_.chunk.size();
+          chunk_pos_ = chunk_.size();
           continue;
         }
-        const uint8_t* body = here_.chunk.data() + chunk_pos_;
+        const uint8_t* body = chunk_.data() + chunk_pos_;
         chunk_pos_ += len;
         if (Handle(op, body, len, channel, log_time, data, size)) return true;
         continue;
       }
-      while (event_ < here_.before.size()) {
-        const McapStretch::Event& e = here_.before[event_++];
-        if (e.kind == McapStretch::Event::kIndex) {
-          if (last_chunk_damaged_) lost_[e.channel] += e.messages;
-        } else if (e.kind == McapStretch::Event::kSkippedChunk) {
-          last_chunk_damaged_ = false;  // the index after it is this chunk's, not a damaged one's
-        } else {
-          last_chunk_damaged_ = false;
-          if (Handle(e.op, e.body.data(), e.body.size(), channel, log_time, data, size)) return true;
-        }
-      }
-      if (here_.has_chunk && !chunk_taken_) {
-        chunk_taken_ = true;
-        TakeChunk();
+      uint8_t head[9];
+      const long at = std::ftell(f_);
+      const size_t got = std::fread(head, 1, 9, f_);
+      if (got == 0) return false;
+      if (got < 9) return Cut(at);
+      const uint8_t op = head[0];
+      uint64_t len = 0;
+      for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
+      if (op == kFooter || op == kDataEnd) return false;  // the summary after it repeats the data
+      if (len > size_ - static_cast<uint64_t>(at) - 9) return Cut(at);
+      if (op == kChunk && use_only_ && !only_.count(static_cast<uint64_t>(at))) {
+        if (std::fseek(f_, static_cast<long>(len), SEEK_CUR) != 0) return Cut(at);
+        last_chunk_damaged_ = false;  // the index after it is this chunk's, not a damaged one's
         continue;
       }
-      if (!here_.end_damage.empty()) damage_.push_back(here_.end_damage), here_.end_damage.clear();
-      if (!here_.fatal.empty()) {
-        *error = here_.fatal;
-        return false;
+      if (op == kMessageIndex) {  // channel id, then the byte length of its (time, offset) pairs
+        uint8_t index[6];
+        if (len < 6 || std::fread(index, 1, 6, f_) != 6 || std::fseek(f_, static_cast<long>(len - 6), SEEK_CUR) != 0)
+          return Cut(at);
+        // Wanted only to count what a damaged chunk lost.
+        Fields r(index, 6);
+        uint16_t id;
+        uint32_t bytes;
+        if (last_chunk_damaged_ && r.Get(&id) && r.Get(&bytes)) lost_[id] += bytes / 16;
+        continue;
       }
-      if (done_) return false;
-      Advance();
+      body_.Resize(len);
+      if (len > 0 && std::fread(body_.data(), 1, len, f_) != len) return Cut(at);
+      if (op == kChunk) {
+        if (!ReadChunk(at, error)) return false;
+        continue;
+      }
+      last_chunk_damaged_ = false;
+      if (Handle(op, body_.data(), body_.size(), channel, log_time, data, size)) return true;
     }
   }
 
@@ -266,143 +249,6 @@ class McapScan {
   const std::vector<std::string>& damage() const { return damage_; }
 
  private:
-  // The next stretch becomes this one, and the one after it is read ahead.
-  void Advance() {
-    if (!ahead_.valid()) ahead_ = ReadAhead(Bytes());
-    Bytes spare = std::move(here_.chunk);
-    here_ = ahead_.get();
-    event_ = 0, chunk_pos_ = 0, chunk_taken_ = false;
-    done_ = !here_.has_chunk;  // the file's end (or where it is cut off or unreadable)
-    if (!done_) ahead_ = ReadAhead(std::move(spare));
-  }
-  std::future<McapStretch> ReadAhead(Bytes buffer) {
-    try {
-      return std::async(std::launch::async, [this, b = std::move(buffer)]() mutable { return Read(std::move(b)); });
-    } catch (const std::system_error&) {  // no thread to be had: read when asked
-      return std::async(std::launch::deferred, [this, b = std::move(buffer)]() mutable { return Read(std::move(b)); });
-    }
-  }
-  // Reads on from where the last stretch ended; `buffer` is a chunk buffer
-  // to reuse. Runs on the read-ahead thread: it alone touches f_ and body_.
-  McapStretch Read(Bytes buffer) {
-    McapStretch s;
-    s.chunk = std::move(buffer);
-    s.chunk.Clear();
-    for (;;) {
-      uint8_t head[9];
-      const long at = std::ftell(f_);
-      const size_t got = std::fread(head, 1, 9, f_);
-      if (got == 0) return s;
-      if (got < 9) return Cut(at, std::move(s));
-      const uint8_t op = head[0];
-      uint64_t len = 0;
-      for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(head[1 + i]) << (8 * i);
-      if (op == kFooter || op == kDataEnd) return s;  // the summary after it repeats the data
-      if (len > size_ - static_cast<uint64_t>(at) - 9) return Cut(at, std::move(s));
-      if (op == kChunk && use_only_ && !only_.count(static_cast<uint64_t>(at))) {
-        if (std::fseek(f_, static_cast<long>(len), SEEK_CUR) != 0) return Cut(at, std::move(s));
-        s.before.emplace_back(McapStretch::Event::kSkippedChunk);
-        continue;
-      }
-      if (op == kMessageIndex) {  // channel id, then the byte length of its (time, offset) pairs
-        uint8_t index[6];
-        if (len < 6 || std::fread(index, 1, 6, f_) != 6 || std::fseek(f_, static_cast<long>(len - 6), SEEK_CUR) != 0)
-          return Cut(at, std::move(s));
-        McapStretch::Event e(McapStretch::Event::kIndex);
-        Fields r(index, 6);
-        uint32_t bytes;
-        r.Get(&e.channel), r.Get(&bytes);
-        e.messages = bytes / 16;
-        s.before.push_back(std::move(e));
-        continue;
-      }
-      if (op != kChunk && op != kSchema && op != kChannel && op != kMessage) {
-        if (std::fseek(f_, static_cast<long>(len), SEEK_CUR) != 0) return Cut(at, std::move(s));
-        s.before.emplace_back(McapStretch::Event::kRecord);  // read past, as any record outside a chunk
-        continue;
-      }
-      if (op != kChunk) {
-        McapStretch::Event e(McapStretch::Event::kRecord, op);
-        e.body.resize(len);
-        if (len > 0 && std::fread(e.body.data(), 1, len, f_) != len) return Cut(at, std::move(s));
-        s.before.push_back(std::move(e));
-        continue;
-      }
-      body_.Resize(len);
-      if (len > 0 && std::fread(body_.data(), 1, len, f_) != len) return Cut(at, std::move(s));
-      s.has_chunk = true, s.chunk_at = at;
-      Decompress(&s);
-      return s;
-    }
-  }
-  static McapStretch Cut(long at, McapStretch s) {
-    s.end_damage = "the file ends inside the record at byte " + std::to_string(at) +
-                   " (a recording cut off): what came after is lost";
-    return s;
-  }
-  // The chunk record in body_ into s->chunk, or its damage (or a fatal error) said.
-  void Decompress(McapStretch* s) {
-    const std::string at = std::to_string(s->chunk_at);
-    Fields r(body_.data(), body_.size());
-    uint64_t start, end, uncompressed, records;
-    std::string compression;
-    if (!r.Get(&start) || !r.Get(&end) || !r.Get(&uncompressed) || !r.Get(&s->crc) || !r.String(&compression) ||
-        !r.Get(&records) || records > r.Left()) {
-      s->damage = "the chunk at byte " + at + " is malformed";
-      return;
-    }
-    // A chunk is a few megabytes; a size beyond what any recorder writes is damage, not a request.
-    if (uncompressed > kMaxChunk) {
-      s->damage = "the chunk at byte " + at + " claims " + std::to_string(uncompressed) + " bytes";
-      return;
-    }
-    if (compression.empty()) {
-      std::memcpy(s->chunk.Resize(records), r.Here(), records);
-    } else if (compression == "zstd") {
-      s->chunk.Resize(uncompressed);
-      if (!zstd_) zstd_ = ZSTD_createDCtx();
-      const size_t n = ZSTD_decompressDCtx(zstd_, s->chunk.data(), s->chunk.size(), r.Here(), records);
-      if (ZSTD_isError(n) || n != uncompressed) {
-        s->chunk.Clear();
-        s->damage = "the zstd chunk at byte " + at + " does not decompress";
-      }
-    } else if (compression == "lz4") {
-      s->chunk.Resize(uncompressed);
-      if (!lz4_) LZ4F_createDecompressionContext(&lz4_, LZ4F_VERSION);
-      LZ4F_resetDecompressionContext(lz4_);  // whatever a damaged frame before left in it
-      size_t out = s->chunk.size(), in = records;
-      // The whole frame into one buffer in one call: what it decompressed
-      // stays where it is, so LZ4 need not copy each block's history aside.
-      LZ4F_decompressOptions_t options{};
-      options.stableDst = 1;
-      const size_t rc = LZ4F_decompress(lz4_, s->chunk.data(), &out, r.Here(), &in, &options);
-      if (LZ4F_isError(rc) || rc != 0 || out != uncompressed) {
-        s->chunk.Clear();
-        s->damage = "the lz4 chunk at byte " + at + " does not decompress";
-      }
-    } else {
-      s->has_chunk = false;
-      s->fatal = path_ + ": the chunk at byte " + at + " is compressed with '" + compression +
-                 "', which autocal does not read (zstd, lz4 or none); convert the file with `mcap convert` or "
-                 "record with zstd or lz4.";
-    }
-  }
-  // This stretch's chunk, decompressed: its damage said, or its CRC checked.
-  void TakeChunk() {
-    if (!here_.damage.empty()) {
-      Damage(here_.damage);
-      return;
-    }
-    last_chunk_damaged_ = false;
-    if (here_.crc != 0 && !Verified(here_.chunk_at, false)) {
-      if (crc32(0L, here_.chunk.data(), static_cast<uInt>(here_.chunk.size())) != here_.crc) {
-        here_.chunk.Clear();
-        Damage("the chunk at byte " + std::to_string(here_.chunk_at) + " fails its CRC");
-      } else {
-        Verified(here_.chunk_at, true);
-      }
-    }
-  }
   static bool RecordIn(const Bytes& b, size_t* pos, uint8_t* op, uint64_t* len) {
     if (*pos + 9 > b.size()) return false;
     *op = b[*pos];
@@ -411,9 +257,73 @@ class McapScan {
     *pos += 9;
     return *len <= b.size() - *pos;
   }
+  bool Cut(long at) {
+    damage_.push_back("the file ends inside the record at byte " + std::to_string(at) +
+                      " (a recording cut off): what came after is lost");
+    return false;
+  }
   void Damage(const std::string& what) {
     damage_.push_back(what);
     last_chunk_damaged_ = true;
+  }
+  bool ReadChunk(long at, std::string* error) {
+    Fields r(body_.data(), body_.size());
+    uint64_t start, end, uncompressed, records;
+    uint32_t crc;
+    std::string compression;
+    if (!r.Get(&start) || !r.Get(&end) || !r.Get(&uncompressed) || !r.Get(&crc) || !r.String(&compression) ||
+        !r.Get(&records) || records > r.Left()) {
+      Damage("the chunk at byte " + std::to_string(at) + " is malformed");
+      return true;
+    }
+    last_chunk_damaged_ = false;
+    chunk_pos_ = 0;
+    // A chunk is a few megabytes; a size beyond what any recorder writes is damage, not a request.
+    if (uncompressed > kMaxChunk) {
+      Damage("the chunk at byte " + std::to_string(at) + " claims " + std::to_string(uncompressed) + " bytes");
+      return true;
+    }
+    if (compression.empty()) {
+      std::memcpy(chunk_.Resize(records), r.Here(), records);
+    } else if (compression == "zstd") {
+      chunk_.Resize(uncompressed);
+      if (!zstd_) zstd_ = ZSTD_createDCtx();
+      const size_t n = ZSTD_decompressDCtx(zstd_, chunk_.data(), chunk_.size(), r.Here(), records);
+      if (ZSTD_isError(n) || n != uncompressed) {
+        chunk_.Clear();
+        Damage("the zstd chunk at byte " + std::to_string(at) + " does not decompress");
+        return true;
+      }
+    } else if (compression == "lz4") {
+      chunk_.Resize(uncompressed);
+      if (!lz4_) LZ4F_createDecompressionContext(&lz4_, LZ4F_VERSION);
+      LZ4F_resetDecompressionContext(lz4_);  // whatever a damaged frame before left in it
+      size_t out = chunk_.size(), in = records;
+      // The whole frame into one buffer in one call: what it decompressed
+      // stays where it is, so LZ4 need not copy each block's history aside.
+      LZ4F_decompressOptions_t options{};
+      options.stableDst = 1;
+      const size_t rc = LZ4F_decompress(lz4_, chunk_.data(), &out, r.Here(), &in, &options);
+      if (LZ4F_isError(rc) || rc != 0 || out != uncompressed) {
+        chunk_.Clear();
+        Damage("the lz4 chunk at byte " + std::to_string(at) + " does not decompress");
+        return true;
+      }
+    } else {
+      *error = path_ + ": the chunk at byte " + std::to_string(at) + " is compressed with '" + compression +
+               "', which autocal does not read (zstd, lz4 or none); convert the file with `mcap convert` or "
+               "record with zstd or lz4.";
+      return false;
+    }
+    if (crc != 0 && !Verified(at, false)) {
+      if (crc32(0L, chunk_.data(), static_cast<uInt>(chunk_.size())) != crc) {
+        chunk_.Clear();
+        Damage("the chunk at byte " + std::to_string(at) + " fails its CRC");
+      } else {
+        Verified(at, true);
+      }
+    }
+    return true;
   }
   // Whether this process has found the chunk's CRC right before (the joint
   // states and each camera are read by readers of their own, and each
@@ -454,15 +364,13 @@ class McapScan {
   std::string path_;
   FILE* f_ = nullptr;
   uint64_t size_ = 0;
-  // The read-ahead thread's: a chunk as read, and the decompressors' state,
-  // kept from chunk to chunk (each would otherwise allocate its buffers anew).
-  Bytes body_;
+  // A record as read, and a chunk decompressed; and the decompressors'
+  // state, kept from chunk to chunk (each would otherwise allocate its
+  // buffers anew).
+  Bytes body_, chunk_;
   ZSTD_DCtx* zstd_ = nullptr;
   LZ4F_dctx* lz4_ = nullptr;
-  std::future<McapStretch> ahead_;   // the stretch after this one, being read
-  McapStretch here_;                 // the stretch being handed out
-  size_t event_ = 0, chunk_pos_ = 0;  // where in it
-  bool chunk_taken_ = false, done_ = false;
+  size_t chunk_pos_ = 0;
   bool last_chunk_damaged_ = false;
   std::set<uint64_t> only_;
   bool use_only_ = false;
