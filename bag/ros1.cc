@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -25,13 +27,37 @@ constexpr const char* kJointStateType = "sensor_msgs/JointState";
 constexpr const char* kImageType = "sensor_msgs/Image";
 constexpr const char* kCompressedType = "sensor_msgs/CompressedImage";
 
+// rosbag_storage loads its encryption plugin through pluginlib as a Bag is
+// made, opened and destroyed, and pluginlib's class loader is not safe to
+// use from two threads at once (two bags opened together die in it). Every
+// Bag of this process is made, opened and destroyed under this lock;
+// reading from opened bags needs none.
+std::mutex& PluginLock() {
+  static std::mutex mutex;
+  return mutex;
+}
+struct DestroyLocked {
+  void operator()(rosbag::Bag* bag) const {
+    const std::lock_guard<std::mutex> lock(PluginLock());
+    delete bag;
+  }
+};
+using BagPtr = std::unique_ptr<rosbag::Bag, DestroyLocked>;
+
+// A bag opened at `path` in `mode`; throws as rosbag::Bag::open does.
+BagPtr OpenBag(const std::string& path, rosbag::bagmode::BagMode mode) {
+  const std::lock_guard<std::mutex> lock(PluginLock());
+  BagPtr bag(new rosbag::Bag());
+  bag->open(path, mode);
+  return bag;
+}
+
 // The files opened for reading, each its own Bag (a View reads them together).
-bool OpenAll(const std::vector<std::string>& files, std::vector<std::unique_ptr<rosbag::Bag>>* bags,
-             std::string* error) {
+bool OpenAll(const std::vector<std::string>& files, std::vector<BagPtr>* bags, std::string* error) {
   for (const std::string& f : files) {
-    auto bag = std::make_unique<rosbag::Bag>();
+    BagPtr bag;
     try {
-      bag->open(f, rosbag::bagmode::Read);
+      bag = OpenBag(f, rosbag::bagmode::Read);
     } catch (const std::exception& e) {
       *error = f + ": cannot read the ROS 1 bag (" + std::string(e.what()) +
                "); a bag whose recording was cut off needs `rosbag reindex` first.";
@@ -43,7 +69,7 @@ bool OpenAll(const std::vector<std::string>& files, std::vector<std::unique_ptr<
 }
 
 // topic → type over all files.
-std::map<std::string, std::string> Topics(const std::vector<std::unique_ptr<rosbag::Bag>>& bags) {
+std::map<std::string, std::string> Topics(const std::vector<BagPtr>& bags) {
   std::map<std::string, std::string> out;
   for (const auto& b : bags) {
     rosbag::View view(*b);
@@ -63,7 +89,7 @@ bool StampOk(const std_msgs::Header& h, const std::string& files, const std::str
 
 class Ros1TopicReader : public TopicReader {
  public:
-  Ros1TopicReader(std::vector<std::unique_ptr<rosbag::Bag>> bags, const std::string& files,
+  Ros1TopicReader(std::vector<BagPtr> bags, const std::string& files,
                   const std::string& topic, const std::string& type)
       : bags_(std::move(bags)), files_(files) {
     topic_ = topic, type_ = type;
@@ -143,7 +169,7 @@ class Ros1TopicReader : public TopicReader {
     return true;
   }
 
-  std::vector<std::unique_ptr<rosbag::Bag>> bags_;
+  std::vector<BagPtr> bags_;
   std::string files_;
   rosbag::View view_;
   rosbag::View::iterator it_;
@@ -156,7 +182,7 @@ class Ros1Writer : public Writer {
   bool Open(const std::string& path) {
     path_ = path;
     try {
-      bag_.open(path, rosbag::bagmode::Write);
+      bag_ = OpenBag(path, rosbag::bagmode::Write);
     } catch (const std::exception& e) {
       error_ = path + ": cannot write the bag (" + std::string(e.what()) + ").";
       return false;
@@ -187,7 +213,8 @@ class Ros1Writer : public Writer {
   }
   bool Close() override {
     try {
-      bag_.close();
+      const std::lock_guard<std::mutex> lock(PluginLock());
+      if (bag_) bag_->close();
     } catch (const std::exception& e) {
       error_ = path_ + ": cannot finish the bag (" + std::string(e.what()) + ").";
       return false;
@@ -206,7 +233,7 @@ class Ros1Writer : public Writer {
   bool Put(const std::string& topic, const ros::Time& t, const T& message) {
     try {
       // A bag's record time is after its TIME_MIN; a header's stamp may be anything.
-      bag_.write(topic, std::max(t, ros::TIME_MIN), message);
+      bag_->write(topic, std::max(t, ros::TIME_MIN), message);
     } catch (const std::exception& e) {
       error_ = path_ + ": cannot write to the bag (" + std::string(e.what()) + ").";
       return false;
@@ -214,7 +241,7 @@ class Ros1Writer : public Writer {
     return true;
   }
 
-  rosbag::Bag bag_;
+  BagPtr bag_;
   std::string path_;
 };
 
@@ -222,7 +249,7 @@ class Ros1Writer : public Writer {
 
 bool ReadInfo(const std::vector<std::string>& files, Info* info, std::string* error) {
   *info = Info();
-  std::vector<std::unique_ptr<rosbag::Bag>> bags;
+  std::vector<BagPtr> bags;
   if (!OpenAll(files, &bags, error)) return false;
   info->files = files;
   std::set<std::string> versions;
@@ -259,7 +286,7 @@ bool ReadInfo(const std::vector<std::string>& files, Info* info, std::string* er
 
 std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, const std::string& topic,
                                        const std::string& kind, std::string* error) {
-  std::vector<std::unique_ptr<rosbag::Bag>> bags;
+  std::vector<BagPtr> bags;
   if (!OpenAll(files, &bags, error)) return nullptr;
   const std::map<std::string, std::string> topics = Topics(bags);
   const std::string name =

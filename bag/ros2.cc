@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include <lz4frame.h>
@@ -548,9 +549,12 @@ struct TopicSpan {
 
 // Every topic of the files with its type, count and span. An MCAP file's
 // summary gives the counts without a message read, but only the file's span:
-// `exact` reads every message for each topic's own.
+// `exact` reads every message for each topic's own. A .db3's count and span
+// of a topic cost a pass over its messages table: `only` names the topics
+// they are found for (every topic when not given; none for "").
 bool Topics(const std::vector<std::string>& files, Format format, std::map<std::string, TopicSpan>* out,
-            std::string* error, bool exact = false, std::string* damage = nullptr, const std::string& only = "") {
+            std::string* error, bool exact = false, std::string* damage = nullptr,
+            const std::optional<std::string>& only = std::nullopt) {
   for (const std::string& f : files) {
     if (format == Format::kDb3) {
       Db3 db;
@@ -558,8 +562,7 @@ bool Topics(const std::vector<std::string>& files, Format format, std::map<std::
       for (const Db3Topic& t : db.topics()) {
         TopicSpan& s = (*out)[t.name];
         s.type = t.type;
-        // A topic's count and span cost a pass over the messages table: only for the one asked about.
-        if (!only.empty() && t.name != only && t.name != only + "/compressed") continue;
+        if (only && t.name != *only && (only->empty() || t.name != *only + "/compressed")) continue;
         long count;
         int64_t first, last;
         if (!db.Span(t.id, &count, &first, &last, error)) return false;
@@ -609,13 +612,22 @@ bool Topics(const std::vector<std::string>& files, Format format, std::map<std::
 // A topic's messages over the files in order, decoded from CDR.
 class Ros2TopicReader : public TopicReader {
  public:
+  // `span`: the topic's count and time span, or nullptr to find them when
+  // first asked (a .db3's cost a pass over its messages table).
   Ros2TopicReader(std::vector<std::string> files, Format format, const std::string& topic, const std::string& type,
-                  long count, double rate)
-      : files_(std::move(files)), format_(format), count_(count), rate_(rate) {
+                  const TopicSpan* span)
+      : files_(std::move(files)), format_(format) {
     topic_ = topic, type_ = type;
+    if (span) SetSpan(*span), std::call_once(spanned_, [] {});
   }
-  long Count() const override { return count_; }
-  double Rate() const override { return rate_; }
+  long Count() const override {
+    FindSpan();
+    return count_;
+  }
+  double Rate() const override {
+    FindSpan();
+    return rate_;
+  }
   std::string Damage() const override { return damage_; }
 
   bool Next(JointState* m) override {
@@ -742,8 +754,24 @@ class Ros2TopicReader : public TopicReader {
 
   std::vector<std::string> files_;
   Format format_;
-  long count_;
-  double rate_;
+  void SetSpan(const TopicSpan& s) const {
+    count_ = s.count;
+    const double span = s.count > 1 ? (NsSeconds(s.last) - NsSeconds(s.first)) : 0;
+    rate_ = span > 0 ? (s.count - 1) / span : 0;
+  }
+  void FindSpan() const {
+    std::call_once(spanned_, [this] {
+      std::map<std::string, TopicSpan> topics;
+      std::string error;
+      if (Topics(files_, format_, &topics, &error, false, nullptr, topic_) && topics.count(topic_))
+        SetSpan(topics.at(topic_));
+      else
+        count_ = -1, rate_ = 0;  // unknown: the files changed since they were opened
+    });
+  }
+  mutable std::once_flag spanned_;
+  mutable long count_ = -1;
+  mutable double rate_ = 0;
   size_t file_ = 0;
   bool open_ = false, watch_all_ = false;
   std::unique_ptr<Db3> db_;
@@ -785,8 +813,9 @@ bool ReadInfo(const std::vector<std::string>& files, Format format, Info* info, 
 
 std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, Format format, const std::string& topic,
                                        const std::string& kind, std::string* error) {
+  // Every topic's name and type; a .db3's counts and spans wait until asked.
   std::map<std::string, TopicSpan> topics;
-  if (!Topics(files, format, &topics, error, false, nullptr, topic)) return nullptr;
+  if (!Topics(files, format, &topics, error, false, nullptr, "")) return nullptr;
   std::map<std::string, std::string> types;
   for (const auto& [t, s] : topics) types[t] = s.type;
   const std::string name =
@@ -795,11 +824,8 @@ std::unique_ptr<TopicReader> OpenTopic(const std::vector<std::string>& files, Fo
                                         : std::vector<std::string>{kImageType, kCompressedType},
                   kind == "joint_state" ? kJointStateType : "sensor_msgs/msg/Image or CompressedImage", error);
   if (name.empty()) return nullptr;
-  const auto found = topics.find(name);
-  const TopicSpan& s = found->second;
-  const double span = s.count > 1 ? (NsSeconds(s.last) - NsSeconds(s.first)) : 0;
-  return std::make_unique<Ros2TopicReader>(files, format, name, s.type, s.count,
-                                           span > 0 ? (s.count - 1) / span : 0);
+  const TopicSpan& s = topics.at(name);
+  return std::make_unique<Ros2TopicReader>(files, format, name, s.type, format == Format::kDb3 ? nullptr : &s);
 }
 
 }  // namespace autocal::bag::ros2

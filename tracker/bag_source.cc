@@ -27,6 +27,10 @@ class BagFrameSource : public FrameSource {
   BagFrameSource(std::unique_ptr<bag::TopicReader> reader, const std::string& where, Pixels pixels)
       : reader_(std::move(reader)), pixels_(pixels) {
     name_ = where + " " + reader_->Topic();
+    // Found as the source opens (a .db3 scans its table for them), not when
+    // the tracker first asks.
+    count_ = static_cast<int>(reader_->Count());
+    fps_ = reader_->Rate();
   }
 
   bool Grab(Frame* frame) override {
@@ -68,8 +72,8 @@ class BagFrameSource : public FrameSource {
   }
 
   std::string Damage() const override { return reader_->Damage(); }
-  int Count() const override { return static_cast<int>(reader_->Count()); }
-  double Fps() const override { return reader_->Rate(); }
+  int Count() const override { return count_; }
+  double Fps() const override { return fps_; }
 
  private:
   bool Fail(const std::string& why) {
@@ -132,6 +136,8 @@ class BagFrameSource : public FrameSource {
 
   std::unique_ptr<bag::TopicReader> reader_;
   Pixels pixels_;
+  int count_ = -1;
+  double fps_ = 0;
   JpegDecoder jpeg_;
   bag::Image message_;
   int index_ = -1;

@@ -253,14 +253,25 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   }
   Table log;
   std::string log_damage;
-  if (!ReadLog(files, layout, &log, error, &log_damage)) return false;
   // Only the colour cue looks at colours; the others take grey frames, which
   // a video file gives without a conversion.
   const Pixels pixels = o.cue == Cue::kColour ? Pixels::kColour : Pixels::kGrey;
-  std::unique_ptr<FrameSource> left_source = OpenCamera(files, true, pixels, error);
-  if (!left_source) return false;
-  std::unique_ptr<FrameSource> right_source = OpenCamera(files, false, pixels, error);
-  if (!right_source) return false;
+  // The cameras are opened while the log is read, on the core that would
+  // sit idle: a bag's reader opens its file and finds its topic's messages
+  // (tens of milliseconds for a ROS 1 bag or a .db3).
+  std::string left_error, right_error;
+  std::unique_ptr<FrameSource> left_source, right_source;
+  std::thread opener([&] {
+    left_source = OpenCamera(files, true, pixels, &left_error);
+    if (left_source) right_source = OpenCamera(files, false, pixels, &right_error);
+  });
+  const bool log_read = ReadLog(files, layout, &log, error, &log_damage);
+  opener.join();
+  if (!log_read) return false;
+  if (!left_source || !right_source) {
+    *error = left_source ? right_error : left_error;
+    return false;
+  }
 
   if (!CheckSpans(files, *left_source, *right_source, log, o.log_offset, error)) return false;
   if (!hooks.overlay_dir.empty()) {

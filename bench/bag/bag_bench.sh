@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reading a bag must not be the slow part (docs/PERFORMANCE.md, "Bags").
 #
-#   [PAIRS=N] bench/bag/bag_bench.sh RECORDING_FOLDER [AUTOCAL]
+#   [PAIRS=N] [EVERY_FRAME=0] bench/bag/bag_bench.sh RECORDING_FOLDER [AUTOCAL]
 #
 # RECORDING_FOLDER is what `autocal simulate samples/default.yaml --out DIR`
 # writes. The bench makes the recording's bags: by `autocal bag write` a
@@ -17,7 +17,7 @@
 # with a track that examines every frame: tracker.settle_time 0). Each pair
 # runs the bag's command, then the videos', timed by the clock (wall) and
 # by /usr/bin/time (CPU, user + system), after one warm-up pair; PAIRS of
-# them (7 unless set).
+# them (7 unless set). EVERY_FRAME=0 times `track` only.
 set -euo pipefail
 rec=$(cd "$1" && pwd)
 autocal=$(realpath "${2:-$(dirname "$0")/../../build/app/autocal}")
@@ -70,7 +70,9 @@ PY
 for c in ros1 autocal_db3 autocal_mcap ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   time_pair "track $c bag / videos" "'$autocal' track $c.yaml --out t.csv" "'$autocal' track '$rec/recording.yaml' --out t.csv"
 done
-# Every frame decoded: autocal tracking with every frame examined, against ffmpeg decoding both videos grey.
+# Every frame decoded: autocal tracking with every frame examined, against ffmpeg decoding both videos grey
+# (EVERY_FRAME=0 leaves this out).
+[ "${EVERY_FRAME:-1}" = 0 ] && exit 0
 for c in ros1 autocal_db3 autocal_mcap ros2_zstd_mcap ros2_lz4_mcap ros2_db3; do
   sed -e 's/^  settle_time: .*/  settle_time: 0.001/' -e 's/^  settle_margin: .*/  settle_margin: 0/' \
       -e 's/^  settle_tolerance: .*/  settle_tolerance: 10/' $c.yaml > all_$c.yaml
