@@ -18,7 +18,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video bgsegm calib3d highgui)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video bgsegm calib3d ccalib highgui)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(AUTOCAL_SANITIZE)

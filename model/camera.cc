@@ -10,15 +10,23 @@ namespace autocal::model {
 namespace {
 
 // OpenCV's distortion of normalised coordinates (xn, yn): (xd, yd) and, if
-// asked, ∂(xd, yd)/∂(xn, yn).
-void Distort(const double* k, double xn, double yn, double* xd, double* yd, Eigen::Matrix2d* d_dist) {
+// asked, ∂(xd, yd)/∂(xn, yn). `rational`: k holds k4 k5 k6 too (the
+// rational model's denominator); else the denominator is 1.
+void Distort(const double* k, double xn, double yn, double* xd, double* yd, Eigen::Matrix2d* d_dist,
+             bool rational = false) {
   const double k1 = k[kK1], k2 = k[kK2], p1 = k[kP1], p2 = k[kP2], k3 = k[kK3];
   const double r2 = xn * xn + yn * yn;
-  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  double dradial = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // ∂radial/∂r2
+  if (rational) {
+    const double k4 = k[kK4], k5 = k[kK5], k6 = k[kK6];
+    const double b = 1.0 + r2 * (k4 + r2 * (k5 + r2 * k6)), db = k4 + r2 * (2.0 * k5 + 3.0 * r2 * k6);
+    dradial = (dradial * b - radial * db) / (b * b);
+    radial /= b;
+  }
   *xd = xn * radial + 2.0 * p1 * xn * yn + p2 * (r2 + 2.0 * xn * xn);
   *yd = yn * radial + p1 * (r2 + 2.0 * yn * yn) + 2.0 * p2 * xn * yn;
   if (!d_dist) return;
-  const double dradial = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // ∂radial/∂r2
   Eigen::Matrix2d& d = *d_dist;
   d(0, 0) = radial + 2.0 * xn * xn * dradial + 2.0 * p1 * yn + 6.0 * p2 * xn;
   d(0, 1) = 2.0 * xn * yn * dradial + 2.0 * p1 * xn + 2.0 * p2 * yn;
@@ -65,19 +73,27 @@ Eigen::Vector2d LensShift(const double* k, const Eigen::Vector3d& p, double radi
   return shift;
 }
 
-}  // namespace
-
-bool PinholeOpenCvCamera::Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
-             CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics) {
+// The pinhole through OpenCV's distortion, N its parameters: the plain
+// model's nine, or the rational model's twelve.
+template <int N>
+bool ProjectRadialTangential(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
+                             CameraJacobianPoint* d_point, Eigen::Matrix<double, 2, N>* d_intrinsics) {
+  constexpr bool rational = N == kNumRationalParams;
   const double z = p.z();
   if (!(z < 0.0)) return false;
   const double f = k[kF], aspect = k[kAspect];
   // OpenCV normalised coordinates: x_cv = x, y_cv = −y, z_cv = −z.
   const double xn = -p.x() / z, yn = p.y() / z;
   const double r2 = xn * xn + yn * yn;
+  const double r4 = r2 * r2, r6 = r4 * r2;
+  double below = 1.0;  // the rational model's denominator
+  if (rational) {
+    below = 1.0 + k[kK4] * r2 + k[kK5] * r4 + k[kK6] * r6;
+    if (!(below > 0.0)) return false;
+  }
   double xd, yd;
   Eigen::Matrix2d d_dist;  // ∂(xd, yd)/∂(xn, yn)
-  Distort(k, xn, yn, &xd, &yd, d_point ? &d_dist : nullptr);
+  Distort(k, xn, yn, &xd, &yd, d_point ? &d_dist : nullptr, rational);
   const double fy = f * aspect;
   (*uv) << f * xd - k[kUOff], fy * yd - k[kVOff];
 
@@ -91,27 +107,66 @@ bool PinholeOpenCvCamera::Project(const double* k, const Eigen::Vector3d& p, Eig
     *d_point = scale * d_dist * d_norm;
   }
   if (d_intrinsics) {
-    CameraJacobianIntrinsics& J = *d_intrinsics;
+    Eigen::Matrix<double, 2, N>& J = *d_intrinsics;
     J.setZero();
     J(0, kF) = xd;
     J(1, kF) = aspect * yd;
     J(1, kAspect) = f * yd;
     J(0, kUOff) = -1.0;
     J(1, kVOff) = -1.0;
-    const double r4 = r2 * r2, r6 = r4 * r2;
-    J(0, kK1) = f * xn * r2;
-    J(0, kK2) = f * xn * r4;
-    J(0, kK3) = f * xn * r6;
-    J(1, kK1) = fy * yn * r2;
-    J(1, kK2) = fy * yn * r4;
-    J(1, kK3) = fy * yn * r6;
+    const double fxb = f * xn / below, fyb = fy * yn / below;
+    J(0, kK1) = fxb * r2;
+    J(0, kK2) = fxb * r4;
+    J(0, kK3) = fxb * r6;
+    J(1, kK1) = fyb * r2;
+    J(1, kK2) = fyb * r4;
+    J(1, kK3) = fyb * r6;
     const double p_xy = 2.0 * xn * yn;
     J(0, kP1) = f * p_xy;
     J(0, kP2) = f * (r2 + 2.0 * xn * xn);
     J(1, kP1) = fy * (r2 + 2.0 * yn * yn);
     J(1, kP2) = fy * p_xy;
+    if constexpr (rational) {
+      // ∂(above/below)/∂k = −(above/below)/below · ∂below/∂k.
+      const double ratio = (1.0 + k[kK1] * r2 + k[kK2] * r4 + k[kK3] * r6) / below;
+      const double fxr = -fxb * ratio, fyr = -fyb * ratio;
+      J(0, kK4) = fxr * r2, J(0, kK5) = fxr * r4, J(0, kK6) = fxr * r6;
+      J(1, kK4) = fyr * r2, J(1, kK5) = fyr * r4, J(1, kK6) = fyr * r6;
+    }
   }
   return true;
+}
+
+// The exact inverse of a lens model that is a pinhole distorted in the
+// normalised plane: Newton's method on Model::Project from the undistorted
+// point (not OpenCV's fixed-iteration undistortPoints), to 1e-10 px.
+template <typename Model>
+Eigen::Vector3d UnprojectByNewton(const double* k, double u, double v) {
+  // The camera-frame point at depth 1 for OpenCV normalised coordinates.
+  auto from_normalised = [](double xn, double yn) { return Eigen::Vector3d(xn, -yn, -1.0); };
+  const double fx = k[kF], fy = k[kF] * k[kAspect];
+  double xn = (u + k[kUOff]) / fx, yn = (v + k[kVOff]) / fy;
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Vector2d uv;
+    CameraJacobianPoint J;
+    if (!Model::Project(k, from_normalised(xn, yn), &uv, &J)) break;
+    const Eigen::Vector2d err(uv[0] - u, uv[1] - v);
+    if (err.norm() < 1e-10) break;
+    Eigen::Matrix2d Jn;  // ∂uv/∂(xn, yn)
+    Jn.col(0) = J.col(0);
+    Jn.col(1) = -J.col(1);
+    const Eigen::Vector2d step = Jn.partialPivLu().solve(err);
+    xn -= step[0];
+    yn -= step[1];
+  }
+  return from_normalised(xn, yn).normalized();
+}
+
+}  // namespace
+
+bool PinholeOpenCvCamera::Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
+                                  CameraJacobianPoint* d_point, CameraJacobianIntrinsics* d_intrinsics) {
+  return ProjectRadialTangential<kNumCameraParams>(k, p, uv, d_point, d_intrinsics);
 }
 
 bool PinholeOpenCvCamera::ProjectBall(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
@@ -192,27 +247,7 @@ const std::vector<std::string>& PinholeOpenCvCamera::ParameterNames() {
 }
 
 Eigen::Vector3d PinholeOpenCvCamera::Unproject(const double* k, double u, double v) {
-  // The camera-frame point at depth 1 for OpenCV normalised coordinates.
-  auto from_normalised = [](double xn, double yn) { return Eigen::Vector3d(xn, -yn, -1.0); };
-  // Newton's method on Project from the undistorted point: the exact inverse
-  // of this model's own distortion (not OpenCV's fixed-iteration
-  // undistortPoints).
-  const double fx = k[kF], fy = k[kF] * k[kAspect];
-  double xn = (u + k[kUOff]) / fx, yn = (v + k[kVOff]) / fy;
-  for (int it = 0; it < 20; ++it) {
-    Eigen::Vector2d uv;
-    CameraJacobianPoint J;
-    if (!Project(k, from_normalised(xn, yn), &uv, &J)) break;
-    const Eigen::Vector2d err(uv[0] - u, uv[1] - v);
-    if (err.norm() < 1e-10) break;
-    Eigen::Matrix2d Jn;  // ∂uv/∂(xn, yn)
-    Jn.col(0) = J.col(0);
-    Jn.col(1) = -J.col(1);
-    const Eigen::Vector2d step = Jn.partialPivLu().solve(err);
-    xn -= step[0];
-    yn -= step[1];
-  }
-  return from_normalised(xn, yn).normalized();
+  return UnprojectByNewton<PinholeOpenCvCamera>(k, u, v);
 }
 
 Eigen::Matrix3d PinholeOpenCvCamera::CameraMatrix(const double* k) {
@@ -224,6 +259,30 @@ Eigen::Matrix3d PinholeOpenCvCamera::CameraMatrix(const double* k) {
 Eigen::Matrix<double, 5, 1> PinholeOpenCvCamera::OpenCvDistortion(const double* k) {
   Eigen::Matrix<double, 5, 1> d;
   d << k[kK1], k[kK2], k[kP1], k[kP2], k[kK3];
+  return d;
+}
+
+bool RationalOpenCvCamera::Project(const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
+                                   CameraJacobianPoint* d_point, JacobianIntrinsics* d_intrinsics) {
+  return ProjectRadialTangential<kNumRationalParams>(k, p, uv, d_point, d_intrinsics);
+}
+
+Eigen::Vector3d RationalOpenCvCamera::Unproject(const double* k, double u, double v) {
+  return UnprojectByNewton<RationalOpenCvCamera>(k, u, v);
+}
+
+const std::vector<std::string>& RationalOpenCvCamera::ParameterNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = PinholeOpenCvCamera::ParameterNames();
+    n.insert(n.end(), {"k4", "k5", "k6"});
+    return n;
+  }();
+  return names;
+}
+
+Eigen::Matrix<double, 8, 1> RationalOpenCvCamera::OpenCvDistortion(const double* k) {
+  Eigen::Matrix<double, 8, 1> d;
+  d << k[kK1], k[kK2], k[kP1], k[kP2], k[kK3], k[kK4], k[kK5], k[kK6];
   return d;
 }
 

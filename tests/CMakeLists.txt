@@ -11,8 +11,9 @@ endfunction()
 autocal_test(base_tests base/base_test.cc)
 target_link_libraries(base_tests PRIVATE autocal::base)
 
-autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc model/camera_pose_test.cc)
-target_link_libraries(model_tests PRIVATE autocal::model autocal::sim)
+autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/camera_test.cc model/camera_pose_test.cc
+             model/lens_test.cc)
+target_link_libraries(model_tests PRIVATE autocal::model autocal::sim opencv_calib3d opencv_ccalib)
 
 autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc
              solver/validation_test.cc solver/time_offset_test.cc solver/weak_tip_test.cc solver/prior_test.cc)
