@@ -47,9 +47,10 @@ using BagPtr = std::unique_ptr<rosbag::Bag, DestroyLocked>;
 // A bag opened at `path` in `mode`; throws as rosbag::Bag::open does.
 BagPtr OpenBag(const std::string& path, rosbag::bagmode::BagMode mode) {
   const std::lock_guard<std::mutex> lock(PluginLock());
-  BagPtr bag(new rosbag::Bag());
+  // Destroyed by its plain deleter, still under the lock, if open throws.
+  auto bag = std::make_unique<rosbag::Bag>();
   bag->open(path, mode);
-  return bag;
+  return BagPtr(bag.release());
 }
 
 // The files opened for reading, each its own Bag (a View reads them together).
