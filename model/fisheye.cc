@@ -9,13 +9,23 @@
 namespace autocal::model {
 namespace {
 
-// ∂(x_cv, y_cv, z_cv)/∂p is diag(1, −1, −1): a derivative in OpenCV's frame
-// into one in autocal's.
-CameraJacobianPoint FromOpenCvFrame(const Eigen::Matrix<double, 2, 3>& d_cv) {
+// ∂uv/∂p from ∂(x_d, y_d)/∂(x_cv, y_cv, z_cv): each row scaled to pixels,
+// and through ∂(x_cv, y_cv, z_cv)/∂p = diag(1, −1, −1) into autocal's frame.
+CameraJacobianPoint PointJacobian(const double* k, const Eigen::Matrix<double, 2, 3>& d_cv) {
   CameraJacobianPoint d = d_cv;
+  d.row(0) *= k[kF], d.row(1) *= k[kF] * k[kAspect];
   d.col(1) = -d.col(1);
   d.col(2) = -d.col(2);
   return d;
+}
+
+// The columns of ∂uv/∂k that every model shares (f aspect u_off v_off), the
+// lens's left at 0 for the model to fill.
+template <int N>
+void PinholeColumns(const double* k, double xd, double yd, Eigen::Matrix<double, 2, N>* J) {
+  J->setZero();
+  (*J)(0, kF) = xd, (*J)(1, kF) = k[kAspect] * yd, (*J)(1, kAspect) = k[kF] * yd;
+  (*J)(0, kUOff) = -1.0, (*J)(1, kVOff) = -1.0;
 }
 
 // θ_d(θ) = θ·(1 + k1·θ² + k2·θ⁴ + k3·θ⁶ + k4·θ⁸) and its slope.
@@ -57,14 +67,11 @@ bool EquidistantCamera::Project(const double* k, const Eigen::Vector3d& p, Eigen
     d_cv.row(0) = x * ds.transpose();
     d_cv.row(1) = y * ds.transpose();
     d_cv(0, 0) += s, d_cv(1, 1) += s;
-    d_cv.row(0) *= f, d_cv.row(1) *= fy;
-    *d_point = FromOpenCvFrame(d_cv);
+    *d_point = PointJacobian(k, d_cv);
   }
   if (d_intrinsics) {
     JacobianIntrinsics& J = *d_intrinsics;
-    J.setZero();
-    J(0, kF) = xd, J(1, kF) = k[kAspect] * yd, J(1, kAspect) = f * yd;
-    J(0, kUOff) = -1.0, J(1, kVOff) = -1.0;
+    PinholeColumns(k, xd, yd, &J);
     // ∂θ_d/∂k_i = θ^(2i+1); the image point is θ_d times the azimuth (x, y)/ρ.
     const double ux = on_axis ? 0.0 : x / rho, uy = on_axis ? 0.0 : y / rho;
     const double t2 = theta * theta;
@@ -128,14 +135,11 @@ bool DoubleSphereCamera::Project(const double* k, const Eigen::Vector3d& p, Eige
     d_cv.row(0) = -xd / den * dden.transpose();
     d_cv.row(1) = -yd / den * dden.transpose();
     d_cv(0, 0) += 1.0 / den, d_cv(1, 1) += 1.0 / den;
-    d_cv.row(0) *= f, d_cv.row(1) *= fy;
-    *d_point = FromOpenCvFrame(d_cv);
+    *d_point = PointJacobian(k, d_cv);
   }
   if (d_intrinsics) {
     JacobianIntrinsics& J = *d_intrinsics;
-    J.setZero();
-    J(0, kF) = xd, J(1, kF) = k[kAspect] * yd, J(1, kAspect) = f * yd;
-    J(0, kUOff) = -1.0, J(1, kVOff) = -1.0;
+    PinholeColumns(k, xd, yd, &J);
     const double dden_xi = alpha * t * d1 / d2 + (1.0 - alpha) * d1, dden_alpha = d2 - t;
     J(0, kXi) = -f * xd / den * dden_xi, J(1, kXi) = -fy * yd / den * dden_xi;
     J(0, kAlpha) = -f * xd / den * dden_alpha, J(1, kAlpha) = -fy * yd / den * dden_alpha;

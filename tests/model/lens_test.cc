@@ -46,6 +46,19 @@ cv::Matx33d K(const Eigen::Matrix3d& k) {
   return m;
 }
 
+// The largest distance between a model's projections of `points` and
+// OpenCV's of the same points.
+template <typename Model>
+double WorstAgainst(const double* k, const std::vector<Eigen::Vector3d>& points, const std::vector<cv::Point2d>& cv_uv) {
+  double worst = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector2d uv;
+    EXPECT_TRUE(Model::Project(k, points[i], &uv)) << Model::Name() << " point " << i;
+    worst = std::max(worst, std::hypot(uv[0] - cv_uv[i].x, uv[1] - cv_uv[i].y));
+  }
+  return worst;
+}
+
 // An Azure Kinect-like wide lens under OpenCV's rational model.
 const double kRational[kNumRationalParams] = {505.0, 1.002, -322.0, -331.0, 0.61, -2.86, 4.1e-4, -2.3e-4,
                                               1.62, 0.48, -2.68, 1.53};
@@ -64,13 +77,7 @@ TEST(ModelLens, RationalIsOpenCvsProjectPoints) {
   std::vector<cv::Point2d> cv_uv;
   cv::projectPoints(cv_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K(RationalOpenCvCamera::CameraMatrix(kRational)),
                     dist, cv_uv);
-  double worst = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(RationalOpenCvCamera::Project(kRational, points[i], &uv)) << i;
-    worst = std::max(worst, std::hypot(uv[0] - cv_uv[i].x, uv[1] - cv_uv[i].y));
-  }
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(WorstAgainst<RationalOpenCvCamera>(kRational, points, cv_uv), 1e-9);
 }
 
 TEST(ModelLens, EquidistantIsOpenCvsFisheyeProjectPoints) {
@@ -83,13 +90,7 @@ TEST(ModelLens, EquidistantIsOpenCvsFisheyeProjectPoints) {
   std::vector<cv::Point2d> cv_uv;
   cv::fisheye::projectPoints(cv_points, cv_uv, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
                              K(EquidistantCamera::CameraMatrix(kFisheye)), cv::Vec4d(d[0], d[1], d[2], d[3]));
-  double worst = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(EquidistantCamera::Project(kFisheye, points[i], &uv)) << i;
-    worst = std::max(worst, std::hypot(uv[0] - cv_uv[i].x, uv[1] - cv_uv[i].y));
-  }
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(WorstAgainst<EquidistantCamera>(kFisheye, points, cv_uv), 1e-9);
 }
 
 TEST(ModelLens, EquidistantSeesBeyond180Degrees) {
@@ -141,13 +142,7 @@ TEST(ModelLens, DoubleSphereIsItsGeometryAndOpenCvsOmnidirWithoutTheSecondSphere
   std::vector<cv::Point2d> cv_uv;
   cv::omnidir::projectPoints(cv_points, cv_uv, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K(km), xi_mei,
                              cv::Vec4d(0, 0, 0, 0));
-  worst = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(DoubleSphereCamera::Project(k, points[i], &uv)) << i;
-    worst = std::max(worst, std::hypot(uv[0] - cv_uv[i].x, uv[1] - cv_uv[i].y));
-  }
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(WorstAgainst<DoubleSphereCamera>(k, points, cv_uv), 1e-9);
 }
 
 // Each model's Jacobians in the point and in every intrinsic against
