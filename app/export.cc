@@ -64,12 +64,24 @@ void EmitMatrix(YAML::Emitter& out, const char* key, const Eigen::MatrixXd& m) {
   out << YAML::EndMap;
 }
 
+// A camera's K and its distortion vector (1 × N) as its model's OpenCV
+// function takes them (cv::projectPoints, cv::fisheye); dist is empty for
+// the double sphere, which OpenCV lacks.
+void OpenCvCamera(const model::Rig& rig, const std::string& camera, cv::Mat* K, cv::Mat* dist) {
+  const Eigen::VectorXd k = model::CameraIntrinsics(rig, camera);
+  cv::eigen2cv(model::Camera::CameraMatrix(k.data()), *K);
+  const std::vector<double> d = model::OpenCvDistortion(rig.layout.CameraOf(camera).model, k.data());
+  *dist = d.empty() ? cv::Mat() : cv::Mat(d, true).reshape(1, 1);
+}
+
 // A ROS camera_info: mono (R = I, P = [K 0]) without `rectified`, else the
 // pair's rectification R and projection P (StereoRectification).
 std::string RosCameraInfo(const model::Rig& rig, const std::string& camera, const std::string& name,
                           const StereoRectification* rectified = nullptr) {
-  const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
-  const Eigen::Matrix3d K = model::Camera::CameraMatrix(model::CameraIntrinsics(rig, camera).data());
+  const model::CameraLayout& cl = rig.layout.CameraOf(camera);
+  const Eigen::VectorXd k = model::CameraIntrinsics(rig, camera);
+  const Eigen::Matrix3d K = model::Camera::CameraMatrix(k.data());
+  const std::vector<double> dist = model::OpenCvDistortion(cl.model, k.data());
   Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
   P.leftCols<3>() = K;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -84,8 +96,8 @@ std::string RosCameraInfo(const model::Rig& rig, const std::string& camera, cons
   out << YAML::Key << "image_height" << YAML::Value << cl.height;
   out << YAML::Key << "camera_name" << YAML::Value << name + "_" + camera;
   EmitMatrix(out, "camera_matrix", K);
-  out << YAML::Key << "distortion_model" << YAML::Value << model::Camera::RosDistortionModel();
-  EmitMatrix(out, "distortion_coefficients", model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, camera).data()).transpose());
+  out << YAML::Key << "distortion_model" << YAML::Value << model::RosDistortionModel(cl.model);
+  EmitMatrix(out, "distortion_coefficients", Eigen::Map<const Eigen::RowVectorXd>(dist.data(), dist.size()));
   EmitMatrix(out, "rectification_matrix", R);
   EmitMatrix(out, "projection_matrix", P);
   out << YAML::EndMap;
@@ -279,16 +291,24 @@ bool RectifyStereo(const model::Rig& rig, const Eigen::Vector2d& head_angles, St
   const Eigen::Isometry3d right_from_base = model::CvFromAutocal() * base_from[1].inverse();
   const Eigen::Isometry3d right_from_left = right_from_base * left_from_base.inverse();
   cv::Mat K1, D1, K2, D2, R, T, R1, R2, P1, P2, Q;
-  cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, "left").data()), K1);
-  cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, "right").data()), K2);
-  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, "left").data()).transpose()), D1);
-  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, "right").data()).transpose()), D2);
+  OpenCvCamera(rig, "left", &K1, &D1);
+  OpenCvCamera(rig, "right", &K2, &D2);
   cv::eigen2cv(Eigen::Matrix3d(right_from_left.linear()), R);
   cv::eigen2cv(Eigen::Vector3d(right_from_left.translation()), T);
+  const cv::Size size(cl.width, cl.height);
+  const bool fisheye = cl.model == model::CameraModel::kEquidistant;
+  if (cl.model != cr.model || D1.empty()) {
+    *error = "a stereo camera_info needs two cameras of one model that OpenCV rectifies (the pair is " +
+             std::string(model::CameraModelNames()(cl.model)) + " and " + model::CameraModelNames()(cr.model) +
+             "; OpenCV has no double sphere)";
+    return false;
+  }
   // As the ROS calibrator does: principal points made equal (zero disparity
-  // at infinity), alpha 0 (only valid pixels).
-  cv::stereoRectify(K1, D1, K2, D2, cv::Size(cl.width, cl.height), R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
-                    0.0);
+  // at infinity), only valid pixels (alpha 0; a fisheye's balance 0).
+  if (fisheye)
+    cv::fisheye::stereoRectify(K1, D1, K2, D2, size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, size, 0.0);
+  else
+    cv::stereoRectify(K1, D1, K2, D2, size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0);
   cv::cv2eigen(R1, out->R_left);
   cv::cv2eigen(R2, out->R_right);
   cv::cv2eigen(P1, out->P_left);
@@ -308,16 +328,24 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
     return false;
   }
   for (const std::string camera : {"left", "right"}) {
-    const model::CameraLayout& cl = camera == "left" ? rig.layout.left : rig.layout.right;
+    const model::CameraLayout& cl = rig.layout.CameraOf(camera);
     cv::Mat K, dist;
-    cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, camera).data()), K);
-    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, camera).data()).transpose()), dist);
+    OpenCvCamera(rig, camera, &K, &dist);
     cv::FileStorage fsw(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-    fsw << "image_width" << cl.width << "image_height" << cl.height << "camera_matrix" << K
-        << "distortion_coefficients" << dist;
+    fsw << "image_width" << cl.width << "image_height" << cl.height << "camera_model"
+        << model::CameraModelNames()(cl.model) << "camera_matrix" << K;
+    if (!dist.empty()) fsw << "distortion_coefficients" << dist;
+    if (cl.model == model::CameraModel::kEquidistant) fsw << "note" << "cv::fisheye's model: D is its k1 k2 k3 k4";
+    if (cl.model == model::CameraModel::kDoubleSphere) {
+      const Eigen::VectorXd k = model::CameraIntrinsics(rig, camera);
+      fsw << "xi" << k[model::kXi] << "alpha" << k[model::kAlpha] << "note"
+          << "double sphere (Usenko et al. 2018): OpenCV and ROS have no such model, so there is no distortion "
+             "vector and no camera_info";
+    }
     if (cl.dimensions == 1) fsw << "note" << "one-dimensional camera: only u (row 1 of K) is meaningful";
     if (!WriteText(dir / (camera + "_camera.yaml"), fsw.releaseAndGetString(), written, error)) return false;
-    if (!WriteText(dir / (camera + "_mono_camera_info.yaml"), RosCameraInfo(rig, camera, name), written, error))
+    if (!model::RosDistortionModel(cl.model).empty() &&
+        !WriteText(dir / (camera + "_mono_camera_info.yaml"), RosCameraInfo(rig, camera, name), written, error))
       return false;
   }
   if (!WriteText(dir / "arm_links.csv", LinkTable(rig, "arm"), written, error)) return false;
@@ -352,7 +380,8 @@ bool WriteExports(const model::Rig& rig, const std::string& dir_name, const std:
   std::string why;
   const bool stereo = head_angles && RectifyStereo(rig, *head_angles, &rectified, &why);
   for (const std::string camera : {"left", "right"})
-    if (!WriteText(dir / (camera + "_camera_info.yaml"), RosCameraInfo(rig, camera, name, stereo ? &rectified : nullptr),
+    if (!model::RosDistortionModel(rig.layout.CameraOf(camera).model).empty() &&
+        !WriteText(dir / (camera + "_camera_info.yaml"), RosCameraInfo(rig, camera, name, stereo ? &rectified : nullptr),
                    written, error))
       return false;
   return true;

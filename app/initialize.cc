@@ -51,14 +51,37 @@ struct CameraFit {
 
 // Robust PnP of the points (in the frame the camera is fixed in) against the
 // pixels, with the rig's intrinsics; with `focal`, then the focal length too.
-CameraFit FitCamera(const model::Rig& rig, const std::string& cam, const std::vector<cv::Point3d>& points,
-                    const std::vector<cv::Point2d>& pixels, bool focal) {
+CameraFit FitCamera(const model::Rig& rig, const std::string& cam, std::vector<cv::Point3d> points,
+                    std::vector<cv::Point2d> pixels, bool focal) {
   CameraFit fit;
   fit.points = static_cast<int>(points.size());
   const model::CameraLayout& cl = cam == "left" ? rig.layout.left : rig.layout.right;
+  const Eigen::VectorXd k = model::CameraIntrinsics(rig, cam);
   cv::Mat K, dist;
-  cv::eigen2cv(model::Camera::CameraMatrix(model::CameraIntrinsics(rig, cam).data()), K);
-  cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(model::CameraIntrinsics(rig, cam).data()).transpose()), dist);
+  cv::eigen2cv(model::Camera::CameraMatrix(k.data()), K);
+  if (cl.model == model::CameraModel::kPinholeOpenCv) {
+    cv::eigen2cv(Eigen::Matrix<double, 1, 5>(model::Camera::OpenCvDistortion(k.data()).transpose()), dist);
+  } else {
+    // Another lens: the pixels as the undistorted pinhole of the same K would
+    // see them (through the model's inverse; rays past 80° off the axis
+    // left out). Its f is not the pinhole's: FindStart holds it.
+    dist = cv::Mat::zeros(1, 5, CV_64F);
+    std::vector<cv::Point3d> kept_points;
+    std::vector<cv::Point2d> kept_pixels;
+    for (size_t i = 0; i < pixels.size(); ++i) {
+      Eigen::Vector3d ray;
+      if (!model::Unproject(cl.model, k.data(), pixels[i].x, pixels[i].y, &ray) || !(-ray.z() > 0.17)) continue;
+      kept_points.push_back(points[i]);
+      kept_pixels.emplace_back(k[model::kF] * ray.x() / -ray.z() - k[model::kUOff],
+                               -k[model::kF] * k[model::kAspect] * ray.y() / -ray.z() - k[model::kVOff]);
+    }
+    fit.points = static_cast<int>(kept_points.size());
+    if (kept_points.size() < 6) {
+      fit.why = "fewer than 6 samples within 80° of the lens's axis";
+      return fit;
+    }
+    points = kept_points, pixels = kept_pixels;
+  }
   // Mistracked samples and a focal length 20 % off both move pixels; a
   // threshold of 4 % of the image keeps the bulk.
   const double size = std::max(cl.width, cl.height) > 0 ? std::max(cl.width, cl.height) : 1000.0;
@@ -182,7 +205,10 @@ void StartCamera(const model::Rig& nominal, const std::string& cam, const std::v
     note << cam << " camera: left at its nominal pose (" << points.size() << " samples; PnP needs 6)\n";
     return;
   }
-  const CameraFit fit = FitCamera(nominal, cam, points, pixels, focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}));
+  // The focal length is fitted as a pinhole's, for a pinhole only.
+  const bool fit_f = focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}) &&
+                     nominal.layout.CameraOf(cam).model == model::CameraModel::kPinholeOpenCv;
+  const CameraFit fit = FitCamera(nominal, cam, points, pixels, fit_f);
   if (!fit.ok) {
     note << cam << " camera: left at its nominal pose (" << fit.why << ")\n";
     return;
@@ -196,13 +222,13 @@ void StartCamera(const model::Rig& nominal, const std::string& cam, const std::v
   const std::array<double, 6> d =
       model::DecomposeZxzPose(left ? camera_from_points.inverse() : camera_from_points, &nominal_values);
   for (size_t k = 0; k < pose.size(); ++k) Set(&start, pose[k], d[k]);
-  if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)})) Set(&start, model::CameraParameterName(cam, model::kF), fit.f);
+  if (fit_f) Set(&start, model::CameraParameterName(cam, model::kF), fit.f);
   const double moved = (model::CameraPose(start, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation() -
                         model::CameraPose(nominal, cam, Eigen::VectorXd::Zero(nominal.layout.NumReadings())).translation())
                            .norm();
   note << cam << " camera: pose from PnP on " << fit.inliers << " of " << fit.points << " samples (moved "
        << std::round(moved * 1000) / 1000 << " " << unit << ")";
-  if (focal && AllFree(nominal, {model::CameraParameterName(cam, model::kF)}))
+  if (fit_f)
     note << ", f " << std::round(Value(nominal, model::CameraParameterName(cam, model::kF))) << " → " << std::round(fit.f);
   if (!left && !right_dh) note << "; its shift along the right axis stays nominal (Hayati head.1)";
   note << "\n";

@@ -459,6 +459,22 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     if (c["dimensions"]) cl.dimensions = static_cast<int>(Integer(c["dimensions"], cam + ".dimensions", 1, 2));
     if (c["width"]) cl.width = static_cast<int>(Integer(c["width"], cam + ".width (pixels)", 1, 100000));
     if (c["height"]) cl.height = static_cast<int>(Integer(c["height"], cam + ".height (pixels)", 1, 100000));
+    if (c["model"]) {
+      const std::string name = String(c["model"], cam + ".model");
+      if (!model::CameraModelNames().Parse(name, &cl.model))
+        Fail(c["model"], "unknown camera model '" + name + "' for rig.cameras." + cam +
+                             DidYouMean(name, model::CameraModelNames().List()) + "; use " +
+                             model::CameraModelNames().Sentence() + " (docs/CONFIG.md, \"Camera models\").");
+    }
+    if (c["image_circle"]) {
+      cl.image_circle = Number(c["image_circle"], cam + ".image_circle");
+      if (!(cl.image_circle >= 0 && cl.image_circle < 100000))
+        Fail(c["image_circle"], "rig.cameras." + cam + ".image_circle is the radius in pixels of the disc a fisheye "
+                                "lens images, about the image's centre (0: the lens fills the image).");
+    }
+    if (cl.model != model::CameraModel::kPinholeOpenCv && cl.dimensions != 2)
+      Fail(c, "rig.cameras." + cam + ": a one-dimensional camera is a pinhole; the model " +
+                  model::CameraModelNames()(cl.model) + " needs dimensions: 2.");
   }
 
   ParseLimits(arms, head, fixed, &layout);
@@ -472,7 +488,8 @@ model::Rig ParseRig(const YAML::Node& rig_node) {
     ParseParameters(head[j], "head." + std::to_string(j), model::LinkParameterNames(layout.head[j]),
                     {"convention", "limits", "joint"}, &rig);
   for (const char* cam : {"left", "right"})
-    ParseParameters(cams[cam], cam, model::Camera::ParameterNames(), {"dimensions", "width", "height", "pose"}, &rig);
+    ParseParameters(cams[cam], cam, model::CameraParameterNames(layout.CameraOf(cam).model),
+                    {"dimensions", "width", "height", "pose", "model", "image_circle"}, &rig);
   for (size_t k = 0; k < layout.points.size(); ++k)
     ParseParameters(points[k], "point." + std::to_string(k + 1), model::LinkParameterNames(model::Convention::kDH),
                     {"name", "arm"}, &rig);
@@ -530,7 +547,10 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig) {
     out << YAML::Key << "dimensions" << YAML::Value << cl.dimensions;
     if (cl.width > 0) out << YAML::Key << "width" << YAML::Value << cl.width;
     if (cl.height > 0) out << YAML::Key << "height" << YAML::Value << cl.height;
-    values(cam, model::Camera::ParameterNames(), true);
+    if (cl.model != model::CameraModel::kPinholeOpenCv)
+      out << YAML::Key << "model" << YAML::Value << model::CameraModelNames()(cl.model);
+    if (cl.image_circle > 0) out << YAML::Key << "image_circle" << YAML::Value << ShortestNumber(cl.image_circle);
+    values(cam, model::CameraParameterNames(cl.model), true);
     if (rig.layout.fixed_cameras) EmitPose(out, rig, cam);
     out << YAML::EndMap;
   }

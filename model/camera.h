@@ -22,6 +22,8 @@
 
 #include <Eigen/Core>
 
+#include "base/names.h"
+
 namespace autocal::model {
 
 // Index of each intrinsic inside a camera's block of the parameter table.
@@ -178,7 +180,59 @@ struct DoubleSphereCamera {
 template <typename Model>
 bool BallCentroid(const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv);
 
-// The model of every rig's cameras.
+// The pinhole, by its old name (what the benches and tests that mean it call it).
 using Camera = PinholeOpenCvCamera;
+
+// A rig's camera's model, by the `model:` key of its config
+// ("pinhole_opencv", the default, "rational_opencv", "equidistant",
+// "double_sphere"), and the functions the loop, the renderer and the exports
+// call on it: each calls the model's own.
+enum class CameraModel { kPinholeOpenCv, kRationalOpenCv, kEquidistant, kDoubleSphere };
+const Names<CameraModel>& CameraModelNames();
+
+// Calls fn with a value of the model's struct (fn(EquidistantCamera{})).
+template <typename Fn>
+decltype(auto) WithModel(CameraModel m, Fn&& fn) {
+  switch (m) {
+    case CameraModel::kRationalOpenCv:
+      return fn(RationalOpenCvCamera{});
+    case CameraModel::kEquidistant:
+      return fn(EquidistantCamera{});
+    case CameraModel::kDoubleSphere:
+      return fn(DoubleSphereCamera{});
+    case CameraModel::kPinholeOpenCv:
+      break;
+  }
+  return fn(PinholeOpenCvCamera{});
+}
+
+// The most intrinsics a model has (the rational's twelve).
+constexpr int kMaxCameraParams = kNumRationalParams;
+using CameraJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxCameraParams>;
+
+int NumCameraParameters(CameraModel m);
+const std::vector<std::string>& CameraParameterNames(CameraModel m);
+
+// The model's Project (d_intrinsics gets NumCameraParameters(m) columns).
+bool Project(CameraModel m, const double* k, const Eigen::Vector3d& p, Eigen::Vector2d* uv,
+             CameraJacobianPoint* d_point = nullptr, CameraJacobian* d_intrinsics = nullptr);
+// The centroid of a ball's image and its Jacobians, as
+// PinholeOpenCvCamera::ProjectBall has them, for any model: the pinhole's
+// own; for the others Project at p plus the centroid's offset from it
+// (BallCentroid), whose derivatives are exact in f and aspect (the offset
+// scales with them) and forward differences in p and in the lens
+// coefficients c ≥ kK1 whose bit is set in lens_columns.
+bool ProjectBall(CameraModel m, const double* k, const Eigen::Vector3d& p, double radius, Eigen::Vector2d* uv,
+                 CameraJacobianPoint* d_point = nullptr, CameraJacobian* d_intrinsics = nullptr,
+                 unsigned lens_columns = ~0u);
+// The model's exact inverse: the unit ray whose projection is (u, v); false
+// where no ray is (outside a double sphere's valid disc).
+bool Unproject(CameraModel m, const double* k, double u, double v, Eigen::Vector3d* ray);
+// OpenCV's distortion vector for the model's OpenCV function
+// (cv::projectPoints for the pinhole and the rational model, cv::fisheye for
+// the equidistant); empty for the double sphere, which OpenCV lacks.
+std::vector<double> OpenCvDistortion(CameraModel m, const double* k);
+// ROS camera_info's distortion_model, "" for the double sphere (ROS has none).
+std::string RosDistortionModel(CameraModel m);
 
 }  // namespace autocal::model

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/LU>
+
 #include "model/camera.h"
 #include "base/check.h"
 
@@ -45,6 +47,39 @@ struct Scratch {
 Scratch& ThreadScratch() {
   thread_local Scratch scratch;
   return scratch;
+}
+
+using LineOfSightJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxCameraParams>;
+
+// The line of sight m of image point (u, v) in the camera frame (its scale
+// free: the triangulation takes any) and ∂m/∂k. The pinhole's is eq. (9)'s
+// (UndistortedRay: the solver refuses its distortion with this residual).
+// Any other model's is its inverse, whose
+// derivative follows from Project(k, m) = (u, v): ∂uv/∂p·dm = −∂uv/∂k, with
+// dm ⟂ m (a change along m is one of scale). False where no ray is.
+bool LineOfSight(CameraModel model, const double* k, double u, double v, Eigen::Vector3d* m,
+                 LineOfSightJacobian* dm) {
+  if (model == CameraModel::kPinholeOpenCv) {
+    Eigen::Matrix<double, 3, kNumCameraParams> d;
+    *m = PinholeOpenCvCamera::UndistortedRay(k, u, v, dm ? &d : nullptr);
+    if (dm) {
+      dm->setZero(3, NumCameraParameters(model));
+      dm->leftCols<kNumCameraParams>() = d;
+    }
+    return true;
+  }
+  if (!Unproject(model, k, u, v, m)) return false;
+  if (!dm) return true;
+  Eigen::Vector2d uv;
+  CameraJacobianPoint dp;
+  CameraJacobian dk;
+  if (!Project(model, k, *m, &uv, &dp, &dk)) return false;
+  Eigen::Matrix3d A;
+  A << dp, m->transpose();
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxCameraParams> b(3, dk.cols());
+  b << -dk, Eigen::RowVectorXd::Zero(dk.cols());
+  *dm = A.partialPivLu().solve(b);
+  return true;
 }
 
 }  // namespace
@@ -136,8 +171,8 @@ Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readi
   out.tip_in_left = BaseFromLeft(params, readings.data()).inverse() * out.tip_in_base;
   out.tip_in_right = BaseFromRight(params, readings.data()).inverse() * out.tip_in_base;
   const double ball = point == 0 ? layout_.tip_radius : 0.0;
-  out.in_front_left = Camera::ProjectBall(params + left_k_, out.tip_in_left, ball, &out.uv_left);
-  out.in_front_right = Camera::ProjectBall(params + right_k_, out.tip_in_right, ball, &out.uv_right);
+  out.in_front_left = ProjectBall(layout_.left.model, params + left_k_, out.tip_in_left, ball, &out.uv_left);
+  out.in_front_right = ProjectBall(layout_.right.model, params + right_k_, out.tip_in_right, ball, &out.uv_right);
   return out;
 }
 
@@ -204,20 +239,22 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
 
   Eigen::Vector2d uv_l, uv_r;
   CameraJacobianPoint dl_point, dr_point;
-  CameraJacobianIntrinsics dl_k, dr_k;
+  CameraJacobian dl_k, dr_k;
   const double ball = s.point == 0 ? layout_.tip_radius : 0.0;  // the tip's ball (rig.tip_radius)
-  // The lens share's derivatives only in the free distortion coefficients.
-  auto free_lens = [&](int k0) {
+  const CameraModel ml = layout_.left.model, mr = layout_.right.model;
+  const int nl = NumCameraParameters(ml), nr = NumCameraParameters(mr);
+  // The ball's lens share's derivatives only in the free lens coefficients.
+  auto free_lens = [&](int k0, int n) {
     unsigned bits = 0;
     if (J)
-      for (int c : {kK1, kK2, kP1, kP2, kK3}) bits |= column_of[k0 + c] >= 0 ? 1u << c : 0u;
+      for (int c = kK1; c < n; ++c) bits |= column_of[k0 + c] >= 0 ? 1u << c : 0u;
     return bits;
   };
-  if (!Camera::ProjectBall(params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr,
-                   free_lens(left_k_)))
+  if (!ProjectBall(ml, params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr,
+                   free_lens(left_k_, nl)))
     return EvalStatus::kBehindLeft;
-  if (!Camera::ProjectBall(params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr,
-                   free_lens(right_k_)))
+  if (!ProjectBall(mr, params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr,
+                   free_lens(right_k_, nr)))
     return EvalStatus::kBehindRight;
 
   const int dl = layout_.left.dimensions, dr = layout_.right.dimensions;
@@ -262,10 +299,8 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
     if (column_of[f.param] < 0) continue;
     put(f.param, zero, -(gr * PointVelocity(f, tip_r)));
   }
-  for (int k = 0; k < kNumCameraParams; ++k) {
-    put(left_k_ + k, dl_k.col(k), zero);
-    put(right_k_ + k, zero, dr_k.col(k));
-  }
+  for (int k = 0; k < nl; ++k) put(left_k_ + k, dl_k.col(k), zero);
+  for (int k = 0; k < nr; ++k) put(right_k_ + k, zero, dr_k.col(k));
   // A time offset moves every reading along the log: the tip's velocity from
   // the joints' velocities, less the camera frame's.
   if (timed) {
@@ -306,11 +341,14 @@ EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double
   const Eigen::Matrix3d& R_L = base_from_left.linear();
   const Eigen::Matrix3d& R_R = base_from_right.linear();
 
-  Eigen::Matrix<double, 3, kNumCameraParams> dm_l, dm_r;
+  LineOfSightJacobian dm_l, dm_r;
   const double v_l = layout_.left.dimensions == 2 ? s.v_left : 0.0;
   const double v_r = layout_.right.dimensions == 2 ? s.v_right : 0.0;
-  const Eigen::Vector3d m_l = Camera::UndistortedRay(params + left_k_, s.u_left, v_l, J ? &dm_l : nullptr);
-  const Eigen::Vector3d m_r = Camera::UndistortedRay(params + right_k_, s.u_right, v_r, J ? &dm_r : nullptr);
+  Eigen::Vector3d m_l, m_r;
+  if (!LineOfSight(layout_.left.model, params + left_k_, s.u_left, v_l, &m_l, J ? &dm_l : nullptr))
+    return EvalStatus::kBehindLeft;
+  if (!LineOfSight(layout_.right.model, params + right_k_, s.u_right, v_r, &m_r, J ? &dm_r : nullptr))
+    return EvalStatus::kBehindRight;
   const Eigen::Vector3d u_L = -R_L * m_l;  // eq. (9)
   const Eigen::Vector3d u_R = -R_R * m_r;  // eq. (10)
   const Eigen::Vector3d p = rr - l;        // left focal point → right focal point, eq. (7)
@@ -354,12 +392,10 @@ EvalStatus LoopModel::EvaluateTask(const double* params, const Sample& s, double
     if (column_of[f.param] < 0) continue;
     put(f.param, d_camera(zero, PointVelocity(f, rr), zero, AngularVelocity(f).cross(u_R)));
   }
-  for (int k = 0; k < kNumCameraParams; ++k) {
-    if (column_of[left_k_ + k] >= 0)
-      put(left_k_ + k, d_camera(zero, zero, -R_L * dm_l.col(k), zero));
-    if (column_of[right_k_ + k] >= 0)
-      put(right_k_ + k, d_camera(zero, zero, zero, -R_R * dm_r.col(k)));
-  }
+  for (int k = 0; k < dm_l.cols(); ++k)
+    if (column_of[left_k_ + k] >= 0) put(left_k_ + k, d_camera(zero, zero, -R_L * dm_l.col(k), zero));
+  for (int k = 0; k < dm_r.cols(); ++k)
+    if (column_of[right_k_ + k] >= 0) put(right_k_ + k, d_camera(zero, zero, zero, -R_R * dm_r.col(k)));
   return EvalStatus::kOk;
 }
 

@@ -30,10 +30,14 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
   for (int a = 0; a < layout.NumArms(); ++a)
     for (int j = 0; j <= layout.ArmJoints(a); ++j) add_link(layout.ArmPrefix(a), j, layout.ArmLinks(a)[j]);
   for (int j = 0; j < 4; ++j) add_link("head", j, layout.head[j]);
-  for (const char* cam : {"left", "right"}) {
-    for (const std::string& p : Camera::ParameterNames()) {
+  for (int c = 0; c < 2; ++c) {
+    const std::string cam = c == 0 ? "left" : "right";
+    const std::vector<std::string>& names = CameraParameterNames(layout.CameraOf(cam).model);
+    camera_first_[c] = size();
+    camera_count_[c] = static_cast<int>(names.size());
+    for (const std::string& p : names) {
       Parameter param;
-      param.name = std::string(cam) + "." + p;
+      param.name = cam + "." + p;
       if (p == "aspect") param.value = 1.0;
       params_.push_back(param);
     }
@@ -66,17 +70,16 @@ int ParameterTable::LinkIndex(const std::string& chain, int link, const std::str
   return Find(chain + "." + std::to_string(link) + "." + param);
 }
 
-int ParameterTable::CameraIndex(const std::string& camera, CameraParam p) const {
-  const int i = Find(CameraParameterName(camera, p));
-  AUTOCAL_CHECK(i >= 0, "no camera named " << camera);
-  return i;
+int ParameterTable::CameraIndex(const std::string& camera, int p) const {
+  AUTOCAL_CHECK(camera == "left" || camera == "right", "no camera named " << camera);
+  const int c = camera == "left" ? 0 : 1;
+  AUTOCAL_CHECK(p >= 0 && p < camera_count_[c], "intrinsic " << p << " of a camera with " << camera_count_[c]);
+  return camera_first_[c] + p;
 }
 
 bool ParameterTable::IsIntrinsic(int i) const {
-  for (const char* camera : {"left", "right"}) {
-    const int first = CameraIndex(camera, kF);
-    if (i >= first && i < first + Camera::kNumParameters) return true;
-  }
+  for (int c = 0; c < 2; ++c)
+    if (i >= camera_first_[c] && i < camera_first_[c] + camera_count_[c]) return true;
   return false;
 }
 
@@ -132,19 +135,39 @@ const char* ImageUnit(const RigLayout& layout) {
 }
 
 std::string CameraParameterName(const std::string& camera, CameraParam p) {
+  AUTOCAL_CHECK(p <= kVOff, "intrinsic " << p << " is its model's own; name it by CameraParameterNames");
   return camera + "." + Camera::ParameterNames()[p];
 }
 
 Eigen::VectorXd CameraIntrinsics(const Rig& rig, const std::string& camera) {
   const int first = rig.params.CameraIndex(camera, kF);
-  Eigen::VectorXd k(Camera::kNumParameters);
+  Eigen::VectorXd k(NumCameraParameters(rig.layout.CameraOf(camera).model));
   for (int i = 0; i < k.size(); ++i) k[i] = rig.params[first + i].value;
   return k;
 }
 
+std::vector<std::string> LensParameterNames(const RigLayout& layout, const std::string& camera) {
+  const std::vector<std::string>& names = CameraParameterNames(layout.CameraOf(camera).model);
+  std::vector<std::string> out;
+  for (size_t i = kK1; i < names.size(); ++i) out.push_back(camera + "." + names[i]);
+  return out;
+}
+
+namespace {
+
+// Whether a parameter is an angle (its value wraps): a link's theta_off,
+// alpha, beta; not a camera's alpha (the double sphere's).
+bool IsAngle(const std::string& name) {
+  if (name.rfind("left.", 0) == 0 || name.rfind("right.", 0) == 0) return false;
+  const std::string last = name.substr(name.rfind('.') + 1);
+  return last == "theta_off" || last == "alpha" || last == "beta";
+}
+
+}  // namespace
+
 std::string ParameterUnit(const std::string& name, const std::string& length_unit, const RigLayout& layout) {
   const std::string last = name.substr(name.rfind('.') + 1);
-  if (last == "theta_off" || last == "alpha" || last == "beta") return "rad";
+  if (IsAngle(name)) return "rad";
   if (last == "s" || last == "a") return length_unit;
   if (last == "f" || last == "u_off" || last == "v_off") return ImageUnit(layout);
   if (last == "time_offset") return "s";
@@ -154,9 +177,7 @@ std::string ParameterUnit(const std::string& name, const std::string& length_uni
 
 double ParameterDifference(const std::string& name, double a, double b) {
   const double d = a - b;
-  const std::string last = name.substr(name.rfind('.') + 1);
-  if (last != "theta_off" && last != "alpha" && last != "beta") return d;
-  return std::remainder(d, 2 * RigLayout::kPi);
+  return IsAngle(name) ? std::remainder(d, 2 * RigLayout::kPi) : d;
 }
 
 std::vector<std::string> ForbiddenFree(const Rig& rig) {

@@ -49,14 +49,22 @@ struct Parameter {
 
 // What a camera measures: 1 (u only) or 2 (u, v) coordinates, and its image
 // size in pixels (0 when unknown; needed for exports and in-view tests).
+// Its model (model/camera.h) names its intrinsics in the parameter table.
 struct CameraLayout {
   int dimensions = 2;
   int width = 0, height = 0;
+  CameraModel model = CameraModel::kPinholeOpenCv;
+  // A fisheye lens images a disc: its radius (px) about the image's centre,
+  // outside of which the image is black (0: the lens fills the image).
+  double image_circle = 0;
 
   bool InImage(double u, double v, double margin = 0.0) const {
     if (width <= 0) return true;
     if (u < margin || u > width - margin) return false;
-    return dimensions == 1 || height <= 0 || (v >= margin && v <= height - margin);
+    if (dimensions == 1 || height <= 0) return true;
+    if (!(v >= margin && v <= height - margin)) return false;
+    const double du = u - 0.5 * width, dv = v - 0.5 * height, r = image_circle - margin;
+    return image_circle <= 0 || du * du + dv * dv <= r * r;
   }
 };
 
@@ -117,6 +125,9 @@ struct RigLayout {
   std::string arm_name;
   std::vector<ArmLayout> more_arms;
   std::vector<int> point_arm;
+
+  // A camera's layout by name: "left" or "right".
+  const CameraLayout& CameraOf(const std::string& camera) const { return camera == "left" ? left : right; }
 
   int NumPoints() const { return 1 + static_cast<int>(points.size()); }
   int NumArms() const { return 1 + static_cast<int>(more_arms.size()); }
@@ -190,7 +201,9 @@ class ParameterTable {
   int Find(const std::string& name) const;
   // Index of a link parameter ("arm", 2, "a"), or -1 when the link lacks it.
   int LinkIndex(const std::string& chain, int link, const std::string& param) const;
-  int CameraIndex(const std::string& camera, CameraParam p) const;
+  // Index of a camera's intrinsic: p one of kF … kVOff, which every model
+  // begins with, or the index within its model's (CameraIndex(c, kF) + p).
+  int CameraIndex(const std::string& camera, int p) const;
   // Whether entry i is one of a camera's intrinsics.
   bool IsIntrinsic(int i) const;
 
@@ -202,6 +215,8 @@ class ParameterTable {
  private:
   std::vector<Parameter> params_;
   std::unordered_map<std::string, int> index_;
+  int camera_first_[2] = {-1, -1};    // left, right: their intrinsics' first index
+  int camera_count_[2] = {0, 0};      // and how many their model has
 };
 
 // A rig: layout plus its parameter table.
@@ -233,12 +248,16 @@ Rig WithTimeOffsets(const Rig& rig, double offset, bool free);
 // the image plane's own unit). The one place that names it.
 const char* ImageUnit(const RigLayout& layout);
 
-// A camera's intrinsic's name in the table: "left.f" for ("left", kF).
+// A camera's intrinsic's name in the table: "left.f" for ("left", kF); p
+// one of kF … kVOff, which every model shares.
 std::string CameraParameterName(const std::string& camera, CameraParam p);
 
 // A camera's intrinsics, in its model's order (model/camera.h): "left" or
 // "right".
 Eigen::VectorXd CameraIntrinsics(const Rig& rig, const std::string& camera);
+// Its model's lens coefficients' names in the table ("left.k1" … ), those
+// after f aspect u_off v_off.
+std::vector<std::string> LensParameterNames(const RigLayout& layout, const std::string& camera);
 
 // The unit a parameter's value is in, by its name: "rad" for angles,
 // `length_unit` for lengths, the image unit for f, u_off and v_off, "s" and

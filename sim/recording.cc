@@ -106,7 +106,7 @@ bool Path::HeadStillAt(double t) const {
 namespace {
 
 bool InImage(const model::CameraLayout& cam, const Eigen::Vector2d& uv) {
-  return uv[0] >= 0 && uv[0] <= cam.width - 1 && uv[1] >= 0 && uv[1] <= cam.height - 1;
+  return uv[0] >= 0 && uv[0] <= cam.width - 1 && uv[1] >= 0 && uv[1] <= cam.height - 1 && cam.InImage(uv[0], uv[1]);
 }
 
 }  // namespace
@@ -130,8 +130,8 @@ CameraFrames::CameraFrames(const model::Rig& truth, const RecordingOptions& o)
   values_ = truth.params.Values();
   const model::CameraLayout& cl = truth.layout.left;
   const model::CameraLayout& cr = truth.layout.right;
-  rays_left_ = RayMap(values_.data() + truth.params.CameraIndex("left", model::kF), cl.width, cl.height);
-  rays_right_ = RayMap(values_.data() + truth.params.CameraIndex("right", model::kF), cr.width, cr.height);
+  rays_left_ = RayMap(cl, values_.data() + truth.params.CameraIndex("left", model::kF));
+  rays_right_ = RayMap(cr, values_.data() + truth.params.CameraIndex("right", model::kF));
 }
 
 namespace {
@@ -221,7 +221,7 @@ std::vector<std::string> FlatViewWarnings(const model::Rig& truth, const std::ve
   for (int cam = 0; cam < 2; ++cam) {
     const std::string name = cam == 0 ? "left" : "right";
     const model::CameraLayout& c = cam == 0 ? truth.layout.left : truth.layout.right;
-    const RayMap rays(values.data() + truth.params.CameraIndex(name, model::kF), c.width, c.height);
+    const RayMap rays(c, values.data() + truth.params.CameraIndex(name, model::kF));
     double flat = 0;
     for (const Eigen::VectorXd& q : {configurations.front(), configurations.back()})
       flat = std::max(flat, room.FlatShare(rays, cam == 0 ? loop.BaseFromLeft(values.data(), q.data())

@@ -19,16 +19,25 @@ using model::HitCapsule;
 using model::HitSphere;
 
 // Image-space bounding box of a ball of radius r around p (camera frame), with
-// a margin; false when it is behind the camera.
-bool BallBox(const double* k, const Eigen::Vector3d& p, double r, int w, int h, cv::Rect* box) {
-  Eigen::Vector2d uv;
-  if (!(p.z() < -r) || !model::Camera::Project(k, p, &uv)) return false;
-  // The radius in pixels, enlarged for distortion and rounding.
-  const double rp = 1.5 * k[model::kF] * std::max(1.0, k[model::kAspect]) * r / (-p.z() - r) + 3.0;
-  const int x0 = std::max(0, static_cast<int>(std::floor(uv[0] - rp)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(uv[1] - rp)));
-  const int x1 = std::min(w - 1, static_cast<int>(std::ceil(uv[0] + rp)));
-  const int y1 = std::min(h - 1, static_cast<int>(std::ceil(uv[1] + rp)));
+// a margin: of the images of rays around the ball's outline, widened by a
+// third; false when none of them is imaged.
+bool BallBox(model::CameraModel m, const double* k, const Eigen::Vector3d& p, double r, int w, int h, cv::Rect* box) {
+  const double d = p.norm();
+  if (!(d > r)) return false;
+  const Eigen::Vector3d c = p / d, e1 = c.unitOrthogonal(), e2 = c.cross(e1);
+  const double spread = 1.34 * std::tan(std::asin(r / d));
+  Eigen::Vector2d uv, lo(kInf, kInf), hi(-kInf, -kInf);
+  constexpr int kRim = 12;
+  for (int i = 0; i < kRim; ++i) {
+    const double phi = 2 * 3.14159265358979323846 * i / kRim;
+    if (!model::Project(m, k, c + spread * (std::cos(phi) * e1 + std::sin(phi) * e2), &uv)) continue;
+    lo = lo.cwiseMin(uv), hi = hi.cwiseMax(uv);
+  }
+  if (!(lo.x() <= hi.x())) return false;
+  const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() - 3)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() - 3)));
+  const int x1 = std::min(w - 1, static_cast<int>(std::ceil(hi.x() + 3)));
+  const int y1 = std::min(h - 1, static_cast<int>(std::ceil(hi.y() + 3)));
   if (x1 < x0 || y1 < y0) return false;
   *box = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
   return true;
@@ -36,11 +45,16 @@ bool BallBox(const double* k, const Eigen::Vector3d& p, double r, int w, int h, 
 
 }  // namespace
 
-RayMap::RayMap(const double* k, int width, int height)
-    : width_(width), height_(height), intrinsics_(k, k + model::kNumCameraParams) {
-  rays_.resize(static_cast<size_t>(width) * height);
+RayMap::RayMap(const double* k, int width, int height, model::CameraModel m, double image_circle)
+    : width_(width), height_(height), model_(m), intrinsics_(k, k + model::NumCameraParameters(m)) {
+  model::CameraLayout camera;
+  camera.width = width, camera.height = height, camera.image_circle = image_circle;
+  rays_.assign(static_cast<size_t>(width) * height, Eigen::Vector3f::Zero());
   for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) rays_[y * width + x] = model::Camera::Unproject(k, x, y).cast<float>();
+    for (int x = 0; x < width; ++x) {
+      Eigen::Vector3d ray;
+      if (camera.InImage(x, y) && model::Unproject(m, k, x, y, &ray)) rays_[y * width + x] = ray.cast<float>();
+    }
 }
 
 Eigen::Vector3f RayMap::At(float u, float v) const {
@@ -103,8 +117,8 @@ double Renderer::FlatShare(const RayMap& rays, const Eigen::Isometry3d& base_fro
   int flat = 0, all = 0;
   float t;
   for (int y = 0; y < rays.height(); y += 8)
-    for (int x = 0; x < rays.width(); x += 8, ++all)
-      flat += FirstWall(base_from_camera.translation(), R * rays.Pixel(x, y), options_.depth, &t) < 0;
+    for (int x = 0; x < rays.width(); x += 8)
+      if (rays.Imaged(x, y)) ++all, flat += FirstWall(base_from_camera.translation(), R * rays.Pixel(x, y), options_.depth, &t) < 0;
   return all ? static_cast<double>(flat) / all : 0.0;
 }
 
@@ -150,7 +164,7 @@ void Renderer::RenderBackground(const RayMap& rays, const Eigen::Isometry3d& bas
   const Eigen::Vector3d c = base_from_camera.translation();
   for (int y = 0; y < h; ++y) {
     float* row = radiance->ptr<float>(y);
-    for (int x = 0; x < w; ++x) row[x] = Background(c, R * rays.Pixel(x, y));
+    for (int x = 0; x < w; ++x) row[x] = rays.Imaged(x, y) ? Background(c, R * rays.Pixel(x, y)) : 0.0f;
   }
 }
 
@@ -162,6 +176,7 @@ void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isome
                       cv::Mat* image, int tip_samples, BackgroundCache* cache) const {
   const int w = rays.width(), h = rays.height();
   const double* k = rays.intrinsics();
+  const model::CameraModel m = rays.model();
   cv::Mat radiance;
   std::vector<float> depth(static_cast<size_t>(w) * h, kInf);
   const Eigen::Isometry3d camera_from_base = base_from_camera.inverse();
@@ -195,7 +210,7 @@ void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isome
     int y_lo = h, y_hi = -1;
     for (int i = 0; i <= steps; ++i) {
       cv::Rect b;
-      if (!BallBox(k, pa + (pb - pa) * (static_cast<double>(i) / steps), radius, w, h, &b)) continue;
+      if (!BallBox(m, k, pa + (pb - pa) * (static_cast<double>(i) / steps), radius, w, h, &b)) continue;
       any = true;
       for (int y = b.y; y < b.y + b.height; ++y) {
         span_lo[y] = std::min(span_lo[y], b.x);
@@ -227,7 +242,7 @@ void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isome
   // measured on an n×n grid of sub-pixel rays, hidden where a nearer surface is.
   cv::Rect box;
   const Eigen::Vector3d tip = camera_from_base * scene.tip;
-  if (scene.draw_tip && BallBox(k, tip, scene.tip_radius, w, h, &box)) {
+  if (scene.draw_tip && BallBox(m, k, tip, scene.tip_radius, w, h, &box)) {
     const Eigen::Vector3f centre = tip.cast<float>();
     const float r = static_cast<float>(scene.tip_radius);
     const int n = std::max(1, tip_samples);
@@ -245,6 +260,12 @@ void Renderer::Render(const Scene& scene, const RayMap& rays, const Eigen::Isome
         row[x] = coverage * 1.0f + (1.0f - coverage) * row[x];
       }
     }
+  }
+  // What the lens does not image is black, whatever was drawn there.
+  for (int y = 0; y < h; ++y) {
+    float* row = radiance.ptr<float>(y);
+    for (int x = 0; x < w; ++x)
+      if (!rays.Imaged(x, y)) row[x] = 0.0f;
   }
   radiance.convertTo(*image, CV_8U, 255.0 * scene.gain);
 }

@@ -1,5 +1,5 @@
 // Rendering a simulated camera image through the rig's own camera model
-// (pinhole with OpenCV distortion, docs/ARCHITECTURE.md §3): every pixel's line of sight
+// (any of model/camera.h's, docs/ARCHITECTURE.md §3): every pixel's line of sight
 // is the inverse of model::Project, so what is drawn is exactly what the model
 // predicts. The scene is a world-fixed textured room (six walls at finite
 // depth, so a camera sees texture whichever way it looks; turning a camera
@@ -22,21 +22,31 @@
 
 namespace autocal::sim {
 
-// Unit lines of sight (autocal camera frame, z < 0) of pixel centres and of a
-// regular sub-pixel grid, for one camera's intrinsics.
+// Unit lines of sight (autocal camera frame; z < 0 ahead, a fisheye's may
+// look back) of pixel centres and of a regular sub-pixel grid, for one
+// camera's model and intrinsics. A pixel the lens does not image (outside
+// the camera's image circle, or where its model has no inverse) has the
+// zero ray and renders black.
 class RayMap {
  public:
   RayMap() = default;
-  RayMap(const double* intrinsics, int width, int height);
+  RayMap(const double* intrinsics, int width, int height,
+         model::CameraModel model = model::CameraModel::kPinholeOpenCv, double image_circle = 0);
+  // A camera of a rig, by its layout and intrinsics.
+  RayMap(const model::CameraLayout& camera, const double* intrinsics)
+      : RayMap(intrinsics, camera.width, camera.height, camera.model, camera.image_circle) {}
   // Line of sight through image point (u, v), interpolated bilinearly.
   Eigen::Vector3f At(float u, float v) const;
   const Eigen::Vector3f& Pixel(int x, int y) const { return rays_[y * width_ + x]; }
+  bool Imaged(int x, int y) const { return !Pixel(x, y).isZero(); }
   int width() const { return width_; }
   int height() const { return height_; }
+  model::CameraModel model() const { return model_; }
   const double* intrinsics() const { return intrinsics_.data(); }
 
  private:
   int width_ = 0, height_ = 0;
+  model::CameraModel model_ = model::CameraModel::kPinholeOpenCv;
   std::vector<Eigen::Vector3f> rays_;
   std::vector<double> intrinsics_;
 };

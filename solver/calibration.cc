@@ -272,16 +272,19 @@ std::string Refusal(const model::Rig& start, const std::vector<model::Sample>& s
     return forbidden.front() +
            " is redundant in this rig and must be fixed (docs/ARCHITECTURE.md §3); remove it from the free set.";
   if (options.residual == model::ResidualKind::kTask) {
-    const Eigen::VectorXd values = start.params.Values();
-    const int lk = start.params.CameraIndex("left", model::kF);
-    const int rk = start.params.CameraIndex("right", model::kF);
-    bool distortion_free = false;
-    for (int k = model::kK1; k <= model::kK3; ++k)
-      distortion_free = distortion_free || start.params[lk + k].free || start.params[rk + k].free;
-    if (model::Camera::HasDistortion(values.data() + lk) || model::Camera::HasDistortion(values.data() + rk) ||
-        distortion_free)
-      return "The task-space residual uses undistorted lines of sight (eq. 9) and cannot model lens distortion; use "
-             "residual: image, or undistort the samples and set k1 k2 p1 p2 k3 to 0.";
+    // A pinhole's lines of sight there are eq. (9)'s, without distortion
+    // (the other models' are their inverses).
+    for (const char* camera : {"left", "right"}) {
+      if (start.layout.CameraOf(camera).model != model::CameraModel::kPinholeOpenCv) continue;
+      bool distorted = false;
+      for (const std::string& name : model::LensParameterNames(start.layout, camera)) {
+        const model::Parameter& p = start.params[start.params.Find(name)];
+        distorted = distorted || p.free || p.value != 0;
+      }
+      if (distorted)
+        return "The task-space residual uses the pinhole's undistorted lines of sight (eq. 9) and cannot model its "
+               "lens distortion; use residual: image, or undistort the samples and set k1 k2 p1 p2 k3 to 0.";
+    }
   }
 
   // With no more residuals than parameters the fit has no redundancy: no

@@ -28,10 +28,10 @@ bool Triangulate(const model::LoopModel& model, const double* params, const mode
     Eigen::Vector4d r;
     Eigen::Vector2d uv;
     model::CameraJacobianPoint d;
-    if (!model::Camera::Project(kl, left * x, &uv, &d)) return false;
+    if (!model::Project(layout.left.model, kl, left * x, &uv, &d)) return false;
     r.head<2>() = uv - Eigen::Vector2d(sample.u_left, sample.v_left);
     J.topRows<2>() = d * left.linear();
-    if (!model::Camera::Project(kr, right * x, &uv, &d)) return false;
+    if (!model::Project(layout.right.model, kr, right * x, &uv, &d)) return false;
     r.tail<2>() = uv - Eigen::Vector2d(sample.u_right, sample.v_right);
     J.bottomRows<2>() = d * right.linear();
     const Eigen::Vector3d step = (J.transpose() * J).ldlt().solve(-J.transpose() * r);

@@ -51,7 +51,7 @@ autocal_test(config_tests config/config_test.cc)
 target_link_libraries(config_tests PRIVATE autocal::config)
 target_compile_definitions(config_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/stage_cache_test.cc
+autocal_test(app_tests app/cli_test.cc app/stereo_arm6_test.cc app/export_test.cc app/lens_export_test.cc app/stage_cache_test.cc
              app/bad_recording_test.cc app/findings_test.cc app/mutation_test.cc app/live_test.cc
              app/initialize_test.cc app/first_contact_test.cc app/dual_arm_test.cc
              app/plan_given_samples_test.cc app/residual_structure_test.cc

@@ -30,6 +30,12 @@ const char* VerdictName(Verdict verdict) {
 
 namespace {
 
+// A blob squashed beyond this (Squash) is no disc to fit an outline's
+// circle to: a ball ~40° off a pinhole's axis, or near a fisheye's rim.
+constexpr double kMaxRoundSquash = 1.3;
+// How far (rad) a wide lens's squash may lie off the image's radius.
+constexpr double kSquashAxisTolerance = 15 * M_PI / 180;
+
 bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
   return box.x <= 0 || box.y <= 0 || box.x + box.width >= size.width || box.y + box.height >= size.height;
 }
@@ -89,7 +95,7 @@ class CueDetector : public TipDetector {
       out.verdict = Verdict::kNoForeground;
       return out;
     }
-    Frame f{grey, background, labels, stats, offset, full_size, cv::Rect(0, 0, grey.cols, grey.rows), n};
+    Frame f{grey, background, contrast, labels, stats, offset, full_size, cv::Rect(0, 0, grey.cols, grey.rows), n};
     Counts counts;
     BeginComponents(f);
     for (int i = 1; i < n; ++i) {
@@ -130,6 +136,7 @@ class CueDetector : public TipDetector {
   struct Frame {
     const cv::Mat& grey;
     const cv::Mat& background;
+    const cv::Mat& contrast;  // grey − background, CV_16S
     const cv::Mat& labels;
     const cv::Mat& stats;
     cv::Point offset;       // of the region of interest in the frame
@@ -201,7 +208,7 @@ class BlobDetector : public CueDetector {
 // its outline's circle where tracker.refine is circle.
 class BrightDetector final : public BlobDetector {
  public:
-  using BlobDetector::BlobDetector;
+  BrightDetector(const Options& options, bool wide_lens) : BlobDetector(options), wide_lens_(wide_lens) {}
 
  protected:
   // Only around the pixels bright enough to be a tip (a margin for the rim):
@@ -219,6 +226,21 @@ class BrightDetector final : public BlobDetector {
   }
   const char* Refine(const Frame& f, const Shaped& shaped, Tip* tip, Counts* counts) override {
     if (o_.refine != Refine::kCircle) return nullptr;
+    // Through a wide lens a tip far off the axis is an ellipse squashed
+    // along the image's radius (about the image's centre, near enough the
+    // principal point): its outline is fitted as a circle in the frame that
+    // makes it round. A tip cut by something in front, squashed in another
+    // direction, stays a disc to fit, and its outline's gap rejects it.
+    OutlineFrame frame;
+    bool squashed = wide_lens_ && Squash(f.contrast, shaped.region, shaped.box, &frame) > kMaxRoundSquash;
+    if (squashed) {
+      const Eigen::Vector2d radius =
+          frame.about - Eigen::Vector2d(0.5 * f.full_size.width - f.offset.x, 0.5 * f.full_size.height - f.offset.y);
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(frame.stretch);
+      const Eigen::Vector2d stretched = axes.eigenvectors().col(1);  // the minor axis, stretched
+      squashed = radius.norm() > 0 && std::abs(stretched.dot(radius.normalized())) > std::cos(kSquashAxisTolerance);
+      if (!squashed) frame = OutlineFrame{};
+    }
     // The outline at a level between the tip's peak and the bright threshold.
     double peak_grey = 0;
     cv::minMaxLoc(f.grey(shaped.box), nullptr, &peak_grey, nullptr, nullptr, shaped.region);
@@ -226,8 +248,16 @@ class BrightDetector final : public BlobDetector {
     // What differs from the background by a quarter of the contrast threshold touches the tip.
     const double touch_threshold = o_.contrast_threshold / 4.0;
     Outline outline;
-    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline)) return "no outline";
+    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline, squashed ? &frame : nullptr))
+      return "no outline";
     if (outline.gap > o_.max_outline_gap * M_PI / 180) return ++counts->partly_covered, "rim covered";
+    // The disc's own fits below are for a round tip: a squashed one keeps
+    // its centroid, what the camera models predict of it (model/camera.h,
+    // BallCentroid), unless something touches it.
+    if (squashed) {
+      if (!outline.touched.empty() || outline.surrounded) tip->u = outline.u, tip->v = outline.v;
+      return nullptr;
+    }
     // Where something touches the rim (the pointer behind the tip, a link, a
     // bright neighbour), surrounds it, or covers the disc's edge (the pointer
     // in front), the disc is fitted (DiscFit says how each is met). On a
@@ -244,6 +274,9 @@ class BrightDetector final : public BlobDetector {
     }
     return nullptr;
   }
+
+ private:
+  const bool wide_lens_;
 };
 
 // A compact blob inside an HSV colour range (a painted ball).
@@ -325,9 +358,13 @@ class SilhouetteDetector final : public CueDetector {
 
 }  // namespace
 
-std::unique_ptr<TipDetector> MakeTipDetector(const Options& options) {
+bool IsWideLens(model::CameraModel model) {
+  return model == model::CameraModel::kEquidistant || model == model::CameraModel::kDoubleSphere;
+}
+
+std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, bool wide_lens) {
   switch (options.cue) {
-    case Cue::kBright: return std::make_unique<BrightDetector>(options);
+    case Cue::kBright: return std::make_unique<BrightDetector>(options, wide_lens);
     case Cue::kColour: return std::make_unique<ColourDetector>(options);
     case Cue::kSilhouette: return std::make_unique<SilhouetteDetector>(options);
   }

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "tracker/background.h"
+#include "model/camera.h"
 #include "tracker/options.h"
 
 namespace autocal::tracker {
@@ -71,7 +72,12 @@ class TipDetector {
                            DetectionTrace* trace = nullptr) = 0;
 };
 
-// The detector of options.cue, with the options' thresholds.
-std::unique_ptr<TipDetector> MakeTipDetector(const Options& options);
+// The detector of options.cue, with the options' thresholds. `wide_lens`:
+// the camera's model is a fisheye's (model/camera.h), which images the tip
+// far off its axis as an ellipse squashed along the image's radius.
+std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, bool wide_lens = false);
+
+// Whether a camera of this model is a wide lens for MakeTipDetector.
+bool IsWideLens(model::CameraModel model);
 
 }  // namespace autocal::tracker

@@ -18,21 +18,26 @@ namespace {
 // when they surround three quarters of the tip or more: in front of a
 // surface all round there is no clean rim to keep (and a tip a compressed
 // stream rings around looks the same).
+// With `frame`, the ring and the directions are the frame's (cx, cy, r in it).
 std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& background, double cx, double cy, double r,
-                                      double threshold, bool* all_round) {
+                                      double threshold, bool* all_round, const OutlineFrame& frame) {
   std::vector<double> at;
   int ring = 0;
-  const int lo_x = std::max(0, static_cast<int>(std::floor(cx - r - 3))),
-            hi_x = std::min(grey.cols - 1, static_cast<int>(std::ceil(cx + r + 3))),
-            lo_y = std::max(0, static_cast<int>(std::floor(cy - r - 3))),
-            hi_y = std::min(grey.rows - 1, static_cast<int>(std::ceil(cy + r + 3)));
+  // The frame only stretches: the ring's pixels lie within r + 3 of the
+  // centre in the image too.
+  const Eigen::Vector2d c = frame.From(Eigen::Vector2d(cx, cy));
+  const int lo_x = std::max(0, static_cast<int>(std::floor(c.x() - r - 3))),
+            hi_x = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x() + r + 3))),
+            lo_y = std::max(0, static_cast<int>(std::floor(c.y() - r - 3))),
+            hi_y = std::min(grey.rows - 1, static_cast<int>(std::ceil(c.y() + r + 3)));
   for (int y = lo_y; y <= hi_y; ++y)
     for (int x = lo_x; x <= hi_x; ++x) {
-      const double d = std::hypot(x - cx, y - cy);
+      const Eigen::Vector2d p = frame.To(x, y);
+      const double d = std::hypot(p.x() - cx, p.y() - cy);
       if (d < r + 1.2 || d > r + 2.7) continue;
       ++ring;
       if (std::abs(static_cast<double>(grey.at<uchar>(y, x)) - background.at<uchar>(y, x)) >= threshold)
-        at.push_back(std::atan2(y - cy, x - cx));
+        at.push_back(std::atan2(p.y() - cy, p.x() - cx));
     }
   *all_round = 4 * static_cast<int>(at.size()) > 3 * ring;
   if (*all_round) at.clear();
@@ -93,10 +98,39 @@ bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& bo
   return true;
 }
 
+double Squash(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, OutlineFrame* frame) {
+  double sum = 0;
+  Eigen::Vector2d first = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
+  for (int y = 0; y < box.height; ++y) {
+    const short* c = contrast.ptr<short>(y + box.y) + box.x;
+    const uchar* r = region.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!r[x]) continue;
+      const double w = std::max(0, c[x] - 8);
+      const Eigen::Vector2d p(x, y);
+      sum += w, first += w * p, second += w * p * p.transpose();
+    }
+  }
+  if (!(sum > 0)) return 1;
+  const Eigen::Vector2d mean = first / sum;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> moments(second / sum - mean * mean.transpose());
+  const Eigen::Vector2d axes = moments.eigenvalues();  // ascending
+  if (!(axes[0] > 0)) return 1e9;
+  const double squash = std::sqrt(axes[1] / axes[0]);
+  if (frame) {
+    const Eigen::Vector2d minor = moments.eigenvectors().col(0);
+    frame->about = mean + Eigen::Vector2d(box.x, box.y);
+    frame->stretch = Eigen::Matrix2d::Identity() + (squash - 1) * minor * minor.transpose();
+  }
+  return squash;
+}
+
 // Longer than most: the crossings, the rim test and the circle fit are one
 // measurement over the same rays from the centre, kept in one place.
 bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double level,
-                  double touch_threshold, Outline* outline) {
+                  double touch_threshold, Outline* outline, const OutlineFrame* in_frame) {
+  const OutlineFrame frame = in_frame ? *in_frame : OutlineFrame{};
   std::vector<cv::Point2d> edge;
   auto at = [&](int x, int y) { return static_cast<double>(grey.at<uchar>(y, x)); };
   for (int y = box.y; y < box.y + box.height; ++y)
@@ -110,6 +144,11 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
         const double b = at(x, y + 1);
         if ((a >= level) != (b >= level)) edge.emplace_back(x, y + (a - level) / (a - b));
       }
+    }
+  if (in_frame)
+    for (cv::Point2d& e : edge) {
+      const Eigen::Vector2d p = frame.To(e.x, e.y);
+      e = cv::Point2d(p.x(), p.y());
     }
   std::vector<char> keep(edge.size(), 1), clean(edge.size(), 1);
   double cx = 0, cy = 0, r = 0;
@@ -133,7 +172,8 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
     if (round == 0) {
       // What touches the rim, judged once from the first fit; a crossing
       // within `reach` of it is left out.
-      outline->touched = TouchedDirections(grey, background, cx, cy, r, touch_threshold, &outline->surrounded);
+      outline->touched =
+          TouchedDirections(grey, background, cx, cy, r, touch_threshold, &outline->surrounded, frame);
       const double reach = TouchReach(r);
       for (size_t i = 0; i < edge.size(); ++i) {
         const double a = std::atan2(edge[i].y - cy, edge[i].x - cx);
@@ -164,7 +204,8 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
     }
     if (!changed) break;
   }
-  outline->u = cx, outline->v = cy, outline->r = r;
+  const Eigen::Vector2d centre = frame.From(Eigen::Vector2d(cx, cy));
+  outline->u = centre.x(), outline->v = centre.y(), outline->r = r;
   // The outline's largest gap: the widest arc without a crossing on the
   // circle. A touched crossing is still the tip's outline (whatever touches
   // it lies behind), though pulled from the circle by up to a pixel.

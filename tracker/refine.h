@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 namespace autocal::tracker {
@@ -22,6 +23,23 @@ struct Outline {
 // `box`, a dilated blob): the sub-pixel tip; false when nothing is above the floor.
 bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v);
 
+// The image as an affine map makes it, in which a squashed tip's outline is
+// a circle: p ↦ about + stretch·(p − about).
+struct OutlineFrame {
+  Eigen::Vector2d about = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d stretch = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d To(double x, double y) const { return about + stretch * (Eigen::Vector2d(x, y) - about); }
+  Eigen::Vector2d From(const Eigen::Vector2d& p) const { return about + stretch.inverse() * (p - about); }
+};
+
+// How squashed the blob is: the ratio of the principal axes (√ of the
+// second moments' eigenvalues) of its (contrast − 8)-weighted pixels, as
+// Centroid weighs them. A disc's is 1 to within the pixel grid's ~0.05; a
+// ball's image is an ellipse off the axis of a wide lens (1/cos θ in a
+// pinhole, 1.5–1.7 at a 185° fisheye's rim). `frame`, when given, gets the
+// map that stretches the minor axis to the major's (image coordinates).
+double Squash(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, OutlineFrame* frame = nullptr);
+
 // The centre of the tip's outline: sub-pixel crossings of `level` between
 // 4-neighbours in `box`, a least-squares circle through them (Kåsa), refitted
 // without the crossings off the circle (where something crosses the disc or
@@ -33,8 +51,12 @@ bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& bo
 // `touch_threshold`) are left out of the fit, as their neighbours along it:
 // blending with it instead of the background moves them. Returns false when
 // too few crossings remain.
+//
+// With `frame` the outline is fitted as a circle in that frame (an ellipse
+// in the image): its crossings, the rim's ring and the gap are measured
+// there, and outline->u, v are the centre back in the image (r in the frame).
 bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double level,
-                  double touch_threshold, Outline* outline);
+                  double touch_threshold, Outline* outline, const OutlineFrame* frame = nullptr);
 
 // The tip as a disc fitted to each pixel's share of it, (grey − background) /
 // (peak − background), by Gauss–Newton in centre and radius; unlike an

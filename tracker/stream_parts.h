@@ -259,7 +259,8 @@ struct CameraState {
   std::string overlay_dir;
 
   CameraState(StreamTracker::Impl& t, int c)
-      : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o), detector(MakeTipDetector(t.o)),
+      : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o),
+        detector(MakeTipDetector(t.o, IsWideLens((c == 0 ? t.layout.left : t.layout.right).model))),
         overlay_dir(t.overlay_dir) {}
 
   Camera Which() const { return cam == 0 ? Camera::kLeft : Camera::kRight; }

@@ -33,6 +33,11 @@ inline std::string RigDifference(const model::Rig& want, const model::Rig& back)
   if (back.params.size() != want.params.size())
     return std::to_string(back.params.size()) + " parameters, not " + std::to_string(want.params.size());
   if (back.layout.fixed_cameras != want.layout.fixed_cameras) return "fixed_cameras differs";
+  for (const std::string cam : {"left", "right"}) {
+    const model::CameraLayout &a = want.layout.CameraOf(cam), &b = back.layout.CameraOf(cam);
+    if (b.model != a.model) return cam + " camera's model differs";
+    if (b.image_circle != a.image_circle) return cam + " camera's image_circle differs";
+  }
   std::set<std::string> pose;
   if (want.layout.fixed_cameras)
     for (const std::string cam : {"left", "right"})

@@ -597,5 +597,32 @@ TEST(ConfigBadRig, ATipInsideTheArmIsRefusedWithASentence) {
   std::filesystem::remove_all(dir);
 }
 
+// A camera's model is named by `model:`, and its intrinsics are that
+// model's: an unknown model, or another model's coefficient, is refused
+// with the names that are.
+TEST(ConfigBadRig, ACameraModelAndItsCoefficientsAreChecked) {
+  const std::string dir = std::filesystem::temp_directory_path() / ("autocal_badlens_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string text = Slurp(kSource + "/samples/fisheye_head.yaml");
+  auto load = [&](const std::string& from, const std::string& to, InputError* error) {
+    std::string changed = text;
+    const size_t at = changed.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    changed.replace(at, from.size(), to);
+    std::ofstream(dir + "/lens.yaml") << changed;
+    Experiment e;
+    return LoadExperiment(dir + "/lens.yaml", &e, error);
+  };
+  InputError error;
+  EXPECT_FALSE(load("left:  {model: equidistant,", "left:  {model: equidistand,", &error));
+  EXPECT_NE(error.message.find("did you mean 'equidistant'"), std::string::npos) << error.Format();
+  EXPECT_NE(error.message.find("pinhole_opencv, rational_opencv, equidistant or double_sphere"), std::string::npos)
+      << error.Format();
+  EXPECT_FALSE(load("k1: 0.02, k2: -0.005, free", "k1: 0.02, p1: 0.001, free", &error));
+  EXPECT_NE(error.message.find("p1"), std::string::npos) << error.Format();
+  EXPECT_NE(error.message.find("k4"), std::string::npos) << "names the keys the model has: " << error.Format();
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace autocal::config

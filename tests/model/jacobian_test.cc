@@ -108,6 +108,57 @@ TEST(ModelJacobian, ABallForATipMatchesCentralDifferences) {
   CheckMany(ResidualKind::kImage, true, 15, 0.005, 1e-4);
 }
 
+// The rig's cameras of every other model (model/camera.h), with lenses of
+// their kind: the image residual (a point and a ball for the tip) and the
+// task residual, whose lines of sight are then the models' inverses.
+// Tips within max_angle of both cameras' axes (the rational's polynomials
+// are not used far past its image's corners).
+void CheckModel(CameraModel model, const std::vector<double>& lens, double max_angle, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int k = 0; k < 60; ++k) {
+    testing::RandomCase c = testing::DrawRandomCase(rng, false);
+    RigLayout layout = c.rig.layout;
+    layout.left.dimensions = layout.right.dimensions = 2;
+    layout.left.model = layout.right.model = model;
+    layout.tip_radius = k % 2 ? 0.005 : 0.0;
+    Rig rig = WithLayout(c.rig, layout);
+    for (const char* camera : {"left", "right"}) {
+      const int first = rig.params.CameraIndex(camera, kF);
+      for (size_t i = 0; i < lens.size(); ++i) {
+        rig.params[first + kK1 + i].value = lens[i] * (1 + 0.2 * U(rng));
+        rig.params[first + kK1 + i].free = true;
+      }
+    }
+    const LoopModel loop(rig.layout);
+    const Eigen::VectorXd v = rig.params.Values();
+    const Prediction p = loop.Predict(v.data(), c.sample.readings);
+    auto off_axis = [](const Eigen::Vector3d& x) { return std::atan2(std::hypot(x.x(), x.y()), -x.z()); };
+    if (!p.in_front_left || !p.in_front_right || p.tip_in_left.norm() < 0.3 || p.tip_in_right.norm() < 0.3 ||
+        off_axis(p.tip_in_left) > max_angle || off_axis(p.tip_in_right) > max_angle) {
+      --k;
+      continue;
+    }
+    Sample s = c.sample;
+    s.u_left = p.uv_left[0] + 3 * U(rng), s.v_left = p.uv_left[1] + 3 * U(rng);
+    s.u_right = p.uv_right[0] + 3 * U(rng), s.v_right = p.uv_right[1] + 3 * U(rng);
+    std::string where;
+    // The ball's offset from the centre's image by forward differences: to
+    // 10⁻⁴ of the row, as the pinhole's.
+    const double relative = layout.tip_radius > 0 ? 1e-4 : 1e-6;
+    ASSERT_LE(WorstRatio(loop, ResidualKind::kImage, v, s, &where, relative), 1.0)
+        << CameraModelNames()(model) << " rig " << k << ", image: " << where;
+    ASSERT_LE(WorstRatio(loop, ResidualKind::kTask, v, s, &where), 1.0)
+        << CameraModelNames()(model) << " rig " << k << ", task: " << where;
+  }
+}
+
+TEST(ModelJacobian, EveryCameraModelMatchesCentralDifferences) {
+  CheckModel(CameraModel::kRationalOpenCv, {-0.2, 0.05, 0.001, 0.0005, 0.01, 0.05, 0.01, 0.002}, M_PI / 4, 21);
+  CheckModel(CameraModel::kEquidistant, {0.02, -0.005, 0.001, -0.0002}, M_PI, 22);
+  CheckModel(CameraModel::kDoubleSphere, {-0.2, 0.6}, M_PI, 23);
+}
+
 // A sample of another marker (rig.points) goes through that point's own last
 // link: its parameters get columns, arm.N's none.
 TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {

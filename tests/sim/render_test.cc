@@ -111,6 +111,48 @@ TEST(SimRender, ANearBallsCentroidIsProjectBalls) {
   EXPECT_GT(worst_point, 3 * worst_ball);
 }
 
+// Through the wide lenses too (the 185° fisheye of samples/fisheye_head.yaml
+// and a double sphere), out to the image circle's rim, where the ball is
+// seen past 90° off the axis and its image is squashed along the radius:
+// the rendered centroid is ProjectBall's.
+void CheckWideBall(model::CameraModel m, const std::vector<double>& k, double max_angle, std::uint64_t seed) {
+  const RayMap rays(k.data(), 800, 800, m, 390);
+  const Renderer renderer({});
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double worst = 0, widest = 0;
+  int count = 0;
+  for (int n = 0; n < 60; ++n) {
+    const double theta = max_angle * std::sqrt(U(rng)), phi = 2 * M_PI * U(rng), distance = 0.3 + 0.4 * U(rng);
+    const Eigen::Vector3d tip =
+        distance * Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), -std::cos(theta));
+    Scene scene;
+    scene.tip = tip;
+    scene.draw_background = false;
+    Eigen::Vector2d ball;
+    ASSERT_TRUE(model::ProjectBall(m, k.data(), tip, scene.tip_radius, &ball));
+    if (std::hypot(ball[0] - 400, ball[1] - 400) > 380) continue;  // the whole ball inside the circle
+    cv::Mat image;
+    renderer.Render(scene, rays, Eigen::Isometry3d::Identity(), &image);
+    Eigen::Vector2d centroid;
+    ASSERT_TRUE(Centroid(image, &centroid));
+    worst = std::max(worst, (centroid - ball).norm());
+    widest = std::max(widest, theta);
+    ++count;
+  }
+  std::printf("%s: centroid vs ProjectBall max %.4f px over %d positions, out to %.1f° off the axis\n",
+              model::CameraModelNames()(m), worst, count, widest * 180 / M_PI);
+  EXPECT_GT(count, 40);
+  // 0.014 px measured: the 8-bit render of a ball 2–6 px in radius (the
+  // pinhole's test above has 5–9 px).
+  EXPECT_LE(worst, 0.02);
+}
+
+TEST(SimRender, WideLensesImageTheBallWhereProjectBallSays) {
+  CheckWideBall(model::CameraModel::kEquidistant, {237, 1, -400, -400, 0.02, -0.005, 0, 0}, 92 * M_PI / 180, 3);
+  CheckWideBall(model::CameraModel::kDoubleSphere, {150, 1, -400, -400, -0.2, 0.6}, 95 * M_PI / 180, 4);
+}
+
 // The room: whichever way a camera looks from inside it, it sees texture;
 // from outside, flat grey (what the recording warns about).
 TEST(SimRender, TheRoomIsTexturedEveryWay) {

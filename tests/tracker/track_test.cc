@@ -29,7 +29,8 @@ struct Grade {
 };
 
 // A sample config changed by `edit`, rendered at its configurations (planned
-// ones when it has data.simulate.plan), tracked and graded against its truth.
+// ones when it has data.simulate.plan), tracked with its tracker: options
+// and graded against its truth.
 Grade TrackRecording(const std::string& config, const std::string& name,
                      const std::function<void(std::string*)>& edit) {
   std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/" + config);
@@ -57,7 +58,7 @@ Grade TrackRecording(const std::string& config, const std::string& name,
                                   &summary, &err)) << err;
   const RecordingFiles files = RecordingFiles::InFolder(dir.string());
   TrackResult result;
-  EXPECT_TRUE(Track(files, e.rig.layout, Options(), &result, &err)) << err;
+  EXPECT_TRUE(Track(files, e.rig.layout, e.tracker, &result, &err)) << err;
   EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
   for (const CameraStats* c : {&result.stats.left, &result.stats.right})
     g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
@@ -68,17 +69,13 @@ Grade TrackRecording(const std::string& config, const std::string& name,
       if (s.t >= truth.t_begin - 0.05 && s.t <= truth.t_end + 0.05) match = &s;
     if (!(truth.visible_left && truth.visible_right)) {
       g.from_hidden += match != nullptr;
-      EXPECT_EQ(match, nullptr) << "a sample from configuration " << truth.index << ", whose tip is hidden"
-                                << (truth.visible_left ? "" : " in the left image")
-                                << (truth.visible_right ? "" : " in the right image") << "; its error "
-                                << (match ? std::hypot(match->sample.u_left - truth.uv_left[0],
-                                                       match->sample.v_left - truth.uv_left[1])
-                                          : 0.0)
-                                << " px left, "
-                                << (match ? std::hypot(match->sample.u_right - truth.uv_right[0],
-                                                       match->sample.v_right - truth.uv_right[1])
-                                          : 0.0)
-                                << " px right";
+      // Each test bounds from_hidden; this says which.
+      if (match)
+        std::printf("  a sample from configuration %d, whose tip is hidden%s%s; its error %.3f px left, %.3f px right\n",
+                    truth.index, truth.visible_left ? "" : " in the left image",
+                    truth.visible_right ? "" : " in the right image",
+                    std::hypot(match->sample.u_left - truth.uv_left[0], match->sample.v_left - truth.uv_left[1]),
+                    std::hypot(match->sample.u_right - truth.uv_right[0], match->sample.v_right - truth.uv_right[1]));
       continue;
     }
     ++g.visible;
@@ -163,6 +160,27 @@ TEST(TrackerUr5Recording, NoSampleFromAHiddenOrPartlyCoveredTip) {
   EXPECT_EQ(g.from_hidden, 0);
   EXPECT_LE(g.median, 0.1);
   EXPECT_LE(g.p99, 0.5);
+}
+
+// The wide head (samples/fisheye_head.yaml, 20 of its planned
+// configurations): two 185° fisheye lenses close to the arm, the tip seen
+// out to the image circle's rim, squashed there along the radius up to 1.7
+// times. Its outline fitted in the frame that makes it round
+// (tracker/detect.cc), 19 of the 19 visible configurations give a sample
+// (16 with the disc's fit alone), 0.06 px from the truth at the median.
+// One configuration whose tip a link's edge hides in part gives one too,
+// 0.32 px off, with or without the fisheye's frame: the links pass within
+// a few tip radii of these lenses, and that is what this rig's tracking
+// still misses (the default recording's tips give none).
+TEST(TrackerFisheyeRecording, TracksTheTipOutToTheRim) {
+  const Grade g = TrackRecording("fisheye_head.yaml", "fisheye", [](std::string* yaml) {
+    yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 20\n");
+  });
+  ASSERT_GE(g.visible, 15);
+  EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
+  EXPECT_LE(g.from_hidden, 1);
+  EXPECT_LE(g.median, 0.15);
+  EXPECT_LE(g.p99, 1.0);
 }
 
 TEST(TrackerHardRecording, DistractorAndNoise) {
