@@ -18,6 +18,7 @@
 #include "config/samples_csv.h"
 #include "model/loop.h"
 #include "plan/planner.h"
+#include "solver/model_choice.h"
 #include "robot/urdf.h"
 #include "tracker/bag_source.h"
 
@@ -165,6 +166,13 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   const Staged<solver::ValidationResult> validation = ValidateCalibration(work, r, samples, hooks, data.file);
   if (validation.outcome.exit == Exit::kBadInput) return validation.outcome;
   report.validation = validation.value;
+  if (work.identifiability.models && r.IsSolutionUsable()) {
+    console.Line("comparing lens models (check.models)…");
+    report.lens_models = solver::CompareLensModels(
+        r.rig, samples, work.calibration, work.validation.folds > 1 ? work.validation.folds : 5,
+        solver::DefaultLensCandidates(), [&](const std::string& label) { console.Line("  fitting " + label + "…"); });
+    console.Print(solver::FormatModelChoice(report.lens_models));
+  }
   if (Outcome o = Publish(job, &report, hooks); !o.ok()) return o;
 
   const fs::path out_dir(job.out_dir);
@@ -531,11 +539,37 @@ Outcome Plan(const PlanArgs& args, const Console& console) {
   return Outcome::Ok();
 }
 
+namespace {
+
+// check --models: the config's samples calibrated as the config says, then
+// refitted with each lens model from that estimate.
+Outcome CheckModels(const Job& job, const std::string& samples_file, const Console& console) {
+  const Hooks hooks = console.StageHooks();
+  const Staged<SampleSet> data = AcquireSamples(job, samples_file, hooks);
+  if (!data.outcome.ok()) return data.outcome;
+  const std::vector<model::Sample>& samples = data.value.samples;
+  const config::Experiment e = WithStart(job.experiment, samples, console);
+  const Staged<solver::CalibrationResult> cal = CalibrateSamples(e, samples);
+  if (cal.value.status == solver::Status::kInvalidInput) return cal.outcome;
+  const model::Rig& start = cal.value.IsSolutionUsable() ? cal.value.rig : e.rig;
+  const int folds = e.validation.folds > 1 ? e.validation.folds : 5;
+  console.Line("comparing lens models on " + std::to_string(samples.size()) + " samples (" + data.value.origin +
+               "), each fitted from the config's estimate and validated in " + std::to_string(folds) + " folds:");
+  const solver::ModelChoice choice = solver::CompareLensModels(
+      start, samples, e.calibration, folds, solver::DefaultLensCandidates(),
+      [&](const std::string& label) { console.Line("  fitting " + label + "…"); });
+  console.Print(solver::FormatModelChoice(choice));
+  return choice.chosen >= 0 ? Outcome::Ok() : Outcome::Failed("no lens model fitted the samples");
+}
+
+}  // namespace
+
 Outcome Check(const CheckArgs& args, const Console& console) {
   Job job;
   JobArgs job_args(args.config, args.residual);
   job_args.plan_simulation = args.samples.empty();
   if (Outcome o = LoadJob(job_args, &job, console.StageHooks()); !o.ok()) return o;
+  if (args.models) return CheckModels(job, args.samples, console);
   const Staged<ConfigurationSet> planned = PlannedConfigurations(job, args.samples);
   if (!planned.outcome.ok()) return planned.outcome;
   // Measured samples (a samples file with image columns) give a start found

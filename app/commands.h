@@ -51,6 +51,7 @@ Outcome Track(const TrackArgs& args, const Console& console);
 
 struct CheckArgs {
   std::string config, samples, residual;
+  bool models = false;  // compare the lens models on the samples (solver/model_choice.h)
 };
 Outcome Check(const CheckArgs& args, const Console& console);
 

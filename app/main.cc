@@ -115,6 +115,9 @@ Command AddCheck(CLI::App& app) {
   cmd->add_option("--samples", a->samples, "take the configurations from this CSV");
   cmd->add_option("--residual", a->residual, "override solver.residual")
       ->check(CLI::IsMember(model::ResidualKindNames().List()));
+  cmd->add_flag("--models", a->models,
+                "with the config's samples (or --samples): fit every lens model to them and say which the data "
+                "supports, by held-out error and BIC (docs/CONFIG.md, \"Which lens model\")");
   return {cmd, [a](const Console& console) { return Check(*a, console); }};
 }
 

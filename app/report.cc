@@ -221,11 +221,40 @@ std::string SummaryMarkdown(const ReportInput& in) {
     if (in.truth) md << " " << FormatNumber(in.truth->params[i].value, 9) << " |";
     md << "\n";
   }
+  if (!in.lens_models.fits.empty())
+    md << "\n## Lens models\n\nEvery lens model fitted to these samples (check.models; docs/CONFIG.md, "
+          "\"Which lens model\"):\n\n```\n"
+       << solver::FormatModelChoice(in.lens_models) << "```\n";
   if (!in.tracking.empty()) md << "\n## Tracking\n\n```\n" << in.tracking << "```\n";
   md << "\n## Files\n\n";
   for (const std::string& f : in.files) md << "- `" << f << "`\n";
   md << "- `plots/*.png`, `report.html`\n";
   return md.str();
+}
+
+// The lens models' comparison as a table and its findings.
+std::string LensModelsHtml(const solver::ModelChoice& choice) {
+  auto px = [](double x) { return std::isfinite(x) ? FormatNumber(x, 3) : std::string("—"); };
+  std::ostringstream html;
+  html << "<h2>Lens models</h2>\n<p>Every lens model fitted to these samples, from this fit's estimate "
+          "(check.models); the least BIC is chosen.</p>\n<table><tr><th>lens model</th><th>free</th>"
+          "<th>fit RMS (px)</th><th>held-out (px)</th><th>ΔBIC</th></tr>\n";
+  for (size_t i = 0; i < choice.fits.size(); ++i) {
+    const solver::LensFit& f = choice.fits[i];
+    const bool chosen = static_cast<int>(i) == choice.chosen;
+    html << "<tr" << (chosen ? " class=\"ok\"" : "") << "><td>" << Html(f.candidate.label) << (chosen ? " (chosen)" : "")
+         << "</td><td>" << f.free_parameters << "</td>";
+    if (f.usable)
+      html << "<td>" << px(f.rms_px) << "</td><td>" << px(f.held_out_px) << "</td><td>"
+           << std::lround(f.delta_bic) << "</td>";
+    else
+      html << "<td colspan=\"3\">did not fit: " << Html(f.failure) << "</td>";
+    html << "</tr>\n";
+  }
+  html << "</table>\n<ul>";
+  for (const std::string& s : choice.findings) html << "<li>" << Html(s) << "</li>";
+  html << "</ul>\n";
+  return html.str();
 }
 
 // report.html: the same figures as summary.md with the plots embedded.
@@ -284,6 +313,7 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
     html << "</tr>\n";
   }
   html << "</table>\n";
+  if (!in.lens_models.fits.empty()) html << LensModelsHtml(in.lens_models);
   if (!in.tracking.empty()) html << "<h2>Tracking</h2>\n<pre>" << Html(in.tracking) << "</pre>\n";
   html << "<h2>Files</h2>\n<ul>";
   for (const std::string& f : in.files) html << "<li><code>" << Html(f) << "</code></li>";

@@ -11,6 +11,7 @@
 #include "model/rig.h"
 #include "solver/calibration.h"
 #include "solver/identifiability.h"
+#include "solver/model_choice.h"
 #include "solver/validation.h"
 #include "tracker/sample_set.h"
 
@@ -29,6 +30,7 @@ struct ReportInput {
   double null_threshold = 1e-9, weak_threshold = 1e-6;  // its thresholds (check:)
   solver::ValidationResult validation;
   std::string tracking;                      // the tracker's summary, when the samples were tracked
+  solver::ModelChoice lens_models;           // check.models: every lens model fitted (no fits: not asked)
   std::vector<Thumbnail> thumbnails;
   std::vector<std::string> files;            // other outputs, relative to the folder
 };

@@ -3,6 +3,10 @@ include_directories(${PROJECT_SOURCE_DIR})
 add_executable(autocal_bench_solve solve_bench.cc)
 target_link_libraries(autocal_bench_solve PRIVATE autocal::solver autocal::sim)
 
+add_executable(autocal_bench_model_choice model_choice_bench.cc)
+target_link_libraries(autocal_bench_model_choice PRIVATE autocal::config autocal::plan autocal::solver autocal::sim)
+target_compile_definitions(autocal_bench_model_choice PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(autocal_bench_accuracy accuracy_bench.cc)
 target_link_libraries(autocal_bench_accuracy PRIVATE autocal::config autocal::plan autocal::solver autocal::sim)
 target_compile_definitions(autocal_bench_accuracy PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -67,7 +67,9 @@ const OptionTable<IdentifiabilityOptions>& IdentifiabilityOptionTable() {
           .Num("weak_threshold", [](O& o) -> auto& { return o.weak_threshold; },
                "relative singular value of a weak direction")
           .Num("member_threshold", [](O& o) -> auto& { return o.member_threshold; },
-               "|component| of a direction for a parameter to be named in it");
+               "|component| of a direction for a parameter to be named in it")
+          .Flag("models", [](O& o) -> auto& { return o.models; },
+                "run also compares the lens models on the samples (check --models)");
   return table;
 }
 

@@ -78,6 +78,10 @@ struct IdentifiabilityOptions {
   double null_threshold = 1e-9;   // relative singular value of a null direction
   double weak_threshold = 1e-6;   // relative singular value of a weak direction
   double member_threshold = 0.1;  // |component| of a unit direction to name a parameter
+  // `run` (and the report) also fit every lens model to the samples and
+  // say which the data supports (solver/model_choice.h); `check --models`
+  // does it on its own.
+  bool models = false;
 
   // Returns true when valid; otherwise writes one sentence naming the option.
   bool IsValid(std::string* error) const;

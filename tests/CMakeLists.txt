@@ -16,7 +16,8 @@ autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/c
 target_link_libraries(model_tests PRIVATE autocal::model autocal::sim opencv_calib3d opencv_ccalib)
 
 autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc
-             solver/validation_test.cc solver/time_offset_test.cc solver/weak_tip_test.cc solver/prior_test.cc)
+             solver/validation_test.cc solver/time_offset_test.cc solver/weak_tip_test.cc solver/prior_test.cc
+             solver/model_choice_test.cc)
 target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim autocal::plan autocal::config)
 target_compile_definitions(solver_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

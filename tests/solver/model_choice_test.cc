@@ -1,0 +1,71 @@
+// The data choosing the lens model (solver/model_choice.h): samples seen
+// through each model's lens, fitted with every candidate; the model they
+// came from is the one of least BIC, and a model too simple for them is
+// named by its error held out. bench/model_choice_bench.cc counts 40 draws
+// of each (docs/ACCURACY.md, "Which lens model").
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/model_choice.h"
+#include "tests/common/lens_cases.h"
+
+namespace autocal::solver {
+namespace {
+
+bool Has(const ModelChoice& choice, const std::string& text) {
+  return std::any_of(choice.findings.begin(), choice.findings.end(),
+                     [&](const std::string& s) { return s.find(text) != std::string::npos; });
+}
+
+TEST(ModelChoice, EachLensIsChosenFromItsOwnData) {
+  for (const testing::LensCase& c : testing::LensCases()) {
+    ASSERT_GE(c.configurations.size(), 40u) << c.label;
+    for (std::uint64_t seed : {1u, 2u}) {
+      const std::vector<model::Sample> samples = testing::LensSamples(c, 0.3, seed);
+      const ModelChoice choice = CompareLensModels(testing::LensStart(c, samples), samples, c.experiment.calibration, 0);
+      ASSERT_GE(choice.chosen, 0) << c.label << "\n" << FormatModelChoice(choice);
+      EXPECT_EQ(choice.fits[choice.chosen].candidate.label, c.label)
+          << "seed " << seed << "\n" << FormatModelChoice(choice);
+    }
+  }
+}
+
+// On the wide rational lens's samples (0.3 px fit, 0.4 px held out) the
+// pinhole's polynomials cannot follow them: their fits run out of
+// iterations 5–7 px off. The fisheye models converge to 10–20 px, and
+// their held-out errors, as far off, say so too.
+TEST(ModelChoice, AModelTooSimpleIsNamed) {
+  const std::vector<testing::LensCase> cases = testing::LensCases();
+  const testing::LensCase& rational = cases[1];
+  ASSERT_EQ(rational.label, "rational k1–k6");
+  const std::vector<model::Sample> samples = testing::LensSamples(rational, 0.3, 3);
+  const ModelChoice choice =
+      CompareLensModels(testing::LensStart(rational, samples), samples, rational.experiment.calibration, 5);
+  std::printf("%s", FormatModelChoice(choice).c_str());
+  ASSERT_GE(choice.chosen, 0);
+  const LensFit& best = choice.fits[choice.chosen];
+  EXPECT_EQ(best.candidate.label, "rational k1–k6");
+  for (const LensFit& f : choice.fits) {
+    if (&f == &best) continue;
+    EXPECT_TRUE(Has(choice, f.candidate.label + " is too simple for these samples")) << FormatModelChoice(choice);
+    if (f.usable) EXPECT_GT(f.held_out_px, 5 * best.held_out_px) << f.candidate.label;
+  }
+}
+
+// On the default rig's samples (a pinhole with k1 k2) k3 adds nothing,
+// and the comparison says so in those words.
+TEST(ModelChoice, ACoefficientThatAddsNothingIsSaid) {
+  const std::vector<testing::LensCase> cases = testing::LensCases();
+  const testing::LensCase& pinhole = cases[0];
+  const std::vector<model::Sample> samples = testing::LensSamples(pinhole, 0.3, 4);
+  const ModelChoice choice =
+      CompareLensModels(testing::LensStart(pinhole, samples), samples, pinhole.experiment.calibration, 5);
+  std::printf("%s", FormatModelChoice(choice).c_str());
+  EXPECT_EQ(choice.fits[choice.chosen].candidate.label, "pinhole k1 k2");
+  EXPECT_TRUE(Has(choice, "k3 adds nothing: held-out")) << FormatModelChoice(choice);
+}
+
+}  // namespace
+}  // namespace autocal::solver
