@@ -1,11 +1,13 @@
-// Monte-Carlo accuracy of the calibration on samples/stereo_arm6.yaml against
-// the Cramér–Rao bound.
+// Monte-Carlo accuracy of the calibration on samples/stereo_arm6.yaml (or
+// another simulated config, such as samples/fisheye_head.yaml) against the
+// Cramér–Rao bound.
 //
 // For each of N noise draws (same configurations, new pixel noise) the rig is
 // calibrated from its nominal values. Per free parameter it prints
 //   emp/pred  empirical std of the estimates over the mean reported std,
 //   rms/crb   RMS error against the truth over the CRB std, where the bound is
 //             σ²(JᵀJ)⁻¹ with J the image-space Jacobian at the truth;
+//   bias/std  the mean error over the empirical std;
 // then the held-out prediction error (fresh configurations, noise-free): image
 // RMS in px and tip position error in mm. The paper's task-space estimator
 // cannot model distortion, so it is compared with the image-space one on the
@@ -94,7 +96,7 @@ Draws Run(const model::Rig& nominal, const model::Rig& truth,
 }
 
 struct Stats {
-  Eigen::VectorXd emp_over_pred, rms_over_crb;
+  Eigen::VectorXd emp_over_pred, rms_over_crb, bias_over_std;  // the last: mean error over the empirical std
 };
 
 Stats Summarise(const Draws& d, const Eigen::VectorXd& truth, const Eigen::VectorXd& crb) {
@@ -109,7 +111,8 @@ Stats Summarise(const Draws& d, const Eigen::VectorXd& truth, const Eigen::Vecto
     var += (d.estimates[i] - mean).cwiseAbs2() / (k - 1);
     mse += (d.estimates[i] - truth).cwiseAbs2() / k;
   }
-  return {var.cwiseSqrt().cwiseQuotient(mean_sd), mse.cwiseSqrt().cwiseQuotient(crb)};
+  return {var.cwiseSqrt().cwiseQuotient(mean_sd), mse.cwiseSqrt().cwiseQuotient(crb),
+          (mean - truth).cwiseQuotient(var.cwiseSqrt())};
 }
 
 double Mean(const std::vector<double>& v) {
@@ -138,23 +141,28 @@ int main(int argc, char** argv) {
   const Stats s = Summarise(image, truth_x, crb);
   std::printf("\nimage-space estimator (with distortion): %zu converged, %d failed\n", image.estimates.size(),
               image.failed);
-  std::printf("%-20s %12s %12s %10s %10s\n", "parameter", "truth", "CRB std", "emp/pred", "rms/crb");
+  std::printf("%-20s %12s %12s %10s %10s %10s\n", "parameter", "truth", "CRB std", "emp/pred", "rms/crb", "bias/std");
   for (size_t c = 0; c < free.size(); ++c)
-    std::printf("%-20s %12.6g %12.4g %10.3f %10.3f\n", e.rig.params[free[c]].name.c_str(), truth_x[c], crb[c],
-                s.emp_over_pred[c], s.rms_over_crb[c]);
-  std::printf("emp/pred: min %.3f, max %.3f, mean %.3f; rms/crb: min %.3f, max %.3f, mean %.3f\n",
+    std::printf("%-20s %12.6g %12.4g %10.3f %10.3f %+10.3f\n", e.rig.params[free[c]].name.c_str(), truth_x[c], crb[c],
+                s.emp_over_pred[c], s.rms_over_crb[c], s.bias_over_std[c]);
+  std::printf("emp/pred: min %.3f, max %.3f, mean %.3f; rms/crb: min %.3f, max %.3f, mean %.3f; |bias|/std: max %.3f\n",
               s.emp_over_pred.minCoeff(), s.emp_over_pred.maxCoeff(), s.emp_over_pred.mean(),
-              s.rms_over_crb.minCoeff(), s.rms_over_crb.maxCoeff(), s.rms_over_crb.mean());
+              s.rms_over_crb.minCoeff(), s.rms_over_crb.maxCoeff(), s.rms_over_crb.mean(),
+              s.bias_over_std.cwiseAbs().maxCoeff());
   std::printf("held-out prediction error (mean over draws): image %.4f px RMS; tip %.3f mm RMS in base "
               "coordinates, %.3f mm RMS in the left camera frame\n",
               Mean(image.heldout_px), Mean(image.heldout_mm), Mean(image.heldout_cam_mm));
 
   // Image vs the paper's task-space estimator on the same draws, without distortion.
   model::Rig nominal0 = e.rig, truth0 = truth;
+  // (A pinhole's: the other models' lenses without coefficients are still theirs.)
+  if (e.rig.layout.left.model != model::CameraModel::kPinholeOpenCv ||
+      e.rig.layout.right.model != model::CameraModel::kPinholeOpenCv)
+    return 0;
   for (model::Rig* rig : {&nominal0, &truth0})
     for (const char* cam : {"left", "right"})
-      for (int k = model::kK1; k <= model::kK3; ++k) {
-        model::Parameter& p = rig->params[rig->params.CameraIndex(cam, static_cast<model::CameraParam>(k))];
+      for (const std::string& name : model::LensParameterNames(rig->layout, cam)) {
+        model::Parameter& p = rig->params[rig->params.Find(name)];
         p.value = 0.0;
         p.free = false;
       }

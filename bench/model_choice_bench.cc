@@ -6,7 +6,9 @@
 // draws with 5-fold validation, each candidate's median held-out error
 // and how often the comparison calls it too simple.
 //
-// Usage: autocal_bench_model_choice [draws] [held_out_draws]   (default 40, 5)
+// Usage: autocal_bench_model_choice [draws] [held_out_draws] [lens]   (default 40, 5, every lens;
+//   lens: a part of its label). A draw that chooses another model prints its table on stderr.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -27,7 +29,9 @@ int main(int argc, char** argv) {
   for (const auto& c : candidates) std::printf(" %18s", c.label.c_str());
   std::printf("   right\n");
   std::vector<std::string> flags;
+  const std::string only = argc > 3 ? argv[3] : "";
   for (const testing::LensCase& lens : testing::LensCases()) {
+    if (!only.empty() && lens.label.find(only) == std::string::npos) continue;
     std::map<std::string, int> chosen;
     std::map<std::string, std::vector<double>> held_out;
     std::map<std::string, int> too_simple;
@@ -37,9 +41,13 @@ int main(int argc, char** argv) {
       const solver::ModelChoice choice =
           solver::CompareLensModels(testing::LensStart(lens, samples), samples, lens.experiment.calibration, folds);
       if (choice.chosen >= 0) ++chosen[choice.fits[choice.chosen].candidate.label];
+      if (choice.chosen < 0 || choice.fits[choice.chosen].candidate.label != lens.label)
+        std::fprintf(stderr, "%s data, draw %d: chose %s\n%s", lens.label.c_str(), d,
+                     choice.chosen < 0 ? "none" : choice.fits[choice.chosen].candidate.label.c_str(),
+                     solver::FormatModelChoice(choice).c_str());
       if (folds == 0) continue;
       for (const solver::LensFit& f : choice.fits) {
-        if (f.usable) held_out[f.candidate.label].push_back(f.held_out_px);
+        if (f.usable && std::isfinite(f.held_out_px)) held_out[f.candidate.label].push_back(f.held_out_px);
         for (const std::string& s : choice.findings)
           if (s.rfind(f.candidate.label + " is too simple", 0) == 0) ++too_simple[f.candidate.label];
       }

@@ -121,5 +121,40 @@ int main(int argc, char** argv) {
     std::snprintf(name, sizeof name, "arm6 (median of %d)", repeats);
     PrintRow(name, m, static_cast<int>(r.free.size()), r, Median(times), eval);
   }
+
+  // The lens's cost: the same rig and samples' geometry with k1 k2 free,
+  // through the pinhole and through the equidistant fisheye (model/camera.h),
+  // each solve timed against the pinhole's in the same run.
+  std::printf("\nlens models, k1 k2 free (ratio: solve time over the pinhole's at the same m)\n");
+  for (int m : std::vector<int>{10000, quick ? 10000 : 100000}) {
+    double pinhole_solve = 0;
+    for (const model::CameraModel lens : {model::CameraModel::kPinholeOpenCv, model::CameraModel::kEquidistant}) {
+      model::RigLayout layout = nominal.layout;
+      layout.left.model = layout.right.model = lens;
+      model::Rig start = model::WithLayout(nominal, layout);
+      for (const char* camera : {"left", "right"})
+        for (const char* k : {".k1", ".k2"}) {
+          model::Parameter& p = start.params[start.params.Find(camera + std::string(k))];
+          p.value = lens == model::CameraModel::kEquidistant ? (k[2] == '1' ? 0.02 : -0.005) : (k[2] == '1' ? -0.25 : 0.1);
+          p.free = true;
+        }
+      const model::Rig lens_truth = PerturbedTruth(start, 43);
+      const auto configs = testing::StereoArm6Configurations(lens_truth, m, 8);
+      const auto samples = sim::VisibleSamples(sim::SimulateSamples(lens_truth, configs, {0.3, 12}));
+      std::vector<double> times;
+      solver::CalibrationResult r;
+      for (int k = 0; k < 3; ++k) {
+        const auto a = Clock::now();
+        r = solver::Calibrate(start, samples, options);
+        times.push_back(Seconds(a, Clock::now()));
+      }
+      const double solve = Median(times);
+      if (lens == model::CameraModel::kPinholeOpenCv) pinhole_solve = solve;
+      char name[64];
+      std::snprintf(name, sizeof name, "%s (ratio %.2f)", model::CameraModelNames()(lens), solve / pinhole_solve);
+      PrintRow(name, static_cast<int>(samples.size()), static_cast<int>(r.free.size()), r, solve,
+               EvalPassSeconds(start, samples, options.solver, 3));
+    }
+  }
   return 0;
 }

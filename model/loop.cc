@@ -54,9 +54,9 @@ using LineOfSightJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxC
 // The line of sight m of image point (u, v) in the camera frame (its scale
 // free: the triangulation takes any) and ∂m/∂k. The pinhole's is eq. (9)'s
 // (UndistortedRay: the solver refuses its distortion with this residual).
-// Any other model's is its inverse, whose
-// derivative follows from Project(k, m) = (u, v): ∂uv/∂p·dm = −∂uv/∂k, with
-// dm ⟂ m (a change along m is one of scale). False where no ray is.
+// Any other model's is its inverse, whose derivative follows from
+// Project(k, m) = (u, v): ∂uv/∂p·dm = −∂uv/∂k, with dm ⟂ m (a change along
+// m is one of scale). False where no ray is.
 bool LineOfSight(CameraModel model, const double* k, double u, double v, Eigen::Vector3d* m,
                  LineOfSightJacobian* dm) {
   if (model == CameraModel::kPinholeOpenCv) {
@@ -76,7 +76,7 @@ bool LineOfSight(CameraModel model, const double* k, double u, double v, Eigen::
   if (!Project(model, k, *m, &uv, &dp, &dk)) return false;
   Eigen::Matrix3d A;
   A << dp, m->transpose();
-  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxCameraParams> b(3, dk.cols());
+  LineOfSightJacobian b(3, dk.cols());
   b << -dk, Eigen::RowVectorXd::Zero(dk.cols());
   *dm = A.partialPivLu().solve(b);
   return true;

@@ -22,19 +22,32 @@ const std::vector<LensCandidate>& DefaultLensCandidates() {
 
 namespace {
 
+// Whether a coefficient of one name means the same in both models: in one
+// model, or between the pinhole and the rational (OpenCV's k1 k2 p1 p2 k3).
+bool SameLens(model::CameraModel a, model::CameraModel b) {
+  auto opencv = [](model::CameraModel m) {
+    return m == model::CameraModel::kPinholeOpenCv || m == model::CameraModel::kRationalOpenCv;
+  };
+  return a == b || (opencv(a) && opencv(b));
+}
+
 // `start` with both cameras of the candidate's model: f aspect u_off v_off
-// and everything else kept, the lens at its neutral start with the
-// candidate's coefficients free and the others fixed.
+// and everything else kept, the candidate's coefficients free and the
+// others fixed at 0. A coefficient the start's lens has with the same
+// meaning keeps its value (the rational refitted from the pinhole's k1 k2
+// k3, not from 0, where its numerator and denominator are one direction);
+// the rest start neutral (0; the double sphere's α ½).
 model::Rig CandidateRig(const model::Rig& start, const LensCandidate& c) {
   model::RigLayout layout = start.layout;
   layout.left.model = layout.right.model = c.model;
   model::Rig rig = model::WithLayout(start, layout);
   for (const char* camera : {"left", "right"}) {
+    const bool same = SameLens(start.layout.CameraOf(camera).model, c.model);
     for (const std::string& name : model::LensParameterNames(rig.layout, camera)) {
       model::Parameter& p = rig.params[rig.params.Find(name)];
       const std::string own = name.substr(name.find('.') + 1);
-      p.value = own == "alpha" ? 0.5 : 0.0;
       p.free = std::find(c.free.begin(), c.free.end(), own) != c.free.end();
+      if (!same || start.params.Find(name) < 0 || !p.free) p.value = own == "alpha" ? 0.5 : 0.0;
       p.prior_sigma = 0;
     }
   }
@@ -58,11 +71,15 @@ ModelChoice CompareLensModels(const model::Rig& start, const std::vector<model::
                               const std::vector<LensCandidate>& candidates,
                               const std::function<void(const std::string&)>& progress) {
   ModelChoice out;
+  // A lens refitted from far off (a fisheye's samples through a pinhole)
+  // creeps: three times the config's iterations before it is said not to fit.
+  CalibrationOptions o = options;
+  o.solver.max_iterations = 3 * options.solver.max_iterations;
   for (const LensCandidate& c : candidates) {
     if (progress) progress(c.label);
     LensFit fit;
     fit.candidate = c;
-    fit.result = Calibrate(CandidateRig(start, c), samples, options);
+    fit.result = Calibrate(CandidateRig(start, c), samples, o);
     const CalibrationResult& r = fit.result;
     fit.free_parameters = static_cast<int>(r.free.size());
     fit.residuals = r.num_image_residuals;
@@ -89,7 +106,7 @@ ModelChoice CompareLensModels(const model::Rig& start, const std::vector<model::
     if (folds > 1) {
       ValidationOptions v;
       v.folds = folds;
-      const ValidationResult held = CrossValidate(r, samples, options, v);
+      const ValidationResult held = CrossValidate(r, samples, o, v);
       fit.held_out_px = held.rms_px;
     }
     out.fits.push_back(std::move(fit));

@@ -55,9 +55,10 @@ struct ModelChoice {
 };
 
 // The rig `start` (its own free set, its cameras' f aspect u_off v_off)
-// refitted with each candidate's lens from its neutral start (coefficients
-// 0; the double sphere at ξ 0, α ½, which images near the axis as the
-// pinhole does), on the same samples. `folds` > 1: held-out errors by
+// refitted with each candidate's lens, on the same samples: a coefficient
+// the start's lens has with the same meaning from its value, the others
+// from neutral (0; the double sphere at ξ 0, α ½, which images near the
+// axis as the pinhole does), with three times options' iterations. `folds` > 1: held-out errors by
 // k-fold validation; 0: the criterion only. `progress`, when given, is
 // called before each fit with its label.
 ModelChoice CompareLensModels(const model::Rig& start, const std::vector<model::Sample>& samples,
