@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Monte Carlo over rendered recordings: the default experiment
+# Monte Carlo over rendered recordings: the default experiment (or CONFIG)
 # rendered DRAWS times, draw i with recording seed i (other sensor and encoder
 # noise) and, with PLANS=vary (the default), plan seed i too: another 60
 # planned configurations of the same true rig, so that each configuration's
@@ -18,7 +18,9 @@
 # and largest |mean z|; then the worst intrinsic against the checkerboard:
 # the board of bench/board.h with corner noise at the draws' σ̂, and the
 # board rendered (bench/rendered_board.cc, when built).
-# Usage: bench/rendered_mc.sh [DRAWS=8] [OUT=autocal-out/rendered_mc] [BUILD_DIR=build] [PLANS=vary]
+# Usage: [CONFIG=samples/default.yaml] bench/rendered_mc.sh [DRAWS=8] [OUT=autocal-out/rendered_mc] [BUILD_DIR=build] [PLANS=vary]
+#   CONFIG: another simulated config with a planned recording, such as
+#   samples/fisheye_head.yaml (its tracker: section gains the motion key).
 set -euo pipefail
 draws="${1:-8}"
 out="${2:-autocal-out/rendered_mc}"
@@ -26,6 +28,7 @@ build="$(cd "${3:-build}" && pwd)"
 plans="${4:-vary}"
 case "$plans" in vary|fixed) ;; *) echo "PLANS is vary or fixed, not '$plans'" >&2; exit 2 ;; esac
 src="$(cd "$(dirname "$0")/.." && pwd)"
+config_file="${CONFIG:-$src/samples/default.yaml}"
 autocal="$build/app/autocal"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
@@ -40,9 +43,10 @@ config() {
     /^plan:/ { in_plan = 1 }
     in_plan && plans == "vary" && /^  seed:/ { sub(/seed: [0-9]+/, "seed: " seed); in_plan = 0 }
     /^  loss_scale: 0.03$/ { print "  loss_scale: 0.3"; print "  time_offset: {free: true}"; next }
+    /^tracker:/ { print; print "  motion: {enabled: true}"; tracker = 1; next }
     { print }
-    END { print "tracker:"; print "  motion: {enabled: true}" }
-  ' "$src/samples/default.yaml"
+    END { if (!tracker) { print "tracker:"; print "  motion: {enabled: true}" } }
+  ' "$config_file"
 }
 
 for ((seed = 1; seed <= draws; ++seed)); do
