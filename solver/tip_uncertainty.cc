@@ -28,11 +28,12 @@ bool ViewInformation(const model::Rig& rig, const model::LoopModel& model, const
     const Eigen::Isometry3d base_from_camera =
         left ? model.BaseFromLeft(values.data(), q.data()) : model.BaseFromRight(values.data(), q.data());
     const int k = rig.params.CameraIndex(left ? "left" : "right", model::kF);
+    const model::CameraLayout& camera = left ? rig.layout.left : rig.layout.right;
     Eigen::Vector2d uv;
     model::CameraJacobianPoint d;
-    if (!model::PinholeOpenCvCamera::Project(values.data() + k, base_from_camera.inverse() * P, &uv, &d)) return false;
+    if (!model::Project(camera.model, values.data() + k, base_from_camera.inverse() * P, &uv, &d)) return false;
     const Eigen::Matrix<double, 2, 3> A = d * base_from_camera.linear().transpose();
-    const int rows = (left ? rig.layout.left : rig.layout.right).dimensions;
+    const int rows = camera.dimensions;
     for (int r = 0; r < rows; ++r) *information += A.row(r).transpose() * A.row(r);
   }
   return true;

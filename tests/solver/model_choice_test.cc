@@ -50,7 +50,9 @@ TEST(ModelChoice, AModelTooSimpleIsNamed) {
   for (const LensFit& f : choice.fits) {
     if (&f == &best) continue;
     EXPECT_TRUE(Has(choice, f.candidate.label + " is too simple for these samples")) << FormatModelChoice(choice);
-    if (f.usable) EXPECT_GT(f.held_out_px, 5 * best.held_out_px) << f.candidate.label;
+    if (f.usable) {
+      EXPECT_GT(f.held_out_px, 5 * best.held_out_px) << f.candidate.label;
+    }
   }
 }
 
