@@ -61,8 +61,8 @@ case "${1:-}" in
     # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
-    # the README's tour (which runs the live loop too) and the nine tests
-    # after it. The tracker runs under the sanitizers in the
+    # the README's tour (which runs the live loop too) and the ten tests
+    # after it (the fisheye head's among them: 400 s there). The tracker runs under the sanitizers in the
     # synthetic and recording tests. Also left out: the live loop's tests,
     # for their time (the simulated robot's clock waits for its renders, so
     # they pass there, but at 2-3 minutes each); the protocol, client, socket
@@ -72,7 +72,9 @@ case "${1:-}" in
     # the bag fuzzer do run. And two statistical tests, each many solves or
     # plans of code the sanitizers see in the tests beside them (a minute
     # between them there): TimeOffset.TheFramesOfOneMoveShareTheirError…
-    # and Planner.BeatsRandomConfigurations….
+    # and Planner.BeatsRandomConfigurations…; and two of the three
+    # model-choice tests (two minutes each there), the third,
+    # ModelChoice.ACoefficientThatAddsNothingIsSaid, fitting every lens.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       # Line tables are all a sanitizer's report needs (file and line of each
@@ -85,7 +87,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerFisheyeRecording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|ModelChoice\.EachLensIsChosenFromItsOwnData|ModelChoice\.AModelTooSimpleIsNamed)$'
     ;;
   build)
     ;;
