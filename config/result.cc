@@ -235,6 +235,14 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
       const std::string problem = CameraValueProblem(*rig, cam);
       if (!problem.empty()) Fail(params, problem);
     }
+    // A free flag the rig's own form refuses is refused here too, so that
+    // what loads writes back: a redundant parameter, or a fixed-camera rig's
+    // base frame.
+    for (const std::string& n : model::ForbiddenFree(*rig))
+      Fail(params[n], n + " cannot be free: it is redundant (docs/ARCHITECTURE.md §3); set its free: false.");
+    for (const std::string& n : FreeGaugeParameters(*rig))
+      Fail(params[n], n + " cannot be free: with fixed cameras it places the base frame, which moves with the "
+                          "cameras' poses; set its free: false.");
     if (extras) {
       *extras = ResultExtras();
       extras->usable = root["usable"] && Boolean(root["usable"], "usable");

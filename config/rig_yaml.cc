@@ -221,6 +221,16 @@ Eigen::Isometry3d PoseOf(const YAML::Node& pose, const std::string& where) {
 }
 
 // The camera values a rig cannot work with, as one sentence (empty when fine).
+std::vector<std::string> FreeGaugeParameters(const model::Rig& rig) {
+  std::vector<std::string> gauge;
+  if (!rig.layout.fixed_cameras) return gauge;
+  const std::string first = rig.layout.ArmPrefix(0) + ".";
+  for (const model::Parameter& p : rig.params.all())
+    if (p.free && (p.name.rfind(first + "0.", 0) == 0 || p.name == first + "1.theta_off" || p.name == first + "1.s"))
+      gauge.push_back(p.name);
+  return gauge;
+}
+
 std::string CameraValueProblem(const model::Rig& rig, const std::string& cam) {
   const double f = rig.params[rig.params.CameraIndex(cam, model::kF)].value;
   const double aspect = rig.params[rig.params.CameraIndex(cam, model::kAspect)].value;
@@ -328,11 +338,7 @@ void ParseLimits(const std::vector<std::pair<std::string, YAML::Node>>& arms, co
 // With fixed cameras the base frame is the arm's: what places it moves with
 // the cameras' poses, so it may not be free.
 void CheckFixedGauge(const YAML::Node& arm, const model::Rig& rig) {
-  std::vector<std::string> gauge;
-  const std::string first = rig.layout.ArmPrefix(0) + ".";
-  for (const model::Parameter& p : rig.params.all())
-    if (p.free && (p.name.rfind(first + "0.", 0) == 0 || p.name == first + "1.theta_off" || p.name == first + "1.s"))
-      gauge.push_back(p.name);
+  const std::vector<std::string> gauge = FreeGaugeParameters(rig);
   if (!gauge.empty())
     Fail(arm, "with fixed cameras the base frame is the " + std::string(rig.layout.NumArms() > 1 ? "first " : "") +
                   "arm's base, so " + Join(gauge) +

@@ -27,6 +27,11 @@ void EmitRig(YAML::Emitter& out, const model::Rig& rig);
 // they can: for the nominal rig and a simulation's truth alike.
 std::string CameraValueProblem(const model::Rig& rig, const std::string& cam);
 
+// The free parameters that, with fixed cameras, place the base frame (the
+// first arm's link 0, and its link 1's theta_off and s): they move with the
+// cameras' poses, so none may be free. Empty for a head's cameras.
+std::vector<std::string> FreeGaugeParameters(const model::Rig& rig);
+
 // A camera's pose, base from camera (autocal's camera frame), from a `pose:`
 // mapping: OpenCV extrinsics {rvec, tvec}, or {position, look_at, up} in base
 // coordinates; throws ParseFailure.

@@ -302,6 +302,36 @@ TEST(ConfigResult, WrittenResultLoadsAsTheSameRig) {
   }
 }
 
+// `parameters` sets each free flag; one the rig's form refuses (here
+// head.3.a, fixed 0 by the head's convention) is refused there too, naming
+// the entry, rather than loading a rig that writes a result it cannot read
+// (the result fuzzer found it).
+TEST(ConfigResult, AFreeFlagTheRigRefusesIsRefusedInParameters) {
+  solver::CalibrationResult r;
+  r.rig = testing::Spatial3DRig(true);
+  r.std_dev.setConstant(r.rig.params.size(), 0.5);
+  const std::string path = TempPath("result_free.yaml");
+  std::string werr;
+  ASSERT_TRUE(WriteResult(path, r, {"x", "m", nullptr}, &werr)) << werr;
+  std::string text;
+  {
+    std::ifstream in(path);
+    std::stringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  const std::string entry = "head.3.a: {value: 0, std: ~, free: false}";
+  ASSERT_NE(text.find(entry), std::string::npos) << text;
+  text.replace(text.find(entry), entry.size(), "head.3.a: {value: 0, std: ~, free: true}");
+  std::ofstream(path) << text;
+  model::Rig back;
+  InputError error;
+  EXPECT_FALSE(LoadResultRig(path, &back, &error));
+  EXPECT_NE(error.message.find("head.3.a cannot be free: it is redundant"), std::string::npos) << error.Format();
+  EXPECT_GT(error.line, 0);
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace autocal::config
 
