@@ -3,6 +3,7 @@
 // the data of one model, fitted with every model (solver/model_choice.h).
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,9 @@ inline model::Rig WithLens(const model::Rig& rig, model::CameraModel m, double f
 // of samples/fisheye_head.yaml a wide rational lens (f 300, 800×800, no
 // image circle: out to 62° in the corners), an equidistant fisheye with all
 // four coefficients and a double sphere, both 185° in a 390 px circle.
-inline std::vector<LensCase> LensCases() {
+// `only`: the cases of those labels alone (planning each takes a second or
+// two, fifteen times that under the sanitizers).
+inline std::vector<LensCase> LensCases(const std::vector<std::string>& only = {}) {
   using model::CameraModel;
   auto load = [](const std::string& name) {
     config::Experiment e;
@@ -53,6 +56,7 @@ inline std::vector<LensCase> LensCases() {
   std::vector<LensCase> cases;
   auto add = [&](const std::string& label, const config::Experiment& e, CameraModel m, double f,
                  const std::vector<double>& lens, double circle) {
+    if (!only.empty() && std::find(only.begin(), only.end(), label) == only.end()) return;
     LensCase c;
     c.label = label;
     c.experiment = e;

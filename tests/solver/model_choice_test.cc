@@ -37,9 +37,9 @@ TEST(ModelChoice, EachLensIsChosenFromItsOwnData) {
 // iterations 5–7 px off. The fisheye models converge to 10–20 px, and
 // their held-out errors, as far off, say so too.
 TEST(ModelChoice, AModelTooSimpleIsNamed) {
-  const std::vector<testing::LensCase> cases = testing::LensCases();
-  const testing::LensCase& rational = cases[1];
-  ASSERT_EQ(rational.label, "rational k1–k6");
+  const std::vector<testing::LensCase> cases = testing::LensCases({"rational k1–k6"});
+  ASSERT_EQ(cases.size(), 1u);
+  const testing::LensCase& rational = cases[0];
   const std::vector<model::Sample> samples = testing::LensSamples(rational, 0.3, 3);
   const ModelChoice choice =
       CompareLensModels(testing::LensStart(rational, samples), samples, rational.experiment.calibration, 5);
@@ -57,16 +57,42 @@ TEST(ModelChoice, AModelTooSimpleIsNamed) {
 }
 
 // On the default rig's samples (a pinhole with k1 k2) k3 adds nothing,
-// and the comparison says so in those words.
+// and the comparison says so in those words. The two pinholes only: the
+// other candidates, wrong for these samples, spend most of the time running
+// out of iterations, and the test beside this one fits each of them.
 TEST(ModelChoice, ACoefficientThatAddsNothingIsSaid) {
-  const std::vector<testing::LensCase> cases = testing::LensCases();
+  const std::vector<testing::LensCase> cases = testing::LensCases({"pinhole k1 k2"});
+  ASSERT_EQ(cases.size(), 1u);
   const testing::LensCase& pinhole = cases[0];
   const std::vector<model::Sample> samples = testing::LensSamples(pinhole, 0.3, 4);
+  const std::vector<LensCandidate> pinholes(DefaultLensCandidates().begin(), DefaultLensCandidates().begin() + 2);
+  ASSERT_EQ(pinholes[1].label, "pinhole k1 k2 k3");
   const ModelChoice choice =
-      CompareLensModels(testing::LensStart(pinhole, samples), samples, pinhole.experiment.calibration, 5);
+      CompareLensModels(testing::LensStart(pinhole, samples), samples, pinhole.experiment.calibration, 5, pinholes);
   std::printf("%s", FormatModelChoice(choice).c_str());
   EXPECT_EQ(choice.fits[choice.chosen].candidate.label, "pinhole k1 k2");
   EXPECT_TRUE(Has(choice, "k3 adds nothing: held-out")) << FormatModelChoice(choice);
+}
+
+// The fisheye's samples fitted with its own model alone, held out in two
+// folds: a wide lens's whole fit (solve, covariance, tip uncertainty, the
+// held-out error) in a few seconds, so the sanitizer run sees one (the first
+// two tests take minutes there; the third fits pinholes). The fit is the
+// noise, 0.3 px; each half predicts the other to 0.42 px.
+TEST(ModelChoice, AFisheyeFitsItsOwnSamples) {
+  for (const testing::LensCase& c : testing::LensCases({"equidistant k1–k4"})) {
+    const std::vector<model::Sample> samples = testing::LensSamples(c, 0.3, 5);
+    std::vector<LensCandidate> own;
+    for (const LensCandidate& candidate : DefaultLensCandidates())
+      if (candidate.label == c.label) own.push_back(candidate);
+    ASSERT_EQ(own.size(), 1u) << c.label;
+    const ModelChoice choice = CompareLensModels(testing::LensStart(c, samples), samples, c.experiment.calibration, 2, own);
+    ASSERT_EQ(choice.chosen, 0) << c.label << "\n" << FormatModelChoice(choice);
+    const LensFit& fit = choice.fits[0];
+    EXPECT_TRUE(fit.usable) << c.label << ": " << fit.failure;
+    EXPECT_NEAR(fit.rms_px, 0.3, 0.05) << c.label;
+    EXPECT_LT(fit.held_out_px, 0.5) << c.label;
+  }
 }
 
 }  // namespace
