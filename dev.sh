@@ -72,9 +72,9 @@ case "${1:-}" in
     # the bag fuzzer do run. And two statistical tests, each many solves or
     # plans of code the sanitizers see in the tests beside them (a minute
     # between them there): TimeOffset.TheFramesOfOneMoveShareTheirError…
-    # and Planner.BeatsRandomConfigurations…; and two of the three
-    # model-choice tests (two minutes each there), the third,
-    # ModelChoice.ACoefficientThatAddsNothingIsSaid, fitting every lens.
+    # and Planner.BeatsRandomConfigurations…; and the two model-choice
+    # tests that fit every lens (two minutes each there): the two beside
+    # them fit the pinholes and a fisheye there.
     asan=${AUTOCAL_ASAN_BUILD_DIR:-build-asan}
     if [ ! -f "$asan/CMakeCache.txt" ]; then
       # Line tables are all a sanitizer's report needs (file and line of each
