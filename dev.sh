@@ -61,8 +61,8 @@ case "${1:-}" in
     # The same suite under ASan + UBSan, and the fuzz smoke runs. Left out
     # there, because they render and track whole recordings (up to ten
     # minutes each under the sanitizers) and run in the plain build above:
-    # the README's tour (which runs the live loop too) and the ten tests
-    # after it (the fisheye head's among them: 400 s there). The tracker runs under the sanitizers in the
+    # the README's tour (which runs the live loop too) and the tests
+    # after it (the fisheye head's, 400 s there, and the rational head's among them). The tracker runs under the sanitizers in the
     # synthetic and recording tests. Also left out: the live loop's tests,
     # for their time (the simulated robot's clock waits for its renders, so
     # they pass there, but at 2-3 minutes each); the protocol, client, socket
@@ -87,7 +87,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerFisheyeRecording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|ModelChoice\.EachLensIsChosenFromItsOwnData|ModelChoice\.AModelTooSimpleIsNamed)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerFisheyeRecording\..*|TrackerRationalRecording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|ModelChoice\.EachLensIsChosenFromItsOwnData|ModelChoice\.AModelTooSimpleIsNamed)$'
     ;;
   build)
     ;;

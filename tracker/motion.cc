@@ -460,7 +460,7 @@ void PlaceSlowFrame(FrameRows& frame, const cv::Mat& background, TipDetector& de
 
 std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
                                   const cv::Mat& background, const StillTip& from, const StillTip& to,
-                                  const Options& o) {
+                                  const Options& o, bool wide_lens) {
   std::vector<size_t> order(frames.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, o);
@@ -470,7 +470,7 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
                                    template_to = MakeTemplate(to, background, o);
   std::vector<bool> alone;  // reached by one pass only
   std::vector<MotionFix> out = MergePasses(forward, backward, o, &alone);
-  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o);  // for the slow frames
+  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o, wide_lens);  // for the slow frames
   using S = MotionFix::Status;
   // Each frame taken, placed by the still tip's template swept along the
   // streak (the end nearer in time), started from the centroid.

@@ -254,13 +254,15 @@ struct CameraState {
   double last_tl = -kInf;
   cv::Mat grey_buffer;
   std::vector<cv::Mat> pool;
+  bool wide_lens;                          // IsWideLens(this camera's model)
   std::unique_ptr<TipDetector> detector;  // this camera's, by tracker.cue
   cv::VideoWriter writer;
   std::string overlay_dir;
 
   CameraState(StreamTracker::Impl& t, int c)
       : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o),
-        detector(MakeTipDetector(t.o, IsWideLens((c == 0 ? t.layout.left : t.layout.right).model))),
+        wide_lens(IsWideLens((c == 0 ? t.layout.left : t.layout.right).model)),
+        detector(MakeTipDetector(t.o, wide_lens)),
         overlay_dir(t.overlay_dir) {}
 
   Camera Which() const { return cam == 0 ? Camera::kLeft : Camera::kRight; }

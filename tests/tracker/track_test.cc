@@ -183,6 +183,22 @@ TEST(TrackerFisheyeRecording, TracksTheTipOutToTheRim) {
   EXPECT_LE(g.p99, 1.0);
 }
 
+// The wide rational head (samples/rational_head.yaml, 20 of its planned
+// configurations): OpenCV's rational model, about 100° by 80° across, whose
+// barrel keeps the tip nearly round to the corners, so the disc's fit
+// places it as through the default's lens. Of all 60, 59 give a sample,
+// 0.017 px from the truth at the median (one a link hides in part).
+TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
+  const Grade g = TrackRecording("rational_head.yaml", "rational", [](std::string* yaml) {
+    yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 20\n");
+  });
+  ASSERT_GE(g.visible, 15);
+  EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.median, 0.05);
+  EXPECT_LE(g.p99, 0.5);
+}
+
 TEST(TrackerHardRecording, DistractorAndNoise) {
   const Grade g = TrackDefaultRecording("hard", [](std::string* yaml) {
     const std::string noise = "      sensor_noise: 1.0";
