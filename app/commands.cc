@@ -170,7 +170,7 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
     console.Line("comparing lens models (check.models)…");
     report.lens_models = solver::CompareLensModels(
         r.rig, samples, work.calibration, work.validation.folds > 1 ? work.validation.folds : 5,
-        solver::DefaultLensCandidates(), [&](const std::string& label) { console.Line("  fitting " + label + "…"); });
+        solver::LensCandidatesFor(r.rig), [&](const std::string& label) { console.Line("  fitting " + label + "…"); });
     console.Print(solver::FormatModelChoice(report.lens_models));
   }
   if (Outcome o = Publish(job, &report, hooks); !o.ok()) return o;
@@ -556,7 +556,7 @@ Outcome CheckModels(const Job& job, const std::string& samples_file, const Conso
   console.Line("comparing lens models on " + std::to_string(samples.size()) + " samples (" + data.value.origin +
                "), each fitted from the config's estimate and validated in " + std::to_string(folds) + " folds:");
   const solver::ModelChoice choice = solver::CompareLensModels(
-      start, samples, e.calibration, folds, solver::DefaultLensCandidates(),
+      start, samples, e.calibration, folds, solver::LensCandidatesFor(start),
       [&](const std::string& label) { console.Line("  fitting " + label + "…"); });
   console.Print(solver::FormatModelChoice(choice));
   return choice.chosen >= 0 ? Outcome::Ok() : Outcome::Failed("no lens model fitted the samples");

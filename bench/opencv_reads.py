@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 # OpenCV reads autocal's exports: the tips a calibrated rig predicts
 # (`autocal predict` on its result with rig.tip_radius removed, so each is
 # the point's projection, not the ball's centroid) against cv2.projectPoints

@@ -120,15 +120,9 @@ solver:
 validation:
   folds: 5                         # k-fold held-out configurations (docs/CONFIG.md)
 
-live:                              # `autocal live` against `autocal sim-robot samples/default.yaml` (docs/LIVE.md)
-  robot: tcp://127.0.0.1:7000
-  left: http://127.0.0.1:7001/left.mjpg
-  right: http://127.0.0.1:7001/right.mjpg
-  stop: {tip_std: 0.0005, max_configurations: 60, max_time: 900}   # 0.5 mm predicted tip uncertainty
-
 plan:                              # `autocal plan` and data.simulate.plan (docs/PLAN.md)
   count: 60
-  criterion: d                     # D-optimal: the smallest confidence volume of all 52 parameters
+  criterion: d                     # D-optimal: the smallest confidence volume of all 54 parameters
   head_poses: 10                   # the head holds still at 10 poses …
   min_run: 6                       # … for at least 6 configurations each
   seed: 3

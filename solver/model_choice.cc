@@ -20,6 +20,38 @@ const std::vector<LensCandidate>& DefaultLensCandidates() {
   return candidates;
 }
 
+std::vector<LensCandidate> LensCandidatesFor(const model::Rig& rig) {
+  std::vector<LensCandidate> out;
+  // One camera's model and the lens coefficients it frees, in the model's order.
+  auto own = [&](const char* camera) {
+    LensCandidate c;
+    c.model = rig.layout.CameraOf(camera).model;
+    for (const std::string& name : model::LensParameterNames(rig.layout, camera))
+      if (rig.params[rig.params.Find(name)].free) c.free.push_back(name.substr(name.find('.') + 1));
+    return c;
+  };
+  LensCandidate configured = own("left");
+  const LensCandidate right = own("right");
+  const bool shared = configured.model == right.model && configured.free == right.free;
+  const bool known = std::any_of(DefaultLensCandidates().begin(), DefaultLensCandidates().end(), [&](const LensCandidate& d) {
+    return d.model == configured.model && d.free == configured.free;
+  });
+  if (shared && !known) {
+    switch (configured.model) {
+      case model::CameraModel::kPinholeOpenCv: configured.label = "pinhole"; break;
+      case model::CameraModel::kRationalOpenCv: configured.label = "rational"; break;
+      case model::CameraModel::kEquidistant: configured.label = "equidistant"; break;
+      case model::CameraModel::kDoubleSphere: configured.label = "double sphere"; break;
+    }
+    for (const std::string& k : configured.free) configured.label += " " + k;
+    if (configured.free.empty()) configured.label += " (no coefficient)";
+    configured.label += " (configured)";
+    out.push_back(configured);
+  }
+  out.insert(out.end(), DefaultLensCandidates().begin(), DefaultLensCandidates().end());
+  return out;
+}
+
 namespace {
 
 // Whether a coefficient of one name means the same in both models: in one
@@ -52,6 +84,13 @@ model::Rig CandidateRig(const model::Rig& start, const LensCandidate& c) {
     }
   }
   return rig;
+}
+
+// UTF-8 characters in s.
+size_t Chars(const std::string& s) {
+  size_t chars = 0;
+  for (unsigned char c : s) chars += (c & 0xC0) != 0x80;
+  return chars;
 }
 
 std::string Px(double x) { return std::isfinite(x) ? FormatNumber(x, 3) + " px" : "—"; }
@@ -175,7 +214,8 @@ ModelChoice CompareLensModels(const model::Rig& start, const std::vector<model::
         if (std::find(without.candidate.free.begin(), without.candidate.free.end(), k) ==
             without.candidate.free.end())
           added += (added.empty() ? "" : " ") + k;
-      out.findings.push_back(added + " adds nothing: held-out " + Px(without.held_out_px) + " → " +
+      const bool several = added.find(' ') != std::string::npos;
+      out.findings.push_back(added + (several ? " add" : " adds") + " nothing: held-out " + Px(without.held_out_px) + " → " +
                              Px(with.held_out_px) + " (" + without.candidate.label + " → " + with.candidate.label +
                              ").");
     }
@@ -194,17 +234,18 @@ ModelChoice CompareLensModels(const model::Rig& start, const std::vector<model::
 std::string FormatModelChoice(const ModelChoice& choice) {
   // Columns padded by characters, not bytes (the labels' dashes are UTF-8).
   auto pad = [](const std::string& s, size_t width, bool right = false) {
-    size_t chars = 0;
-    for (unsigned char c : s) chars += (c & 0xC0) != 0x80;
+    const size_t chars = Chars(s);
     const std::string fill(width > chars ? width - chars : 0, ' ');
     return right ? fill + s : s + fill;
   };
   std::ostringstream out;
-  out << pad("lens model", 20) << pad("free", 6, true) << pad("fit RMS", 12, true) << pad("held-out", 12, true)
+  size_t width = 20;  // the label column: the widest label and two spaces
+  for (const LensFit& f : choice.fits) width = std::max(width, Chars(f.candidate.label) + 2);
+  out << pad("lens model", width) << pad("free", 6, true) << pad("fit RMS", 12, true) << pad("held-out", 12, true)
       << pad("ΔBIC", 10, true) << "\n";
   for (size_t i = 0; i < choice.fits.size(); ++i) {
     const LensFit& f = choice.fits[i];
-    out << pad(f.candidate.label, 20) << pad(std::to_string(f.free_parameters), 6, true);
+    out << pad(f.candidate.label, width) << pad(std::to_string(f.free_parameters), 6, true);
     if (!f.usable) {
       out << "   did not fit: " << f.failure << "\n";
       continue;

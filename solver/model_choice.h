@@ -23,7 +23,7 @@ namespace autocal::solver {
 // A model for both cameras and the lens coefficients it frees (names within
 // the model: "k1", "xi"); the rest of the rig's free set stays as it is.
 struct LensCandidate {
-  std::string label;  // "pinhole k1 k2", "equidistant", …
+  std::string label;  // "pinhole k1 k2", "equidistant k1–k4", …
   model::CameraModel model = model::CameraModel::kPinholeOpenCv;
   std::vector<std::string> free;
 };
@@ -31,6 +31,12 @@ struct LensCandidate {
 // pinhole k1 k2; pinhole k1 k2 k3; rational k1–k6; equidistant k1–k4;
 // double sphere ξ α.
 const std::vector<LensCandidate>& DefaultLensCandidates();
+
+// The candidates for a rig: its own lens first ("rational k1 k2 k4
+// (configured)": both cameras' model and the lens coefficients they free),
+// unless one of the defaults is that already or its cameras differ, then
+// the defaults.
+std::vector<LensCandidate> LensCandidatesFor(const model::Rig& rig);
 
 struct LensFit {
   LensCandidate candidate;

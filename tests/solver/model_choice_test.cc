@@ -95,5 +95,24 @@ TEST(ModelChoice, AFisheyeFitsItsOwnSamples) {
   }
 }
 
+// The config's own lens is a candidate too, first, when none of the
+// defaults is it: samples/rational_head.yaml frees k1 k2 k4 of the rational
+// model; the default rig's pinhole k1 k2 is a default already.
+TEST(ModelChoice, TheConfiguredLensIsACandidate) {
+  auto rig_of = [](const std::string& name) {
+    config::Experiment e;
+    config::InputError error;
+    EXPECT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/" + name, &e, &error))
+        << error.Format();
+    return e.rig;
+  };
+  const std::vector<LensCandidate> rational = LensCandidatesFor(rig_of("rational_head.yaml"));
+  ASSERT_EQ(rational.size(), DefaultLensCandidates().size() + 1);
+  EXPECT_EQ(rational[0].label, "rational k1 k2 k4 (configured)");
+  EXPECT_EQ(rational[0].model, model::CameraModel::kRationalOpenCv);
+  EXPECT_EQ(rational[0].free, (std::vector<std::string>{"k1", "k2", "k4"}));
+  EXPECT_EQ(LensCandidatesFor(rig_of("default.yaml")).size(), DefaultLensCandidates().size());
+}
+
 }  // namespace
 }  // namespace autocal::solver
