@@ -1,13 +1,16 @@
-// The checkerboard, rendered ("same camera, same noise"): the
-// board of bench/board.h drawn through the default experiment's true camera
-// as the recordings are drawn (each pixel's coverage on a 4×4 grid of rays,
+// The checkerboard, rendered ("same camera, same noise"): the board of
+// bench/board.h drawn through a config's true cameras (the default
+// experiment's, or samples/fisheye_head.yaml's 185° fisheyes) as the
+// recordings are drawn (each pixel's coverage on an 8×8 grid of rays
+// through the lens's exact inverse, black outside a fisheye's image circle,
 // the recording's sensor noise, 8 bits, written and read back through the
 // same video codec), its corners found by OpenCV (findChessboardCorners,
-// cornerSubPix) and calibrated by calibrateCamera. Each draw takes 20 new
-// views (bench/board.h's) and new noise. Per intrinsic: the mean error and
-// RMS error against the truth, the std over the draws, OpenCV's reported
-// std (median), and the board's std over its corners' error RMS — the
-// figure bench/rendered_mc.sh scales by a σ̂.
+// cornerSubPix) and calibrated by calibrateCamera, or for an equidistant
+// fisheye cv::fisheye::calibrate. Each draw takes 20 new views (bench/
+// board.h's) and new noise. Per intrinsic: the mean error and RMS error
+// against the truth, the std over the draws, OpenCV's reported std (median;
+// cv::fisheye reports none), and the board's std over its corners' error
+// RMS — the figure bench/rendered_mc.sh scales by a σ̂.
 //
 // Usage: autocal_bench_board [DRAWS=40] [CONFIG=samples/default.yaml] [FRAMES=1] [OUT_PREFIX]
 //   FRAMES: frames per view, averaged (to 8 bits) before the corners are
@@ -41,35 +44,45 @@ using namespace autocal;
 
 constexpr int kSub = 8;  // rays per pixel and axis, as the renderer's tip
 
-// Each sub-pixel ray of the camera, as undistorted normalised coordinates
-// (OpenCV's frame: z forward), row by row.
-std::vector<cv::Point2f> Rays(const bench::BoardCamera& c) {
-  std::vector<cv::Point2f> distorted;
-  distorted.reserve(static_cast<size_t>(c.size.area()) * kSub * kSub);
+// Each sub-pixel ray of the camera, row by row, in OpenCV's frame (z
+// forward), through the model's exact inverse as the recordings are drawn
+// (model/camera.h; OpenCV's frame is autocal's with y and z turned): zero
+// where the lens images nothing (a pixel outside a fisheye's image circle).
+std::vector<cv::Vec3f> Rays(const bench::BoardCamera& c) {
+  std::vector<cv::Vec3f> rays;
+  rays.reserve(static_cast<size_t>(c.size.area()) * kSub * kSub);
+  double worst = 0;
+  size_t imaged = 0;
   for (int y = 0; y < c.size.height; ++y)
     for (int j = 0; j < kSub; ++j)
       for (int x = 0; x < c.size.width; ++x)
-        for (int i = 0; i < kSub; ++i)
-          distorted.emplace_back(x - 0.5f + (i + 0.5f) / kSub, y - 0.5f + (j + 0.5f) / kSub);
-  std::vector<cv::Point2f> rays;
-  cv::undistortPoints(distorted, rays, c.K, c.dist, cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
-  // How exactly they go back to their pixels (every 97th).
-  std::vector<cv::Point3f> some;
-  std::vector<cv::Point2f> at, back;
-  for (size_t i = 0; i < rays.size(); i += 97) some.emplace_back(rays[i].x, rays[i].y, 1.0f), at.push_back(distorted[i]);
-  cv::projectPoints(some, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), c.K, c.dist, back);
-  double worst = 0;
-  for (size_t i = 0; i < at.size(); ++i) worst = std::max(worst, static_cast<double>(cv::norm(back[i] - at[i])));
-  std::printf("  rays: %zu, reprojected within %.2g px\n", rays.size(), worst);
+        for (int i = 0; i < kSub; ++i) {
+          const double u = x - 0.5 + (i + 0.5) / kSub, v = y - 0.5 + (j + 0.5) / kSub;
+          Eigen::Vector3d ray;
+          // A pixel is imaged or not as a whole, as the renderer has it (sim/render.cc).
+          if (!c.layout.InImage(x, y) || !model::Unproject(c.layout.model, c.k.data(), u, v, &ray)) {
+            rays.emplace_back(0.0f, 0.0f, 0.0f);
+            continue;
+          }
+          rays.emplace_back(static_cast<float>(ray.x()), static_cast<float>(-ray.y()), static_cast<float>(-ray.z()));
+          // How exactly they go back to their pixels (every 97th).
+          if (++imaged % 97 == 0) {
+            Eigen::Vector2d back;
+            if (model::Project(c.layout.model, c.k.data(), ray, &back))
+              worst = std::max(worst, std::hypot(back.x() - u, back.y() - v));
+          }
+        }
+  std::printf("  rays: %zu (%zu imaged), reprojected within %.2g px\n", rays.size(), imaged, worst);
   return rays;
 }
 
-// The board's radiance where a ray meets its plane: squares of 30 mm, black
-// and white, the 9×6 inner corners of bench::BoardCorners; a white margin of
-// one square round them; a grey room beyond.
-float Radiance(const cv::Matx33d& R, const cv::Vec3d& t, const cv::Point2f& ray) {
-  const cv::Vec3d d(ray.x, ray.y, 1.0), n(R(0, 2), R(1, 2), R(2, 2));
+// The board's radiance where a ray (OpenCV's camera frame) meets its plane:
+// squares of 30 mm, black and white, the 9×6 inner corners of
+// bench::BoardCorners; a white margin of one square round them; a grey room
+// beyond; black where the lens images nothing (a zero ray).
+float Radiance(const cv::Matx33d& R, const cv::Vec3d& t, const cv::Vec3f& ray) {
+  if (ray[0] == 0 && ray[1] == 0 && ray[2] == 0) return 0.0f;
+  const cv::Vec3d d(ray[0], ray[1], ray[2]), n(R(0, 2), R(1, 2), R(2, 2));
   const double along = n.dot(d);
   if (!(std::abs(along) > 1e-12)) return 0.35f;
   const double lambda = n.dot(t) / along;
@@ -82,7 +95,7 @@ float Radiance(const cv::Matx33d& R, const cv::Vec3d& t, const cv::Point2f& ray)
   return parity % 2 ? 0.85f : 0.08f;
 }
 
-cv::Mat Render(const bench::BoardCamera& c, const std::vector<cv::Point2f>& rays, const bench::BoardView& view,
+cv::Mat Render(const bench::BoardCamera& c, const std::vector<cv::Vec3f>& rays, const bench::BoardView& view,
                double sensor_noise, std::uint64_t seed) {
   cv::Matx33d R;
   cv::Rodrigues(view.rvec, R);
@@ -147,7 +160,12 @@ int main(int argc, char** argv) {
               e.name.c_str(), rec.sensor_noise, rec.codec.c_str(), draws, per_view);
   for (const char* cam : {"left", "right"}) {
     const bench::BoardCamera c = bench::BoardCameraOf(truth, cam);
-    const std::vector<cv::Point2f> rays = Rays(c);
+    if (!bench::BoardTakes(c.layout)) {
+      std::fprintf(stderr, "the %s camera is %s; the board bench takes pinhole_opencv and equidistant cameras\n", cam,
+                   model::CameraModelNames()(c.layout.model));
+      return 2;
+    }
+    const std::vector<cv::Vec3f> rays = Rays(c);
     const double truth_values[] = {c.K(0, 0), c.K(1, 1) / c.K(0, 0), -c.K(0, 2), -c.K(1, 2), c.dist.at<double>(0),
                                    c.dist.at<double>(1)};
     std::vector<std::vector<double>> errors(6), reported(6);
@@ -199,7 +217,7 @@ int main(int argc, char** argv) {
         continue;
       }
       std::vector<double> sd;
-      const std::vector<double> est = bench::CalibrateOnBoard(found, c.size, &sd);
+      const std::vector<double> est = bench::CalibrateOnBoard(found, c, &sd);
       for (int i = 0; i < 6; ++i) {
         errors[i].push_back(est[i] - truth_values[i]);
         reported[i].push_back(sd[i]);

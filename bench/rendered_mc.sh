@@ -129,7 +129,8 @@ awk '
 # draw's settled-only σ̂. Median and range over the draws, per kind. Then
 # the same without the reported std: each intrinsic's RMS error over the
 # draws against the board's std at the draws' median σ̂, the worst of them.
-if [ -x "$build/bench/autocal_bench_motion" ]; then
+# The default experiment's cameras only (autocal_bench_motion board).
+if [ -x "$build/bench/autocal_bench_motion" ] && [ "$config_file" -ef "$src/samples/default.yaml" ]; then
   "$build/bench/autocal_bench_motion" board > "$out/board.txt"
   for ((seed = 1; seed <= draws; ++seed)); do
     f="$out/$plans-$seed/settled/result.yaml"
@@ -165,14 +166,15 @@ if [ -x "$build/bench/autocal_bench_motion" ]; then
 fi
 
 # Against the checkerboard rendered (bench/rendered_board.cc): the board drawn
-# through the same true cameras with the recording's sensor noise and codec,
+# through the same true cameras (CONFIG's: a pinhole or an equidistant
+# fisheye, cv::fisheye::calibrate then) with the recording's sensor noise and codec,
 # its corners found by OpenCV, over 40 draws of 20 views (made once per OUT,
 # about 6 min). Each intrinsic's RMS error over the draws against the
 # board's RMS error, the worst of them per kind: no σ̂ enters.
 if [ -x "$build/bench/autocal_bench_board" ]; then
   if [ ! -f "$out/board_rendered.txt" ]; then
     echo "rendering the checkerboard (40 draws) …" >&2
-    "$build/bench/autocal_bench_board" 40 "$src/samples/default.yaml" 1 "$out/board_rendered" \
+    "$build/bench/autocal_bench_board" 40 "$config_file" 1 "$out/board_rendered" \
       > "$out/board_rendered.log" 2> /dev/null || echo "  failed: $out/board_rendered.log" >&2
   fi
   [ -f "$out/board_rendered.txt" ] && awk '
