@@ -16,7 +16,7 @@ name: fisheye_head
 unit: m
 
 rig:
-  tip_radius: 0.015   # m: a 30 mm ball, which the lens images 3.5–6 px across at the arm's 0.55–1 m
+  tip_radius: 0.015   # m: a 30 mm ball, which the lens images 3.5–6.5 px in radius at the arm's 1–0.55 m
   arm:
     - {convention: hayati, theta_off: pi/2, a: 0.55, free: [theta_off, a, alpha, beta]}
     - {convention: dh, s: -0.298, alpha: pi/2, limits: [-2.7925, 2.7925], free: [theta_off, s, a, alpha]}
