@@ -220,7 +220,6 @@ Eigen::Isometry3d PoseOf(const YAML::Node& pose, const std::string& where) {
   return base_from_camera;
 }
 
-// The camera values a rig cannot work with, as one sentence (empty when fine).
 std::vector<std::string> FreeGaugeParameters(const model::Rig& rig) {
   std::vector<std::string> gauge;
   if (!rig.layout.fixed_cameras) return gauge;
@@ -231,6 +230,7 @@ std::vector<std::string> FreeGaugeParameters(const model::Rig& rig) {
   return gauge;
 }
 
+// The camera values a rig cannot work with, as one sentence (empty when fine).
 std::string CameraValueProblem(const model::Rig& rig, const std::string& cam) {
   const double f = rig.params[rig.params.CameraIndex(cam, model::kF)].value;
   const double aspect = rig.params[rig.params.CameraIndex(cam, model::kAspect)].value;
