@@ -45,7 +45,7 @@ std::vector<LensCandidate> LensCandidatesFor(const model::Rig& rig) {
     }
     for (const std::string& k : configured.free) configured.label += " " + k;
     if (configured.free.empty()) configured.label += " (no coefficient)";
-    configured.label += " (configured)";
+    configured.label += " as configured";
     out.push_back(configured);
   }
   out.insert(out.end(), DefaultLensCandidates().begin(), DefaultLensCandidates().end());

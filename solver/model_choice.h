@@ -33,7 +33,7 @@ struct LensCandidate {
 const std::vector<LensCandidate>& DefaultLensCandidates();
 
 // The candidates for a rig: its own lens first ("rational k1 k2 k4
-// (configured)": both cameras' model and the lens coefficients they free),
+// as configured": both cameras' model and the lens coefficients they free),
 // unless one of the defaults is that already or its cameras differ, then
 // the defaults.
 std::vector<LensCandidate> LensCandidatesFor(const model::Rig& rig);

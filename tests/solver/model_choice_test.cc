@@ -108,7 +108,7 @@ TEST(ModelChoice, TheConfiguredLensIsACandidate) {
   };
   const std::vector<LensCandidate> rational = LensCandidatesFor(rig_of("rational_head.yaml"));
   ASSERT_EQ(rational.size(), DefaultLensCandidates().size() + 1);
-  EXPECT_EQ(rational[0].label, "rational k1 k2 k4 (configured)");
+  EXPECT_EQ(rational[0].label, "rational k1 k2 k4 as configured");
   EXPECT_EQ(rational[0].model, model::CameraModel::kRationalOpenCv);
   EXPECT_EQ(rational[0].free, (std::vector<std::string>{"k1", "k2", "k4"}));
   EXPECT_EQ(LensCandidatesFor(rig_of("default.yaml")).size(), DefaultLensCandidates().size());
