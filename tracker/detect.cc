@@ -30,9 +30,15 @@ const char* VerdictName(Verdict verdict) {
 
 namespace {
 
-// A blob squashed beyond this (Squash) is no disc to fit an outline's
-// circle to: a ball ~40° off a pinhole's axis, or near a fisheye's rim.
-constexpr double kMaxRoundSquash = 1.3;
+// Through a wide lens, a blob squashed beyond this (Squash) along the
+// image's radius is no disc to fit an outline's circle to: the circle's fit
+// of an ellipse whose outline the pointer touches lands off its centre
+// along the long axis, by tenths of a pixel. The fisheye head's tips, up
+// to 70 % squashed at the rim: 0.105 px from the truth at the median with
+// 1.3 here (only the rim's tips in their frame), 0.072 px with 1.05, and 59
+// rather than 52 of 59 configurations found (docs/ACCURACY.md, "The
+// fisheye head, rendered and tracked").
+constexpr double kMaxRoundSquash = 1.05;
 // How far (rad) a wide lens's squash may lie off the image's radius.
 constexpr double kSquashAxisTolerance = 15 * M_PI / 180;
 

@@ -167,7 +167,8 @@ TEST(TrackerUr5Recording, NoSampleFromAHiddenOrPartlyCoveredTip) {
 // out to the image circle's rim, squashed there along the radius up to 1.7
 // times. Its outline fitted in the frame that makes it round
 // (tracker/detect.cc), 19 of the 19 visible configurations give a sample
-// (16 with the disc's fit alone), 0.06 px from the truth at the median.
+// (16 with the disc's fit alone), 0.051 px from the truth at the median
+// (0.06 with only the tips squashed by 30 % or more in their frame).
 // One configuration whose tip a link's edge hides in part gives one too,
 // 0.32 px off, with or without the fisheye's frame: the links pass within
 // a few tip radii of these lenses, and that is what this rig's tracking
