@@ -79,42 +79,42 @@ double Bilinear(const cv::Mat& m, double x, double y) {
   return (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
 }
 
+// The region's pixels weighted by their contrast above 8 grey levels (the
+// background's noise): the weight, the mean (image coordinates) and the
+// second moments about the box's corner, for Centroid and Squash.
+struct ContrastMoments {
+  double sum = 0, sx = 0, sy = 0;
+  Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
+
+  ContrastMoments(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box) {
+    for (int y = 0; y < box.height; ++y) {
+      const short* c = contrast.ptr<short>(y + box.y) + box.x;
+      const uchar* r = region.ptr<uchar>(y);
+      for (int x = 0; x < box.width; ++x) {
+        if (!r[x]) continue;
+        const double w = std::max(0, c[x] - 8);
+        const Eigen::Vector2d p(x, y);
+        sum += w, sx += w * (x + box.x), sy += w * (y + box.y), second += w * p * p.transpose();
+      }
+    }
+  }
+};
+
 }  // namespace
 
 bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v) {
-  double sum = 0, sx = 0, sy = 0;
-  for (int y = 0; y < box.height; ++y) {
-    const short* c = contrast.ptr<short>(y + box.y) + box.x;
-    const uchar* r = region.ptr<uchar>(y);
-    for (int x = 0; x < box.width; ++x) {
-      if (!r[x]) continue;
-      const double w = std::max(0, c[x] - 8);
-      sum += w, sx += w * (x + box.x), sy += w * (y + box.y);
-    }
-  }
-  if (!(sum > 0)) return false;
-  *u = sx / sum;
-  *v = sy / sum;
+  const ContrastMoments m(contrast, region, box);
+  if (!(m.sum > 0)) return false;
+  *u = m.sx / m.sum;
+  *v = m.sy / m.sum;
   return true;
 }
 
 double Squash(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, OutlineFrame* frame) {
-  double sum = 0;
-  Eigen::Vector2d first = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
-  for (int y = 0; y < box.height; ++y) {
-    const short* c = contrast.ptr<short>(y + box.y) + box.x;
-    const uchar* r = region.ptr<uchar>(y);
-    for (int x = 0; x < box.width; ++x) {
-      if (!r[x]) continue;
-      const double w = std::max(0, c[x] - 8);
-      const Eigen::Vector2d p(x, y);
-      sum += w, first += w * p, second += w * p * p.transpose();
-    }
-  }
-  if (!(sum > 0)) return 1;
-  const Eigen::Vector2d mean = first / sum;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> moments(second / sum - mean * mean.transpose());
+  const ContrastMoments m(contrast, region, box);
+  if (!(m.sum > 0)) return 1;
+  const Eigen::Vector2d mean(m.sx / m.sum - box.x, m.sy / m.sum - box.y);  // about the box's corner
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> moments(m.second / m.sum - mean * mean.transpose());
   const Eigen::Vector2d axes = moments.eigenvalues();  // ascending
   if (!(axes[0] > 0)) return 1e9;
   const double squash = std::sqrt(axes[1] / axes[0]);
