@@ -54,6 +54,11 @@ std::vector<LensCandidate> LensCandidatesFor(const model::Rig& rig) {
 
 namespace {
 
+// A lens coefficient's neutral value (`name` within its model: "k1",
+// "alpha"): 0, but the double sphere's α ½, where it images near the axis
+// as the pinhole does.
+double Neutral(const std::string& name) { return name == "alpha" ? 0.5 : 0.0; }
+
 // Whether a coefficient of one name means the same in both models: in one
 // model, or between the pinhole and the rational (OpenCV's k1 k2 p1 p2 k3).
 bool SameLens(model::CameraModel a, model::CameraModel b) {
@@ -79,7 +84,7 @@ model::Rig CandidateRig(const model::Rig& start, const LensCandidate& c) {
       model::Parameter& p = rig.params[rig.params.Find(name)];
       const std::string own = name.substr(name.find('.') + 1);
       p.free = std::find(c.free.begin(), c.free.end(), own) != c.free.end();
-      if (!same || start.params.Find(name) < 0 || !p.free) p.value = own == "alpha" ? 0.5 : 0.0;
+      if (!same || start.params.Find(name) < 0 || !p.free) p.value = Neutral(own);
       p.prior_sigma = 0;
     }
   }
@@ -139,8 +144,8 @@ ModelChoice CompareLensModels(const model::Rig& start, const std::vector<model::
         const int i = r.rig.params.Find(name);
         if (!r.rig.params[i].free) continue;
         const double sd = r.std_dev[i];
-        if (!(std::abs(r.rig.params[i].value - (name.substr(name.find('.') + 1) == "alpha" ? 0.5 : 0.0)) > 2 * sd))
-          fit.undetermined.push_back(name);  // ξ's neutral is 0, α's ½
+        if (!(std::abs(r.rig.params[i].value - Neutral(name.substr(name.find('.') + 1))) > 2 * sd))
+          fit.undetermined.push_back(name);
       }
     if (folds > 1) {
       ValidationOptions v;
