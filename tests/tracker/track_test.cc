@@ -146,9 +146,6 @@ TEST(TrackerFixedCameras, OneLongSegmentsFramesDoNotOverflowTheBuffer) {
   EXPECT_LE(g.p99, 0.5);
 }
 
-// The harder recording: a bright ball of the tip's size moving through the
-// view (it looks like a tip wherever it is seen: only its motion tells it
-// apart), three times the sensor noise, MJPG.
 // Another rig: samples/ur5_head.yaml, a UR5-like arm at random configurations
 // over its whole joint range, in front of a head that looks along the base's
 // −y (the room is textured every way). Many tips are hidden or partly covered
@@ -162,6 +159,9 @@ TEST(TrackerUr5Recording, NoSampleFromAHiddenOrPartlyCoveredTip) {
   EXPECT_LE(g.p99, 0.5);
 }
 
+// A sample whose plan: section plans 60 configurations, 20 of them.
+void TwentyPlanned(std::string* yaml) { yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 20\n"); }
+
 // The wide head (samples/fisheye_head.yaml, 20 of its planned
 // configurations): two 185° fisheye lenses close to the arm, the tip seen
 // out to the image circle's rim, squashed there along the radius up to 1.7
@@ -174,9 +174,7 @@ TEST(TrackerUr5Recording, NoSampleFromAHiddenOrPartlyCoveredTip) {
 // a few tip radii of these lenses, and that is what this rig's tracking
 // still misses (the default recording's tips give none).
 TEST(TrackerFisheyeRecording, TracksTheTipOutToTheRim) {
-  const Grade g = TrackRecording("fisheye_head.yaml", "fisheye", [](std::string* yaml) {
-    yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 20\n");
-  });
+  const Grade g = TrackRecording("fisheye_head.yaml", "fisheye", TwentyPlanned);
   ASSERT_GE(g.visible, 15);
   EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
   EXPECT_LE(g.from_hidden, 1);
@@ -190,9 +188,7 @@ TEST(TrackerFisheyeRecording, TracksTheTipOutToTheRim) {
 // places it as through the default's lens. Of all 60, 59 give a sample,
 // 0.017 px from the truth at the median (one a link hides in part).
 TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
-  const Grade g = TrackRecording("rational_head.yaml", "rational", [](std::string* yaml) {
-    yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 20\n");
-  });
+  const Grade g = TrackRecording("rational_head.yaml", "rational", TwentyPlanned);
   ASSERT_GE(g.visible, 15);
   EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
   EXPECT_EQ(g.from_hidden, 0);
@@ -200,6 +196,9 @@ TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
   EXPECT_LE(g.p99, 0.5);
 }
 
+// The harder recording: a bright ball of the tip's size moving through the
+// view (it looks like a tip wherever it is seen: only its motion tells it
+// apart), three times the sensor noise, MJPG.
 TEST(TrackerHardRecording, DistractorAndNoise) {
   const Grade g = TrackDefaultRecording("hard", [](std::string* yaml) {
     const std::string noise = "      sensor_noise: 1.0";
