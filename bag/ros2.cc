@@ -285,7 +285,7 @@ class McapScan {
       return true;
     }
     if (compression.empty()) {
-      std::memcpy(chunk_.Resize(records), r.Here(), records);
+      if (records > 0) std::memcpy(chunk_.Resize(records), r.Here(), records);  // an empty chunk: no buffer to copy to
     } else if (compression == "zstd") {
       chunk_.Resize(uncompressed);
       if (!zstd_) zstd_ = ZSTD_createDCtx();
