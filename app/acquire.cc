@@ -439,7 +439,7 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
   track_hooks.progress = [&](const tracker::TrackProgress& p) { return progress(p.frames_done, p.frames_total); };
   tracker::TrackResult result;
   std::string error;
-  if (!tracker::Track(*files, e.rig.layout, e.tracker, &result, &error, track_hooks))
+  if (!tracker::Track(*files, e.rig, e.tracker, &result, &error, track_hooks))
     return {out.value, Outcome::BadInput(error)};
   const tracker::Stats& st = result.stats;
   std::vector<std::pair<std::string, std::vector<double>>> columns;

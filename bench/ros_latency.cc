@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   options.log_offset = offset;
   {
     std::lock_guard<std::mutex> lock(stream_mutex);
-    stream = std::make_unique<tracker::StreamTracker>(e.rig.layout, options);
+    stream = std::make_unique<tracker::StreamTracker>(e.rig, options);
   }
   const double start = robot::HostNow();
   struct Latency {

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
     decode.push_back(Since(t0));
     const auto t1 = Clock::now();
     tracker::TrackResult result;
-    if (!tracker::Track(files, e.rig.layout, e.tracker, &result, &err)) {
+    if (!tracker::Track(files, e.rig, e.tracker, &result, &err)) {
       std::fprintf(stderr, "%s\n", err.c_str());
       return 1;
     }

@@ -188,7 +188,7 @@ void Session::Track() {
   if (track_options.motion.enabled)
     hooks_.Note("live: tracker.motion: frames of the moving arm are used from cameras that stamp each frame with "
                 "its exposure time (docs/ROBOT_PROTOCOL.md); the summary at the end says how many came");
-  stream_ = std::make_unique<tracker::StreamTracker>(layout_, track_options);
+  stream_ = std::make_unique<tracker::StreamTracker>(job_.rig, track_options);
   sink_.Attach(stream_.get());
   left_ = std::make_unique<CaptureThread>(tracker::Camera::kLeft, stream_.get(), robot_, value_.clock_offset, hooks_);
   right_ = std::make_unique<CaptureThread>(tracker::Camera::kRight, stream_.get(), robot_, value_.clock_offset, hooks_);

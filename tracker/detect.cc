@@ -30,18 +30,6 @@ const char* VerdictName(Verdict verdict) {
 
 namespace {
 
-// Through a wide lens, a blob squashed beyond this (Squash) along the
-// image's radius is no disc to fit an outline's circle to: the circle's fit
-// of an ellipse whose outline the pointer touches lands off its centre
-// along the long axis, by tenths of a pixel. The fisheye head's tips, up
-// to 70 % squashed at the rim: 0.105 px from the truth at the median with
-// 1.3 here (only the rim's tips in their frame), 0.072 px with 1.05, and 59
-// rather than 52 of 59 configurations found (docs/ACCURACY.md, "The
-// fisheye head, rendered and tracked").
-constexpr double kMaxRoundSquash = 1.05;
-// How far (rad) a wide lens's squash may lie off the image's radius.
-constexpr double kSquashAxisTolerance = 15 * M_PI / 180;
-
 bool TouchesBorder(const cv::Rect& box, const cv::Size& size) {
   return box.x <= 0 || box.y <= 0 || box.x + box.width >= size.width || box.y + box.height >= size.height;
 }
@@ -63,7 +51,7 @@ class CueDetector : public TipDetector {
   explicit CueDetector(const Options& o) : o_(o) {}
 
   Detection Detect(const cv::Mat& full_image, const cv::Mat& full_grey, const cv::Mat& full_background,
-                   DetectionTrace* trace) final {
+                   DetectionTrace* trace, cv::Point origin) final {
     Detection out;
     DetectScratch& w = w_;
     cv::Rect roi(0, 0, full_grey.cols, full_grey.rows);
@@ -101,7 +89,8 @@ class CueDetector : public TipDetector {
       out.verdict = Verdict::kNoForeground;
       return out;
     }
-    Frame f{grey, background, contrast, labels, stats, offset, full_size, cv::Rect(0, 0, grey.cols, grey.rows), n};
+    Frame f{grey, background, contrast, labels, stats, offset, origin, full_size, cv::Rect(0, 0, grey.cols, grey.rows),
+            n};
     Counts counts;
     BeginComponents(f);
     for (int i = 1; i < n; ++i) {
@@ -146,6 +135,7 @@ class CueDetector : public TipDetector {
     const cv::Mat& labels;
     const cv::Mat& stats;
     cv::Point offset;       // of the region of interest in the frame
+    cv::Point origin;       // of the frame in the camera's image (Detect)
     cv::Size full_size;     // the frame's
     cv::Rect rect;          // the region of interest's own
     int components;
@@ -214,7 +204,9 @@ class BlobDetector : public CueDetector {
 // its outline's circle where tracker.refine is circle.
 class BrightDetector final : public BlobDetector {
  public:
-  BrightDetector(const Options& options, bool wide_lens) : BlobDetector(options), wide_lens_(wide_lens) {}
+  BrightDetector(const Options& options, const Lens* lens) : BlobDetector(options) {
+    if (lens) lens_ = *lens;
+  }
 
  protected:
   // Only around the pixels bright enough to be a tip (a margin for the rim):
@@ -232,21 +224,19 @@ class BrightDetector final : public BlobDetector {
   }
   const char* Refine(const Frame& f, const Shaped& shaped, Tip* tip, Counts* counts) override {
     if (o_.refine != Refine::kCircle) return nullptr;
-    // Through a wide lens a tip far off the axis is an ellipse squashed
-    // along the image's radius (about the image's centre, near enough the
-    // principal point): its outline is fitted as a circle in the frame that
-    // makes it round. A tip cut by something in front, squashed in another
-    // direction, stays a disc to fit, and its outline's gap rejects it.
+    // Off the lens's axis a tip is an ellipse: its outline, and the disc
+    // below, are fitted as a circle in the frame in which the lens images it
+    // round (Lens), about the centroid. Through the fisheye head a frame
+    // from the blob's own second moments, and for the rim's tips only, left
+    // the tips 0.072 px from the truth at the median, 0.23 px at the 90th
+    // percentile: the moments of a tip that the pointer or a link touches
+    // hide its squash, and the disc's fit of a touched tip was a circle's
+    // (docs/ACCURACY.md, "The fisheye head, rendered and tracked").
     OutlineFrame frame;
-    bool squashed = wide_lens_ && Squash(f.contrast, shaped.region, shaped.box, &frame) > kMaxRoundSquash;
-    if (squashed) {
-      const Eigen::Vector2d radius =
-          frame.about - Eigen::Vector2d(0.5 * f.full_size.width - f.offset.x, 0.5 * f.full_size.height - f.offset.y);
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(frame.stretch);
-      const Eigen::Vector2d stretched = axes.eigenvectors().col(1);  // the minor axis, stretched
-      squashed = radius.norm() > 0 && std::abs(stretched.dot(radius.normalized())) > std::cos(kSquashAxisTolerance);
-      if (!squashed) frame = OutlineFrame{};
-    }
+    frame.about = Eigen::Vector2d(tip->u, tip->v);
+    const cv::Point at = f.offset + f.origin;  // the region of interest's corner in the camera's image
+    if (lens_ && !BallStretch(lens_->model, lens_->k.data(), tip->u + at.x, tip->v + at.y, &frame.stretch))
+      frame.stretch.setIdentity();
     // The outline at a level between the tip's peak and the bright threshold.
     double peak_grey = 0;
     cv::minMaxLoc(f.grey(shaped.box), nullptr, &peak_grey, nullptr, nullptr, shaped.region);
@@ -254,26 +244,20 @@ class BrightDetector final : public BlobDetector {
     // What differs from the background by a quarter of the contrast threshold touches the tip.
     const double touch_threshold = o_.contrast_threshold / 4.0;
     Outline outline;
-    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline, squashed ? &frame : nullptr))
+    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline, lens_ ? &frame : nullptr))
       return "no outline";
     if (outline.gap > o_.max_outline_gap * M_PI / 180) return ++counts->partly_covered, "rim covered";
-    // The disc's own fits below are for a round tip: a squashed one keeps
-    // its centroid, what the camera models predict of it (model/camera.h,
-    // BallCentroid), unless something touches it.
-    if (squashed) {
-      if (!outline.touched.empty() || outline.surrounded) tip->u = outline.u, tip->v = outline.v;
-      return nullptr;
-    }
     // Where something touches the rim (the pointer behind the tip, a link, a
     // bright neighbour), surrounds it, or covers the disc's edge (the pointer
     // in front), the disc is fitted (DiscFit says how each is met). On a
-    // clean disc the centroid is the more precise; where it disagrees with
+    // clean disc the centroid is the more precise (it is what the camera
+    // models predict, model/camera.h, BallCentroid); where it disagrees with
     // the circle's centre, something next to the tip pulls it, and the
     // circle's centre is taken.
-    outline.covered = CoveredInside(f.grey, shaped.box, outline, o_.bright_threshold);
+    outline.covered = CoveredInside(f.grey, shaped.box, outline, frame, o_.bright_threshold);
     if (!outline.touched.empty() || outline.surrounded || outline.covered) {
-      if (!DiscFit(f.grey, f.background, shaped.region, shaped.box, peak_grey, outline, touch_threshold, &tip->u,
-                   &tip->v))
+      if (!DiscFit(f.grey, f.background, shaped.region, shaped.box, peak_grey, outline, touch_threshold, frame,
+                   &tip->u, &tip->v))
         tip->u = outline.u, tip->v = outline.v;
     } else if (std::hypot(outline.u - tip->u, outline.v - tip->v) > o_.circle_switch) {
       tip->u = outline.u, tip->v = outline.v;
@@ -282,7 +266,7 @@ class BrightDetector final : public BlobDetector {
   }
 
  private:
-  const bool wide_lens_;
+  std::optional<Lens> lens_;
 };
 
 // A compact blob inside an HSV colour range (a painted ball).
@@ -364,13 +348,15 @@ class SilhouetteDetector final : public CueDetector {
 
 }  // namespace
 
-bool IsWideLens(model::CameraModel model) {
-  return model == model::CameraModel::kEquidistant || model == model::CameraModel::kDoubleSphere;
+std::optional<Lens> LensOf(const model::Rig& rig, const std::string& camera) {
+  Lens lens{(camera == "left" ? rig.layout.left : rig.layout.right).model, model::CameraIntrinsics(rig, camera)};
+  if (!(lens.k[model::kF] > 0)) return std::nullopt;
+  return lens;
 }
 
-std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, bool wide_lens) {
+std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, const Lens* lens) {
   switch (options.cue) {
-    case Cue::kBright: return std::make_unique<BrightDetector>(options, wide_lens);
+    case Cue::kBright: return std::make_unique<BrightDetector>(options, lens);
     case Cue::kColour: return std::make_unique<ColourDetector>(options);
     case Cue::kSilhouette: return std::make_unique<SilhouetteDetector>(options);
   }

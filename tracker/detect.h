@@ -8,12 +8,16 @@
 #pragma once
 
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "tracker/background.h"
 #include "model/camera.h"
+#include "model/rig.h"
 #include "tracker/options.h"
 
 namespace autocal::tracker {
@@ -67,17 +71,31 @@ class TipDetector {
   virtual ~TipDetector() = default;
   // `image` is the frame as decoded (BGR for the colour cue), `grey` its
   // grey version, `background` the learned background: grey, or BGR for the
-  // colour cue on a colour video.
+  // colour cue on a colour video. `origin`: where the image's top-left pixel
+  // lies in the camera's (a crop's corner), for the lens; the tips found
+  // are in the image's own pixels.
   virtual Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background,
-                           DetectionTrace* trace = nullptr) = 0;
+                           DetectionTrace* trace = nullptr, cv::Point origin = {}) = 0;
 };
 
-// The detector of options.cue, with the options' thresholds. `wide_lens`:
-// the camera's model is a fisheye's (model/camera.h), which images the tip
-// far off its axis as an ellipse squashed along the image's radius.
-std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, bool wide_lens = false);
+// A camera's lens as the bright cue's outline fit needs it: the model and
+// its nominal intrinsics (model/camera.h's order, the rig's). Off the axis
+// a ball's image is an ellipse: stretched along the image's radius by
+// 1 / cos θ through a pinhole, squashed along it by 1.6 at a 185°
+// fisheye's rim (BallStretch). The outline is fitted in the frame in which
+// the lens images it round.
+struct Lens {
+  model::CameraModel model = model::CameraModel::kPinholeOpenCv;
+  Eigen::VectorXd k;
+};
 
-// Whether a camera of this model is a wide lens for MakeTipDetector.
-bool IsWideLens(model::CameraModel model);
+// The rig's camera's ("left" or "right") lens; nothing where the rig gives
+// it no focal length (a layout's parameters left at their defaults).
+std::optional<Lens> LensOf(const model::Rig& rig, const std::string& camera);
+
+// The detector of options.cue, with the options' thresholds; `lens`, when
+// given, is the camera's (without, the outline is fitted in the image's own
+// frame, as a circle).
+std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, const Lens* lens = nullptr);
 
 }  // namespace autocal::tracker

@@ -450,7 +450,7 @@ void PlaceSlowFrame(FrameRows& frame, const cv::Mat& background, TipDetector& de
   const cv::Mat* rows = roi.area() > 0 ? frame.Rows(roi.y, roi.y + roi.height) : nullptr;
   if (!rows) return;
   const cv::Mat grey = (*rows)(roi);
-  const Detection found = detector.Detect(grey, grey, background(roi));
+  const Detection found = detector.Detect(grey, grey, background(roi), nullptr, roi.tl());
   if (found.verdict != Verdict::kFound) return;
   const cv::Point2d at(found.tips.front().u + roi.x, found.tips.front().v + roi.y);
   if (std::hypot(at.x - m.u, at.y - m.v) <= 0.5) m.u = at.x, m.v = at.y, m.detected = true;
@@ -460,7 +460,7 @@ void PlaceSlowFrame(FrameRows& frame, const cv::Mat& background, TipDetector& de
 
 std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
                                   const cv::Mat& background, const StillTip& from, const StillTip& to,
-                                  const Options& o, bool wide_lens) {
+                                  const Options& o, const Lens* lens) {
   std::vector<size_t> order(frames.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   const std::vector<MotionFix> forward = Pass(frames, times, order, background, from, o);
@@ -470,7 +470,7 @@ std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const s
                                    template_to = MakeTemplate(to, background, o);
   std::vector<bool> alone;  // reached by one pass only
   std::vector<MotionFix> out = MergePasses(forward, backward, o, &alone);
-  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o, wide_lens);  // for the slow frames
+  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o, lens);  // for the slow frames
   using S = MotionFix::Status;
   // Each frame taken, placed by the still tip's template swept along the
   // streak (the end nearer in time), started from the centroid.

@@ -23,6 +23,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "tracker/detect.h"
 #include "tracker/options.h"
 
 namespace autocal::tracker {
@@ -86,11 +87,10 @@ class DecodedRows final : public FrameRows {
 
 // `frames` (grey, in time order, at `times`, video clock) lie between the
 // tips `from` and `to`; `background` is the still camera's. One fix per
-// frame; a frame that cannot be decoded is lost. `wide_lens`: the camera's
-// model is a fisheye's (IsWideLens), whose slow frames' detector fits a tip
-// squashed at the rim as the settled one does (MakeTipDetector).
+// frame; a frame that cannot be decoded is lost. `lens`: the camera's, for
+// the slow frames' detector (MakeTipDetector).
 std::vector<MotionFix> FollowMove(const std::vector<FrameRows*>& frames, const std::vector<double>& times,
                                   const cv::Mat& background, const StillTip& from, const StillTip& to,
-                                  const Options& options, bool wide_lens = false);
+                                  const Options& options, const Lens* lens = nullptr);
 
 }  // namespace autocal::tracker

@@ -79,51 +79,41 @@ double Bilinear(const cv::Mat& m, double x, double y) {
   return (1 - fy) * ((1 - fx) * a[0] + fx * a[1]) + fy * ((1 - fx) * b[0] + fx * b[1]);
 }
 
-// The region's pixels weighted by their contrast above 8 grey levels (the
-// background's noise): the weight, the mean (image coordinates) and the
-// second moments about the box's corner, for Centroid and Squash.
-struct ContrastMoments {
-  double sum = 0, sx = 0, sy = 0;
-  Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
-
-  ContrastMoments(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box) {
-    for (int y = 0; y < box.height; ++y) {
-      const short* c = contrast.ptr<short>(y + box.y) + box.x;
-      const uchar* r = region.ptr<uchar>(y);
-      for (int x = 0; x < box.width; ++x) {
-        if (!r[x]) continue;
-        const double w = std::max(0, c[x] - 8);
-        const Eigen::Vector2d p(x, y);
-        sum += w, sx += w * (x + box.x), sy += w * (y + box.y), second += w * p * p.transpose();
-      }
-    }
-  }
-};
-
 }  // namespace
 
 bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v) {
-  const ContrastMoments m(contrast, region, box);
-  if (!(m.sum > 0)) return false;
-  *u = m.sx / m.sum;
-  *v = m.sy / m.sum;
+  double sum = 0, sx = 0, sy = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const short* c = contrast.ptr<short>(y + box.y) + box.x;
+    const uchar* r = region.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!r[x]) continue;
+      const double w = std::max(0, c[x] - 8);  // above the background's noise
+      sum += w, sx += w * (x + box.x), sy += w * (y + box.y);
+    }
+  }
+  if (!(sum > 0)) return false;
+  *u = sx / sum;
+  *v = sy / sum;
   return true;
 }
 
-double Squash(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, OutlineFrame* frame) {
-  const ContrastMoments m(contrast, region, box);
-  if (!(m.sum > 0)) return 1;
-  const Eigen::Vector2d mean(m.sx / m.sum - box.x, m.sy / m.sum - box.y);  // about the box's corner
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> moments(m.second / m.sum - mean * mean.transpose());
-  const Eigen::Vector2d axes = moments.eigenvalues();  // ascending
-  if (!(axes[0] > 0)) return 1e9;
-  const double squash = std::sqrt(axes[1] / axes[0]);
-  if (frame) {
-    const Eigen::Vector2d minor = moments.eigenvectors().col(0);
-    frame->about = mean + Eigen::Vector2d(box.x, box.y);
-    frame->stretch = Eigen::Matrix2d::Identity() + (squash - 1) * minor * minor.transpose();
-  }
-  return squash;
+bool BallStretch(model::CameraModel model, const double* k, double u, double v, Eigen::Matrix2d* stretch) {
+  Eigen::Vector3d ray;
+  Eigen::Vector2d uv;
+  model::CameraJacobianPoint d_point;
+  if (!model::Unproject(model, k, u, v, &ray) || !model::Project(model, k, ray, &uv, &d_point)) return false;
+  // Two unit directions across the ray: the cone's circle, at unit distance.
+  const Eigen::Vector3d other = std::abs(ray.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d across = ray.cross(other).normalized();
+  Eigen::Matrix2d image;
+  image << d_point * across, d_point * ray.cross(across);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> ellipse(image * image.transpose());
+  const Eigen::Vector2d axes = ellipse.eigenvalues();  // ascending: the squares of the semi-axes
+  if (!(axes[0] > 0) || !axes.allFinite()) return false;
+  const Eigen::Vector2d minor = ellipse.eigenvectors().col(0);
+  *stretch = Eigen::Matrix2d::Identity() + (std::sqrt(axes[1] / axes[0]) - 1) * minor * minor.transpose();
+  return true;
 }
 
 // Longer than most: the crossings, the rim test and the circle fit are one
@@ -221,10 +211,13 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 }
 
 bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
-             double peak, const Outline& outline, double touch_threshold, double* u, double* v) {
+             double peak, const Outline& outline, double touch_threshold, const OutlineFrame& frame, double* u,
+             double* v) {
   const double reach = TouchReach(outline.r);
+  const Eigen::Vector2d centre = frame.To(outline.u, outline.v);  // the outline's, in the frame
   struct Pixel {
-    double x, y, share;
+    Eigen::Vector2d at;  // the pixel's centre, in the frame
+    double share;
   };
   std::vector<Pixel> pixels;
   for (int y = 0; y < box.height; ++y) {
@@ -233,38 +226,43 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
     const uchar* m = region.ptr<uchar>(y);
     for (int x = 0; x < box.width; ++x) {
       if (!m[x]) continue;
-      const double px = x + box.x, py = y + box.y;
-      const double dx = px - outline.u, dy = py - outline.v, d = std::hypot(dx, dy);
+      const Eigen::Vector2d at = frame.To(x + box.x, y + box.y), out = at - centre;
+      const double d = out.norm();
       double behind = b[x];
       if (d > outline.r - 1.0) {
-        const double angle = std::atan2(dy, dx);
+        const double angle = std::atan2(out.y(), out.x());
         bool touched = false;
         for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
         if (touched) continue;
         if (outline.surrounded && d > 1e-9) {
-          const double beyond = outline.r + 2.2;
-          const double qx = outline.u + beyond * dx / d, qy = outline.v + beyond * dy / d;
-          const double seen = Bilinear(grey, qx, qy);
-          if (std::abs(seen - Bilinear(background, qx, qy)) >= touch_threshold) behind = seen;
+          const Eigen::Vector2d beyond = frame.From(centre + (outline.r + 2.2) / d * out);
+          const double seen = Bilinear(grey, beyond.x(), beyond.y());
+          if (std::abs(seen - Bilinear(background, beyond.x(), beyond.y())) >= touch_threshold) behind = seen;
         }
       }
       if (!(peak - behind > 10)) continue;
-      pixels.push_back({px, py, std::min(1.2, std::max(-0.2, (g[x] - behind) / (peak - behind)))});
+      pixels.push_back({at, std::min(1.2, std::max(-0.2, (g[x] - behind) / (peak - behind)))});
     }
   }
   if (pixels.size() < 8) return false;
   // The outline was found at a level near the peak, inside the rim.
-  Eigen::Vector3d p(outline.u, outline.v, outline.r + 0.4);
+  Eigen::Vector3d p(centre.x(), centre.y(), outline.r + 0.4);
   for (int iteration = 0; iteration < 8; ++iteration) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
     for (const Pixel& q : pixels) {
-      const double dx = q.x - p[0], dy = q.y - p[1], d = std::hypot(dx, dy);
+      const Eigen::Vector2d out = q.at - p.head<2>();
+      const double d = out.norm();
       if (!(d > 1e-9)) continue;
+      // The rim's normal in the image and the pixel's distance along it:
+      // the frame's distance over its gradient (the frame is symmetric).
+      const Eigen::Vector2d normal = frame.stretch * (out / d);
+      const double scale = normal.norm();
       double slope = 0;
-      const double share = PixelCoverage(p[2] - d, dx / d, dy / d, &slope);
+      const double share = PixelCoverage((p[2] - d) / scale, normal.x() / scale, normal.y() / scale, &slope);
       if (outline.covered && iteration > 0 && q.share - share < -0.15) continue;
-      const Eigen::Vector3d J(slope * dx / d, slope * dy / d, slope);  // ∂share/∂(cx, cy, r)
+      slope /= scale;
+      const Eigen::Vector3d J(slope * out.x() / d, slope * out.y() / d, slope);  // ∂share/∂(cx, cy, r)
       A += J * J.transpose();
       g += J * (q.share - share);
     }
@@ -274,16 +272,19 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
     p += step;
     if (step.head<2>().norm() < 1e-4) break;
   }
-  if (!(p[2] > 0) || std::hypot(p[0] - outline.u, p[1] - outline.v) > outline.r) return false;
-  *u = p[0], *v = p[1];
+  if (!(p[2] > 0) || (p.head<2>() - centre).norm() > outline.r) return false;
+  const Eigen::Vector2d fitted = frame.From(p.head<2>());
+  *u = fitted.x(), *v = fitted.y();
   return true;
 }
 
-bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, int bright_threshold) {
+bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, const OutlineFrame& frame,
+                   int bright_threshold) {
+  const Eigen::Vector2d centre = frame.To(outline.u, outline.v);
   for (int y = box.y; y < box.y + box.height; ++y) {
     const uchar* g = grey.ptr<uchar>(y);
     for (int x = box.x; x < box.x + box.width; ++x)
-      if (g[x] < bright_threshold && std::hypot(x - outline.u, y - outline.v) < outline.r - 1.5) return true;
+      if (g[x] < bright_threshold && (frame.To(x, y) - centre).norm() < outline.r - 1.5) return true;
   }
   return false;
 }

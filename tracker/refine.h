@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "model/camera.h"
+
 namespace autocal::tracker {
 
 // The tip's outline as CircleCentre finds it.
@@ -32,13 +34,16 @@ struct OutlineFrame {
   Eigen::Vector2d From(const Eigen::Vector2d& p) const { return about + stretch.inverse() * (p - about); }
 };
 
-// How squashed the blob is: the ratio of the principal axes (√ of the
-// second moments' eigenvalues) of its (contrast − 8)-weighted pixels, as
-// Centroid weighs them. A disc's is 1 to within the pixel grid's ~0.05; a
-// ball's image is an ellipse off the axis of a wide lens (1/cos θ in a
-// pinhole, 1.5–1.7 at a 185° fisheye's rim). `frame`, when given, gets the
-// map that stretches the minor axis to the major's (image coordinates).
-double Squash(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, OutlineFrame* frame = nullptr);
+// The frame in which a lens images a ball seen at image point (u, v) round:
+// the ball's outline is the image of the circular cone of rays that graze
+// it, so to first order in the ball's angular radius it is the ellipse the
+// projection's Jacobian across the ray (model::Project at the ray through
+// (u, v), model::Unproject) makes of a circle. `stretch` stretches that
+// ellipse's minor axis to its major's. θ off the axis, an equidistant
+// lens squashes the ellipse along the image's radius by θ / sin θ (1.6 at
+// a 185° fisheye's rim); a pinhole stretches it along the radius by
+// 1 / cos θ. False where the model has no ray through (u, v).
+bool BallStretch(model::CameraModel model, const double* k, double u, double v, Eigen::Matrix2d* stretch);
 
 // The centre of the tip's outline: sub-pixel crossings of `level` between
 // 4-neighbours in `box`, a least-squares circle through them (Kåsa), refitted
@@ -73,13 +78,18 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 //   its edge), pixels darker than the fitted disc by over 0.15 of the tip's
 //   contrast are dropped from the second iteration on: the cover and its
 //   blended edge.
-// False when the fit fails.
+// In `frame` (the outline's, CircleCentre's) the disc is the frame's circle,
+// an ellipse in the image: each pixel's distance to its rim is measured
+// along the ellipse's normal. False when the fit fails.
 bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
-             double peak, const Outline& outline, double touch_threshold, double* u, double* v);
+             double peak, const Outline& outline, double touch_threshold, const OutlineFrame& frame, double* u,
+             double* v);
 
 // Whether something lies in front of the tip's disc: a pixel more than 1.5 px
 // inside the outline below the bright threshold, which the evenly lit tip
-// would reach there (the pointer seen across the disc's edge).
-bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, int bright_threshold);
+// would reach there (the pointer seen across the disc's edge); inside as
+// `frame` measures it.
+bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, const OutlineFrame& frame,
+                   int bright_threshold);
 
 }  // namespace autocal::tracker

@@ -13,11 +13,13 @@ using stream::kInf;
 using stream::Place;
 using stream::Where;
 
-StreamTracker::Impl::Impl(const model::RigLayout& l, const Options& options, const std::string& overlay)
-    : layout(l), o(options), overlay_dir(overlay),
-      all_runs(stream::ReadingColumns(l), options.settle_tolerance, options.settle_time, options.max_log_gap),
-      right_runs({l.NumJoints() + 1}, options.settle_tolerance, std::min(0.2, options.settle_time), options.max_log_gap),
-      left_runs({l.NumJoints() + 2}, options.settle_tolerance, std::min(0.2, options.settle_time), options.max_log_gap),
+StreamTracker::Impl::Impl(const model::Rig& r, const Options& options, const std::string& overlay)
+    : rig(r), o(options), overlay_dir(overlay),
+      all_runs(stream::ReadingColumns(r.layout), options.settle_tolerance, options.settle_time, options.max_log_gap),
+      right_runs({r.layout.NumJoints() + 1}, options.settle_tolerance, std::min(0.2, options.settle_time),
+                 options.max_log_gap),
+      left_runs({r.layout.NumJoints() + 2}, options.settle_tolerance, std::min(0.2, options.settle_time),
+                options.max_log_gap),
       min_segment(std::min(0.2, options.settle_time)) {
   cams[0] = std::make_unique<stream::CameraState>(*this, 0);
   cams[1] = std::make_unique<stream::CameraState>(*this, 1);
@@ -25,14 +27,14 @@ StreamTracker::Impl::Impl(const model::RigLayout& l, const Options& options, con
 
 StreamTracker::Impl::~Impl() = default;
 
-StreamTracker::StreamTracker(const model::RigLayout& layout, const Options& options, const std::string& overlay_dir)
-    : impl_(std::make_unique<Impl>(layout, options, overlay_dir)) {}
+StreamTracker::StreamTracker(const model::Rig& rig, const Options& options, const std::string& overlay_dir)
+    : impl_(std::make_unique<Impl>(rig, options, overlay_dir)) {}
 StreamTracker::~StreamTracker() = default;
 
 bool StreamTracker::PushReadings(double t, const std::vector<double>& readings, std::string* error) {
   Impl& m = *impl_;
-  if (static_cast<int>(readings.size()) != m.layout.NumReadings()) {
-    *error = "a joint reading needs " + std::to_string(m.layout.NumReadings()) + " values, not " +
+  if (static_cast<int>(readings.size()) != m.rig.layout.NumReadings()) {
+    *error = "a joint reading needs " + std::to_string(m.rig.layout.NumReadings()) + " values, not " +
              std::to_string(readings.size());
     return false;
   }

@@ -32,8 +32,10 @@ enum class Camera { kLeft = 0, kRight = 1 };
 
 class StreamTracker {
  public:
-  // `overlay_dir`, when not empty, receives left_overlay.avi and right_overlay.avi.
-  StreamTracker(const model::RigLayout& layout, const Options& options, const std::string& overlay_dir = "");
+  // The nominal `rig`: its layout, and the cameras' lenses (LensOf).
+  // `overlay_dir`, when not empty, receives left_overlay.avi and
+  // right_overlay.avi.
+  StreamTracker(const model::Rig& rig, const Options& options, const std::string& overlay_dir = "");
   ~StreamTracker();
   StreamTracker(const StreamTracker&) = delete;
   StreamTracker& operator=(const StreamTracker&) = delete;

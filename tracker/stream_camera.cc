@@ -188,7 +188,7 @@ void CameraState::FollowMoves(int w) {
       const Still &b = before->second, &a = after->second;
       const std::vector<MotionFix> fixes =
           FollowMove(greys, times, background->Image(), {b.tip, b.t_last, b.grey, b.patch, b.origin},
-                     {a.tip, a.t_first, a.grey, a.patch, a.origin}, o, wide_lens);
+                     {a.tip, a.t_first, a.grey, a.patch, a.origin}, o, lens ? &*lens : nullptr);
       for (size_t i = 0; i < fixes.size(); ++i) switch (fixes[i].status) {
           case MotionFix::Status::kFound:
             ++motion_stats.found;

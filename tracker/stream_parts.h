@@ -92,7 +92,7 @@ struct CameraState;
 namespace autocal::tracker {
 
 struct StreamTracker::Impl {
-  model::RigLayout layout;
+  model::Rig rig;  // the nominal rig: its layout, and the cameras' lenses (LensOf)
   Options o;
   std::string overlay_dir;
 
@@ -137,7 +137,7 @@ struct StreamTracker::Impl {
   };
   std::map<int, std::vector<MotionPoint>> followed[2];
 
-  Impl(const model::RigLayout& l, const Options& options, const std::string& overlay);
+  Impl(const model::Rig& rig, const Options& options, const std::string& overlay);
   ~Impl();
   // A camera's tip through the move before window w (empty when it could
   // not be followed); pairs it with the other camera's once both are in.
@@ -254,15 +254,15 @@ struct CameraState {
   double last_tl = -kInf;
   cv::Mat grey_buffer;
   std::vector<cv::Mat> pool;
-  bool wide_lens;                          // IsWideLens(this camera's model)
+  std::optional<Lens> lens;                // this camera's (LensOf)
   std::unique_ptr<TipDetector> detector;  // this camera's, by tracker.cue
   cv::VideoWriter writer;
   std::string overlay_dir;
 
   CameraState(StreamTracker::Impl& t, int c)
       : tracker(t), cam(c), name(c == 0 ? "left" : "right"), o(t.o),
-        wide_lens(IsWideLens((c == 0 ? t.layout.left : t.layout.right).model)),
-        detector(MakeTipDetector(t.o, wide_lens)),
+        lens(LensOf(t.rig, name)),
+        detector(MakeTipDetector(t.o, lens ? &*lens : nullptr)),
         overlay_dir(t.overlay_dir) {}
 
   Camera Which() const { return cam == 0 ? Camera::kLeft : Camera::kRight; }

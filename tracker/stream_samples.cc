@@ -169,7 +169,7 @@ std::vector<StreamTracker::Impl::FramePair> StreamTracker::Impl::PairRecords(con
 // The sample of window w: the medians of its pairs' readings, times and
 // tips, and the tips' spread about them.
 TrackedSample StreamTracker::Impl::MedianSample(int w, const std::vector<FramePair>& pairs) const {
-  const int n = layout.NumJoints();
+  const int n = rig.layout.NumJoints();
   TrackedSample s;
   s.configuration = w;
   s.detections = static_cast<int>(pairs.size());

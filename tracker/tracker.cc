@@ -243,10 +243,11 @@ bool FeedFrames(FrameSource& left_source, FrameSource& right_source, StreamTrack
 
 }  // namespace
 
-bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& o, TrackResult* result,
+bool Track(const RecordingFiles& files, const model::Rig& rig, const Options& o, TrackResult* result,
            std::string* error, const TrackHooks& hooks) {
   *result = TrackResult();
   if (!o.IsValid(error)) return false;
+  const model::RigLayout& layout = rig.layout;
   if (layout.left.dimensions != 2 || layout.right.dimensions != 2) {
     *error = "the tracker needs two-dimensional cameras";
     return false;
@@ -286,7 +287,7 @@ bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Op
   // The online tracker, fed from files: the whole log first (so every frame
   // is decided as it comes), then each video in its own thread, decoding only
   // the frames the tracker wants.
-  StreamTracker stream(layout, o, hooks.overlay_dir);
+  StreamTracker stream(rig, o, hooks.overlay_dir);
   for (const auto& row : log.rows)
     if (!stream.PushReadings(row[0], std::vector<double>(row.begin() + 1, row.end()), error)) {
       *error = files.LogName() + ": " + *error;

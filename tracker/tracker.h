@@ -147,10 +147,11 @@ bool ReadJointLog(const RecordingFiles& files, const model::RigLayout& layout, m
 bool SettledConfigurations(const RecordingFiles& files, const model::RigLayout& layout, const Options& options,
                            std::vector<Eigen::VectorXd>* configurations, std::string* error);
 
-// Returns false with `error` (file and place) on bad input. hooks.progress is
-// called once before any frame is read, so a stop asked for at once stops
-// before the first frame.
-bool Track(const RecordingFiles& files, const model::RigLayout& layout, const Options& options,
+// Tracks the recording of the nominal `rig` (its layout, and a wide lens's
+// intrinsics: StreamTracker). Returns false with `error` (file and place) on
+// bad input. hooks.progress is called once before any frame is read, so a
+// stop asked for at once stops before the first frame.
+bool Track(const RecordingFiles& files, const model::Rig& rig, const Options& options,
            TrackResult* result, std::string* error, const TrackHooks& hooks = {});
 
 }  // namespace autocal::tracker

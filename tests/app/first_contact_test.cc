@@ -541,8 +541,9 @@ TEST(FirstContactTracker, TimesOnAnEpochClockAreSaidFromTheLogsStart) {
 }
 
 TEST(FirstContactTracker, AStateAtMinusOneE308IsSaidInAFewDigits) {
-  const autocal::model::RigLayout layout = autocal::testing::StereoArm6Rig().layout;
-  autocal::tracker::StreamTracker stream(layout, {});
+  const autocal::model::Rig rig = autocal::testing::StereoArm6Rig();
+  const autocal::model::RigLayout& layout = rig.layout;
+  autocal::tracker::StreamTracker stream(rig, {});
   std::string error;
   ASSERT_TRUE(stream.PushReadings(1.0, std::vector<double>(layout.NumReadings(), 0.0), &error)) << error;
   EXPECT_FALSE(stream.PushReadings(-1e308, std::vector<double>(layout.NumReadings(), 0.0), &error));

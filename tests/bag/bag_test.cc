@@ -62,7 +62,7 @@ class BagTest : public ::testing::Test {
   static tracker::TrackResult TrackOk(const RecordingFiles& files) {
     tracker::TrackResult result;
     std::string error;
-    EXPECT_TRUE(tracker::Track(files, experiment_->rig.layout, experiment_->tracker, &result, &error)) << error;
+    EXPECT_TRUE(tracker::Track(files, experiment_->rig, experiment_->tracker, &result, &error)) << error;
     return result;
   }
   // ROS's writer on the recording; false (with the reason in the test's
@@ -118,7 +118,7 @@ TEST_F(BagTest, RawImagesAndTheRobotsOwnJointNamesAreRead) {
   RecordingFiles files = Bag("raw.bag");
   std::string error;
   tracker::TrackResult result;
-  EXPECT_FALSE(tracker::Track(files, experiment_->rig.layout, experiment_->tracker, &result, &error));
+  EXPECT_FALSE(tracker::Track(files, experiment_->rig, experiment_->tracker, &result, &error));
   EXPECT_NE(error.find("never name joint_1, cam_left; they name shoulder_pan_joint, joint_2"), std::string::npos)
       << error;
   EXPECT_NE(error.find("data.recording.joints"), std::string::npos) << error;
@@ -132,7 +132,8 @@ TEST_F(BagTest, RawImagesAndTheRobotsOwnJointNamesAreRead) {
   named.joint_names[named.NumJoints() + 1] = "head_left_pan";
   files.bag.joints.clear();
   tracker::TrackResult by_rig;
-  ASSERT_TRUE(tracker::Track(files, named, experiment_->tracker, &by_rig, &error)) << error;
+  ASSERT_TRUE(tracker::Track(files, model::WithLayout(experiment_->rig, named), experiment_->tracker, &by_rig, &error))
+      << error;
   ExpectSameSamples(videos, by_rig, 0.01);
 }
 
@@ -183,7 +184,7 @@ TEST_F(BagTest, TheMovingArmsFramesGiveTheVideosSamples) {
   o.motion.enabled = true;
   auto track = [&](const RecordingFiles& files) {
     tracker::TrackResult result;
-    EXPECT_TRUE(tracker::Track(files, experiment_->rig.layout, o, &result, &error)) << error;
+    EXPECT_TRUE(tracker::Track(files, experiment_->rig, o, &result, &error)) << error;
     return result;
   };
   const tracker::TrackResult videos = track(Videos()), bag = track(twin);
@@ -202,7 +203,7 @@ TEST_F(BagTest, ABadBagGetsOneSentenceNamingTheFileTheTopicAndTheFix) {
   auto track_error = [&](const RecordingFiles& f) {
     tracker::TrackResult result;
     std::string why;
-    EXPECT_FALSE(tracker::Track(f, e.rig.layout, e.tracker, &result, &why));
+    EXPECT_FALSE(tracker::Track(f, e.rig, e.tracker, &result, &why));
     return why;
   };
   // A topic that is not there: the ones that are, and the key to set.

@@ -14,7 +14,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "model/camera.h"
+#include "tracker/detect.h"
 #include "tracker/jpeg.h"
+#include "tracker/refine.h"
 #include "tracker/motion.h"
 #include "tracker/source.h"
 #include "tracker/table.h"
@@ -147,7 +150,7 @@ class Synthetic : public ::testing::Test {
   TrackResult TrackOk(const RecordingFiles& files, const Options& o, const TrackHooks& hooks = {}) {
     TrackResult result;
     std::string error;
-    EXPECT_TRUE(Track(files, layout_, o, &result, &error, hooks)) << error;
+    EXPECT_TRUE(Track(files, model::Rig(layout_), o, &result, &error, hooks)) << error;
     return result;
   }
 
@@ -209,11 +212,11 @@ TEST_F(Synthetic, ImageSequenceNeedsTimestampsOfEveryImage) {
   Write("left_frames.csv", "t,frame\n0,0\n0.1,1\n");
   TrackResult r;
   std::string error;
-  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_FALSE(Track(files, model::Rig(layout_), Options(), &r, &error));
   EXPECT_NE(error.find("2 timestamp rows, but " + (dir_ / "left").string() + " holds 30 images"), std::string::npos)
       << error;
   files.left_timestamps.clear();
-  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_FALSE(Track(files, model::Rig(layout_), Options(), &r, &error));
   EXPECT_NE(error.find("an image sequence needs a timestamp CSV"), std::string::npos) << error;
 }
 
@@ -371,7 +374,7 @@ TEST_F(Synthetic, UnreadableVideo) {
   std::ofstream(files.left_video, std::ios::trunc) << "this is not a video";
   TrackResult r;
   std::string error;
-  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_FALSE(Track(files, model::Rig(layout_), Options(), &r, &error));
   EXPECT_NE(error.find(files.left_video + ": cannot open the video"), std::string::npos) << error;
 }
 
@@ -383,7 +386,7 @@ TEST_F(Synthetic, VideoLongerThanItsTimestamps) {
   Write("right_frames.csv", stamps.str());
   TrackResult r;
   std::string error;
-  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_FALSE(Track(files, model::Rig(layout_), Options(), &r, &error));
   EXPECT_NE(error.find(files.right_video + ": the video has more frames than the 28"), std::string::npos) << error;
 }
 
@@ -392,7 +395,7 @@ TEST_F(Synthetic, InfiniteReadingNamesTheLine) {
   Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.01,inf,0,0\n");
   TrackResult r;
   std::string error;
-  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_FALSE(Track(files, model::Rig(layout_), Options(), &r, &error));
   EXPECT_NE(error.find(files.joint_log + ":3: 'inf' in column joint_1 is not a finite number"), std::string::npos)
       << error;
 }
@@ -402,7 +405,7 @@ TEST_F(Synthetic, MisnamedColumnListsTheHeader) {
   Write("left_frames.csv", "time,frame\n0,0\n");
   TrackResult r;
   std::string error;
-  EXPECT_FALSE(Track(files, layout_, Options(), &r, &error));
+  EXPECT_FALSE(Track(files, model::Rig(layout_), Options(), &r, &error));
   EXPECT_NE(error.find(files.left_timestamps + ":1: missing column 't' (the header has time, frame)"),
             std::string::npos) << error;
 }
@@ -415,6 +418,82 @@ TEST(FrameSource, KindsFromTheSourceString) {
   std::string error;
   EXPECT_EQ(OpenSource("camera:x", "", &error), nullptr);
   EXPECT_NE(error.find("camera:N"), std::string::npos) << error;
+}
+
+// The frame in which a lens images a ball round (BallStretch), against the
+// closed forms θ off the axis: an equidistant lens without distortion
+// squashes the ball's image along the radius by θ / sin θ, a pinhole
+// stretches it along the radius by 1 / cos θ (so the frame stretches the
+// tangential axis).
+TEST(BallStretch, IsTheLensesClosedFormOffTheAxis) {
+  const double u = 400 + 180, v = 300 - 120, rho = std::hypot(u - 400, v - 300);
+  const Eigen::Vector2d radial = Eigen::Vector2d(u - 400, v - 300) / rho;
+  for (const model::CameraModel m : {model::CameraModel::kEquidistant, model::CameraModel::kPinholeOpenCv}) {
+    Eigen::VectorXd k = Eigen::VectorXd::Zero(model::NumCameraParameters(m));
+    k[model::kF] = 300, k[model::kAspect] = 1, k[model::kUOff] = -400, k[model::kVOff] = -300;
+    Eigen::Matrix2d stretch;
+    ASSERT_TRUE(BallStretch(m, k.data(), u, v, &stretch));
+    const bool fisheye = m == model::CameraModel::kEquidistant;
+    const double theta = fisheye ? rho / 300 : std::atan(rho / 300);
+    const double expected = fisheye ? theta / std::sin(theta) : 1 / std::cos(theta);
+    const Eigen::Vector2d stretched = fisheye ? radial : Eigen::Vector2d(-radial.y(), radial.x());
+    EXPECT_NEAR(stretched.dot(stretch * stretched), expected, 1e-9) << model::CameraModelNames()(m);
+    EXPECT_NEAR((stretch * stretched - expected * stretched).norm(), 0, 1e-9);
+  }
+}
+
+// A ball seen through a 185° fisheye 145 px off its axis, where the lens
+// squashes its image by 6 % along the radius, in front of a surface that
+// moves with the arm under its lower half (a link: the frame holds it, the
+// background does not), drawn exactly: each pixel's coverage by the rays
+// within the ball's angular radius on an 8×8 grid through the lens's
+// inverse. The frame is a 64×64 crop at `origin` in the camera's image, as
+// the slow frames' detector sees one. Fitted in the lens's frame the tip is
+// the drawn image's centroid to 0.02 px (0.006); fitted as a circle in
+// the image's frame it is 0.65 px off, along the squashed ellipse's long
+// axis, where the circle through the untouched upper half of its outline
+// lands.
+TEST(Detect, ASquashedTouchedTipIsFittedInTheLensFrame) {
+  constexpr int kSize = 64, kGrid = 8;
+  const cv::Point origin(224, 353);
+  Lens lens{model::CameraModel::kEquidistant, Eigen::VectorXd::Zero(model::kNumEquidistantParams)};
+  lens.k[model::kF] = 237, lens.k[model::kAspect] = 1, lens.k[model::kUOff] = -400, lens.k[model::kVOff] = -400;
+  lens.k[model::kFisheyeK1] = 0.02, lens.k[model::kFisheyeK2] = -0.005;
+  Eigen::Vector3d centre;
+  ASSERT_TRUE(model::Unproject(lens.model, lens.k.data(), 256.3, 384.7, &centre));
+  const double cos_radius = std::cos(0.05);  // the ball's angular radius: about 12 px across
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> texture(-12, 12);
+  cv::Mat background(kSize, kSize, CV_8U), grey(kSize, kSize, CV_8U);
+  double sum = 0, su = 0, sv = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      int in = 0;
+      for (int j = 0; j < kGrid; ++j)
+        for (int i = 0; i < kGrid; ++i) {
+          const double u = origin.x + x - 0.5 + (i + 0.5) / kGrid, v = origin.y + y - 0.5 + (j + 0.5) / kGrid;
+          Eigen::Vector3d ray;
+          ASSERT_TRUE(model::Unproject(lens.model, lens.k.data(), u, v, &ray));
+          if (ray.dot(centre) > cos_radius) ++in, su += u - origin.x, sv += v - origin.y;
+        }
+      sum += in;
+      const double share = static_cast<double>(in) / (kGrid * kGrid), behind_scene = 70 + texture(rng);
+      const double behind = y > 33 ? 150 : behind_scene;  // the link under the tip's lower half
+      background.at<uchar>(y, x) = cv::saturate_cast<uchar>(behind_scene);
+      grey.at<uchar>(y, x) = cv::saturate_cast<uchar>(share * 250 + (1 - share) * behind);
+    }
+  const Eigen::Vector2d truth(su / sum, sv / sum);
+  Options o;
+  o.max_area = 1000;
+  auto error = [&](const Lens* with) {
+    const Detection d = MakeTipDetector(o, with)->Detect(grey, grey, background, nullptr, origin);
+    EXPECT_EQ(d.verdict, Verdict::kFound);
+    return d.tips.empty() ? 1e9 : std::hypot(d.tips.front().u - truth.x(), d.tips.front().v - truth.y());
+  };
+  const double in_lens = error(&lens), in_image = error(nullptr);
+  std::printf("squashed touched tip: %.4f px off in the lens's frame, %.4f px in the image's\n", in_lens, in_image);
+  EXPECT_LE(in_lens, 0.02);
+  EXPECT_GE(in_image, 0.2);
 }
 
 // The tip followed through a move (tracker/motion.h): a bright disc drawn

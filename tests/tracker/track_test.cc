@@ -58,7 +58,7 @@ Grade TrackRecording(const std::string& config, const std::string& name,
                                   &summary, &err)) << err;
   const RecordingFiles files = RecordingFiles::InFolder(dir.string());
   TrackResult result;
-  EXPECT_TRUE(Track(files, e.rig.layout, e.tracker, &result, &err)) << err;
+  EXPECT_TRUE(Track(files, e.rig, e.tracker, &result, &err)) << err;
   EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
   for (const CameraStats* c : {&result.stats.left, &result.stats.right})
     g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
@@ -164,36 +164,37 @@ void TwentyPlanned(std::string* yaml) { yaml->replace(yaml->find("\n  count: 60\
 
 // The wide head (samples/fisheye_head.yaml, 20 of its planned
 // configurations): two 185° fisheye lenses close to the arm, the tip seen
-// out to the image circle's rim, squashed there along the radius up to 1.7
-// times. Its outline fitted in the frame that makes it round
-// (tracker/detect.cc), 19 of the 19 visible configurations give a sample
-// (16 with the disc's fit alone), 0.051 px from the truth at the median
-// (0.06 with only the tips squashed by 30 % or more in their frame).
-// One configuration whose tip a link's edge hides in part gives one too,
-// 0.32 px off, with or without the fisheye's frame: the links pass within
-// a few tip radii of these lenses, and that is what this rig's tracking
-// still misses (the default recording's tips give none).
+// out to the image circle's rim, squashed there along the radius up to 1.6
+// times. Its outline and disc fitted in the frame in which the lens images
+// it round (tracker/detect.cc), 19 of the 19 visible configurations give a
+// sample, 0.012 px from the truth at the median, 0.15 px at most (with the
+// frame from the blob's moments and the touched disc a circle: 0.051 px;
+// with the disc's fit alone, 16 of 19). One configuration whose tip a
+// link's edge hides in part by the truth gives one too: the links pass
+// within a few tip radii of these lenses (the default recording's tips
+// give none).
 TEST(TrackerFisheyeRecording, TracksTheTipOutToTheRim) {
   const Grade g = TrackRecording("fisheye_head.yaml", "fisheye", TwentyPlanned);
   ASSERT_GE(g.visible, 15);
   EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
   EXPECT_LE(g.from_hidden, 1);
-  EXPECT_LE(g.median, 0.15);
-  EXPECT_LE(g.p99, 1.0);
+  EXPECT_LE(g.median, 0.03);
+  EXPECT_LE(g.p99, 0.5);
 }
 
 // The wide rational head (samples/rational_head.yaml, 20 of its planned
-// configurations): OpenCV's rational model, about 100° by 80° across, whose
-// barrel keeps the tip nearly round to the corners, so the disc's fit
-// places it as through the default's lens. Of all 60, 59 give a sample,
-// 0.017 px from the truth at the median (one a link hides in part).
+// configurations): OpenCV's rational model, about 100° by 80° across,
+// whose barrel keeps the tip nearly round to the corners. 20 of 20 give a
+// sample, 0.016 px from the truth at the median, 0.22 px at most; of all
+// 60, 60 give one (0.016 px; fitted as a circle in the image: 59, 0.017 px,
+// 0.41 px at most).
 TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
   const Grade g = TrackRecording("rational_head.yaml", "rational", TwentyPlanned);
   ASSERT_GE(g.visible, 15);
   EXPECT_GE(g.found, std::ceil(0.9 * g.visible));
   EXPECT_EQ(g.from_hidden, 0);
-  EXPECT_LE(g.median, 0.05);
-  EXPECT_LE(g.p99, 0.5);
+  EXPECT_LE(g.median, 0.03);
+  EXPECT_LE(g.p99, 0.4);
 }
 
 // The harder recording: a bright ball of the tip's size moving through the
@@ -257,7 +258,7 @@ MotionGrade TrackMotion(const std::string& name, const std::function<void(std::s
   o.motion.enabled = true;
   o.log_offset = ro.clock_offset;  // the clocks as they are: this grades the images, not the timing
   TrackResult result;
-  EXPECT_TRUE(Track(files, e.rig.layout, o, &result, &err)) << err;
+  EXPECT_TRUE(Track(files, e.rig, o, &result, &err)) << err;
   g.frames = result.stats.motion.frames;
   g.blurred = result.stats.motion.blurred;
   const sim::Path path(plan.configurations, ro, e.rig.layout.NumJoints());
@@ -400,7 +401,7 @@ class TrackerBadInput : public ::testing::Test {
   std::string Error() {
     TrackResult result;
     std::string error;
-    EXPECT_FALSE(Track(Files(), layout_, Options(), &result, &error));
+    EXPECT_FALSE(Track(Files(), model::Rig(layout_), Options(), &result, &error));
     return error;
   }
   fs::path dir_;
@@ -410,7 +411,7 @@ class TrackerBadInput : public ::testing::Test {
 TEST_F(TrackerBadInput, CleanFilesTrackWithoutError) {
   TrackResult result;
   std::string error;
-  EXPECT_TRUE(Track(Files(), layout_, Options(), &result, &error)) << error;
+  EXPECT_TRUE(Track(Files(), model::Rig(layout_), Options(), &result, &error)) << error;
   EXPECT_TRUE(result.samples.empty());  // a grey video has no tip
 }
 
@@ -493,7 +494,7 @@ TEST_F(TrackerBadInput, FramesBeyondThePartialLogAreCounted) {
   Write("joints.csv", "t,joint_1,cam_right,cam_left\n0,0,0,0\n0.1,0,0,0\n0.25,0,0,0\n");
   TrackResult result;
   std::string error;
-  ASSERT_TRUE(Track(Files(), layout_, Options(), &result, &error)) << error;
+  ASSERT_TRUE(Track(Files(), model::Rig(layout_), Options(), &result, &error)) << error;
   EXPECT_EQ(result.stats.frames_outside_log, 4);  // frames at 0.3 and 0.4 s in both videos
 }
 
