@@ -31,6 +31,8 @@ const OptionTable<RecordingOptions>& RecordingOptionTable() {
                   CodecNames(),
                   "MJPG (lossy) or FFV1 (lossless)")
           .Num("sensor_noise", [](O& o) -> auto& { return o.sensor_noise; }, "grey levels, Gaussian per pixel")
+          .Num("defocus", [](O& o) -> auto& { return o.defocus; },
+               "px, σ of a Gaussian point-spread function (a soft lens); 0: sharp")
           .Flag("motion_blur", [](O& o) -> auto& { return o.motion_blur; }, "average sub-frames while moving")
           .Num("exposure", [](O& o) -> auto& { return o.exposure; }, "s the blur spans; 0: half a frame period")
           .Int("blur_subframes", [](O& o) -> auto& { return o.blur_subframes; }, 2, 64,

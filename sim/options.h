@@ -25,6 +25,7 @@ struct RecordingOptions {
   double clock_jitter = 0.0005;   // s, Gaussian jitter of each frame time
   std::string codec = "MJPG";     // MJPG (lossy) or FFV1 (lossless)
   double sensor_noise = 0.0;      // grey levels (0–255), Gaussian per pixel
+  double defocus = 0.0;           // px: σ of a Gaussian point-spread function (a soft lens), before the noise
   bool motion_blur = true;        // average sub-frames while moving
   double exposure = 0;            // s; 0: half a frame period. The blur spans it, centred on the frame time
   int blur_subframes = 3;         // sub-frames averaged over the exposure while moving (more: a smooth streak)

@@ -35,6 +35,7 @@ bool RecordingOptions::IsValid(std::string* error) const {
   if (encoder_bits < 8 || encoder_bits > 32) return fail("encoder_bits must lie in 8…32");
   if (!(encoder_noise >= 0) || !(clock_jitter >= 0) || !(sensor_noise >= 0) || !(flicker >= 0))
     return fail("noise, jitter and flicker must be ≥ 0");
+  if (!(defocus >= 0 && defocus <= 10)) return fail("defocus must lie in [0, 10] px");
   if (!(clock_jitter < 0.25 / fps)) return fail("clock_jitter must be below a quarter frame");
   if (!(std::abs(clock_drift) <= 1e-3)) return fail("clock_drift must be within ±1e-3 s/s (1000 ppm)");
   if (codec != "MJPG" && codec != "FFV1") return fail("codec must be MJPG or FFV1");
@@ -173,6 +174,8 @@ void CameraFrames::Render(bool is_left, const std::function<Eigen::VectorXd(doub
       band.rowRange(r0, r1).copyTo(out->rowRange(r0, r1));
     }
   }
+  // The lens's blur acts on the light, before the sensor adds its noise.
+  if (o_.defocus > 0) cv::GaussianBlur(*out, *out, cv::Size(), o_.defocus, o_.defocus, cv::BORDER_REPLICATE);
   if (o_.sensor_noise > 0) AddSensorNoise(o_.sensor_noise, seed, out);
 }
 

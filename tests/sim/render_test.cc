@@ -7,6 +7,7 @@
 #include <random>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "model/camera.h"
 #include "sim/recording.h"
@@ -200,6 +201,35 @@ TEST(SimRender, NearerCapsuleHidesTheTip) {
   scene.capsules[0].a.z() = scene.capsules[0].b.z() = -2.0;  // behind the tip
   scene.capsules[0].a.y() = scene.capsules[0].b.y() = 0.0;
   EXPECT_FALSE(Renderer::TipOccluded(scene, Eigen::Isometry3d::Identity()));
+}
+
+// A soft lens (defocus) is a Gaussian point-spread function over the
+// light that reaches the sensor: the frame is the sharp one blurred, before
+// any sensor noise, and the tip's edges are visibly softer.
+TEST(SimRender, DefocusBlursTheSharpFrame) {
+  model::Rig rig = testing::Spatial3DRig(false);
+  testing::SetFreeVgaCameras(rig);
+  for (model::CameraLayout* c : {&rig.layout.left, &rig.layout.right}) c->width = 640, c->height = 480;
+  const auto readings = [&](double) { return Eigen::VectorXd::Constant(rig.layout.NumReadings(), 0.2); };
+  RecordingOptions o;
+  BackgroundCache cache;
+  cv::Mat sharp, soft;
+  CameraFrames(rig, o).Render(true, readings, 1.0, /*moving=*/false, 1, &cache, &sharp);
+  o.defocus = 1.5;
+  std::string error;
+  ASSERT_TRUE(o.IsValid(&error)) << error;
+  CameraFrames(rig, o).Render(true, readings, 1.0, /*moving=*/false, 1, &cache, &soft);
+  cv::Mat expected, diff;
+  cv::GaussianBlur(sharp, expected, cv::Size(), 1.5, 1.5, cv::BORDER_REPLICATE);
+  cv::absdiff(soft, expected, diff);
+  double worst = 0;
+  cv::minMaxLoc(diff, nullptr, &worst);
+  EXPECT_LE(worst, 1.0);  // 8-bit rounding
+  cv::absdiff(soft, sharp, diff);
+  cv::minMaxLoc(diff, nullptr, &worst);
+  EXPECT_GT(worst, 20.0);
+  o.defocus = -1;
+  EXPECT_FALSE(o.IsValid(&error));
 }
 
 // A moving arm is drawn at the times its exposure and readout span: the
