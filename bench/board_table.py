@@ -3,7 +3,8 @@
 # folder (CONFIG given, so that it holds board_rendered.txt): each camera
 # intrinsic's RMS error against the truth, the rendered board's over its
 # draws and autocal's over the recordings (settled samples, then with the
-# moving arm's frames), with autocal's over the board's in brackets.
+# moving arm's frames), with autocal's over the board's in brackets, and
+# per kind the worst of those ratios. bench/rendered_mc.sh prints it at its end.
 # Usage: bench/board_table.py OUT
 import collections
 import math
@@ -37,10 +38,15 @@ print("|---" * (len(names) + 1) + "|")
 for camera in ("left", "right"):
     print(f"| board, {camera} ({len(board[camera + '.f'])} draws) | " +
           " | ".join(f"{rms(board[camera + '.' + n]):.2g}" for n in names) + " |")
+worst = {}
 for kind in ("settled", "motion"):
     for camera in ("left", "right"):
         cells = []
         for n in names:
             mine, theirs = rms(autocal[kind, camera + "." + n]), rms(board[camera + "." + n])
             cells.append(f"{mine:.2g} ({mine / theirs:.2f})")
+            if mine / theirs > worst.get(kind, (0, ""))[0]:
+                worst[kind] = (mine / theirs, camera + "." + n)
         print(f"| autocal {kind}, {camera} ({len(autocal[kind, camera + '.f'])} draws) | " + " | ".join(cells) + " |")
+for kind, (ratio, name) in worst.items():
+    print(f"== rendered board, {kind}: worst RMS error over the draws over the rendered board's: {ratio:.2f} ({name})")

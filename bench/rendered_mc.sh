@@ -177,16 +177,12 @@ if [ -x "$build/bench/autocal_bench_board" ]; then
     "$build/bench/autocal_bench_board" 40 "$config_file" 1 "$out/board_rendered" \
       > "$out/board_rendered.log" 2> /dev/null || echo "  failed: $out/board_rendered.log" >&2
   fi
+  # The reported std against the board's RMS error here; the RMS errors
+  # themselves, intrinsic by intrinsic, in bench/board_table.py's table.
   [ -f "$out/board_rendered.txt" ] && awk '
     FILENAME ~ /board_rendered\.txt$/ { b2[$3] += $4 * $4; nb[$3]++; next }
-    { k = $1 "|" $3; e2[k] += $4 * $4; ne[k]++; s[$1 "|" $2 "|" $3] = $5; kinds[$1] = 1; seeds[$2] = 1 }
+    { s[$1 "|" $2 "|" $3] = $5; kinds[$1] = 1; seeds[$2] = 1 }
     END {
-      for (k in e2) {
-        split(k, p, "|"); if (!(p[2] in nb)) continue
-        r = sqrt(e2[k] / ne[k]) / sqrt(b2[p[2]] / nb[p[2]])
-        if (r > worst[p[1]]) { worst[p[1]] = r; wname[p[1]] = p[2] }
-        line[p[1]] = line[p[1]] sprintf(" %s %.2f", p[2], r)
-      }
       for (kind in kinds) {
         m = 0
         for (seed in seeds) {
@@ -196,8 +192,9 @@ if [ -x "$build/bench/autocal_bench_board" ]; then
         }
         for (i = 1; i <= m; ++i) for (j = i + 1; j <= m; ++j) if (v[j] < v[i]) { t = v[i]; v[i] = v[j]; v[j] = t }
         med = m % 2 ? v[(m + 1) / 2] : 0.5 * (v[m / 2] + v[m / 2 + 1])
-        printf "== rendered board, %s: worst intrinsic std over the rendered board'"'"'s RMS error, median %.2f (%.2f–%.2f over %d draws); worst RMS error over the draws over the rendered board'"'"'s (%d board draws): %.2f (%s);%s\n",
-               kind, med, v[1], v[m], m, nb[wname[kind]], worst[kind], wname[kind], line[kind]
+        printf "== rendered board, %s: worst intrinsic std over the rendered board'"'"'s RMS error, median %.2f (%.2f–%.2f over %d draws)\n",
+               kind, med, v[1], v[m], m
       }
     }' "$out/board_rendered.txt" "$out/errors.txt" | sort
+  [ -f "$out/board_rendered.txt" ] && "$src/bench/board_table.py" "$out"
 fi
