@@ -46,6 +46,7 @@ DriftWatch::Seen DriftWatch::Observe(const model::Sample& sample, int index, dou
                    FormatNumber(o_.alarm_probability, 2) + " each)");
         ++epoch_;
         since_alarm_ = {suspect_, sample};
+        first_alarm_ = index - 1;
         break;
     }
     suspect_chi2_ = test.chi2;
@@ -55,7 +56,13 @@ DriftWatch::Seen DriftWatch::Observe(const model::Sample& sample, int index, dou
   if (!since_alarm_.empty()) {
     if (!explained_ && static_cast<int>(since_alarm_.size()) >= o_.explain_samples) {
       explained_ = true;
-      const solver::DriftExplanation x = monitor_->Explain(since_alarm_);
+      const solver::DriftExplanation x = monitor_->Explain(since_alarm_, /*may_start_late=*/true);
+      if (x.onset > 0) {
+        since_alarm_.erase(since_alarm_.begin());
+        hooks.Note("live: sample " + std::to_string(first_alarm_) + " fits the watched model better than the "
+                   "change the samples after it show (its frames may straddle the change): the drift begins at "
+                   "sample " + std::to_string(first_alarm_ + 1));
+      }
       std::ostringstream m;
       m << "live: the drift is best explained by " << x.group << " (";
       for (size_t k = 0; k < x.parameters.size(); ++k)

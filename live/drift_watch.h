@@ -59,6 +59,7 @@ class DriftWatch {
   solver::DriftDetector detector_;
   std::vector<model::Sample> since_alarm_;
   model::Sample suspect_;
+  int first_alarm_ = 0;  // the index of the drift's first alarm
   double suspect_chi2_ = 0;
   bool explained_ = false;
   int epoch_ = 0, alarms_ = 0, outliers_ = 0, undisturbed_ = 0;

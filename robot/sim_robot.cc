@@ -156,11 +156,11 @@ struct SimRobot::Impl {
     return nullptr;
   }
 
-  void ApplyBumps(double elapsed) {
+  void ApplyBumps(double t) {
     std::lock_guard<std::mutex> lock(rig_mutex);
     for (size_t i = 0; i < o.faults.size(); ++i) {
       const Fault& f = o.faults[i];
-      if (f.kind != Fault::Kind::kBump || bumped[i] || elapsed < f.at) continue;
+      if (f.kind != Fault::Kind::kBump || bumped[i] || t < f.at) continue;
       const int p = truth.params.Find(f.parameter);
       if (p < 0) continue;
       truth.params[p].value += f.delta;
@@ -208,7 +208,6 @@ struct SimRobot::Impl {
       const double wait = next_state - now;
       if (!idle(wait <= 0 ? 0.0 : Holding() ? std::max(wait, 0.002) : wait)) break;
       const double t = Elapsed();
-      ApplyBumps(t);
       // Every state period of the simulation's clock has its state, sent
       // late if this thread was kept from running (a loaded host): a gap in
       // the joint log would break the still segments the tracker finds in it.
@@ -346,6 +345,9 @@ struct SimRobot::Impl {
       for (double wait; (wait = t - Elapsed()) > 0 && !stopping;)
         std::this_thread::sleep_for(std::chrono::duration<double>(wait));
       AllowUntil((k + 1.5) / ro.fps);
+      // A bump shows from the first frame at or after its time, whenever
+      // this thread gets to render it.
+      ApplyBumps(t);
       {
         std::lock_guard<std::mutex> lock(rig_mutex);
         if (rig_changed) frames = std::make_unique<sim::CameraFrames>(truth, ro), rig_changed = false;

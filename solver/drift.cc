@@ -59,7 +59,20 @@ DriftTest DriftMonitor::Check(const model::Sample& sample) const {
   return out;
 }
 
-DriftExplanation DriftMonitor::Explain(const std::vector<model::Sample>& samples) const {
+DriftExplanation DriftMonitor::Explain(const std::vector<model::Sample>& samples, bool may_start_late) const {
+  DriftExplanation all = Fit(samples);
+  if (!may_start_late || samples.size() < 2) return all;
+  // One shift fitted to a sample from before the change and those after it
+  // fits neither (about half of each χ²); the first sample unchanged and
+  // the shift of the rest then fit better together.
+  DriftExplanation later = Fit(std::vector<model::Sample>(samples.begin() + 1, samples.end()));
+  const double first_unchanged = Fit({samples.front()}).chi2_before;
+  if (later.group.empty() || first_unchanged + later.chi2_after >= all.chi2_after) return all;
+  later.onset = 1;
+  return later;
+}
+
+DriftExplanation DriftMonitor::Fit(const std::vector<model::Sample>& samples) const {
   const int k = loop_.ResidualSize(model::ResidualKind::kImage), n = static_cast<int>(free_.size());
   const Eigen::VectorXd values = model_.params.Values();
   // The stacked, whitened residuals and Jacobian of the samples.

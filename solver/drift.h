@@ -47,6 +47,9 @@ struct DriftExplanation {
   // criterion; below about 10 the samples hardly tell the two apart).
   std::string runner_up;
   double runner_up_margin = 0;
+  // How many of the samples came before the change (0 or 1): they are left
+  // out of the numbers above.
+  int onset = 0;
 };
 
 class DriftMonitor {
@@ -56,10 +59,16 @@ class DriftMonitor {
   DriftMonitor(const model::Rig& model, const Eigen::MatrixXd& covariance, double sigma, double alarm_probability);
 
   DriftTest Check(const model::Sample& sample) const;
-  // The group that best explains `samples` (taken after an alarm).
-  DriftExplanation Explain(const std::vector<model::Sample>& samples) const;
+  // The group that best explains `samples` (taken after an alarm). With
+  // `may_start_late` the first of them (the drift's first alarm) is left to
+  // the model unchanged when that fits it better than the shift that
+  // explains the rest: a sample whose frames straddle the change, or an
+  // alarm just before it, then has onset 1.
+  DriftExplanation Explain(const std::vector<model::Sample>& samples, bool may_start_late = false) const;
 
  private:
+  DriftExplanation Fit(const std::vector<model::Sample>& samples) const;
+
   model::Rig model_;
   model::LoopModel loop_;
   Eigen::MatrixXd covariance_;

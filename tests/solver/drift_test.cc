@@ -94,6 +94,33 @@ TEST(Drift, APanOffsetOfAThirdOfADegreeIsFoundAndNamed) { ExpectBumpFound("head.
 
 TEST(Drift, AMillimetreInALinkLengthIsFoundAndNamed) { ExpectBumpFound("arm.4.s", 0.001, "arm.4"); }
 
+// A drift's first alarm may come before the change: a sample whose frames
+// straddle it (here 0.4 px off), then those after a 1° pan. One shift fitted
+// to all of them leaves the first unexplained; the explanation leaves it to
+// the model unchanged and names the group from the rest.
+TEST(Drift, AnAlarmFromBeforeTheChangeIsLeftOutOfItsExplanation) {
+  const DriftSetup s = Calibrated();
+  const DriftMonitor monitor(s.calibration.rig, s.calibration.covariance, s.calibration.image_sigma, 1e-6);
+  model::Rig bumped = s.truth;
+  bumped.params[bumped.params.Find("head.2.theta_off")].value += M_PI / 180;
+  model::Sample straddling = Stream(s, s.truth, 1, 31).front();
+  straddling.u_left += 0.4;
+  ASSERT_TRUE(monitor.Check(straddling).alarm);
+  const std::vector<model::Sample> after = Stream(s, bumped, 8, 21);
+  std::vector<model::Sample> drift = after;
+  drift.insert(drift.begin(), straddling);
+  const DriftExplanation x = monitor.Explain(drift, /*may_start_late=*/true);
+  EXPECT_EQ(x.onset, 1);
+  EXPECT_TRUE(x.group == "head.2" || (x.runner_up == "head.2" && x.runner_up_margin < 10))
+      << "named " << x.group << ", then " << x.runner_up << " by " << x.runner_up_margin;
+  EXPECT_LT(x.chi2_after, 1e-3 * x.chi2_before);
+  // One shift for all of them leaves the first sample's χ² (it needs none).
+  const DriftExplanation blind = monitor.Explain(drift);
+  EXPECT_GT(blind.chi2_after, 100 * x.chi2_after);
+  // Samples that all come after the change are all explained.
+  EXPECT_EQ(monitor.Explain(after, /*may_start_late=*/true).onset, 0);
+}
+
 // One sample beyond the noise is an outlier (a glitch of the tracker); two in
 // a row are a drift, which begins at the first.
 TEST(DriftDetector, ALoneAlarmIsAnOutlierAndTwoInARowADrift) {
