@@ -265,6 +265,11 @@ SimulateSpec ParseSimulate(const YAML::Node& node, const model::Rig& rig, const 
   if (rig.layout.tip_radius > 0) spec.recording.tip_radius = rig.layout.tip_radius;
   if (node["recording"]) {
     spec.render = true;
+    // The preset first, so that the recording's own keys override it.
+    const YAML::Node world = node["recording"]["world"];
+    std::string preset;
+    if (world && world.IsScalar() && sim::WorldNames().Parse(world.Scalar(), &preset))
+      sim::ApplyWorld(preset, &spec.recording);
     RecordingKeys().ReadValid(node["recording"], "data.simulate.recording", &spec.recording);
   }
   if (node["noise"]) NoiseKeys().ReadValid(node["noise"], "data.simulate.noise", &spec.noise);

@@ -7,6 +7,36 @@ const Names<std::string>& CodecNames() {
   return names;
 }
 
+const Names<std::string>& WorldNames() {
+  static const Names<std::string> names{
+      {"none", "none"}, {"lab", "lab"}, {"factory", "factory"}, {"harsh", "harsh"}};
+  return names;
+}
+
+void ApplyWorld(const std::string& world, RecordingOptions* o) {
+  o->world = world;
+  if (world == "none") return;
+  // A lab: an industrial camera indoors, steady light, a good lens slightly
+  // off focus. A factory: mains-driven lights, a lower-quality stream, a
+  // light switched on half a minute in and the camera's auto-exposure
+  // taking it back, a reflection moving about. Harsh: all of it worse.
+  const int level = world == "lab" ? 0 : world == "factory" ? 1 : 2;
+  const double read[] = {1.5, 2.0, 3.0}, shot[] = {2.0, 3.0, 4.0}, vignetting[] = {0.15, 0.25, 0.35},
+               defocus[] = {0.5, 0.7, 1.0}, flicker[] = {0.01, 0.03, 0.05}, step[] = {0, 0.2, 0.3};
+  const int quality[] = {90, 80, 70};
+  o->sensor_noise = read[level];
+  o->shot_noise = shot[level];
+  o->jpeg_quality = quality[level];
+  o->vignetting = vignetting[level];
+  o->defocus = defocus[level];
+  o->flicker = flicker[level];
+  o->exposure_step = step[level];
+  o->exposure_step_at = level > 0 ? 30.0 : 0.0;
+  o->auto_exposure = level > 0 ? 2.0 : 0.0;
+  o->distractor = level > 0;
+  if (level > 0) o->distractor_radius = 0.008;  // the tip's size: it looks like a tip wherever it is seen
+}
+
 // The keys keep the names configs have always used; docs/CONFIG.md and
 // docs/RECORDING.md describe each (a test checks that they name them all).
 
@@ -30,7 +60,14 @@ const OptionTable<RecordingOptions>& RecordingOptionTable() {
           .Choice("codec", [](O& o) -> auto& { return o.codec; },
                   CodecNames(),
                   "MJPG (lossy) or FFV1 (lossless)")
-          .Num("sensor_noise", [](O& o) -> auto& { return o.sensor_noise; }, "grey levels, Gaussian per pixel")
+          .Num("sensor_noise", [](O& o) -> auto& { return o.sensor_noise; },
+               "grey levels, Gaussian per pixel (the read noise)")
+          .Num("shot_noise", [](O& o) -> auto& { return o.shot_noise; },
+               "grey levels at full scale: photon noise, its variance in proportion to the pixel's level")
+          .Int("jpeg_quality", [](O& o) -> auto& { return o.jpeg_quality; }, 0, 100,
+               "each frame JPEG-compressed at this quality by the camera, before the codec; 0: not")
+          .Num("vignetting", [](O& o) -> auto& { return o.vignetting; },
+               "share of the light lost at the image's corners, falling off with the radius squared")
           .Num("defocus", [](O& o) -> auto& { return o.defocus; },
                "px, σ of a Gaussian point-spread function (a soft lens); 0: sharp")
           .Flag("motion_blur", [](O& o) -> auto& { return o.motion_blur; }, "average sub-frames while moving")
@@ -40,6 +77,11 @@ const OptionTable<RecordingOptions>& RecordingOptionTable() {
           .Num("rolling_shutter", [](O& o) -> auto& { return o.rolling_shutter; },
                "s from the first row's exposure to the last's; 0: global shutter")
           .Num("flicker", [](O& o) -> auto& { return o.flicker; }, "relative amplitude of a lighting flicker")
+          .Num("exposure_step", [](O& o) -> auto& { return o.exposure_step; },
+               "relative change of the exposure at exposure_step_at (0.3: 30 % brighter)")
+          .Num("exposure_step_at", [](O& o) -> auto& { return o.exposure_step_at; }, "s into the recording")
+          .Num("auto_exposure", [](O& o) -> auto& { return o.auto_exposure; },
+               "s: time constant of an auto-exposure loop that undoes the step; 0: none")
           .Flag("distractor", [](O& o) -> auto& { return o.distractor; }, "a ball moving through the view")
           .Num("distractor_radius", [](O& o) -> auto& { return o.distractor_radius; }, "m")
           .Num("tip_radius", [](O& o) -> auto& { return o.tip_radius; }, "m")
@@ -47,7 +89,9 @@ const OptionTable<RecordingOptions>& RecordingOptionTable() {
           .Num("pointer_radius", [](O& o) -> auto& { return o.pointer_radius; }, "m, the pointer carrying the tip")
           .Num("background_depth", [](O& o) -> auto& { return o.background_depth; },
                "m, the textured room's walls on every base axis")
-          .Int("seed", [](O& o) -> auto& { return o.seed; }, 0, 2147483647, "same seed, same files");
+          .Int("seed", [](O& o) -> auto& { return o.seed; }, 0, 2147483647, "same seed, same files")
+          .Choice("world", [](O& o) -> auto& { return o.world; }, WorldNames(),
+                  "imaging preset the keys start from: none, lab, factory or harsh (docs/RECORDING.md)");
   return table;
 }
 

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -21,6 +22,11 @@
 namespace autocal::sim {
 
 namespace fs = std::filesystem;
+
+double RecordingOptions::ExposureGain(double t) const {
+  if (exposure_step == 0 || t < exposure_step_at) return 1;
+  return 1 + exposure_step * (auto_exposure > 0 ? std::exp(-(t - exposure_step_at) / auto_exposure) : 1.0);
+}
 
 bool RecordingOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
@@ -36,6 +42,12 @@ bool RecordingOptions::IsValid(std::string* error) const {
   if (!(encoder_noise >= 0) || !(clock_jitter >= 0) || !(sensor_noise >= 0) || !(flicker >= 0))
     return fail("noise, jitter and flicker must be ≥ 0");
   if (!(defocus >= 0 && defocus <= 10)) return fail("defocus must lie in [0, 10] px");
+  if (!(shot_noise >= 0)) return fail("shot_noise must be ≥ 0");
+  if (jpeg_quality < 0 || jpeg_quality > 100) return fail("jpeg_quality must lie in 0…100 (0: none)");
+  if (!(vignetting >= 0 && vignetting < 1)) return fail("vignetting must lie in [0, 1)");
+  if (!(exposure_step > -1 && exposure_step <= 10)) return fail("exposure_step must lie in (−1, 10]");
+  if (!(exposure_step_at >= 0)) return fail("exposure_step_at must be ≥ 0 s");
+  if (!(auto_exposure >= 0)) return fail("auto_exposure must be ≥ 0 s");
   if (!(clock_jitter < 0.25 / fps)) return fail("clock_jitter must be below a quarter frame");
   if (!(std::abs(clock_drift) <= 1e-3)) return fail("clock_drift must be within ±1e-3 s/s (1000 ppm)");
   if (codec != "MJPG" && codec != "FFV1") return fail("codec must be MJPG or FFV1");
@@ -137,15 +149,41 @@ CameraFrames::CameraFrames(const model::Rig& truth, const RecordingOptions& o)
 
 namespace {
 
-// Gaussian noise of `sigma` grey levels per pixel, seeded.
-void AddSensorNoise(double sigma, std::uint64_t seed, cv::Mat* image) {
-  cv::Mat noise(image->size(), CV_16S);
+// Gaussian noise of `read` grey levels per pixel, and photon noise of
+// `shot` grey levels at full scale (its variance in proportion to the
+// pixel's level), seeded.
+void AddSensorNoise(double read, double shot, std::uint64_t seed, cv::Mat* image) {
   cv::RNG cvrng(seed);
-  cvrng.fill(noise, cv::RNG::NORMAL, 0, sigma);
-  cv::Mat wide;
-  image->convertTo(wide, CV_16S);
-  wide += noise;
-  wide.convertTo(*image, CV_8U);
+  if (shot == 0) {
+    cv::Mat noise(image->size(), CV_16S), wide;
+    cvrng.fill(noise, cv::RNG::NORMAL, 0, read);
+    image->convertTo(wide, CV_16S);
+    wide += noise;
+    wide.convertTo(*image, CV_8U);
+    return;
+  }
+  cv::Mat unit(image->size(), CV_32F), level, sigma;
+  cvrng.fill(unit, cv::RNG::NORMAL, 0, 1);
+  image->convertTo(level, CV_32F);
+  cv::sqrt(level * (shot * shot / 255.0) + read * read, sigma);
+  level += unit.mul(sigma);
+  level.convertTo(*image, CV_8U);
+}
+
+// The light at each pixel times 1 − vignetting · (ρ/ρ_corner)², ρ from the
+// image's centre.
+void Vignette(double vignetting, cv::Mat* image) {
+  cv::Mat falloff(image->size(), CV_32F);
+  const double cx = (image->cols - 1) / 2.0, cy = (image->rows - 1) / 2.0, corner2 = cx * cx + cy * cy;
+  for (int y = 0; y < image->rows; ++y) {
+    float* f = falloff.ptr<float>(y);
+    for (int x = 0; x < image->cols; ++x)
+      f[x] = static_cast<float>(1 - vignetting * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / corner2);
+  }
+  cv::Mat light;
+  image->convertTo(light, CV_32F);
+  light = light.mul(falloff);
+  light.convertTo(*image, CV_8U);
 }
 
 constexpr int kRollingBands = 24;
@@ -174,9 +212,16 @@ void CameraFrames::Render(bool is_left, const std::function<Eigen::VectorXd(doub
       band.rowRange(r0, r1).copyTo(out->rowRange(r0, r1));
     }
   }
-  // The lens's blur acts on the light, before the sensor adds its noise.
+  // The lens's blur and fall-off act on the light, before the sensor adds
+  // its noise; the camera's own JPEG comes last.
+  if (o_.vignetting > 0) Vignette(o_.vignetting, out);
   if (o_.defocus > 0) cv::GaussianBlur(*out, *out, cv::Size(), o_.defocus, o_.defocus, cv::BORDER_REPLICATE);
-  if (o_.sensor_noise > 0) AddSensorNoise(o_.sensor_noise, seed, out);
+  if (o_.sensor_noise > 0 || o_.shot_noise > 0) AddSensorNoise(o_.sensor_noise, o_.shot_noise, seed, out);
+  if (o_.jpeg_quality > 0) {
+    std::vector<uchar> jpeg;
+    cv::imencode(".jpg", *out, jpeg, {cv::IMWRITE_JPEG_QUALITY, o_.jpeg_quality});
+    *out = cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE);
+  }
 }
 
 void CameraFrames::RenderExposure(bool is_left, const std::function<Eigen::VectorXd(double)>& readings_at, double t,
@@ -189,7 +234,7 @@ void CameraFrames::RenderExposure(bool is_left, const std::function<Eigen::Vecto
   for (int s = 0; s < subframes; ++s) {
     const double ts = subframes == 1 ? t : t + exposure * (s / (subframes - 1.0) - 0.5);
     Scene scene = ArmScene(truth_, readings_at(ts), o);
-    scene.gain = static_cast<float>(1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts));
+    scene.gain = static_cast<float>((1.0 + o.flicker * std::sin(2 * M_PI * 7.3 * ts)) * o.ExposureGain(ts));
     if (o.distractor) {
       scene.distractor = true;
       scene.distractor_radius = o.distractor_radius;

@@ -95,6 +95,39 @@ data:
   EXPECT_EQ(load("{fps: 30, tip_radius: 0.008}"), 0.008);
 }
 
+// recording.world starts the imaging keys from a preset; the recording's
+// own keys override it, whichever comes first in the file.
+TEST(ConfigExperiment, AWorldPresetSetsTheImagingKeysTheRecordingMayOverride) {
+  auto load = [](const std::string& recording) {
+    const std::string path = TempPath("world.yaml");
+    std::ofstream(path) << R"(
+rig:
+  arm: [{a: 0.5}, {a: 0.4}]
+  head: [{}, {}, {}, {}]
+  cameras: {left: {f: 500}, right: {f: 500}}
+data:
+  simulate:
+    grid: {joint_1: [0, 0.1], cam_right: [0], cam_left: [0]}
+    recording: )" << recording << "\n";
+    Experiment e;
+    InputError error;
+    EXPECT_TRUE(LoadExperiment(path, &e, &error)) << error.Format();
+    std::remove(path.c_str());
+    return e.simulation() ? e.simulation()->recording : sim::RecordingOptions{};
+  };
+  const sim::RecordingOptions harsh = load("{world: harsh}");
+  EXPECT_EQ(harsh.world, "harsh");
+  EXPECT_EQ(harsh.defocus, 1.0);
+  EXPECT_EQ(harsh.jpeg_quality, 70);
+  EXPECT_EQ(harsh.sensor_noise, 3.0);
+  EXPECT_TRUE(harsh.distractor);
+  const sim::RecordingOptions sharp = load("{defocus: 0, world: harsh}");
+  EXPECT_EQ(sharp.defocus, 0.0);
+  EXPECT_EQ(sharp.jpeg_quality, 70);
+  EXPECT_EQ(load("{fps: 30}").world, "none");
+  EXPECT_EQ(load("{fps: 30}").defocus, 0.0);
+}
+
 // solver.time_offset.drift frees both clocks' drift rates (started at 0);
 // a simulated recording's clock_drift is their truth; drift without free
 // offsets is refused with a sentence.

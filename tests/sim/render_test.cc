@@ -232,6 +232,67 @@ TEST(SimRender, DefocusBlursTheSharpFrame) {
   EXPECT_FALSE(o.IsValid(&error));
 }
 
+// What a real camera adds to the light (docs/RECORDING.md): vignetting
+// darkens the corners by its share and leaves the centre; photon noise grows
+// with the pixel's level (its variance in proportion); the camera's JPEG
+// changes the frame; an exposure step brightens everything from its time on,
+// and an auto-exposure loop takes it back.
+TEST(SimRender, ACamerasVignettingNoiseJpegAndExposureStep) {
+  model::Rig rig = testing::Spatial3DRig(false);
+  testing::SetFreeVgaCameras(rig);
+  for (model::CameraLayout* c : {&rig.layout.left, &rig.layout.right}) c->width = 640, c->height = 480;
+  const auto readings = [&](double) { return Eigen::VectorXd::Constant(rig.layout.NumReadings(), 0.2); };
+  BackgroundCache cache;
+  auto render = [&](const RecordingOptions& o, double t, std::uint64_t seed = 1) {
+    std::string error;
+    EXPECT_TRUE(o.IsValid(&error)) << error;
+    cv::Mat image, wide;
+    CameraFrames(rig, o).Render(true, readings, t, /*moving=*/false, seed, &cache, &image);
+    image.convertTo(wide, CV_32F);
+    return wide;
+  };
+  const RecordingOptions plain;
+  const cv::Mat sharp = render(plain, 1.0);
+  RecordingOptions o = plain;
+  o.vignetting = 0.3;
+  const cv::Mat vignetted = render(o, 1.0);
+  const cv::Rect centre(310, 230, 20, 20), corner(0, 0, 20, 20);
+  EXPECT_NEAR(cv::mean(vignetted(centre))[0] / cv::mean(sharp(centre))[0], 1.0, 0.01);
+  EXPECT_NEAR(cv::mean(vignetted(corner))[0] / cv::mean(sharp(corner))[0], 0.7, 0.03);
+  // Photon noise: the variance of two draws' difference, in the dark and
+  // the bright pixels, against 2 · shot² · L/255.
+  o = plain;
+  o.shot_noise = 8;
+  const cv::Mat a = render(o, 1.0, 11), b = render(o, 1.0, 12);
+  double dark = 0, bright = 0, dark_level = 0, bright_level = 0;
+  int n_dark = 0, n_bright = 0;
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const double l = sharp.at<float>(y, x), d = a.at<float>(y, x) - b.at<float>(y, x);
+      if (l > 20 && l < 70) dark += d * d, dark_level += l, ++n_dark;
+      if (l > 130 && l < 230) bright += d * d, bright_level += l, ++n_bright;
+    }
+  ASSERT_GT(n_dark, 1000);
+  ASSERT_GT(n_bright, 1000);
+  EXPECT_NEAR(dark / n_dark, 2 * 64 * dark_level / n_dark / 255, 0.15 * 2 * 64 * dark_level / n_dark / 255);
+  EXPECT_NEAR(bright / n_bright, 2 * 64 * bright_level / n_bright / 255, 0.15 * 2 * 64 * bright_level / n_bright / 255);
+  o = plain;
+  o.jpeg_quality = 30;
+  cv::Mat diff;
+  cv::absdiff(render(o, 1.0), sharp, diff);
+  double worst = 0;
+  cv::minMaxLoc(diff, nullptr, &worst);
+  EXPECT_GT(worst, 5.0);
+  o = plain;
+  o.exposure_step = 0.2, o.exposure_step_at = 2.0;
+  EXPECT_NEAR(cv::mean(render(o, 1.9)(centre))[0] / cv::mean(sharp(centre))[0], 1.0, 0.01);
+  EXPECT_NEAR(cv::mean(render(o, 2.1)(centre))[0] / cv::mean(sharp(centre))[0], 1.2, 0.02);
+  o.auto_exposure = 0.5;
+  EXPECT_NEAR(o.ExposureGain(2.5), 1 + 0.2 * std::exp(-1.0), 1e-12);
+  o.vignetting = 1;
+  EXPECT_FALSE(o.IsValid(nullptr));
+}
+
 // A moving arm is drawn at the times its exposure and readout span: the
 // blur's sub-frames evenly over `exposure` centred on the frame time, and
 // with a rolling shutter each band of rows at its own time (first row to
