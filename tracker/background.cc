@@ -1,6 +1,7 @@
 #include "tracker/background.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/bgsegm.hpp>
@@ -79,6 +80,30 @@ std::unique_ptr<Background> MakeBackground(BackgroundMethod method, int frames) 
           cv::bgsegm::createBackgroundSubtractorCNT(std::max(2, history / 3), true, history, false), true);
   }
   return nullptr;
+}
+
+double LightRatio(const cv::Mat& grey, const cv::Mat& background) {
+  // Every 16th pixel (1200 of a VGA frame), denser in a small image.
+  const int kStep = std::max(1, std::min({16, grey.cols / 32, grey.rows / 32}));
+  std::vector<float> ratios;
+  ratios.reserve(static_cast<size_t>((grey.rows / kStep + 1) * (grey.cols / kStep + 1)));
+  for (int y = kStep / 2; y < grey.rows; y += kStep) {
+    const uchar* g = grey.ptr<uchar>(y);
+    const uchar* b = background.ptr<uchar>(y);
+    for (int x = kStep / 2; x < grey.cols; x += kStep)
+      if (b[x] >= 16 && b[x] < 250 && g[x] >= 8 && g[x] < 250) ratios.push_back(static_cast<float>(g[x]) / b[x]);
+  }
+  if (ratios.size() < 16) return 1;
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  return ratios[ratios.size() / 2];
+}
+
+const cv::Mat& LitBackground(const cv::Mat& grey, const cv::Mat& background, cv::Mat* scratch) {
+  if (background.type() != CV_8U || grey.type() != CV_8U || grey.size() != background.size()) return background;
+  const double ratio = LightRatio(grey, background);
+  if (std::abs(ratio - 1) <= kLightTolerance) return background;
+  background.convertTo(*scratch, CV_8U, ratio);
+  return *scratch;
 }
 
 }  // namespace autocal::tracker

@@ -36,4 +36,20 @@ class Background {
 // history and learning rate).
 std::unique_ptr<Background> MakeBackground(BackgroundMethod method, int frames);
 
+// How much brighter a grey frame is lit than its learned grey background: the
+// median of frame / background over a grid of every 16th pixel each way
+// (denser in an image under 512 px), of the pixels neither dark nor
+// saturated in either. The arm and the tip, covering well under half of the
+// view, do not move it. A flicker, a light switched on or an exposure loop's
+// step changes it; the detector then compares the frame with the background
+// scaled by it (LitBackground).
+double LightRatio(const cv::Mat& grey, const cv::Mat& background);
+
+// The background as lit for `grey`: `background` itself while the light is
+// within kLightTolerance of it (a grey level at mid-grey, below the sensor's
+// noise), else scaled by LightRatio into *scratch. Colour backgrounds are
+// returned as they are.
+constexpr double kLightTolerance = 0.01;
+const cv::Mat& LitBackground(const cv::Mat& grey, const cv::Mat& background, cv::Mat* scratch);
+
 }  // namespace autocal::tracker

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -234,6 +235,7 @@ class BrightDetector final : public BlobDetector {
     // (docs/ACCURACY.md, "The fisheye head, rendered and tracked").
     OutlineFrame frame;
     frame.about = Eigen::Vector2d(tip->u, tip->v);
+    frame.blur = blur_;  // the lens's point-spread, as the camera's earlier tips showed it (Learn)
     const cv::Point at = f.offset + f.origin;  // the region of interest's corner in the camera's image
     if (lens_ && !BallStretch(lens_->model, lens_->k.data(), tip->u + at.x, tip->v + at.y, &frame.stretch))
       frame.stretch.setIdentity();
@@ -244,9 +246,13 @@ class BrightDetector final : public BlobDetector {
     // What differs from the background by a quarter of the contrast threshold touches the tip.
     const double touch_threshold = o_.contrast_threshold / 4.0;
     Outline outline;
-    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline, lens_ ? &frame : nullptr))
+    if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline, &frame))
       return "no outline";
     if (outline.gap > o_.max_outline_gap * M_PI / 180) return ++counts->partly_covered, "rim covered";
+    outline.covered = CoveredInside(f.grey, shaped.box, outline, frame, o_.bright_threshold);
+    double seen = 0;
+    if (!outline.covered && WantsBlur() && EdgeBlur(f.grey, f.background, shaped.box, peak_grey, outline, frame, &seen))
+      Learn(seen);
     // Where something touches the rim (the pointer behind the tip, a link, a
     // bright neighbour), surrounds it, or covers the disc's edge (the pointer
     // in front), the disc is fitted (DiscFit says how each is met). On a
@@ -254,7 +260,6 @@ class BrightDetector final : public BlobDetector {
     // models predict, model/camera.h, BallCentroid); where it disagrees with
     // the circle's centre, something next to the tip pulls it, and the
     // circle's centre is taken.
-    outline.covered = CoveredInside(f.grey, shaped.box, outline, frame, o_.bright_threshold);
     if (!outline.touched.empty() || outline.surrounded || outline.covered) {
       if (!DiscFit(f.grey, f.background, shaped.region, shaped.box, peak_grey, outline, touch_threshold, frame,
                    &tip->u, &tip->v))
@@ -266,7 +271,33 @@ class BrightDetector final : public BlobDetector {
   }
 
  private:
+  // A tip's measured blur into the camera's: the median of the last
+  // kBlurTips tips', from the kBlurFirst-th on (one tip's is scattered by
+  // the noise, and by what touches it unseen), and taken as sharp up to
+  // kSharpBlur. The rendered sharp recordings' tips measure σ 0.15 px at the
+  // median and 0.21 px at the 90th percentile (the codec's and the sensor's
+  // share); those rendered with a point-spread of σ 1 px, 1.02 px.
+  static constexpr size_t kBlurTips = 31, kBlurFirst = 9;
+  // Once kBlurTips are measured, every kBlurEvery-th tip is: a lens's blur
+  // changes slowly, and measuring every tip made `autocal track` on the
+  // default recording take 15 % more CPU time.
+  static constexpr long kBlurEvery = 8;
+  bool WantsBlur() { return recent_.size() < kBlurTips || ++since_blur_ % kBlurEvery == 0; }
+  void Learn(double blur) {
+    static constexpr double kSharpBlur = 0.4;  // px
+    recent_.push_back(blur);
+    if (recent_.size() > kBlurTips) recent_.pop_front();
+    if (recent_.size() < kBlurFirst) return;
+    std::vector<double> sorted(recent_.begin(), recent_.end());
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    blur_ = median > kSharpBlur ? median : 0;
+  }
+
   std::optional<Lens> lens_;
+  std::deque<double> recent_;  // the last tips' blur (EdgeBlur)
+  long since_blur_ = 0;        // tips since recent_ filled
+  double blur_ = 0;            // the camera's, as the tips show it
 };
 
 // A compact blob inside an HSV colour range (a painted ball).

@@ -11,30 +11,39 @@ namespace autocal::tracker {
 
 namespace {
 
+// Where, beyond the rim (px), the touch ring starts: 1.2 px through a sharp
+// lens; through a soft one 2.5 σ of its point-spread past the pixel's half
+// width, where the tip's own halo is below a grey level.
+double RingStart(double blur) { return std::max(1.2, 0.7 + 2.5 * blur); }
+
 // The directions (rad, from the centre) in which something other than the
 // background lies just beyond the rim: pixels 1.2–2.7 px beyond the fitted
-// outline that differ from the background by `threshold` or more. Their
+// outline (through a sharp lens) that differ from the background by `threshold` or more. Their
 // blend with the rim is not the background's. Empty, with `*all_round` set,
 // when they surround three quarters of the tip or more: in front of a
 // surface all round there is no clean rim to keep (and a tip a compressed
 // stream rings around looks the same).
 // With `frame`, the ring and the directions are the frame's (cx, cy, r in it).
+// Through a soft lens (`blur`, the point-spread's σ) the ring starts beyond
+// the tip's own halo (RingStart).
 std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& background, double cx, double cy, double r,
-                                      double threshold, bool* all_round, const OutlineFrame& frame) {
+                                      double threshold, double blur, bool* all_round, const OutlineFrame& frame) {
   std::vector<double> at;
   int ring = 0;
-  // The frame only stretches: the ring's pixels lie within r + 3 of the
+  const double start = RingStart(blur), end = start + 1.5;
+  // The frame only stretches: the ring's pixels lie within r + end of the
   // centre in the image too.
   const Eigen::Vector2d c = frame.From(Eigen::Vector2d(cx, cy));
-  const int lo_x = std::max(0, static_cast<int>(std::floor(c.x() - r - 3))),
-            hi_x = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x() + r + 3))),
-            lo_y = std::max(0, static_cast<int>(std::floor(c.y() - r - 3))),
-            hi_y = std::min(grey.rows - 1, static_cast<int>(std::ceil(c.y() + r + 3)));
+  const double reach = r + end + 0.5;
+  const int lo_x = std::max(0, static_cast<int>(std::floor(c.x() - reach))),
+            hi_x = std::min(grey.cols - 1, static_cast<int>(std::ceil(c.x() + reach))),
+            lo_y = std::max(0, static_cast<int>(std::floor(c.y() - reach))),
+            hi_y = std::min(grey.rows - 1, static_cast<int>(std::ceil(c.y() + reach)));
   for (int y = lo_y; y <= hi_y; ++y)
     for (int x = lo_x; x <= hi_x; ++x) {
       const Eigen::Vector2d p = frame.To(x, y);
       const double d = std::hypot(p.x() - cx, p.y() - cy);
-      if (d < r + 1.2 || d > r + 2.7) continue;
+      if (d < r + start || d > r + end) continue;
       ++ring;
       if (std::abs(static_cast<double>(grey.at<uchar>(y, x)) - background.at<uchar>(y, x)) >= threshold)
         at.push_back(std::atan2(p.y() - cy, p.x() - cx));
@@ -44,8 +53,9 @@ std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& backgr
   return at;
 }
 
-// How far along the rim (rad) the blend with a touching pixel reaches.
-double TouchReach(double r) { return 1.0 / std::max(r, 1.0); }
+// How far along the rim (rad) the blend with a touching pixel reaches: a
+// pixel, and twice the point-spread's σ beyond it.
+double TouchReach(double r, double blur) { return (1.0 + 2 * blur) / std::max(r, 1.0); }
 
 // The share of a unit pixel covered by a half-plane whose edge passes at
 // signed distance s from the pixel's centre (positive: the centre is inside),
@@ -67,6 +77,36 @@ double PixelCoverage(double s, double cos_t, double sin_t, double* slope) {
   }
   *slope = density;
   return s >= 0 ? share : 1 - share;
+}
+
+// Gauss–Hermite quadrature of order kHermite: ∫ f(x) e^(−x²) dx ≈
+// Σ w_i f(x_i), its nodes the eigenvalues of the Jacobi matrix of the
+// Hermite polynomials (Golub–Welsch), computed once.
+constexpr int kHermite = 12;
+struct Hermite {
+  Eigen::Matrix<double, kHermite, 1> x, w;
+  Hermite() {
+    Eigen::Matrix<double, kHermite, kHermite> J = Eigen::Matrix<double, kHermite, kHermite>::Zero();
+    for (int i = 1; i < kHermite; ++i) J(i, i - 1) = J(i - 1, i) = std::sqrt(i / 2.0);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kHermite, kHermite>> e(J);
+    x = e.eigenvalues();
+    w = std::sqrt(M_PI) * e.eigenvectors().row(0).transpose().array().square();
+  }
+};
+
+// PixelCoverage through a Gaussian point-spread of σ `blur` (px) across the
+// edge: the pixel's share convolved with it, and its derivative in s.
+double BlurredCoverage(double s, double cos_t, double sin_t, double blur, double* slope) {
+  if (!(blur > 0)) return PixelCoverage(s, cos_t, sin_t, slope);
+  static const Hermite h;
+  double share = 0, density = 0;
+  for (int i = 0; i < kHermite; ++i) {
+    double d = 0;
+    share += h.w[i] * PixelCoverage(s + std::sqrt(2.0) * blur * h.x[i], cos_t, sin_t, &d);
+    density += h.w[i] * d;
+  }
+  *slope = density / std::sqrt(M_PI);
+  return share / std::sqrt(M_PI);
 }
 
 // Bilinear interpolation of an 8-bit image, clamped to its pixels.
@@ -163,8 +203,8 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
       // What touches the rim, judged once from the first fit; a crossing
       // within `reach` of it is left out.
       outline->touched =
-          TouchedDirections(grey, background, cx, cy, r, touch_threshold, &outline->surrounded, frame);
-      const double reach = TouchReach(r);
+          TouchedDirections(grey, background, cx, cy, r, touch_threshold, frame.blur, &outline->surrounded, frame);
+      const double reach = TouchReach(r, frame.blur);
       for (size_t i = 0; i < edge.size(); ++i) {
         const double a = std::atan2(edge[i].y - cy, edge[i].x - cx);
         for (double b : outline->touched)
@@ -213,7 +253,7 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
              double peak, const Outline& outline, double touch_threshold, const OutlineFrame& frame, double* u,
              double* v) {
-  const double reach = TouchReach(outline.r);
+  const double reach = TouchReach(outline.r, frame.blur);
   const Eigen::Vector2d centre = frame.To(outline.u, outline.v);  // the outline's, in the frame
   struct Pixel {
     Eigen::Vector2d at;  // the pixel's centre, in the frame
@@ -229,13 +269,13 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
       const Eigen::Vector2d at = frame.To(x + box.x, y + box.y), out = at - centre;
       const double d = out.norm();
       double behind = b[x];
-      if (d > outline.r - 1.0) {
+      if (d > outline.r - 1.0 - 2 * frame.blur) {  // a touching pixel's blur reaches inside the rim too
         const double angle = std::atan2(out.y(), out.x());
         bool touched = false;
         for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
         if (touched) continue;
         if (outline.surrounded && d > 1e-9) {
-          const Eigen::Vector2d beyond = frame.From(centre + (outline.r + 2.2) / d * out);
+          const Eigen::Vector2d beyond = frame.From(centre + (outline.r + RingStart(frame.blur) + 1.0) / d * out);
           const double seen = Bilinear(grey, beyond.x(), beyond.y());
           if (std::abs(seen - Bilinear(background, beyond.x(), beyond.y())) >= touch_threshold) behind = seen;
         }
@@ -259,7 +299,8 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
       const Eigen::Vector2d normal = frame.stretch * (out / d);
       const double scale = normal.norm();
       double slope = 0;
-      const double share = PixelCoverage((p[2] - d) / scale, normal.x() / scale, normal.y() / scale, &slope);
+      const double share =
+          BlurredCoverage((p[2] - d) / scale, normal.x() / scale, normal.y() / scale, frame.blur, &slope);
       if (outline.covered && iteration > 0 && q.share - share < -0.15) continue;
       slope /= scale;
       const Eigen::Vector3d J(slope * out.x() / d, slope * out.y() / d, slope);  // ∂share/∂(cx, cy, r)
@@ -278,13 +319,74 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
   return true;
 }
 
+bool EdgeBlur(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double peak,
+              const Outline& outline, const OutlineFrame& frame, double* blur) {
+  const Eigen::Vector2d centre = frame.To(outline.u, outline.v);
+  const double reach = TouchReach(outline.r, frame.blur);
+  struct Pixel {
+    double d;                // from the centre, in the frame
+    Eigen::Vector2d normal;  // the rim's, in the image, unit
+    double scale;            // the frame's distance per image pixel along it
+    double share;
+  };
+  std::vector<Pixel> pixels;
+  constexpr double kBand = 3.5;  // px either side of the outline: the edge of a σ of up to a pixel and more
+  const int grow = static_cast<int>(std::ceil(kBand));
+  const cv::Rect around =
+      cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) & cv::Rect(0, 0, grey.cols, grey.rows);
+  for (int y = around.y; y < around.y + around.height; ++y) {
+    const uchar* g = grey.ptr<uchar>(y);
+    const uchar* b = background.ptr<uchar>(y);
+    for (int x = around.x; x < around.x + around.width; ++x) {
+      const Eigen::Vector2d out = frame.To(x, y) - centre;
+      const double d = out.norm();
+      if (!(d > 1e-9) || std::abs(d - outline.r) > kBand || !(peak - b[x] > 10)) continue;
+      const double angle = std::atan2(out.y(), out.x());
+      bool touched = false;
+      for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
+      if (touched) continue;
+      const Eigen::Vector2d normal = frame.stretch * (out / d);
+      pixels.push_back({d, normal / normal.norm(), normal.norm(), (g[x] - b[x]) / (peak - b[x])});
+    }
+  }
+  if (pixels.size() < 12) return false;
+  // Gauss–Newton in the rim's radius and the point-spread's variance (in σ²,
+  // whose derivative does not vanish at a sharp lens); from the second
+  // iteration on, pixels off the fit by over 0.15 of the contrast (what
+  // touches the tip unseen by the ring, a neighbour's halo) are left out.
+  Eigen::Vector2d p(outline.r + 0.4, 0.25);
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    constexpr double h = 1e-3;
+    for (const Pixel& q : pixels) {
+      double slope = 0, unused = 0;
+      const double s = (p[0] - q.d) / q.scale;
+      const double share = BlurredCoverage(s, q.normal.x(), q.normal.y(), std::sqrt(p[1]), &slope);
+      if (iteration > 0 && std::abs(q.share - share) > 0.15) continue;
+      const double wider = BlurredCoverage(s, q.normal.x(), q.normal.y(), std::sqrt(p[1] + h), &unused);
+      const Eigen::Vector2d J(slope / q.scale, (wider - share) / h);
+      A += J * J.transpose();
+      g += J * (q.share - share);
+    }
+    if (!(A.determinant() > 1e-12)) return false;
+    const Eigen::Vector2d step = A.ldlt().solve(g);
+    if (!step.allFinite()) return false;
+    p += step;
+    p[1] = std::min(std::max(p[1], 0.0), 9.0);
+    if (std::abs(step[0]) < 1e-4 && std::abs(step[1]) < 1e-4) break;
+  }
+  *blur = std::sqrt(p[1]);
+  return true;
+}
+
 bool CoveredInside(const cv::Mat& grey, const cv::Rect& box, const Outline& outline, const OutlineFrame& frame,
                    int bright_threshold) {
   const Eigen::Vector2d centre = frame.To(outline.u, outline.v);
   for (int y = box.y; y < box.y + box.height; ++y) {
     const uchar* g = grey.ptr<uchar>(y);
     for (int x = box.x; x < box.x + box.width; ++x)
-      if (g[x] < bright_threshold && (frame.To(x, y) - centre).norm() < outline.r - 1.5) return true;
+      if (g[x] < bright_threshold && (frame.To(x, y) - centre).norm() < outline.r - 1.5 - frame.blur) return true;
   }
   return false;
 }

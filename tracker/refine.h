@@ -26,10 +26,13 @@ struct Outline {
 bool Centroid(const cv::Mat& contrast, const cv::Mat& region, const cv::Rect& box, double* u, double* v);
 
 // The image as an affine map makes it, in which a squashed tip's outline is
-// a circle: p ↦ about + stretch·(p − about).
+// a circle: p ↦ about + stretch·(p − about); and how soft the lens images
+// its rim there: `blur`, the point-spread's σ in px (0: sharp, the pixel's
+// own box only; EdgeBlur measures it).
 struct OutlineFrame {
   Eigen::Vector2d about = Eigen::Vector2d::Zero();
   Eigen::Matrix2d stretch = Eigen::Matrix2d::Identity();
+  double blur = 0;
   Eigen::Vector2d To(double x, double y) const { return about + stretch * (Eigen::Vector2d(x, y) - about); }
   Eigen::Vector2d From(const Eigen::Vector2d& p) const { return about + stretch.inverse() * (p - about); }
 };
@@ -84,6 +87,15 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
              double peak, const Outline& outline, double touch_threshold, const OutlineFrame& frame, double* u,
              double* v);
+
+// How soft the lens images the tip's rim: the σ (px) of a Gaussian
+// point-spread that, convolved with each pixel's share of a disc
+// (DiscFit's), fits the pixels within 3.5 px of the outline's circle (its
+// radius fitted too, about the outline's centre) where nothing touches it.
+// Through a sharp lens the pixel's box alone makes the edge and σ is near 0.
+// False with too few pixels or where the fit fails.
+bool EdgeBlur(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& box, double peak,
+              const Outline& outline, const OutlineFrame& frame, double* blur);
 
 // Whether something lies in front of the tip's disc: a pixel more than 1.5 px
 // inside the outline below the bright threshold, which the evenly lit tip

@@ -332,7 +332,10 @@ void CameraState::Examine(Pending& p) {
   if (!background_ok) {
     p.record.detection.verdict = Verdict::kNoBackground;
   } else {
-    p.record.detection = detector->Detect(p.image, p.grey, background->Image(), overlay ? &trace : nullptr);
+    // Compared with the background as the frame is lit (a flicker, an
+    // exposure step), not as it was learned.
+    p.record.detection =
+        detector->Detect(p.image, p.grey, LitBackground(p.grey, background->Image(), &lit), overlay ? &trace : nullptr);
     if (p.record.detection.verdict == Verdict::kFound) {
       const Tip& t = p.record.detection.tips.front();
       p.record.crop_centre = {static_cast<int>(std::lround(t.u)), static_cast<int>(std::lround(t.v))};

@@ -253,6 +253,7 @@ struct CameraState {
   Stats::Motion motion_stats;
   double last_tl = -kInf;
   cv::Mat grey_buffer;
+  cv::Mat lit;  // the background as the frame being examined is lit (LitBackground)
   std::vector<cv::Mat> pool;
   std::optional<Lens> lens;                // this camera's (LensOf)
   std::unique_ptr<TipDetector> detector;  // this camera's, by tracker.cue

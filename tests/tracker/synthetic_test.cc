@@ -15,6 +15,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "model/camera.h"
+#include "tracker/background.h"
 #include "tracker/detect.h"
 #include "tracker/jpeg.h"
 #include "tracker/refine.h"
@@ -494,6 +495,104 @@ TEST(Detect, ASquashedTouchedTipIsFittedInTheLensFrame) {
   std::printf("squashed touched tip: %.4f px off in the lens's frame, %.4f px in the image's\n", in_lens, in_image);
   EXPECT_LE(in_lens, 0.02);
   EXPECT_GE(in_image, 0.2);
+}
+
+// A tip 6 px in radius, drawn exactly (8×8 sub-pixels), on a textured
+// surface and beside a lit link that touches it on its right (`link`), the
+// whole frame then blurred by a Gaussian point-spread of σ `blur` (the
+// learned background too, without the tip and the link). `truth` is the
+// drawn disc's centroid.
+struct SoftTip {
+  cv::Mat grey, background;
+  Eigen::Vector2d truth;
+};
+SoftTip DrawSoftTip(double blur, bool link) {
+  constexpr int kSize = 64, kGrid = 8;
+  const Eigen::Vector2d centre(31.3, 30.6);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> texture(-15, 15);
+  cv::Mat scene(kSize, kSize, CV_32F), room(kSize, kSize, CV_32F);
+  double sum = 0, su = 0, sv = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      int in = 0;
+      for (int j = 0; j < kGrid; ++j)
+        for (int i = 0; i < kGrid; ++i) {
+          const double u = x - 0.5 + (i + 0.5) / kGrid, v = y - 0.5 + (j + 0.5) / kGrid;
+          if (std::hypot(u - centre.x(), v - centre.y()) < 6.0) ++in, su += u, sv += v;
+        }
+      sum += in;
+      const double share = static_cast<double>(in) / (kGrid * kGrid), behind_room = 70 + texture(rng);
+      const double behind = link && x >= 37 && y >= 20 && y < 44 ? 150 : behind_room;
+      room.at<float>(y, x) = static_cast<float>(behind_room);
+      scene.at<float>(y, x) = static_cast<float>(share * 240 + (1 - share) * behind);
+    }
+  if (blur > 0) {
+    cv::GaussianBlur(scene, scene, cv::Size(0, 0), blur);
+    cv::GaussianBlur(room, room, cv::Size(0, 0), blur);
+  }
+  SoftTip t;
+  scene.convertTo(t.grey, CV_8U);
+  room.convertTo(t.background, CV_8U);
+  t.truth = Eigen::Vector2d(su / sum, sv / sum);
+  return t;
+}
+
+// A tip's blur as EdgeBlur measures it, against the σ it was drawn with.
+TEST(EdgeBlur, MeasuresThePointSpreadOfTheLens) {
+  for (const double blur : {0.0, 0.6, 1.0, 1.5}) {
+    const SoftTip t = DrawSoftTip(blur, false);
+    Outline outline;
+    OutlineFrame frame;
+    const cv::Rect box(20, 19, 24, 24);
+    ASSERT_TRUE(CircleCentre(t.grey, t.background, box, 200, 8, &outline, &frame));
+    double seen = -1;
+    ASSERT_TRUE(EdgeBlur(t.grey, t.background, box, 240, outline, frame, &seen)) << blur;
+    std::printf("drawn with σ %.1f px: measured %.3f px\n", blur, seen);
+    EXPECT_NEAR(seen, blur, blur > 0 ? 0.08 : 0.2);
+  }
+}
+
+// Through a soft lens (σ 1 px) a lit link touching the tip blurs into its
+// rim and into the ring just beyond it. A detector that has learned the
+// lens's blur from its earlier tips (EdgeBlur, from the 9th on) starts the
+// touch ring beyond the tip's halo and fits the disc through the blur; a
+// fresh one fits it as a sharp lens would, and the link's blurred light
+// pulls the tip toward it.
+TEST(Detect, ATouchedTipThroughASoftLensIsFittedThroughItsBlur) {
+  const SoftTip t = DrawSoftTip(1.0, true);
+  Options o;
+  o.max_area = 1000;
+  auto error = [&](TipDetector& detector) {
+    const Detection d = detector.Detect(t.grey, t.grey, t.background);
+    EXPECT_EQ(d.verdict, Verdict::kFound);
+    return d.tips.empty() ? 1e9 : std::hypot(d.tips.front().u - t.truth.x(), d.tips.front().v - t.truth.y());
+  };
+  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o);
+  const double fresh = error(*detector);
+  for (int k = 0; k < 9; ++k) error(*detector);
+  const double learned = error(*detector);
+  std::printf("touched tip through a soft lens: %.4f px off with its blur learned, %.4f px without\n", learned, fresh);
+  EXPECT_LE(learned, 0.05);
+  EXPECT_GE(fresh, 2 * learned);
+}
+
+// A light switched on (or an exposure loop's step): the frame is lit 30 %
+// brighter than its learned background, and a fifth of it is an arm that
+// was not there. LightRatio finds the 1.3 from the rest, and the background
+// as lit is the learned one scaled by it; lit as learned, it is the learned
+// one itself.
+TEST(LitBackground, AFrameLitBrighterIsComparedWithItsBackgroundLitSo) {
+  const SoftTip t = DrawSoftTip(0.0, false);
+  cv::Mat brighter;
+  t.grey.convertTo(brighter, CV_8U, 1.3);
+  cv::rectangle(brighter, cv::Rect(0, 0, 64, 13), cv::Scalar(30), cv::FILLED);  // the arm, dark
+  EXPECT_NEAR(LightRatio(brighter, t.background), 1.3, 0.02);
+  cv::Mat scratch;
+  EXPECT_EQ(LitBackground(t.grey, t.background, &scratch).data, t.background.data);
+  const cv::Mat& lit = LitBackground(brighter, t.background, &scratch);
+  EXPECT_EQ(lit.data, scratch.data);
+  EXPECT_NEAR(cv::mean(lit)[0] / cv::mean(t.background)[0], 1.3, 0.02);
 }
 
 // The tip followed through a move (tracker/motion.h): a bright disc drawn

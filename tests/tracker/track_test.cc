@@ -197,6 +197,26 @@ TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
   EXPECT_LE(g.p99, 0.4);
 }
 
+// A soft lens: the default recording rendered through a Gaussian
+// point-spread of σ 1 px (recording.defocus). The tip's own halo then
+// reaches the ring that looks for what touches it: fitted as through a
+// sharp lens, nearly every tip read as in front of a surface and its disc
+// was fitted against its own halo: here 0.140 px from the truth at the
+// median, 0.34 px at most. With the blur each camera's tips show (EdgeBlur,
+// σ measured 1.02 px) the ring starts beyond the halo and the disc is
+// fitted through the blur: 0.037 px, 0.20 px at most.
+TEST(TrackerSoftRecording, TracksTheTipThroughADefocusedLens) {
+  const Grade g = TrackDefaultRecording("soft", [](std::string* yaml) {
+    const std::string noise = "      sensor_noise: 1.0";
+    yaml->replace(yaml->find(noise), noise.size(), noise + "\n      defocus: 1.0");
+  });
+  ASSERT_GE(g.visible, 6);
+  EXPECT_GE(g.found, std::ceil(0.95 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.median, 0.05);
+  EXPECT_LE(g.p99, 0.5);
+}
+
 // The harder recording: a bright ball of the tip's size moving through the
 // view (it looks like a tip wherever it is seen: only its motion tells it
 // apart), three times the sensor noise, MJPG.
