@@ -56,7 +56,7 @@ class CueDetector : public TipDetector {
     Detection out;
     DetectScratch& w = w_;
     cv::Rect roi(0, 0, full_grey.cols, full_grey.rows);
-    if (!Roi(full_grey, &roi)) {
+    if (!Roi(full_grey, origin, &roi)) {
       if (trace) trace->mask = cv::Mat::zeros(full_grey.size(), CV_8U);
       out.verdict = Verdict::kNoForeground;
       return out;
@@ -158,7 +158,7 @@ class CueDetector : public TipDetector {
   };
 
   // Narrows the region examined; false when the frame can hold no tip.
-  virtual bool Roi(const cv::Mat&, cv::Rect*) { return true; }
+  virtual bool Roi(const cv::Mat&, cv::Point /*origin*/, cv::Rect*) { return true; }
   // A bright tip's contrast keeps its sign; the others' is absolute.
   virtual bool SignedContrast() const { return false; }
   // What the cue looks for, ANDed into the mask of what differs.
@@ -211,9 +211,14 @@ class BrightDetector final : public BlobDetector {
 
  protected:
   // Only around the pixels bright enough to be a tip (a margin for the rim):
-  // most of a frame is then never touched twice.
-  bool Roi(const cv::Mat& grey, cv::Rect* roi) override {
-    cv::compare(grey, o_.bright_threshold, w_.bright, cv::CMP_GE);
+  // most of a frame is then never touched twice. Bright enough is the
+  // threshold as the lens's fall-off dims it there (Threshold).
+  bool Roi(const cv::Mat& grey, cv::Point origin, cv::Rect* roi) override {
+    const cv::Rect in_camera(origin, grey.size());
+    if (vignetting_ > 0 && (in_camera & cv::Rect(cv::Point(0, 0), thresholds_.size())) == in_camera)
+      cv::compare(grey, thresholds_(in_camera), w_.bright, cv::CMP_GE);
+    else
+      cv::compare(grey, o_.bright_threshold, w_.bright, cv::CMP_GE);
     if (cv::countNonZero(w_.bright) == 0) return false;
     const cv::Rect b = cv::boundingRect(w_.bright);
     *roi &= cv::Rect(b.x - 4, b.y - 4, b.width + 8, b.height + 8);
@@ -242,14 +247,17 @@ class BrightDetector final : public BlobDetector {
     // The outline at a level between the tip's peak and the bright threshold.
     double peak_grey = 0;
     cv::minMaxLoc(f.grey(shaped.box), nullptr, &peak_grey, nullptr, nullptr, shaped.region);
-    const double level = peak_grey - 0.35 * (peak_grey - o_.bright_threshold);
+    const cv::Point2d in_camera(tip->u + at.x, tip->v + at.y);
+    const double bright = Threshold(in_camera);
+    const double level = peak_grey - 0.35 * (peak_grey - bright);
     // What differs from the background by a quarter of the contrast threshold touches the tip.
     const double touch_threshold = o_.contrast_threshold / 4.0;
     Outline outline;
     if (!CircleCentre(f.grey, f.background, shaped.box, level, touch_threshold, &outline, &frame))
       return "no outline";
     if (outline.gap > o_.max_outline_gap * M_PI / 180) return ++counts->partly_covered, "rim covered";
-    outline.covered = CoveredInside(f.grey, shaped.box, outline, frame, o_.bright_threshold);
+    outline.covered = CoveredInside(f.grey, shaped.box, outline, frame, static_cast<int>(std::lround(bright)));
+    if (!outline.covered && f.origin == cv::Point()) LearnFallOff(in_camera, f.full_size, peak_grey);  // a full frame
     double seen = 0;
     if (!outline.covered && WantsBlur() && EdgeBlur(f.grey, f.background, shaped.box, peak_grey, outline, frame, &seen))
       Learn(seen);
@@ -294,7 +302,54 @@ class BrightDetector final : public BlobDetector {
     blur_ = median > kSharpBlur ? median : 0;
   }
 
+  // The lens's fall-off (vignetting) as the tips show it: an evenly bright
+  // tip's peak is P0 · (1 − v ρ²), ρ its distance from the image's centre
+  // over the half diagonal, fitted to the last kFallOffTips unsaturated
+  // tips of full frames, from the kFallOffFirst-th on and every tenth
+  // after. Below kSlightFallOff (or with the tips' ρ² too close together to
+  // tell) the lens is taken as even; otherwise the bright threshold follows
+  // the fall-off: thresholds_ holds it per pixel of the camera's image.
+  static constexpr size_t kFallOffTips = 300, kFallOffFirst = 30;
+  static constexpr double kSlightFallOff = 0.05;
+  void LearnFallOff(const cv::Point2d& at, const cv::Size& image, double peak) {
+    if (peak >= 254) return;  // saturated: it does not show the fall-off
+    const double cx = (image.width - 1) / 2.0, cy = (image.height - 1) / 2.0;
+    const double rho2 = ((at.x - cx) * (at.x - cx) + (at.y - cy) * (at.y - cy)) / (cx * cx + cy * cy);
+    falloff_.emplace_back(rho2, peak);
+    if (falloff_.size() > kFallOffTips) falloff_.pop_front();
+    if (falloff_.size() < kFallOffFirst || (++falloff_tips_ - 1) % 10 != 0) return;
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const auto& [x, y] : falloff_) n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+    const double var = sxx / n - (sx / n) * (sx / n);
+    double v = 0;
+    if (var > 0.01) {
+      const double slope = (sxy / n - sx / n * sy / n) / var, p0 = sy / n - slope * sx / n;
+      v = p0 > 0 ? std::min(0.8, -slope / p0) : 0;
+    }
+    v = v > kSlightFallOff ? v : 0;
+    if (std::abs(v - vignetting_) < 0.01 && thresholds_.size() == image) return;
+    vignetting_ = v;
+    thresholds_.create(image, CV_8U);
+    for (int y = 0; y < image.height; ++y) {
+      uchar* t = thresholds_.ptr<uchar>(y);
+      for (int x = 0; x < image.width; ++x)
+        t[x] = cv::saturate_cast<uchar>(
+            o_.bright_threshold * (1 - v * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (cx * cx + cy * cy)));
+    }
+  }
+  // The bright threshold at a point of the camera's image.
+  double Threshold(const cv::Point2d& at) const {
+    if (!(vignetting_ > 0)) return o_.bright_threshold;
+    const cv::Point p(std::clamp(static_cast<int>(std::lround(at.x)), 0, thresholds_.cols - 1),
+                      std::clamp(static_cast<int>(std::lround(at.y)), 0, thresholds_.rows - 1));
+    return thresholds_.at<uchar>(p);
+  }
+
   std::optional<Lens> lens_;
+  std::deque<std::pair<double, double>> falloff_;  // the last tips' (ρ², peak)
+  long falloff_tips_ = 0;  // tips since kFallOffFirst were seen
+  double vignetting_ = 0;  // v, 0 for an even lens
+  cv::Mat thresholds_;     // the bright threshold per pixel of the camera's image, with vignetting_
   std::deque<double> recent_;  // the last tips' blur (EdgeBlur)
   long since_blur_ = 0;        // tips since recent_ filled
   double blur_ = 0;            // the camera's, as the tips show it

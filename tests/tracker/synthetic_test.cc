@@ -577,6 +577,55 @@ TEST(Detect, ATouchedTipThroughASoftLensIsFittedThroughItsBlur) {
   EXPECT_GE(fresh, 2 * learned);
 }
 
+// A lens that loses 35 % of the light at its corners (vignetting), a tip of
+// peak 240 at the centre: in a corner it peaks at 160, under the bright
+// threshold (200). A detector that has seen the tip at 40 places across the
+// image fits the fall-off from their peaks and lowers the threshold where
+// the lens dims: it finds the corner's tip, which a fresh one does not.
+TEST(Detect, TheBrightThresholdFollowsTheLenssFallOff) {
+  constexpr int kW2 = 320, kH2 = 240;
+  const double cx = (kW2 - 1) / 2.0, cy = (kH2 - 1) / 2.0;
+  auto frame = [&](const Eigen::Vector2d& at, cv::Mat* grey, cv::Mat* background) {
+    cv::Mat room(kH2, kW2, CV_32F), scene(kH2, kW2, CV_32F);
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> texture(60, 100);
+    for (int y = 0; y < kH2; ++y)
+      for (int x = 0; x < kW2; ++x) {
+        int in = 0;
+        for (int j = 0; j < 4; ++j)
+          for (int i = 0; i < 4; ++i)
+            in += std::hypot(x - 0.5 + (i + 0.5) / 4 - at.x(), y - 0.5 + (j + 0.5) / 4 - at.y()) < 4.0;
+        const double fall = 1 - 0.35 * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (cx * cx + cy * cy);
+        const double behind = texture(rng), share = in / 16.0;
+        room.at<float>(y, x) = static_cast<float>(behind * fall);
+        scene.at<float>(y, x) = static_cast<float>((share * 240 + (1 - share) * behind) * fall);
+      }
+    scene.convertTo(*grey, CV_8U);
+    room.convertTo(*background, CV_8U);
+  };
+  Options o;
+  const std::unique_ptr<TipDetector> learned = MakeTipDetector(o), fresh = MakeTipDetector(o);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(20, kW2 - 20), v(20, kH2 - 20);
+  int found = 0;
+  for (int k = 0; k < 40; ++k) {
+    cv::Mat grey, background;
+    frame(Eigen::Vector2d(u(rng), v(rng)), &grey, &background);
+    found += learned->Detect(grey, grey, background).verdict == Verdict::kFound;
+  }
+  std::printf("tips found in 40 frames across a vignetted lens: %d\n", found);
+  EXPECT_GE(found, 30);
+  const Eigen::Vector2d corner(14.3, 12.6);
+  cv::Mat grey, background;
+  frame(corner, &grey, &background);
+  const Detection with = learned->Detect(grey, grey, background), without = fresh->Detect(grey, grey, background);
+  EXPECT_NE(without.verdict, Verdict::kFound);
+  ASSERT_EQ(with.verdict, Verdict::kFound);
+  // Within a quarter pixel: 0.15 px, on a rough unblurred texture behind a
+  // small tip drawn with 4×4 sub-pixels.
+  EXPECT_LE(std::hypot(with.tip.u - corner.x(), with.tip.v - corner.y()), 0.25);
+}
+
 // A light switched on (or an exposure loop's step): the frame is lit 30 %
 // brighter than its learned background, and a fifth of it is an arm that
 // was not there. LightRatio finds the 1.3 from the rest, and the background
