@@ -83,8 +83,8 @@ std::unique_ptr<Background> MakeBackground(BackgroundMethod method, int frames) 
 }
 
 double LightRatio(const cv::Mat& grey, const cv::Mat& background) {
-  // Every 16th pixel (1200 of a VGA frame), denser in a small image.
-  const int kStep = std::max(1, std::min({16, grey.cols / 32, grey.rows / 32}));
+  // Every 24th pixel (about 500 of a VGA frame), denser in a small image.
+  const int kStep = std::max(1, std::min({24, grey.cols / 32, grey.rows / 32}));
   std::vector<float> ratios;
   ratios.reserve(static_cast<size_t>((grey.rows / kStep + 1) * (grey.cols / kStep + 1)));
   for (int y = kStep / 2; y < grey.rows; y += kStep) {

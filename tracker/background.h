@@ -37,7 +37,7 @@ class Background {
 std::unique_ptr<Background> MakeBackground(BackgroundMethod method, int frames);
 
 // How much brighter a grey frame is lit than its learned grey background: the
-// median of frame / background over a grid of every 16th pixel each way
+// median of frame / background over a grid of every 24th pixel each way
 // (denser in an image under 512 px), of the pixels neither dark nor
 // saturated in either. The arm and the tip, covering well under half of the
 // view, do not move it. A flicker, a light switched on or an exposure loop's

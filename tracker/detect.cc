@@ -288,8 +288,9 @@ class BrightDetector final : public BlobDetector {
   static constexpr size_t kBlurTips = 31, kBlurFirst = 9;
   // Once kBlurTips are measured, every kBlurEvery-th tip is: a lens's blur
   // changes slowly, and measuring every tip made `autocal track` on the
-  // default recording take 15 % more CPU time.
-  static constexpr long kBlurEvery = 8;
+  // default recording take 15 % more CPU time (every 32nd: 2 %, with the
+  // lit background's and the fall-off's share).
+  static constexpr long kBlurEvery = 32;
   bool WantsBlur() { return recent_.size() < kBlurTips || ++since_blur_ % kBlurEvery == 0; }
   void Learn(double blur) {
     static constexpr double kSharpBlur = 0.4;  // px
@@ -327,7 +328,10 @@ class BrightDetector final : public BlobDetector {
       v = p0 > 0 ? std::min(0.8, -slope / p0) : 0;
     }
     v = v > kSlightFallOff ? v : 0;
-    if (std::abs(v - vignetting_) < 0.01 && thresholds_.size() == image) return;
+    if (v == 0 || (std::abs(v - vignetting_) < 0.01 && thresholds_.size() == image)) {
+      if (v == 0) vignetting_ = 0;
+      return;
+    }
     vignetting_ = v;
     thresholds_.create(image, CV_8U);
     for (int y = 0; y < image.height; ++y) {
