@@ -39,7 +39,8 @@ keys() {
 for kind in "${kinds[@]}"; do
   config=$out/$kind.yaml
   added=$(keys "$kind" | sed 's/^/      /')
-  awk -v added="$added" -v drop="$([ "$kind" = sensor ] || [ "$kind" = lab ] || [ "$kind" = factory ] || [ "$kind" = harsh ] && echo 1)" '
+  case $kind in sensor|lab|factory|harsh) drop=1 ;; *) drop= ;; esac
+  awk -v added="$added" -v drop="$drop" '
     drop && /^      sensor_noise: / { next }
     { print }
     /^      seed: 1$/ && added != "" { print added }' "$root/samples/default.yaml" > "$config"

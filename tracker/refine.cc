@@ -332,8 +332,8 @@ bool EdgeBlur(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& bo
   std::vector<Pixel> pixels;
   constexpr double kBand = 3.5;  // px either side of the outline: the edge of a σ of up to a pixel and more
   const int grow = static_cast<int>(std::ceil(kBand));
-  const cv::Rect around =
-      cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) & cv::Rect(0, 0, grey.cols, grey.rows);
+  const cv::Rect around = cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) &
+                          cv::Rect(0, 0, grey.cols, grey.rows);
   for (int y = around.y; y < around.y + around.height; ++y) {
     const uchar* g = grey.ptr<uchar>(y);
     const uchar* b = background.ptr<uchar>(y);
