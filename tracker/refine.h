@@ -83,7 +83,9 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 //   blended edge.
 // In `frame` (the outline's, CircleCentre's) the disc is the frame's circle,
 // an ellipse in the image: each pixel's distance to its rim is measured
-// along the ellipse's normal. False when the fit fails.
+// along the ellipse's normal, and its share is blurred by the frame's
+// point-spread (the ring, the touch's reach and the surface's sample move
+// out with it). False when the fit fails.
 bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& region, const cv::Rect& box,
              double peak, const Outline& outline, double touch_threshold, const OutlineFrame& frame, double* u,
              double* v);
