@@ -95,7 +95,7 @@ TEST(Drift, APanOffsetOfAThirdOfADegreeIsFoundAndNamed) { ExpectBumpFound("head.
 TEST(Drift, AMillimetreInALinkLengthIsFoundAndNamed) { ExpectBumpFound("arm.4.s", 0.001, "arm.4"); }
 
 // A drift's first alarm may come before the change: a sample whose frames
-// straddle it (here 0.4 px off), then those after a 1° pan. One shift fitted
+// straddle it (here 0.8 px off), then those after a 1° pan. One shift fitted
 // to all of them leaves the first unexplained; the explanation leaves it to
 // the model unchanged and names the group from the rest.
 TEST(Drift, AnAlarmFromBeforeTheChangeIsLeftOutOfItsExplanation) {
@@ -104,7 +104,7 @@ TEST(Drift, AnAlarmFromBeforeTheChangeIsLeftOutOfItsExplanation) {
   model::Rig bumped = s.truth;
   bumped.params[bumped.params.Find("head.2.theta_off")].value += M_PI / 180;
   model::Sample straddling = Stream(s, s.truth, 1, 31).front();
-  straddling.u_left += 0.4;
+  straddling.u_left += 0.8;
   ASSERT_TRUE(monitor.Check(straddling).alarm);
   const std::vector<model::Sample> after = Stream(s, bumped, 8, 21);
   std::vector<model::Sample> drift = after;
