@@ -57,6 +57,14 @@ std::vector<double> TouchedDirections(const cv::Mat& grey, const cv::Mat& backgr
 // pixel, and twice the point-spread's σ beyond it.
 double TouchReach(double r, double blur) { return (1.0 + 2 * blur) / std::max(r, 1.0); }
 
+// Whether direction `angle` (rad, from the centre) lies within `reach` of
+// one of the `touched` directions along the rim.
+bool Touched(const std::vector<double>& touched, double angle, double reach) {
+  for (double t : touched)
+    if (std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach) return true;
+  return false;
+}
+
 // The share of a unit pixel covered by a half-plane whose edge passes at
 // signed distance s from the pixel's centre (positive: the centre is inside),
 // with the edge's normal at angle θ: the distribution of a uniform square
@@ -205,14 +213,8 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
       outline->touched =
           TouchedDirections(grey, background, cx, cy, r, touch_threshold, frame.blur, &outline->surrounded, frame);
       const double reach = TouchReach(r, frame.blur);
-      for (size_t i = 0; i < edge.size(); ++i) {
-        const double a = std::atan2(edge[i].y - cy, edge[i].x - cx);
-        for (double b : outline->touched)
-          if (std::abs(std::remainder(a - b, 2 * M_PI)) <= reach) {
-            clean[i] = 0;
-            break;
-          }
-      }
+      for (size_t i = 0; i < edge.size(); ++i)
+        if (Touched(outline->touched, std::atan2(edge[i].y - cy, edge[i].x - cx), reach)) clean[i] = 0;
       // Touched (with the reach) most of the way round, the tip blends with
       // what surrounds it nearly evenly: the whole outline is fitted.
       const long kept = std::count(clean.begin(), clean.end(), 1);
@@ -270,10 +272,7 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
       const double d = out.norm();
       double behind = b[x];
       if (d > outline.r - 1.0 - 2 * frame.blur) {  // a touching pixel's blur reaches inside the rim too
-        const double angle = std::atan2(out.y(), out.x());
-        bool touched = false;
-        for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
-        if (touched) continue;
+        if (Touched(outline.touched, std::atan2(out.y(), out.x()), reach)) continue;
         if (outline.surrounded && d > 1e-9) {
           const Eigen::Vector2d beyond = frame.From(centre + (outline.r + RingStart(frame.blur) + 1.0) / d * out);
           const double seen = Bilinear(grey, beyond.x(), beyond.y());
@@ -341,10 +340,7 @@ bool EdgeBlur(const cv::Mat& grey, const cv::Mat& background, const cv::Rect& bo
       const Eigen::Vector2d out = frame.To(x, y) - centre;
       const double d = out.norm();
       if (!(d > 1e-9) || std::abs(d - outline.r) > kBand || !(peak - b[x] > 10)) continue;
-      const double angle = std::atan2(out.y(), out.x());
-      bool touched = false;
-      for (double t : outline.touched) touched = touched || std::abs(std::remainder(angle - t, 2 * M_PI)) <= reach;
-      if (touched) continue;
+      if (Touched(outline.touched, std::atan2(out.y(), out.x()), reach)) continue;
       const Eigen::Vector2d normal = frame.stretch * (out / d);
       pixels.push_back({d, normal / normal.norm(), normal.norm(), (g[x] - b[x]) / (peak - b[x])});
     }
