@@ -215,6 +215,7 @@ void SolveOnce(const model::Rig& start, const std::vector<model::Sample>& sample
   if (summary.normal_matrix.rows() == n) {
     Covariance(summary.normal_matrix, out->sigma * out->sigma, &out->covariance);
     WidenForMoves(problem, summary.x, samples, options, out);
+    CovarianceUnderLoss(problem, summary.x, options, out);
     for (int c = 0; c < n; ++c) out->std_dev[out->free[c]] = std::sqrt(out->covariance(c, c));
   }
 }
@@ -406,17 +407,19 @@ std::string FitFigures(const CalibrationResult& r, const std::string& unit) {
     out << "RMS " << FormatNumber(r.image_rms, 4) << " " << px << ", σ̂ " << FormatNumber(r.image_sigma, 4) << " " << px;
   else
     out << "no RMS (the estimate puts a tip behind a camera or on parallel lines of sight)";
-  // With a robust loss the covariance is scaled by the loss's σ̂, not the
-  // plain one: large residuals count less there.
+  // With a robust loss the covariance is scaled by the M-estimator's σ_ψ
+  // (solver/covariance.h), not the plain σ̂.
   if (r.loss != LossKind::kNone && std::isfinite(r.sigma) && r.residual == model::ResidualKind::kImage)
-    out << " (the std are scaled by " << FormatNumber(r.sigma, 4) << " " << px << ", the σ̂ of the " << LossKindNames()(r.loss)
-        << " cost at " << FormatNumber(r.loss_scale, 4) << " " << px << ")";
+    out << " (the std are scaled by " << FormatNumber(r.sigma, 4) << " " << px << ", the spread the "
+        << LossKindNames()(r.loss) << " loss at " << FormatNumber(r.loss_scale, 4) << " " << px
+        << " sees: its residuals' pull over their slope)";
   out << ", " << r.num_image_residuals << " image residuals, " << r.free.size() << " free parameters, "
       << r.iterations << " iterations (" << r.accepted_steps << " steps accepted";
   if (r.prior_scale > 0) {
     int priors = 0;
     for (int i : r.free) priors += r.rig.params[i].HasPrior();
-    out << "; " << priors << " priors: with their rows σ̂ is " << FormatNumber(r.prior_scale, 4) << ", which scales the std";
+    out << "; " << priors << " priors: with their rows σ̂ is " << FormatNumber(r.prior_scale, 4);
+    if (r.loss == LossKind::kNone) out << ", which scales the std";
   }
   if (r.rejection_rounds > 0) out << ", over " << r.rejection_rounds + 1 << " solves";
   out << ")";

@@ -72,7 +72,7 @@ struct CalibrationResult {
   model::Rig rig;                  // the estimate (start values where not free)
   std::vector<int> free;           // indices into rig.params
   Eigen::VectorXd std_dev;         // per table entry; NaN where fixed or undetermined
-  Eigen::MatrixXd covariance;      // free × free, (CᵀC)⁻¹σ̂², widened for moves' shared errors (moves)
+  Eigen::MatrixXd covariance;      // free × free, (CᵀC)⁻¹σ̂² (under a loss σ_ψ²(JᵀJ)⁻¹), widened for moves (moves)
   // Moves of the arm whose samples (model::Sample::move) share much of their
   // tracking error, which σ̂²A⁻¹ would count as independent: the covariance
   // is σ̂²A⁻¹ widened by move_widening, the median over the parameters of
@@ -89,8 +89,8 @@ struct CalibrationResult {
   int num_residuals = 0;
   double rms = 0;                  // sqrt(Σr²/N) of the residual solved (image units, or length for task space)
   // σ̂, the scale of the covariance: sqrt(Σr²/(N − n)) of the residual
-  // solved, or with a robust loss sqrt(Σρ(r²)/(N − n)) (below the plain one
-  // when large residuals are down-weighted).
+  // solved, or with a robust loss the M-estimator's σ_ψ (solver/covariance.h,
+  // CovarianceUnderLoss).
   double sigma = 0;
   // The image-space figures at the estimate, whatever residual was solved:
   // the ones validation and the report compare (model::ImageUnit). Equal to

@@ -12,6 +12,7 @@
 
 #include "base/numbers.h"
 #include "solver/lm.h"
+#include "solver/prior.h"
 
 namespace autocal::solver {
 
@@ -132,6 +133,44 @@ void WidenForMoves(const CalibrationProblem& problem, const Eigen::VectorXd& x, 
   out->covariance *= w * w;
   out->moves = moves;
   out->move_widening = w;
+}
+
+void CovarianceUnderLoss(const CalibrationProblem& problem, const Eigen::VectorXd& x, const CalibrationOptions& options,
+                         CalibrationResult* out) {
+  const Loss& loss = options.solver.loss;
+  const int n = problem.NumParameters(), k = problem.BlockSize(), m = problem.NumBlocks();
+  if (loss.kind == LossKind::kNone || out->covariance.rows() != n) return;
+  const std::vector<int> groups = problem.ResidualGroups();
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);
+  RowMajorMatrix J(k, n);
+  Eigen::VectorXd r(k);
+  double pull = 0, slope = 0, slope2 = 0;  // Σ‖ψ_g‖², Σ tr ∂ψ_g/∂r_g, Σ (tr ∂ψ_g/∂r_g / g)² · g
+  for (int b = 0; b < m; ++b) {
+    if (!problem.EvaluateBlock(b, x, r.data(), J.data()) || !r.allFinite() || !J.allFinite()) return;
+    jtj.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+    int row = 0;
+    for (const int g : groups) {
+      const double s = r.segment(row, g).squaredNorm();
+      double rho = 0, drho = 1;
+      loss.Evaluate(s, &rho, &drho);
+      pull += drho * drho * s;
+      const double trace = g * drho + 2 * loss.Curvature(s) * s;  // ∂ψ/∂r = ρ'·I + 2ρ''·r·rᵀ
+      slope += trace, slope2 += trace * trace / g;
+      row += g;
+    }
+  }
+  const int M = m * k, p = problem.Prior()->size();
+  if (M + p <= n || !(slope > 0) || !(pull > 0)) return;
+  // Huber's correction for the parameters fitted (his K, §7.6), from the
+  // spread of the slope over the rows.
+  const double mean = slope / M, K = 1 + static_cast<double>(n) / M * std::max(0.0, slope2 / M / (mean * mean) - 1);
+  const double sigma2 = K * K * pull / (M + p - n) / (mean * mean);
+  jtj = jtj.selfadjointView<Eigen::Lower>();
+  AddPriorInformation(out->rig.params, out->free, std::sqrt(sigma2), &jtj);
+  Eigen::MatrixXd covariance;
+  if (!Covariance(jtj, sigma2 * out->move_widening * out->move_widening, &covariance)) return;
+  out->covariance = covariance;
+  out->sigma = std::sqrt(sigma2);
 }
 
 }  // namespace autocal::solver

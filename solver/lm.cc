@@ -40,6 +40,19 @@ void Loss::Evaluate(double s, double* rho, double* drho) const {
   }
 }
 
+double Loss::Curvature(double s) const {
+  const double b2 = scale * scale;
+  switch (kind) {
+    case LossKind::kNone:
+      return 0;
+    case LossKind::kHuber:
+      return s <= b2 ? 0 : -0.5 * scale / (s * std::sqrt(s));
+    case LossKind::kCauchy:
+      return -1.0 / (b2 * (1.0 + s / b2) * (1.0 + s / b2));
+  }
+  return 0;
+}
+
 bool Options::IsValid(std::string* error) const {
   auto fail = [&](const std::string& what) {
     if (error) *error = what;

@@ -24,6 +24,8 @@ struct Loss {
   double scale = 1.0;  // b, in residual units
   // ρ(s) and ρ'(s) for a squared norm s.
   void Evaluate(double s, double* rho, double* drho) const;
+  // ρ''(s): how fast a group's weight falls as it grows (0 without a loss).
+  double Curvature(double s) const;
 };
 
 struct Options {

@@ -17,6 +17,7 @@ target_link_libraries(model_tests PRIVATE autocal::model autocal::sim opencv_cal
 
 autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc
              solver/validation_test.cc solver/time_offset_test.cc solver/weak_tip_test.cc solver/prior_test.cc
+             solver/loss_covariance_test.cc
              solver/model_choice_test.cc)
 target_link_libraries(solver_tests PRIVATE autocal::solver autocal::sim autocal::plan autocal::config)
 target_compile_definitions(solver_tests PRIVATE AUTOCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
