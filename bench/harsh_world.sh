@@ -12,6 +12,8 @@
 #   AUTOCAL=path/to/autocal bench/harsh_world.sh …   (default: build/app/autocal)
 #   REUSE=1 bench/harsh_world.sh OUT …     tracks and calibrates OUT's recordings again
 #                                         (another build's tracker on the same frames)
+#   SEED=N bench/harsh_world.sh OUT …      renders with recording seed N (default 1): another
+#                                         draw of the same rig's noise (bench/harsh_mc.sh)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 autocal=${AUTOCAL:-$root/build/app/autocal}
@@ -40,10 +42,11 @@ for kind in "${kinds[@]}"; do
   config=$out/$kind.yaml
   added=$(keys "$kind" | sed 's/^/      /')
   case $kind in sensor|lab|factory|harsh) drop=1 ;; *) drop= ;; esac
-  awk -v added="$added" -v drop="$drop" '
+  awk -v added="$added" -v drop="$drop" -v seed="${SEED:-1}" '
     drop && /^      sensor_noise: / { next }
+    /^      seed: 1$/ { sub(/1$/, seed) }
     { print }
-    /^      seed: 1$/ && added != "" { print added }' "$root/samples/default.yaml" > "$config"
+    /^      seed: [0-9]+$/ && added != "" { print added }' "$root/samples/default.yaml" > "$config"
   if [ "${REUSE:-0}" != 1 ] || [ ! -f "$out/$kind/recording.yaml" ]; then
     "$autocal" simulate "$config" --force --out "$out/$kind" > "$out/$kind.simulate.log" 2>&1
   fi
