@@ -5,7 +5,8 @@
 # `autocal run` as a user would, then graded against the rendered truth.
 # One line per kind: configurations found of those both cameras see, the
 # tips' error (bench/track_error.py), σ̂, the worst free parameters against
-# the truth (bench/vs_truth.py) and what `run` said of its validation.
+# the truth (bench/vs_truth.py), the tips' mean error along the pointer
+# (bench/along_pointer.py) and what `run` said of its validation.
 # About a minute a kind on two cores.
 #
 #   bench/harsh_world.sh OUT [KIND …]      (default: every kind)
@@ -57,8 +58,16 @@ for kind in "${kinds[@]}"; do
             "$out/$kind/truth_samples.csv")
   errors=$(/usr/bin/python3 "$root/bench/track_error.py" "$out/$kind/truth_samples.csv" "$out/$kind/run/samples.csv" |
            sed 's/^[^:]*: //')
+  # The pointer's direction in the images: the truth, and the truth with
+  # the pointer (arm.6.a) a centimetre shorter.
+  sed 's/^\(      arm\.6\.a:\).*/\1 0.09/' "$config" > "$out/$kind.short.yaml"
+  "$autocal" predict "$config" --truth --samples "$out/$kind/truth_samples.csv" --out "$out/$kind.truth.csv" > /dev/null
+  "$autocal" predict "$out/$kind.short.yaml" --truth --samples "$out/$kind/truth_samples.csv" \
+    --out "$out/$kind.short.csv" > /dev/null
+  along=$(/usr/bin/python3 "$root/bench/along_pointer.py" "$out/$kind/truth_samples.csv" "$out/$kind.truth.csv" \
+          "$out/$kind.short.csv" "$out/$kind/run/samples.csv")
   grade=$(/usr/bin/python3 "$root/bench/vs_truth.py" "$out/$kind/run/result.yaml" "$out/$kind/truth.yaml")
   sigma=$(grep -o 'σ̂ [0-9.]* px' "$out/$kind.run.log" | head -1 || true)
   said=$(grep -o 'the calibration [a-zA-Z ]*' "$out/$kind.run.log" | head -1 || true)
-  echo "$kind: of $visible visible, $errors; $sigma; $grade; $said"
+  echo "$kind: of $visible visible, $errors; $along; $sigma; $grade; $said"
 done

@@ -300,7 +300,7 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
       double slope = 0;
       const double share =
           BlurredCoverage((p[2] - d) / scale, normal.x() / scale, normal.y() / scale, frame.blur, &slope);
-      if (outline.covered && iteration > 0 && q.share - share < -0.15) continue;
+      if (iteration > 0 && q.share - share < -0.15) continue;
       slope /= scale;
       const Eigen::Vector3d J(slope * out.x() / d, slope * out.y() / d, slope);  // ∂share/∂(cx, cy, r)
       A += J * J.transpose();

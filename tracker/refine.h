@@ -77,10 +77,13 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 //   along the pixel's radius, where that differs from the learned background
 //   by `touch_threshold` (the surface behind the tip, which the learned
 //   background does not hold);
-// - with something in front of the disc (`covered`: the pointer seen across
-//   its edge), pixels darker than the fitted disc by over 0.15 of the tip's
-//   contrast are dropped from the second iteration on: the cover and its
-//   blended edge.
+// - pixels darker than the fitted disc by over 0.15 of the tip's contrast
+//   are dropped from the second iteration on: something in front of the
+//   disc (`covered`: the pointer seen across its edge) and its blended edge,
+//   and the rim a touching link darkens beyond the touch's reach (its
+//   codec's ringing and its blur spread over the neighbouring pixels; left
+//   in, they pushed the tip 0.02–0.05 px away from the pointer at the mean
+//   through a camera's JPEG or a soft lens, docs/TRACKER.md).
 // In `frame` (the outline's, CircleCentre's) the disc is the frame's circle,
 // an ellipse in the image: each pixel's distance to its rim is measured
 // along the ellipse's normal, and its share is blurred by the frame's
