@@ -108,6 +108,9 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
       ReadSamples(samples_path, work.rig.layout, &out.value.samples).ok()) {
     hooks.Note("track: reusing " + samples_path + " (recording and settings unchanged; --fresh redoes it)");
     out.value.tracking = ReadText((keep / "summary.txt").string());
+    std::istringstream cautions(ReadText((keep / "cautions.txt").string()));
+    for (std::string line; std::getline(cautions, line);)
+      if (!line.empty()) out.value.cautions.push_back(line);
     out.value.thumbnails = LoadThumbnails(keep);
     return out;
   }
@@ -116,7 +119,10 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
   if (!out.outcome.ok()) return out;
   out.value.file = samples_path;
   SaveThumbnails(out.value.thumbnails, keep);
+  std::string cautions;
+  for (const std::string& c : out.value.cautions) cautions += c + "\n";
   if (!config::WriteFileAtomically((keep / "summary.txt").string(), out.value.tracking, &error) ||
+      !config::WriteFileAtomically((keep / "cautions.txt").string(), cautions, &error) ||
       !cache.Finish("track", key, &error))
     hooks.Note("note: " + error + " (the stage will be redone)");
   return out;
@@ -482,6 +488,7 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
     if (!config::WriteFileAtomically(dropped_path.string(), csv.str(), &error)) return {out.value, Outcome::BadInput(error)};
     dropped_note = "why each configuration was dropped, in full: " + dropped_path.string() + "\n";
   }
+  out.value.cautions = tracker::Cautions(st);
   out.value.tracking = tracker::FormatStats(st) + std::to_string(out.value.samples.size()) + " samples written to " +
                        outputs.samples_path + "\n" + dropped_note;
   hooks.Note(out.value.tracking.substr(0, out.value.tracking.size() - 1));

@@ -159,6 +159,7 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   report.null_threshold = work.identifiability.null_threshold;
   report.weak_threshold = work.identifiability.weak_threshold;
   report.tracking = data.tracking;
+  report.cautions = data.cautions;
   report.thumbnails = data.thumbnails;
   if (r.IsSolutionUsable())
     report.identifiability = solver::AnalyzeIdentifiability(r.rig, samples, work.calibration.residual,

@@ -119,7 +119,9 @@ std::string ShortSummary(const ReportInput& in) {
   std::ostringstream s;
   s << "status: " << solver::StatusNames()(r.status) << "; " << solver::FitFigures(r, in.unit) << "; "
     << in.samples.size() << " samples\n";
-  s << "validation: " << in.validation.message << "\n" << GroupTable(in, false);
+  s << "validation: " << in.validation.message;
+  if (!in.cautions.empty()) s << " That holds for its predictions; for its parameters, see the caution below.";
+  s << "\n" << GroupTable(in, false);
   if (std::isfinite(in.validation.median_tip)) s << HeldOutTipLine(in) << "\n";
   const auto weak = r.IsSolutionUsable() ? Weakest(r, 3) : std::vector<std::pair<std::string, double>>();
   if (!weak.empty()) {
@@ -130,6 +132,7 @@ std::string ShortSummary(const ReportInput& in) {
     }
     s << "\n";
   }
+  for (const std::string& c : in.cautions) s << "caution: " << c << "\n";
   return s.str();
 }
 
@@ -188,6 +191,7 @@ std::string SummaryMarkdown(const ReportInput& in) {
     md << "- **Weak direction:** " << weak << "\n";
   if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
     md << "- **Priors:** " << priors << "\n";
+  for (const std::string& c : in.cautions) md << "- **Caution:** " << c << "\n";
   if (HasCoverage(in)) md << "- **Image coverage:** " << CoverageLine(in) << "\n";
   if (const std::string structure = StructureLine(ResidualStructure(in, ComputeResiduals(in))); !structure.empty())
     md << "- **Residual structure:** " << structure << " (plots/structure.png)\n";
@@ -282,6 +286,7 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
     html << "<li class=\"bad\">Weak direction: " << Html(weak) << "</li>\n";
   if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
     html << "<li>Priors: " << Html(priors) << "</li>\n";
+  for (const std::string& c : in.cautions) html << "<li class=\"bad\">Caution: " << Html(c) << "</li>\n";
   html << "</ul>\n";
   auto img = [&](const std::string& name, const std::string& caption, const std::string& note = "") {
     if (!embedded.count(name)) return;

@@ -30,6 +30,7 @@ struct ReportInput {
   double null_threshold = 1e-9, weak_threshold = 1e-6;  // its thresholds (check:)
   solver::ValidationResult validation;
   std::string tracking;                      // the tracker's summary, when the samples were tracked
+  std::vector<std::string> cautions;         // what the tracking saw that the std do not hold
   solver::ModelChoice lens_models;           // check.models: every lens model fitted (no fits: not asked)
   std::vector<Thumbnail> thumbnails;
   std::vector<std::string> files;            // other outputs, relative to the folder

@@ -282,9 +282,8 @@ class BrightDetector final : public BlobDetector {
   // A tip's measured blur into the camera's: the median of the last
   // kBlurTips tips', from the kBlurFirst-th on (one tip's is scattered by
   // the noise, and by what touches it unseen), and taken as sharp up to
-  // kSharpBlur. The rendered sharp recordings' tips measure σ 0.15 px at the
-  // median and 0.21 px at the 90th percentile (the codec's and the sensor's
-  // share); those rendered with a point-spread of σ 1 px, 1.02 px.
+  // kSharpLensBlur; tips rendered with a point-spread of σ 1 px measure
+  // 1.02 px.
   static constexpr size_t kBlurTips = 31, kBlurFirst = 9;
   // Once kBlurTips are measured, every kBlurEvery-th tip is: a lens's blur
   // changes slowly, and measuring every tip made `autocal track` on the
@@ -293,15 +292,19 @@ class BrightDetector final : public BlobDetector {
   static constexpr long kBlurEvery = 32;
   bool WantsBlur() { return recent_.size() < kBlurTips || ++since_blur_ % kBlurEvery == 0; }
   void Learn(double blur) {
-    static constexpr double kSharpBlur = 0.4;  // px
     recent_.push_back(blur);
     if (recent_.size() > kBlurTips) recent_.pop_front();
     if (recent_.size() < kBlurFirst) return;
     std::vector<double> sorted(recent_.begin(), recent_.end());
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    blur_ = median > kSharpBlur ? median : 0;
+    seen_blur_ = sorted[sorted.size() / 2];
+    blur_ = seen_blur_ > kSharpLensBlur ? seen_blur_ : 0;
   }
+
+ public:
+  double LensBlur() const override { return seen_blur_; }
+
+ private:
 
   // The lens's fall-off (vignetting) as the tips show it: an evenly bright
   // tip's peak is P0 · (1 − v ρ²), ρ its distance from the image's centre
@@ -356,7 +359,8 @@ class BrightDetector final : public BlobDetector {
   cv::Mat thresholds_;     // the bright threshold per pixel of the camera's image, with vignetting_
   std::deque<double> recent_;  // the last tips' blur (EdgeBlur)
   long since_blur_ = 0;        // tips since recent_ filled
-  double blur_ = 0;            // the camera's, as the tips show it
+  double seen_blur_ = -1;      // the median of recent_, once kBlurFirst are measured
+  double blur_ = 0;            // the camera's, as the tips show it: seen_blur_, or 0 up to kSharpLensBlur
 };
 
 // A compact blob inside an HSV colour range (a painted ball).

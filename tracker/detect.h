@@ -76,7 +76,16 @@ class TipDetector {
   // are in the image's own pixels.
   virtual Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background,
                            DetectionTrace* trace = nullptr, cv::Point origin = {}) = 0;
+  // The σ (px) of the lens's point-spread as its tips have shown it so far
+  // (the bright cue's outline fit learns it), or −1 before it is known or
+  // where the cue does not measure it.
+  virtual double LensBlur() const { return -1; }
 };
+
+// Up to this σ (px) of its point-spread a lens counts as sharp: the rendered
+// sharp recordings' tips measure 0.15 px at the median and 0.21 px at the
+// 90th percentile (the codec's and the sensor's share).
+constexpr double kSharpLensBlur = 0.4;
 
 // A camera's lens as the bright cue's outline fit needs it: the model and
 // its nominal intrinsics (model/camera.h's order, the rig's). Off the axis

@@ -68,6 +68,21 @@ std::string LogSpan(double begin, double end, double log_start) {
   return FormatFixed(begin) + "–" + FormatFixed(end) + " s";
 }
 
+std::vector<std::string> Cautions(const Stats& st) {
+  const bool left = st.left.lens_blur > kSharpLensBlur, right = st.right.lens_blur > kSharpLensBlur;
+  if (!left && !right) return {};
+  const std::string which = left && right ? "both cameras' lenses are soft (their tips show a point-spread of σ " +
+                                                FormatNumber(st.left.lens_blur, 2) + " and " +
+                                                FormatNumber(st.right.lens_blur, 2) + " px)"
+                            : std::string("the ") + (left ? "left" : "right") +
+                                  " camera's lens is soft (its tips show a point-spread of σ " +
+                                  FormatNumber((left ? st.left : st.right).lens_blur, 2) + " px)";
+  return {which + ": the tip is fitted through the blur, but on rendered recordings a soft lens still left it " +
+          "0.01–0.03 px off along the pointer, the same way at every configuration. The fit absorbs that into the " +
+          "pointer's length and the cameras' depths, and their std do not hold it (docs/ACCURACY.md, \"A harsh " +
+          "world\"). Focus the lens, or give the pointer's length a prior from its drawing."};
+}
+
 std::string FormatStats(const Stats& st) {
   std::ostringstream out;
   for (const std::string& d : st.damage) out << "damaged: " << d << "\n";
@@ -82,6 +97,9 @@ std::string FormatStats(const Stats& st) {
     if (c->segments_learned_early)
       out << " (" << c->segments_learned_early << " learned from its start only: its settled frames would overflow "
           << "max_buffered_frames while they waited for the whole)";
+    if (c->lens_blur >= 0)
+      out << "; the lens's blur at the tips σ " << FormatNumber(c->lens_blur, 2) << " px ("
+          << (c->lens_blur > kSharpLensBlur ? "soft: the tip is fitted through it" : "sharp") << ")";
     out << "\n";
   }
   out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";

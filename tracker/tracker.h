@@ -50,6 +50,7 @@ struct CameraStats {
   // from the whole, the settled frames waiting for it would have overflowed
   // max_buffered_frames (a fixed camera's one long segment).
   int segments_learned_early = 0;
+  double lens_blur = -1;  // px: σ of the lens's point-spread at the tips (TipDetector::LensBlur), −1 unknown
 };
 
 // A settled configuration without a sample: why, in a few words for the
@@ -127,6 +128,10 @@ struct TrackHooks {
 // The tracker's account of every frame and configuration, a few lines for a
 // person (what `track` prints).
 std::string FormatStats(const Stats& stats);
+// What the tracking saw that the calibration's std do not include (a soft
+// lens), one sentence each for the run's summary and report; empty when
+// nothing.
+std::vector<std::string> Cautions(const Stats& stats);
 
 // A span of log time for a person: "126.475–126.920 s" on a log that counts
 // from its own start, "12.305–12.750 s into the joint log" on one that counts

@@ -26,6 +26,8 @@ struct Grade {
   int moving = 0;  // examined frames whose tip-shaped blobs were all away from the still tip
   int crowded = 0;  // examined frames with more than one tip-shaped blob
   double median = 0, p99 = 0, worst = 0;
+  double lens_blur[2] = {-1, -1};    // left, right: as the tracker measured it
+  std::vector<std::string> cautions;  // tracker::Cautions
 };
 
 // A sample config changed by `edit`, rendered at its configurations (planned
@@ -62,6 +64,8 @@ Grade TrackRecording(const std::string& config, const std::string& name,
   EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
   for (const CameraStats* c : {&result.stats.left, &result.stats.right})
     g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
+  g.lens_blur[0] = result.stats.left.lens_blur, g.lens_blur[1] = result.stats.right.lens_blur;
+  g.cautions = Cautions(result.stats);
   std::vector<double> errors;
   for (const sim::SettledConfiguration& truth : summary.settled) {
     const TrackedSample* match = nullptr;
@@ -125,6 +129,11 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
   EXPECT_EQ(g.from_hidden, 0);
   EXPECT_LE(g.median, 0.1);
   EXPECT_LE(g.p99, 0.5);
+  for (const double blur : g.lens_blur) {  // measured, and sharp
+    EXPECT_GE(blur, 0);
+    EXPECT_LT(blur, kSharpLensBlur);
+  }
+  EXPECT_TRUE(g.cautions.empty()) << g.cautions.front();
 }
 
 // Fixed cameras (samples/fixed_cameras.yaml, 30 of its random
@@ -204,7 +213,10 @@ TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
 // was fitted against its own halo: here 0.140 px from the truth at the
 // median, 0.34 px at most. With the blur each camera's tips show (EdgeBlur,
 // σ measured 1.02 px) the ring starts beyond the halo and the disc is
-// fitted through the blur: 0.037 px, 0.20 px at most.
+// fitted through the blur: 0.037 px, 0.20 px at most. The tracker says the
+// lens is soft, and cautions that the pointer's length may hold a bias its
+// std do not; the sharp default recording (TrackerDefaultRecording) gets
+// no caution.
 TEST(TrackerSoftRecording, TracksTheTipThroughADefocusedLens) {
   const Grade g = TrackDefaultRecording("soft", [](std::string* yaml) {
     const std::string noise = "      sensor_noise: 1.0";
@@ -215,6 +227,10 @@ TEST(TrackerSoftRecording, TracksTheTipThroughADefocusedLens) {
   EXPECT_EQ(g.from_hidden, 0);
   EXPECT_LE(g.median, 0.05);
   EXPECT_LE(g.p99, 0.5);
+  for (const double blur : g.lens_blur) EXPECT_NEAR(blur, 1.0, 0.2);
+  ASSERT_EQ(g.cautions.size(), 1u);
+  EXPECT_NE(g.cautions[0].find("both cameras' lenses are soft"), std::string::npos) << g.cautions[0];
+  EXPECT_NE(g.cautions[0].find("pointer's length"), std::string::npos) << g.cautions[0];
 }
 
 // The harder recording: a bright ball of the tip's size moving through the
