@@ -87,7 +87,7 @@ case "${1:-}" in
     cmake --build "$asan" -j2
     cd "$asan"
     exec ctest --output-on-failure -j2 \
-      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerSoftRecording\..*|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerFisheyeRecording\..*|TrackerRationalRecording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|ModelChoice\.EachLensIsChosenFromItsOwnData|ModelChoice\.AModelTooSimpleIsNamed)$'
+      -E '^(Tour\..*|AppCli\.RunReusesFinishedStages|AppCli\.ARecordingWhoseJointLogIs40MillisecondsOffGivesItsClocks|AppCli\.ARecordingWhoseClockDriftsGivesItsRate|RecordingTest\.SameConfigAndSeedGiveIdenticalFiles|TrackerDefaultRecording\.FindsEveryVisibleTipAndNoHiddenOne|TrackerHardRecording\.DistractorAndNoise|TrackerSoftRecording\..*|TrackerDimCorners\..*|TrackerUr5Recording\..*|TrackerFixedCameras\..*|TrackerFisheyeRecording\..*|TrackerRationalRecording\..*|TrackerMotion\..*|Live\..*|BagTest\..*|BagCli\..*|TimeOffset\.TheFramesOfOneMoveShareTheirErrorAndTheStdsSaySo|Planner\.BeatsRandomConfigurationsFromTheSameCandidates|ModelChoice\.EachLensIsChosenFromItsOwnData|ModelChoice\.AModelTooSimpleIsNamed)$'
     ;;
   build)
     ;;

@@ -447,6 +447,28 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
   std::string error;
   if (!tracker::Track(*files, e.rig, e.tracker, &result, &error, track_hooks))
     return {out.value, Outcome::BadInput(error)};
+  // A camera learns a soft lens or its fall-off from its tips: the tips
+  // before it had were found as through a sharp, even lens, and some
+  // configurations may have been lost to that. Once more from the start,
+  // knowing the lens; kept if it gives more samples.
+  if (!result.stats.stopped && !result.stats.dropped.empty() &&
+      (result.stats.left.lens.Informative() || result.stats.right.lens.Informative())) {
+    hooks.Note("track: " + std::to_string(result.samples.size()) + " samples, " +
+               std::to_string(result.stats.dropped.size()) + " configurations dropped; the tips showed the lens " +
+               "soft or falling off only as they came: tracking again from the start, knowing it");
+    const Progress again = hooks.ProgressOf("tracking frames again");
+    tracker::TrackHooks second_hooks = track_hooks;
+    second_hooks.progress = [&](const tracker::TrackProgress& p) { return again(p.frames_done, p.frames_total); };
+    second_hooks.start_left = result.stats.left.lens, second_hooks.start_right = result.stats.right.lens;
+    tracker::TrackResult second;
+    std::string second_error;
+    const bool ran = tracker::Track(*files, e.rig, e.tracker, &second, &second_error, second_hooks);
+    const bool better = ran && !second.stats.stopped && second.samples.size() > result.samples.size();
+    hooks.Note("track: the second pass gives " + (ran ? std::to_string(second.samples.size()) + " samples" :
+                                                         "none (" + second_error + ")") +
+               (second.stats.stopped ? " (stopped)" : "") + "; " + (better ? "kept" : "the first pass is kept"));
+    if (better) result = std::move(second);
+  }
   const tracker::Stats& st = result.stats;
   std::vector<std::pair<std::string, std::vector<double>>> columns;
   for (const char* name :

@@ -214,6 +214,7 @@ class BrightDetector final : public BlobDetector {
   // most of a frame is then never touched twice. Bright enough is the
   // threshold as the lens's fall-off dims it there (Threshold).
   bool Roi(const cv::Mat& grey, cv::Point origin, cv::Rect* roi) override {
+    if (vignetting_ > 0 && thresholds_.empty() && origin == cv::Point()) BuildThresholds(grey.size());
     const cv::Rect in_camera(origin, grey.size());
     if (vignetting_ > 0 && (in_camera & cv::Rect(cv::Point(0, 0), thresholds_.size())) == in_camera)
       cv::compare(grey, thresholds_(in_camera), w_.bright, cv::CMP_GE);
@@ -302,7 +303,13 @@ class BrightDetector final : public BlobDetector {
   }
 
  public:
-  double LensBlur() const override { return seen_blur_; }
+  LensShown Shown() const override { return {seen_blur_, vignetting_}; }
+  void StartFrom(const LensShown& shown) override {
+    seen_blur_ = shown.blur;
+    blur_ = seen_blur_ > kSharpLensBlur ? seen_blur_ : 0;
+    vignetting_ = shown.vignetting > kSlightFallOff ? shown.vignetting : 0;
+    thresholds_.release();  // built at the first full frame (Roi), when its size is known
+  }
 
  private:
 
@@ -336,12 +343,17 @@ class BrightDetector final : public BlobDetector {
       return;
     }
     vignetting_ = v;
+    BuildThresholds(image);
+  }
+  // thresholds_ for an image of that size, with vignetting_.
+  void BuildThresholds(const cv::Size& image) {
+    const double cx = (image.width - 1) / 2.0, cy = (image.height - 1) / 2.0;
     thresholds_.create(image, CV_8U);
     for (int y = 0; y < image.height; ++y) {
       uchar* t = thresholds_.ptr<uchar>(y);
       for (int x = 0; x < image.width; ++x)
-        t[x] = cv::saturate_cast<uchar>(
-            o_.bright_threshold * (1 - v * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (cx * cx + cy * cy)));
+        t[x] = cv::saturate_cast<uchar>(o_.bright_threshold * (1 - vignetting_ * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) /
+                                                                       (cx * cx + cy * cy)));
     }
   }
   // The bright threshold at a point of the camera's image.
@@ -447,6 +459,8 @@ std::optional<Lens> LensOf(const model::Rig& rig, const std::string& camera) {
   if (!(lens.k[model::kF] > 0)) return std::nullopt;
   return lens;
 }
+
+bool LensShown::Informative() const { return blur > kSharpLensBlur || vignetting > 0; }
 
 std::unique_ptr<TipDetector> MakeTipDetector(const Options& options, const Lens* lens) {
   switch (options.cue) {

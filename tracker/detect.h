@@ -66,6 +66,17 @@ struct DetectionTrace {
 // subtractors are: an interface, a factory, one hidden implementation per
 // cue. A detector keeps its working images between calls, so a stream's
 // frames reuse them: one detector per camera stream.
+// What a camera's tips show of its lens: the σ (px) of its point-spread
+// (the median of the last tips', −1 before enough are measured) and its
+// fall-off v (the light at the image's corners is 1 − v of the centre's; 0
+// for an even lens, or before enough tips).
+struct LensShown {
+  double blur = -1;
+  double vignetting = 0;
+  // Whether it changes how tips are found: a soft lens, or a fall-off.
+  bool Informative() const;
+};
+
 class TipDetector {
  public:
   virtual ~TipDetector() = default;
@@ -76,10 +87,13 @@ class TipDetector {
   // are in the image's own pixels.
   virtual Detection Detect(const cv::Mat& image, const cv::Mat& grey, const cv::Mat& background,
                            DetectionTrace* trace = nullptr, cv::Point origin = {}) = 0;
-  // The σ (px) of the lens's point-spread as its tips have shown it so far
-  // (the bright cue's outline fit learns it), or −1 before it is known or
-  // where the cue does not measure it.
-  virtual double LensBlur() const { return -1; }
+  // What the tips have shown of the lens so far (the bright cue's outline
+  // fit learns it); nothing where the cue does not measure it.
+  virtual LensShown Shown() const { return {}; }
+  // Starts from what an earlier pass over the same recording's tips showed,
+  // instead of a sharp, even lens: its first tips are then fitted as its
+  // later ones are. The tips go on teaching it as before.
+  virtual void StartFrom(const LensShown&) {}
 };
 
 // Up to this σ (px) of its point-spread a lens counts as sharp: the rendered

@@ -31,6 +31,10 @@ StreamTracker::StreamTracker(const model::Rig& rig, const Options& options, cons
     : impl_(std::make_unique<Impl>(rig, options, overlay_dir)) {}
 StreamTracker::~StreamTracker() = default;
 
+void StreamTracker::StartFrom(Camera camera, const LensShown& shown) {
+  impl_->cams[camera == Camera::kLeft ? 0 : 1]->detector->StartFrom(shown);
+}
+
 bool StreamTracker::PushReadings(double t, const std::vector<double>& readings, std::string* error) {
   Impl& m = *impl_;
   if (static_cast<int>(readings.size()) != m.rig.layout.NumReadings()) {

@@ -44,6 +44,9 @@ class StreamTracker {
   // cam_left. Times must increase; false with `error` otherwise. A longer
   // pause than max_log_gap between two rows is a gap: no window spans it.
   bool PushReadings(double t, const std::vector<double>& readings, std::string* error);
+  // Starts a camera's detector from what an earlier pass showed of its lens
+  // (TipDetector::StartFrom); before its first frame.
+  void StartFrom(Camera camera, const LensShown& shown);
   // No more readings will come (a recorded log, read whole): every frame can
   // be decided at once, and the last run ends with the log.
   void EndOfReadings();

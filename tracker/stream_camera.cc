@@ -464,7 +464,7 @@ void CameraState::ResolveWindow() {
         e.record.crop.release();
     }
     ++stats.examined;
-    stats.lens_blur = detector->LensBlur();
+    stats.lens = detector->Shown();
     ++stats.verdicts[static_cast<int>(d.verdict)];
     if (!e.overlay.empty()) WriteOverlay(e);
     d.tips.clear();

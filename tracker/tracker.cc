@@ -69,14 +69,14 @@ std::string LogSpan(double begin, double end, double log_start) {
 }
 
 std::vector<std::string> Cautions(const Stats& st) {
-  const bool left = st.left.lens_blur > kSharpLensBlur, right = st.right.lens_blur > kSharpLensBlur;
+  const bool left = st.left.lens.blur > kSharpLensBlur, right = st.right.lens.blur > kSharpLensBlur;
   if (!left && !right) return {};
   const std::string which = left && right ? "both cameras' lenses are soft (their tips show a point-spread of σ " +
-                                                FormatNumber(st.left.lens_blur, 2) + " and " +
-                                                FormatNumber(st.right.lens_blur, 2) + " px)"
+                                                FormatNumber(st.left.lens.blur, 2) + " and " +
+                                                FormatNumber(st.right.lens.blur, 2) + " px)"
                             : std::string("the ") + (left ? "left" : "right") +
                                   " camera's lens is soft (its tips show a point-spread of σ " +
-                                  FormatNumber((left ? st.left : st.right).lens_blur, 2) + " px)";
+                                  FormatNumber((left ? st.left : st.right).lens.blur, 2) + " px)";
   return {which + ": the tip is fitted through the blur, but on rendered recordings a soft lens still left it " +
           "0.01–0.03 px off along the pointer, the same way at every configuration. The fit absorbs that into the " +
           "pointer's length and the cameras' depths, and their std do not hold it (docs/ACCURACY.md, \"A harsh " +
@@ -97,9 +97,12 @@ std::string FormatStats(const Stats& st) {
     if (c->segments_learned_early)
       out << " (" << c->segments_learned_early << " learned from its start only: its settled frames would overflow "
           << "max_buffered_frames while they waited for the whole)";
-    if (c->lens_blur >= 0)
-      out << "; the lens's blur at the tips σ " << FormatNumber(c->lens_blur, 2) << " px ("
-          << (c->lens_blur > kSharpLensBlur ? "soft: the tip is fitted through it" : "sharp") << ")";
+    if (c->lens.blur >= 0)
+      out << "; the lens's blur at the tips σ " << FormatNumber(c->lens.blur, 2) << " px ("
+          << (c->lens.blur > kSharpLensBlur ? "soft: the tip is fitted through it" : "sharp") << ")";
+    if (c->lens.vignetting > 0)
+      out << "; its light falls off to " << FormatNumber(100 * (1 - c->lens.vignetting), 2)
+          << " % at the corners (the bright threshold follows it)";
     out << "\n";
   }
   out << "pairs: " << st.pairs << " left frames paired with a right frame, " << st.unpaired << " unpaired";
@@ -306,6 +309,8 @@ bool Track(const RecordingFiles& files, const model::Rig& rig, const Options& o,
   // is decided as it comes), then each video in its own thread, decoding only
   // the frames the tracker wants.
   StreamTracker stream(rig, o, hooks.overlay_dir);
+  stream.StartFrom(Camera::kLeft, hooks.start_left);
+  stream.StartFrom(Camera::kRight, hooks.start_right);
   for (const auto& row : log.rows)
     if (!stream.PushReadings(row[0], std::vector<double>(row.begin() + 1, row.end()), error)) {
       *error = files.LogName() + ": " + *error;

@@ -50,7 +50,7 @@ struct CameraStats {
   // from the whole, the settled frames waiting for it would have overflowed
   // max_buffered_frames (a fixed camera's one long segment).
   int segments_learned_early = 0;
-  double lens_blur = -1;  // px: σ of the lens's point-spread at the tips (TipDetector::LensBlur), −1 unknown
+  LensShown lens;  // what the tips showed of the lens by the end (TipDetector::Shown)
 };
 
 // A settled configuration without a sample: why, in a few words for the
@@ -123,6 +123,9 @@ struct TrackHooks {
   // When not empty: a folder for left_overlay.avi and right_overlay.avi, one
   // frame per examined frame showing mask, candidates, tip and verdict.
   std::string overlay_dir;
+  // What an earlier pass over the same recording showed of each camera's
+  // lens (Stats::lens), to start its detector from (TipDetector::StartFrom).
+  LensShown start_left, start_right;
 };
 
 // The tracker's account of every frame and configuration, a few lines for a

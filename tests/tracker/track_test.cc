@@ -28,13 +28,16 @@ struct Grade {
   double median = 0, p99 = 0, worst = 0;
   double lens_blur[2] = {-1, -1};    // left, right: as the tracker measured it
   std::vector<std::string> cautions;  // tracker::Cautions
+  int first_found = -1;               // tracked twice: the first pass's found (the grade is the second's)
 };
 
 // A sample config changed by `edit`, rendered at its configurations (planned
 // ones when it has data.simulate.plan), tracked with its tracker: options
-// and graded against its truth.
+// and graded against its truth. With `twice`, tracked again starting from
+// the lens as the first pass showed it (TrackHooks::start_left, start_right),
+// and the second pass graded.
 Grade TrackRecording(const std::string& config, const std::string& name,
-                     const std::function<void(std::string*)>& edit) {
+                     const std::function<void(std::string*)>& edit, bool twice = false) {
   std::ifstream in(std::string(AUTOCAL_SOURCE_DIR) + "/samples/" + config);
   std::stringstream text;
   text << in.rdbuf();
@@ -61,16 +64,28 @@ Grade TrackRecording(const std::string& config, const std::string& name,
   const RecordingFiles files = RecordingFiles::InFolder(dir.string());
   TrackResult result;
   EXPECT_TRUE(Track(files, e.rig, e.tracker, &result, &err)) << err;
-  EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
-  for (const CameraStats* c : {&result.stats.left, &result.stats.right})
-    g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
-  g.lens_blur[0] = result.stats.left.lens_blur, g.lens_blur[1] = result.stats.right.lens_blur;
-  g.cautions = Cautions(result.stats);
-  std::vector<double> errors;
-  for (const sim::SettledConfiguration& truth : summary.settled) {
+  auto matched = [&](const sim::SettledConfiguration& truth) {
     const TrackedSample* match = nullptr;
     for (const auto& s : result.samples)
       if (s.t >= truth.t_begin - 0.05 && s.t <= truth.t_end + 0.05) match = &s;
+    return match;
+  };
+  if (twice) {
+    g.first_found = 0;
+    for (const sim::SettledConfiguration& truth : summary.settled)
+      g.first_found += truth.visible_left && truth.visible_right && matched(truth);
+    TrackHooks again;
+    again.start_left = result.stats.left.lens, again.start_right = result.stats.right.lens;
+    EXPECT_TRUE(Track(files, e.rig, e.tracker, &result, &err, again)) << err;
+  }
+  EXPECT_EQ(result.stats.settled, static_cast<int>(configurations.size()));
+  for (const CameraStats* c : {&result.stats.left, &result.stats.right})
+    g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
+  g.lens_blur[0] = result.stats.left.lens.blur, g.lens_blur[1] = result.stats.right.lens.blur;
+  g.cautions = Cautions(result.stats);
+  std::vector<double> errors;
+  for (const sim::SettledConfiguration& truth : summary.settled) {
+    const TrackedSample* match = matched(truth);
     if (!(truth.visible_left && truth.visible_right)) {
       g.from_hidden += match != nullptr;
       // Each test bounds from_hidden; this says which.
@@ -114,12 +129,13 @@ void AsPointTip(std::string* yaml) {
   if (at != std::string::npos) yaml->erase(at, yaml->find('\n', at + 1) - at);
 }
 
-Grade TrackDefaultRecording(const std::string& name, const std::function<void(std::string*)>& edit) {
+Grade TrackDefaultRecording(const std::string& name, const std::function<void(std::string*)>& edit,
+                            bool twice = false) {
   return TrackRecording("default.yaml", name, [&](std::string* yaml) {
     AsPointTip(yaml);
     yaml->replace(yaml->find("\n  count: 60\n"), 13, "\n  count: 12\n");
     edit(yaml);
-  });
+  }, twice);
 }
 
 TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
@@ -231,6 +247,26 @@ TEST(TrackerSoftRecording, TracksTheTipThroughADefocusedLens) {
   ASSERT_EQ(g.cautions.size(), 1u);
   EXPECT_NE(g.cautions[0].find("both cameras' lenses are soft"), std::string::npos) << g.cautions[0];
   EXPECT_NE(g.cautions[0].find("pointer's length"), std::string::npos) << g.cautions[0];
+}
+
+// A lens that loses 35 % of the light at its corners (recording.vignetting).
+// A camera learns the fall-off from its tips' peaks from the 30th on: the
+// tips it met before, dimmed in a corner below the bright threshold, were
+// missed. Tracked again from the start knowing the lens (what `run` does
+// when the first pass showed one and dropped configurations), they are
+// found: 9 of these 12 configurations against 8 (the left camera's others
+// lose the tip's outline in the dim corner, too few frames with a tip).
+TEST(TrackerDimCorners, ASecondPassThatKnowsTheFallOffFindsTheFirstTips) {
+  const Grade g = TrackDefaultRecording("dim", [](std::string* yaml) {
+    const std::string noise = "      sensor_noise: 1.0";
+    yaml->replace(yaml->find(noise), noise.size(), noise + "\n      vignetting: 0.35");
+  }, true);
+  ASSERT_GE(g.visible, 6);
+  std::printf("  %d of %d found by the first pass\n", g.first_found, g.visible);
+  EXPECT_GT(g.found, g.first_found);
+  EXPECT_GE(g.found, std::ceil(0.75 * g.visible));
+  EXPECT_EQ(g.from_hidden, 0);
+  EXPECT_LE(g.p99, 0.5);
 }
 
 // The harder recording: a bright ball of the tip's size moving through the
