@@ -351,9 +351,10 @@ class BrightDetector final : public BlobDetector {
     thresholds_.create(image, CV_8U);
     for (int y = 0; y < image.height; ++y) {
       uchar* t = thresholds_.ptr<uchar>(y);
-      for (int x = 0; x < image.width; ++x)
-        t[x] = cv::saturate_cast<uchar>(o_.bright_threshold * (1 - vignetting_ * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) /
-                                                                       (cx * cx + cy * cy)));
+      for (int x = 0; x < image.width; ++x) {
+        const double rho2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (cx * cx + cy * cy);
+        t[x] = cv::saturate_cast<uchar>(o_.bright_threshold * (1 - vignetting_ * rho2));
+      }
     }
   }
   // The bright threshold at a point of the camera's image.
