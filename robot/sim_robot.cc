@@ -125,7 +125,19 @@ struct SimRobot::Impl {
   // start is read now, as HostNow() − steady seconds since: the host clock may
   // be slewed (NTP moves it up to 500 ppm), so a start read once drifts from
   // it by milliseconds within seconds, which a client's ping estimate sees.
-  double RobotTime(double elapsed) const { return HostNow() - WallElapsed() + elapsed + ro.clock_offset; }
+  double RobotTime(double elapsed) const { return HostAtStart() + elapsed + ro.clock_offset; }
+  // HostNow() less the steady seconds since the start, read between two
+  // steady readings: a thread descheduled between the reads would put its
+  // delay into one frame's stamp (28 µs between frames 1 ms apart, seen on
+  // a loaded machine), so of three tries the tightest is kept.
+  double HostAtStart() const {
+    double gap = std::numeric_limits<double>::infinity(), out = 0;
+    for (int i = 0; i < 3 && gap > 2e-6; ++i) {
+      const double before = WallElapsed(), host = HostNow(), after = WallElapsed();
+      if (after - before < gap) gap = after - before, out = host - 0.5 * (before + after);
+    }
+    return out;
+  }
 
   void Event(const std::string& what) {
     std::lock_guard<std::mutex> lock(events_mutex);
