@@ -298,9 +298,10 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
   img("histogram", "Residual histogram",
       "Each residual divided by the σ̂ the fit gives it, σ̂·√(1 − h) with h its leverage; " + HistogramVerdict(res) +
           ".");
-  img("structure", "Residuals against the joints and the distance from the base",
+  img("structure", "Residuals against the joints, the distance from the base and the image radius",
       "Each sample's residual coordinates (dots: u and v of the left and right images) against each joint's reading and "
-      "the tip's distance from the base, with their means over " + std::to_string(kStructureBins) +
+      "the tip's distance from the base, and each camera's residual along the ray from its principal point against the "
+      "tip's distance from it, with their means over " + std::to_string(kStructureBins) +
           " equal-count bins (lines; v in green): " + StructureLine(ResidualStructure(in, res)) + ".");
   img("cost", "Cost per accepted step");
   img("parameters", "Parameter estimates");

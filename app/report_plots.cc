@@ -6,6 +6,7 @@
 #include <numeric>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/Dense>
@@ -76,8 +77,10 @@ class Plot {
       if (integer_x) xv = std::min(std::floor(x1_), std::max(std::ceil(x0_), std::round(xv))) + 0.0;  // + 0.0: no "-0"
       const int px = At(xv, 0).x;
       cv::line(img, {px, area_.y + area_.height}, {px, area_.y + area_.height + 4}, kInk, 1);
-      // A count in full: 3 digits made a 1115th row "1.12e+03", clipped at the edge.
-      Text(img, integer_x ? std::to_string(static_cast<long>(xv)) : FormatNumber(xv, 3), {px, area_.y + area_.height + 16}, 0.35,
+      // A count, or a value of 1000 or more (pixels across a large image),
+      // in full: 3 digits made a 1115th row "1.12e+03", clipped at the edge.
+      const bool whole = integer_x || std::abs(xv) >= 1000;
+      Text(img, whole ? std::to_string(std::lround(xv)) : FormatNumber(xv, 3), {px, area_.y + area_.height + 16}, 0.35,
            kInk, false, true);
     }
     cv::rectangle(img, area_, kInk, 1);
@@ -186,20 +189,67 @@ cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res) {
 
 namespace {
 
-// Per sample, what the structure is judged against: each joint's reading,
-// then the tip's distance from the base (at the estimate); their names.
-std::vector<std::vector<double>> StructureAxes(const ReportInput& in, std::vector<std::string>* names) {
+// What the structure is judged against, one axis each: each joint's reading,
+// the tip's distance from the base (at the estimate), and each measured
+// tip's distance from its image's principal point. An axis holds series,
+// each an x and the residual it is judged by: for a joint and the distance
+// the residual's image coordinates (u left, v left, u right, v right, the 2-D
+// ones), all at the sample's x; for the image's centre each camera's
+// residual along the ray from the principal point, which a lens's radial
+// distortion left out of the model grows along.
+struct Series {
+  std::vector<double> x, y;
+  cv::Scalar colour;
+  bool secondary = false;  // a v coordinate: its binned means drawn in the accent colour
+};
+struct StructureAxis {
+  std::string name, title, label;  // "joint 3" (its plot's title too), "reading (rad)"
+  std::vector<Series> series;
+};
+
+std::vector<StructureAxis> StructureAxes(const ReportInput& in, const Residuals& res) {
   const model::RigLayout& layout = in.result.rig.layout;
   const model::LoopModel model(layout);
   const Eigen::VectorXd p = in.result.rig.params.Values();
-  std::vector<std::vector<double>> axes(layout.NumJoints() + 1);
-  names->clear();
-  for (int j = 0; j < layout.NumJoints(); ++j) names->push_back("joint " + std::to_string(j + 1));
-  names->push_back("distance from the base");
-  for (const model::Sample& s : in.samples) {
-    for (int j = 0; j < layout.NumJoints(); ++j) axes[j].push_back(s.readings[j]);
-    axes.back().push_back(model.PredictSample(p.data(), s).tip_in_base.norm());
+  std::vector<int> coords{0};
+  if (layout.left.dimensions == 2) coords.push_back(1);
+  coords.push_back(2);
+  if (layout.right.dimensions == 2) coords.push_back(3);
+  const auto by_coordinate = [&](std::string name, std::string title, std::string label, const std::vector<double>& x) {
+    StructureAxis axis{std::move(name), std::move(title), std::move(label), {}};
+    for (int c : coords) {
+      Series s{x, {}, c < 2 ? kLeft : kRight, c % 2 == 1};
+      for (const Eigen::Vector4d& r : res.per_sample) s.y.push_back(r[c]);
+      axis.series.push_back(std::move(s));
+    }
+    return axis;
+  };
+  std::vector<StructureAxis> axes;
+  for (int j = 0; j < layout.NumJoints(); ++j) {
+    std::vector<double> x;
+    for (const model::Sample& s : in.samples) x.push_back(s.readings[j]);
+    const std::string name = "joint " + std::to_string(j + 1);
+    axes.push_back(by_coordinate(name, name, "reading (rad)", x));
   }
+  std::vector<double> reach;
+  for (const model::Sample& s : in.samples) reach.push_back(model.PredictSample(p.data(), s).tip_in_base.norm());
+  axes.push_back(by_coordinate("distance from the base", "distance", "tip from the base (" + in.unit + ")", reach));
+  StructureAxis centre{kImageCentre, "image radius", "from the principal point (" + ImageUnit(in) + ")", {}};
+  for (const bool left : {true, false}) {
+    const Eigen::VectorXd k = model::CameraIntrinsics(in.result.rig, left ? "left" : "right");
+    const bool two_d = (left ? layout.left : layout.right).dimensions == 2;
+    Series s{{}, {}, left ? kLeft : kRight, false};
+    for (size_t i = 0; i < in.samples.size(); ++i) {
+      const model::Sample& m = in.samples[i];
+      const Eigen::Vector2d d(left ? m.u_left : m.u_right, two_d ? (left ? m.v_left : m.v_right) : -k[model::kVOff]);
+      const Eigen::Vector2d ray = d + Eigen::Vector2d(k[model::kUOff], k[model::kVOff]);
+      const Eigen::Vector2d r = left ? res.per_sample[i].head<2>() : res.per_sample[i].tail<2>();
+      s.x.push_back(ray.norm());
+      s.y.push_back(ray.norm() > 0 ? r.dot(ray) / ray.norm() : 0);
+    }
+    centre.series.push_back(std::move(s));
+  }
+  axes.push_back(std::move(centre));
   return axes;
 }
 
@@ -212,37 +262,25 @@ std::vector<int> Bins(const std::vector<double>& x) {
   return bin;
 }
 
-// The image coordinates a rig measures (u_left [v_left] u_right [v_right]) as indices into a residual's four.
-std::vector<int> Coordinates(const model::RigLayout& layout) {
-  std::vector<int> c{0};
-  if (layout.left.dimensions == 2) c.push_back(1);
-  c.push_back(2);
-  if (layout.right.dimensions == 2) c.push_back(3);
-  return c;
-}
-
 }  // namespace
 
 std::vector<StructureScore> ResidualStructure(const ReportInput& in, const Residuals& res) {
   std::vector<StructureScore> out;
   const size_t n = res.per_sample.size();
   if (n < 4 * kStructureBins) return out;
-  std::vector<std::string> names;
-  const std::vector<std::vector<double>> axes = StructureAxes(in, &names);
-  const std::vector<int> coords = Coordinates(in.result.rig.layout);
-  for (size_t a = 0; a < axes.size(); ++a) {
-    const std::vector<int> bin = Bins(axes[a]);
+  for (const StructureAxis& axis : StructureAxes(in, res)) {
     double total = 0, between = 0;
-    for (int c : coords) {
+    for (const Series& s : axis.series) {
+      const std::vector<int> bin = Bins(s.x);
       double mean = 0;
       std::vector<double> sum(kStructureBins, 0), count(kStructureBins, 0);
-      for (size_t i = 0; i < n; ++i) mean += res.per_sample[i][c], sum[bin[i]] += res.per_sample[i][c], ++count[bin[i]];
+      for (size_t i = 0; i < n; ++i) mean += s.y[i], sum[bin[i]] += s.y[i], ++count[bin[i]];
       mean /= n;
-      for (size_t i = 0; i < n; ++i) total += (res.per_sample[i][c] - mean) * (res.per_sample[i][c] - mean);
+      for (size_t i = 0; i < n; ++i) total += (s.y[i] - mean) * (s.y[i] - mean);
       for (int b = 0; b < kStructureBins; ++b)
         if (count[b] > 0) between += count[b] * (sum[b] / count[b] - mean) * (sum[b] / count[b] - mean);
     }
-    if (total > 0) out.push_back({names[a], between / total, (kStructureBins - 1.0) / n});
+    if (total > 0) out.push_back({axis.name, between / total, (kStructureBins - 1.0) / n});
   }
   return out;
 }
@@ -255,8 +293,13 @@ std::string StructureLine(const std::vector<StructureScore>& scores) {
   out << "the residuals' means over " << kStructureBins << " bins of " << top->what << " explain "
       << FormatNumber(100 * top->explained, 2) << " % of their variance, against " << FormatNumber(100 * top->by_chance, 2)
       << " % from noise alone";
-  out << (top->explained > 5 * top->by_chance ? ": an effect the model lacks that depends on where the arm is"
-                                              : ": no structure beyond noise");
+  if (!(top->explained > 5 * top->by_chance))
+    out << ": no structure beyond noise";
+  else if (top->what == kImageCentre)
+    out << ": an effect the model lacks that grows from the image's centre outward, as a lens's radial distortion "
+           "does (free k1 and k2 of the camera's model, or a model that bends more)";
+  else
+    out << ": an effect the model lacks that depends on where the arm is";
   out << " (";
   for (size_t i = 0; i < scores.size(); ++i)
     out << (i ? ", " : "") << scores[i].what << " " << FormatNumber(100 * scores[i].explained, 2) << " %";
@@ -265,42 +308,44 @@ std::string StructureLine(const std::vector<StructureScore>& scores) {
 }
 
 cv::Mat StructurePlot(const ReportInput& in, const Residuals& res) {
-  std::vector<std::string> names;
-  const std::vector<std::vector<double>> axes = StructureAxes(in, &names);
+  const std::vector<StructureAxis> axes = StructureAxes(in, res);
   const std::vector<StructureScore> scores = ResidualStructure(in, res);
-  const std::vector<int> coords = Coordinates(in.result.rig.layout);
   double top = 1e-12;
-  for (const auto& r : res.per_sample)
-    for (int c : coords) top = std::max(top, std::abs(r[c]));
+  for (const StructureAxis& axis : axes)
+    for (const Series& s : axis.series)
+      for (double y : s.y) top = std::max(top, std::abs(y));
   const int columns = 3, rows = (static_cast<int>(axes.size()) + columns - 1) / columns;
   cv::Mat sheet(rows * 230, columns * 330, CV_8UC3, cv::Scalar(255, 255, 255));
   for (size_t a = 0; a < axes.size(); ++a) {
-    std::string title = a + 1 == axes.size() ? "distance" : names[a];
+    const StructureAxis& axis = axes[a];
+    std::string title = axis.title;
     for (const StructureScore& s : scores)
-      if (s.what == names[a]) title += ": bins explain " + FormatNumber(100 * s.explained, 2) + " %";
+      if (s.what == axis.name) title += ": bins explain " + FormatNumber(100 * s.explained, 2) + " %";
     Plot plot(330, 230, title, 55, 45);
-    const auto [lo, hi] = std::minmax_element(axes[a].begin(), axes[a].end());
-    if (lo == axes[a].end()) return sheet;
-    plot.X(*lo, *hi, a + 1 == axes.size() ? "tip from the base (" + in.unit + ")" : "reading (rad)");
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Series& s : axis.series)
+      for (double x : s.x) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (!(lo <= hi)) return sheet;
+    plot.X(lo, hi, axis.label);
     plot.Y(-top * 1.05, top * 1.05, ImageUnit(in));
     plot.Axes();
-    const std::vector<int> bin = Bins(axes[a]);
-    for (int c : coords) {
-      const cv::Scalar colour = c < 2 ? kLeft : kRight;
+    for (const Series& s : axis.series) {
+      const std::vector<int> bin = Bins(s.x);
       std::vector<double> sum(kStructureBins, 0), x(kStructureBins, 0), count(kStructureBins, 0);
-      for (size_t i = 0; i < res.per_sample.size(); ++i) {
-        cv::circle(plot.img, plot.At(axes[a][i], res.per_sample[i][c]), 1, colour, cv::FILLED);
-        sum[bin[i]] += res.per_sample[i][c], x[bin[i]] += axes[a][i], ++count[bin[i]];
+      for (size_t i = 0; i < s.x.size(); ++i) {
+        cv::circle(plot.img, plot.At(s.x[i], s.y[i]), 1, s.colour, cv::FILLED);
+        sum[bin[i]] += s.y[i], x[bin[i]] += s.x[i], ++count[bin[i]];
       }
       cv::Point last(-1, -1);
       for (int b = 0; b < kStructureBins; ++b) {
         if (count[b] == 0) continue;
         const cv::Point p = plot.At(x[b] / count[b], sum[b] / count[b]);
-        if (last.x >= 0) cv::line(plot.img, last, p, c % 2 ? kAccent : colour, 2, cv::LINE_AA);
+        if (last.x >= 0) cv::line(plot.img, last, p, s.secondary ? kAccent : s.colour, 2, cv::LINE_AA);
         last = p;
       }
     }
     if (a == 0) plot.Legend({{"u left", kLeft}, {"u right", kRight}, {"v: bins", kAccent}});
+    if (a + 1 == axes.size()) plot.Legend({{"left, along the ray", kLeft}, {"right", kRight}});
     plot.img.copyTo(sheet(cv::Rect(static_cast<int>(a % columns) * 330, static_cast<int>(a / columns) * 230, 330, 230)));
   }
   return sheet;

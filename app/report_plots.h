@@ -38,10 +38,14 @@ std::array<int, 2> CoveredCells(const ReportInput& in);
 // over the image coordinates), and what noise alone would give, (bins − 1)/N.
 // A share well above chance is an effect the model lacks that depends on
 // where the arm is (compliance under gravity, a joint's error that repeats
-// with its angle), not noise.
+// with its angle), not noise. The last axis, kImageCentre, bins each
+// camera's residual along the ray from its principal point by the measured
+// tip's distance from it: a lens's radial distortion that the camera's model
+// leaves out (or bends too little) shows there.
 constexpr int kStructureBins = 8;
+inline constexpr char kImageCentre[] = "distance from the image's centre";
 struct StructureScore {
-  std::string what;       // "joint 3", "distance from the base"
+  std::string what;       // "joint 3", "distance from the base", kImageCentre
   double explained = 0;   // 0..1
   double by_chance = 0;
 };
@@ -50,8 +54,9 @@ std::vector<StructureScore> ResidualStructure(const ReportInput& in, const Resid
 std::string StructureLine(const std::vector<StructureScore>& scores);
 
 cv::Mat ResidualPlot(const ReportInput& in, const Residuals& res);
-// The residuals against each joint's reading and the distance from the
-// base, with their binned means: what ResidualStructure scores.
+// The residuals against each joint's reading, the distance from the base and
+// from the image's centre, with their binned means: what ResidualStructure
+// scores.
 cv::Mat StructurePlot(const ReportInput& in, const Residuals& res);
 cv::Mat HistogramPlot(const ReportInput& in, const Residuals& res);
 cv::Mat CostPlot(const ReportInput& in);
