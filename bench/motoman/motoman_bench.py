@@ -3,6 +3,7 @@
 ctu-vras/multirobot-calibration, graded against its Leica laser tracker.
 
     bench/motoman/motoman_bench.py DATA_FOLDER [--autocal build/app/autocal] [--out DIR] [--faces one|all]
+                                   [--lens given|free|none] [--prior LENGTH,ANGLE] [--fit REGEX]
 
 DATA_FOLDER holds the sessions (UserData/Robots/Motoman/Dataset/leica_dataset/
 *.mat of that repository, MAT v5, one N x 26 matrix `dataset` each). The data
@@ -31,6 +32,7 @@ import argparse
 import csv
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -69,6 +71,13 @@ FACES = np.array([
 # axes: the first entry is the principal point's v, the second its u (the
 # images are 6000 x 4000, u along the 6000).
 EYES = {"right": (8185.397, 8170.401, 2009.318, 2963.960), "left": (8110.478, 8098.218, 1949.921, 2991.727)}
+# Their lenses' radial distortion (loadMotoman.m's first three coefficients,
+# k1 k2 k3 as OpenCV's; the rational denominator's are 0): about 2 px of
+# displacement at a third of the way to the image's corner, 24 px at it. A
+# radial term reads the same whichever way the axes are stored. Its
+# tangential pair is left out: fitted freely on these data it comes out ten
+# times smaller than the description's, with another sign.
+LENSES = {"right": (-0.021, -0.206, 0.719), "left": (-0.023, -0.213, 0.662)}
 # The eyes' chains after the dataset's own camera calibration (loadMotoman.m),
 # rows [a, d, alpha, offset]: used only for where each camera stands, rounded
 # to 10 cm as a tape measure gives it.
@@ -171,7 +180,7 @@ def arm_links(arm, free_of, first):
     return lines
 
 
-def write_config(path, arms, faces, target, samples_csv, camera_only, group_by, name, prior=None):
+def write_config(path, arms, faces, target, samples_csv, camera_only, group_by, name, prior=None, lens="given"):
     """arms: one arm's name (rig.arm) or several (rig.arms, the first the base frame); faces: per arm."""
     joint = len(arms) > 1
 
@@ -205,8 +214,10 @@ def write_config(path, arms, faces, target, samples_csv, camera_only, group_by, 
     for eye in ("left", "right"):
         fx, fy, c_v, c_u = EYES[eye]
         position, look_at = tape_measure(eye, target)
+        radial = "" if lens == "none" else "".join(f"k{k + 1}: {fmt(c)}, " for k, c in enumerate(LENSES[eye]))
+        free = "f, aspect, u_off, v_off" + (", k1, k2, k3" if lens == "free" else "")
         lines.append(f"    {eye}: {{width: 6000, height: 4000, f: {fmt(fx)}, aspect: {fmt(fy / fx)}, u_off: {fmt(-c_u)}, "
-                     f"v_off: {fmt(-c_v)}, free: [f, aspect, u_off, v_off],")
+                     f"v_off: {fmt(-c_v)}, {radial}free: [{free}],")
         lines.append(f"            pose: {{position: [{', '.join(fmt(v) for v in position)}], "
                      f"look_at: [{', '.join(fmt(v) for v in look_at)}]}}}}")
     lines += ["data:", f"  samples: {samples_csv}", "solver:", "  residual: image", "validation:"]
@@ -291,6 +302,13 @@ def main():
     ap.add_argument("--prior", metavar="LENGTH,ANGLE",
                     help="a prior about nominal on every free arm and face parameter: the std of lengths (m) and "
                          "of angles (rad), e.g. 0.001,0.002")
+    ap.add_argument("--lens", choices=["given", "free", "none"], default="given",
+                    help="the lenses' radial distortion: given (the description's k1 k2 k3, fixed), free (from "
+                         "there), or none (a distortion-free pinhole)")
+    ap.add_argument("--fit", metavar="REGEX",
+                    help="calibrate on the sessions whose name matches (e.g. 6x6x6: the two free-space grids, no "
+                         "contact) and grade every session; those left out are predicted, pixels and Leica, by a "
+                         "calibration that never saw them")
     ap.add_argument("--grade", choices=["face", "centre"], default="face",
                     help="the point graded against the Leica: the (first) marker face, or the end effector's centre")
     a = ap.parse_args()
@@ -348,7 +366,11 @@ def bench_unit(a, unit, arms, prepared, out, prior):
     log = os.path.join(folder, "bench.log")
     open(log, "w").close()
     faces = {arm: prepared[arm]["faces"] for arm in arms}
-    rows = [r for arm in arms for r in prepared[arm]["rows"]]
+    every = [r for arm in arms for r in prepared[arm]["rows"]]
+    rows = [r for r in every if a.fit is None or re.search(a.fit, r[1])]
+    if not rows:
+        sys.exit(f"motoman_bench: --fit {a.fit} matches no session of {unit}")
+    fitted = sorted({r[1] for r in rows})
     target = np.concatenate([prepared[arm]["centres"] for arm in arms]).mean(0)
     samples_csv = os.path.join(folder, "samples.csv")
     write_samples(samples_csv, rows, joint)
@@ -361,10 +383,15 @@ def bench_unit(a, unit, arms, prepared, out, prior):
             write_leica_poses(os.path.join(folder, f"leica_{arm}_{rec}.csv"), qs,
                               point_name(arm, p["faces"][0], joint) if a.grade == "face" else "tip", arm)
     results = {}
-    for variant, camera_only, group_by in (("calibrated", False, False), ("camera_only", True, False),
-                                           ("leave_one_out", False, True)):
+    variants = [("calibrated", False, False), ("camera_only", True, False)]
+    if len(fitted) >= 3:
+        variants.append(("leave_one_out", False, True))
+    else:
+        print(f"  leave one recording out: not run, {len(fitted)} session(s) in the fit ({', '.join(fitted)})")
+    for variant, camera_only, group_by in variants:
         cfg = os.path.join(folder, f"{variant}.yaml")
-        write_config(cfg, arms, faces, target, samples_csv, camera_only, group_by, f"motoman_{unit}_{variant}", prior)
+        write_config(cfg, arms, faces, target, samples_csv, camera_only, group_by, f"motoman_{unit}_{variant}", prior,
+                     a.lens)
         code = run([a.autocal, "run", cfg, "--out", os.path.join(folder, variant)], log)
         results[variant] = (cfg, os.path.join(folder, variant, "result.yaml"), code)
         print(f"  autocal run {variant}: exit {code}")
@@ -394,15 +421,23 @@ def bench_unit(a, unit, arms, prepared, out, prior):
         for label, g in table:
             if g is not None:
                 print(f"    {label:12s} per session RMS: " + ", ".join(f"{n} {v:.3f}" for n, v in sorted(g[2].items())))
+    unseen = [r for r in every if r[1] not in fitted]
+    if unseen and os.path.exists(results["calibrated"][1]):
+        held_out_pixels(a, arms, joint, unseen, results["calibrated"][1], folder, log)
     # Leave one session out: calibrate without it (both arms' rows of it, in
     # a joint solve), grade it.
+    if len(fitted) < 2:
+        return
     print("  held out, one session at a time (calibrated without it):")
-    for rec in sorted({v[0] for arm in arms for v in prepared[arm]["leica"].values()}):
+    for rec in sorted({v[0] for arm in arms for v in prepared[arm]["leica"].values()} & set(fitted)):
         keep = [r for r in rows if r[1] != rec]
+        if {r[0] for r in keep} != set(arms):
+            print(f"    {rec}: not held out, the only session in the fit of an arm")
+            continue
         sub = os.path.join(folder, f"without_{rec}.csv")
         write_samples(sub, keep, joint)
         cfg = os.path.join(folder, f"without_{rec}.yaml")
-        write_config(cfg, arms, faces, target, sub, False, False, f"motoman_{unit}_without_{rec}", prior)
+        write_config(cfg, arms, faces, target, sub, False, False, f"motoman_{unit}_without_{rec}", prior, a.lens)
         res = os.path.join(folder, f"without_{rec}.result.yaml")
         code = run([a.autocal, "calibrate", cfg, "--out", res], log)
         if code != 0 or not os.path.exists(res):
@@ -416,6 +451,31 @@ def bench_unit(a, unit, arms, prepared, out, prior):
                             os.path.join(folder, f"pred_without_{arm}_{rec}.csv"), log)
                 e = np.linalg.norm(similarity_residuals(p, lp), axis=1) * 1000
                 print(f"    {name} ({arm} arm): Leica RMS {math.sqrt((e ** 2).mean()):.3f} mm over {len(e)} poses")
+
+
+def held_out_pixels(a, arms, joint, unseen, rig_file, folder, log):
+    """The sessions the fit did not see (--fit), predicted by it: each one's
+    image RMS (px) and its mean residual (the part a constant offset would
+    explain)."""
+    samples = os.path.join(folder, "unseen.csv")
+    write_samples(samples, unseen, joint)
+    out = os.path.join(folder, "unseen_predicted.csv")
+    if run([a.autocal, "predict", rig_file, "--samples", samples, "--out", out], log) != 0:
+        sys.exit(f"motoman_bench: autocal predict failed; see {log}")
+    with open(out) as f:
+        predicted = list(csv.DictReader(f))
+    keys = ("u_left", "v_left", "u_right", "v_right")
+    by = {}
+    for r, p in zip(unseen, predicted):
+        e = np.array([float(p[k]) for k in keys]) - np.array([*r[5], *r[6]], dtype=float)
+        by.setdefault((r[0], r[1]), []).append(e)
+    print("  sessions not in the fit, predicted by it: image RMS (px), and the share of its square a constant "
+          "offset explains")
+    for (arm, rec), e in sorted(by.items()):
+        e = np.array(e)
+        square = (e ** 2).sum(1).mean()
+        offset = (e.mean(0) ** 2).sum()
+        print(f"    {rec} ({arm} arm, {len(e)} samples): {math.sqrt(square / 4):.2f} px, offset {100 * offset / square:.0f} %")
 
 
 if __name__ == "__main__":
