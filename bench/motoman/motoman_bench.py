@@ -20,13 +20,20 @@ For each arm, the bench
   2. runs `autocal run` on it three ways: calibrated (arm and cameras),
      camera-only (the nominal arm, the cameras fitted), and calibrated with
      `validation.group_by: recording` (leave one session out);
-  3. grades the end-effector centre that each result predicts (`autocal
-     predict`) against the Leica reflector, one similarity per session fitted
-     from the predictions to the Leica points (the reflector is not a marker,
-     and each session has its own tracker frame), and for the held-out
-     sessions the same with the rig calibrated without them.
+  3. grades the marker face (or with --grade centre the end effector's
+     centre) that each result predicts (`autocal predict`) against the Leica
+     reflector, one similarity per session fitted from the predictions to
+     the Leica points (the reflector is not a marker, and each session has
+     its own tracker frame), and for the held-out sessions the same with the
+     rig calibrated without them;
+  4. with --fit, calibrates on some sessions only (the free-space grids,
+     say) and predicts the others: their pixels, how much of their error a
+     constant offset explains, and how well they fit when only the cameras'
+     poses are refitted to each with the arm held (and how far that moves
+     the cameras).
 
-Needs python3-numpy and python3-scipy (Debian) to read the MAT files.
+Needs python3-numpy and python3-scipy (Debian) to read the MAT files, and
+python3-yaml to write the relocalisation's configs.
 """
 import argparse
 import csv
@@ -39,6 +46,7 @@ import tempfile
 
 import numpy as np
 import scipy.io
+import yaml
 
 # The nominal kinematics of loadMotoman.m: per arm, rows [a, d, alpha, offset]
 # of the standard D-H convention A = Rz(q + offset) Tz(d) Tx(a) Rx(alpha), for
@@ -475,7 +483,62 @@ def held_out_pixels(a, arms, joint, unseen, rig_file, folder, log):
         e = np.array(e)
         square = (e ** 2).sum(1).mean()
         offset = (e.mean(0) ** 2).sum()
-        print(f"    {rec} ({arm} arm, {len(e)} samples): {math.sqrt(square / 4):.2f} px, offset {100 * offset / square:.0f} %")
+        print(f"    {rec} ({arm} arm, {len(e)} samples): {math.sqrt(square / 4):.2f} px, "
+              f"offset {100 * offset / square:.0f} %")
+    relocalise(a, joint, unseen, rig_file, folder, log)
+
+
+def camera_centres(rig):
+    """Each fixed camera's centre in the base frame, from its OpenCV extrinsics (x_cv = R x_base + t)."""
+    out = {}
+    for name, c in rig["cameras"].items():
+        r, t = np.array(c["pose"]["rvec"], dtype=float), np.array(c["pose"]["tvec"], dtype=float)
+        angle = np.linalg.norm(r)
+        k = r / angle if angle > 0 else np.zeros(3)
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        R = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+        out[name] = -R.T @ t
+    return out
+
+
+def relocalise(a, joint, unseen, rig_file, folder, log):
+    """Each session the fit did not see, with the fit's arm, points and
+    intrinsics held and only the two cameras' poses refitted to it: if it
+    then fits as the fit's own sessions do, what changed between them is
+    where the cameras stood against the robot's base, not the arm."""
+    fitted = yaml.safe_load(open(rig_file))
+    rig = fitted["rig"]
+    chains = [rig["arm"]] if "arm" in rig else list(rig["arms"].values())
+    for link in [l for chain in chains for l in chain] + rig.get("points", []):
+        link["free"] = []
+        link.pop("prior", None)
+    for c in rig["cameras"].values():
+        c["free"] = []
+        c.pop("prior", None)
+        c["pose"]["free"] = True
+    before = camera_centres(rig)
+    print("  the same sessions with only the cameras' poses refitted (the arm held): image RMS (px), and how far "
+          "each camera's centre moved (mm)")
+    for rec in sorted({r[1] for r in unseen}):
+        rows = [r for r in unseen if r[1] == rec]
+        if len(rows) < 10:
+            print(f"    {rec}: {len(rows)} samples, too few for two camera poses")
+            continue
+        samples = os.path.join(folder, f"relocalise_{rec}.csv")
+        write_samples(samples, rows, joint)
+        cfg = {"autocal": 1, "name": f"relocalise_{rec}", "unit": fitted.get("unit", "m"), "rig": rig,
+               "data": {"samples": samples}, "solver": {"residual": "image", "initialize": "none"}}
+        path = os.path.join(folder, f"relocalise_{rec}.yaml")
+        with open(path, "w") as f:
+            yaml.safe_dump(cfg, f, sort_keys=False)
+        out = os.path.join(folder, f"relocalise_{rec}.result.yaml")
+        if run([a.autocal, "calibrate", path, "--out", out], log) != 0 or not os.path.exists(out):
+            print(f"    {rec}: the cameras' poses alone did not converge ({log})")
+            continue
+        result = yaml.safe_load(open(out))
+        after = camera_centres(result["rig"])
+        moved = ", ".join(f"{name} {1000 * np.linalg.norm(after[name] - before[name]):.1f}" for name in sorted(after))
+        print(f"    {rec} ({len(rows)} samples): {result['image_rms']:.2f} px; moved {moved}")
 
 
 if __name__ == "__main__":
