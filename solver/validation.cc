@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "model/camera.h"
+#include "model/camera_pose.h"
 
 namespace autocal::solver {
 
@@ -136,6 +137,32 @@ bool KFolds(int n, int per_sample, int free, const ValidationOptions& v, Validat
   return true;
 }
 
+// A group's samples fitted with everything of `fitted` held but the two
+// fixed cameras' poses (their priors dropped): the group's image RMS then
+// and each camera's move. Left untried (NaN) with fewer residuals than
+// twice the twelve pose parameters.
+void Relocalise(const model::Rig& fitted, const std::vector<model::Sample>& samples, const CalibrationOptions& options,
+                GroupScore* g) {
+  const int per_sample = fitted.layout.left.dimensions + fitted.layout.right.dimensions;
+  if (!fitted.layout.fixed_cameras || static_cast<int>(samples.size()) * per_sample < 2 * 12) return;
+  model::Rig rig = fitted;
+  for (int i = 0; i < rig.params.size(); ++i) rig.params[i].free = false, rig.params[i].prior_sigma = 0;
+  for (const char* camera : {"left", "right"})
+    for (const std::string& name : model::PoseParameterNames(camera)) rig.params[rig.params.Find(name)].free = true;
+  CalibrationOptions o = options;
+  o.reject_outliers = false;
+  const CalibrationResult r = Calibrate(rig, samples, o);
+  if (!r.IsSolutionUsable()) return;
+  g->relocalised_rms = r.image_rms;
+  const model::LoopModel model(fitted.layout);
+  const Eigen::VectorXd before = fitted.params.Values(), after = r.rig.params.Values();
+  const Eigen::VectorXd readings = Eigen::VectorXd::Zero(fitted.layout.NumReadings());
+  g->camera_moved[0] = (model.BaseFromLeft(after.data(), readings.data()).translation() -
+                        model.BaseFromLeft(before.data(), readings.data()).translation()).norm();
+  g->camera_moved[1] = (model.BaseFromRight(after.data(), readings.data()).translation() -
+                        model.BaseFromRight(before.data(), readings.data()).translation()).norm();
+}
+
 // The held-out errors, over every fold and per group: weighted squared
 // image residuals and triangulated tip errors.
 struct Errors {
@@ -212,6 +239,12 @@ Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Samp
       GroupScore& g = out->groups[f];
       g.mean_residual = sum / static_cast<double>(held.size());
       g.offset_share = squares > 0 ? held.size() * g.mean_residual.squaredNorm() / squares : NAN;
+      if (g.offset_share >= 0.5) {
+        std::vector<model::Sample> held_samples;
+        for (int i : held) held_samples.push_back(samples[i]);
+        Relocalise(r.rig, held_samples, o, &g);
+        g.sigma_without = r.image_sigma;
+      }
     }
   }
   std::sort(out->held_out.begin(), out->held_out.end(),
@@ -249,17 +282,30 @@ const GroupScore* Score(const Errors& e, const ValidationOptions& v, ValidationR
 }
 
 // What a group's held-out residuals share: their mean and its part of them.
-std::string OffsetSentence(const GroupScore& g, const std::string& group_by, const std::string& unit) {
+std::string OffsetSentence(const GroupScore& g, const ValidationResult& out, const ValidationOptions& v,
+                           const std::string& unit, const std::string& length_unit) {
   std::ostringstream m;
+  const std::string& group_by = out.group_by;
   const Eigen::Vector4d& r = g.mean_residual;
   m << "have a mean of (" << FormatNumber(r[0], 3) << ", " << FormatNumber(r[1], 3) << ") " << unit << " left and ("
     << FormatNumber(r[2], 3) << ", " << FormatNumber(r[3], 3) << ") right (u, v), " << FormatNumber(100 * g.offset_share, 2)
     << " % of their square";
-  if (g.offset_share >= 0.5)
+  if (g.offset_share >= 0.5 && std::isfinite(g.relocalised_rms)) {
+    m << ": it is off as a whole. With only the cameras' poses refitted to it (the rest as the others fit it), it "
+      << "fits at " << FormatNumber(g.relocalised_rms, 3) << " " << unit << " against the σ̂ of the fit without it, "
+      << FormatNumber(g.sigma_without, 3) << ", the cameras " << TipLength(g.camera_moved[0], length_unit) << " (left) and "
+      << TipLength(g.camera_moved[1], length_unit) << " (right) from where the others put them";
+    if (g.relocalised_rms <= v.generalise_ratio * g.sigma_without)
+      m << ": the cameras or the robot's base moved between this " << group_by << " and the others (or the arm was "
+        << "pushed there as a whole, as a contact would): calibrate from the " << group_by << "s of one placement";
+    else
+      m << ": more differs than where the cameras stood — it lies where the model lacks something that depends on "
+           "where the arm is (the report's residual structure), or the arm was pushed there";
+  } else if (g.offset_share >= 0.5) {
     m << ": it is off as a whole, so the data disagree between one " << group_by << " and the others — the cameras "
       << "or the robot moved between them, or it lies where the model lacks something that depends on where the arm "
          "is (the report's residual structure)";
-  else
+  } else
     m << ": its error varies within it, an effect that depends on where the arm is which the model lacks (the "
          "report's residual structure)";
   return m.str();
@@ -295,7 +341,7 @@ std::string Describe(const ValidationResult& out, const ValidationOptions& v, co
       m << " Why " << out.group_by << " '" << worst->label << "' is not predicted: by the fit without it, " << why;
     else if (worst && std::isfinite(worst->offset_share))
       m << " Why " << out.group_by << " '" << worst->label << "' is not predicted: the fit without it leaves no weak "
-        << "direction there, and its held-out residuals " << OffsetSentence(*worst, out.group_by, unit) << ".";
+        << "direction there, and its held-out residuals " << OffsetSentence(*worst, out, v, unit, length_unit) << ".";
   } else {
     m << ", within " << limit << ".";
   }

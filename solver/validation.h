@@ -45,6 +45,17 @@ struct GroupScore {
   // varies within it.
   Eigen::Vector4d mean_residual = Eigen::Vector4d::Zero();
   double offset_share = NAN;
+  // Fixed cameras, a group off as a whole (offset_share ≥ 0.5): the fit
+  // without it held and only the two cameras' poses refitted to its samples
+  // (Relocalise). Its image RMS then (NaN when not tried: too few samples,
+  // or the fit failed), and how far each camera's centre moved from where
+  // the others put it (left, right; length units). Near σ̂, what differs
+  // between the group and the others is where the cameras stood against the
+  // robot's base (or a displacement of the arm that looks so there).
+  // Judged against sigma_without, the σ̂ of the fit without the group.
+  double relocalised_rms = NAN;
+  double camera_moved[2] = {NAN, NAN};
+  double sigma_without = NAN;  // the σ̂ of the fit without it, which relocalised_rms is judged against
 };
 
 struct ValidationResult {

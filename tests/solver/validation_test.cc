@@ -5,9 +5,12 @@
 // workspace left out does.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "config/experiment.h"
+#include "model/camera_pose.h"
+#include "model/loop.h"
 #include "sim/samples.h"
 #include "solver/calibration.h"
 #include "solver/validation.h"
@@ -82,6 +85,54 @@ TEST(GroupValidation, ARecordingOffAsAWholeIsSaidToBe) {
   EXPECT_GT(r.groups[3].offset_share, 0.8);
   EXPECT_NE(r.message.find("Why recording 'session3' is not predicted"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("it is off as a whole"), std::string::npos) << r.message;
+}
+
+// A recording taken after the robot's base was moved 10 mm against both
+// cameras (their poses shifted together): held out, it is off as a whole,
+// and with only the cameras' poses refitted to it it fits at the noise, the
+// cameras 10 mm from where the others put them. The validation says so.
+TEST(GroupValidation, ARecordingWhoseCamerasMovedIsRelocalised) {
+  config::Experiment e;
+  config::InputError error;
+  ASSERT_TRUE(config::LoadExperiment(std::string(AUTOCAL_SOURCE_DIR) + "/samples/fixed_cameras.yaml", &e, &error))
+      << error.Format();
+  const model::Rig& truth = e.simulation()->truth;
+  model::Rig moved = truth;
+  const model::LoopModel model(truth.layout);
+  const Eigen::VectorXd p = truth.params.Values(), readings = Eigen::VectorXd::Zero(truth.layout.NumReadings());
+  const Eigen::Vector3d shift(0.006, 0.006, 0.006);  // the base moved by −shift: the cameras sit +shift from it
+  for (const bool left : {true, false}) {
+    Eigen::Isometry3d pose =
+        left ? model.BaseFromLeft(p.data(), readings.data()) : model.BaseFromRight(p.data(), readings.data());
+    pose.translation() += shift;
+    model::SetCameraPose(pose, left ? "left" : "right", &moved);
+  }
+  const std::vector<Eigen::VectorXd>& configurations = e.simulation()->configurations;
+  const auto ours = sim::SimulateSamples(truth, configurations, e.simulation()->noise);
+  const auto theirs = sim::SimulateSamples(moved, configurations, e.simulation()->noise);
+  std::vector<model::Sample> samples;
+  std::vector<std::string> groups;
+  for (size_t i = 0; i < ours.size(); ++i) {
+    const bool session3 = i % 4 == 3;
+    const sim::SimulatedSample& s = session3 ? theirs[i] : ours[i];
+    if (s.visible) samples.push_back(s.sample), groups.push_back("session" + std::to_string(i % 4));
+  }
+  const CalibrationResult full = Calibrate(e.rig, samples, e.calibration);
+  ASSERT_TRUE(full.IsSolutionUsable()) << full.message;
+  ValidationOptions v;
+  v.group_by = "recording";
+  const ValidationResult r = CrossValidate(full, samples, e.calibration, v, &groups);
+  std::printf("%s\n", r.message.c_str());
+  ASSERT_EQ(r.groups.size(), 4u);
+  const GroupScore& g = r.groups[3];
+  EXPECT_FALSE(g.generalises);
+  EXPECT_GT(g.offset_share, 0.5);
+  ASSERT_TRUE(std::isfinite(g.relocalised_rms));
+  EXPECT_LT(g.relocalised_rms, 1.5 * r.fit_sigma);
+  for (double m : g.camera_moved) EXPECT_NEAR(m, shift.norm(), 0.3 * shift.norm());
+  EXPECT_NE(r.message.find("the cameras or the robot's base moved between this recording and the others"),
+            std::string::npos) << r.message;
+  for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(r.groups[k].generalises) << r.groups[k].label;
 }
 
 }  // namespace
