@@ -161,6 +161,13 @@ void Relocalise(const model::Rig& fitted, const std::vector<model::Sample>& samp
                         model.BaseFromLeft(before.data(), readings.data()).translation()).norm();
   g->camera_moved[1] = (model.BaseFromRight(after.data(), readings.data()).translation() -
                         model.BaseFromRight(before.data(), readings.data()).translation()).norm();
+  std::vector<double> tips;
+  for (const model::Sample& s : samples) {
+    const Eigen::Vector3d tip = model.PredictSample(after.data(), s).tip_in_base;
+    Eigen::Vector3d x;
+    if (Triangulate(model, after.data(), s, tip, &x)) tips.push_back((x - tip).norm());
+  }
+  g->relocalised_tip = Median(tips);
 }
 
 // The held-out errors, over every fold and per group: weighted squared
@@ -295,6 +302,10 @@ std::string OffsetSentence(const GroupScore& g, const ValidationResult& out, con
       << "fits at " << FormatNumber(g.relocalised_rms, 3) << " " << unit << " against the σ̂ of the fit without it, "
       << FormatNumber(g.sigma_without, 3) << ", the cameras " << TipLength(g.camera_moved[0], length_unit) << " (left) and "
       << TipLength(g.camera_moved[1], length_unit) << " (right) from where the others put them";
+    if (std::isfinite(g.relocalised_tip))
+      m << ", and the arm's tip " << TipLength(g.relocalised_tip, length_unit)
+        << " (median) from the one its images triangulate, against " << TipLength(g.median_tip, length_unit)
+        << " before";
     if (g.relocalised_rms <= v.generalise_ratio * g.sigma_without)
       m << ": the cameras or the robot's base moved between this " << group_by << " and the others (or the arm was "
         << "pushed there as a whole, as a contact would): calibrate from the " << group_by << "s of one placement";

@@ -56,6 +56,7 @@ struct GroupScore {
   double relocalised_rms = NAN;
   double camera_moved[2] = {NAN, NAN};
   double sigma_without = NAN;  // the σ̂ of the fit without it, which relocalised_rms is judged against
+  double relocalised_tip = NAN;  // the held-out tip error (median) with the cameras so placed
 };
 
 struct ValidationResult {

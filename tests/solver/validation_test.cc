@@ -90,7 +90,8 @@ TEST(GroupValidation, ARecordingOffAsAWholeIsSaidToBe) {
 // A recording taken after the robot's base was moved 10 mm against both
 // cameras (their poses shifted together): held out, it is off as a whole,
 // and with only the cameras' poses refitted to it it fits at the noise, the
-// cameras 10 mm from where the others put them. The validation says so.
+// cameras 10 mm from where the others put them, its tip error a quarter of
+// what it was. The validation says so.
 TEST(GroupValidation, ARecordingWhoseCamerasMovedIsRelocalised) {
   config::Experiment e;
   config::InputError error;
@@ -130,6 +131,7 @@ TEST(GroupValidation, ARecordingWhoseCamerasMovedIsRelocalised) {
   ASSERT_TRUE(std::isfinite(g.relocalised_rms));
   EXPECT_LT(g.relocalised_rms, 1.5 * r.fit_sigma);
   for (double m : g.camera_moved) EXPECT_NEAR(m, shift.norm(), 0.3 * shift.norm());
+  EXPECT_LT(g.relocalised_tip, 0.5 * g.median_tip);
   EXPECT_NE(r.message.find("the cameras or the robot's base moved between this recording and the others"),
             std::string::npos) << r.message;
   for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(r.groups[k].generalises) << r.groups[k].label;
