@@ -300,8 +300,8 @@ std::string OffsetSentence(const GroupScore& g, const ValidationResult& out, con
   if (g.offset_share >= 0.5 && std::isfinite(g.relocalised_rms)) {
     m << ": it is off as a whole. With only the cameras' poses refitted to it (the rest as the others fit it), it "
       << "fits at " << FormatNumber(g.relocalised_rms, 3) << " " << unit << " against the σ̂ of the fit without it, "
-      << FormatNumber(g.sigma_without, 3) << ", the cameras " << TipLength(g.camera_moved[0], length_unit) << " (left) and "
-      << TipLength(g.camera_moved[1], length_unit) << " (right) from where the others put them";
+      << FormatNumber(g.sigma_without, 3) << ", the cameras " << TipLength(g.camera_moved[0], length_unit)
+      << " (left) and " << TipLength(g.camera_moved[1], length_unit) << " (right) from where the others put them";
     if (std::isfinite(g.relocalised_tip))
       m << ", and the arm's tip " << TipLength(g.relocalised_tip, length_unit)
         << " (median) from the one its images triangulate, against " << TipLength(g.median_tip, length_unit)
