@@ -69,7 +69,13 @@ std::string LogSpan(double begin, double end, double log_start) {
 }
 
 std::vector<std::string> Cautions(const Stats& st) {
-  const bool left = st.left.lens.blur > kSharpLensBlur, right = st.right.lens.blur > kSharpLensBlur;
+  // Above this σ (px) a soft lens is worth a caution. Measured on the
+  // default recording rendered through each world (bench/harsh_world.sh):
+  // the lab's 0.53 px left the tips 0.003 px off along the pointer and every
+  // parameter within 3 std; the factory's 0.82 px 0.012–0.016 px, and the
+  // pointer's length 5 std off.
+  constexpr double kCautionBlur = 0.7;
+  const bool left = st.left.lens.blur > kCautionBlur, right = st.right.lens.blur > kCautionBlur;
   if (!left && !right) return {};
   const std::string which = left && right ? "both cameras' lenses are soft (their tips show a point-spread of σ " +
                                                 FormatNumber(st.left.lens.blur, 2) + " and " +
@@ -77,10 +83,12 @@ std::vector<std::string> Cautions(const Stats& st) {
                             : std::string("the ") + (left ? "left" : "right") +
                                   " camera's lens is soft (its tips show a point-spread of σ " +
                                   FormatNumber((left ? st.left : st.right).lens.blur, 2) + " px)";
-  return {which + ": the tip is fitted through the blur, but on rendered recordings a soft lens still left it " +
-          "0.01–0.03 px off along the pointer, the same way at every configuration. The fit absorbs that into the " +
-          "pointer's length and the cameras' depths, and their std do not hold it (docs/ACCURACY.md, \"A harsh " +
-          "world\"). Focus the lens, or give the pointer's length a prior from its drawing."};
+  return {which + ": the tip is fitted through the blur, but on rendered recordings a lens this soft still left it " +
+          "off along the pointer, the same way at every configuration: 0.006–0.016 px through σ 1 px alone, every " +
+          "parameter still within 3 std, and 0.012–0.023 px through σ 0.8–1.2 px in a compressed, noisy image, " +
+          "the pointer's length then 5–8 std off. The fit absorbs the shift into the pointer's length and the " +
+          "cameras' depths, and their std do not hold it (docs/ACCURACY.md, \"A harsh world\"). Focus the lens, " +
+          "or give the pointer's length a prior from its drawing."};
 }
 
 std::string FormatStats(const Stats& st) {
