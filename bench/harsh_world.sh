@@ -15,6 +15,8 @@
 #                                         (another build's tracker on the same frames)
 #   SEED=N bench/harsh_world.sh OUT …      renders with recording seed N (default 1): another
 #                                         draw of the same rig's noise (bench/harsh_mc.sh)
+#   PLAN_SEED=N bench/harsh_world.sh OUT … plans the configurations with seed N (default 3):
+#                                         another draw of where the arm goes
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 autocal=${AUTOCAL:-$root/build/app/autocal}
@@ -43,9 +45,10 @@ for kind in "${kinds[@]}"; do
   config=$out/$kind.yaml
   added=$(keys "$kind" | sed 's/^/      /')
   case $kind in sensor|lab|factory|harsh) drop=1 ;; *) drop= ;; esac
-  awk -v added="$added" -v drop="$drop" -v seed="${SEED:-1}" '
+  awk -v added="$added" -v drop="$drop" -v seed="${SEED:-1}" -v plan_seed="${PLAN_SEED:-3}" '
     drop && /^      sensor_noise: / { next }
     /^      seed: 1$/ { sub(/1$/, seed) }
+    /^  seed: 3$/ { sub(/3$/, plan_seed) }
     { print }
     /^      seed: [0-9]+$/ && added != "" { print added }' "$root/samples/default.yaml" > "$config"
   if [ "${REUSE:-0}" != 1 ] || [ ! -f "$out/$kind/recording.yaml" ]; then
