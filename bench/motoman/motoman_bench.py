@@ -84,7 +84,7 @@ EYES = {"right": (8185.397, 8170.401, 2009.318, 2963.960), "left": (8110.478, 80
 # displacement at a third of the way to the image's corner, 24 px at it. A
 # radial term reads the same whichever way the axes are stored. Its
 # tangential pair is left out: fitted freely on these data it comes out ten
-# times smaller than the description's, with another sign.
+# times smaller than the description's, and mostly of the other sign.
 LENSES = {"right": (-0.021, -0.206, 0.719), "left": (-0.023, -0.213, 0.662)}
 # The eyes' chains after the dataset's own camera calibration (loadMotoman.m),
 # rows [a, d, alpha, offset]: used only for where each camera stands, rounded
