@@ -207,8 +207,8 @@ Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Samp
           FoldFailure(r));
       continue;
     }
+    std::vector<model::Sample> held_samples;
     if (grouped) {
-      std::vector<model::Sample> held_samples;
       for (int i : held) held_samples.push_back(samples[i]);
       const double sigma = r.residual == model::ResidualKind::kImage ? r.sigma : 0.0;
       out->groups[f].tip_without =
@@ -247,8 +247,6 @@ Errors PredictFolds(const CalibrationResult& full, const std::vector<model::Samp
       g.mean_residual = sum / static_cast<double>(held.size());
       g.offset_share = squares > 0 ? held.size() * g.mean_residual.squaredNorm() / squares : NAN;
       if (g.offset_share >= 0.5) {
-        std::vector<model::Sample> held_samples;
-        for (int i : held) held_samples.push_back(samples[i]);
         Relocalise(r.rig, held_samples, o, &g);
         g.sigma_without = r.image_sigma;
       }

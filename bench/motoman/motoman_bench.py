@@ -46,6 +46,7 @@ import tempfile
 
 import numpy as np
 import scipy.io
+from scipy.spatial.transform import Rotation
 import yaml
 
 # The nominal kinematics of loadMotoman.m: per arm, rows [a, d, alpha, offset]
@@ -492,12 +493,8 @@ def camera_centres(rig):
     """Each fixed camera's centre in the base frame, from its OpenCV extrinsics (x_cv = R x_base + t)."""
     out = {}
     for name, c in rig["cameras"].items():
-        r, t = np.array(c["pose"]["rvec"], dtype=float), np.array(c["pose"]["tvec"], dtype=float)
-        angle = np.linalg.norm(r)
-        k = r / angle if angle > 0 else np.zeros(3)
-        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        R = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
-        out[name] = -R.T @ t
+        R = Rotation.from_rotvec(np.array(c["pose"]["rvec"], dtype=float)).as_matrix()
+        out[name] = -R.T @ np.array(c["pose"]["tvec"], dtype=float)
     return out
 
 

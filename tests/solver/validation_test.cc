@@ -18,6 +18,19 @@
 namespace autocal::solver {
 namespace {
 
+// The experiment's rig calibrated from `samples`, then validated leaving one
+// recording (its `groups` label) out at a time; the message printed.
+ValidationResult ByRecording(const config::Experiment& e, const std::vector<model::Sample>& samples,
+                             const std::vector<std::string>& groups) {
+  const CalibrationResult full = Calibrate(e.rig, samples, e.calibration);
+  EXPECT_TRUE(full.IsSolutionUsable()) << full.message;
+  ValidationOptions v;
+  v.group_by = "recording";
+  const ValidationResult r = CrossValidate(full, samples, e.calibration, v, &groups);
+  std::printf("%s\n", r.message.c_str());
+  return r;
+}
+
 TEST(GroupValidation, ALeftOutWorkspaceShowsWhatShuffledFoldsHide) {
   config::Experiment e;
   config::InputError error;
@@ -74,12 +87,7 @@ TEST(GroupValidation, ARecordingOffAsAWholeIsSaidToBe) {
     groups.push_back("session" + std::to_string(i % 4));
     if (i % 4 == 3) samples[i].u_left += 3, samples[i].u_right += 3;
   }
-  const CalibrationResult full = Calibrate(e.rig, samples, e.calibration);
-  ASSERT_TRUE(full.IsSolutionUsable()) << full.message;
-  ValidationOptions v;
-  v.group_by = "recording";
-  const ValidationResult r = CrossValidate(full, samples, e.calibration, v, &groups);
-  std::printf("%s\n", r.message.c_str());
+  const ValidationResult r = ByRecording(e, samples, groups);
   ASSERT_EQ(r.groups.size(), 4u);
   EXPECT_FALSE(r.groups[3].generalises);
   EXPECT_GT(r.groups[3].offset_share, 0.8);
@@ -118,12 +126,7 @@ TEST(GroupValidation, ARecordingWhoseCamerasMovedIsRelocalised) {
     const sim::SimulatedSample& s = session3 ? theirs[i] : ours[i];
     if (s.visible) samples.push_back(s.sample), groups.push_back("session" + std::to_string(i % 4));
   }
-  const CalibrationResult full = Calibrate(e.rig, samples, e.calibration);
-  ASSERT_TRUE(full.IsSolutionUsable()) << full.message;
-  ValidationOptions v;
-  v.group_by = "recording";
-  const ValidationResult r = CrossValidate(full, samples, e.calibration, v, &groups);
-  std::printf("%s\n", r.message.c_str());
+  const ValidationResult r = ByRecording(e, samples, groups);
   ASSERT_EQ(r.groups.size(), 4u);
   const GroupScore& g = r.groups[3];
   EXPECT_FALSE(g.generalises);
