@@ -104,13 +104,15 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
   out.value.origin = samples_path;
   out.value.file = samples_path;
   std::string error;
-  if (cache.Done("track", key) &&
+  // The lenses' blur beside the summary (an older run's stage lacks it: tracked again).
+  double blur[2];
+  std::istringstream lens(ReadText((keep / "lens.txt").string()));
+  const bool lens_kept = static_cast<bool>(lens >> blur[0] >> blur[1]);
+  if (cache.Done("track", key) && lens_kept &&
       ReadSamples(samples_path, work.rig.layout, &out.value.samples).ok()) {
     hooks.Note("track: reusing " + samples_path + " (recording and settings unchanged; --fresh redoes it)");
     out.value.tracking = ReadText((keep / "summary.txt").string());
-    std::istringstream cautions(ReadText((keep / "cautions.txt").string()));
-    for (std::string line; std::getline(cautions, line);)
-      if (!line.empty()) out.value.cautions.push_back(line);
+    out.value.lens_blur[0] = blur[0], out.value.lens_blur[1] = blur[1];
     out.value.thumbnails = LoadThumbnails(keep);
     return out;
   }
@@ -119,10 +121,10 @@ Staged<SampleSet> TrackReusing(const Job& job, const config::Experiment& work, c
   if (!out.outcome.ok()) return out;
   out.value.file = samples_path;
   SaveThumbnails(out.value.thumbnails, keep);
-  std::string cautions;
-  for (const std::string& c : out.value.cautions) cautions += c + "\n";
+  std::ostringstream kept_lens;
+  kept_lens << std::setprecision(17) << out.value.lens_blur[0] << " " << out.value.lens_blur[1] << "\n";
   if (!config::WriteFileAtomically((keep / "summary.txt").string(), out.value.tracking, &error) ||
-      !config::WriteFileAtomically((keep / "cautions.txt").string(), cautions, &error) ||
+      !config::WriteFileAtomically((keep / "lens.txt").string(), kept_lens.str(), &error) ||
       !cache.Finish("track", key, &error))
     hooks.Note("note: " + error + " (the stage will be redone)");
   return out;
@@ -510,7 +512,7 @@ Staged<SampleSet> TrackRecording(const config::Experiment& e, const TrackOutputs
     if (!config::WriteFileAtomically(dropped_path.string(), csv.str(), &error)) return {out.value, Outcome::BadInput(error)};
     dropped_note = "why each configuration was dropped, in full: " + dropped_path.string() + "\n";
   }
-  out.value.cautions = tracker::Cautions(st);
+  out.value.lens_blur[0] = st.left.lens.blur, out.value.lens_blur[1] = st.right.lens.blur;
   out.value.tracking = tracker::FormatStats(st) + std::to_string(out.value.samples.size()) + " samples written to " +
                        outputs.samples_path + "\n" + dropped_note;
   hooks.Note(out.value.tracking.substr(0, out.value.tracking.size() - 1));

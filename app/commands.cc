@@ -21,6 +21,7 @@
 #include "solver/model_choice.h"
 #include "robot/urdf.h"
 #include "tracker/bag_source.h"
+#include "tracker/tracker.h"
 
 #ifndef AUTOCAL_SAMPLES_DIR
 #define AUTOCAL_SAMPLES_DIR "samples"
@@ -123,10 +124,19 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   // came: tracked now, read back from samples.csv, or from the live loop.
   std::vector<model::Sample> samples = data.samples;
   model::WeightBySigma(&samples);
-  console.Line("experiment " + e.name + ": " + std::to_string(data.work.rig.params.NumFree()) + " free parameters, " +
+  // A soft lens shifts the tracked tips along the pointer: with
+  // solver.tip_shift unset (auto) the shift is fitted, else it is cautioned.
+  config::Experiment base = data.work;
+  const double* blur = data.lens_blur;
+  const bool soft = tracker::SoftLens(blur[0], blur[1]);
+  if (soft && !base.tip_shift && base.calibration.residual == model::ResidualKind::kImage)
+    base.rig = model::WithTipShift(base.rig);
+  const std::string lens_note = tracker::SoftLensNote(blur[0], blur[1], base.rig.layout.tip_shift);
+  console.Line("experiment " + e.name + ": " + std::to_string(base.rig.params.NumFree()) + " free parameters, " +
                std::to_string(samples.size()) + " samples (" + data.origin + ")");
+  if (!lens_note.empty()) console.Line((base.rig.layout.tip_shift ? "note: " : "caution: ") + lens_note);
   bool nominal_far = false;
-  const config::Experiment work = WithStart(data.work, samples, console, &nominal_far);
+  const config::Experiment work = WithStart(base, samples, console, &nominal_far);
 
   const Staged<NominalCheck> check = CheckIdentifiability(work, Readings(samples), Points(samples), hooks);
   if (check.value.report.evaluated) console.Line("identifiability: " + check.value.report.message);
@@ -159,7 +169,7 @@ Outcome CalibrateAndReport(const Job& job, const SampleSet& data, const Console&
   report.null_threshold = work.identifiability.null_threshold;
   report.weak_threshold = work.identifiability.weak_threshold;
   report.tracking = data.tracking;
-  report.cautions = data.cautions;
+  if (!lens_note.empty()) (base.rig.layout.tip_shift ? report.notes : report.cautions).push_back(lens_note);
   report.thumbnails = data.thumbnails;
   if (r.IsSolutionUsable())
     report.identifiability = solver::AnalyzeIdentifiability(r.rig, samples, work.calibration.residual,

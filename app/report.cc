@@ -133,6 +133,7 @@ std::string ShortSummary(const ReportInput& in) {
     s << "\n";
   }
   for (const std::string& c : in.cautions) s << "caution: " << c << "\n";
+  for (const std::string& c : in.notes) s << "note: " << c << "\n";
   return s.str();
 }
 
@@ -192,6 +193,7 @@ std::string SummaryMarkdown(const ReportInput& in) {
   if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
     md << "- **Priors:** " << priors << "\n";
   for (const std::string& c : in.cautions) md << "- **Caution:** " << c << "\n";
+  for (const std::string& c : in.notes) md << "- **Note:** " << c << "\n";
   if (HasCoverage(in)) md << "- **Image coverage:** " << CoverageLine(in) << "\n";
   if (const std::string structure = StructureLine(ResidualStructure(in, ComputeResiduals(in))); !structure.empty())
     md << "- **Residual structure:** " << structure << " (plots/structure.png)\n";
@@ -287,6 +289,7 @@ std::string ReportHtml(const ReportInput& in, const Residuals& res, const std::m
   if (const std::string priors = solver::PriorSentence(r.priors, r.rig.layout, in.unit); !priors.empty())
     html << "<li>Priors: " << Html(priors) << "</li>\n";
   for (const std::string& c : in.cautions) html << "<li class=\"bad\">Caution: " << Html(c) << "</li>\n";
+  for (const std::string& c : in.notes) html << "<li>Note: " << Html(c) << "</li>\n";
   html << "</ul>\n";
   auto img = [&](const std::string& name, const std::string& caption, const std::string& note = "") {
     if (!embedded.count(name)) return;

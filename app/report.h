@@ -31,6 +31,7 @@ struct ReportInput {
   solver::ValidationResult validation;
   std::string tracking;                      // the tracker's summary, when the samples were tracked
   std::vector<std::string> cautions;         // what the tracking saw that the std do not hold
+  std::vector<std::string> notes;            // what the tracking saw that the fit models (a soft lens's tip shift)
   solver::ModelChoice lens_models;           // check.models: every lens model fitted (no fits: not asked)
   std::vector<Thumbnail> thumbnails;
   std::vector<std::string> files;            // other outputs, relative to the folder

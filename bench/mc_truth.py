@@ -26,7 +26,7 @@ if len(runs) < 2:
     sys.exit("fewer than two results to compare")
 rows = []
 for name, p in runs[0].items():
-    if not p.get('free'):
+    if not p.get('free') or name not in truth:  # the tip shifts: no rendered truth (bench/vs_truth.py)
         continue
     errors, stds = [], []
     for r in runs:

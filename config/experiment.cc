@@ -22,6 +22,7 @@ std::vector<std::pair<std::string, std::vector<std::string>>> OptionKeys() {
   return {{"solver", [] {
              auto names = SolverKeys().Names();
              names.push_back("time_offset");
+             names.push_back("tip_shift");
              return names;
            }()},
           {"solver.time_offset", {"free", "start", "drift"}},
@@ -248,6 +249,17 @@ void ParseTimeOffset(const YAML::Node& node, const YAML::Node& root, Experiment*
   }
 }
 
+// solver.tip_shift: auto (the default), true or false. With true each
+// camera's shift of the tracked tips along the pointer is a free parameter,
+// left.tip_shift and right.tip_shift (model/rig.h), started at 0.
+void ParseTipShift(const YAML::Node& node, Experiment* e) {
+  if (node.IsScalar() && node.Scalar() == "auto") return;
+  if (!node.IsScalar() || (node.Scalar() != "true" && node.Scalar() != "false"))
+    Fail(node, "solver.tip_shift is auto (fitted when the tracker measures a soft lens), true or false.");
+  e->tip_shift = Boolean(node, "solver.tip_shift");
+  if (*e->tip_shift) e->rig = model::WithTipShift(e->rig);
+}
+
 void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (!root || root.IsNull())
     Fail(root, "the config is empty; it needs at least 'rig' and 'data' (see docs/CONFIG.md).");
@@ -273,8 +285,9 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
     Fail(data, "data needs exactly one of 'samples' (a CSV file), 'recording' (videos and a joint log) or 'simulate'.");
   // The option sections first: data.recording's log_offset lands in the
   // tracker's options.
-  if (root["solver"]) SolverKeys().ReadValid(root["solver"], "solver", &e->calibration, {"time_offset"});
+  if (root["solver"]) SolverKeys().ReadValid(root["solver"], "solver", &e->calibration, {"time_offset", "tip_shift"});
   if (root["solver"] && root["solver"]["time_offset"]) ParseTimeOffset(root["solver"]["time_offset"], root, e);
+  if (root["solver"] && root["solver"]["tip_shift"]) ParseTipShift(root["solver"]["tip_shift"], e);
   if (root["check"]) IdentifiabilityKeys().ReadValid(root["check"], "check", &e->identifiability);
   if (root["tracker"]) {
     if (root["tracker"]["motion"])
@@ -294,6 +307,9 @@ void ParseDocument(const YAML::Node& root, Experiment* e) {
   if (e->rig.layout.timed && e->calibration.residual == model::ResidualKind::kTask)
     Fail(root["solver"]["time_offset"], "the time offsets are parameters of the image residual; with residual: "
                                         "task drop solver.time_offset.");
+  if (e->rig.layout.tip_shift && e->calibration.residual == model::ResidualKind::kTask)
+    Fail(root["solver"]["tip_shift"], "the tip shifts are parameters of the image residual; with residual: task "
+                                      "drop solver.tip_shift.");
 }
 
 // ---------------------------------------------------------------- writing
@@ -391,7 +407,7 @@ void EmitData(YAML::Emitter& out, const Experiment& e, const std::string& folder
 
 namespace {
 
-// solver:, with the clocks' time_offset when the rig is timed.
+// solver:, with the clocks' time_offset when the rig is timed, and tip_shift.
 void EmitSolver(YAML::Emitter& out, const Experiment& e) {
   out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
   SolverKeys().WriteKeys(out, e.calibration);
@@ -409,6 +425,9 @@ void EmitSolver(YAML::Emitter& out, const Experiment& e) {
     out << YAML::Key << "drift" << YAML::Value << e.rig.params[e.rig.params.Find(model::ClockParameterName(model::kLeftTimeDrift))].free;
     out << YAML::EndMap;
   }
+  out << YAML::Key << "tip_shift" << YAML::Value;
+  if (e.rig.layout.tip_shift || e.tip_shift) out << (e.rig.layout.tip_shift || *e.tip_shift);
+  else out << "auto";
   out << YAML::EndMap;
 }
 

@@ -9,6 +9,7 @@
 // can be written back (ExperimentYaml) and loads again to the same experiment.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -67,6 +68,9 @@ struct Experiment {
   model::Rig rig;          // the nominal rig: the solver's start
   Data data;
   solver::CalibrationOptions calibration;        // solver:
+  // solver.tip_shift: true or false as given; unset (auto), a run fits the
+  // shift when the tracker measured a soft lens (tracker::SoftLens).
+  std::optional<bool> tip_shift;
   solver::IdentifiabilityOptions identifiability;  // check:
   tracker::Options tracker;                      // tracker: (and data.recording.log_offset)
   solver::ValidationOptions validation;          // validation:

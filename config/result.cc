@@ -216,13 +216,14 @@ bool LoadResultRig(const std::string& path, model::Rig* rig, InputError* error, 
     const YAML::Node params = root["parameters"];
     if (!params || !params.IsMap()) Fail(root, "the result has no 'parameters' mapping.");
     *rig = ParseRig(root["rig"]);
-    // A timed rig's clocks are parameters like any other (model/rig.h); the
-    // rig's form (a config's) leaves them to solver.time_offset.
-    if (params[model::ClockParameterName(model::kLeftTimeOffset)]) {
-      model::RigLayout timed = rig->layout;
-      timed.timed = true;
-      *rig = model::WithLayout(*rig, timed);
-    }
+    // A timed rig's clocks and the tip shifts are parameters like any other
+    // (model/rig.h); the rig's form (a config's) leaves them to
+    // solver.time_offset and solver.tip_shift.
+    model::RigLayout layout = rig->layout;
+    if (params[model::ClockParameterName(model::kLeftTimeOffset)]) layout.timed = true;
+    if (params[model::TipShiftParameterNames()[0]]) layout.tip_shift = true;
+    if (layout.timed != rig->layout.timed || layout.tip_shift != rig->layout.tip_shift)
+      *rig = model::WithLayout(*rig, layout);
     // Every value exactly as solved, and each free flag, from `parameters`.
     for (int i = 0; i < rig->params.size(); ++i) {
       model::Parameter& p = rig->params[i];

@@ -82,6 +82,23 @@ bool LineOfSight(CameraModel model, const double* k, double u, double v, Eigen::
   return true;
 }
 
+// The unit image direction in which the tip moves toward the wrist: its
+// displacement from the axis of the last joint that turns it (the origin of
+// that joint's rotation factor), through `g`, the projection's derivative
+// in the base frame. Zero where the tip lies on that axis or no joint turns
+// the chain. A one-dimensional camera's (`dimensions` 1) is ±1 along u.
+Eigen::Vector2d TowardWrist(const std::vector<FactorPose>& factors, const Chain& chain, const Eigen::Vector3d& tip,
+                            const Eigen::Matrix<double, 2, 3>& g, int dimensions) {
+  for (int k = static_cast<int>(factors.size()) - 1; k >= 0; --k) {
+    if (chain.elements()[k].reading < 0 || !factors[k].rotation) continue;
+    Eigen::Vector2d d = g * (factors[k].origin - tip);
+    if (dimensions == 1) d[1] = 0;
+    const double n = d.norm();
+    return n > 0 ? Eigen::Vector2d(d / n) : Eigen::Vector2d::Zero();
+  }
+  return Eigen::Vector2d::Zero();
+}
+
 }  // namespace
 
 LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) {
@@ -108,6 +125,8 @@ LoopModel::LoopModel(const RigLayout& layout) : layout_(layout), table_(layout) 
   right_dt_ = table_.Find(ClockParameterName(kRightTimeOffset));
   left_drift_ = table_.Find(ClockParameterName(kLeftTimeDrift));
   right_drift_ = table_.Find(ClockParameterName(kRightTimeDrift));
+  left_shift_ = table_.Find(TipShiftParameterNames()[0]);
+  right_shift_ = table_.Find(TipShiftParameterNames()[1]);
 }
 
 double LoopModel::LogTime(const double* params, const Sample& s, int camera) const {
@@ -167,12 +186,27 @@ Eigen::Vector3d LoopModel::Tip(const double* params, const double* readings, dou
 Prediction LoopModel::Predict(const double* params, const Eigen::VectorXd& readings, int point) const {
   AUTOCAL_CHECK(readings.size() == layout_.NumReadings(), "readings of size " << readings.size());
   Prediction out;
-  out.tip_in_base = BaseFromTip(params, readings.data(), point).translation();
-  out.tip_in_left = BaseFromLeft(params, readings.data()).inverse() * out.tip_in_base;
-  out.tip_in_right = BaseFromRight(params, readings.data()).inverse() * out.tip_in_base;
+  const bool shift = left_shift_ >= 0;
+  std::vector<FactorPose> factors;
+  out.tip_in_base = ArmTo(point).Evaluate(params, readings.data(), shift ? &factors : nullptr).translation();
+  const Eigen::Isometry3d base_from_left = BaseFromLeft(params, readings.data());
+  const Eigen::Isometry3d base_from_right = BaseFromRight(params, readings.data());
+  out.tip_in_left = base_from_left.inverse() * out.tip_in_base;
+  out.tip_in_right = base_from_right.inverse() * out.tip_in_base;
   const double ball = point == 0 ? layout_.tip_radius : 0.0;
-  out.in_front_left = ProjectBall(layout_.left.model, params + left_k_, out.tip_in_left, ball, &out.uv_left);
-  out.in_front_right = ProjectBall(layout_.right.model, params + right_k_, out.tip_in_right, ball, &out.uv_right);
+  CameraJacobianPoint dl, dr;
+  out.in_front_left = ProjectBall(layout_.left.model, params + left_k_, out.tip_in_left, ball, &out.uv_left,
+                                  shift ? &dl : nullptr);
+  out.in_front_right = ProjectBall(layout_.right.model, params + right_k_, out.tip_in_right, ball, &out.uv_right,
+                                   shift ? &dr : nullptr);
+  // Where the tracker sees the tip: shifted as the image residual shifts it.
+  if (shift && out.in_front_left)
+    out.uv_left += params[left_shift_] * TowardWrist(factors, ArmTo(point), out.tip_in_base,
+                                                     dl * base_from_left.linear().transpose(), layout_.left.dimensions);
+  if (shift && out.in_front_right)
+    out.uv_right += params[right_shift_] * TowardWrist(factors, ArmTo(point), out.tip_in_base,
+                                                       dr * base_from_right.linear().transpose(),
+                                                       layout_.right.dimensions);
   return out;
 }
 
@@ -227,9 +261,15 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
     q_l = w.q_left.data(), q_r = w.q_right.data();
   }
   const Chain& arm = ArmTo(s.point);
-  const Eigen::Vector3d tip_l = arm.Evaluate(params, q_l, J ? &w.arm : nullptr, w.ArmTrig(s.point)).translation();
+  // The tip shift needs the arm's factors (the last joint's axis) and the
+  // projections' derivatives (the link's image) for the residual too.
+  const bool shift = left_shift_ >= 0;
+  const bool factors = J || shift;
+  const Eigen::Vector3d tip_l =
+      arm.Evaluate(params, q_l, factors ? &w.arm : nullptr, w.ArmTrig(s.point)).translation();
   const Eigen::Vector3d tip_r =
-      timed ? arm.Evaluate(params, q_r, J ? &w.arm_right : nullptr, w.ArmTrig(s.point)).translation() : tip_l;
+      timed ? arm.Evaluate(params, q_r, factors ? &w.arm_right : nullptr, w.ArmTrig(s.point)).translation()
+            : tip_l;
   const Eigen::Isometry3d base_from_left = left_.Evaluate(params, q_l, J ? &w.left : nullptr, &w.left_trig);
   const Eigen::Isometry3d base_from_right = right_.Evaluate(params, q_r, J ? &w.right : nullptr, &w.right_trig);
   const Eigen::Matrix3d left_from_base = base_from_left.linear().transpose();
@@ -250,12 +290,21 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
       for (int c = kK1; c < n; ++c) bits |= column_of[k0 + c] >= 0 ? 1u << c : 0u;
     return bits;
   };
-  if (!ProjectBall(ml, params + left_k_, tip_left, ball, &uv_l, J ? &dl_point : nullptr, J ? &dl_k : nullptr,
-                   free_lens(left_k_, nl)))
+  if (!ProjectBall(ml, params + left_k_, tip_left, ball, &uv_l, factors ? &dl_point : nullptr,
+                   J ? &dl_k : nullptr, free_lens(left_k_, nl)))
     return EvalStatus::kBehindLeft;
-  if (!ProjectBall(mr, params + right_k_, tip_right, ball, &uv_r, J ? &dr_point : nullptr, J ? &dr_k : nullptr,
-                   free_lens(right_k_, nr)))
+  if (!ProjectBall(mr, params + right_k_, tip_right, ball, &uv_r, factors ? &dr_point : nullptr,
+                   J ? &dr_k : nullptr, free_lens(right_k_, nr)))
     return EvalStatus::kBehindRight;
+  const Eigen::Matrix<double, 2, 3> gl = dl_point * left_from_base;
+  const Eigen::Matrix<double, 2, 3> gr = dr_point * right_from_base;
+  Eigen::Vector2d toward_wrist_l = Eigen::Vector2d::Zero(), toward_wrist_r = Eigen::Vector2d::Zero();
+  if (shift) {
+    toward_wrist_l = TowardWrist(w.arm, arm, tip_l, gl, layout_.left.dimensions);
+    toward_wrist_r = TowardWrist(timed ? w.arm_right : w.arm, arm, tip_r, gr, layout_.right.dimensions);
+    uv_l += params[left_shift_] * toward_wrist_l;
+    uv_r += params[right_shift_] * toward_wrist_r;
+  }
 
   const int dl = layout_.left.dimensions, dr = layout_.right.dimensions;
   const int row_r = dl;  // first row of the right camera
@@ -276,8 +325,6 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   };
   const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
   // Arm parameters move the tip (eqs. 20–22) and so both projections.
-  const Eigen::Matrix<double, 2, 3> gl = dl_point * left_from_base;
-  const Eigen::Matrix<double, 2, 3> gr = dr_point * right_from_base;
   if (!timed) {
     for (const FactorPose& f : w.arm) {
       if (column_of[f.param] < 0) continue;
@@ -301,6 +348,10 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   }
   for (int k = 0; k < nl; ++k) put(left_k_ + k, dl_k.col(k), zero);
   for (int k = 0; k < nr; ++k) put(right_k_ + k, zero, dr_k.col(k));
+  if (shift) {
+    put(left_shift_, toward_wrist_l, zero);
+    put(right_shift_, zero, toward_wrist_r);
+  }
   // A time offset moves every reading along the log: the tip's velocity from
   // the joints' velocities, less the camera frame's.
   if (timed) {

@@ -7,6 +7,14 @@
 //    distortion) minus the measured image coordinates. One row per measured
 //    coordinate: u_left, [v_left], u_right, [v_right].
 //
+// With the layout's tip_shift, each camera's image point moves by its
+// shift (left.tip_shift, right.tip_shift) along the image of the last link,
+// toward the wrist: the unit image direction of the tip's displacement from
+// the axis of the joint that turns it, through the projection's Jacobian.
+// Its column is that direction; how the direction itself turns with the
+// other parameters is left out of theirs (the shift times the direction's
+// turn: for 0.02 px, some 10⁻⁵ of each column).
+//
 // Both return their analytic Jacobian from the same function as the value. The
 // columns follow paper eqs. 20–27, computed generically from the partial
 // velocities of chain.h: a parameter of the arm moves the tip, a parameter of
@@ -96,6 +104,9 @@ class LoopModel {
                       double* residual, double* jacobian = nullptr,
                       const int* column_of = nullptr, int num_columns = 0) const;
 
+  // The tip and its image points; with the layout's tip_shift, the image
+  // points shifted as the image residual shifts them (where a tracker sees
+  // the tip, not its projection).
   Prediction Predict(const double* params, const Eigen::VectorXd& readings, int point = 0) const;
   // A sample's prediction as its residual sees it: a timed sample's left
   // image (and tip) at the log's readings at its left clock's time on the
@@ -129,6 +140,7 @@ class LoopModel {
   int left_k_, right_k_;  // first intrinsic index of each camera
   int left_dt_ = -1, right_dt_ = -1;        // the time offsets' indices (timed layouts)
   int left_drift_ = -1, right_drift_ = -1;  // the drift rates' (model/rig.h)
+  int left_shift_ = -1, right_shift_ = -1;  // the tip shifts' (RigLayout::tip_shift)
 
   // A timed sample's time on the joint log's clock for one camera (0 left,
   // 1 right): t + offset + drift · (t + offset − t_0), t_0 the log's first

@@ -45,6 +45,8 @@ ParameterTable::ParameterTable(const RigLayout& layout) {
   for (int k = 1; k < layout.NumPoints(); ++k) add_link("point", k, Convention::kDH);
   if (layout.timed)
     for (const std::string& name : ClockParameterNames()) params_.push_back({name, 0.0, false, false});
+  if (layout.tip_shift)
+    for (const std::string& name : TipShiftParameterNames()) params_.push_back({name, 0.0, false, false});
   for (int i = 0; i < size(); ++i) index_[params_[i].name] = i;
 }
 
@@ -118,6 +120,20 @@ const std::vector<std::string>& ClockParameterNames() {
   return names;
 }
 
+const std::vector<std::string>& TipShiftParameterNames() {
+  static const std::vector<std::string> names = {"left.tip_shift", "right.tip_shift"};
+  return names;
+}
+
+Rig WithTipShift(const Rig& rig) {
+  if (rig.layout.tip_shift) return rig;
+  RigLayout layout = rig.layout;
+  layout.tip_shift = true;
+  Rig out = WithLayout(rig, layout);
+  for (const std::string& name : TipShiftParameterNames()) out.params[out.params.Find(name)].free = true;
+  return out;
+}
+
 Rig WithTimeOffsets(const Rig& rig, double offset, bool free) {
   RigLayout layout = rig.layout;
   layout.timed = true;
@@ -169,7 +185,7 @@ std::string ParameterUnit(const std::string& name, const std::string& length_uni
   const std::string last = name.substr(name.rfind('.') + 1);
   if (IsAngle(name)) return "rad";
   if (last == "s" || last == "a") return length_unit;
-  if (last == "f" || last == "u_off" || last == "v_off") return ImageUnit(layout);
+  if (last == "f" || last == "u_off" || last == "v_off" || last == "tip_shift") return ImageUnit(layout);
   if (last == "time_offset") return "s";
   if (last == "time_drift") return "s/s";
   return "1";  // aspect and the distortion coefficients

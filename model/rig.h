@@ -117,6 +117,14 @@ struct RigLayout {
   // image's centroid is predicted, not its centre's projection
   // (model/camera.h, ProjectBall).
   double tip_radius = 0;
+  // The tips' image positions shifted along the pointer (solver.tip_shift):
+  // each camera's shift a parameter, left.tip_shift and right.tip_shift (in
+  // the image unit, + toward the wrist), added to the tip's projection along
+  // the image of the last link, from its joint's axis to the tip
+  // (model/loop.h). A soft lens and a compressed image leave the tracked
+  // tips so shifted, the same way at every configuration, which the
+  // pointer's length would otherwise absorb.
+  bool tip_shift = false;
 
   // Several arms sharing the base and the cameras (rig.arms): the first
   // arm's name (its links are then arm.<name>.<j>; "" for rig.arm, whose
@@ -186,7 +194,8 @@ struct RigLayout {
 // The named parameter table of a layout. Order: arm.0..arm.N, head.0..head.3
 // (each with its convention's names), then left.*, right.*, then point.1.*,
 // point.2.* … (D-H names) for the layout's extra points, then, for a timed
-// layout, the clock parameters (ClockParameterNames).
+// layout, the clock parameters (ClockParameterNames), then, with tip_shift,
+// left.tip_shift and right.tip_shift (TipShiftParameterNames).
 class ParameterTable {
  public:
   ParameterTable() = default;
@@ -238,6 +247,13 @@ enum ClockParam { kLeftTimeOffset = 0, kRightTimeOffset, kLeftTimeDrift, kRightT
 const std::vector<std::string>& ClockParameterNames();
 inline const std::string& ClockParameterName(ClockParam p) { return ClockParameterNames()[p]; }
 
+// left.tip_shift, right.tip_shift: a layout's with tip_shift.
+const std::vector<std::string>& TipShiftParameterNames();
+
+// The rig with the tip shifts (RigLayout::tip_shift), both free and started
+// at 0 when it lacked them; as it is when it has them.
+Rig WithTipShift(const Rig& rig);
+
 // The rig made timed (if it is not) with both cameras' clock offsets,
 // left.time_offset and right.time_offset, set to `offset` (s) and freed or
 // fixed.
@@ -260,8 +276,9 @@ Eigen::VectorXd CameraIntrinsics(const Rig& rig, const std::string& camera);
 std::vector<std::string> LensParameterNames(const RigLayout& layout, const std::string& camera);
 
 // The unit a parameter's value is in, by its name: "rad" for angles,
-// `length_unit` for lengths, the image unit for f, u_off and v_off, "s" and
-// "s/s" for the clocks, "1" for aspect and the distortion coefficients.
+// `length_unit` for lengths, the image unit for f, u_off, v_off and
+// tip_shift, "s" and "s/s" for the clocks, "1" for aspect and the
+// distortion coefficients.
 std::string ParameterUnit(const std::string& name, const std::string& length_unit, const RigLayout& layout);
 
 // a − b of a parameter's values: for an angle (theta_off, alpha, beta)

@@ -15,7 +15,7 @@ autocal_test(model_tests model/kinematics_test.cc model/jacobian_test.cc model/c
              model/lens_test.cc)
 target_link_libraries(model_tests PRIVATE autocal::model autocal::sim opencv_calib3d opencv_ccalib)
 
-autocal_test(solver_tests solver/lm_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc
+autocal_test(solver_tests solver/lm_test.cc solver/tip_shift_test.cc solver/section5_test.cc solver/section4_test.cc solver/drift_test.cc
              solver/validation_test.cc solver/time_offset_test.cc solver/weak_tip_test.cc solver/prior_test.cc
              solver/loss_covariance_test.cc
              solver/model_choice_test.cc)

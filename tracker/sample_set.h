@@ -24,7 +24,10 @@ struct SampleSet {
   std::string origin;                 // for a person: a file, or how they were simulated
   std::string file;                   // the samples CSV they were read from or tracked into; "" when simulated
   std::string tracking;               // the tracker's summary when tracked
-  std::vector<std::string> cautions;  // what it saw that the std do not hold (tracker::Cautions)
+  // Each camera's lens point-spread at the tips as the tracker measured it
+  // (σ px, Stats::lens): left, right; negative when not tracked or not
+  // measured. A soft lens shifts the tips along the pointer (SoftLens).
+  double lens_blur[2] = {-1, -1};
   std::vector<Thumbnail> thumbnails;  // one detection crop per tracked configuration
   // Live: how far the robot's clock (the joint log's) ran ahead of the
   // host's (s) when measured, where a timed rig's clock offsets start. NaN

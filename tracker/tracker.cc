@@ -68,27 +68,39 @@ std::string LogSpan(double begin, double end, double log_start) {
   return FormatFixed(begin) + "–" + FormatFixed(end) + " s";
 }
 
-std::vector<std::string> Cautions(const Stats& st) {
-  // Above this σ (px) a soft lens is worth a caution. Measured on the
-  // default recording rendered through each world (bench/harsh_world.sh):
-  // the lab's 0.53 px left the tips 0.003 px off along the pointer and every
-  // parameter within 3 std; the factory's 0.82 px 0.012–0.016 px, and the
-  // pointer's length 5 std off.
-  constexpr double kCautionBlur = 0.7;
-  const bool left = st.left.lens.blur > kCautionBlur, right = st.right.lens.blur > kCautionBlur;
-  if (!left && !right) return {};
-  const std::string which = left && right ? "both cameras' lenses are soft (their tips show a point-spread of σ " +
-                                                FormatNumber(st.left.lens.blur, 2) + " and " +
-                                                FormatNumber(st.right.lens.blur, 2) + " px)"
-                            : std::string("the ") + (left ? "left" : "right") +
-                                  " camera's lens is soft (its tips show a point-spread of σ " +
-                                  FormatNumber((left ? st.left : st.right).lens.blur, 2) + " px)";
-  return {which + ": the tip is fitted through the blur, but on rendered recordings a lens this soft still left it " +
-          "off along the pointer, the same way at every configuration: 0.006–0.016 px through σ 1 px alone, every " +
-          "parameter still within 3 std, and 0.012–0.023 px through σ 0.8–1.2 px in a compressed, noisy image, " +
-          "the pointer's length then 5–8 std off. The fit absorbs the shift into the pointer's length and the " +
-          "cameras' depths, and their std do not hold it (docs/ACCURACY.md, \"A harsh world\"). Focus the lens, " +
-          "or give the pointer's length a prior from its drawing."};
+// Above this σ (px) a soft lens shifts the tips along the pointer by more
+// than the fit can tell from noise. Measured on the default recording
+// rendered through each world (bench/harsh_world.sh): the lab's 0.53 px left
+// the tips 0.003 px off along the pointer and every parameter within 3 std;
+// the factory's 0.82 px 0.012–0.016 px, and the pointer's length 5 std off.
+constexpr double kSoftLensBlur = 0.7;
+
+bool SoftLens(double blur_left, double blur_right) {
+  return blur_left > kSoftLensBlur || blur_right > kSoftLensBlur;
+}
+
+std::string SoftLensNote(double blur_left, double blur_right, bool shift_fitted) {
+  const bool left = blur_left > kSoftLensBlur, right = blur_right > kSoftLensBlur;
+  if (!left && !right) return "";
+  const std::string which =
+      left && right ? "both cameras' lenses are soft (their tips show a point-spread of σ " +
+                          FormatNumber(blur_left, 2) + " and " + FormatNumber(blur_right, 2) + " px)"
+                    : std::string("the ") + (left ? "left" : "right") +
+                          " camera's lens is soft (its tips show a point-spread of σ " +
+                          FormatNumber(left ? blur_left : blur_right, 2) + " px)";
+  const std::string shift =
+      "a lens this soft in a compressed, noisy image leaves the tips off along the pointer, the same way at every "
+      "configuration (0.012–0.023 px on rendered recordings)";
+  if (shift_fitted)
+    return which + ": " + shift + ", so each camera's shift is fitted (left.tip_shift, right.tip_shift). On " +
+           "rendered recordings that brought every parameter within 3.4 std of the truth, where without it the " +
+           "pointer's length was 5–8 std off; the pointer's length still kept a bias of some 2.6 std on average " +
+           "(docs/ACCURACY.md, \"A harsh world\"). Focus the lens, or give the pointer's length a prior from its " +
+           "drawing; solver.tip_shift: false leaves the shift out.";
+  return which + ": " + shift + ", and without solver.tip_shift the fit absorbs it into the pointer's length and " +
+         "the cameras' depths, which came out 5–8 std off, beyond what their std hold (docs/ACCURACY.md, " +
+         "\"A harsh world\"). Fit the shift (solver.tip_shift: true), focus the lens, or give the pointer's " +
+         "length a prior from its drawing.";
 }
 
 std::string FormatStats(const Stats& st) {
@@ -107,7 +119,11 @@ std::string FormatStats(const Stats& st) {
           << "max_buffered_frames while they waited for the whole)";
     if (c->lens.blur >= 0)
       out << "; the lens's blur at the tips σ " << FormatNumber(c->lens.blur, 2) << " px ("
-          << (c->lens.blur > kSharpLensBlur ? "soft: the tip is fitted through it" : "sharp") << ")";
+          << (c->lens.blur > kSoftLensBlur    ? "soft: the tip is fitted through it; run fits its shift along the "
+                                                  "pointer, solver.tip_shift: auto"
+              : c->lens.blur > kSharpLensBlur ? "soft: the tip is fitted through it"
+                                              : "sharp")
+          << ")";
     if (c->lens.vignetting > 0)
       out << "; its light falls off to " << FormatNumber(100 * (1 - c->lens.vignetting), 2)
           << " % at the corners (the bright threshold follows it)";

@@ -131,10 +131,15 @@ struct TrackHooks {
 // The tracker's account of every frame and configuration, a few lines for a
 // person (what `track` prints).
 std::string FormatStats(const Stats& stats);
-// What the tracking saw that the calibration's std do not include (a soft
-// lens), one sentence each for the run's summary and report; empty when
-// nothing.
-std::vector<std::string> Cautions(const Stats& stats);
+// Whether the lenses' point-spread at the tips (Stats::lens's blur, σ px;
+// negative: not measured) leaves the tracked tips shifted along the pointer
+// by more than their noise would hide: above 0.7 px in either camera. A run
+// then fits that shift (solver.tip_shift: auto, model/rig.h).
+bool SoftLens(double blur_left, double blur_right);
+// What a soft lens does to the tips, for the run's summary and report: one
+// sentence, with the shift fitted (`shift_fitted`) a note of it, without it
+// a caution that the std do not hold it. Empty with sharp lenses.
+std::string SoftLensNote(double blur_left, double blur_right, bool shift_fitted);
 
 // A span of log time for a person: "126.475–126.920 s" on a log that counts
 // from its own start, "12.305–12.750 s into the joint log" on one that counts

@@ -197,6 +197,57 @@ TEST(ModelJacobian, PointsOtherThanTheTipMatchCentralDifferences) {
   EXPECT_GT(checked, kRigsPerCase / 2);
 }
 
+// The tips shifted along the pointer (RigLayout::tip_shift): at no shift
+// every column is the difference's, the shifts' included; shifted by
+// 0.05 image units, the shifts' columns still are (the direction's own turn,
+// left out of the others', is second order in the shift). The shift moves
+// each image point along the image of the last link toward its joint's
+// axis: where the tip goes when that link shortens.
+TEST(ModelJacobian, TipShiftsMatchCentralDifferencesAndPointTowardTheWrist) {
+  std::mt19937_64 rng(16);
+  int checked = 0;
+  for (int k = 0; k < kRigsPerCase; ++k) {
+    const testing::RandomCase c = testing::DrawRandomCase(rng, k % 2 == 0);
+    Rig rig = WithTipShift(c.rig);
+    const LoopModel loop(rig.layout);
+    const int left = rig.params.Find("left.tip_shift"), right = rig.params.Find("right.tip_shift");
+    ASSERT_GE(left, 0);
+    ASSERT_GE(right, 0);
+    Eigen::VectorXd v = rig.params.Values();
+    std::string where;
+    ASSERT_LE(WorstRatio(loop, ResidualKind::kImage, v, c.sample, &where), 1.0) << "rig " << k << ": " << where;
+    v[left] = 0.05, v[right] = -0.05;
+    std::vector<int> others;
+    for (int i = 0; i < v.size(); ++i)
+      if (i != left && i != right) others.push_back(i);
+    ASSERT_LE(WorstRatio(loop, ResidualKind::kImage, v, c.sample, &where, 1e-6, others), 1.0)
+        << "rig " << k << ": " << where;
+
+    // The last link 10⁻⁴ shorter (its lengths scaled) moves the unshifted
+    // tip's image toward the wrist: the shift's direction.
+    Eigen::VectorXd none = v, shorter = v;
+    none[left] = none[right] = 0, shorter[left] = shorter[right] = 0;
+    const int n = rig.layout.NumJoints();
+    for (const char* name : {"s", "a"})
+      if (const int i = rig.params.LinkIndex("arm", n, name); i >= 0) shorter[i] *= 1 - 1e-4;
+    const Prediction at = loop.Predict(none.data(), c.sample.readings);
+    const Prediction toward = loop.Predict(shorter.data(), c.sample.readings);
+    const Prediction shifted = loop.Predict(v.data(), c.sample.readings);
+    if (!at.in_front_left || !at.in_front_right) continue;
+    for (int cam = 0; cam < 2; ++cam) {
+      Eigen::Vector2d step = (cam == 0 ? toward.uv_left - at.uv_left : toward.uv_right - at.uv_right);
+      const Eigen::Vector2d moved = (cam == 0 ? shifted.uv_left - at.uv_left : shifted.uv_right - at.uv_right);
+      // A one-dimensional camera measures u alone: its shift is ±1 along it.
+      if ((cam == 0 ? rig.layout.left : rig.layout.right).dimensions == 1) step[1] = 0;
+      if (step.norm() < 1e-9) continue;
+      EXPECT_NEAR(moved.norm(), 0.05, 1e-9) << "rig " << k;  // the image coordinates are up to 10⁴
+      EXPECT_GT(moved.normalized().dot(step.normalized()) * (cam == 0 ? 1 : -1), 1 - 1e-4) << "rig " << k;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, kRigsPerCase / 2);
+}
+
 // A sample from the moving arm: each camera takes its readings
 // from the joint log at t + its time offset + its drift · (t − t_0), and the
 // offsets' columns are the tip's image velocity, the drifts' that times

@@ -27,7 +27,7 @@ struct Grade {
   int crowded = 0;  // examined frames with more than one tip-shaped blob
   double median = 0, p99 = 0, worst = 0;
   double lens_blur[2] = {-1, -1};    // left, right: as the tracker measured it
-  std::vector<std::string> cautions;  // tracker::Cautions
+  bool soft = false;  // tracker::SoftLens of the blur measured
   int first_found = -1;               // tracked twice: the first pass's found (the grade is the second's)
 };
 
@@ -82,7 +82,7 @@ Grade TrackRecording(const std::string& config, const std::string& name,
   for (const CameraStats* c : {&result.stats.left, &result.stats.right})
     g.moving += c->verdicts[static_cast<int>(Verdict::kMoving)], g.crowded += c->crowded;
   g.lens_blur[0] = result.stats.left.lens.blur, g.lens_blur[1] = result.stats.right.lens.blur;
-  g.cautions = Cautions(result.stats);
+  g.soft = SoftLens(g.lens_blur[0], g.lens_blur[1]);
   std::vector<double> errors;
   for (const sim::SettledConfiguration& truth : summary.settled) {
     const TrackedSample* match = matched(truth);
@@ -149,7 +149,8 @@ TEST(TrackerDefaultRecording, FindsEveryVisibleTipAndNoHiddenOne) {
     EXPECT_GE(blur, 0);
     EXPECT_LT(blur, kSharpLensBlur);
   }
-  EXPECT_TRUE(g.cautions.empty()) << g.cautions.front();
+  EXPECT_FALSE(g.soft);
+  EXPECT_EQ(SoftLensNote(g.lens_blur[0], g.lens_blur[1], false), "");
 }
 
 // Fixed cameras (samples/fixed_cameras.yaml, 30 of its random
@@ -230,9 +231,9 @@ TEST(TrackerRationalRecording, TracksTheTipThroughAWideRationalLens) {
 // median, 0.34 px at most. With the blur each camera's tips show (EdgeBlur,
 // σ measured 1.02 px) the ring starts beyond the halo and the disc is
 // fitted through the blur: 0.037 px, 0.20 px at most. The tracker says the
-// lens is soft, and cautions that the pointer's length may hold a bias its
-// std do not; the sharp default recording (TrackerDefaultRecording) gets
-// no caution.
+// lens is soft, so that a run fits the tips' shift along the pointer, or
+// cautions that the pointer's length may hold a bias its std do not; the
+// sharp default recording (TrackerDefaultRecording) gets neither.
 TEST(TrackerSoftRecording, TracksTheTipThroughADefocusedLens) {
   const Grade g = TrackDefaultRecording("soft", [](std::string* yaml) {
     const std::string noise = "      sensor_noise: 1.0";
@@ -244,9 +245,13 @@ TEST(TrackerSoftRecording, TracksTheTipThroughADefocusedLens) {
   EXPECT_LE(g.median, 0.05);
   EXPECT_LE(g.p99, 0.5);
   for (const double blur : g.lens_blur) EXPECT_NEAR(blur, 1.0, 0.2);
-  ASSERT_EQ(g.cautions.size(), 1u);
-  EXPECT_NE(g.cautions[0].find("both cameras' lenses are soft"), std::string::npos) << g.cautions[0];
-  EXPECT_NE(g.cautions[0].find("pointer's length"), std::string::npos) << g.cautions[0];
+  EXPECT_TRUE(g.soft);
+  const std::string fitted = SoftLensNote(g.lens_blur[0], g.lens_blur[1], true);
+  const std::string caution = SoftLensNote(g.lens_blur[0], g.lens_blur[1], false);
+  EXPECT_NE(fitted.find("both cameras' lenses are soft"), std::string::npos) << fitted;
+  EXPECT_NE(fitted.find("left.tip_shift"), std::string::npos) << fitted;
+  EXPECT_NE(caution.find("pointer's length"), std::string::npos) << caution;
+  EXPECT_NE(caution.find("solver.tip_shift: true"), std::string::npos) << caution;
 }
 
 // A lens that loses 35 % of the light at its corners (recording.vignetting).
