@@ -286,25 +286,47 @@ bool DiscFit(const cv::Mat& grey, const cv::Mat& background, const cv::Mat& regi
   if (pixels.size() < 8) return false;
   // The outline was found at a level near the peak, inside the rim.
   Eigen::Vector3d p(centre.x(), centre.y(), outline.r + 0.4);
+  // Through a soft lens what darkens the disc also darkens, by less than
+  // the dark pixels' margin, the pixels within the blur's reach of them:
+  // those go too, 2 σ about each dark pixel (none through a sharp lens).
+  const double dark_reach = 2 * frame.blur;
+  struct Fitted {
+    double share, slope;
+    Eigen::Vector2d out;
+    double d;
+    bool left_out;
+  };
+  std::vector<Fitted> model(pixels.size());
   for (int iteration = 0; iteration < 8; ++iteration) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    for (const Pixel& q : pixels) {
-      const Eigen::Vector2d out = q.at - p.head<2>();
-      const double d = out.norm();
-      if (!(d > 1e-9)) continue;
+    std::vector<Eigen::Vector2d> dark;
+    for (size_t i = 0; i < pixels.size(); ++i) {
+      const Pixel& q = pixels[i];
+      Fitted& f = model[i];
+      f.out = q.at - p.head<2>();
+      f.d = f.out.norm();
+      f.left_out = !(f.d > 1e-9);
+      if (f.left_out) continue;
       // The rim's normal in the image and the pixel's distance along it:
       // the frame's distance over its gradient (the frame is symmetric).
-      const Eigen::Vector2d normal = frame.stretch * (out / d);
+      const Eigen::Vector2d normal = frame.stretch * (f.out / f.d);
       const double scale = normal.norm();
-      double slope = 0;
-      const double share =
-          BlurredCoverage((p[2] - d) / scale, normal.x() / scale, normal.y() / scale, frame.blur, &slope);
-      if (iteration > 0 && q.share - share < -0.15) continue;
-      slope /= scale;
-      const Eigen::Vector3d J(slope * out.x() / d, slope * out.y() / d, slope);  // ∂share/∂(cx, cy, r)
+      f.share = BlurredCoverage((p[2] - f.d) / scale, normal.x() / scale, normal.y() / scale, frame.blur, &f.slope);
+      f.slope /= scale;
+      if (iteration > 0 && q.share - f.share < -0.15) f.left_out = true, dark.push_back(q.at);
+    }
+    for (size_t i = 0; i < pixels.size(); ++i) {
+      Fitted& f = model[i];
+      if (f.left_out) continue;
+      if (dark_reach > 0 && std::any_of(dark.begin(), dark.end(), [&](const Eigen::Vector2d& at) {
+            return (pixels[i].at - at).norm() <= dark_reach;
+          }))
+        continue;
+      // ∂share/∂(cx, cy, r)
+      const Eigen::Vector3d J(f.slope * f.out.x() / f.d, f.slope * f.out.y() / f.d, f.slope);
       A += J * J.transpose();
-      g += J * (q.share - share);
+      g += J * (pixels[i].share - f.share);
     }
     if (!(A.determinant() > 1e-12)) return false;
     const Eigen::Vector3d step = A.ldlt().solve(g);

@@ -83,7 +83,9 @@ bool CircleCentre(const cv::Mat& grey, const cv::Mat& background, const cv::Rect
 //   and the rim a touching link darkens beyond the touch's reach (its
 //   codec's ringing and its blur spread over the neighbouring pixels; left
 //   in, they pushed the tip 0.02–0.05 px away from the pointer at the mean
-//   through a camera's JPEG or a soft lens, docs/TRACKER.md).
+//   through a camera's JPEG or a soft lens, docs/TRACKER.md); through a
+//   soft lens (the frame's point-spread σ) the pixels within 2 σ of a dark
+//   one go too, which its blur darkens by less than that margin.
 // In `frame` (the outline's, CircleCentre's) the disc is the frame's circle,
 // an ellipse in the image: each pixel's distance to its rim is measured
 // along the ellipse's normal, and its share is blurred by the frame's

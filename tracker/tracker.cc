@@ -94,7 +94,7 @@ std::string SoftLensNote(double blur_left, double blur_right, bool shift_fitted)
   if (shift_fitted)
     return which + ": " + shift + ", so each camera's shift is fitted (left.tip_shift, right.tip_shift). On " +
            "rendered recordings that brought every parameter within 3.4 std of the truth, where without it the " +
-           "pointer's length was 5–8 std off; the pointer's length still kept a bias of some 2.6 std on average " +
+           "pointer's length was 5–8 std off; the pointer's length still kept a bias of some 2.8 std on average " +
            "(docs/ACCURACY.md, \"A harsh world\"). Focus the lens, or give the pointer's length a prior from its " +
            "drawing; solver.tip_shift: false leaves the shift out.";
   return which + ": " + shift + ", and without solver.tip_shift the fit absorbs it into the pointer's length and " +

@@ -506,7 +506,10 @@ struct SoftTip {
   cv::Mat grey, background;
   Eigen::Vector2d truth;
 };
-SoftTip DrawSoftTip(double blur, bool link) {
+// `shaft`: a dark pointer (grey 30, 3 px wide) in front of the tip, from
+// inside the disc out across its rim to the left, as a pointer coming
+// toward the camera from the tip is seen.
+SoftTip DrawSoftTip(double blur, bool link, bool shaft = false) {
   constexpr int kSize = 64, kGrid = 8;
   const Eigen::Vector2d centre(31.3, 30.6);
   std::mt19937 rng(9);
@@ -526,6 +529,7 @@ SoftTip DrawSoftTip(double blur, bool link) {
       const double behind = link && x >= 37 && y >= 20 && y < 44 ? 150 : behind_room;
       room.at<float>(y, x) = static_cast<float>(behind_room);
       scene.at<float>(y, x) = static_cast<float>(share * 240 + (1 - share) * behind);
+      if (shaft && x <= 28 && y >= 29 && y < 32) scene.at<float>(y, x) = 30;
     }
   if (blur > 0) {
     cv::GaussianBlur(scene, scene, cv::Size(0, 0), blur);
@@ -575,6 +579,26 @@ TEST(Detect, ATouchedTipThroughASoftLensIsFittedThroughItsBlur) {
   std::printf("touched tip through a soft lens: %.4f px off with its blur learned, %.4f px without\n", learned, fresh);
   EXPECT_LE(learned, 0.05);
   EXPECT_GE(fresh, 2 * learned);
+}
+
+// Through a soft lens (σ 1.2 px) a dark pointer in front of the tip's edge
+// darkens the disc beyond the pixels it covers: its blur reaches a pixel
+// or two further, by less than the dark pixels' margin. Left in, those
+// pixels push the centre away from the pointer (by 0.064 px here); with the
+// pixels within 2 σ of a dark one left out, 0.005 px.
+TEST(Detect, APointerInFrontOfATipThroughASoftLensDoesNotPushIt) {
+  const SoftTip t = DrawSoftTip(1.2, false, true);
+  Options o;
+  o.max_area = 1000;
+  const std::unique_ptr<TipDetector> detector = MakeTipDetector(o);
+  Detection d;
+  for (int k = 0; k < 10; ++k) d = detector->Detect(t.grey, t.grey, t.background);  // its blur learned
+  ASSERT_EQ(d.verdict, Verdict::kFound);
+  ASSERT_FALSE(d.tips.empty());
+  const double along = d.tips.front().u - t.truth.x();  // + away from the pointer, which leaves to the left
+  std::printf("a pointer in front of a soft tip: %+.4f px along it, %+.4f across\n", along,
+              d.tips.front().v - t.truth.y());
+  EXPECT_LT(std::abs(along), 0.02);
 }
 
 // A lens that loses 35 % of the light at its corners (vignetting), a tip of
