@@ -119,8 +119,8 @@ std::string FormatStats(const Stats& st) {
           << "max_buffered_frames while they waited for the whole)";
     if (c->lens.blur >= 0)
       out << "; the lens's blur at the tips σ " << FormatNumber(c->lens.blur, 2) << " px ("
-          << (c->lens.blur > kSoftLensBlur    ? "soft: the tip is fitted through it; run fits its shift along the "
-                                                  "pointer, solver.tip_shift: auto"
+          << (c->lens.blur > kSoftLensBlur    ? "soft: the tip is fitted through it; a run on the recording fits its "
+                                                  "shift along the pointer, solver.tip_shift"
               : c->lens.blur > kSharpLensBlur ? "soft: the tip is fitted through it"
                                               : "sharp")
           << ")";
