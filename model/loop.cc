@@ -296,8 +296,9 @@ EvalStatus LoopModel::EvaluateImage(const double* params, const Sample& s, doubl
   if (!ProjectBall(mr, params + right_k_, tip_right, ball, &uv_r, factors ? &dr_point : nullptr,
                    J ? &dr_k : nullptr, free_lens(right_k_, nr)))
     return EvalStatus::kBehindRight;
-  const Eigen::Matrix<double, 2, 3> gl = dl_point * left_from_base;
-  const Eigen::Matrix<double, 2, 3> gr = dr_point * right_from_base;
+  // The projections' derivatives in the base frame, where they were taken.
+  Eigen::Matrix<double, 2, 3> gl = Eigen::Matrix<double, 2, 3>::Zero(), gr = gl;
+  if (factors) gl = dl_point * left_from_base, gr = dr_point * right_from_base;
   Eigen::Vector2d toward_wrist_l = Eigen::Vector2d::Zero(), toward_wrist_r = Eigen::Vector2d::Zero();
   if (shift) {
     toward_wrist_l = TowardWrist(w.arm, arm, tip_l, gl, layout_.left.dimensions);
